@@ -1,0 +1,84 @@
+# handsim: one settings block, strict warnings, pkg-config for every dependency.
+# Targets: all (the handsim binary), deps, test, asan, demo, bench, clean.
+
+CC      ?= cc
+PKGS    := ode ccd nlopt libconfig libpng osmesa glu
+TESTPKG := cmocka
+DEBS    := libode-dev libccd-dev libnlopt-dev libosmesa6-dev libglu1-mesa-dev \
+           libpng-dev libconfig-dev libcmocka-dev pkg-config
+WARN    := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
+           -Wpointer-arith -Wcast-qual -Wwrite-strings -Wvla -Wformat=2
+# -ffp-contract=off: no fused multiply-add behind our back, so results are the same
+# at every optimisation level on this machine (the determinism test relies on it).
+OPT     ?= -O2 -g
+CFLAGS  := -std=c11 -D_POSIX_C_SOURCE=200809L $(OPT) -ffp-contract=off $(WARN) -MMD -MP
+PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
+TEST_LIBS  = $(shell pkg-config --libs $(TESTPKG) 2>/dev/null)
+BUILD   ?= build
+
+CORE_SRC   := $(filter-out src/main.c,$(wildcard src/*.c))
+RENDER_SRC := $(wildcard render/*.c)
+CORE_OBJ   := $(CORE_SRC:%.c=$(BUILD)/%.o)
+RENDER_OBJ := $(RENDER_SRC:%.c=$(BUILD)/%.o)
+TEST_SRC   := $(wildcard tests/test_*.c)
+TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+
+VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
+GITREV  := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
+
+.PHONY: handsim all deps test asan demo bench clean check-deps reproduce
+
+all: handsim
+
+# The binary lives in the build folder; ./handsim is a link to the default build.
+handsim: $(BUILD)/handsim
+	@ln -sf $(BUILD)/handsim handsim
+
+$(BUILD)/handsim: $(BUILD)/src/main.o $(BUILD)/libhandsim.a
+	$(CC) $(CFLAGS) -o $@ $^ $(PKG_LIBS)
+
+$(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/src/main.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -c -o $@ $<
+
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libhandsim.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
+
+# Install the Debian packages that are missing: as root with apt-get, otherwise print the command.
+deps:
+	@missing=""; for p in $(DEBS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -z "$$missing" ]; then echo "deps: all Debian packages present"; \
+	elif [ "$$(id -u)" = 0 ]; then echo "deps: installing$$missing"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) || \
+	  { echo "deps: apt-get failed; install by hand: apt-get install$$missing" >&2; exit 1; }; \
+	else echo "deps: missing$$missing; run: sudo apt-get install$$missing" >&2; exit 1; fi
+
+# Tests run one binary per module; each ends with cmocka's summary. The last line
+# is the plain total that CI reads.
+test: deps
+	@$(MAKE) --no-print-directory handsim $(TEST_BIN)
+	@bash tests/run-all $(TEST_BIN)
+
+asan: deps
+	@$(MAKE) --no-print-directory BUILD=build-asan \
+	  OPT="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
+	  build-asan/handsim $(TEST_BIN:$(BUILD)/%=build-asan/%)
+	@HANDSIM=./build-asan/handsim bash tests/run-all $(TEST_BIN:$(BUILD)/%=build-asan/%)
+
+demo: deps
+	@$(MAKE) --no-print-directory handsim
+	./handsim pose
+	./handsim pose --deg MCP_flex=45 PIP_flex=60 DIP_flex=30
+
+clean:
+	rm -rf build build-asan handsim
+
+-include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)

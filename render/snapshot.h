@@ -1,0 +1,61 @@
+/* snapshot.h: what the renderer sees of a simulation at one instant. The core fills it from
+ * (model, state); the renderer reads it and nothing else, so render/ never includes the core's
+ * headers and the core never includes the renderer's. Palm frame, SI units (m, N). */
+#ifndef HANDSIM_SNAPSHOT_H
+#define HANDSIM_SNAPSHOT_H
+
+#define SNAP_MAX_CAPSULES 16
+#define SNAP_MAX_SPHERES 16
+#define SNAP_MAX_ARROWS 32
+#define SNAP_MAX_LINES 32
+#define SNAP_MAX_LINE_POINTS 4
+
+enum snap_object_kind { SNAP_OBJECT_NONE, SNAP_OBJECT_CYLINDER, SNAP_OBJECT_PLANE };
+
+struct snap_capsule {            /* a phalanx: segment p0-p1 with rounded ends */
+    double p0[3], p1[3];         /* m */
+    double radius_m;
+    float rgb[3];                /* 0..1 */
+};
+
+struct snap_sphere {             /* a joint centre, or the lateral-pinch pad sphere */
+    double centre[3];
+    double radius_m;
+    float rgb[3];
+};
+
+struct snap_arrow {              /* a contact force, drawn from point along force */
+    double point[3];             /* m, where the force acts */
+    double force_N[3];           /* N */
+};
+
+struct snap_line {               /* a muscle's line of action, coloured by activation */
+    int npoints;                 /* 2..SNAP_MAX_LINE_POINTS */
+    double points[SNAP_MAX_LINE_POINTS][3];
+    double activation;           /* 0..1 */
+};
+
+struct snapshot {
+    /* the palm: a box, fixed */
+    double palm_centre[3];       /* m */
+    double palm_half_extent[3];  /* m, along palm-frame X, Y, Z */
+    int ncapsules;
+    struct snap_capsule capsules[SNAP_MAX_CAPSULES];
+    int nspheres;
+    struct snap_sphere spheres[SNAP_MAX_SPHERES];
+    /* the object */
+    enum snap_object_kind object;
+    double object_p0[3], object_p1[3];  /* cylinder: the two ends of its axis, m */
+    double object_radius_m;
+    double plane_point[3], plane_normal[3]; /* plane: a point and the unit normal */
+    double plane_half_size_m;    /* drawn as a square of this half size around plane_point */
+    int table;                   /* 1: draw a horizontal table (normal +Z) at table_z_m */
+    double table_z_m;
+    int narrows;
+    struct snap_arrow arrows[SNAP_MAX_ARROWS];
+    int nlines;
+    struct snap_line lines[SNAP_MAX_LINES];
+    char caption[256];           /* e.g. "palmar_dynamic case 5  t = 0.350 s  grip 4.56 N" */
+};
+
+#endif

@@ -1,0 +1,38 @@
+/* pad.h: finger-pad normal force and smoothed Coulomb friction (MODEL.md, "Finger pads,
+ * contact and friction"; seed paper Table 4). Pure functions: no ODE, no globals, no I/O.
+ *
+ *   F_n = f1(d) + f2(d) g(dd/dt),  f1 = (f_l + f_u)/2,  f2 = (f_l - f_u)/2,
+ *   f_l = a_l exp(b_l d),  f_u = a_u exp(b_u d),  g: visco.h with r = 0.1, v_unit = 1 cm/s,
+ * F_n >= 0, and F_n = 0 without penetration (d <= 0). d is the penetration of the object into
+ * the pad (m, positive = overlap), dd/dt its rate (m/s, positive = pressing in).
+ *
+ * Friction: |F_t| = mu F_n STEP(|v_t|; 0, v_th), STEP(x) = x^2 (3 - 2x) on x = |v_t|/v_th in
+ * [0, 1] (the STEP function of ADAMS), 1 above; direction opposite the tangential velocity. */
+#ifndef HANDSIM_PAD_H
+#define HANDSIM_PAD_H
+
+#include "visco.h"
+
+struct pad_params {
+    double a_l_N, b_l_per_m;     /* loading branch f_l = a_l exp(b_l d) */
+    double a_u_N, b_u_per_m;     /* unloading branch */
+    struct visco_rate rate;      /* r = 0.1, v_unit = 0.01 m/s */
+};
+
+struct pad_eval {
+    double force_N;              /* F_n >= 0 */
+    double dF_dd_N_per_m;        /* partial derivatives, for the implicit step (0 when F_n = 0) */
+    double dF_drate_N_s_per_m;
+};
+
+struct pad_eval pad_force(const struct pad_params *p, double depth_m, double rate_m_per_s);
+
+/* The smooth step h0 + (h1 - h0) x^2 (3 - 2x), x = (v - v0)/(v1 - v0) clamped to [0, 1]. */
+double pad_step(double v, double v0, double h0, double v1, double h1);
+
+/* Friction force on the pad, opposing the tangential relative velocity v_t (3-vector, m/s,
+ * of the pad relative to the object, already projected on the contact plane). */
+void pad_friction(double mu, double normal_N, double v_threshold_m_per_s, const double v_t[3],
+                  double force_out[3]);
+
+#endif

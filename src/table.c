@@ -1,0 +1,143 @@
+/* table.c: the tab-separated table reader (see table.h for the format). */
+#include "table.h"
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void table_free(struct table *t)
+{
+    if (!t) return;
+    for (int i = 0; i < t->ncols; i++) free(t->cols[i]);
+    for (int i = 0; i < t->nrows * t->ncols; i++) free(t->cells[i]);
+    free(t->cols);
+    free(t->cells);
+    free(t->line);
+    free(t);
+}
+
+/* Split line in place at tabs; returns the count, fills at most max pointers. */
+static int split_tabs(char *s, char **fields, int max)
+{
+    int n = 0;
+    for (;;) {
+        char *tab = strchr(s, '\t');
+        if (n < max) fields[n] = s;
+        n++;
+        if (!tab) break;
+        *tab = '\0';
+        s = tab + 1;
+    }
+    return n;
+}
+
+static char *dupstr(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+int table_load(const char *path, struct table **out, struct hs_error *err)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open: %s", strerror(errno));
+    struct table *t = calloc(1, sizeof *t);
+    if (!t) { fclose(f); return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); }
+    snprintf(t->path, sizeof t->path, "%s", path);
+    char *buf = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int lineno = 0, rc = HS_OK, rowcap = 0;
+    enum { MAXF = 64 };
+    char *fields[MAXF];
+    while ((len = getline(&buf, &cap, f)) >= 0) {
+        lineno++;
+        if (memchr(buf, '\0', (size_t)len)) {
+            rc = hs_fail(err, HS_EINPUT, path, lineno, "", "binary data (NUL byte): not a text table");
+            goto done;
+        }
+        while (len > 0 && (buf[len - 1] == '\n' || buf[len - 1] == '\r')) buf[--len] = '\0';
+        if (len == 0 || buf[0] == '#') continue;
+        int n = split_tabs(buf, fields, MAXF);
+        if (n > MAXF) { rc = hs_fail(err, HS_EINPUT, path, lineno, "", "more than %d columns", MAXF); goto done; }
+        if (!t->cols) {
+            t->cols = calloc((size_t)n, sizeof *t->cols);
+            if (!t->cols) { rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory"); goto done; }
+            t->ncols = n;
+            for (int i = 0; i < n; i++) {
+                if (!fields[i][0]) { rc = hs_fail(err, HS_EINPUT, path, lineno, "", "empty column name in header (column %d)", i + 1); goto done; }
+                for (int k = 0; k < i; k++)
+                    if (strcmp(t->cols[k], fields[i]) == 0) { rc = hs_fail(err, HS_EINPUT, path, lineno, fields[i], "duplicate column"); goto done; }
+                t->cols[i] = dupstr(fields[i]);
+            }
+            continue;
+        }
+        if (n != t->ncols) {
+            rc = hs_fail(err, HS_EINPUT, path, lineno, "", "%d cells, the header has %d columns (cells are separated by one tab)", n, t->ncols);
+            goto done;
+        }
+        if (t->nrows == rowcap) {
+            rowcap = rowcap ? 2 * rowcap : 16;
+            char **c = realloc(t->cells, (size_t)rowcap * (size_t)t->ncols * sizeof *c);
+            int *l = realloc(t->line, (size_t)rowcap * sizeof *l);
+            if (c) t->cells = c;
+            if (l) t->line = l;
+            if (!c || !l) { rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory"); goto done; }
+        }
+        for (int i = 0; i < n; i++) t->cells[t->nrows * t->ncols + i] = dupstr(fields[i]);
+        t->line[t->nrows] = lineno;
+        t->nrows++;
+    }
+    if (ferror(f)) rc = hs_fail(err, HS_EINPUT, path, lineno, "", "read error");
+    else if (!t->cols) rc = hs_fail(err, HS_EINPUT, path, lineno, "", "no header line: the file is empty or only comments");
+done:
+    free(buf);
+    fclose(f);
+    if (rc != HS_OK) { table_free(t); return rc; }
+    *out = t;
+    return HS_OK;
+}
+
+int table_col(const struct table *t, const char *name, struct hs_error *err)
+{
+    for (int i = 0; i < t->ncols; i++)
+        if (strcmp(t->cols[i], name) == 0) return i;
+    hs_fail(err, HS_EINPUT, t->path, 0, name, "missing column");
+    return -1;
+}
+
+int table_find(const struct table *t, int col, const char *value)
+{
+    for (int r = 0; r < t->nrows; r++)
+        if (strcmp(table_cell(t, r, col), value) == 0) return r;
+    return -1;
+}
+
+const char *table_cell(const struct table *t, int row, int col)
+{
+    return t->cells[row * t->ncols + col];
+}
+
+int table_double(const struct table *t, int row, int col, double *out, struct hs_error *err)
+{
+    const char *s = table_cell(t, row, col);
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (!s[0]) return hs_fail(err, HS_EINPUT, t->path, t->line[row], t->cols[col], "empty cell (expected a number)");
+    if (*end || errno == ERANGE || !isfinite(v))
+        return hs_fail(err, HS_EINPUT, t->path, t->line[row], t->cols[col], "'%s' is not a finite number", s);
+    *out = v;
+    return HS_OK;
+}
+
+int table_double_or(const struct table *t, int row, int col, double dflt, double *out,
+                    struct hs_error *err)
+{
+    if (!table_cell(t, row, col)[0]) { *out = dflt; return HS_OK; }
+    return table_double(t, row, col, out, err);
+}

@@ -1,0 +1,37 @@
+/* table.h: tab-separated data tables (muscles/, scenes/hand/).
+ *
+ * Format: UTF-8 text; lines starting with '#' are comments (sources, reasoning); blank lines
+ * are skipped; the first other line is the header of column names (units in the names:
+ * length_cm, F0_N); every following line is a row with exactly as many tab-separated cells.
+ * An empty cell is allowed and reads as "missing". A NUL byte, a row with the wrong number of
+ * cells, a duplicate column or a missing file is an input error naming file, line and column. */
+#ifndef HANDSIM_TABLE_H
+#define HANDSIM_TABLE_H
+
+#include "error.h"
+
+struct table {
+    char path[512];
+    int ncols;
+    char **cols;         /* [ncols] column names */
+    int nrows;
+    char **cells;        /* [nrows * ncols], row-major; "" when the cell is empty */
+    int *line;           /* [nrows] 1-based line number of each row in the file */
+};
+
+/* Load a table. Returns HS_OK and *out, or an error status with err filled; *out is NULL then. */
+int table_load(const char *path, struct table **out, struct hs_error *err);
+void table_free(struct table *t);   /* accepts NULL */
+
+/* Column index by name; -1 and an error naming the file when absent. */
+int table_col(const struct table *t, const char *name, struct hs_error *err);
+/* Row index whose cell in column col equals value; -1 (no error filled) when none. */
+int table_find(const struct table *t, int col, const char *value);
+const char *table_cell(const struct table *t, int row, int col);
+/* Parse a cell as a finite double. Empty or malformed cells are errors (file:line: column: ...). */
+int table_double(const struct table *t, int row, int col, double *out, struct hs_error *err);
+/* Same, with a default for an empty cell. */
+int table_double_or(const struct table *t, int row, int col, double dflt, double *out,
+                    struct hs_error *err);
+
+#endif

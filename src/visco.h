@@ -1,0 +1,26 @@
+/* visco.h: the rate term shared by the viscoelastic pad law and the passive joint moment.
+ *
+ * Both laws (MODEL.md, "Passive joint moments" and "Finger pads") have the form
+ *     F(x, v) = (F_l(x) + F_u(x))/2 + (F_l(x) - F_u(x))/2 * g(v),   g(v) = sgn(v) |v / v_unit|^r
+ * where v_unit is the rate unit of the source's fit (1 cm/s for the pads, whose fits use cm and s).
+ *
+ * g has an infinite slope at v = 0. Integrated as printed it chatters: the force jumps by
+ * F_l - F_u each time the rate changes sign. We keep g exactly as printed for |v| >= v_lin
+ * and replace it below v_lin by the straight line through the origin that meets it there,
+ *     g(v) = (v / v_lin) * (v_lin / v_unit)^r        for |v| < v_lin,
+ * so that g is continuous, odd, monotone, and has the finite slope (v_lin/v_unit)^r / v_lin at
+ * rest. At rest the law gives the mean of its two branches, which is what the static solver
+ * uses. v_lin is a numerical choice documented in the data file of each law. */
+#ifndef HANDSIM_VISCO_H
+#define HANDSIM_VISCO_H
+
+struct visco_rate {
+    double r;           /* exponent, dimensionless (0.1 for the pads) */
+    double v_unit;      /* rate unit of the fit, in the caller's SI unit (m/s or rad/s) */
+    double v_lin;       /* below this |rate| g is linear, same unit as v_unit; > 0 */
+};
+
+/* g(v) as above; *dg_dv (may be NULL) receives its slope, per unit of v. */
+double visco_g(const struct visco_rate *p, double v, double *dg_dv);
+
+#endif
