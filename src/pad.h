@@ -11,6 +11,8 @@
 #ifndef HANDSIM_PAD_H
 #define HANDSIM_PAD_H
 
+#include "error.h"
+#include "hand.h"
 #include "visco.h"
 
 struct pad_params {
@@ -34,5 +36,28 @@ double pad_step(double v, double v0, double h0, double v1, double h1);
  * of the pad relative to the object, already projected on the contact plane). */
 void pad_friction(double mu, double normal_N, double v_threshold_m_per_s, const double v_t[3],
                   double force_out[3]);
+
+/* ---- Loaders (src/pad_load.c): data files -> SI parameters, converted here and only here. ---- */
+
+/* Read a pad table (scenes/hand/pads.tsv: pad, a_l_N, b_l_per_cm, a_u_N, b_u_per_cm, r,
+ * v_lin_cm_s, d_max_cm) into out[] in the order of enum hs_pad. Every pad exactly once;
+ * positive finite coefficients; 0 < r <= 1; f_l >= f_u over 0..d_max (dissipation). Returns
+ * HS_OK, or an input error naming file:line and column. */
+int pad_load(const char *path, struct pad_params out[6], struct hs_error *err);
+
+/* Same, and also the depth range d_max of each pad's fit (m) when d_max_m is not NULL: a
+ * penetration beyond it is outside the data the fit came from. */
+int pad_load_range(const char *path, struct pad_params out[PAD_COUNT], double d_max_m[PAD_COUNT],
+                   struct hs_error *err);
+
+/* Friction constants (scenes/hand/friction.tsv), SI. */
+struct friction_params {
+    double mu_pad;               /* pad on object, dimensionless */
+    double mu_table;             /* free object on the table, dimensionless */
+    double v_threshold_m_per_s;  /* STEP ramp width of the smoothed Coulomb law */
+};
+
+/* Read the one-row friction table (mu_pad, v_th_cm_s, mu_table). Errors as pad_load. */
+int friction_load(const char *path, struct friction_params *out, struct hs_error *err);
 
 #endif

@@ -1,0 +1,58 @@
+/* pad.c: finger-pad normal force and smoothed Coulomb friction (see pad.h).
+ *
+ * Normal force, seed paper Table 4 and MODEL.md "Finger pads":
+ *   F_n = f1(d) + f2(d) g(dd/dt),  f1 = (f_l + f_u)/2,  f2 = (f_l - f_u)/2,
+ *   f_l = a_l exp(b_l d),  f_u = a_u exp(b_u d).
+ * The paper fits in cm and cm/s. The parameters arrive in SI (pad_load converts them once:
+ * b per m = 100 x b per cm, v_unit = 0.01 m/s), so d and dd/dt are used here in m and m/s as
+ * they come, and a_l exp(b_l d) is the same number in either unit system.
+ *
+ * Friction, MODEL.md: |F_t| = mu F_n STEP(|v_t|; 0, 0, v_th, 1), the ADAMS STEP cubic
+ * h0 + (h1 - h0) x^2 (3 - 2x). Near rest |F_t| ~ 3 mu F_n |v_t|^2 / v_th^2, so F_t (a vector
+ * along -v_t of that magnitude) vanishes like |v_t| and is continuous at v_t = 0. */
+#include "pad.h"
+#include <math.h>
+
+struct pad_eval pad_force(const struct pad_params *p, double depth_m, double rate_m_per_s)
+{
+    struct pad_eval e = {0.0, 0.0, 0.0};
+    /* "<=" rather than "!(>)": a NaN depth must propagate as NaN so the run's finiteness
+     * check catches it, instead of being silently read as "no contact". */
+    if (depth_m <= 0.0) return e;
+    double f_l = p->a_l_N * exp(p->b_l_per_m * depth_m);
+    double f_u = p->a_u_N * exp(p->b_u_per_m * depth_m);
+    double dg_drate;
+    double g = visco_g(&p->rate, rate_m_per_s, &dg_drate);
+    double f1 = 0.5 * (f_l + f_u), f2 = 0.5 * (f_l - f_u);
+    double force = f1 + f2 * g;
+    /* Fast withdrawal (g < -f1/f2) would make the printed law pull: a pad cannot stick to the
+     * object, so the force is clipped at zero, with zero slopes there. */
+    if (force <= 0.0) return e;
+    double df1 = 0.5 * (p->b_l_per_m * f_l + p->b_u_per_m * f_u);
+    double df2 = 0.5 * (p->b_l_per_m * f_l - p->b_u_per_m * f_u);
+    e.force_N = force;
+    e.dF_dd_N_per_m = df1 + df2 * g;
+    e.dF_drate_N_s_per_m = f2 * dg_drate;
+    return e;
+}
+
+double pad_step(double v, double v0, double h0, double v1, double h1)
+{
+    /* A zero-width interval is the hard step it approximates: h0 below v0, h1 from v0 on. */
+    if (!(v1 > v0)) return v < v0 ? h0 : h1;
+    double x = (v - v0) / (v1 - v0);
+    if (x <= 0.0) return h0;
+    if (x >= 1.0) return h1;
+    return h0 + (h1 - h0) * x * x * (3.0 - 2.0 * x);
+}
+
+void pad_friction(double mu, double normal_N, double v_threshold_m_per_s, const double v_t[3],
+                  double force_out[3])
+{
+    double speed = sqrt(v_t[0] * v_t[0] + v_t[1] * v_t[1] + v_t[2] * v_t[2]);
+    force_out[0] = force_out[1] = force_out[2] = 0.0;
+    /* At rest the direction is undefined and the magnitude is zero: no force. */
+    if (speed == 0.0 || normal_N <= 0.0) return;
+    double mag = mu * normal_N * pad_step(speed, 0.0, 0.0, v_threshold_m_per_s, 1.0);
+    for (int i = 0; i < 3; i++) force_out[i] = -mag * v_t[i] / speed;
+}
