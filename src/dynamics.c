@@ -1,0 +1,360 @@
+/* dynamics.c: the ODE world (see dynamics.h for the scheme). */
+#include "dynamics.h"
+#include "kin.h"
+#include <ode/ode.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Moments whose implicit slope is below this (N m s/rad) are applied as plain torques: a motor
+ * row with cfm = 1/K would then only add a nearly free row to the solve. */
+#define K_MIN_NM_S_PER_RAD 1e-7
+/* Bound on a motor row's force: far above any moment the hand produces (~10 N m), so the row is
+ * never saturated, yet finite as ODE requires. */
+#define ROW_FMAX_NM 1e3
+
+struct dyn {
+    const struct hand_model *m;
+    dWorldID world;
+    dBodyID body[SEG_COUNT];
+    dJointID joint[JOINT_COUNT];
+    dJointID amotor[JOINT_COUNT];
+    dJointFeedback amotor_fb[JOINT_COUNT];
+    dJointGroupID contacts;
+    dJointFeedback feedback[DYN_MAX_CONTACTS];
+    dJointID contact_joint[DYN_MAX_CONTACTS];
+    /* free object */
+    dBodyID object;
+    dJointID table_lin, table_ang;   /* rigid table rows: no z motion, no tilt */
+    dJointID table_fric, table_yaw;  /* table friction rows */
+    struct dyn_object obj;
+};
+
+static int ode_users;                /* ODE's own library state is global; init once per process */
+
+static void to_ode_R(const double R[9], dMatrix3 out)
+{
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) out[4 * i + j] = R[3 * i + j];
+        out[4 * i + 3] = 0;
+    }
+}
+
+static void place_bodies(struct dyn *d, const double q[DOF_COUNT], const double qd[DOF_COUNT])
+{
+    struct hand_pose p;
+    kin_forward(d->m, q, &p);
+    for (int s = 0; s < SEG_COUNT; s++) {
+        double com[3], v[3], w[3] = {0, 0, 0};
+        dMatrix3 R;
+        kin_com(d->m, &p, (enum hs_segment)s, com);
+        kin_point_velocity(&p, (enum hs_segment)s, com, qd, v);
+        for (int k = 0; k < DOF_COUNT; k++)
+            if (kin_dof_moves((enum hs_dof)k, (enum hs_segment)s))
+                for (int i = 0; i < 3; i++) w[i] += qd[k] * p.axis[k][i];
+        to_ode_R(p.seg[s].R, R);
+        dBodySetPosition(d->body[s], com[0], com[1], com[2]);
+        dBodySetRotation(d->body[s], R);
+        dBodySetLinearVel(d->body[s], v[0], v[1], v[2]);
+        dBodySetAngularVel(d->body[s], w[0], w[1], w[2]);
+    }
+}
+
+static dBodyID parent_body(const struct dyn *d, enum hs_joint j)
+{
+    return (j == JOINT_CMC || j == JOINT_MCP) ? 0 : d->body[hs_joint_segment(j) - 1];
+}
+
+/* Hard stops, or a lock at the fused angle. ODE treats lo == hi as a bilateral lock. */
+static void set_stops(struct dyn *d, enum hs_joint j)
+{
+    static const int lo_param[2] = {dParamLoStop, dParamLoStop2};
+    static const int hi_param[2] = {dParamHiStop, dParamHiStop2};
+    const struct hand_model *m = d->m;
+    for (int k = 0; k < DOF_COUNT; k++) {
+        if (hs_dof_joint((enum hs_dof)k) != j) continue;
+        double lo = m->stop_min_rad[k], hi = m->stop_max_rad[k];
+        if (m->fused[k]) lo = hi = m->fused_rad[k];
+        if (j == JOINT_CMC || j == JOINT_MCP) {
+            /* universal: ODE axis 1 (on the segment) is adduction, axis 2 (on the palm) flexion */
+            int ax = (k == DOF_CMC_ADD || k == DOF_MCP_ADD) ? 0 : 1;
+            dJointSetUniversalParam(d->joint[j], hi_param[ax], dInfinity);
+            dJointSetUniversalParam(d->joint[j], lo_param[ax], lo);
+            dJointSetUniversalParam(d->joint[j], hi_param[ax], hi);
+        } else {
+            dJointSetHingeParam(d->joint[j], dParamHiStop, dInfinity);
+            dJointSetHingeParam(d->joint[j], dParamLoStop, lo);
+            dJointSetHingeParam(d->joint[j], dParamHiStop, hi);
+        }
+    }
+}
+
+struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *object,
+                       struct hs_error *err)
+{
+    if (ode_users++ == 0) dInitODE2(0);
+    if (!dCheckConfiguration("ODE_double_precision")) {
+        hs_fail(err, HS_EINTERNAL, "", 0, "", "the ODE library is not built in double precision "
+                "(install Debian's libode-dev, which is)");
+        if (--ode_users == 0) dCloseODE();
+        return NULL;
+    }
+    struct dyn *d = calloc(1, sizeof *d);
+    if (!d) { hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory"); return NULL; }
+    d->m = m;
+    d->world = dWorldCreate();
+    dWorldSetGravity(d->world, m->gravity_m_per_s2[0], m->gravity_m_per_s2[1], m->gravity_m_per_s2[2]);
+    dWorldSetContactSurfaceLayer(d->world, 0);
+    dWorldSetAutoDisableFlag(d->world, 0);
+    d->contacts = dJointGroupCreate(0);
+    for (int s = 0; s < SEG_COUNT; s++) {
+        dMass mass;
+        d->body[s] = dBodyCreate(d->world);
+        /* solid cylinder along the body's x axis (ODE direction 1) */
+        dMassSetCylinderTotal(&mass, m->seg[s].mass_kg, 1, m->seg[s].radius_m, m->seg[s].length_m);
+        dBodySetMass(d->body[s], &mass);
+        dBodySetGyroscopicMode(d->body[s], 1);
+    }
+    double zero[DOF_COUNT] = {0};
+    place_bodies(d, zero, zero);
+    struct hand_pose p;
+    kin_forward(m, zero, &p);
+    for (int j = 0; j < JOINT_COUNT; j++) {
+        enum hs_segment s = hs_joint_segment((enum hs_joint)j);
+        const double *c = p.seg[s].origin_m;
+        dBodyID parent = parent_body(d, (enum hs_joint)j);
+        if (j == JOINT_CMC || j == JOINT_MCP) {
+            int qf = j == JOINT_CMC ? DOF_CMC_FLEX : DOF_MCP_FLEX;
+            d->joint[j] = dJointCreateUniversal(d->world, 0);
+            dJointAttach(d->joint[j], d->body[s], parent);
+            dJointSetUniversalAnchor(d->joint[j], c[0], c[1], c[2]);
+            /* axis 2 first: ODE's default axis 1 is +X, axis 2 is +Y, and setting axis 1 to +Y first
+             * would momentarily make the two parallel */
+            dJointSetUniversalAxis2(d->joint[j], p.axis[qf][0], p.axis[qf][1], p.axis[qf][2]);
+            dJointSetUniversalAxis1(d->joint[j], p.axis[qf + 1][0], p.axis[qf + 1][1], p.axis[qf + 1][2]);
+            d->amotor[j] = dJointCreateAMotor(d->world, 0);
+            dJointAttach(d->amotor[j], d->body[s], parent);
+            dJointSetAMotorMode(d->amotor[j], dAMotorUser);
+            dJointSetAMotorNumAxes(d->amotor[j], 2);
+            dJointSetAMotorAxis(d->amotor[j], 0, 0, p.axis[qf][0], p.axis[qf][1], p.axis[qf][2]);
+            dJointSetAMotorAxis(d->amotor[j], 1, 1, p.axis[qf + 1][0], p.axis[qf + 1][1], p.axis[qf + 1][2]);
+        } else {
+            int q = j == JOINT_MP ? DOF_MP_FLEX : j == JOINT_IP ? DOF_IP_FLEX : j == JOINT_PIP ? DOF_PIP_FLEX : DOF_DIP_FLEX;
+            d->joint[j] = dJointCreateHinge(d->world, 0);
+            dJointAttach(d->joint[j], d->body[s], parent);
+            dJointSetHingeAnchor(d->joint[j], c[0], c[1], c[2]);
+            dJointSetHingeAxis(d->joint[j], p.axis[q][0], p.axis[q][1], p.axis[q][2]);
+            d->amotor[j] = dJointCreateAMotor(d->world, 0);
+            dJointAttach(d->amotor[j], d->body[s], parent);
+            dJointSetAMotorMode(d->amotor[j], dAMotorUser);
+            dJointSetAMotorNumAxes(d->amotor[j], 1);
+            dJointSetAMotorAxis(d->amotor[j], 0, 1, p.axis[q][0], p.axis[q][1], p.axis[q][2]);
+        }
+        dJointSetFeedback(d->amotor[j], &d->amotor_fb[j]);
+        set_stops(d, (enum hs_joint)j);
+    }
+    if (object && object->kind == DYN_OBJECT_FREE_CYLINDER) {
+        dMass mass;
+        d->obj = *object;
+        d->object = dBodyCreate(d->world);
+        dMassSetCylinderTotal(&mass, object->mass_kg, 3, object->radius_m, object->length_m);
+        dBodySetMass(d->object, &mass);
+        dBodySetPosition(d->object, object->centre_m[0], object->centre_m[1], object->centre_m[2]);
+        /* The table carries the cylinder's weight and keeps it upright: no vertical motion, no tilt. */
+        d->table_lin = dJointCreateLMotor(d->world, 0);
+        dJointAttach(d->table_lin, d->object, 0);
+        dJointSetLMotorNumAxes(d->table_lin, 1);
+        dJointSetLMotorAxis(d->table_lin, 0, 0, 0, 0, 1);
+        dJointSetLMotorParam(d->table_lin, dParamFMax, dInfinity);
+        d->table_ang = dJointCreateAMotor(d->world, 0);
+        dJointAttach(d->table_ang, d->object, 0);
+        dJointSetAMotorNumAxes(d->table_ang, 2);
+        dJointSetAMotorAxis(d->table_ang, 0, 0, 1, 0, 0);
+        dJointSetAMotorAxis(d->table_ang, 1, 0, 0, 1, 0);
+        dJointSetAMotorParam(d->table_ang, dParamFMax, dInfinity);
+        dJointSetAMotorParam(d->table_ang, dParamFMax2, dInfinity);
+        /* Table friction on the base: sliding (x, y) bounded by mu m g, spin by the torque of a uniform
+         * pressure disc, (2/3) mu m g R; both ramped over the threshold velocity like the pads. */
+        double N = object->mass_kg * HS_G_M_PER_S2, fmax = object->table_mu * N;
+        double tmax = 2.0 / 3.0 * fmax * object->radius_m;
+        d->table_fric = dJointCreateLMotor(d->world, 0);
+        dJointAttach(d->table_fric, d->object, 0);
+        dJointSetLMotorNumAxes(d->table_fric, 2);
+        dJointSetLMotorAxis(d->table_fric, 0, 0, 1, 0, 0);
+        dJointSetLMotorAxis(d->table_fric, 1, 0, 0, 1, 0);
+        dJointSetLMotorParam(d->table_fric, dParamFMax, fmax);
+        dJointSetLMotorParam(d->table_fric, dParamFMax2, fmax);
+        if (fmax > 0) {
+            dJointSetLMotorParam(d->table_fric, dParamCFM, object->table_v_threshold_m_per_s / fmax);
+            dJointSetLMotorParam(d->table_fric, dParamCFM2, object->table_v_threshold_m_per_s / fmax);
+        }
+        d->table_yaw = dJointCreateAMotor(d->world, 0);
+        dJointAttach(d->table_yaw, d->object, 0);
+        dJointSetAMotorNumAxes(d->table_yaw, 1);
+        dJointSetAMotorAxis(d->table_yaw, 0, 0, 0, 0, 1);
+        dJointSetAMotorParam(d->table_yaw, dParamFMax, tmax);
+        if (tmax > 0)
+            dJointSetAMotorParam(d->table_yaw, dParamCFM,
+                                 object->table_v_threshold_m_per_s / object->radius_m / tmax);
+    }
+    return d;
+}
+
+void dyn_destroy(struct dyn *d)
+{
+    if (!d) return;
+    dJointGroupDestroy(d->contacts);
+    dWorldDestroy(d->world);   /* destroys bodies and joints */
+    free(d);
+    if (--ode_users == 0) dCloseODE();
+}
+
+void dyn_set_posture(struct dyn *d, const double q[DOF_COUNT], const double qd[DOF_COUNT])
+{
+    place_bodies(d, q, qd);
+}
+
+void dyn_get_coords(const struct dyn *d, double q[DOF_COUNT], double qd[DOF_COUNT])
+{
+    for (int j = 0; j < JOINT_COUNT; j++) {
+        dJointID jt = d->joint[j];
+        if (j == JOINT_CMC || j == JOINT_MCP) {
+            int qf = j == JOINT_CMC ? DOF_CMC_FLEX : DOF_MCP_FLEX;
+            q[qf] = dJointGetUniversalAngle2(jt);
+            q[qf + 1] = dJointGetUniversalAngle1(jt);
+            if (qd) {
+                qd[qf] = dJointGetUniversalAngle2Rate(jt);
+                qd[qf + 1] = dJointGetUniversalAngle1Rate(jt);
+            }
+        } else {
+            int k = j == JOINT_MP ? DOF_MP_FLEX : j == JOINT_IP ? DOF_IP_FLEX : j == JOINT_PIP ? DOF_PIP_FLEX : DOF_DIP_FLEX;
+            q[k] = dJointGetHingeAngle(jt);
+            if (qd) qd[k] = dJointGetHingeAngleRate(jt);
+        }
+    }
+}
+
+void dyn_segment_pose(const struct dyn *d, enum hs_segment s, double origin[3], double R[9])
+{
+    const dReal *pos = dBodyGetPosition(d->body[s]);
+    const dReal *r = dBodyGetRotation(d->body[s]);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) R[3 * i + j] = r[4 * i + j];
+    double half = 0.5 * d->m->seg[s].length_m;
+    for (int i = 0; i < 3; i++) origin[i] = pos[i] - half * R[3 * i];
+}
+
+void dyn_object_state(const struct dyn *d, double c[3], double *yaw, double v[3], double w[3])
+{
+    if (!d->object) {
+        for (int i = 0; i < 3; i++) c[i] = v[i] = w[i] = 0;
+        if (yaw) *yaw = 0;
+        return;
+    }
+    const dReal *p = dBodyGetPosition(d->object), *lv = dBodyGetLinearVel(d->object),
+                *av = dBodyGetAngularVel(d->object), *R = dBodyGetRotation(d->object);
+    for (int i = 0; i < 3; i++) {
+        c[i] = p[i];
+        v[i] = lv[i];
+        w[i] = av[i];
+    }
+    if (yaw) *yaw = atan2(R[4], R[0]);
+}
+
+static void set_row(dJointID am, int axis, double Q0, double K)
+{
+    static const int vel[3] = {dParamVel, dParamVel2, dParamVel3};
+    static const int fmax[3] = {dParamFMax, dParamFMax2, dParamFMax3};
+    static const int cfm[3] = {dParamCFM, dParamCFM2, dParamCFM3};
+    if (K < K_MIN_NM_S_PER_RAD) {
+        dJointSetAMotorParam(am, fmax[axis], 0);
+        return;
+    }
+    dJointSetAMotorParam(am, cfm[axis], 1.0 / K);
+    dJointSetAMotorParam(am, vel[axis], Q0 / K);
+    dJointSetAMotorParam(am, fmax[axis], ROW_FMAX_NM);
+}
+
+void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_outputs *out)
+{
+    double explicit_Q[DOF_COUNT] = {0};
+    for (int j = 0; j < JOINT_COUNT; j++) {
+        if (j == JOINT_CMC || j == JOINT_MCP) {
+            int qf = j == JOINT_CMC ? DOF_CMC_FLEX : DOF_MCP_FLEX;
+            for (int a = 0; a < 2; a++) {
+                int k = qf + a;
+                double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
+                set_row(d->amotor[j], a, in->Q0_Nm[k], K);
+                if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
+            }
+            dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
+        } else {
+            int k = j == JOINT_MP ? DOF_MP_FLEX : j == JOINT_IP ? DOF_IP_FLEX : j == JOINT_PIP ? DOF_PIP_FLEX : DOF_DIP_FLEX;
+            double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
+            set_row(d->amotor[j], 0, in->Q0_Nm[k], K);
+            if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
+            dJointAddHingeTorque(d->joint[j], explicit_Q[k]);
+        }
+    }
+    int nc = in->ncontacts < DYN_MAX_CONTACTS ? in->ncontacts : DYN_MAX_CONTACTS;
+    for (int c = 0; c < nc; c++) {
+        const struct dyn_contact *ct = &in->contact[c];
+        dContact con;
+        memset(&con, 0, sizeof con);
+        con.surface.mode = dContactSoftERP | dContactSoftCFM | dContactSlip1 | dContactSlip2;
+        con.surface.soft_erp = 1.0;
+        con.surface.soft_cfm = 1.0 / ct->k_N_s_per_m;
+        con.surface.mu = ct->friction_max_N;
+        con.surface.slip1 = con.surface.slip2 = ct->friction_slip;
+        for (int i = 0; i < 3; i++) {
+            con.geom.pos[i] = ct->point_m[i];
+            con.geom.normal[i] = ct->normal[i];
+        }
+        /* ODE's normal row: separation rate v_new = erp depth / dt - cfm lambda. With erp = 1 and
+         * depth = F0 dt / k this is lambda = F0 - k v_new = F0 + k (penetration rate). */
+        con.geom.depth = ct->F0_N > 0 ? ct->F0_N * dt / ct->k_N_s_per_m : 0;
+        dJointID cj = dJointCreateContact(d->world, d->contacts, &con);
+        dJointAttach(cj, d->body[ct->seg], ct->on_object ? d->object : 0);
+        dJointSetFeedback(cj, &d->feedback[c]);
+        d->contact_joint[c] = cj;
+    }
+    memset(d->amotor_fb, 0, sizeof d->amotor_fb);   /* a row-less motor leaves its feedback untouched */
+    dWorldStep(d->world, dt);
+    if (out) {
+        memset(out, 0, sizeof *out);
+        for (int c = 0; c < nc; c++)
+            for (int i = 0; i < 3; i++) out->contact_force_N[c][i] = d->feedback[c].f1[i];
+        /* the row torque on the distal body, projected on each DoF's axis (axes of one joint are
+         * orthogonal), plus whatever went in as a plain torque */
+        for (int k = 0; k < DOF_COUNT; k++) {
+            enum hs_joint j = hs_dof_joint((enum hs_dof)k);
+            int a = (k == DOF_CMC_ADD || k == DOF_MCP_ADD) ? 1 : 0;
+            dVector3 ax;
+            dJointGetAMotorAxis(d->amotor[j], a, ax);
+            const dReal *t = d->amotor_fb[j].t1;
+            out->joint_moment_Nm[k] = explicit_Q[k] + t[0] * ax[0] + t[1] * ax[1] + t[2] * ax[2];
+        }
+    }
+    dJointGroupEmpty(d->contacts);
+}
+
+double dyn_energy(const struct dyn *d)
+{
+    double E = 0;
+    for (int s = 0; s < SEG_COUNT; s++) {
+        dMass mass;
+        dBodyGetMass(d->body[s], &mass);
+        const dReal *v = dBodyGetLinearVel(d->body[s]), *w = dBodyGetAngularVel(d->body[s]);
+        const dReal *R = dBodyGetRotation(d->body[s]), *p = dBodyGetPosition(d->body[s]);
+        /* angular velocity in the body frame: w_b = R^T w */
+        double wb[3];
+        for (int i = 0; i < 3; i++) wb[i] = R[i] * w[0] + R[4 + i] * w[1] + R[8 + i] * w[2];
+        double rot = 0;
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) rot += wb[i] * mass.I[4 * i + j] * wb[j];
+        E += 0.5 * mass.mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 0.5 * rot;
+        E -= mass.mass * (d->m->gravity_m_per_s2[0] * p[0] + d->m->gravity_m_per_s2[1] * p[1] +
+                          d->m->gravity_m_per_s2[2] * p[2]);
+    }
+    return E;
+}

@@ -1,0 +1,47 @@
+/* kin.h: forward kinematics of the two chains, pure (no ODE). Used by statics, geometric
+ * muscles, contact geometry, rendering and to place the ODE bodies in kinematic mode.
+ *
+ * Each digit: proximal segment R_0 = B Rz(q_flex) Ry(q_add) (universal joint: flexion about the
+ * palm-fixed axis B e_z, then adduction about the segment's own y axis); each further segment
+ * R_k = R_{k-1} Rz(q_k) (hinge about the local flexion axis z). Segment k's origin is its
+ * proximal joint centre, o_k = o_{k-1} + L_{k-1} R_{k-1} e_x; the distal tip is o_2 + L_2 R_2 e_x.
+ * Rz(q) carries x toward y (flexion toward the pad); Ry(q) carries x toward -z (adduction). */
+#ifndef HANDSIM_KIN_H
+#define HANDSIM_KIN_H
+
+#include "hand.h"
+#include "model.h"
+
+struct seg_pose {
+    double origin_m[3];          /* proximal joint centre, palm frame */
+    double R[9];                 /* row-major; column j = local axis j (x long, y pad, z flexion) */
+};
+
+struct hand_pose {
+    struct seg_pose seg[SEG_COUNT];
+    double tip_m[DIGIT_COUNT][3];        /* distal end of each distal phalanx's axis */
+    double axis[DOF_COUNT][3];           /* unit rotation axis of each DoF (positive = +angle) */
+    double centre_m[DOF_COUNT][3];       /* a point on that axis (the joint centre) */
+};
+
+void kin_forward(const struct hand_model *m, const double q_rad[DOF_COUNT], struct hand_pose *out);
+
+/* Point given in segment-local coordinates -> palm frame. seg = -1 means the palm frame itself. */
+void kin_point(const struct hand_pose *p, int seg, const double local_m[3], double world_m[3]);
+/* Centre of mass of a segment (the middle of its axis). */
+void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segment s, double out_m[3]);
+
+/* Does DoF d move segment s? (same digit, and d's joint is proximal to or at s) */
+int kin_dof_moves(enum hs_dof d, enum hs_segment s);
+
+/* Generalised force of a force F (N) applied at world point x (m) on segment s:
+ * Q[d] += axis_d . ((x - c_d) x F) for every DoF that moves s. */
+void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x_m[3],
+                          const double F_N[3], double Q_Nm[DOF_COUNT]);
+
+/* Velocity of a world point x on segment s for joint velocities qd: sum over DoFs that move s of
+ * qd_d axis_d x (x - c_d). */
+void kin_point_velocity(const struct hand_pose *p, enum hs_segment s, const double x_m[3],
+                        const double qd[DOF_COUNT], double v_out[3]);
+
+#endif

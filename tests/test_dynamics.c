@@ -1,0 +1,244 @@
+/* test_dynamics.c: the hand as an ODE multibody (issue 2): masses and inertias, fingertip
+ * positions by hand calculation, set-then-read of every DoF, the sign convention at every DoF,
+ * a pendulum period, energy conservation of an undamped swing, and the joint stops. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include "dynamics.h"
+#include "kin.h"
+#include "model.h"
+#include <math.h>
+#include <string.h>
+
+static struct hand_model M;
+
+static int setup(void **state)
+{
+    (void)state;
+    struct hs_error err = {0};
+    int rc = model_load_geometry(&M, ".", 0.19, 0.09, &err);
+    if (rc) print_error("%s:%d: %s: %s\n", err.file, err.line, err.key, err.msg);
+    return rc;
+}
+
+static void test_masses_inertias(void **state)
+{
+    (void)state;
+    /* index distal phalanx: L = 0.097 * 19 cm, d = 0.1755 * 9 cm, rho = 1.1 g/cm^3 */
+    double L = 0.097 * 19, r = 0.5 * 0.1755 * 9;           /* cm */
+    double m_g = 1.1 * HS_PI * r * r * L;                   /* g */
+    assert_float_equal(M.seg[SEG_INDEX_DP].mass_kg, m_g / 1000, 1e-9);
+    assert_float_equal(M.seg[SEG_INDEX_DP].mass_kg, 0.003972, 2e-6);   /* 3.972 g by hand */
+    double Ia = 0.5 * m_g * r * r * 1e-7;                  /* g cm^2 -> kg m^2 */
+    double It = m_g * (3 * r * r + L * L) / 12 * 1e-7;
+    assert_float_equal(M.seg[SEG_INDEX_DP].inertia_axial_kg_m2, Ia, 1e-12);
+    assert_float_equal(M.seg[SEG_INDEX_DP].inertia_trans_kg_m2, It, 1e-12);
+    /* every segment: m = rho pi r^2 L */
+    for (int s = 0; s < SEG_COUNT; s++) {
+        const struct segment_geom *g = &M.seg[s];
+        assert_float_equal(g->mass_kg, 1100 * HS_PI * g->radius_m * g->radius_m * g->length_m, 1e-12);
+    }
+}
+
+static void expect_vec(const double a[3], double x, double y, double z, double tol)
+{
+    assert_float_equal(a[0], x, tol);
+    assert_float_equal(a[1], y, tol);
+    assert_float_equal(a[2], z, tol);
+}
+
+static void test_fingertips(void **state)
+{
+    (void)state;
+    double q[DOF_COUNT] = {0};
+    struct hand_pose p;
+    const double L = (0.265 + 0.143 + 0.097) * 0.19, mcp[3] = {0.091, 0, 0.02};
+    /* straight: tip = MCP + L x */
+    kin_forward(&M, q, &p);
+    expect_vec(p.tip_m[DIGIT_INDEX], mcp[0] + L, 0, mcp[2], 1e-12);
+    /* MCP 30, PIP 45: tip = MCP + L1 (cos 30, sin 30) + (L2 + L3)(cos 75, sin 75) */
+    q[DOF_MCP_FLEX] = 30 * HS_DEG;
+    q[DOF_PIP_FLEX] = 45 * HS_DEG;
+    kin_forward(&M, q, &p);
+    double L1 = 0.265 * 0.19, L23 = (0.143 + 0.097) * 0.19;
+    expect_vec(p.tip_m[DIGIT_INDEX], mcp[0] + L1 * cos(30 * HS_DEG) + L23 * cos(75 * HS_DEG),
+               L1 * sin(30 * HS_DEG) + L23 * sin(75 * HS_DEG), mcp[2], 1e-12);
+    /* adduction 10 deg alone moves the straight finger toward -Z (ulnar) */
+    memset(q, 0, sizeof q);
+    q[DOF_MCP_ADD] = 10 * HS_DEG;
+    kin_forward(&M, q, &p);
+    expect_vec(p.tip_m[DIGIT_INDEX], mcp[0] + L * cos(10 * HS_DEG), 0, mcp[2] - L * sin(10 * HS_DEG), 1e-12);
+    /* thumb straight: tip = CMC + L e_long */
+    memset(q, 0, sizeof q);
+    kin_forward(&M, q, &p);
+    double Lt = (0.251 + 0.196 + 0.158) * 0.19;
+    expect_vec(p.tip_m[DIGIT_THUMB], 0.025 + Lt * 0.71985, 0.015 + Lt * 0.60402, 0.03 + Lt * 0.34202, 1e-5);
+}
+
+static void test_set_then_read(void **state)
+{
+    (void)state;
+    struct hs_error err = {0};
+    struct dyn *d = dyn_create(&M, NULL, &err);
+    assert_non_null(d);
+    const double qs[DOF_COUNT] = {20, -15, 30, 40, 50, 10, 60, 35};
+    double q[DOF_COUNT], qd[DOF_COUNT], rd[DOF_COUNT], r[DOF_COUNT];
+    for (int k = 0; k < DOF_COUNT; k++) { q[k] = qs[k] * HS_DEG; qd[k] = 0.1 * (k + 1); }
+    dyn_set_posture(d, q, qd);
+    dyn_get_coords(d, r, rd);
+    for (int k = 0; k < DOF_COUNT; k++) {
+        assert_float_equal(r[k], q[k], 1e-9);
+        assert_float_equal(rd[k], qd[k], 1e-9);
+    }
+    /* the ODE bodies sit where the kinematics put them */
+    struct hand_pose p;
+    kin_forward(&M, q, &p);
+    for (int s = 0; s < SEG_COUNT; s++) {
+        double o[3], R[9];
+        dyn_segment_pose(d, (enum hs_segment)s, o, R);
+        for (int i = 0; i < 3; i++) assert_float_equal(o[i], p.seg[s].origin_m[i], 1e-12);
+        for (int i = 0; i < 9; i++) assert_float_equal(R[i], p.seg[s].R[i], 1e-9);
+    }
+    dyn_destroy(d);
+}
+
+/* A positive generalised moment at DoF k, alone, gravity off, from rest at a mid posture,
+ * increases angle k (and it is the largest change). */
+static void test_sign_convention(void **state)
+{
+    (void)state;
+    struct hand_model m = M;
+    m.gravity_m_per_s2[2] = 0;
+    for (int k = 0; k < DOF_COUNT; k++) {
+        struct hs_error err = {0};
+        struct dyn *d = dyn_create(&m, NULL, &err);
+        double q[DOF_COUNT] = {0}, qd[DOF_COUNT] = {0}, r[DOF_COUNT];
+        for (int i = 0; i < DOF_COUNT; i++) q[i] = 0.5 * (m.rom_min_rad[i] + m.rom_max_rad[i]);
+        dyn_set_posture(d, q, qd);
+        struct dyn_inputs in;
+        memset(&in, 0, sizeof in);
+        in.Q0_Nm[k] = 1e-3;
+        for (int n = 0; n < 20; n++) dyn_step(d, &in, 1e-3, NULL);
+        dyn_get_coords(d, r, NULL);
+        assert_true(r[k] > q[k] + 1e-4);
+        /* the same with the moment handed to ODE as an implicit row (K > 0) */
+        dyn_set_posture(d, q, qd);
+        in.K_Nm_s_per_rad[k] = 1e-4;
+        for (int n = 0; n < 20; n++) dyn_step(d, &in, 1e-3, NULL);
+        dyn_get_coords(d, r, NULL);
+        assert_true(r[k] > q[k] + 1e-4);
+        dyn_destroy(d);
+    }
+}
+
+/* The index distal phalanx swinging about the DIP under gravity, everything else locked (fused).
+ * Gravity along -Z swings it in a plane containing Z only if the axis is horizontal: rotate the
+ * problem by making gravity lie in the flexion plane (along -Y). Small-angle period of a
+ * compound pendulum: T = 2 pi sqrt(I_pivot / (m g l)), l = L/2, I_pivot = I_trans + m l^2. */
+static void test_pendulum_period(void **state)
+{
+    (void)state;
+    struct hand_model m = M;
+    m.gravity_m_per_s2[1] = -9.80665;
+    m.gravity_m_per_s2[2] = 0;
+    for (int k = 0; k < DOF_COUNT; k++) if (k != DOF_DIP_FLEX) { m.fused[k] = 1; m.fused_rad[k] = 0; }
+    m.stop_min_rad[DOF_DIP_FLEX] = -170 * HS_DEG;
+    m.stop_max_rad[DOF_DIP_FLEX] = 170 * HS_DEG;
+    const struct segment_geom *g = &m.seg[SEG_INDEX_DP];
+    double l = 0.5 * g->length_m, Ip = g->inertia_trans_kg_m2 + g->mass_kg * l * l;
+    double T = 2 * HS_PI * sqrt(Ip / (g->mass_kg * 9.80665 * l));
+    struct hs_error err = {0};
+    struct dyn *d = dyn_create(&m, NULL, &err);
+    /* hanging straight down along -Y is DIP = -90 deg; start 3 deg off */
+    double q[DOF_COUNT] = {0}, qd[DOF_COUNT] = {0}, r[DOF_COUNT];
+    q[DOF_DIP_FLEX] = -87 * HS_DEG;
+    dyn_set_posture(d, q, qd);
+    struct dyn_inputs in;
+    memset(&in, 0, sizeof in);
+    const double dt = 1e-4;
+    double prev = q[DOF_DIP_FLEX] + 90 * HS_DEG, t = 0, crossings[3];
+    int nc = 0;
+    while (nc < 3 && t < 2) {
+        dyn_step(d, &in, dt, NULL);
+        t += dt;
+        dyn_get_coords(d, r, NULL);
+        double x = r[DOF_DIP_FLEX] + 90 * HS_DEG;
+        if (prev > 0 && x <= 0) crossings[nc++] = t - dt * x / (x - prev);   /* downward zero crossings */
+        else if (prev < 0 && x >= 0) {}
+        prev = x;
+    }
+    assert_int_equal(nc, 3);
+    double period = 0.5 * (crossings[2] - crossings[0]);
+    assert_float_equal(period, T, 0.01 * T);
+    dyn_destroy(d);
+}
+
+/* Undamped swing of the middle and distal phalanges (a double pendulum about PIP and DIP) under
+ * gravity for 2 s at the default step (1 ms): total mechanical energy drifts by less than 1% of the
+ * potential energy the swing exchanges. */
+static void test_energy_drift(void **state)
+{
+    (void)state;
+    struct hand_model m = M;
+    m.gravity_m_per_s2[1] = -9.80665;
+    m.gravity_m_per_s2[2] = 0;
+    for (int k = 0; k < DOF_PIP_FLEX; k++) { m.fused[k] = 1; m.fused_rad[k] = 0; }
+    for (int k = DOF_PIP_FLEX; k < DOF_COUNT; k++) { m.stop_min_rad[k] = -170 * HS_DEG; m.stop_max_rad[k] = 170 * HS_DEG; }
+    struct hs_error err = {0};
+    struct dyn *d = dyn_create(&m, NULL, &err);
+    double q[DOF_COUNT] = {0}, qd[DOF_COUNT] = {0};
+    q[DOF_PIP_FLEX] = -60 * HS_DEG;   /* hanging is -90: a 30 deg swing */
+    q[DOF_DIP_FLEX] = 10 * HS_DEG;
+    dyn_set_posture(d, q, qd);
+    double E0 = dyn_energy(d), Emax = 0, Emin = 0, first = 0, last = 0;
+    /* energy scale: potential energy exchanged by the swing, m g l_com (1 - cos 30 deg) */
+    double mass = m.seg[SEG_INDEX_MP].mass_kg + m.seg[SEG_INDEX_DP].mass_kg;
+    double scale = mass * 9.80665 * 0.02 * (1 - cos(30 * HS_DEG));
+    struct dyn_inputs in;
+    memset(&in, 0, sizeof in);
+    for (int n = 0; n < 2000; n++) {
+        dyn_step(d, &in, 1e-3, NULL);
+        double dE = dyn_energy(d) - E0;
+        if (dE > Emax) Emax = dE;
+        if (dE < Emin) Emin = dE;
+        if (n < 300) first += dE / 300;      /* means over the first and last 0.3 s (a few periods) */
+        if (n >= 1700) last += dE / 300;
+    }
+    print_message("energy: drift %.3g J, fluctuation %.3g J, scale %.3g J\n", last - first, Emax - Emin, scale);
+    /* drift is the secular change; semi-implicit Euler's bounded oscillation of O(h omega) ~ 2% is not */
+    assert_true(fabs(last - first) < 0.01 * scale);
+    assert_true(Emax - Emin < 0.05 * scale);
+    dyn_destroy(d);
+}
+
+/* A large constant flexion moment drives the PIP into its stop; the stop holds. */
+static void test_stops_hold(void **state)
+{
+    (void)state;
+    struct hs_error err = {0};
+    struct dyn *d = dyn_create(&M, NULL, &err);
+    double q[DOF_COUNT] = {0}, qd[DOF_COUNT] = {0}, r[DOF_COUNT];
+    dyn_set_posture(d, q, qd);
+    struct dyn_inputs in;
+    memset(&in, 0, sizeof in);
+    in.Q0_Nm[DOF_PIP_FLEX] = 0.5;
+    in.Q0_Nm[DOF_MCP_ADD] = -0.5;
+    for (int n = 0; n < 1000; n++) dyn_step(d, &in, 1e-3, NULL);
+    dyn_get_coords(d, r, NULL);
+    assert_float_equal(r[DOF_PIP_FLEX], M.stop_max_rad[DOF_PIP_FLEX], 1 * HS_DEG);
+    assert_float_equal(r[DOF_MCP_ADD], M.stop_min_rad[DOF_MCP_ADD], 1 * HS_DEG);
+    dyn_destroy(d);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_masses_inertias), cmocka_unit_test(test_fingertips),
+        cmocka_unit_test(test_set_then_read),   cmocka_unit_test(test_sign_convention),
+        cmocka_unit_test(test_pendulum_period), cmocka_unit_test(test_energy_drift),
+        cmocka_unit_test(test_stops_hold),
+    };
+    return cmocka_run_group_tests_name("dynamics", tests, setup, NULL);
+}
