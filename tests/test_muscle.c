@@ -1,0 +1,481 @@
+/* test_muscle.c: the muscle-tendon unit (src/muscle.c) against hand calculations, the implicit
+ * equation it solves, its limits, and the muscle data files (the muscles/ tables), including the sign of
+ * the geometric muscles' moments at the 0 posture (frames as fixed by the integrator, see
+ * muscles/geometric.tsv). Run from the repository root (make runs it there). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "hand.h"
+#include "muscle.h"
+#include "table.h"
+
+static void assert_close(double got, double want, double rel_tol, const char *what)
+{
+    double tol = rel_tol * fmax(fabs(want), 1e-300);
+    if (!(fabs(got - want) <= tol)) {
+        print_error("%s: got %.12g, want %.12g (rel tol %g)\n", what, got, want, rel_tol);
+        fail();
+    }
+}
+
+/* FDS, seed paper Table 2 (muscles/muscles.tsv) with L_ts of Gonzalez et al. 1997 (tendons.tsv),
+ * converted to SI by hand: b = 1.054 /(cm s) = 105.4 /(m s); C = 0.014 s/cm = 1.4 s/m; L_ts = 0.338 m. */
+static struct muscle_params fds(void)
+{
+    struct muscle_params p = {0};
+    p.F0_N = 72.0;
+    p.Fiso_N = 60.9;
+    p.a_per_s = 0.1;
+    p.b_per_m_s = 105.4;
+    p.C_s_per_m = 1.4;
+    p.firing_period_s = 0.080;
+    p.tendon_slack_m = 0.338;
+    p.tendon_strain = 0.033;
+    p.activation_tau_s = 0.033;
+    assert_int_equal(muscle_params_derive(&p), 0);
+    return p;
+}
+
+/* A unit with round numbers for quadratics solved by hand: Km 1000 N/m, Kt 4000 N/m, C 1 s/m. */
+static struct muscle_params round_unit(void)
+{
+    struct muscle_params p = {0};
+    p.Km_N_per_m = 1000.0;
+    p.Kt_N_per_m = 4000.0;
+    p.C_s_per_m = 1.0;
+    return p;
+}
+
+/* ---- derive ---- */
+
+static void test_derive_fds_by_hand(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    /* Km = 72 N * 105.4 /(m s) * 0.080 s = 607.104 N/m */
+    assert_close(p.Km_N_per_m, 607.104, 1e-12, "Km");
+    /* Kt = 72 / (0.033 * 0.338 m) = 72 / 0.011154 = 6455.0834 N/m */
+    assert_close(p.Kt_N_per_m, 6455.08337816, 1e-9, "Kt");
+    /* e0 = 60.9 (1/607.104 + 1/6455.0834) = 60.9 * 0.00180208 = 0.10974673 m */
+    assert_close(p.e0_m, 0.109746727, 1e-8, "e0");
+}
+
+static void test_derive_rejects_bad_parameters(void **state)
+{
+    (void)state;
+    const double bad[] = {0.0, -1.0, NAN, INFINITY};
+    for (int field = 0; field < 8; field++) {
+        for (int k = 0; k < 4; k++) {
+            struct muscle_params p = fds();
+            double *f = field == 0 ? &p.F0_N : field == 1 ? &p.Fiso_N : field == 2 ? &p.b_per_m_s
+                      : field == 3 ? &p.firing_period_s : field == 4 ? &p.tendon_slack_m
+                      : field == 5 ? &p.tendon_strain : field == 6 ? &p.activation_tau_s : &p.C_s_per_m;
+            *f = bad[k];
+            int want_ok = (field == 7 && k == 0);   /* C = 0 is legal: no force-velocity effect */
+            assert_int_equal(muscle_params_derive(&p), want_ok ? 0 : -1);
+        }
+    }
+    struct muscle_params p = fds();
+    p.a_per_s = NAN;
+    assert_int_equal(muscle_params_derive(&p), -1);
+    assert_int_equal(muscle_params_derive(NULL), -1);
+}
+
+/* ---- calibration and static force ---- */
+
+static void test_fiso_static(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    double k;
+    double F = muscle_force_static(&p, 1.0, p.e0_m, &k);
+    assert_close(F, p.Fiso_N, 0.005, "F(A=1, e0) within 0.5%");
+    assert_close(F, p.Fiso_N, 1e-12, "F(A=1, e0) exactly");
+    /* K = Km Kt/(Km + Kt) = 607.104 * 6455.0834 / 7062.1874 = 554.91404 N/m */
+    assert_close(k, 554.914041, 1e-8, "K");
+    assert_close(muscle_xm_static(&p, 1.0, p.e0_m) * p.Km_N_per_m, F, 1e-12, "x_m = F/Km");
+    assert_close(muscle_force_static(&p, 1.0, p.e0_m, NULL), F, 0.0, "NULL dF_de accepted");
+}
+
+static void test_fiso_after_many_steps(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    double x = p.e0_m;   /* starts slack-tendoned, as after a long rest at A = 0 */
+    struct muscle_eval r = {0};
+    for (int i = 0; i < 20000; i++) {   /* 20 s at 1 ms */
+        r = muscle_step(&p, 1.0, p.e0_m, x, 1e-3);
+        x = r.xm_m;
+    }
+    assert_close(r.force_N, p.Fiso_N, 0.005, "F_iso within 0.5% after stepping");
+    assert_close(r.force_N, p.Fiso_N, 1e-9, "F_iso converged");
+    assert_true(fabs(r.vm_m_per_s) < 1e-9);
+}
+
+static void test_flexed_posture_by_hand(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    /* MCP flexed 30 deg, FDS moment arm 1.19 cm (moment_arms.tsv): e = e0 - r theta
+     *   = 0.10974673 - 0.0119 * 0.52359878 = 0.10351590 m;  F = K e = 554.91404 * 0.10351590 = 57.44243 N */
+    double e = p.e0_m - 0.0119 * (30.0 * HS_DEG);
+    assert_close(e, 0.1035159019, 1e-9, "e at 30 deg");
+    assert_close(muscle_force_static(&p, 1.0, e, NULL), 57.4424275, 1e-8, "F at 30 deg");
+    double x = muscle_xm_static(&p, 1.0, e);
+    struct muscle_eval r = muscle_step(&p, 1.0, e, x, 1e-3);   /* at rest: the step keeps it */
+    assert_close(r.force_N, 57.4424275, 1e-8, "step at rest = static");
+    assert_close(r.xm_m, x, 1e-12, "x_m unchanged at rest");
+}
+
+/* ---- the implicit step ---- */
+
+static void test_shortening_by_hand(void **state)
+{
+    (void)state;
+    struct muscle_params p = round_unit();
+    /* A = 1, dt = 0.01 s: q = 1000, c = C/dt = 100 /m; x0 = 0.035 m, e = 0.030 m. Quadratic
+     *   q c x^2 + (q + Kt - q c x0) x - Kt e = 1e5 x^2 + 1500 x - 120 = 0
+     *   x = (-1500 + sqrt(1500^2 + 4 * 1e5 * 120)) / 2e5 = (-1500 + sqrt(5.025e7)) / 2e5 */
+    double x_hand = (-1500.0 + sqrt(5.025e7)) / 2e5;
+    assert_close(x_hand, 0.0279436, 1e-5, "hand root");
+    struct muscle_eval r = muscle_step(&p, 1.0, 0.030, 0.035, 0.01);
+    assert_close(r.xm_m, x_hand, 1e-12, "x_m");
+    assert_close(r.force_N, 4000.0 * (0.030 - x_hand), 1e-10, "F = Kt (e - x)");
+    assert_close(r.vm_m_per_s, (x_hand - 0.035) / 0.01, 1e-10, "v = (x - x0)/dt");
+    assert_true(r.vm_m_per_s < 0.0);   /* shortening, so less than the static 24 N */
+    assert_true(r.force_N < muscle_force_static(&p, 1.0, 0.030, NULL));
+    /* the muscle side of item 2 gives the same force: q x (1 + C v) */
+    assert_close(r.force_N, 1000.0 * r.xm_m * (1.0 + 1.0 * r.vm_m_per_s), 1e-9, "F_m = F_t");
+}
+
+static void test_negative_B_branch_residual(void **state)
+{
+    (void)state;
+    struct muscle_params p = round_unit();
+    /* x0 = 0.06 makes B = 1000 + 4000 - 1e5 * 0.06 = -1000 < 0; e = 0.055 keeps s = 0.5 > 0.
+     * x = (1000 + sqrt(1e6 + 4 * 1e5 * 4000 * 0.055)) / 2e5 = (1000 + sqrt(8.9e7)) / 2e5 */
+    double x_hand = (1000.0 + sqrt(8.9e7)) / 2e5;
+    struct muscle_eval r = muscle_step(&p, 1.0, 0.055, 0.06, 0.01);
+    assert_close(r.xm_m, x_hand, 1e-12, "x_m, B < 0");
+    double res = 4000.0 * (0.055 - r.xm_m) - 1000.0 * r.xm_m * (1.0 + 100.0 * (r.xm_m - 0.06));
+    assert_true(fabs(res) < 1e-9 * r.force_N + 1e-12);
+}
+
+static void test_fds_shortening_residual(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    /* the path shortens at 0.2 m/s from rest at e0, A = 0.7: the implicit equation must hold */
+    double A = 0.7, dt = 1e-3, x = muscle_xm_static(&p, A, p.e0_m), e = p.e0_m;
+    for (int i = 0; i < 50; i++) {
+        e -= 0.2 * dt;
+        struct muscle_eval r = muscle_step(&p, A, e, x, dt);
+        double Ft = p.Kt_N_per_m * (e - r.xm_m);
+        double Fm = A * p.Km_N_per_m * r.xm_m * (1.0 + p.C_s_per_m * (r.xm_m - x) / dt);
+        assert_close(r.force_N, Ft, 1e-9, "F = F_t");
+        assert_close(r.force_N, Fm, 1e-9, "F = F_m");
+        assert_true(r.force_N < muscle_force_static(&p, A, e, NULL));
+        x = r.xm_m;
+    }
+}
+
+static void test_no_pushing(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    struct muscle_eval r;
+    r = muscle_step(&p, 1.0, -0.01, 0.0, 1e-3);          /* path shorter than slack */
+    assert_true(r.force_N == 0.0 && r.xm_m == -0.01 && r.dF_de_N_per_m == 0.0);
+    r = muscle_step(&p, 0.0, p.e0_m, 0.05, 1e-3);          /* no activation */
+    assert_true(r.force_N == 0.0 && r.xm_m == p.e0_m && r.dF_de_N_per_m == 0.0);
+    /* shortening so fast that 1 + C v <= 0 even with the tendon slack: v = -1/C = -0.714 m/s,
+     * here e - x0 = -1 mm in 1 ms = -1 m/s */
+    r = muscle_step(&p, 1.0, 0.05, 0.051, 1e-3);
+    assert_true(r.force_N == 0.0 && r.xm_m == 0.05 && r.dF_de_N_per_m == 0.0);
+    assert_close(r.vm_m_per_s, -1.0, 1e-9, "slack-unit velocity");
+    /* just below that limit the unit pulls, weakly */
+    r = muscle_step(&p, 1.0, 0.05, 0.0507, 1e-3);
+    assert_true(r.force_N > 0.0 && r.force_N < 1.0);
+    /* the boundary of the round unit: s = 1 + 100 (0.03 - 0.04) = 0 exactly gives 0 */
+    struct muscle_params u = round_unit();
+    r = muscle_step(&u, 1.0, 0.03, 0.04, 0.01);
+    assert_true(r.force_N == 0.0);
+    assert_true(muscle_force_static(&p, 1.0, -0.02, NULL) == 0.0);
+    assert_true(muscle_force_static(&p, 0.0, 0.02, NULL) == 0.0);
+    assert_true(muscle_xm_static(&p, 0.0, 0.02) == 0.02);
+}
+
+static void test_dF_de_finite_difference(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    const double cases[][3] = {   /* A, e, x0 : at rest, lengthening, shortening */
+        {1.0, 0.1097, 0.1003}, {0.5, 0.10, 0.08}, {0.8, 0.09, 0.0905}, {0.05, 0.02, 0.0199}};
+    for (int i = 0; i < 4; i++) {
+        double A = cases[i][0], e = cases[i][1], x0 = cases[i][2], h = 1e-7, dt = 1e-3;
+        double fp = muscle_step(&p, A, e + h, x0, dt).force_N;
+        double fm = muscle_step(&p, A, e - h, x0, dt).force_N;
+        double k = muscle_step(&p, A, e, x0, dt).dF_de_N_per_m;
+        assert_true(k > 0.0);
+        assert_close(k, (fp - fm) / (2.0 * h), 1e-6, "dF/de vs central difference");
+    }
+    double k;
+    muscle_force_static(&p, 0.6, 0.05, &k);
+    double fd = (muscle_force_static(&p, 0.6, 0.05 + 1e-6, NULL) -
+                 muscle_force_static(&p, 0.6, 0.05 - 1e-6, NULL)) / 2e-6;
+    assert_close(k, fd, 1e-8, "static dF/de");
+}
+
+static void test_converges_to_static(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    const double A[] = {0.1, 0.5, 1.0}, e[] = {0.03, 0.08, 0.12};
+    for (int i = 0; i < 3; i++) {
+        double x = 0.0;   /* far from equilibrium: muscle at slack, tendon carrying all of e */
+        struct muscle_eval r = {0};
+        for (int k = 0; k < 40000; k++) {
+            r = muscle_step(&p, A[i], e[i], x, 1e-3);
+            x = r.xm_m;
+        }
+        double dk;
+        assert_close(r.force_N, muscle_force_static(&p, A[i], e[i], &dk), 1e-9, "F -> static");
+        assert_close(r.xm_m, muscle_xm_static(&p, A[i], e[i]), 1e-9, "x_m -> static");
+        /* within a step a change of e is also a velocity, so at rest dF/de is not K but the
+         * implicit-derivative value with x = x0: Kt q w/(Kt + q w), w = 1 + (C/dt) x */
+        double q = A[i] * p.Km_N_per_m, w = 1.0 + p.C_s_per_m / 1e-3 * r.xm_m;
+        assert_close(r.dF_de_N_per_m, p.Kt_N_per_m * q * w / (p.Kt_N_per_m + q * w), 1e-9, "dF/de at rest");
+        assert_true(r.dF_de_N_per_m > dk);
+    }
+}
+
+static void test_static_limits_C0_and_tiny_A(void **state)
+{
+    (void)state;
+    struct muscle_params p = fds();
+    p.C_s_per_m = 0.0;   /* linear unit: any step is the static solution */
+    struct muscle_eval r = muscle_step(&p, 0.7, 0.08, 0.0, 1e-3);
+    assert_close(r.force_N, muscle_force_static(&p, 0.7, 0.08, NULL), 1e-14, "C = 0");
+    r = muscle_step(&p, 0.7, 0.08, 0.0, 0.0);   /* dt = 0 also has no velocity term */
+    assert_close(r.force_N, muscle_force_static(&p, 0.7, 0.08, NULL), 1e-14, "dt = 0");
+    /* A -> 0: F -> q e s (1 - O(q/Kt)), q = A Km. Computing Kt (e - x) would lose all digits
+     * here (x = e to 1e-13); the result must keep its relative precision. */
+    p = fds();
+    double A = 1e-12, e = 0.1, x0 = 0.1 - 1e-4, dt = 1e-3;
+    double s = 1.0 + p.C_s_per_m * (e - x0) / dt;   /* 1 + 1.4 * 0.1 = 1.14 */
+    r = muscle_step(&p, A, e, x0, dt);
+    assert_close(r.force_N, A * p.Km_N_per_m * e * s, 1e-9, "tiny A");
+    assert_close(r.dF_de_N_per_m, A * p.Km_N_per_m * (1.0 + p.C_s_per_m * (2 * e - x0) / dt), 1e-9,
+                 "tiny A stiffness");
+    assert_true(isfinite(r.xm_m) && fabs(r.xm_m - e) < 1e-12);
+}
+
+/* ---- activation ---- */
+
+static void test_activation_time_constant(void **state)
+{
+    (void)state;
+    double A = 0.0;
+    for (int i = 0; i < 33; i++) A = muscle_activation_step(A, 1.0, 0.033, 0.001);
+    assert_close(A, 1.0 - exp(-1.0), 1e-12, "63.2% after 33 one-ms steps");
+    assert_close(muscle_activation_step(0.0, 1.0, 0.033, 0.033), 0.6321205588, 1e-9, "one step");
+    /* deactivation: 1 -> 0 falls to 36.8% */
+    assert_close(muscle_activation_step(1.0, 0.0, 0.033, 0.033), exp(-1.0), 1e-12, "decay");
+    assert_true(muscle_activation_step(0.4, 0.4, 0.033, 0.01) == 0.4);   /* fixed point */
+    assert_true(muscle_activation_step(0.2, 0.9, 0.033, 0.0) == 0.2);
+}
+
+/* ---- data files ---- */
+
+static struct table *load(const char *name)
+{
+    char path[256];
+    struct table *t = NULL;
+    struct hs_error err = {0};
+    const char *prefix[] = {"", "../../"};   /* repository root, or build/tests */
+    for (int i = 0; i < 2 && !t; i++) {
+        snprintf(path, sizeof path, "%smuscles/%s", prefix[i], name);
+        if (table_load(path, &t, &err) != HS_OK) t = NULL;
+    }
+    if (!t) { print_error("cannot load muscles/%s: %s\n", name, err.msg); fail(); }
+    return t;
+}
+
+static double num(const struct table *t, int row, const char *col)
+{
+    struct hs_error err = {0};
+    int c = table_col(t, col, &err);
+    assert_true(c >= 0);
+    double v = NAN;
+    assert_int_equal(table_double(t, row, c, &v, &err), HS_OK);
+    return v;
+}
+
+static void test_data_files_derive(void **state)
+{
+    (void)state;
+    struct table *m = load("muscles.tsv"), *t = load("tendons.tsv"), *ma = load("moment_arms.tsv");
+    struct hs_error err = {0};
+    int mabbr = table_col(m, "abbr", &err), tabbr = table_col(t, "abbr", &err);
+    assert_int_equal(m->nrows, MUS_COUNT);
+    assert_int_equal(t->nrows, MUS_COUNT);
+    assert_int_equal(ma->nrows, MUS_COUNT - 3);   /* the geometric muscles have no row */
+    for (int i = 0; i < MUS_COUNT; i++) {
+        assert_string_equal(table_cell(m, i, mabbr), hs_muscle_abbr[i]);   /* enum order */
+        int j = table_find(t, tabbr, hs_muscle_abbr[i]);
+        assert_true(j >= 0);
+        struct muscle_params p = {0};
+        p.F0_N = num(m, i, "F0_N");
+        p.Fiso_N = num(m, i, "Fiso_N");
+        p.a_per_s = num(m, i, "a_per_s");
+        p.b_per_m_s = num(m, i, "b_per_cm_s") * 100.0;    /* 1/(cm s) -> 1/(m s) */
+        p.C_s_per_m = num(m, i, "C_s_per_cm") * 100.0;    /* s/cm -> s/m */
+        p.firing_period_s = num(m, i, "firing_period_s");
+        p.activation_tau_s = num(m, i, "activation_tau_s");
+        p.tendon_slack_m = num(t, j, "tendon_slack_cm") / 100.0;
+        p.tendon_strain = num(t, j, "tendon_strain");
+        assert_int_equal(muscle_params_derive(&p), 0);
+        assert_true(p.Fiso_N < p.F0_N);   /* MODEL.md item 7: ascending limb at 0 deg */
+        assert_close(muscle_force_static(&p, 1.0, p.e0_m, NULL), p.Fiso_N, 1e-12, "calibration");
+        if (i == MUS_FDS) {   /* the one row converted by hand above */
+            assert_close(p.Km_N_per_m, 607.104, 1e-12, "FDS Km from file");
+            assert_close(p.Kt_N_per_m, 6455.08337816, 1e-9, "FDS Kt from file");
+        }
+        assert_close(p.firing_period_s, 0.080, 0.0, "T_F");
+        assert_close(p.activation_tau_s, 0.033, 0.0, "tau");
+    }
+    table_free(m);
+    table_free(t);
+    table_free(ma);
+}
+
+/* ---- geometric muscles: moment signs at the 0 posture ---- */
+
+typedef struct { double x, y, z; } v3;
+static v3 v(double x, double y, double z) { v3 r = {x, y, z}; return r; }
+static v3 add(v3 a, v3 b) { return v(a.x + b.x, a.y + b.y, a.z + b.z); }
+static v3 sub(v3 a, v3 b) { return v(a.x - b.x, a.y - b.y, a.z - b.z); }
+static v3 scl(v3 a, double s) { return v(a.x * s, a.y * s, a.z * s); }
+static double dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static v3 cross(v3 a, v3 b) { return v(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x); }
+static v3 unit(v3 a) { return scl(a, 1.0 / sqrt(dot(a, a))); }
+static double len(v3 a) { return sqrt(dot(a, a)); }
+/* rotate p about the axis u (unit) through c by angle t (Rodrigues) */
+static v3 rot(v3 p, v3 c, v3 u, double t)
+{
+    v3 r = sub(p, c);
+    v3 out = add(add(scl(r, cos(t)), scl(cross(u, r), sin(t))), scl(u, dot(u, r) * (1.0 - cos(t))));
+    return add(c, out);
+}
+
+struct frames { v3 cmc, mp, mcp, el, ep, f; };
+
+/* The 0 posture (cm): thumb CMC (2.5, 1.5, 3.0), e_long ~ (0.72, 0.60, 0.34), e_pad ~ (0.26, 0.22,
+ * -0.94) made orthogonal to e_long, f = e_long x e_pad; MP = CMC + 4.77 e_long; index MCP (9.1, 0, 2),
+ * index_PP frame = palm axes. */
+static struct frames zero_posture(void)
+{
+    struct frames F;
+    F.cmc = v(2.5, 1.5, 3.0);
+    F.el = unit(v(0.72, 0.60, 0.34));
+    v3 ep = v(0.26, 0.22, -0.94);
+    F.ep = unit(sub(ep, scl(F.el, dot(ep, F.el))));
+    F.f = cross(F.el, F.ep);
+    F.mp = add(F.cmc, scl(F.el, 4.77));
+    F.mcp = v(9.1, 0.0, 2.0);
+    return F;
+}
+
+static v3 point(const struct frames *F, const char *body, v3 p)
+{
+    if (strcmp(body, "palm") == 0) return p;
+    if (strcmp(body, "index_PP") == 0) return add(F->mcp, p);
+    v3 base = strcmp(body, "thumb_MC") == 0 ? F->cmc : strcmp(body, "thumb_PP") == 0 ? F->mp : v(NAN, NAN, NAN);
+    return add(base, add(scl(F->el, p.x), add(scl(F->ep, p.y), scl(F->f, p.z))));
+}
+
+/* Moment per unit tension about a DoF axis u through joint c, of a muscle pulling the distal point
+ * d toward the proximal point o; and the same from the length, -dL/dtheta (rotating d). */
+static double moment(v3 o, v3 d, v3 c, v3 u) { return dot(cross(sub(d, c), unit(sub(o, d))), u); }
+static double moment_from_length(v3 o, v3 d, v3 c, v3 u)
+{
+    double h = 1e-6;
+    return -(len(sub(o, rot(d, c, u, h))) - len(sub(o, rot(d, c, u, -h)))) / (2.0 * h);
+}
+
+static void test_geometric_attachment_signs(void **state)
+{
+    (void)state;
+    struct table *g = load("geometric.tsv");
+    struct hs_error err = {0};
+    int cabbr = table_col(g, "abbr", &err), cob = table_col(g, "origin_body", &err);
+    int cib = table_col(g, "insertion_body", &err);
+    struct frames F = zero_posture();
+    assert_true(fabs(dot(F.f, v(-0.64, 0.77, 0.0)) - 1.0) < 0.01);   /* f as the integrator states */
+    assert_int_equal(g->nrows, 3);
+    for (int i = 0; i < g->nrows; i++) {
+        const char *abbr = table_cell(g, i, cabbr);
+        v3 o = point(&F, table_cell(g, i, cob),
+                     v(num(g, i, "origin_x_cm"), num(g, i, "origin_y_cm"), num(g, i, "origin_z_cm")));
+        v3 d = point(&F, table_cell(g, i, cib),
+                     v(num(g, i, "insertion_x_cm"), num(g, i, "insertion_y_cm"), num(g, i, "insertion_z_cm")));
+        assert_true(isfinite(o.x) && isfinite(d.x));
+        assert_true(len(sub(o, d)) > 1.0);   /* a muscle, not a point */
+        if (strcmp(abbr, "AdPo") == 0 || strcmp(abbr, "AdPt") == 0) {
+            assert_string_equal(table_cell(g, i, cib), "thumb_PP");
+            double add_cmc = moment(o, d, F.cmc, F.ep);    /* CMC adduction axis: e_pad */
+            double flex_mp = moment(o, d, F.mp, F.f);      /* MP flexion axis: f */
+            print_message("%s: line %.2f cm, CMC add %.3f cm, CMC flex %.3f cm, MP flex %.3f cm\n", abbr,
+                          len(sub(o, d)), add_cmc, moment(o, d, F.cmc, F.f), flex_mp);
+            assert_true(add_cmc > 0.1);
+            assert_true(flex_mp > 0.1);
+            assert_close(add_cmc, moment_from_length(o, d, F.cmc, F.ep), 1e-6, "CMC add = -dL/dtheta");
+            assert_close(flex_mp, moment_from_length(o, d, F.mp, F.f), 1e-6, "MP flex = -dL/dtheta");
+        } else {
+            assert_string_equal(abbr, "DI1t");
+            assert_string_equal(table_cell(g, i, cib), "index_PP");
+            v3 y_pp = v(0, 1, 0), z_pp = v(0, 0, 1);       /* MCP adduction about +y, flexion about +z */
+            double add_mcp = moment(o, d, F.mcp, y_pp);
+            print_message("DI1t: line %.2f cm, MCP add %.3f cm, MCP flex %.3f cm\n", len(sub(o, d)), add_mcp,
+                          moment(o, d, F.mcp, z_pp));
+            assert_true(add_mcp < -0.1);                   /* abduction, toward +Z (radial) */
+            assert_close(add_mcp, moment_from_length(o, d, F.mcp, y_pp), 1e-6, "MCP add = -dL/dtheta");
+            /* the convention itself: +adduction (about +y) moves the fingertip toward -Z */
+            assert_true(rot(v(14.0, 0, 2.0), F.mcp, y_pp, 0.1).z < 2.0);
+        }
+    }
+    /* and for the thumb: +adduction (about e_pad) moves the tip toward -f, +flexion (about f) toward e_pad */
+    v3 tip = add(F.cmc, scl(F.el, 10.0));
+    assert_true(dot(sub(rot(tip, F.cmc, F.ep, 0.1), tip), F.f) < 0.0);
+    assert_true(dot(sub(rot(tip, F.cmc, F.f, 0.1), tip), F.ep) > 0.0);
+    table_free(g);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_derive_fds_by_hand),
+        cmocka_unit_test(test_derive_rejects_bad_parameters),
+        cmocka_unit_test(test_fiso_static),
+        cmocka_unit_test(test_fiso_after_many_steps),
+        cmocka_unit_test(test_flexed_posture_by_hand),
+        cmocka_unit_test(test_shortening_by_hand),
+        cmocka_unit_test(test_negative_B_branch_residual),
+        cmocka_unit_test(test_fds_shortening_residual),
+        cmocka_unit_test(test_no_pushing),
+        cmocka_unit_test(test_dF_de_finite_difference),
+        cmocka_unit_test(test_converges_to_static),
+        cmocka_unit_test(test_static_limits_C0_and_tiny_A),
+        cmocka_unit_test(test_activation_time_constant),
+        cmocka_unit_test(test_data_files_derive),
+        cmocka_unit_test(test_geometric_attachment_signs),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
