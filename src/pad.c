@@ -7,6 +7,11 @@
  * b per m = 100 x b per cm, v_unit = 0.01 m/s), so d and dd/dt are used here in m and m/s as
  * they come, and a_l exp(b_l d) is the same number in either unit system.
  *
+ * As printed, the law does not vanish at first contact: at d = 0+ it gives about
+ * (a_l + a_u)/2, 0.03-0.05 N, against 0 for d <= 0. We keep the paper's law (MODEL.md: "no
+ * force without penetration"); the jump is small next to grasp forces of several N, but it
+ * is a step in force that an integrator sees once per contact onset.
+ *
  * Friction, MODEL.md: |F_t| = mu F_n STEP(|v_t|; 0, 0, v_th, 1), the ADAMS STEP cubic
  * h0 + (h1 - h0) x^2 (3 - 2x). Near rest |F_t| ~ 3 mu F_n |v_t|^2 / v_th^2, so F_t (a vector
  * along -v_t of that magnitude) vanishes like |v_t| and is continuous at v_t = 0. */
