@@ -11,6 +11,8 @@
 #ifndef HANDSIM_PASSIVE_H
 #define HANDSIM_PASSIVE_H
 
+#include "error.h"
+#include "hand.h"
 #include "visco.h"
 
 struct passive_branch {
@@ -35,5 +37,50 @@ struct passive_eval {
 
 struct passive_eval passive_moment(const struct passive_params *p, double theta_rad,
                                    double omega_rad_per_s);
+
+/* ---- Added: data loading and the physical checks on a parameter set. ----------------------- */
+
+/* The range of motion a row of scenes/hand/passive.tsv states for its level and DoF, in rad. */
+struct passive_range {
+    double min_rad;
+    double max_rad;
+};
+
+/* Load scenes/hand/passive.tsv (format and sources in that file; table.h for the syntax):
+ * one row per level (normal, intermediate, high) and DoF (hs_dof_name or hs_dof_short), angles
+ * in degrees, converted here to rad. Every level x DoF must appear exactly once. Each row must be
+ * finite, have k >= 0, q > 0, 0 <= r < 1, v_unit > 0, v_lin > 0, rom_min < rest < rom_max, and
+ * dissipate (M_l <= M_u over its range, passive_dissipation_violation); the three levels must be
+ * ordered (passive_order_violation). Errors name file, line and column. out[level][dof]. */
+int passive_load(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
+                 struct hs_error *err);
+/* Same, and also returns each row's range of motion. */
+int passive_load_ranges(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
+                        struct passive_range rom[PASSIVE_LEVEL_COUNT][DOF_COUNT], struct hs_error *err);
+
+/* Grid used by the checks below: every PASSIVE_CHECK_STEP_RAD from the start of a range, and its end. */
+#define PASSIVE_CHECK_STEP_RAD (0.05 * HS_DEG)
+
+/* Dissipation: 1 and *theta_rad = the first grid angle in [min_rad, max_rad] where the loading
+ * branch exceeds the unloading one (M_l > M_u beyond decimal round-off of the file), else 0. */
+int passive_dissipation_violation(const struct passive_params *p, double min_rad, double max_rad,
+                                  double *theta_rad);
+
+/* Ordering of the levels ("high resists more than intermediate, which resists more than normal,
+ * over the whole range"). For each DoF d, on the grid over range[d] (the normal level's range of
+ * motion: the physiological one, the widest), with M0 the mean branch (omega = 0):
+ *   STIFFNESS: k(theta) = -dM0/dtheta at the same angle satisfies k_normal <= k_inter <= k_high;
+ *   MOMENT:    |M0(theta_r + delta)| about each level's own rest angle satisfies the same order for
+ *              every offset delta that keeps all three angles inside range[d].
+ * Returns 0 when ordered, else 1 and *v describing the first violation found. */
+enum passive_order_kind { PASSIVE_ORDER_STIFFNESS, PASSIVE_ORDER_MOMENT };
+struct passive_violation {
+    int dof;                     /* enum hs_dof */
+    int level;                   /* the level that resists more than the next level up */
+    enum passive_order_kind kind;
+    double at_rad;               /* the angle (STIFFNESS) or the offset delta (MOMENT) */
+};
+int passive_order_violation(const struct passive_params p[PASSIVE_LEVEL_COUNT][DOF_COUNT],
+                            const struct passive_range range[DOF_COUNT], struct passive_violation *v);
 
 #endif
