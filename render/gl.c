@@ -1,0 +1,329 @@
+/* gl.c: the only OSMesa/GL user (gl.h). Fixed-function OpenGL 1.x on Mesa's software rasteriser:
+ * every primitive is a unit shape compiled once into a display list (sphere, open and closed
+ * cylinder, cone) and placed by one matrix, so a frame is a few dozen glCallList calls.
+ *
+ * Lighting: two directional lights fixed to the camera (a key light from the upper left, a weak fill
+ * from the lower right) and a global ambient term, so every view preset is lit the same way. Normals
+ * of the non-uniformly scaled unit shapes are fixed by GL_NORMALIZE (GL uses the inverse transpose).
+ * Planes are lit on both sides (two-sided lighting): the table may be seen from below. */
+#include "gl.h"
+
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glu.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SUPERSAMPLE 2
+#define SLICES 24
+#define STACKS 16
+
+enum { LIST_SPHERE, LIST_CYLINDER, LIST_CLOSED_CYLINDER, LIST_CONE, LIST_COUNT };
+
+struct gl_ctx {
+    OSMesaContext ctx;
+    uint8_t *buf;        /* SUPERSAMPLE*w x SUPERSAMPLE*h RGBA, bottom row first (OSMesa's default) */
+    int buf_w, buf_h;    /* px of buf */
+    GLuint lists;        /* LIST_COUNT consecutive display lists; 0 until the first draw */
+};
+
+static int fail(char *err, size_t errn, const char *msg)
+{
+    if (err && errn)
+        snprintf(err, errn, "render (gl): %s", msg);
+    return 1;
+}
+
+struct gl_ctx *gl_create(char *err, size_t errn)
+{
+    struct gl_ctx *g = calloc(1, sizeof *g);
+    if (!g) {
+        fail(err, errn, "out of memory");
+        return NULL;
+    }
+    g->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
+    if (!g->ctx) {
+        fail(err, errn, "OSMesaCreateContextExt failed (is libosmesa6 installed?)");
+        free(g);
+        return NULL;
+    }
+    return g;
+}
+
+void gl_destroy(struct gl_ctx *g)
+{
+    if (!g)
+        return;
+    OSMesaDestroyContext(g->ctx);   /* frees the display lists with it */
+    free(g->buf);
+    free(g);
+}
+
+/* The unit shapes, along +Z from z = 0 to z = 1, radius 1. Caps face outwards. */
+static int build_lists(struct gl_ctx *g)
+{
+    GLUquadric *q = gluNewQuadric();
+    if (!q)
+        return 1;
+    gluQuadricNormals(q, GLU_SMOOTH);
+    g->lists = glGenLists(LIST_COUNT);
+    if (g->lists == 0) {
+        gluDeleteQuadric(q);
+        return 1;
+    }
+    glNewList(g->lists + LIST_SPHERE, GL_COMPILE);
+    gluSphere(q, 1.0, SLICES, STACKS);
+    glEndList();
+    glNewList(g->lists + LIST_CYLINDER, GL_COMPILE);
+    gluCylinder(q, 1.0, 1.0, 1.0, SLICES, 1);
+    glEndList();
+    glNewList(g->lists + LIST_CLOSED_CYLINDER, GL_COMPILE);
+    gluCylinder(q, 1.0, 1.0, 1.0, SLICES, 1);
+    glPushMatrix();
+    glTranslated(0, 0, 1);
+    gluDisk(q, 0.0, 1.0, SLICES, 1);
+    glPopMatrix();
+    glPushMatrix();
+    glRotated(180.0, 1, 0, 0);
+    gluDisk(q, 0.0, 1.0, SLICES, 1);
+    glPopMatrix();
+    glEndList();
+    glNewList(g->lists + LIST_CONE, GL_COMPILE);
+    gluCylinder(q, 1.0, 0.0, 1.0, SLICES, 1);
+    glPushMatrix();
+    glRotated(180.0, 1, 0, 0);
+    gluDisk(q, 0.0, 1.0, SLICES, 1);
+    glPopMatrix();
+    glEndList();
+    gluDeleteQuadric(q);
+    return 0;
+}
+
+/* Draw unit shape `list` stretched from a to b with radius r: columns u r, v r, b - a, a, with
+ * u, v unit, perpendicular to the axis and u x v along it (a proper rotation, so faces stay outward). */
+static void draw_along(const struct gl_ctx *g, int list, const double a[3], const double b[3], double r)
+{
+    double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (len < 1e-12)
+        return;
+    double n[3] = {d[0] / len, d[1] / len, d[2] / len};
+    double seed[3] = {0, 0, 0};
+    seed[fabs(n[0]) < 0.6 ? 0 : (fabs(n[1]) < 0.6 ? 1 : 2)] = 1.0;
+    double u[3] = {n[1] * seed[2] - n[2] * seed[1], n[2] * seed[0] - n[0] * seed[2],
+                   n[0] * seed[1] - n[1] * seed[0]};
+    double ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (int k = 0; k < 3; k++)
+        u[k] /= ul;
+    double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+    GLdouble m[16] = {u[0] * r, u[1] * r, u[2] * r, 0, v[0] * r, v[1] * r, v[2] * r, 0,
+                      d[0], d[1], d[2], 0, a[0], a[1], a[2], 1};
+    glPushMatrix();
+    glMultMatrixd(m);
+    glCallList(g->lists + (GLuint)list);
+    glPopMatrix();
+}
+
+static void draw_sphere(const struct gl_ctx *g, const double c[3], double r)
+{
+    glPushMatrix();
+    glTranslated(c[0], c[1], c[2]);
+    glScaled(r, r, r);
+    glCallList(g->lists + LIST_SPHERE);
+    glPopMatrix();
+}
+
+static void draw_box(const double c[3], const double h[3])
+{
+    static const int FACE_AXIS[6] = {0, 0, 1, 1, 2, 2};
+    glBegin(GL_QUADS);
+    for (int f = 0; f < 6; f++) {
+        int ax = FACE_AXIS[f], a1 = (ax + 1) % 3, a2 = (ax + 2) % 3;
+        double s = (f % 2) ? -1.0 : 1.0;
+        double nrm[3] = {0, 0, 0};
+        nrm[ax] = s;
+        glNormal3dv(nrm);
+        /* corners counter-clockwise seen from outside: (a1, a2) = (-,-) (+,-) (+,+) (-,+), swapped for s < 0 */
+        static const double C1[4] = {-1, 1, 1, -1}, C2[4] = {-1, -1, 1, 1};
+        for (int k = 0; k < 4; k++) {
+            int kk = s > 0 ? k : 3 - k;
+            double p[3];
+            p[ax] = c[ax] + s * h[ax];
+            p[a1] = c[a1] + C1[kk] * h[a1];
+            p[a2] = c[a2] + C2[kk] * h[a2];
+            glVertex3dv(p);
+        }
+    }
+    glEnd();
+}
+
+static void draw_plane(const struct dl_prim *p)
+{
+    const double *n = p->normal;
+    double seed[3] = {0, 0, 0};
+    seed[fabs(n[0]) < 0.6 ? 0 : (fabs(n[1]) < 0.6 ? 1 : 2)] = 1.0;
+    double u[3] = {n[1] * seed[2] - n[2] * seed[1], n[2] * seed[0] - n[0] * seed[2],
+                   n[0] * seed[1] - n[1] * seed[0]};
+    double ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (int k = 0; k < 3; k++)
+        u[k] *= p->half_size_m / ul;
+    double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+    static const double S[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    glBegin(GL_QUADS);
+    glNormal3dv(n);
+    for (int k = 0; k < 4; k++)
+        glVertex3d(p->p0[0] + S[k][0] * u[0] + S[k][1] * v[0], p->p0[1] + S[k][0] * u[1] + S[k][1] * v[1],
+                   p->p0[2] + S[k][0] * u[2] + S[k][1] * v[2]);
+    glEnd();
+}
+
+static void draw_arrow(const struct gl_ctx *g, const struct dl_prim *p)
+{
+    double d[3] = {p->p1[0] - p->p0[0], p->p1[1] - p->p0[1], p->p1[2] - p->p0[2]};
+    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (len < 1e-12)
+        return;
+    double head = p->head_length_m < len ? p->head_length_m : len;
+    double base[3];
+    for (int k = 0; k < 3; k++)
+        base[k] = p->p1[k] - d[k] / len * head;
+    draw_along(g, LIST_CYLINDER, p->p0, base, p->radius_m);
+    draw_along(g, LIST_CONE, base, p->p1, p->head_radius_m);
+}
+
+static void draw_prim(const struct gl_ctx *g, const struct dl_prim *p)
+{
+    glColor3fv(p->rgb);
+    switch (p->kind) {
+    case DL_CAPSULE:
+        draw_along(g, LIST_CYLINDER, p->p0, p->p1, p->radius_m);
+        draw_sphere(g, p->p0, p->radius_m);
+        draw_sphere(g, p->p1, p->radius_m);
+        break;
+    case DL_SPHERE:
+        draw_sphere(g, p->p0, p->radius_m);
+        break;
+    case DL_BOX:
+        draw_box(p->p0, p->half_extent_m);
+        break;
+    case DL_CYLINDER:
+        draw_along(g, LIST_CLOSED_CYLINDER, p->p0, p->p1, p->radius_m);
+        break;
+    case DL_ARROW:
+        draw_arrow(g, p);
+        break;
+    case DL_PLANE:
+        draw_plane(p);
+        break;
+    case DL_POLYLINE:
+        glLineWidth((GLfloat)(p->width_px * SUPERSAMPLE));
+        glBegin(GL_LINE_STRIP);
+        for (int i = 0; i < p->npoints; i++)
+            glVertex3dv(p->points[i]);
+        glEnd();
+        break;
+    case DL_KIND_COUNT:
+        break;
+    }
+}
+
+static void setup(const struct dl_camera *cam, int w, int h, const uint8_t bg[3])
+{
+    static const GLfloat KEY_DIR[4] = {-0.3f, 0.8f, 1.0f, 0.0f}, KEY[4] = {0.72f, 0.72f, 0.72f, 1};
+    static const GLfloat FILL_DIR[4] = {0.5f, -0.4f, 0.6f, 0.0f}, FILL[4] = {0.3f, 0.3f, 0.32f, 1};
+    static const GLfloat AMBIENT[4] = {0.32f, 0.32f, 0.32f, 1}, SPEC[4] = {0.25f, 0.25f, 0.25f, 1};
+    static const GLfloat NONE[4] = {0, 0, 0, 1};
+    glViewport(0, 0, w, h);
+    glClearColor(bg[0] / 255.0f, bg[1] / 255.0f, bg[2] / 255.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    gluPerspective(cam->fovy_deg, (double)w / (double)h, cam->near_m, cam->far_m);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glLightfv(GL_LIGHT0, GL_POSITION, KEY_DIR);   /* eye space: the modelview is the identity here */
+    glLightfv(GL_LIGHT0, GL_DIFFUSE, KEY);
+    glLightfv(GL_LIGHT0, GL_SPECULAR, KEY);
+    glLightfv(GL_LIGHT1, GL_POSITION, FILL_DIR);
+    glLightfv(GL_LIGHT1, GL_DIFFUSE, FILL);
+    glLightfv(GL_LIGHT1, GL_SPECULAR, NONE);
+    glLightModelfv(GL_LIGHT_MODEL_AMBIENT, AMBIENT);
+    glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, GL_TRUE);
+    glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, SPEC);
+    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, 32.0f);
+    glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
+    glEnable(GL_COLOR_MATERIAL);
+    glEnable(GL_LIGHT0);
+    glEnable(GL_LIGHT1);
+    glEnable(GL_NORMALIZE);
+    glShadeModel(GL_SMOOTH);
+    glDisable(GL_CULL_FACE);
+    glDepthFunc(GL_LESS);
+    gluLookAt(cam->eye[0], cam->eye[1], cam->eye[2], cam->target[0], cam->target[1], cam->target[2],
+              cam->up[0], cam->up[1], cam->up[2]);
+}
+
+static void draw_layer(const struct gl_ctx *g, const struct drawlist *dl, enum dl_layer layer)
+{
+    for (int i = 0; i < dl->nprims; i++)
+        if (dl->prims[i].layer == layer)
+            draw_prim(g, &dl->prims[i]);
+}
+
+/* Box filter 2x2 -> 1 with rounding, flipping OSMesa's bottom-up rows to top row first. */
+static void downsample(const uint8_t *src, int w, int h, uint8_t *dst)
+{
+    size_t sw = (size_t)w * SUPERSAMPLE * 4;
+    for (int y = 0; y < h; y++) {
+        const uint8_t *r0 = src + (size_t)(SUPERSAMPLE * (h - 1 - y) + 1) * sw;
+        const uint8_t *r1 = src + (size_t)(SUPERSAMPLE * (h - 1 - y)) * sw;
+        uint8_t *out = dst + (size_t)y * (size_t)w * 4;
+        for (int x = 0; x < w; x++) {
+            for (int c = 0; c < 3; c++) {
+                unsigned s = r0[8 * x + c] + r0[8 * x + 4 + c] + r1[8 * x + c] + r1[8 * x + 4 + c];
+                out[4 * x + c] = (uint8_t)((s + 2) / 4);
+            }
+            out[4 * x + 3] = 255;
+        }
+    }
+}
+
+int gl_draw(struct gl_ctx *g, const struct drawlist *dl, int w, int h, const uint8_t bg[3],
+            uint8_t *rgba_out, char *err, size_t errn)
+{
+    int bw = SUPERSAMPLE * w, bh = SUPERSAMPLE * h;
+    if (!g || !dl || !rgba_out || w <= 0 || h <= 0)
+        return fail(err, errn, "bad arguments");
+    if (bw != g->buf_w || bh != g->buf_h) {
+        uint8_t *nb = realloc(g->buf, (size_t)bw * (size_t)bh * 4);
+        if (!nb)
+            return fail(err, errn, "out of memory for the frame buffer");
+        g->buf = nb;
+        g->buf_w = bw;
+        g->buf_h = bh;
+    }
+    if (!OSMesaMakeCurrent(g->ctx, g->buf, GL_UNSIGNED_BYTE, bw, bh))
+        return fail(err, errn, "OSMesaMakeCurrent failed (image too large?)");
+    if (g->lists == 0 && build_lists(g))
+        return fail(err, errn, "cannot build display lists");
+    setup(&dl->camera, bw, bh, bg);
+    glEnable(GL_DEPTH_TEST);
+    glEnable(GL_LIGHTING);
+    draw_layer(g, dl, DL_LAYER_SOLID);
+    glClear(GL_DEPTH_BUFFER_BIT);   /* overlays: see drawlist.h */
+    draw_layer(g, dl, DL_LAYER_ARROW);
+    glDisable(GL_LIGHTING);
+    glDisable(GL_DEPTH_TEST);
+    draw_layer(g, dl, DL_LAYER_LINE);
+    glFinish();
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        if (err && errn)
+            snprintf(err, errn, "render (gl): GL error 0x%x", (unsigned)e);
+        return 1;
+    }
+    downsample(g->buf, w, h, rgba_out);
+    return 0;
+}

@@ -1,0 +1,62 @@
+/* render.h: the renderer's public API. A snapshot (render/snapshot.h, palm frame, SI) goes in, an
+ * RGBA image or a PNG file comes out. The core calls only these functions; it never sees GL or libpng.
+ *
+ * One renderer object owns one OSMesa context, created once and reused for every frame (creating a
+ * context costs far more than drawing a frame). A renderer is not thread-safe: one per thread.
+ *
+ * Views (camera presets, all looking at a fixed point of the palm frame so that a video never jumps):
+ *   "side"   from +Z (the radial side), the index flexion plane X-Y: palm down (dorsum up on screen),
+ *            fingertips to the LEFT of the image, the wrist to the right. The most useful view for posture.
+ *   "palmar" from +Y, looking at the palm: +Z (up, against gravity) up, fingertips to the LEFT.
+ *   "front"  from +X, looking along -X at the index tip: +Z up, palmar (+Y) to the RIGHT.
+ * Every error returns a non-zero status and a message in err (if err is not NULL); nothing exits. */
+#ifndef HANDSIM_RENDER_H
+#define HANDSIM_RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "snapshot.h"
+
+#define RENDER_MAX_SIZE_PX 4096   /* largest width or height accepted */
+
+/* The background colour, exactly (the anti-aliasing filter leaves flat areas untouched). */
+#define RENDER_BACKGROUND_R 240
+#define RENDER_BACKGROUND_G 242
+#define RENDER_BACKGROUND_B 246
+
+/* Zero-initialise and set width, height and view; every other zero field means "the default". */
+struct render_opts {
+    int width, height;            /* px of the output image */
+    const char *view;             /* "side", "palmar" or "front"; NULL means "side" */
+    double view_height_m;         /* m, height of the world seen through the target; 0: 0.26 m */
+    double arrow_m_per_N;         /* m of arrow per N of contact force; 0: 0.01 m/N (1 cm per N) */
+    double arrow_max_m;           /* m, the longest arrow drawn (larger forces are capped); 0: 0.06 m */
+    int png_level;                /* zlib level 1..9 for PNG files; 0: 2 (fast, ~1/3 larger than 9) */
+};
+
+struct renderer;
+
+/* An off-screen renderer with an initial image size (width x height px). The size may change from
+ * frame to frame: the buffers are reallocated when it does. NULL on failure (message in err). */
+struct renderer *renderer_create(int width_px, int height_px, char *err, size_t errn);
+void renderer_destroy(struct renderer *r);   /* accepts NULL */
+
+/* Draw one frame into rgba_out (opts->width * opts->height * 4 bytes, top row first, alpha 255).
+ * The same snapshot and options give byte-identical output. */
+int renderer_draw(struct renderer *r, const struct snapshot *s, const struct render_opts *opts,
+                  uint8_t *rgba_out, char *err, size_t errn);
+
+/* Draw one frame and write it as an RGB PNG to path: written to "path.tmp" then renamed, so no
+ * half-written PNG is ever left at path. */
+int renderer_write_png(struct renderer *r, const struct snapshot *s, const struct render_opts *opts,
+                       const char *path, char *err, size_t errn);
+
+/* Where the world point (palm frame, m) lands in the image that renderer_draw makes with the same
+ * snapshot and options: *px from the left edge, *py from the top edge, in pixels (the centre of
+ * pixel (i, j) is at (i + 0.5, j + 0.5)). Returns 0, or non-zero when the point is behind the camera
+ * or the options are invalid (then *px and *py are left alone). */
+int render_project(const struct render_opts *opts, const struct snapshot *s, const double world[3],
+                   double *px, double *py);
+
+#endif
