@@ -36,7 +36,7 @@ struct passive_eval passive_moment(const struct passive_params *p, double theta_
     struct branch_eval u = branch(&p->unload, delta);
     double dg = 0.0;
     double g = visco_g(&p->rate, omega_rad_per_s, &dg);
-    double mean = 0.5 * (l.m + u.m), half = 0.5 * (l.m - u.m);
+    double mean = 0.5 * (l.m + u.m), half = 0.5 * (l.m - u.m) - p->rest_half_width_Nm;
     struct passive_eval e;
     e.moment_Nm = mean + half * g;
     e.dM_dtheta_Nm_per_rad = 0.5 * (l.dm + u.dm) + 0.5 * (l.dm - u.dm) * g;

@@ -27,6 +27,10 @@ struct passive_params {
     struct passive_branch load;  /* M_l, while flexing */
     struct passive_branch unload;/* M_u, while extending */
     struct visco_rate rate;      /* g(omega): r, v_unit (rad/s), v_lin (rad/s) */
+    double rest_half_width_Nm;   /* h0 >= 0: half-width of the loop that does not depend on angle:
+                                    M_l -= h0, M_u += h0, so the loop stays open at the rest angle
+                                    (measured loops do; Esteki & Mansour 1996 model the dissipative
+                                    moment as a function of speed) */
 };
 
 struct passive_eval {

@@ -8,6 +8,7 @@
 #include "table.h"
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 /* Column names, in the order of the fields they fill (branch fields: k_flex, q_flex, k_ext, q_ext). */
 static const char *const branch_cols[2][4] = {
@@ -22,6 +23,7 @@ static const char *const plain_cols[C_COUNT] = {
 struct cols {
     int plain[C_COUNT];
     int branch[2][4];
+    int half;                        /* rest_half_width_Nm, optional: -1 when absent */
 };
 
 static int find_cols(const struct table *t, struct cols *c, struct hs_error *err)
@@ -31,6 +33,9 @@ static int find_cols(const struct table *t, struct cols *c, struct hs_error *err
     for (int b = 0; b < 2; b++)
         for (int i = 0; i < 4; i++)
             if ((c->branch[b][i] = table_col(t, branch_cols[b][i], err)) < 0) return HS_EINPUT;
+    c->half = -1;
+    for (int i = 0; i < t->ncols; i++)
+        if (strcmp(t->cols[i], "rest_half_width_Nm") == 0) c->half = i;
     return HS_OK;
 }
 
@@ -76,6 +81,8 @@ static int read_row(const struct table *t, int row, const struct cols *c, struct
     if ((rc = read_bounded(t, row, c->plain[C_R], 0.0, 1, 1.0, &p->rate.r, err))) return rc;
     if ((rc = read_bounded(t, row, c->plain[C_VUNIT], 0.0, 0, HUGE_VAL, &p->rate.v_unit, err))) return rc;
     if ((rc = read_bounded(t, row, c->plain[C_VLIN], 0.0, 0, HUGE_VAL, &p->rate.v_lin, err))) return rc;
+    p->rest_half_width_Nm = 0;      /* optional column */
+    if (c->half >= 0 && (rc = read_bounded(t, row, c->half, 0.0, 1, 1.0, &p->rest_half_width_Nm, err))) return rc;
     double bad;
     if (passive_dissipation_violation(p, rom->min_rad, rom->max_rad, &bad))
         return hs_fail(err, HS_EINPUT, t->path, line, "",

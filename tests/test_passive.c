@@ -64,7 +64,15 @@ static void test_sign(void **state)
     load_data(p, rom);
     for (int l = 0; l < PASSIVE_LEVEL_COUNT; l++)
         for (int d = 0; d < DOF_COUNT; d++) {
-            const struct passive_params *q = &p[l][d];
+            /* the branches themselves: without the angle-independent half-width h0, which opens
+             * the loop at rest and is checked on its own below */
+            struct passive_params qq = p[l][d];
+            const struct passive_params *q = &qq;
+            qq.rest_half_width_Nm = 0;
+            double h0 = p[l][d].rest_half_width_Nm;
+            assert_true(h0 >= 0);
+            assert_float_equal(passive_moment(&p[l][d], q->rest_rad, q->rate.v_unit).moment_Nm, -h0, 1e-15);
+            assert_float_equal(passive_moment(&p[l][d], q->rest_rad, -q->rate.v_unit).moment_Nm, h0, 1e-15);
             for (double th = rom[PASSIVE_NORMAL][d].min_rad; th <= rom[PASSIVE_NORMAL][d].max_rad; th += 0.2 * HS_DEG) {
                 if (fabs(th - q->rest_rad) < 1e-9) continue;
                 double s = th > q->rest_rad ? -1.0 : 1.0;
@@ -167,6 +175,7 @@ static void test_hysteresis_area(void **state)
             /* the elastic part alone does no net work over the cycle */
             struct passive_params el = *q;
             el.unload = el.load;
+            el.rest_half_width_Nm = 0;
             assert_float_equal(loop_work(&el, A, 1.0), 0.0, 1e-9 * A * 1.0);
         }
 }
@@ -326,13 +335,13 @@ static void test_loader_errors(void **state)
     /* missing column: the header no longer has v_lin_rad_s */
     expect_error(write_variant("passive_nocol", 0, NULL, "v_lin_rad_s", "vlin"), 0, "v_lin_rad_s", "missing column");
     /* bad number in load_q_flex_per_rad of normal PIP_flex */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.005\t3.8x\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0\t100\tx\n");
+    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.005\t3.8x\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0\t100\t0.002\tx\n");
     expect_error(write_variant("passive_badnum", ln, bad, NULL, NULL), ln, "load_q_flex_per_rad", "3.8x");
     /* a zero rate */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.005\t0\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0\t100\tx\n");
+    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.005\t0\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0\t100\t0.002\tx\n");
     expect_error(write_variant("passive_zeroq", ln, bad, NULL, NULL), ln, "load_q_flex_per_rad", "outside");
     /* branches swapped: the loop would create energy */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.0027\t3.8\t0.0073\t3.58\t0.005\t3.8\t0.0048\t3.58\t0.1\t1\t0.05\t0\t100\tx\n");
+    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.0027\t3.8\t0.0073\t3.58\t0.005\t3.8\t0.0048\t3.58\t0.1\t1\t0.05\t0\t100\t0.002\tx\n");
     expect_error(write_variant("passive_energy", ln, bad, NULL, NULL), ln, "", "create energy");
     /* a row missing */
     expect_error(write_variant("passive_missing", ln, NULL, NULL, NULL), 0, "", "normal, DoF PIP_flex");
@@ -344,10 +353,10 @@ static void test_loader_errors(void **state)
     fclose(in);
     expect_error(write_variant("passive_dup", ln2, line, NULL, NULL), ln2, "dof", "appears twice");
     /* levels out of order: normal PIP made stiffer than intermediate (x10 every k) */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.05035574\t3.819719\t0.04802668\t3.580986\t0.02711463\t3.819719\t0.0728172\t3.580986\t0.1\t1\t0.05\t0\t100\tx\n");
+    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.05035574\t3.819719\t0.04802668\t3.580986\t0.02711463\t3.819719\t0.0728172\t3.580986\t0.1\t1\t0.05\t0\t100\t0.002\tx\n");
     expect_error(write_variant("passive_order", ln, bad, NULL, NULL), ln, "", "not ordered at PIP_flex");
     /* unknown level name */
-    snprintf(bad, sizeof bad, "severe\tPIP_flex\t40\t0.005\t3.8\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0\t100\tx\n");
+    snprintf(bad, sizeof bad, "severe\tPIP_flex\t40\t0.005\t3.8\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0\t100\t0.002\tx\n");
     expect_error(write_variant("passive_level", ln, bad, NULL, NULL), ln, "level", "severe");
 }
 
