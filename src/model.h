@@ -36,7 +36,40 @@ struct muscle_line {
     double insertion_m[3];
 };
 
-struct model_spec;               /* scene.h: what a scene asks of the hand */
+/* Contact shapes other than the phalanx capsules (scenes/hand/contact.tsv). */
+struct contact_shapes {
+    double web_palm_m[3];        /* web-space line: end on the palm (palm frame) */
+    double web_thumb_m[3];       /* end on the thumb metacarpal (its local frame) */
+    double lat_centre_m[3];      /* lateral-pinch pad sphere centre, thumb_DP local frame */
+    double lat_radius_m;
+    double lat_half_angle_rad;   /* sector about the pad direction (+y local) */
+};
+
+/* Surgeries, applied to the model once at load time (MODEL.md, "Fusion and tendon transfers"). */
+enum surgery_kind { SURGERY_ZANCOLLI_LASSO, SURGERY_INTRINSICPLASTY, SURGERY_FUSION, SURGERY_TRANSFER };
+#define MAX_SURGERIES 8
+struct surgery {
+    enum surgery_kind kind;
+    int dof;                     /* fusion: the locked DoF */
+    double angle_rad;            /* fusion: its angle */
+    int muscle;                  /* transfer: the donor unit */
+    int set[DOF_COUNT];          /* transfer: 1 where arm_m[] replaces the unit's moment arm */
+    double arm_m[DOF_COUNT];
+};
+
+/* What a scene asks of the hand: which data, which size, which passive level, which surgeries. */
+struct model_spec {
+    char data_dir[512];          /* repository root holding scenes/hand and muscles */
+    double hand_length_m;        /* default 0.19 */
+    double hand_breadth_m;       /* default 0.09 */
+    enum hs_passive_level passive_level;
+    double firing_period_s;      /* 0: the muscle table's value */
+    double strength_scale;       /* multiplies F0 and F_iso of every unit (1: as tabulated) */
+    int nsurgeries;
+    struct surgery surgery[MAX_SURGERIES];
+};
+
+void model_spec_default(struct model_spec *s);
 
 struct hand_model {
     double hand_length_m, hand_breadth_m;
@@ -58,8 +91,11 @@ struct hand_model {
     /* passive joint moments at the level the scene chose */
     enum hs_passive_level passive_level;
     struct passive_params passive[DOF_COUNT];
-    /* pads */
+    /* pads, friction and contact shapes */
     struct pad_params pad[PAD_COUNT];
+    double pad_depth_max_m[PAD_COUNT];       /* depth range of each pad's fit */
+    struct friction_params friction;
+    struct contact_shapes shapes;
 };
 
 /* The geometry part of a model (segments, bases, ranges) from the data folder `data_dir`
@@ -67,5 +103,12 @@ struct hand_model {
  * given length and breadth. Muscles, passive moments and pads are left empty. */
 int model_load_geometry(struct hand_model *m, const char *data_dir, double hand_length_m,
                         double hand_breadth_m, struct hs_error *err);
+
+/* The whole model: geometry, muscles (muscles/ tables), passive moments at spec->passive_level
+ * (scenes/hand/passive.tsv), pads and friction, contact shapes; then the surgeries, in order. */
+int model_load(struct hand_model *m, const struct model_spec *spec, struct hs_error *err);
+
+/* One surgery as a transformation of a loaded model. */
+int surgery_apply(struct hand_model *m, const struct surgery *s, struct hs_error *err);
 
 #endif

@@ -1,0 +1,93 @@
+/* env.c: pad contacts against the object (see env.h). */
+#include "env.h"
+#include <math.h>
+#include <string.h>
+
+int env_pad_segment(enum hs_pad pad)
+{
+    static const int seg[PAD_COUNT] = {SEG_THUMB_MC, SEG_THUMB_PP, SEG_THUMB_DP,
+                                       SEG_INDEX_PP, SEG_INDEX_MP, SEG_INDEX_DP};
+    return seg[pad];
+}
+
+static void seg_ends(const struct hand_model *m, const struct hand_pose *p, int s, double a[3], double b[3])
+{
+    double tip[3] = {m->seg[s].length_m, 0, 0}, base[3] = {0, 0, 0};
+    kin_point(p, s, base, a);
+    kin_point(p, s, tip, b);
+}
+
+static struct contact_geom against_object(const struct environment *e, const struct object_state *o,
+                                          const double a[3], const double b[3], double r)
+{
+    if (e->kind == ENV_PLANE) return contact_capsule_plane(a, b, r, e->plane_point_m, e->plane_normal);
+    double c0[3] = {o->centre_m[0], o->centre_m[1], o->centre_m[2] - 0.5 * e->length_m};
+    double c1[3] = {o->centre_m[0], o->centre_m[1], o->centre_m[2] + 0.5 * e->length_m};
+    return contact_capsule_cylinder(a, b, r, c0, c1, e->radius_m);
+}
+
+static struct contact_geom sphere_against_object(const struct environment *e, const struct object_state *o,
+                                                 const double c[3], double r)
+{
+    if (e->kind == ENV_PLANE) return contact_sphere_plane(c, r, e->plane_point_m, e->plane_normal);
+    double c0[3] = {o->centre_m[0], o->centre_m[1], o->centre_m[2] - 0.5 * e->length_m};
+    double c1[3] = {o->centre_m[0], o->centre_m[1], o->centre_m[2] + 0.5 * e->length_m};
+    return contact_sphere_cylinder(c, r, c0, c1, e->radius_m);
+}
+
+int env_contacts(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
+                 const double qd[DOF_COUNT], const struct object_state *obj,
+                 struct pad_contact out[PAD_COUNT])
+{
+    if (e->kind == ENV_NONE) return 0;
+    int n = 0;
+    for (int pad = 0; pad < PAD_COUNT; pad++) {
+        if (!e->pad_enabled[pad]) continue;
+        int s = env_pad_segment((enum hs_pad)pad);
+        struct contact_geom g;
+        if (pad == PAD_WEB) {
+            double a[3], b[3];
+            memcpy(a, m->shapes.web_palm_m, sizeof a);
+            kin_point(p, s, m->shapes.web_thumb_m, b);
+            if (e->kind == ENV_PLANE) g = contact_capsule_plane(a, b, 0, e->plane_point_m, e->plane_normal);
+            else {
+                double c0[3] = {obj->centre_m[0], obj->centre_m[1], obj->centre_m[2] - 0.5 * e->length_m};
+                double c1[3] = {obj->centre_m[0], obj->centre_m[1], obj->centre_m[2] + 0.5 * e->length_m};
+                g = contact_line_cylinder(a, b, c0, c1, e->radius_m);
+            }
+        } else if (pad == PAD_TDP && e->lateral_pad) {
+            double c[3], axis[3];
+            kin_point(p, s, m->shapes.lat_centre_m, c);
+            for (int i = 0; i < 3; i++) axis[i] = p->seg[s].R[3 * i + 1];   /* the pad direction, local +y */
+            g = sphere_against_object(e, obj, c, m->shapes.lat_radius_m);
+            contact_restrict_sector(&g, axis, m->shapes.lat_half_angle_rad);
+        } else {
+            double a[3], b[3];
+            seg_ends(m, p, s, a, b);
+            g = against_object(e, obj, a, b, m->seg[s].radius_m);
+        }
+        if (!g.touching || !(g.depth_m > 0)) continue;
+        struct pad_contact *c = &out[n++];
+        memset(c, 0, sizeof *c);
+        c->pad = pad;
+        c->seg = s;
+        c->geom = g;
+        if (qd) {
+            /* rigid-body velocity of the segment at the contact point, from the joint rates */
+            double com[3], v[3], w[3] = {0, 0, 0};
+            kin_com(m, p, (enum hs_segment)s, com);
+            kin_point_velocity(p, (enum hs_segment)s, com, qd, v);
+            for (int d = 0; d < DOF_COUNT; d++)
+                if (kin_dof_moves((enum hs_dof)d, (enum hs_segment)s))
+                    for (int i = 0; i < 3; i++) w[i] += qd[d] * p->axis[d][i];
+            int moving = e->kind == ENV_FREE_CYLINDER;
+            struct contact_motion mo = contact_relative_velocity(
+                g.point, g.normal, com, v, w, moving ? obj->centre_m : NULL, moving ? obj->vel_m_s : NULL,
+                moving ? obj->omega_rad_s : NULL);
+            c->rate_m_per_s = mo.rate_m_per_s;
+            memcpy(c->v_t_m_per_s, mo.v_t_m_per_s, sizeof mo.v_t_m_per_s);
+        }
+        c->force = pad_force(&m->pad[pad], g.depth_m, c->rate_m_per_s);
+    }
+    return n;
+}

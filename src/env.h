@@ -1,0 +1,53 @@
+/* env.h: the object a hand works against, and which pads touch it with what force. Pure: the
+ * contacts are computed from the model, a pose, velocities and the object's state, for both the
+ * static solver and the dynamic step.
+ *
+ * Shapes (MODEL.md, "Finger pads, contact and friction"): each phalanx pad is its segment's
+ * capsule; the web space is the line of model.shapes (carried by the thumb metacarpal); in
+ * lateral pinch the thumb distal pad is the sphere sector of model.shapes. Objects: a cylinder
+ * with its axis along Z (fixed, or free on a table), or a fixed plane. */
+#ifndef HANDSIM_ENV_H
+#define HANDSIM_ENV_H
+
+#include "contact.h"
+#include "kin.h"
+#include "model.h"
+
+enum env_kind { ENV_NONE, ENV_FIXED_CYLINDER, ENV_FREE_CYLINDER, ENV_PLANE };
+
+struct environment {
+    enum env_kind kind;
+    double centre_m[3];          /* cylinder: initial centre of mass; axis along Z */
+    double radius_m, length_m, mass_kg;
+    double plane_point_m[3];     /* plane: a point on it and its unit normal (out of the solid) */
+    double plane_normal[3];
+    int pad_enabled[PAD_COUNT];  /* which pads may touch the object */
+    int lateral_pad;             /* 1: the thumb distal pad is the lateral-pinch sphere sector */
+};
+
+/* The object's current placement and motion (a fixed object: its initial centre, at rest). */
+struct object_state {
+    double centre_m[3];
+    double vel_m_s[3];
+    double omega_rad_s[3];
+};
+
+struct pad_contact {
+    int pad;                     /* enum hs_pad */
+    int seg;                     /* the body that carries it */
+    struct contact_geom geom;    /* depth, normal (object -> segment), point */
+    double rate_m_per_s;         /* penetration rate, > 0 pressing in */
+    double v_t_m_per_s[3];       /* tangential velocity of the pad relative to the object */
+    struct pad_eval force;       /* F_n and its partial derivatives */
+};
+
+/* Pad contacts at pose p with joint rates qd (NULL: at rest). Returns the number touching,
+ * written to out[0..PAD_COUNT-1]. */
+int env_contacts(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
+                 const double qd_rad_s[DOF_COUNT], const struct object_state *obj,
+                 struct pad_contact out[PAD_COUNT]);
+
+/* The body and the capsule of a pad at pose p (segment axis ends, radius); the web's line. */
+int env_pad_segment(enum hs_pad pad);
+
+#endif

@@ -1,0 +1,79 @@
+/* path.c: muscle-tendon excess lengths and moment arms (equations in path.h). */
+#include "path.h"
+#include <math.h>
+#include <string.h>
+
+static void line_points(const struct hand_model *m, const struct hand_pose *p, enum hs_muscle u,
+                        double org[3], double ins[3])
+{
+    const struct muscle_line *l = &m->line[u];
+    kin_point(p, l->origin_seg, l->origin_m, org);
+    kin_point(p, l->insertion_seg, l->insertion_m, ins);
+}
+
+double path_line_length(const struct hand_model *m, const struct hand_pose *p, enum hs_muscle u)
+{
+    double a[3], b[3];
+    line_points(m, p, u, a, b);
+    return sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
+}
+
+/* dp/dtheta_d for a point p on body seg (palm: -1 never moves) */
+static void point_jacobian(const struct hand_pose *p, int seg, const double x[3], int d, double out[3])
+{
+    out[0] = out[1] = out[2] = 0;
+    if (seg < 0 || !kin_dof_moves((enum hs_dof)d, (enum hs_segment)seg)) return;
+    const double *a = p->axis[d], *c = p->centre_m[d];
+    double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+    out[0] = a[1] * r[2] - a[2] * r[1];
+    out[1] = a[2] * r[0] - a[0] * r[2];
+    out[2] = a[0] * r[1] - a[1] * r[0];
+}
+
+void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const double q[DOF_COUNT],
+                   struct path_eval *out)
+{
+    static const double zero[DOF_COUNT];
+    struct hand_pose p0;
+    int have_p0 = 0;
+    for (int u = 0; u < MUS_COUNT; u++) {
+        const struct muscle_params *mp = &m->muscle[u];
+        if (!m->geometric[u]) {
+            double e = mp->e0_m;
+            for (int d = 0; d < DOF_COUNT; d++) {
+                out->r_m[u][d] = m->moment_arm_m[u][d];
+                e -= m->moment_arm_m[u][d] * q[d];
+            }
+            out->e_m[u] = e;
+            /* a nominal line for drawing: from 3 cm proximal of the first joint crossed to the
+             * distal joint crossed, on the palmar (flexor) or dorsal (extensor) side */
+            int first = -1, last = -1;
+            for (int d = 0; d < DOF_COUNT; d++)
+                if (m->moment_arm_m[u][d] != 0) { if (first < 0) first = d; last = d; }
+            if (first < 0) { memset(out->ends_m[u], 0, sizeof out->ends_m[u]); continue; }
+            enum hs_segment s_in = hs_joint_segment(hs_dof_joint((enum hs_dof)last));
+            enum hs_segment s_first = hs_joint_segment(hs_dof_joint((enum hs_dof)first));
+            double side = m->moment_arm_m[u][first] > 0 ? 1 : -1;
+            double a_local[3] = {0.3 * m->seg[s_in].length_m, side * m->seg[s_in].radius_m, 0};
+            kin_point(p, (int)s_in, a_local, out->ends_m[u][1]);
+            double o_local[3] = {-0.03, side * m->seg[s_first].radius_m, 0};
+            kin_point(p, (int)s_first, o_local, out->ends_m[u][0]);
+            continue;
+        }
+        if (!have_p0) { kin_forward(m, zero, &p0); have_p0 = 1; }
+        double a[3], b[3];
+        line_points(m, p, (enum hs_muscle)u, a, b);
+        memcpy(out->ends_m[u][0], a, sizeof a);
+        memcpy(out->ends_m[u][1], b, sizeof b);
+        double v[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        double L = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        out->e_m[u] = mp->e0_m + L - path_line_length(m, &p0, (enum hs_muscle)u);
+        for (int i = 0; i < 3; i++) v[i] /= L;
+        for (int d = 0; d < DOF_COUNT; d++) {
+            double ji[3], jo[3];
+            point_jacobian(p, m->line[u].insertion_seg, b, d, ji);
+            point_jacobian(p, m->line[u].origin_seg, a, d, jo);
+            out->r_m[u][d] = -(v[0] * (ji[0] - jo[0]) + v[1] * (ji[1] - jo[1]) + v[2] * (ji[2] - jo[2]));
+        }
+    }
+}

@@ -1,0 +1,171 @@
+/* sim.c: the step (see sim.h for the order of operations). */
+#include "sim.h"
+#include "kin.h"
+#include "path.h"
+#include <math.h>
+#include <string.h>
+
+/* A state beyond these is a numerical failure, not physiology: the fastest finger motions are
+ * ~50 rad/s, the largest hand forces ~1 kN. */
+#define MAX_RATE_RAD_S 1e3
+#define MAX_FORCE_N 1e4
+
+void sim_gravity_moments(const struct hand_model *m, const double q[DOF_COUNT], double Q[DOF_COUNT])
+{
+    struct hand_pose p;
+    kin_forward(m, q, &p);
+    memset(Q, 0, DOF_COUNT * sizeof *Q);
+    for (int s = 0; s < SEG_COUNT; s++) {
+        double com[3], F[3];
+        kin_com(m, &p, (enum hs_segment)s, com);
+        for (int i = 0; i < 3; i++) F[i] = m->seg[s].mass_kg * m->gravity_m_per_s2[i];
+        kin_force_to_moments(&p, (enum hs_segment)s, com, F, Q);
+    }
+}
+
+double sim_index_grip_N(const struct hand_state *s)
+{
+    return s->pad_normal_N[PAD_IPP] + s->pad_normal_N[PAD_IMP] + s->pad_normal_N[PAD_IDP];
+}
+
+int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env,
+             const double q0[DOF_COUNT], const double alpha0[MUS_COUNT], struct hs_error *err)
+{
+    memset(sim, 0, sizeof *sim);
+    sim->m = m;
+    sim->env = *env;
+    struct dyn_object obj = {0};
+    if (env->kind == ENV_FREE_CYLINDER) {
+        obj.kind = DYN_OBJECT_FREE_CYLINDER;
+        obj.radius_m = env->radius_m;
+        obj.length_m = env->length_m;
+        obj.mass_kg = env->mass_kg;
+        memcpy(obj.centre_m, env->centre_m, sizeof obj.centre_m);
+        obj.table_mu = m->friction.mu_table;
+        obj.table_v_threshold_m_per_s = m->friction.v_threshold_m_per_s;
+    }
+    sim->dyn = dyn_create(m, &obj, err);
+    if (!sim->dyn) return err ? err->status : HS_EINTERNAL;
+    double q[DOF_COUNT], zero[DOF_COUNT] = {0};
+    for (int d = 0; d < DOF_COUNT; d++) q[d] = m->fused[d] ? m->fused_rad[d] : q0[d];
+    dyn_set_posture(sim->dyn, q, zero);
+    struct hand_state *s = &sim->s;
+    memcpy(s->q_rad, q, sizeof q);
+    memcpy(s->obj.centre_m, env->centre_m, sizeof s->obj.centre_m);
+    struct hand_pose p;
+    struct path_eval pe;
+    kin_forward(m, q, &p);
+    path_evaluate(m, &p, q, &pe);
+    for (int u = 0; u < MUS_COUNT; u++) {
+        s->alpha[u] = s->act[u] = alpha0 ? alpha0[u] : 0;
+        s->xm_m[u] = muscle_xm_static(&m->muscle[u], s->act[u], pe.e_m[u]);
+        s->muscle_force_N[u] = muscle_force_static(&m->muscle[u], s->act[u], pe.e_m[u], NULL);
+    }
+    return HS_OK;
+}
+
+void sim_free(struct sim *sim)
+{
+    dyn_destroy(sim->dyn);
+    sim->dyn = NULL;
+}
+
+static int bad(double x, double limit) { return !isfinite(x) || fabs(x) > limit; }
+
+int sim_step(struct sim *sim, double dt, struct hs_error *err)
+{
+    const struct hand_model *m = sim->m;
+    struct hand_state *s = &sim->s;
+    double q[DOF_COUNT], qd[DOF_COUNT];
+    dyn_get_coords(sim->dyn, q, qd);
+    struct hand_pose p;
+    kin_forward(m, q, &p);
+    struct path_eval pe;
+    path_evaluate(m, &p, q, &pe);
+    struct dyn_inputs in;
+    memset(&in, 0, sizeof in);
+    /* muscles: Q = r F, K = dt r^2 dF/de (the diagonal of the path stiffness) */
+    memset(s->moment_muscle_Nm, 0, sizeof s->moment_muscle_Nm);
+    for (int u = 0; u < MUS_COUNT; u++) {
+        const struct muscle_params *mp = &m->muscle[u];
+        s->act[u] = muscle_activation_step(s->act[u], s->alpha[u], mp->activation_tau_s, dt);
+        struct muscle_eval me = muscle_step(mp, s->act[u], pe.e_m[u], s->xm_m[u], dt);
+        s->xm_m[u] = me.xm_m;
+        s->muscle_force_N[u] = me.force_N;
+        for (int d = 0; d < DOF_COUNT; d++) {
+            double r = pe.r_m[u][d];
+            if (r == 0) continue;
+            s->moment_muscle_Nm[d] += r * me.force_N;
+            in.K_Nm_s_per_rad[d] += dt * r * r * me.dF_de_N_per_m;
+        }
+    }
+    /* passive: Q0 = M - (dM/domega) omega, K = -(dM/dtheta dt + dM/domega) */
+    for (int d = 0; d < DOF_COUNT; d++) {
+        struct passive_eval pv = passive_moment(&m->passive[d], q[d], qd[d]);
+        s->moment_passive_Nm[d] = pv.moment_Nm;
+        double K = -(pv.dM_dtheta_Nm_per_rad * dt + pv.dM_domega_Nm_s_per_rad);
+        in.Q0_Nm[d] = s->moment_muscle_Nm[d] + pv.moment_Nm - pv.dM_domega_Nm_s_per_rad * qd[d];
+        in.K_Nm_s_per_rad[d] += K > 0 ? K : 0;
+    }
+    /* contacts: lambda_n = F - dF/drate rate + (dF/dd dt + dF/drate) rate_new */
+    struct pad_contact pc[PAD_COUNT];
+    int nc = env_contacts(m, &sim->env, &p, qd, &s->obj, pc);
+    for (int c = 0; c < nc; c++) {
+        struct dyn_contact *dc = &in.contact[in.ncontacts];
+        const struct pad_eval *f = &pc[c].force;
+        double k = f->dF_dd_N_per_m * dt + f->dF_drate_N_s_per_m;
+        if (!(k > 1e-9) || !(f->force_N > 0)) continue;
+        in.ncontacts++;
+        dc->seg = pc[c].seg;
+        dc->on_object = sim->env.kind == ENV_FREE_CYLINDER;
+        memcpy(dc->point_m, pc[c].geom.point, sizeof dc->point_m);
+        memcpy(dc->normal, pc[c].geom.normal, sizeof dc->normal);
+        dc->F0_N = f->force_N - f->dF_drate_N_s_per_m * pc[c].rate_m_per_s;
+        dc->k_N_s_per_m = k;
+        dc->friction_max_N = m->friction.mu_pad * f->force_N;
+        dc->friction_slip = m->friction.v_threshold_m_per_s / dc->friction_max_N;
+    }
+    struct dyn_outputs out;
+    dyn_step(sim->dyn, &in, dt, &out);
+    s->t_s += dt;
+    /* what the solver applied at the pads, for the record and the per-source moments */
+    memset(s->pad_normal_N, 0, sizeof s->pad_normal_N);
+    memset(s->pad_friction_N, 0, sizeof s->pad_friction_N);
+    memset(s->pad_force_N, 0, sizeof s->pad_force_N);
+    memset(s->pad_depth_m, 0, sizeof s->pad_depth_m);
+    memset(s->moment_contact_Nm, 0, sizeof s->moment_contact_Nm);
+    for (int c = 0, k = 0; c < nc; c++) {
+        const struct pad_eval *f = &pc[c].force;
+        if (!(f->dF_dd_N_per_m * dt + f->dF_drate_N_s_per_m > 1e-9) || !(f->force_N > 0)) continue;
+        const double *F = out.contact_force_N[k++], *n = pc[c].geom.normal;
+        int pad = pc[c].pad;
+        double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
+        double Ft[3] = {F[0] - Fn * n[0], F[1] - Fn * n[1], F[2] - Fn * n[2]};
+        s->pad_normal_N[pad] = Fn;
+        s->pad_friction_N[pad] = sqrt(Ft[0] * Ft[0] + Ft[1] * Ft[1] + Ft[2] * Ft[2]);
+        memcpy(s->pad_force_N[pad], F, 3 * sizeof *F);
+        memcpy(s->pad_point_m[pad], pc[c].geom.point, sizeof s->pad_point_m[pad]);
+        s->pad_depth_m[pad] = pc[c].geom.depth_m;
+        kin_force_to_moments(&p, (enum hs_segment)pc[c].seg, pc[c].geom.point, F, s->moment_contact_Nm);
+        if (bad(Fn, MAX_FORCE_N))
+            return hs_fail(err, HS_ENUMERIC, "", 0, hs_pad_name[pad],
+                           "at t = %.4f s the pad force is %g N: the simulation went numerically wrong "
+                           "(try a smaller time step)", s->t_s, Fn);
+    }
+    dyn_get_coords(sim->dyn, s->q_rad, s->qd_rad_s);
+    sim_gravity_moments(m, s->q_rad, s->moment_gravity_Nm);
+    if (sim->env.kind == ENV_FREE_CYLINDER)
+        dyn_object_state(sim->dyn, s->obj.centre_m, &s->object_yaw_rad, s->obj.vel_m_s, s->obj.omega_rad_s);
+    for (int d = 0; d < DOF_COUNT; d++)
+        if (bad(s->q_rad[d], 10) || bad(s->qd_rad_s[d], MAX_RATE_RAD_S))
+            return hs_fail(err, HS_ENUMERIC, "", 0, hs_dof_name[d],
+                           "at t = %.4f s the %s is %g: the simulation went numerically wrong "
+                           "(try a smaller time step)", s->t_s,
+                           bad(s->q_rad[d], 10) ? "angle (rad)" : "angular velocity (rad/s)",
+                           bad(s->q_rad[d], 10) ? s->q_rad[d] : s->qd_rad_s[d]);
+    for (int i = 0; i < 3; i++)
+        if (bad(s->obj.centre_m[i], 10) || bad(s->obj.vel_m_s[i], 1e3))
+            return hs_fail(err, HS_ENUMERIC, "", 0, "object",
+                           "at t = %.4f s the object's position or velocity is not finite or runs away", s->t_s);
+    return HS_OK;
+}

@@ -1,0 +1,161 @@
+/* statics.c: equilibrium posture by damped, bounded Newton (see statics.h). */
+#include "statics.h"
+#include "kin.h"
+#include "path.h"
+#include "sim.h"
+#include <math.h>
+#include <string.h>
+
+#define FD_STEP_RAD 1e-7
+#define TOL_NM 1e-7          /* residual tolerance: 1e-7 N m is ~1e-4 deg on the softest joint */
+#define MAX_STEP_RAD 0.2     /* Newton steps are clipped: the exponentials mislead far from home */
+#define MAX_ITER 200
+
+void statics_residual(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                      const double q[DOF_COUNT], double R[DOF_COUNT], double pad_normal[PAD_COUNT])
+{
+    struct hand_pose p;
+    struct path_eval pe;
+    kin_forward(m, q, &p);
+    path_evaluate(m, &p, q, &pe);
+    sim_gravity_moments(m, q, R);
+    for (int u = 0; u < MUS_COUNT; u++) {
+        if (act[u] <= 0) continue;
+        double F = muscle_force_static(&m->muscle[u], act[u], pe.e_m[u], NULL);
+        for (int d = 0; d < DOF_COUNT; d++) R[d] += pe.r_m[u][d] * F;
+    }
+    for (int d = 0; d < DOF_COUNT; d++) R[d] += passive_moment(&m->passive[d], q[d], 0).moment_Nm;
+    if (pad_normal) memset(pad_normal, 0, PAD_COUNT * sizeof *pad_normal);
+    if (env && env->kind != ENV_NONE) {
+        struct object_state obj = {{env->centre_m[0], env->centre_m[1], env->centre_m[2]}, {0, 0, 0}, {0, 0, 0}};
+        struct pad_contact pc[PAD_COUNT];
+        int nc = env_contacts(m, env, &p, NULL, &obj, pc);
+        for (int c = 0; c < nc; c++) {
+            double F[3], Fn = pc[c].force.force_N;
+            for (int i = 0; i < 3; i++) F[i] = Fn * pc[c].geom.normal[i];
+            kin_force_to_moments(&p, (enum hs_segment)pc[c].seg, pc[c].geom.point, F, R);
+            if (pad_normal) pad_normal[pc[c].pad] = Fn;
+        }
+    }
+}
+
+/* Gaussian elimination with partial pivoting on the n x n system A x = b (A, b overwritten). */
+static int solve_linear(int n, double A[DOF_COUNT][DOF_COUNT], double b[DOF_COUNT], double x[DOF_COUNT])
+{
+    for (int k = 0; k < n; k++) {
+        int piv = k;
+        for (int i = k + 1; i < n; i++) if (fabs(A[i][k]) > fabs(A[piv][k])) piv = i;
+        if (fabs(A[piv][k]) < 1e-300) return -1;
+        if (piv != k) {
+            for (int j = 0; j < n; j++) { double t = A[k][j]; A[k][j] = A[piv][j]; A[piv][j] = t; }
+            double t = b[k]; b[k] = b[piv]; b[piv] = t;
+        }
+        for (int i = k + 1; i < n; i++) {
+            double f = A[i][k] / A[k][k];
+            for (int j = k; j < n; j++) A[i][j] -= f * A[k][j];
+            b[i] -= f * b[k];
+        }
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        double s = b[i];
+        for (int j = i + 1; j < n; j++) s -= A[i][j] * x[j];
+        x[i] = s / A[i][i];
+    }
+    return 0;
+}
+
+/* Which DoFs are free: not fused, and not pressed into a stop by the residual. */
+static int free_set(const struct hand_model *m, const double q[DOF_COUNT], const double R[DOF_COUNT], int idx[DOF_COUNT])
+{
+    int n = 0;
+    for (int d = 0; d < DOF_COUNT; d++) {
+        if (m->fused[d]) continue;
+        if (q[d] <= m->stop_min_rad[d] && R[d] < 0) continue;
+        if (q[d] >= m->stop_max_rad[d] && R[d] > 0) continue;
+        idx[n++] = d;
+    }
+    return n;
+}
+
+static double norm_free(const double R[DOF_COUNT], const int idx[DOF_COUNT], int n)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++) s = fmax(s, fabs(R[idx[i]]));
+    return s;
+}
+
+static void clamp(const struct hand_model *m, double q[DOF_COUNT])
+{
+    for (int d = 0; d < DOF_COUNT; d++) {
+        if (m->fused[d]) q[d] = m->fused_rad[d];
+        q[d] = fmin(fmax(q[d], m->stop_min_rad[d]), m->stop_max_rad[d]);
+    }
+}
+
+int statics_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                  const double q0[DOF_COUNT], struct static_result *out, struct hs_error *err)
+{
+    double q[DOF_COUNT], R[DOF_COUNT];
+    memcpy(q, q0, sizeof q);
+    clamp(m, q);
+    memset(out, 0, sizeof *out);
+    int idx[DOF_COUNT], n = 0;
+    for (int it = 0; it < MAX_ITER; it++) {
+        statics_residual(m, env, act, q, R, NULL);
+        for (int d = 0; d < DOF_COUNT; d++)
+            if (!isfinite(R[d]))
+                return hs_fail(err, HS_ENUMERIC, "", 0, hs_dof_name[d],
+                               "static solve: the moment is not finite at iteration %d", it);
+        n = free_set(m, q, R, idx);
+        double rn = norm_free(R, idx, n);
+        out->iterations = it;
+        if (rn < TOL_NM) { out->converged = 1; break; }
+        /* Jacobian dR/dq on the free DoFs by forward differences */
+        double J[DOF_COUNT][DOF_COUNT], b[DOF_COUNT], dx[DOF_COUNT];
+        for (int j = 0; j < n; j++) {
+            double qp[DOF_COUNT], Rp[DOF_COUNT];
+            memcpy(qp, q, sizeof qp);
+            qp[idx[j]] += FD_STEP_RAD;
+            statics_residual(m, env, act, qp, Rp, NULL);
+            for (int i = 0; i < n; i++) J[i][j] = (Rp[idx[i]] - R[idx[i]]) / FD_STEP_RAD;
+        }
+        for (int i = 0; i < n; i++) b[i] = -R[idx[i]];
+        if (solve_linear(n, J, b, dx) != 0) break;
+        double big = 0;
+        for (int i = 0; i < n; i++) big = fmax(big, fabs(dx[i]));
+        double scale = big > MAX_STEP_RAD ? MAX_STEP_RAD / big : 1;
+        /* backtracking: accept the first step that lowers the residual norm */
+        double lam = scale, best = rn;
+        double qn[DOF_COUNT];
+        int accepted = 0;
+        for (int ls = 0; ls < 30; ls++, lam *= 0.5) {
+            memcpy(qn, q, sizeof qn);
+            for (int i = 0; i < n; i++) qn[idx[i]] += lam * dx[i];
+            clamp(m, qn);
+            double Rn[DOF_COUNT];
+            statics_residual(m, env, act, qn, Rn, NULL);
+            int idn[DOF_COUNT];
+            int nn = free_set(m, qn, Rn, idn);
+            double r2 = norm_free(Rn, idn, nn);
+            if (isfinite(r2) && r2 < best) { accepted = 1; break; }
+        }
+        if (!accepted) break;
+        double moved = 0;
+        for (int d = 0; d < DOF_COUNT; d++) moved = fmax(moved, fabs(qn[d] - q[d]));
+        memcpy(q, qn, sizeof q);
+        if (moved < 1e-13) break;
+    }
+    statics_residual(m, env, act, q, R, out->pad_normal_N);
+    n = free_set(m, q, R, idx);
+    out->residual_Nm = norm_free(R, idx, n);
+    out->converged = out->residual_Nm < 10 * TOL_NM;
+    memcpy(out->q_rad, q, sizeof q);
+    struct hand_pose p;
+    struct path_eval pe;
+    kin_forward(m, q, &p);
+    path_evaluate(m, &p, q, &pe);
+    for (int u = 0; u < MUS_COUNT; u++)
+        out->muscle_force_N[u] = act[u] > 0 ? muscle_force_static(&m->muscle[u], act[u], pe.e_m[u], NULL) : 0;
+    out->grip_N = out->pad_normal_N[PAD_IPP] + out->pad_normal_N[PAD_IMP] + out->pad_normal_N[PAD_IDP];
+    return HS_OK;
+}

@@ -1,0 +1,36 @@
+/* statics.h: the equilibrium posture under constant activations, found directly (MODEL.md,
+ * "Simulation modes": static). At rest (omega = 0, muscle velocity 0) every source takes its
+ * static form: muscles F = K e (muscle.h), passive moments the mean branch M(theta, 0), pads the
+ * mean branch f1(d) along the normal, friction none (it is indeterminate at rest: any tangential
+ * force within mu F_n holds, and we take the one that a frictionless contact needs, zero).
+ * The residual
+ *     R(q) = sum_u r_u(q) F_u(q) + M_pas(q) + Q_grav(q) + Q_pad(q)
+ * is driven to zero over the DoFs that are not fused, by damped Newton on a finite-difference
+ * Jacobian with a backtracking line search, with the hard stops as bounds (a DoF pressed into a
+ * stop stays there). A dynamic run held at the same activations settles to the same posture. */
+#ifndef HANDSIM_STATICS_H
+#define HANDSIM_STATICS_H
+
+#include "env.h"
+#include "model.h"
+
+struct static_result {
+    double q_rad[DOF_COUNT];
+    double residual_Nm;          /* max |R| over the free DoFs not held by a stop */
+    int iterations;
+    int converged;
+    double muscle_force_N[MUS_COUNT];
+    double pad_normal_N[PAD_COUNT];
+    double grip_N;               /* index pads' total normal force */
+};
+
+/* Residual at posture q for activations A (pure; exposed for tests). pad_normal_N may be NULL. */
+void statics_residual(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                      const double q_rad[DOF_COUNT], double R_Nm[DOF_COUNT], double pad_normal_N[PAD_COUNT]);
+
+/* Solve from the initial guess q0. Returns HS_OK (check ->converged) or HS_ENUMERIC when the
+ * residual is not finite. */
+int statics_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                  const double q0_rad[DOF_COUNT], struct static_result *out, struct hs_error *err);
+
+#endif
