@@ -56,6 +56,8 @@ void gl_destroy(struct gl_ctx *g)
 {
     if (!g)
         return;
+    if (OSMesaGetCurrentContext() == g->ctx)
+        OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);   /* unbind first: Mesa may keep a current context alive */
     OSMesaDestroyContext(g->ctx);   /* frees the display lists with it */
     free(g->buf);
     free(g);

@@ -9,7 +9,6 @@
 #include <png.h>
 #include <setjmp.h>
 #include <stdio.h>
-#include <string.h>
 
 struct png_status {
     char msg[200];
@@ -59,13 +58,8 @@ static int encode(struct png_job *job, struct png_status *st, int w, int h, cons
     png_write_info(job->png, job->info);
     if (!keep_alpha)
         png_set_filler(job->png, 0, PNG_FILLER_AFTER);   /* input has a 4th byte: strip it */
-    for (int y = 0; y < h; y++) {
-        /* libpng's row pointer is not const, but it only reads the row when writing */
-        png_bytep row;
-        const uint8_t *src = rgba + (size_t)y * (size_t)w * 4;
-        memcpy(&row, &src, sizeof row);
-        png_write_row(job->png, row);
-    }
+    for (int y = 0; y < h; y++)
+        png_write_row(job->png, rgba + (size_t)y * (size_t)w * 4);
     png_write_end(job->png, NULL);
     return 0;
 }

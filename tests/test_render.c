@@ -575,6 +575,16 @@ static void test_size_change(void **state)
     free(s);
 }
 
+/* LeakSanitizer (make asan): Mesa's OSMesa keeps ~0.5 kB per context it has made current (its
+ * framebuffer records) after OSMesaDestroyContext. Measured bounded: the same for 1 frame and for
+ * 50 frames of one renderer, so it is not ours and does not grow. Only frames inside libOSMesa are
+ * suppressed; a leak of ours still fails. Unused in a build without the sanitizer. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void)
+{
+    return "leak:libOSMesa.so\n";
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
