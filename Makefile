@@ -36,21 +36,24 @@ handsim: $(BUILD)/handsim
 	@ln -sf $(BUILD)/handsim handsim
 
 $(BUILD)/handsim: $(BUILD)/src/main.o $(BUILD)/libhandsim.a
-	$(CC) $(CFLAGS) -o $@ $^ $(PKG_LIBS)
+	@echo "  LD      $@"
+	@$(CC) $(CFLAGS) -o $@ $^ $(PKG_LIBS)
 
 $(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ)
 	@rm -f $@
-	ar rcs $@ $^
+	@ar rcs $@ $^
 
 $(BUILD)/src/main.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -c -o $@ $<
+	@echo "  CC      $<"
+	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -c -o $@ $<
 
 $(BUILD)/tests/%: tests/%.c $(BUILD)/libhandsim.a
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
+	@echo "  LD      $@"
+	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
 
 # Install the Debian packages that are missing: as root with apt-get, otherwise print the command.
 deps:

@@ -19,7 +19,17 @@
  * row gets cfm = 1/k and a target such that lambda_n = F0 + k * (penetration rate at t + h), with
  * ODE's lambda_n >= 0 giving "no pulling" for free; the two friction rows are bounded by
  * +-mu F_n with a slip (cfm) that makes the friction ramp linearly from 0 to mu F_n over the
- * threshold velocity: the regularised Coulomb law of MODEL.md, solved implicitly. */
+ * threshold velocity: the regularised Coulomb law of MODEL.md, solved implicitly.
+ *
+ * The rate terms of the viscoelastic laws, (M_l - M_u)/2 g(omega) for the joints and f2 g(rate) for
+ * the pads, behave like dry friction: g is steep at rest and nearly constant (|v|^0.1) beyond it.
+ * Linearised, they overshoot across zero velocity and make the distal joints chatter with period
+ * two steps. They get rows of their own, the way ODE treats friction: target velocity 0, bounds
+ * +-|f2 g(v)| (magnitude from the last step's speed, at least the value at the edge of g's linear
+ * core) and cfm = 1/slope of that core. The solver then picks the direction implicitly: inside the
+ * core the row is the core's linear damper, outside it the full hysteretic term opposing motion.
+ * For a pad this row lies along the contact normal; ODE has no bilateral normal row, so it is the
+ * friction row of a second contact joint whose own normal row is made inert. */
 #ifndef HANDSIM_DYNAMICS_H
 #define HANDSIM_DYNAMICS_H
 
@@ -48,11 +58,15 @@ struct dyn_contact {                 /* one pad contact for the coming step */
     double k_N_s_per_m;              /* > 0 */
     double friction_max_N;           /* mu F_n */
     double friction_slip;            /* m/s per N within the ramp: v_threshold / (mu F_n) */
+    double hyst_max_N;               /* the pad's rate term f2 g: bound of its row (0: none) */
+    double hyst_slope_N_s_per_m;     /* its slope in the linear core of g */
 };
 
 struct dyn_inputs {
     double Q0_Nm[DOF_COUNT];         /* linearised generalised moment at the start of the step */
     double K_Nm_s_per_rad[DOF_COUNT];/* its implicit slope, >= 0 */
+    double hyst_max_Nm[DOF_COUNT];   /* the passive rate term (M_l - M_u)/2 g(omega): bound of its row */
+    double hyst_slope_Nm_s_per_rad[DOF_COUNT]; /* its slope in the linear core of g */
     int ncontacts;
     struct dyn_contact contact[DYN_MAX_CONTACTS];
 };

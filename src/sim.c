@@ -99,31 +99,48 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
             in.K_Nm_s_per_rad[d] += dt * r * r * me.dF_de_N_per_m;
         }
     }
-    /* passive: Q0 = M - (dM/domega) omega, K = -(dM/dtheta dt + dM/domega) */
+    /* passive, elastic (mean) branch: Q0 = M(theta, 0), K = -dM/dtheta dt. The rate term
+     * (M_l - M_u)/2 g(omega) goes to its own bounded row (dynamics.h): its half-width is
+     * M(theta, v_unit) - M(theta, 0), since g(v_unit) = 1. */
     for (int d = 0; d < DOF_COUNT; d++) {
-        struct passive_eval pv = passive_moment(&m->passive[d], q[d], qd[d]);
-        s->moment_passive_Nm[d] = pv.moment_Nm;
-        double K = -(pv.dM_dtheta_Nm_per_rad * dt + pv.dM_domega_Nm_s_per_rad);
-        in.Q0_Nm[d] = s->moment_muscle_Nm[d] + pv.moment_Nm - pv.dM_domega_Nm_s_per_rad * qd[d];
+        const struct passive_params *pp = &m->passive[d];
+        struct passive_eval mean = passive_moment(pp, q[d], 0);
+        double half = fabs(passive_moment(pp, q[d], pp->rate.v_unit).moment_Nm - mean.moment_Nm);
+        s->moment_passive_Nm[d] = passive_moment(pp, q[d], qd[d]).moment_Nm;
+        in.Q0_Nm[d] = s->moment_muscle_Nm[d] + mean.moment_Nm;
+        double K = -mean.dM_dtheta_Nm_per_rad * dt;
         in.K_Nm_s_per_rad[d] += K > 0 ? K : 0;
+        double g_edge = visco_g(&pp->rate, pp->rate.v_lin, NULL);
+        in.hyst_max_Nm[d] = half * fmax(g_edge, fabs(visco_g(&pp->rate, qd[d], NULL)));
+        in.hyst_slope_Nm_s_per_rad[d] = half * g_edge / pp->rate.v_lin;
     }
-    /* contacts: lambda_n = F - dF/drate rate + (dF/dd dt + dF/drate) rate_new */
+    /* contacts: the elastic part f1 as the implicit normal row, lambda_n = f1 + dt df1/dd rate_new;
+     * the rate term f2 g(rate) as its own bounded row along the normal (dynamics.h), f2 being
+     * F(d, v_unit) - F(d, 0) since g(v_unit) = 1; friction bounded by mu F_n. */
     struct pad_contact pc[PAD_COUNT];
     int nc = env_contacts(m, &sim->env, &p, qd, &s->obj, pc);
+    int used[PAD_COUNT];
     for (int c = 0; c < nc; c++) {
-        struct dyn_contact *dc = &in.contact[in.ncontacts];
-        const struct pad_eval *f = &pc[c].force;
-        double k = f->dF_dd_N_per_m * dt + f->dF_drate_N_s_per_m;
-        if (!(k > 1e-9) || !(f->force_N > 0)) continue;
-        in.ncontacts++;
+        const struct pad_params *pp = &m->pad[pc[c].pad];
+        struct pad_eval el = pad_force(pp, pc[c].geom.depth_m, 0);
+        used[c] = 0;
+        double k = el.dF_dd_N_per_m * dt;
+        if (!(k > 1e-9) || !(el.force_N > 0) || in.ncontacts == DYN_MAX_CONTACTS) continue;
+        used[c] = 1;
+        struct dyn_contact *dc = &in.contact[in.ncontacts++];
         dc->seg = pc[c].seg;
         dc->on_object = sim->env.kind == ENV_FREE_CYLINDER;
         memcpy(dc->point_m, pc[c].geom.point, sizeof dc->point_m);
         memcpy(dc->normal, pc[c].geom.normal, sizeof dc->normal);
-        dc->F0_N = f->force_N - f->dF_drate_N_s_per_m * pc[c].rate_m_per_s;
+        dc->F0_N = el.force_N;
         dc->k_N_s_per_m = k;
-        dc->friction_max_N = m->friction.mu_pad * f->force_N;
+        double Fn = pc[c].force.force_N > 0 ? pc[c].force.force_N : el.force_N;
+        dc->friction_max_N = m->friction.mu_pad * Fn;
         dc->friction_slip = m->friction.v_threshold_m_per_s / dc->friction_max_N;
+        double f2 = fabs(pad_force(pp, pc[c].geom.depth_m, pp->rate.v_unit).force_N - el.force_N);
+        double g_edge = visco_g(&pp->rate, pp->rate.v_lin, NULL);
+        dc->hyst_max_N = f2 * fmax(g_edge, fabs(visco_g(&pp->rate, pc[c].rate_m_per_s, NULL)));
+        dc->hyst_slope_N_s_per_m = f2 * g_edge / pp->rate.v_lin;
     }
     struct dyn_outputs out;
     dyn_step(sim->dyn, &in, dt, &out);
@@ -135,8 +152,7 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
     memset(s->pad_depth_m, 0, sizeof s->pad_depth_m);
     memset(s->moment_contact_Nm, 0, sizeof s->moment_contact_Nm);
     for (int c = 0, k = 0; c < nc; c++) {
-        const struct pad_eval *f = &pc[c].force;
-        if (!(f->dF_dd_N_per_m * dt + f->dF_drate_N_s_per_m > 1e-9) || !(f->force_N > 0)) continue;
+        if (!used[c]) continue;
         const double *F = out.contact_force_N[k++], *n = pc[c].geom.normal;
         int pad = pc[c].pad;
         double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
