@@ -1,0 +1,70 @@
+/* output.h: everything a run writes (EXPERIMENTS.md, "output contract"), and nothing else.
+ *
+ * A run writes into a staging folder next to its output folder and only publishes it when the run
+ * succeeded: out_commit() replaces DIR by the staged folder in one rename, so a failed or
+ * interrupted run leaves no half-written results.tsv and old outputs are never mixed with new ones
+ * (the previous DIR is removed only once the new one is complete). Every file inside is written
+ * whole; values are checked finite before they are written: a NaN never reaches a result.
+ *
+ * Files:
+ *   results.tsv     header "experiment\tcase\tquantity\tvalue\tunit", one row per reported figure
+ *   table.md        the same figures as a human-readable table: one row per case, one column per
+ *                   quantity (with its unit in the header), in the order they were first added
+ *   trajectory.csv  time series: "time_s" then the columns declared at traj_begin
+ *   trajectory.mot  OpenSim motion file (joint angles in degrees, inDegrees=yes), same rows
+ *   trajectory.sto  OpenSim storage file (activations, forces, moments), same rows
+ *   run.cfg         the record of the run: the resolved scene, handsim version and git revision
+ * A scene with several cases that each have a time series writes trajectory files per case:
+ * trajectory_<case>.csv and so on. */
+#ifndef HANDSIM_OUTPUT_H
+#define HANDSIM_OUTPUT_H
+
+#include "error.h"
+#include <stddef.h>
+#include <stdio.h>
+
+struct out;   /* one run's outputs */
+
+/* Start a run that publishes to dir (created if needed, with parents). Installs SIGINT/SIGTERM
+ * handlers that remove the staging folder and exit with status 130/143. */
+struct out *out_begin(const char *dir, const char *experiment, struct hs_error *err);
+/* Abandon: remove the staging folder (also what the signal handlers do). Accepts NULL. */
+void out_abort(struct out *o);
+/* Write results.tsv and table.md into staging, then publish staging as dir. Frees o. */
+int out_commit(struct out *o, struct hs_error *err);
+
+/* Path of a file inside the staging folder (for frames/ and other extra files). */
+const char *out_path(struct out *o, const char *name, char *buf, size_t n);
+
+/* One reported figure. Non-finite values are refused: HS_ENUMERIC naming case and quantity. */
+int out_result(struct out *o, const char *case_name, const char *quantity, double value, const char *unit,
+               struct hs_error *err);
+/* Number of result rows so far, and read one back (for printing the table to the terminal). */
+int out_result_count(const struct out *o);
+
+/* A title and a free-text note (either may be NULL) for table.md, above and below the table. */
+void out_set_table_text(struct out *o, const char *title, const char *note);
+/* The markdown of table.md (title, table, note) printed to f: what the terminal shows. */
+void out_print_table(const struct out *o, FILE *f);
+
+/* The run record: text of the resolved scene, plus version and git revision lines. */
+int out_record(struct out *o, const char *resolved_scene_text, const char *version, const char *gitrev,
+               struct hs_error *err);
+
+/* Time series. Column kinds decide which OpenSim file a column goes to. */
+enum traj_kind { TRAJ_ANGLE_RAD,  /* written in degrees to .csv (as <name>_deg) and .mot */
+                 TRAJ_OTHER };    /* written as is to .csv and .sto */
+struct traj;
+struct traj *traj_begin(struct out *o, const char *case_name, int ncols, const char *const *names,
+                        const enum traj_kind *kinds, struct hs_error *err);
+int traj_row(struct traj *t, double time_s, const double *values, struct hs_error *err);
+int traj_end(struct traj *t, struct hs_error *err);   /* writes .csv .mot .sto; frees t */
+
+/* Progress on stderr: a bar with the simulated time and an ETA when stderr is a terminal and
+ * quiet is 0; nothing otherwise. */
+struct progress;
+struct progress *progress_begin(const char *label, double total, int quiet);
+void progress_update(struct progress *p, double done);
+void progress_end(struct progress *p);   /* clears the line; accepts NULL */
+
+#endif
