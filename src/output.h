@@ -41,6 +41,10 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
                struct hs_error *err);
 /* Number of result rows so far, and read one back (for printing the table to the terminal). */
 int out_result_count(const struct out *o);
+/* Row i (0 <= i < out_result_count) in the order added; any output pointer may be NULL. The strings
+ * belong to o and live until out_commit/out_abort. Returns 0, or -1 when i is out of range. */
+int out_result_get(const struct out *o, int i, const char **case_name, const char **quantity,
+                   double *value, const char **unit);
 
 /* A title and a free-text note (either may be NULL) for table.md, above and below the table. */
 void out_set_table_text(struct out *o, const char *title, const char *note);

@@ -1,0 +1,302 @@
+/* traj.c: time series of one case (output.h, traj_*): rows buffered in memory, written whole at
+ * traj_end into the staging folder as
+ *   trajectory[_<case>].csv  "time_s,<names>"; TRAJ_ANGLE_RAD columns as "<name>_deg" in degrees
+ *   trajectory[_<case>].mot  OpenSim motion file: the angle columns, in degrees (inDegrees=yes)
+ *   trajectory[_<case>].sto  OpenSim storage file: the other columns as given (inDegrees=no)
+ * The OpenSim files follow the Storage text format (OpenSim 3/4 read it):
+ *   <name>            first line: the file's name (here its stem, e.g. trajectory_FDS)
+ *   version=1
+ *   nRows=<N>         data rows
+ *   nColumns=<M>      columns including time
+ *   inDegrees=yes|no
+ *   endheader
+ *   time\t<c1>\t...   column labels, tab-separated
+ *   <rows>            tab-separated numbers
+ * Both OpenSim files are always written, even when one holds only the time column, so a reader
+ * can count on them. Values are printed with %.9g (a time step of 1e-5 s over 10 s stays distinct). */
+#include "output.h"
+#include "output_internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DEG_PER_RAD (180.0 / 3.14159265358979323846)
+
+struct traj {
+    struct out *o;            /* NULL once the run ended before this trajectory did (orphan) */
+    char *case_name;          /* "" for the unnamed trajectory */
+    char *stem;               /* "trajectory" or "trajectory_<case>" */
+    int ncols;
+    char **names;             /* as given (without "_deg") */
+    enum traj_kind *kinds;
+    double *data;             /* row-major, 1 + ncols per row: time_s, then the values in SI (angles rad) */
+    size_t nrows, cap_rows;
+};
+
+static void traj_free(struct traj *t)
+{
+    if (!t)
+        return;
+    if (t->names)
+        for (int i = 0; i < t->ncols; i++)
+            free(t->names[i]);
+    free(t->names);
+    free(t->kinds);
+    free(t->data);
+    free(t->case_name);
+    free(t->stem);
+    free(t);
+}
+
+void traj_orphan(struct traj *t)
+{
+    t->o = NULL;
+}
+
+/* A column label for .csv and the tab-separated OpenSim files: no comma, no white space, no
+ * control character. */
+static int is_clean_label(const char *s)
+{
+    if (!s || !s[0])
+        return 0;
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++)
+        if (*c <= 0x20 || *c == 0x7f || *c == ',')
+            return 0;
+    return 1;
+}
+
+/* A case name that goes into a file name: no separator, no white space, not "." or "..". */
+static int is_clean_file_part(const char *s)
+{
+    if (strcmp(s, ".") == 0 || strcmp(s, "..") == 0)
+        return 0;
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++)
+        if (*c <= 0x20 || *c == 0x7f || *c == '/' || *c == '\\')
+            return 0;
+    return 1;
+}
+
+/* The .csv label of column i (angles carry their unit). */
+static void csv_label(const struct traj *t, int i, char *buf, size_t n)
+{
+    snprintf(buf, n, "%s%s", t->names[i], t->kinds[i] == TRAJ_ANGLE_RAD ? "_deg" : "");
+}
+
+static char *dup_str(const char *s)
+{
+    char *d = malloc(strlen(s) + 1);
+    if (d)
+        strcpy(d, s);
+    return d;
+}
+
+struct traj *traj_begin(struct out *o, const char *case_name, int ncols, const char *const *names,
+                        const enum traj_kind *kinds, struct hs_error *err)
+{
+    if (!case_name)
+        case_name = "";
+    if (!o) {
+        hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_begin without a run");
+        return NULL;
+    }
+    char where[1024];
+    char file[600];
+    snprintf(file, sizeof file, "trajectory%s%s.csv", case_name[0] ? "_" : "", case_name);
+    out_final_path(o, file, where, sizeof where);
+    if (!is_clean_file_part(case_name)) {
+        hs_fail(err, HS_EINPUT, where, 0, "", "case name '%s' cannot be part of a file name", case_name);
+        return NULL;
+    }
+    if (ncols < 1 || !names || !kinds) {
+        hs_fail(err, HS_EINTERNAL, where, 0, "", "a trajectory needs at least one named column");
+        return NULL;
+    }
+    for (int i = 0; i < ncols; i++) {
+        if (!is_clean_label(names[i])) {
+            hs_fail(err, HS_EINPUT, where, 0, names[i] ? names[i] : "",
+                    "column %d: name empty or holding a comma, white space or control character", i + 1);
+            return NULL;
+        }
+        if (kinds[i] != TRAJ_ANGLE_RAD && kinds[i] != TRAJ_OTHER) {
+            hs_fail(err, HS_EINTERNAL, where, 0, names[i], "unknown column kind %d", (int)kinds[i]);
+            return NULL;
+        }
+    }
+    struct traj *t = calloc(1, sizeof *t);
+    if (!t || !(t->names = calloc((size_t)ncols, sizeof *t->names)) ||
+        !(t->kinds = malloc((size_t)ncols * sizeof *t->kinds)) || !(t->case_name = dup_str(case_name)) ||
+        !(t->stem = malloc(strlen(case_name) + sizeof "trajectory_"))) {
+        traj_free(t);
+        hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+        return NULL;
+    }
+    t->ncols = ncols;
+    sprintf(t->stem, "trajectory%s%s", case_name[0] ? "_" : "", case_name);
+    for (int i = 0; i < ncols; i++) {
+        t->kinds[i] = kinds[i];
+        if (!(t->names[i] = dup_str(names[i]))) {
+            traj_free(t);
+            hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+            return NULL;
+        }
+    }
+    /* Labels must be unique as they appear in the .csv (a "<x>_deg" angle next to a column named
+     * "<x>_deg"), and none may be the time column. */
+    for (int i = 0; i < ncols; i++) {
+        char a[300], b[300];
+        csv_label(t, i, a, sizeof a);
+        if (strcmp(t->names[i], "time") == 0 || strcmp(a, "time_s") == 0) {
+            hs_fail(err, HS_EINPUT, where, 0, t->names[i], "column name reserved for the time column");
+            traj_free(t);
+            return NULL;
+        }
+        for (int j = 0; j < i; j++) {
+            csv_label(t, j, b, sizeof b);
+            if (strcmp(a, b) == 0 || strcmp(t->names[i], t->names[j]) == 0) {
+                hs_fail(err, HS_EINPUT, where, 0, t->names[i], "column %d and column %d have the same name",
+                        j + 1, i + 1);
+                traj_free(t);
+                return NULL;
+            }
+        }
+    }
+    if (out_claim_traj(o, case_name, t, err)) {
+        traj_free(t);
+        return NULL;
+    }
+    t->o = o;
+    return t;
+}
+
+int traj_row(struct traj *t, double time_s, const double *values, struct hs_error *err)
+{
+    if (!t || !values)
+        return hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_row without a trajectory or values");
+    char file[700];
+    snprintf(file, sizeof file, "%s.csv", t->stem);
+    if (!isfinite(time_s))
+        return hs_fail(err, HS_ENUMERIC, file, 0, "time_s", "row %zu: non-finite time %g", t->nrows + 1, time_s);
+    for (int i = 0; i < t->ncols; i++)
+        if (!isfinite(values[i]))
+            return hs_fail(err, HS_ENUMERIC, file, 0, t->names[i], "non-finite value %g in column %s at t=%.9g s",
+                           values[i], t->names[i], time_s);
+    size_t w = (size_t)t->ncols + 1;
+    if (t->nrows > 0 && time_s < t->data[(t->nrows - 1) * w])
+        return hs_fail(err, HS_EINTERNAL, file, 0, "time_s", "time goes backwards: %.9g s after %.9g s", time_s,
+                       t->data[(t->nrows - 1) * w]);
+    if (t->nrows == t->cap_rows) {
+        size_t cap = t->cap_rows ? 2 * t->cap_rows : 256;
+        double *p = realloc(t->data, cap * w * sizeof *p);
+        if (!p)
+            return hs_fail(err, HS_EINTERNAL, file, 0, "", "out of memory at %zu rows", t->nrows);
+        t->data = p;
+        t->cap_rows = cap;
+    }
+    double *row = t->data + t->nrows * w;
+    row[0] = time_s;
+    memcpy(row + 1, values, (size_t)t->ncols * sizeof *values);
+    t->nrows++;
+    return 0;
+}
+
+/* Value of column i (0-based, not counting time) in row r, in the unit its file uses. */
+static double shown(const struct traj *t, size_t r, int i)
+{
+    double v = t->data[r * ((size_t)t->ncols + 1) + 1 + (size_t)i];
+    return t->kinds[i] == TRAJ_ANGLE_RAD ? v * DEG_PER_RAD : v;
+}
+
+static int close_checked(FILE *f, const char *path, struct hs_error *err)
+{
+    int bad = ferror(f);
+    int e = errno;
+    if (fclose(f) != 0 && !bad) {
+        bad = 1;
+        e = errno;
+    }
+    return bad ? hs_fail(err, HS_EINTERNAL, path, 0, "", "write failed: %s", strerror(e)) : 0;
+}
+
+static FILE *open_file(struct traj *t, const char *ext, char *path, size_t n, struct hs_error *err)
+{
+    char name[700];
+    snprintf(name, sizeof name, "%s.%s", t->stem, ext);
+    if (out_stage_file(t->o, name, path, n, err))
+        return NULL;
+    FILE *f = fopen(path, "w");
+    if (!f)
+        hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot create: %s", strerror(errno));
+    return f;
+}
+
+static int write_csv(struct traj *t, struct hs_error *err)
+{
+    char path[4096];
+    FILE *f = open_file(t, "csv", path, sizeof path, err);
+    if (!f)
+        return err ? err->status : HS_EINTERNAL;
+    fputs("time_s", f);
+    for (int i = 0; i < t->ncols; i++) {
+        char label[300];
+        csv_label(t, i, label, sizeof label);
+        fprintf(f, ",%s", label);
+    }
+    fputc('\n', f);
+    for (size_t r = 0; r < t->nrows; r++) {
+        fprintf(f, "%.9g", t->data[r * ((size_t)t->ncols + 1)]);
+        for (int i = 0; i < t->ncols; i++)
+            fprintf(f, ",%.9g", shown(t, r, i));
+        fputc('\n', f);
+    }
+    return close_checked(f, path, err);
+}
+
+/* The .mot (kind TRAJ_ANGLE_RAD, in degrees) or the .sto (TRAJ_OTHER). */
+static int write_opensim(struct traj *t, enum traj_kind kind, struct hs_error *err)
+{
+    char path[4096];
+    int is_mot = kind == TRAJ_ANGLE_RAD;
+    FILE *f = open_file(t, is_mot ? "mot" : "sto", path, sizeof path, err);
+    if (!f)
+        return err ? err->status : HS_EINTERNAL;
+    int m = 1;
+    for (int i = 0; i < t->ncols; i++)
+        m += t->kinds[i] == kind;
+    fprintf(f, "%s\nversion=1\nnRows=%zu\nnColumns=%d\ninDegrees=%s\nendheader\ntime", t->stem, t->nrows, m,
+            is_mot ? "yes" : "no");
+    for (int i = 0; i < t->ncols; i++)
+        if (t->kinds[i] == kind)
+            fprintf(f, "\t%s", t->names[i]);
+    fputc('\n', f);
+    for (size_t r = 0; r < t->nrows; r++) {
+        fprintf(f, "%.9g", t->data[r * ((size_t)t->ncols + 1)]);
+        for (int i = 0; i < t->ncols; i++)
+            if (t->kinds[i] == kind)
+                fprintf(f, "\t%.9g", shown(t, r, i));
+        fputc('\n', f);
+    }
+    return close_checked(f, path, err);
+}
+
+int traj_end(struct traj *t, struct hs_error *err)
+{
+    if (!t)
+        return hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_end without a trajectory");
+    int rc;
+    if (!t->o)
+        rc = hs_fail(err, HS_EINTERNAL, t->stem, 0, "",
+                     "the run was committed or aborted before this trajectory ended; nothing written");
+    else {
+        rc = write_csv(t, err);
+        if (rc == 0)
+            rc = write_opensim(t, TRAJ_ANGLE_RAD, err);
+        if (rc == 0)
+            rc = write_opensim(t, TRAJ_OTHER, err);
+        out_release_traj(t->o, t);
+    }
+    traj_free(t);
+    return rc;
+}
