@@ -1,5 +1,9 @@
 /* main.c: the handsim command line. Parses, dispatches, prints fatal errors; the only exit(). */
 #include "error.h"
+#include "experiment.h"
+#include "frames.h"
+#include "output.h"
+#include "scene.h"
 #include "hand.h"
 #include "kin.h"
 #include "model.h"
@@ -7,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <unistd.h>
 
 #ifndef HANDSIM_VERSION
@@ -54,11 +59,17 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: handsim COMMAND [options]\n"
             "commands:\n"
-            "  pose [--deg DOF=ANGLE ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
-            "        print segment endpoints and fingertips (cm, palm frame) at the given joint angles\n"
-            "        (degrees; DOFs: CMC_flex CMC_add MP_flex IP_flex MCP_flex MCP_add PIP_flex DIP_flex;\n"
-            "        all 0 when none are given)\n"
-            "  --version, --help\n");
+            "  run [SCENE] [-o DIR] [--case NAME] [--dt SECONDS] [--frames] [--fps N] [--size WxH]\n"
+            "      [--view side|palmar|front] [--wall-limit SECONDS] [--quiet]\n"
+            "        run every case of a scene (default: scenes/palmar_dynamic.cfg) into DIR\n"
+            "        (default out/<scene name>/): results.tsv, table.md, trajectories, run.cfg\n"
+            "  check SCENE      validate a scene without running it\n"
+            "  list             the experiments, and the scenes in scenes/\n"
+            "  pose [DOF=ANGLE_DEG ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
+            "        segment endpoints and fingertips (cm, palm frame) at the given joint angles\n"
+            "        (DOFs: CMC_flex CMC_add MP_flex IP_flex MCP_flex MCP_add PIP_flex DIP_flex; all 0 by default)\n"
+            "  --version, --help (also COMMAND --help)\n"
+            "exit status: 0 done, 2 bad input (file:line: key: what is wrong), 3 numerical failure, 4 internal\n");
 }
 
 static int cmd_pose(int argc, char **argv)
@@ -114,6 +125,137 @@ static int cmd_pose(int argc, char **argv)
     return 0;
 }
 
+
+struct run_args {
+    const char *scene, *outdir, *only_case, *view, *size;
+    double dt_s, fps, wall_s;
+    int frames, quiet;
+};
+
+static int parse_double_arg(const char *flag, const char *v, double lo, double hi, double *out, struct hs_error *err)
+{
+    char *end;
+    double x = v ? strtod(v, &end) : 0;
+    if (!v || *end || end == v || !(x >= lo && x <= hi))
+        return hs_fail(err, HS_EINPUT, "", 0, flag, "'%s' is not a number in [%g, %g]", v ? v : "", lo, hi);
+    *out = x;
+    return HS_OK;
+}
+
+static int parse_run_args(int argc, char **argv, struct run_args *a, struct hs_error *err)
+{
+    memset(a, 0, sizeof *a);
+    for (int i = 0; i < argc; i++) {
+        const char *s = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int r = HS_OK;
+        if (strcmp(s, "-o") == 0 || strcmp(s, "--out") == 0) { a->outdir = v; i++; if (!v) r = hs_fail(err, HS_EINPUT, "", 0, s, "needs a folder"); }
+        else if (strcmp(s, "--case") == 0) { a->only_case = v; i++; if (!v) r = hs_fail(err, HS_EINPUT, "", 0, s, "needs a case name"); }
+        else if (strcmp(s, "--dt") == 0) { r = parse_double_arg(s, v, 1e-6, 0.1, &a->dt_s, err); i++; }
+        else if (strcmp(s, "--fps") == 0) { r = parse_double_arg(s, v, 0.1, 10000, &a->fps, err); i++; }
+        else if (strcmp(s, "--wall-limit") == 0) { r = parse_double_arg(s, v, 0.001, 1e7, &a->wall_s, err); i++; }
+        else if (strcmp(s, "--size") == 0) { a->size = v; i++; if (!v) r = hs_fail(err, HS_EINPUT, "", 0, s, "needs WIDTHxHEIGHT"); }
+        else if (strcmp(s, "--view") == 0) { a->view = v; i++; if (!v || (strcmp(v, "side") && strcmp(v, "palmar") && strcmp(v, "front"))) r = hs_fail(err, HS_EINPUT, "", 0, s, "expected side, palmar or front"); }
+        else if (strcmp(s, "--frames") == 0) a->frames = 1;
+        else if (strcmp(s, "--quiet") == 0 || strcmp(s, "-q") == 0) a->quiet = 1;
+        else if (s[0] == '-') r = hs_fail(err, HS_EINPUT, "", 0, s, "unknown option (handsim run --help)");
+        else if (!a->scene) a->scene = s;
+        else r = hs_fail(err, HS_EINPUT, "", 0, s, "only one scene per run");
+        if (r) return r;
+    }
+    return HS_OK;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    for (int i = 0; i < argc; i++) if (strcmp(argv[i], "--help") == 0) { usage(stdout); return 0; }
+    struct hs_error err = {0};
+    struct run_args a;
+    if (parse_run_args(argc, argv, &a, &err)) return fail(&err);
+    char dir[PATH_MAX], scene_path[PATH_MAX + 64];
+    data_dir(dir, sizeof dir);
+    if (a.scene) snprintf(scene_path, sizeof scene_path, "%s", a.scene);
+    else snprintf(scene_path, sizeof scene_path, "%s/scenes/palmar_dynamic.cfg", dir);
+    static struct scene sc;
+    if (scene_load(scene_path, dir, &sc, &err)) { scene_free(&sc); return fail(&err); }
+    char outdir[PATH_MAX + 80];
+    if (a.outdir) snprintf(outdir, sizeof outdir, "%s", a.outdir);
+    else snprintf(outdir, sizeof outdir, "out/%s", sc.name);
+    struct out *o = out_begin(outdir, sc.experiment, &err);
+    if (!o) { scene_free(&sc); return fail(&err); }
+    char *text = scene_resolved_text(&sc);
+    int r = out_record(o, text ? text : "", HANDSIM_VERSION, HANDSIM_GITREV, &err);
+    free(text);
+    struct run_opts opt = {a.only_case, a.dt_s, a.quiet, a.wall_s, {NULL, NULL, 0}};
+    if (!r && (a.frames || sc.want_frames)) {
+        int w = sc.frame_w, h = sc.frame_h;
+        if (a.size && (sscanf(a.size, "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192))
+            r = hs_fail(&err, HS_EINPUT, "", 0, "--size", "'%s' is not WIDTHxHEIGHT (16..8192)", a.size);
+        char msg[256] = "";
+        if (!r && frames_hook_create(&opt.frames, o, w, h, a.view ? a.view : sc.view, a.fps > 0 ? a.fps : sc.fps, &sc,
+                                     msg, sizeof msg) != 0)
+            r = hs_fail(&err, HS_EINTERNAL, "", 0, "--frames", "%s", msg);
+    }
+    if (!r) r = experiment_run(&sc, &opt, o, &err);
+    frames_hook_destroy(&opt.frames);
+    if (r) { out_abort(o); scene_free(&sc); return fail(&err); }
+    if (!a.quiet) out_print_table(o, stdout);
+    r = out_commit(o, &err);
+    scene_free(&sc);
+    if (r) return fail(&err);
+    if (!a.quiet) fprintf(stderr, "handsim: wrote %s/\n", outdir);
+    return 0;
+}
+
+static int cmd_check(int argc, char **argv)
+{
+    if (argc != 1 || strcmp(argv[0], "--help") == 0) {
+        fprintf(argc == 1 ? stdout : stderr, "usage: handsim check SCENE\n");
+        return argc == 1 ? 0 : 2;
+    }
+    struct hs_error err = {0};
+    char dir[PATH_MAX];
+    data_dir(dir, sizeof dir);
+    static struct scene sc;
+    int r = scene_load(argv[0], dir, &sc, &err);
+    static struct hand_model m;
+    if (!r) r = model_load(&m, &sc.hand, &err);
+    for (int c = 0; c < sc.ncases && !r; c++) {
+        struct model_spec spec;
+        struct environment env;
+        if (!(r = scene_case_hand(&sc, c, &spec, &err))) r = scene_case_object(&sc, c, &env, &err);
+        if (!r) r = model_load(&m, &spec, &err);
+    }
+    if (!r && !experiment_describe(sc.experiment))
+        r = hs_fail(&err, HS_EINPUT, sc.path, 0, "experiment", "'%s' is not an experiment (handsim list)", sc.experiment);
+    scene_free(&sc);
+    if (r) return fail(&err);
+    printf("%s: ok (%s, %d case%s)\n", argv[0], sc.experiment, sc.ncases, sc.ncases == 1 ? "" : "s");
+    return 0;
+}
+
+static int cmd_list(void)
+{
+    printf("experiments:\n");
+    for (int i = 0; experiment_names[i]; i++) printf("  %-15s %s\n", experiment_names[i], experiment_describe(experiment_names[i]));
+    char dir[PATH_MAX], sd[PATH_MAX + 16];
+    data_dir(dir, sizeof dir);
+    snprintf(sd, sizeof sd, "%s/scenes", dir);
+    DIR *d = opendir(sd);
+    if (!d) return 0;
+    printf("scenes (%s):\n", sd);
+    struct dirent *e;
+    char names[256][256];
+    int n = 0;
+    while ((e = readdir(d)) && n < 256) {
+        size_t L = strlen(e->d_name);
+        if (L > 4 && strcmp(e->d_name + L - 4, ".cfg") == 0) snprintf(names[n++], 256, "%s", e->d_name);
+    }
+    closedir(d);
+    qsort(names, (size_t)n, sizeof names[0], (int (*)(const void *, const void *))strcmp);
+    for (int i = 0; i < n; i++) printf("  scenes/%s\n", names[i]);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
@@ -125,6 +267,9 @@ int main(int argc, char **argv)
         return 0;
     }
     if (strcmp(argv[1], "pose") == 0) return cmd_pose(argc - 2, argv + 2);
+    if (strcmp(argv[1], "run") == 0) return cmd_run(argc - 2, argv + 2);
+    if (strcmp(argv[1], "check") == 0) return cmd_check(argc - 2, argv + 2);
+    if (strcmp(argv[1], "list") == 0) return cmd_list();
     fprintf(stderr, "handsim: unknown command '%s' (handsim --help lists them)\n", argv[1]);
     return 2;
 }

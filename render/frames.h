@@ -1,0 +1,14 @@
+/* frames.h: the --frames hook (render/frames.c). main() composes it into the run options, so the
+ * core's runners call it without including the renderer. */
+#ifndef HANDSIM_FRAMES_H
+#define HANDSIM_FRAMES_H
+
+#include "experiment.h"
+
+/* A renderer of w x h pixels writing PNG frames into o's staging folder at fps frames per
+ * simulated second. Returns 0, or -1 with a message in err. */
+int frames_hook_create(struct frame_hook *h, struct out *o, int w, int hgt, const char *view, double fps,
+                       const struct scene *sc, char *err, size_t n);
+void frames_hook_destroy(struct frame_hook *h);   /* accepts a hook never created */
+
+#endif

@@ -1,0 +1,203 @@
+/* experiment.c: the registry of experiments and what their runners share (experiment.h). */
+#include "experiment.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+struct entry {
+    const char *name;
+    const char *what;
+    int (*run)(const struct run_ctx *, struct hs_error *);
+};
+
+static const struct entry registry[] = {
+    {"simulate", "a dynamic run under an activation schedule (the general tool)", exp_simulate},
+    {"isometric", "maximum isometric force of each muscle with every joint at 0 deg", exp_isometric},
+    {"sensitivity", "each muscle alone 0..100%: which muscle moves which joint", exp_sensitivity},
+    {"finger", "tip pinch and reciprocal postures by position optimization", exp_finger},
+    {"lateral_pinch", "thumb against a flat surface: fused IP, alternative, optimized", exp_lateral_pinch},
+    {"palmar_fixed", "activation needed to hold a cylinder", exp_palmar_fixed},
+    {"palmar_dynamic", "grasp and hold a movable cylinder", exp_palmar_dynamic},
+    {"darling_cole", "interaction torques in a fast FDS flexion", exp_darling_cole},
+};
+#define NREG (sizeof registry / sizeof registry[0])
+
+const char *const experiment_names[] = {"simulate", "isometric", "sensitivity", "finger", "lateral_pinch",
+                                        "palmar_fixed", "palmar_dynamic", "darling_cole", NULL};
+
+const char *experiment_describe(const char *name)
+{
+    for (size_t i = 0; i < NREG; i++) if (strcmp(registry[i].name, name) == 0) return registry[i].what;
+    return NULL;
+}
+
+const char *const experiment_root_keys[] = {"experiment", "title", "hand", "time_step_ms", "duration_s",
+                                            "wall_limit_s", "object", "outputs", "cases", NULL};
+
+static int merged_check(const struct run_ctx *rc, const void *group, const char *what, const char *const *a,
+                        const char *const *b, const char *const *c, struct hs_error *err)
+{
+    const char *all[128];
+    int n = 0;
+    for (const char *const *l[3] = {a, b, c}, *const **p = l; p < l + 3; p++)
+        for (int i = 0; *p && (*p)[i] && n < 127; i++) all[n++] = (*p)[i];
+    all[n] = NULL;
+    return scene_check_keys(rc->sc, group, what, all, err);
+}
+
+int check_root_keys(const struct run_ctx *rc, const char *const *extra, struct hs_error *err)
+{
+    return merged_check(rc, NULL, "the scene", experiment_root_keys, extra, NULL, err);
+}
+
+int check_case_keys(const struct run_ctx *rc, int c, const char *const *extra, struct hs_error *err)
+{
+    static const char *const base[] = {"name", "object", NULL};
+    return merged_check(rc, rc->sc->case_setting[c], "a case", base, scene_case_hand_keys, extra, err);
+}
+
+int experiment_has_case(const struct scene *sc, const char *name)
+{
+    for (int c = 0; c < sc->ncases; c++) if (strcmp(sc->case_name[c], name) == 0) return 1;
+    return 0;
+}
+
+int run_wants_case(const struct run_ctx *rc, int c)
+{
+    return !rc->opt->only_case || strcmp(rc->opt->only_case, rc->sc->case_name[c]) == 0;
+}
+
+int report(const struct run_ctx *rc, const char *case_name, const char *quantity, double value, const char *unit,
+           struct hs_error *err)
+{
+    return out_result(rc->out, case_name, quantity, value, unit, err);
+}
+
+int load_case_model(const struct run_ctx *rc, int c, struct hand_model *m, struct hs_error *err)
+{
+    struct model_spec spec;
+    int r = c >= 0 ? scene_case_hand(rc->sc, c, &spec, err) : (spec = rc->sc->hand, HS_OK);
+    if (r) return r;
+    return model_load(m, &spec, err);
+}
+
+static double wall_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* Trajectory columns: angles and rates, activations, muscle forces, per-source moments, pad
+ * normal and friction forces, object pose. */
+enum { NTRAJ = 2 * DOF_COUNT + 2 * MUS_COUNT + 4 * DOF_COUNT + 2 * PAD_COUNT + 4 };
+
+static void traj_columns(char names[NTRAJ][48], enum traj_kind kinds[NTRAJ])
+{
+    int k = 0;
+    for (int d = 0; d < DOF_COUNT; d++, k++) { snprintf(names[k], 48, "%s", hs_dof_name[d]); kinds[k] = TRAJ_ANGLE_RAD; }
+    for (int d = 0; d < DOF_COUNT; d++, k++) { snprintf(names[k], 48, "%s_rate_rad_s", hs_dof_name[d]); kinds[k] = TRAJ_OTHER; }
+    for (int u = 0; u < MUS_COUNT; u++, k++) { snprintf(names[k], 48, "act_%s", hs_muscle_abbr[u]); kinds[k] = TRAJ_OTHER; }
+    for (int u = 0; u < MUS_COUNT; u++, k++) { snprintf(names[k], 48, "force_%s_N", hs_muscle_abbr[u]); kinds[k] = TRAJ_OTHER; }
+    static const char *const src[4] = {"muscle", "passive", "contact", "gravity"};
+    for (int s = 0; s < 4; s++)
+        for (int d = 0; d < DOF_COUNT; d++, k++) { snprintf(names[k], 48, "moment_%s_%s_Nm", src[s], hs_dof_name[d]); kinds[k] = TRAJ_OTHER; }
+    for (int p = 0; p < PAD_COUNT; p++, k++) { snprintf(names[k], 48, "pad_%s_normal_N", hs_pad_name[p]); kinds[k] = TRAJ_OTHER; }
+    for (int p = 0; p < PAD_COUNT; p++, k++) { snprintf(names[k], 48, "pad_%s_friction_N", hs_pad_name[p]); kinds[k] = TRAJ_OTHER; }
+    static const char *const ob[4] = {"object_x_m", "object_y_m", "object_z_m", "object_yaw_rad"};
+    for (int i = 0; i < 4; i++, k++) { snprintf(names[k], 48, "%s", ob[i]); kinds[k] = TRAJ_OTHER; }
+}
+
+static void traj_values(const struct hand_state *s, double v[NTRAJ])
+{
+    int k = 0;
+    for (int d = 0; d < DOF_COUNT; d++) v[k++] = s->q_rad[d];
+    for (int d = 0; d < DOF_COUNT; d++) v[k++] = s->qd_rad_s[d];
+    for (int u = 0; u < MUS_COUNT; u++) v[k++] = s->act[u];
+    for (int u = 0; u < MUS_COUNT; u++) v[k++] = s->muscle_force_N[u];
+    const double *src[4] = {s->moment_muscle_Nm, s->moment_passive_Nm, s->moment_contact_Nm, s->moment_gravity_Nm};
+    for (int i = 0; i < 4; i++) for (int d = 0; d < DOF_COUNT; d++) v[k++] = src[i][d];
+    for (int p = 0; p < PAD_COUNT; p++) v[k++] = s->pad_normal_N[p];
+    for (int p = 0; p < PAD_COUNT; p++) v[k++] = s->pad_friction_N[p];
+    for (int i = 0; i < 3; i++) v[k++] = s->obj.centre_m[i];
+    v[k++] = s->object_yaw_rad;
+}
+
+int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s,
+                alpha_fn schedule, void *sched_ctx, int (*stop)(void *ctx, const struct sim *sim),
+                int record, struct hs_error *err)
+{
+    struct traj *tr = NULL;
+    int r = HS_OK;
+    if (record && rc->sc->want_trajectory) {
+        static char names[NTRAJ][48];
+        static enum traj_kind kinds[NTRAJ];
+        const char *np[NTRAJ];
+        traj_columns(names, kinds);
+        for (int i = 0; i < NTRAJ; i++) np[i] = names[i];
+        /* one case: trajectory.csv; several: trajectory_<case>.csv */
+        tr = traj_begin(rc->out, rc->sc->ncases > 1 ? case_name : "", NTRAJ, np, kinds, err);
+        if (!tr) return err->status ? (int)err->status : HS_EINTERNAL;
+    }
+    const double dt = rc->dt_s;
+    const long nsteps = lround(duration_s / dt);
+    /* trajectory rows at 1 ms or every step when the step is larger */
+    const long every = dt >= 1e-3 ? 1 : lround(1e-3 / dt);
+    const struct frame_hook *fh = &rc->opt->frames;
+    const double frame_dt = fh->frame && fh->fps > 0 ? 1.0 / fh->fps : 0;
+    int frame_index = 0;
+    double next_frame = 0;
+    char label[96];
+    snprintf(label, sizeof label, "%s %s", rc->sc->name, case_name ? case_name : "");
+    struct progress *pg = progress_begin(label, duration_s, rc->opt->quiet);
+    double v[NTRAJ];
+    for (long i = 0; i <= nsteps && r == HS_OK; i++) {
+        if (tr && i % every == 0) {
+            traj_values(&sim->s, v);
+            r = traj_row(tr, sim->s.t_s, v, err);
+            if (r) break;
+        }
+        if (frame_dt > 0 && sim->s.t_s >= next_frame - 1e-12) {
+            char msg[256] = "";
+            if (fh->frame(fh->ctx, sim, case_name, ++frame_index, msg, sizeof msg) != 0) {
+                r = hs_fail(err, HS_EINTERNAL, "", 0, "frames", "%s", msg);
+                break;
+            }
+            next_frame += frame_dt;
+        }
+        if (i == nsteps || (stop && stop(sched_ctx, sim))) break;
+        if (schedule) schedule(sched_ctx, sim->s.t_s, sim->s.alpha);
+        r = sim_step(sim, dt, err);
+        if (i % 256 == 0) {
+            progress_update(pg, sim->s.t_s);
+            if (rc->wall_limit_s > 0 && wall_now() - rc->wall_start_s > rc->wall_limit_s)
+                r = hs_fail(err, HS_ENUMERIC, "", 0, "wall_limit_s",
+                            "wall-clock limit of %g s reached at simulated t = %.4f s in case %s", rc->wall_limit_s,
+                            sim->s.t_s, case_name ? case_name : "");
+        }
+    }
+    progress_end(pg);
+    if (tr) {
+        int r2 = traj_end(tr, r == HS_OK ? err : NULL);
+        if (r == HS_OK) r = r2;
+    }
+    return r;
+}
+
+int experiment_run(const struct scene *sc, const struct run_opts *opt, struct out *out, struct hs_error *err)
+{
+    for (size_t i = 0; i < NREG; i++) {
+        if (strcmp(registry[i].name, sc->experiment) != 0) continue;
+        struct run_ctx rc = {sc, opt, out, opt->dt_s > 0 ? opt->dt_s : sc->dt_s, wall_now(),
+                             opt->wall_limit_s > 0 ? opt->wall_limit_s : sc->wall_limit_s};
+        if (opt->only_case && !experiment_has_case(sc, opt->only_case))
+            return hs_fail(err, HS_EINPUT, sc->path, 0, "--case", "the scene has no case named '%s'", opt->only_case);
+        return registry[i].run(&rc, err);
+    }
+    char list[512] = "";
+    size_t n = 0;
+    for (size_t i = 0; i < NREG; i++) n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", i ? ", " : "", registry[i].name);
+    return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "experiment")), "experiment",
+                   "'%s' is not an experiment (expected one of: %s)", sc->experiment, list);
+}

@@ -1,0 +1,85 @@
+/* experiment.h: running a scene's cases and gathering the reported quantities
+ * (EXPERIMENTS.md). One runner per experiment, each in its own exp_*.c file; this header is
+ * what they share: the run options, the dynamic-run helper with its trajectory, progress, wall
+ * clock limit and frame hook, and the registry. */
+#ifndef HANDSIM_EXPERIMENT_H
+#define HANDSIM_EXPERIMENT_H
+
+#include "output.h"
+#include "scene.h"
+#include "sim.h"
+
+struct sim;
+
+/* A frame hook: called at the frame rate of simulated time during dynamic runs (and once for
+ * the final posture of static cases). main() supplies it when --frames is given; the core never
+ * includes the renderer. */
+struct frame_hook {
+    int (*frame)(void *ctx, const struct sim *sim, const char *case_name, int index, char *err, size_t n);
+    void *ctx;
+    double fps;
+};
+
+struct run_opts {
+    const char *only_case;       /* --case NAME, or NULL */
+    double dt_s;                 /* --dt, or 0: the scene's */
+    int quiet;
+    double wall_limit_s;         /* 0: the scene's (0 there too: none) */
+    struct frame_hook frames;    /* frame == NULL: no frames */
+};
+
+struct run_ctx {
+    const struct scene *sc;
+    const struct run_opts *opt;
+    struct out *out;
+    double dt_s;
+    double wall_start_s;
+    double wall_limit_s;
+};
+
+/* Run the scene's experiment into out. */
+int experiment_run(const struct scene *sc, const struct run_opts *opt, struct out *out, struct hs_error *err);
+/* NULL-terminated list of experiment names, and a one-line description of each. */
+extern const char *const experiment_names[];
+const char *experiment_describe(const char *name);
+/* Does the scene have a case of this name (for --case)? */
+int experiment_has_case(const struct scene *sc, const char *name);
+
+/* ---- shared by the runners ----------------------------------------------------------------- */
+
+/* Should case c run (--case)? */
+int run_wants_case(const struct run_ctx *rc, int c);
+/* The root keys every scene may hold, to build a runner's allowed list. */
+extern const char *const experiment_root_keys[];
+int check_root_keys(const struct run_ctx *rc, const char *const *extra, struct hs_error *err);
+int check_case_keys(const struct run_ctx *rc, int c, const char *const *extra, struct hs_error *err);
+
+/* Activation schedule: alpha(t) for every muscle; NULL alpha_fn holds the initial values. */
+typedef void (*alpha_fn)(void *ctx, double t_s, double alpha[MUS_COUNT]);
+
+/* Run sim for duration_s (the step is rc->dt_s), recording a trajectory (when the scene asks and
+ * record != 0) under case_name, calling the frame hook, showing progress, honouring the wall
+ * clock limit (HS_ENUMERIC "wall-clock limit reached at t = ..."). stop (may be NULL) ends the run
+ * early when it returns 1. */
+int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s,
+                alpha_fn schedule, void *sched_ctx, int (*stop)(void *ctx, const struct sim *sim),
+                int record, struct hs_error *err);
+
+/* Load a case's model (the scene's hand with the case's overrides). */
+int load_case_model(const struct run_ctx *rc, int c, struct hand_model *m, struct hs_error *err);
+
+/* Report helpers: out_result with the runner's case and unit. */
+int report(const struct run_ctx *rc, const char *case_name, const char *quantity, double value, const char *unit,
+           struct hs_error *err);
+
+/* The runners */
+int exp_simulate(const struct run_ctx *rc, struct hs_error *err);
+int exp_isometric(const struct run_ctx *rc, struct hs_error *err);
+int exp_darling_cole(const struct run_ctx *rc, struct hs_error *err);
+int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err);
+int exp_finger(const struct run_ctx *rc, struct hs_error *err);
+int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err);
+int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err);
+int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err);
+
+#endif

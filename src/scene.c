@@ -1,0 +1,454 @@
+/* scene.c: libconfig scene files (see scene.h). The only user of <libconfig.h>. */
+#include "scene.h"
+#include <libconfig.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const scene_case_hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "firing_period_ms",
+                                            "strength", "surgeries", NULL};
+static const char *const hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "firing_period_ms",
+                                        "strength", "surgeries", NULL};
+static const char *const object_keys[] = {"kind", "diameter_cm", "length_cm", "mass_kg", "x_cm", "y_cm", "z_cm",
+                                          "normal", "pads", "lateral_pad", NULL};
+static const char *const output_keys[] = {"trajectory", "frames", "fps", "size", "view", NULL};
+static const char *const surgery_keys[] = {"kind", "dof", "angle_deg", "muscle", "arms_cm", NULL};
+
+static const config_setting_t *G(const struct scene *s, const void *g)
+{
+    return g ? (const config_setting_t *)g : config_root_setting((const config_t *)s->cfg);
+}
+
+int scene_line(const void *setting)
+{
+    return setting ? (int)config_setting_source_line((const config_setting_t *)setting) : 0;
+}
+
+static const char *file_of(const struct scene *s, const config_setting_t *st)
+{
+    const char *f = st ? config_setting_source_file(st) : NULL;
+    return f ? f : s->path;
+}
+
+/* "hand.passive" style name of key inside group g */
+static void keyname(const config_setting_t *g, const char *key, char *out, size_t n)
+{
+    const char *gn = g ? config_setting_name(g) : NULL;
+    if (gn && gn[0]) snprintf(out, n, "%s.%s", gn, key);
+    else if (g && config_setting_parent(g) && config_setting_is_list(config_setting_parent(g))) {
+        const char *pn = config_setting_name(config_setting_parent(g));
+        snprintf(out, n, "%s[%d].%s", pn ? pn : "", config_setting_index(g), key);
+    } else snprintf(out, n, "%s", key);
+}
+
+#define FAIL(err, s, g, st, key, ...)                                                                  \
+    do {                                                                                               \
+        char kn_[160];                                                                                 \
+        keyname((g), (key), kn_, sizeof kn_);                                                          \
+        const config_setting_t *w_ = (st) ? (st) : (g);                                                \
+        return hs_fail((err), HS_EINPUT, file_of((s), w_), scene_line(w_), kn_, __VA_ARGS__);          \
+    } while (0)
+
+int scene_check_keys(const struct scene *s, const void *group, const char *what, const char *const *allowed,
+                     struct hs_error *err)
+{
+    const config_setting_t *g = G(s, group);
+    if (!config_setting_is_group(g)) FAIL(err, s, g, NULL, what, "expected a group { ... }");
+    int n = config_setting_length(g);
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
+        const char *name = config_setting_name(m);
+        int ok = 0;
+        for (int k = 0; allowed[k]; k++) if (strcmp(allowed[k], name) == 0) ok = 1;
+        if (!ok) {
+            char list[1024] = "";
+            size_t len = 0;
+            for (int k = 0; allowed[k]; k++)
+                len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "", allowed[k]);
+            FAIL(err, s, g, m, name, "unknown key in %s (expected one of: %s)", what, list);
+        }
+    }
+    return HS_OK;
+}
+
+const void *scene_group(const struct scene *s, const void *group, const char *key)
+{
+    const config_setting_t *m = config_setting_get_member(G(s, group), key);
+    return m;
+}
+
+int scene_num(const struct scene *s, const void *group, const char *key, double dflt, double lo, double hi,
+              int required, double *out, struct hs_error *err)
+{
+    const config_setting_t *g = G(s, group);
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m) {
+        if (required) FAIL(err, s, g, NULL, key, "missing (expected a number in [%g, %g])", lo, hi);
+        *out = dflt;
+        return HS_OK;
+    }
+    int t = config_setting_type(m);
+    double v;
+    if (t == CONFIG_TYPE_FLOAT) v = config_setting_get_float(m);
+    else if (t == CONFIG_TYPE_INT) v = config_setting_get_int(m);
+    else if (t == CONFIG_TYPE_INT64) v = (double)config_setting_get_int64(m);
+    else FAIL(err, s, g, m, key, "wrong type (expected a number in [%g, %g])", lo, hi);
+    if (!isfinite(v) || v < lo || v > hi) FAIL(err, s, g, m, key, "%g is out of range (expected %g to %g)", v, lo, hi);
+    *out = v;
+    return HS_OK;
+}
+
+int scene_bool(const struct scene *s, const void *group, const char *key, int dflt, int *out, struct hs_error *err)
+{
+    const config_setting_t *g = G(s, group);
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m) { *out = dflt; return HS_OK; }
+    if (config_setting_type(m) != CONFIG_TYPE_BOOL) FAIL(err, s, g, m, key, "wrong type (expected true or false)");
+    *out = config_setting_get_bool(m);
+    return HS_OK;
+}
+
+int scene_str(const struct scene *s, const void *group, const char *key, const char *dflt,
+              const char *const *allowed, char *out, size_t n, struct hs_error *err)
+{
+    const config_setting_t *g = G(s, group);
+    const config_setting_t *m = config_setting_get_member(g, key);
+    const char *v = dflt;
+    if (m) {
+        if (config_setting_type(m) != CONFIG_TYPE_STRING) FAIL(err, s, g, m, key, "wrong type (expected a \"string\")");
+        v = config_setting_get_string(m);
+    }
+    if (!v) FAIL(err, s, g, NULL, key, "missing (expected a \"string\")");
+    if (allowed) {
+        int ok = 0;
+        char list[512] = "";
+        size_t len = 0;
+        for (int k = 0; allowed[k]; k++) {
+            if (strcmp(allowed[k], v) == 0) ok = 1;
+            len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "", allowed[k]);
+        }
+        if (!ok) FAIL(err, s, g, m, key, "'%s' is not one of %s", v, list);
+    }
+    if (strlen(v) >= n) FAIL(err, s, g, m, key, "too long (at most %zu characters)", n - 1);
+    snprintf(out, n, "%s", v);
+    return HS_OK;
+}
+
+static int is_seq(const config_setting_t *m)
+{
+    return config_setting_is_list(m) || config_setting_is_array(m);
+}
+
+int scene_str_list(const struct scene *s, const void *group, const char *key, int (*check)(const char *),
+                   char out[][32], int max, int *count, struct hs_error *err)
+{
+    const config_setting_t *g = G(s, group);
+    const config_setting_t *m = config_setting_get_member(g, key);
+    *count = 0;
+    if (!m) return HS_OK;
+    if (!is_seq(m)) FAIL(err, s, g, m, key, "wrong type (expected a list of strings [\"a\", \"b\"])");
+    int n = config_setting_length(m);
+    if (n > max) FAIL(err, s, g, m, key, "%d entries, at most %d", n, max);
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *e = config_setting_get_elem(m, (unsigned)i);
+        if (config_setting_type(e) != CONFIG_TYPE_STRING) FAIL(err, s, g, m, key, "entry %d is not a string", i + 1);
+        const char *v = config_setting_get_string(e);
+        if (check && check(v) < 0) FAIL(err, s, g, m, key, "unknown name '%s'", v);
+        snprintf(out[i], 32, "%s", v);
+    }
+    *count = n;
+    return HS_OK;
+}
+
+int scene_num_list(const struct scene *s, const void *group, const char *key, double *out, int max, int *count,
+                   struct hs_error *err)
+{
+    const config_setting_t *g = G(s, group);
+    const config_setting_t *m = config_setting_get_member(g, key);
+    *count = 0;
+    if (!m) return HS_OK;
+    if (!is_seq(m)) FAIL(err, s, g, m, key, "wrong type (expected a list of numbers [1.0, 2.0])");
+    int n = config_setting_length(m);
+    if (n > max) FAIL(err, s, g, m, key, "%d entries, at most %d", n, max);
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *e = config_setting_get_elem(m, (unsigned)i);
+        int t = config_setting_type(e);
+        if (t == CONFIG_TYPE_FLOAT) out[i] = config_setting_get_float(e);
+        else if (t == CONFIG_TYPE_INT) out[i] = config_setting_get_int(e);
+        else FAIL(err, s, g, m, key, "entry %d is not a number", i + 1);
+        if (!isfinite(out[i])) FAIL(err, s, g, m, key, "entry %d is not finite", i + 1);
+    }
+    *count = n;
+    return HS_OK;
+}
+
+/* ---- hand ---------------------------------------------------------------------------------- */
+
+static int read_surgeries(const struct scene *s, const config_setting_t *g, struct model_spec *h,
+                          struct hs_error *err)
+{
+    const config_setting_t *L = config_setting_get_member(g, "surgeries");
+    if (!L) return HS_OK;
+    if (!config_setting_is_list(L)) FAIL(err, s, g, L, "surgeries", "expected a list of groups ( { kind = \"...\"; }, ... )");
+    int n = config_setting_length(L);
+    if (n > MAX_SURGERIES) FAIL(err, s, g, L, "surgeries", "%d surgeries, at most %d", n, MAX_SURGERIES);
+    h->nsurgeries = 0;
+    static const char *const kinds[] = {"zancolli_lasso", "intrinsicplasty", "fusion", "transfer", NULL};
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *e = config_setting_get_elem(L, (unsigned)i);
+        if (!config_setting_is_group(e)) FAIL(err, s, g, L, "surgeries", "entry %d is not a group { kind = ...; }", i + 1);
+        int rc;
+        if ((rc = scene_check_keys(s, e, "a surgery", surgery_keys, err))) return rc;
+        char kind[32], name[32];
+        if ((rc = scene_str(s, e, "kind", NULL, kinds, kind, sizeof kind, err))) return rc;
+        struct surgery *sg = &h->surgery[h->nsurgeries++];
+        memset(sg, 0, sizeof *sg);
+        if (strcmp(kind, "zancolli_lasso") == 0) sg->kind = SURGERY_ZANCOLLI_LASSO;
+        else if (strcmp(kind, "intrinsicplasty") == 0) sg->kind = SURGERY_INTRINSICPLASTY;
+        else if (strcmp(kind, "fusion") == 0) {
+            double a;
+            sg->kind = SURGERY_FUSION;
+            if ((rc = scene_str(s, e, "dof", NULL, hs_dof_name, name, sizeof name, err))) return rc;
+            if ((rc = scene_num(s, e, "angle_deg", 0, -90, 120, 1, &a, err))) return rc;
+            sg->dof = hs_dof_from_name(name);
+            sg->angle_rad = a * HS_DEG;
+        } else {
+            sg->kind = SURGERY_TRANSFER;
+            if ((rc = scene_str(s, e, "muscle", NULL, hs_muscle_abbr, name, sizeof name, err))) return rc;
+            sg->muscle = hs_muscle_from_abbr(name);
+            const config_setting_t *arms = config_setting_get_member(e, "arms_cm");
+            if (!arms || !config_setting_is_group(arms))
+                FAIL(err, s, e, arms, "arms_cm", "a transfer needs arms_cm = { DOF = moment arm in cm; ... }");
+            int na = config_setting_length(arms);
+            for (int k = 0; k < na; k++) {
+                const config_setting_t *a = config_setting_get_elem(arms, (unsigned)k);
+                int d = hs_dof_from_name(config_setting_name(a));
+                if (d < 0) FAIL(err, s, arms, a, config_setting_name(a), "unknown degree of freedom (e.g. PIP_flex)");
+                double v;
+                if ((rc = scene_num(s, arms, config_setting_name(a), 0, -5, 5, 1, &v, err))) return rc;
+                sg->set[d] = 1;
+                sg->arm_m[d] = 0.01 * v;
+            }
+        }
+    }
+    return HS_OK;
+}
+
+/* Read hand keys of group g over h (values absent from g keep h's). */
+static int read_hand(const struct scene *s, const config_setting_t *g, struct model_spec *h, struct hs_error *err)
+{
+    int rc;
+    double v;
+    char lev[32];
+    if ((rc = scene_num(s, g, "hand_length_cm", 100 * h->hand_length_m, 10, 30, 0, &v, err))) return rc;
+    h->hand_length_m = 0.01 * v;
+    if ((rc = scene_num(s, g, "hand_breadth_cm", 100 * h->hand_breadth_m, 5, 15, 0, &v, err))) return rc;
+    h->hand_breadth_m = 0.01 * v;
+    if ((rc = scene_str(s, g, "passive", hs_passive_level_name[h->passive_level], hs_passive_level_name, lev,
+                        sizeof lev, err)))
+        return rc;
+    h->passive_level = (enum hs_passive_level)hs_passive_level_from_name(lev);
+    if ((rc = scene_num(s, g, "firing_period_ms", h->firing_period_s > 0 ? 1000 * h->firing_period_s : 80, 20, 200, 0,
+                        &v, err)))
+        return rc;
+    h->firing_period_s = 0.001 * v;
+    if ((rc = scene_num(s, g, "strength", h->strength_scale, 0.01, 10, 0, &h->strength_scale, err))) return rc;
+    return read_surgeries(s, g, h, err);
+}
+
+/* ---- object -------------------------------------------------------------------------------- */
+
+static int read_object(const struct scene *s, const config_setting_t *g, struct environment *e, struct hs_error *err)
+{
+    int rc;
+    static const char *const kinds[] = {"none", "fixed_cylinder", "free_cylinder", "plane", NULL};
+    static const char *const knames[] = {"none", "fixed_cylinder", "free_cylinder", "plane"};
+    char kind[32];
+    if ((rc = scene_check_keys(s, g, "object", object_keys, err))) return rc;
+    if ((rc = scene_str(s, g, "kind", knames[e->kind], kinds, kind, sizeof kind, err))) return rc;
+    for (int k = 0; k < 4; k++) if (strcmp(kind, knames[k]) == 0) e->kind = (enum env_kind)k;
+    double v;
+    if ((rc = scene_num(s, g, "diameter_cm", 200 * e->radius_m, 0.1, 30, 0, &v, err))) return rc;
+    e->radius_m = 0.005 * v;
+    if ((rc = scene_num(s, g, "length_cm", 100 * e->length_m, 0.1, 100, 0, &v, err))) return rc;
+    e->length_m = 0.01 * v;
+    if ((rc = scene_num(s, g, "mass_kg", e->mass_kg, 0.001, 50, 0, &e->mass_kg, err))) return rc;
+    static const char *const pos[3] = {"x_cm", "y_cm", "z_cm"};
+    for (int i = 0; i < 3; i++) {
+        double *c = e->kind == ENV_PLANE ? &e->plane_point_m[i] : &e->centre_m[i];
+        if ((rc = scene_num(s, g, pos[i], 100 * *c, -100, 100, 0, &v, err))) return rc;
+        *c = 0.01 * v;
+    }
+    double nrm[3];
+    int cnt;
+    if ((rc = scene_num_list(s, g, "normal", nrm, 3, &cnt, err))) return rc;
+    if (cnt) {
+        double len = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+        if (cnt != 3 || len < 1e-9)
+            FAIL(err, s, g, config_setting_get_member(g, "normal"), "normal", "expected three numbers, not all zero");
+        for (int i = 0; i < 3; i++) e->plane_normal[i] = nrm[i] / len;
+    }
+    char pads[PAD_COUNT + 2][32];
+    if ((rc = scene_str_list(s, g, "pads", hs_pad_from_name, pads, PAD_COUNT, &cnt, err))) return rc;
+    if (config_setting_get_member(g, "pads")) {
+        memset(e->pad_enabled, 0, sizeof e->pad_enabled);
+        for (int i = 0; i < cnt; i++) e->pad_enabled[hs_pad_from_name(pads[i])] = 1;
+    }
+    if ((rc = scene_bool(s, g, "lateral_pad", e->lateral_pad, &e->lateral_pad, err))) return rc;
+    return HS_OK;
+}
+
+static int check_object(const struct scene *s, const config_setting_t *g, const struct environment *e,
+                        struct hs_error *err)
+{
+    if ((e->kind == ENV_FIXED_CYLINDER || e->kind == ENV_FREE_CYLINDER) && (!(e->radius_m > 0) || !(e->length_m > 0)))
+        FAIL(err, s, g, NULL, "diameter_cm", "a cylinder needs diameter_cm and length_cm");
+    if (e->kind == ENV_FREE_CYLINDER && !(e->mass_kg > 0)) FAIL(err, s, g, NULL, "mass_kg", "a free cylinder needs a mass");
+    if (e->kind == ENV_PLANE && fabs(e->plane_normal[0]) + fabs(e->plane_normal[1]) + fabs(e->plane_normal[2]) == 0)
+        FAIL(err, s, g, NULL, "normal", "a plane needs a normal");
+    return HS_OK;
+}
+
+int scene_case_hand(const struct scene *s, int c, struct model_spec *out, struct hs_error *err)
+{
+    *out = s->hand;
+    return read_hand(s, (const config_setting_t *)s->case_setting[c], out, err);
+}
+
+int scene_case_object(const struct scene *s, int c, struct environment *out, struct hs_error *err)
+{
+    *out = s->object;
+    const config_setting_t *g = config_setting_get_member((const config_setting_t *)s->case_setting[c], "object");
+    if (!g) return HS_OK;
+    int rc = read_object(s, g, out, err);
+    return rc ? rc : check_object(s, g, out, err);
+}
+
+/* ---- the file ------------------------------------------------------------------------------ */
+
+void scene_free(struct scene *s)
+{
+    if (s->cfg) {
+        config_destroy((config_t *)s->cfg);
+        free(s->cfg);
+    }
+    s->cfg = NULL;
+}
+
+char *scene_resolved_text(const struct scene *s)
+{
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&buf, &n);
+    if (!f) return NULL;
+    config_write((const config_t *)s->cfg, f);
+    fclose(f);
+    return buf;
+}
+
+int scene_load(const char *path, const char *data_dir, struct scene *s, struct hs_error *err)
+{
+    memset(s, 0, sizeof *s);
+    snprintf(s->path, sizeof s->path, "%s", path);
+    const char *base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    snprintf(s->name, sizeof s->name, "%s", base);
+    char *dot = strrchr(s->name, '.');
+    if (dot) *dot = '\0';
+    FILE *probe = fopen(path, "rb");
+    if (!probe) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open the scene file");
+    int c, nul = 0;
+    while ((c = fgetc(probe)) != EOF) if (c == 0) { nul = 1; break; }
+    fclose(probe);
+    if (nul) return hs_fail(err, HS_EINPUT, path, 0, "", "binary data (NUL byte): not a scene file");
+    config_t *cfg = malloc(sizeof *cfg);
+    if (!cfg) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    config_init(cfg);
+    config_set_options(cfg, CONFIG_OPTION_AUTOCONVERT | CONFIG_OPTION_SEMICOLON_SEPARATORS |
+                                CONFIG_OPTION_COLON_ASSIGNMENT_FOR_GROUPS | CONFIG_OPTION_OPEN_BRACE_ON_SEPARATE_LINE);
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *sl = strrchr(dir, '/');
+    if (sl) *sl = '\0'; else snprintf(dir, sizeof dir, ".");
+    config_set_include_dir(cfg, dir);
+    s->cfg = cfg;
+    if (config_read_file(cfg, path) != CONFIG_TRUE) {
+        const char *ef = config_error_file(cfg);
+        int rc = hs_fail(err, HS_EINPUT, ef ? ef : path, config_error_line(cfg), "", "%s%s", config_error_text(cfg),
+                         config_error_type(cfg) == CONFIG_ERR_FILE_IO ? " (cannot read the file or an @include)" : "");
+        scene_free(s);
+        return rc;
+    }
+    const config_setting_t *root = config_root_setting(cfg);
+    s->root = root;
+    int rc;
+    if ((rc = scene_str(s, root, "experiment", NULL, NULL, s->experiment, sizeof s->experiment, err))) return rc;
+    if ((rc = scene_str(s, root, "title", s->name, NULL, s->title, sizeof s->title, err))) return rc;
+    model_spec_default(&s->hand);
+    snprintf(s->hand.data_dir, sizeof s->hand.data_dir, "%s", data_dir);
+    const config_setting_t *hg = config_setting_get_member(root, "hand");
+    if (hg) {
+        if ((rc = scene_check_keys(s, hg, "hand", hand_keys, err))) return rc;
+        if ((rc = read_hand(s, hg, &s->hand, err))) return rc;
+    }
+    double v;
+    if ((rc = scene_num(s, root, "time_step_ms", 1.0, 0.001, 1000, 0, &v, err))) return rc;
+    s->dt_s = 0.001 * v;
+    if ((rc = scene_num(s, root, "duration_s", 0, 0, 3600, 0, &s->duration_s, err))) return rc;
+    if ((rc = scene_num(s, root, "wall_limit_s", 0, 0, 1e6, 0, &s->wall_limit_s, err))) return rc;
+    for (int p = 0; p < PAD_COUNT; p++) s->object.pad_enabled[p] = 1;
+    s->object.plane_normal[2] = 1;
+    const config_setting_t *og = config_setting_get_member(root, "object");
+    if (og) {
+        if ((rc = read_object(s, og, &s->object, err))) return rc;
+        if ((rc = check_object(s, og, &s->object, err))) return rc;
+    }
+    s->fps = 30;
+    s->frame_w = 640, s->frame_h = 480;
+    snprintf(s->view, sizeof s->view, "side");
+    const config_setting_t *out = config_setting_get_member(root, "outputs");
+    if (out) {
+        static const char *const views[] = {"side", "palmar", "front", NULL};
+        char size[32];
+        if ((rc = scene_check_keys(s, out, "outputs", output_keys, err))) return rc;
+        if ((rc = scene_bool(s, out, "trajectory", 1, &s->want_trajectory, err))) return rc;
+        if ((rc = scene_bool(s, out, "frames", 0, &s->want_frames, err))) return rc;
+        if ((rc = scene_num(s, out, "fps", 30, 1, 10000, 0, &s->fps, err))) return rc;
+        if ((rc = scene_str(s, out, "view", "side", views, s->view, sizeof s->view, err))) return rc;
+        if ((rc = scene_str(s, out, "size", "640x480", NULL, size, sizeof size, err))) return rc;
+        if (sscanf(size, "%dx%d", &s->frame_w, &s->frame_h) != 2 || s->frame_w < 16 || s->frame_h < 16 ||
+            s->frame_w > 8192 || s->frame_h > 8192)
+            FAIL(err, s, out, config_setting_get_member(out, "size"), "size", "'%s' is not WIDTHxHEIGHT (16..8192)", size);
+    } else s->want_trajectory = 1;
+    const config_setting_t *cases = config_setting_get_member(root, "cases");
+    if (cases) {
+        if (!config_setting_is_list(cases)) FAIL(err, s, root, cases, "cases", "expected a list of groups ( { name = \"1\"; ... }, ... )");
+        int n = config_setting_length(cases);
+        if (n > SCENE_MAX_CASES) FAIL(err, s, root, cases, "cases", "%d cases, at most %d", n, SCENE_MAX_CASES);
+        for (int i = 0; i < n; i++) {
+            const config_setting_t *e = config_setting_get_elem(cases, (unsigned)i);
+            if (!config_setting_is_group(e)) FAIL(err, s, root, cases, "cases", "case %d is not a group { ... }", i + 1);
+            char nm[64];
+            if ((rc = scene_str(s, e, "name", NULL, NULL, nm, sizeof nm, err))) return rc;
+            for (const char *p = nm; *p; p++)
+                if (!(p[0] == '_' || p[0] == '-' || p[0] == '.' || (p[0] >= '0' && p[0] <= '9') ||
+                      (p[0] >= 'a' && p[0] <= 'z') || (p[0] >= 'A' && p[0] <= 'Z')))
+                    FAIL(err, s, e, config_setting_get_member(e, "name"), "name",
+                         "'%s': case names may hold letters, digits, '_', '-' and '.' only", nm);
+            for (int k = 0; k < s->ncases; k++)
+                if (strcmp(s->case_name[k], nm) == 0) FAIL(err, s, e, config_setting_get_member(e, "name"), "name", "case '%s' appears twice", nm);
+            snprintf(s->case_name[s->ncases], sizeof s->case_name[0], "%s", nm);
+            s->case_setting[s->ncases++] = e;
+        }
+    }
+    return HS_OK;
+}
+
+/* The i-th element of a list setting (NULL past the end): for runners that walk lists of groups. */
+const void *scene_list_elem(const void *list, int i)
+{
+    const config_setting_t *L = list;
+    if (!L || i < 0 || i >= config_setting_length(L)) return NULL;
+    return config_setting_get_elem(L, (unsigned)i);
+}

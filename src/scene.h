@@ -1,0 +1,80 @@
+/* scene.h: scene files (libconfig) -> a scene: names, file units, and the per-case settings the
+ * experiment runners read. Keys carry their units (diameter_cm, time_step_ms); scenes/README.md
+ * documents every key with its unit, range and default. Every error names file, line and key:
+ * "scenes/x.cfg:12: hand.passive: 'severe' is not one of normal, intermediate, high".
+ *
+ * Unknown keys are errors (a typo must not silently fall back to a default). Each group's allowed
+ * keys are listed where the group is read; the experiment runner lists the keys its cases may
+ * hold. Values given in a case override the scene-level ones for that case. */
+#ifndef HANDSIM_SCENE_H
+#define HANDSIM_SCENE_H
+
+#include "env.h"
+#include "error.h"
+#include "model.h"
+#include <stddef.h>
+
+#define SCENE_MAX_CASES 128
+
+struct scene {
+    char path[512];              /* the scene file as given */
+    char name[64];               /* its base name without .cfg: the default output folder name */
+    char experiment[64];
+    char title[256];
+    struct model_spec hand;      /* scene-level hand */
+    double dt_s;                 /* time_step_ms, default 1 */
+    double duration_s;           /* default: the experiment's */
+    struct environment object;   /* scene-level object (kind ENV_NONE when absent) */
+    /* outputs */
+    int want_trajectory, want_frames;
+    double fps;                  /* frames per simulated second */
+    int frame_w, frame_h;
+    char view[32];
+    double wall_limit_s;         /* 0: none */
+    int ncases;
+    char case_name[SCENE_MAX_CASES][64];
+    const void *case_setting[SCENE_MAX_CASES];  /* opaque libconfig settings of each case */
+    const void *root;            /* opaque: the root setting */
+    void *cfg;                   /* opaque: the config_t, owned */
+};
+
+/* Load and validate the scene-level part. data_dir is the repository root for the hand tables.
+ * Returns HS_OK, or HS_EINPUT with err naming file:line: key. */
+int scene_load(const char *path, const char *data_dir, struct scene *s, struct hs_error *err);
+void scene_free(struct scene *s);        /* accepts a zeroed or failed scene */
+
+/* The resolved scene (includes expanded) as text, for the run record. Caller frees. */
+char *scene_resolved_text(const struct scene *s);
+
+/* ---- reading keys, for the experiment runners ------------------------------------------------ */
+/* group: a case setting, a sub-group, or NULL for the root. Missing keys take dflt (required = 0);
+ * numbers outside [lo, hi] are errors naming the line. Return HS_OK or HS_EINPUT. */
+int scene_num(const struct scene *s, const void *group, const char *key, double dflt, double lo, double hi,
+              int required, double *out, struct hs_error *err);
+int scene_bool(const struct scene *s, const void *group, const char *key, int dflt, int *out, struct hs_error *err);
+/* a string that must be one of allowed[] (NULL-terminated; NULL allowed = any) */
+int scene_str(const struct scene *s, const void *group, const char *key, const char *dflt,
+              const char *const *allowed, char *out, size_t n, struct hs_error *err);
+/* a list (or array) of strings; each must satisfy check (may be NULL) which returns >= 0 if valid */
+int scene_str_list(const struct scene *s, const void *group, const char *key, int (*check)(const char *),
+                   char out[][32], int max, int *count, struct hs_error *err);
+/* a list or array of numbers */
+int scene_num_list(const struct scene *s, const void *group, const char *key, double *out, int max, int *count,
+                   struct hs_error *err);
+/* the i-th element of a list (NULL past its end) */
+const void *scene_list_elem(const void *list, int i);
+/* a sub-group (NULL when absent) */
+const void *scene_group(const struct scene *s, const void *group, const char *key);
+/* refuse keys of group not in allowed[] (NULL-terminated) */
+int scene_check_keys(const struct scene *s, const void *group, const char *what, const char *const *allowed,
+                     struct hs_error *err);
+/* where a setting is, for messages */
+int scene_line(const void *setting);
+/* A case's hand: the scene's hand with the case's overrides (passive, strength, surgeries ...).
+ * Every case may carry the keys of scene_case_hand_keys. */
+extern const char *const scene_case_hand_keys[];
+int scene_case_hand(const struct scene *s, int c, struct model_spec *out, struct hs_error *err);
+/* A case's object: the scene's object with the case's "object" group merged over it. */
+int scene_case_object(const struct scene *s, int c, struct environment *out, struct hs_error *err);
+
+#endif
