@@ -402,7 +402,6 @@ int scene_load(const char *path, const char *data_dir, struct scene *s, struct h
     const config_setting_t *og = config_setting_get_member(root, "object");
     if (og) {
         if ((rc = read_object(s, og, &s->object, err))) return rc;
-        if ((rc = check_object(s, og, &s->object, err))) return rc;
     }
     s->fps = 30;
     s->frame_w = 640, s->frame_h = 480;
@@ -442,6 +441,8 @@ int scene_load(const char *path, const char *data_dir, struct scene *s, struct h
             s->case_setting[s->ncases++] = e;
         }
     }
+    /* a scene-level object is complete by itself unless cases fill it in (scene_case_object checks those) */
+    if (og && s->ncases == 0 && (rc = check_object(s, og, &s->object, err))) return rc;
     return HS_OK;
 }
 
