@@ -46,6 +46,9 @@
  *   DISTINCT_ACT; alternatives = groups - 1, alternative_spread = the largest max-norm distance
  *   between group representatives.
  *
+ * Force (Eq. 4) is the sum of the normal forces of the pads in force_pad_mask (0: the index pads,
+ * the grip). With stable_dof_set, a posture with stable_dof outside its physiological range is
+ * refused: it is treated like a failed static solve (penalised, never reported).
  * Defaults: nstarts 0 -> 8; quality_tol 0 -> 0.05 deg^2 (position) or 1e-4 N^2 (force).
  *
  * Sensitivity (EXPERIMENTS.md, "sensitivity"): each muscle alone from 0 to 100 % in nsteps equal
@@ -125,6 +128,24 @@ static double task_objective(const struct opt_task *t, const double q_rad[DOF_CO
     return s;
 }
 
+/* The force of Eq. 4: the normal forces of the task's pads (default: the index pads, the grip). */
+static double task_force(const struct opt_task *t, const struct static_result *sr)
+{
+    if (!t->force_pad_mask) return sr->grip_N;
+    double f = 0;
+    for (int k = 0; k < PAD_COUNT; k++)
+        if (t->force_pad_mask & (1u << k)) f += sr->pad_normal_N[k];
+    return f;
+}
+
+/* A posture the task refuses: stable_dof outside its physiological range (e.g. a hyperextended IP). */
+static int refused(const struct opt_task *t, const double q_rad[DOF_COUNT])
+{
+    if (!t->stable_dof_set) return 0;
+    int d = t->stable_dof;
+    return q_rad[d] < t->m->rom_min_rad[d] || q_rad[d] > t->m->rom_max_rad[d];
+}
+
 static void activations_of(const struct evaluator *ev, const double *y, double act[MUS_COUNT])
 {
     memcpy(act, ev->t->base_act, MUS_COUNT * sizeof *act);
@@ -155,9 +176,9 @@ static void evaluate(struct evaluator *ev, const double *y, struct point *p)
         p->sum_act += p->y[i] * ev->act_max;
     }
     memcpy(p->q_rad, sr.q_rad, sizeof p->q_rad);
-    p->force_N = sr.grip_N;
-    p->obj = task_objective(t, sr.q_rad, sr.grip_N);
-    p->ok = ok && isfinite(p->obj);
+    p->force_N = task_force(t, &sr);
+    p->obj = task_objective(t, sr.q_rad, p->force_N);
+    p->ok = ok && isfinite(p->obj) && !refused(t, sr.q_rad);
     if (p->ok) {
         memcpy(ev->q_warm, sr.q_rad, sizeof ev->q_warm);
         if (p->obj < ev->best_obj) ev->best_obj = p->obj;
@@ -285,6 +306,10 @@ static int check_task(const struct opt_task *t, struct hs_error *err)
     if (t->nstarts < 0) return hs_fail(err, HS_EINPUT, "", 0, "nstarts", "optimization: nstarts = %d < 0", t->nstarts);
     if (!(t->quality_tol >= 0) || !isfinite(t->quality_tol))
         return hs_fail(err, HS_EINPUT, "", 0, "quality_tol", "optimization: quality_tol = %g, need >= 0", t->quality_tol);
+    if (t->force_pad_mask >> PAD_COUNT)
+        return hs_fail(err, HS_EINPUT, "", 0, "force_pad_mask", "optimization: pad mask 0x%x names no pad", t->force_pad_mask);
+    if (t->stable_dof_set && (t->stable_dof < 0 || t->stable_dof >= DOF_COUNT))
+        return hs_fail(err, HS_EINPUT, "", 0, "stable_dof", "optimization: DoF index %d out of range", t->stable_dof);
     if (t->kind == OPT_POSITION) {
         int any = 0;
         for (int d = 0; d < DOF_COUNT; d++)
@@ -437,10 +462,10 @@ int opt_solve(const struct opt_task *t, struct opt_result *r, struct hs_error *e
     int ok = solve_from(t->m, t->env, r->act, chosen.q_rad, &sr);
     ev.evaluations++;
     memcpy(r->q_rad, sr.q_rad, sizeof r->q_rad);
-    r->force_N = sr.grip_N;
-    r->objective = task_objective(t, sr.q_rad, sr.grip_N);
+    r->force_N = task_force(t, &sr);
+    r->objective = task_objective(t, sr.q_rad, r->force_N);
     r->evaluations = ev.evaluations;
-    r->converged = ok && best_start_met;
+    r->converged = ok && best_start_met && !refused(t, sr.q_rad);
     if (t->progress) t->progress(t->progress_ctx, ev.evaluations, fmin(ev.best_obj, r->objective));
     return HS_OK;
 }

@@ -196,6 +196,41 @@ static void test_force_on_cylinder(void **state)
     assert_true(r.act[MUS_FDS] > 0 && r.act[MUS_FDS] < 1);
 }
 
+/* force_pad_mask: the force is that of the named pads only (here the middle phalanx's), and a
+ * stable DoF outside its range is never reported. */
+static void test_force_pad_mask_and_stable_dof(void **state)
+{
+    (void)state;
+    struct environment env = cylinder();
+    struct opt_task t;
+    memset(&t, 0, sizeof t);
+    t.kind = OPT_FORCE;
+    t.m = &M;
+    t.env = &env;
+    t.nfree = 1;
+    t.free_muscle[0] = MUS_FDS;
+    t.act_max = 1;
+    t.force_pad_mask = 1u << PAD_IMP;
+    t.stable_dof_set = 1;
+    t.stable_dof = DOF_PIP_FLEX;
+    t.nstarts = 3;
+    t.seed = 9;
+    double a1[MUS_COUNT] = {0};
+    a1[MUS_FDS] = 1;
+    struct static_result s1 = forward(&M, &env, a1);
+    t.target_force_N = 0.5 * s1.pad_normal_N[PAD_IMP];
+    struct opt_result r;
+    struct hs_error err = {0};
+    assert_int_equal(opt_solve(&t, &r, &err), HS_OK);
+    struct static_result sr = forward(&M, &env, r.act);
+    assert_float_equal(r.force_N, sr.pad_normal_N[PAD_IMP], 1e-4 * (1 + r.force_N));
+    assert_float_equal(r.force_N, t.target_force_N, 0.01 * t.target_force_N);
+    assert_true(sr.q_rad[DOF_PIP_FLEX] >= M.rom_min_rad[DOF_PIP_FLEX]);
+    assert_true(sr.q_rad[DOF_PIP_FLEX] <= M.rom_max_rad[DOF_PIP_FLEX]);
+    t.force_pad_mask = 1u << PAD_COUNT;
+    assert_int_equal(opt_solve(&t, &r, &err), HS_EINPUT);
+}
+
 /* Same seed, same answer (bit for bit); a task for finger case 1. */
 static void case1_task(struct opt_task *t)
 {
@@ -439,6 +474,7 @@ int main(void)
         cmocka_unit_test(test_bounds_respected),
         cmocka_unit_test(test_unreachable_reports_residual),
         cmocka_unit_test(test_force_on_cylinder),
+        cmocka_unit_test(test_force_pad_mask_and_stable_dof),
         cmocka_unit_test(test_same_seed_same_answer),
         cmocka_unit_test(test_fifteen_muscles),
         cmocka_unit_test(test_minimum_effort_and_alternatives),
