@@ -28,6 +28,11 @@ struct opt_task {
     double target_rad[DOF_COUNT];
     /* force */
     double target_force_N;
+    unsigned force_pad_mask;         /* pads whose normal forces make f (bit 1 << pad); 0: the index's
+                                        pads IPP, IMP, IDP (the grip force) */
+    int stable_dof_set;              /* 1: a posture that leaves the physiological range of
+                                        stable_dof (e.g. a hyperextending IP) is refused */
+    int stable_dof;
     /* search */
     int nstarts;                     /* seeded multistart (>= 1); default 8 */
     unsigned seed;                   /* same seed, same answer */

@@ -1,0 +1,130 @@
+/* exp_lateral.c: lateral (key) pinch, the thumb's distal pad pressing on a flat surface that
+ * stands in for the radial side of the index finger (EXPERIMENTS.md "lateral_pinch").
+ * Every case is a dynamic settle: the pad's friction on the surface takes part in the balance
+ * (a static solve would have to assume it away), and the tangential force is a reported figure. */
+#include "experiment.h"
+#include "optimize.h"
+#include "statics.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+struct lp_case {
+    char name[64];
+    double act[MUS_COUNT];
+    int fused;
+    double fusion_rad;
+};
+
+static int settle_case(const struct run_ctx *rc, const struct hand_model *base, const struct environment *env,
+                       const struct lp_case *k, double settle_s, struct hs_error *err)
+{
+    static struct hand_model m;
+    m = *base;
+    if (k->fused) {
+        struct surgery s = {.kind = SURGERY_FUSION, .dof = DOF_IP_FLEX, .angle_rad = k->fusion_rad};
+        int r = surgery_apply(&m, &s, err);
+        if (r) return r;
+    }
+    double q0[DOF_COUNT] = {0};
+    struct sim sim;
+    int r = sim_init(&sim, &m, env, q0, NULL, err);
+    if (r) return r;
+    memcpy(sim.s.alpha, k->act, sizeof sim.s.alpha);
+    r = run_dynamic(rc, &sim, k->name, settle_s, NULL, NULL, NULL, 1, err);
+    const struct hand_state *s = &sim.s;
+    const char *cn = k->name;
+    if (!r) r = report(rc, cn, "force", s->pad_normal_N[PAD_TDP], "N", err);
+    if (!r) r = report(rc, cn, "friction", s->pad_friction_N[PAD_TDP], "N", err);
+    static const int dofs[4] = {DOF_CMC_FLEX, DOF_CMC_ADD, DOF_MP_FLEX, DOF_IP_FLEX};
+    for (int i = 0; i < 4 && !r; i++) r = report(rc, cn, hs_dof_short[dofs[i]], s->q_rad[dofs[i]] / HS_DEG, "deg", err);
+    /* stable: the IP holds within its physiological range instead of hyperextending toward its stop */
+    int stable = k->fused || s->q_rad[DOF_IP_FLEX] > m.rom_min_rad[DOF_IP_FLEX];
+    if (!r) r = report(rc, cn, "ip_stable", stable, "bool", err);
+    sim_free(&sim);
+    return r;
+}
+
+int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err)
+{
+    static const char *const extra[] = {"fusion_angles_deg", "settle_s", "optimize_muscles", "starts", "seed", NULL};
+    const struct scene *sc = rc->sc;
+    int r = check_root_keys(rc, extra, err);
+    if (r) return r;
+    if (sc->object.kind != ENV_PLANE)
+        return hs_fail(err, HS_EINPUT, sc->path, 0, "object.kind", "lateral_pinch needs object.kind = \"plane\"");
+    double angles[16], settle_s, starts, seed;
+    int nang;
+    if ((r = scene_num_list(sc, NULL, "fusion_angles_deg", angles, 16, &nang, err))) return r;
+    if (!nang) { static const double dflt[5] = {0, 10, 20, 30, 40}; memcpy(angles, dflt, sizeof dflt); nang = 5; }
+    if ((r = scene_num(sc, NULL, "settle_s", 1.5, 0.1, 60, 0, &settle_s, err))) return r;
+    if ((r = scene_num(sc, NULL, "starts", 6, 1, 256, 0, &starts, err))) return r;
+    if ((r = scene_num(sc, NULL, "seed", 1, 0, 4294967295.0, 0, &seed, err))) return r;
+    char om[MUS_COUNT][32];
+    int nom;
+    if ((r = scene_str_list(sc, NULL, "optimize_muscles", hs_muscle_from_abbr, om, MUS_COUNT, &nom, err))) return r;
+    if (!nom) {
+        static const char *const dflt[] = {"FPL", "FPB", "APB", "AdPo", "AdPt", "EPL"};
+        for (int i = 0; i < 6; i++) snprintf(om[i], 32, "%s", dflt[i]);
+        nom = 6;
+    }
+    char note[1024];
+    snprintf(note, sizeof note,
+             "The thumb's distal pad (a sphere sector) on a fixed plane with normal +Z at z = %.2f cm, the radial "
+             "surface of the index proximal phalanx. force = normal force on the surface (N), friction = tangential "
+             "force (N), thumb posture (deg), ip_stable = the IP stays within its range (1) or hyperextends (0). "
+             "Each case is a dynamic settle of %.1f s from the straight thumb.",
+             100 * sc->object.plane_point_m[2], settle_s);
+    out_set_table_text(rc->out, sc->title, note);
+    static struct hand_model m;
+    if ((r = load_case_model(rc, -1, &m, err))) return r;
+    struct environment env = sc->object;
+    struct lp_case k;
+    /* current strategy: IP fused, AdP alone, then FPL alone */
+    for (int which = 0; which < 2 && !r; which++)
+        for (int a = 0; a < nang && !r; a++) {
+            memset(&k, 0, sizeof k);
+            snprintf(k.name, sizeof k.name, "fused_%s_%g", which ? "FPL" : "AdP", angles[a]);
+            if (rc->opt->only_case && strcmp(rc->opt->only_case, k.name)) continue;
+            if (which) k.act[MUS_FPL] = 1;
+            else k.act[MUS_ADPO] = k.act[MUS_ADPT] = 1;
+            k.fused = 1;
+            k.fusion_rad = angles[a] * HS_DEG;
+            r = settle_case(rc, &m, &env, &k, settle_s, err);
+        }
+    if (!r && (!rc->opt->only_case || !strcmp(rc->opt->only_case, "alternative"))) {
+        memset(&k, 0, sizeof k);
+        snprintf(k.name, sizeof k.name, "alternative");
+        k.act[MUS_ADPO] = k.act[MUS_ADPT] = k.act[MUS_APB] = 1;
+        k.act[MUS_FPL] = 0.3;
+        r = settle_case(rc, &m, &env, &k, settle_s, err);
+    }
+    if (!r && (!rc->opt->only_case || !strcmp(rc->opt->only_case, "optimized"))) {
+        /* force optimization (Eq. 4) toward an unreachable force: it maximises the normal force;
+         * the IP must stay within its range (stable) */
+        struct opt_task t;
+        memset(&t, 0, sizeof t);
+        t.kind = OPT_FORCE;
+        t.m = &m;
+        t.env = &env;
+        t.nfree = nom;
+        for (int i = 0; i < nom; i++) t.free_muscle[i] = hs_muscle_from_abbr(om[i]);
+        t.act_max = 1;
+        t.target_force_N = 200;
+        t.force_pad_mask = 1u << PAD_TDP;
+        t.stable_dof_set = 1;
+        t.stable_dof = DOF_IP_FLEX;
+        t.nstarts = (int)starts;
+        t.seed = (unsigned)seed;
+        t.quality_tol = 1;
+        struct opt_result res;
+        if ((r = opt_solve(&t, &res, err))) return r;
+        memset(&k, 0, sizeof k);
+        snprintf(k.name, sizeof k.name, "optimized");
+        memcpy(k.act, res.act, sizeof k.act);
+        r = settle_case(rc, &m, &env, &k, settle_s, err);
+        for (int i = 0; i < nom && !r; i++)
+            r = report(rc, k.name, hs_muscle_abbr[t.free_muscle[i]], 100 * res.act[t.free_muscle[i]], "pct", err);
+    }
+    return r;
+}

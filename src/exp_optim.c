@@ -1,0 +1,149 @@
+/* exp_optim.c: the experiments built on the optimizer: sensitivity (EXPERIMENTS.md
+ * "sensitivity") and finger (tip pinch and reciprocal postures, "finger"). */
+#include "experiment.h"
+#include "optimize.h"
+#include "statics.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err)
+{
+    static const char *const extra[] = {"steps", NULL};
+    int r = check_root_keys(rc, extra, err);
+    if (r) return r;
+    double steps;
+    if ((r = scene_num(rc->sc, NULL, "steps", 10, 1, 10, 0, &steps, err))) return r;
+    out_set_table_text(rc->out, rc->sc->title,
+                       "Each muscle alone, activation 0..100% in equal steps; settled angle of every DoF (deg). "
+                       "rank_<DoF>_pos / _neg: the muscle's rank (1 = most rotation per increment of activation) "
+                       "among the muscles that rotate that DoF in the positive (flexion, adduction) or negative "
+                       "direction.");
+    static struct hand_model m;
+    if ((r = load_case_model(rc, -1, &m, err))) return r;
+    struct environment none;
+    memset(&none, 0, sizeof none);
+    double base[MUS_COUNT] = {0};
+    static struct sensitivity S;
+    if ((r = opt_sensitivity(&m, &none, base, (int)steps, &S, err))) return r;
+    for (int u = 0; u < MUS_COUNT && !r; u++) {
+        const char *cn = hs_muscle_abbr[u];
+        if (rc->opt->only_case && strcmp(rc->opt->only_case, cn) != 0) continue;
+        for (int k = 0; k <= S.nsteps && !r; k++) {
+            int pct = (int)lround(100.0 * k / S.nsteps);
+            for (int d = 0; d < DOF_COUNT && !r; d++) {
+                char q[48];
+                snprintf(q, sizeof q, "%s@%d", hs_dof_name[d], pct);
+                r = report(rc, cn, q, S.q_rad[u][k][d] / HS_DEG, "deg", err);
+            }
+        }
+        for (int d = 0; d < DOF_COUNT && !r; d++) {
+            char q[48];
+            if (S.rank_pos[d][u] > 0) {
+                snprintf(q, sizeof q, "rank_%s_pos", hs_dof_name[d]);
+                r = report(rc, cn, q, S.rank_pos[d][u], "rank", err);
+            }
+            if (!r && S.rank_neg[d][u] > 0) {
+                snprintf(q, sizeof q, "rank_%s_neg", hs_dof_name[d]);
+                r = report(rc, cn, q, S.rank_neg[d][u], "rank", err);
+            }
+        }
+    }
+    return r;
+}
+
+struct opt_progress { struct progress *p; };
+
+static void on_progress(void *ctx, int evals, double best)
+{
+    struct opt_progress *op = ctx;
+    (void)best;
+    progress_update(op->p, evals);
+}
+
+int exp_finger(const struct run_ctx *rc, struct hs_error *err)
+{
+    static const char *const root_extra[] = {"thumb_apl_act", "starts", "seed", "quality_tol_deg2", NULL};
+    static const char *const case_extra[] = {"task", "target_deg", "act_max", "muscles", NULL};
+    const struct scene *sc = rc->sc;
+    int r = check_root_keys(rc, root_extra, err);
+    if (r) return r;
+    double apl, starts, seed, qtol;
+    if ((r = scene_num(sc, NULL, "thumb_apl_act", 0.3, 0, 1, 0, &apl, err))) return r;
+    if ((r = scene_num(sc, NULL, "starts", 8, 1, 256, 0, &starts, err))) return r;
+    if ((r = scene_num(sc, NULL, "seed", 1, 0, 4294967295.0, 0, &seed, err))) return r;
+    if ((r = scene_num(sc, NULL, "quality_tol_deg2", 1.0, 0, 1e6, 0, &qtol, err))) return r;
+    out_set_table_text(rc->out, sc->title,
+                       "Position optimization (Eq. 3) of the listed muscles toward the target posture, the thumb "
+                       "abducted out of the way by APL. Activations in % (the least total activation among "
+                       "solutions of the best quality), the posture reached (deg), the objective (deg^2), and "
+                       "how many other solutions of about the same quality the seeded starts found.");
+    for (int c = 0; c < sc->ncases && !r; c++) {
+        if (!run_wants_case(rc, c)) continue;
+        if ((r = check_case_keys(rc, c, case_extra, err))) break;
+        const void *cg = sc->case_setting[c];
+        const char *cn = sc->case_name[c];
+        static struct hand_model m;
+        if ((r = load_case_model(rc, c, &m, err))) break;
+        struct opt_task t;
+        memset(&t, 0, sizeof t);
+        t.kind = OPT_POSITION;
+        t.m = &m;
+        struct environment none;
+        memset(&none, 0, sizeof none);
+        t.env = &none;
+        char mus[MUS_COUNT][32];
+        if ((r = scene_str_list(sc, cg, "muscles", hs_muscle_from_abbr, mus, MUS_COUNT, &t.nfree, err))) break;
+        if (t.nfree == 0) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "muscles", "case %s lists no muscles", cn); break; }
+        for (int i = 0; i < t.nfree; i++) t.free_muscle[i] = hs_muscle_from_abbr(mus[i]);
+        if ((r = scene_num(sc, cg, "act_max", 1.0, 0.01, 1, 0, &t.act_max, err))) break;
+        t.base_act[MUS_APL] = apl;
+        const void *tg = scene_group(sc, cg, "target_deg");
+        if (!tg) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "target_deg", "case %s needs target_deg = { MCP = ...; PIP = ...; DIP = ...; }", cn); break; }
+        static const char *const tkeys[] = {"MCP", "PIP", "DIP", "MCP_add", NULL};
+        static const int tdofs[] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX, DOF_MCP_ADD};
+        if ((r = scene_check_keys(sc, tg, "target_deg", tkeys, err))) break;
+        for (int k = 0; k < 4 && !r; k++) {
+            if (!scene_group(sc, tg, tkeys[k])) continue;
+            double v;
+            r = scene_num(sc, tg, tkeys[k], 0, -90, 180, 1, &v, err);
+            t.target[tdofs[k]] = 1;
+            t.target_rad[tdofs[k]] = v * HS_DEG;
+        }
+        if (r) break;
+        t.nstarts = (int)starts;
+        t.seed = (unsigned)seed;
+        t.quality_tol = qtol;
+        struct opt_progress op;
+        char label[96];
+        snprintf(label, sizeof label, "%s case %s (evaluations)", sc->name, cn);
+        op.p = progress_begin(label, 2000, rc->opt->quiet);
+        t.progress = on_progress;
+        t.progress_ctx = &op;
+        struct opt_result res;
+        r = opt_solve(&t, &res, err);
+        progress_end(op.p);
+        if (r) break;
+        for (int i = 0; i < t.nfree && !r; i++)
+            r = report(rc, cn, hs_muscle_abbr[t.free_muscle[i]], 100 * res.act[t.free_muscle[i]], "pct", err);
+        static const int shown[4] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX, DOF_MCP_ADD};
+        for (int k = 0; k < 4 && !r; k++) r = report(rc, cn, hs_dof_short[shown[k]], res.q_rad[shown[k]] / HS_DEG, "deg", err);
+        if (!r) r = report(rc, cn, "objective", res.objective, "deg^2", err);
+        if (!r) r = report(rc, cn, "alternatives", res.alternatives, "count", err);
+        /* the answer is confirmed by a dynamic run settling to the same posture */
+        if (!r) {
+            struct sim sim;
+            double zero[DOF_COUNT] = {0};
+            if ((r = sim_init(&sim, &m, &none, zero, NULL, err))) break;
+            memcpy(sim.s.alpha, res.act, sizeof sim.s.alpha);
+            r = run_dynamic(rc, &sim, cn, 3.0, NULL, NULL, NULL, 1, err);
+            double worst = 0;
+            for (int d = DOF_MCP_FLEX; d < DOF_COUNT; d++) worst = fmax(worst, fabs(sim.s.q_rad[d] - res.q_rad[d]));
+            if (!r && worst > 0.5 * HS_DEG && !rc->opt->quiet)
+                fprintf(stderr, "handsim: note: case %s: the dynamic run settles %.2f deg from the static optimum\n",
+                        cn, worst / HS_DEG);
+            sim_free(&sim);
+        }
+    }
+    return r;
+}

@@ -1,0 +1,312 @@
+/* exp_palmar.c: palmar grasp of a cylinder (EXPERIMENTS.md "palmar_fixed", "palmar_dynamic").
+ *
+ * Required normal force (MODEL.md Eq. 6): support shared equally by thumb and fingers, and among
+ * fingers equally by the index and the others, with 40% more in reality: 1.4 (W/4) = mu N, so
+ * N = 1.4 m g / (4 mu). We use g = 9.80665 m/s^2 (the paper rounded g to 10, which gives its
+ * N_req column 2% higher).
+ *
+ * palmar_fixed: the thumb is extended and abducted (EPB and APB) and the cylinder is placed where
+ * it touches both the thumb's proximal phalanx and the web space at that thumb posture (its
+ * approximate final position in a grasp). FDS is then recruited (bisection on its activation, each
+ * step a static solve) until the index finger's total normal force reaches N; only if FDS at its
+ * bound is not enough, FDP is recruited on top of it.
+ * palmar_dynamic: the cylinder stands on the table at its initial position; the thumb is extended
+ * and abducted, the finger opened by EI; at t = 0 FDS and FDP step to the activations palmar_fixed
+ * finds for that cylinder (EI relaxes), and the grasp runs dynamically. */
+#include "experiment.h"
+#include "kin.h"
+#include "statics.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static double required_force_N(double mass_kg, double mu)
+{
+    return 1.4 * mass_kg * HS_G_M_PER_S2 / (4 * mu);
+}
+
+struct thumb_pose { double epb, apb; };
+
+/* The static posture under the thumb openers (and EI) alone, no object. */
+static int open_posture(const struct hand_model *m, const struct thumb_pose *tp, double ei, double q[DOF_COUNT],
+                        struct hs_error *err)
+{
+    double act[MUS_COUNT] = {0}, q0[DOF_COUNT] = {0};
+    act[MUS_EPB] = tp->epb, act[MUS_APB] = tp->apb, act[MUS_EI] = ei;
+    struct environment none;
+    memset(&none, 0, sizeof none);
+    struct static_result sr;
+    int r = statics_solve(m, &none, act, q0, &sr, err);
+    memcpy(q, sr.q_rad, sizeof sr.q_rad);
+    return r;
+}
+
+/* Signed gaps (m) from a cylinder of radius R centred at (x, y) to the web line and to the thumb
+ * proximal phalanx, at pose p. */
+static void gaps(const struct hand_model *m, const struct hand_pose *p, double R, double x, double y, double z,
+                 double len, double g[2])
+{
+    double c0[3] = {x, y, z - 0.5 * len}, c1[3] = {x, y, z + 0.5 * len}, b[3], a0[3], a1[3];
+    double zero[3] = {0, 0, 0}, tip[3] = {m->seg[SEG_THUMB_PP].length_m, 0, 0};
+    kin_point(p, SEG_THUMB_MC, m->shapes.web_thumb_m, b);
+    struct contact_geom w = contact_line_cylinder(m->shapes.web_palm_m, b, c0, c1, R);
+    kin_point(p, SEG_THUMB_PP, zero, a0);
+    kin_point(p, SEG_THUMB_PP, tip, a1);
+    struct contact_geom t = contact_capsule_cylinder(a0, a1, m->seg[SEG_THUMB_PP].radius_m, c0, c1, R);
+    g[0] = -w.depth_m;
+    g[1] = -t.depth_m;
+}
+
+/* Place the cylinder so that it just touches the web line and the thumb proximal phalanx: two
+ * equations in (x, y), Newton from the initial guess (x0, y0). */
+static int place_object(const struct hand_model *m, const double q[DOF_COUNT], struct environment *env,
+                        double x0, double y0, struct hs_error *err)
+{
+    struct hand_pose p;
+    kin_forward(m, q, &p);
+    double x = x0, y = y0, g[2];
+    const double R = env->radius_m, z = env->centre_m[2], L = env->length_m, h = 1e-7;
+    for (int it = 0; it < 60; it++) {
+        gaps(m, &p, R, x, y, z, L, g);
+        if (fabs(g[0]) < 1e-8 && fabs(g[1]) < 1e-8) {
+            env->centre_m[0] = x, env->centre_m[1] = y;
+            return HS_OK;
+        }
+        double gx[2], gy[2];
+        gaps(m, &p, R, x + h, y, z, L, gx);
+        gaps(m, &p, R, x, y + h, z, L, gy);
+        double J[2][2] = {{(gx[0] - g[0]) / h, (gy[0] - g[0]) / h}, {(gx[1] - g[1]) / h, (gy[1] - g[1]) / h}};
+        double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+        if (fabs(det) < 1e-12) break;
+        double dx = (-g[0] * J[1][1] + g[1] * J[0][1]) / det, dy = (-J[0][0] * g[1] + J[1][0] * g[0]) / det;
+        double step = hypot(dx, dy);
+        if (step > 0.01) { dx *= 0.01 / step; dy *= 0.01 / step; }
+        x += dx, y += dy;
+    }
+    return hs_fail(err, HS_ENUMERIC, "", 0, "object",
+                   "could not place the %.1f cm cylinder against the thumb and the web space (last gaps %.3g, %.3g cm)",
+                   200 * R, 100 * g[0], 100 * g[1]);
+}
+
+struct recruit { double fds, fdp, force_N; int feasible; double q_rad[DOF_COUNT]; };
+
+static double grip_at(const struct hand_model *m, const struct environment *env, const double base[MUS_COUNT],
+                      double fds, double fdp, double q[DOF_COUNT], struct hs_error *err, int *rc)
+{
+    double act[MUS_COUNT];
+    memcpy(act, base, sizeof act);
+    act[MUS_FDS] = fds, act[MUS_FDP] = fdp;
+    struct static_result sr;
+    *rc = statics_solve(m, env, act, q, &sr, err);
+    if (!*rc && !sr.converged) *rc = hs_fail(err, HS_ENUMERIC, "", 0, "statics", "static solve did not converge (residual %.3g N m) at FDS %.3f FDP %.3f", sr.residual_Nm, fds, fdp);
+    memcpy(q, sr.q_rad, sizeof sr.q_rad);
+    return sr.grip_N;
+}
+
+/* FDS up to its bound, then FDP: the least activation that gives the index's normal force N. */
+static int recruit(const struct hand_model *m, const struct environment *env, const double base[MUS_COUNT],
+                   const double q_open[DOF_COUNT], double N, double bound, struct recruit *out, struct hs_error *err)
+{
+    int rc = HS_OK;
+    double q[DOF_COUNT];
+    memcpy(q, q_open, sizeof q);
+    double fmax = grip_at(m, env, base, bound, 0, q, err, &rc);
+    if (rc) return rc;
+    int use_fdp = fmax < N;
+    double lo = 0, hi = bound, fds = bound, fdp = 0;
+    if (use_fdp) {
+        double full = grip_at(m, env, base, bound, bound, q, err, &rc);
+        if (rc) return rc;
+        if (full < N) {
+            out->fds = out->fdp = bound, out->force_N = full, out->feasible = 0;
+            memcpy(out->q_rad, q, sizeof q);
+            return HS_OK;
+        }
+    }
+    /* bisection on the one activation being recruited; the grip grows with it */
+    for (int it = 0; it < 40; it++) {
+        double mid = 0.5 * (lo + hi);
+        memcpy(q, q_open, sizeof q);
+        double f = use_fdp ? grip_at(m, env, base, bound, mid, q, err, &rc) : grip_at(m, env, base, mid, 0, q, err, &rc);
+        if (rc) return rc;
+        if (f >= N) hi = mid; else lo = mid;
+        if (hi - lo < 1e-4) break;
+    }
+    if (use_fdp) fdp = hi; else fds = hi;
+    memcpy(q, q_open, sizeof q);
+    out->force_N = grip_at(m, env, base, fds, fdp, q, err, &rc);
+    out->fds = fds, out->fdp = fdp, out->feasible = out->force_N >= N * (1 - 1e-3);
+    memcpy(out->q_rad, q, sizeof q);
+    return rc;
+}
+
+struct palmar_setup {
+    struct thumb_pose tp;
+    double ei_fixed;
+    double length_m, z_m;
+    double guess_x_m, guess_y_m;
+};
+
+static int read_setup(const struct run_ctx *rc, struct palmar_setup *ps, struct hs_error *err)
+{
+    const struct scene *sc = rc->sc;
+    int r;
+    double v;
+    if ((r = scene_num(sc, NULL, "thumb_epb_act", 0.5, 0, 1, 0, &ps->tp.epb, err))) return r;
+    if ((r = scene_num(sc, NULL, "thumb_apb_act", 0.3, 0, 1, 0, &ps->tp.apb, err))) return r;
+    if ((r = scene_num(sc, NULL, "object_length_cm", 12, 1, 50, 0, &v, err))) return r;
+    ps->length_m = 0.01 * v;
+    if ((r = scene_num(sc, NULL, "object_z_cm", 2.0, -20, 20, 0, &v, err))) return r;
+    ps->z_m = 0.01 * v;
+    return HS_OK;
+}
+
+/* The palmar_fixed answer for one cylinder: placement, then recruitment. */
+static int fixed_case(const struct hand_model *m, const struct palmar_setup *ps, double diameter_m, double mass_kg,
+                      double bound, struct recruit *out, struct environment *env_out, struct hs_error *err)
+{
+    double q_open[DOF_COUNT];
+    int r = open_posture(m, &ps->tp, 0, q_open, err);
+    if (r) return r;
+    struct environment env;
+    memset(&env, 0, sizeof env);
+    env.kind = ENV_FIXED_CYLINDER;
+    env.radius_m = 0.5 * diameter_m;
+    env.length_m = ps->length_m;
+    env.centre_m[2] = ps->z_m;
+    for (int p = 0; p < PAD_COUNT; p++) env.pad_enabled[p] = 1;
+    /* initial guess: against the web, a radius palmar of the palm and distal of the web line */
+    if ((r = place_object(m, q_open, &env, 0.085 + 0.5 * diameter_m, 0.012 + 0.5 * diameter_m, err))) return r;
+    double base[MUS_COUNT] = {0};
+    base[MUS_EPB] = ps->tp.epb, base[MUS_APB] = ps->tp.apb;
+    if ((r = recruit(m, &env, base, q_open, required_force_N(mass_kg, m->friction.mu_pad), bound, out, err))) return r;
+    if (env_out) *env_out = env;
+    return HS_OK;
+}
+
+int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err)
+{
+    static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm", NULL};
+    static const char *const case_extra[] = {"act_max", NULL};
+    const struct scene *sc = rc->sc;
+    int r = check_root_keys(rc, extra, err);
+    if (r) return r;
+    struct palmar_setup ps;
+    if ((r = read_setup(rc, &ps, err))) return r;
+    out_set_table_text(rc->out, sc->title,
+                       "Cylinder fixed against the thumb's proximal phalanx and the web space; FDS recruited, then "
+                       "FDP only if FDS at its bound is not enough, until the index finger's normal force reaches "
+                       "N = 1.4 m g / (4 mu) (Eq. 6). FDS, FDP in %; force = the index's total normal force (N); "
+                       "feasible = reached within the bound.");
+    for (int c = 0; c < sc->ncases && !r; c++) {
+        if (!run_wants_case(rc, c)) continue;
+        if ((r = check_case_keys(rc, c, case_extra, err))) break;
+        static struct hand_model m;
+        if ((r = load_case_model(rc, c, &m, err))) break;
+        struct environment env;
+        if ((r = scene_case_object(sc, c, &env, err))) break;
+        double bound;
+        if ((r = scene_num(sc, sc->case_setting[c], "act_max", 1, 0.01, 1, 0, &bound, err))) break;
+        struct recruit rec;
+        if ((r = fixed_case(&m, &ps, 2 * env.radius_m, env.mass_kg, bound, &rec, NULL, err))) break;
+        const char *cn = sc->case_name[c];
+        if (!r) r = report(rc, cn, "FDS", 100 * rec.fds, "pct", err);
+        if (!r) r = report(rc, cn, "FDP", 100 * rec.fdp, "pct", err);
+        if (!r) r = report(rc, cn, "feasible", rec.feasible, "bool", err);
+        if (!r) r = report(rc, cn, "force", rec.force_N, "N", err);
+    }
+    return r;
+}
+
+/* ---- palmar_dynamic ---------------------------------------------------------------------- */
+
+struct grasp_sched {
+    double fds, fdp, ei;
+    struct thumb_pose tp;
+    double rest_speed_m_s;
+    double settle_s;             /* the last time the object moved faster than the rest speed */
+};
+
+static void grasp_schedule(void *ctx, double t, double alpha[MUS_COUNT])
+{
+    const struct grasp_sched *g = ctx;
+    (void)t;
+    alpha[MUS_EPB] = g->tp.epb, alpha[MUS_APB] = g->tp.apb;
+    alpha[MUS_EI] = 0;
+    alpha[MUS_FDS] = g->fds, alpha[MUS_FDP] = g->fdp;
+}
+
+static int grasp_watch(void *ctx, const struct sim *sim)
+{
+    struct grasp_sched *g = ctx;
+    if (hypot(sim->s.obj.vel_m_s[0], sim->s.obj.vel_m_s[1]) > g->rest_speed_m_s) g->settle_s = sim->s.t_s;
+    return 0;
+}
+
+int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err)
+{
+    static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm",
+                                        "rest_speed_cm_s", NULL};
+    static const char *const case_extra[] = {"act_max", "ei_act", NULL};
+    const struct scene *sc = rc->sc;
+    int r = check_root_keys(rc, extra, err);
+    if (r) return r;
+    struct palmar_setup ps;
+    if ((r = read_setup(rc, &ps, err))) return r;
+    double rest_speed;
+    if ((r = scene_num(sc, NULL, "rest_speed_cm_s", 0.5, 0.001, 100, 0, &rest_speed, err))) return r;
+    double dur = sc->duration_s > 0 ? sc->duration_s : 2.0;
+    out_set_table_text(rc->out, sc->title,
+                       "The cylinder stands on the table (friction 0.5) at its initial position; thumb extended and "
+                       "abducted, finger opened by EI; at t = 0 FDS and FDP step to the palmar_fixed activations for "
+                       "that cylinder. success = at the end the object is at rest and held by the index finger "
+                       "(more than its distal pad) and by the thumb or the web space; X, Y = final centre (cm); grip = "
+                       "the index's total normal force (N); residual_moment = net moment of the contact forces about "
+                       "the object's axis (N cm); settle_time = when the object comes to rest (s).");
+    for (int c = 0; c < sc->ncases && !r; c++) {
+        if (!run_wants_case(rc, c)) continue;
+        if ((r = check_case_keys(rc, c, case_extra, err))) break;
+        const char *cn = sc->case_name[c];
+        static struct hand_model m;
+        if ((r = load_case_model(rc, c, &m, err))) break;
+        struct environment env;
+        if ((r = scene_case_object(sc, c, &env, err))) break;
+        double bound, ei;
+        if ((r = scene_num(sc, sc->case_setting[c], "act_max", 1, 0.01, 1, 0, &bound, err))) break;
+        if ((r = scene_num(sc, sc->case_setting[c], "ei_act", 0, 0, 1, 0, &ei, err))) break;
+        if (env.kind != ENV_FREE_CYLINDER) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object.kind", "palmar_dynamic needs a free_cylinder"); break; }
+        struct recruit rec;
+        if ((r = fixed_case(&m, &ps, 2 * env.radius_m, env.mass_kg, bound, &rec, NULL, err))) break;
+        double q_open[DOF_COUNT];
+        if ((r = open_posture(&m, &ps.tp, ei, q_open, err))) break;
+        double a0[MUS_COUNT] = {0};
+        a0[MUS_EPB] = ps.tp.epb, a0[MUS_APB] = ps.tp.apb, a0[MUS_EI] = ei;
+        env.length_m = ps.length_m;
+        struct sim sim;
+        if ((r = sim_init(&sim, &m, &env, q_open, a0, err))) break;
+        struct grasp_sched g = {rec.fds, rec.fdp, ei, ps.tp, 0.01 * rest_speed, 0};
+        r = run_dynamic(rc, &sim, cn, dur, grasp_schedule, &g, grasp_watch, 1, err);
+        double settle = g.settle_s;
+        if (r) { sim_free(&sim); break; }
+        const struct hand_state *s = &sim.s;
+        double v = hypot(s->obj.vel_m_s[0], s->obj.vel_m_s[1]);
+        int index_more_than_tip = s->pad_normal_N[PAD_IPP] > 0 || s->pad_normal_N[PAD_IMP] > 0;
+        int thumb_side = s->pad_normal_N[PAD_WEB] > 0 || s->pad_normal_N[PAD_TPP] > 0 || s->pad_normal_N[PAD_TDP] > 0;
+        int success = 100 * v <= rest_speed && index_more_than_tip && thumb_side;
+        /* residual moment about the object's axis: sum of (x - c) x (-F_pad), z component */
+        double Mz = 0;
+        for (int p = 0; p < PAD_COUNT; p++) {
+            if (!(s->pad_normal_N[p] > 0)) continue;
+            double rx = s->pad_point_m[p][0] - s->obj.centre_m[0], ry = s->pad_point_m[p][1] - s->obj.centre_m[1];
+            Mz += rx * (-s->pad_force_N[p][1]) - ry * (-s->pad_force_N[p][0]);
+        }
+        if (!r) r = report(rc, cn, "success", success, "bool", err);
+        if (!r) r = report(rc, cn, "X", 100 * s->obj.centre_m[0], "cm", err);
+        if (!r) r = report(rc, cn, "Y", 100 * s->obj.centre_m[1], "cm", err);
+        if (!r) r = report(rc, cn, "grip", sim_index_grip_N(s), "N", err);
+        if (!r) r = report(rc, cn, "residual_moment", 100 * Mz, "N cm", err);
+        if (!r) r = report(rc, cn, "settle_time", settle, "s", err);
+        sim_free(&sim);
+    }
+    return r;
+}
