@@ -9,9 +9,8 @@
 /* Moments whose implicit slope is below this (N m s/rad) are applied as plain torques: a motor
  * row with cfm = 1/K would then only add a nearly free row to the solve. */
 #define K_MIN_NM_S_PER_RAD 1e-7
-/* Bound on a motor row's force: far above any moment the hand produces (~10 N m), so the row is
- * never saturated, yet finite as ODE requires. */
-#define ROW_FMAX_NM 1e3
+/* The elastic motor rows are unbounded (fmax = dInfinity): ODE then factorises them directly with
+ * the joints instead of pivoting them in its LCP one by one, which is most of a step's cost. */
 
 struct dyn {
     const struct hand_model *m;
@@ -19,9 +18,7 @@ struct dyn {
     dBodyID body[SEG_COUNT];
     dJointID joint[JOINT_COUNT];
     dJointID amotor[JOINT_COUNT];
-    dJointID hmotor[JOINT_COUNT];        /* the passive rate term's rows (same axes) */
-    dJointFeedback amotor_fb[JOINT_COUNT], hmotor_fb[JOINT_COUNT];
-    dJointFeedback hyst_fb[DYN_MAX_CONTACTS];
+    dJointFeedback amotor_fb[JOINT_COUNT];
     dJointGroupID contacts;
     dJointFeedback feedback[DYN_MAX_CONTACTS];
     dJointID contact_joint[DYN_MAX_CONTACTS];
@@ -153,18 +150,6 @@ struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *obje
             dJointSetAMotorAxis(d->amotor[j], 0, 1, p.axis[q][0], p.axis[q][1], p.axis[q][2]);
         }
         dJointSetFeedback(d->amotor[j], &d->amotor_fb[j]);
-        int nax = dJointGetAMotorNumAxes(d->amotor[j]);
-        d->hmotor[j] = dJointCreateAMotor(d->world, 0);
-        dJointAttach(d->hmotor[j], d->body[s], parent);
-        dJointSetAMotorMode(d->hmotor[j], dAMotorUser);
-        dJointSetAMotorNumAxes(d->hmotor[j], nax);
-        for (int a = 0; a < nax; a++) {
-            dVector3 ax;
-            int rel = dJointGetAMotorAxisRel(d->amotor[j], a);
-            dJointGetAMotorAxis(d->amotor[j], a, ax);
-            dJointSetAMotorAxis(d->hmotor[j], a, rel, ax[0], ax[1], ax[2]);
-        }
-        dJointSetFeedback(d->hmotor[j], &d->hmotor_fb[j]);
         set_stops(d, (enum hs_joint)j);
     }
     if (object && object->kind == DYN_OBJECT_FREE_CYLINDER) {
@@ -275,21 +260,6 @@ void dyn_object_state(const struct dyn *d, double c[3], double *yaw, double v[3]
     if (yaw) *yaw = atan2(R[4], R[0]);
 }
 
-/* A friction-like row: target 0, bounded by +-fmax, slope 1/cfm inside. */
-static void set_hyst_row(dJointID am, int axis, double fmax, double slope)
-{
-    static const int vel[3] = {dParamVel, dParamVel2, dParamVel3};
-    static const int fm[3] = {dParamFMax, dParamFMax2, dParamFMax3};
-    static const int cfm[3] = {dParamCFM, dParamCFM2, dParamCFM3};
-    if (!(fmax > 0) || !(slope > 0)) {
-        dJointSetAMotorParam(am, fm[axis], 0);
-        return;
-    }
-    dJointSetAMotorParam(am, vel[axis], 0);
-    dJointSetAMotorParam(am, cfm[axis], 1.0 / slope);
-    dJointSetAMotorParam(am, fm[axis], fmax);
-}
-
 static void set_row(dJointID am, int axis, double Q0, double K)
 {
     static const int vel[3] = {dParamVel, dParamVel2, dParamVel3};
@@ -301,7 +271,7 @@ static void set_row(dJointID am, int axis, double Q0, double K)
     }
     dJointSetAMotorParam(am, cfm[axis], 1.0 / K);
     dJointSetAMotorParam(am, vel[axis], Q0 / K);
-    dJointSetAMotorParam(am, fmax[axis], ROW_FMAX_NM);
+    dJointSetAMotorParam(am, fmax[axis], dInfinity);
 }
 
 void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_outputs *out)
@@ -314,7 +284,6 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
                 int k = qf + a;
                 double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
                 set_row(d->amotor[j], a, in->Q0_Nm[k], K);
-                set_hyst_row(d->hmotor[j], a, d->m->fused[k] ? 0 : in->hyst_max_Nm[k], in->hyst_slope_Nm_s_per_rad[k]);
                 if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
             }
             dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
@@ -322,7 +291,6 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
             int k = j == JOINT_MP ? DOF_MP_FLEX : j == JOINT_IP ? DOF_IP_FLEX : j == JOINT_PIP ? DOF_PIP_FLEX : DOF_DIP_FLEX;
             double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
             set_row(d->amotor[j], 0, in->Q0_Nm[k], K);
-            set_hyst_row(d->hmotor[j], 0, d->m->fused[k] ? 0 : in->hyst_max_Nm[k], in->hyst_slope_Nm_s_per_rad[k]);
             if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
             dJointAddHingeTorque(d->joint[j], explicit_Q[k]);
         }
@@ -335,7 +303,8 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
         con.surface.mode = dContactSoftERP | dContactSoftCFM | dContactSlip1 | dContactSlip2;
         con.surface.soft_erp = 1.0;
         con.surface.soft_cfm = 1.0 / ct->k_N_s_per_m;
-        con.surface.mu = ct->friction_max_N;
+        /* friction as two unbounded damper rows (mu = infinity: ODE factorises them directly) */
+        con.surface.mu = ct->friction_slip > 0 ? dInfinity : 0;
         con.surface.slip1 = con.surface.slip2 = ct->friction_slip;
         for (int i = 0; i < 3; i++) {
             con.geom.pos[i] = ct->point_m[i];
@@ -348,40 +317,8 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
         dJointAttach(cj, d->body[ct->seg], ct->on_object ? d->object : 0);
         dJointSetFeedback(cj, &d->feedback[c]);
         d->contact_joint[c] = cj;
-        memset(&d->hyst_fb[c], 0, sizeof d->hyst_fb[c]);
-        if (ct->hyst_max_N > 0 && ct->hyst_slope_N_s_per_m > 0) {
-            /* the pad's rate term: the first friction row of a second contact joint, laid along the
-             * pad's normal; that joint's own normal (a tangent) is made inert by a huge cfm */
-            dContact h;
-            memset(&h, 0, sizeof h);
-            const double *n = ct->normal;
-            double t[3] = {0, 0, 0};
-            int small = fabs(n[0]) < fabs(n[1]) ? (fabs(n[0]) < fabs(n[2]) ? 0 : 2) : (fabs(n[1]) < fabs(n[2]) ? 1 : 2);
-            t[small] = 1;
-            double dot = t[0] * n[0] + t[1] * n[1] + t[2] * n[2], tn = 0;
-            for (int i = 0; i < 3; i++) { t[i] -= dot * n[i]; tn += t[i] * t[i]; }
-            tn = sqrt(tn);
-            h.surface.mode = dContactSoftERP | dContactSoftCFM | dContactSlip1 | dContactFDir1 | dContactMu2;
-            h.surface.soft_erp = 0;
-            /* inert: this row's force is at most |v| / cfm = 1e-3 N per m/s; a larger cfm makes
-             * ODE's LDLT update lose its pivot (seen at 1e6) */
-            h.surface.soft_cfm = 1e3;
-            h.surface.mu = ct->hyst_max_N;
-            h.surface.mu2 = 0;
-            h.surface.slip1 = 1.0 / ct->hyst_slope_N_s_per_m;
-            for (int i = 0; i < 3; i++) {
-                h.geom.pos[i] = ct->point_m[i];
-                h.geom.normal[i] = t[i] / tn;
-                h.fdir1[i] = n[i];
-            }
-            h.geom.depth = 0;
-            dJointID hj = dJointCreateContact(d->world, d->contacts, &h);
-            dJointAttach(hj, d->body[ct->seg], ct->on_object ? d->object : 0);
-            dJointSetFeedback(hj, &d->hyst_fb[c]);
-        }
     }
     memset(d->amotor_fb, 0, sizeof d->amotor_fb);   /* a row-less motor leaves its feedback untouched */
-    memset(d->hmotor_fb, 0, sizeof d->hmotor_fb);
     dWorldStep(d->world, dt);
     if (out) {
         memset(out, 0, sizeof *out);
@@ -394,9 +331,8 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
             int a = (k == DOF_CMC_ADD || k == DOF_MCP_ADD) ? 1 : 0;
             dVector3 ax;
             dJointGetAMotorAxis(d->amotor[j], a, ax);
-            const dReal *t = d->amotor_fb[j].t1, *th = d->hmotor_fb[j].t1;
-            out->joint_moment_Nm[k] = explicit_Q[k] + (t[0] + th[0]) * ax[0] + (t[1] + th[1]) * ax[1] +
-                                      (t[2] + th[2]) * ax[2];
+            const dReal *t = d->amotor_fb[j].t1;
+            out->joint_moment_Nm[k] = explicit_Q[k] + t[0] * ax[0] + t[1] * ax[1] + t[2] * ax[2];
         }
     }
     dJointGroupEmpty(d->contacts);

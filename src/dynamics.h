@@ -7,29 +7,27 @@
  * (ODE stop with lo = hi).
  *
  * How custom forces enter the step (issue 3, item 7). Muscle and passive moments are stiff: the
- * passive exponentials, the muscles' series stiffness, the force-velocity term and the pad laws'
- * rate terms give time constants far below a millisecond on the distal phalanges, so an explicit
- * torque would need steps of ~10 us. Each DoF's moment is therefore linearised by the caller,
- *     Q(t + h) ~= Q0 - K * omega(t + h),       K = -(dQ/dtheta h + dQ/domega) > 0,
- * and handed to ODE as a velocity-motor row (an AMotor axis) with target c = Q0/K and constraint
- * force mixing cfm = 1/K: ODE's row satisfies omega_new = c - cfm * lambda, i.e. exactly
- * lambda = Q0 - K omega_new, solved together with the joints and contacts (a linearly implicit,
- * i.e. one-Newton-step backward Euler, treatment of the stiff terms). Where K is negligible the
- * moment is applied as a plain torque. Pad contacts use ODE contact joints the same way: the normal
- * row gets cfm = 1/k and a target such that lambda_n = F0 + k * (penetration rate at t + h), with
- * ODE's lambda_n >= 0 giving "no pulling" for free; the two friction rows are bounded by
- * +-mu F_n with a slip (cfm) that makes the friction ramp linearly from 0 to mu F_n over the
- * threshold velocity: the regularised Coulomb law of MODEL.md, solved implicitly.
- *
- * The rate terms of the viscoelastic laws, (M_l - M_u)/2 g(omega) for the joints and f2 g(rate) for
- * the pads, behave like dry friction: g is steep at rest and nearly constant (|v|^0.1) beyond it.
- * Linearised, they overshoot across zero velocity and make the distal joints chatter with period
- * two steps. They get rows of their own, the way ODE treats friction: target velocity 0, bounds
- * +-|f2 g(v)| (magnitude from the last step's speed, at least the value at the edge of g's linear
- * core) and cfm = 1/slope of that core. The solver then picks the direction implicitly: inside the
- * core the row is the core's linear damper, outside it the full hysteretic term opposing motion.
- * For a pad this row lies along the contact normal; ODE has no bilateral normal row, so it is the
- * friction row of a second contact joint whose own normal row is made inert. */
+ * passive exponentials, the muscles' series stiffness seen through the force-velocity term, the pad
+ * laws and the regularised friction give time constants far below a millisecond on the distal
+ * phalanges, so explicit torques would need steps of ~10 us. Each force is therefore linearised by
+ * the caller about the current state into "value now + slope x velocity at the end of the step",
+ * and handed to ODE as a constraint row whose constraint force mixing (cfm) is 1/slope: ODE's row
+ * satisfies v_new = c - cfm lambda, i.e. lambda = c/cfm - v_new/cfm, solved together with the
+ * joints and the other rows. This is a linearly implicit (one Newton step of backward Euler)
+ * treatment, unconditionally stable for the dissipative and restoring terms.
+ *  - Per DoF, the muscle and passive moments: an AMotor axis, lambda = Q0 - K omega_new.
+ *    K = dt x (stiffness) + (damping). Unbounded (fmax = infinity), so ODE factorises these rows
+ *    directly with the joints instead of pivoting them one by one in its LCP.
+ *  - Per pad contact, the normal force: an ODE contact joint's normal row with cfm = 1/k and a
+ *    target such that lambda_n = F0 + k (penetration rate at t + h); ODE's lambda_n >= 0 gives
+ *    "no pulling" for free.
+ *  - Friction: the contact joint's two friction rows as dampers (slip = cfm), unbounded.
+ * The rate terms of the viscoelastic laws, (M_l - M_u)/2 g(omega) and f2 g(rate), and Coulomb
+ * friction are nearly sign functions of velocity. Linearised about the current velocity they
+ * overshoot across zero and chatter. The caller therefore writes each as a damper whose coefficient
+ * is the law's secant at the last step's speed, c = |F(v_prev)| / |v_prev| (capped by the slope at
+ * the edge of the law's linear core): the direction is implicit (a backward-Euler damper cannot
+ * overshoot through zero), the magnitude lags one step, and the static limit is unchanged. */
 #ifndef HANDSIM_DYNAMICS_H
 #define HANDSIM_DYNAMICS_H
 
@@ -56,17 +54,12 @@ struct dyn_contact {                 /* one pad contact for the coming step */
     double normal[3];                /* unit, from the object toward the segment */
     double F0_N;                     /* lambda_n = F0 + k * rate_new (rate = penetration rate) */
     double k_N_s_per_m;              /* > 0 */
-    double friction_max_N;           /* mu F_n */
-    double friction_slip;            /* m/s per N within the ramp: v_threshold / (mu F_n) */
-    double hyst_max_N;               /* the pad's rate term f2 g: bound of its row (0: none) */
-    double hyst_slope_N_s_per_m;     /* its slope in the linear core of g */
+    double friction_slip;            /* 1 / (friction damper coefficient), m/s per N; 0: no friction */
 };
 
 struct dyn_inputs {
     double Q0_Nm[DOF_COUNT];         /* linearised generalised moment at the start of the step */
     double K_Nm_s_per_rad[DOF_COUNT];/* its implicit slope, >= 0 */
-    double hyst_max_Nm[DOF_COUNT];   /* the passive rate term (M_l - M_u)/2 g(omega): bound of its row */
-    double hyst_slope_Nm_s_per_rad[DOF_COUNT]; /* its slope in the linear core of g */
     int ncontacts;
     struct dyn_contact contact[DYN_MAX_CONTACTS];
 };

@@ -10,6 +10,13 @@
 #define MAX_RATE_RAD_S 1e3
 #define MAX_FORCE_N 1e4
 
+/* Secant coefficient of g at rate v (per unit of v): g(v)/v, or the core's slope below v_lin. */
+static double secant(const struct visco_rate *r, double v)
+{
+    double a = fabs(v) > r->v_lin ? fabs(v) : r->v_lin;
+    return visco_g(r, a, NULL) / a;
+}
+
 void sim_gravity_moments(const struct hand_model *m, const double q[DOF_COUNT], double Q[DOF_COUNT])
 {
     struct hand_pose p;
@@ -99,9 +106,9 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
             in.K_Nm_s_per_rad[d] += dt * r * r * me.dF_de_N_per_m;
         }
     }
-    /* passive, elastic (mean) branch: Q0 = M(theta, 0), K = -dM/dtheta dt. The rate term
-     * (M_l - M_u)/2 g(omega) goes to its own bounded row (dynamics.h): its half-width is
-     * M(theta, v_unit) - M(theta, 0), since g(v_unit) = 1. */
+    /* passive: the elastic (mean) branch M(theta, 0) with K = -dM/dtheta dt, and the rate term
+     * (M_l - M_u)/2 g(omega) as a damper of the secant coefficient at the current speed (dynamics.h).
+     * Its half-width is M(theta, v_unit) - M(theta, 0), since g(v_unit) = 1. */
     for (int d = 0; d < DOF_COUNT; d++) {
         const struct passive_params *pp = &m->passive[d];
         struct passive_eval mean = passive_moment(pp, q[d], 0);
@@ -109,14 +116,11 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
         s->moment_passive_Nm[d] = passive_moment(pp, q[d], qd[d]).moment_Nm;
         in.Q0_Nm[d] = s->moment_muscle_Nm[d] + mean.moment_Nm;
         double K = -mean.dM_dtheta_Nm_per_rad * dt;
-        in.K_Nm_s_per_rad[d] += K > 0 ? K : 0;
-        double g_edge = visco_g(&pp->rate, pp->rate.v_lin, NULL);
-        in.hyst_max_Nm[d] = half * fmax(g_edge, fabs(visco_g(&pp->rate, qd[d], NULL)));
-        in.hyst_slope_Nm_s_per_rad[d] = half * g_edge / pp->rate.v_lin;
+        in.K_Nm_s_per_rad[d] += (K > 0 ? K : 0) + half * secant(&pp->rate, qd[d]);
     }
-    /* contacts: the elastic part f1 as the implicit normal row, lambda_n = f1 + dt df1/dd rate_new;
-     * the rate term f2 g(rate) as its own bounded row along the normal (dynamics.h), f2 being
-     * F(d, v_unit) - F(d, 0) since g(v_unit) = 1; friction bounded by mu F_n. */
+    /* contacts: the elastic part f1 and its stiffness, lambda_n = f1 + (dt df1/dd + c) rate_new, the
+     * rate term f2 g(rate) entering as the damper c = f2 x secant of g; friction as a damper of the
+     * secant coefficient of mu F_n STEP(|v_t|) (dynamics.h). f2 = F(d, v_unit) - F(d, 0). */
     struct pad_contact pc[PAD_COUNT];
     int nc = env_contacts(m, &sim->env, &p, qd, &s->obj, pc);
     int used[PAD_COUNT];
@@ -124,7 +128,8 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
         const struct pad_params *pp = &m->pad[pc[c].pad];
         struct pad_eval el = pad_force(pp, pc[c].geom.depth_m, 0);
         used[c] = 0;
-        double k = el.dF_dd_N_per_m * dt;
+        double f2 = fabs(pad_force(pp, pc[c].geom.depth_m, pp->rate.v_unit).force_N - el.force_N);
+        double k = el.dF_dd_N_per_m * dt + f2 * secant(&pp->rate, pc[c].rate_m_per_s);
         if (!(k > 1e-9) || !(el.force_N > 0) || in.ncontacts == DYN_MAX_CONTACTS) continue;
         used[c] = 1;
         struct dyn_contact *dc = &in.contact[in.ncontacts++];
@@ -135,12 +140,13 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
         dc->F0_N = el.force_N;
         dc->k_N_s_per_m = k;
         double Fn = pc[c].force.force_N > 0 ? pc[c].force.force_N : el.force_N;
-        dc->friction_max_N = m->friction.mu_pad * Fn;
-        dc->friction_slip = m->friction.v_threshold_m_per_s / dc->friction_max_N;
-        double f2 = fabs(pad_force(pp, pc[c].geom.depth_m, pp->rate.v_unit).force_N - el.force_N);
-        double g_edge = visco_g(&pp->rate, pp->rate.v_lin, NULL);
-        dc->hyst_max_N = f2 * fmax(g_edge, fabs(visco_g(&pp->rate, pc[c].rate_m_per_s, NULL)));
-        dc->hyst_slope_N_s_per_m = f2 * g_edge / pp->rate.v_lin;
+        const double *vt = pc[c].v_t_m_per_s, vth = m->friction.v_threshold_m_per_s;
+        double speed = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+        /* secant of mu F_n STEP(|v|/v_th), floored below half the threshold at the STEP's secant
+         * there (1/v_th), where the cubic's flat start would otherwise let a held object creep */
+        double sec = speed > 0.5 * vth ? pad_step(speed, 0, 0, vth, 1) / speed : 1.0 / vth;
+        double cf = m->friction.mu_pad * Fn * sec;
+        dc->friction_slip = cf > 0 ? 1.0 / cf : 0;
     }
     struct dyn_outputs out;
     dyn_step(sim->dyn, &in, dt, &out);
