@@ -21,7 +21,7 @@ static int write_frame(void *ctx, const struct sim *sim, const char *case_name, 
 {
     struct frames *f = ctx;
     char rel[256], path[1200];
-    int many = f->sc->ncases > 1 && case_name && case_name[0];
+    int many = case_name && case_name[0];
     if (many) snprintf(rel, sizeof rel, "frames/%s/frame_%05d.png", case_name, index);
     else snprintf(rel, sizeof rel, "frames/frame_%05d.png", index);
     /* out_path creates the subfolders and registers the file for cleanup on interruption */

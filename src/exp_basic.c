@@ -92,6 +92,7 @@ int exp_simulate(const struct run_ctx *rc, struct hs_error *err)
     for (int c = 0; c < ncases && !r; c++) {
         const void *cg = rc->sc->ncases ? rc->sc->case_setting[c] : NULL;
         const char *cn = rc->sc->ncases ? rc->sc->case_name[c] : "run";
+        const char *traj_name = rc->sc->ncases > 1 ? cn : NULL;
         if (rc->sc->ncases && (!run_wants_case(rc, c) || (r = check_case_keys(rc, c, case_extra, err)))) continue;
         static struct hand_model m;
         struct environment env = rc->sc->object;
@@ -106,7 +107,7 @@ int exp_simulate(const struct run_ctx *rc, struct hs_error *err)
         schedule_eval(&S, 0, a0);
         struct sim sim;
         if ((r = sim_init(&sim, &m, &env, q0, a0, err))) break;
-        r = run_dynamic(rc, &sim, cn, dur, schedule_eval, &S, NULL, 1, err);
+        r = run_dynamic(rc, &sim, traj_name, dur, schedule_eval, &S, NULL, 1, err);
         if (!r) r = report_posture(rc, cn, sim.s.q_rad, err);
         if (!r && env.kind != ENV_NONE) r = report(rc, cn, "grip", sim_index_grip_N(&sim.s), "N", err);
         if (!r && env.kind == ENV_FREE_CYLINDER) {
@@ -191,7 +192,7 @@ int exp_darling_cole(const struct run_ctx *rc, struct hs_error *err)
     if ((r = sim_init(&sim, &m, &none, sr.q_rad, act, err))) return r;
     struct dc_track k = {INFINITY, -INFINITY, INFINITY, -INFINITY};
     double dur = rc->sc->duration_s > 0 ? rc->sc->duration_s : 0.3;
-    r = run_dynamic(rc, &sim, "FDS_step", dur, dc_schedule, &k, dc_stop, 1, err);
+    r = run_dynamic(rc, &sim, NULL, dur, dc_schedule, &k, dc_stop, 1, err);
     sim_free(&sim);
     const char *cn = "FDS_step";
     if (!r) r = report(rc, cn, "MCP_min", k.mcp_min / HS_DEG, "deg", err);

@@ -124,7 +124,8 @@ int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err)
         memcpy(k.act, res.act, sizeof k.act);
         r = settle_case(rc, &m, &env, &k, settle_s, err);
         for (int i = 0; i < nom && !r; i++)
-            r = report(rc, k.name, hs_muscle_abbr[t.free_muscle[i]], 100 * res.act[t.free_muscle[i]], "pct", err);
+            r = report(rc, k.name, hs_muscle_abbr[t.free_muscle[i]],
+                       fabs(res.act[t.free_muscle[i]]) < 1e-8 ? 0 : 100 * res.act[t.free_muscle[i]], "pct", err);
     }
     return r;
 }

@@ -54,6 +54,12 @@ int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err)
 
 struct opt_progress { struct progress *p; };
 
+/* An activation as a percentage, with the optimizer's round-off below 1e-6 % shown as 0. */
+static double pct(double a)
+{
+    return fabs(a) < 1e-8 ? 0 : 100 * a;
+}
+
 static void on_progress(void *ctx, int evals, double best)
 {
     struct opt_progress *op = ctx;
@@ -125,7 +131,7 @@ int exp_finger(const struct run_ctx *rc, struct hs_error *err)
         progress_end(op.p);
         if (r) break;
         for (int i = 0; i < t.nfree && !r; i++)
-            r = report(rc, cn, hs_muscle_abbr[t.free_muscle[i]], 100 * res.act[t.free_muscle[i]], "pct", err);
+            r = report(rc, cn, hs_muscle_abbr[t.free_muscle[i]], pct(res.act[t.free_muscle[i]]), "pct", err);
         static const int shown[4] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX, DOF_MCP_ADD};
         for (int k = 0; k < 4 && !r; k++) r = report(rc, cn, hs_dof_short[shown[k]], res.q_rad[shown[k]] / HS_DEG, "deg", err);
         if (!r) r = report(rc, cn, "objective", res.objective, "deg^2", err);

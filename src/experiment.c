@@ -136,8 +136,8 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
         const char *np[NTRAJ];
         traj_columns(names, kinds);
         for (int i = 0; i < NTRAJ; i++) np[i] = names[i];
-        /* one case: trajectory.csv; several: trajectory_<case>.csv */
-        tr = traj_begin(rc->out, rc->sc->ncases > 1 ? case_name : "", NTRAJ, np, kinds, err);
+        /* an experiment with one run passes no case name: trajectory.csv; else trajectory_<case>.csv */
+        tr = traj_begin(rc->out, case_name ? case_name : "", NTRAJ, np, kinds, err);
         if (!tr) return err->status ? (int)err->status : HS_EINTERNAL;
     }
     const double dt = rc->dt_s;

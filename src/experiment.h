@@ -58,7 +58,7 @@ int check_case_keys(const struct run_ctx *rc, int c, const char *const *extra, s
 typedef void (*alpha_fn)(void *ctx, double t_s, double alpha[MUS_COUNT]);
 
 /* Run sim for duration_s (the step is rc->dt_s), recording a trajectory (when the scene asks and
- * record != 0) under case_name, calling the frame hook, showing progress, honouring the wall
+ * record != 0) under case_name (NULL for an experiment that has a single run: trajectory.csv), calling the frame hook, showing progress, honouring the wall
  * clock limit (HS_ENUMERIC "wall-clock limit reached at t = ..."). stop (may be NULL) ends the run
  * early when it returns 1. */
 int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s,
