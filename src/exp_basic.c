@@ -104,6 +104,7 @@ int exp_simulate(const struct run_ctx *rc, struct hs_error *err)
         if ((r = read_schedule(rc, NULL, &S, err)) || (cg && (r = read_schedule(rc, cg, &S, err)))) break;
         if ((r = read_initial(rc, NULL, q0, err)) || (cg && (r = read_initial(rc, cg, q0, err)))) break;
         if (cg && (r = scene_num(rc->sc, cg, "duration_s", dur, 0, 3600, 0, &dur, err))) break;
+        if (rc->opt->check_only) continue;
         schedule_eval(&S, 0, a0);
         struct sim sim;
         if ((r = sim_init(&sim, &m, &env, q0, a0, err))) break;
@@ -132,7 +133,7 @@ int exp_isometric(const struct run_ctx *rc, struct hs_error *err)
                        "FDS 67.8 +- 23.2, extensor mechanism (EI + EDC) 58.7 +- 28.1, PI1 27.2 +- 11.5, "
                        "DI1 53.4 +- 24.7.");
     static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err))) return r;
+    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
     for (int d = 0; d < DOF_COUNT; d++) { m.fused[d] = 1; m.fused_rad[d] = 0; }
     struct environment none;
     memset(&none, 0, sizeof none);
@@ -181,7 +182,7 @@ int exp_darling_cole(const struct run_ctx *rc, struct hs_error *err)
                        "MCP and PIP flexion in the first 100 ms (deg): a transient extension of the MCP while the "
                        "PIP flexes is the interaction-torque effect (Darling and Cole) that a static model cannot show.");
     static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err))) return r;
+    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
     struct environment none;
     memset(&none, 0, sizeof none);
     /* start at the rest posture the passive moments and gravity hold with every muscle off */

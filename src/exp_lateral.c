@@ -77,7 +77,7 @@ int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err)
              100 * sc->object.plane_point_m[2], settle_s);
     out_set_table_text(rc->out, sc->title, note);
     static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err))) return r;
+    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
     struct environment env = sc->object;
     struct lp_case k;
     /* current strategy: IP fused, AdP alone, then FPL alone */

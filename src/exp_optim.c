@@ -20,7 +20,7 @@ int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err)
                        "among the muscles that rotate that DoF in the positive (flexion, adduction) or negative "
                        "direction.");
     static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err))) return r;
+    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
     struct environment none;
     memset(&none, 0, sizeof none);
     double base[MUS_COUNT] = {0};
@@ -120,6 +120,7 @@ int exp_finger(const struct run_ctx *rc, struct hs_error *err)
         t.nstarts = (int)starts;
         t.seed = (unsigned)seed;
         t.quality_tol = qtol;
+        if (rc->opt->check_only) continue;
         struct opt_progress op;
         char label[96];
         snprintf(label, sizeof label, "%s case %s (evaluations)", sc->name, cn);

@@ -207,6 +207,11 @@ int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err)
         if ((r = scene_case_object(sc, c, &env, err))) break;
         double bound;
         if ((r = scene_num(sc, sc->case_setting[c], "act_max", 1, 0.01, 1, 0, &bound, err))) break;
+        if (!(env.radius_m > 0) || !(env.mass_kg > 0)) {
+            r = hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object", "case %s needs object = { diameter_cm; mass_kg; }", sc->case_name[c]);
+            break;
+        }
+        if (rc->opt->check_only) continue;
         struct recruit rec;
         if ((r = fixed_case(&m, &ps, 2 * env.radius_m, env.mass_kg, bound, &rec, NULL, err))) break;
         const char *cn = sc->case_name[c];
@@ -275,6 +280,7 @@ int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err)
         if ((r = scene_num(sc, sc->case_setting[c], "act_max", 1, 0.01, 1, 0, &bound, err))) break;
         if ((r = scene_num(sc, sc->case_setting[c], "ei_act", 0, 0, 1, 0, &ei, err))) break;
         if (env.kind != ENV_FREE_CYLINDER) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object.kind", "palmar_dynamic needs a free_cylinder"); break; }
+        if (rc->opt->check_only) continue;
         struct recruit rec;
         if ((r = fixed_case(&m, &ps, 2 * env.radius_m, env.mass_kg, bound, &rec, NULL, err))) break;
         double q_open[DOF_COUNT];

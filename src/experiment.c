@@ -191,9 +191,14 @@ int experiment_run(const struct scene *sc, const struct run_opts *opt, struct ou
         if (strcmp(registry[i].name, sc->experiment) != 0) continue;
         struct run_ctx rc = {sc, opt, out, opt->dt_s > 0 ? opt->dt_s : sc->dt_s, wall_now(),
                              opt->wall_limit_s > 0 ? opt->wall_limit_s : sc->wall_limit_s};
-        if (opt->only_case && !experiment_has_case(sc, opt->only_case))
+        if (opt->only_case && sc->ncases && !experiment_has_case(sc, opt->only_case))
             return hs_fail(err, HS_EINPUT, sc->path, 0, "--case", "the scene has no case named '%s'", opt->only_case);
-        return registry[i].run(&rc, err);
+        int r = registry[i].run(&rc, err);
+        /* runners that make their own cases (isometric, lateral_pinch, sensitivity) */
+        if (!r && opt->only_case && !opt->check_only && out_result_count(out) == 0)
+            return hs_fail(err, HS_EINPUT, sc->path, 0, "--case", "the %s experiment has no case named '%s'",
+                           sc->experiment, opt->only_case);
+        return r;
     }
     char list[512] = "";
     size_t n = 0;

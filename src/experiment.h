@@ -24,6 +24,7 @@ struct run_opts {
     const char *only_case;       /* --case NAME, or NULL */
     double dt_s;                 /* --dt, or 0: the scene's */
     int quiet;
+    int check_only;              /* validate every key, compute nothing (handsim check) */
     double wall_limit_s;         /* 0: the scene's (0 there too: none) */
     struct frame_hook frames;    /* frame == NULL: no frames */
 };

@@ -185,7 +185,7 @@ static int cmd_run(int argc, char **argv)
     char *text = scene_resolved_text(&sc);
     int r = out_record(o, text ? text : "", HANDSIM_VERSION, HANDSIM_GITREV, &err);
     free(text);
-    struct run_opts opt = {a.only_case, a.dt_s, a.quiet, a.wall_s, {NULL, NULL, 0}};
+    struct run_opts opt = {a.only_case, a.dt_s, a.quiet, 0, a.wall_s, {NULL, NULL, 0}};
     if (!r && (a.frames || sc.want_frames)) {
         int w = sc.frame_w, h = sc.frame_h;
         if (a.size && (sscanf(a.size, "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192))
@@ -227,6 +227,11 @@ static int cmd_check(int argc, char **argv)
     }
     if (!r && !experiment_describe(sc.experiment))
         r = hs_fail(&err, HS_EINPUT, sc.path, 0, "experiment", "'%s' is not an experiment (handsim list)", sc.experiment);
+    if (!r) {
+        /* the experiment reads and validates every key of its own, computing nothing */
+        struct run_opts opt = {NULL, 0, 1, 1, 0, {NULL, NULL, 0}};
+        r = experiment_run(&sc, &opt, NULL, &err);
+    }
     scene_free(&sc);
     if (r) return fail(&err);
     printf("%s: ok (%s, %d case%s)\n", argv[0], sc.experiment, sc.ncases, sc.ncases == 1 ? "" : "s");

@@ -1,0 +1,230 @@
+/* test_cli.c: the handsim command (issue 4): every class of bad input exits 2 with one line
+ * "file:line: key: ..." naming the right line; a minimal scene runs and its results.tsv has the
+ * contract's header; an interrupted run leaves no results; the .mot file is valid and has as many
+ * rows as the trajectory; --dt and --case do what they say. The binary is $HANDSIM (tests/run-all
+ * sets it) or ./build/handsim. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static char tmpdir[256];
+static const char *bin(void)
+{
+    const char *h = getenv("HANDSIM");
+    return h && h[0] ? h : "./build/handsim";
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/handsim_cli_XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[400];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static void write_file(const char *name, const char *text)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", tmpdir, name);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* Run handsim with args; capture stderr into buf; return the exit status. */
+static int run(const char *args, char *err, size_t n)
+{
+    char cmd[2048], errpath[512];
+    snprintf(errpath, sizeof errpath, "%s/stderr.txt", tmpdir);
+    snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", bin(), args, errpath);
+    int st = system(cmd);
+    FILE *f = fopen(errpath, "r");
+    size_t k = f ? fread(err, 1, n - 1, f) : 0;
+    err[k] = '\0';
+    if (f) fclose(f);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* A scene that must fail with exit 2 and a message containing want (e.g. "bad.cfg:4: hand.passive"). */
+static void expect_bad(const char *name, const char *text, const char *want)
+{
+    write_file(name, text);
+    char args[600], err[4096];
+    snprintf(args, sizeof args, "check %s/%s", tmpdir, name);
+    int st = run(args, err, sizeof err);
+    if (st != 2 || !strstr(err, want)) fail_msg("%s: exit %d, stderr '%s', expected exit 2 and '%s'", name, st, err, want);
+    /* exactly one line */
+    const char *nl = strchr(err, '\n');
+    assert_true(nl && nl[1] == '\0');
+}
+
+#define HEAD "experiment = \"isometric\";\n"
+
+static void test_bad_inputs(void **state)
+{
+    (void)state;
+    expect_bad("unknown_key.cfg", HEAD "hand = {\n  passive = \"normal\";\n  pasive = \"high\";\n};\n",
+               "unknown_key.cfg:4: hand.pasive: unknown key");
+    expect_bad("wrong_type.cfg", HEAD "\nhand = { hand_length_cm = \"long\"; };\n", "wrong_type.cfg:3: hand.hand_length_cm: wrong type");
+    expect_bad("range.cfg", HEAD "time_step_ms = 1.0;\nhand = {\n  strength = 50.0;\n};\n", "range.cfg:4: hand.strength: 50 is out of range");
+    expect_bad("level.cfg", HEAD "hand = { passive = \"severe\"; };\n", "level.cfg:2: hand.passive: 'severe' is not one of normal");
+    expect_bad("muscle.cfg", "experiment = \"simulate\";\nactivations = (\n  { muscle = \"FDX\"; t_s = [0.0]; value = [0.5]; }\n);\n",
+               "muscle.cfg:3");
+    expect_bad("surgery.cfg", HEAD "hand = { surgeries = (\n  { kind = \"amputation\"; }\n); };\n", "surgery.cfg:3: surgeries[0].kind: 'amputation'");
+    expect_bad("include.cfg", HEAD "@include \"no/such/file.cfg\"\n", "include.cfg:2");
+    expect_bad("truncated.cfg", HEAD "hand = { passive = \"normal\";\n", "truncated.cfg:");
+    write_file("binary.cfg", "experiment = \"isometric\";\n");
+    {
+        char path[512];
+        snprintf(path, sizeof path, "%s/binary.cfg", tmpdir);
+        FILE *f = fopen(path, "ab");
+        fputc(0, f);
+        fputs("\x01\x02garbage", f);
+        fclose(f);
+        char args[600], err[4096];
+        snprintf(args, sizeof args, "check %s", path);
+        assert_int_equal(run(args, err, sizeof err), 2);
+        assert_non_null(strstr(err, "binary"));
+    }
+    {
+        char err[4096];
+        assert_int_equal(run("check /no/such/scene.cfg", err, sizeof err), 2);
+        assert_non_null(strstr(err, "/no/such/scene.cfg"));
+        assert_int_equal(run("run --dt banana", err, sizeof err), 2);
+        assert_non_null(strstr(err, "--dt"));
+    }
+}
+
+static void read_text(const char *path, char *buf, size_t n)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) fail_msg("cannot open %s", path);
+    size_t k = fread(buf, 1, n - 1, f);
+    buf[k] = '\0';
+    fclose(f);
+}
+
+static int count_lines(const char *text)
+{
+    int n = 0;
+    for (const char *p = text; *p; p++) n += *p == '\n';
+    return n;
+}
+
+static void test_minimal_run_and_outputs(void **state)
+{
+    (void)state;
+    write_file("mini.cfg", "experiment = \"simulate\";\nduration_s = 0.05;\n"
+                           "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.3]; } );\n");
+    char args[600], err[4096];
+    snprintf(args, sizeof args, "run %s/mini.cfg -o %s/mini_out -q", tmpdir, tmpdir);
+    assert_int_equal(run(args, err, sizeof err), 0);
+    static char text[1 << 20];
+    char path[600];
+    snprintf(path, sizeof path, "%s/mini_out/results.tsv", tmpdir);
+    read_text(path, text, sizeof text);
+    assert_memory_equal(text, "experiment\tcase\tquantity\tvalue\tunit\n", 36);
+    assert_non_null(strstr(text, "simulate\trun\tMCP\t"));
+    /* the trajectory at 1 ms for 50 ms: 51 rows; .mot header consistent with it */
+    snprintf(path, sizeof path, "%s/mini_out/trajectory.csv", tmpdir);
+    read_text(path, text, sizeof text);
+    int csv_rows = count_lines(text) - 1;
+    assert_int_equal(csv_rows, 51);
+    snprintf(path, sizeof path, "%s/mini_out/trajectory.mot", tmpdir);
+    read_text(path, text, sizeof text);
+    assert_non_null(strstr(text, "version=1\n"));
+    assert_non_null(strstr(text, "inDegrees=yes\n"));
+    const char *nr = strstr(text, "nRows=");
+    assert_non_null(nr);
+    assert_int_equal(atoi(nr + 6), csv_rows);
+    const char *eh = strstr(text, "endheader\n");
+    assert_non_null(eh);
+    assert_int_equal(count_lines(eh) - 2, csv_rows);   /* endheader line, column header line */
+    /* --dt: a 5 ms step gives a row every 5 ms */
+    snprintf(args, sizeof args, "run %s/mini.cfg -o %s/mini_dt --dt 0.005 -q", tmpdir, tmpdir);
+    assert_int_equal(run(args, err, sizeof err), 0);
+    snprintf(path, sizeof path, "%s/mini_dt/trajectory.csv", tmpdir);
+    read_text(path, text, sizeof text);
+    assert_int_equal(count_lines(text) - 1, 11);
+}
+
+static void test_case_option(void **state)
+{
+    (void)state;
+    char args[600], err[4096];
+    snprintf(args, sizeof args, "run scenes/isometric.cfg --case FDS -o %s/iso_one -q", tmpdir);
+    assert_int_equal(run(args, err, sizeof err), 0);
+    static char text[1 << 16];
+    char path[600];
+    snprintf(path, sizeof path, "%s/iso_one/results.tsv", tmpdir);
+    read_text(path, text, sizeof text);
+    assert_int_equal(count_lines(text), 2);   /* header and FDS only */
+    assert_non_null(strstr(text, "isometric\tFDS\tforce\t60.9\tN\n"));
+    snprintf(args, sizeof args, "run scenes/isometric.cfg --case nosuch -o %s/iso_none -q", tmpdir);
+    assert_int_equal(run(args, err, sizeof err), 2);
+}
+
+/* SIGINT and SIGTERM during a run: no output folder, no staging folder, no results.tsv. */
+static void interrupt_with(int sig, int want_status)
+{
+    write_file("long.cfg", "experiment = \"simulate\";\nduration_s = 600.0;\n"
+                           "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.3]; } );\n");
+    char out[400];
+    snprintf(out, sizeof out, "%s/long_out_%d", tmpdir, sig);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        char scene[400];
+        snprintf(scene, sizeof scene, "%s/long.cfg", tmpdir);
+        if (!freopen("/dev/null", "w", stderr)) _exit(126);
+        execl(bin(), bin(), "run", scene, "-o", out, "-q", (char *)NULL);
+        _exit(127);
+    }
+    nanosleep(&(struct timespec){0, 400000000L}, NULL);
+    kill(pid, sig);
+    int st;
+    waitpid(pid, &st, 0);
+    assert_true(WIFEXITED(st));
+    assert_int_equal(WEXITSTATUS(st), want_status);
+    struct stat sb;
+    assert_int_not_equal(stat(out, &sb), 0);
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "ls -d %s.staging-* >/dev/null 2>&1", out);
+    assert_int_not_equal(system(cmd), 0);
+}
+
+static void test_interrupted_run_leaves_nothing(void **state)
+{
+    (void)state;
+    interrupt_with(SIGINT, 130);
+    interrupt_with(SIGTERM, 143);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bad_inputs),
+        cmocka_unit_test(test_minimal_run_and_outputs),
+        cmocka_unit_test(test_case_option),
+        cmocka_unit_test(test_interrupted_run_leaves_nothing),
+    };
+    return cmocka_run_group_tests_name("cli", tests, setup, teardown);
+}
