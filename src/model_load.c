@@ -101,7 +101,9 @@ static int load_muscles(struct hand_model *m, const struct model_spec *spec, str
             goto done;
         }
         if (ra >= 0) {
-            const char *digit = table_cell(mt, r, table_col(mt, "digit", err));
+            int cd = table_col(mt, "digit", err);
+            if (cd < 0) { rc = HS_EINPUT; goto done; }
+            const char *digit = table_cell(mt, r, cd);
             int d0 = strcmp(digit, "thumb") == 0 ? DOF_CMC_FLEX : DOF_MCP_FLEX;
             static const char *const cols[4] = {"dof1", "dof2", "dof3", "dof4"};
             for (int k = 0; k < 4; k++) {
@@ -114,8 +116,10 @@ static int load_muscles(struct hand_model *m, const struct model_spec *spec, str
             m->geometric[u] = 1;
             static const char *const oc[3] = {"origin_x_cm", "origin_y_cm", "origin_z_cm"};
             static const char *const ic[3] = {"insertion_x_cm", "insertion_y_cm", "insertion_z_cm"};
-            const char *ob = table_cell(gt, rg, table_col(gt, "origin_body", err));
-            const char *ib = table_cell(gt, rg, table_col(gt, "insertion_body", err));
+            int cob = table_col(gt, "origin_body", err), cib = cob < 0 ? -1 : table_col(gt, "insertion_body", err);
+            if (cob < 0 || cib < 0) { rc = HS_EINPUT; goto done; }
+            const char *ob = table_cell(gt, rg, cob);
+            const char *ib = table_cell(gt, rg, cib);
             l->origin_seg = strcmp(ob, "palm") == 0 ? -1 : hs_segment_from_name(ob);
             l->insertion_seg = strcmp(ib, "palm") == 0 ? -1 : hs_segment_from_name(ib);
             if ((strcmp(ob, "palm") && l->origin_seg < 0) || (strcmp(ib, "palm") && l->insertion_seg < 0) ||
