@@ -27,7 +27,7 @@ TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 GITREV  := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
 
-.PHONY: handsim all deps test asan demo bench clean check-deps reproduce
+.PHONY: handsim all deps test asan valgrind fuzz demo bench clean check-deps reproduce
 
 all: handsim
 
@@ -76,12 +76,41 @@ asan: deps
 	  build-asan/handsim $(TEST_BIN:$(BUILD)/%=build-asan/%)
 	@HANDSIM=./build-asan/handsim bash tests/run-all $(TEST_BIN:$(BUILD)/%=build-asan/%)
 
+# libFuzzer harnesses (tests/fuzz/): the scene loader, and the data-table loaders. clang is not one
+# of the core packages: installed here when missing (as root). Each harness runs FUZZ_SECONDS;
+# the corpus grows in build-fuzz/corpus/, crashes land in build-fuzz/ (copy them into
+# tests/fuzz/regress/ once fixed: the test suite replays that folder).
+FUZZ_SECONDS ?= 60
+FUZZ_CC      ?= clang
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_BIN     := build-fuzz/fuzz_scene build-fuzz/fuzz_tables
+fuzz: deps
+	@command -v $(FUZZ_CC) >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then echo "fuzz: installing clang"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang) || exit 1; \
+	  else echo "fuzz: clang missing; run: sudo apt-get install clang" >&2; exit 1; fi; }
+	@$(MAKE) --no-print-directory BUILD=build-fuzz CC=$(FUZZ_CC) OPT="-O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link" \
+	  $(FUZZ_BIN)
+	@bash tests/fuzz/run $(FUZZ_SECONDS)
+
+build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_targets.c tests/fuzz/fuzz_targets.h $(CORE_SRC:%.c=build-fuzz/%.o)
+	@echo "  LD      $@"
+	@$(CC) $(CFLAGS) -fsanitize=fuzzer $(PKG_CFLAGS) -Isrc -DFUZZ_DATA_DIR='"$(CURDIR)"' -o $@ \
+	  tests/fuzz/fuzz_$*.c tests/fuzz/fuzz_targets.c $(CORE_SRC:%.c=build-fuzz/%.o) $(PKG_LIBS)
+
+# The headline experiments with frames of the grasps, into out/ (see out/REPORT.md).
 demo: deps
 	@$(MAKE) --no-print-directory handsim
-	./handsim pose
-	./handsim pose --deg MCP_flex=45 PIP_flex=60 DIP_flex=30
+	./handsim pose MCP_flex=45 PIP_flex=60 DIP_flex=30
+	@bash scripts/reproduce --frames out
+	@echo "demo: tables and frames in out/, summary in out/REPORT.md"
+
+# Every experiment into out/ with out/REPORT.md (FRAMES=1 adds PNG frames of the dynamic ones).
+reproduce: deps
+	@$(MAKE) --no-print-directory handsim
+	@bash scripts/reproduce $(if $(FRAMES),--frames) out
 
 clean:
-	rm -rf build build-asan handsim
+	rm -rf build build-asan build-fuzz handsim
 
--include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)
+-include $(shell find $(BUILD) build-asan build-fuzz -name '*.d' 2>/dev/null)

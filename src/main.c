@@ -185,7 +185,8 @@ static int cmd_run(int argc, char **argv)
     char *text = scene_resolved_text(&sc);
     int r = out_record(o, text ? text : "", HANDSIM_VERSION, HANDSIM_GITREV, &err);
     free(text);
-    struct run_opts opt = {a.only_case, a.dt_s, a.quiet, 0, a.wall_s, {NULL, NULL, 0}};
+    struct run_opts opt = {.only_case = a.only_case, .dt_s = a.dt_s, .quiet = a.quiet, .wall_limit_s = a.wall_s};
+    opt.frames.at_s = -1;
     if (!r && (a.frames || sc.want_frames)) {
         int w = sc.frame_w, h = sc.frame_h;
         if (a.size && (sscanf(a.size, "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192))
@@ -229,7 +230,7 @@ static int cmd_check(int argc, char **argv)
         r = hs_fail(&err, HS_EINPUT, sc.path, 0, "experiment", "'%s' is not an experiment (handsim list)", sc.experiment);
     if (!r) {
         /* the experiment reads and validates every key of its own, computing nothing */
-        struct run_opts opt = {NULL, 0, 1, 1, 0, {NULL, NULL, 0}};
+        struct run_opts opt = {.quiet = 1, .check_only = 1};
         r = experiment_run(&sc, &opt, NULL, &err);
     }
     scene_free(&sc);

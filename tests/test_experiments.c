@@ -1,0 +1,213 @@
+/* test_experiments.c: every experiment of the paper runs from its scene and its results.tsv holds
+ * every case and quantity EXPERIMENTS.md names; physical sanity per experiment: forces
+ * non-negative, angles within the hard stops, activations within their bounds, and a heavier object
+ * of the same size never needs less activation (issue 6). Runs ./build/handsim ($HANDSIM). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#define MAXROWS 4096
+struct row { char exp[32], cas[64], q[48], unit[16]; double v; };
+static struct row rows[MAXROWS];
+static int nrows;
+static char tmpdir[128];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/handsim_exp_XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+/* Run a scene and load its results.tsv. */
+static void run_scene(const char *name)
+{
+    const char *bin = getenv("HANDSIM") && getenv("HANDSIM")[0] ? getenv("HANDSIM") : "./build/handsim";
+    char cmd[1024], path[512];
+    snprintf(cmd, sizeof cmd, "%s run scenes/%s.cfg -o %s/%s -q --wall-limit 120", bin, name, tmpdir, name);
+    int st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    snprintf(path, sizeof path, "%s/%s/results.tsv", tmpdir, name);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char line[512];
+    nrows = 0;
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_string_equal(line, "experiment\tcase\tquantity\tvalue\tunit\n");
+    while (fgets(line, sizeof line, f) && nrows < MAXROWS) {
+        struct row *r = &rows[nrows];
+        char val[64];
+        if (sscanf(line, "%31[^\t]\t%63[^\t]\t%47[^\t]\t%63[^\t]\t%15[^\n]", r->exp, r->cas, r->q, val, r->unit) != 5)
+            fail_msg("%s: malformed row '%s'", path, line);
+        char *end;
+        r->v = strtod(val, &end);
+        if (*end || !isfinite(r->v)) fail_msg("%s: value '%s' is not a finite number", path, val);
+        nrows++;
+    }
+    fclose(f);
+}
+
+static const struct row *find(const char *cas, const char *q)
+{
+    for (int i = 0; i < nrows; i++)
+        if (!strcmp(rows[i].cas, cas) && !strcmp(rows[i].q, q)) return &rows[i];
+    return NULL;
+}
+
+static double get(const char *cas, const char *q)
+{
+    const struct row *r = find(cas, q);
+    if (!r) fail_msg("missing case %s quantity %s", cas, q);
+    return r->v;
+}
+
+/* Hard stops of scenes/hand/joints.tsv (deg), by results.tsv quantity name. */
+static const struct { const char *q; double lo, hi; } stops[] = {
+    {"CMC_flex", -40, 60}, {"CMC_add", -60, 30}, {"MP", -25, 95}, {"IP", -30, 95},
+    {"MCP", -15, 105}, {"MCP_add", -30, 57}, {"PIP", -15, 115}, {"DIP", -25, 105},
+};
+
+static void check_common(double act_max_pct)
+{
+    for (int i = 0; i < nrows; i++) {
+        const struct row *r = &rows[i];
+        if (!strcmp(r->unit, "N") && strcmp(r->q, "residual_moment")) assert_true(r->v >= -1e-9);
+        if (!strcmp(r->unit, "pct")) { assert_true(r->v >= -1e-9); assert_true(r->v <= act_max_pct + 1e-6); }
+        if (!strcmp(r->unit, "bool")) assert_true(r->v == 0 || r->v == 1);
+        if (!strcmp(r->unit, "deg"))
+            for (size_t k = 0; k < sizeof stops / sizeof stops[0]; k++)
+                if (!strcmp(r->q, stops[k].q)) {
+                    if (r->v < stops[k].lo - 1 || r->v > stops[k].hi + 1)
+                        fail_msg("%s %s = %g deg outside the stops [%g, %g]", r->cas, r->q, r->v, stops[k].lo, stops[k].hi);
+                }
+    }
+}
+
+static void test_isometric(void **state)
+{
+    (void)state;
+    run_scene("isometric");
+    static const char *const m[] = {"FDP", "FDS", "EI", "EDC", "PI1", "DI1p", "FPL", "FPB", "EPL", "EPB", "APL",
+                                    "APB", "AdPo", "AdPt", "DI1t", "extensor"};
+    for (int i = 0; i < 16; i++) assert_true(get(m[i], "force") > 0);
+    assert_float_equal(get("extensor", "force"), get("EI", "force") + get("EDC", "force"), 1e-3);
+    assert_int_equal(nrows, 16);
+    check_common(100);
+}
+
+static void test_sensitivity(void **state)
+{
+    (void)state;
+    run_scene("sensitivity");
+    assert_non_null(find("FDS", "MCP_flex@50"));
+    assert_non_null(find("APL", "CMC_add@100"));
+    assert_non_null(find("FDS", "rank_MCP_flex_pos"));
+    assert_non_null(find("EI", "rank_MCP_flex_neg"));
+    assert_float_equal(get("FDS", "rank_MCP_flex_pos"), 1, 0);
+}
+
+static void test_finger(void **state)
+{
+    (void)state;
+    run_scene("finger");
+    for (int c = 1; c <= 13; c++) {
+        char cn[8];
+        snprintf(cn, sizeof cn, "%d", c);
+        static const char *const q[] = {"MCP", "PIP", "DIP", "MCP_add", "objective", "alternatives", "EI"};
+        for (int k = 0; k < 7; k++) assert_non_null(find(cn, q[k]));
+        double bound = c >= 10 ? 40 : 100;
+        const char *mus[] = {"FDS", "EI", "EDC", "PI1"};
+        for (int k = 0; k < 4; k++) { const struct row *r = find(cn, mus[k]); if (r) assert_true(r->v <= bound + 1e-6); }
+        assert_true(get(cn, "objective") >= 0);
+    }
+    assert_null(find("4", "FDS"));   /* only the muscles the case uses */
+    check_common(100);
+}
+
+static void test_lateral_pinch(void **state)
+{
+    (void)state;
+    run_scene("lateral_pinch");
+    static const char *const q[] = {"force", "friction", "CMC_flex", "CMC_add", "MP", "IP", "ip_stable"};
+    const char *cases[] = {"fused_AdP_0", "fused_AdP_40", "fused_FPL_0", "fused_FPL_20", "alternative", "optimized"};
+    for (int c = 0; c < 6; c++)
+        for (int k = 0; k < 7; k++) assert_non_null(find(cases[c], q[k]));
+    for (int i = 0; i < nrows; i++)
+        if (!strcmp(rows[i].q, "friction")) assert_true(rows[i].v <= 0.5 * get(rows[i].cas, "force") * 1.05 + 1e-6);
+    assert_float_equal(get("fused_AdP_20", "IP"), 20, 0.5);   /* the fused joint holds its angle */
+    check_common(100);
+}
+
+static void test_palmar_fixed(void **state)
+{
+    (void)state;
+    run_scene("palmar_fixed");
+    static const double d[] = {4, 6, 8}, mass[] = {0.3, 0.9, 1.8};
+    for (int i = 0; i < 3; i++)
+        for (int lim = 0; lim < 2; lim++) {
+            double prev = -1;
+            for (int k = 0; k < 3; k++) {
+                char cn[64];
+                snprintf(cn, sizeof cn, "d%g_m%g_lim%d", d[i], mass[k], lim ? 40 : 100);
+                double total = get(cn, "FDS") + get(cn, "FDP");
+                assert_true(total >= prev - 1e-6);   /* heavier never needs less */
+                prev = total;
+                double N = 1.4 * mass[k] * 9.80665 / (4 * 0.5);
+                if (get(cn, "feasible") == 1) assert_float_equal(get(cn, "force"), N, 0.01 * N);
+                else assert_true(get(cn, "force") < N);
+                assert_true(get(cn, "FDS") <= (lim ? 40 : 100) + 1e-6);
+            }
+        }
+    check_common(100);
+}
+
+static void test_palmar_dynamic(void **state)
+{
+    (void)state;
+    run_scene("palmar_dynamic");
+    static const char *const q[] = {"success", "X", "Y", "grip", "residual_moment", "settle_time"};
+    for (int c = 1; c <= 8; c++) {
+        char cn[8];
+        snprintf(cn, sizeof cn, "%d", c);
+        for (int k = 0; k < 6; k++) assert_non_null(find(cn, q[k]));
+        assert_true(get(cn, "settle_time") >= 0 && get(cn, "settle_time") <= 2.0);
+        if (get(cn, "success") == 1) assert_true(get(cn, "grip") > 0);
+    }
+    check_common(100);
+}
+
+static void test_darling_cole(void **state)
+{
+    (void)state;
+    run_scene("darling_cole");
+    assert_true(get("FDS_step", "MCP_max") > get("FDS_step", "MCP_min"));
+    assert_true(get("FDS_step", "PIP_max") > get("FDS_step", "PIP_min"));
+    assert_int_equal(nrows, 4);
+    check_common(100);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_isometric),      cmocka_unit_test(test_sensitivity),
+        cmocka_unit_test(test_finger),         cmocka_unit_test(test_lateral_pinch),
+        cmocka_unit_test(test_palmar_fixed),   cmocka_unit_test(test_palmar_dynamic),
+        cmocka_unit_test(test_darling_cole),
+    };
+    return cmocka_run_group_tests_name("experiments", tests, setup, teardown);
+}
