@@ -135,6 +135,17 @@ int scene_str(const struct scene *s, const void *group, const char *key, const c
     return HS_OK;
 }
 
+/* scene_str over one of hand.h's name tables, which have n entries and no NULL terminator. */
+static int scene_name(const struct scene *s, const config_setting_t *g, const char *key, const char *dflt,
+                      const char *const *names, int n, char *out, size_t len, struct hs_error *err)
+{
+    const char *list[32 + 1];
+    if (n > 32) n = 32;
+    for (int i = 0; i < n; i++) list[i] = names[i];
+    list[n] = NULL;
+    return scene_str(s, g, key, dflt, list, out, len, err);
+}
+
 static int is_seq(const config_setting_t *m)
 {
     return config_setting_is_list(m) || config_setting_is_array(m);
@@ -209,13 +220,13 @@ static int read_surgeries(const struct scene *s, const config_setting_t *g, stru
         else if (strcmp(kind, "fusion") == 0) {
             double a;
             sg->kind = SURGERY_FUSION;
-            if ((rc = scene_str(s, e, "dof", NULL, hs_dof_name, name, sizeof name, err))) return rc;
+            if ((rc = scene_name(s, e, "dof", NULL, hs_dof_name, DOF_COUNT, name, sizeof name, err))) return rc;
             if ((rc = scene_num(s, e, "angle_deg", 0, -90, 120, 1, &a, err))) return rc;
             sg->dof = hs_dof_from_name(name);
             sg->angle_rad = a * HS_DEG;
         } else {
             sg->kind = SURGERY_TRANSFER;
-            if ((rc = scene_str(s, e, "muscle", NULL, hs_muscle_abbr, name, sizeof name, err))) return rc;
+            if ((rc = scene_name(s, e, "muscle", NULL, hs_muscle_abbr, MUS_COUNT, name, sizeof name, err))) return rc;
             sg->muscle = hs_muscle_from_abbr(name);
             const config_setting_t *arms = config_setting_get_member(e, "arms_cm");
             if (!arms || !config_setting_is_group(arms))
@@ -245,8 +256,8 @@ static int read_hand(const struct scene *s, const config_setting_t *g, struct mo
     h->hand_length_m = 0.01 * v;
     if ((rc = scene_num(s, g, "hand_breadth_cm", 100 * h->hand_breadth_m, 5, 15, 0, &v, err))) return rc;
     h->hand_breadth_m = 0.01 * v;
-    if ((rc = scene_str(s, g, "passive", hs_passive_level_name[h->passive_level], hs_passive_level_name, lev,
-                        sizeof lev, err)))
+    if ((rc = scene_name(s, g, "passive", hs_passive_level_name[h->passive_level], hs_passive_level_name,
+                         PASSIVE_LEVEL_COUNT, lev, sizeof lev, err)))
         return rc;
     h->passive_level = (enum hs_passive_level)hs_passive_level_from_name(lev);
     if ((rc = scene_num(s, g, "firing_period_ms", h->firing_period_s > 0 ? 1000 * h->firing_period_s : 80, 20, 200, 0,
