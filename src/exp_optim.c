@@ -67,6 +67,11 @@ static void on_progress(void *ctx, int evals, double best)
     progress_update(op->p, evals);
 }
 
+static int muscle_or_all(const char *name)
+{
+    return strcmp(name, "all") == 0 ? 0 : hs_muscle_from_abbr(name);
+}
+
 int exp_finger(const struct run_ctx *rc, struct hs_error *err)
 {
     static const char *const root_extra[] = {"thumb_apl_act", "starts", "seed", "quality_tol_deg2", NULL};
@@ -99,7 +104,11 @@ int exp_finger(const struct run_ctx *rc, struct hs_error *err)
         memset(&none, 0, sizeof none);
         t.env = &none;
         char mus[MUS_COUNT][32];
-        if ((r = scene_str_list(sc, cg, "muscles", hs_muscle_from_abbr, mus, MUS_COUNT, &t.nfree, err))) break;
+        if ((r = scene_str_list(sc, cg, "muscles", muscle_or_all, mus, MUS_COUNT, &t.nfree, err))) break;
+        if (t.nfree == 1 && strcmp(mus[0], "all") == 0) {   /* all 15 at once (MODEL.md: beyond the paper) */
+            t.nfree = MUS_COUNT;
+            for (int u = 0; u < MUS_COUNT; u++) snprintf(mus[u], sizeof mus[u], "%s", hs_muscle_abbr[u]);
+        }
         if (t.nfree == 0) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "muscles", "case %s lists no muscles", cn); break; }
         for (int i = 0; i < t.nfree; i++) t.free_muscle[i] = hs_muscle_from_abbr(mus[i]);
         if ((r = scene_num(sc, cg, "act_max", 1.0, 0.01, 1, 0, &t.act_max, err))) break;
@@ -151,6 +160,7 @@ int exp_finger(const struct run_ctx *rc, struct hs_error *err)
                         cn, worst / HS_DEG);
             sim_free(&sim);
         }
+        if (!r) r = run_still(rc, &m, &none, res.q_rad, res.act, cn, err);
     }
     return r;
 }
