@@ -1,10 +1,18 @@
 /* drawlist.c: snapshot -> primitives and camera (see drawlist.h). Pure: no GL, no I/O.
  *
- * Framing: every preset looks at one fixed point of the palm frame, VIEW_TARGET_M, from VIEW_DISTANCE_M
- * away, and sees view_height_m (default 0.26 m) vertically through it. That frames the typical scene
- * (palm x 0..0.09 m, index tip near x 0.19 m, object at y 0.04..0.06 m) with a margin, and a fixed
- * camera means a video of a moving finger never jumps. A 0.6 m distance keeps perspective mild
- * (depth differences of a few cm change the image scale by a few per cent). */
+ * Framing. With a view box in the snapshot (snapfill.c fills it with the hand's reach and the object),
+ * every preset looks at the box's centre along its direction from VIEW_DISTANCE_M away (farther if
+ * the box is deep) and opens the field of view just enough that all eight corners of the box land
+ * inside the image with FIT_MARGIN to spare (the caption's rows at the top included). The box
+ * depends on the model and the object, not on the posture, so a video's camera stays put. Without a
+ * box (or with opts->view_height_m set, which fixes the height seen through the target) the fixed
+ * default applies: the point VIEW_TARGET_M seen from VIEW_DISTANCE_M, view_height_m (default 0.26 m)
+ * vertically through it. A 0.6 m distance keeps perspective mild (depth differences of a few cm
+ * change the image scale by a few per cent).
+ *
+ * The front view (the paper's) looks along -X from distal of the index fingertip, which is then the
+ * nearest thing to the eye; the side view looks along -Z (from the radial side), the palmar view
+ * along -Y. */
 #include "drawlist.h"
 
 #include <math.h>
@@ -25,6 +33,8 @@ static const double VIEW_TARGET_M[3] = {0.10, 0.02, 0.0};
 #define TABLE_HALF_SIZE_M 0.15
 #define PLANE_HALF_SIZE_DEFAULT_M 0.05
 #define LINE_WIDTH_PX 2.0
+#define FIT_MARGIN 1.12          /* the box's projected half size times this fills half the image */
+#define CAPTION_ROWS_PX 15.0     /* rows kept for a one-line caption at scale 1 (4 + 9 + 2) */
 
 static const float PALM_RGB[3] = {0.87f, 0.72f, 0.62f};
 static const float OBJECT_RGB[3] = {0.55f, 0.62f, 0.75f};
@@ -87,13 +97,8 @@ void dl_activation_rgb(double activation, float rgb[3])
     rgb[2] = (float)(1.0 - a);
 }
 
-int dl_camera_for(const struct render_opts *opts, struct dl_camera *cam, char *err, size_t errn)
+static int view_axes(const char *view, double dir[3], double up[3], char *err, size_t errn)
 {
-    const char *view = opts && opts->view ? opts->view : "side";
-    double vh_m = opts && opts->view_height_m != 0 ? opts->view_height_m : VIEW_HEIGHT_DEFAULT_M;
-    double dir[3], up[3];
-    if (!isfinite(vh_m) || vh_m <= 0 || vh_m > 10)
-        return fail(err, errn, "view_height_m must be in (0, 10] m", -1);
     if (strcmp(view, "side") == 0) {
         /* from +Z; up = -Y puts the dorsum up, so right = fwd x up = (-Z) x (-Y) = -X */
         double d[3] = {0, 0, 1}, u[3] = {0, -1, 0};
@@ -112,6 +117,18 @@ int dl_camera_for(const struct render_opts *opts, struct dl_camera *cam, char *e
             snprintf(err, errn, "render: unknown view \"%s\" (side, palmar, front)", view);
         return 1;
     }
+    return 0;
+}
+
+int dl_camera_for(const struct render_opts *opts, struct dl_camera *cam, char *err, size_t errn)
+{
+    const char *view = opts && opts->view ? opts->view : "side";
+    double vh_m = opts && opts->view_height_m != 0 ? opts->view_height_m : VIEW_HEIGHT_DEFAULT_M;
+    double dir[3], up[3];
+    if (!isfinite(vh_m) || vh_m <= 0 || vh_m > 10)
+        return fail(err, errn, "view_height_m must be in (0, 10] m", -1);
+    if (view_axes(view, dir, up, err, errn))
+        return 1;
     for (int k = 0; k < 3; k++) {
         cam->target[k] = VIEW_TARGET_M[k];
         cam->eye[k] = VIEW_TARGET_M[k] + VIEW_DISTANCE_M * dir[k];
@@ -120,6 +137,73 @@ int dl_camera_for(const struct render_opts *opts, struct dl_camera *cam, char *e
     cam->fovy_deg = 2.0 * atan(0.5 * vh_m / VIEW_DISTANCE_M) * 180.0 / PI;
     cam->near_m = NEAR_M;
     cam->far_m = FAR_M;
+    return 0;
+}
+
+static int has_view_box(const struct snapshot *s)
+{
+    if (!s || !finite3(s->view_min_m) || !finite3(s->view_max_m))
+        return 0;
+    for (int k = 0; k < 3; k++)
+        if (!(s->view_max_m[k] > s->view_min_m[k]))
+            return 0;
+    return 1;
+}
+
+int dl_camera_fit(const struct render_opts *opts, const struct snapshot *s, struct dl_camera *cam,
+                  char *err, size_t errn)
+{
+    if (!has_view_box(s) || (opts && opts->view_height_m != 0))
+        return dl_camera_for(opts, cam, err, errn);
+    const char *view = opts && opts->view ? opts->view : "side";
+    double dir[3], up[3], c[3], half[3];
+    if (view_axes(view, dir, up, err, errn))
+        return 1;
+    for (int k = 0; k < 3; k++) {
+        c[k] = 0.5 * (s->view_min_m[k] + s->view_max_m[k]);
+        half[k] = 0.5 * (s->view_max_m[k] - s->view_min_m[k]);
+    }
+    if (half[0] > 5 || half[1] > 5 || half[2] > 5)
+        return fail(err, errn, "view box larger than 10 m", -1);
+    double depth = fabs(dir[0]) * half[0] + fabs(dir[1]) * half[1] + fabs(dir[2]) * half[2];
+    double dist = VIEW_DISTANCE_M > 3 * depth ? VIEW_DISTANCE_M : 3 * depth;
+    int w = opts && opts->width > 0 ? opts->width : 640, h = opts && opts->height > 0 ? opts->height : 480;
+    double aspect = (double)w / (double)h;
+    for (int k = 0; k < 3; k++) {
+        cam->target[k] = c[k];
+        cam->eye[k] = c[k] + dist * dir[k];
+        cam->up[k] = up[k];
+    }
+    cam->fovy_deg = 90;   /* for the basis only */
+    double right[3], tu[3], fwd[3];
+    dl_camera_basis(cam, right, tu, fwd);
+    /* keep the caption's rows free: the box fits below them, the target shifted down to match */
+    double top = CAPTION_ROWS_PX * (h >= 360 ? 2.0 : 1.0);   /* render.c's caption scale */
+    if (top > 0.2 * h) top = 0.2 * h;
+    double frac_v = 1.0 - top / h;   /* the fraction of the height the box may use */
+    double tx = 0, ty = 0;           /* tan of the half angles the box needs */
+    for (int corner = 0; corner < 8; corner++) {
+        double d[3];
+        for (int k = 0; k < 3; k++)
+            d[k] = c[k] + ((corner >> k) & 1 ? half[k] : -half[k]) - cam->eye[k];
+        double z = dot3(d, fwd);
+        if (!(z > 1e-6))
+            return fail(err, errn, "view box reaches behind the camera", -1);
+        double ax = fabs(dot3(d, right)) / z, ay = fabs(dot3(d, tu)) / z;
+        if (ax > tx) tx = ax;
+        if (ay > ty) ty = ay;
+    }
+    double t = FIT_MARGIN * fmax(ty / frac_v, tx / aspect);
+    if (!(t > 1e-6)) t = 0.13 / VIEW_DISTANCE_M;
+    /* move the target up by the caption's share so the box sits centred in the rows below it */
+    double shift = (1.0 - frac_v) * t * dist;
+    for (int k = 0; k < 3; k++) {
+        cam->target[k] += shift * tu[k];
+        cam->eye[k] += shift * tu[k];
+    }
+    cam->fovy_deg = 2.0 * atan(t) * 180.0 / PI;
+    cam->near_m = dist - 2 * depth - 0.05 > 0.02 ? dist - 2 * depth - 0.05 : 0.02;
+    cam->far_m = dist + 2 * depth + 0.6;
     return 0;
 }
 
@@ -189,6 +273,10 @@ static int add_scenery(const struct snapshot *s, struct drawlist *out, char *err
             p->half_extent_m[k] = fabs(s->palm_half_extent[k]);
     }
     double table_xy[2] = {VIEW_TARGET_M[0], VIEW_TARGET_M[1]};
+    if (has_view_box(s)) {
+        table_xy[0] = 0.5 * (s->view_min_m[0] + s->view_max_m[0]);
+        table_xy[1] = 0.5 * (s->view_min_m[1] + s->view_max_m[1]);
+    }
     if (s->object == SNAP_OBJECT_CYLINDER) {
         if (!finite3(s->object_p0) || !finite3(s->object_p1) || !isfinite(s->object_radius_m) ||
             s->object_radius_m <= 0)
@@ -271,7 +359,7 @@ static int add_overlays(const struct snapshot *s, const struct render_opts *opts
     for (int i = 0; i < s->nlines; i++) {
         const struct snap_line *l = &s->lines[i];
         if (l->npoints < 2 || l->npoints > SNAP_MAX_LINE_POINTS || !isfinite(l->activation))
-            return fail(err, errn, "muscle line: npoints not 2..4 or activation not finite", i);
+            return fail(err, errn, "muscle line: npoints not 2..6 or activation not finite", i);
         float rgb[3];
         dl_activation_rgb(l->activation, rgb);
         struct dl_prim *p = push(out, DL_POLYLINE, DL_LAYER_LINE, rgb);
@@ -292,7 +380,7 @@ int drawlist_build(const struct snapshot *s, const struct render_opts *opts, str
     if (!s || !out)
         return fail(err, errn, "NULL snapshot or draw list", -1);
     out->nprims = 0;
-    if (dl_camera_for(opts, &out->camera, err, errn))
+    if (dl_camera_fit(opts, s, &out->camera, err, errn))
         return 1;
     if (opts && ((opts->arrow_m_per_N != 0 && !(opts->arrow_m_per_N > 0 && isfinite(opts->arrow_m_per_N))) ||
                  (opts->arrow_max_m != 0 && !(opts->arrow_max_m > 0 && isfinite(opts->arrow_max_m)))))

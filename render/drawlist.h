@@ -68,6 +68,11 @@ void dl_activation_rgb(double activation, float rgb[3]);
  * message for an unknown view or a bad view_height_m. */
 int dl_camera_for(const struct render_opts *opts, struct dl_camera *cam, char *err, size_t errn);
 
+/* The camera for a snapshot: fitted to its view box (drawlist.c, "Framing") when it has one and
+ * opts->view_height_m is 0, else dl_camera_for's fixed framing. 0, or non-zero and a message. */
+int dl_camera_fit(const struct render_opts *opts, const struct snapshot *s, struct dl_camera *cam,
+                  char *err, size_t errn);
+
 /* Build the draw list. Checks every number of the snapshot is finite and every count in range.
  * 0, or non-zero with a message. */
 int drawlist_build(const struct snapshot *s, const struct render_opts *opts, struct drawlist *out,

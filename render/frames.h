@@ -11,4 +11,20 @@ int frames_hook_create(struct frame_hook *h, struct out *o, int w, int hgt, cons
                        const struct scene *sc, char *err, size_t n);
 void frames_hook_destroy(struct frame_hook *h);   /* accepts a hook never created */
 
+/* handsim render: one picture of a scene at simulated time at_s (a static case: its final posture). */
+struct still_request {
+    const char *only_case;       /* --case, or NULL for a scene of one case (several: an input error) */
+    double at_s;                 /* s of simulated time, >= 0 */
+    int width, height;           /* px */
+    const char *view;            /* NULL: the scene's */
+    double dt_s;                 /* 0: the scene's step */
+    int quiet;
+};
+
+/* Runs the scene (its case) into a temporary folder beside png_path with the frame hook writing one
+ * frame at the first step with t >= at_s, moves that PNG (or a static case's still) to png_path
+ * (folders created) and removes the temporary folder. HS_OK, or a status with err filled. */
+int frames_still(const struct scene *sc, const struct still_request *rq, const char *png_path,
+                 struct hs_error *err);
+
 #endif

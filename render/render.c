@@ -117,9 +117,8 @@ int render_project(const struct render_opts *opts, const struct snapshot *s, con
                    double *px, double *py)
 {
     struct dl_camera cam;
-    (void)s;   /* the presets do not depend on the scene (drawlist.c, "Framing"); kept for the API */
     if (!opts || !world || !px || !py || check_size(opts->width, opts->height, NULL, 0) ||
-        dl_camera_for(opts, &cam, NULL, 0))
+        dl_camera_fit(opts, s, &cam, NULL, 0))
         return 1;
     return dl_project(&cam, opts->width, opts->height, world, px, py);
 }

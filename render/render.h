@@ -4,7 +4,8 @@
  * One renderer object owns one OSMesa context, created once and reused for every frame (creating a
  * context costs far more than drawing a frame). A renderer is not thread-safe: one per thread.
  *
- * Views (camera presets, all looking at a fixed point of the palm frame so that a video never jumps):
+ * Views (camera presets; each fits the snapshot's view box, which depends on the model and the object
+ * but not on the posture, so that a video never jumps; without a box, a fixed point of the palm frame):
  *   "side"   from +Z (the radial side), the index flexion plane X-Y: palm down (dorsum up on screen),
  *            fingertips to the LEFT of the image, the wrist to the right. The most useful view for posture.
  *   "palmar" from +Y, looking at the palm: +Z (up, against gravity) up, fingertips to the LEFT.

@@ -8,7 +8,7 @@
 #define SNAP_MAX_SPHERES 16
 #define SNAP_MAX_ARROWS 32
 #define SNAP_MAX_LINES 32
-#define SNAP_MAX_LINE_POINTS 4
+#define SNAP_MAX_LINE_POINTS 6
 
 enum snap_object_kind { SNAP_OBJECT_NONE, SNAP_OBJECT_CYLINDER, SNAP_OBJECT_PLANE };
 
@@ -55,6 +55,11 @@ struct snapshot {
     struct snap_arrow arrows[SNAP_MAX_ARROWS];
     int nlines;
     struct snap_line lines[SNAP_MAX_LINES];
+    /* framing (optional): the box the camera presets fit into the image, m. Left at zero (max <= min
+     * on every axis) the presets use their fixed default framing (drawlist.c). snapfill.c fills it
+     * from the hand's reach and the object's initial place, not from the posture, so the camera of a
+     * video stays put while the finger moves. */
+    double view_min_m[3], view_max_m[3];
     char caption[256];           /* e.g. "palmar_dynamic case 5  t = 0.350 s  grip 4.56 N" */
 };
 

@@ -213,12 +213,13 @@ int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err)
         }
         if (rc->opt->check_only) continue;
         struct recruit rec;
-        if ((r = fixed_case(&m, &ps, 2 * env.radius_m, env.mass_kg, bound, &rec, NULL, err))) break;
+        if ((r = fixed_case(&m, &ps, 2 * env.radius_m, env.mass_kg, bound, &rec, &env, err))) break;
         const char *cn = sc->case_name[c];
         if (!r) r = report(rc, cn, "FDS", 100 * rec.fds, "pct", err);
         if (!r) r = report(rc, cn, "FDP", 100 * rec.fdp, "pct", err);
         if (!r) r = report(rc, cn, "feasible", rec.feasible, "bool", err);
         if (!r) r = report(rc, cn, "force", rec.force_N, "N", err);
+        if (!r) r = run_still(rc, &m, &env, rec.q_rad, (const double[MUS_COUNT]){[MUS_FDS] = rec.fds, [MUS_FDP] = rec.fdp, [MUS_EPB] = ps.tp.epb, [MUS_APB] = ps.tp.apb}, cn, err);
     }
     return r;
 }

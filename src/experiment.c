@@ -145,9 +145,10 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
     /* trajectory rows at 1 ms or every step when the step is larger */
     const long every = dt >= 1e-3 ? 1 : lround(1e-3 / dt);
     const struct frame_hook *fh = &rc->opt->frames;
-    const double frame_dt = fh->frame && fh->fps > 0 ? 1.0 / fh->fps : 0;
+    const int frame_once = fh->frame && fh->at_s >= 0;
+    const double frame_dt = frame_once ? 0 : fh->frame && fh->fps > 0 ? 1.0 / fh->fps : 0;
     int frame_index = 0;
-    double next_frame = 0;
+    double next_frame = frame_once ? fh->at_s : 0;
     char label[96];
     snprintf(label, sizeof label, "%s %s", rc->sc->name, case_name ? case_name : "");
     struct progress *pg = progress_begin(label, duration_s, rc->opt->quiet);
@@ -158,7 +159,7 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
             r = traj_row(tr, sim->s.t_s, v, err);
             if (r) break;
         }
-        if (frame_dt > 0 && sim->s.t_s >= next_frame - 1e-12) {
+        if ((frame_dt > 0 || (frame_once && frame_index == 0)) && sim->s.t_s >= next_frame - 1e-12) {
             char msg[256] = "";
             if (fh->frame(fh->ctx, sim, case_name, ++frame_index, msg, sizeof msg) != 0) {
                 r = hs_fail(err, HS_EINTERNAL, "", 0, "frames", "%s", msg);
@@ -182,6 +183,40 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
         int r2 = traj_end(tr, r == HS_OK ? err : NULL);
         if (r == HS_OK) r = r2;
     }
+    return r;
+}
+
+int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct environment *env,
+              const double q_rad[DOF_COUNT], const double act[MUS_COUNT], const char *case_name,
+              struct hs_error *err)
+{
+    const struct frame_hook *fh = &rc->opt->frames;
+    if (!fh->frame) return HS_OK;
+    struct environment none;
+    memset(&none, 0, sizeof none);
+    if (!env) env = &none;
+    struct sim sim;
+    int r = sim_init(&sim, m, env, q_rad, act, err);
+    if (r) return r;
+    /* a static posture has not stepped, so the pads' normal forces are computed here (at rest) */
+    struct hand_pose p;
+    kin_forward(m, sim.s.q_rad, &p);
+    struct pad_contact pc[PAD_COUNT];
+    int n = env_contacts(m, &sim.env, &p, NULL, &sim.s.obj, pc);
+    for (int i = 0; i < n; i++) {
+        int pad = pc[i].pad;
+        double f = pc[i].force.force_N;
+        sim.s.pad_normal_N[pad] = f;
+        sim.s.pad_depth_m[pad] = pc[i].geom.depth_m;
+        for (int k = 0; k < 3; k++) {
+            sim.s.pad_force_N[pad][k] = f * pc[i].geom.normal[k];
+            sim.s.pad_point_m[pad][k] = pc[i].geom.point[k];
+        }
+    }
+    char msg[256] = "";
+    if (fh->frame(fh->ctx, &sim, case_name, 0, msg, sizeof msg) != 0)
+        r = hs_fail(err, HS_EINTERNAL, "", 0, "frames", "%s", msg);
+    sim_free(&sim);
     return r;
 }
 

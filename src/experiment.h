@@ -11,13 +11,15 @@
 
 struct sim;
 
-/* A frame hook: called at the frame rate of simulated time during dynamic runs (and once for
- * the final posture of static cases). main() supplies it when --frames is given; the core never
- * includes the renderer. */
+/* A frame hook: called at the frame rate of simulated time during dynamic runs (index 1, 2, ...),
+ * and once with index 0 for the final posture of static cases (run_still). main() supplies it when
+ * --frames is given; the core never includes the renderer. */
 struct frame_hook {
     int (*frame)(void *ctx, const struct sim *sim, const char *case_name, int index, char *err, size_t n);
     void *ctx;
     double fps;
+    double at_s;                 /* s; >= 0: one frame only, at the first step with t >= at_s (fps unused);
+                                    < 0: frames at fps */
 };
 
 struct run_opts {
@@ -65,6 +67,13 @@ typedef void (*alpha_fn)(void *ctx, double t_s, double alpha[MUS_COUNT]);
 int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s,
                 alpha_fn schedule, void *sched_ctx, int (*stop)(void *ctx, const struct sim *sim),
                 int record, struct hs_error *err);
+
+/* A still of a static case's final posture: a struct sim at q_rad with activations act (steady),
+ * the pad forces of that posture against env, handed to the frame hook once with index 0. Does
+ * nothing (HS_OK) when there is no frame hook. */
+int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct environment *env,
+              const double q_rad[DOF_COUNT], const double act[MUS_COUNT], const char *case_name,
+              struct hs_error *err);
 
 /* Load a case's model (the scene's hand with the case's overrides). */
 int load_case_model(const struct run_ctx *rc, int c, struct hand_model *m, struct hs_error *err);
