@@ -123,7 +123,7 @@ struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *obje
         const double *c = p.seg[s].origin_m;
         dBodyID parent = parent_body(d, (enum hs_joint)j);
         if (j == JOINT_CMC || j == JOINT_MCP) {
-            int qf = j == JOINT_CMC ? DOF_CMC_FLEX : DOF_MCP_FLEX;
+            int qf = (int)hs_joint_first_dof((enum hs_joint)j);
             d->joint[j] = dJointCreateUniversal(d->world, 0);
             dJointAttach(d->joint[j], d->body[s], parent);
             dJointSetUniversalAnchor(d->joint[j], c[0], c[1], c[2]);
@@ -138,7 +138,7 @@ struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *obje
             dJointSetAMotorAxis(d->amotor[j], 0, 0, p.axis[qf][0], p.axis[qf][1], p.axis[qf][2]);
             dJointSetAMotorAxis(d->amotor[j], 1, 1, p.axis[qf + 1][0], p.axis[qf + 1][1], p.axis[qf + 1][2]);
         } else {
-            int q = j == JOINT_MP ? DOF_MP_FLEX : j == JOINT_IP ? DOF_IP_FLEX : j == JOINT_PIP ? DOF_PIP_FLEX : DOF_DIP_FLEX;
+            int q = (int)hs_joint_first_dof((enum hs_joint)j);
             d->joint[j] = dJointCreateHinge(d->world, 0);
             dJointAttach(d->joint[j], d->body[s], parent);
             dJointSetHingeAnchor(d->joint[j], c[0], c[1], c[2]);
@@ -218,7 +218,7 @@ void dyn_get_coords(const struct dyn *d, double q[DOF_COUNT], double qd[DOF_COUN
     for (int j = 0; j < JOINT_COUNT; j++) {
         dJointID jt = d->joint[j];
         if (j == JOINT_CMC || j == JOINT_MCP) {
-            int qf = j == JOINT_CMC ? DOF_CMC_FLEX : DOF_MCP_FLEX;
+            int qf = (int)hs_joint_first_dof((enum hs_joint)j);
             q[qf] = dJointGetUniversalAngle2(jt);
             q[qf + 1] = dJointGetUniversalAngle1(jt);
             if (qd) {
@@ -226,7 +226,7 @@ void dyn_get_coords(const struct dyn *d, double q[DOF_COUNT], double qd[DOF_COUN
                 qd[qf + 1] = dJointGetUniversalAngle1Rate(jt);
             }
         } else {
-            int k = j == JOINT_MP ? DOF_MP_FLEX : j == JOINT_IP ? DOF_IP_FLEX : j == JOINT_PIP ? DOF_PIP_FLEX : DOF_DIP_FLEX;
+            int k = (int)hs_joint_first_dof((enum hs_joint)j);
             q[k] = dJointGetHingeAngle(jt);
             if (qd) qd[k] = dJointGetHingeAngleRate(jt);
         }
@@ -279,7 +279,7 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
     double explicit_Q[DOF_COUNT] = {0};
     for (int j = 0; j < JOINT_COUNT; j++) {
         if (j == JOINT_CMC || j == JOINT_MCP) {
-            int qf = j == JOINT_CMC ? DOF_CMC_FLEX : DOF_MCP_FLEX;
+            int qf = (int)hs_joint_first_dof((enum hs_joint)j);
             for (int a = 0; a < 2; a++) {
                 int k = qf + a;
                 double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
@@ -288,7 +288,7 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
             }
             dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
         } else {
-            int k = j == JOINT_MP ? DOF_MP_FLEX : j == JOINT_IP ? DOF_IP_FLEX : j == JOINT_PIP ? DOF_PIP_FLEX : DOF_DIP_FLEX;
+            int k = (int)hs_joint_first_dof((enum hs_joint)j);
             double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
             set_row(d->amotor[j], 0, in->Q0_Nm[k], K);
             if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];

@@ -46,6 +46,13 @@ enum hs_joint hs_dof_joint(enum hs_dof d)
     return map[d];
 }
 
+enum hs_dof hs_joint_first_dof(enum hs_joint j)
+{
+    static const enum hs_dof map[JOINT_COUNT] = {DOF_CMC_FLEX, DOF_MP_FLEX, DOF_IP_FLEX,
+                                                 DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX};
+    return map[j];
+}
+
 enum hs_segment hs_joint_segment(enum hs_joint j)
 {
     static const enum hs_segment map[JOINT_COUNT] = {

@@ -62,6 +62,7 @@ int hs_passive_level_from_name(const char *name);
  * that carries a DoF; the segment distal to a joint. */
 enum hs_digit hs_dof_digit(enum hs_dof d);
 enum hs_joint hs_dof_joint(enum hs_dof d);
+enum hs_dof hs_joint_first_dof(enum hs_joint j);     /* flexion DoF of a joint (universal: then adduction) */
 enum hs_segment hs_joint_segment(enum hs_joint j);   /* the segment the joint moves */
 enum hs_digit hs_segment_digit(enum hs_segment s);
 
