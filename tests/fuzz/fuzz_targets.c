@@ -1,0 +1,165 @@
+/* fuzz_targets.c: see fuzz_targets.h. */
+#include "fuzz_targets.h"
+#include "model.h"
+#include "scene.h"
+#include "table.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+const char *const fuzz_table_path[FUZZ_NTABLES] = {
+    "scenes/hand/segments.tsv", "scenes/hand/bases.tsv",    "scenes/hand/joints.tsv",
+    "muscles/muscles.tsv",      "muscles/moment_arms.tsv",  "muscles/tendons.tsv",
+    "muscles/geometric.tsv",    "scenes/hand/passive.tsv",  "scenes/hand/pads.tsv",
+    "scenes/hand/friction.tsv", "scenes/hand/contact.tsv"};
+
+static char tmp_dir[256];                 /* "" until fuzz_init */
+static char data_root[512];
+static char *orig[FUZZ_NTABLES];          /* the original text of each table */
+static size_t orig_len[FUZZ_NTABLES];
+
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    char *buf = NULL;
+    size_t n = 0, cap = 0;
+    for (;;) {
+        if (n == cap) {
+            cap = cap ? 2 * cap : 4096;
+            char *b = realloc(buf, cap);
+            if (!b) { free(buf); fclose(f); return NULL; }
+            buf = b;
+        }
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (got == 0) break;
+    }
+    fclose(f);
+    *len = n;
+    return buf;
+}
+
+static int spit(const char *path, const void *data, size_t len)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f) return -1;
+    int ok = fwrite(data, 1, len, f) == len;
+    return fclose(f) == 0 && ok ? 0 : -1;
+}
+
+static void path_in(char *out, size_t n, const char *dir, const char *rel)
+{
+    snprintf(out, n, "%s/%s", dir, rel);
+}
+
+int fuzz_init(const char *data_dir)
+{
+    if (tmp_dir[0]) return 0;
+    snprintf(data_root, sizeof data_root, "%s", data_dir);
+    const char *t = getenv("TMPDIR");
+    snprintf(tmp_dir, sizeof tmp_dir, "%s/handsim-fuzz-XXXXXX", t && t[0] ? t : "/tmp");
+    if (!mkdtemp(tmp_dir)) { perror("fuzz_init: mkdtemp"); tmp_dir[0] = '\0'; return -1; }
+    char p[1024];
+    static const char *const sub[] = {"hand", "scenes", "scenes/hand", "muscles"};
+    for (int i = 0; i < 4; i++) {
+        path_in(p, sizeof p, tmp_dir, sub[i]);
+        if (mkdir(p, 0700)) { perror(p); return -1; }
+    }
+    char src[1024];
+    size_t len;
+    path_in(src, sizeof src, data_dir, "scenes/hand/default.cfg");
+    char *d = slurp(src, &len);
+    if (!d) { fprintf(stderr, "fuzz_init: cannot read %s\n", src); return -1; }
+    path_in(p, sizeof p, tmp_dir, "hand/default.cfg");
+    int rc = spit(p, d, len);
+    free(d);
+    if (rc) return -1;
+    for (int k = 0; k < FUZZ_NTABLES; k++) {
+        path_in(src, sizeof src, data_dir, fuzz_table_path[k]);
+        orig[k] = slurp(src, &orig_len[k]);
+        if (!orig[k]) { fprintf(stderr, "fuzz_init: cannot read %s\n", src); return -1; }
+        path_in(p, sizeof p, tmp_dir, fuzz_table_path[k]);
+        if (spit(p, orig[k], orig_len[k])) return -1;
+    }
+    return 0;
+}
+
+void fuzz_fini(void)
+{
+    if (!tmp_dir[0]) return;
+    char p[1024];
+    for (int k = 0; k < FUZZ_NTABLES; k++) {
+        path_in(p, sizeof p, tmp_dir, fuzz_table_path[k]);
+        unlink(p);
+        free(orig[k]);
+        orig[k] = NULL;
+    }
+    static const char *const files[] = {"hand/default.cfg", "scene.cfg", "table.tsv"};
+    for (int i = 0; i < 3; i++) { path_in(p, sizeof p, tmp_dir, files[i]); unlink(p); }
+    static const char *const sub[] = {"scenes/hand", "scenes", "muscles", "hand"};
+    for (int i = 0; i < 4; i++) { path_in(p, sizeof p, tmp_dir, sub[i]); rmdir(p); }
+    rmdir(tmp_dir);
+    tmp_dir[0] = '\0';
+}
+
+int fuzz_scene_one(const uint8_t *data, size_t size)
+{
+    char path[1024];
+    path_in(path, sizeof path, tmp_dir, "scene.cfg");
+    if (spit(path, data, size)) return -1;
+    static struct scene sc;
+    static struct hand_model m;
+    struct hs_error err = {0};
+    int rc = scene_load(path, data_root, &sc, &err);
+    if (rc == HS_OK) {
+        char *text = scene_resolved_text(&sc);
+        free(text);
+        int first = 1;
+        for (int c = 0; c < sc.ncases; c++) {
+            struct model_spec spec;
+            struct environment env;
+            int r = scene_case_hand(&sc, c, &spec, &err);
+            if (!r) r = scene_case_object(&sc, c, &env, &err);
+            if (!r && first) { r = model_load(&m, &spec, &err); first = 0; }
+            if (r && !rc) rc = r;
+        }
+        int r = model_load(&m, &sc.hand, &err);
+        if (r && !rc) rc = r;
+    }
+    scene_free(&sc);
+    return rc;
+}
+
+int fuzz_tables_one(const uint8_t *data, size_t size)
+{
+    if (size < 1) return -1;
+    int k = data[0] % FUZZ_NTABLES;
+    char path[1024];
+    path_in(path, sizeof path, tmp_dir, "table.tsv");
+    if (spit(path, data + 1, size - 1)) return -1;
+    struct hs_error err = {0};
+    struct table *t = NULL;
+    int rc = table_load(path, &t, &err);
+    if (rc == HS_OK) {
+        for (int r = 0; r < t->nrows; r++)
+            for (int c = 0; c < t->ncols; c++) {
+                double v;
+                table_double_or(t, r, c, 0.0, &v, &err);
+                (void)table_find(t, c, table_cell(t, r, c));
+            }
+        (void)table_col(t, "abbr", &err);
+    }
+    table_free(t);
+    path_in(path, sizeof path, tmp_dir, fuzz_table_path[k]);
+    if (spit(path, data + 1, size - 1)) return -1;
+    static struct hand_model m;
+    struct model_spec spec;
+    model_spec_default(&spec);
+    snprintf(spec.data_dir, sizeof spec.data_dir, "%s", tmp_dir);
+    int r2 = model_load(&m, &spec, &err);
+    spit(path, orig[k], orig_len[k]);
+    return rc ? rc : r2;
+}

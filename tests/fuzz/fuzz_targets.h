@@ -1,0 +1,32 @@
+/* fuzz_targets.h: the bodies of the fuzz harnesses, shared by the libFuzzer entry points
+ * (fuzz_scene.c, fuzz_tables.c) and by the regression test (tests/test_fuzz_regress.c), which
+ * runs them over tests/fuzz/regress/ in the normal suite.
+ *
+ * Each takes one input, writes it to a temporary file and hands that file to the loader; each
+ * returns the loader's status (HS_OK or an error status), never crashes, and frees everything. */
+#ifndef HANDSIM_FUZZ_TARGETS_H
+#define HANDSIM_FUZZ_TARGETS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Once per process: data_dir is the repository root (scenes/hand, muscles). A private temporary
+ * folder is made, holding hand/default.cfg (so a scene's @include "hand/default.cfg" resolves) and
+ * a copy of every data table. Returns 0, or -1 with a message on stderr. */
+int fuzz_init(const char *data_dir);
+/* Remove the temporary folder (the regression test calls it; libFuzzer never returns). */
+void fuzz_fini(void);
+
+/* The input as a scene file: scene_load, then every case's hand and object, the resolved text,
+ * and model_load of the scene's hand and the first case's. */
+int fuzz_scene_one(const uint8_t *data, size_t size);
+
+/* The input's first byte picks one of the FUZZ_NTABLES data tables (modulo), the rest is that
+ * table's text: table_load on it (reading every cell as a number), then model_load over a data
+ * folder where that table is replaced by it. The original table is put back afterwards. */
+#define FUZZ_NTABLES 11
+int fuzz_tables_one(const uint8_t *data, size_t size);
+/* The tables in selector order (paths relative to the data folder). */
+extern const char *const fuzz_table_path[FUZZ_NTABLES];
+
+#endif

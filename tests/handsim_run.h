@@ -1,0 +1,98 @@
+/* handsim_run.h: run the handsim binary ($HANDSIM, default ./build/handsim) as a child process with
+ * a watchdog, for the tests that check the whole program (test_faults.c, test_determinism.c).
+ * Header-only: every function is used by both of them. */
+#ifndef HANDSIM_TEST_RUN_H
+#define HANDSIM_TEST_RUN_H
+
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char *handsim_bin(void)
+{
+    const char *h = getenv("HANDSIM");
+    return h && h[0] ? h : "./build/handsim";
+}
+
+/* Run handsim with argv (NULL-terminated, without the program), stderr into err_path (stdout to
+ * /dev/null). Returns the exit status, 128 + signal when killed, or -1 when it outlived
+ * watchdog_s (it is killed then: a hang). */
+static int handsim_run(const char *const *args, const char *err_path, double watchdog_s)
+{
+    char *argv[32];   /* execv's type; the strings are not written (memcpy: no const cast) */
+    int n = 0;
+    const char *bin = handsim_bin();
+    memcpy(&argv[n++], &bin, sizeof bin);
+    for (int i = 0; args[i] && n < 31; i++) memcpy(&argv[n++], &args[i], sizeof args[i]);
+    argv[n] = NULL;
+    pid_t pid = fork();
+    if (pid < 0) return -2;
+    if (pid == 0) {
+        int out = open("/dev/null", O_WRONLY);
+        int err = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+        if (out >= 0) dup2(out, 1);
+        if (err >= 0) dup2(err, 2);
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    struct timespec t0, t, nap = {0, 5000000};
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (;;) {
+        int st;
+        pid_t w = waitpid(pid, &st, WNOHANG);
+        if (w == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        clock_gettime(CLOCK_MONOTONIC, &t);
+        if ((double)(t.tv_sec - t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - t0.tv_nsec) > watchdog_s) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &st, 0);
+            return -1;
+        }
+        nanosleep(&nap, NULL);
+    }
+}
+
+/* Whole file into a malloc'd NUL-terminated buffer (NULL when unreadable); *len its size. */
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 4096, n = 0;
+    char *b = malloc(cap);
+    while (b) {
+        size_t got = fread(b + n, 1, cap - n - 1, f);
+        n += got;
+        if (got == 0) break;
+        if (n + 1 == cap) {
+            char *nb = realloc(b, cap *= 2);
+            if (!nb) { free(b); b = NULL; }
+            else b = nb;
+        }
+    }
+    fclose(f);
+    if (b) b[n] = '\0';
+    if (len) *len = n;
+    return b;
+}
+
+/* A fresh private folder under $TMPDIR (or /tmp), into buf. */
+static const char *make_tmp(char *buf, size_t n, const char *tag)
+{
+    const char *t = getenv("TMPDIR");
+    snprintf(buf, n, "%s/handsim-%s-XXXXXX", t && t[0] ? t : "/tmp", tag);
+    return mkdtemp(buf);
+}
+
+/* rm -rf of a folder the test made (paths we built ourselves; no shell quoting issues). */
+static void remove_tree(const char *dir)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+}
+
+#endif
