@@ -65,6 +65,8 @@ static void usage(FILE *f)
             "        (default out/<scene name>/): results.tsv, table.md, trajectories, run.cfg\n"
             "  check SCENE      validate a scene without running it\n"
             "  list             the experiments, and the scenes in scenes/\n"
+            "  render SCENE [--case NAME] --at T [--view V] [--size WxH] [-o FILE.png]  one still at simulated time T s\n"
+            "        (static experiments: the final posture; default FILE out/<scene>_<case>_<T>.png)\n"
             "  pose [DOF=ANGLE_DEG ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
             "        segment endpoints and fingertips (cm, palm frame) at the given joint angles\n"
             "        (DOFs: CMC_flex CMC_add MP_flex IP_flex MCP_flex MCP_add PIP_flex DIP_flex; all 0 by default)\n"
@@ -239,6 +241,45 @@ static int cmd_check(int argc, char **argv)
     return 0;
 }
 
+static int cmd_render(int argc, char **argv)
+{
+    struct hs_error err = {0};
+    struct still_request rq = {.at_s = -1, .width = 0, .height = 0};
+    const char *scene = NULL, *png = NULL, *size = NULL;
+    for (int i = 0; i < argc; i++) {
+        const char *s = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int r = HS_OK;
+        if (strcmp(s, "--help") == 0) { usage(stdout); return 0; }
+        if (strcmp(s, "-o") == 0) { png = v; i++; if (!v) r = hs_fail(&err, HS_EINPUT, "", 0, s, "needs a FILE.png"); }
+        else if (strcmp(s, "--case") == 0) { rq.only_case = v; i++; if (!v) r = hs_fail(&err, HS_EINPUT, "", 0, s, "needs a case name"); }
+        else if (strcmp(s, "--at") == 0) { r = parse_double_arg(s, v, 0, 1e6, &rq.at_s, &err); i++; }
+        else if (strcmp(s, "--dt") == 0) { r = parse_double_arg(s, v, 1e-6, 0.1, &rq.dt_s, &err); i++; }
+        else if (strcmp(s, "--size") == 0) { size = v; i++; if (!v || sscanf(v, "%dx%d", &rq.width, &rq.height) != 2 || rq.width < 16 || rq.height < 16 || rq.width > 4096 || rq.height > 4096) r = hs_fail(&err, HS_EINPUT, "", 0, s, "'%s' is not WIDTHxHEIGHT (16..4096)", v ? v : ""); }
+        else if (strcmp(s, "--view") == 0) { rq.view = v; i++; if (!v || (strcmp(v, "side") && strcmp(v, "palmar") && strcmp(v, "front"))) r = hs_fail(&err, HS_EINPUT, "", 0, s, "expected side, palmar or front"); }
+        else if (strcmp(s, "--quiet") == 0 || strcmp(s, "-q") == 0) rq.quiet = 1;
+        else if (s[0] == '-') r = hs_fail(&err, HS_EINPUT, "", 0, s, "unknown option (handsim render --help)");
+        else if (!scene) scene = s;
+        else r = hs_fail(&err, HS_EINPUT, "", 0, s, "only one scene per render");
+        if (r) return fail(&err);
+    }
+    if (!scene) { hs_fail(&err, HS_EINPUT, "", 0, "render", "needs a SCENE (handsim render --help)"); return fail(&err); }
+    if (rq.at_s < 0) { hs_fail(&err, HS_EINPUT, "", 0, "--at", "needs the simulated time T in s (static experiments ignore it)"); return fail(&err); }
+    char dir[PATH_MAX];
+    data_dir(dir, sizeof dir);
+    static struct scene sc;
+    if (scene_load(scene, dir, &sc, &err)) { scene_free(&sc); return fail(&err); }
+    if (!size) rq.width = sc.frame_w, rq.height = sc.frame_h;
+    const char *cn = rq.only_case ? rq.only_case : sc.ncases == 1 ? sc.case_name[0] : NULL;
+    char path[PATH_MAX + 200];
+    if (png) snprintf(path, sizeof path, "%s", png);
+    else snprintf(path, sizeof path, "out/%s%s%s_%g.png", sc.name, cn ? "_" : "", cn ? cn : "", rq.at_s);
+    int r = frames_still(&sc, &rq, path, &err);
+    scene_free(&sc);
+    if (r) return fail(&err);
+    if (!rq.quiet) fprintf(stderr, "handsim: wrote %s\n", path);
+    return 0;
+}
+
 static int cmd_list(void)
 {
     printf("experiments:\n");
@@ -276,6 +317,7 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc - 2, argv + 2);
     if (strcmp(argv[1], "check") == 0) return cmd_check(argc - 2, argv + 2);
     if (strcmp(argv[1], "list") == 0) return cmd_list();
+    if (strcmp(argv[1], "render") == 0) return cmd_render(argc - 2, argv + 2);
     fprintf(stderr, "handsim: unknown command '%s' (handsim --help lists them)\n", argv[1]);
     return 2;
 }

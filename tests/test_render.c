@@ -16,8 +16,15 @@
 #include <unistd.h>
 
 #include "drawlist.h"
+#include "experiment.h"
 #include "font.h"
+#include "frames.h"
+#include "kin.h"
+#include "model.h"
 #include "render.h"
+#include "scene.h"
+#include "sim.h"
+#include "snapfill.h"
 
 #define W 320
 #define H 240
@@ -575,6 +582,244 @@ static void test_size_change(void **state)
     free(s);
 }
 
+
+/* ---- the renderer on the simulator's own structures (snapfill, frames) ---------------------------- */
+
+static struct hand_model *load_model(void)
+{
+    static struct hand_model m;
+    static int loaded;
+    if (!loaded) {
+        struct model_spec spec;
+        struct hs_error err = {0};
+        model_spec_default(&spec);   /* data from the repository root, where the tests run */
+        int rc = model_load(&m, &spec, &err);
+        if (rc)
+            print_error("model_load: %s\n", err.msg);
+        assert_int_equal(rc, 0);
+        loaded = 1;
+    }
+    return &m;
+}
+
+static struct hand_state *state_at(double mcp_deg, double pip_deg, double dip_deg)
+{
+    struct hand_state *st = calloc(1, sizeof *st);
+    st->q_rad[DOF_MCP_FLEX] = mcp_deg * HS_DEG;
+    st->q_rad[DOF_PIP_FLEX] = pip_deg * HS_DEG;
+    st->q_rad[DOF_DIP_FLEX] = dip_deg * HS_DEG;
+    return st;
+}
+
+static void read_png(const char *path, int *w, int *h, uint8_t **rgba)
+{
+    png_image img;
+    memset(&img, 0, sizeof img);
+    img.version = PNG_IMAGE_VERSION;
+    assert_true(png_image_begin_read_from_file(&img, path));
+    img.format = PNG_FORMAT_RGBA;
+    *w = (int)img.width;
+    *h = (int)img.height;
+    *rgba = malloc(PNG_IMAGE_SIZE(img));
+    assert_true(png_image_finish_read(&img, NULL, *rgba, 0, NULL));
+}
+
+/* The draw list of the loaded model at MCP 90, PIP 90, DIP 0 deg, against a hand calculation:
+ * the index MCP at (9.1, 0, 2.0) cm; flexion rotates the long axis x toward the pad y (kin.h), so the
+ * proximal phalanx (5.035 cm, scenes/hand) points along +Y and the middle one (2.717 cm) along -X.
+ * The palm box spans X 0 .. 9.1, Y -1.5 .. 1.5, Z -3 .. 3 cm (snapfill.c). */
+static void test_drawlist_model_posture(void **state)
+{
+    (void)state;
+    char err[256] = "";
+    const struct hand_model *m = load_model();
+    struct hand_state *st = state_at(90, 90, 0);
+    static struct snapshot snap;
+    static struct drawlist dl;
+    snapshot_fill(&snap, m, NULL, st, "known posture");
+    struct render_opts o = opts_for("side", W, H);
+    assert_int_equal(drawlist_build(&snap, &o, &dl, err, sizeof err), 0);
+    const double pp_cm = 100 * m->seg[SEG_INDEX_PP].length_m, mp_cm = 100 * m->seg[SEG_INDEX_MP].length_m;
+    assert_float_equal(pp_cm, 5.035, 0.002);
+    assert_float_equal(mp_cm, 2.717, 0.002);
+    const double want[2][2][3] = {{{0.091, 0.0, 0.02}, {0.091, 0.05035, 0.02}},
+                                  {{0.091, 0.05035, 0.02}, {0.091 - 0.02717, 0.05035, 0.02}}};
+    struct hand_pose p;
+    kin_forward(m, st->q_rad, &p);
+    int ncap = 0, found = 0;
+    for (int i = 0; i < dl.nprims; i++) {
+        const struct dl_prim *q = &dl.prims[i];
+        if (q->kind == DL_BOX) {
+            assert_float_equal(q->p0[0], 0.0455, 2e-4);
+            assert_float_equal(q->p0[1], 0.0, 1e-12);
+            assert_float_equal(q->p0[2], 0.0, 1e-12);
+            assert_float_equal(q->half_extent_m[0], 0.0455, 2e-4);
+            assert_float_equal(q->half_extent_m[1], 0.015, 2e-4);
+            assert_float_equal(q->half_extent_m[2], 0.030, 2e-4);
+        }
+        if (q->kind != DL_CAPSULE)
+            continue;
+        int seg = ncap++;   /* capsules in segment order (snapfill.c) */
+        assert_float_equal(q->radius_m, m->seg[seg].radius_m, 0);
+        for (int k = 0; k < 3; k++)
+            assert_float_equal(q->p0[k], p.seg[seg].origin_m[k], 1e-12);
+        if (seg == SEG_INDEX_PP || seg == SEG_INDEX_MP) {
+            const double (*w)[3] = want[seg - SEG_INDEX_PP];
+            for (int k = 0; k < 3; k++) {
+                assert_float_equal(q->p0[k], w[0][k], 3e-5);
+                assert_float_equal(q->p1[k], w[1][k], 3e-5);
+            }
+            found++;
+        }
+        if (seg == SEG_INDEX_DP)
+            for (int k = 0; k < 3; k++)
+                assert_float_equal(q->p1[k], p.tip_m[DIGIT_INDEX][k], 1e-12);
+    }
+    assert_int_equal(ncap, SEG_COUNT);
+    assert_int_equal(found, 2);
+    /* the fitted camera keeps every corner of the view box inside the image */
+    for (int c = 0; c < 8; c++) {
+        double x[3], px, py;
+        for (int k = 0; k < 3; k++)
+            x[k] = (c >> k) & 1 ? snap.view_max_m[k] : snap.view_min_m[k];
+        assert_int_equal(render_project(&o, &snap, x, &px, &py), 0);
+        assert_true(px >= 0 && px <= W && py >= 0 && py <= H);
+    }
+    /* a muscle line only above 1 % activation, with the joints' points (FDP: origin, MCP, PIP, DIP, insertion) */
+    st->act[MUS_FDP] = 0.009;
+    snapshot_fill(&snap, m, NULL, st, NULL);
+    assert_int_equal(snap.nlines, 0);
+    st->act[MUS_FDP] = 0.5;
+    snapshot_fill(&snap, m, NULL, st, NULL);
+    assert_int_equal(snap.nlines, 1);
+    assert_int_equal(snap.lines[0].npoints, 5);
+    assert_float_equal(snap.lines[0].points[0][0], 0.0, 1e-9);   /* an extrinsic flexor: from the wrist */
+    free(st);
+}
+
+/* With the model and a fixed cylinder: the object's pixels are where its projection says, in the fitted
+ * camera of every preset. */
+static void test_model_object_projected(void **state)
+{
+    (void)state;
+    char err[256] = "";
+    const struct hand_model *m = load_model();
+    struct hand_state *st = state_at(10, 10, 10);
+    struct environment env;
+    memset(&env, 0, sizeof env);
+    env.kind = ENV_FIXED_CYLINDER;
+    env.radius_m = 0.02;
+    env.length_m = 0.10;
+    set3(env.centre_m, 0.13, 0.06, -0.06);   /* palmar of the finger, below it (-Z): not hidden */
+    memcpy(st->obj.centre_m, env.centre_m, sizeof env.centre_m);
+    static struct snapshot snap;
+    snapshot_fill(&snap, m, &env, st, NULL);
+    struct renderer *r = renderer_create(W, H, err, sizeof err);
+    assert_non_null(r);
+    static const char *const views[] = {"side", "palmar", "front"};
+    for (int v = 0; v < 3; v++) {
+        struct render_opts o = opts_for(views[v], W, H);
+        uint8_t *img = draw(r, &snap, &o);
+        /* the point of the cylinder nearest the eye on its axis' middle, and points well outside it */
+        double near_pt[3] = {0.13, 0.06, -0.06}, px, py;
+        if (v == 0) near_pt[2] = -0.06 + 0.049;          /* side: the top cap, seen from +Z */
+        if (v == 1) near_pt[1] = 0.06 + 0.019;           /* palmar: from +Y */
+        if (v == 2) near_pt[0] = 0.13 + 0.019;           /* front: from +X */
+        assert_int_equal(render_project(&o, &snap, near_pt, &px, &py), 0);
+        assert_true(px >= 0 && px < W && py >= 0 && py < H);
+        const uint8_t *p = px_at(img, W, px, py);
+        assert_true(p[2] > p[0]);   /* bluish-grey object, not skin (red highest) or background */
+        assert_false(is_background(p));
+        free(img);
+    }
+    renderer_destroy(r);
+    free(st);
+}
+
+/* Two postures of the loaded model: the images differ where the finger moved and not at the palm's
+ * far (wrist) end. */
+static void test_model_postures_differ(void **state)
+{
+    (void)state;
+    char err[256] = "";
+    const struct hand_model *m = load_model();
+    struct hand_state *a = state_at(0, 0, 0), *b = state_at(60, 80, 40);
+    static struct snapshot sa, sb;
+    snapshot_fill(&sa, m, NULL, a, NULL);
+    snapshot_fill(&sb, m, NULL, b, NULL);
+    assert_memory_equal(sa.view_min_m, sb.view_min_m, sizeof sa.view_min_m);   /* the camera stays put */
+    struct render_opts o = opts_for("side", W, H);
+    struct renderer *r = renderer_create(W, H, err, sizeof err);
+    uint8_t *ia = draw(r, &sa, &o), *ib = draw(r, &sb, &o);
+    struct hand_pose pa;
+    kin_forward(m, a->q_rad, &pa);
+    double px, py, mid[3];
+    for (int k = 0; k < 3; k++)
+        mid[k] = 0.5 * (pa.seg[SEG_INDEX_MP].origin_m[k] + pa.tip_m[DIGIT_INDEX][k]);
+    render_project(&o, &sa, mid, &px, &py);   /* the straight finger's distal half */
+    assert_false(is_background(px_at(ia, W, px, py)));
+    assert_true(is_background(px_at(ib, W, px, py)));
+    double wrist[3] = {0.004, -0.012, 0.0};   /* inside the palm near the wrist, dorsal: no finger there */
+    render_project(&o, &sa, wrist, &px, &py);
+    assert_memory_equal(px_at(ia, W, px, py), px_at(ib, W, px, py), 4);
+    free(ia);
+    free(ib);
+    free(a);
+    free(b);
+    renderer_destroy(r);
+}
+
+/* The --frames path end to end in process: scenes/flex_demo.cfg at 4 frames per second and 96x64 px
+ * writes frames/frame_00001.png ..., each a PNG of that size; in at_s mode exactly one frame. */
+static void test_frames_hook_pngs(void **state)
+{
+    (void)state;
+    char dir[256], path[600], msg[256] = "";
+    static struct scene sc;
+    struct hs_error err = {0};
+    assert_int_equal(scene_load("scenes/flex_demo.cfg", ".", &sc, &err), 0);
+    for (int mode = 0; mode < 2; mode++) {
+        snprintf(dir, sizeof dir, "/tmp/handsim_test_frames_%ld_%d", (long)getpid(), mode);
+        struct out *o = out_begin(dir, sc.experiment, &err);
+        assert_non_null(o);
+        struct run_opts opt;
+        memset(&opt, 0, sizeof opt);
+        opt.quiet = 1;
+        assert_int_equal(frames_hook_create(&opt.frames, o, 96, 64, "side", 4.0, &sc, msg, sizeof msg), 0);
+        assert_true(opt.frames.at_s < 0);   /* frames at fps unless asked otherwise */
+        if (mode == 1)
+            opt.frames.at_s = 0.7;
+        int rc = experiment_run(&sc, &opt, o, &err);
+        frames_hook_destroy(&opt.frames);
+        assert_int_equal(rc, 0);
+        assert_int_equal(out_commit(o, &err), 0);
+        int n = 0;
+        for (int i = 1; i < 100; i++) {
+            snprintf(path, sizeof path, "%s/frames/frame_%05d.png", dir, i);
+            if (access(path, F_OK) != 0)
+                break;
+            int w, h;
+            uint8_t *img;
+            read_png(path, &w, &h, &img);
+            assert_int_equal(w, 96);
+            assert_int_equal(h, 64);
+            int ink = 0;
+            for (int j = 0; j < w * h; j++)
+                ink += !is_background(img + 4 * j);
+            assert_true(ink > 100);   /* the hand is in the picture */
+            free(img);
+            n++;
+            remove(path);
+        }
+        /* flex_demo lasts 1.5 s: frames at 0, 0.25, ..., 1.5 s; one frame in at_s mode */
+        assert_int_equal(n, mode == 0 ? 7 : 1);
+        char cmd[400];
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+        assert_int_equal(system(cmd), 0);
+    }
+    scene_free(&sc);
+}
+
 /* LeakSanitizer (make asan): Mesa's OSMesa keeps ~0.5 kB per context it has made current (its
  * framebuffer records) after OSMesaDestroyContext. Measured bounded: the same for 1 frame and for
  * 50 frames of one renderer, so it is not ours and does not grow. Only frames inside libOSMesa are
@@ -598,6 +843,10 @@ int main(void)
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_caption),
         cmocka_unit_test(test_size_change),
+        cmocka_unit_test(test_drawlist_model_posture),
+        cmocka_unit_test(test_model_object_projected),
+        cmocka_unit_test(test_model_postures_differ),
+        cmocka_unit_test(test_frames_hook_pngs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
