@@ -5,7 +5,45 @@
 #include "statics.h"
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+
+/* table.md for the sensitivity: the 11 x 15 x 8 angles do not fit one table, so it shows the
+ * ranking per DoF and direction with each muscle's rotation per unit activation, and the settled
+ * posture of every muscle alone at full activation. */
+static void sensitivity_table(const struct run_ctx *rc, const struct sensitivity *S)
+{
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&buf, &n);
+    if (!f) return;
+    fprintf(f, "| DoF | positive direction (flexion, adduction): muscle (deg per unit activation) | negative direction |\n|---|---|---|\n");
+    for (int d = 0; d < DOF_COUNT; d++) {
+        fprintf(f, "| %s |", hs_dof_name[d]);
+        for (int dir = 0; dir < 2; dir++) {
+            for (int rank = 1; rank <= MUS_COUNT; rank++)
+                for (int u = 0; u < MUS_COUNT; u++) {
+                    int rk = dir == 0 ? S->rank_pos[d][u] : S->rank_neg[d][u];
+                    if (rk == rank) fprintf(f, " %s (%.0f)", hs_muscle_abbr[u], S->slope_rad[u][d] / HS_DEG);
+                }
+            fputs(" |", f);
+        }
+        fputc('\n', f);
+    }
+    fprintf(f, "\nSettled posture (deg) with each muscle alone at 100%%:\n\n| muscle |");
+    for (int d = 0; d < DOF_COUNT; d++) fprintf(f, " %s |", hs_dof_name[d]);
+    fputs("\n|---|", f);
+    for (int d = 0; d < DOF_COUNT; d++) fputs("---|", f);
+    fputc('\n', f);
+    for (int u = 0; u < MUS_COUNT; u++) {
+        fprintf(f, "| %s |", hs_muscle_abbr[u]);
+        for (int d = 0; d < DOF_COUNT; d++) fprintf(f, " %.1f |", S->q_rad[u][S->nsteps][d] / HS_DEG);
+        fputc('\n', f);
+    }
+    fclose(f);
+    out_set_table_body(rc->out, buf);
+    free(buf);
+}
 
 int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err)
 {
@@ -26,6 +64,7 @@ int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err)
     double base[MUS_COUNT] = {0};
     static struct sensitivity S;
     if ((r = opt_sensitivity(&m, &none, base, (int)steps, &S, err))) return r;
+    sensitivity_table(rc, &S);
     for (int u = 0; u < MUS_COUNT && !r; u++) {
         const char *cn = hs_muscle_abbr[u];
         if (rc->opt->only_case && strcmp(rc->opt->only_case, cn) != 0) continue;

@@ -46,6 +46,7 @@ struct out {
     char *experiment;
     char *title;             /* table.md heading; NULL: the experiment name */
     char *note;              /* table.md text below the table; NULL: none */
+    char *body;              /* a runner's own markdown in place of the automatic table; NULL: none */
     struct result_row *rows;
     int nrows, cap_rows;
     char **traj_cases;       /* cases that already have a trajectory ("" for the unnamed one) */
@@ -329,6 +330,7 @@ static void out_free(struct out *o)
     free(o->experiment);
     free(o->title);
     free(o->note);
+    free(o->body);
     free(o);
 }
 
@@ -642,6 +644,14 @@ static int write_results(struct out *o, struct hs_error *err)
 
 /* ---- table.md ------------------------------------------------------------------------------------ */
 
+void out_set_table_body(struct out *o, const char *markdown)
+{
+    if (!o)
+        return;
+    free(o->body);
+    o->body = markdown ? strdup(markdown) : NULL;
+}
+
 void out_set_table_text(struct out *o, const char *title, const char *note)
 {
     if (!o)
@@ -699,7 +709,11 @@ static int print_table(const struct out *o, FILE *f)
     for (int i = 0; i < n; i++)
         cell[find_name(cases, nc, o->rows[i].case_name) * nq + find_name(quants, nq, o->rows[i].quantity)] = i;
 
-    fprintf(f, "# %s\n\n| case |", o->title ? o->title : o->experiment);
+    if (o->body) {
+        fprintf(f, "# %s\n\n%s", o->title ? o->title : o->experiment, o->body);
+        nq = 0, nc = 0;
+    } else
+        fprintf(f, "# %s\n\n| case |", o->title ? o->title : o->experiment);
     for (int q = 0; q < nq; q++) {
         fputc(' ', f);
         put_cell_text(f, quants[q]);
@@ -710,10 +724,12 @@ static int print_table(const struct out *o, FILE *f)
         }
         fputs(" |", f);
     }
-    fputs("\n|---|", f);
-    for (int q = 0; q < nq; q++)
-        fputs("---|", f);
-    fputc('\n', f);
+    if (!o->body) {
+        fputs("\n|---|", f);
+        for (int q = 0; q < nq; q++)
+            fputs("---|", f);
+        fputc('\n', f);
+    }
     for (int c = 0; c < nc; c++) {
         fputs("| ", f);
         put_cell_text(f, cases[c]);

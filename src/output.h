@@ -48,6 +48,9 @@ int out_result_get(const struct out *o, int i, const char **case_name, const cha
 
 /* A title and a free-text note (either may be NULL) for table.md, above and below the table. */
 void out_set_table_text(struct out *o, const char *title, const char *note);
+/* A runner's own table layout (markdown) in place of the automatic one (one row per case, one
+ * column per quantity), for experiments whose figures do not fit it. results.tsv is unchanged. */
+void out_set_table_body(struct out *o, const char *markdown);
 /* The markdown of table.md (title, table, note) printed to f: what the terminal shows. */
 void out_print_table(const struct out *o, FILE *f);
 
