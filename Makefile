@@ -64,6 +64,18 @@ deps:
 	  { echo "deps: apt-get failed; install by hand: apt-get install$$missing" >&2; exit 1; }; \
 	else echo "deps: missing$$missing; run: sudo apt-get install$$missing" >&2; exit 1; fi
 
+# Optional, for scripts/render-all (ffmpeg: videos, contact sheets) and scripts/plot (gnuplot-nox):
+# installed as root with apt-get, otherwise the command is printed. The core never needs them.
+OPTDEBS := ffmpeg gnuplot-nox
+.PHONY: deps-optional
+deps-optional:
+	@missing=""; for p in $(OPTDEBS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -z "$$missing" ]; then echo "deps-optional: ffmpeg and gnuplot-nox present"; \
+	elif [ "$$(id -u)" = 0 ]; then echo "deps-optional: installing$$missing"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) || \
+	  { echo "deps-optional: apt-get failed; install by hand: apt-get install$$missing" >&2; exit 1; }; \
+	else echo "deps-optional: missing$$missing; run: sudo apt-get install$$missing" >&2; exit 1; fi
+
 # Tests run one binary per module; each ends with cmocka's summary. The last line
 # is the plain total that CI reads.
 test: deps
