@@ -43,8 +43,12 @@ static int read_schedule(const struct run_ctx *rc, const void *group, struct sch
         int r;
         if ((r = scene_check_keys(sc, e, "an activation schedule entry", keys, err))) return r;
         char mname[32];
-        if ((r = scene_str(sc, e, "muscle", NULL, hs_muscle_abbr, mname, sizeof mname, err))) return r;
+        /* hs_muscle_abbr has no NULL terminator, so it cannot be scene_str's allowed list */
+        if ((r = scene_str(sc, e, "muscle", NULL, NULL, mname, sizeof mname, err))) return r;
         int u = hs_muscle_from_abbr(mname), nt, na;
+        if (u < 0)
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "muscle", "'%s' is not a muscle (FDP, FDS, ... DI1t)",
+                           mname);
         if ((r = scene_num_list(sc, e, "t_s", S->t_s[u], MAX_KNOTS, &nt, err))) return r;
         if ((r = scene_num_list(sc, e, "value", S->a[u], MAX_KNOTS, &na, err))) return r;
         if (nt < 1 || nt != na)
