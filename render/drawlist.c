@@ -30,7 +30,7 @@ static const double VIEW_TARGET_M[3] = {0.10, 0.02, 0.0};
 #define ARROW_SHAFT_RADIUS_M 0.0012
 #define ARROW_HEAD_RADIUS_M 0.003
 #define ARROW_HEAD_MAX_M 0.008
-#define TABLE_HALF_SIZE_M 0.15
+#define TABLE_HALF_SIZE_M 0.30   /* fills the fitted views: no strip of background beside the table */
 #define PLANE_HALF_SIZE_DEFAULT_M 0.05
 #define LINE_WIDTH_PX 2.0
 #define FIT_MARGIN 1.12          /* the box's projected half size times this fills half the image */

@@ -38,7 +38,7 @@ static int write_frame(void *ctx, const struct sim *sim, const char *case_name, 
     double grip = sim_index_grip_N(&sim->s);
     const char *cn = case_name && case_name[0] ? case_name : NULL;
     if (index == 0)
-        snprintf(caption, sizeof caption, "%s%s%s  final posture  grip %.2f N", f->sc->name, cn ? "  case " : "",
+        snprintf(caption, sizeof caption, "%s%s%s  still  grip %.2f N", f->sc->name, cn ? "  case " : "",
                  cn ? cn : "", grip);
     else
         snprintf(caption, sizeof caption, "%s%s%s  t = %.3f s  grip %.2f N", f->sc->name, cn ? "  case " : "",
