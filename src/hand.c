@@ -2,18 +2,18 @@
 #include "hand.h"
 #include <string.h>
 
-const char *const hs_dof_name[DOF_COUNT] = {
-    "CMC_flex", "CMC_add", "MP_flex", "IP_flex", "MCP_flex", "MCP_add", "PIP_flex", "DIP_flex"};
-const char *const hs_dof_short[DOF_COUNT] = {
-    "CMC_flex", "CMC_add", "MP", "IP", "MCP", "MCP_add", "PIP", "DIP"};
-const char *const hs_segment_name[SEG_COUNT] = {
-    "thumb_MC", "thumb_PP", "thumb_DP", "index_PP", "index_MP", "index_DP"};
-const char *const hs_joint_name[JOINT_COUNT] = {"CMC", "MP", "IP", "MCP", "PIP", "DIP"};
-const char *const hs_muscle_abbr[MUS_COUNT] = {
+const char *const hs_dof_name[DOF_COUNT + 1] = {
+    "CMC_flex", "CMC_add", "MP_flex", "IP_flex", "MCP_flex", "MCP_add", "PIP_flex", "DIP_flex", NULL};
+const char *const hs_dof_short[DOF_COUNT + 1] = {
+    "CMC_flex", "CMC_add", "MP", "IP", "MCP", "MCP_add", "PIP", "DIP", NULL};
+const char *const hs_segment_name[SEG_COUNT + 1] = {
+    "thumb_MC", "thumb_PP", "thumb_DP", "index_PP", "index_MP", "index_DP", NULL};
+const char *const hs_joint_name[JOINT_COUNT + 1] = {"CMC", "MP", "IP", "MCP", "PIP", "DIP", NULL};
+const char *const hs_muscle_abbr[MUS_COUNT + 1] = {
     "FDP", "FDS", "EI", "EDC", "PI1", "DI1p", "FPL", "FPB",
-    "EPL", "EPB", "APL", "APB", "AdPo", "AdPt", "DI1t"};
-const char *const hs_pad_name[PAD_COUNT] = {"web", "TPP", "TDP", "IPP", "IMP", "IDP"};
-const char *const hs_passive_level_name[PASSIVE_LEVEL_COUNT] = {"normal", "intermediate", "high"};
+    "EPL", "EPB", "APL", "APB", "AdPo", "AdPt", "DI1t", NULL};
+const char *const hs_pad_name[PAD_COUNT + 1] = {"web", "TPP", "TDP", "IPP", "IMP", "IDP", NULL};
+const char *const hs_passive_level_name[PASSIVE_LEVEL_COUNT + 1] = {"normal", "intermediate", "high", NULL};
 
 static int lookup(const char *const *table, int n, const char *name)
 {

@@ -42,14 +42,16 @@ enum hs_pad { PAD_WEB, PAD_TPP, PAD_TDP, PAD_IPP, PAD_IMP, PAD_IDP, PAD_COUNT };
 /* Passive joint moment levels (MODEL.md, "Passive joint moments"). */
 enum hs_passive_level { PASSIVE_NORMAL, PASSIVE_INTERMEDIATE, PASSIVE_HIGH, PASSIVE_LEVEL_COUNT };
 
-extern const char *const hs_dof_name[DOF_COUNT];      /* "CMC_flex", ..., "DIP_flex" */
-extern const char *const hs_dof_short[DOF_COUNT];     /* results.tsv names: "CMC_flex" "CMC_add" "MP" "IP" "MCP" "MCP_add" "PIP" "DIP" */
-extern const char *const hs_segment_name[SEG_COUNT];  /* "thumb_MC", ... */
-extern const char *const hs_joint_name[JOINT_COUNT];  /* "CMC", ... */
-extern const char *const hs_muscle_abbr[MUS_COUNT];   /* "FDP", ... */
-extern const char *const hs_pad_name[PAD_COUNT];      /* "web", "TPP", ... */
-extern const char *const hs_passive_level_name[PASSIVE_LEVEL_COUNT];
+extern const char *const hs_dof_name[DOF_COUNT + 1];      /* "CMC_flex", ..., "DIP_flex" */
+extern const char *const hs_dof_short[DOF_COUNT + 1];     /* results.tsv names: "CMC_flex" "CMC_add" "MP" "IP" "MCP" "MCP_add" "PIP" "DIP" */
+extern const char *const hs_segment_name[SEG_COUNT + 1];  /* "thumb_MC", ... */
+extern const char *const hs_joint_name[JOINT_COUNT + 1];  /* "CMC", ... */
+extern const char *const hs_muscle_abbr[MUS_COUNT + 1];   /* "FDP", ... */
+extern const char *const hs_pad_name[PAD_COUNT + 1];      /* "web", "TPP", ... */
+extern const char *const hs_passive_level_name[PASSIVE_LEVEL_COUNT + 1];
 
+/* Every name table ends with a NULL after its COUNT names, so it can serve as a NULL-terminated
+ * list of allowed values. */
 /* Name lookups: return the index, or -1 when the name is unknown (case-sensitive). */
 int hs_dof_from_name(const char *name);
 int hs_segment_from_name(const char *name);
