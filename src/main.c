@@ -4,6 +4,7 @@
 #include "frames.h"
 #include "output.h"
 #include "scene.h"
+#include "sweep.h"
 #include "hand.h"
 #include "kin.h"
 #include "model.h"
@@ -65,6 +66,7 @@ static void usage(FILE *f)
             "        (default out/<scene name>/): results.tsv, table.md, trajectories, run.cfg\n"
             "  check SCENE      validate a scene without running it\n"
             "  list             the experiments, and the scenes in scenes/\n"
+            "  sweep SWEEP [-o DIR] [--jobs N] [--slurm] [--quiet]   run a parameter sweep (handsim sweep --help)\n"
             "  render SCENE [--case NAME] --at T [--view V] [--size WxH] [-o FILE.png]  one still at simulated time T s\n"
             "        (static experiments: the final posture; default FILE out/<scene>_<case>_<T>.png)\n"
             "  pose [DOF=ANGLE_DEG ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
@@ -317,6 +319,7 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc - 2, argv + 2);
     if (strcmp(argv[1], "check") == 0) return cmd_check(argc - 2, argv + 2);
     if (strcmp(argv[1], "list") == 0) return cmd_list();
+    if (strcmp(argv[1], "sweep") == 0) return sweep_main(argc - 2, argv + 2);
     if (strcmp(argv[1], "render") == 0) return cmd_render(argc - 2, argv + 2);
     fprintf(stderr, "handsim: unknown command '%s' (handsim --help lists them)\n", argv[1]);
     return 2;

@@ -1,0 +1,119 @@
+/* sweep.h: parameter sweeps (scenes/sweeps/README.md). A sweep file names a base scene and the
+ * parameters to vary; it expands into independent variants, each a complete scene file (includes
+ * expanded) in DIR/runs/NNNN/scene.cfg that `handsim run` executes in its own process. The results
+ * of every variant are aggregated into DIR/sweep.tsv (a row per variant, case and figure, with the
+ * varied values as columns) and DIR/summary.md (statistics per case and figure).
+ *
+ * Two kinds of targets:
+ *   scene keys   "hand.strength", "object.z_cm", "cases.[2].act_max", "cases.*.object.x_cm":
+ *                a path through the base scene's groups ('.'), list elements ([N], 0-based, or *
+ *                for every element). The last member is created when its parent group exists.
+ *   data cells   "data:muscles/moment_arms.tsv:FPL:dof1": one cell of a data table (row chosen by
+ *                its first column, '*' for every row or every numeric column). A variant with data
+ *                targets gets its own data folder (DIR/runs/NNNN/data: symbolic links to the
+ *                original files, the changed tables rewritten) and runs with HANDSIM_DATA set to it.
+ * Each target applies the parameter's value by op: set (default), scale (multiply the base
+ * value) or add (add to it); a target may carry a gain (value x gain is applied).
+ *
+ * Variants are numbered 0..n-1; grid mode orders them as nested loops with the first parameter
+ * outermost; random mode draws every parameter of every variant from a generator seeded by the
+ * sweep's seed (splitmix64, Box-Muller), so that every process that expands a sweep (the local
+ * runner, each Slurm array task, the collect step) finds the same variants. */
+#ifndef HANDSIM_SWEEP_H
+#define HANDSIM_SWEEP_H
+
+#include "error.h"
+#include <stddef.h>
+
+#define SWEEP_MAX_PARAMS 32
+#define SWEEP_MAX_TARGETS 8      /* keys one parameter drives (its key plus its "with" list) */
+#define SWEEP_MAX_VALUES 1024    /* entries of a values list, or steps of a range */
+#define SWEEP_MAX_VARIANTS 100000
+#define SWEEP_MAX_COLLECT 32
+
+enum sweep_op { SWEEP_SET, SWEEP_SCALE, SWEEP_ADD };
+enum sweep_vtype { SWEEP_NUM, SWEEP_INT, SWEEP_STR, SWEEP_BOOL };
+enum sweep_source { SWEEP_VALUES, SWEEP_RANGE, SWEEP_NORMAL, SWEEP_UNIFORM };
+
+struct sweep_value {
+    enum sweep_vtype type;
+    double num;                  /* SWEEP_NUM, SWEEP_INT, SWEEP_BOOL (0/1) */
+    char str[64];                /* SWEEP_STR */
+};
+
+struct sweep_target {
+    char key[256];               /* as written */
+    int is_data;                 /* 1: data:TABLE:ROW:COLUMN */
+    char table[256], row[64], col[64];   /* data targets: table path relative to the data folder */
+    enum sweep_op op;
+    double gain;                 /* value x gain is applied; 1 by default */
+    int line;                    /* sweep file line */
+};
+
+struct sweep_param {
+    char name[128];              /* column name in sweep.tsv: "name", else the key */
+    int line;
+    enum sweep_source source;
+    int ntargets;
+    struct sweep_target target[SWEEP_MAX_TARGETS];
+    int nvalues;                 /* SWEEP_VALUES, and SWEEP_RANGE after expansion into its steps */
+    struct sweep_value *values;
+    double lo, hi;               /* range, uniform; optional truncation of normal (-inf, inf: none) */
+    double mean, sd;             /* normal */
+};
+
+struct sweep {
+    char path[1024];             /* the sweep file as given */
+    char name[128];              /* its base name without .cfg */
+    char base[2064];             /* base scene path, resolved relative to the sweep file */
+    int random;                  /* mode: 0 grid, 1 random */
+    int draws;
+    unsigned long long seed;
+    int nparams;
+    struct sweep_param param[SWEEP_MAX_PARAMS];
+    int ncollect;                /* 0: every quantity */
+    char collect[SWEEP_MAX_COLLECT][64];   /* fnmatch patterns of quantity names */
+    int chunk;                   /* variants per Slurm array task */
+    char slurm_time[32], slurm_partition[64];
+    int slurm_cpus;
+    int nvariants;
+    struct sweep_value *value;   /* [nvariants * nparams]: variant v's value of parameter p */
+};
+
+/* Read and expand a sweep file; every path of every target is checked against the base scene (and
+ * the data tables under data_dir) before anything runs. Errors name the sweep file's line. */
+int sweep_load(const char *path, const char *data_dir, struct sweep *sw, struct hs_error *err);
+void sweep_free(struct sweep *sw);   /* accepts a zeroed or failed sweep */
+
+const struct sweep_value *sweep_value_of(const struct sweep *sw, int variant, int param);
+/* The value as text: numbers "%.10g", strings as they are, bools true/false. */
+void sweep_value_text(const struct sweep_value *v, char *out, size_t n);
+
+/* Write variant v's folder dir (created): scene.cfg (the base scene with the variant's values,
+ * includes expanded), variant.tsv (parameter and value per line) and, when it has data targets,
+ * data/ (see above). *changed is set to 1 when scene.cfg or variant.tsv differ from what the
+ * folder held (a stale result then must not be reused). data_dir: the original data folder. */
+int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const char *data_dir, int *changed,
+                        struct hs_error *err);
+/* Does the sweep change data tables (its variants then run with HANDSIM_DATA=DIR/runs/NNNN/data)? */
+int sweep_variant_has_data(const struct sweep *sw);
+
+/* Aggregate DIR/runs/NNNN/out/results.tsv of every variant into DIR/sweep.tsv and DIR/summary.md.
+ * *nfailed and *nmissing (either may be NULL) count variants with an error.txt and with neither
+ * results nor error. */
+int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nmissing, struct hs_error *err);
+
+/* File helpers shared by sweep*.c: the whole file NUL-terminated (NULL when unreadable; caller
+ * frees); written whole through path.tmp and a rename (a link at path is replaced, not followed);
+ * mkdir -p; rm -r that never follows links (absent is fine). 0 on success, -1 with errno. */
+char *sweep_util_read(const char *path, size_t *len);
+int sweep_util_write(const char *path, const char *text, size_t len);
+int sweep_util_mkdirs(const char *path);
+int sweep_util_rmtree(const char *path);
+
+/* `handsim sweep SWEEP -o DIR [--jobs N] [--quiet] [--slurm] [--chunk C] [--task T] [--collect]`.
+ * Exit status: 0 every variant done; 1 some variant failed or is missing (listed in summary.md);
+ * 2 bad input (file:line: key: message); 4 internal; 130/143 interrupted (rerun to resume). */
+int sweep_main(int argc, char **argv);
+
+#endif

@@ -1,0 +1,380 @@
+/* sweep_collect.c: every variant's results.tsv -> DIR/sweep.tsv and DIR/summary.md (sweep.h).
+ *
+ * A variant's status: "ok" (runs/NNNN/out/results.tsv, published by handsim run only when the run
+ * succeeded), "failed" (runs/NNNN/error.txt: the run's stderr), "stale" (its variant.tsv is not what
+ * the sweep file expands to now: the folder is from an older sweep) or "missing" (not run yet).
+ * Every variant gets rows in sweep.tsv; one that is not ok gets one row with its status and empty
+ * figure cells, so nothing is dropped silently.
+ *
+ * Statistics per figure (case and quantity) over the ok variants: mean, sample standard deviation
+ * (n - 1), min, max and the 5, 25, 50, 75, 95% quantiles by linear interpolation between order
+ * statistics (Hyndman and Fan 1996, definition 7, as R's and NumPy's default). A bool figure's mean
+ * is the fraction of variants where it is true (e.g. grasp success). Then Pearson's r between
+ * each figure and each numeric parameter: which uncertain parameter a result hangs on. */
+#include "sweep.h"
+#include "table.h"
+#include <fnmatch.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct figure {
+    char exp[64], cas[64], qty[64], unit[32];
+    int n, cap;
+    double *val;
+    int *var;                    /* the variant of each value */
+};
+
+struct figures {
+    int n, cap, hint;
+    struct figure *f;
+};
+
+static struct figure *figure_get(struct figures *fs, const char *e, const char *c, const char *q, const char *u)
+{
+    /* rows of every results.tsv come in the same order: try the one after the last match first */
+    for (int k = 0; k < fs->n; k++) {
+        int i = (fs->hint + k) % fs->n;
+        struct figure *f = &fs->f[i];
+        if (strcmp(f->cas, c) == 0 && strcmp(f->qty, q) == 0 && strcmp(f->exp, e) == 0 && strcmp(f->unit, u) == 0) {
+            fs->hint = i + 1;
+            return f;
+        }
+    }
+    if (fs->n == fs->cap) {
+        int cap = fs->cap ? 2 * fs->cap : 64;
+        struct figure *nf = realloc(fs->f, (size_t)cap * sizeof *nf);
+        if (!nf) return NULL;
+        fs->f = nf, fs->cap = cap;
+    }
+    struct figure *f = &fs->f[fs->n++];
+    memset(f, 0, sizeof *f);
+    snprintf(f->exp, sizeof f->exp, "%s", e);
+    snprintf(f->cas, sizeof f->cas, "%s", c);
+    snprintf(f->qty, sizeof f->qty, "%s", q);
+    snprintf(f->unit, sizeof f->unit, "%s", u);
+    fs->hint = fs->n;
+    return f;
+}
+
+static int figure_add(struct figure *f, double v, int variant)
+{
+    if (f->n == f->cap) {
+        int cap = f->cap ? 2 * f->cap : 16;
+        double *nv = realloc(f->val, (size_t)cap * sizeof *nv);
+        if (!nv) return -1;
+        f->val = nv;
+        int *ni = realloc(f->var, (size_t)cap * sizeof *ni);
+        if (!ni) return -1;
+        f->var = ni;
+        f->cap = cap;
+    }
+    f->val[f->n] = v;
+    f->var[f->n++] = variant;
+    return 0;
+}
+
+static void figures_free(struct figures *fs)
+{
+    for (int i = 0; i < fs->n; i++) { free(fs->f[i].val); free(fs->f[i].var); }
+    free(fs->f);
+}
+
+static int wanted(const struct sweep *sw, const char *quantity)
+{
+    if (sw->ncollect == 0) return 1;
+    for (int i = 0; i < sw->ncollect; i++) if (fnmatch(sw->collect[i], quantity, 0) == 0) return 1;
+    return 0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Quantile p of sorted s[0..n-1] (definition 7). */
+static double quantile(const double *s, int n, double p)
+{
+    double h = (n - 1) * p;
+    int lo = (int)floor(h);
+    if (lo >= n - 1) return s[n - 1];
+    return s[lo] + (h - lo) * (s[lo + 1] - s[lo]);
+}
+
+/* Markdown-safe copy: '|' escaped, newlines and tabs as spaces. */
+static void md(char *out, size_t n, const char *in)
+{
+    size_t o = 0;
+    for (; *in && o + 3 < n; in++) {
+        if (*in == '|') { out[o++] = '\\'; out[o++] = '|'; }
+        else out[o++] = (*in == '\n' || *in == '\t' || *in == '\r') ? ' ' : *in;
+    }
+    out[o] = '\0';
+}
+
+static const char *status_of(const struct sweep *sw, const char *dir, int v, char *err1, size_t n)
+{
+    char path[PATH_MAX];
+    err1[0] = '\0';
+    /* the folder must be this sweep's variant v */
+    snprintf(path, sizeof path, "%s/runs/%04d/variant.tsv", dir, v);
+    char *have = sweep_util_read(path, NULL);
+    if (!have) return "missing";
+    char want[8192];
+    size_t o = (size_t)snprintf(want, sizeof want, "parameter\tvalue\n");
+    for (int p = 0; p < sw->nparams && o < sizeof want; p++) {
+        char val[96];
+        sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
+        o += (size_t)snprintf(want + o, sizeof want - o, "%s\t%s\n", sw->param[p].name, val);
+    }
+    int same = strcmp(have, want) == 0;
+    free(have);
+    if (!same) return "stale";
+    snprintf(path, sizeof path, "%s/runs/%04d/out/results.tsv", dir, v);
+    FILE *f = fopen(path, "r");
+    if (f) { fclose(f); return "ok"; }
+    snprintf(path, sizeof path, "%s/runs/%04d/error.txt", dir, v);
+    char *e = sweep_util_read(path, NULL);
+    if (!e) return "missing";
+    /* the first line that says what went wrong (handsim's own message if there is one) */
+    const char *line = e, *pick = NULL;
+    for (const char *s = e; *s; s = strchr(s, '\n') ? strchr(s, '\n') + 1 : s + strlen(s)) {
+        if (!pick && s[0] && s[0] != '\n') pick = s;
+        if (strncmp(s, "handsim: ", 9) == 0) { pick = s; break; }
+    }
+    line = pick ? pick : "(no message)";
+    size_t L = strcspn(line, "\n");
+    snprintf(err1, n, "%.*s", (int)(L < n ? L : n - 1), line);
+    free(e);
+    return "failed";
+}
+
+static void param_desc(const struct sweep_param *p, char *out, size_t n)
+{
+    size_t o = 0;
+    switch (p->source) {
+    case SWEEP_VALUES:
+        for (int i = 0; i < p->nvalues && o < n; i++) {
+            char v[96];
+            sweep_value_text(&p->values[i], v, sizeof v);
+            o += (size_t)snprintf(out + o, n - o, "%s%s", i ? ", " : "", v);
+        }
+        break;
+    case SWEEP_RANGE:
+        if (p->nvalues) snprintf(out, n, "%g to %g in %d steps", p->lo, p->hi, p->nvalues);
+        else snprintf(out, n, "uniform in [%g, %g]", p->lo, p->hi);
+        break;
+    case SWEEP_UNIFORM: snprintf(out, n, "uniform in [%g, %g]", p->lo, p->hi); break;
+    case SWEEP_NORMAL:
+        o = (size_t)snprintf(out, n, "normal, mean %g, sd %g", p->mean, p->sd);
+        if (isfinite(p->lo) || isfinite(p->hi)) snprintf(out + o, n - o, ", truncated to [%g, %g]", p->lo, p->hi);
+        break;
+    }
+}
+
+int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nmissing, struct hs_error *err)
+{
+    char path[PATH_MAX];
+    snprintf(path, sizeof path, "%s/sweep.tsv", dir);
+    char *tsv = NULL;
+    size_t tsv_len = 0;
+    FILE *out = open_memstream(&tsv, &tsv_len);
+    if (!out) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    fprintf(out, "variant\tstatus");
+    for (int p = 0; p < sw->nparams; p++) fprintf(out, "\t%s", sw->param[p].name);
+    fprintf(out, "\texperiment\tcase\tquantity\tvalue\tunit\n");
+    struct figures fs = {0};
+    int nok = 0, nfail = 0, nmiss = 0, rc = HS_OK;
+    char *status = calloc((size_t)sw->nvariants, 1);   /* 'o' ok, 'f' failed, 's' stale, 'm' missing */
+    char (*errline)[300] = calloc((size_t)sw->nvariants, sizeof *errline);
+    if (!status || !errline) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
+    for (int v = 0; v < sw->nvariants; v++) {
+        const char *st = status_of(sw, dir, v, errline[v], sizeof errline[v]);
+        struct table *t = NULL;
+        if (strcmp(st, "ok") == 0) {
+            char rp[PATH_MAX];
+            struct hs_error terr = {0};
+            snprintf(rp, sizeof rp, "%s/runs/%04d/out/results.tsv", dir, v);
+            int ce, cc, cq, cv, cu;
+            if (table_load(rp, &t, &terr) || (ce = table_col(t, "experiment", &terr)) < 0 ||
+                (cc = table_col(t, "case", &terr)) < 0 || (cq = table_col(t, "quantity", &terr)) < 0 ||
+                (cv = table_col(t, "value", &terr)) < 0 || (cu = table_col(t, "unit", &terr)) < 0) {
+                hs_error_format(&terr, errline[v], sizeof errline[v]);
+                table_free(t);
+                t = NULL;
+                st = "failed";
+            } else {
+                for (int r = 0; r < t->nrows; r++) {
+                    const char *q = table_cell(t, r, cq);
+                    if (!wanted(sw, q)) continue;
+                    fprintf(out, "%04d\tok", v);
+                    for (int p = 0; p < sw->nparams; p++) {
+                        char val[96];
+                        sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
+                        fprintf(out, "\t%s", val);
+                    }
+                    fprintf(out, "\t%s\t%s\t%s\t%s\t%s\n", table_cell(t, r, ce), table_cell(t, r, cc), q,
+                            table_cell(t, r, cv), table_cell(t, r, cu));
+                    char *end;
+                    double x = strtod(table_cell(t, r, cv), &end);
+                    struct figure *f = figure_get(&fs, table_cell(t, r, ce), table_cell(t, r, cc), q, table_cell(t, r, cu));
+                    if (!f || (!*end && isfinite(x) && figure_add(f, x, v))) {
+                        rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+                        table_free(t);
+                        goto done;
+                    }
+                }
+                table_free(t);
+            }
+        }
+        if (strcmp(st, "ok") != 0) {
+            fprintf(out, "%04d\t%s", v, st);
+            for (int p = 0; p < sw->nparams; p++) {
+                char val[96];
+                sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
+                fprintf(out, "\t%s", val);
+            }
+            fprintf(out, "\t\t\t\t\t\n");
+        }
+        status[v] = st[0];
+        if (st[0] == 'o') nok++;
+        else if (st[0] == 'f') nfail++;
+        else nmiss++;
+    }
+    fclose(out);
+    out = NULL;
+    if (sweep_util_write(path, tsv, tsv_len)) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write"); goto done; }
+
+    /* summary.md */
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    if (!f) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
+    fprintf(f, "# Sweep %s\n\n", sw->name);
+    fprintf(f, "Sweep file `%s`, base scene `%s`; %s mode", sw->path, sw->base, sw->random ? "random" : "grid");
+    if (sw->random) fprintf(f, " (seed %llu)", sw->seed);
+    fprintf(f, ", %d variants: %d ok, %d failed, %d not run%s.\n\n", sw->nvariants, nok, nfail, nmiss,
+            nmiss ? " (missing or from an older sweep file: rerun `handsim sweep` to run them)" : "");
+    fprintf(f, "Every row of every variant is in `sweep.tsv`; variant NNNN's scene, results and any error are in "
+               "`runs/NNNN/`.\n\n## Parameters\n\n| parameter | keys | values |\n|---|---|---|\n");
+    for (int p = 0; p < sw->nparams; p++) {
+        char d[600], nm[160];
+        param_desc(&sw->param[p], d, sizeof d);
+        md(nm, sizeof nm, sw->param[p].name);
+        fprintf(f, "| %s | ", nm);
+        for (int t = 0; t < sw->param[p].ntargets; t++) {
+            const struct sweep_target *tg = &sw->param[p].target[t];
+            char k[300];
+            md(k, sizeof k, tg->key);
+            fprintf(f, "%s`%s` (%s", t ? ", " : "", k, tg->op == SWEEP_SCALE ? "scale" : tg->op == SWEEP_ADD ? "add" : "set");
+            if (tg->gain != 1) fprintf(f, ", gain %g", tg->gain);
+            fprintf(f, ")");
+        }
+        fprintf(f, " | %s |\n", d);
+    }
+    if (sw->ncollect) {
+        fprintf(f, "\nCollected quantities:");
+        for (int i = 0; i < sw->ncollect; i++) fprintf(f, " `%s`", sw->collect[i]);
+        fprintf(f, ".\n");
+    }
+    fprintf(f, "\n## Figures over the %d variants that ran\n\n", nok);
+    int multi_exp = 0;
+    for (int i = 1; i < fs.n; i++) multi_exp |= strcmp(fs.f[i].exp, fs.f[0].exp) != 0;
+    fprintf(f, "| %scase | quantity | unit | n | mean | sd | min | 5%% | 25%% | median | 75%% | 95%% | max |\n|%s---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            multi_exp ? "experiment | " : "", multi_exp ? "---|" : "");
+    for (int i = 0; i < fs.n; i++) {
+        struct figure *g = &fs.f[i];
+        if (multi_exp) fprintf(f, "| %s ", g->exp);
+        fprintf(f, "| %s | %s | %s | %d |", g->cas, g->qty, g->unit, g->n);
+        if (g->n == 0) { fprintf(f, " | | | | | | | | |\n"); continue; }
+        double *s = malloc((size_t)g->n * sizeof *s);
+        if (!s) { fclose(f); free(text); rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
+        memcpy(s, g->val, (size_t)g->n * sizeof *s);
+        qsort(s, (size_t)g->n, sizeof *s, cmp_double);
+        double mean = 0, ss = 0;
+        for (int k = 0; k < g->n; k++) mean += s[k];
+        mean /= g->n;
+        for (int k = 0; k < g->n; k++) ss += (s[k] - mean) * (s[k] - mean);
+        if (g->n > 1) fprintf(f, " %.6g | %.4g |", mean, sqrt(ss / (g->n - 1)));
+        else fprintf(f, " %.6g | |", mean);
+        fprintf(f, " %.6g | %.6g | %.6g | %.6g | %.6g | %.6g | %.6g |\n", s[0], quantile(s, g->n, 0.05),
+                quantile(s, g->n, 0.25), quantile(s, g->n, 0.5), quantile(s, g->n, 0.75), quantile(s, g->n, 0.95),
+                s[g->n - 1]);
+        free(s);
+    }
+    /* correlations with the numeric parameters */
+    int numeric[SWEEP_MAX_PARAMS], nnum = 0;
+    for (int p = 0; p < sw->nparams; p++) {
+        numeric[p] = 1;
+        for (int v = 0; v < sw->nvariants && numeric[p]; v++) numeric[p] = sweep_value_of(sw, v, p)->type != SWEEP_STR;
+        nnum += numeric[p];
+    }
+    if (nnum && fs.n && nok > 2) {
+        fprintf(f, "\n## Correlation with the varied values\n\nPearson's r between each figure and each numeric "
+                   "parameter over the variants that ran (empty where either does not vary).\n\n| case | quantity |");
+        for (int p = 0; p < sw->nparams; p++) if (numeric[p]) { char nm[160]; md(nm, sizeof nm, sw->param[p].name); fprintf(f, " %s |", nm); }
+        fprintf(f, "\n|---|---|");
+        for (int p = 0; p < nnum; p++) fprintf(f, "---|");
+        fprintf(f, "\n");
+        for (int i = 0; i < fs.n; i++) {
+            struct figure *g = &fs.f[i];
+            fprintf(f, "| %s | %s |", g->cas, g->qty);
+            for (int p = 0; p < sw->nparams; p++) {
+                if (!numeric[p]) continue;
+                double mx = 0, my = 0, sxx = 0, syy = 0, sxy = 0;
+                for (int k = 0; k < g->n; k++) mx += sweep_value_of(sw, g->var[k], p)->num, my += g->val[k];
+                if (g->n) mx /= g->n, my /= g->n;
+                for (int k = 0; k < g->n; k++) {
+                    double dx = sweep_value_of(sw, g->var[k], p)->num - mx, dy = g->val[k] - my;
+                    sxx += dx * dx, syy += dy * dy, sxy += dx * dy;
+                }
+                /* "does not vary": relative spread below rounding of the printed results */
+                if (g->n > 2 && sxx > 1e-24 * (1 + mx * mx) * g->n && syy > 1e-20 * (1 + my * my) * g->n)
+                    fprintf(f, " %+.2f |", sxy / sqrt(sxx * syy));
+                else fprintf(f, " |");
+            }
+            fprintf(f, "\n");
+        }
+    }
+    if (nfail) {
+        fprintf(f, "\n## Failed variants (%d)\n\n| variant | values | error |\n|---|---|---|\n", nfail);
+        for (int v = 0; v < sw->nvariants; v++) {
+            if (status[v] != 'f') continue;
+            fprintf(f, "| %04d | ", v);
+            for (int p = 0; p < sw->nparams; p++) {
+                char val[96], nm[160];
+                sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
+                md(nm, sizeof nm, sw->param[p].name);
+                fprintf(f, "%s%s = %s", p ? ", " : "", nm, val);
+            }
+            char e[700];
+            md(e, sizeof e, errline[v]);
+            fprintf(f, " | %s (`runs/%04d/error.txt`) |\n", e, v);
+        }
+    }
+    if (nmiss) {
+        fprintf(f, "\n## Not run (%d)\n\n", nmiss);
+        int shown = 0;
+        for (int v = 0; v < sw->nvariants; v++)
+            if (status[v] == 'm' || status[v] == 's') {
+                if (shown++ < 200) fprintf(f, "%s%04d%s", shown > 1 ? ", " : "", v, status[v] == 's' ? " (stale)" : "");
+            }
+        fprintf(f, "%s\n", shown > 200 ? ", ..." : "");
+    }
+    fclose(f);
+    snprintf(path, sizeof path, "%s/summary.md", dir);
+    if (sweep_util_write(path, text, len)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write");
+    free(text);
+done:
+    if (out) fclose(out);
+    free(tsv);
+    free(status);
+    free(errline);
+    figures_free(&fs);
+    if (nfailed) *nfailed = nfail;
+    if (nmissing) *nmissing = nmiss;
+    return rc;
+}

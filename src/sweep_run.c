@@ -1,0 +1,536 @@
+/* sweep_run.c: `handsim sweep` (sweep.h): prepare the variants' folders, run them as child
+ * processes of the same binary across the local cores, write the Slurm job array, collect.
+ *
+ * Each variant runs as `handsim run DIR/runs/NNNN/scene.cfg -o DIR/runs/NNNN/out -q` in its own
+ * process: a crash, a numerical failure or a hung variant never takes the others down, and the
+ * output module's atomic publication means DIR/runs/NNNN/out/results.tsv exists only for a run
+ * that succeeded. That file is the restart marker: a rerun skips such variants (unless the
+ * variant's scene or values changed, which makes the folder stale and the result discarded).
+ * A failed run's stderr is kept in DIR/runs/NNNN/error.txt with the exit status appended.
+ *
+ * Ctrl-C reaches the children through the terminal's process group (each removes its staging
+ * folder); SIGTERM to this process alone is forwarded to them. Either way no new variant starts
+ * and the sweep exits 130/143: rerunning the same command resumes. */
+#define _XOPEN_SOURCE 700   /* realpath */
+#include "sweep.h"
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static volatile sig_atomic_t g_signal;   /* the signal that asked us to stop, or 0 */
+
+static void on_signal(int sig) { g_signal = sig; }
+
+/* The data folder, as main.c finds it: $HANDSIM_DATA, else the folder above the binary's build
+ * folder when it holds scenes/hand, else the current folder. */
+static void find_data_dir(char *out, size_t n)
+{
+    const char *env = getenv("HANDSIM_DATA");
+    if (env && env[0]) { snprintf(out, n, "%s", env); return; }
+    char exe[PATH_MAX];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len > 0) {
+        exe[len] = '\0';
+        for (int up = 0; up < 2; up++) {
+            char *slash = strrchr(exe, '/');
+            if (!slash) break;
+            *slash = '\0';
+        }
+        char probe[PATH_MAX + 32];
+        snprintf(probe, sizeof probe, "%s/scenes/hand/segments.tsv", exe);
+        if (access(probe, R_OK) == 0) { snprintf(out, n, "%s", exe); return; }
+    }
+    snprintf(out, n, ".");
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: handsim sweep SWEEP [-o DIR] [--jobs N] [--quiet]     run every variant here, then collect\n"
+            "       handsim sweep SWEEP [-o DIR] --slurm [--chunk C]      write DIR/sweep.sbatch and DIR/collect.sh\n"
+            "       handsim sweep SWEEP [-o DIR] --task T --chunk C       run variants T*C .. T*C+C-1 (a Slurm array task)\n"
+            "       handsim sweep SWEEP [-o DIR] --collect                aggregate into DIR/sweep.tsv and DIR/summary.md\n"
+            "DIR defaults to out/sweeps/<sweep name>; variant NNNN lives in DIR/runs/NNNN/. Finished variants are\n"
+            "skipped when rerun. Sweep files: scenes/sweeps/README.md.\n"
+            "exit status: 0 every variant done, 1 some failed or not run (see DIR/summary.md), 2 bad input,\n"
+            "4 internal, 130/143 interrupted (rerun to resume)\n");
+}
+
+/* ---- progress ------------------------------------------------------------------------------- */
+
+struct bar {
+    int on;
+    const char *name;
+    int total, done, failed;
+    double start, last;
+};
+
+static void bar_draw(struct bar *b, int force)
+{
+    if (!b->on) return;
+    double t = now_s();
+    if (!force && t - b->last < 0.1) return;
+    b->last = t;
+    int w = 24, fill = b->total ? b->done * w / b->total : w;
+    char bar[32];
+    for (int i = 0; i < w; i++) bar[i] = i < fill ? '#' : '.';
+    bar[w] = '\0';
+    char eta[32] = "";
+    if (b->done > 0 && b->done < b->total) {
+        double s = (t - b->start) / b->done * (b->total - b->done);
+        if (s >= 60) snprintf(eta, sizeof eta, " ETA %dm%02ds", (int)s / 60, (int)s % 60);
+        else snprintf(eta, sizeof eta, " ETA %ds", (int)s + 1);
+    }
+    char failed[32] = "";
+    if (b->failed) snprintf(failed, sizeof failed, ", %d failed", b->failed);
+    fprintf(stderr, "\r%s [%s] %d/%d variants%s%s\033[K", b->name, bar, b->done, b->total, failed, eta);
+    fflush(stderr);
+}
+
+static void bar_end(struct bar *b)
+{
+    if (b->on) fprintf(stderr, "\r\033[K");
+}
+
+/* ---- one variant ---------------------------------------------------------------------------- */
+
+struct ctx {
+    const struct sweep *sw;
+    char exe[PATH_MAX];
+    char dir[PATH_MAX];          /* the sweep's output folder */
+    char data[PATH_MAX];         /* the original data folder */
+    int quiet;
+};
+
+static void run_dir(const struct ctx *c, int v, char *out, size_t n, const char *file)
+{
+    snprintf(out, n, "%.3800s/runs/%04d%s%.200s", c->dir, v % 1000000, file ? "/" : "", file ? file : "");
+}
+
+/* Start `handsim run` for variant v with stderr into runs/NNNN/stderr.txt; its pid, or -1. */
+static pid_t launch(const struct ctx *c, int v, const char *cmd)
+{
+    char scene[PATH_MAX + 16], out[PATH_MAX + 16], errf[PATH_MAX + 16], data[PATH_MAX + 16];
+    run_dir(c, v, scene, sizeof scene, "scene.cfg");
+    run_dir(c, v, out, sizeof out, "out");
+    run_dir(c, v, errf, sizeof errf, strcmp(cmd, "run") == 0 ? "stderr.txt" : "check.txt");
+    run_dir(c, v, data, sizeof data, "data");
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid != 0) return pid;
+    int fd = open(errf, O_WRONLY | O_CREAT | O_TRUNC, 0666), nul = open("/dev/null", O_RDWR);
+    if (fd >= 0) dup2(fd, 2);
+    if (nul >= 0) { dup2(nul, 0); dup2(nul, 1); }
+    if (sweep_variant_has_data(c->sw)) setenv("HANDSIM_DATA", data, 1);
+    else setenv("HANDSIM_DATA", c->data, 1);
+    char exe[PATH_MAX], a_run[] = "run", a_check[] = "check", a_o[] = "-o", a_q[] = "-q";
+    snprintf(exe, sizeof exe, "%s", c->exe);
+    if (strcmp(cmd, "run") == 0) {
+        char *argv[] = {exe, a_run, scene, a_o, out, a_q, NULL};
+        execv(exe, argv);
+    } else {
+        char *argv[] = {exe, a_check, scene, NULL};
+        execv(exe, argv);
+    }
+    fprintf(stderr, "handsim sweep: cannot run %s: %s\n", c->exe, strerror(errno));
+    _exit(127);
+}
+
+/* Record how variant v ended: 0 ok, 1 failed, -1 interrupted (not counted, rerun resumes it). */
+static int finish(const struct ctx *c, int v, int status)
+{
+    char errf[PATH_MAX + 16], res[PATH_MAX + 32], final[PATH_MAX + 16];
+    run_dir(c, v, errf, sizeof errf, "stderr.txt");
+    run_dir(c, v, res, sizeof res, "out/results.tsv");
+    int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (code == 0 && exists(res)) {
+        struct stat st;
+        run_dir(c, v, final, sizeof final, "log.txt");
+        if (stat(errf, &st) == 0 && st.st_size > 0) rename(errf, final);
+        else remove(errf);
+        return 0;
+    }
+    int sig = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+    if (g_signal && (sig == SIGINT || sig == SIGTERM || code == 130 || code == 143)) {
+        remove(errf);
+        return -1;
+    }
+    FILE *f = fopen(errf, "a");
+    if (f) {
+        if (sig) fprintf(f, "handsim sweep: `handsim run` of variant %04d was killed by signal %d\n", v, sig);
+        else if (code == 0) fprintf(f, "handsim sweep: `handsim run` of variant %04d exited 0 but wrote no results.tsv\n", v);
+        else fprintf(f, "handsim sweep: `handsim run` of variant %04d exited with status %d\n", v, code);
+        fclose(f);
+    }
+    run_dir(c, v, final, sizeof final, "error.txt");
+    rename(errf, final);
+    {   /* failures are reported even with --quiet */
+        char *e = sweep_util_read(final, NULL);
+        const char *line = e ? e : "";
+        size_t L = strcspn(line, "\n");
+        fprintf(stderr, "%shandsim: variant %04d failed: %.*s\n", !c->quiet && isatty(2) ? "\r\033[K" : "", v, (int)L, line);
+        free(e);
+    }
+    return 1;
+}
+
+/* Run the variants in list[0..n-1] with at most jobs at a time. */
+static int run_pool(const struct ctx *c, const int *list, int n, int jobs, int *nfailed)
+{
+    struct bar b = {!c->quiet && isatty(2), c->sw->name, n, 0, 0, now_s(), 0};
+    pid_t *pid = calloc((size_t)jobs, sizeof *pid);
+    int *var = calloc((size_t)jobs, sizeof *var);
+    if (!pid || !var) { free(pid); free(var); return HS_EINTERNAL; }
+    int next = 0, running = 0;
+    bar_draw(&b, 1);
+    while (next < n || running > 0) {
+        while (!g_signal && next < n && running < jobs) {
+            int slot = 0;
+            while (pid[slot]) slot++;
+            pid_t p = launch(c, list[next], "run");
+            if (p < 0) {
+                fprintf(stderr, "handsim: cannot start a process: %s\n", strerror(errno));
+                g_signal = SIGTERM;
+                break;
+            }
+            pid[slot] = p, var[slot] = list[next++], running++;
+        }
+        if (running == 0) break;
+        int status;
+        pid_t done = waitpid(-1, &status, 0);
+        if (done < 0) {
+            if (errno == EINTR) {
+                if (g_signal == SIGTERM)
+                    for (int s = 0; s < jobs; s++) if (pid[s]) kill(pid[s], SIGTERM);
+                continue;
+            }
+            break;
+        }
+        for (int s = 0; s < jobs; s++) {
+            if (pid[s] != done) continue;
+            pid[s] = 0, running--;
+            int r = finish(c, var[s], status);
+            if (r >= 0) b.done++;
+            if (r > 0) b.failed++;
+        }
+        bar_draw(&b, 0);
+    }
+    bar_draw(&b, 1);
+    bar_end(&b);
+    free(pid);
+    free(var);
+    *nfailed = b.failed;
+    return HS_OK;
+}
+
+/* `handsim check` on variant v's scene: a key the base scene does not know (a typo in the sweep
+ * file creating hand.strenght) is the sweep file's error, reported at its line before anything
+ * runs. Other complaints (a value out of range in this variant) are left to the run, which
+ * reports them as that variant's failure. */
+static int check_variant(const struct ctx *c, int v, struct hs_error *err)
+{
+    pid_t p = launch(c, v, "check");
+    int status;
+    if (p < 0) return hs_fail(err, HS_EINTERNAL, "", 0, "", "cannot start a process: %s", strerror(errno));
+    while (waitpid(p, &status, 0) < 0 && errno == EINTR) {}
+    char path[PATH_MAX + 16];
+    run_dir(c, v, path, sizeof path, "check.txt");
+    char *text = sweep_util_read(path, NULL);
+    remove(path);
+    int rc = HS_OK;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 2 && text && strstr(text, "unknown key")) {
+        const struct sweep *sw = c->sw;
+        int line = 0;
+        const char *key = "";
+        for (int q = 0; q < sw->nparams && !line; q++)
+            for (int t = 0; t < sw->param[q].ntargets && !line; t++) {
+                const struct sweep_target *tg = &sw->param[q].target[t];
+                const char *leaf = strrchr(tg->key, '.');
+                leaf = leaf ? leaf + 1 : tg->key;
+                if (!tg->is_data && strstr(text, leaf)) line = tg->line, key = tg->key;
+            }
+        size_t L = strcspn(text, "\n");
+        const char *msg = strncmp(text, "handsim: ", 9) == 0 ? text + 9 : text;
+        if (msg != text) L -= 9;
+        rc = hs_fail(err, HS_EINPUT, sw->path, line, key, "the scene does not accept this key (variant %04d: %.*s)", v,
+                     (int)L, msg);
+    }
+    free(text);
+    return rc;
+}
+
+/* ---- Slurm ---------------------------------------------------------------------------------- */
+
+/* 'text' quoted for the shell */
+static void sq(FILE *f, const char *s)
+{
+    fputc('\'', f);
+    for (; *s; s++) {
+        if (*s == '\'') fputs("'\\''", f);
+        else fputc(*s, f);
+    }
+    fputc('\'', f);
+}
+
+static int write_slurm(const struct ctx *c, const char *sweep_abs, int chunk, struct hs_error *err)
+{
+    const struct sweep *sw = c->sw;
+    int ntasks = (sw->nvariants + chunk - 1) / chunk;
+    char path[PATH_MAX + 32], logdir[PATH_MAX + 16];
+    snprintf(logdir, sizeof logdir, "%s/slurm", c->dir);
+    if (sweep_util_mkdirs(logdir)) return hs_fail(err, HS_EINTERNAL, logdir, 0, "", "cannot create: %s", strerror(errno));
+    for (int which = 0; which < 2; which++) {
+        char *text = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&text, &len);
+        if (!f) return hs_fail(err, HS_EINTERNAL, c->dir, 0, "", "out of memory");
+        fprintf(f, "#!/bin/bash\n");
+        if (which == 0) {
+            fprintf(f, "# Slurm job array of the handsim sweep %s: %d variants in %d tasks of at most %d.\n"
+                       "# Submit with the collect step after it:\n"
+                       "#   jid=$(sbatch --parsable %s/sweep.sbatch) && sbatch --dependency=afterany:$jid %s/collect.sh\n"
+                       "# Without Slurm: SLURM_ARRAY_TASK_ID=N bash sweep.sbatch for N = 0..%d, then bash collect.sh.\n"
+                       "# A task that runs again skips its variants that are already done.\n",
+                    sw->name, sw->nvariants, ntasks, chunk, c->dir, c->dir, ntasks - 1);
+            fprintf(f, "#SBATCH --job-name=handsim-%s\n#SBATCH --array=0-%d\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=%d\n"
+                       "#SBATCH --time=%s\n#SBATCH --output=%s/task_%%a.log\n",
+                    sw->name, ntasks - 1, sw->slurm_cpus, sw->slurm_time, logdir);
+        } else {
+            fprintf(f, "# The collect step of the handsim sweep %s: aggregates DIR/runs into sweep.tsv and summary.md\n"
+                       "# once the array is done (sbatch --dependency=afterany:<array job id> collect.sh, or bash collect.sh).\n",
+                    sw->name);
+            fprintf(f, "#SBATCH --job-name=handsim-%s-collect\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
+                       "#SBATCH --time=00:30:00\n#SBATCH --output=%s/collect.log\n",
+                    sw->name, logdir);
+        }
+        if (sw->slurm_partition[0]) fprintf(f, "#SBATCH --partition=%s\n", sw->slurm_partition);
+        fprintf(f, "set -u\nexport HANDSIM_DATA=");
+        sq(f, c->data);
+        fprintf(f, "\nexec ");
+        sq(f, c->exe);
+        fprintf(f, " sweep ");
+        sq(f, sweep_abs);
+        fprintf(f, " -o ");
+        sq(f, c->dir);
+        if (which == 0)
+            fprintf(f, " --task \"${SLURM_ARRAY_TASK_ID:?set by sbatch --array, or by hand}\" --chunk %d"
+                       " --jobs \"${SLURM_CPUS_PER_TASK:-%d}\" --quiet\n",
+                    chunk, sw->slurm_cpus);
+        else fprintf(f, " --collect\n");
+        fclose(f);
+        snprintf(path, sizeof path, "%s/%s", c->dir, which == 0 ? "sweep.sbatch" : "collect.sh");
+        int w = sweep_util_write(path, text, len);
+        free(text);
+        if (w || chmod(path, 0755)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+    }
+    printf("wrote %s/sweep.sbatch (%d array tasks of at most %d variants) and %s/collect.sh\n"
+           "submit: jid=$(sbatch --parsable %s/sweep.sbatch) && sbatch --dependency=afterany:$jid %s/collect.sh\n",
+           c->dir, ntasks, chunk, c->dir, c->dir, c->dir);
+    return HS_OK;
+}
+
+/* ---- plots ---------------------------------------------------------------------------------- */
+
+/* Plots through scripts/plot, which takes folders (`scripts/plot DIR ...`). A sweep folder holds
+ * sweep.tsv rather than results.tsv, so it is handed over only to a scripts/plot that says it reads
+ * sweep.tsv; either way summary.md says what happened. Plots never decide the exit status. */
+static void plots(const struct ctx *c)
+{
+    char script[PATH_MAX + 32], note[PATH_MAX * 2 + 160], summary[PATH_MAX + 16];
+    snprintf(script, sizeof script, "%s/scripts/plot", c->data);
+    snprintf(summary, sizeof summary, "%s/summary.md", c->dir);
+    char *body = access(script, X_OK) == 0 ? sweep_util_read(script, NULL) : NULL;
+    if (!body) {
+        snprintf(note, sizeof note, "\nPlots: none (no executable scripts/plot in %s).\n", c->data);
+    } else if (!strstr(body, "sweep.tsv")) {
+        snprintf(note, sizeof note, "\nPlots: none (%s does not draw sweeps: it reads no sweep.tsv).\n", script);
+    } else {
+        char log[PATH_MAX + 16];
+        snprintf(log, sizeof log, "%s/plots.log", c->dir);
+        fflush(NULL);
+        pid_t p = fork();
+        if (p == 0) {
+            int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0666), nul = open("/dev/null", O_RDWR);
+            if (fd >= 0) { dup2(fd, 1); dup2(fd, 2); }
+            if (nul >= 0) dup2(nul, 0);
+            char dirc[PATH_MAX];
+            snprintf(dirc, sizeof dirc, "%s", c->dir);
+            char *argv[] = {script, dirc, NULL};
+            execv(script, argv);
+            _exit(127);
+        }
+        int status = 0;
+        if (p > 0) while (waitpid(p, &status, 0) < 0 && errno == EINTR) {}
+        if (p > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
+            snprintf(note, sizeof note, "\nPlots: `plots/` (scripts/plot; its output in `plots.log`).\n");
+        else
+            snprintf(note, sizeof note, "\nPlots: scripts/plot failed (see `plots.log`); the tables above are complete.\n");
+        if (!c->quiet) fprintf(stderr, "handsim: %s", note + 1);
+    }
+    free(body);
+    FILE *f = fopen(summary, "a");
+    if (f) { fputs(note, f); fclose(f); }
+}
+
+/* ---- the command ---------------------------------------------------------------------------- */
+
+static int parse_int(const char *flag, const char *v, int lo, int hi, int *out, struct hs_error *err)
+{
+    char *end;
+    long x = v ? strtol(v, &end, 10) : 0;
+    if (!v || *end || end == v || x < lo || x > hi)
+        return hs_fail(err, HS_EINPUT, "", 0, flag, "'%s' is not a whole number in [%d, %d]", v ? v : "", lo, hi);
+    *out = (int)x;
+    return HS_OK;
+}
+
+static int report(const struct hs_error *err)
+{
+    char buf[1400];
+    hs_error_format(err, buf, sizeof buf);
+    fprintf(stderr, "handsim: %s\n", buf);
+    return err->status ? (int)err->status : 1;
+}
+
+int sweep_main(int argc, char **argv)
+{
+    const char *file = NULL, *outdir = NULL;
+    int jobs = 0, quiet = 0, slurm = 0, collect_only = 0, task = -1, chunk = 0;
+    struct hs_error err = {0};
+    for (int i = 0; i < argc; i++) {
+        const char *s = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int r = HS_OK;
+        if (strcmp(s, "--help") == 0 || strcmp(s, "-h") == 0) { usage(stdout); return 0; }
+        else if (strcmp(s, "-o") == 0 || strcmp(s, "--out") == 0) { outdir = v; i++; if (!v) r = hs_fail(&err, HS_EINPUT, "", 0, s, "needs a folder"); }
+        else if (strcmp(s, "--jobs") == 0 || strcmp(s, "-j") == 0) { r = parse_int(s, v, 1, 4096, &jobs, &err); i++; }
+        else if (strcmp(s, "--chunk") == 0) { r = parse_int(s, v, 1, SWEEP_MAX_VARIANTS, &chunk, &err); i++; }
+        else if (strcmp(s, "--task") == 0) { r = parse_int(s, v, 0, SWEEP_MAX_VARIANTS, &task, &err); i++; }
+        else if (strcmp(s, "--quiet") == 0 || strcmp(s, "-q") == 0) quiet = 1;
+        else if (strcmp(s, "--slurm") == 0) slurm = 1;
+        else if (strcmp(s, "--collect") == 0) collect_only = 1;
+        else if (s[0] == '-') r = hs_fail(&err, HS_EINPUT, "", 0, s, "unknown option (handsim sweep --help)");
+        else if (!file) file = s;
+        else r = hs_fail(&err, HS_EINPUT, "", 0, s, "one sweep file at a time");
+        if (r) return report(&err);
+    }
+    if (!file) { usage(stderr); return 2; }
+    if (slurm + collect_only + (task >= 0) > 1) {
+        hs_fail(&err, HS_EINPUT, "", 0, "--slurm", "--slurm, --task and --collect exclude one another");
+        return report(&err);
+    }
+    static struct ctx c;
+    static struct sweep sw;
+    memset(&c, 0, sizeof c);
+    c.sw = &sw;
+    c.quiet = quiet;
+    find_data_dir(c.data, sizeof c.data);
+    char abs[PATH_MAX];
+    if (realpath(c.data, abs)) snprintf(c.data, sizeof c.data, "%s", abs);
+    ssize_t len = readlink("/proc/self/exe", c.exe, sizeof c.exe - 1);
+    if (len <= 0) { hs_fail(&err, HS_EINTERNAL, "/proc/self/exe", 0, "", "cannot find the handsim binary"); return report(&err); }
+    c.exe[len] = '\0';
+    if (sweep_load(file, c.data, &sw, &err)) return report(&err);
+    if (chunk == 0) chunk = sw.chunk;
+    char dir[PATH_MAX];
+    if (outdir) snprintf(dir, sizeof dir, "%s", outdir);
+    else snprintf(dir, sizeof dir, "out/sweeps/%s", sw.name);
+    char runs[PATH_MAX + 8];
+    snprintf(runs, sizeof runs, "%s/runs", dir);
+    if (sweep_util_mkdirs(runs) || !realpath(dir, c.dir)) {
+        hs_fail(&err, HS_EINPUT, dir, 0, "-o", "cannot create the folder: %s", strerror(errno));
+        sweep_free(&sw);
+        return report(&err);
+    }
+    int rc = 0;
+    if (slurm) {
+        char sweep_abs[PATH_MAX];
+        if (!realpath(file, sweep_abs)) snprintf(sweep_abs, sizeof sweep_abs, "%s", file);
+        if (write_slurm(&c, sweep_abs, chunk, &err)) rc = report(&err);
+        sweep_free(&sw);
+        return rc;
+    }
+    int nfailed = 0, nmissing = 0;
+    if (!collect_only) {
+        int from = 0, to = sw.nvariants;
+        if (task >= 0) {
+            from = task * chunk;
+            if (from >= sw.nvariants) {
+                hs_fail(&err, HS_EINPUT, "", 0, "--task", "task %d of chunk %d starts past the last variant (%d variants: tasks 0 to %d)",
+                        task, chunk, sw.nvariants, (sw.nvariants + chunk - 1) / chunk - 1);
+                sweep_free(&sw);
+                return report(&err);
+            }
+            to = from + chunk < sw.nvariants ? from + chunk : sw.nvariants;
+        }
+        if (jobs == 0) {
+            long n = sysconf(_SC_NPROCESSORS_ONLN);
+            jobs = n > 0 ? (int)n : 1;
+        }
+        int *list = malloc((size_t)(to - from) * sizeof *list), nrun = 0, nskip = 0;
+        if (!list) { sweep_free(&sw); return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"}); }
+        for (int v = from; v < to; v++) {
+            char vd[PATH_MAX + 16], p[PATH_MAX + 32];
+            run_dir(&c, v, vd, sizeof vd, NULL);
+            int changed = 0;
+            if (sweep_write_variant(&sw, v, vd, c.data, &changed, &err)) { free(list); sweep_free(&sw); return report(&err); }
+            snprintf(p, sizeof p, "%s/out", vd);
+            if (changed) sweep_util_rmtree(p);          /* a result of other values: never reused */
+            snprintf(p, sizeof p, "%s/out/results.tsv", vd);
+            if (exists(p)) { nskip++; continue; }
+            snprintf(p, sizeof p, "%s/error.txt", vd);
+            remove(p);
+            list[nrun++] = v;
+        }
+        if (nrun > 0 && check_variant(&c, list[0], &err)) { free(list); sweep_free(&sw); return report(&err); }
+        struct sigaction sa, old_int, old_term;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, &old_int);
+        sigaction(SIGTERM, &sa, &old_term);
+        double t0 = now_s();
+        if (jobs > nrun && nrun > 0) jobs = nrun;
+        rc = nrun ? run_pool(&c, list, nrun, jobs, &nfailed) : 0;
+        sigaction(SIGINT, &old_int, NULL);
+        sigaction(SIGTERM, &old_term, NULL);
+        free(list);
+        if (rc) { sweep_free(&sw); return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"}); }
+        if (g_signal) {
+            fprintf(stderr, "\nhandsim: sweep interrupted; run the same command again to resume (finished variants are kept)\n");
+            sweep_free(&sw);
+            return g_signal == SIGINT ? 130 : 143;
+        }
+        if (!quiet)
+            fprintf(stderr, "handsim: %s: ran %d variant%s in %.1f s on %d process%s (%d already done), %d failed\n",
+                    sw.name, nrun, nrun == 1 ? "" : "s", now_s() - t0, jobs, jobs == 1 ? "" : "es", nskip, nfailed);
+        if (task >= 0) { sweep_free(&sw); return nfailed ? 1 : 0; }
+    }
+    if (sweep_collect(&sw, c.dir, &nfailed, &nmissing, &err)) { sweep_free(&sw); return report(&err); }
+    plots(&c);
+    if (!quiet || nfailed || nmissing)
+        fprintf(stderr, "handsim: wrote %s/sweep.tsv and %s/summary.md (%d variants: %d failed, %d not run)\n", c.dir,
+                c.dir, sw.nvariants, nfailed, nmissing);
+    sweep_free(&sw);
+    return nfailed || nmissing ? 1 : 0;
+}
