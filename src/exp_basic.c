@@ -69,7 +69,10 @@ static int read_initial(const struct run_ctx *rc, const void *group, double q[DO
 {
     const void *g = scene_group(rc->sc, group, "initial_deg");
     if (!g) return HS_OK;
-    int r = scene_check_keys(rc->sc, g, "initial_deg", hs_dof_name, err);
+    const char *keys[DOF_COUNT + 1];   /* hs_dof_name has no NULL terminator; scene_check_keys needs one */
+    for (int d = 0; d < DOF_COUNT; d++) keys[d] = hs_dof_name[d];
+    keys[DOF_COUNT] = NULL;
+    int r = scene_check_keys(rc->sc, g, "initial_deg", keys, err);
     for (int d = 0; d < DOF_COUNT && !r; d++) {
         double v;
         r = scene_num(rc->sc, g, hs_dof_name[d], q[d] / HS_DEG, -180, 180, 0, &v, err);
