@@ -82,11 +82,40 @@ test: deps
 	@$(MAKE) --no-print-directory handsim $(TEST_BIN)
 	@bash tests/run-all $(TEST_BIN)
 
+# The suite under ASan+UBSan in build-asan/ (the tests reach the binary through $$HANDSIM). -O2 as in the
+# normal build, so that gcc's flow-dependent warnings (-Wformat-truncation ...) are the same under -Werror;
+# libconfig's own lexer leak is suppressed (tests/fuzz/lsan.supp), everything else fails the test.
 asan: deps
 	@$(MAKE) --no-print-directory BUILD=build-asan \
-	  OPT="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
+	  OPT="-O2 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
 	  build-asan/handsim $(TEST_BIN:$(BUILD)/%=build-asan/%)
-	@HANDSIM=./build-asan/handsim bash tests/run-all $(TEST_BIN:$(BUILD)/%=build-asan/%)
+	@HANDSIM=./build-asan/handsim ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 \
+	  bash tests/run-all $(TEST_BIN:$(BUILD)/%=build-asan/%)
+
+# Benchmarks (scripts/bench): figures printed as one table and written to bench/results.tsv. The bench
+# programs are built with the project's flags less -Werror (bench_render.c and bench_optimize.c name
+# that compile line); bench_rss runs a command and reports its wall time and peak memory.
+BENCH_BIN    := $(BUILD)/bench_step $(BUILD)/bench_optimize $(BUILD)/bench_render $(BUILD)/bench_rss
+BENCH_CFLAGS := $(filter-out -Werror,$(CFLAGS))
+bench: deps
+	@$(MAKE) --no-print-directory handsim $(BENCH_BIN)
+	@BUILD=$(BUILD) bash scripts/bench
+
+$(BUILD)/bench_%: bench/bench_%.c $(BUILD)/libhandsim.a
+	@mkdir -p $(dir $@)
+	@echo "  LD      $@"
+	@$(CC) $(BENCH_CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS)
+
+# Valgrind memcheck over whole runs of the binary (not part of `make test`: about a minute): a static
+# scene, a short dynamic one, a grasp case and a bad input. Any leak or error fails (exit 1).
+valgrind: deps
+	@command -v valgrind >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then echo "valgrind: installing valgrind"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind) || exit 1; \
+	  else echo "valgrind: missing; run: sudo apt-get install valgrind" >&2; exit 1; fi; }
+	@$(MAKE) --no-print-directory handsim
+	@bash tests/valgrind-runs $(BUILD)/handsim
 
 # libFuzzer harnesses (tests/fuzz/): the scene loader, and the data-table loaders. clang is not one
 # of the core packages: installed here when missing (as root). Each harness runs FUZZ_SECONDS;

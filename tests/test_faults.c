@@ -132,8 +132,11 @@ static void test_fault_scene(void **state)
     const char *args_limit[] = {"run", scene, "-o", out, "-q", "--wall-limit", WALL_LIMIT, NULL};
     const char *args_own[] = {"run", scene, "-o", out, "-q", NULL};
     int rc = handsim_run(own_limit ? args_own : args_limit, errp, WATCHDOG_S);
-    char *msg = read_all(errp, NULL);
-    print_message("  %s: exit %d%s%.300s", scene, rc, msg && msg[0] ? ": " : "\n", msg ? msg : "");
+    char msg[2048] = "";   /* copied, so that a failing assertion (a longjmp) leaks nothing */
+    char *m = read_all(errp, NULL);
+    if (m) snprintf(msg, sizeof msg, "%s", m);
+    free(m);
+    print_message("  %s: exit %d%s%.300s", scene, rc, msg[0] ? ": " : "\n", msg);
     if (rc == -1) print_error("%s: still running after %g s: a hang\n", scene, WATCHDOG_S);
     int ok = 0;
     for (int i = 0; i < nexpect; i++) ok |= rc == expect[i];
@@ -148,11 +151,9 @@ static void test_fault_scene(void **state)
         if (bad && lax_stops) print_message("  warning: %d angle(s) beyond the stops (known, see the scene)\n", bad);
         else assert_int_equal(bad, 0);
     } else {
-        assert_non_null(msg);
         assert_true(strncmp(msg, "handsim: ", 9) == 0 && strlen(msg) > 12);   /* a diagnostic */
         assert_int_not_equal(access(out, F_OK), 0);                             /* nothing published */
     }
-    free(msg);
     remove_tree(tmp);
 }
 
