@@ -546,6 +546,15 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
     FILE *f = open_memstream(&res, &len);
     if (!f) return hs_fail(err, HS_EINTERNAL, sw->path, t->line, t->key, "out of memory");
     int header = 0, col = -1, matched = 0, rowseen = 0, rc = HS_OK;
+    /* ROW is the first column's value, or COLUMN=VALUE (muscles.tsv: abbr=FPL) */
+    char keycol_name[64] = "";
+    const char *rowval = t->row, *eq = strchr(t->row, '=');
+    int keycol = 0;
+    if (eq) {
+        snprintf(keycol_name, sizeof keycol_name, "%.*s", (int)(eq - t->row), t->row);
+        rowval = eq + 1;
+        keycol = -1;
+    }
     for (const char *line = in; *line && rc == HS_OK;) {
         const char *eol = strchr(line, '\n');
         size_t n = eol ? (size_t)(eol - line) : strlen(line);
@@ -567,11 +576,16 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
         int edited[MAXC] = {0}, any = 0;
         if (!skip && !header) {
             header = 1;
+            if (keycol_name[0]) {
+                for (int i = 0; i < nc; i++) if (cl[i] == strlen(keycol_name) && memcmp(cs[i], keycol_name, cl[i]) == 0) keycol = i;
+                if (keycol < 0) { rc = hs_fail(err, HS_EINPUT, sw->path, t->line, t->key, "%s has no column '%s' to choose the row by", t->table, keycol_name); break; }
+            }
             if (strcmp(t->col, "*") != 0) {
                 for (int i = 1; i < nc; i++) if (cl[i] == strlen(t->col) && memcmp(cs[i], t->col, cl[i]) == 0) col = i;
                 if (col < 0) { rc = hs_fail(err, HS_EINPUT, sw->path, t->line, t->key, "%s has no column '%s' (besides its first)", t->table, t->col); break; }
             }
-        } else if (!skip && (strcmp(t->row, "*") == 0 || (cl[0] == strlen(t->row) && memcmp(cs[0], t->row, cl[0]) == 0))) {
+        } else if (!skip && (strcmp(t->row, "*") == 0 ||
+                             (keycol < nc && cl[keycol] == strlen(rowval) && memcmp(cs[keycol], rowval, cl[keycol]) == 0))) {
             rowseen = 1;
             for (int i = 1; i < nc && rc == HS_OK; i++) {
                 if (col >= 0 && i != col) continue;
@@ -609,7 +623,7 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
     }
     fclose(f);
     if (rc == HS_OK && !rowseen)
-        rc = hs_fail(err, HS_EINPUT, sw->path, t->line, t->key, "%s has no row '%s' (rows are named by their first column)", t->table, t->row);
+        rc = hs_fail(err, HS_EINPUT, sw->path, t->line, t->key, "%s has no row '%s' (rows are named by their first column, or COLUMN=VALUE)", t->table, t->row);
     else if (rc == HS_OK && !matched)
         rc = hs_fail(err, HS_EINPUT, sw->path, t->line, t->key, "%s: no numeric cell matches row '%s', column '%s'", t->table, t->row, t->col);
     if (rc || !res) { free(res); return rc ? rc : hs_fail(err, HS_EINTERNAL, sw->path, t->line, t->key, "out of memory"); }

@@ -9,7 +9,8 @@
  *                a path through the base scene's groups ('.'), list elements ([N], 0-based, or *
  *                for every element). The last member is created when its parent group exists.
  *   data cells   "data:muscles/moment_arms.tsv:FPL:dof1": one cell of a data table (row chosen by
- *                its first column, '*' for every row or every numeric column). A variant with data
+ *                its first column or by COLUMN=VALUE, e.g. abbr=FPL; '*' for every row or every
+ *                numeric column). A variant with data
  *                targets gets its own data folder (DIR/runs/NNNN/data: symbolic links to the
  *                original files, the changed tables rewritten) and runs with HANDSIM_DATA set to it.
  * Each target applies the parameter's value by op: set (default), scale (multiply the base

@@ -244,7 +244,8 @@ static void test_data_targets_use_a_private_copy(void **state)
              "base = \"%s/scenes/isometric.cfg\";\n"
              "parameters = (\n"
              "  { key = \"data:muscles/moment_arms.tsv:FPL:*\"; name = \"FPL\"; op = \"scale\"; values = [1.2]; },\n"
-             "  { key = \"data:scenes/hand/contact.tsv:lateral_centre_x_cm:value\"; name = \"dx\"; op = \"add\"; values = [-0.2]; }\n"
+             "  { key = \"data:scenes/hand/contact.tsv:lateral_centre_x_cm:value\"; name = \"dx\"; op = \"add\"; values = [-0.2]; },\n"
+             "  { key = \"data:muscles/muscles.tsv:abbr=FDS:F0_N\"; name = \"FDS_F0\"; values = [12.5]; }\n"
              ");\n",
              g_repo);
     write_file(f->sweep, text);
@@ -271,9 +272,23 @@ static void test_data_targets_use_a_private_copy(void **state)
     snprintf(path, sizeof path, "%s/data/scenes/hand/contact.tsv", dir);
     char *c = sweep_util_read(path, NULL);
     assert_non_null(strstr(c, "\nlateral_centre_x_cm\t1.1\tMODEL.md"));
+    /* a row chosen by another column than the first */
+    snprintf(path, sizeof path, "%s/data/muscles/muscles.tsv", dir);
+    char *m = sweep_util_read(path, NULL);
+    assert_non_null(m);
+    const char *fds = strstr(m, "\tFDS\tindex\t");
+    assert_non_null(fds);
+    int tabs = 0;
+    const char *q = fds;
+    for (; *q && tabs < 6; q++) tabs += *q == '\t';   /* abbr digit a b C | F0_N */
+    assert_true(strncmp(q, "12.5\t", 5) == 0);
+    free(m);
     /* the rest of the data folder: links to the originals */
     struct stat st;
     snprintf(path, sizeof path, "%s/data/muscles/muscles.tsv", dir);
+    assert_int_equal(lstat(path, &st), 0);
+    assert_true(S_ISREG(st.st_mode));                    /* rewritten */
+    snprintf(path, sizeof path, "%s/data/muscles/tendons.tsv", dir);
     assert_int_equal(lstat(path, &st), 0);
     assert_true(S_ISLNK(st.st_mode));
     snprintf(path, sizeof path, "%s/data/scenes/hand/segments.tsv", dir);
