@@ -27,6 +27,9 @@ static int cmp(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     const char *data = argc > 1 ? argv[1] : ".";
+    /* argv[2]: "hand" or "bare" runs only that part (for instruction counts under callgrind) */
+    const char *only = argc > 2 ? argv[2] : "";
+    int do_hand = strcmp(only, "bare") != 0, do_bare = strcmp(only, "hand") != 0;
     static struct hand_model m;
     struct model_spec sp;
     model_spec_default(&sp);
@@ -45,7 +48,9 @@ int main(int argc, char **argv)
     for (int k = 0; k < reps; k++) {
         double q0[DOF_COUNT] = {0}, a0[MUS_COUNT] = {0};
         a0[MUS_EPB] = 0.5, a0[MUS_APB] = 0.3, a0[MUS_EI] = 0.18;
+        hand[k] = bare[k] = 0;
         struct sim s;
+        if (!do_hand) goto bare_part;
         if (sim_init(&s, &m, &env, q0, a0, &err)) return 1;
         s.s.alpha[MUS_EI] = 0, s.s.alpha[MUS_FDS] = 0.757;
         double t0 = now();
@@ -55,6 +60,8 @@ int main(int argc, char **argv)
         }
         hand[k] = T / (now() - t0);
         sim_free(&s);
+    bare_part:
+        if (!do_bare) continue;
         struct dyn *d = dyn_create(&m, NULL, &err);
         struct dyn_inputs in;
         memset(&in, 0, sizeof in);

@@ -318,6 +318,14 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
         dJointSetFeedback(cj, &d->feedback[c]);
         d->contact_joint[c] = cj;
     }
+    for (int f = 0; f < in->nforces && f < DYN_MAX_CONTACTS; f++) {
+        const struct dyn_force *F = &in->force[f];
+        dBodyAddForceAtPos(d->body[F->seg], F->force_N[0], F->force_N[1], F->force_N[2], F->point_m[0],
+                           F->point_m[1], F->point_m[2]);
+        if (F->on_object && d->object)
+            dBodyAddForceAtPos(d->object, -F->force_N[0], -F->force_N[1], -F->force_N[2], F->point_m[0],
+                               F->point_m[1], F->point_m[2]);
+    }
     memset(d->amotor_fb, 0, sizeof d->amotor_fb);   /* a row-less motor leaves its feedback untouched */
     dWorldStep(d->world, dt);
     if (out) {

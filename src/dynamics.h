@@ -57,11 +57,20 @@ struct dyn_contact {                 /* one pad contact for the coming step */
     double friction_slip;            /* 1 / (friction damper coefficient), m/s per N; 0: no friction */
 };
 
+struct dyn_force {                   /* a plain force applied at a point for the coming step */
+    int seg;                         /* enum hs_segment */
+    int on_object;                   /* 1: the opposite force acts on the free object */
+    double point_m[3];
+    double force_N[3];               /* on the segment */
+};
+
 struct dyn_inputs {
     double Q0_Nm[DOF_COUNT];         /* linearised generalised moment at the start of the step */
     double K_Nm_s_per_rad[DOF_COUNT];/* its implicit slope, >= 0 */
     int ncontacts;
     struct dyn_contact contact[DYN_MAX_CONTACTS];
+    int nforces;
+    struct dyn_force force[DYN_MAX_CONTACTS];
 };
 
 struct dyn_outputs {                 /* what the solver applied during the step */

@@ -94,8 +94,12 @@ void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segm
 
 int kin_dof_moves(enum hs_dof d, enum hs_segment s)
 {
-    if (hs_dof_digit(d) != hs_segment_digit(s)) return 0;
-    return hs_joint_segment(hs_dof_joint(d)) <= s;
+    /* [dof][segment]: a DoF moves its own segment and the digit's segments distal to it */
+    static const unsigned char moves[DOF_COUNT][SEG_COUNT] = {
+        {1, 1, 1, 0, 0, 0}, {1, 1, 1, 0, 0, 0}, {0, 1, 1, 0, 0, 0}, {0, 0, 1, 0, 0, 0},
+        {0, 0, 0, 1, 1, 1}, {0, 0, 0, 1, 1, 1}, {0, 0, 0, 0, 1, 1}, {0, 0, 0, 0, 0, 1},
+    };
+    return moves[d][s];
 }
 
 void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x[3],

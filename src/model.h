@@ -88,6 +88,7 @@ struct hand_model {
     double moment_arm_m[MUS_COUNT][DOF_COUNT];   /* constant arms; 0 where the muscle does not cross */
     int geometric[MUS_COUNT];                    /* 1: moment arms from muscle_line (AdPo, AdPt, DI1t) */
     struct muscle_line line[MUS_COUNT];
+    double line_length0_m[MUS_COUNT];            /* geometric units: line length at 0 deg */
     /* passive joint moments at the level the scene chose */
     enum hs_passive_level passive_level;
     struct passive_params passive[DOF_COUNT];

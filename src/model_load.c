@@ -2,6 +2,7 @@
  * shapes into the model, and the surgeries as transformations of it. File units -> SI here:
  *   b [1/(cm s)] x 100 -> 1/(m s);  C [s/cm] x 100 -> s/m;  lengths cm x (HL/19) / 100 -> m. */
 #include "model.h"
+#include "path.h"
 #include "table.h"
 #include <math.h>
 #include <stdio.h>
@@ -241,5 +242,11 @@ int model_load(struct hand_model *m, const struct model_spec *spec, struct hs_er
     if ((rc = load_shapes(m, spec->data_dir, err))) return rc;
     for (int i = 0; i < spec->nsurgeries; i++)
         if ((rc = surgery_apply(m, &spec->surgery[i], err))) return rc;
+    /* the geometric units' reference length, once */
+    static const double zero[DOF_COUNT];
+    struct hand_pose p0;
+    kin_forward(m, zero, &p0);
+    for (int u = 0; u < MUS_COUNT; u++)
+        m->line_length0_m[u] = m->geometric[u] ? path_line_length(m, &p0, (enum hs_muscle)u) : 0;
     return HS_OK;
 }

@@ -28,6 +28,17 @@ static struct branch_eval branch(const struct passive_branch *b, double delta_ra
     return r;
 }
 
+void passive_split(const struct passive_params *p, double theta_rad, double *mean_Nm, double *dmean_Nm_per_rad,
+                   double *half_Nm)
+{
+    double delta = theta_rad - p->rest_rad;
+    struct branch_eval l = branch(&p->load, delta);
+    struct branch_eval u = branch(&p->unload, delta);
+    *mean_Nm = 0.5 * (l.m + u.m);
+    *dmean_Nm_per_rad = 0.5 * (l.dm + u.dm);
+    *half_Nm = 0.5 * (l.m - u.m) - p->rest_half_width_Nm;
+}
+
 struct passive_eval passive_moment(const struct passive_params *p, double theta_rad,
                                    double omega_rad_per_s)
 {

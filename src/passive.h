@@ -42,6 +42,11 @@ struct passive_eval {
 struct passive_eval passive_moment(const struct passive_params *p, double theta_rad,
                                    double omega_rad_per_s);
 
+/* The two parts of the law at angle theta: the mean branch and its slope, and the half-width
+ * (M_l - M_u)/2 (<= 0) that multiplies g(omega). passive_moment = mean + half g(omega). */
+void passive_split(const struct passive_params *p, double theta_rad, double *mean_Nm, double *dmean_Nm_per_rad,
+                   double *half_Nm);
+
 /* ---- Added: data loading and the physical checks on a parameter set. ----------------------- */
 
 /* The range of motion a row of scenes/hand/passive.tsv states for its level and DoF, in rad. */

@@ -33,9 +33,6 @@ static void point_jacobian(const struct hand_pose *p, int seg, const double x[3]
 void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const double q[DOF_COUNT],
                    struct path_eval *out)
 {
-    static const double zero[DOF_COUNT];
-    struct hand_pose p0;
-    int have_p0 = 0;
     for (int u = 0; u < MUS_COUNT; u++) {
         const struct muscle_params *mp = &m->muscle[u];
         if (!m->geometric[u]) {
@@ -60,14 +57,13 @@ void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const 
             kin_point(p, (int)s_first, o_local, out->ends_m[u][0]);
             continue;
         }
-        if (!have_p0) { kin_forward(m, zero, &p0); have_p0 = 1; }
         double a[3], b[3];
         line_points(m, p, (enum hs_muscle)u, a, b);
         memcpy(out->ends_m[u][0], a, sizeof a);
         memcpy(out->ends_m[u][1], b, sizeof b);
         double v[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
         double L = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        out->e_m[u] = mp->e0_m + L - path_line_length(m, &p0, (enum hs_muscle)u);
+        out->e_m[u] = mp->e0_m + L - m->line_length0_m[u];
         for (int i = 0; i < 3; i++) v[i] /= L;
         for (int d = 0; d < DOF_COUNT; d++) {
             double ji[3], jo[3];

@@ -1,6 +1,7 @@
 /* sim.c: the step (see sim.h for the order of operations). */
 #include "sim.h"
 #include "kin.h"
+#include "implicit.h"
 #include "path.h"
 #include <math.h>
 #include <string.h>
@@ -9,6 +10,8 @@
  * ~50 rad/s, the largest hand forces ~1 kN. */
 #define MAX_RATE_RAD_S 1e3
 #define MAX_FORCE_N 1e4
+/* a DoF within this of a stop and moving into it is held by the stop during the step */
+#define STOP_BAND_RAD (0.2 * HS_DEG)
 
 /* Secant coefficient of g at rate v (per unit of v): g(v)/v, or the core's slope below v_lin. */
 static double secant(const struct visco_rate *r, double v)
@@ -83,8 +86,11 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
 {
     const struct hand_model *m = sim->m;
     struct hand_state *s = &sim->s;
+    /* the state the last step left (sim_init sets it first): reading it back from ODE costs as much
+     * as a fifth of a step */
     double q[DOF_COUNT], qd[DOF_COUNT];
-    dyn_get_coords(sim->dyn, q, qd);
+    memcpy(q, s->q_rad, sizeof q);
+    memcpy(qd, s->qd_rad_s, sizeof qd);
     struct hand_pose p;
     kin_forward(m, q, &p);
     struct path_eval pe;
@@ -111,12 +117,12 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
      * Its half-width is M(theta, v_unit) - M(theta, 0), since g(v_unit) = 1. */
     for (int d = 0; d < DOF_COUNT; d++) {
         const struct passive_params *pp = &m->passive[d];
-        struct passive_eval mean = passive_moment(pp, q[d], 0);
-        double half = fabs(passive_moment(pp, q[d], pp->rate.v_unit).moment_Nm - mean.moment_Nm);
-        s->moment_passive_Nm[d] = passive_moment(pp, q[d], qd[d]).moment_Nm;
-        in.Q0_Nm[d] = s->moment_muscle_Nm[d] + mean.moment_Nm;
-        double K = -mean.dM_dtheta_Nm_per_rad * dt;
-        in.K_Nm_s_per_rad[d] += (K > 0 ? K : 0) + half * secant(&pp->rate, qd[d]);
+        double mean, dmean, half;
+        passive_split(pp, q[d], &mean, &dmean, &half);
+        s->moment_passive_Nm[d] = mean + half * visco_g(&pp->rate, qd[d], NULL);
+        in.Q0_Nm[d] = s->moment_muscle_Nm[d] + mean;
+        double K = -dmean * dt;
+        in.K_Nm_s_per_rad[d] += (K > 0 ? K : 0) + fabs(half) * secant(&pp->rate, qd[d]);
     }
     /* contacts: the elastic part f1 and its stiffness, lambda_n = f1 + (dt df1/dd + c) rate_new, the
      * rate term f2 g(rate) entering as the damper c = f2 x secant of g; friction as a damper of the
@@ -148,10 +154,56 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
         double cf = m->friction.mu_pad * Fn * sec;
         dc->friction_slip = cf > 0 ? 1.0 / cf : 0;
     }
+    /* the step itself: the stiff terms solved in joint space (implicit.h) and applied as plain
+     * forces, or handed to ODE as constraint rows (dynamics.h) */
+    double force[DYN_MAX_CONTACTS][3];
+    int active[DYN_MAX_CONTACTS];
     struct dyn_outputs out;
-    dyn_step(sim->dyn, &in, dt, &out);
+    if (sim->integrator == SIM_JOINT_SPACE) {
+        struct implicit_contact ic[DYN_MAX_CONTACTS];
+        int locked[DOF_COUNT];
+        for (int k = 0; k < in.ncontacts; k++) {
+            const struct dyn_contact *dc = &in.contact[k];
+            ic[k].seg = dc->seg;
+            memcpy(ic[k].point_m, dc->point_m, sizeof ic[k].point_m);
+            memcpy(ic[k].normal, dc->normal, sizeof ic[k].normal);
+            ic[k].F0_N = dc->F0_N;
+            ic[k].k_N_s_per_m = dc->k_N_s_per_m;
+            ic[k].friction_c_N_s_per_m = dc->friction_slip > 0 ? 1.0 / dc->friction_slip : 0;
+        }
+        /* held in the prediction: fused DoFs, and DoFs pressed into a stop (ODE's stop row holds them) */
+        for (int d = 0; d < DOF_COUNT; d++)
+            locked[d] = m->fused[d] || (q[d] <= m->stop_min_rad[d] + STOP_BAND_RAD && qd[d] <= 0) ||
+                        (q[d] >= m->stop_max_rad[d] - STOP_BAND_RAD && qd[d] >= 0);
+        const int free_obj = sim->env.kind == ENV_FREE_CYLINDER;
+        struct implicit_out io;
+        if (implicit_solve(m, &p, qd, free_obj ? &s->obj : NULL, sim->env.mass_kg, sim->env.radius_m, in.Q0_Nm,
+                           in.K_Nm_s_per_rad, locked, in.ncontacts, ic, dt, &io) != 0)
+            return hs_fail(err, HS_ENUMERIC, "", 0, "implicit", "at t = %.4f s the implicit solve is singular", s->t_s);
+        struct dyn_inputs ex;
+        memset(&ex, 0, sizeof ex);
+        memcpy(ex.Q0_Nm, io.joint_moment_Nm, sizeof ex.Q0_Nm);   /* K = 0: plain torques */
+        for (int k = 0; k < in.ncontacts; k++) {
+            active[k] = io.active[k];
+            memcpy(force[k], io.force_N[k], sizeof force[k]);
+            if (!active[k]) continue;
+            struct dyn_force *f = &ex.force[ex.nforces++];
+            f->seg = ic[k].seg;
+            f->on_object = free_obj;
+            memcpy(f->point_m, ic[k].point_m, sizeof f->point_m);
+            memcpy(f->force_N, io.force_N[k], sizeof f->force_N);
+        }
+        dyn_step(sim->dyn, &ex, dt, &out);
+        memcpy(s->moment_gravity_Nm, io.gravity_Nm, sizeof s->moment_gravity_Nm);
+    } else {
+        dyn_step(sim->dyn, &in, dt, &out);
+        for (int k = 0; k < in.ncontacts; k++) {
+            memcpy(force[k], out.contact_force_N[k], sizeof force[k]);
+            active[k] = 1;
+        }
+    }
     s->t_s += dt;
-    /* what the solver applied at the pads, for the record and the per-source moments */
+    /* what was applied at the pads, for the record and the per-source moments */
     memset(s->pad_normal_N, 0, sizeof s->pad_normal_N);
     memset(s->pad_friction_N, 0, sizeof s->pad_friction_N);
     memset(s->pad_force_N, 0, sizeof s->pad_force_N);
@@ -159,7 +211,8 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
     memset(s->moment_contact_Nm, 0, sizeof s->moment_contact_Nm);
     for (int c = 0, k = 0; c < nc; c++) {
         if (!used[c]) continue;
-        const double *F = out.contact_force_N[k++], *n = pc[c].geom.normal;
+        const double *F = force[k], *n = pc[c].geom.normal;
+        if (!active[k++]) continue;
         int pad = pc[c].pad;
         double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
         double Ft[3] = {F[0] - Fn * n[0], F[1] - Fn * n[1], F[2] - Fn * n[2]};
@@ -175,7 +228,7 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
                            "(try a smaller time step)", s->t_s, Fn);
     }
     dyn_get_coords(sim->dyn, s->q_rad, s->qd_rad_s);
-    sim_gravity_moments(m, s->q_rad, s->moment_gravity_Nm);
+    if (sim->integrator != SIM_JOINT_SPACE) sim_gravity_moments(m, q, s->moment_gravity_Nm);
     if (sim->env.kind == ENV_FREE_CYLINDER)
         dyn_object_state(sim->dyn, s->obj.centre_m, &s->object_yaw_rad, s->obj.vel_m_s, s->obj.omega_rad_s);
     for (int d = 0; d < DOF_COUNT; d++)

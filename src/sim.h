@@ -38,7 +38,13 @@ struct hand_state {
     double object_yaw_rad;
 };
 
+enum sim_integrator {
+    SIM_JOINT_SPACE,     /* the stiff forces solved implicitly in joint space (implicit.h): the default */
+    SIM_ODE_ROWS         /* the same forces as ODE constraint rows (dynamics.h): a reference, slower */
+};
+
 struct sim {
+    enum sim_integrator integrator;
     const struct hand_model *m;
     struct environment env;
     struct dyn *dyn;
