@@ -124,6 +124,7 @@ static void test_fused_joint_holds(void **state)
 }
 
 /* Settle a dynamic run from the straight posture for T seconds at constant activations. */
+static enum sim_integrator integrator = SIM_JOINT_SPACE;
 static void settle(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
                    double dt, double T, struct hand_state *out)
 {
@@ -131,6 +132,7 @@ static void settle(const struct hand_model *m, const struct environment *env, co
     struct sim sim;
     struct hs_error err = {0};
     assert_int_equal(sim_init(&sim, m, env, q0, NULL, &err), HS_OK);
+    sim.integrator = integrator;
     memcpy(sim.s.alpha, act, sizeof sim.s.alpha);
     int n = (int)lround(T / dt);
     for (int i = 0; i < n; i++) assert_int_equal(sim_step(&sim, dt, &err), HS_OK);
@@ -196,6 +198,42 @@ static void test_time_step_convergence(void **state)
     for (int d = DOF_MCP_FLEX; d < DOF_COUNT; d++) assert_float_equal(a.q_rad[d], sr.q_rad[d], 0.5 * HS_DEG);
 }
 
+/* The two integrators (joint-space implicit, the default, and the same laws as ODE constraint
+ * rows) are independent implementations of the same scheme: a fast flexion's transient and a
+ * contact settle agree between them. */
+static void test_integrators_agree(void **state)
+{
+    (void)state;
+    struct environment none;
+    memset(&none, 0, sizeof none);
+    double act[MUS_COUNT] = {0};
+    act[MUS_FDS] = 1;
+    struct hand_state a, b;
+    /* a fast transient is a first-order scheme's hardest case: compare where both have converged */
+    integrator = SIM_JOINT_SPACE;
+    settle(&M, &none, act, 1e-4, 0.05, &a);
+    integrator = SIM_ODE_ROWS;
+    settle(&M, &none, act, 1e-4, 0.05, &b);
+    for (int d = DOF_MCP_FLEX; d < DOF_COUNT; d++) assert_float_equal(a.q_rad[d], b.q_rad[d], 1.0 * HS_DEG);
+    static struct hand_model m;
+    m = M;
+    m.friction.mu_pad = 1e-6;
+    struct environment env;
+    memset(&env, 0, sizeof env);
+    env.kind = ENV_FIXED_CYLINDER;
+    env.centre_m[0] = 0.14, env.centre_m[1] = 0.035, env.centre_m[2] = 0.02;
+    env.radius_m = 0.01, env.length_m = 0.06;
+    env.pad_enabled[PAD_IPP] = env.pad_enabled[PAD_IMP] = env.pad_enabled[PAD_IDP] = 1;
+    act[MUS_FDS] = 0.3;
+    integrator = SIM_JOINT_SPACE;
+    settle(&m, &env, act, 1e-3, 3.0, &a);
+    integrator = SIM_ODE_ROWS;
+    settle(&m, &env, act, 1e-3, 3.0, &b);
+    integrator = SIM_JOINT_SPACE;
+    for (int d = DOF_MCP_FLEX; d < DOF_COUNT; d++) assert_float_equal(a.q_rad[d], b.q_rad[d], 0.3 * HS_DEG);
+    assert_float_equal(sim_index_grip_N(&a), sim_index_grip_N(&b), 0.02 * sim_index_grip_N(&b));
+}
+
 /* A light free cylinder on the table in the path of the flexing finger: it moves along the
  * force the finger applies to it (the first 20 ms after contact), and friction with the table
  * brings it to rest afterwards. */
@@ -248,6 +286,7 @@ int main(void)
         cmocka_unit_test(test_static_equals_dynamic),
         cmocka_unit_test(test_time_step_convergence),
         cmocka_unit_test(test_free_cylinder_pushed),
+        cmocka_unit_test(test_integrators_agree),
     };
     return cmocka_run_group_tests_name("sim", tests, setup, NULL);
 }
