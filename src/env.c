@@ -61,12 +61,12 @@ int env_contacts(const struct hand_model *m, const struct environment *e, const 
             for (int i = 0; i < 3; i++) axis[i] = p->seg[s].R[3 * i + 1];   /* the pad direction, local +y */
             g = sphere_against_object(e, obj, c, m->shapes.lat_radius_m);
             contact_restrict_sector(&g, axis, m->shapes.lat_half_angle_rad);
-            if (!g.touching) {
-                /* beyond the pad's sector the phalanx itself (its capsule) meets the surface */
-                double a[3], b[3];
-                seg_ends(m, p, s, a, b);
-                g = against_object(e, obj, a, b, m->seg[s].radius_m);
-            }
+            /* the phalanx itself (its capsule) meets the surface too, beyond the sector or where the
+             * thumb has turned its side to it: the deeper of the two shapes carries the contact */
+            double a[3], b[3];
+            seg_ends(m, p, s, a, b);
+            struct contact_geom gc = against_object(e, obj, a, b, m->seg[s].radius_m);
+            if (!g.touching || (gc.touching && gc.depth_m > g.depth_m)) g = gc;
         } else {
             double a[3], b[3];
             seg_ends(m, p, s, a, b);

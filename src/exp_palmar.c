@@ -28,8 +28,8 @@ static double required_force_N(double mass_kg, double mu)
 struct thumb_pose { double epb, apb; };
 
 /* The static posture under the thumb openers (and EI) alone, no object. */
-static int open_posture(const struct hand_model *m, const struct thumb_pose *tp, double ei, double q[DOF_COUNT],
-                        struct hs_error *err)
+static int open_posture(const struct hand_model *m, const struct thumb_pose *tp, double ei,
+                        const struct environment *obstacle, double q[DOF_COUNT], struct hs_error *err)
 {
     double act[MUS_COUNT] = {0}, q0[DOF_COUNT] = {0};
     act[MUS_EPB] = tp->epb, act[MUS_APB] = tp->apb, act[MUS_EI] = ei;
@@ -37,6 +37,14 @@ static int open_posture(const struct hand_model *m, const struct thumb_pose *tp,
     memset(&none, 0, sizeof none);
     struct static_result sr;
     int r = statics_solve(m, &none, act, q0, &sr, err);
+    if (!r && obstacle) {
+        /* where the opened hand would overlap the object standing at its start, it rests against
+         * it instead: the same static balance with the object as an obstacle */
+        struct environment ob = *obstacle;
+        ob.kind = ENV_FIXED_CYLINDER;
+        memcpy(q0, sr.q_rad, sizeof q0);
+        r = statics_solve(m, &ob, act, q0, &sr, err);
+    }
     memcpy(q, sr.q_rad, sizeof sr.q_rad);
     return r;
 }
@@ -166,7 +174,7 @@ static int fixed_case(const struct hand_model *m, const struct palmar_setup *ps,
                       double bound, struct recruit *out, struct environment *env_out, struct hs_error *err)
 {
     double q_open[DOF_COUNT];
-    int r = open_posture(m, &ps->tp, 0, q_open, err);
+    int r = open_posture(m, &ps->tp, 0, NULL, q_open, err);
     if (r) return r;
     struct environment env;
     memset(&env, 0, sizeof env);
@@ -264,8 +272,9 @@ int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err)
     double dur = sc->duration_s > 0 ? sc->duration_s : 2.0;
     out_set_table_text(rc->out, sc->title,
                        "The cylinder stands on the table (friction 0.5) at its initial position; thumb extended and "
-                       "abducted, finger opened by EI; at t = 0 FDS and FDP step to the palmar_fixed activations for "
-                       "that cylinder. success = at the end the object is at rest and held by the index finger "
+                       "abducted, finger opened by EI (where the opened hand would overlap the cylinder it rests "
+                       "against it: the same static balance with the cylinder as an obstacle); at t = 0 FDS and FDP "
+                       "step to the palmar_fixed activations for that cylinder. success = at the end the object is at rest and held by the index finger "
                        "(more than its distal pad) and by the thumb or the web space; X, Y = final centre (cm); grip = "
                        "the index's total normal force (N); residual_moment = net moment of the contact forces about "
                        "the object's axis (N cm); settle_time = when the object comes to rest (s).");
@@ -285,7 +294,8 @@ int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err)
         struct recruit rec;
         if ((r = fixed_case(&m, &ps, 2 * env.radius_m, env.mass_kg, bound, &rec, NULL, err))) break;
         double q_open[DOF_COUNT];
-        if ((r = open_posture(&m, &ps.tp, ei, q_open, err))) break;
+        env.length_m = ps.length_m;
+        if ((r = open_posture(&m, &ps.tp, ei, &env, q_open, err))) break;
         double a0[MUS_COUNT] = {0};
         a0[MUS_EPB] = ps.tp.epb, a0[MUS_APB] = ps.tp.apb, a0[MUS_EI] = ei;
         env.length_m = ps.length_m;

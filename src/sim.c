@@ -12,6 +12,9 @@
 #define MAX_FORCE_N 1e4
 /* a DoF within this of a stop and moving into it is held by the stop during the step */
 #define STOP_BAND_RAD (0.2 * HS_DEG)
+/* A pad deeper than this times its fit's range (d_max, where the loading branch reaches 100 N) is
+ * in the kilonewtons: no grasp, but an object inside the hand. */
+#define PAD_DEPTH_LIMIT 1.5
 
 /* Secant coefficient of g at rate v (per unit of v): g(v)/v, or the core's slope below v_lin. */
 static double secant(const struct visco_rate *r, double v)
@@ -129,6 +132,13 @@ int sim_step(struct sim *sim, double dt, struct hs_error *err)
      * secant coefficient of mu F_n STEP(|v_t|) (dynamics.h). f2 = F(d, v_unit) - F(d, 0). */
     struct pad_contact pc[PAD_COUNT];
     int nc = env_contacts(m, &sim->env, &p, qd, &s->obj, pc);
+    for (int c = 0; c < nc; c++)
+        if (m->pad_depth_max_m[pc[c].pad] > 0 && pc[c].geom.depth_m > PAD_DEPTH_LIMIT * m->pad_depth_max_m[pc[c].pad])
+            return hs_fail(err, HS_ENUMERIC, "", 0, hs_pad_name[pc[c].pad],
+                           "at t = %.4f s the %s pad is %.2f cm deep into the object, far beyond the %.2f cm its "
+                           "force law was fitted to (scenes/hand/pads.tsv d_max_cm; the force there is kilonewtons): "
+                           "the object starts inside the hand, or is pushed through it", s->t_s, hs_pad_name[pc[c].pad],
+                           100 * pc[c].geom.depth_m, 100 * m->pad_depth_max_m[pc[c].pad]);
     int used[PAD_COUNT];
     for (int c = 0; c < nc; c++) {
         const struct pad_params *pp = &m->pad[pc[c].pad];
