@@ -318,7 +318,14 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "pose") == 0) return cmd_pose(argc - 2, argv + 2);
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc - 2, argv + 2);
     if (strcmp(argv[1], "check") == 0) return cmd_check(argc - 2, argv + 2);
-    if (strcmp(argv[1], "list") == 0) return cmd_list();
+    if (strcmp(argv[1], "list") == 0) {
+        if (argc > 2 && strcmp(argv[2], "--help") == 0) {
+            printf("usage: handsim list\n  the experiments, and the scenes in scenes/\n");
+            return 0;
+        }
+        if (argc > 2) { fprintf(stderr, "handsim: list takes no arguments (handsim list --help)\n"); return 2; }
+        return cmd_list();
+    }
     if (strcmp(argv[1], "sweep") == 0) return sweep_main(argc - 2, argv + 2);
     if (strcmp(argv[1], "render") == 0) return cmd_render(argc - 2, argv + 2);
     fprintf(stderr, "handsim: unknown command '%s' (handsim --help lists them)\n", argv[1]);
