@@ -10,6 +10,7 @@
 #include "passive.h"
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define DATA "scenes/hand/passive.tsv"
@@ -267,11 +268,15 @@ static void test_unit_conversion(void **state)
 
 /* Write the real file with one edit: line `lineno` (1-based) replaced by `repl` (NULL: dropped), or,
  * when col_from is given, that header column renamed. Returns the path. */
+static char dir[64];   /* write_variant's folder, removed at the end of the loader test */
+
 static const char *write_variant(const char *name, int lineno, const char *repl, const char *col_from,
                                  const char *col_to)
 {
     static char path[256];
-    snprintf(path, sizeof path, "build/tests/%s.tsv", name);
+    /* a private folder, so the test does not depend on which build folder exists */
+    if (!dir[0]) { snprintf(dir, sizeof dir, "/tmp/handsim_passive_XXXXXX"); assert_non_null(mkdtemp(dir)); }
+    snprintf(path, sizeof path, "%s/%s.tsv", dir, name);
     FILE *in = fopen(DATA, "r"), *out = fopen(path, "w");
     assert_non_null(in);
     assert_non_null(out);
@@ -358,6 +363,9 @@ static void test_loader_errors(void **state)
     /* unknown level name */
     snprintf(bad, sizeof bad, "severe\tPIP_flex\t40\t0.005\t3.8\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0\t100\t0.002\tx\n");
     expect_error(write_variant("passive_level", ln, bad, NULL, NULL), ln, "level", "severe");
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
 }
 
 int main(void)
