@@ -48,6 +48,12 @@ int main(int argc, char **argv)
     for (int k = 0; k < reps; k++) {
         double q0[DOF_COUNT] = {0}, a0[MUS_COUNT] = {0};
         a0[MUS_EPB] = 0.5, a0[MUS_APB] = 0.3, a0[MUS_EI] = 0.18;
+        /* the opened hand resting against the cylinder, as palmar_dynamic starts */
+        struct environment fixed = env;
+        fixed.kind = ENV_FIXED_CYLINDER;
+        struct static_result sr;
+        if (statics_solve(&m, &fixed, a0, q0, &sr, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return 1; }
+        memcpy(q0, sr.q_rad, sizeof q0);
         hand[k] = bare[k] = 0;
         struct sim s;
         if (!do_hand) goto bare_part;
@@ -65,7 +71,8 @@ int main(int argc, char **argv)
         struct dyn *d = dyn_create(&m, NULL, &err);
         struct dyn_inputs in;
         memset(&in, 0, sizeof in);
-        dyn_set_posture(d, q0, q0);
+        double still[DOF_COUNT] = {0};
+        dyn_set_posture(d, q0, still);
         t0 = now();
         for (int i = 0; i < nsteps; i++) dyn_step(d, &in, dt, NULL);
         bare[k] = T / (now() - t0);

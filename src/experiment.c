@@ -174,8 +174,8 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
             progress_update(pg, sim->s.t_s);
             if (rc->wall_limit_s > 0 && wall_now() - rc->wall_start_s > rc->wall_limit_s)
                 r = hs_fail(err, HS_ENUMERIC, "", 0, "wall_limit_s",
-                            "wall-clock limit of %g s reached at simulated t = %.4f s in case %s", rc->wall_limit_s,
-                            sim->s.t_s, case_name ? case_name : "");
+                            "wall-clock limit of %g s reached at simulated t = %.4f s%s%s", rc->wall_limit_s,
+                            sim->s.t_s, case_name ? " in case " : "", case_name ? case_name : "");
         }
     }
     progress_end(pg);
