@@ -1,5 +1,6 @@
 /* implicit.c: the joint-space implicit solve (see implicit.h for the equations). */
 #include "implicit.h"
+#include "linalg.h"
 #include <math.h>
 #include <string.h>
 
@@ -61,30 +62,6 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
         }
 }
 
-/* Solve the n x n system A x = b by Gaussian elimination with partial pivoting (A, b destroyed). */
-static int solve(int n, double A[NU][NU], double b[NU], double x[NU])
-{
-    for (int k = 0; k < n; k++) {
-        int piv = k;
-        for (int i = k + 1; i < n; i++) if (fabs(A[i][k]) > fabs(A[piv][k])) piv = i;
-        if (!(fabs(A[piv][k]) > 1e-300)) return -1;
-        if (piv != k) {
-            for (int j = 0; j < n; j++) { double t = A[k][j]; A[k][j] = A[piv][j]; A[piv][j] = t; }
-            double t = b[k]; b[k] = b[piv]; b[piv] = t;
-        }
-        for (int i = k + 1; i < n; i++) {
-            double f = A[i][k] / A[k][k];
-            for (int j = k; j < n; j++) A[i][j] -= f * A[k][j];
-            b[i] -= f * b[k];
-        }
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        double s = b[i];
-        for (int j = i + 1; j < n; j++) s -= A[i][j] * x[j];
-        x[i] = s / A[i][i];
-    }
-    return 0;
-}
 
 static void tangents(const double n[3], double t1[3], double t2[3])
 {
@@ -170,7 +147,7 @@ int implicit_solve(const struct hand_model *m, const struct hand_pose *p, const 
             for (int j = 0; j < n; j++) A[d][j] = A[j][d] = 0;
             A[d][d] = 1, rhs[d] = 0;
         }
-        if (solve(n, A, rhs, out->u_new) != 0) return -1;
+        if (linalg_solve(n, NU, &A[0][0], rhs, out->u_new) != 0) return -1;
         int dropped = 0;
         for (int k = 0; k < nc; k++) {
             if (!out->active[k]) continue;

@@ -3,6 +3,7 @@
 #include "experiment.h"
 #include "frames.h"
 #include "output.h"
+#include "paths.h"
 #include "scene.h"
 #include "sweep.h"
 #include "hand.h"
@@ -22,30 +23,6 @@
 #define HANDSIM_GITREV "unknown"
 #endif
 
-/* The data folder (holding scenes/hand and muscles): $HANDSIM_DATA, else the folder above the
- * build folder the binary lives in, else the current folder. */
-static void data_dir(char *out, size_t n)
-{
-    const char *env = getenv("HANDSIM_DATA");
-    if (env && env[0]) { snprintf(out, n, "%s", env); return; }
-    char exe[PATH_MAX];
-    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len > 0) {
-        exe[len] = '\0';
-        char *slash = strrchr(exe, '/');
-        if (slash) {
-            *slash = '\0';                       /* .../build */
-            slash = strrchr(exe, '/');
-            if (slash) {
-                *slash = '\0';                   /* repository root */
-                char probe[PATH_MAX + 32];
-                snprintf(probe, sizeof probe, "%s/scenes/hand/segments.tsv", exe);
-                if (access(probe, R_OK) == 0) { snprintf(out, n, "%s", exe); return; }
-            }
-        }
-    }
-    snprintf(out, n, ".");
-}
 
 static int fail(const struct hs_error *err)
 {
@@ -106,7 +83,7 @@ static int cmd_pose(int argc, char **argv)
         q[d] = v * HS_DEG;
     }
     char dir[PATH_MAX];
-    data_dir(dir, sizeof dir);
+    hs_data_dir(dir, sizeof dir);
     static struct hand_model m;
     if (model_load_geometry(&m, dir, hl / 100, hb / 100, &err)) return fail(&err);
     struct hand_pose p;
@@ -176,7 +153,7 @@ static int cmd_run(int argc, char **argv)
     struct run_args a;
     if (parse_run_args(argc, argv, &a, &err)) return fail(&err);
     char dir[PATH_MAX], scene_path[PATH_MAX + 64];
-    data_dir(dir, sizeof dir);
+    hs_data_dir(dir, sizeof dir);
     if (a.scene) snprintf(scene_path, sizeof scene_path, "%s", a.scene);
     else snprintf(scene_path, sizeof scene_path, "%s/scenes/palmar_dynamic.cfg", dir);
     static struct scene sc;
@@ -219,7 +196,7 @@ static int cmd_check(int argc, char **argv)
     }
     struct hs_error err = {0};
     char dir[PATH_MAX];
-    data_dir(dir, sizeof dir);
+    hs_data_dir(dir, sizeof dir);
     static struct scene sc;
     int r = scene_load(argv[0], dir, &sc, &err);
     static struct hand_model m;
@@ -267,7 +244,7 @@ static int cmd_render(int argc, char **argv)
     if (!scene) { hs_fail(&err, HS_EINPUT, "", 0, "render", "needs a SCENE (handsim render --help)"); return fail(&err); }
     if (rq.at_s < 0) { hs_fail(&err, HS_EINPUT, "", 0, "--at", "needs the simulated time T in s (static experiments ignore it)"); return fail(&err); }
     char dir[PATH_MAX];
-    data_dir(dir, sizeof dir);
+    hs_data_dir(dir, sizeof dir);
     static struct scene sc;
     if (scene_load(scene, dir, &sc, &err)) { scene_free(&sc); return fail(&err); }
     if (!size) rq.width = sc.frame_w, rq.height = sc.frame_h;
@@ -287,7 +264,7 @@ static int cmd_list(void)
     printf("experiments:\n");
     for (int i = 0; experiment_names[i]; i++) printf("  %-15s %s\n", experiment_names[i], experiment_describe(experiment_names[i]));
     char dir[PATH_MAX], sd[PATH_MAX + 16];
-    data_dir(dir, sizeof dir);
+    hs_data_dir(dir, sizeof dir);
     snprintf(sd, sizeof sd, "%s/scenes", dir);
     DIR *d = opendir(sd);
     if (!d) return 0;

@@ -1,6 +1,7 @@
 /* statics.c: equilibrium posture by damped, bounded Newton (see statics.h). */
 #include "statics.h"
 #include "kin.h"
+#include "linalg.h"
 #include "path.h"
 #include "sim.h"
 #include <math.h>
@@ -39,30 +40,6 @@ void statics_residual(const struct hand_model *m, const struct environment *env,
     }
 }
 
-/* Gaussian elimination with partial pivoting on the n x n system A x = b (A, b overwritten). */
-static int solve_linear(int n, double A[DOF_COUNT][DOF_COUNT], double b[DOF_COUNT], double x[DOF_COUNT])
-{
-    for (int k = 0; k < n; k++) {
-        int piv = k;
-        for (int i = k + 1; i < n; i++) if (fabs(A[i][k]) > fabs(A[piv][k])) piv = i;
-        if (fabs(A[piv][k]) < 1e-300) return -1;
-        if (piv != k) {
-            for (int j = 0; j < n; j++) { double t = A[k][j]; A[k][j] = A[piv][j]; A[piv][j] = t; }
-            double t = b[k]; b[k] = b[piv]; b[piv] = t;
-        }
-        for (int i = k + 1; i < n; i++) {
-            double f = A[i][k] / A[k][k];
-            for (int j = k; j < n; j++) A[i][j] -= f * A[k][j];
-            b[i] -= f * b[k];
-        }
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        double s = b[i];
-        for (int j = i + 1; j < n; j++) s -= A[i][j] * x[j];
-        x[i] = s / A[i][i];
-    }
-    return 0;
-}
 
 /* Which DoFs are free: not fused, and not pressed into a stop by the residual. */
 static int free_set(const struct hand_model *m, const double q[DOF_COUNT], const double R[DOF_COUNT], int idx[DOF_COUNT])
@@ -120,7 +97,7 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
             for (int i = 0; i < n; i++) J[i][j] = (Rp[idx[i]] - R[idx[i]]) / FD_STEP_RAD;
         }
         for (int i = 0; i < n; i++) b[i] = -R[idx[i]];
-        if (solve_linear(n, J, b, dx) != 0) break;
+        if (linalg_solve(n, DOF_COUNT, &J[0][0], b, dx) != 0) break;
         double big = 0;
         for (int i = 0; i < n; i++) big = fmax(big, fabs(dx[i]));
         double scale = big > MAX_STEP_RAD ? MAX_STEP_RAD / big : 1;

@@ -12,6 +12,7 @@
  * folder); SIGTERM to this process alone is forwarded to them. Either way no new variant starts
  * and the sweep exits 130/143: rerunning the same command resumes. */
 #define _XOPEN_SOURCE 700   /* realpath */
+#include "paths.h"
 #include "sweep.h"
 #include <errno.h>
 #include <fcntl.h>
@@ -29,27 +30,6 @@ static volatile sig_atomic_t g_signal;   /* the signal that asked us to stop, or
 
 static void on_signal(int sig) { g_signal = sig; }
 
-/* The data folder, as main.c finds it: $HANDSIM_DATA, else the folder above the binary's build
- * folder when it holds scenes/hand, else the current folder. */
-static void find_data_dir(char *out, size_t n)
-{
-    const char *env = getenv("HANDSIM_DATA");
-    if (env && env[0]) { snprintf(out, n, "%s", env); return; }
-    char exe[PATH_MAX];
-    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len > 0) {
-        exe[len] = '\0';
-        for (int up = 0; up < 2; up++) {
-            char *slash = strrchr(exe, '/');
-            if (!slash) break;
-            *slash = '\0';
-        }
-        char probe[PATH_MAX + 32];
-        snprintf(probe, sizeof probe, "%s/scenes/hand/segments.tsv", exe);
-        if (access(probe, R_OK) == 0) { snprintf(out, n, "%s", exe); return; }
-    }
-    snprintf(out, n, ".");
-}
 
 static double now_s(void)
 {
@@ -444,7 +424,7 @@ int sweep_main(int argc, char **argv)
     memset(&c, 0, sizeof c);
     c.sw = &sw;
     c.quiet = quiet;
-    find_data_dir(c.data, sizeof c.data);
+    hs_data_dir(c.data, sizeof c.data);
     char abs[PATH_MAX];
     if (realpath(c.data, abs)) snprintf(c.data, sizeof c.data, "%s", abs);
     ssize_t len = readlink("/proc/self/exe", c.exe, sizeof c.exe - 1);

@@ -1,0 +1,29 @@
+/* linalg.c: Gaussian elimination with partial pivoting (see linalg.h). */
+#include "linalg.h"
+#include <math.h>
+
+int linalg_solve(int n, int stride, double *A, double *b, double *x)
+{
+#define AT(i, j) A[(i) * stride + (j)]
+    for (int k = 0; k < n; k++) {
+        int piv = k;
+        for (int i = k + 1; i < n; i++) if (fabs(AT(i, k)) > fabs(AT(piv, k))) piv = i;
+        if (!(fabs(AT(piv, k)) > 1e-300)) return -1;
+        if (piv != k) {
+            for (int j = 0; j < n; j++) { double t = AT(k, j); AT(k, j) = AT(piv, j); AT(piv, j) = t; }
+            double t = b[k]; b[k] = b[piv]; b[piv] = t;
+        }
+        for (int i = k + 1; i < n; i++) {
+            double f = AT(i, k) / AT(k, k);
+            for (int j = k; j < n; j++) AT(i, j) -= f * AT(k, j);
+            b[i] -= f * b[k];
+        }
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        double s = b[i];
+        for (int j = i + 1; j < n; j++) s -= AT(i, j) * x[j];
+        x[i] = s / AT(i, i);
+    }
+    return 0;
+#undef AT
+}

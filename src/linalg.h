@@ -1,0 +1,9 @@
+/* linalg.h: the one dense linear solve the core needs (statics' Newton steps, the implicit step). */
+#ifndef HANDSIM_LINALG_H
+#define HANDSIM_LINALG_H
+
+/* Solve A x = b for the n x n matrix A stored row-major with row stride `stride` (A and b are
+ * overwritten), by Gaussian elimination with partial pivoting. Returns 0, or -1 when A is singular. */
+int linalg_solve(int n, int stride, double *A, double *b, double *x);
+
+#endif

@@ -1,0 +1,11 @@
+/* paths.h: where the data tables are. */
+#ifndef HANDSIM_PATHS_H
+#define HANDSIM_PATHS_H
+
+#include <stddef.h>
+
+/* The data folder (holding scenes/hand and muscles): $HANDSIM_DATA, else the folder above the
+ * build folder the binary lives in when it holds scenes/hand, else the current folder. */
+void hs_data_dir(char *out, size_t n);
+
+#endif
