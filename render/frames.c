@@ -35,14 +35,17 @@ static int write_frame(void *ctx, const struct sim *sim, const char *case_name, 
     /* out_path creates the subfolders and registers the file for cleanup on interruption */
     if (!out_path(f->out, rel, path, sizeof path)) { snprintf(err, n, "cannot make the path %s", rel); return -1; }
     char caption[256];
-    double grip = sim_index_grip_N(&sim->s);
+    /* the figure that matters: the index's grip on a cylinder, the pad's pinch on a surface */
+    int plane = sim->env.kind == ENV_PLANE;
+    double grip = plane ? sim->s.pad_normal_N[PAD_TDP] : sim_index_grip_N(&sim->s);
+    const char *what = plane ? "pinch" : "grip";
     const char *cn = case_name && case_name[0] ? case_name : NULL;
     if (index == 0)
-        snprintf(caption, sizeof caption, "%s%s%s  still  grip %.2f N", f->sc->name, cn ? "  case " : "",
-                 cn ? cn : "", grip);
+        snprintf(caption, sizeof caption, "%s%s%s  still  %s %.2f N", f->sc->name, cn ? "  case " : "",
+                 cn ? cn : "", what, grip);
     else
-        snprintf(caption, sizeof caption, "%s%s%s  t = %.3f s  grip %.2f N", f->sc->name, cn ? "  case " : "",
-                 cn ? cn : "", sim->s.t_s, grip);
+        snprintf(caption, sizeof caption, "%s%s%s  t = %.3f s  %s %.2f N", f->sc->name, cn ? "  case " : "",
+                 cn ? cn : "", sim->s.t_s, what, grip);
     static struct snapshot snap;
     snapshot_fill(&snap, sim->m, &sim->env, &sim->s, caption);
     return renderer_write_png(f->r, &snap, &f->opts, path, err, n);
