@@ -102,7 +102,9 @@ static double pct(double a)
 static void on_progress(void *ctx, int evals, double best)
 {
     struct opt_progress *op = ctx;
-    (void)best;
+    char note[64];
+    snprintf(note, sizeof note, "best objective %.4g", best);
+    progress_note(op->p, note);
     progress_update(op->p, evals);
 }
 
@@ -171,8 +173,9 @@ int exp_finger(const struct run_ctx *rc, struct hs_error *err)
         if (rc->opt->check_only) continue;
         struct opt_progress op;
         char label[96];
-        snprintf(label, sizeof label, "%s case %s (evaluations)", sc->name, cn);
-        op.p = progress_begin(label, 2000, rc->opt->quiet);
+        snprintf(label, sizeof label, "%s case %s", sc->name, cn);
+        op.p = progress_begin(label, 1e9, rc->opt->quiet);
+        progress_unit(op.p, "evaluations");
         t.progress = on_progress;
         t.progress_ctx = &op;
         struct opt_result res;

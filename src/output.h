@@ -73,5 +73,9 @@ struct progress;
 struct progress *progress_begin(const char *label, double total, int quiet);
 void progress_update(struct progress *p, double done);
 void progress_end(struct progress *p);   /* clears the line; accepts NULL */
+/* What total counts when it is not simulated seconds (e.g. "evaluations"), and a note appended to
+ * the line (e.g. "best 1.05 deg^2"). Both accept NULL p. */
+void progress_unit(struct progress *p, const char *unit);
+void progress_note(struct progress *p, const char *note);
 
 #endif

@@ -26,7 +26,19 @@ struct progress {
     double last_draw_s;      /* monotonic clock at the last redraw, s; < 0 before the first */
     int last_len;            /* characters of the last line drawn (to blank it out) */
     int finished;            /* the 100% line has been drawn */
+    char unit[24];           /* what total counts: "" = simulated seconds (shown as t=..s) */
+    char note[64];           /* appended to the line, e.g. the best objective so far */
 };
+
+void progress_unit(struct progress *p, const char *unit)
+{
+    if (p) snprintf(p->unit, sizeof p->unit, "%s", unit ? unit : "");
+}
+
+void progress_note(struct progress *p, const char *note)
+{
+    if (p) snprintf(p->note, sizeof p->note, "%s", note ? note : "");
+}
 
 static double now_s(void)
 {
@@ -73,8 +85,12 @@ void progress_update(struct progress *p, double done)
     else
         snprintf(eta, sizeof eta, "?");
     char line[200];
-    int len = snprintf(line, sizeof line, "%s [%s] %d%% t=%.2f/%.2f s ETA %s", p->label, bar,
-                       (int)(100.0 * frac), done, p->total, eta);
+    int len = p->unit[0]
+                  /* a count with no known end (an optimizer's evaluations): no bar, no ETA */
+                  ? snprintf(line, sizeof line, "%s: %.0f %s%s%s", p->label, done, p->unit, p->note[0] ? "  " : "",
+                             p->note)
+                  : snprintf(line, sizeof line, "%s [%s] %d%% t=%.2f/%.2f s ETA %s%s%s", p->label, bar,
+                             (int)(100.0 * frac), done, p->total, eta, p->note[0] ? "  " : "", p->note);
     if (len < 0)
         return;
     if (len >= (int)sizeof line)
