@@ -63,6 +63,8 @@ deps:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) || \
 	  { echo "deps: apt-get failed; install by hand: apt-get install$$missing" >&2; exit 1; }; \
 	else echo "deps: missing$$missing; run: sudo apt-get install$$missing" >&2; exit 1; fi
+	@opt=""; for p in $(OPTDEBS); do dpkg -s $$p >/dev/null 2>&1 || opt="$$opt $$p"; done; \
+	[ -z "$$opt" ] || echo "deps: optional, for scripts/render-all (videos) and scripts/plot (charts):$$opt; make deps-optional installs them"
 
 # Optional, for scripts/render-all (ffmpeg: videos, contact sheets) and scripts/plot (gnuplot-nox):
 # installed as root with apt-get, otherwise the command is printed. The core never needs them.
