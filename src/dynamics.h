@@ -6,7 +6,10 @@
  * segment), hinges elsewhere, hard stops at the model's stop angles; a fused DoF is locked
  * (ODE stop with lo = hi).
  *
- * How custom forces enter the step (issue 3, item 7). Muscle and passive moments are stiff: the
+ * Custom forces enter the step in one of two ways. The default (sim.c with implicit.h) solves them
+ * implicitly in joint space and passes them here as plain torques and point forces (dyn_inputs with
+ * K = 0 and nforces). The reference, described below, hands them to ODE as constraint rows.
+ * How the reference works (issue 3, item 7). Muscle and passive moments are stiff: the
  * passive exponentials, the muscles' series stiffness seen through the force-velocity term, the pad
  * laws and the regularised friction give time constants far below a millisecond on the distal
  * phalanges, so explicit torques would need steps of ~10 us. Each force is therefore linearised by
