@@ -147,7 +147,9 @@ int implicit_solve(const struct hand_model *m, const struct hand_pose *p, const 
             for (int j = 0; j < n; j++) A[d][j] = A[j][d] = 0;
             A[d][d] = 1, rhs[d] = 0;
         }
-        if (linalg_solve(n, NU, &A[0][0], rhs, out->u_new) != 0) return -1;
+        /* H is positive definite and the added terms semi-definite, locked rows are identity rows:
+         * the system is symmetric positive definite */
+        if (linalg_solve_spd(n, NU, &A[0][0], rhs, out->u_new) != 0) return -1;
         int dropped = 0;
         for (int k = 0; k < nc; k++) {
             if (!out->active[k]) continue;

@@ -27,3 +27,33 @@ int linalg_solve(int n, int stride, double *A, double *b, double *x)
     return 0;
 #undef AT
 }
+
+int linalg_solve_spd(int n, int stride, double *A, double *b, double *x)
+{
+#define AT(i, j) A[(i) * stride + (j)]
+    /* A = L L^T, L stored in the lower triangle */
+    for (int j = 0; j < n; j++) {
+        double d = AT(j, j);
+        for (int k = 0; k < j; k++) d -= AT(j, k) * AT(j, k);
+        if (!(d > 0)) return -1;
+        d = sqrt(d);
+        AT(j, j) = d;
+        for (int i = j + 1; i < n; i++) {
+            double s = AT(i, j);
+            for (int k = 0; k < j; k++) s -= AT(i, k) * AT(j, k);
+            AT(i, j) = s / d;
+        }
+    }
+    for (int i = 0; i < n; i++) {          /* L y = b */
+        double s = b[i];
+        for (int k = 0; k < i; k++) s -= AT(i, k) * x[k];
+        x[i] = s / AT(i, i);
+    }
+    for (int i = n - 1; i >= 0; i--) {     /* L^T x = y */
+        double s = x[i];
+        for (int k = i + 1; k < n; k++) s -= AT(k, i) * x[k];
+        x[i] = s / AT(i, i);
+    }
+    return 0;
+#undef AT
+}

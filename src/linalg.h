@@ -6,4 +6,8 @@
  * overwritten), by Gaussian elimination with partial pivoting. Returns 0, or -1 when A is singular. */
 int linalg_solve(int n, int stride, double *A, double *b, double *x);
 
+/* Same for a symmetric positive definite A, by Cholesky factorisation (half the work, no pivoting).
+ * Only the lower triangle of A is read. Returns -1 when A is not positive definite. */
+int linalg_solve_spd(int n, int stride, double *A, double *b, double *x);
+
 #endif

@@ -1,0 +1,76 @@
+/* test_linalg.c: the dense solves against a system solved by hand, against each other on random
+ * symmetric positive definite systems, and their refusals (singular, not positive definite). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include "linalg.h"
+#include <math.h>
+#include <string.h>
+
+static void test_hand_system(void **state)
+{
+    (void)state;
+    /* Cramer's rule by hand: det = 18; x1 = det([1 1 0; 2 3 1; 3 1 2]) / 18 = (1*5 - 1*1 + 0)/18 = 4/18;
+     * x2 = det([4 1 0; 1 2 1; 0 3 2]) / 18 = (4*(4-3) - 1*(2-0) + 0)/18 = 2/18;
+     * x3 = det([4 1 1; 1 3 2; 0 1 3]) / 18 = (4*(9-2) - 1*(3-0) + 1*(1-0))/18 = 26/18. */
+    const double want[3] = {4.0 / 18, 2.0 / 18, 26.0 / 18};
+    for (int spd = 0; spd < 2; spd++) {
+        double A[3][3] = {{4, 1, 0}, {1, 3, 1}, {0, 1, 2}}, b[3] = {1, 2, 3}, x[3];
+        int r = spd ? linalg_solve_spd(3, 3, &A[0][0], b, x) : linalg_solve(3, 3, &A[0][0], b, x);
+        assert_int_equal(r, 0);
+        for (int i = 0; i < 3; i++) assert_true(fabs(x[i] - want[i]) < 1e-14);
+    }
+}
+
+static void test_random_spd_agree(void **state)
+{
+    (void)state;
+    unsigned long long s = 12345;
+    for (int trial = 0; trial < 50; trial++) {
+        enum { N = 11 };
+        double B[N][N], A1[N][N], A2[N][N], b1[N], b2[N], x1[N], x2[N], A0[N][N], b0[N];
+        for (int i = 0; i < N; i++)
+            for (int j = 0; j < N; j++) {
+                s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+                B[i][j] = (double)(s >> 11) / 9007199254740992.0 - 0.5;
+            }
+        for (int i = 0; i < N; i++) {   /* A = B B^T + I is symmetric positive definite */
+            for (int j = 0; j < N; j++) {
+                double v = i == j ? 1 : 0;
+                for (int k = 0; k < N; k++) v += B[i][k] * B[j][k];
+                A0[i][j] = v;
+            }
+            b0[i] = B[i][0];
+        }
+        memcpy(A1, A0, sizeof A0), memcpy(A2, A0, sizeof A0), memcpy(b1, b0, sizeof b0), memcpy(b2, b0, sizeof b0);
+        assert_int_equal(linalg_solve(N, N, &A1[0][0], b1, x1), 0);
+        assert_int_equal(linalg_solve_spd(N, N, &A2[0][0], b2, x2), 0);
+        for (int i = 0; i < N; i++) {
+            double r = -b0[i];
+            for (int j = 0; j < N; j++) r += A0[i][j] * x2[j];
+            assert_true(fabs(r) < 1e-12);            /* residual of the Cholesky answer */
+            assert_true(fabs(x1[i] - x2[i]) < 1e-10);
+        }
+    }
+}
+
+static void test_refusals(void **state)
+{
+    (void)state;
+    double S[2][2] = {{1, 2}, {2, 4}}, b[2] = {1, 1}, x[2];
+    assert_int_equal(linalg_solve(2, 2, &S[0][0], b, x), -1);   /* singular */
+    double I[2][2] = {{1, 2}, {2, 1}}, c[2] = {1, 1};           /* symmetric, eigenvalues 3 and -1 */
+    assert_int_equal(linalg_solve_spd(2, 2, &I[0][0], c, x), -1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hand_system),
+        cmocka_unit_test(test_random_spd_agree),
+        cmocka_unit_test(test_refusals),
+    };
+    return cmocka_run_group_tests_name("linalg", tests, NULL, NULL);
+}
