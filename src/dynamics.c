@@ -18,7 +18,6 @@ struct dyn {
     dBodyID body[SEG_COUNT];
     dJointID joint[JOINT_COUNT];
     dJointID amotor[JOINT_COUNT];
-    dJointFeedback amotor_fb[JOINT_COUNT];
     dJointGroupID contacts;
     dJointFeedback feedback[DYN_MAX_CONTACTS];
     dJointID contact_joint[DYN_MAX_CONTACTS];
@@ -149,7 +148,6 @@ struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *obje
             dJointSetAMotorNumAxes(d->amotor[j], 1);
             dJointSetAMotorAxis(d->amotor[j], 0, 1, p.axis[q][0], p.axis[q][1], p.axis[q][2]);
         }
-        dJointSetFeedback(d->amotor[j], &d->amotor_fb[j]);
         set_stops(d, (enum hs_joint)j);
     }
     if (object && object->kind == DYN_OBJECT_FREE_CYLINDER) {
@@ -326,22 +324,11 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
             dBodyAddForceAtPos(d->object, -F->force_N[0], -F->force_N[1], -F->force_N[2], F->point_m[0],
                                F->point_m[1], F->point_m[2]);
     }
-    memset(d->amotor_fb, 0, sizeof d->amotor_fb);   /* a row-less motor leaves its feedback untouched */
     dWorldStep(d->world, dt);
     if (out) {
         memset(out, 0, sizeof *out);
         for (int c = 0; c < nc; c++)
             for (int i = 0; i < 3; i++) out->contact_force_N[c][i] = d->feedback[c].f1[i];
-        /* the row torque on the distal body, projected on each DoF's axis (axes of one joint are
-         * orthogonal), plus whatever went in as a plain torque */
-        for (int k = 0; k < DOF_COUNT; k++) {
-            enum hs_joint j = hs_dof_joint((enum hs_dof)k);
-            int a = (k == DOF_CMC_ADD || k == DOF_MCP_ADD) ? 1 : 0;
-            dVector3 ax;
-            dJointGetAMotorAxis(d->amotor[j], a, ax);
-            const dReal *t = d->amotor_fb[j].t1;
-            out->joint_moment_Nm[k] = explicit_Q[k] + t[0] * ax[0] + t[1] * ax[1] + t[2] * ax[2];
-        }
     }
     dJointGroupEmpty(d->contacts);
 }

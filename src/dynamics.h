@@ -77,7 +77,6 @@ struct dyn_inputs {
 };
 
 struct dyn_outputs {                 /* what the solver applied during the step */
-    double joint_moment_Nm[DOF_COUNT];   /* the muscle+passive row force lambda (or the torque) */
     double contact_force_N[DYN_MAX_CONTACTS][3]; /* force on the segment, world frame */
 };
 

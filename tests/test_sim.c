@@ -123,6 +123,19 @@ static void test_fused_joint_holds(void **state)
     sim_free(&sim);
 }
 
+/* A 2 cm cylinder (axis along Z, 50 g when free) where the flexing index finger meets it, touched
+ * by the index pads only. */
+static struct environment cylinder_in_the_way(enum env_kind kind)
+{
+    struct environment env;
+    memset(&env, 0, sizeof env);
+    env.kind = kind;
+    env.centre_m[0] = 0.14, env.centre_m[1] = 0.035, env.centre_m[2] = 0.02;
+    env.radius_m = 0.01, env.length_m = 0.06, env.mass_kg = 0.05;
+    env.pad_enabled[PAD_IPP] = env.pad_enabled[PAD_IMP] = env.pad_enabled[PAD_IDP] = 1;
+    return env;
+}
+
 /* Settle a dynamic run from the straight posture for T seconds at constant activations. */
 static enum sim_integrator integrator = SIM_JOINT_SPACE;
 static void settle(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
@@ -175,12 +188,7 @@ static void test_time_step_convergence(void **state)
     static struct hand_model m;
     m = M;
     m.friction.mu_pad = 1e-6;
-    struct environment env;
-    memset(&env, 0, sizeof env);
-    env.kind = ENV_FIXED_CYLINDER;
-    env.centre_m[0] = 0.14, env.centre_m[1] = 0.035, env.centre_m[2] = 0.02;
-    env.radius_m = 0.01, env.length_m = 0.06;
-    env.pad_enabled[PAD_IPP] = env.pad_enabled[PAD_IMP] = env.pad_enabled[PAD_IDP] = 1;
+    struct environment env = cylinder_in_the_way(ENV_FIXED_CYLINDER);
     double act[MUS_COUNT] = {0};
     act[MUS_FDS] = 0.3;
     struct hand_state a, b;
@@ -218,12 +226,7 @@ static void test_integrators_agree(void **state)
     static struct hand_model m;
     m = M;
     m.friction.mu_pad = 1e-6;
-    struct environment env;
-    memset(&env, 0, sizeof env);
-    env.kind = ENV_FIXED_CYLINDER;
-    env.centre_m[0] = 0.14, env.centre_m[1] = 0.035, env.centre_m[2] = 0.02;
-    env.radius_m = 0.01, env.length_m = 0.06;
-    env.pad_enabled[PAD_IPP] = env.pad_enabled[PAD_IMP] = env.pad_enabled[PAD_IDP] = 1;
+    struct environment env = cylinder_in_the_way(ENV_FIXED_CYLINDER);
     act[MUS_FDS] = 0.3;
     integrator = SIM_JOINT_SPACE;
     settle(&m, &env, act, 1e-3, 3.0, &a);
@@ -240,12 +243,7 @@ static void test_integrators_agree(void **state)
 static void test_free_cylinder_pushed(void **state)
 {
     (void)state;
-    struct environment env;
-    memset(&env, 0, sizeof env);
-    env.kind = ENV_FREE_CYLINDER;
-    env.centre_m[0] = 0.14, env.centre_m[1] = 0.035, env.centre_m[2] = 0.02;
-    env.radius_m = 0.01, env.length_m = 0.06, env.mass_kg = 0.05;
-    env.pad_enabled[PAD_IPP] = env.pad_enabled[PAD_IMP] = env.pad_enabled[PAD_IDP] = 1;
+    struct environment env = cylinder_in_the_way(ENV_FREE_CYLINDER);
     double q0[DOF_COUNT] = {0};
     struct sim sim;
     struct hs_error err = {0};
