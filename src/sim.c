@@ -4,25 +4,15 @@
 #include "implicit.h"
 #include "kin.h"
 #include "path.h"
+#include "ratestep.h"
 #include <math.h>
 #include <string.h>
 
 /* env_contacts gives at most one contact per pad */
-#define SIM_MAX_CONTACTS PAD_COUNT
+#define SIM_MAX_CONTACTS RATE_MAX_CONTACTS
 _Static_assert(SIM_MAX_CONTACTS <= DYN_MAX_CONTACTS && SIM_MAX_CONTACTS <= IMPLICIT_MAX_CONTACTS,
                "the solvers hold every pad's contact");
 _Static_assert(SIM_BODY_STATE_COUNT == DYN_BODY_STATE_COUNT, "a saved run holds every body's state");
-
-/* The rate terms' iteration (rate_newton): Newton steps per friction normal force, updates of that
- * force, halvings of a Newton step. Tolerances: 1e-5 of a pad's force is 500 times below the 0.5%
- * step-to-step change a held grasp is allowed (tests/test_hold.c); 1e-7 N m is 1e-5 of the
- * smallest passive moments that matter (~0.01 N m). */
-#define RATE_MAX_ITERATIONS 30
-#define RATE_MAX_OUTER 10
-#define RATE_MAX_HALVINGS 12
-#define RATE_TOL 1e-5
-#define RATE_TOL_FLOOR_N 0.01
-#define RATE_TOL_NM 1e-7
 
 /* A state beyond these is a numerical failure, not physiology: the fastest finger motions are
  * ~50 rad/s, the largest hand forces ~1 kN. */
@@ -33,249 +23,6 @@ _Static_assert(SIM_BODY_STATE_COUNT == DYN_BODY_STATE_COUNT, "a saved run holds 
 /* A pad deeper than this times its fit's range (d_max, where the loading branch reaches 100 N) is
  * in the kilonewtons: no grasp, but an object inside the hand. */
 #define PAD_DEPTH_LIMIT 1.5
-
-/* Secant coefficient of g at rate v (per unit of v): g(v)/v, or the core's slope below v_lin. */
-static double secant(const struct visco_rate *r, double v)
-{
-    double a = fabs(v) > r->v_lin ? fabs(v) : r->v_lin;
-    return visco_g(r, a, NULL) / a;
-}
-
-/* The laws of one step's rate terms, in the parts that do not depend on the velocities they are
- * evaluated at: joint moment Q0 - K u - half g(u), pad force F0 + k_el s + f2 g(s) (s = penetration
- * rate, never pulling), so that they can be evaluated and linearised at any end-of-step velocity. */
-struct rate_terms {
-    int ndof, ncontacts;
-    double joint_Q0_Nm[DOF_COUNT];              /* muscle and elastic moments */
-    double joint_K_Nm_s_per_rad[DOF_COUNT];     /* elastic and muscle slopes (without the rate term) */
-    double joint_half_Nm[DOF_COUNT];            /* |(M_l - M_u)/2| */
-    const struct visco_rate *joint_rate[DOF_COUNT];
-    double joint_slope[DOF_COUNT];              /* visco_core_slope of joint_rate */
-    double pad_F0_N[SIM_MAX_CONTACTS];          /* f1 */
-    double pad_k_el_N_s_per_m[SIM_MAX_CONTACTS];/* dt dF/dd */
-    double pad_f2_N[SIM_MAX_CONTACTS];          /* |(f_l - f_u)/2| */
-    const struct visco_rate *pad_rate[SIM_MAX_CONTACTS];
-    double pad_slope[SIM_MAX_CONTACTS];
-};
-
-static struct visco_val joint_g(const struct rate_terms *rt, int d, double v)
-{
-    return visco_eval(rt->joint_rate[d], rt->joint_slope[d], v);
-}
-
-static struct visco_val pad_g(const struct rate_terms *rt, int k, double v)
-{
-    return visco_eval(rt->pad_rate[k], rt->pad_slope[k], v);
-}
-
-/* Friction's shape f(v) (|F_t| = mu F_n f(|v_t|)) as the integrator uses it: STEP(|v|/v_th), with
- * its flat start below half the threshold replaced by the straight line v/v_th that meets it there
- * (a held object would otherwise creep: STEP's slope is 0 at rest). *df: its slope; *psi: its
- * integral from 0 (the potential). */
-static double friction_shape(double v, double vth, double *df, double *psi)
-{
-    double x = v / vth;
-    if (x <= 0.5) { *df = 1 / vth, *psi = 0.5 * vth * x * x; return x; }
-    double xs = x < 1 ? x : 1;
-    /* 0.5 v_th x^2 at x = 1/2, the integral of 3x^2 - 2x^3 from 1/2 to xs, times v_th, then linear */
-    *psi = 0.125 * vth + vth * ((xs * xs * xs - 0.5 * xs * xs * xs * xs) - (0.125 - 0.03125)) + (x > 1 ? vth * (x - 1) : 0);
-    *df = x < 1 ? 6 * x * (1 - x) / vth : 0;
-    return pad_step(v, 0, 0, vth, 1);
-}
-
-/* One set of linearised laws, "value now + slope x velocity at the end of the step", as either
- * advance hands them to its solver: per DoF Q = Q0 - K omega_new, per contact lambda_n = F0 + k
- * (penetration rate) and friction a damper of coefficient c. */
-struct linear_coeffs {
-    double Q0_Nm[DOF_COUNT], K_Nm_s_per_rad[DOF_COUNT];
-    double F0_N[SIM_MAX_CONTACTS], k_N_s_per_m[SIM_MAX_CONTACTS], friction_c_N_s_per_m[SIM_MAX_CONTACTS];
-};
-
-/* The secant coefficients: each rate term as a damper of its law's secant at the step's starting
- * rates v (joints), rate (pads), slip (friction), and friction's normal force Fn. The reference
- * integrator's laws (dynamics.h), and the default integrator's first guess (rate_newton). */
-static void secant_coefficients(const struct hand_model *m, const struct rate_terms *rt, const double v[DOF_COUNT],
-                                const double *rate, const double *slip, const double *Fn, struct linear_coeffs *lc)
-{
-    for (int d = 0; d < rt->ndof; d++) {
-        lc->K_Nm_s_per_rad[d] = rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * secant(rt->joint_rate[d], v[d]);
-        lc->Q0_Nm[d] = rt->joint_Q0_Nm[d];
-    }
-    const double vth = m->friction.v_threshold_m_per_s;
-    for (int k = 0; k < rt->ncontacts; k++) {
-        lc->k_N_s_per_m[k] = rt->pad_k_el_N_s_per_m[k] + rt->pad_f2_N[k] * secant(rt->pad_rate[k], rate[k]);
-        lc->F0_N[k] = rt->pad_F0_N[k];
-        double df, psi, f = friction_shape(slip[k], vth, &df, &psi);
-        lc->friction_c_N_s_per_m[k] = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * (slip[k] > 0 ? f / slip[k] : 1 / vth);
-    }
-}
-
-/* The default integrator's coefficients: every rate term by its tangent at the iterate u (joint
- * rates), rate, v_t (the contacts' penetration rates and tangential velocities), the offset of
- * each tangent moved into Q0, F0 and the friction offset; friction's normal force Fn. */
-static void newton_coefficients(const struct hand_model *m, const struct rate_terms *rt, const double u[DOF_COUNT],
-                                const double *rate, const double (*vt)[3], const double *Fn, double Q0[DOF_COUNT],
-                                double K[DOF_COUNT], struct implicit_contact *ic)
-{
-    for (int d = 0; d < rt->ndof; d++) {
-        struct visco_val g = joint_g(rt, d, u[d]);
-        K[d] = rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * g.dg_dv;
-        Q0[d] = rt->joint_Q0_Nm[d] - rt->joint_half_Nm[d] * (g.g - g.dg_dv * u[d]);
-    }
-    const double vth = m->friction.v_threshold_m_per_s;
-    for (int k = 0; k < rt->ncontacts; k++) {
-        struct implicit_contact *c = &ic[k];
-        struct visco_val g = pad_g(rt, k, rate[k]);
-        c->k_N_s_per_m = rt->pad_k_el_N_s_per_m[k] + rt->pad_f2_N[k] * g.dg_dv;
-        c->F0_N = rt->pad_F0_N[k] + rt->pad_f2_N[k] * (g.g - g.dg_dv * rate[k]);
-        /* the law never pulls: where it is zero at the iterate, so is its tangent */
-        if (rt->pad_F0_N[k] + rt->pad_k_el_N_s_per_m[k] * rate[k] + rt->pad_f2_N[k] * g.g <= 0) c->k_N_s_per_m = c->F0_N = 0;
-        /* F_t = -mu F_n f(|v|) v/|v|: its tangent is mu F_n (f/|v| (I - e e^T) + f' e e^T), e = v/|v|;
-         * the offset mu F_n (f - f' |v|) e. In the linear core (f = v/v_th) it is the damper 1/v_th. */
-        double mu_n = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0);
-        double speed = sqrt(vt[k][0] * vt[k][0] + vt[k][1] * vt[k][1] + vt[k][2] * vt[k][2]);
-        double df, psi, f = friction_shape(speed, vth, &df, &psi);
-        memset(c->friction_dir, 0, sizeof c->friction_dir);
-        c->friction_c_dir_N_s_per_m = c->friction_off_N = 0;
-        if (speed <= 0.5 * vth) { c->friction_c_N_s_per_m = mu_n / vth; continue; }
-        for (int i = 0; i < 3; i++) c->friction_dir[i] = vt[k][i] / speed;
-        c->friction_c_N_s_per_m = mu_n * f / speed;
-        c->friction_c_dir_N_s_per_m = mu_n * (df - f / speed);
-        c->friction_off_N = mu_n * (f - df * speed);
-    }
-}
-
-/* A pad's normal force by its law at penetration rate v (never pulling). */
-static double pad_normal_at(const struct rate_terms *rt, int k, double v)
-{
-    double f = rt->pad_F0_N[k] + rt->pad_k_el_N_s_per_m[k] * v + rt->pad_f2_N[k] * pad_g(rt, k, v).g;
-    return f > 0 ? f : 0;
-}
-
-/* The integral of a pad's normal force law from rate 0 to v, the law held at zero where it would
- * pull (below the rate v0 < 0 where it crosses zero: found by bisection, the law being monotone). */
-static double pad_potential(const struct rate_terms *rt, int k, double v)
-{
-    const double F0 = rt->pad_F0_N[k], kel = rt->pad_k_el_N_s_per_m[k], f2 = rt->pad_f2_N[k];
-    struct visco_val g = pad_g(rt, k, v);
-    if (F0 + kel * v + f2 * g.g < 0) {
-        double lo = v, hi = 0;
-        for (int i = 0; i < 60; i++) {
-            double mid = 0.5 * (lo + hi);
-            if (F0 + kel * mid + f2 * pad_g(rt, k, mid).g < 0) lo = mid; else hi = mid;
-        }
-        v = hi;
-        g = pad_g(rt, k, v);
-    }
-    return F0 * v + 0.5 * kel * v * v + f2 * g.integral;
-}
-
-/* The potential whose minimiser is the backward-Euler velocity with the rate terms evaluated at
- * the end of the step (J/s), with friction's normal forces Fn held. */
-static double rate_merit(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
-                         const double u[IMPLICIT_NU], const double *Fn, double dt)
-{
-    double e = implicit_inertia_potential(sys, u, dt);
-    for (int d = 0; d < rt->ndof; d++)
-        e += -rt->joint_Q0_Nm[d] * u[d] + 0.5 * rt->joint_K_Nm_s_per_rad[d] * u[d] * u[d] +
-             rt->joint_half_Nm[d] * joint_g(rt, d, u[d]).integral;
-    double rate[SIM_MAX_CONTACTS], vt[SIM_MAX_CONTACTS][3];
-    implicit_contact_rates(sys, u, rate, vt);
-    for (int k = 0; k < rt->ncontacts; k++) {
-        double df, psi, speed = sqrt(vt[k][0] * vt[k][0] + vt[k][1] * vt[k][1] + vt[k][2] * vt[k][2]);
-        friction_shape(speed, m->friction.v_threshold_m_per_s, &df, &psi);
-        e += pad_potential(rt, k, rate[k]) + m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * psi;
-    }
-    return e;
-}
-
-/* Newton has converged when its full step from u to u_new changes no pad's normal force, nor its
- * friction (at the normal forces Fn), by more than RATE_TOL of itself (+ RATE_TOL_FLOOR_N), and no
- * joint's rate-term and elastic moment by more than RATE_TOL_NM. */
-static int step_converged(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
-                          const double u[IMPLICIT_NU], const double u_new[IMPLICIT_NU], const double *Fn)
-{
-    double r0[SIM_MAX_CONTACTS], r1[SIM_MAX_CONTACTS], v0[SIM_MAX_CONTACTS][3], v1[SIM_MAX_CONTACTS][3];
-    implicit_contact_rates(sys, u, r0, v0);
-    implicit_contact_rates(sys, u_new, r1, v1);
-    const double vth = m->friction.v_threshold_m_per_s;
-    for (int k = 0; k < rt->ncontacts; k++) {
-        double f0 = pad_normal_at(rt, k, r0[k]);
-        if (fabs(pad_normal_at(rt, k, r1[k]) - f0) > RATE_TOL * (f0 + RATE_TOL_FLOOR_N)) return 0;
-        double df, psi, mu_n = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0);
-        double t0 = friction_shape(sqrt(v0[k][0] * v0[k][0] + v0[k][1] * v0[k][1] + v0[k][2] * v0[k][2]), vth, &df, &psi);
-        double t1 = friction_shape(sqrt(v1[k][0] * v1[k][0] + v1[k][1] * v1[k][1] + v1[k][2] * v1[k][2]), vth, &df, &psi);
-        if (mu_n * fabs(t1 - t0) > RATE_TOL * (mu_n * t0 + RATE_TOL_FLOOR_N)) return 0;
-    }
-    for (int d = 0; d < rt->ndof; d++) {
-        if (fabs(rt->joint_half_Nm[d] * (joint_g(rt, d, u_new[d]).g - joint_g(rt, d, u[d]).g)) +
-                fabs(rt->joint_K_Nm_s_per_rad[d] * (u_new[d] - u[d])) > RATE_TOL_NM)
-            return 0;
-    }
-    return 1;
-}
-
-/* The step's velocities with every rate term evaluated at the end of the step (backward Euler
- * in them, not only in the elastic terms): Newton's method on the step's equations
- * (newton_coefficients), from the secant step (secant_in: each rate term as a damper of its
- * secant at the current rates, the earlier scheme's step), each Newton step damped by a
- * backtracking line search on rate_merit (the equations are its gradient and every linearisation
- * is positive definite, so a Newton step is a descent direction), until step_converged. Friction's
- * normal force is held during those iterations (the equations are then a potential's gradient)
- * and updated to the law's value at the converged rates in an outer loop, until it no longer
- * changes. io: the last solve, whose forces are what the step applies.
- * Why (README, "The numerical scheme"): g = |v|^0.1 is nearly a sign function; its secant at the
- * last step's rate, applied to the new rate, is a damper up to ten times stiffer or weaker than
- * the law there, and in a held grasp that lag sustained a three-step cycle of the pad forces
- * (+-5%, at 1 ms and at 0.2 ms). Iterated secants converge like v^0.9 (slowly); Newton alone
- * oscillates across v = 0, where g's slope jumps tenfold at v_lin. An iteration that has not
- * converged within its limits keeps its last solve, which is still a stable linearly implicit
- * step. Returns -1 when a solve is singular. */
-static int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
-                       const int locked[DOF_COUNT], struct implicit_contact *ic, double dt,
-                       const struct linear_coeffs *sec, struct implicit_out *io)
-{
-    double u[IMPLICIT_NU], rate[SIM_MAX_CONTACTS], vt[SIM_MAX_CONTACTS][3], Q0[DOF_COUNT], K[DOF_COUNT];
-    double Fn[SIM_MAX_CONTACTS];
-    /* the start: the secant step (the earlier scheme's answer), a stable guess near the solution */
-    for (int k = 0; k < rt->ncontacts; k++) {
-        ic[k].F0_N = sec->F0_N[k];
-        ic[k].k_N_s_per_m = sec->k_N_s_per_m[k];
-        ic[k].friction_c_N_s_per_m = sec->friction_c_N_s_per_m[k];
-        memset(ic[k].friction_dir, 0, sizeof ic[k].friction_dir);
-        ic[k].friction_c_dir_N_s_per_m = ic[k].friction_off_N = 0;
-    }
-    if (implicit_solve(sys, sec->Q0_Nm, sec->K_Nm_s_per_rad, locked, ic, dt, 1, io) != 0) return -1;
-    memcpy(u, io->u_new, sizeof u);
-    /* friction's normal force to start with: the law's at the secant step's rates */
-    implicit_contact_rates(sys, u, rate, vt);
-    for (int k = 0; k < rt->ncontacts; k++) Fn[k] = pad_normal_at(rt, k, rate[k]);
-    for (int outer = 0; outer < RATE_MAX_OUTER; outer++) {
-        for (int it = 0; it < RATE_MAX_ITERATIONS; it++) {
-            implicit_contact_rates(sys, u, rate, vt);
-            newton_coefficients(m, rt, u, rate, (const double(*)[3])vt, Fn, Q0, K, ic);
-            if (implicit_solve(sys, Q0, K, locked, ic, dt, 0, io) != 0) return -1;
-            if (step_converged(m, rt, sys, u, io->u_new, Fn)) break;
-            double phi0 = rate_merit(m, rt, sys, u, Fn, dt), alpha = 1, ut[IMPLICIT_NU];
-            for (int ls = 0;; ls++) {
-                for (int i = 0; i < sys->n; i++) ut[i] = u[i] + alpha * (io->u_new[i] - u[i]);
-                if (rate_merit(m, rt, sys, ut, Fn, dt) <= phi0 || ls == RATE_MAX_HALVINGS) break;
-                alpha *= 0.5;
-            }
-            memcpy(u, ut, sizeof u);
-        }
-        /* friction's normal force: the law's at the converged rates */
-        implicit_contact_rates(sys, io->u_new, rate, vt);
-        int same = 1;
-        for (int k = 0; k < rt->ncontacts; k++) {
-            double f = pad_normal_at(rt, k, rate[k]);
-            if (fabs(f - Fn[k]) > RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N)) same = 0;
-            Fn[k] = f;
-        }
-        if (same) return 0;
-    }
-    return 0;
-}
 
 void sim_sources_evaluate(const struct hand_model *m, const struct environment *env, const double q[DOF_COUNT],
                           const double qd[DOF_COUNT], const struct object_state *obj, struct hand_sources *out)
@@ -464,7 +211,7 @@ static int advance_joint_space(struct sim *sim, const struct hand_sources *src, 
     const struct hand_model *m = sim->m;
     const int nc = lf->rt.ncontacts, free_obj = sim->env.kind == ENV_FREE_CYLINDER;
     struct linear_coeffs sec;
-    secant_coefficients(m, &lf->rt, qd, lf->rate_m_per_s, lf->slip_m_per_s, lf->Fn_N, &sec);
+    rate_secant_coefficients(m, &lf->rt, qd, lf->rate_m_per_s, lf->slip_m_per_s, lf->Fn_N, &sec);
     struct implicit_contact ic[SIM_MAX_CONTACTS];
     for (int k = 0; k < nc; k++) {
         const struct pad_contact *pc = &src->contact[lf->source[k]];
@@ -505,7 +252,7 @@ static void advance_ode_rows(struct sim *sim, const struct hand_sources *src, co
 {
     const int nc = lf->rt.ncontacts;
     struct linear_coeffs sec;
-    secant_coefficients(sim->m, &lf->rt, qd, lf->rate_m_per_s, lf->slip_m_per_s, lf->Fn_N, &sec);
+    rate_secant_coefficients(sim->m, &lf->rt, qd, lf->rate_m_per_s, lf->slip_m_per_s, lf->Fn_N, &sec);
     struct dyn_contact dc[SIM_MAX_CONTACTS];
     for (int k = 0; k < nc; k++) {
         const struct pad_contact *pc = &src->contact[lf->source[k]];

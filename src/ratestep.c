@@ -1,0 +1,250 @@
+/* ratestep.c: the rate terms at the end of the step (see ratestep.h for the laws). */
+#include "ratestep.h"
+#include "pad.h"
+#include <math.h>
+#include <string.h>
+
+/* The iteration's limits: Newton solves per step, halvings of one Newton step. Tolerances: 1e-5
+ * of a pad's force is 500 times below the 0.5% step-to-step change a held grasp is allowed
+ * (tests/test_hold.c); 1e-7 N m is 1e-5 of the smallest passive moments that matter (~0.01 N m). */
+#define RATE_MAX_SOLVES 300
+#define RATE_MAX_HALVINGS 12
+#define RATE_TOL 1e-5
+#define RATE_TOL_FLOOR_N 0.01
+#define RATE_TOL_NM 1e-7
+
+/* Secant coefficient of g at rate v (per unit of v): g(v)/v, or the core's slope below v_lin. */
+static double secant(const struct visco_rate *r, double v)
+{
+    double a = fabs(v) > r->v_lin ? fabs(v) : r->v_lin;
+    return visco_g(r, a, NULL) / a;
+}
+
+static struct visco_val pad_g(const struct rate_terms *rt, int k, double v)
+{
+    return visco_eval(rt->pad_rate[k], rt->pad_slope[k], v);
+}
+
+/* Friction's shape f(v) (|F_t| = mu F_n f(|v_t|)) as the integrator uses it: STEP(|v|/v_th), with
+ * its flat start below half the threshold replaced by the straight line v/v_th that meets it there
+ * (a held object would otherwise creep: STEP's slope is 0 at rest). *df: its slope; *psi: its
+ * integral from 0 (the potential). */
+static double friction_shape(double v, double vth, double *df, double *psi)
+{
+    double x = v / vth;
+    if (x <= 0.5) { *df = 1 / vth, *psi = 0.5 * vth * x * x; return x; }
+    double xs = x < 1 ? x : 1;
+    /* 0.5 v_th x^2 at x = 1/2, the integral of 3x^2 - 2x^3 from 1/2 to xs, times v_th, then linear */
+    *psi = 0.125 * vth + vth * ((xs * xs * xs - 0.5 * xs * xs * xs * xs) - (0.125 - 0.03125)) + (x > 1 ? vth * (x - 1) : 0);
+    *df = x < 1 ? 6 * x * (1 - x) / vth : 0;
+    return pad_step(v, 0, 0, vth, 1);
+}
+
+void rate_secant_coefficients(const struct hand_model *m, const struct rate_terms *rt, const double v[DOF_COUNT],
+                              const double *rate, const double *slip, const double *Fn, struct linear_coeffs *lc)
+{
+    for (int d = 0; d < rt->ndof; d++) {
+        lc->K_Nm_s_per_rad[d] = rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * secant(rt->joint_rate[d], v[d]);
+        lc->Q0_Nm[d] = rt->joint_Q0_Nm[d];
+    }
+    const double vth = m->friction.v_threshold_m_per_s;
+    for (int k = 0; k < rt->ncontacts; k++) {
+        lc->k_N_s_per_m[k] = rt->pad_k_el_N_s_per_m[k] + rt->pad_f2_N[k] * secant(rt->pad_rate[k], rate[k]);
+        lc->F0_N[k] = rt->pad_F0_N[k];
+        double df, psi, f = friction_shape(slip[k], vth, &df, &psi);
+        lc->friction_c_N_s_per_m[k] = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * (slip[k] > 0 ? f / slip[k] : 1 / vth);
+    }
+}
+
+/* Every rate term evaluated at one iterate u of the end-of-step velocities, once, for all that
+ * reads it there: the linearisation, the convergence test, the merit and the kink test. */
+struct rate_point {
+    double u[IMPLICIT_NU];
+    double rate[RATE_MAX_CONTACTS], vt[RATE_MAX_CONTACTS][3], speed[RATE_MAX_CONTACTS];
+    struct visco_val gj[DOF_COUNT], gp[RATE_MAX_CONTACTS];
+    double pad_N[RATE_MAX_CONTACTS];          /* the normal law's force at rate (never pulling) */
+    double f[RATE_MAX_CONTACTS], df[RATE_MAX_CONTACTS], psi[RATE_MAX_CONTACTS];   /* friction's shape */
+    double merit_J_s;                         /* the merit without friction's term (which needs Fn) */
+};
+
+/* The integral of a pad's normal force law from rate 0 to v, the law held at zero where it would
+ * pull (below the rate v0 < 0 where it crosses zero: found by bisection, the law being monotone);
+ * g: the rate term at v. */
+static double pad_potential(const struct rate_terms *rt, int k, double v, struct visco_val g)
+{
+    const double F0 = rt->pad_F0_N[k], kel = rt->pad_k_el_N_s_per_m[k], f2 = rt->pad_f2_N[k];
+    if (F0 + kel * v + f2 * g.g < 0) {
+        double lo = v, hi = 0;
+        for (int i = 0; i < 60; i++) {
+            double mid = 0.5 * (lo + hi);
+            if (F0 + kel * mid + f2 * pad_g(rt, k, mid).g < 0) lo = mid; else hi = mid;
+        }
+        v = hi;
+        g = pad_g(rt, k, v);
+    }
+    return F0 * v + 0.5 * kel * v * v + f2 * g.integral;
+}
+
+/* The rate terms at u, and the potential whose minimiser is the backward-Euler velocity with them
+ * at the end of the step (J/s), less friction's part mu Fn psi(|v_t|). */
+static void point_eval(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                       const double u[IMPLICIT_NU], double dt, struct rate_point *p)
+{
+    memcpy(p->u, u, sizeof p->u);
+    double e = implicit_inertia_potential(sys, u, dt);
+    for (int d = 0; d < rt->ndof; d++) {
+        p->gj[d] = visco_eval(rt->joint_rate[d], rt->joint_slope[d], u[d]);
+        e += -rt->joint_Q0_Nm[d] * u[d] + 0.5 * rt->joint_K_Nm_s_per_rad[d] * u[d] * u[d] +
+             rt->joint_half_Nm[d] * p->gj[d].integral;
+    }
+    implicit_contact_rates(sys, u, p->rate, p->vt);
+    const double vth = m->friction.v_threshold_m_per_s;
+    for (int k = 0; k < rt->ncontacts; k++) {
+        const double *v = p->vt[k];
+        p->speed[k] = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        p->f[k] = friction_shape(p->speed[k], vth, &p->df[k], &p->psi[k]);
+        p->gp[k] = pad_g(rt, k, p->rate[k]);
+        double F = rt->pad_F0_N[k] + rt->pad_k_el_N_s_per_m[k] * p->rate[k] + rt->pad_f2_N[k] * p->gp[k].g;
+        p->pad_N[k] = F > 0 ? F : 0;
+        e += pad_potential(rt, k, p->rate[k], p->gp[k]);
+    }
+    p->merit_J_s = e;
+}
+
+static double merit(const struct hand_model *m, const struct rate_terms *rt, const struct rate_point *p, const double *Fn)
+{
+    double e = p->merit_J_s;
+    for (int k = 0; k < rt->ncontacts; k++) e += m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * p->psi[k];
+    return e;
+}
+
+/* Newton's coefficients: every rate term by its tangent at the iterate p, the offset of each
+ * tangent moved into Q0, F0 and the friction offset; friction's normal force Fn. */
+static void newton_coefficients(const struct hand_model *m, const struct rate_terms *rt, const struct rate_point *p,
+                                const double *Fn, double Q0[DOF_COUNT], double K[DOF_COUNT], struct implicit_contact *ic)
+{
+    for (int d = 0; d < rt->ndof; d++) {
+        const struct visco_val *g = &p->gj[d];
+        K[d] = rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * g->dg_dv;
+        Q0[d] = rt->joint_Q0_Nm[d] - rt->joint_half_Nm[d] * (g->g - g->dg_dv * p->u[d]);
+    }
+    const double vth = m->friction.v_threshold_m_per_s;
+    for (int k = 0; k < rt->ncontacts; k++) {
+        struct implicit_contact *c = &ic[k];
+        const struct visco_val *g = &p->gp[k];
+        c->k_N_s_per_m = rt->pad_k_el_N_s_per_m[k] + rt->pad_f2_N[k] * g->dg_dv;
+        c->F0_N = rt->pad_F0_N[k] + rt->pad_f2_N[k] * (g->g - g->dg_dv * p->rate[k]);
+        /* the law never pulls: where it is zero at the iterate, so is its tangent */
+        if (p->pad_N[k] <= 0) c->k_N_s_per_m = c->F0_N = 0;
+        /* F_t = -mu F_n f(|v|) v/|v|: its tangent is mu F_n (f/|v| (I - e e^T) + f' e e^T), e = v/|v|;
+         * the offset mu F_n (f - f' |v|) e. In the linear core (f = v/v_th) it is the damper 1/v_th. */
+        double mu_n = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0), speed = p->speed[k], f = p->f[k], df = p->df[k];
+        memset(c->friction_dir, 0, sizeof c->friction_dir);
+        c->friction_c_dir_N_s_per_m = c->friction_off_N = 0;
+        if (speed <= 0.5 * vth) { c->friction_c_N_s_per_m = mu_n / vth; continue; }
+        for (int i = 0; i < 3; i++) c->friction_dir[i] = p->vt[k][i] / speed;
+        c->friction_c_N_s_per_m = mu_n * f / speed;
+        c->friction_c_dir_N_s_per_m = mu_n * (df - f / speed);
+        c->friction_off_N = mu_n * (f - df * speed);
+    }
+}
+
+/* Newton has converged when its full step from p to q changes no pad's normal force, nor its
+ * friction (at the normal forces Fn), by more than RATE_TOL of itself (+ RATE_TOL_FLOOR_N), and no
+ * joint's rate-term and elastic moment by more than RATE_TOL_NM. */
+static int step_converged(const struct hand_model *m, const struct rate_terms *rt, const struct rate_point *p,
+                          const struct rate_point *q, const double *Fn)
+{
+    for (int k = 0; k < rt->ncontacts; k++) {
+        double f0 = p->pad_N[k];
+        if (fabs(q->pad_N[k] - f0) > RATE_TOL * (f0 + RATE_TOL_FLOOR_N)) return 0;
+        double mu_n = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0);
+        if (mu_n * fabs(q->f[k] - p->f[k]) > RATE_TOL * (mu_n * p->f[k] + RATE_TOL_FLOOR_N)) return 0;
+    }
+    for (int d = 0; d < rt->ndof; d++)
+        if (fabs(rt->joint_half_Nm[d] * (q->gj[d].g - p->gj[d].g)) +
+                fabs(rt->joint_K_Nm_s_per_rad[d] * (q->u[d] - p->u[d])) > RATE_TOL_NM)
+            return 0;
+    return 1;
+}
+
+/* The first kink of a rate term (|v| = v_lin, where g's slope jumps tenfold) that the segment
+ * from a to b crosses, as the fraction of the way, if below frac. */
+static double kink_fraction(double a, double b, double v_lin, double frac)
+{
+    const double kink[2] = {v_lin, -v_lin};
+    for (int i = 0; i < 2; i++) {
+        if ((a - kink[i]) * (b - kink[i]) >= 0) continue;
+        double f = (kink[i] - a) / (b - a);
+        if (f < frac) frac = f;
+    }
+    return frac;
+}
+
+/* How far along the Newton step from p to q to go: to just past the first kink of a joint's or a
+ * pad's rate term that it crosses (1: none), so that the next linearisation is that of the branch
+ * the iterate entered. Linearised on one side of a kink, Newton overshoots across it and back. */
+static double kink_step(const struct rate_terms *rt, const struct rate_point *p, const struct rate_point *q)
+{
+    double frac = 1;
+    for (int d = 0; d < rt->ndof; d++)
+        if (rt->joint_half_Nm[d] > 0) frac = kink_fraction(p->u[d], q->u[d], rt->joint_rate[d]->v_lin, frac);
+    for (int k = 0; k < rt->ncontacts; k++) frac = kink_fraction(p->rate[k], q->rate[k], rt->pad_rate[k]->v_lin, frac);
+    return frac < 1 ? frac * (1 + 1e-6) : 1;
+}
+
+/* Newton's method on the step's equations (newton_coefficients), from the secant step (each rate
+ * term as a damper of its secant at the current rates, the earlier scheme's step). Each Newton
+ * step stops past the first kink it crosses (kink_step) and is shortened by halving until it
+ * lowers the merit (the equations are its gradient while friction's normal forces are held, and
+ * every linearisation is positive definite, so a Newton step is a descent direction), until
+ * step_converged. Friction's normal force is a fixed point carried along: at each iterate it is
+ * set to the normal law's value there, and the iteration ends when it no longer changes either.
+ * Why (README, "The numerical scheme"): g = |v|^0.1 is nearly a sign function; its secant at the
+ * last step's rate, applied to the new rate, is a damper up to ten times stiffer or weaker than
+ * the law there, and in a held grasp that lag sustained a three-step cycle of the pad forces
+ * (+-5%, at 1 ms and at 0.2 ms). Iterated secants converge like v^0.9 (slowly); Newton alone
+ * oscillates across v = 0 and across the kinks at v_lin. An iteration that has not converged
+ * within its limits keeps its last solve, which is still a stable linearly implicit step. */
+int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
+                struct implicit_out *io)
+{
+    for (int k = 0; k < rt->ncontacts; k++) {
+        ic[k].F0_N = sec->F0_N[k];
+        ic[k].k_N_s_per_m = sec->k_N_s_per_m[k];
+        ic[k].friction_c_N_s_per_m = sec->friction_c_N_s_per_m[k];
+        memset(ic[k].friction_dir, 0, sizeof ic[k].friction_dir);
+        ic[k].friction_c_dir_N_s_per_m = ic[k].friction_off_N = 0;
+    }
+    if (implicit_solve(sys, sec->Q0_Nm, sec->K_Nm_s_per_rad, locked, ic, dt, 1, io) != 0) return -1;
+    struct rate_point pt[2], *p = &pt[0], *q = &pt[1];
+    point_eval(m, rt, sys, io->u_new, dt, p);
+    double Fn[RATE_MAX_CONTACTS], Q0[DOF_COUNT], K[DOF_COUNT], ut[IMPLICIT_NU];
+    memcpy(Fn, p->pad_N, sizeof Fn);   /* friction's normal force to start with: the secant step's */
+    for (int it = 0; it < RATE_MAX_SOLVES; it++) {
+        int same = 1;
+        if (it > 0)
+            for (int k = 0; k < rt->ncontacts; k++) {
+                if (fabs(p->pad_N[k] - Fn[k]) > RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N)) same = 0;
+                Fn[k] = p->pad_N[k];
+            }
+        newton_coefficients(m, rt, p, Fn, Q0, K, ic);
+        if (implicit_solve(sys, Q0, K, locked, ic, dt, 0, io) != 0) return -1;
+        point_eval(m, rt, sys, io->u_new, dt, q);
+        if (it > 0 && same && step_converged(m, rt, p, q, Fn)) return 0;
+        double alpha = kink_step(rt, p, q);
+        const double phi0 = merit(m, rt, p, Fn);
+        for (int ls = 0;; ls++) {
+            if (alpha < 1) {
+                for (int i = 0; i < sys->n; i++) ut[i] = p->u[i] + alpha * (io->u_new[i] - p->u[i]);
+                point_eval(m, rt, sys, ut, dt, q);
+            }
+            if (merit(m, rt, q, Fn) <= phi0 || ls == RATE_MAX_HALVINGS) break;
+            alpha *= 0.5;
+        }
+        struct rate_point *t = p;
+        p = q, q = t;
+    }
+    return 0;
+}

@@ -1,0 +1,56 @@
+/* ratestep.h: the step's rate terms (the viscoelastic g(v) of the passive moments and the pads,
+ * and the smoothed Coulomb friction) evaluated at the end of the step, not at its start.
+ *
+ * The laws, in the parts that do not depend on the velocities they are evaluated at:
+ *   joint d    Q = Q0 - K u - half g(u)                     (u: the joint rate at t + h)
+ *   pad k      lambda_n = max(F0 + k_el s + f2 g(s), 0)       (s: the penetration rate at t + h)
+ *   friction   |F_t| = mu lambda_n f(|v_t|), against v_t       (v_t: the tangential velocity at t + h)
+ * Two linearisations of them: the secant one (each rate term as a damper of its secant at the
+ * step's starting rates: the reference integrator's laws, and the start of the iteration), and
+ * rate_newton, which solves the step's equations with the rate terms at the end of the step by
+ * Newton's method (README, "The numerical scheme"). */
+#ifndef HANDSIM_RATESTEP_H
+#define HANDSIM_RATESTEP_H
+
+#include "implicit.h"
+#include "model.h"
+#include "visco.h"
+
+/* env_contacts gives at most one contact per pad */
+#define RATE_MAX_CONTACTS PAD_COUNT
+
+struct rate_terms {
+    int ndof, ncontacts;
+    double joint_Q0_Nm[DOF_COUNT];               /* muscle and elastic moments */
+    double joint_K_Nm_s_per_rad[DOF_COUNT];      /* elastic and muscle slopes (without the rate term) */
+    double joint_half_Nm[DOF_COUNT];             /* |(M_l - M_u)/2| */
+    const struct visco_rate *joint_rate[DOF_COUNT];
+    double joint_slope[DOF_COUNT];               /* visco_core_slope of joint_rate */
+    double pad_F0_N[RATE_MAX_CONTACTS];          /* f1 */
+    double pad_k_el_N_s_per_m[RATE_MAX_CONTACTS];/* dt dF/dd */
+    double pad_f2_N[RATE_MAX_CONTACTS];          /* |(f_l - f_u)/2| */
+    const struct visco_rate *pad_rate[RATE_MAX_CONTACTS];
+    double pad_slope[RATE_MAX_CONTACTS];
+};
+
+/* One set of linearised laws, "value now + slope x velocity at the end of the step": per DoF
+ * Q = Q0 - K omega_new, per contact lambda_n = F0 + k (penetration rate) and friction a damper of
+ * coefficient c. */
+struct linear_coeffs {
+    double Q0_Nm[DOF_COUNT], K_Nm_s_per_rad[DOF_COUNT];
+    double F0_N[RATE_MAX_CONTACTS], k_N_s_per_m[RATE_MAX_CONTACTS], friction_c_N_s_per_m[RATE_MAX_CONTACTS];
+};
+
+/* The secant coefficients at the step's starting joint rates v, pad penetration rates rate,
+ * tangential speeds slip and friction normal forces Fn. */
+void rate_secant_coefficients(const struct hand_model *m, const struct rate_terms *rt, const double v[DOF_COUNT],
+                              const double *rate, const double *slip, const double *Fn, struct linear_coeffs *lc);
+
+/* The step's velocities with every rate term at the end of the step, for the system sys prepared
+ * with the contacts ic (seg, point and normal set; the laws' fields are written here): io gets
+ * the last solve, whose forces are what the step applies. Returns -1 when a solve is singular. */
+int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
+                struct implicit_out *io);
+
+#endif
