@@ -92,6 +92,10 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
     }
     memcpy(sys->u, qd, sizeof(double) * DOF_COUNT);
     memcpy(sys->G, G_Nm, sizeof sys->G);   /* the caller's, from kin_gravity_moments at this pose */
+    for (int i = 0; i < n; i++) {
+        sys->Hu[i] = 0;
+        for (int j = 0; j < n; j++) sys->Hu[i] += sys->H[i][j] * sys->u[j];
+    }
     /* contact Jacobians: normal row and two tangent rows each */
     for (int k = 0; k < nc; k++) {
         double J[3][NU], *t1 = sys->t1[k], *t2 = sys->t2[k];
@@ -132,10 +136,8 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[DOF_COUNT]
     for (int k = 0; k < nc; k++) out->active[k] = 1;
     for (int pass = 0; pass < 4; pass++) {
         double A[NU][NU], rhs[NU];
-        for (int i = 0; i < n; i++) {
-            rhs[i] = 0;
-            for (int j = 0; j < n; j++) { A[i][j] = sys->H[i][j]; rhs[i] += sys->H[i][j] * sys->u[j]; }
-        }
+        memcpy(A, sys->H, sizeof A);
+        memcpy(rhs, sys->Hu, sizeof rhs);
         for (int d = 0; d < DOF_COUNT; d++) {
             A[d][d] += dt * K[d];
             rhs[d] += dt * (Q0[d] + sys->G[d]);
@@ -146,13 +148,17 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[DOF_COUNT]
             const double *Jn = sys->Jn[k], *Jt0 = sys->Jt[k][0], *Jt1 = sys->Jt[k][1];
             double D[2][2], off[2];
             friction_matrix(sys, k, &c[k], D, off);
-            for (int a = 0; a < sys->nnz[k]; a++) {
-                int i = sys->nz[k][a];
+            /* A += kn Jn Jn^T + dt Jt^T D Jt on the contact's non-zero columns, as
+             * A_ij += a_i Jn_j + b_i Jt0_j + e_i Jt1_j with a = kn Jn, (b, e) = dt D^T (Jt0, Jt1) */
+            const int nnz = sys->nnz[k], *nz = sys->nz[k];
+            for (int x = 0; x < nnz; x++) {
+                int i = nz[x];
+                double a = kn * Jn[i], b = dt * (Jt0[i] * D[0][0] + Jt1[i] * D[1][0]);
+                double e = dt * (Jt0[i] * D[0][1] + Jt1[i] * D[1][1]);
                 rhs[i] -= dt * (Jn[i] * c[k].F0_N + Jt0[i] * off[0] + Jt1[i] * off[1]);   /* b = -J_n^T F0 - J_t^T f_off */
-                for (int b2 = 0; b2 < sys->nnz[k]; b2++) {
-                    int j = sys->nz[k][b2];
-                    A[i][j] += kn * Jn[i] * Jn[j] + dt * (Jt0[i] * (D[0][0] * Jt0[j] + D[0][1] * Jt1[j]) +
-                                                          Jt1[i] * (D[1][0] * Jt0[j] + D[1][1] * Jt1[j]));
+                for (int y = 0; y < nnz; y++) {
+                    int j = nz[y];
+                    A[i][j] += a * Jn[j] + b * Jt0[j] + e * Jt1[j];
                 }
             }
         }
@@ -164,7 +170,13 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[DOF_COUNT]
         }
         /* H is positive definite and the added terms semi-definite, locked rows are identity rows:
          * the system is symmetric positive definite */
-        if (linalg_solve_spd(n, NU, &A[0][0], rhs, out->u_new) != 0) return -1;
+        int first[NU];   /* each row's envelope: the thumb's and the index's rows do not meet */
+        for (int i = 0; i < n; i++) {
+            first[i] = i;
+            for (int j = 0; j < i; j++)
+                if (A[i][j] != 0) { first[i] = j; break; }
+        }
+        if (linalg_solve_spd_envelope(n, NU, &A[0][0], rhs, out->u_new, first) != 0) return -1;
         int dropped = 0;
         for (int k = 0; k < nc && active_set; k++) {
             if (!out->active[k]) continue;

@@ -1,6 +1,7 @@
-/* linalg.c: Gaussian elimination with partial pivoting (see linalg.h). */
+/* linalg.c: Gaussian elimination with partial pivoting and Cholesky factorisation (see linalg.h). */
 #include "linalg.h"
 #include <math.h>
+#include <stddef.h>
 
 int linalg_solve(int n, int stride, double *A, double *b, double *x)
 {
@@ -30,30 +31,40 @@ int linalg_solve(int n, int stride, double *A, double *b, double *x)
 
 int linalg_solve_spd(int n, int stride, double *A, double *b, double *x)
 {
+    return linalg_solve_spd_envelope(n, stride, A, b, x, NULL);
+}
+
+int linalg_solve_spd_envelope(int n, int stride, double *A, double *b, double *x, const int *first)
+{
 #define AT(i, j) A[(i) * stride + (j)]
-    /* A = L L^T, L stored in the lower triangle */
+#define F(i) (first ? first[i] : 0)
+    /* A = L L^T, L stored in the lower triangle; L(i, j) = 0 left of row i's envelope, so every
+     * sum starts at the later of the two rows' first columns */
     for (int j = 0; j < n; j++) {
         double d = AT(j, j);
-        for (int k = 0; k < j; k++) d -= AT(j, k) * AT(j, k);
+        for (int k = F(j); k < j; k++) d -= AT(j, k) * AT(j, k);
         if (!(d > 0)) return -1;
         d = sqrt(d);
         AT(j, j) = d;
         for (int i = j + 1; i < n; i++) {
+            if (j < F(i)) continue;
             double s = AT(i, j);
-            for (int k = 0; k < j; k++) s -= AT(i, k) * AT(j, k);
+            for (int k = F(i) > F(j) ? F(i) : F(j); k < j; k++) s -= AT(i, k) * AT(j, k);
             AT(i, j) = s / d;
         }
     }
     for (int i = 0; i < n; i++) {          /* L y = b */
         double s = b[i];
-        for (int k = 0; k < i; k++) s -= AT(i, k) * x[k];
+        for (int k = F(i); k < i; k++) s -= AT(i, k) * x[k];
         x[i] = s / AT(i, i);
     }
     for (int i = n - 1; i >= 0; i--) {     /* L^T x = y */
         double s = x[i];
-        for (int k = i + 1; k < n; k++) s -= AT(k, i) * x[k];
+        for (int k = i + 1; k < n; k++)
+            if (i >= F(k)) s -= AT(k, i) * x[k];
         x[i] = s / AT(i, i);
     }
     return 0;
+#undef F
 #undef AT
 }

@@ -10,4 +10,9 @@ int linalg_solve(int n, int stride, double *A, double *b, double *x);
  * Only the lower triangle of A is read. Returns -1 when A is not positive definite. */
 int linalg_solve_spd(int n, int stride, double *A, double *b, double *x);
 
+/* Same, for an A whose row i of the lower triangle is zero left of column first[i] (its envelope;
+ * NULL: the whole row). The factor fills in only inside the envelope, so the work left of it is
+ * skipped: the implicit step's thumb and index couple only through the object. */
+int linalg_solve_spd_envelope(int n, int stride, double *A, double *b, double *x, const int *first);
+
 #endif

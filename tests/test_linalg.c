@@ -1,5 +1,5 @@
 /* test_linalg.c: the dense solves against a system solved by hand, against each other on random
- * symmetric positive definite systems, and their refusals (singular, not positive definite). */
+ * symmetric positive definite systems, the envelope Cholesky against the dense one, and their refusals (singular, not positive definite). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -56,6 +56,49 @@ static void test_random_spd_agree(void **state)
     }
 }
 
+/* The implicit step's shape: rows 0-3 (thumb) and 4-7 (index) meet only through rows 8-10 (the
+ * object). Zeroing the thumb-index block of a random SPD matrix keeps it SPD when it is made
+ * diagonally dominant; the envelope solve (index rows start at column 4) must give the dense
+ * answer, and its residual must vanish. A wrong envelope (index rows claimed to start at column 6,
+ * cutting real entries) must not: the test can fail. */
+static void test_envelope_matches_dense(void **state)
+{
+    (void)state;
+    enum { N = 11 };
+    unsigned long long s = 777;
+    const int first[N] = {0, 0, 0, 0, 4, 4, 4, 4, 0, 0, 0}, wrong[N] = {0, 0, 0, 0, 6, 6, 6, 6, 0, 0, 0};
+    for (int trial = 0; trial < 50; trial++) {
+        double A0[N][N], A1[N][N], A2[N][N], A3[N][N], b0[N], b1[N], b2[N], b3[N], x1[N], x2[N], x3[N];
+        for (int i = 0; i < N; i++)
+            for (int j = 0; j <= i; j++) {
+                s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+                double v = (double)(s >> 11) / 9007199254740992.0 - 0.5;
+                if (i >= 4 && i < 8 && j < 4) v = 0;   /* no thumb-index coupling */
+                A0[i][j] = A0[j][i] = v;
+            }
+        for (int i = 0; i < N; i++) {
+            double r = 0;
+            for (int j = 0; j < N; j++) r += fabs(A0[i][j]);
+            A0[i][i] = r + 1;   /* diagonally dominant with a positive diagonal: SPD */
+            b0[i] = 0.1 * (i + 1) - 0.3;
+        }
+        memcpy(A1, A0, sizeof A0), memcpy(A2, A0, sizeof A0), memcpy(A3, A0, sizeof A0);
+        memcpy(b1, b0, sizeof b0), memcpy(b2, b0, sizeof b0), memcpy(b3, b0, sizeof b0);
+        assert_int_equal(linalg_solve_spd(N, N, &A1[0][0], b1, x1), 0);
+        assert_int_equal(linalg_solve_spd_envelope(N, N, &A2[0][0], b2, x2, first), 0);
+        assert_int_equal(linalg_solve_spd_envelope(N, N, &A3[0][0], b3, x3, wrong), 0);
+        double worst_wrong = 0;
+        for (int i = 0; i < N; i++) {
+            double r = -b0[i];
+            for (int j = 0; j < N; j++) r += A0[i][j] * x2[j];
+            assert_true(fabs(r) < 1e-12);
+            assert_true(fabs(x1[i] - x2[i]) < 1e-12);
+            worst_wrong = fmax(worst_wrong, fabs(x3[i] - x1[i]));
+        }
+        assert_true(worst_wrong > 1e-6);
+    }
+}
+
 static void test_refusals(void **state)
 {
     (void)state;
@@ -70,6 +113,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hand_system),
         cmocka_unit_test(test_random_spd_agree),
+        cmocka_unit_test(test_envelope_matches_dense),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests_name("linalg", tests, NULL, NULL);
