@@ -342,7 +342,7 @@ static void test_case_option(void **state)
     assert_int_equal(run(args, err, sizeof err), 2);
 }
 
-/* A 600 s run into out, sent sig after 0.4 s; its wait status. */
+/* A 600 s run into out, sent sig while it runs; its wait status. */
 static int run_long_then_signal(const char *out, int sig)
 {
     write_file("long.cfg", "experiment = \"simulate\";\nduration_s = 600.0;\n"
@@ -356,7 +356,12 @@ static int run_long_then_signal(const char *out, int sig)
         execl(bin(), bin(), "run", scene, "-o", out, "-q", (char *)NULL);
         _exit(127);
     }
-    nanosleep(&(struct timespec){0, 400000000L}, NULL);
+    /* signal it once it is running: when its staging folder exists (up to 20 s on a loaded machine,
+     * where a fixed delay could land before the run has set its handlers), then 0.1 s more */
+    char probe[600];
+    snprintf(probe, sizeof probe, "ls -d %s.staging-* >/dev/null 2>&1", out);
+    for (int i = 0; i < 400 && system(probe) != 0; i++) nanosleep(&(struct timespec){0, 50000000L}, NULL);
+    nanosleep(&(struct timespec){0, 100000000L}, NULL);
     kill(pid, sig);
     int st;
     waitpid(pid, &st, 0);
