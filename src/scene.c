@@ -609,8 +609,7 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
              "time_step_ms", "a step of %g ms is longer than the run's duration of %g s: no step would be taken",
              1e3 * s->dt_s, s->duration_s);
     if ((rc = scene_num(s, root, "wall_limit_s", 0, 0, 1e6, 0, &s->wall_limit_s, err))) return rc;
-    for (int p = 0; p < PAD_COUNT; p++) s->object.pad_enabled[p] = 1;
-    s->object.plane_normal[2] = 1;
+    s->object = environment_default();
     const config_setting_t *og = config_setting_get_member(root, "object");
     if (og) {
         if ((rc = read_object(s, og, &s->object, err))) return rc;
