@@ -1,8 +1,7 @@
 /* exp_basic.c: the experiments that need no optimizer: simulate (a dynamic run under an
  * activation schedule), isometric (docs/experiments.md, "isometric") and darling_cole (a fast FDS
- * flexion from rest, docs/experiments.md, "darling_cole"). */
-#include "excitation.h"
-#include "experiment.h"
+ * flexion from rest, docs/experiments.md, "darling_cole"). Their specs: exp_basic.h. */
+#include "exp_basic.h"
 #include "statics.h"
 #include <math.h>
 #include <stdio.h>
@@ -10,15 +9,8 @@
 
 /* ---- activation schedules: piecewise linear in time, held beyond the ends -------------------- */
 
-#define MAX_KNOTS 64
-struct schedule {
-    int n[MUS_COUNT];                  /* knots per muscle; 0 = held at its initial value */
-    double t_s[MUS_COUNT][MAX_KNOTS], a[MUS_COUNT][MAX_KNOTS];
-};
-
-static void schedule_eval(void *ctx, double t, double alpha[MUS_COUNT])
+static void schedule_eval(const struct schedule *S, double t, double alpha[MUS_COUNT])
 {
-    const struct schedule *S = ctx;
     for (int u = 0; u < MUS_COUNT; u++) {
         int n = S->n[u];
         if (!n) continue;
@@ -32,9 +24,8 @@ static void schedule_eval(void *ctx, double t, double alpha[MUS_COUNT])
 }
 
 /* activations = ( { muscle = "FDS"; t_s = [0.0, 0.1]; value = [0.0, 1.0]; }, ... ) */
-static int read_schedule(const struct run_ctx *rc, const void *group, struct schedule *S, struct hs_error *err)
+static int read_schedule(const struct scene *sc, const void *group, struct schedule *S, struct hs_error *err)
 {
-    const struct scene *sc = rc->sc;
     const void *L = scene_group(sc, group, "activations");
     if (!L) return HS_OK;
     for (int i = 0;; i++) {
@@ -68,7 +59,7 @@ static int read_schedule(const struct run_ctx *rc, const void *group, struct sch
 
 /* The schedule and an excitation file together: the file drives the muscles it names. */
 struct drive {
-    struct schedule *S;
+    const struct schedule *S;
     const struct excitation *E;
 };
 
@@ -81,10 +72,9 @@ static void drive_eval(void *ctx, double t, double alpha[MUS_COUNT])
 
 /* excitation_file = "FILE": a recorded pattern (excitation.h), relative to the scene file's folder unless
  * absolute. A muscle may be driven by the file or by activations, not both. */
-static int read_excitation_file(const struct run_ctx *rc, const void *group, const struct schedule *S,
+static int read_excitation_file(const struct scene *sc, const void *group, const struct schedule *S,
                                 struct excitation *E, struct hs_error *err)
 {
-    const struct scene *sc = rc->sc;
     char name[512], path[1024];
     int r = scene_str(sc, group, "excitation_file", "", NULL, name, sizeof name, err);
     if (r || !name[0]) return r;
@@ -108,17 +98,17 @@ static int read_excitation_file(const struct run_ctx *rc, const void *group, con
     return HS_OK;
 }
 
-static int read_initial(const struct run_ctx *rc, const void *group, double q[DOF_COUNT], struct hs_error *err)
+static int read_initial(const struct scene *sc, const void *group, double q[DOF_COUNT], struct hs_error *err)
 {
-    const void *g = scene_group(rc->sc, group, "initial_deg");
+    const void *g = scene_group(sc, group, "initial_deg");
     if (!g) return HS_OK;
     const char *keys[DOF_COUNT + 1];   /* hs_dof_name has no NULL terminator; scene_check_keys needs one */
     for (int d = 0; d < DOF_COUNT; d++) keys[d] = hs_dof_name[d];
     keys[DOF_COUNT] = NULL;
-    int r = scene_check_keys(rc->sc, g, "initial_deg", keys, err);
+    int r = scene_check_keys(sc, g, "initial_deg", keys, err);
     for (int d = 0; d < DOF_COUNT && !r; d++) {
         double v;
-        r = scene_num(rc->sc, g, hs_dof_name[d], q[d] / HS_DEG, -180, 180, 0, &v, err);
+        r = scene_num(sc, g, hs_dof_name[d], q[d] / HS_DEG, -180, 180, 0, &v, err);
         q[d] = v * HS_DEG;
     }
     return r;
@@ -131,46 +121,65 @@ static int report_posture(const struct run_ctx *rc, const char *cn, const double
     return r;
 }
 
-int exp_simulate(const struct run_ctx *rc, struct hs_error *err)
+/* A case's spec: the scene's activations, excitation file and starting posture, the case's over
+ * them (c < 0: the scene without cases). */
+static int read_simulate_case(const struct exp_inputs *in, int c, struct exp_simulate_case *k, struct hs_error *err)
+{
+    static const char *const case_extra[] = {"activations", "initial_deg", "duration_s", "excitation_file", NULL};
+    const struct scene *sc = in->sc;
+    const void *cg = c >= 0 ? sc->case_setting[c] : NULL;
+    int r;
+    if (c >= 0 && (r = check_case_keys(in, c, case_extra, err))) return r;
+    snprintf(k->name, sizeof k->name, "%s", c >= 0 ? sc->case_name[c] : "run");
+    k->own_trajectory = sc->ncases > 1;
+    k->m = c >= 0 ? in->case_hand[c] : in->hand;
+    k->env = c >= 0 ? in->case_object[c] : sc->object;
+    memset(&k->S, 0, sizeof k->S);
+    memset(k->q0_rad, 0, sizeof k->q0_rad);
+    k->duration_s = scene_duration_or(in, 1.0);
+    if ((r = read_schedule(sc, NULL, &k->S, err)) || (cg && (r = read_schedule(sc, cg, &k->S, err)))) return r;
+    if ((r = read_excitation_file(sc, NULL, &k->S, &k->E, err)) ||
+        (cg && (r = read_excitation_file(sc, cg, &k->S, &k->E, err))))
+        return r;
+    if ((r = read_initial(sc, NULL, k->q0_rad, err)) || (cg && (r = read_initial(sc, cg, k->q0_rad, err)))) return r;
+    if (cg && (r = scene_num(sc, cg, "duration_s", k->duration_s, 0, 3600, 0, &k->duration_s, err))) return r;
+    if ((r = check_duration(in, cg, k->duration_s, err))) return r;
+    return check_posture(in, cg, "initial_deg", k->m, k->q0_rad, err);
+}
+
+int exp_simulate_read(const struct exp_inputs *in, struct exp_simulate_spec *spec, struct hs_error *err)
 {
     static const char *const root_extra[] = {"activations", "initial_deg", "excitation_file", NULL};
-    static const char *const case_extra[] = {"activations", "initial_deg", "duration_s", "excitation_file", NULL};
-    int r = check_root_keys(rc, root_extra, err);
-    if (r) return r;
-    out_set_table_text(rc->out, rc->sc->title, "Final posture (deg), grip force of the index finger (N) and the object's position (cm).");
-    int ncases = rc->sc->ncases ? rc->sc->ncases : 1;
-    for (int c = 0; c < ncases && !r; c++) {
-        const void *cg = rc->sc->ncases ? rc->sc->case_setting[c] : NULL;
-        const char *cn = rc->sc->ncases ? rc->sc->case_name[c] : "run";
-        const char *traj_name = rc->sc->ncases > 1 ? cn : NULL;
-        if (rc->sc->ncases && (!run_wants_case(rc, c) || (r = check_case_keys(rc, c, case_extra, err)))) continue;
-        static struct hand_model m;
-        struct environment env = rc->sc->object;
-        if ((r = load_case_model(rc, rc->sc->ncases ? c : -1, &m, err))) break;
-        if (rc->sc->ncases && (r = scene_case_object(rc->sc, c, &env, err))) break;
-        static struct schedule S;
-        memset(&S, 0, sizeof S);
-        double q0[DOF_COUNT] = {0}, a0[MUS_COUNT] = {0}, dur = rc->sc->duration_s > 0 ? rc->sc->duration_s : 1.0;
-        if ((r = read_schedule(rc, NULL, &S, err)) || (cg && (r = read_schedule(rc, cg, &S, err)))) break;
-        static struct excitation E;
-        struct drive D = {&S, &E};
-        if ((r = read_excitation_file(rc, NULL, &S, &E, err)) || (cg && (r = read_excitation_file(rc, cg, &S, &E, err))))
-            break;
-        if ((r = read_initial(rc, NULL, q0, err)) || (cg && (r = read_initial(rc, cg, q0, err)))) break;
-        if (cg && (r = scene_num(rc->sc, cg, "duration_s", dur, 0, 3600, 0, &dur, err))) break;
-        if ((r = check_duration(rc, cg, dur, err)) || (r = check_posture(rc, cg, "initial_deg", &m, q0, err))) {
-            excitation_free(&E);
-            break;
-        }
-        if (rc->opt->check_only) { excitation_free(&E); continue; }
+    int r = check_root_keys(in, root_extra, err);
+    spec->from_cases = in->sc->ncases > 0;
+    spec->ncases = spec->from_cases ? in->sc->ncases : 1;
+    for (int c = 0; c < spec->ncases && !r; c++) r = read_simulate_case(in, in->sc->ncases ? c : -1, &spec->c[c], err);
+    return r;
+}
+
+void exp_simulate_free(struct exp_simulate_spec *spec)
+{
+    for (int c = 0; c < spec->ncases; c++) excitation_free(&spec->c[c].E);
+}
+
+int exp_simulate_run(const struct exp_simulate_spec *spec, const struct run_ctx *rc, struct hs_error *err)
+{
+    int r = HS_OK;
+    out_set_table_text(rc->out, rc->com->title, "Final posture (deg), grip force of the index finger (N) and the object's position (cm).");
+    for (int c = 0; c < spec->ncases && !r; c++) {
+        const struct exp_simulate_case *k = &spec->c[c];
+        const char *cn = k->name;
+        /* a scene without cases reports its run whatever --case said (experiment_run decides) */
+        if (spec->from_cases && !run_wants(rc, cn)) continue;
+        double a0[MUS_COUNT] = {0};
+        struct drive D = {&k->S, &k->E};
         drive_eval(&D, 0, a0);
         struct sim sim;
-        if ((r = sim_init(&sim, &m, &env, q0, a0, err))) { excitation_free(&E); break; }
-        r = run_dynamic(rc, &sim, traj_name, dur, drive_eval, &D, NULL, 1, err);
-        excitation_free(&E);
+        if ((r = sim_init(&sim, k->m, &k->env, k->q0_rad, a0, err))) break;
+        r = run_dynamic(rc, &sim, k->own_trajectory ? cn : NULL, k->duration_s, drive_eval, &D, NULL, 1, err);
         if (!r) r = report_posture(rc, cn, sim.s.q_rad, err);
-        if (!r && env.kind != ENV_NONE) r = report(rc, cn, "grip", sim_index_grip_N(&sim.s), "N", err);
-        if (!r && env.kind == ENV_FREE_CYLINDER) {
+        if (!r && k->env.kind != ENV_NONE) r = report(rc, cn, "grip", sim_index_grip_N(&sim.s), "N", err);
+        if (!r && k->env.kind == ENV_FREE_CYLINDER) {
             r = report(rc, cn, "X", 100 * sim.s.obj.centre_m[0], "cm", err);
             if (!r) r = report(rc, cn, "Y", 100 * sim.s.obj.centre_m[1], "cm", err);
         }
@@ -181,21 +190,25 @@ int exp_simulate(const struct run_ctx *rc, struct hs_error *err)
 
 /* ---- isometric ----------------------------------------------------------------------------- */
 
-int exp_isometric(const struct run_ctx *rc, struct hs_error *err)
+int exp_isometric_read(const struct exp_inputs *in, struct exp_isometric_spec *spec, struct hs_error *err)
 {
-    int r = check_root_keys(rc, NULL, err);
-    if (r) return r;
-    out_set_table_text(rc->out, rc->sc->title,
+    spec->m = in->hand;
+    return check_root_keys(in, NULL, err);
+}
+
+int exp_isometric_run(const struct exp_isometric_spec *spec, const struct run_ctx *rc, struct hs_error *err)
+{
+    int r = HS_OK;
+    out_set_table_text(rc->out, rc->com->title,
                        "Every joint fixed at 0 deg, each muscle alone at full activation. The model is calibrated "
                        "so that these equal the paper's F_iso (docs/model.md, \"Muscle-tendon units\"); the comparison that matters is "
                        "with the in-vivo measurements of Ketchum and Thompson (N, mean +- sd): FDP 60.6 +- 25.9, "
                        "FDS 67.8 +- 23.2, extensor mechanism (EI + EDC) 58.7 +- 28.1, PI1 27.2 +- 11.5, "
                        "DI1 53.4 +- 24.7.");
     static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
+    m = *spec->m;
     for (int d = 0; d < DOF_COUNT; d++) { m.fused[d] = 1; m.fused_rad[d] = 0; }
-    struct environment none;
-    memset(&none, 0, sizeof none);
+    const struct environment none = environment_default();
     double force[MUS_COUNT], q0[DOF_COUNT] = {0};
     for (int u = 0; u < MUS_COUNT && !r; u++) {
         double act[MUS_COUNT] = {0};
@@ -203,10 +216,9 @@ int exp_isometric(const struct run_ctx *rc, struct hs_error *err)
         struct static_result sr;
         if ((r = statics_solve(&m, &none, act, q0, &sr, err))) break;
         force[u] = sr.muscle_force_N[u];
-        if (!rc->opt->only_case || strcmp(rc->opt->only_case, hs_muscle_abbr[u]) == 0)
-            r = report(rc, hs_muscle_abbr[u], "force", force[u], "N", err);
+        if (run_wants(rc, hs_muscle_abbr[u])) r = report(rc, hs_muscle_abbr[u], "force", force[u], "N", err);
     }
-    if (!r && (!rc->opt->only_case || strcmp(rc->opt->only_case, "extensor") == 0))
+    if (!r && run_wants(rc, "extensor"))
         r = report(rc, "extensor", "force", force[MUS_EI] + force[MUS_EDC], "N", err);
     return r;
 }
@@ -233,28 +245,32 @@ static void dc_schedule(void *ctx, double t, double alpha[MUS_COUNT])
     alpha[MUS_FDS] = 1;
 }
 
-int exp_darling_cole(const struct run_ctx *rc, struct hs_error *err)
+int exp_darling_cole_read(const struct exp_inputs *in, struct exp_darling_cole_spec *spec, struct hs_error *err)
 {
-    int r = check_root_keys(rc, NULL, err);
-    if (r) return r;
-    out_set_table_text(rc->out, rc->sc->title,
+    spec->m = in->hand;
+    spec->duration_s = scene_duration_or(in, 0.3);
+    int r = check_root_keys(in, NULL, err);
+    return r ? r : check_duration(in, NULL, spec->duration_s, err);
+}
+
+int exp_darling_cole_run(const struct exp_darling_cole_spec *spec, const struct run_ctx *rc, struct hs_error *err)
+{
+    out_set_table_text(rc->out, rc->com->title,
                        "From rest with every muscle off, FDS alone steps to full activation at t = 0. Extremes of "
                        "MCP and PIP flexion in the first 100 ms (deg), the starting posture and the time of the MCP minimum (s): a "
                        "transient extension of the MCP while the "
                        "PIP flexes is the interaction-torque effect (Darling and Cole) that a static model cannot show.");
-    static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
-    struct environment none;
-    memset(&none, 0, sizeof none);
+    const struct hand_model *m = spec->m;
+    const struct environment none = environment_default();
     /* start at the rest posture the passive moments and gravity hold with every muscle off */
     double q0[DOF_COUNT] = {0}, act[MUS_COUNT] = {0};
     struct static_result sr;
-    if ((r = statics_solve(&m, &none, act, q0, &sr, err))) return r;
+    int r = statics_solve(m, &none, act, q0, &sr, err);
+    if (r) return r;
     struct sim sim;
-    if ((r = sim_init(&sim, &m, &none, sr.q_rad, act, err))) return r;
+    if ((r = sim_init(&sim, m, &none, sr.q_rad, act, err))) return r;
     struct dc_track k = {INFINITY, -INFINITY, INFINITY, -INFINITY, 0};
-    double dur = rc->sc->duration_s > 0 ? rc->sc->duration_s : 0.3;
-    r = run_dynamic(rc, &sim, NULL, dur, dc_schedule, &k, dc_stop, 1, err);
+    r = run_dynamic(rc, &sim, NULL, spec->duration_s, dc_schedule, &k, dc_stop, 1, err);
     sim_free(&sim);
     const char *cn = "FDS_step";
     /* the starting posture, so that a reader sees whether the MCP dips below it (the transient

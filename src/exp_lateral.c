@@ -1,8 +1,9 @@
 /* exp_lateral.c: lateral (key) pinch, the thumb's distal pad pressing on a flat surface that
  * stands in for the radial side of the index finger (docs/experiments.md, "lateral_pinch").
  * Every case is a dynamic settle: the pad's friction on the surface takes part in the balance
- * (a static solve would have to assume it away), and the tangential force is a reported figure. */
-#include "experiment.h"
+ * (a static solve would have to assume it away), and the tangential force is a reported figure.
+ * Its spec: exp_lateral.h. */
+#include "exp_lateral.h"
 #include "optimize.h"
 #include "statics.h"
 #include <math.h>
@@ -75,29 +76,48 @@ void lateral_opt_task(struct opt_task *t, const struct hand_model *m, const stru
     lateral_named_patterns(t->extra_start);
 }
 
-int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err)
+int exp_lateral_pinch_read(const struct exp_inputs *in, struct exp_lateral_pinch_spec *spec, struct hs_error *err)
 {
     static const char *const extra[] = {"fusion_angles_deg", "settle_s", "optimize_muscles", "starts", "seed", NULL};
-    const struct scene *sc = rc->sc;
-    int r = check_root_keys(rc, extra, err);
+    const struct scene *sc = in->sc;
+    int r = check_root_keys(in, extra, err);
     if (r) return r;
     if (sc->object.kind != ENV_PLANE)
         return hs_fail(err, HS_EINPUT, sc->path, 0, "object.kind", "lateral_pinch needs object.kind = \"plane\"");
-    double angles[16], settle_s, starts, seed;
-    int nang;
-    if ((r = scene_num_list(sc, NULL, "fusion_angles_deg", angles, 16, &nang, err))) return r;
-    if (!nang) { static const double dflt[5] = {0, 10, 20, 30, 40}; memcpy(angles, dflt, sizeof dflt); nang = 5; }
-    if ((r = scene_num(sc, NULL, "settle_s", 1.5, 0.1, 60, 0, &settle_s, err))) return r;
+    spec->m = in->hand;
+    spec->env = sc->object;
+    double starts, seed;
+    if ((r = scene_num_list(sc, NULL, "fusion_angles_deg", spec->fusion_deg, LP_MAX_ANGLES, &spec->nangles, err)))
+        return r;
+    if (!spec->nangles) {
+        static const double dflt[5] = {0, 10, 20, 30, 40};
+        memcpy(spec->fusion_deg, dflt, sizeof dflt);
+        spec->nangles = 5;
+    }
+    for (int a = 0; a < spec->nangles; a++) spec->fusion_rad[a] = spec->fusion_deg[a] * HS_DEG;
+    if ((r = scene_num(sc, NULL, "settle_s", 1.5, 0.1, 60, 0, &spec->settle_s, err))) return r;
     if ((r = scene_num(sc, NULL, "starts", 6, 1, 256, 0, &starts, err))) return r;
     if ((r = scene_num(sc, NULL, "seed", 1, 0, 4294967295.0, 0, &seed, err))) return r;
+    spec->nstarts = (int)starts;
+    spec->seed = (unsigned)seed;
     char om[MUS_COUNT][32];
-    int nom;
-    if ((r = scene_str_list(sc, NULL, "optimize_muscles", hs_muscle_from_abbr, om, MUS_COUNT, &nom, err))) return r;
-    if (!nom) {
+    if ((r = scene_str_list(sc, NULL, "optimize_muscles", hs_muscle_from_abbr, om, MUS_COUNT, &spec->nfree, err)))
+        return r;
+    if (!spec->nfree) {
         static const char *const dflt[] = {"FPL", "FPB", "APB", "AdPo", "AdPt", "EPL"};
         for (int i = 0; i < 6; i++) snprintf(om[i], 32, "%s", dflt[i]);
-        nom = 6;
+        spec->nfree = 6;
     }
+    for (int i = 0; i < spec->nfree; i++) spec->free_muscle[i] = hs_muscle_from_abbr(om[i]);
+    /* every case is a dynamic settle of settle_s */
+    return check_duration(in, NULL, spec->settle_s, err);
+}
+
+int exp_lateral_pinch_run(const struct exp_lateral_pinch_spec *spec, const struct run_ctx *rc, struct hs_error *err)
+{
+    const char *title = rc->com->title;
+    const double settle_s = spec->settle_s;
+    int r = HS_OK;
     char note[2048];
     snprintf(note, sizeof note,
              "The thumb's distal pad (a sphere sector) on a fixed plane with normal +Z at z = %.2f cm, the radial "
@@ -109,11 +129,10 @@ int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err)
              "= that model's force for it (N); converged = doubling the optimizer's starts moved that optimum by "
              "less than 1 %%; optima = distinct local optima found; optima_spread = the range of their static "
              "forces (N).",
-             100 * sc->object.plane_point_m[2], settle_s);
-    out_set_table_text(rc->out, sc->title, note);
-    static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
-    struct environment env = sc->object;
+             100 * spec->env.plane_point_m[2], settle_s);
+    out_set_table_text(rc->out, title, note);
+    const struct hand_model *m = spec->m;
+    const struct environment *env = &spec->env;
     struct lp_case k;
     /* The named patterns of docs/experiments.md: the current strategy (IP fused; AdP alone, FPL alone,
      * each at full activation) and the alternative. They are settled as cases, and they are
@@ -122,35 +141,33 @@ int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err)
     double named[LP_NAMED][MUS_COUNT], alt_force = NAN, opt_force = NAN;
     lateral_named_patterns(named);
     for (int which = 0; which < 2 && !r; which++)
-        for (int a = 0; a < nang && !r; a++) {
+        for (int a = 0; a < spec->nangles && !r; a++) {
             memset(&k, 0, sizeof k);
-            snprintf(k.name, sizeof k.name, "fused_%s_%g", which ? "FPL" : "AdP", angles[a]);
-            if (rc->opt->only_case && strcmp(rc->opt->only_case, k.name)) continue;
+            snprintf(k.name, sizeof k.name, "fused_%s_%g", which ? "FPL" : "AdP", spec->fusion_deg[a]);
+            if (!run_wants(rc, k.name)) continue;
             memcpy(k.act, named[which], sizeof k.act);
             k.fused = 1;
-            k.fusion_rad = angles[a] * HS_DEG;
-            r = settle_case(rc, &m, &env, &k, settle_s, NULL, err);
+            k.fusion_rad = spec->fusion_rad[a];
+            r = settle_case(rc, m, env, &k, settle_s, NULL, err);
         }
-    if (!r && (!rc->opt->only_case || !strcmp(rc->opt->only_case, "alternative"))) {
+    if (!r && run_wants(rc, "alternative")) {
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "alternative");
         memcpy(k.act, named[2], sizeof k.act);
-        r = settle_case(rc, &m, &env, &k, settle_s, &alt_force, err);
+        r = settle_case(rc, m, env, &k, settle_s, &alt_force, err);
     }
-    if (!r && (!rc->opt->only_case || !strcmp(rc->opt->only_case, "optimized"))) {
+    if (!r && run_wants(rc, "optimized")) {
         /* force optimization (Eq. 4) toward an unreachable force: it maximises the normal force;
          * the IP must stay within its range (stable), a constraint like the others (optimize.h) */
-        int fm[MUS_COUNT];
-        for (int i = 0; i < nom; i++) fm[i] = hs_muscle_from_abbr(om[i]);
         struct opt_task t;
-        lateral_opt_task(&t, &m, &env, nom, fm, (int)starts, (unsigned)seed);
+        lateral_opt_task(&t, m, env, spec->nfree, spec->free_muscle, spec->nstarts, spec->seed);
         struct opt_result res;
         if ((r = opt_solve(&t, &res, err))) return r;
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "optimized");
         memcpy(k.act, res.act, sizeof k.act);
-        r = settle_case(rc, &m, &env, &k, settle_s, &opt_force, err);
-        for (int i = 0; i < nom && !r; i++)
+        r = settle_case(rc, m, env, &k, settle_s, &opt_force, err);
+        for (int i = 0; i < spec->nfree && !r; i++)
             r = report(rc, k.name, hs_muscle_abbr[t.free_muscle[i]],
                        fabs(res.act[t.free_muscle[i]]) < 1e-8 ? 0 : 100 * res.act[t.free_muscle[i]], "pct", err);
         /* the optimizer's own figure: the static (friction-free) force at the pattern it chose */
@@ -167,9 +184,9 @@ int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err)
                      " WARNING: the optimized pattern settles to %.2f N, less than the alternative's %.2f N; the "
                      "optimizer maximises the static, friction-free force (static_force), which the dynamic "
                      "settle does not reach here.", opt_force, alt_force);
-            out_set_table_text(rc->out, sc->title, note);
+            out_set_table_text(rc->out, title, note);
         }
-        if (!r) r = report_certificate(rc, sc->title, note, k.name, &res, "N", err);
+        if (!r) r = report_certificate(rc, title, note, k.name, &res, "N", err);
     }
     return r;
 }

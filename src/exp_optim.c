@@ -1,7 +1,6 @@
 /* exp_optim.c: the experiments built on the optimizer: sensitivity (docs/experiments.md,
- * "sensitivity") and finger (tip pinch and reciprocal postures, "finger"). */
-#include "experiment.h"
-#include "optimize.h"
+ * "sensitivity") and finger (tip pinch and reciprocal postures, "finger"). Their specs: exp_optim.h. */
+#include "exp_optim.h"
 #include "statics.h"
 #include <math.h>
 #include <stdio.h>
@@ -45,29 +44,33 @@ static void sensitivity_table(const struct run_ctx *rc, const struct sensitivity
     free(buf);
 }
 
-int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err)
+int exp_sensitivity_read(const struct exp_inputs *in, struct exp_sensitivity_spec *spec, struct hs_error *err)
 {
     static const char *const extra[] = {"steps", NULL};
-    int r = check_root_keys(rc, extra, err);
-    if (r) return r;
+    int r = check_root_keys(in, extra, err);
     double steps;
-    if ((r = scene_num(rc->sc, NULL, "steps", 10, 1, 10, 0, &steps, err))) return r;
-    out_set_table_text(rc->out, rc->sc->title,
+    if (r || (r = scene_num(in->sc, NULL, "steps", 10, 1, 10, 0, &steps, err))) return r;
+    spec->m = in->hand;
+    spec->steps = (int)steps;
+    return HS_OK;
+}
+
+int exp_sensitivity_run(const struct exp_sensitivity_spec *spec, const struct run_ctx *rc, struct hs_error *err)
+{
+    out_set_table_text(rc->out, rc->com->title,
                        "Each muscle alone, activation 0..100% in equal steps; settled angle of every DoF (deg). "
                        "rank_<DoF>_pos / _neg: the muscle's rank (1 = most rotation per increment of activation) "
                        "among the muscles that rotate that DoF in the positive (flexion, adduction) or negative "
                        "direction.");
-    static struct hand_model m;
-    if ((r = load_case_model(rc, -1, &m, err)) || rc->opt->check_only) return r;
-    struct environment none;
-    memset(&none, 0, sizeof none);
+    const struct environment none = environment_default();
     double base[MUS_COUNT] = {0};
     static struct sensitivity S;
-    if ((r = opt_sensitivity(&m, &none, base, (int)steps, &S, err))) return r;
+    int r = opt_sensitivity(spec->m, &none, base, spec->steps, &S, err);
+    if (r) return r;
     sensitivity_table(rc, &S);
     for (int u = 0; u < MUS_COUNT && !r; u++) {
         const char *cn = hs_muscle_abbr[u];
-        if (rc->opt->only_case && strcmp(rc->opt->only_case, cn) != 0) continue;
+        if (!run_wants(rc, cn)) continue;
         for (int k = 0; k <= S.nsteps && !r; k++) {
             int pct = (int)lround(100.0 * k / S.nsteps);
             for (int d = 0; d < DOF_COUNT && !r; d++) {
@@ -141,79 +144,99 @@ static int muscle_or_all(const char *name)
     return strcmp(name, "all") == 0 ? 0 : hs_muscle_from_abbr(name);
 }
 
-int exp_finger(const struct run_ctx *rc, struct hs_error *err)
+static const char finger_note[] =
+    "Position optimization (Eq. 3) of the listed muscles toward the target posture, the thumb abducted out of "
+    "the way by APL. Activations in % (the least sum of squared activations among solutions of the best "
+    "quality), the posture reached (deg), the objective (deg^2), and how many other solutions of about the "
+    "same quality the starts found (alternatives). total_pct: the sum of the activations reported (pct_sum: a sum of percentages); "
+    "total_pct_stage1: the same at the best-quality optimum before the minimum-effort stage. converged: "
+    "doubling the optimizer's starts changed the optimum by less than 1 % (or less than quality_tol_deg2); "
+    "optima: the distinct local optima the starts reached; optima_spread: the range of their objectives.";
+
+/* A finger case's optimization task, on top of the scene-level settings already in t. */
+static int read_finger_case(const struct exp_inputs *in, int c, struct opt_task *t, struct hs_error *err)
+{
+    static const char *const case_extra[] = {"task", "target_deg", "act_max", "muscles", NULL};
+    const struct scene *sc = in->sc;
+    const void *cg = sc->case_setting[c];
+    const char *cn = sc->case_name[c];
+    int r = check_case_keys(in, c, case_extra, err);
+    if (r) return r;
+    t->m = in->case_hand[c];
+    char mus[MUS_COUNT][32];
+    if ((r = scene_str_list(sc, cg, "muscles", muscle_or_all, mus, MUS_COUNT, &t->nfree, err))) return r;
+    if (t->nfree == 1 && strcmp(mus[0], "all") == 0) {   /* all 15 at once (docs/model.md: beyond the paper) */
+        t->nfree = MUS_COUNT;
+        for (int u = 0; u < MUS_COUNT; u++) snprintf(mus[u], sizeof mus[u], "%s", hs_muscle_abbr[u]);
+    }
+    if (t->nfree == 0) return hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "muscles", "case %s lists no muscles", cn);
+    for (int i = 0; i < t->nfree; i++) t->free_muscle[i] = hs_muscle_from_abbr(mus[i]);
+    if ((r = scene_num(sc, cg, "act_max", 1.0, 0.01, 1, 0, &t->act_max, err))) return r;
+    const void *tg = scene_group(sc, cg, "target_deg");
+    if (!tg) return hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "target_deg", "case %s needs target_deg = { MCP = ...; PIP = ...; DIP = ...; }", cn);
+    static const char *const tkeys[] = {"MCP", "PIP", "DIP", "MCP_add", NULL};
+    static const int tdofs[] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX, DOF_MCP_ADD};
+    if ((r = scene_check_keys(sc, tg, "target_deg", tkeys, err))) return r;
+    for (int k = 0; k < 4 && !r; k++) {
+        if (!scene_group(sc, tg, tkeys[k])) continue;
+        double v;
+        r = scene_num(sc, tg, tkeys[k], 0, -90, 180, 1, &v, err);
+        t->target[tdofs[k]] = 1;
+        t->target_rad[tdofs[k]] = v * HS_DEG;
+    }
+    return r;
+}
+
+int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, struct hs_error *err)
 {
     static const char *const root_extra[] = {"thumb_apl_act", "starts", "seed", "quality_tol_deg2", NULL};
-    static const char *const case_extra[] = {"task", "target_deg", "act_max", "muscles", NULL};
-    const struct scene *sc = rc->sc;
-    int r = check_root_keys(rc, root_extra, err);
+    const struct scene *sc = in->sc;
+    int r = check_root_keys(in, root_extra, err);
     if (r) return r;
     double apl, starts, seed, qtol;
     if ((r = scene_num(sc, NULL, "thumb_apl_act", 0.3, 0, 1, 0, &apl, err))) return r;
     if ((r = scene_num(sc, NULL, "starts", 8, 1, 256, 0, &starts, err))) return r;
     if ((r = scene_num(sc, NULL, "seed", 1, 0, 4294967295.0, 0, &seed, err))) return r;
     if ((r = scene_num(sc, NULL, "quality_tol_deg2", 1.0, 0, 1e6, 0, &qtol, err))) return r;
-    static const char note[] =
-        "Position optimization (Eq. 3) of the listed muscles toward the target posture, the thumb abducted out of "
-        "the way by APL. Activations in % (the least sum of squared activations among solutions of the best "
-        "quality), the posture reached (deg), the objective (deg^2), and how many other solutions of about the "
-        "same quality the starts found (alternatives). total_pct: the sum of the activations reported (pct_sum: a sum of percentages); "
-        "total_pct_stage1: the same at the best-quality optimum before the minimum-effort stage. converged: "
-        "doubling the optimizer's starts changed the optimum by less than 1 % (or less than quality_tol_deg2); "
-        "optima: the distinct local optima the starts reached; optima_spread: the range of their objectives.";
-    out_set_table_text(rc->out, sc->title, note);
-    int have_prev = 0, prev_nfree = 0, prev_free[MUS_COUNT] = {0};
-    double prev_act[MUS_COUNT] = {0};
+    /* every case's dynamic confirmation runs FINGER_CONFIRM_S */
+    if ((r = check_duration(in, NULL, FINGER_CONFIRM_S, err))) return r;
+    spec->ncases = sc->ncases;
     for (int c = 0; c < sc->ncases && !r; c++) {
-        if (!run_wants_case(rc, c)) continue;
-        if ((r = check_case_keys(rc, c, case_extra, err))) break;
-        const void *cg = sc->case_setting[c];
-        const char *cn = sc->case_name[c];
-        static struct hand_model m;
-        if ((r = load_case_model(rc, c, &m, err))) break;
-        struct opt_task t;
-        memset(&t, 0, sizeof t);
-        t.kind = OPT_POSITION;
-        t.m = &m;
-        struct environment none;
-        memset(&none, 0, sizeof none);
+        struct exp_finger_case *k = &spec->c[c];
+        snprintf(k->name, sizeof k->name, "%s", sc->case_name[c]);
+        struct opt_task *t = &k->task;
+        memset(t, 0, sizeof *t);
+        t->kind = OPT_POSITION;
+        t->base_act[MUS_APL] = apl;
+        t->nstarts = (int)starts;
+        t->seed = (unsigned)seed;
+        t->quality_tol = qtol;
+        r = read_finger_case(in, c, t, err);
+    }
+    return r;
+}
+
+int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc, struct hs_error *err)
+{
+    const char *title = rc->com->title, *note = finger_note;
+    out_set_table_text(rc->out, title, note);
+    int r = HS_OK, have_prev = 0, prev_nfree = 0, prev_free[MUS_COUNT] = {0};
+    double prev_act[MUS_COUNT] = {0};
+    const struct environment none = environment_default();
+    for (int c = 0; c < spec->ncases && !r; c++) {
+        const char *cn = spec->c[c].name;
+        if (!run_wants(rc, cn)) continue;
+        struct opt_task t = spec->c[c].task;
         t.env = &none;
-        char mus[MUS_COUNT][32];
-        if ((r = scene_str_list(sc, cg, "muscles", muscle_or_all, mus, MUS_COUNT, &t.nfree, err))) break;
-        if (t.nfree == 1 && strcmp(mus[0], "all") == 0) {   /* all 15 at once (docs/model.md: beyond the paper) */
-            t.nfree = MUS_COUNT;
-            for (int u = 0; u < MUS_COUNT; u++) snprintf(mus[u], sizeof mus[u], "%s", hs_muscle_abbr[u]);
-        }
-        if (t.nfree == 0) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "muscles", "case %s lists no muscles", cn); break; }
-        for (int i = 0; i < t.nfree; i++) t.free_muscle[i] = hs_muscle_from_abbr(mus[i]);
-        if ((r = scene_num(sc, cg, "act_max", 1.0, 0.01, 1, 0, &t.act_max, err))) break;
-        t.base_act[MUS_APL] = apl;
-        const void *tg = scene_group(sc, cg, "target_deg");
-        if (!tg) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "target_deg", "case %s needs target_deg = { MCP = ...; PIP = ...; DIP = ...; }", cn); break; }
-        static const char *const tkeys[] = {"MCP", "PIP", "DIP", "MCP_add", NULL};
-        static const int tdofs[] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX, DOF_MCP_ADD};
-        if ((r = scene_check_keys(sc, tg, "target_deg", tkeys, err))) break;
-        for (int k = 0; k < 4 && !r; k++) {
-            if (!scene_group(sc, tg, tkeys[k])) continue;
-            double v;
-            r = scene_num(sc, tg, tkeys[k], 0, -90, 180, 1, &v, err);
-            t.target[tdofs[k]] = 1;
-            t.target_rad[tdofs[k]] = v * HS_DEG;
-        }
-        if (r) break;
-        t.nstarts = (int)starts;
-        t.seed = (unsigned)seed;
-        t.quality_tol = qtol;
         /* the previous case's optimum is a start when it used the same muscles (a sweep over
          * targets: the neighbouring answer is the natural first guess) */
         if (have_prev && prev_nfree == t.nfree && memcmp(prev_free, t.free_muscle, sizeof prev_free) == 0) {
             memcpy(t.extra_start[0], prev_act, sizeof prev_act);
             t.nextra = 1;
         }
-        if (rc->opt->check_only) continue;
         struct opt_progress op;
         char label[96];
-        snprintf(label, sizeof label, "%s case %s", sc->name, cn);
+        snprintf(label, sizeof label, "%s case %s", rc->com->scene_name, cn);
         op.p = progress_begin(label, 1e9, rc->opt->quiet);
         progress_unit(op.p, "evaluations");
         t.progress = on_progress;
@@ -234,14 +257,14 @@ int exp_finger(const struct run_ctx *rc, struct hs_error *err)
         if (!r) r = report(rc, cn, "alternatives", res.alternatives, "count", err);
         if (!r) r = report(rc, cn, "total_pct", 100 * res.total_act, "pct_sum", err);
         if (!r) r = report(rc, cn, "total_pct_stage1", 100 * res.total_act_stage1, "pct_sum", err);
-        if (!r) r = report_certificate(rc, sc->title, note, cn, &res, "deg^2", err);
+        if (!r) r = report_certificate(rc, title, note, cn, &res, "deg^2", err);
         /* the answer is confirmed by a dynamic run settling to the same posture */
         if (!r) {
             struct sim sim;
             double zero[DOF_COUNT] = {0};
-            if ((r = sim_init(&sim, &m, &none, zero, NULL, err))) break;
+            if ((r = sim_init(&sim, t.m, &none, zero, NULL, err))) break;
             memcpy(sim.s.alpha, res.act, sizeof sim.s.alpha);
-            r = run_dynamic(rc, &sim, cn, 3.0, NULL, NULL, NULL, 1, err);
+            r = run_dynamic(rc, &sim, cn, FINGER_CONFIRM_S, NULL, NULL, NULL, 1, err);
             double worst = 0;
             for (int d = DOF_MCP_FLEX; d < DOF_COUNT; d++) worst = fmax(worst, fabs(sim.s.q_rad[d] - res.q_rad[d]));
             if (!r && worst > 0.5 * HS_DEG && !rc->opt->quiet)
@@ -249,7 +272,7 @@ int exp_finger(const struct run_ctx *rc, struct hs_error *err)
                         cn, worst / HS_DEG);
             sim_free(&sim);
         }
-        if (!r) r = run_still(rc, &m, &none, res.q_rad, res.act, cn, err);
+        if (!r) r = run_still(rc, t.m, &none, res.q_rad, res.act, cn, err);
     }
     return r;
 }

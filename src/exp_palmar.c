@@ -12,8 +12,8 @@
  * bound is not enough, FDP is recruited on top of it.
  * palmar_dynamic: the cylinder stands on the table at its initial position; the thumb is extended
  * and abducted, the finger opened by EI; at t = 0 FDS and FDP step to the activations palmar_fixed
- * finds for that cylinder (EI relaxes), and the grasp runs dynamically. */
-#include "experiment.h"
+ * finds for that cylinder (EI relaxes), and the grasp runs dynamically. Their specs: exp_palmar.h. */
+#include "exp_palmar.h"
 #include "kin.h"
 #include "statics.h"
 #include <math.h>
@@ -24,8 +24,6 @@ static double required_force_N(double mass_kg, double mu)
 {
     return 1.4 * mass_kg * HS_G_M_PER_S2 / (4 * mu);
 }
-
-struct thumb_pose { double epb, apb; };
 
 /* How a case's static solves went: converged unless one of them did not reach the tolerance even by
  * continuation, and the largest residual left (N m), with where it was. Also the case's last
@@ -89,8 +87,7 @@ static int open_posture(const struct hand_model *m, const struct thumb_pose *tp,
 {
     double act[MUS_COUNT] = {0}, q0[DOF_COUNT] = {0};
     act[MUS_EPB] = tp->epb, act[MUS_APB] = tp->apb, act[MUS_EI] = ei;
-    struct environment none;
-    memset(&none, 0, sizeof none);
+    const struct environment none = environment_default();
     struct static_result sr;
     int r = case_solve(m, &none, act, q0, NULL, lg, &sr, "the opened hand", err);
     if (!r && obstacle) {
@@ -208,16 +205,8 @@ static int recruit(const struct hand_model *m, const struct environment *env, co
     return rc;
 }
 
-struct palmar_setup {
-    struct thumb_pose tp;
-    double ei_fixed;
-    double length_m, z_m;
-    double guess_x_m, guess_y_m;
-};
-
-static int read_setup(const struct run_ctx *rc, struct palmar_setup *ps, struct hs_error *err)
+static int read_setup(const struct scene *sc, struct palmar_setup *ps, struct hs_error *err)
 {
-    const struct scene *sc = rc->sc;
     int r;
     double v;
     /* the thumb openers at full activation by default: the protocol opens the thumb as far as they can */
@@ -230,6 +219,23 @@ static int read_setup(const struct run_ctx *rc, struct palmar_setup *ps, struct 
     return HS_OK;
 }
 
+/* A case of either experiment: its keys, hand, object and bound (ei: also EI's activation). */
+static int read_case(const struct exp_inputs *in, int c, int with_ei, struct palmar_case *k, struct hs_error *err)
+{
+    static const char *const fixed_extra[] = {"act_max", NULL}, *const dynamic_extra[] = {"act_max", "ei_act", NULL};
+    const struct scene *sc = in->sc;
+    const void *cg = sc->case_setting[c];
+    int r = check_case_keys(in, c, with_ei ? dynamic_extra : fixed_extra, err);
+    if (r) return r;
+    snprintf(k->name, sizeof k->name, "%s", sc->case_name[c]);
+    k->m = in->case_hand[c];
+    k->env = in->case_object[c];
+    if ((r = scene_num(sc, cg, "act_max", 1, 0.01, 1, 0, &k->act_max, err))) return r;
+    k->ei_act = 0;
+    if (with_ei && (r = scene_num(sc, cg, "ei_act", 0, 0, 1, 0, &k->ei_act, err))) return r;
+    return HS_OK;
+}
+
 /* The palmar_fixed answer for one cylinder: placement, then recruitment. seed: the nearest
  * converged case's log (NULL: none); lg: this case's. */
 static int fixed_case(const struct hand_model *m, const struct palmar_setup *ps, double diameter_m, double mass_kg,
@@ -239,13 +245,11 @@ static int fixed_case(const struct hand_model *m, const struct palmar_setup *ps,
     double q_open[DOF_COUNT];
     int r = open_posture(m, &ps->tp, 0, NULL, q_open, lg, err);
     if (r) return r;
-    struct environment env;
-    memset(&env, 0, sizeof env);
+    struct environment env = environment_default();   /* every pad may touch */
     env.kind = ENV_FIXED_CYLINDER;
     env.radius_m = 0.5 * diameter_m;
     env.length_m = ps->length_m;
     env.centre_m[2] = ps->z_m;
-    for (int p = 0; p < PAD_COUNT; p++) env.pad_enabled[p] = 1;
     /* initial guess: against the web, a radius palmar of the palm and distal of the web line */
     if ((r = place_object(m, q_open, &env, 0.085 + 0.5 * diameter_m, 0.012 + 0.5 * diameter_m, err))) return r;
     double base[MUS_COUNT] = {0};
@@ -289,15 +293,28 @@ static void note_unconverged(const struct run_ctx *rc, const char *experiment, c
     (void)rc;
 }
 
-int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err)
+int exp_palmar_fixed_read(const struct exp_inputs *in, struct exp_palmar_fixed_spec *spec, struct hs_error *err)
 {
     static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm", NULL};
-    static const char *const case_extra[] = {"act_max", NULL};
-    const struct scene *sc = rc->sc;
-    int r = check_root_keys(rc, extra, err);
-    if (r) return r;
-    struct palmar_setup ps;
-    if ((r = read_setup(rc, &ps, err))) return r;
+    const struct scene *sc = in->sc;
+    int r = check_root_keys(in, extra, err);
+    if (r || (r = read_setup(sc, &spec->ps, err))) return r;
+    spec->ncases = sc->ncases;
+    for (int c = 0; c < sc->ncases; c++) {
+        struct palmar_case *k = &spec->c[c];
+        if ((r = read_case(in, c, 0, k, err))) return r;
+        if (!(k->env.radius_m > 0) || !(k->env.mass_kg > 0))
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object",
+                           "case %s needs object = { diameter_cm; mass_kg; }", k->name);
+    }
+    return HS_OK;
+}
+
+int exp_palmar_fixed_run(const struct exp_palmar_fixed_spec *spec, const struct run_ctx *rc, struct hs_error *err)
+{
+    const struct palmar_setup *ps = &spec->ps;
+    const char *title = rc->com->title;
+    int r = HS_OK;
     static char note[4096];
     snprintf(note, sizeof note,
              "Cylinder fixed against the thumb's proximal phalanx and the web space; FDS recruited, then FDP only if "
@@ -306,34 +323,26 @@ int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err)
              "bound; converged = every static solve of the case balanced to 1e-6 N m (by continuation from the "
              "nearest converged case where a plain solve stalled); residual = the largest moment left (N m). A case "
              "with converged = 0 is reported, not to be trusted.");
-    out_set_table_text(rc->out, sc->title, note);
+    out_set_table_text(rc->out, title, note);
     static struct done_case done[MAX_DONE];
     int ndone = 0;
-    for (int c = 0; c < sc->ncases && !r; c++) {
-        if (!run_wants_case(rc, c)) continue;
-        if ((r = check_case_keys(rc, c, case_extra, err))) break;
-        static struct hand_model m;
-        if ((r = load_case_model(rc, c, &m, err))) break;
-        struct environment env;
-        if ((r = scene_case_object(sc, c, &env, err))) break;
-        double bound;
-        if ((r = scene_num(sc, sc->case_setting[c], "act_max", 1, 0.01, 1, 0, &bound, err))) break;
-        if (!(env.radius_m > 0) || !(env.mass_kg > 0)) {
-            r = hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object", "case %s needs object = { diameter_cm; mass_kg; }", sc->case_name[c]);
-            break;
-        }
-        if (rc->opt->check_only) continue;
+    for (int c = 0; c < spec->ncases && !r; c++) {
+        const struct palmar_case *k = &spec->c[c];
+        const char *cn = k->name;
+        if (!run_wants(rc, cn)) continue;
+        const struct hand_model *m = k->m;
+        struct environment env = k->env;
+        const double bound = k->act_max;
         struct recruit rec;
         struct solve_log lg;
         log_begin(&lg);
         const double dia = 2 * env.radius_m;
         const struct solve_log *seed = nearest_converged(done, ndone, dia, env.mass_kg, bound);
-        if ((r = fixed_case(&m, &ps, dia, env.mass_kg, bound, seed, &lg, &rec, &env, err))) break;
+        if ((r = fixed_case(m, ps, dia, env.mass_kg, bound, seed, &lg, &rec, &env, err))) break;
         if (ndone < MAX_DONE) done[ndone++] = (struct done_case){dia, env.mass_kg, bound, lg};
-        const char *cn = sc->case_name[c];
         if (!lg.converged) {
             note_unconverged(rc, "palmar_fixed", cn, &lg, note, sizeof note);
-            out_set_table_text(rc->out, sc->title, note);
+            out_set_table_text(rc->out, title, note);
         }
         if (!r) r = report(rc, cn, "FDS", 100 * rec.fds, "pct", err);
         if (!r) r = report(rc, cn, "FDP", 100 * rec.fdp, "pct", err);
@@ -341,7 +350,7 @@ int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err)
         if (!r) r = report(rc, cn, "force", rec.force_N, "N", err);
         if (!r) r = report(rc, cn, "converged", lg.converged, "bool", err);
         if (!r) r = report(rc, cn, "residual", lg.residual_Nm, "N m", err);
-        if (!r) r = run_still(rc, &m, &env, rec.q_rad, (const double[MUS_COUNT]){[MUS_FDS] = rec.fds, [MUS_FDP] = rec.fdp, [MUS_EPB] = ps.tp.epb, [MUS_APB] = ps.tp.apb}, cn, err);
+        if (!r) r = run_still(rc, m, &env, rec.q_rad, (const double[MUS_COUNT]){[MUS_FDS] = rec.fds, [MUS_FDP] = rec.fdp, [MUS_EPB] = ps->tp.epb, [MUS_APB] = ps->tp.apb}, cn, err);
     }
     return r;
 }
@@ -371,19 +380,35 @@ static int grasp_watch(void *ctx, const struct sim *sim)
     return 0;
 }
 
-int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err)
+int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynamic_spec *spec, struct hs_error *err)
 {
     static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm",
                                         "rest_speed_cm_s", NULL};
-    static const char *const case_extra[] = {"act_max", "ei_act", NULL};
-    const struct scene *sc = rc->sc;
-    int r = check_root_keys(rc, extra, err);
-    if (r) return r;
-    struct palmar_setup ps;
-    if ((r = read_setup(rc, &ps, err))) return r;
-    double rest_speed;
-    if ((r = scene_num(sc, NULL, "rest_speed_cm_s", 0.5, 0.001, 100, 0, &rest_speed, err))) return r;
-    double dur = sc->duration_s > 0 ? sc->duration_s : 2.0;
+    const struct scene *sc = in->sc;
+    int r = check_root_keys(in, extra, err);
+    if (r || (r = read_setup(sc, &spec->ps, err))) return r;
+    double rest_speed_cm_s;
+    if ((r = scene_num(sc, NULL, "rest_speed_cm_s", 0.5, 0.001, 100, 0, &rest_speed_cm_s, err))) return r;
+    spec->rest_speed_m_s = 0.01 * rest_speed_cm_s;
+    spec->duration_s = scene_duration_or(in, 2.0);
+    spec->ncases = sc->ncases;
+    for (int c = 0; c < sc->ncases; c++) {
+        struct palmar_case *k = &spec->c[c];
+        if ((r = read_case(in, c, 1, k, err))) return r;
+        if (k->env.kind != ENV_FREE_CYLINDER)
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object.kind",
+                           "palmar_dynamic needs a free_cylinder");
+    }
+    /* every case's grasp runs duration_s */
+    return check_duration(in, NULL, spec->duration_s, err);
+}
+
+int exp_palmar_dynamic_run(const struct exp_palmar_dynamic_spec *spec, const struct run_ctx *rc,
+                           struct hs_error *err)
+{
+    const struct palmar_setup *ps = &spec->ps;
+    const char *title = rc->com->title;
+    int r = HS_OK;
     static char note[4096];
     snprintf(note, sizeof note,
              "The cylinder stands on the table (friction 0.5) at its initial position; thumb extended and abducted, "
@@ -394,50 +419,44 @@ int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err)
              "index's total normal force (N); residual_moment = net moment of the contact forces about the object's "
              "axis (N cm); settle_time = when the object comes to rest (s); converged = the static solves the case "
              "starts from (its palmar_fixed activations, the opened hand) all balanced.");
-    out_set_table_text(rc->out, sc->title, note);
+    out_set_table_text(rc->out, title, note);
     static struct done_case done[MAX_DONE];
     int ndone = 0;
-    for (int c = 0; c < sc->ncases && !r; c++) {
-        if (!run_wants_case(rc, c)) continue;
-        if ((r = check_case_keys(rc, c, case_extra, err))) break;
-        const char *cn = sc->case_name[c];
-        static struct hand_model m;
-        if ((r = load_case_model(rc, c, &m, err))) break;
-        struct environment env;
-        if ((r = scene_case_object(sc, c, &env, err))) break;
-        double bound, ei;
-        if ((r = scene_num(sc, sc->case_setting[c], "act_max", 1, 0.01, 1, 0, &bound, err))) break;
-        if ((r = scene_num(sc, sc->case_setting[c], "ei_act", 0, 0, 1, 0, &ei, err))) break;
-        if (env.kind != ENV_FREE_CYLINDER) { r = hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object.kind", "palmar_dynamic needs a free_cylinder"); break; }
-        if (rc->opt->check_only) continue;
+    for (int c = 0; c < spec->ncases && !r; c++) {
+        const struct palmar_case *k = &spec->c[c];
+        const char *cn = k->name;
+        if (!run_wants(rc, cn)) continue;
+        const struct hand_model *m = k->m;
+        struct environment env = k->env;
+        const double bound = k->act_max, ei = k->ei_act;
         struct recruit rec;
         struct solve_log lg;
         log_begin(&lg);
         const double dia = 2 * env.radius_m;
         const struct solve_log *seed = nearest_converged(done, ndone, dia, env.mass_kg, bound);
-        if ((r = fixed_case(&m, &ps, dia, env.mass_kg, bound, seed, &lg, &rec, NULL, err))) break;
+        if ((r = fixed_case(m, ps, dia, env.mass_kg, bound, seed, &lg, &rec, NULL, err))) break;
         if (ndone < MAX_DONE) done[ndone++] = (struct done_case){dia, env.mass_kg, bound, lg};
         double q_open[DOF_COUNT];
-        env.length_m = ps.length_m;
-        if ((r = open_posture(&m, &ps.tp, ei, &env, q_open, &lg, err))) break;
+        env.length_m = ps->length_m;
+        if ((r = open_posture(m, &ps->tp, ei, &env, q_open, &lg, err))) break;
         if (!lg.converged) {
             note_unconverged(rc, "palmar_dynamic", cn, &lg, note, sizeof note);
-            out_set_table_text(rc->out, sc->title, note);
+            out_set_table_text(rc->out, title, note);
         }
         double a0[MUS_COUNT] = {0};
-        a0[MUS_EPB] = ps.tp.epb, a0[MUS_APB] = ps.tp.apb, a0[MUS_EI] = ei;
-        env.length_m = ps.length_m;
+        a0[MUS_EPB] = ps->tp.epb, a0[MUS_APB] = ps->tp.apb, a0[MUS_EI] = ei;
+        env.length_m = ps->length_m;
         struct sim sim;
-        if ((r = sim_init(&sim, &m, &env, q_open, a0, err))) break;
-        struct grasp_sched g = {rec.fds, rec.fdp, ei, ps.tp, 0.01 * rest_speed, 0};
-        r = run_dynamic(rc, &sim, cn, dur, grasp_schedule, &g, grasp_watch, 1, err);
+        if ((r = sim_init(&sim, m, &env, q_open, a0, err))) break;
+        struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0};
+        r = run_dynamic(rc, &sim, cn, spec->duration_s, grasp_schedule, &g, grasp_watch, 1, err);
         double settle = g.settle_s;
         if (r) { sim_free(&sim); break; }
         const struct hand_state *s = &sim.s;
         double v = hypot(s->obj.vel_m_s[0], s->obj.vel_m_s[1]);
         int index_more_than_tip = s->pad_normal_N[PAD_IPP] > 0 || s->pad_normal_N[PAD_IMP] > 0;
         int thumb_side = s->pad_normal_N[PAD_WEB] > 0 || s->pad_normal_N[PAD_TPP] > 0 || s->pad_normal_N[PAD_TDP] > 0;
-        int success = 100 * v <= rest_speed && index_more_than_tip && thumb_side;
+        int success = v <= spec->rest_speed_m_s && index_more_than_tip && thumb_side;
         /* residual moment about the object's axis: sum of (x - c) x (-F_pad), z component */
         double Mz = 0;
         for (int p = 0; p < PAD_COUNT; p++) {

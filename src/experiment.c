@@ -1,25 +1,60 @@
 /* experiment.c: the registry of experiments and what their runners share (experiment.h). */
 #include "experiment.h"
+#include "exp_basic.h"
+#include "exp_lateral.h"
+#include "exp_optim.h"
+#include "exp_palmar.h"
+#include <stdlib.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
 
+/* An experiment: its spec's size, the reader that fills it from the inputs, the run that computes
+ * from it, and what frees it (NULL: nothing owned). The adapters give the typed exp_X_read and
+ * exp_X_run one signature for the table. */
 struct entry {
     const char *name;
     const char *what;
-    int (*run)(const struct run_ctx *, struct hs_error *);
+    size_t spec_size;
+    int (*read)(const struct exp_inputs *in, void *spec, struct hs_error *err);
+    int (*run)(const void *spec, const struct run_ctx *rc, struct hs_error *err);
+    void (*free)(void *spec);
 };
 
+#define ADAPT(X)                                                                                       \
+    static int X##_read(const struct exp_inputs *in, void *spec, struct hs_error *err)                 \
+    {                                                                                                  \
+        return exp_##X##_read(in, spec, err);                                                          \
+    }                                                                                                  \
+    static int X##_run(const void *spec, const struct run_ctx *rc, struct hs_error *err)               \
+    {                                                                                                  \
+        return exp_##X##_run(spec, rc, err);                                                           \
+    }
+ADAPT(simulate)
+ADAPT(isometric)
+ADAPT(sensitivity)
+ADAPT(finger)
+ADAPT(lateral_pinch)
+ADAPT(palmar_fixed)
+ADAPT(palmar_dynamic)
+ADAPT(darling_cole)
+
+static void simulate_free(void *spec)
+{
+    exp_simulate_free(spec);
+}
+
+#define ENTRY(X, what, fr) {#X, what, sizeof(struct exp_##X##_spec), X##_read, X##_run, fr}
 static const struct entry registry[] = {
-    {"simulate", "a dynamic run under an activation schedule (the general tool)", exp_simulate},
-    {"isometric", "maximum isometric force of each muscle with every joint at 0 deg", exp_isometric},
-    {"sensitivity", "each muscle alone 0..100%: which muscle moves which joint", exp_sensitivity},
-    {"finger", "tip pinch and reciprocal postures by position optimization", exp_finger},
-    {"lateral_pinch", "thumb against a flat surface: fused IP, alternative, optimized", exp_lateral_pinch},
-    {"palmar_fixed", "activation needed to hold a cylinder", exp_palmar_fixed},
-    {"palmar_dynamic", "grasp and hold a movable cylinder", exp_palmar_dynamic},
-    {"darling_cole", "interaction torques in a fast FDS flexion", exp_darling_cole},
+    ENTRY(simulate, "a dynamic run under an activation schedule (the general tool)", simulate_free),
+    ENTRY(isometric, "maximum isometric force of each muscle with every joint at 0 deg", NULL),
+    ENTRY(sensitivity, "each muscle alone 0..100%: which muscle moves which joint", NULL),
+    ENTRY(finger, "tip pinch and reciprocal postures by position optimization", NULL),
+    ENTRY(lateral_pinch, "thumb against a flat surface: fused IP, alternative, optimized", NULL),
+    ENTRY(palmar_fixed, "activation needed to hold a cylinder", NULL),
+    ENTRY(palmar_dynamic, "grasp and hold a movable cylinder", NULL),
+    ENTRY(darling_cole, "interaction torques in a fast FDS flexion", NULL),
 };
 #define NREG (sizeof registry / sizeof registry[0])
 
@@ -35,7 +70,7 @@ const char *experiment_describe(const char *name)
 const char *const experiment_root_keys[] = {"experiment", "title", "hand", "time_step_ms", "duration_s",
                                             "wall_limit_s", "object", "outputs", "cases", NULL};
 
-static int merged_check(const struct run_ctx *rc, const void *group, const char *what, const char *const *a,
+static int merged_check(const struct exp_inputs *in, const void *group, const char *what, const char *const *a,
                         const char *const *b, const char *const *c, struct hs_error *err)
 {
     const char *all[128];
@@ -43,18 +78,24 @@ static int merged_check(const struct run_ctx *rc, const void *group, const char 
     for (const char *const *l[3] = {a, b, c}, *const **p = l; p < l + 3; p++)
         for (int i = 0; *p && (*p)[i] && n < 127; i++) all[n++] = (*p)[i];
     all[n] = NULL;
-    return scene_check_keys(rc->sc, group, what, all, err);
+    return scene_check_keys(in->sc, group, what, all, err);
 }
 
-int check_root_keys(const struct run_ctx *rc, const char *const *extra, struct hs_error *err)
+int check_root_keys(const struct exp_inputs *in, const char *const *extra, struct hs_error *err)
 {
-    return merged_check(rc, NULL, "the scene", experiment_root_keys, extra, NULL, err);
+    return merged_check(in, NULL, "the scene", experiment_root_keys, extra, NULL, err);
 }
 
-int check_case_keys(const struct run_ctx *rc, int c, const char *const *extra, struct hs_error *err)
+int check_case_keys(const struct exp_inputs *in, int c, const char *const *extra, struct hs_error *err)
 {
     static const char *const base[] = {"name", "object", NULL};
-    return merged_check(rc, rc->sc->case_setting[c], "a case", base, scene_case_hand_keys, extra, err);
+    return merged_check(in, in->sc->case_setting[c], "a case", base, scene_case_hand_keys, extra, err);
+}
+
+double scene_duration_or(const struct exp_inputs *in, double dflt_s)
+{
+    /* scene_load refuses an explicit duration_s <= 0, so 0 there means "not given" */
+    return in->sc->duration_s > 0 ? in->sc->duration_s : dflt_s;
 }
 
 int experiment_has_case(const struct scene *sc, const char *name)
@@ -63,9 +104,9 @@ int experiment_has_case(const struct scene *sc, const char *name)
     return 0;
 }
 
-int run_wants_case(const struct run_ctx *rc, int c)
+int run_wants(const struct run_ctx *rc, const char *case_name)
 {
-    return !rc->opt->only_case || strcmp(rc->opt->only_case, rc->sc->case_name[c]) == 0;
+    return !rc->opt->only_case || strcmp(rc->opt->only_case, case_name) == 0;
 }
 
 int report(const struct run_ctx *rc, const char *case_name, const char *quantity, double value, const char *unit,
@@ -92,41 +133,33 @@ int load_scene_model(const struct scene *sc, int c, const struct model_spec *spe
     return r;
 }
 
-int load_case_model(const struct run_ctx *rc, int c, struct hand_model *m, struct hs_error *err)
+int check_duration(const struct exp_inputs *in, const void *group, double duration_s, struct hs_error *err)
 {
-    struct model_spec spec;
-    int r = c >= 0 ? scene_case_hand(rc->sc, c, &spec, err) : (spec = rc->sc->hand, HS_OK);
-    if (r) return r;
-    return load_scene_model(rc->sc, c, &spec, m, err);
-}
-
-int check_duration(const struct run_ctx *rc, const void *group, double duration_s, struct hs_error *err)
-{
-    const void *at = scene_group(rc->sc, group, "duration_s");
-    if (!at) at = scene_group(rc->sc, NULL, "time_step_ms");
+    const void *at = scene_group(in->sc, group, "duration_s");
+    if (!at) at = scene_group(in->sc, NULL, "time_step_ms");
     if (!(duration_s > 0))
-        return hs_fail(err, HS_EINPUT, rc->sc->path, scene_line(at), "duration_s",
+        return hs_fail(err, HS_EINPUT, in->sc->path, scene_line(at), "duration_s",
                        "%g s: a run needs a duration above 0 (leave the key out for the experiment's default)",
                        duration_s);
     /* lround(duration / dt) steps are taken: a step longer than the run means none, or one that
      * overshoots it (the tolerance: the rounding of a duration written in decimal) */
-    if (rc->dt_s > duration_s * (1 + 1e-9))
-        return hs_fail(err, HS_EINPUT, rc->sc->path, scene_line(at), "time_step_ms",
+    if (in->com.dt_s > duration_s * (1 + 1e-9))
+        return hs_fail(err, HS_EINPUT, in->sc->path, scene_line(at), "time_step_ms",
                        "a step of %g ms is longer than the run's duration of %g s: no step would be taken",
-                       1e3 * rc->dt_s, duration_s);
+                       1e3 * in->com.dt_s, duration_s);
     return HS_OK;
 }
 
-int check_posture(const struct run_ctx *rc, const void *group, const char *key, const struct hand_model *m,
+int check_posture(const struct exp_inputs *in, const void *group, const char *key, const struct hand_model *m,
                   const double q_rad[DOF_COUNT], struct hs_error *err)
 {
-    const void *g = scene_group(rc->sc, group, key);
+    const void *g = scene_group(in->sc, group, key);
     for (int d = 0; d < DOF_COUNT; d++) {
         if (q_rad[d] >= m->stop_min_rad[d] && q_rad[d] <= m->stop_max_rad[d]) continue;
-        const void *at = g ? scene_group(rc->sc, g, hs_dof_name[d]) : NULL;
+        const void *at = g ? scene_group(in->sc, g, hs_dof_name[d]) : NULL;
         char kn[96];
         snprintf(kn, sizeof kn, "%s.%s", key, hs_dof_name[d]);
-        return hs_fail(err, HS_EINPUT, rc->sc->path, scene_line(at ? at : g), kn,
+        return hs_fail(err, HS_EINPUT, in->sc->path, scene_line(at ? at : g), kn,
                        "starting angle %g deg is outside the joint's stops [%g, %g] deg", q_rad[d] / HS_DEG,
                        m->stop_min_rad[d] / HS_DEG, m->stop_max_rad[d] / HS_DEG);
     }
@@ -182,23 +215,27 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
                 int record, struct hs_error *err)
 {
     struct traj *tr = NULL;
-    int r = check_duration(rc, NULL, duration_s, err);   /* also for --dt and the experiments' defaults */
-    if (r) return r;
-    if (record && rc->sc->want_trajectory) {
+    const struct exp_common *com = rc->com;
+    /* every reader checked its durations against the step (check_duration) */
+    if (!(duration_s > 0) || com->dt_s > duration_s * (1 + 1e-9))
+        return hs_fail(err, HS_EINTERNAL, "", 0, "duration_s", "a run of %g s with a step of %g s was not refused "
+                       "when the scene was read", duration_s, com->dt_s);
+    int r = HS_OK;
+    if (record && com->want_trajectory) {
         static char names[NTRAJ][48];
         static enum traj_kind kinds[NTRAJ];
         const char *np[NTRAJ];
         traj_columns(names, kinds);
         for (int i = 0; i < NTRAJ; i++) np[i] = names[i];
         /* an experiment with one run passes no case name: trajectory.csv; else trajectory_<case>.csv */
-        tr = traj_begin_formats(rc->out, case_name ? case_name : "", NTRAJ, np, kinds, rc->sc->traj_formats, err);
+        tr = traj_begin_formats(rc->out, case_name ? case_name : "", NTRAJ, np, kinds, com->traj_formats, err);
         if (!tr) return err->status ? (int)err->status : HS_EINTERNAL;
     }
-    const double dt = rc->dt_s;
+    const double dt = com->dt_s;
     const long nsteps = lround(duration_s / dt);
     /* trajectory rows at outputs.trajectory_rate_hz (default 200 Hz: resolves the 33 ms activation and
      * the grasps' transients), or every step when the step is longer */
-    const double rate = rc->sc->traj_rate_hz > 0 ? rc->sc->traj_rate_hz : 200;
+    const double rate = com->traj_rate_hz;
     const long every = dt * rate >= 1 ? 1 : lround(1.0 / (rate * dt));
     const struct frame_hook *fh = &rc->opt->frames;
     const int frame_once = fh->frame && fh->at_s >= 0;
@@ -206,7 +243,7 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
     int frame_index = 0;
     double next_frame = frame_once ? fh->at_s : 0;
     char label[96];
-    snprintf(label, sizeof label, "%s %s", rc->sc->name, case_name ? case_name : "");
+    snprintf(label, sizeof label, "%s %s", com->scene_name, case_name ? case_name : "");
     struct progress *pg = progress_begin(label, duration_s, rc->opt->quiet);
     double v[NTRAJ];
     for (long i = 0; i <= nsteps && r == HS_OK; i++) {
@@ -228,9 +265,9 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
         r = sim_step(sim, dt, err);
         if (i % 256 == 0) {
             progress_update(pg, sim->s.t_s);
-            if (rc->wall_limit_s > 0 && wall_now() - rc->wall_start_s > rc->wall_limit_s)
+            if (com->wall_limit_s > 0 && wall_now() - rc->wall_start_s > com->wall_limit_s)
                 r = hs_fail(err, HS_ENUMERIC, "", 0, "wall_limit_s",
-                            "wall-clock limit of %g s reached at simulated t = %.4f s%s%s", rc->wall_limit_s,
+                            "wall-clock limit of %g s reached at simulated t = %.4f s%s%s", com->wall_limit_s,
                             sim->s.t_s, case_name ? " in case " : "", case_name ? case_name : "");
         }
     }
@@ -248,8 +285,7 @@ int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct
 {
     const struct frame_hook *fh = &rc->opt->frames;
     if (!fh->frame) return HS_OK;
-    struct environment none;
-    memset(&none, 0, sizeof none);
+    const struct environment none = environment_default();
     if (!env) env = &none;
     struct sim sim;
     int r = sim_init(&sim, m, env, q_rad, act, err);
@@ -276,32 +312,102 @@ int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct
     return r;
 }
 
+/* The inputs every reader shares: the run's common settings, then the scene's hand and each
+ * case's hand and object. A case that sets none of the hand's keys shares the scene's model (the
+ * same spec would load the same model). */
+static int read_inputs(const struct scene *sc, const struct run_opts *opt, struct exp_inputs *in,
+                       struct hs_error *err)
+{
+    memset(in, 0, sizeof *in);
+    in->sc = sc;
+    struct exp_common *com = &in->com;
+    snprintf(com->scene_name, sizeof com->scene_name, "%s", sc->name);
+    snprintf(com->title, sizeof com->title, "%s", sc->title);
+    com->dt_s = opt->dt_s > 0 ? opt->dt_s : sc->dt_s;
+    com->wall_limit_s = opt->wall_limit_s > 0 ? opt->wall_limit_s : sc->wall_limit_s;
+    com->want_trajectory = sc->want_trajectory;
+    com->traj_rate_hz = sc->traj_rate_hz;
+    com->traj_formats = sc->traj_formats;
+    in->models = calloc((size_t)sc->ncases + 1, sizeof *in->models);
+    if (!in->models) return hs_fail(err, HS_EINTERNAL, "", 0, "models", "out of memory");
+    int r = load_scene_model(sc, -1, &sc->hand, &in->models[0], err);
+    in->hand = &in->models[0];
+    for (int c = 0; c < sc->ncases && !r; c++) {
+        struct model_spec spec;
+        if ((r = scene_case_hand(sc, c, &spec, err)) || (r = scene_case_object(sc, c, &in->case_object[c], err)))
+            break;
+        int own = 0;
+        for (int k = 0; scene_case_hand_keys[k]; k++) own |= scene_group(sc, sc->case_setting[c], scene_case_hand_keys[k]) != NULL;
+        in->case_hand[c] = own ? &in->models[c + 1] : in->hand;
+        if (own) r = load_scene_model(sc, c, &spec, &in->models[c + 1], err);
+    }
+    return r;
+}
+
+/* The scene read for its experiment: entry, inputs and spec (free with read_free). */
+struct reading {
+    const struct entry *e;
+    struct exp_inputs in;
+    void *spec;
+};
+
+static void read_free(struct reading *rd)
+{
+    if (rd->spec && rd->e->free) rd->e->free(rd->spec);
+    free(rd->spec);
+    free(rd->in.models);
+    memset(rd, 0, sizeof *rd);
+}
+
+static int experiment_read(const struct scene *sc, const struct run_opts *opt, struct reading *rd, struct hs_error *err)
+{
+    memset(rd, 0, sizeof *rd);
+    int r = read_inputs(sc, opt, &rd->in, err);
+    if (r) return r;
+    for (size_t i = 0; i < NREG && !rd->e; i++)
+        if (strcmp(registry[i].name, sc->experiment) == 0) rd->e = &registry[i];
+    if (!rd->e) {
+        char list[512] = "";
+        size_t n = 0;
+        for (size_t i = 0; i < NREG; i++) n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", i ? ", " : "", registry[i].name);
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "experiment")), "experiment",
+                       "'%s' is not an experiment (expected one of: %s)", sc->experiment, list);
+    }
+    rd->spec = calloc(1, rd->e->spec_size);
+    if (!rd->spec) return hs_fail(err, HS_EINTERNAL, "", 0, "spec", "out of memory");
+    return rd->e->read(&rd->in, rd->spec, err);
+}
+
+int experiment_check(const struct scene *sc, const struct run_opts *opt, struct hs_error *err)
+{
+    struct reading rd;
+    int r = experiment_read(sc, opt, &rd, err);
+    read_free(&rd);
+    return r;
+}
+
 int experiment_run(const struct scene *sc, const struct run_opts *opt, struct out *out, struct hs_error *err)
 {
-    for (size_t i = 0; i < NREG; i++) {
-        if (strcmp(registry[i].name, sc->experiment) != 0) continue;
-        struct run_ctx rc = {sc, opt, out, opt->dt_s > 0 ? opt->dt_s : sc->dt_s, wall_now(),
-                             opt->wall_limit_s > 0 ? opt->wall_limit_s : sc->wall_limit_s};
-        if (opt->only_case && sc->ncases && !experiment_has_case(sc, opt->only_case))
-            return hs_fail(err, HS_EINPUT, sc->path, 0, "--case", "the scene has no case named '%s'", opt->only_case);
-        int r = registry[i].run(&rc, err);
-        /* runners that make their own cases (isometric, lateral_pinch, sensitivity) report only the
-         * one asked for; a runner of a scene without cases reports its one run whatever --case said,
-         * so the reported case names decide */
-        int found = 0;
-        for (int k = 0; !r && opt->only_case && !opt->check_only && k < out_result_count(out) && !found; k++) {
-            const char *cn = "";
-            out_result_get(out, k, &cn, NULL, NULL, NULL);
-            found = strcmp(cn, opt->only_case) == 0;
-        }
-        if (!r && opt->only_case && !opt->check_only && !found)
-            return hs_fail(err, HS_EINPUT, sc->path, 0, "--case", "the %s experiment has no case named '%s'%s",
-                           sc->experiment, opt->only_case, sc->ncases ? "" : " (the scene defines no cases)");
-        return r;
+    if (opt->only_case && sc->ncases && !experiment_has_case(sc, opt->only_case))
+        return hs_fail(err, HS_EINPUT, sc->path, 0, "--case", "the scene has no case named '%s'", opt->only_case);
+    struct reading rd;
+    int r = experiment_read(sc, opt, &rd, err);
+    if (!r) {
+        struct run_ctx rc = {&rd.in.com, opt, out, wall_now()};
+        r = rd.e->run(rd.spec, &rc, err);
     }
-    char list[512] = "";
-    size_t n = 0;
-    for (size_t i = 0; i < NREG; i++) n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", i ? ", " : "", registry[i].name);
-    return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "experiment")), "experiment",
-                   "'%s' is not an experiment (expected one of: %s)", sc->experiment, list);
+    read_free(&rd);
+    /* runners that make their own cases (isometric, lateral_pinch, sensitivity) report only the
+     * one asked for; a runner of a scene without cases reports its one run whatever --case said,
+     * so the reported case names decide */
+    int found = 0;
+    for (int k = 0; !r && opt->only_case && k < out_result_count(out) && !found; k++) {
+        const char *cn = "";
+        out_result_get(out, k, &cn, NULL, NULL, NULL);
+        found = strcmp(cn, opt->only_case) == 0;
+    }
+    if (!r && opt->only_case && !found)
+        return hs_fail(err, HS_EINPUT, sc->path, 0, "--case", "the %s experiment has no case named '%s'%s",
+                       sc->experiment, opt->only_case, sc->ncases ? "" : " (the scene defines no cases)");
+    return r;
 }

@@ -1,7 +1,10 @@
 /* experiment.h: running a scene's cases and gathering the reported quantities
- * (docs/experiments.md). One runner per experiment, each in its own exp_*.c file; this header is
- * what they share: the run options, the dynamic-run helper with its trajectory, progress, wall
- * clock limit and frame hook, and the registry. */
+ * (docs/experiments.md). Data flows one way: the scene (scene.h) -> the inputs every experiment
+ * shares (the models, loaded once) -> the experiment's spec (exp_X_read in exp_*.c, declared in
+ * exp_*.h: every key validated, defaults and units resolved) -> its run (exp_X_run: computes
+ * from the spec alone). `handsim check` is the reading without the run. This header is what the
+ * experiments share: the run options, the inputs, the readers' checks, the dynamic-run helper
+ * with its trajectory, progress, wall clock limit and frame hook, and the registry. */
 #ifndef HANDSIM_EXPERIMENT_H
 #define HANDSIM_EXPERIMENT_H
 
@@ -24,38 +27,83 @@ struct frame_hook {
 
 struct run_opts {
     const char *only_case;       /* --case NAME, or NULL */
-    double dt_s;                 /* --dt, or 0: the scene's */
+    double dt_s;                 /* s; --dt, or 0: the scene's time_step_ms */
     int quiet;
-    int check_only;              /* validate every key, compute nothing (handsim check) */
-    double wall_limit_s;         /* 0: the scene's (0 there too: none) */
+    double wall_limit_s;         /* s; --wall-limit, or 0: the scene's wall_limit_s */
     struct frame_hook frames;    /* frame == NULL: no frames */
 };
 
-struct run_ctx {
-    const struct scene *sc;
-    const struct run_opts *opt;
-    struct out *out;
-    double dt_s;
-    double wall_start_s;
-    double wall_limit_s;
+/* What every experiment's run needs besides its own spec, resolved from the scene and the run
+ * options once, before any experiment reads its keys. */
+struct exp_common {
+    char scene_name[64];         /* the scene file's base name: progress labels */
+    char title[256];             /* table.md's title */
+    double dt_s;                 /* s: the time step (--dt, else time_step_ms) */
+    double wall_limit_s;         /* s: wall-clock limit of the dynamic runs (--wall-limit, else the scene's); 0: none */
+    int want_trajectory;         /* 1: dynamic runs record trajectory files */
+    double traj_rate_hz;         /* trajectory rows per simulated second */
+    unsigned traj_formats;       /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO (output.h) */
 };
 
-/* Run the scene's experiment into out. */
+/* What an experiment's spec is read from: the scene, the run's common settings, and the hand
+ * models and objects of the scene and of each case, loaded once (experiment_read). A case that
+ * changes none of the hand's keys shares the scene's model. */
+struct exp_inputs {
+    const struct scene *sc;
+    struct exp_common com;
+    const struct hand_model *hand;                        /* the scene's hand */
+    const struct hand_model *case_hand[SCENE_MAX_CASES];  /* case c's hand */
+    struct environment case_object[SCENE_MAX_CASES];      /* case c's object: the scene's, the case's merged over */
+    struct hand_model *models;                            /* owned storage of the above */
+};
+
+/* What an experiment's run computes with, besides its spec: no scene, no key. */
+struct run_ctx {
+    const struct exp_common *com;
+    const struct run_opts *opt;
+    struct out *out;
+    double wall_start_s;         /* s: CLOCK_MONOTONIC when the run began */
+};
+
+/* Run the scene's experiment into out: experiment_read, then the experiment's run. */
 int experiment_run(const struct scene *sc, const struct run_opts *opt, struct out *out, struct hs_error *err);
+/* Read the scene's experiment as a run would (every key, every model), computing nothing:
+ * `handsim check`. HS_OK or the error run would give. */
+int experiment_check(const struct scene *sc, const struct run_opts *opt, struct hs_error *err);
 /* NULL-terminated list of experiment names, and a one-line description of each. */
 extern const char *const experiment_names[];
 const char *experiment_describe(const char *name);
 /* Does the scene have a case of this name (for --case)? */
 int experiment_has_case(const struct scene *sc, const char *name);
 
-/* ---- shared by the runners ----------------------------------------------------------------- */
+/* ---- shared by the readers ----------------------------------------------------------------- */
 
-/* Should case c run (--case)? */
-int run_wants_case(const struct run_ctx *rc, int c);
-/* The root keys every scene may hold, to build a runner's allowed list. */
+/* The root keys every scene may hold, to build a reader's allowed list. */
 extern const char *const experiment_root_keys[];
-int check_root_keys(const struct run_ctx *rc, const char *const *extra, struct hs_error *err);
-int check_case_keys(const struct run_ctx *rc, int c, const char *const *extra, struct hs_error *err);
+int check_root_keys(const struct exp_inputs *in, const char *const *extra, struct hs_error *err);
+int check_case_keys(const struct exp_inputs *in, int c, const char *const *extra, struct hs_error *err);
+/* The scene's duration_s, or dflt_s when the scene gives none (s). */
+double scene_duration_or(const struct exp_inputs *in, double dflt_s);
+
+/* Input checks a reader makes (so that `handsim check` refuses what `handsim run` would): the
+ * run's duration holds at least one time step (a step longer than the run would take none and
+ * report the starting posture as the result); the starting posture lies within every joint's
+ * hard stops (outside them the first step slams into a stop and fails numerically). group: the
+ * scene group whose line an error names (NULL: the root); key: the key that set the value.
+ * HS_EINPUT naming the scene file and line. */
+int check_duration(const struct exp_inputs *in, const void *group, double duration_s, struct hs_error *err);
+int check_posture(const struct exp_inputs *in, const void *group, const char *key, const struct hand_model *m,
+                  const double q_rad[DOF_COUNT], struct hs_error *err);
+
+/* model_load of spec (the scene's hand, or case c's), an error of one of its surgeries placed at
+ * that surgery's line in the scene (scene_locate_surgery). */
+int load_scene_model(const struct scene *sc, int c, const struct model_spec *spec, struct hand_model *m,
+                     struct hs_error *err);
+
+/* ---- shared by the runs -------------------------------------------------------------------- */
+
+/* Should the case of this name run (--case)? */
+int run_wants(const struct run_ctx *rc, const char *case_name);
 
 /* Lateral pinch (exp_lateral.c): the named activation patterns of docs/experiments.md (AdP alone, FPL
  * alone, the alternative), and the force optimization of its optimized case (Eq. 4 toward an
@@ -77,7 +125,7 @@ int report_certificate(const struct run_ctx *rc, const char *title, const char *
 /* Activation schedule: alpha(t) for every muscle; NULL alpha_fn holds the initial values. */
 typedef void (*alpha_fn)(void *ctx, double t_s, double alpha[MUS_COUNT]);
 
-/* Run sim for duration_s (the step is rc->dt_s), recording a trajectory (when the scene asks and
+/* Run sim for duration_s (the step is rc->com->dt_s), recording a trajectory (when the scene asks and
  * record != 0) under case_name (NULL for an experiment that has a single run: trajectory.csv), calling the frame hook, showing progress, honouring the wall
  * clock limit (HS_ENUMERIC "wall-clock limit reached at t = ..."). stop (may be NULL) ends the run
  * early when it returns 1. */
@@ -92,36 +140,8 @@ int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct
               const double q_rad[DOF_COUNT], const double act[MUS_COUNT], const char *case_name,
               struct hs_error *err);
 
-/* Input checks a runner makes before its first step, and in check mode too (so that `handsim
- * check` refuses what `handsim run` would): the run's duration holds at least one time step
- * (a step longer than the run would take none and report the starting posture as the result);
- * the starting posture lies within every joint's hard stops (outside them the first step slams
- * into a stop and fails numerically). group: the scene group whose line an error names (NULL: the
- * root); key: the key that set the value. HS_EINPUT naming the scene file and line. */
-int check_duration(const struct run_ctx *rc, const void *group, double duration_s, struct hs_error *err);
-int check_posture(const struct run_ctx *rc, const void *group, const char *key, const struct hand_model *m,
-                  const double q_rad[DOF_COUNT], struct hs_error *err);
-
-/* model_load of spec (the scene's hand, or case c's), an error of one of its surgeries placed at
- * that surgery's line in the scene (scene_locate_surgery). */
-int load_scene_model(const struct scene *sc, int c, const struct model_spec *spec, struct hand_model *m,
-                     struct hs_error *err);
-
-/* Load a case's model (the scene's hand with the case's overrides). */
-int load_case_model(const struct run_ctx *rc, int c, struct hand_model *m, struct hs_error *err);
-
 /* Report helpers: out_result with the runner's case and unit. */
 int report(const struct run_ctx *rc, const char *case_name, const char *quantity, double value, const char *unit,
            struct hs_error *err);
-
-/* The runners */
-int exp_simulate(const struct run_ctx *rc, struct hs_error *err);
-int exp_isometric(const struct run_ctx *rc, struct hs_error *err);
-int exp_darling_cole(const struct run_ctx *rc, struct hs_error *err);
-int exp_sensitivity(const struct run_ctx *rc, struct hs_error *err);
-int exp_finger(const struct run_ctx *rc, struct hs_error *err);
-int exp_lateral_pinch(const struct run_ctx *rc, struct hs_error *err);
-int exp_palmar_fixed(const struct run_ctx *rc, struct hs_error *err);
-int exp_palmar_dynamic(const struct run_ctx *rc, struct hs_error *err);
 
 #endif

@@ -290,21 +290,9 @@ static int cmd_check(int argc, char **argv)
     hs_data_dir(dir, sizeof dir);
     static struct scene sc;
     int r = scene_load(argv[0], dir, &sc, &err);
-    static struct hand_model m;
-    if (!r) r = load_scene_model(&sc, -1, &sc.hand, &m, &err);
-    for (int c = 0; c < sc.ncases && !r; c++) {
-        struct model_spec spec;
-        struct environment env;
-        if (!(r = scene_case_hand(&sc, c, &spec, &err))) r = scene_case_object(&sc, c, &env, &err);
-        if (!r) r = load_scene_model(&sc, c, &spec, &m, &err);
-    }
-    if (!r && !experiment_describe(sc.experiment))
-        r = hs_fail(&err, HS_EINPUT, sc.path, 0, "experiment", "'%s' is not an experiment (handsim list)", sc.experiment);
-    if (!r) {
-        /* the experiment reads and validates every key of its own, computing nothing */
-        struct run_opts opt = {.quiet = 1, .check_only = 1};
-        r = experiment_run(&sc, &opt, NULL, &err);
-    }
+    /* exactly what a run reads before its first step: the models and the experiment's spec */
+    struct run_opts opt = {.quiet = 1};
+    if (!r) r = experiment_check(&sc, &opt, &err);
     scene_free(&sc);
     if (r) return fail(&err);
     printf("%s: ok (%s, %d case%s)\n", argv[0], sc.experiment, sc.ncases, sc.ncases == 1 ? "" : "s");
