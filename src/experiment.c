@@ -312,11 +312,9 @@ int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct
     return r;
 }
 
-/* The inputs every reader shares: the run's common settings, then the scene's hand and each
- * case's hand and object. A case that sets none of the hand's keys shares the scene's model (the
- * same spec would load the same model). */
-static int read_inputs(const struct scene *sc, const struct run_opts *opt, struct exp_inputs *in,
-                       struct hs_error *err)
+/* A case that sets none of the hand's keys shares the scene's model: the same model spec loads
+ * the same model. */
+int exp_inputs_read(const struct scene *sc, const struct run_opts *opt, struct exp_inputs *in, struct hs_error *err)
 {
     memset(in, 0, sizeof *in);
     in->sc = sc;
@@ -344,6 +342,12 @@ static int read_inputs(const struct scene *sc, const struct run_opts *opt, struc
     return r;
 }
 
+void exp_inputs_free(struct exp_inputs *in)
+{
+    free(in->models);
+    in->models = NULL;
+}
+
 /* The scene read for its experiment: entry, inputs and spec (free with read_free). */
 struct reading {
     const struct entry *e;
@@ -355,14 +359,14 @@ static void read_free(struct reading *rd)
 {
     if (rd->spec && rd->e->free) rd->e->free(rd->spec);
     free(rd->spec);
-    free(rd->in.models);
+    exp_inputs_free(&rd->in);
     memset(rd, 0, sizeof *rd);
 }
 
 static int experiment_read(const struct scene *sc, const struct run_opts *opt, struct reading *rd, struct hs_error *err)
 {
     memset(rd, 0, sizeof *rd);
-    int r = read_inputs(sc, opt, &rd->in, err);
+    int r = exp_inputs_read(sc, opt, &rd->in, err);
     if (r) return r;
     for (size_t i = 0; i < NREG && !rd->e; i++)
         if (strcmp(registry[i].name, sc->experiment) == 0) rd->e = &registry[i];

@@ -57,6 +57,11 @@ struct exp_inputs {
     struct hand_model *models;                            /* owned storage of the above */
 };
 
+/* The inputs of sc's experiment under the run options opt: the common settings, then the scene's
+ * hand and each case's hand and object (errors as a run gives them). Free with exp_inputs_free. */
+int exp_inputs_read(const struct scene *sc, const struct run_opts *opt, struct exp_inputs *in, struct hs_error *err);
+void exp_inputs_free(struct exp_inputs *in);
+
 /* What an experiment's run computes with, besides its spec: no scene, no key. */
 struct run_ctx {
     const struct exp_common *com;
