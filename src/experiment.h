@@ -46,7 +46,7 @@ struct exp_common {
 };
 
 /* What an experiment's spec is read from: the scene, the run's common settings, and the hand
- * models and objects of the scene and of each case, loaded once (experiment_read). A case that
+ * models and objects of the scene and of each case, loaded once (exp_inputs_read). A case that
  * changes none of the hand's keys shares the scene's model. */
 struct exp_inputs {
     const struct scene *sc;
