@@ -16,6 +16,11 @@ PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
 TEST_LIBS  = $(shell pkg-config --libs $(TESTPKG) 2>/dev/null)
 BUILD   ?= build
+# For the tests and the benchmark only (tests/test_export.c, bench/bench_step.c): MuJoCo, the second engine the
+# exported model is checked against (Debian ships no pkg-config file for it: -lmujoco), and xmllint for the
+# OpenSim export. The simulator itself never links MuJoCo.
+DEBS    += libmujoco-dev libxml2-utils
+MUJOCO_LIBS := -lmujoco
 # The pictures' text (render/text.c): FreeType, and a real font to draw with (DejaVu Sans).
 PKGS    += freetype2
 DEBS    += libfreetype-dev fonts-dejavu-core
@@ -57,6 +62,8 @@ $(BUILD)/tests/%: tests/%.c $(BUILD)/libhandsim.a
 	@mkdir -p $(dir $@)
 	@echo "  LD      $@"
 	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
+
+$(BUILD)/tests/test_export: TEST_LIBS += $(MUJOCO_LIBS)
 
 # Two simulations in two threads (tests/test_sim_state.c): the one test that links -pthread.
 $(BUILD)/tests/test_sim_state: TEST_LIBS += -pthread
@@ -118,7 +125,8 @@ bench: deps
 $(BUILD)/bench_%: bench/bench_%.c $(BUILD)/libhandsim.a
 	@mkdir -p $(dir $@)
 	@echo "  LD      $@"
-	@$(CC) $(BENCH_CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS)
+	@$(CC) $(BENCH_CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) \
+	  $(if $(filter $(BUILD)/bench_step,$@),$(MUJOCO_LIBS))
 
 # Valgrind memcheck over whole runs of the binary (not part of `make test`: about a minute): a static
 # scene, a short dynamic one, a grasp case and a bad input. Any leak or error fails (exit 1).

@@ -1,6 +1,7 @@
 /* main.c: the handsim command line. Parses, dispatches, prints fatal errors; the only exit(). */
 #include "error.h"
 #include "experiment.h"
+#include "export.h"
 #include "fitpassive.h"
 #include "frames.h"
 #include "output.h"
@@ -56,6 +57,8 @@ static void usage(FILE *f)
             "  fit-passive DATA -o FILE [--level L] [--dof D] [--rom MIN,MAX]   fit one joint's passive moment law\n"
             "        to a measured loop (CSV time_s, angle_deg, moment_Nm): the row for scenes/hand/passive.tsv\n"
             "        with its residual and uncertainty (handsim fit-passive --help)\n"
+            "  export --mjcf FILE | --osim FILE [SCENE [--case NAME]]   the hand as a MuJoCo or OpenSim model\n"
+            "        (handsim export --help)\n"
             "  --version, --help (also COMMAND --help)\n"
             "exit status: 0 done, 2 bad input (file:line: key: what is wrong), 3 numerical failure, 4 internal\n");
 }
@@ -385,6 +388,10 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "sweep") == 0) return sweep_main(argc - 2, argv + 2);
     if (strcmp(argv[1], "render") == 0) return cmd_render(argc - 2, argv + 2);
+    if (strcmp(argv[1], "export") == 0) {
+        struct hs_error err = {0};
+        return export_main(argc - 2, argv + 2, &err) ? fail(&err) : 0;
+    }
     if (strcmp(argv[1], "fit-passive") == 0) {
         struct hs_error err = {0};
         return fitpassive_main(argc - 2, argv + 2, &err) ? fail(&err) : 0;

@@ -1,0 +1,248 @@
+/* export_mjcf.c: the hand as a MuJoCo model (MJCF), mirroring dynamics.c body for body.
+ *
+ * Frames. Each segment's MuJoCo body frame is handsim's segment frame (kin.h): origin at the proximal
+ * joint centre, x along the segment, y toward the pad, z the flexion axis. A proximal segment sits at
+ * its digit's base origin with the base's R0 as its orientation (written as xyaxes, the first two
+ * columns of R0, so no angle conversion rounds it); a further segment sits at (L_parent, 0, 0) in its
+ * parent. MuJoCo applies the joints of a body in order, each about its axis in the frame the previous
+ * ones left, so the universal joint's two hinges, flexion about z then adduction about y, give
+ * R = R0 Rz(q_flex) Ry(q_add), kin.h's chain, and a hinge about z gives R_k = R_{k-1} Rz(q_k).
+ * Both engines take 0 rad as the straight reference posture.
+ *
+ * Mass. dynamics.c gives each segment the solid cylinder of its length and radius along its x axis
+ * (dMassSetCylinderTotal): centre of mass at (L/2, 0, 0), principal moments m r^2/2 about x and
+ * m (3 r^2 + L^2)/12 about y and z. The same numbers are written as <inertial>, so the geoms carry
+ * no mass (inertiafromgeom="false").
+ *
+ * Stops. ODE's hard stops become joint ranges; a fused DoF is held at its angle by a joint equality.
+ * MuJoCo's limits and equalities are soft constraints (its default solref), ODE's are rigid.
+ *
+ * Muscles. A constant-moment-arm unit is a fixed tendon L = sum_i (-r_i) q_i (a flexor shortens as
+ * the joint flexes, path.h), a geometric unit a spatial tendon through its origin and insertion sites.
+ * Either way handsim's excess length is e = e0 + L - L(0). Its actuator has activation dynamics
+ * dA/dt = (u - A)/tau (dyntype filter: handsim's first-order activation, muscle.h) and the force
+ * A (g0 + g1 L) of export_muscle_gain: -A K1 e, handsim's static force at full activation, clamped at
+ * 0 (no pushing). Not exported: the force-velocity term, the activation dependence of the series
+ * stiffness (handsim's K(A) = A Km Kt/(A Km + Kt) is A K1 only at A = 0 and 1). The constant-arm units
+ * also get two sites, at the ends of the nominal line the renderer draws (path.c), to be seen.
+ *
+ * Contact. Segments whose pad may touch the object are capsules of the segment's axis and radius (the
+ * phalanx pads of env.h), with the pad friction coefficient; MuJoCo's soft contact replaces handsim's
+ * viscoelastic pad law. The hand's geoms never touch one another (contype 1, conaffinity 0), as in
+ * handsim; the web-space line has no MuJoCo counterpart and is left out.
+ *
+ * The object (a scene's): a fixed cylinder or plane is a world geom. A free cylinder stands on
+ * handsim's table: no vertical motion, no tilt (dynamics.c's rigid table rows), so it has two slide
+ * joints (x, y) and a hinge about z instead of a free joint, with the table's dry friction as joint
+ * frictionloss: mu m g on each slide and the spin torque of a uniform pressure disc, (2/3) mu m g R. */
+#include "export.h"
+#include "hand.h"
+#include "kin.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+void export_muscle_gain(const struct hand_model *m, int u, double *g0_N, double *g1_N_per_m)
+{
+    const struct muscle_params *p = &m->muscle[u];
+    double K1 = p->Km_N_per_m * p->Kt_N_per_m / (p->Km_N_per_m + p->Kt_N_per_m);
+    double L0 = m->geometric[u] ? m->line_length0_m[u] : 0;
+    *g0_N = -K1 * (p->e0_m - L0);
+    *g1_N_per_m = -K1;
+}
+
+/* The two sites of unit u: body (-1: the world, i.e. the palm) and local position. For a geometric
+ * unit its origin and insertion; for a constant-arm unit the ends of path.c's nominal line, from 3 cm
+ * proximal of the first joint crossed to 0.3 L into the segment of the last, palmar for a flexor of
+ * the first joint crossed and dorsal for an extensor. Returns 0 when the unit crosses no joint. */
+static int muscle_sites(const struct hand_model *m, int u, int seg[2], double pos_m[2][3])
+{
+    if (m->geometric[u]) {
+        seg[0] = m->line[u].origin_seg, seg[1] = m->line[u].insertion_seg;
+        memcpy(pos_m[0], m->line[u].origin_m, sizeof pos_m[0]);
+        memcpy(pos_m[1], m->line[u].insertion_m, sizeof pos_m[1]);
+        return 1;
+    }
+    int first = -1, last = -1;
+    for (int d = 0; d < DOF_COUNT; d++)
+        if (m->moment_arm_m[u][d] != 0) { if (first < 0) first = d; last = d; }
+    if (first < 0) return 0;
+    int s_in = (int)hs_joint_segment(hs_dof_joint((enum hs_dof)last));
+    int s_first = (int)hs_joint_segment(hs_dof_joint((enum hs_dof)first));
+    double side = m->moment_arm_m[u][first] > 0 ? 1 : -1;
+    seg[0] = s_first, seg[1] = s_in;
+    double o[3] = {-0.03, side * m->seg[s_first].radius_m, 0};
+    double i[3] = {0.3 * m->seg[s_in].length_m, side * m->seg[s_in].radius_m, 0};
+    memcpy(pos_m[0], o, sizeof o);
+    memcpy(pos_m[1], i, sizeof i);
+    return 1;
+}
+
+static void sites_on(FILE *f, const struct hand_model *m, int body, const char *indent)
+{
+    static const char *const end_name[2] = {"origin", "insertion"};
+    for (int u = 0; u < MUS_COUNT; u++) {
+        int seg[2];
+        double pos[2][3];
+        if (!muscle_sites(m, u, seg, pos)) continue;
+        for (int k = 0; k < 2; k++)
+            if (seg[k] == body)
+                fprintf(f, "%s<site name=\"%s_%s\" pos=\"%.17g %.17g %.17g\" size=\"0.001\"/>\n", indent,
+                        hs_muscle_abbr[u], end_name[k], pos[k][0], pos[k][1], pos[k][2]);
+    }
+}
+
+/* Does a pad of segment s touch the object (a scene with none: every phalanx capsule may touch)? */
+static int capsule_touches(const struct environment *env, int s)
+{
+    for (int p = 0; p < PAD_COUNT; p++) {
+        if (p == PAD_WEB || env_pad_segment((enum hs_pad)p) != s) continue;
+        if (env && env->lateral_pad && p == PAD_TDP) return 0;   /* the sphere sector touches instead */
+        return !env || env->kind == ENV_NONE || env->pad_enabled[p];
+    }
+    return 0;
+}
+
+static void segment_body(FILE *f, const struct hand_model *m, const struct environment *env, int s, int depth)
+{
+    char ind[32];
+    int n = 2 + 2 * depth;
+    memset(ind, ' ', (size_t)n);
+    ind[n] = '\0';
+    const struct segment_geom *g = &m->seg[s];
+    int digit = (int)hs_segment_digit((enum hs_segment)s);
+    int proximal = s == SEG_THUMB_MC || s == SEG_INDEX_PP;
+    if (proximal) {
+        const double *R = m->base[digit].R0;   /* columns: local x, y, z */
+        fprintf(f, "%s<body name=\"%s\" pos=\"%.17g %.17g %.17g\" xyaxes=\"%.17g %.17g %.17g %.17g %.17g %.17g\">\n",
+                ind, hs_segment_name[s], m->base[digit].origin_m[0], m->base[digit].origin_m[1],
+                m->base[digit].origin_m[2], R[0], R[3], R[6], R[1], R[4], R[7]);
+    } else {
+        fprintf(f, "%s<body name=\"%s\" pos=\"%.17g 0 0\">\n", ind, hs_segment_name[s], m->seg[s - 1].length_m);
+    }
+    /* the solid cylinder of dynamics.c (dMassSetCylinderTotal along x) */
+    double I_axial = g->mass_kg * g->radius_m * g->radius_m / 2;
+    double I_trans = g->mass_kg * (3 * g->radius_m * g->radius_m + g->length_m * g->length_m) / 12;
+    fprintf(f, "%s  <inertial pos=\"%.17g 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n", ind,
+            g->length_m / 2, g->mass_kg, I_axial, I_trans, I_trans);
+    for (int d = 0; d < DOF_COUNT; d++) {
+        if (hs_joint_segment(hs_dof_joint((enum hs_dof)d)) != (enum hs_segment)s) continue;
+        int add = d == DOF_CMC_ADD || d == DOF_MCP_ADD;
+        fprintf(f, "%s  <joint name=\"%s\" type=\"hinge\" pos=\"0 0 0\" axis=\"%s\" limited=\"true\" "
+                   "range=\"%.17g %.17g\"/>\n",
+                ind, hs_dof_name[d], add ? "0 1 0" : "0 0 1", m->stop_min_rad[d], m->stop_max_rad[d]);
+    }
+    int touch = capsule_touches(env, s);
+    fprintf(f, "%s  <geom name=\"%s\" type=\"capsule\" fromto=\"0 0 0 %.17g 0 0\" size=\"%.17g\" contype=\"%d\" "
+               "conaffinity=\"0\" rgba=\"%s\"/>\n",
+            ind, hs_segment_name[s], g->length_m, g->radius_m, touch, touch ? "0.85 0.65 0.55 1" : "0.75 0.6 0.52 1");
+    if (s == SEG_THUMB_DP && env && env->lateral_pad && env->kind != ENV_NONE && env->pad_enabled[PAD_TDP])
+        fprintf(f, "%s  <geom name=\"lateral_pad\" type=\"sphere\" pos=\"%.17g %.17g %.17g\" size=\"%.17g\" "
+                   "contype=\"1\" conaffinity=\"0\" rgba=\"0.9 0.5 0.5 0.6\"/>\n",
+                ind, m->shapes.lat_centre_m[0], m->shapes.lat_centre_m[1], m->shapes.lat_centre_m[2],
+                m->shapes.lat_radius_m);
+    char inner[40];
+    snprintf(inner, sizeof inner, "%s  ", ind);
+    sites_on(f, m, s, inner);
+    if (s != SEG_THUMB_DP && s != SEG_INDEX_DP) segment_body(f, m, env, s + 1, depth + 1);
+    fprintf(f, "%s</body>\n", ind);
+}
+
+static void object_xml(FILE *f, const struct hand_model *m, const struct environment *env)
+{
+    const double *c = env->centre_m;
+    const double r = env->radius_m, L = env->length_m;
+    if (env->kind == ENV_FIXED_CYLINDER) {
+        fprintf(f, "    <geom name=\"object\" type=\"cylinder\" pos=\"%.17g %.17g %.17g\" size=\"%.17g %.17g\" "
+                   "contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n", c[0], c[1], c[2], r, L / 2);
+    } else if (env->kind == ENV_PLANE) {
+        const double *p = env->plane_point_m, *n = env->plane_normal;
+        fprintf(f, "    <geom name=\"object\" type=\"plane\" pos=\"%.17g %.17g %.17g\" zaxis=\"%.17g %.17g %.17g\" "
+                   "size=\"0.2 0.2 0.01\" contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n",
+                p[0], p[1], p[2], n[0], n[1], n[2]);
+    } else if (env->kind == ENV_FREE_CYLINDER) {
+        double g_down = -m->gravity_m_per_s2[2] > 0 ? -m->gravity_m_per_s2[2] : 0;
+        double slide_N = m->friction.mu_table * env->mass_kg * g_down;
+        double spin_Nm = 2.0 / 3.0 * slide_N * r;
+        /* the solid cylinder along z (dynamics.c: dMassSetCylinderTotal, direction 3) */
+        double I_axial = env->mass_kg * r * r / 2, I_trans = env->mass_kg * (3 * r * r + L * L) / 12;
+        fprintf(f, "    <geom name=\"table\" type=\"plane\" pos=\"%.17g %.17g %.17g\" size=\"0.2 0.2 0.01\" "
+                   "contype=\"0\" conaffinity=\"0\" rgba=\"0.8 0.8 0.75 1\"/>\n", c[0], c[1], c[2] - L / 2);
+        fprintf(f, "    <body name=\"object\" pos=\"%.17g %.17g %.17g\">\n", c[0], c[1], c[2]);
+        fprintf(f, "      <inertial pos=\"0 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n", env->mass_kg,
+                I_trans, I_trans, I_axial);
+        fprintf(f, "      <joint name=\"object_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"%.17g\"/>\n", slide_N);
+        fprintf(f, "      <joint name=\"object_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"%.17g\"/>\n", slide_N);
+        fprintf(f, "      <joint name=\"object_yaw\" type=\"hinge\" axis=\"0 0 1\" frictionloss=\"%.17g\"/>\n", spin_Nm);
+        fprintf(f, "      <geom name=\"object\" type=\"cylinder\" size=\"%.17g %.17g\" contype=\"0\" conaffinity=\"1\" "
+                   "rgba=\"0.4 0.55 0.8 1\"/>\n", r, L / 2);
+        fprintf(f, "    </body>\n");
+    }
+}
+
+int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *env, double dt_s,
+                const char *source, struct hs_error *err)
+{
+    fprintf(f, "%s (MuJoCo MJCF) of %s: hand %.4g cm x %.4g cm; SI units, angles in rad;\n"
+               "     docs/export.md says what is and is not the same as in handsim -->\n",
+            EXPORT_SIGNATURE, source, 100 * m->hand_length_m, 100 * m->hand_breadth_m);
+    fprintf(f, "<mujoco model=\"handsim\">\n");
+    fprintf(f, "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n");
+    fprintf(f, "  <option timestep=\"%.17g\" gravity=\"%.17g %.17g %.17g\"/>\n", dt_s, m->gravity_m_per_s2[0],
+            m->gravity_m_per_s2[1], m->gravity_m_per_s2[2]);
+    fprintf(f, "  <statistic center=\"0.1 0.03 0.02\" extent=\"0.25\"/>\n");
+    fprintf(f, "  <default>\n    <geom friction=\"%.17g 0.005 0.0001\"/>\n  </default>\n", m->friction.mu_pad);
+    fprintf(f, "  <worldbody>\n");
+    fprintf(f, "    <light pos=\"0.1 0.3 0.5\" dir=\"0 -0.5 -1\"/>\n");
+    sites_on(f, m, -1, "    ");
+    segment_body(f, m, env, SEG_THUMB_MC, 1);
+    segment_body(f, m, env, SEG_INDEX_PP, 1);
+    if (env && env->kind != ENV_NONE) object_xml(f, m, env);
+    fprintf(f, "  </worldbody>\n");
+    int nfused = 0;
+    for (int d = 0; d < DOF_COUNT; d++) nfused += m->fused[d] != 0;
+    if (nfused) {
+        fprintf(f, "  <equality>\n");
+        for (int d = 0; d < DOF_COUNT; d++)
+            if (m->fused[d])
+                fprintf(f, "    <joint name=\"%s_fused\" joint1=\"%s\" polycoef=\"%.17g 0 0 0 0\"/>\n", hs_dof_name[d],
+                        hs_dof_name[d], m->fused_rad[d]);
+        fprintf(f, "  </equality>\n");
+    }
+    fprintf(f, "  <tendon>\n");
+    int have[MUS_COUNT];
+    for (int u = 0; u < MUS_COUNT; u++) {
+        int seg[2];
+        double pos[2][3];
+        have[u] = muscle_sites(m, u, seg, pos);
+        if (!have[u]) {
+            fprintf(f, "    <!-- %s crosses no joint: no tendon -->\n", hs_muscle_abbr[u]);
+        } else if (m->geometric[u]) {
+            fprintf(f, "    <spatial name=\"%s\" width=\"0.001\">\n      <site site=\"%s_origin\"/>\n"
+                       "      <site site=\"%s_insertion\"/>\n    </spatial>\n",
+                    hs_muscle_abbr[u], hs_muscle_abbr[u], hs_muscle_abbr[u]);
+        } else {
+            fprintf(f, "    <fixed name=\"%s\">\n", hs_muscle_abbr[u]);
+            for (int d = 0; d < DOF_COUNT; d++)
+                if (m->moment_arm_m[u][d] != 0)
+                    fprintf(f, "      <joint joint=\"%s\" coef=\"%.17g\"/>\n", hs_dof_name[d], -m->moment_arm_m[u][d]);
+            fprintf(f, "    </fixed>\n");
+        }
+    }
+    fprintf(f, "  </tendon>\n  <actuator>\n");
+    for (int u = 0; u < MUS_COUNT; u++) {
+        if (!have[u]) continue;
+        double g0, g1;
+        export_muscle_gain(m, u, &g0, &g1);
+        /* ctrl: the neural input, up to the unit's activation cap (model_activation); force bound: the
+         * bound that matters is 0 (no pushing), the other is far beyond any force a unit reaches */
+        fprintf(f, "    <general name=\"%s\" tendon=\"%s\" dyntype=\"filter\" dynprm=\"%.17g\" gaintype=\"affine\" "
+                   "gainprm=\"%.17g %.17g 0\" biastype=\"none\" ctrllimited=\"true\" ctrlrange=\"0 %.17g\" "
+                   "forcelimited=\"true\" forcerange=\"-1e6 0\"/>\n",
+                hs_muscle_abbr[u], hs_muscle_abbr[u], m->muscle[u].activation_tau_s, g0, g1,
+                model_activation(m, u, 1.0));
+    }
+    fprintf(f, "  </actuator>\n</mujoco>\n");
+    if (ferror(f)) return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed");
+    return HS_OK;
+}

@@ -1,0 +1,183 @@
+/* export_osim.c: the hand as an OpenSim 4 model (.osim), for playing a run's trajectory.mot.
+ *
+ * Bodies and frames as in export_mjcf.c: a body's frame is handsim's segment frame (origin at the
+ * proximal joint centre, x along the segment, y toward the pad, z the flexion axis), its mass and
+ * inertia the solid cylinder of dynamics.c. The coordinates carry hs_dof_name, the angle columns of
+ * trajectory.mot (traj.c), and the hard stops as their ranges; a fused DoF is a locked coordinate at
+ * its angle.
+ *  - Universal joints (thumb CMC, index MCP): a CustomJoint from the palm (ground) frame at the base
+ *    origin with orientation R0 to the segment, rotation1 about z (flexion), rotation2 about y
+ *    (adduction). OpenSim's SpatialTransform rotates body-fixed, each axis taken in the frame the
+ *    previous rotations left: R = R0 Rz(q_flex) Ry(q_add), kin.h's chain.
+ *  - Hinges: a PinJoint (rotation about the z axis of its frames) from (L_parent, 0, 0) in the parent.
+ * OpenSim's offset frames take orientation as body-fixed X-Y-Z angles: R0 = Rx(a) Ry(b) Rz(c) gives
+ * b = asin R0[0][2], a = atan2(-R0[1][2], R0[2][2]), c = atan2(-R0[0][1], R0[0][0]).
+ *
+ * Muscles. A geometric unit is a PathActuator through its origin and insertion (optimal force F_iso);
+ * a constant-moment-arm unit is one CoordinateActuator per DoF it crosses, "<unit>_<DoF>", of optimal
+ * force F_iso |r| (N m) and control range [0, 1] for a positive arm, [-1, 0] for a negative one, so
+ * that control = activation gives the moment a r F_iso (handsim's at the calibration length). */
+#include "export.h"
+#include "hand.h"
+#include <math.h>
+
+static void xyz_body_fixed(const double R[9], double out[3])
+{
+    double s = R[2] > 1 ? 1 : R[2] < -1 ? -1 : R[2];
+    out[1] = asin(s);
+    out[0] = atan2(-R[5], R[8]);
+    out[2] = atan2(-R[1], R[0]);
+}
+
+static void coordinate(FILE *f, const struct hand_model *m, int d, const char *ind)
+{
+    double dflt = m->fused[d] ? m->fused_rad[d] : 0;
+    fprintf(f, "%s<Coordinate name=\"%s\">\n%s  <motion_type>rotational</motion_type>\n"
+               "%s  <default_value>%.17g</default_value>\n%s  <default_speed_value>0</default_speed_value>\n"
+               "%s  <range>%.17g %.17g</range>\n%s  <clamped>true</clamped>\n%s  <locked>%s</locked>\n"
+               "%s</Coordinate>\n",
+            ind, hs_dof_name[d], ind, ind, dflt, ind, ind, m->stop_min_rad[d], m->stop_max_rad[d], ind, ind,
+            m->fused[d] ? "true" : "false", ind);
+}
+
+static void offset_frame(FILE *f, const char *name, const char *parent, const double t[3], const double o[3])
+{
+    fprintf(f, "          <PhysicalOffsetFrame name=\"%s\">\n            <socket_parent>%s</socket_parent>\n"
+               "            <translation>%.17g %.17g %.17g</translation>\n"
+               "            <orientation>%.17g %.17g %.17g</orientation>\n          </PhysicalOffsetFrame>\n",
+            name, parent, t[0], t[1], t[2], o[0], o[1], o[2]);
+}
+
+static void transform_axis(FILE *f, const char *name, const char *coord, const char *axis)
+{
+    fprintf(f, "          <TransformAxis name=\"%s\">\n            <coordinates>%s</coordinates>\n"
+               "            <axis>%s</axis>\n",
+            name, coord, axis);
+    if (coord[0])
+        fprintf(f, "            <LinearFunction name=\"function\"><coefficients>1 0</coefficients></LinearFunction>\n");
+    else
+        fprintf(f, "            <Constant name=\"function\"><value>0</value></Constant>\n");
+    fprintf(f, "          </TransformAxis>\n");
+}
+
+static void joint(FILE *f, const struct hand_model *m, int j)
+{
+    int s = (int)hs_joint_segment((enum hs_joint)j);
+    int d = (int)hs_joint_first_dof((enum hs_joint)j);
+    int universal = j == JOINT_CMC || j == JOINT_MCP;
+    char pname[96], cname[96], ppath[96], cpath[96];
+    if (universal) snprintf(pname, sizeof pname, "palm_%s", hs_joint_name[j]), snprintf(ppath, sizeof ppath, "/ground");
+    else snprintf(pname, sizeof pname, "%s_%s", hs_segment_name[s - 1], hs_joint_name[j]),
+         snprintf(ppath, sizeof ppath, "/bodyset/%s", hs_segment_name[s - 1]);
+    snprintf(cname, sizeof cname, "%s_%s", hs_segment_name[s], hs_joint_name[j]);
+    snprintf(cpath, sizeof cpath, "/bodyset/%s", hs_segment_name[s]);
+    double zero[3] = {0, 0, 0}, t[3] = {0, 0, 0}, o[3] = {0, 0, 0};
+    if (universal) {
+        const struct digit_base *b = &m->base[hs_segment_digit((enum hs_segment)s)];
+        for (int i = 0; i < 3; i++) t[i] = b->origin_m[i];
+        xyz_body_fixed(b->R0, o);
+    } else {
+        t[0] = m->seg[s - 1].length_m;
+    }
+    fprintf(f, "      <%s name=\"%s\">\n        <socket_parent_frame>%s</socket_parent_frame>\n"
+               "        <socket_child_frame>%s</socket_child_frame>\n        <coordinates>\n",
+            universal ? "CustomJoint" : "PinJoint", hs_joint_name[j], pname, cname);
+    coordinate(f, m, d, "          ");
+    if (universal) coordinate(f, m, d + 1, "          ");
+    fprintf(f, "        </coordinates>\n        <frames>\n");
+    offset_frame(f, pname, ppath, t, o);
+    offset_frame(f, cname, cpath, zero, zero);
+    fprintf(f, "        </frames>\n");
+    if (universal) {
+        fprintf(f, "        <SpatialTransform>\n");
+        transform_axis(f, "rotation1", hs_dof_name[d], "0 0 1");
+        transform_axis(f, "rotation2", hs_dof_name[d + 1], "0 1 0");
+        transform_axis(f, "rotation3", "", "1 0 0");
+        transform_axis(f, "translation1", "", "1 0 0");
+        transform_axis(f, "translation2", "", "0 1 0");
+        transform_axis(f, "translation3", "", "0 0 1");
+        fprintf(f, "        </SpatialTransform>\n");
+    }
+    fprintf(f, "      </%s>\n", universal ? "CustomJoint" : "PinJoint");
+}
+
+static void body(FILE *f, const struct hand_model *m, int s)
+{
+    const struct segment_geom *g = &m->seg[s];
+    double Ia = g->mass_kg * g->radius_m * g->radius_m / 2;
+    double It = g->mass_kg * (3 * g->radius_m * g->radius_m + g->length_m * g->length_m) / 12;
+    fprintf(f, "      <Body name=\"%s\">\n        <mass>%.17g</mass>\n        <mass_center>%.17g 0 0</mass_center>\n"
+               "        <inertia>%.17g %.17g %.17g 0 0 0</inertia>\n",
+            hs_segment_name[s], g->mass_kg, g->length_m / 2, Ia, It, It);
+    /* the segment drawn as its cylinder: OpenSim's cylinder lies along y of its frame, so the frame at
+     * the middle of the segment is turned by -90 deg about z (y onto x) */
+    fprintf(f, "        <components>\n          <PhysicalOffsetFrame name=\"%s_shaft\">\n"
+               "            <socket_parent>..</socket_parent>\n"
+               "            <translation>%.17g 0 0</translation>\n"
+               "            <orientation>0 0 -1.5707963267948966</orientation>\n"
+               "            <attached_geometry>\n              <Cylinder name=\"%s_shape\">\n"
+               "                <socket_frame>..</socket_frame>\n"
+               "                <radius>%.17g</radius>\n                <half_height>%.17g</half_height>\n"
+               "              </Cylinder>\n            </attached_geometry>\n"
+               "          </PhysicalOffsetFrame>\n        </components>\n      </Body>\n",
+            hs_segment_name[s], g->length_m / 2, hs_segment_name[s], g->radius_m, g->length_m / 2);
+}
+
+static const char *frame_path(int seg, char *buf, size_t n)
+{
+    if (seg < 0) snprintf(buf, n, "/ground");
+    else snprintf(buf, n, "/bodyset/%s", hs_segment_name[seg]);
+    return buf;
+}
+
+int export_osim(FILE *f, const struct hand_model *m, const char *source, struct hs_error *err)
+{
+    fprintf(f, "%s (OpenSim 4) of %s: hand %.4g cm x %.4g cm; coordinates as trajectory.mot's columns -->\n",
+            EXPORT_SIGNATURE, source, 100 * m->hand_length_m, 100 * m->hand_breadth_m);
+    fprintf(f, "<OpenSimDocument Version=\"40000\">\n  <Model name=\"handsim\">\n");
+    fprintf(f, "    <credits>handsim export</credits>\n    <length_units>meters</length_units>\n"
+               "    <force_units>N</force_units>\n");
+    fprintf(f, "    <gravity>%.17g %.17g %.17g</gravity>\n", m->gravity_m_per_s2[0], m->gravity_m_per_s2[1],
+            m->gravity_m_per_s2[2]);
+    fprintf(f, "    <Ground name=\"ground\"/>\n    <BodySet name=\"bodyset\">\n      <objects>\n");
+    for (int s = 0; s < SEG_COUNT; s++) body(f, m, s);
+    fprintf(f, "      </objects>\n    </BodySet>\n    <JointSet name=\"jointset\">\n      <objects>\n");
+    /* parents before children */
+    static const int order[JOINT_COUNT] = {JOINT_CMC, JOINT_MP, JOINT_IP, JOINT_MCP, JOINT_PIP, JOINT_DIP};
+    for (int k = 0; k < JOINT_COUNT; k++) joint(f, m, order[k]);
+    fprintf(f, "      </objects>\n    </JointSet>\n    <ForceSet name=\"forceset\">\n      <objects>\n");
+    for (int u = 0; u < MUS_COUNT; u++) {
+        const struct muscle_params *p = &m->muscle[u];
+        if (m->geometric[u]) {
+            char a[96], b[96];
+            const struct muscle_line *l = &m->line[u];
+            fprintf(f, "        <PathActuator name=\"%s\">\n          <optimal_force>%.17g</optimal_force>\n"
+                       "          <min_control>0</min_control>\n          <max_control>1</max_control>\n"
+                       "          <GeometryPath name=\"path\">\n            <PathPointSet>\n              <objects>\n"
+                       "                <PathPoint name=\"%s_origin\">\n"
+                       "                  <socket_parent_frame>%s</socket_parent_frame>\n"
+                       "                  <location>%.17g %.17g %.17g</location>\n                </PathPoint>\n"
+                       "                <PathPoint name=\"%s_insertion\">\n"
+                       "                  <socket_parent_frame>%s</socket_parent_frame>\n"
+                       "                  <location>%.17g %.17g %.17g</location>\n                </PathPoint>\n"
+                       "              </objects>\n            </PathPointSet>\n          </GeometryPath>\n"
+                       "        </PathActuator>\n",
+                    hs_muscle_abbr[u], p->Fiso_N, hs_muscle_abbr[u], frame_path(l->origin_seg, a, sizeof a),
+                    l->origin_m[0], l->origin_m[1], l->origin_m[2], hs_muscle_abbr[u],
+                    frame_path(l->insertion_seg, b, sizeof b), l->insertion_m[0], l->insertion_m[1], l->insertion_m[2]);
+            continue;
+        }
+        for (int d = 0; d < DOF_COUNT; d++) {
+            double r = m->moment_arm_m[u][d];
+            if (r == 0) continue;
+            fprintf(f, "        <CoordinateActuator name=\"%s_%s\">\n          <coordinate>%s</coordinate>\n"
+                       "          <optimal_force>%.17g</optimal_force>\n          <min_control>%s</min_control>\n"
+                       "          <max_control>%s</max_control>\n        </CoordinateActuator>\n",
+                    hs_muscle_abbr[u], hs_dof_name[d], hs_dof_name[d], p->Fiso_N * fabs(r), r > 0 ? "0" : "-1",
+                    r > 0 ? "1" : "0");
+        }
+    }
+    fprintf(f, "      </objects>\n    </ForceSet>\n  </Model>\n</OpenSimDocument>\n");
+    if (ferror(f)) return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed");
+    return HS_OK;
+}

@@ -1,0 +1,323 @@
+/* test_export.c: the exported models. The MJCF loads in MuJoCo and is the same rigid-body model
+ * (frames, masses, inertias at every segment; tendon moment arms and actuator forces at a posture
+ * against handsim's paths and static muscle law), and a free swing under gravity alone, every muscle
+ * off and no passive moment, follows the same joint angles in both engines. The OpenSim model is
+ * well-formed XML whose coordinates are the columns of a real run's trajectory.mot. The command
+ * replaces an earlier export and refuses anything else. This test and bench/ link MuJoCo; the
+ * simulator does not. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include "hand_fixture.h"
+#include "handsim_run.h"
+#include "export.h"
+#include "kin.h"
+#include "muscle.h"
+#include "path.h"
+#include "sim.h"
+#include <mujoco/mujoco.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static char tmpdir[256];
+
+static int setup(void **state)
+{
+    if (!make_tmp(tmpdir, sizeof tmpdir, "test-export")) return -1;
+    return setup_model(state);
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    remove_tree(tmpdir);
+    return 0;
+}
+
+/* Model hm exported (no object) and loaded into MuJoCo; fails the test when MuJoCo refuses it. */
+static mjModel *load_export(const struct hand_model *hm, const struct environment *env, const char *name)
+{
+    char path[400], msg[1000] = "";
+    snprintf(path, sizeof path, "%s/%s", tmpdir, name);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    struct hs_error err = {0};
+    assert_int_equal(export_mjcf(f, hm, env, 0.001, "a test", &err), HS_OK);
+    assert_int_equal(fclose(f), 0);
+    mjModel *mm = mj_loadXML(path, NULL, msg, sizeof msg);
+    if (!mm) print_error("mj_loadXML(%s): %s\n", path, msg);
+    assert_non_null(mm);
+    return mm;
+}
+
+static int joint_qpos(const mjModel *mm, int dof)
+{
+    int j = mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[dof]);
+    assert_true(j >= 0);
+    return mm->jnt_qposadr[j];
+}
+
+/* A posture away from zero in every DoF (deg): what a frame or sign error could not pass. */
+static const double Q_TEST_DEG[DOF_COUNT] = {20, -10, 30, 20, 45, 15, 60, 30};
+
+static void test_mjcf_same_bodies_frames_paths(void **state)
+{
+    (void)state;
+    mjModel *mm = load_export(&M, NULL, "hand.xml");
+    assert_int_equal(mm->nbody, 1 + SEG_COUNT);
+    assert_int_equal(mm->njnt, DOF_COUNT);
+    assert_int_equal(mm->nu, MUS_COUNT);
+    mm->opt.jacobian = mjJAC_DENSE;   /* ten_J as a dense ntendon x nv matrix */
+    mjData *md = mj_makeData(mm);
+    double q[DOF_COUNT];
+    for (int d = 0; d < DOF_COUNT; d++) q[d] = Q_TEST_DEG[d] * HS_DEG, md->qpos[joint_qpos(mm, d)] = q[d];
+    mj_forward(mm, md);
+    struct hand_pose p;
+    kin_forward(&M, q, &p);
+    for (int s = 0; s < SEG_COUNT; s++) {
+        int b = mj_name2id(mm, mjOBJ_BODY, hs_segment_name[s]);
+        assert_true(b > 0);
+        /* mass and principal moments of the solid cylinder, by hand: m r^2/2 axial, m (3 r^2 + L^2)/12 */
+        double ms = M.seg[s].mass_kg, r = M.seg[s].radius_m, L = M.seg[s].length_m;
+        assert_float_equal(mm->body_mass[b], ms, 1e-15);
+        assert_float_equal(ms, 1100.0 * HS_PI * r * r * L, 1e-3 * ms);   /* rho pi r^2 L, rho = 1.1 g/cm^3 */
+        double I[3] = {ms * r * r / 2, ms * (3 * r * r + L * L) / 12, ms * (3 * r * r + L * L) / 12};
+        double Ib[3];
+        memcpy(Ib, &mm->body_inertia[3 * b], sizeof Ib);
+        /* MuJoCo may order the principal axes differently: compare the sorted moments */
+        for (int i = 0; i < 3; i++) {
+            int found = 0;
+            for (int k = 0; k < 3; k++) found |= fabs(Ib[k] - I[i]) < 1e-12 * I[0] + 1e-18;
+            assert_true(found);
+        }
+        /* the body frame is the segment frame: origin and axes at the posture */
+        for (int i = 0; i < 3; i++) assert_float_equal(md->xpos[3 * b + i], p.seg[s].origin_m[i], 1e-12);
+        for (int k = 0; k < 9; k++) assert_float_equal(md->xmat[9 * b + k], p.seg[s].R[k], 1e-12);
+        /* the centre of mass at the middle of the axis */
+        double com[3];
+        kin_com(&M, &p, (enum hs_segment)s, com);
+        for (int i = 0; i < 3; i++) assert_float_equal(md->xipos[3 * b + i], com[i], 1e-12);
+    }
+    /* tendon length rate = -moment arm (path.h: r = -dL/dtheta), and the actuator at full activation
+     * pulls with handsim's static force K1 e */
+    struct path_eval pe;
+    path_evaluate(&M, &p, q, &pe);
+    for (int u = 0; u < MUS_COUNT; u++) {
+        int t = mj_name2id(mm, mjOBJ_TENDON, hs_muscle_abbr[u]);
+        assert_true(t >= 0);
+        for (int d = 0; d < DOF_COUNT; d++) {
+            int dof = mm->jnt_dofadr[mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[d])];
+            double J = md->ten_J[t * mm->nv + dof];
+            if (fabs(J + pe.r_m[u][d]) > 1e-12) print_error("%s at %s: %g vs %g\n", hs_muscle_abbr[u], hs_dof_name[d], J, -pe.r_m[u][d]);
+            assert_float_equal(J, -pe.r_m[u][d], 1e-12);
+        }
+    }
+    assert_int_equal(mm->na, mm->nu);   /* every actuator has its activation state, in actuator order */
+    for (int u = 0; u < MUS_COUNT; u++) md->act[u] = 1.0;
+    mj_forward(mm, md);
+    int pulling = 0;
+    for (int u = 0; u < MUS_COUNT; u++) {
+        double F = muscle_force_static(&M.muscle[u], 1.0, pe.e_m[u], NULL);
+        assert_float_equal(-md->actuator_force[u], F, 1e-9 * (1 + F));
+        pulling += F > 1;
+    }
+    assert_true(pulling >= 5);   /* the comparison covers real forces, not zeros */
+    mj_deleteData(md);
+    mj_deleteModel(mm);
+}
+
+/* The same rigid bodies under gravity alone in two engines: handsim's step (ODE, default integrator)
+ * and MuJoCo's RK4, both at dt = 0.1 ms, from a flexed posture at rest, every muscle off and the
+ * passive moments zeroed. Angles at every 10 ms of 0.5 s within 0.5 deg.
+ * The hand hangs, fingers down: gravity points distally and 30 deg palmar (g (cos 30, sin 30, 0) in
+ * the palm frame), so that both chains swing about a posture inside their ranges. With the model's
+ * gravity (-Z, radial) the undamped chains fall onto their stops within 0.1 s, and a stop is rigid in
+ * ODE but soft in MuJoCo: that would compare the two engines' stops, not their dynamics. */
+static void test_gravity_swing_matches_mujoco(void **state)
+{
+    (void)state;
+    static struct hand_model bare;
+    bare = M;
+    for (int d = 0; d < DOF_COUNT; d++) {
+        struct passive_params *pp = &bare.passive[d];
+        pp->load.k_flex_Nm = pp->load.k_ext_Nm = pp->unload.k_flex_Nm = pp->unload.k_ext_Nm = 0;
+        pp->viscous_Nm_s_per_rad = 0;
+    }
+    bare.gravity_m_per_s2[0] = HS_G_M_PER_S2 * cos(30 * HS_DEG);
+    bare.gravity_m_per_s2[1] = HS_G_M_PER_S2 * sin(30 * HS_DEG);
+    bare.gravity_m_per_s2[2] = 0;
+    /* 10 to 20 deg from the hanging posture (about CMC 20, MCP 30, the rest straight) in every DoF */
+    static const double q_start_deg[DOF_COUNT] = {30, 5, 10, 10, 50, 5, 10, 10};
+    const double dt = 1e-4, T = 0.5, sample = 0.01;
+    double q0[DOF_COUNT];
+    for (int d = 0; d < DOF_COUNT; d++) q0[d] = q_start_deg[d] * HS_DEG;
+    struct environment env = environment_default();   /* ENV_NONE: no contact */
+    struct sim s;
+    struct hs_error err = {0};
+    assert_int_equal(sim_init(&s, &bare, &env, q0, NULL, &err), HS_OK);
+
+    mjModel *mm = load_export(&bare, NULL, "swing.xml");
+    mm->opt.timestep = dt;
+    mm->opt.integrator = mjINT_RK4;
+    mm->opt.disableflags |= mjDSBL_CONTACT;
+    mjData *md = mj_makeData(mm);
+    for (int d = 0; d < DOF_COUNT; d++) md->qpos[joint_qpos(mm, d)] = q0[d];
+    mj_forward(mm, md);
+
+    const int nsteps = (int)lround(T / dt), every = (int)lround(sample / dt);
+    double worst_deg = 0, moved_deg = 0, margin_deg = 1e9;
+    for (int i = 1; i <= nsteps; i++) {
+        assert_int_equal(sim_step(&s, dt, &err), HS_OK);
+        mj_step(mm, md);
+        if (i % every) continue;
+        for (int d = 0; d < DOF_COUNT; d++) {
+            double qh = s.s.q_rad[d], qm = md->qpos[joint_qpos(mm, d)];
+            worst_deg = fmax(worst_deg, fabs(qh - qm) / HS_DEG);
+            moved_deg = fmax(moved_deg, fabs(qh - q0[d]) / HS_DEG);
+            margin_deg = fmin(margin_deg, fmin(qh - M.stop_min_rad[d], M.stop_max_rad[d] - qh) / HS_DEG);
+        }
+    }
+    print_message("gravity swing, 0.5 s: largest angle difference %.4f deg; largest excursion %.1f deg; "
+                  "nearest stop %.1f deg away\n", worst_deg, moved_deg, margin_deg);
+    assert_true(moved_deg > 10);     /* a real swing */
+    assert_true(margin_deg > 1);     /* never at a stop: the stops are rigid in ODE, soft in MuJoCo */
+    assert_true(worst_deg < 0.5);
+    mj_deleteData(md);
+    mj_deleteModel(mm);
+    sim_free(&s);
+}
+
+/* A scene's free cylinder: a body with the table's two slides and yaw hinge, its mass and friction. */
+static void test_mjcf_scene_object(void **state)
+{
+    (void)state;
+    char out[400], errp[400];
+    snprintf(out, sizeof out, "%s/grasp.xml", tmpdir);
+    snprintf(errp, sizeof errp, "%s/grasp.err", tmpdir);
+    const char *args[] = {"export", "--mjcf", out, "scenes/palmar_dynamic.cfg", "--case", "4", NULL};
+    assert_int_equal(handsim_run(args, errp, 30), 0);
+    char msg[1000] = "";
+    mjModel *mm = mj_loadXML(out, NULL, msg, sizeof msg);
+    if (!mm) print_error("%s\n", msg);
+    assert_non_null(mm);
+    int b = mj_name2id(mm, mjOBJ_BODY, "object");
+    assert_true(b > 0);
+    assert_float_equal(mm->body_mass[b], 0.9, 1e-12);
+    int jx = mj_name2id(mm, mjOBJ_JOINT, "object_x"), jz = mj_name2id(mm, mjOBJ_JOINT, "object_yaw");
+    assert_true(jx >= 0 && jz >= 0);
+    /* table friction mu m g on a slide, (2/3) mu m g R on the spin */
+    double N = 0.9 * HS_G_M_PER_S2, mu = M.friction.mu_table;
+    assert_float_equal(mm->dof_frictionloss[mm->jnt_dofadr[jx]], mu * N, 1e-12);
+    assert_float_equal(mm->dof_frictionloss[mm->jnt_dofadr[jz]], 2.0 / 3.0 * mu * N * 0.03, 1e-12);
+    assert_float_equal(mm->opt.timestep, 0.001, 1e-15);   /* the scene's time step */
+    mj_deleteModel(mm);
+}
+
+static int file_contains(const char *path, const char *what)
+{
+    char *t = read_all(path, NULL);
+    int yes = t && strstr(t, what);
+    free(t);
+    return yes;
+}
+
+/* Replaces an earlier export, refuses anything else, names the file; a bad case names the scene. */
+static void test_export_refuses_overwrite(void **state)
+{
+    (void)state;
+    char out[400], doc[400], errp[400];
+    snprintf(out, sizeof out, "%s/again.xml", tmpdir);
+    snprintf(doc, sizeof doc, "%s/notes.xml", tmpdir);
+    snprintf(errp, sizeof errp, "%s/again.err", tmpdir);
+    const char *a1[] = {"export", "--mjcf", out, NULL};
+    assert_int_equal(handsim_run(a1, errp, 30), 0);
+    assert_int_equal(handsim_run(a1, errp, 30), 0);        /* an earlier export: replaced */
+    const char *a2[] = {"export", "--osim", out, NULL};
+    assert_int_equal(handsim_run(a2, errp, 30), 0);        /* one kind of export over the other */
+    write_text_or_fail(doc, "<?xml version=\"1.0\"?>\n<notes>mine</notes>\n");
+    const char *a3[] = {"export", "--mjcf", doc, NULL};
+    assert_int_equal(handsim_run(a3, errp, 30), 2);
+    assert_true(file_contains(errp, doc) && file_contains(errp, "refusing to overwrite"));
+    assert_true(file_contains(doc, "<notes>mine</notes>"));
+    const char *a4[] = {"export", "--mjcf", out, "scenes/palmar_dynamic.cfg", NULL};
+    assert_int_equal(handsim_run(a4, errp, 30), 2);        /* eight cases: which? */
+    assert_true(file_contains(errp, "scenes/palmar_dynamic.cfg") && file_contains(errp, "--case"));
+    const char *a5[] = {"export", "--mjcf", out, "scenes/palmar_dynamic.cfg", "--case", "nine", NULL};
+    assert_int_equal(handsim_run(a5, errp, 30), 2);
+    assert_true(file_contains(errp, "no case 'nine'"));
+    const char *a6[] = {"export", NULL};
+    assert_int_equal(handsim_run(a6, errp, 30), 2);
+}
+
+/* Output of a shell command into buf (first n - 1 bytes); its exit status. */
+static int run_capture(const char *cmd, char *buf, size_t n)
+{
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t got = fread(buf, 1, n - 1, p);
+    buf[got] = '\0';
+    int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static void test_osim_plays_trajectory_mot(void **state)
+{
+    (void)state;
+    char osim[400], dir[400], errp[400], cmd[1200];
+    snprintf(osim, sizeof osim, "%s/hand.osim", tmpdir);
+    snprintf(dir, sizeof dir, "%s/flex", tmpdir);
+    snprintf(errp, sizeof errp, "%s/osim.err", tmpdir);
+    const char *a1[] = {"export", "--osim", osim, NULL};
+    assert_int_equal(handsim_run(a1, errp, 30), 0);
+    static char out[1 << 16];
+    snprintf(cmd, sizeof cmd, "xmllint --noout '%s' 2>&1", osim);
+    if (run_capture(cmd, out, sizeof out) != 0) print_error("%s", out);
+    assert_int_equal(run_capture(cmd, out, sizeof out), 0);
+    /* a real run's trajectory */
+    const char *a2[] = {"run", "scenes/flex_demo.cfg", "-o", dir, "--quiet", NULL};
+    assert_int_equal(handsim_run(a2, errp, 120), 0);
+    char mot[500];
+    snprintf(mot, sizeof mot, "%s/trajectory.mot", dir);
+    FILE *f = fopen(mot, "r");
+    assert_non_null(f);
+    char line[4096], header[4096] = "";
+    int in_header = 1;
+    while (in_header && fgets(line, sizeof line, f)) {
+        if (strncmp(line, "endheader", 9) == 0) in_header = 0;
+    }
+    assert_int_equal(in_header, 0);
+    assert_non_null(fgets(header, sizeof header, f));
+    fclose(f);
+    /* the model's coordinates, by XPath */
+    snprintf(cmd, sizeof cmd, "xmllint --xpath '//Coordinate/@name' '%s'", osim);
+    assert_int_equal(run_capture(cmd, out, sizeof out), 0);
+    int ncols = 0;
+    for (char *tok = strtok(header, "\t\r\n"); tok; tok = strtok(NULL, "\t\r\n")) {
+        if (strcmp(tok, "time") == 0) continue;
+        char want[128];
+        snprintf(want, sizeof want, "name=\"%s\"", tok);
+        if (!strstr(out, want)) print_error("trajectory.mot column %s is not a coordinate of the model\n", tok);
+        assert_non_null(strstr(out, want));
+        ncols++;
+    }
+    assert_int_equal(ncols, DOF_COUNT);
+    /* and the model has no coordinate more than the file */
+    int ncoord = 0;
+    for (const char *p = strstr(out, "name="); p; p = strstr(p + 1, "name=")) ncoord++;
+    assert_int_equal(ncoord, DOF_COUNT);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_mjcf_same_bodies_frames_paths),
+        cmocka_unit_test(test_gravity_swing_matches_mujoco),
+        cmocka_unit_test(test_mjcf_scene_object),
+        cmocka_unit_test(test_export_refuses_overwrite),
+        cmocka_unit_test(test_osim_plays_trajectory_mot),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
