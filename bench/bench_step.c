@@ -1,8 +1,12 @@
 /* bench_step.c: simulated seconds per wall-clock second of the hand grasping a free cylinder at the
- * default step (palmar_dynamic case 4: 6 cm, 0.9 kg), and of bare ODE stepping the same bodies and
- * joints with no custom forces, measured in the same run. Each figure is the
- * median of 5 runs of 2 simulated seconds. Prints "figure value unit" lines for scripts/bench. */
+ * default step (palmar_dynamic case 4: 6 cm, 0.9 kg), of bare ODE stepping the same bodies and
+ * joints with no custom forces, and of MuJoCo stepping the exported model of the same grasp (handsim
+ * export --mjcf: the same object, dt = 1 ms, MuJoCo's default semi-implicit Euler; the neural inputs
+ * held as the actuators' controls, the activations starting where handsim's do), measured in the same
+ * run. Each figure is the median of 5 runs of 2 simulated seconds. Prints "figure value unit" lines
+ * for scripts/bench. */
 #include "dynamics.h"
+#include "export.h"
 #include "model.h"
 #include "sim.h"
 #include "statics.h"
@@ -10,6 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
+#include <mujoco/mujoco.h>
 
 static double now(void)
 {
@@ -27,9 +33,10 @@ static int cmp(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     const char *data = argc > 1 ? argv[1] : ".";
-    /* argv[2]: "hand" or "bare" runs only that part (for instruction counts under callgrind) */
+    /* argv[2]: "hand", "bare" or "mujoco" runs only that part (for instruction counts under callgrind) */
     const char *only = argc > 2 ? argv[2] : "";
-    int do_hand = strcmp(only, "bare") != 0, do_bare = strcmp(only, "hand") != 0;
+    int do_hand = !only[0] || strcmp(only, "hand") == 0, do_bare = !only[0] || strcmp(only, "bare") == 0;
+    int do_mujoco = !only[0] || strcmp(only, "mujoco") == 0;
     static struct hand_model m;
     struct model_spec sp;
     model_spec_default(&sp);
@@ -42,7 +49,23 @@ int main(int argc, char **argv)
     env.kind = ENV_FREE_CYLINDER;
     env.radius_m = 0.03, env.length_m = 0.12, env.mass_kg = 0.9;
     env.centre_m[0] = 0.105, env.centre_m[1] = 0.048, env.centre_m[2] = 0.02;
-    double hand[5], bare[5], contacts = 0;
+    double hand[5], bare[5], mujoco[5], contacts = 0, mj_contacts = 0;
+    int mj_warnings = 0;
+    /* the exported model of the grasp, loaded once */
+    mjModel *mm = NULL;
+    if (do_mujoco) {
+        char xml[] = "/tmp/handsim-bench-XXXXXX";
+        int fd = mkstemp(xml);
+        FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+        if (!f || export_mjcf(f, &m, &env, dt, "bench_step's grasp", &err) || fclose(f)) {
+            fprintf(stderr, "bench_step: cannot write the MuJoCo model %s\n", xml);
+            return 1;
+        }
+        char msg[1000] = "";
+        mm = mj_loadXML(xml, NULL, msg, sizeof msg);
+        unlink(xml);
+        if (!mm) { fprintf(stderr, "bench_step: MuJoCo: %s\n", msg); return 1; }
+    }
     for (int k = 0; k < reps; k++) {
         double q0[DOF_COUNT] = {0}, a0[MUS_COUNT] = {0};
         a0[MUS_EPB] = 0.5, a0[MUS_APB] = 0.3, a0[MUS_EI] = 0.18;
@@ -52,7 +75,7 @@ int main(int argc, char **argv)
         struct static_result sr;
         if (statics_solve(&m, &fixed, a0, q0, &sr, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return 1; }
         memcpy(q0, sr.q_rad, sizeof q0);
-        hand[k] = bare[k] = 0;
+        hand[k] = bare[k] = mujoco[k] = 0;
         struct sim s;
         if (!do_hand) goto bare_part;
         if (sim_init(&s, &m, &env, q0, a0, &err)) return 1;
@@ -65,7 +88,7 @@ int main(int argc, char **argv)
         hand[k] = T / (now() - t0);
         sim_free(&s);
     bare_part:
-        if (!do_bare) continue;
+        if (!do_bare) goto mujoco_part;
         struct dyn *d = dyn_create(&m, NULL, &err);
         struct dyn_inputs in;
         memset(&in, 0, sizeof in);
@@ -75,12 +98,40 @@ int main(int argc, char **argv)
         for (int i = 0; i < nsteps; i++) dyn_step(d, &in, dt, NULL);
         bare[k] = T / (now() - t0);
         dyn_destroy(d);
+    mujoco_part:
+        if (!do_mujoco) continue;
+        mjData *md = mj_makeData(mm);
+        for (int q = 0; q < DOF_COUNT; q++) md->qpos[mm->jnt_qposadr[mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[q])]] = q0[q];
+        /* every actuator has an activation state, in actuator order (all are dyntype filter) */
+        for (int u = 0; u < MUS_COUNT; u++) {
+            int a = mj_name2id(mm, mjOBJ_ACTUATOR, hs_muscle_abbr[u]);
+            if (a < 0) continue;
+            md->act[a] = a0[u];
+            md->ctrl[a] = u == MUS_EI ? 0 : u == MUS_FDS ? 0.757 : a0[u];
+        }
+        mj_forward(mm, md);
+        t0 = now();
+        for (int i = 0; i < nsteps; i++) {
+            mj_step(mm, md);
+            mj_contacts += md->ncon;
+        }
+        mujoco[k] = T / (now() - t0);
+        for (int w = 0; w < mjNWARNING; w++) mj_warnings += md->warning[w].number;
+        mj_deleteData(md);
     }
+    if (mm) mj_deleteModel(mm);
     qsort(hand, reps, sizeof *hand, cmp);
     qsort(bare, reps, sizeof *bare, cmp);
+    qsort(mujoco, reps, sizeof *mujoco, cmp);
     printf("grasp_sim_s_per_wall_s\t%.1f\tsim s/s\n", hand[reps / 2]);
     printf("bare_ode_sim_s_per_wall_s\t%.1f\tsim s/s\n", bare[reps / 2]);
     printf("step_cost_ratio_vs_bare_ode\t%.2f\tx\n", bare[reps / 2] / hand[reps / 2]);
     printf("grasp_mean_pads_in_contact\t%.2f\tpads\n", contacts / (reps * (double)nsteps));
+    if (do_mujoco) {
+        printf("mujoco_grasp_sim_s_per_wall_s\t%.1f\tsim s/s\n", mujoco[reps / 2]);
+        printf("handsim_vs_mujoco_speed_ratio\t%.2f\tx\n", hand[reps / 2] / mujoco[reps / 2]);
+        printf("mujoco_grasp_mean_contacts\t%.2f\tcontacts\n", mj_contacts / (reps * (double)nsteps));
+        printf("mujoco_grasp_warnings\t%d\twarnings\n", mj_warnings);
+    }
     return 0;
 }
