@@ -15,7 +15,8 @@
  * no mass (inertiafromgeom="false").
  *
  * Stops. ODE's hard stops become joint ranges; a fused DoF is held at its angle by a joint equality.
- * MuJoCo's limits and equalities are soft constraints (its default solref), ODE's are rigid.
+ * MuJoCo's limits and equalities are soft constraints, ODE's are rigid: both are written as stiff as
+ * MuJoCo keeps stable (STIFF_SOLIMP).
  *
  * Muscles. A constant-moment-arm unit is a fixed tendon L = sum_i (-r_i) q_i (a flexor shortens as
  * the joint flexes, path.h), a geometric unit a spatial tendon through its origin and insertion sites.
@@ -41,6 +42,12 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+
+/* ODE's stops and locks are rigid; MuJoCo's are soft, their stiffness set by a time constant (solref,
+ * which MuJoCo raises to no less than 2 dt for stability) and an impedance (solimp: the fraction of the
+ * constraint force it applies, from the first value at no violation to the second at the third, in m or
+ * rad). The stiffest stable choice: the time constant 2 dt, the impedance 0.99 to 0.999 within 1 mrad. */
+#define STIFF_SOLIMP "0.99 0.999 0.001"
 
 void export_muscle_gain(const struct hand_model *m, int u, double *g0_N, double *g1_N_per_m)
 {
@@ -103,7 +110,8 @@ static int capsule_touches(const struct environment *env, int s)
     return 0;
 }
 
-static void segment_body(FILE *f, const struct hand_model *m, const struct environment *env, int s, int depth)
+static void segment_body(FILE *f, const struct hand_model *m, const struct environment *env, double dt_s, int s,
+                         int depth)
 {
     char ind[32];
     int n = 2 + 2 * depth;
@@ -129,8 +137,9 @@ static void segment_body(FILE *f, const struct hand_model *m, const struct envir
         if (hs_joint_segment(hs_dof_joint((enum hs_dof)d)) != (enum hs_segment)s) continue;
         int add = d == DOF_CMC_ADD || d == DOF_MCP_ADD;
         fprintf(f, "%s  <joint name=\"%s\" type=\"hinge\" pos=\"0 0 0\" axis=\"%s\" limited=\"true\" "
-                   "range=\"%.17g %.17g\"/>\n",
-                ind, hs_dof_name[d], add ? "0 1 0" : "0 0 1", m->stop_min_rad[d], m->stop_max_rad[d]);
+                   "range=\"%.17g %.17g\" solreflimit=\"%.17g 1\" solimplimit=\"%s\"/>\n",
+                ind, hs_dof_name[d], add ? "0 1 0" : "0 0 1", m->stop_min_rad[d], m->stop_max_rad[d], 2 * dt_s,
+                STIFF_SOLIMP);
     }
     int touch = capsule_touches(env, s);
     fprintf(f, "%s  <geom name=\"%s\" type=\"capsule\" fromto=\"0 0 0 %.17g 0 0\" size=\"%.17g\" contype=\"%d\" "
@@ -144,7 +153,7 @@ static void segment_body(FILE *f, const struct hand_model *m, const struct envir
     char inner[40];
     snprintf(inner, sizeof inner, "%s  ", ind);
     sites_on(f, m, s, inner);
-    if (s != SEG_THUMB_DP && s != SEG_INDEX_DP) segment_body(f, m, env, s + 1, depth + 1);
+    if (s != SEG_THUMB_DP && s != SEG_INDEX_DP) segment_body(f, m, env, dt_s, s + 1, depth + 1);
     fprintf(f, "%s</body>\n", ind);
 }
 
@@ -195,8 +204,8 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
     fprintf(f, "  <worldbody>\n");
     fprintf(f, "    <light pos=\"0.1 0.3 0.5\" dir=\"0 -0.5 -1\"/>\n");
     sites_on(f, m, -1, "    ");
-    segment_body(f, m, env, SEG_THUMB_MC, 1);
-    segment_body(f, m, env, SEG_INDEX_PP, 1);
+    segment_body(f, m, env, dt_s, SEG_THUMB_MC, 1);
+    segment_body(f, m, env, dt_s, SEG_INDEX_PP, 1);
     if (env && env->kind != ENV_NONE) object_xml(f, m, env);
     fprintf(f, "  </worldbody>\n");
     int nfused = 0;
@@ -205,8 +214,9 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
         fprintf(f, "  <equality>\n");
         for (int d = 0; d < DOF_COUNT; d++)
             if (m->fused[d])
-                fprintf(f, "    <joint name=\"%s_fused\" joint1=\"%s\" polycoef=\"%.17g 0 0 0 0\"/>\n", hs_dof_name[d],
-                        hs_dof_name[d], m->fused_rad[d]);
+                fprintf(f, "    <joint name=\"%s_fused\" joint1=\"%s\" polycoef=\"%.17g 0 0 0 0\" solref=\"%.17g 1\" "
+                           "solimp=\"%s\"/>\n",
+                        hs_dof_name[d], hs_dof_name[d], m->fused_rad[d], 2 * dt_s, STIFF_SOLIMP);
         fprintf(f, "  </equality>\n");
     }
     fprintf(f, "  <tendon>\n");

@@ -216,6 +216,29 @@ static void test_mjcf_scene_object(void **state)
     mj_deleteModel(mm);
 }
 
+/* A fused DoF: a joint equality at the fused angle, which holds while gravity pulls (MuJoCo's
+ * equality is soft, written as stiff as it stays stable: within 0.1 deg after 0.2 s). */
+static void test_mjcf_fused_joint(void **state)
+{
+    (void)state;
+    static struct hand_model fused;
+    fused = M;
+    fused.fused[DOF_PIP_FLEX] = 1, fused.fused_rad[DOF_PIP_FLEX] = 40 * HS_DEG;
+    mjModel *mm = load_export(&fused, NULL, "fused.xml");
+    assert_int_equal(mm->neq, 1);
+    assert_int_equal(mm->eq_type[0], mjEQ_JOINT);
+    assert_int_equal(mm->eq_obj1id[0], mj_name2id(mm, mjOBJ_JOINT, "PIP_flex"));
+    mjData *md = mj_makeData(mm);
+    int a = joint_qpos(mm, DOF_PIP_FLEX);
+    md->qpos[a] = 40 * HS_DEG;
+    md->qpos[joint_qpos(mm, DOF_MCP_ADD)] = 20 * HS_DEG;   /* gravity (-Z) then loads the PIP */
+    for (int i = 0; i < 200; i++) mj_step(mm, md);
+    print_message("fused PIP at 40 deg: %.3f deg after 0.2 s under gravity\n", md->qpos[a] / HS_DEG);
+    assert_float_equal(md->qpos[a] / HS_DEG, 40, 0.1);
+    mj_deleteData(md);
+    mj_deleteModel(mm);
+}
+
 static int file_contains(const char *path, const char *what)
 {
     char *t = read_all(path, NULL);
@@ -316,6 +339,7 @@ int main(void)
         cmocka_unit_test(test_mjcf_same_bodies_frames_paths),
         cmocka_unit_test(test_gravity_swing_matches_mujoco),
         cmocka_unit_test(test_mjcf_scene_object),
+        cmocka_unit_test(test_mjcf_fused_joint),
         cmocka_unit_test(test_export_refuses_overwrite),
         cmocka_unit_test(test_osim_plays_trajectory_mot),
     };

@@ -146,7 +146,7 @@ static void test_make_install(void **state)
 static void test_command_help(void **state)
 {
     (void)state;
-    static const char *const cmds[] = {"run", "render", "pose", "check", "list", "sweep", "fit-passive"};
+    static const char *const cmds[] = {"run", "render", "pose", "check", "list", "sweep", "fit-passive", "export"};
     for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
         char cmd[1024], want[64], out[600];
         snprintf(out, sizeof out, "%s/help.txt", tmp);
