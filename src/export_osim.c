@@ -5,10 +5,12 @@
  * inertia the solid cylinder of dynamics.c. The coordinates carry hs_dof_name, the angle columns of
  * trajectory.mot (traj.c), and the hard stops as their ranges; a fused DoF is a locked coordinate at
  * its angle.
- *  - Universal joints (thumb CMC, index MCP): a CustomJoint from the palm (ground) frame at the base
- *    origin with orientation R0 to the segment, rotation1 about z (flexion), rotation2 about y
- *    (adduction). OpenSim's SpatialTransform rotates body-fixed, each axis taken in the frame the
- *    previous rotations left: R = R0 Rz(q_flex) Ry(q_add), kin.h's chain.
+ *  - Universal joints (thumb CMC, index MCP): a UniversalJoint, which rotates about the x axis of its
+ *    frames and then about the new y axis. Its frames are turned by C, whose columns are the segment's
+ *    z, y and -x (x' = z, y' = y, z' = x' cross y'), so that C Rx(a) C^T = Rz(a) and C Ry(b) C^T = Ry(b):
+ *    the parent frame at the base origin with orientation R0 C in the palm (ground), the child frame
+ *    with orientation C in the segment, and R = R0 C Rx(q_flex) Ry(q_add) C^T = R0 Rz(q_flex) Ry(q_add),
+ *    kin.h's chain. The first coordinate is the flexion, the second the adduction.
  *  - Hinges: a PinJoint (rotation about the z axis of its frames) from (L_parent, 0, 0) in the parent.
  * OpenSim's offset frames take orientation as body-fixed X-Y-Z angles: R0 = Rx(a) Ry(b) Rz(c) gives
  * b = asin R0[0][2], a = atan2(-R0[1][2], R0[2][2]), c = atan2(-R0[0][1], R0[0][0]).
@@ -21,12 +23,20 @@
 #include "hand.h"
 #include <math.h>
 
+/* R = Rx(a) Ry(b) Rz(c) -> (a, b, c); at b = +-90 deg only a + c or a - c is defined: a = 0 there, and
+ * R's second row is (sin c, cos c, 0). "+ 0.0" writes a negative zero as 0. */
 static void xyz_body_fixed(const double R[9], double out[3])
 {
     double s = R[2] > 1 ? 1 : R[2] < -1 ? -1 : R[2];
     out[1] = asin(s);
-    out[0] = atan2(-R[5], R[8]);
-    out[2] = atan2(-R[1], R[0]);
+    if (fabs(s) > 1 - 1e-12) {
+        out[0] = 0;
+        out[2] = atan2(R[3], R[4]);
+    } else {
+        out[0] = atan2(-R[5], R[8]);
+        out[2] = atan2(-R[1], R[0]);
+    }
+    for (int i = 0; i < 3; i++) out[i] += 0.0;
 }
 
 static void coordinate(FILE *f, const struct hand_model *m, int d, const char *ind)
@@ -48,18 +58,6 @@ static void offset_frame(FILE *f, const char *name, const char *parent, const do
             name, parent, t[0], t[1], t[2], o[0], o[1], o[2]);
 }
 
-static void transform_axis(FILE *f, const char *name, const char *coord, const char *axis)
-{
-    fprintf(f, "          <TransformAxis name=\"%s\">\n            <coordinates>%s</coordinates>\n"
-               "            <axis>%s</axis>\n",
-            name, coord, axis);
-    if (coord[0])
-        fprintf(f, "            <LinearFunction name=\"function\"><coefficients>1 0</coefficients></LinearFunction>\n");
-    else
-        fprintf(f, "            <Constant name=\"function\"><value>0</value></Constant>\n");
-    fprintf(f, "          </TransformAxis>\n");
-}
-
 static void joint(FILE *f, const struct hand_model *m, int j)
 {
     int s = (int)hs_joint_segment((enum hs_joint)j);
@@ -71,34 +69,31 @@ static void joint(FILE *f, const struct hand_model *m, int j)
          snprintf(ppath, sizeof ppath, "/bodyset/%s", hs_segment_name[s - 1]);
     snprintf(cname, sizeof cname, "%s_%s", hs_segment_name[s], hs_joint_name[j]);
     snprintf(cpath, sizeof cpath, "/bodyset/%s", hs_segment_name[s]);
-    double zero[3] = {0, 0, 0}, t[3] = {0, 0, 0}, o[3] = {0, 0, 0};
+    double zero[3] = {0, 0, 0}, t[3] = {0, 0, 0}, o[3] = {0, 0, 0}, oc[3] = {0, 0, 0};
     if (universal) {
+        /* C: columns z, y, -x of the segment frame (row-major) */
+        static const double C[9] = {0, 0, -1, 0, 1, 0, 1, 0, 0};
         const struct digit_base *b = &m->base[hs_segment_digit((enum hs_segment)s)];
-        for (int i = 0; i < 3; i++) t[i] = b->origin_m[i];
-        xyz_body_fixed(b->R0, o);
+        double R0C[9];
+        for (int i = 0; i < 3; i++) {
+            t[i] = b->origin_m[i];
+            for (int k = 0; k < 3; k++)
+                R0C[3 * i + k] = b->R0[3 * i] * C[k] + b->R0[3 * i + 1] * C[3 + k] + b->R0[3 * i + 2] * C[6 + k];
+        }
+        xyz_body_fixed(R0C, o);
+        xyz_body_fixed(C, oc);
     } else {
         t[0] = m->seg[s - 1].length_m;
     }
     fprintf(f, "      <%s name=\"%s\">\n        <socket_parent_frame>%s</socket_parent_frame>\n"
                "        <socket_child_frame>%s</socket_child_frame>\n        <coordinates>\n",
-            universal ? "CustomJoint" : "PinJoint", hs_joint_name[j], pname, cname);
+            universal ? "UniversalJoint" : "PinJoint", hs_joint_name[j], pname, cname);
     coordinate(f, m, d, "          ");
     if (universal) coordinate(f, m, d + 1, "          ");
     fprintf(f, "        </coordinates>\n        <frames>\n");
     offset_frame(f, pname, ppath, t, o);
-    offset_frame(f, cname, cpath, zero, zero);
-    fprintf(f, "        </frames>\n");
-    if (universal) {
-        fprintf(f, "        <SpatialTransform>\n");
-        transform_axis(f, "rotation1", hs_dof_name[d], "0 0 1");
-        transform_axis(f, "rotation2", hs_dof_name[d + 1], "0 1 0");
-        transform_axis(f, "rotation3", "", "1 0 0");
-        transform_axis(f, "translation1", "", "1 0 0");
-        transform_axis(f, "translation2", "", "0 1 0");
-        transform_axis(f, "translation3", "", "0 0 1");
-        fprintf(f, "        </SpatialTransform>\n");
-    }
-    fprintf(f, "      </%s>\n", universal ? "CustomJoint" : "PinJoint");
+    offset_frame(f, cname, cpath, zero, universal ? oc : zero);
+    fprintf(f, "        </frames>\n      </%s>\n", universal ? "UniversalJoint" : "PinJoint");
 }
 
 static void body(FILE *f, const struct hand_model *m, int s)

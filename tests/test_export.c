@@ -333,6 +333,103 @@ static void test_osim_plays_trajectory_mot(void **state)
     assert_int_equal(ncoord, DOF_COUNT);
 }
 
+
+/* 3x3 row-major helpers for composing the OpenSim frames */
+static void mat_mul(const double A[9], const double B[9], double C[9])
+{
+    double T[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) T[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+    memcpy(C, T, sizeof T);
+}
+
+static void rot_axis(int axis, double q, double R[9])
+{
+    double c = cos(q), s = sin(q);
+    double X[9] = {1, 0, 0, 0, c, -s, 0, s, c}, Y[9] = {c, 0, s, 0, 1, 0, -s, 0, c}, Z[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
+    memcpy(R, axis == 0 ? X : axis == 1 ? Y : Z, sizeof X);
+}
+
+/* OpenSim's orientation property: body-fixed X-Y-Z angles, R = Rx(a) Ry(b) Rz(c) */
+static void euler_xyz(const double o[3], double R[9])
+{
+    double A[9], B[9], C[9];
+    rot_axis(0, o[0], A), rot_axis(1, o[1], B), rot_axis(2, o[2], C);
+    mat_mul(A, B, R);
+    mat_mul(R, C, R);
+}
+
+/* Three numbers of the .osim at an XPath (xmllint), e.g. a frame's translation. */
+static void osim_vec(const char *osim, const char *xpath, double v[3])
+{
+    char cmd[1200], out[400] = "";
+    snprintf(cmd, sizeof cmd, "xmllint --xpath 'string(%s)' '%s' 2>&1", xpath, osim);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t got = fread(out, 1, sizeof out - 1, p);
+    out[got] = '\0';
+    pclose(p);
+    if (sscanf(out, "%lf %lf %lf", &v[0], &v[1], &v[2]) != 3) fail_msg("%s: '%s'", xpath, out);
+}
+
+/* The OpenSim model's frames composed as OpenSim documents its joints (UniversalJoint: about x of
+ * the joint frames, then about the new y; PinJoint: about their common z), at a posture away from
+ * zero, against kin_forward: the same segment origins and axes. */
+static void test_osim_frames_are_handsims(void **state)
+{
+    (void)state;
+    char osim[400], errp[400];
+    snprintf(osim, sizeof osim, "%s/frames.osim", tmpdir);
+    snprintf(errp, sizeof errp, "%s/frames.err", tmpdir);
+    const char *a1[] = {"export", "--osim", osim, NULL};
+    assert_int_equal(handsim_run(a1, errp, 30), 0);
+    double q[DOF_COUNT];
+    for (int d = 0; d < DOF_COUNT; d++) q[d] = Q_TEST_DEG[d] * HS_DEG;
+    struct hand_pose p;
+    kin_forward(&M, q, &p);
+    double R_world[SEG_COUNT][9], o_world[SEG_COUNT][3];
+    for (int s = 0; s < SEG_COUNT; s++) {
+        int j = -1;
+        for (int k = 0; k < JOINT_COUNT; k++)
+            if (hs_joint_segment((enum hs_joint)k) == (enum hs_segment)s) j = k;
+        assert_true(j >= 0);
+        int universal = j == JOINT_CMC || j == JOINT_MCP, d = (int)hs_joint_first_dof((enum hs_joint)j);
+        char xp[300];
+        double tp[3], op[3], tc[3], oc[3], Rp[9], Rc[9], Rj[9], R[9];
+        snprintf(xp, sizeof xp, "//*[@name=\"%s\"]/frames/PhysicalOffsetFrame[1]/translation", hs_joint_name[j]);
+        osim_vec(osim, xp, tp);
+        snprintf(xp, sizeof xp, "//*[@name=\"%s\"]/frames/PhysicalOffsetFrame[1]/orientation", hs_joint_name[j]);
+        osim_vec(osim, xp, op);
+        snprintf(xp, sizeof xp, "//*[@name=\"%s\"]/frames/PhysicalOffsetFrame[2]/translation", hs_joint_name[j]);
+        osim_vec(osim, xp, tc);
+        snprintf(xp, sizeof xp, "//*[@name=\"%s\"]/frames/PhysicalOffsetFrame[2]/orientation", hs_joint_name[j]);
+        osim_vec(osim, xp, oc);
+        for (int i = 0; i < 3; i++) assert_true(tc[i] == 0);   /* child frame at the segment origin */
+        euler_xyz(op, Rp);
+        euler_xyz(oc, Rc);
+        if (universal) {
+            double A[9], B[9];
+            rot_axis(0, q[d], A), rot_axis(1, q[d + 1], B);
+            mat_mul(A, B, Rj);
+        } else {
+            rot_axis(2, q[d], Rj);
+        }
+        /* child body = parent * offset(tp, Rp) * joint * offset(0, Rc)^-1 */
+        double Rct[9];
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) Rct[3 * a + b] = Rc[3 * b + a];
+        double Rpar[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, opar[3] = {0, 0, 0};
+        if (!universal) memcpy(Rpar, R_world[s - 1], sizeof Rpar), memcpy(opar, o_world[s - 1], sizeof opar);
+        mat_mul(Rpar, Rp, R);
+        mat_mul(R, Rj, R);
+        mat_mul(R, Rct, R_world[s]);
+        for (int i = 0; i < 3; i++)
+            o_world[s][i] = opar[i] + Rpar[3 * i] * tp[0] + Rpar[3 * i + 1] * tp[1] + Rpar[3 * i + 2] * tp[2];
+        for (int i = 0; i < 3; i++) assert_float_equal(o_world[s][i], p.seg[s].origin_m[i], 1e-12);
+        for (int k = 0; k < 9; k++) assert_float_equal(R_world[s][k], p.seg[s].R[k], 1e-12);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -342,6 +439,7 @@ int main(void)
         cmocka_unit_test(test_mjcf_fused_joint),
         cmocka_unit_test(test_export_refuses_overwrite),
         cmocka_unit_test(test_osim_plays_trajectory_mot),
+        cmocka_unit_test(test_osim_frames_are_handsims),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
