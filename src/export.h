@@ -34,6 +34,13 @@ int export_osim(FILE *f, const struct hand_model *m, const char *source, struct 
  * MuJoCo's tendon force pulls when negative. */
 void export_muscle_gain(const struct hand_model *m, int u, double *g0_N, double *g1_N_per_m);
 
+/* v as the shortest decimal that reads back as exactly v (%.17g would write 0.025 as
+ * 0.025000000000000001): the exported numbers are handsim's bit for bit and still readable. The text
+ * lives in one of EXPORT_NUM_SLOTS buffers of the calling thread, reused in turn: enough for every
+ * number of one printf call. */
+#define EXPORT_NUM_SLOTS 32
+const char *export_num(double v);
+
 /* The command: handsim export --mjcf FILE | --osim FILE [SCENE [--case NAME]]. */
 int export_main(int argc, char **argv, struct hs_error *err);
 

@@ -40,14 +40,31 @@
 #include "hand.h"
 #include "kin.h"
 #include <math.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
+
+#define N(v) export_num(v)
 
 /* ODE's stops and locks are rigid; MuJoCo's are soft, their stiffness set by a time constant (solref,
  * which MuJoCo raises to no less than 2 dt for stability) and an impedance (solimp: the fraction of the
  * constraint force it applies, from the first value at no violation to the second at the third, in m or
  * rad). The stiffest stable choice: the time constant 2 dt, the impedance 0.99 to 0.999 within 1 mrad. */
 #define STIFF_SOLIMP "0.99 0.999 0.001"
+
+const char *export_num(double v)
+{
+    static _Thread_local char slot[EXPORT_NUM_SLOTS][32];
+    static _Thread_local int next;
+    char *b = slot[next];
+    next = (next + 1) % EXPORT_NUM_SLOTS;
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(b, 32, "%.*g", prec, v);
+        if (strtod(b, NULL) == v) break;
+    }
+    if (strcmp(b, "-0") == 0) snprintf(b, 32, "0");
+    return b;
+}
 
 void export_muscle_gain(const struct hand_model *m, int u, double *g0_N, double *g1_N_per_m)
 {
@@ -94,8 +111,8 @@ static void sites_on(FILE *f, const struct hand_model *m, int body, const char *
         if (!muscle_sites(m, u, seg, pos)) continue;
         for (int k = 0; k < 2; k++)
             if (seg[k] == body)
-                fprintf(f, "%s<site name=\"%s_%s\" pos=\"%.17g %.17g %.17g\" size=\"0.001\"/>\n", indent,
-                        hs_muscle_abbr[u], end_name[k], pos[k][0], pos[k][1], pos[k][2]);
+                fprintf(f, "%s<site name=\"%s_%s\" pos=\"%s %s %s\" size=\"0.001\"/>\n", indent,
+                        hs_muscle_abbr[u], end_name[k], N(pos[k][0]), N(pos[k][1]), N(pos[k][2]));
     }
 }
 
@@ -122,34 +139,34 @@ static void segment_body(FILE *f, const struct hand_model *m, const struct envir
     int proximal = s == SEG_THUMB_MC || s == SEG_INDEX_PP;
     if (proximal) {
         const double *R = m->base[digit].R0;   /* columns: local x, y, z */
-        fprintf(f, "%s<body name=\"%s\" pos=\"%.17g %.17g %.17g\" xyaxes=\"%.17g %.17g %.17g %.17g %.17g %.17g\">\n",
-                ind, hs_segment_name[s], m->base[digit].origin_m[0], m->base[digit].origin_m[1],
-                m->base[digit].origin_m[2], R[0], R[3], R[6], R[1], R[4], R[7]);
+        fprintf(f, "%s<body name=\"%s\" pos=\"%s %s %s\" xyaxes=\"%s %s %s %s %s %s\">\n",
+                ind, hs_segment_name[s], N(m->base[digit].origin_m[0]), N(m->base[digit].origin_m[1]),
+                N(m->base[digit].origin_m[2]), N(R[0]), N(R[3]), N(R[6]), N(R[1]), N(R[4]), N(R[7]));
     } else {
-        fprintf(f, "%s<body name=\"%s\" pos=\"%.17g 0 0\">\n", ind, hs_segment_name[s], m->seg[s - 1].length_m);
+        fprintf(f, "%s<body name=\"%s\" pos=\"%s 0 0\">\n", ind, hs_segment_name[s], N(m->seg[s - 1].length_m));
     }
     /* the solid cylinder of dynamics.c (dMassSetCylinderTotal along x) */
     double I_axial = g->mass_kg * g->radius_m * g->radius_m / 2;
     double I_trans = g->mass_kg * (3 * g->radius_m * g->radius_m + g->length_m * g->length_m) / 12;
-    fprintf(f, "%s  <inertial pos=\"%.17g 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n", ind,
-            g->length_m / 2, g->mass_kg, I_axial, I_trans, I_trans);
+    fprintf(f, "%s  <inertial pos=\"%s 0 0\" mass=\"%s\" diaginertia=\"%s %s %s\"/>\n", ind,
+            N(g->length_m / 2), N(g->mass_kg), N(I_axial), N(I_trans), N(I_trans));
     for (int d = 0; d < DOF_COUNT; d++) {
         if (hs_joint_segment(hs_dof_joint((enum hs_dof)d)) != (enum hs_segment)s) continue;
         int add = d == DOF_CMC_ADD || d == DOF_MCP_ADD;
         fprintf(f, "%s  <joint name=\"%s\" type=\"hinge\" pos=\"0 0 0\" axis=\"%s\" limited=\"true\" "
-                   "range=\"%.17g %.17g\" solreflimit=\"%.17g 1\" solimplimit=\"%s\"/>\n",
-                ind, hs_dof_name[d], add ? "0 1 0" : "0 0 1", m->stop_min_rad[d], m->stop_max_rad[d], 2 * dt_s,
+                   "range=\"%s %s\" solreflimit=\"%s 1\" solimplimit=\"%s\"/>\n",
+                ind, hs_dof_name[d], add ? "0 1 0" : "0 0 1", N(m->stop_min_rad[d]), N(m->stop_max_rad[d]), N(2 * dt_s),
                 STIFF_SOLIMP);
     }
     int touch = capsule_touches(env, s);
-    fprintf(f, "%s  <geom name=\"%s\" type=\"capsule\" fromto=\"0 0 0 %.17g 0 0\" size=\"%.17g\" contype=\"%d\" "
+    fprintf(f, "%s  <geom name=\"%s\" type=\"capsule\" fromto=\"0 0 0 %s 0 0\" size=\"%s\" contype=\"%d\" "
                "conaffinity=\"0\" rgba=\"%s\"/>\n",
-            ind, hs_segment_name[s], g->length_m, g->radius_m, touch, touch ? "0.85 0.65 0.55 1" : "0.75 0.6 0.52 1");
+            ind, hs_segment_name[s], N(g->length_m), N(g->radius_m), touch, touch ? "0.85 0.65 0.55 1" : "0.75 0.6 0.52 1");
     if (s == SEG_THUMB_DP && env && env->lateral_pad && env->kind != ENV_NONE && env->pad_enabled[PAD_TDP])
-        fprintf(f, "%s  <geom name=\"lateral_pad\" type=\"sphere\" pos=\"%.17g %.17g %.17g\" size=\"%.17g\" "
+        fprintf(f, "%s  <geom name=\"lateral_pad\" type=\"sphere\" pos=\"%s %s %s\" size=\"%s\" "
                    "contype=\"1\" conaffinity=\"0\" rgba=\"0.9 0.5 0.5 0.6\"/>\n",
-                ind, m->shapes.lat_centre_m[0], m->shapes.lat_centre_m[1], m->shapes.lat_centre_m[2],
-                m->shapes.lat_radius_m);
+                ind, N(m->shapes.lat_centre_m[0]), N(m->shapes.lat_centre_m[1]), N(m->shapes.lat_centre_m[2]),
+                N(m->shapes.lat_radius_m));
     char inner[40];
     snprintf(inner, sizeof inner, "%s  ", ind);
     sites_on(f, m, s, inner);
@@ -162,29 +179,29 @@ static void object_xml(FILE *f, const struct hand_model *m, const struct environ
     const double *c = env->centre_m;
     const double r = env->radius_m, L = env->length_m;
     if (env->kind == ENV_FIXED_CYLINDER) {
-        fprintf(f, "    <geom name=\"object\" type=\"cylinder\" pos=\"%.17g %.17g %.17g\" size=\"%.17g %.17g\" "
-                   "contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n", c[0], c[1], c[2], r, L / 2);
+        fprintf(f, "    <geom name=\"object\" type=\"cylinder\" pos=\"%s %s %s\" size=\"%s %s\" "
+                   "contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n", N(c[0]), N(c[1]), N(c[2]), N(r), N(L / 2));
     } else if (env->kind == ENV_PLANE) {
         const double *p = env->plane_point_m, *n = env->plane_normal;
-        fprintf(f, "    <geom name=\"object\" type=\"plane\" pos=\"%.17g %.17g %.17g\" zaxis=\"%.17g %.17g %.17g\" "
+        fprintf(f, "    <geom name=\"object\" type=\"plane\" pos=\"%s %s %s\" zaxis=\"%s %s %s\" "
                    "size=\"0.2 0.2 0.01\" contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n",
-                p[0], p[1], p[2], n[0], n[1], n[2]);
+                N(p[0]), N(p[1]), N(p[2]), N(n[0]), N(n[1]), N(n[2]));
     } else if (env->kind == ENV_FREE_CYLINDER) {
         double g_down = -m->gravity_m_per_s2[2] > 0 ? -m->gravity_m_per_s2[2] : 0;
         double slide_N = m->friction.mu_table * env->mass_kg * g_down;
         double spin_Nm = 2.0 / 3.0 * slide_N * r;
         /* the solid cylinder along z (dynamics.c: dMassSetCylinderTotal, direction 3) */
         double I_axial = env->mass_kg * r * r / 2, I_trans = env->mass_kg * (3 * r * r + L * L) / 12;
-        fprintf(f, "    <geom name=\"table\" type=\"plane\" pos=\"%.17g %.17g %.17g\" size=\"0.2 0.2 0.01\" "
-                   "contype=\"0\" conaffinity=\"0\" rgba=\"0.8 0.8 0.75 1\"/>\n", c[0], c[1], c[2] - L / 2);
-        fprintf(f, "    <body name=\"object\" pos=\"%.17g %.17g %.17g\">\n", c[0], c[1], c[2]);
-        fprintf(f, "      <inertial pos=\"0 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n", env->mass_kg,
-                I_trans, I_trans, I_axial);
-        fprintf(f, "      <joint name=\"object_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"%.17g\"/>\n", slide_N);
-        fprintf(f, "      <joint name=\"object_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"%.17g\"/>\n", slide_N);
-        fprintf(f, "      <joint name=\"object_yaw\" type=\"hinge\" axis=\"0 0 1\" frictionloss=\"%.17g\"/>\n", spin_Nm);
-        fprintf(f, "      <geom name=\"object\" type=\"cylinder\" size=\"%.17g %.17g\" contype=\"0\" conaffinity=\"1\" "
-                   "rgba=\"0.4 0.55 0.8 1\"/>\n", r, L / 2);
+        fprintf(f, "    <geom name=\"table\" type=\"plane\" pos=\"%s %s %s\" size=\"0.2 0.2 0.01\" "
+                   "contype=\"0\" conaffinity=\"0\" rgba=\"0.8 0.8 0.75 1\"/>\n", N(c[0]), N(c[1]), N(c[2] - L / 2));
+        fprintf(f, "    <body name=\"object\" pos=\"%s %s %s\">\n", N(c[0]), N(c[1]), N(c[2]));
+        fprintf(f, "      <inertial pos=\"0 0 0\" mass=\"%s\" diaginertia=\"%s %s %s\"/>\n", N(env->mass_kg),
+                N(I_trans), N(I_trans), N(I_axial));
+        fprintf(f, "      <joint name=\"object_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"%s\"/>\n", N(slide_N));
+        fprintf(f, "      <joint name=\"object_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"%s\"/>\n", N(slide_N));
+        fprintf(f, "      <joint name=\"object_yaw\" type=\"hinge\" axis=\"0 0 1\" frictionloss=\"%s\"/>\n", N(spin_Nm));
+        fprintf(f, "      <geom name=\"object\" type=\"cylinder\" size=\"%s %s\" contype=\"0\" conaffinity=\"1\" "
+                   "rgba=\"0.4 0.55 0.8 1\"/>\n", N(r), N(L / 2));
         fprintf(f, "    </body>\n");
     }
 }
@@ -197,10 +214,10 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
             EXPORT_SIGNATURE, source, 100 * m->hand_length_m, 100 * m->hand_breadth_m);
     fprintf(f, "<mujoco model=\"handsim\">\n");
     fprintf(f, "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n");
-    fprintf(f, "  <option timestep=\"%.17g\" gravity=\"%.17g %.17g %.17g\"/>\n", dt_s, m->gravity_m_per_s2[0],
-            m->gravity_m_per_s2[1], m->gravity_m_per_s2[2]);
+    fprintf(f, "  <option timestep=\"%s\" gravity=\"%s %s %s\"/>\n", N(dt_s), N(m->gravity_m_per_s2[0]),
+            N(m->gravity_m_per_s2[1]), N(m->gravity_m_per_s2[2]));
     fprintf(f, "  <statistic center=\"0.1 0.03 0.02\" extent=\"0.25\"/>\n");
-    fprintf(f, "  <default>\n    <geom friction=\"%.17g 0.005 0.0001\"/>\n  </default>\n", m->friction.mu_pad);
+    fprintf(f, "  <default>\n    <geom friction=\"%s 0.005 0.0001\"/>\n  </default>\n", N(m->friction.mu_pad));
     fprintf(f, "  <worldbody>\n");
     fprintf(f, "    <light pos=\"0.1 0.3 0.5\" dir=\"0 -0.5 -1\"/>\n");
     sites_on(f, m, -1, "    ");
@@ -214,9 +231,9 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
         fprintf(f, "  <equality>\n");
         for (int d = 0; d < DOF_COUNT; d++)
             if (m->fused[d])
-                fprintf(f, "    <joint name=\"%s_fused\" joint1=\"%s\" polycoef=\"%.17g 0 0 0 0\" solref=\"%.17g 1\" "
+                fprintf(f, "    <joint name=\"%s_fused\" joint1=\"%s\" polycoef=\"%s 0 0 0 0\" solref=\"%s 1\" "
                            "solimp=\"%s\"/>\n",
-                        hs_dof_name[d], hs_dof_name[d], m->fused_rad[d], 2 * dt_s, STIFF_SOLIMP);
+                        hs_dof_name[d], hs_dof_name[d], N(m->fused_rad[d]), N(2 * dt_s), STIFF_SOLIMP);
         fprintf(f, "  </equality>\n");
     }
     fprintf(f, "  <tendon>\n");
@@ -235,7 +252,7 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
             fprintf(f, "    <fixed name=\"%s\">\n", hs_muscle_abbr[u]);
             for (int d = 0; d < DOF_COUNT; d++)
                 if (m->moment_arm_m[u][d] != 0)
-                    fprintf(f, "      <joint joint=\"%s\" coef=\"%.17g\"/>\n", hs_dof_name[d], -m->moment_arm_m[u][d]);
+                    fprintf(f, "      <joint joint=\"%s\" coef=\"%s\"/>\n", hs_dof_name[d], N(-m->moment_arm_m[u][d]));
             fprintf(f, "    </fixed>\n");
         }
     }
@@ -246,11 +263,11 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
         export_muscle_gain(m, u, &g0, &g1);
         /* ctrl: the neural input, up to the unit's activation cap (model_activation); force bound: the
          * bound that matters is 0 (no pushing), the other is far beyond any force a unit reaches */
-        fprintf(f, "    <general name=\"%s\" tendon=\"%s\" dyntype=\"filter\" dynprm=\"%.17g\" gaintype=\"affine\" "
-                   "gainprm=\"%.17g %.17g 0\" biastype=\"none\" ctrllimited=\"true\" ctrlrange=\"0 %.17g\" "
+        fprintf(f, "    <general name=\"%s\" tendon=\"%s\" dyntype=\"filter\" dynprm=\"%s\" gaintype=\"affine\" "
+                   "gainprm=\"%s %s 0\" biastype=\"none\" ctrllimited=\"true\" ctrlrange=\"0 %s\" "
                    "forcelimited=\"true\" forcerange=\"-1e6 0\"/>\n",
-                hs_muscle_abbr[u], hs_muscle_abbr[u], m->muscle[u].activation_tau_s, g0, g1,
-                model_activation(m, u, 1.0));
+                hs_muscle_abbr[u], hs_muscle_abbr[u], N(m->muscle[u].activation_tau_s), N(g0), N(g1),
+                N(model_activation(m, u, 1.0)));
     }
     fprintf(f, "  </actuator>\n</mujoco>\n");
     if (ferror(f)) return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed");

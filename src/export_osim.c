@@ -22,6 +22,9 @@
 #include "export.h"
 #include "hand.h"
 #include <math.h>
+#include <stdlib.h>
+
+#define N(v) export_num(v)
 
 /* R = Rx(a) Ry(b) Rz(c) -> (a, b, c); at b = +-90 deg only a + c or a - c is defined: a = 0 there, and
  * R's second row is (sin c, cos c, 0). "+ 0.0" writes a negative zero as 0. */
@@ -43,19 +46,19 @@ static void coordinate(FILE *f, const struct hand_model *m, int d, const char *i
 {
     double dflt = m->fused[d] ? m->fused_rad[d] : 0;
     fprintf(f, "%s<Coordinate name=\"%s\">\n%s  <motion_type>rotational</motion_type>\n"
-               "%s  <default_value>%.17g</default_value>\n%s  <default_speed_value>0</default_speed_value>\n"
-               "%s  <range>%.17g %.17g</range>\n%s  <clamped>true</clamped>\n%s  <locked>%s</locked>\n"
+               "%s  <default_value>%s</default_value>\n%s  <default_speed_value>0</default_speed_value>\n"
+               "%s  <range>%s %s</range>\n%s  <clamped>true</clamped>\n%s  <locked>%s</locked>\n"
                "%s</Coordinate>\n",
-            ind, hs_dof_name[d], ind, ind, dflt, ind, ind, m->stop_min_rad[d], m->stop_max_rad[d], ind, ind,
+            ind, hs_dof_name[d], ind, ind, N(dflt), ind, ind, N(m->stop_min_rad[d]), N(m->stop_max_rad[d]), ind, ind,
             m->fused[d] ? "true" : "false", ind);
 }
 
 static void offset_frame(FILE *f, const char *name, const char *parent, const double t[3], const double o[3])
 {
     fprintf(f, "          <PhysicalOffsetFrame name=\"%s\">\n            <socket_parent>%s</socket_parent>\n"
-               "            <translation>%.17g %.17g %.17g</translation>\n"
-               "            <orientation>%.17g %.17g %.17g</orientation>\n          </PhysicalOffsetFrame>\n",
-            name, parent, t[0], t[1], t[2], o[0], o[1], o[2]);
+               "            <translation>%s %s %s</translation>\n"
+               "            <orientation>%s %s %s</orientation>\n          </PhysicalOffsetFrame>\n",
+            name, parent, N(t[0]), N(t[1]), N(t[2]), N(o[0]), N(o[1]), N(o[2]));
 }
 
 static void joint(FILE *f, const struct hand_model *m, int j)
@@ -101,21 +104,21 @@ static void body(FILE *f, const struct hand_model *m, int s)
     const struct segment_geom *g = &m->seg[s];
     double Ia = g->mass_kg * g->radius_m * g->radius_m / 2;
     double It = g->mass_kg * (3 * g->radius_m * g->radius_m + g->length_m * g->length_m) / 12;
-    fprintf(f, "      <Body name=\"%s\">\n        <mass>%.17g</mass>\n        <mass_center>%.17g 0 0</mass_center>\n"
-               "        <inertia>%.17g %.17g %.17g 0 0 0</inertia>\n",
-            hs_segment_name[s], g->mass_kg, g->length_m / 2, Ia, It, It);
+    fprintf(f, "      <Body name=\"%s\">\n        <mass>%s</mass>\n        <mass_center>%s 0 0</mass_center>\n"
+               "        <inertia>%s %s %s 0 0 0</inertia>\n",
+            hs_segment_name[s], N(g->mass_kg), N(g->length_m / 2), N(Ia), N(It), N(It));
     /* the segment drawn as its cylinder: OpenSim's cylinder lies along y of its frame, so the frame at
      * the middle of the segment is turned by -90 deg about z (y onto x) */
     fprintf(f, "        <components>\n          <PhysicalOffsetFrame name=\"%s_shaft\">\n"
                "            <socket_parent>..</socket_parent>\n"
-               "            <translation>%.17g 0 0</translation>\n"
+               "            <translation>%s 0 0</translation>\n"
                "            <orientation>0 0 -1.5707963267948966</orientation>\n"
                "            <attached_geometry>\n              <Cylinder name=\"%s_shape\">\n"
                "                <socket_frame>..</socket_frame>\n"
-               "                <radius>%.17g</radius>\n                <half_height>%.17g</half_height>\n"
+               "                <radius>%s</radius>\n                <half_height>%s</half_height>\n"
                "              </Cylinder>\n            </attached_geometry>\n"
                "          </PhysicalOffsetFrame>\n        </components>\n      </Body>\n",
-            hs_segment_name[s], g->length_m / 2, hs_segment_name[s], g->radius_m, g->length_m / 2);
+            hs_segment_name[s], N(g->length_m / 2), hs_segment_name[s], N(g->radius_m), N(g->length_m / 2));
 }
 
 static const char *frame_path(int seg, char *buf, size_t n)
@@ -132,8 +135,8 @@ int export_osim(FILE *f, const struct hand_model *m, const char *source, struct 
     fprintf(f, "<OpenSimDocument Version=\"40000\">\n  <Model name=\"handsim\">\n");
     fprintf(f, "    <credits>handsim export</credits>\n    <length_units>meters</length_units>\n"
                "    <force_units>N</force_units>\n");
-    fprintf(f, "    <gravity>%.17g %.17g %.17g</gravity>\n", m->gravity_m_per_s2[0], m->gravity_m_per_s2[1],
-            m->gravity_m_per_s2[2]);
+    fprintf(f, "    <gravity>%s %s %s</gravity>\n", N(m->gravity_m_per_s2[0]), N(m->gravity_m_per_s2[1]),
+            N(m->gravity_m_per_s2[2]));
     fprintf(f, "    <Ground name=\"ground\"/>\n    <BodySet name=\"bodyset\">\n      <objects>\n");
     for (int s = 0; s < SEG_COUNT; s++) body(f, m, s);
     fprintf(f, "      </objects>\n    </BodySet>\n    <JointSet name=\"jointset\">\n      <objects>\n");
@@ -146,29 +149,29 @@ int export_osim(FILE *f, const struct hand_model *m, const char *source, struct 
         if (m->geometric[u]) {
             char a[96], b[96];
             const struct muscle_line *l = &m->line[u];
-            fprintf(f, "        <PathActuator name=\"%s\">\n          <optimal_force>%.17g</optimal_force>\n"
+            fprintf(f, "        <PathActuator name=\"%s\">\n          <optimal_force>%s</optimal_force>\n"
                        "          <min_control>0</min_control>\n          <max_control>1</max_control>\n"
                        "          <GeometryPath name=\"path\">\n            <PathPointSet>\n              <objects>\n"
                        "                <PathPoint name=\"%s_origin\">\n"
                        "                  <socket_parent_frame>%s</socket_parent_frame>\n"
-                       "                  <location>%.17g %.17g %.17g</location>\n                </PathPoint>\n"
+                       "                  <location>%s %s %s</location>\n                </PathPoint>\n"
                        "                <PathPoint name=\"%s_insertion\">\n"
                        "                  <socket_parent_frame>%s</socket_parent_frame>\n"
-                       "                  <location>%.17g %.17g %.17g</location>\n                </PathPoint>\n"
+                       "                  <location>%s %s %s</location>\n                </PathPoint>\n"
                        "              </objects>\n            </PathPointSet>\n          </GeometryPath>\n"
                        "        </PathActuator>\n",
-                    hs_muscle_abbr[u], p->Fiso_N, hs_muscle_abbr[u], frame_path(l->origin_seg, a, sizeof a),
-                    l->origin_m[0], l->origin_m[1], l->origin_m[2], hs_muscle_abbr[u],
-                    frame_path(l->insertion_seg, b, sizeof b), l->insertion_m[0], l->insertion_m[1], l->insertion_m[2]);
+                    hs_muscle_abbr[u], N(p->Fiso_N), hs_muscle_abbr[u], frame_path(l->origin_seg, a, sizeof a),
+                    N(l->origin_m[0]), N(l->origin_m[1]), N(l->origin_m[2]), hs_muscle_abbr[u],
+                    frame_path(l->insertion_seg, b, sizeof b), N(l->insertion_m[0]), N(l->insertion_m[1]), N(l->insertion_m[2]));
             continue;
         }
         for (int d = 0; d < DOF_COUNT; d++) {
             double r = m->moment_arm_m[u][d];
             if (r == 0) continue;
             fprintf(f, "        <CoordinateActuator name=\"%s_%s\">\n          <coordinate>%s</coordinate>\n"
-                       "          <optimal_force>%.17g</optimal_force>\n          <min_control>%s</min_control>\n"
+                       "          <optimal_force>%s</optimal_force>\n          <min_control>%s</min_control>\n"
                        "          <max_control>%s</max_control>\n        </CoordinateActuator>\n",
-                    hs_muscle_abbr[u], hs_dof_name[d], hs_dof_name[d], p->Fiso_N * fabs(r), r > 0 ? "0" : "-1",
+                    hs_muscle_abbr[u], hs_dof_name[d], hs_dof_name[d], N(p->Fiso_N * fabs(r)), r > 0 ? "0" : "-1",
                     r > 0 ? "1" : "0");
         }
     }
