@@ -269,7 +269,16 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
                 hs_muscle_abbr[u], hs_muscle_abbr[u], N(m->muscle[u].activation_tau_s), N(g0), N(g1),
                 N(model_activation(m, u, 1.0)));
     }
-    fprintf(f, "  </actuator>\n</mujoco>\n");
+    fprintf(f, "  </actuator>\n");
+    if (nfused) {
+        /* a start at the fused angles (MuJoCo starts at 0, where the equality would first have to pull the
+         * joint): the DoFs in the order their bodies are written, thumb then index, then the object's */
+        fprintf(f, "  <keyframe>\n    <key name=\"fused\" qpos=\"");
+        for (int d = 0; d < DOF_COUNT; d++) fprintf(f, "%s%s", d ? " " : "", N(m->fused[d] ? m->fused_rad[d] : 0));
+        if (env && env->kind == ENV_FREE_CYLINDER) fprintf(f, " 0 0 0");
+        fprintf(f, "\"/>\n  </keyframe>\n");
+    }
+    fprintf(f, "</mujoco>\n");
     if (ferror(f)) return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed");
     return HS_OK;
 }

@@ -230,7 +230,9 @@ static void test_mjcf_fused_joint(void **state)
     assert_int_equal(mm->eq_obj1id[0], mj_name2id(mm, mjOBJ_JOINT, "PIP_flex"));
     mjData *md = mj_makeData(mm);
     int a = joint_qpos(mm, DOF_PIP_FLEX);
-    md->qpos[a] = 40 * HS_DEG;
+    assert_int_equal(mm->nkey, 1);   /* the start at the fused angle */
+    mj_resetDataKeyframe(mm, md, 0);
+    for (int d = 0; d < DOF_COUNT; d++) assert_true(md->qpos[joint_qpos(mm, d)] == (d == DOF_PIP_FLEX ? 40 * HS_DEG : 0));
     md->qpos[joint_qpos(mm, DOF_MCP_ADD)] = 20 * HS_DEG;   /* gravity (-Z) then loads the PIP */
     for (int i = 0; i < 200; i++) mj_step(mm, md);
     print_message("fused PIP at 40 deg: %.3f deg after 0.2 s under gravity\n", md->qpos[a] / HS_DEG);
