@@ -1,9 +1,43 @@
-/* output_internal.h: what traj.c needs from output.c. Not part of the API (output.h); only
- * output.c and traj.c include it. */
+/* output_internal.h: what the output files share and output.h does not show. Not part of the API;
+ * only publish.c (the folder and its publication), results.c (results.tsv, table.md, run.cfg) and
+ * traj.c (trajectories) include it. */
 #ifndef HANDSIM_OUTPUT_INTERNAL_H
 #define HANDSIM_OUTPUT_INTERNAL_H
 
 #include "output.h"
+#include <stdint.h>
+#include <stdio.h>
+
+/* The stamp's first line: what tells a folder handsim published from any other. */
+#define STAMP_NAME ".handsim"
+#define STAMP_MAGIC "# handsim output folder"
+
+struct result_row {
+    char *case_name;
+    char *quantity;
+    double value;            /* in unit; finite */
+    char *unit;
+};
+
+struct out {
+    char *dir;               /* final folder, without trailing slashes */
+    char *staging;           /* "<dir>.staging-XXXXXX" */
+    char suffix[8];          /* its XXXXXX, also the name of the old folder during publication */
+    int lock_fd;             /* staging/.lock, flock'ed while the run lives; -1: none */
+    char *experiment;
+    char *title;             /* table.md heading; NULL: the experiment name */
+    char *note;              /* table.md text below the table; NULL: none */
+    char *body;              /* a runner's own markdown in place of the automatic table; NULL: none */
+    struct result_row *rows;
+    int nrows, cap_rows;
+    char **traj_cases;       /* cases that already have a trajectory ("" for the unnamed one) */
+    int ntraj_cases, cap_traj_cases;
+    struct out ***open_links;   /* each begun, not yet ended trajectory's pointer to this run,
+                                   set to NULL when the run ends first (traj.c then fails cleanly) */
+    int nopen, cap_open;
+};
+
+/* ---- publish.c ------------------------------------------------------------------------------- */
 
 /* Path of staging/name into path[n], registered with the signal cleanup before the caller creates
  * the file, so an interrupted write still leaves nothing behind. name is a plain file name. */
@@ -12,13 +46,30 @@ int out_stage_file(struct out *o, const char *name, char *path, size_t n, struct
 /* The final path of a file, "<dir>/<name>", for error messages (the staging path is temporary). */
 const char *out_final_path(const struct out *o, const char *name, char *buf, size_t n);
 
-/* A trajectory of case_name ("" for none) starts: refused (HS_EINPUT) when that case already has
- * one in this run. o remembers t until out_release_traj, so that out_commit/out_abort can orphan it. */
-int out_claim_traj(struct out *o, const char *case_name, struct traj *t, struct hs_error *err);
-void out_release_traj(struct out *o, const struct traj *t);
+/* staging/name opened for writing (registered as out_stage_file does); NULL with err set. Closed
+ * by out_close_staged, which reports a failed write against path. */
+FILE *out_open_staged(struct out *o, const char *name, char *path, size_t n, struct hs_error *err);
+int out_close_staged(FILE *f, const char *path, struct hs_error *err);
 
-/* The run ended while t was open: t->o becomes NULL and traj_end will fail instead of touching
- * freed memory. Defined in traj.c. */
-void traj_orphan(struct traj *t);
+/* A trajectory of case_name ("" for none) starts: refused (HS_EINPUT) when that case already has
+ * one in this run. link is the trajectory's pointer to this run: out_commit and out_abort set it to
+ * NULL if the trajectory has not ended by then (an orphan, which then fails instead of touching
+ * freed memory), until out_release_traj. */
+int out_claim_traj(struct out *o, const char *case_name, struct out **link, struct hs_error *err);
+void out_release_traj(struct out *o, struct out **link);
+
+/* Helpers: a malloc'd printf; a field of results.tsv or a name in table.md (no control character);
+ * FNV-1a 64; a whole regular file (not a link) into a malloc'd NUL-terminated buffer (NULL
+ * otherwise); the index of s in list[0..n), or -1. */
+char *out_dup_printf(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+int out_is_clean_field(const char *s);
+uint64_t out_fnv1a64(const char *s, size_t n);
+char *out_read_regular(const char *path, size_t *len);
+int out_find_name(const char *const *list, int n, const char *s);
+
+/* ---- results.c: the files out_commit writes into the staging folder ------------------------- */
+
+int out_write_results(struct out *o, struct hs_error *err);   /* results.tsv and the stamp */
+int out_write_table(struct out *o, struct hs_error *err);     /* table.md */
 
 #endif

@@ -63,11 +63,6 @@ static void traj_free(struct traj *t)
     free(t);
 }
 
-void traj_orphan(struct traj *t)
-{
-    t->o = NULL;
-}
-
 /* A column label for .csv and the tab-separated OpenSim files: no comma, no white space, no
  * control character. */
 static int is_clean_label(const char *s)
@@ -185,13 +180,13 @@ struct traj *traj_begin_formats(struct out *o, const char *case_name, int ncols,
             }
         }
     }
-    if (out_claim_traj(o, case_name, t, err)) {
+    if (out_claim_traj(o, case_name, &t->o, err)) {
         traj_free(t);
         return NULL;
     }
     t->o = o;
     if (open_streams(t, err)) {
-        out_release_traj(o, t);
+        out_release_traj(o, &t->o);
         traj_free(t);
         return NULL;
     }
@@ -336,7 +331,7 @@ int traj_end(struct traj *t, struct hs_error *err)
             rc = write_opensim(t, TRAJ_ANGLE_RAD, err);
         if (rc == 0 && t->rows[1])
             rc = write_opensim(t, TRAJ_OTHER, err);
-        out_release_traj(t->o, t);
+        out_release_traj(t->o, &t->o);
     }
     traj_free(t);
     return rc;

@@ -1,6 +1,6 @@
-/* output.c: one run's outputs (output.h): the staging folder, results.tsv, table.md, run.cfg, the
- * stamp, the atomic publication of the folder and the cleanup on SIGINT/SIGTERM/SIGHUP/SIGQUIT.
- * Trajectories are in traj.c, the progress bar in progress.c.
+/* publish.c: one run's output folder (output.h): the staging folder, the stamp, the atomic
+ * publication and the cleanup on SIGINT/SIGTERM/SIGHUP/SIGQUIT. What goes into it: results.tsv,
+ * table.md and run.cfg in results.c, trajectories in traj.c, the progress bar in progress.c.
  *
  * Publication (out_commit):
  *   1. results.tsv, table.md and the stamp .handsim are written into "<dir>.staging-XXXXXX" (a
@@ -34,7 +34,6 @@
 
 #include <dirent.h>
 #include <errno.h>
-#include <math.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -46,30 +45,6 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
-
-struct result_row {
-    char *case_name;
-    char *quantity;
-    double value;            /* in unit; finite */
-    char *unit;
-};
-
-struct out {
-    char *dir;               /* final folder, without trailing slashes */
-    char *staging;           /* "<dir>.staging-XXXXXX" */
-    char suffix[8];          /* its XXXXXX, also the name of the old folder during publication */
-    int lock_fd;             /* staging/.lock, flock'ed while the run lives; -1: none */
-    char *experiment;
-    char *title;             /* table.md heading; NULL: the experiment name */
-    char *note;              /* table.md text below the table; NULL: none */
-    char *body;              /* a runner's own markdown in place of the automatic table; NULL: none */
-    struct result_row *rows;
-    int nrows, cap_rows;
-    char **traj_cases;       /* cases that already have a trajectory ("" for the unnamed one) */
-    int ntraj_cases, cap_traj_cases;
-    struct traj **open_trajs;   /* begun and not yet ended */
-    int nopen, cap_open;
-};
 
 /* ---- cleanup registry (the only global state: what the signal handler needs) -------------------
  *
@@ -185,10 +160,9 @@ static int cleanup_add(const char *path)
     return rc;
 }
 
-/* ---- small helpers ----------------------------------------------------------------------------- */
+/* ---- small helpers (output_internal.h) -------------------------------------------------------- */
 
-static char *dup_printf(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static char *dup_printf(const char *fmt, ...)
+char *out_dup_printf(const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -207,7 +181,7 @@ static char *dup_printf(const char *fmt, ...)
 
 /* A field of results.tsv or a name in table.md: no tab, no line break, no other control
  * character (they would split or garble a row). */
-static int is_clean_field(const char *s)
+int out_is_clean_field(const char *s)
 {
     for (const unsigned char *c = (const unsigned char *)s; *c; c++)
         if (*c < 0x20 || *c == 0x7f)
@@ -215,24 +189,14 @@ static int is_clean_field(const char *s)
     return 1;
 }
 
-/* -0 prints as "-0"; a reported figure of zero should read 0. */
-static double unsigned_zero(double v)
-{
-    return v == 0.0 ? 0.0 : v;
-}
-
 static int path_exists(const char *path, struct stat *st)
 {
     return lstat(path, st) == 0;
 }
 
-/* The stamp's first line: what tells a folder handsim published from any other. */
-#define STAMP_NAME ".handsim"
-#define STAMP_MAGIC "# handsim output folder"
-
 /* FNV-1a, 64 bit (Fowler, Noll, Vo): the stamp's record of the results.tsv it was written with,
  * so that a file truncated, edited or replaced afterwards is told from the run's own. */
-static uint64_t fnv1a64(const char *s, size_t n)
+uint64_t out_fnv1a64(const char *s, size_t n)
 {
     uint64_t h = 0xcbf29ce484222325ULL;
     for (size_t i = 0; i < n; i++)
@@ -241,7 +205,7 @@ static uint64_t fnv1a64(const char *s, size_t n)
 }
 
 /* Whole regular file (not a link) into a malloc'd NUL-terminated buffer; NULL otherwise. */
-static char *read_regular(const char *path, size_t *len)
+char *out_read_regular(const char *path, size_t *len)
 {
     int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0)
@@ -262,11 +226,22 @@ static char *read_regular(const char *path, size_t *len)
     return buf;
 }
 
+/* Index of s in list[0..n), or -1. */
+int out_find_name(const char *const *list, int n, const char *s)
+{
+    for (int i = 0; i < n; i++)
+        if (strcmp(list[i], s) == 0)
+            return i;
+    return -1;
+}
+
+/* The table: one row per case, one column per quantity, both in order of first appearance.
+ * Returns 0, or -1 when out of memory (then the table is not printed). */
 /* Does dir hold handsim's stamp? 1 yes, 0 no. */
 static int has_stamp(const char *dir)
 {
-    char *p = dup_printf("%s/" STAMP_NAME, dir);
-    char *text = p ? read_regular(p, NULL) : NULL;
+    char *p = out_dup_printf("%s/" STAMP_NAME, dir);
+    char *text = p ? out_read_regular(p, NULL) : NULL;
     int yes = text && strncmp(text, STAMP_MAGIC "\n", strlen(STAMP_MAGIC) + 1) == 0;
     free(text);
     free(p);
@@ -382,7 +357,7 @@ static int remove_tree(const char *path, struct hs_error *err)
     while (rc == 0 && (e = readdir(d)) != NULL) {
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
             continue;
-        char *child = dup_printf("%s/%s", path, e->d_name);
+        char *child = out_dup_printf("%s/%s", path, e->d_name);
         rc = child ? remove_tree(child, err) : hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
         free(child);
     }
@@ -399,7 +374,7 @@ static void out_free(struct out *o)
     if (o->lock_fd >= 0)
         close(o->lock_fd);   /* releases the flock */
     for (int i = 0; i < o->nopen; i++)
-        traj_orphan(o->open_trajs[i]);
+        *o->open_links[i] = NULL;   /* the trajectory outlives its run: an orphan */
     for (int i = 0; i < o->nrows; i++) {
         free(o->rows[i].case_name);
         free(o->rows[i].quantity);
@@ -408,7 +383,7 @@ static void out_free(struct out *o)
     for (int i = 0; i < o->ntraj_cases; i++)
         free(o->traj_cases[i]);
     free(o->traj_cases);
-    free(o->open_trajs);
+    free(o->open_links);
     free(o->rows);
     free(o->dir);
     free(o->staging);
@@ -444,14 +419,14 @@ static void reclaim(const char *dir, const char *infix, int need_lock)
     char *parent, *base;
     if (split_dir(dir, &parent, &base))
         return;
-    char *prefix = dup_printf("%s%s", base, infix);
+    char *prefix = out_dup_printf("%s%s", base, infix);
     DIR *d = prefix ? opendir(parent) : NULL;
     const struct dirent *e;
     while (d && (e = readdir(d)) != NULL) {
         if (strncmp(e->d_name, prefix, strlen(prefix)) != 0)
             continue;
-        char *path = dup_printf("%s/%s", parent, e->d_name);
-        char *lock = path ? dup_printf("%s/.lock", path) : NULL;
+        char *path = out_dup_printf("%s/%s", parent, e->d_name);
+        char *lock = path ? out_dup_printf("%s/.lock", path) : NULL;
         if (lock) {
             struct hs_error ignored;
             int fd = need_lock ? open(lock, O_RDWR | O_NOFOLLOW | O_CLOEXEC) : -1;
@@ -478,8 +453,8 @@ static void reclaim(const char *dir, const char *infix, int need_lock)
  * reclaimed by others, which is safe. Call with signals blocked, after cleanup_start. */
 static void take_staging_lock(struct out *o)
 {
-    char *fresh = dup_printf("%s/.lock-new", o->staging);
-    char *lock = dup_printf("%s/.lock", o->staging);
+    char *fresh = out_dup_printf("%s/.lock-new", o->staging);
+    char *lock = out_dup_printf("%s/.lock", o->staging);
     o->lock_fd = -1;
     if (fresh && lock && cleanup_add(fresh) == 0 && cleanup_add(lock) == 0) {
         int fd = open(fresh, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
@@ -525,7 +500,7 @@ struct out *out_begin(const char *dir, const char *experiment, struct hs_error *
         hs_fail(err, HS_EINPUT, "", 0, "", "no output folder given");
         return NULL;
     }
-    if (!experiment || !experiment[0] || !is_clean_field(experiment)) {
+    if (!experiment || !experiment[0] || !out_is_clean_field(experiment)) {
         hs_fail(err, HS_EINPUT, dir, 0, "", "experiment name is empty or holds a tab or line break");
         return NULL;
     }
@@ -567,7 +542,7 @@ struct out *out_begin(const char *dir, const char *experiment, struct hs_error *
         out_free(o);
         return NULL;
     }
-    o->staging = dup_printf("%s.staging-XXXXXX", o->dir);
+    o->staging = out_dup_printf("%s.staging-XXXXXX", o->dir);
     if (!o->staging) {
         out_free(o);
         hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
@@ -604,8 +579,6 @@ void out_abort(struct out *o)
     out_free(o);
 }
 
-static int write_results(struct out *o, struct hs_error *err);
-static int write_table(struct out *o, struct hs_error *err);
 
 int out_commit(struct out *o, struct hs_error *err)
 {
@@ -616,16 +589,16 @@ int out_commit(struct out *o, struct hs_error *err)
         rc = hs_fail(err, HS_EINTERNAL, o->dir, 0, "",
                      "%d trajectory(ies) begun but not ended before the run was committed", o->nopen);
     if (rc == 0)
-        rc = write_results(o, err);
+        rc = out_write_results(o, err);
     if (rc == 0)
-        rc = write_table(o, err);
+        rc = out_write_table(o, err);
     if (rc) {
         out_abort(o);
         return rc;
     }
 
-    char *old_dir = dup_printf("%s.old-%s", o->dir, o->suffix);
-    char *lock_in_dir = dup_printf("%s/.lock", o->dir);
+    char *old_dir = out_dup_printf("%s.old-%s", o->dir, o->suffix);
+    char *lock_in_dir = out_dup_printf("%s/.lock", o->dir);
     if (!old_dir || !lock_in_dir) {
         free(old_dir);
         free(lock_in_dir);
@@ -702,7 +675,7 @@ int out_stage_file(struct out *o, const char *name, char *path, size_t n, struct
  * no control character. */
 static int is_safe_relative(const char *name)
 {
-    if (!name || !name[0] || name[0] == '/' || !is_clean_field(name))
+    if (!name || !name[0] || name[0] == '/' || !out_is_clean_field(name))
         return 0;
     const char *c = name;
     while (*c) {
@@ -743,7 +716,7 @@ const char *out_path(struct out *o, const char *name, char *buf, size_t n)
     return buf;
 }
 
-static FILE *open_staged(struct out *o, const char *name, char *path, size_t n, struct hs_error *err)
+FILE *out_open_staged(struct out *o, const char *name, char *path, size_t n, struct hs_error *err)
 {
     if (out_stage_file(o, name, path, n, err))
         return NULL;
@@ -754,7 +727,7 @@ static FILE *open_staged(struct out *o, const char *name, char *path, size_t n, 
 }
 
 /* Close f, reporting any write error that happened on the way. */
-static int close_staged(FILE *f, const char *path, struct hs_error *err)
+int out_close_staged(FILE *f, const char *path, struct hs_error *err)
 {
     int bad = ferror(f);
     int e = errno;
@@ -765,385 +738,13 @@ static int close_staged(FILE *f, const char *path, struct hs_error *err)
     return bad ? hs_fail(err, HS_EINTERNAL, path, 0, "", "write failed: %s", strerror(e)) : 0;
 }
 
-/* ---- results ------------------------------------------------------------------------------------- */
-
-int out_result(struct out *o, const char *case_name, const char *quantity, double value, const char *unit,
-               struct hs_error *err)
-{
-    char where[1024];
-    if (!o)
-        return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_result without a run");
-    out_final_path(o, "results.tsv", where, sizeof where);
-    if (!case_name)
-        case_name = "";
-    if (!unit)
-        unit = "";
-    if (!quantity || !quantity[0])
-        return hs_fail(err, HS_EINPUT, where, 0, "", "case '%s': empty quantity name", case_name);
-    if (!is_clean_field(case_name) || !is_clean_field(quantity) || !is_clean_field(unit))
-        return hs_fail(err, HS_EINPUT, where, 0, quantity,
-                       "case name, quantity and unit must not hold a tab or a line break");
-    if (!isfinite(value))
-        return hs_fail(err, HS_ENUMERIC, where, 0, quantity, "case '%s', quantity '%s': non-finite value %g",
-                       case_name, quantity, value);
-    for (int i = 0; i < o->nrows; i++) {
-        const struct result_row *r = &o->rows[i];
-        if (strcmp(r->quantity, quantity) != 0)
-            continue;
-        if (strcmp(r->case_name, case_name) == 0)
-            return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice",
-                           case_name, quantity);
-        if (strcmp(r->unit, unit) != 0)
-            return hs_fail(err, HS_EINPUT, where, 0, quantity,
-                           "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit,
-                           case_name, r->unit, r->case_name);
-    }
-    if (o->nrows == o->cap_rows) {
-        int cap = o->cap_rows ? 2 * o->cap_rows : 64;
-        struct result_row *p = realloc(o->rows, (size_t)cap * sizeof *p);
-        if (!p)
-            return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
-        o->rows = p;
-        o->cap_rows = cap;
-    }
-    struct result_row r = {strdup(case_name), strdup(quantity), unsigned_zero(value), strdup(unit)};
-    if (!r.case_name || !r.quantity || !r.unit) {
-        free(r.case_name);
-        free(r.quantity);
-        free(r.unit);
-        return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
-    }
-    o->rows[o->nrows++] = r;
-    return 0;
-}
-
-int out_result_count(const struct out *o)
-{
-    return o ? o->nrows : 0;
-}
-
-int out_result_get(const struct out *o, int i, const char **case_name, const char **quantity, double *value,
-                   const char **unit)
-{
-    if (!o || i < 0 || i >= o->nrows)
-        return -1;
-    const struct result_row *r = &o->rows[i];
-    if (case_name)
-        *case_name = r->case_name;
-    if (quantity)
-        *quantity = r->quantity;
-    if (value)
-        *value = r->value;
-    if (unit)
-        *unit = r->unit;
-    return 0;
-}
-
-/* results.tsv, and the stamp that makes the folder handsim's: the experiment, the number of
- * rows and the checksum of results.tsv (out_validate compares them). */
-static int write_results(struct out *o, struct hs_error *err)
-{
-    char *text = NULL;
-    size_t len = 0;
-    FILE *m = open_memstream(&text, &len);
-    if (!m)
-        return hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "out of memory");
-    fputs("experiment\tcase\tquantity\tvalue\tunit\n", m);
-    for (int i = 0; i < o->nrows; i++) {
-        const struct result_row *r = &o->rows[i];
-        fprintf(m, "%s\t%s\t%s\t%.6g\t%s\n", o->experiment, r->case_name, r->quantity, r->value, r->unit);
-    }
-    if (fclose(m) != 0 || !text) {
-        free(text);
-        return hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "out of memory");
-    }
-    char path[4096];
-    FILE *f = open_staged(o, "results.tsv", path, sizeof path, err);
-    int rc = f ? 0 : (err ? (int)err->status : HS_EINTERNAL);
-    if (f) {
-        fwrite(text, 1, len, f);
-        rc = close_staged(f, path, err);
-    }
-    if (rc == 0 && (f = open_staged(o, STAMP_NAME, path, sizeof path, err)) != NULL) {
-        fprintf(f, STAMP_MAGIC "\n# handsim replaces this folder on a new run into it, and checks results.tsv against "
-                   "the lines below\nexperiment\t%s\nrows\t%d\nresults_fnv1a64\t%016llx\n",
-                o->experiment, o->nrows, (unsigned long long)fnv1a64(text, len));
-        rc = close_staged(f, path, err);
-    } else if (rc == 0)
-        rc = err ? (int)err->status : HS_EINTERNAL;
-    free(text);
-    return rc;
-}
-
-/* One field of a tab-separated line: [*c, end) up to the next tab or the line's end; *c moves past it. */
-static size_t next_field(const char **c, const char *eol, const char **start)
-{
-    *start = *c;
-    const char *tab = memchr(*c, '\t', (size_t)(eol - *c));
-    size_t n = tab ? (size_t)(tab - *c) : (size_t)(eol - *c);
-    *c = tab ? tab + 1 : eol;
-    return n;
-}
-
-int out_validate(const char *dir, struct hs_error *err)
-{
-    char *sp = dup_printf("%s/" STAMP_NAME, dir), *rp = dup_printf("%s/results.tsv", dir);
-    size_t len = 0;
-    char *stamp = sp ? read_regular(sp, NULL) : NULL, *text = rp ? read_regular(rp, &len) : NULL;
-    int rc = HS_OK, rows = -1, line = 1, nseen = 0;
-    char exp[256] = "";
-    unsigned long long sum = 0;
-    const char *where = rp ? rp : dir;
-    if (!sp || !rp)
-        rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
-    else if (!stamp || strncmp(stamp, STAMP_MAGIC "\n", strlen(STAMP_MAGIC) + 1) != 0)
-        rc = hs_fail(err, HS_EINPUT, sp, 0, "", "no handsim stamp: the folder was not published by a handsim run");
-    else {
-        const char *e = strstr(stamp, "\nexperiment\t"), *r = strstr(stamp, "\nrows\t"),
-                   *h = strstr(stamp, "\nresults_fnv1a64\t");
-        if (!e || !r || !h || sscanf(e + 12, "%255[^\n]", exp) != 1 || sscanf(r + 6, "%d", &rows) != 1 ||
-            sscanf(h + 17, "%llx", &sum) != 1)
-            rc = hs_fail(err, HS_EINPUT, sp, 0, "", "the stamp is damaged (experiment, rows or checksum missing)");
-    }
-    if (rc == HS_OK && !text)
-        rc = hs_fail(err, HS_EINPUT, where, 0, "", "missing or unreadable");
-    if (rc == HS_OK && fnv1a64(text, len) != sum)
-        rc = hs_fail(err, HS_EINPUT, where, 0, "",
-                     "is not the file the run wrote (its checksum differs from the stamp's): truncated or edited");
-    static const char header[] = "experiment\tcase\tquantity\tvalue\tunit\n";
-    if (rc == HS_OK && strncmp(text, header, sizeof header - 1) != 0)
-        rc = hs_fail(err, HS_EINPUT, where, 1, "", "the header is not \"experiment case quantity value unit\"");
-    /* the rows: (case, quantity) pairs seen so far, as offsets into text, to find a repeat */
-    const char **seen_c = NULL, **seen_q = NULL;
-    size_t *seen_cl = NULL, *seen_ql = NULL;
-    if (rc == HS_OK && rows > 0) {
-        seen_c = malloc((size_t)rows * sizeof *seen_c);
-        seen_q = malloc((size_t)rows * sizeof *seen_q);
-        seen_cl = malloc((size_t)rows * sizeof *seen_cl);
-        seen_ql = malloc((size_t)rows * sizeof *seen_ql);
-        if (!seen_c || !seen_q || !seen_cl || !seen_ql)
-            rc = hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
-    }
-    for (const char *c = rc == HS_OK ? text + sizeof header - 1 : ""; *c && rc == HS_OK;) {
-        line++;
-        const char *eol = strchr(c, '\n');
-        if (!eol) {
-            rc = hs_fail(err, HS_EINPUT, where, line, "", "the last row has no line end (a truncated file)");
-            break;
-        }
-        const char *f[5];
-        size_t n[5];
-        int nf = 0;
-        while (c < eol && nf < 5)
-            n[nf] = next_field(&c, eol, &f[nf]), nf++;
-        if (nf != 5 || c != eol) {
-            rc = hs_fail(err, HS_EINPUT, where, line, "", "expected 5 tab-separated fields");
-            break;
-        }
-        char num[64], *end;
-        snprintf(num, sizeof num, "%.*s", (int)(n[3] < 63 ? n[3] : 63), f[3]);
-        double v = strtod(num, &end);
-        if (n[0] != strlen(exp) || memcmp(f[0], exp, n[0]) != 0)
-            rc = hs_fail(err, HS_EINPUT, where, line, "experiment", "'%.*s', but the run was '%s'", (int)n[0], f[0], exp);
-        else if (n[2] == 0)
-            rc = hs_fail(err, HS_EINPUT, where, line, "quantity", "empty");
-        else if (n[3] == 0 || n[3] > 63 || *end || !isfinite(v))
-            rc = hs_fail(err, HS_EINPUT, where, line, "value", "'%.*s' is not a finite number", (int)n[3], f[3]);
-        else if (nseen >= rows)
-            rc = hs_fail(err, HS_EINPUT, where, line, "", "more rows than the stamp's %d", rows);
-        for (int i = 0; i < nseen && rc == HS_OK; i++)
-            if (seen_cl[i] == n[1] && seen_ql[i] == n[2] && memcmp(seen_c[i], f[1], n[1]) == 0 &&
-                memcmp(seen_q[i], f[2], n[2]) == 0)
-                rc = hs_fail(err, HS_EINPUT, where, line, "", "case '%.*s', quantity '%.*s' appears twice", (int)n[1],
-                             f[1], (int)n[2], f[2]);
-        if (rc == HS_OK) {
-            seen_c[nseen] = f[1], seen_cl[nseen] = n[1], seen_q[nseen] = f[2], seen_ql[nseen] = n[2];
-            nseen++;
-        }
-        c = eol + 1;
-    }
-    if (rc == HS_OK && nseen != rows)
-        rc = hs_fail(err, HS_EINPUT, where, 0, "", "%d rows, but the run reported %d", nseen, rows);
-    if (rc == HS_OK && rows < 1)
-        rc = hs_fail(err, HS_EINPUT, where, 0, "", "no figures: the run reported nothing");
-    free(seen_c);
-    free(seen_q);
-    free(seen_cl);
-    free(seen_ql);
-    free(stamp);
-    free(text);
-    free(sp);
-    free(rp);
-    return rc;
-}
-
-/* ---- table.md ------------------------------------------------------------------------------------ */
-
-void out_set_table_body(struct out *o, const char *markdown)
-{
-    if (!o)
-        return;
-    free(o->body);
-    o->body = markdown ? strdup(markdown) : NULL;
-}
-
-void out_set_table_text(struct out *o, const char *title, const char *note)
-{
-    if (!o)
-        return;
-    free(o->title);
-    free(o->note);
-    o->title = title ? strdup(title) : NULL;
-    o->note = note ? strdup(note) : NULL;
-}
-
-/* A name in a markdown cell: '|' would end the cell. */
-static void put_cell_text(FILE *f, const char *s)
-{
-    for (; *s; s++) {
-        if (*s == '|')
-            fputc('\\', f);
-        fputc(*s, f);
-    }
-}
-
-/* Index of s in list[0..n), or -1. */
-static int find_name(const char *const *list, int n, const char *s)
-{
-    for (int i = 0; i < n; i++)
-        if (strcmp(list[i], s) == 0)
-            return i;
-    return -1;
-}
-
-/* The table: one row per case, one column per quantity, both in order of first appearance.
- * Returns 0, or -1 when out of memory (then the table is not printed). */
-static int print_table(const struct out *o, FILE *f)
-{
-    int n = o->nrows;
-    const char **cases = malloc((size_t)(n ? n : 1) * sizeof *cases);
-    const char **quants = malloc((size_t)(n ? n : 1) * sizeof *quants);
-    const char **units = malloc((size_t)(n ? n : 1) * sizeof *units);
-    int *cell = NULL;
-    int nc = 0, nq = 0;
-    if (!cases || !quants || !units)
-        goto fail;
-    for (int i = 0; i < n; i++) {
-        if (find_name(cases, nc, o->rows[i].case_name) < 0)
-            cases[nc++] = o->rows[i].case_name;
-        if (find_name(quants, nq, o->rows[i].quantity) < 0) {
-            units[nq] = o->rows[i].unit;
-            quants[nq++] = o->rows[i].quantity;
-        }
-    }
-    cell = malloc((size_t)(nc * nq > 0 ? nc * nq : 1) * sizeof *cell);   /* row index per (case, quantity) */
-    if (!cell)
-        goto fail;
-    for (int i = 0; i < nc * nq; i++)
-        cell[i] = -1;
-    for (int i = 0; i < n; i++)
-        cell[find_name(cases, nc, o->rows[i].case_name) * nq + find_name(quants, nq, o->rows[i].quantity)] = i;
-
-    if (o->body) {
-        fprintf(f, "# %s\n\n%s", o->title ? o->title : o->experiment, o->body);
-        nq = 0, nc = 0;
-    } else
-        fprintf(f, "# %s\n\n| case |", o->title ? o->title : o->experiment);
-    for (int q = 0; q < nq; q++) {
-        fputc(' ', f);
-        put_cell_text(f, quants[q]);
-        if (units[q][0]) {
-            fputs(" (", f);
-            put_cell_text(f, units[q]);
-            fputc(')', f);
-        }
-        fputs(" |", f);
-    }
-    if (!o->body) {
-        fputs("\n|---|", f);
-        for (int q = 0; q < nq; q++)
-            fputs("---|", f);
-        fputc('\n', f);
-    }
-    for (int c = 0; c < nc; c++) {
-        fputs("| ", f);
-        put_cell_text(f, cases[c]);
-        fputs(" |", f);
-        for (int q = 0; q < nq; q++) {
-            int r = cell[c * nq + q];
-            if (r >= 0)
-                fprintf(f, " %.4g |", unsigned_zero(o->rows[r].value));
-            else
-                fputs("  |", f);
-        }
-        fputc('\n', f);
-    }
-    if (o->note && o->note[0]) {
-        size_t len = strlen(o->note);
-        fprintf(f, "\n%s%s", o->note, o->note[len - 1] == '\n' ? "" : "\n");
-    }
-    free(cell);
-    free(cases);
-    free(quants);
-    free(units);
-    return 0;
-fail:
-    free(cell);
-    free(cases);
-    free(quants);
-    free(units);
-    return -1;
-}
-
-void out_print_table(const struct out *o, FILE *f)
-{
-    if (o && f && print_table(o, f) != 0)
-        fputs("(table not printed: out of memory)\n", f);
-}
-
-static int write_table(struct out *o, struct hs_error *err)
-{
-    char path[4096];
-    FILE *f = open_staged(o, "table.md", path, sizeof path, err);
-    if (!f)
-        return err ? err->status : HS_EINTERNAL;
-    if (print_table(o, f) != 0) {
-        fclose(f);
-        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
-    }
-    return close_staged(f, path, err);
-}
-
-/* ---- run.cfg ------------------------------------------------------------------------------------- */
-
-int out_record(struct out *o, const char *resolved_scene_text, const char *version, const char *gitrev,
-               struct hs_error *err)
-{
-    if (!o)
-        return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_record without a run");
-    char path[4096];
-    FILE *f = open_staged(o, "run.cfg", path, sizeof path, err);
-    if (!f)
-        return err ? err->status : HS_EINTERNAL;
-    /* '#' starts a comment in libconfig, so run.cfg stays a loadable scene. */
-    fprintf(f, "# handsim %s (git %s)\n", version && version[0] ? version : "unknown",
-            gitrev && gitrev[0] ? gitrev : "unknown");
-    fprintf(f, "# experiment %s, resolved scene (every include expanded)\n", o->experiment);
-    const char *text = resolved_scene_text ? resolved_scene_text : "";
-    size_t len = strlen(text);
-    fputs(text, f);
-    if (len && text[len - 1] != '\n')
-        fputc('\n', f);
-    return close_staged(f, path, err);
-}
-
 /* ---- trajectory bookkeeping (traj.c does the rest) ------------------------------------------------ */
 
-int out_claim_traj(struct out *o, const char *case_name, struct traj *t, struct hs_error *err)
+int out_claim_traj(struct out *o, const char *case_name, struct out **link, struct hs_error *err)
 {
     char where[1024];
     out_final_path(o, "trajectory.csv", where, sizeof where);
-    if (find_name((const char *const *)o->traj_cases, o->ntraj_cases, case_name) >= 0)
+    if (out_find_name((const char *const *)o->traj_cases, o->ntraj_cases, case_name) >= 0)
         return hs_fail(err, HS_EINPUT, where, 0, "", "case '%s' already has a trajectory in this run", case_name);
     if (o->ntraj_cases == o->cap_traj_cases) {
         int cap = o->cap_traj_cases ? 2 * o->cap_traj_cases : 8;
@@ -1155,25 +756,25 @@ int out_claim_traj(struct out *o, const char *case_name, struct traj *t, struct 
     }
     if (o->nopen == o->cap_open) {
         int cap = o->cap_open ? 2 * o->cap_open : 8;
-        struct traj **p = realloc(o->open_trajs, (size_t)cap * sizeof *p);
+        struct out ***p = realloc(o->open_links, (size_t)cap * sizeof *p);
         if (!p)
             return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
-        o->open_trajs = p;
+        o->open_links = p;
         o->cap_open = cap;
     }
     char *c = strdup(case_name);
     if (!c)
         return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     o->traj_cases[o->ntraj_cases++] = c;
-    o->open_trajs[o->nopen++] = t;
+    o->open_links[o->nopen++] = link;
     return 0;
 }
 
-void out_release_traj(struct out *o, const struct traj *t)
+void out_release_traj(struct out *o, struct out **link)
 {
     for (int i = 0; i < o->nopen; i++)
-        if (o->open_trajs[i] == t) {
-            o->open_trajs[i] = o->open_trajs[--o->nopen];
+        if (o->open_links[i] == link) {
+            o->open_links[i] = o->open_links[--o->nopen];
             return;
         }
 }

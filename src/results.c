@@ -1,0 +1,377 @@
+/* results.c: what a run reports (output.h): results.tsv with its check against the stamp
+ * (out_validate), table.md, and run.cfg, all written into the staging folder that publish.c
+ * publishes. */
+#include "output.h"
+#include "output_internal.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* -0 prints as "-0"; a reported figure of zero should read 0. */
+static double unsigned_zero(double v)
+{
+    return v == 0.0 ? 0.0 : v;
+}
+
+/* ---- results ------------------------------------------------------------------------------------- */
+
+int out_result(struct out *o, const char *case_name, const char *quantity, double value, const char *unit,
+               struct hs_error *err)
+{
+    char where[1024];
+    if (!o)
+        return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_result without a run");
+    out_final_path(o, "results.tsv", where, sizeof where);
+    if (!case_name)
+        case_name = "";
+    if (!unit)
+        unit = "";
+    if (!quantity || !quantity[0])
+        return hs_fail(err, HS_EINPUT, where, 0, "", "case '%s': empty quantity name", case_name);
+    if (!out_is_clean_field(case_name) || !out_is_clean_field(quantity) || !out_is_clean_field(unit))
+        return hs_fail(err, HS_EINPUT, where, 0, quantity,
+                       "case name, quantity and unit must not hold a tab or a line break");
+    if (!isfinite(value))
+        return hs_fail(err, HS_ENUMERIC, where, 0, quantity, "case '%s', quantity '%s': non-finite value %g",
+                       case_name, quantity, value);
+    for (int i = 0; i < o->nrows; i++) {
+        const struct result_row *r = &o->rows[i];
+        if (strcmp(r->quantity, quantity) != 0)
+            continue;
+        if (strcmp(r->case_name, case_name) == 0)
+            return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice",
+                           case_name, quantity);
+        if (strcmp(r->unit, unit) != 0)
+            return hs_fail(err, HS_EINPUT, where, 0, quantity,
+                           "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit,
+                           case_name, r->unit, r->case_name);
+    }
+    if (o->nrows == o->cap_rows) {
+        int cap = o->cap_rows ? 2 * o->cap_rows : 64;
+        struct result_row *p = realloc(o->rows, (size_t)cap * sizeof *p);
+        if (!p)
+            return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+        o->rows = p;
+        o->cap_rows = cap;
+    }
+    struct result_row r = {strdup(case_name), strdup(quantity), unsigned_zero(value), strdup(unit)};
+    if (!r.case_name || !r.quantity || !r.unit) {
+        free(r.case_name);
+        free(r.quantity);
+        free(r.unit);
+        return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+    }
+    o->rows[o->nrows++] = r;
+    return 0;
+}
+
+int out_result_count(const struct out *o)
+{
+    return o ? o->nrows : 0;
+}
+
+int out_result_get(const struct out *o, int i, const char **case_name, const char **quantity, double *value,
+                   const char **unit)
+{
+    if (!o || i < 0 || i >= o->nrows)
+        return -1;
+    const struct result_row *r = &o->rows[i];
+    if (case_name)
+        *case_name = r->case_name;
+    if (quantity)
+        *quantity = r->quantity;
+    if (value)
+        *value = r->value;
+    if (unit)
+        *unit = r->unit;
+    return 0;
+}
+
+/* results.tsv, and the stamp that makes the folder handsim's: the experiment, the number of
+ * rows and the checksum of results.tsv (out_validate compares them). */
+int out_write_results(struct out *o, struct hs_error *err)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&text, &len);
+    if (!m)
+        return hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "out of memory");
+    fputs("experiment\tcase\tquantity\tvalue\tunit\n", m);
+    for (int i = 0; i < o->nrows; i++) {
+        const struct result_row *r = &o->rows[i];
+        fprintf(m, "%s\t%s\t%s\t%.6g\t%s\n", o->experiment, r->case_name, r->quantity, r->value, r->unit);
+    }
+    if (fclose(m) != 0 || !text) {
+        free(text);
+        return hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "out of memory");
+    }
+    char path[4096];
+    FILE *f = out_open_staged(o, "results.tsv", path, sizeof path, err);
+    int rc = f ? 0 : (err ? (int)err->status : HS_EINTERNAL);
+    if (f) {
+        fwrite(text, 1, len, f);
+        rc = out_close_staged(f, path, err);
+    }
+    if (rc == 0 && (f = out_open_staged(o, STAMP_NAME, path, sizeof path, err)) != NULL) {
+        fprintf(f, STAMP_MAGIC "\n# handsim replaces this folder on a new run into it, and checks results.tsv against "
+                   "the lines below\nexperiment\t%s\nrows\t%d\nresults_fnv1a64\t%016llx\n",
+                o->experiment, o->nrows, (unsigned long long)out_fnv1a64(text, len));
+        rc = out_close_staged(f, path, err);
+    } else if (rc == 0)
+        rc = err ? (int)err->status : HS_EINTERNAL;
+    free(text);
+    return rc;
+}
+
+/* One field of a tab-separated line: [*c, end) up to the next tab or the line's end; *c moves past it. */
+static size_t next_field(const char **c, const char *eol, const char **start)
+{
+    *start = *c;
+    const char *tab = memchr(*c, '\t', (size_t)(eol - *c));
+    size_t n = tab ? (size_t)(tab - *c) : (size_t)(eol - *c);
+    *c = tab ? tab + 1 : eol;
+    return n;
+}
+
+int out_validate(const char *dir, struct hs_error *err)
+{
+    char *sp = out_dup_printf("%s/" STAMP_NAME, dir), *rp = out_dup_printf("%s/results.tsv", dir);
+    size_t len = 0;
+    char *stamp = sp ? out_read_regular(sp, NULL) : NULL, *text = rp ? out_read_regular(rp, &len) : NULL;
+    int rc = HS_OK, rows = -1, line = 1, nseen = 0;
+    char exp[256] = "";
+    unsigned long long sum = 0;
+    const char *where = rp ? rp : dir;
+    if (!sp || !rp)
+        rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
+    else if (!stamp || strncmp(stamp, STAMP_MAGIC "\n", strlen(STAMP_MAGIC) + 1) != 0)
+        rc = hs_fail(err, HS_EINPUT, sp, 0, "", "no handsim stamp: the folder was not published by a handsim run");
+    else {
+        const char *e = strstr(stamp, "\nexperiment\t"), *r = strstr(stamp, "\nrows\t"),
+                   *h = strstr(stamp, "\nresults_fnv1a64\t");
+        if (!e || !r || !h || sscanf(e + 12, "%255[^\n]", exp) != 1 || sscanf(r + 6, "%d", &rows) != 1 ||
+            sscanf(h + 17, "%llx", &sum) != 1)
+            rc = hs_fail(err, HS_EINPUT, sp, 0, "", "the stamp is damaged (experiment, rows or checksum missing)");
+    }
+    if (rc == HS_OK && !text)
+        rc = hs_fail(err, HS_EINPUT, where, 0, "", "missing or unreadable");
+    if (rc == HS_OK && out_fnv1a64(text, len) != sum)
+        rc = hs_fail(err, HS_EINPUT, where, 0, "",
+                     "is not the file the run wrote (its checksum differs from the stamp's): truncated or edited");
+    static const char header[] = "experiment\tcase\tquantity\tvalue\tunit\n";
+    if (rc == HS_OK && strncmp(text, header, sizeof header - 1) != 0)
+        rc = hs_fail(err, HS_EINPUT, where, 1, "", "the header is not \"experiment case quantity value unit\"");
+    /* the rows: (case, quantity) pairs seen so far, as offsets into text, to find a repeat */
+    const char **seen_c = NULL, **seen_q = NULL;
+    size_t *seen_cl = NULL, *seen_ql = NULL;
+    if (rc == HS_OK && rows > 0) {
+        seen_c = malloc((size_t)rows * sizeof *seen_c);
+        seen_q = malloc((size_t)rows * sizeof *seen_q);
+        seen_cl = malloc((size_t)rows * sizeof *seen_cl);
+        seen_ql = malloc((size_t)rows * sizeof *seen_ql);
+        if (!seen_c || !seen_q || !seen_cl || !seen_ql)
+            rc = hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+    }
+    for (const char *c = rc == HS_OK ? text + sizeof header - 1 : ""; *c && rc == HS_OK;) {
+        line++;
+        const char *eol = strchr(c, '\n');
+        if (!eol) {
+            rc = hs_fail(err, HS_EINPUT, where, line, "", "the last row has no line end (a truncated file)");
+            break;
+        }
+        const char *f[5];
+        size_t n[5];
+        int nf = 0;
+        while (c < eol && nf < 5)
+            n[nf] = next_field(&c, eol, &f[nf]), nf++;
+        if (nf != 5 || c != eol) {
+            rc = hs_fail(err, HS_EINPUT, where, line, "", "expected 5 tab-separated fields");
+            break;
+        }
+        char num[64], *end;
+        snprintf(num, sizeof num, "%.*s", (int)(n[3] < 63 ? n[3] : 63), f[3]);
+        double v = strtod(num, &end);
+        if (n[0] != strlen(exp) || memcmp(f[0], exp, n[0]) != 0)
+            rc = hs_fail(err, HS_EINPUT, where, line, "experiment", "'%.*s', but the run was '%s'", (int)n[0], f[0], exp);
+        else if (n[2] == 0)
+            rc = hs_fail(err, HS_EINPUT, where, line, "quantity", "empty");
+        else if (n[3] == 0 || n[3] > 63 || *end || !isfinite(v))
+            rc = hs_fail(err, HS_EINPUT, where, line, "value", "'%.*s' is not a finite number", (int)n[3], f[3]);
+        else if (nseen >= rows)
+            rc = hs_fail(err, HS_EINPUT, where, line, "", "more rows than the stamp's %d", rows);
+        for (int i = 0; i < nseen && rc == HS_OK; i++)
+            if (seen_cl[i] == n[1] && seen_ql[i] == n[2] && memcmp(seen_c[i], f[1], n[1]) == 0 &&
+                memcmp(seen_q[i], f[2], n[2]) == 0)
+                rc = hs_fail(err, HS_EINPUT, where, line, "", "case '%.*s', quantity '%.*s' appears twice", (int)n[1],
+                             f[1], (int)n[2], f[2]);
+        if (rc == HS_OK) {
+            seen_c[nseen] = f[1], seen_cl[nseen] = n[1], seen_q[nseen] = f[2], seen_ql[nseen] = n[2];
+            nseen++;
+        }
+        c = eol + 1;
+    }
+    if (rc == HS_OK && nseen != rows)
+        rc = hs_fail(err, HS_EINPUT, where, 0, "", "%d rows, but the run reported %d", nseen, rows);
+    if (rc == HS_OK && rows < 1)
+        rc = hs_fail(err, HS_EINPUT, where, 0, "", "no figures: the run reported nothing");
+    free(seen_c);
+    free(seen_q);
+    free(seen_cl);
+    free(seen_ql);
+    free(stamp);
+    free(text);
+    free(sp);
+    free(rp);
+    return rc;
+}
+
+/* ---- table.md ------------------------------------------------------------------------------------ */
+
+void out_set_table_body(struct out *o, const char *markdown)
+{
+    if (!o)
+        return;
+    free(o->body);
+    o->body = markdown ? strdup(markdown) : NULL;
+}
+
+void out_set_table_text(struct out *o, const char *title, const char *note)
+{
+    if (!o)
+        return;
+    free(o->title);
+    free(o->note);
+    o->title = title ? strdup(title) : NULL;
+    o->note = note ? strdup(note) : NULL;
+}
+
+/* A name in a markdown cell: '|' would end the cell. */
+static void put_cell_text(FILE *f, const char *s)
+{
+    for (; *s; s++) {
+        if (*s == '|')
+            fputc('\\', f);
+        fputc(*s, f);
+    }
+}
+static int print_table(const struct out *o, FILE *f)
+{
+    int n = o->nrows;
+    const char **cases = malloc((size_t)(n ? n : 1) * sizeof *cases);
+    const char **quants = malloc((size_t)(n ? n : 1) * sizeof *quants);
+    const char **units = malloc((size_t)(n ? n : 1) * sizeof *units);
+    int *cell = NULL;
+    int nc = 0, nq = 0;
+    if (!cases || !quants || !units)
+        goto fail;
+    for (int i = 0; i < n; i++) {
+        if (out_find_name(cases, nc, o->rows[i].case_name) < 0)
+            cases[nc++] = o->rows[i].case_name;
+        if (out_find_name(quants, nq, o->rows[i].quantity) < 0) {
+            units[nq] = o->rows[i].unit;
+            quants[nq++] = o->rows[i].quantity;
+        }
+    }
+    cell = malloc((size_t)(nc * nq > 0 ? nc * nq : 1) * sizeof *cell);   /* row index per (case, quantity) */
+    if (!cell)
+        goto fail;
+    for (int i = 0; i < nc * nq; i++)
+        cell[i] = -1;
+    for (int i = 0; i < n; i++)
+        cell[out_find_name(cases, nc, o->rows[i].case_name) * nq + out_find_name(quants, nq, o->rows[i].quantity)] = i;
+
+    if (o->body) {
+        fprintf(f, "# %s\n\n%s", o->title ? o->title : o->experiment, o->body);
+        nq = 0, nc = 0;
+    } else
+        fprintf(f, "# %s\n\n| case |", o->title ? o->title : o->experiment);
+    for (int q = 0; q < nq; q++) {
+        fputc(' ', f);
+        put_cell_text(f, quants[q]);
+        if (units[q][0]) {
+            fputs(" (", f);
+            put_cell_text(f, units[q]);
+            fputc(')', f);
+        }
+        fputs(" |", f);
+    }
+    if (!o->body) {
+        fputs("\n|---|", f);
+        for (int q = 0; q < nq; q++)
+            fputs("---|", f);
+        fputc('\n', f);
+    }
+    for (int c = 0; c < nc; c++) {
+        fputs("| ", f);
+        put_cell_text(f, cases[c]);
+        fputs(" |", f);
+        for (int q = 0; q < nq; q++) {
+            int r = cell[c * nq + q];
+            if (r >= 0)
+                fprintf(f, " %.4g |", unsigned_zero(o->rows[r].value));
+            else
+                fputs("  |", f);
+        }
+        fputc('\n', f);
+    }
+    if (o->note && o->note[0]) {
+        size_t len = strlen(o->note);
+        fprintf(f, "\n%s%s", o->note, o->note[len - 1] == '\n' ? "" : "\n");
+    }
+    free(cell);
+    free(cases);
+    free(quants);
+    free(units);
+    return 0;
+fail:
+    free(cell);
+    free(cases);
+    free(quants);
+    free(units);
+    return -1;
+}
+
+void out_print_table(const struct out *o, FILE *f)
+{
+    if (o && f && print_table(o, f) != 0)
+        fputs("(table not printed: out of memory)\n", f);
+}
+
+int out_write_table(struct out *o, struct hs_error *err)
+{
+    char path[4096];
+    FILE *f = out_open_staged(o, "table.md", path, sizeof path, err);
+    if (!f)
+        return err ? err->status : HS_EINTERNAL;
+    if (print_table(o, f) != 0) {
+        fclose(f);
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    }
+    return out_close_staged(f, path, err);
+}
+
+/* ---- run.cfg ------------------------------------------------------------------------------------- */
+
+int out_record(struct out *o, const char *resolved_scene_text, const char *version, const char *gitrev,
+               struct hs_error *err)
+{
+    if (!o)
+        return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_record without a run");
+    char path[4096];
+    FILE *f = out_open_staged(o, "run.cfg", path, sizeof path, err);
+    if (!f)
+        return err ? err->status : HS_EINTERNAL;
+    /* '#' starts a comment in libconfig, so run.cfg stays a loadable scene. */
+    fprintf(f, "# handsim %s (git %s)\n", version && version[0] ? version : "unknown",
+            gitrev && gitrev[0] ? gitrev : "unknown");
+    fprintf(f, "# experiment %s, resolved scene (every include expanded)\n", o->experiment);
+    const char *text = resolved_scene_text ? resolved_scene_text : "";
+    size_t len = strlen(text);
+    fputs(text, f);
+    if (len && text[len - 1] != '\n')
+        fputc('\n', f);
+    return out_close_staged(f, path, err);
+}
