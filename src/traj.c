@@ -19,6 +19,7 @@
  * removes the .rows files. The .csv is written directly. */
 #include "output.h"
 #include "output_internal.h"
+#include "fmtg.h"
 
 #include <errno.h>
 #include <math.h>
@@ -41,6 +42,7 @@ struct traj {
     double last_time_s;
     unsigned formats;         /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO */
     int failed;               /* a write failed: traj_end reports it */
+    char *line[3];            /* one row of the .csv, .mot and .sto as it is assembled */
     size_t nrows;
 };
 
@@ -53,6 +55,7 @@ static void traj_free(struct traj *t)
             free(t->names[i]);
     free(t->names);
     free(t->kinds);
+    for (int k = 0; k < 3; k++) free(t->line[k]);
     if (t->csv)
         fclose(t->csv);
     for (int k = 0; k < 2; k++)
@@ -144,7 +147,10 @@ struct traj *traj_begin_formats(struct out *o, const char *case_name, int ncols,
     struct traj *t = calloc(1, sizeof *t);
     if (!t || !(t->names = calloc((size_t)ncols, sizeof *t->names)) ||
         !(t->kinds = malloc((size_t)ncols * sizeof *t->kinds)) || !(t->case_name = dup_str(case_name)) ||
-        !(t->stem = malloc(strlen(case_name) + sizeof "trajectory_"))) {
+        !(t->stem = malloc(strlen(case_name) + sizeof "trajectory_")) ||
+        !(t->line[0] = malloc((size_t)(ncols + 2) * FMTG_MAX + 2)) ||
+        !(t->line[1] = malloc((size_t)(ncols + 2) * FMTG_MAX + 2)) ||
+        !(t->line[2] = malloc((size_t)(ncols + 2) * FMTG_MAX + 2))) {
         traj_free(t);
         hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
         return NULL;
@@ -210,18 +216,30 @@ int traj_row(struct traj *t, double time_s, const double *values, struct hs_erro
                        t->last_time_s);
     if (!t->o || (!t->csv && !t->rows[0] && !t->rows[1]))
         return 0;   /* an orphan (the run ended first): nowhere to write; traj_end reports it */
-    /* the same numbers into the files asked for: .csv (comma), .mot angles and .sto the rest (tab) */
+    /* the same numbers into the files asked for: .csv (comma), .mot angles and .sto the rest (tab);
+     * each number formatted once (fmt_g7: printf's "%.7g", 7 significant digits, 1e-4 deg at 100 deg)
+     * and each row written whole */
     FILE *f[3] = {t->csv, t->rows[0], t->rows[1]};
-    for (int k = 0; k < 3; k++)
-        if (f[k]) fprintf(f[k], "%.9g", time_s);   /* time: 9 digits, a 1 ms row of a 600 s run */
+    char *end[3] = {t->line[0], t->line[1], t->line[2]};
+    char tnum[2 * FMTG_MAX];
+    int n = snprintf(tnum, sizeof tnum, "%.9g", time_s);   /* time: 9 digits, a 1 ms row of a 600 s run */
+    for (int k = 0; k < 3; k++) memcpy(end[k], tnum, (size_t)n), end[k] += n;
     for (int i = 0; i < t->ncols; i++) {
         int angle = t->kinds[i] == TRAJ_ANGLE_RAD;
-        double v = angle ? values[i] * DEG_PER_RAD : values[i];
-        if (t->csv) fprintf(t->csv, ",%.7g", v);   /* 7 significant digits: 1e-4 deg at 100 deg */
-        if (f[angle ? 1 : 2]) fprintf(f[angle ? 1 : 2], "\t%.7g", v);
+        char num[FMTG_MAX];
+        int len = fmt_g7(angle ? values[i] * DEG_PER_RAD : values[i], num);
+        *end[0]++ = ',';
+        memcpy(end[0], num, (size_t)len), end[0] += len;
+        int k = angle ? 1 : 2;
+        *end[k]++ = '\t';
+        memcpy(end[k], num, (size_t)len), end[k] += len;
     }
-    for (int k = 0; k < 3; k++)
-        if (f[k] && (fputc('\n', f[k]) == EOF || ferror(f[k]))) t->failed = 1;
+    for (int k = 0; k < 3; k++) {
+        if (!f[k]) continue;
+        *end[k]++ = '\n';
+        size_t len = (size_t)(end[k] - t->line[k]);
+        if (fwrite(t->line[k], 1, len, f[k]) != len || ferror(f[k])) t->failed = 1;
+    }
     t->last_time_s = time_s;
     t->nrows++;
     return t->failed ? hs_fail(err, HS_EINTERNAL, file, 0, "", "write failed: %s", strerror(errno)) : 0;
