@@ -1,5 +1,5 @@
 # handsim: one settings block, strict warnings, pkg-config for every dependency.
-# Targets: all (the handsim binary), deps, test, asan, demo, bench, clean.
+# Targets: all (the handsim binary and libhandsim.so), deps, test, asan, demo, bench, install, clean.
 
 CC      ?= cc
 PKGS    := ode ccd nlopt gsl libconfig libpng osmesa glu
@@ -100,7 +100,7 @@ O0_MAKE = $(MAKE) --no-print-directory BUILD=build-O0 OPT="-O0 -g" WARN="-Wall -
 test: deps
 	@$(MAKE) --no-print-directory handsim $(TEST_BIN)
 	@$(O0_MAKE) >/dev/null 2>&1 || { echo "test: the -O0 build failed; see: $(O0_MAKE)" >&2; exit 1; }
-	@HANDSIM_O0=./build-O0/handsim bash tests/run-all $(TEST_BIN)
+	@HANDSIM_O0=./build-O0/handsim PYTHON=$(PYTHON) HANDSIM_LIB=$(BUILD)/libhandsim.so bash tests/run-all $(TEST_BIN) tests/python-tests
 
 # The suite under ASan+UBSan in build-asan/ (the tests reach the binary through $$HANDSIM). -O2 as in the
 # normal build, so that gcc's flow-dependent warnings (-Wformat-truncation ...) are the same under -Werror;
@@ -225,5 +225,84 @@ uninstall:
 
 clean:
 	rm -rf build build-asan build-fuzz build-O0 handsim
+	rm -rf python/handsim/__pycache__ python/tests/__pycache__ python/.pytest_cache
+
+# ---- the library interface: include/handsim.h, libhandsim.so, handsim.pc, the Python package ------------
+# libhandsim.so is linked from its own position-independent objects (build/pic/), compiled with
+# -fvisibility=hidden so that it exports exactly what include/handsim.h marks HS_API (the internal
+# hs_* helpers stay hidden). Its soname carries the major version of VERSION: libhandsim.so.MAJOR,
+# with libhandsim.so.MAJOR and libhandsim.so as links to libhandsim.so.VERSION. The Python package
+# (python/handsim, ctypes) loads it: $$HANDSIM_LIB, else build/libhandsim.so beside the package, else
+# the system's. `make test` runs its pytest suite after the cmocka binaries (tests/python-tests).
+SO_MAJOR := $(firstword $(subst ., ,$(VERSION)))
+SO_REAL  := libhandsim.so.$(VERSION)
+SO_NAME  := libhandsim.so.$(SO_MAJOR)
+PIC_OBJ  := $(CORE_SRC:%.c=$(BUILD)/pic/%.o)
+LIBDIR    = $(DESTDIR)$(PREFIX)/lib
+INCDIR    = $(DESTDIR)$(PREFIX)/include
+# the Python that apt's python3-numpy and python3-pytest serve (/usr/bin/python3), else the first one
+PYTHON  ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
+DEBS    += python3-numpy python3-pytest
+
+.PHONY: lib install-lib-files uninstall-lib
+all: lib
+lib: $(BUILD)/libhandsim.so
+test: lib
+
+# tests/test_api.c: two simulations in two threads, and the exports of the shared library
+$(BUILD)/tests/test_api: TEST_LIBS += -pthread
+$(BUILD)/tests/test_api: $(BUILD)/libhandsim.so
+
+$(BUILD)/src/api.o $(BUILD)/pic/src/api.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
+
+$(BUILD)/pic/%.o: %.c
+	@mkdir -p $(dir $@)
+	@echo "  CC      $< (PIC)"
+	@$(CC) $(CFLAGS) -fPIC -fvisibility=hidden $(PKG_CFLAGS) -Isrc -Irender -c -o $@ $<
+
+# --no-undefined: every symbol resolved at link time; --as-needed: no dependency on the renderer's libraries
+$(BUILD)/$(SO_REAL): $(PIC_OBJ)
+	@echo "  LD      $@"
+	@$(CC) $(CFLAGS) -shared -Wl,-soname,$(SO_NAME) -Wl,--no-undefined -o $@ $^ -Wl,--as-needed $(PKG_LIBS)
+
+$(BUILD)/libhandsim.so: $(BUILD)/$(SO_REAL)
+	@ln -sf $(SO_REAL) $(BUILD)/$(SO_NAME)
+	@ln -sf $(SO_NAME) $@
+
+# The package description, for PREFIX: programs build with `pkg-config --cflags --libs handsim`.
+# Static linking (pkg-config --static) adds the core's own dependencies.
+define HANDSIM_PC
+prefix=$(PREFIX)
+libdir=$${prefix}/lib
+includedir=$${prefix}/include
+
+Name: handsim
+Description: Simulator of the human thumb and index finger (muscles, passive joints, finger pads)
+Version: $(VERSION)
+Requires.private: ode ccd nlopt gsl libconfig
+Libs: -L$${libdir} -lhandsim
+Libs.private: -lm
+Cflags: -I$${includedir}
+endef
+export HANDSIM_PC
+
+install: lib
+install-files: install-lib-files
+# INSTALL_LIB: the library to copy (tests/test_install.c installs the build's this way)
+INSTALL_LIB ?= $(BUILD)/$(SO_REAL)
+install-lib-files:
+	install -d $(LIBDIR)/pkgconfig $(INCDIR)
+	install -m 644 include/handsim.h $(INCDIR)/handsim.h
+	install -m 755 $(INSTALL_LIB) $(LIBDIR)/$(SO_REAL)
+	ln -sf $(SO_REAL) $(LIBDIR)/$(SO_NAME)
+	ln -sf $(SO_NAME) $(LIBDIR)/libhandsim.so
+	printf '%s\n' "$$HANDSIM_PC" > $(LIBDIR)/pkgconfig/handsim.pc
+	chmod 644 $(LIBDIR)/pkgconfig/handsim.pc
+
+uninstall: uninstall-lib
+uninstall-lib:
+	rm -f $(INCDIR)/handsim.h $(LIBDIR)/$(SO_REAL) $(LIBDIR)/$(SO_NAME) $(LIBDIR)/libhandsim.so \
+	  $(LIBDIR)/pkgconfig/handsim.pc
+	-@for d in lib/pkgconfig lib include; do rmdir --ignore-fail-on-non-empty $(DESTDIR)$(PREFIX)/$$d 2>/dev/null; done; true
 
 -include $(shell find $(BUILD) build-asan build-fuzz build-O0 -name '*.d' 2>/dev/null)

@@ -1,7 +1,8 @@
 /* test_install.c: a scene copied out of the project still runs (its @include "hand/default.cfg" is found in
  * the data folder), an absolute @include works, a missing one names every place it looked; and
  * `make install` into a temporary prefix gives a binary that finds its data with no repository near it,
- * a man page that renders, and `make uninstall` removes what it put there. */
+ * a man page that renders, a library with its header and pkg-config file that a program builds against
+ * and runs with (examples/palmar.c), and `make uninstall` removes what it put there. */
 #define _XOPEN_SOURCE 700   /* realpath */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -110,7 +111,9 @@ static void test_make_install(void **state)
     assert_int_equal(system(cmd), 0);
     static const char *const files[] = {"bin/handsim", "share/handsim/scenes/hand/segments.tsv",
                                         "share/handsim/muscles/muscles.tsv", "share/handsim/scenes/lateral_pinch.cfg",
-                                        "share/man/man1/handsim.1", "share/doc/handsim/docs/model.md"};
+                                        "share/man/man1/handsim.1", "share/doc/handsim/docs/model.md",
+                                        "include/handsim.h", "lib/libhandsim.so", "lib/libhandsim.so.0",
+                                        "lib/pkgconfig/handsim.pc"};
     for (size_t i = 0; i < sizeof files / sizeof *files; i++) {
         char p[700];
         snprintf(p, sizeof p, "%s/%s", prefix, files[i]);
@@ -136,6 +139,31 @@ static void test_make_install(void **state)
                               "nroff -man '%s/share/man/man1/handsim.1') 2>/dev/null | grep -q 'EXIT STATUS'",
              prefix, prefix);
     assert_int_equal(system(cmd), 0);
+    /* a program built against the installed library through its pkg-config file (examples/palmar.c) runs
+     * from an unrelated folder: the library finds share/handsim beside its lib/ folder */
+    char pal[700];
+    snprintf(pal, sizeof pal, "%s/palmar", w);
+    snprintf(cmd, sizeof cmd, "PKG_CONFIG_PATH='%s/lib/pkgconfig' && export PKG_CONFIG_PATH && "
+                              "cc -std=c11 -Wall -Wextra -Werror examples/palmar.c $(pkg-config --cflags --libs handsim) "
+                              "-o '%s' > '%s' 2>&1", prefix, pal, log);
+    if (system(cmd) != 0) {
+        char *msg = read_all(log, NULL);
+        fail_msg("examples/palmar.c did not build against the installed handsim.pc: %s", msg ? msg : "");
+    }
+    char outtxt[700];
+    snprintf(outtxt, sizeof outtxt, "%s/palmar.txt", tmp);
+    snprintf(cmd, sizeof cmd, "cd '%s' && env -u HANDSIM_DATA LD_LIBRARY_PATH='%s/lib' ./palmar > '%s' 2> '%s'", w, prefix,
+             outtxt, log);
+    if (system(cmd) != 0) {
+        char *msg = read_all(log, NULL);
+        fail_msg("the installed palmar example failed: %s", msg ? msg : "");
+    }
+    char *said = read_all(outtxt, NULL);
+    assert_non_null(said);
+    const char *g = strstr(said, "grip ");
+    double grip_N = g ? strtod(g + 5, NULL) : 0;
+    if (!(grip_N > 0.5) || !strstr(said, "N, held")) fail_msg("the palmar example said: %s", said);
+    free(said);
     /* and make uninstall leaves nothing of it */
     snprintf(cmd, sizeof cmd, "make -s --no-print-directory uninstall PREFIX='%s' > '%s' 2>&1 && test -z \"$(find '%s' "
                               "-mindepth 1 2>/dev/null)\"", prefix, log, prefix);
