@@ -51,7 +51,7 @@ $(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ)
 	@rm -f $@
 	@ar rcs $@ $^
 
-$(BUILD)/src/main.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
+$(BUILD)/src/main.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"' -Iinclude
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -161,7 +161,7 @@ fuzz: deps
 # the command-line harness compiles main.c into itself (and so needs the renderer's objects)
 build-fuzz/fuzz_cli: tests/fuzz/fuzz_cli.c src/main.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o)
 	@echo "  LD      $@"
-	@$(CC) $(CFLAGS) -fsanitize=fuzzer $(PKG_CFLAGS) -Isrc -Irender -DFUZZ_DATA_DIR='"$(CURDIR)"' -o $@ \
+	@$(CC) $(CFLAGS) -fsanitize=fuzzer $(PKG_CFLAGS) -Isrc -Irender -Iinclude -DFUZZ_DATA_DIR='"$(CURDIR)"' -o $@ \
 	  tests/fuzz/fuzz_cli.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o) $(PKG_LIBS)
 
 build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_targets.c tests/fuzz/fuzz_targets.h $(CORE_SRC:%.c=build-fuzz/%.o)

@@ -9,6 +9,7 @@
 #include "scene.h"
 #include "sweep.h"
 #include "hand.h"
+#include "handsim.h"
 #include "kin.h"
 #include "model.h"
 #include <limits.h>
@@ -282,23 +283,24 @@ static int cmd_run(int argc, char **argv)
     return 0;
 }
 
+/* check goes through the public interface (include/handsim.h), as a program linked with the library
+ * would: the same reading a run does before its first step, the same message and exit status. */
 static int cmd_check(int argc, char **argv)
 {
     if (argc != 1 || strcmp(argv[0], "--help") == 0) {
         fprintf(argc == 1 ? stdout : stderr, "usage: handsim check SCENE\n");
         return argc == 1 ? 0 : 2;
     }
-    struct hs_error err = {0};
-    char dir[PATH_MAX];
-    hs_data_dir(dir, sizeof dir);
-    static struct scene sc;
-    int r = scene_load(argv[0], dir, &sc, &err);
-    /* exactly what a run reads before its first step: the models and the experiment's spec */
-    struct run_opts opt = {.quiet = 1};
-    if (!r) r = experiment_check(&sc, &opt, &err);
-    scene_free(&sc);
-    if (r) return fail(&err);
-    printf("%s: ok (%s, %d case%s)\n", argv[0], sc.experiment, sc.ncases, sc.ncases == 1 ? "" : "s");
+    hs_scene *sc = hs_scene_load(argv[0]);
+    int r = sc ? hs_scene_check(sc) : hs_error_status();
+    if (r) {
+        fprintf(stderr, "handsim: %s\n", hs_error_message());
+        hs_scene_free(sc);
+        return r;
+    }
+    int n = hs_scene_case_count(sc);
+    printf("%s: ok (%s, %d case%s)\n", argv[0], hs_scene_experiment(sc), n, n == 1 ? "" : "s");
+    hs_scene_free(sc);
     return 0;
 }
 
