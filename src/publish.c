@@ -31,9 +31,11 @@
  * run, as above). */
 #include "output.h"
 #include "output_internal.h"
+#include "fsutil.h"
 
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -312,59 +314,18 @@ static int check_target(const char *dir, struct hs_error *err)
 /* mkdir -p of every parent of path (not path itself). */
 static int make_parents(const char *path, struct hs_error *err)
 {
-    char *p = strdup(path);
-    if (!p)
-        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
-    for (char *c = p + 1; *c; c++) {
-        if (*c != '/')
-            continue;
-        *c = '\0';
-        struct stat st;
-        if (mkdir(p, 0777) != 0 && errno != EEXIST) {
-            int rc = hs_fail(err, HS_EINPUT, p, 0, "", "cannot create folder: %s", strerror(errno));
-            free(p);
-            return rc;
-        }
-        if (stat(p, &st) != 0 || !S_ISDIR(st.st_mode)) {
-            int rc = hs_fail(err, HS_EINPUT, p, 0, "", "exists and is not a folder");
-            free(p);
-            return rc;
-        }
-        *c = '/';
-        while (c[1] == '/')
-            c++;
-    }
-    free(p);
-    return 0;
+    char failed[PATH_MAX];
+    if (fs_mkdir_p(path, 1, failed, sizeof failed) == 0) return 0;
+    if (errno == ENOTDIR) return hs_fail(err, HS_EINPUT, failed, 0, "", "exists and is not a folder");
+    return hs_fail(err, HS_EINPUT, failed, 0, "", "cannot create folder: %s", strerror(errno));
 }
 
 /* rm -r path without following symbolic links. On failure fills err with the path that failed. */
 static int remove_tree(const char *path, struct hs_error *err)
 {
-    struct stat st;
-    if (lstat(path, &st) != 0)
-        return errno == ENOENT ? 0 : hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove: %s", strerror(errno));
-    if (!S_ISDIR(st.st_mode)) {
-        if (unlink(path) != 0 && errno != ENOENT)
-            return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove: %s", strerror(errno));
-        return 0;
-    }
-    DIR *d = opendir(path);
-    if (!d)
-        return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot list folder: %s", strerror(errno));
-    int rc = 0;
-    const struct dirent *e;
-    while (rc == 0 && (e = readdir(d)) != NULL) {
-        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
-            continue;
-        char *child = out_dup_printf("%s/%s", path, e->d_name);
-        rc = child ? remove_tree(child, err) : hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
-        free(child);
-    }
-    closedir(d);
-    if (rc == 0 && rmdir(path) != 0)
-        rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove folder: %s", strerror(errno));
-    return rc;
+    char failed[PATH_MAX];
+    if (fs_remove_tree(path, failed, sizeof failed) == 0) return 0;
+    return hs_fail(err, HS_EINTERNAL, failed, 0, "", "cannot remove: %s", strerror(errno));
 }
 
 static void out_free(struct out *o)

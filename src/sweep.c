@@ -7,6 +7,7 @@
  * check` and `handsim run` to say, on the written scene. */
 #define _XOPEN_SOURCE 700   /* realpath, symlink */
 #include "scene.h"
+#include "fsutil.h"
 #include "sweep.h"
 #include "paths.h"
 #include "scene_include.h"
@@ -60,41 +61,6 @@ int sweep_util_write(const char *path, const char *text, size_t len)
     ok = (fclose(f) == 0) && ok;
     if (!ok || rename(tmp, path) != 0) { remove(tmp); return -1; }
     return 0;
-}
-
-int sweep_util_mkdirs(const char *path)
-{
-    char p[PATH_MAX];
-    snprintf(p, sizeof p, "%s", path);
-    for (char *s = p + 1; *s; s++) {
-        if (*s != '/') continue;
-        *s = '\0';
-        if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-        *s = '/';
-    }
-    if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-    struct stat st;
-    return stat(p, &st) == 0 && S_ISDIR(st.st_mode) ? 0 : -1;
-}
-
-/* rm -r: symbolic links are removed, never followed. Absent is fine. */
-int sweep_util_rmtree(const char *path)
-{
-    struct stat st;
-    if (lstat(path, &st) != 0) return errno == ENOENT ? 0 : -1;
-    if (!S_ISDIR(st.st_mode)) return unlink(path);
-    DIR *d = opendir(path);
-    if (!d) return -1;
-    struct dirent *e;
-    int rc = 0;
-    while ((e = readdir(d))) {
-        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
-        char sub[PATH_MAX];
-        snprintf(sub, sizeof sub, "%s/%s", path, e->d_name);
-        if (sweep_util_rmtree(sub) != 0) rc = -1;
-    }
-    closedir(d);
-    return rmdir(path) == 0 ? rc : -1;
 }
 
 /* ---- values --------------------------------------------------------------------------------- */
@@ -1013,7 +979,7 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
                         struct hs_error *err)
 {
     *changed = 0;
-    if (sweep_util_mkdirs(dir)) return hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot create the folder: %s", strerror(errno));
+    if (fs_mkdir_p(dir, 0, NULL, 0)) return hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot create the folder: %s", strerror(errno));
     config_t cfg;
     int rc = variant_config(sw, v, &cfg, err);
     if (rc) return rc;
@@ -1060,7 +1026,7 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
     if (!*changed && stat(path, &st) == 0) return HS_OK;
     char orig[PATH_MAX];
     if (!realpath(data_dir, orig)) return hs_fail(err, HS_EINPUT, data_dir, 0, "", "the data folder: %s", strerror(errno));
-    if (sweep_util_rmtree(path)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove the old data folder");
+    if (fs_remove_tree(path, NULL, 0)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove the old data folder");
     for (int p = 0; p < sw->nparams; p++)
         for (int t = 0; t < sw->param[p].ntargets; t++)
             if (sw->param[p].target[t].is_data &&

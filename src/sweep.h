@@ -121,12 +121,10 @@ int sweep_variant_has_data(const struct sweep *sw);
 int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nmissing, struct hs_error *err);
 
 /* File helpers shared by sweep*.c: the whole file NUL-terminated (NULL when unreadable; caller
- * frees); written whole through path.tmp and a rename (a link at path is replaced, not followed);
- * mkdir -p; rm -r that never follows links (absent is fine). 0 on success, -1 with errno. */
+ * frees); written whole through path.tmp and a rename (a link at path is replaced, not followed).
+ * 0 on success, -1 with errno. (mkdir -p and rm -r: fsutil.h.) */
 char *sweep_util_read(const char *path, size_t *len);
 int sweep_util_write(const char *path, const char *text, size_t len);
-int sweep_util_mkdirs(const char *path);
-int sweep_util_rmtree(const char *path);
 
 /* `handsim sweep SWEEP -o DIR [--jobs N] [--quiet] [--slurm] [--chunk C] [--task T] [--collect]`.
  * Exit status: 0 every variant done; 1 some variant failed or is missing (listed in summary.md);

@@ -14,6 +14,7 @@
  * resumes. */
 #define _XOPEN_SOURCE 700   /* realpath */
 #include "output.h"
+#include "fsutil.h"
 #include "paths.h"
 #include "sweep.h"
 #include <dirent.h>
@@ -327,7 +328,7 @@ static int write_slurm(const struct ctx *c, const char *sweep_abs, int chunk, st
                                                           "into a Slurm script");
     job_name(sw->name, job, sizeof job);
     snprintf(logdir, sizeof logdir, "%s/slurm", c->dir);
-    if (sweep_util_mkdirs(logdir)) return hs_fail(err, HS_EINTERNAL, logdir, 0, "", "cannot create: %s", strerror(errno));
+    if (fs_mkdir_p(logdir, 0, NULL, 0)) return hs_fail(err, HS_EINTERNAL, logdir, 0, "", "cannot create: %s", strerror(errno));
     for (int which = 0; which < 2; which++) {
         char *text = NULL;
         size_t len = 0;
@@ -537,7 +538,7 @@ int sweep_main(int argc, char **argv)
     snprintf(runs, sizeof runs, "%s/runs", dir);
     snprintf(stamp, sizeof stamp, "%s/" SWEEP_STAMP, dir);
     static const char stamp_text[] = "# a handsim sweep's folder: handsim sweep writes only into folders with this file\n";
-    if (sweep_util_mkdirs(runs) || !realpath(dir, c.dir) ||
+    if (fs_mkdir_p(runs, 0, NULL, 0) || !realpath(dir, c.dir) ||
         (access(stamp, F_OK) != 0 && sweep_util_write(stamp, stamp_text, sizeof stamp_text - 1))) {
         hs_fail(&err, HS_EINPUT, dir, 0, "-o", "cannot create the folder: %s", strerror(errno));
         sweep_free(&sw);
@@ -576,13 +577,13 @@ int sweep_main(int argc, char **argv)
             int changed = 0;
             if (sweep_write_variant(&sw, v, vd, c.data, &changed, &err)) { free(list); sweep_free(&sw); return report(&err); }
             snprintf(p, sizeof p, "%s/out", vd);
-            if (changed) sweep_util_rmtree(p);          /* a result of other values: never reused */
+            if (changed) fs_remove_tree(p, NULL, 0);          /* a result of other values: never reused */
             /* done only if its results are the ones its run published, whole; anything else (a
              * truncated, edited or emptied results.tsv) is removed and run again */
             snprintf(p, sizeof p, "%s/out", vd);
             struct hs_error verr = {0};
             if (out_validate(p, &verr) == 0) { nskip++; continue; }
-            sweep_util_rmtree(p);
+            fs_remove_tree(p, NULL, 0);
             snprintf(p, sizeof p, "%s/error.txt", vd);
             remove(p);
             list[nrun++] = v;

@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "sweep.h"
+#include "fsutil.h"
 
 #define assert_double_equal(a, b, eps) assert_true(fabs((double)(a) - (double)(b)) <= (eps))
 
@@ -55,7 +56,7 @@ static int sh(const char *err, const char *fmt, ...)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-static void rm_rf(const char *path) { sweep_util_rmtree(path); }
+static void rm_rf(const char *path) { fs_remove_tree(path, NULL, 0); }
 
 static void write_file(const char *path, const char *text)
 {

@@ -1,5 +1,6 @@
 /* fuzz_targets.c: see fuzz_targets.h. */
 #include "fuzz_targets.h"
+#include "fsutil.h"
 #include "model.h"
 #include "pad.h"
 #include "passive.h"
@@ -115,7 +116,7 @@ void fuzz_fini(void)
         free(orig[k]);
         orig[k] = NULL;
     }
-    sweep_util_rmtree(tmp_dir);   /* never follows links */
+    fs_remove_tree(tmp_dir, NULL, 0);   /* never follows links */
     tmp_dir[0] = '\0';
 }
 

@@ -1,0 +1,71 @@
+/* fsutil.c: mkdir -p and rm -r (see fsutil.h). */
+#include "fsutil.h"
+#include <dirent.h>
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static int failed_at(const char *path, char *failed, size_t n)
+{
+    int e = errno;
+    if (failed && n) snprintf(failed, n, "%s", path);
+    errno = e;
+    return -1;
+}
+
+/* one folder: made, or already a folder */
+static int make_one(const char *p, char *failed, size_t n)
+{
+    if (mkdir(p, 0777) != 0 && errno != EEXIST) return failed_at(p, failed, n);
+    struct stat st;
+    if (stat(p, &st) != 0) return failed_at(p, failed, n);
+    if (!S_ISDIR(st.st_mode)) { errno = ENOTDIR; return failed_at(p, failed, n); }
+    return 0;
+}
+
+int fs_mkdir_p(const char *path, int parents_only, char *failed, size_t n)
+{
+    char p[PATH_MAX];
+    if (snprintf(p, sizeof p, "%s", path) >= (int)sizeof p) { errno = ENAMETOOLONG; return failed_at(path, failed, n); }
+    for (char *c = p + 1; *c; c++) {
+        if (*c != '/' || c[-1] == '/') continue;
+        *c = '\0';
+        int r = make_one(p, failed, n);
+        *c = '/';
+        if (r) return r;
+    }
+    return parents_only ? 0 : make_one(p, failed, n);
+}
+
+int fs_remove_tree(const char *path, char *failed, size_t n)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0) return errno == ENOENT ? 0 : failed_at(path, failed, n);
+    if (!S_ISDIR(st.st_mode)) return unlink(path) == 0 || errno == ENOENT ? 0 : failed_at(path, failed, n);
+    DIR *d = opendir(path);
+    if (!d) return failed_at(path, failed, n);
+    int rc = 0, first_errno = 0;
+    for (const struct dirent *e; (e = readdir(d)) != NULL;) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
+        char sub[PATH_MAX];
+        if (snprintf(sub, sizeof sub, "%s/%s", path, e->d_name) >= (int)sizeof sub) {
+            if (!rc) {
+                errno = first_errno = ENAMETOOLONG;
+                failed_at(sub, failed, n);
+            }
+            rc = -1;
+            continue;
+        }
+        if (fs_remove_tree(sub, rc ? NULL : failed, rc ? 0 : n) != 0) {
+            if (!rc) first_errno = errno;
+            rc = -1;
+        }
+    }
+    closedir(d);
+    if (rmdir(path) != 0 && !rc) { first_errno = errno; failed_at(path, failed, n); rc = -1; }
+    if (rc) errno = first_errno;
+    return rc;
+}

@@ -1,0 +1,18 @@
+/* fsutil.h: the two folder operations every writer needs, in one place (the run's publication, the
+ * sweeps, handsim render): mkdir -p and rm -r. Neither follows a symbolic link it meets inside a
+ * tree: a link is removed, never its target. */
+#ifndef HANDSIM_FSUTIL_H
+#define HANDSIM_FSUTIL_H
+
+#include <stddef.h>
+
+/* mkdir -p of path's parents (parents_only) or of path and its parents. 0, or -1 with errno set and
+ * the prefix that failed in failed[n] (may be NULL); an existing prefix that is not a folder is
+ * ENOTDIR. */
+int fs_mkdir_p(const char *path, int parents_only, char *failed, size_t n);
+
+/* rm -r path: absent is fine. 0, or -1 with errno set and the first path that could not be removed
+ * in failed[n] (may be NULL); it goes on with the rest. */
+int fs_remove_tree(const char *path, char *failed, size_t n);
+
+#endif
