@@ -25,10 +25,44 @@ MUJOCO_LIBS := -lmujoco
 PKGS    += freetype2
 DEBS    += libfreetype-dev fonts-dejavu-core
 
-CORE_SRC   := $(filter-out src/main.c,$(wildcard src/*.c))
-RENDER_SRC := $(wildcard render/*.c)
-CORE_OBJ   := $(CORE_SRC:%.c=$(BUILD)/%.o)
-RENDER_OBJ := $(RENDER_SRC:%.c=$(BUILD)/%.o)
+# Layers: the core (src/, the physics, its data and outputs; no GL), the renderer (render/, reads the
+# core), the application (main.c and still.c: the command line, which composes both). APP_LIB_SRC:
+# the application files the tests also link (in libhandsim.a, not in libhandsim.so).
+APP_SRC     := src/main.c src/still.c
+APP_LIB_SRC := src/still.c
+CORE_SRC    := $(filter-out $(APP_SRC),$(wildcard src/*.c))
+RENDER_SRC  := $(wildcard render/*.c)
+CORE_OBJ    := $(CORE_SRC:%.c=$(BUILD)/%.o)
+RENDER_OBJ  := $(RENDER_SRC:%.c=$(BUILD)/%.o)
+APP_LIB_OBJ := $(APP_LIB_SRC:%.c=$(BUILD)/%.o)
+
+# The layers, enforced by the compiler rather than hoped for. Include paths: the core sees src/ and
+# the public header only (a core file that includes a renderer header does not compile), the renderer
+# src/ and render/, the application all three. Libraries: each belongs to the files named in
+# OWN_<lib>; every other file of src/ and render/ is compiled with a folder of headers of that
+# library's names that hold only an #error (build/poison/<lib>/), found before the real ones, so
+# that including it anywhere else fails to compile with the owner's name. tests/test_layers.c
+# checks both rules on probe files.
+OWN_ode       := src/dynamics.c
+OWN_nlopt     := src/optimize.c
+OWN_gsl       := src/optimize.c
+OWN_libconfig := src/scene.c src/sweep.c
+OWN_png       := render/png.c
+OWN_gl        := render/gl.c
+OWN_freetype  := render/text.c
+OWN_mujoco    :=
+POISON_LIBS   := ode nlopt gsl libconfig png gl freetype mujoco
+POISON_H_ode       := ode/ode.h
+POISON_H_nlopt     := nlopt.h
+POISON_H_gsl       := gsl/gsl_qrng.h gsl/gsl_rng.h gsl/gsl_randist.h gsl/gsl_statistics.h gsl/gsl_math.h
+POISON_H_libconfig := libconfig.h
+POISON_H_png       := png.h
+POISON_H_gl        := GL/gl.h GL/glu.h GL/osmesa.h
+POISON_H_freetype  := ft2build.h
+POISON_H_mujoco    := mujoco/mujoco.h mujoco.h
+LAYER_INC  = $(if $(filter render/%,$1),-Isrc -Irender,$(if $(filter $(APP_SRC),$1),-Isrc -Irender -Iinclude,-Isrc -Iinclude))
+POISON_FOR = $(foreach l,$(POISON_LIBS),$(if $(filter $1,$(OWN_$(l))),,-I$(BUILD)/poison/$(l)))
+LAYER_FLAGS = $(call POISON_FOR,$1) $(call LAYER_INC,$1)
 TEST_SRC   := $(wildcard tests/test_*.c)
 TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
@@ -47,21 +81,31 @@ $(BUILD)/handsim: $(BUILD)/src/main.o $(BUILD)/libhandsim.a
 	@echo "  LD      $@"
 	@$(CC) $(CFLAGS) -o $@ $^ $(PKG_LIBS)
 
-$(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ)
+$(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ) $(APP_LIB_OBJ)
 	@rm -f $@
 	@ar rcs $@ $^
 
-$(BUILD)/src/main.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"' -Iinclude
+$(BUILD)/src/main.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
 
-$(BUILD)/%.o: %.c
+$(BUILD)/poison/.made: Makefile
+	@rm -rf $(BUILD)/poison
+	@$(foreach l,$(POISON_LIBS),$(foreach h,$(POISON_H_$(l)),mkdir -p $(dir $(BUILD)/poison/$(l)/$(h)) && \
+	  printf '#error "handsim layers: $(l) belongs to $(or $(OWN_$(l)),the tests and the benchmark) only (Makefile, OWN_$(l))"\n' \
+	  > $(BUILD)/poison/$(l)/$(h) && )) touch $@
+
+# print-layer-flags FILE=src/x.c: the layer flags a file of the tree is compiled with (tests/test_layers.c)
+print-layer-flags: $(BUILD)/poison/.made
+	@echo $(call LAYER_FLAGS,$(FILE))
+
+$(BUILD)/%.o: %.c | $(BUILD)/poison/.made
 	@mkdir -p $(dir $@)
 	@echo "  CC      $<"
-	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -c -o $@ $<
+	@$(CC) $(CFLAGS) $(call LAYER_FLAGS,$<) $(PKG_CFLAGS) -c -o $@ $<
 
 $(BUILD)/tests/%: tests/%.c $(BUILD)/libhandsim.a
 	@mkdir -p $(dir $@)
 	@echo "  LD      $@"
-	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
+	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -Iinclude -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
 
 $(BUILD)/tests/test_export: TEST_LIBS += $(MUJOCO_LIBS)
 
@@ -159,10 +203,10 @@ fuzz: deps
 	@bash tests/fuzz/run $(FUZZ_SECONDS) $(FUZZ_RUNS)
 
 # the command-line harness compiles main.c into itself (and so needs the renderer's objects)
-build-fuzz/fuzz_cli: tests/fuzz/fuzz_cli.c src/main.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o)
+build-fuzz/fuzz_cli: tests/fuzz/fuzz_cli.c src/main.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o) $(APP_LIB_SRC:%.c=build-fuzz/%.o)
 	@echo "  LD      $@"
 	@$(CC) $(CFLAGS) -fsanitize=fuzzer $(PKG_CFLAGS) -Isrc -Irender -Iinclude -DFUZZ_DATA_DIR='"$(CURDIR)"' -o $@ \
-	  tests/fuzz/fuzz_cli.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o) $(PKG_LIBS)
+	  tests/fuzz/fuzz_cli.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o) $(APP_LIB_SRC:%.c=build-fuzz/%.o) $(PKG_LIBS)
 
 build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_targets.c tests/fuzz/fuzz_targets.h $(CORE_SRC:%.c=build-fuzz/%.o)
 	@echo "  LD      $@"
@@ -255,10 +299,10 @@ $(BUILD)/tests/test_api: $(BUILD)/libhandsim.so
 
 $(BUILD)/src/api.o $(BUILD)/pic/src/api.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
 
-$(BUILD)/pic/%.o: %.c
+$(BUILD)/pic/%.o: %.c | $(BUILD)/poison/.made
 	@mkdir -p $(dir $@)
 	@echo "  CC      $< (PIC)"
-	@$(CC) $(CFLAGS) -fPIC -fvisibility=hidden $(PKG_CFLAGS) -Isrc -Irender -c -o $@ $<
+	@$(CC) $(CFLAGS) -fPIC -fvisibility=hidden $(call LAYER_FLAGS,$<) $(PKG_CFLAGS) -c -o $@ $<
 
 # --no-undefined: every symbol resolved at link time; --as-needed: no dependency on the renderer's libraries
 $(BUILD)/$(SO_REAL): $(PIC_OBJ)

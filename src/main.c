@@ -4,6 +4,7 @@
 #include "export.h"
 #include "fitpassive.h"
 #include "frames.h"
+#include "still.h"
 #include "output.h"
 #include "paths.h"
 #include "scene.h"

@@ -21,6 +21,7 @@
 #include "present.h"
 #include "text.h"
 #include "frames.h"
+#include "still.h"
 #include "kin.h"
 #include "model.h"
 #include "render.h"
