@@ -42,19 +42,6 @@ void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const 
                 e -= m->moment_arm_m[u][d] * q[d];
             }
             out->e_m[u] = e;
-            /* a nominal line for drawing: from 3 cm proximal of the first joint crossed to the
-             * distal joint crossed, on the palmar (flexor) or dorsal (extensor) side */
-            int first = -1, last = -1;
-            for (int d = 0; d < DOF_COUNT; d++)
-                if (m->moment_arm_m[u][d] != 0) { if (first < 0) first = d; last = d; }
-            if (first < 0) { memset(out->ends_m[u], 0, sizeof out->ends_m[u]); continue; }
-            enum hs_segment s_in = hs_joint_segment(hs_dof_joint((enum hs_dof)last));
-            enum hs_segment s_first = hs_joint_segment(hs_dof_joint((enum hs_dof)first));
-            double side = m->moment_arm_m[u][first] > 0 ? 1 : -1;
-            double a_local[3] = {0.3 * m->seg[s_in].length_m, side * m->seg[s_in].radius_m, 0};
-            kin_point(p, (int)s_in, a_local, out->ends_m[u][1]);
-            double o_local[3] = {-0.03, side * m->seg[s_first].radius_m, 0};
-            kin_point(p, (int)s_first, o_local, out->ends_m[u][0]);
             continue;
         }
         double a[3], b[3];

@@ -18,8 +18,9 @@
 struct path_eval {
     double e_m[MUS_COUNT];                   /* excess length */
     double r_m[MUS_COUNT][DOF_COUNT];        /* moment arms at this posture */
-    double ends_m[MUS_COUNT][2][3];          /* line of action: origin and insertion points (geometric),
-                                                or a nominal two-point line for drawing (others) */
+    double ends_m[MUS_COUNT][2][3];          /* line of action of a geometric unit: origin and insertion
+                                                points (unset for the others: the renderer draws their
+                                                nominal paths itself, render/snapfill.c) */
 };
 
 /* Line length of a geometric unit at pose p (m). */
