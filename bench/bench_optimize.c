@@ -69,9 +69,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_optimize: %s\n", buf);
         return 1;
     }
-    struct opt_task t;
-    memset(&t, 0, sizeof t);
-    t.kind = OPT_POSITION;
+    struct opt_task t = opt_task_default(OPT_POSITION);
     t.m = &m;
     t.nfree = 4;
     t.free_muscle[0] = MUS_FDS, t.free_muscle[1] = MUS_EI, t.free_muscle[2] = MUS_EDC, t.free_muscle[3] = MUS_PI1;

@@ -59,8 +59,7 @@ void lateral_named_patterns(double named[LP_NAMED][MUS_COUNT])
 void lateral_opt_task(struct opt_task *t, const struct hand_model *m, const struct environment *env, int nfree,
                       const int *free_muscle, int nstarts, unsigned seed)
 {
-    memset(t, 0, sizeof *t);
-    t->kind = OPT_FORCE;
+    *t = opt_task_default(OPT_FORCE);
     t->m = m;
     t->env = env;
     t->nfree = nfree;

@@ -197,7 +197,8 @@ int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, s
     if ((r = scene_num(sc, NULL, "thumb_apl_act", 0.3, 0, 1, 0, &apl, err))) return r;
     if ((r = scene_num(sc, NULL, "starts", 8, 1, 256, 0, &starts, err))) return r;
     if ((r = scene_num(sc, NULL, "seed", 1, 0, 4294967295.0, 0, &seed, err))) return r;
-    if ((r = scene_num(sc, NULL, "quality_tol_deg2", 1.0, 0, 1e6, 0, &qtol, err))) return r;
+    /* > 0: a tolerance of zero would call only the bit-identical optimum "the same quality" */
+    if ((r = scene_num(sc, NULL, "quality_tol_deg2", 1.0, 1e-9, 1e6, 0, &qtol, err))) return r;
     /* every case's dynamic confirmation runs FINGER_CONFIRM_S */
     if ((r = check_duration(in, NULL, FINGER_CONFIRM_S, err))) return r;
     spec->ncases = sc->ncases;
@@ -205,8 +206,7 @@ int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, s
         struct exp_finger_case *k = &spec->c[c];
         snprintf(k->name, sizeof k->name, "%s", sc->case_name[c]);
         struct opt_task *t = &k->task;
-        memset(t, 0, sizeof *t);
-        t->kind = OPT_POSITION;
+        *t = opt_task_default(OPT_POSITION);
         t->base_act[MUS_APL] = apl;
         t->nstarts = (int)starts;
         t->seed = (unsigned)seed;

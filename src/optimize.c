@@ -65,8 +65,9 @@
  *   in effort than the stage-1 optimum. Alternatives: the optima within quality_tol of the best
  *   and the stage-2 answers, grouped by DISTINCT_ACT; alternatives = groups - 1.
  *
- * Force (Eq. 4) is the sum of the normal forces of the pads in force_pad_mask (0: the index pads,
- * the grip). Defaults: nstarts 0 -> 8; quality_tol 0 -> 0.05 deg^2 (position) or 1e-4 N^2 (force).
+ * Force (Eq. 4) is the sum of the normal forces of the pads in force_pad_mask (by default the index
+ * pads: the grip). Defaults (opt_task_default): 8 starts; quality_tol 0.05 deg^2 (position) or
+ * 1e-4 N^2 (force).
  *
  * Sensitivity (docs/experiments.md, "sensitivity"): each muscle alone from 0 to 100 % in nsteps equal
  * steps, the static posture at each step warm-started from the previous one; a muscle is in the
@@ -460,7 +461,6 @@ static double task_objective(const struct opt_task *t, const double q_rad[DOF_CO
 /* The force of Eq. 4: the normal forces of the task's pads (default: the index pads, the grip). */
 static double task_force(const struct opt_task *t, const struct static_result *sr)
 {
-    if (!t->force_pad_mask) return sr->grip_N;
     double f = 0;
     for (int k = 0; k < PAD_COUNT; k++)
         if (t->force_pad_mask & (1u << k)) f += sr->pad_normal_N[k];
@@ -593,8 +593,9 @@ static int check_task(const struct opt_task *t, struct hs_error *err)
         if (!(t->base_act[u] >= 0 && t->base_act[u] <= 1))
             return hs_fail(err, HS_EINPUT, "", 0, hs_muscle_abbr[u], "optimization: base activation %g not in [0, 1]",
                            t->base_act[u]);
-    if (t->nstarts < 0 || t->nstarts > 256)
-        return hs_fail(err, HS_EINPUT, "", 0, "nstarts", "optimization: nstarts = %d, need 0..256", t->nstarts);
+    if (t->nstarts < 1 || t->nstarts > 256)
+        return hs_fail(err, HS_EINPUT, "", 0, "nstarts", "optimization: nstarts = %d, need 1..256 (opt_task_default: 8)",
+                       t->nstarts);
     if (t->nextra < 0 || t->nextra > OPT_MAX_EXTRA)
         return hs_fail(err, HS_EINPUT, "", 0, "nextra", "optimization: %d extra starts, at most %d", t->nextra,
                        OPT_MAX_EXTRA);
@@ -602,8 +603,10 @@ static int check_task(const struct opt_task *t, struct hs_error *err)
         for (int u = 0; u < MUS_COUNT; u++)
             if (!isfinite(t->extra_start[k][u]))
                 return hs_fail(err, HS_EINPUT, "", 0, hs_muscle_abbr[u], "optimization: extra start %d not finite", k);
-    if (!(t->quality_tol >= 0) || !isfinite(t->quality_tol))
-        return hs_fail(err, HS_EINPUT, "", 0, "quality_tol", "optimization: quality_tol = %g, need >= 0", t->quality_tol);
+    if (!(t->quality_tol > 0) || !isfinite(t->quality_tol))
+        return hs_fail(err, HS_EINPUT, "", 0, "quality_tol", "optimization: quality_tol = %g, need > 0", t->quality_tol);
+    if (t->kind == OPT_FORCE && !t->force_pad_mask)
+        return hs_fail(err, HS_EINPUT, "", 0, "force_pad_mask", "optimization: a force task names no pad");
     if (t->force_pad_mask >> PAD_COUNT)
         return hs_fail(err, HS_EINPUT, "", 0, "force_pad_mask", "optimization: pad mask 0x%x names no pad", t->force_pad_mask);
     if (t->range_dof_mask >> DOF_COUNT)
@@ -626,6 +629,19 @@ static int check_task(const struct opt_task *t, struct hs_error *err)
             return hs_fail(err, HS_EINPUT, "", 0, "env", "optimization: a force task needs an object");
     }
     return HS_OK;
+}
+
+struct opt_task opt_task_default(enum opt_kind kind)
+{
+    struct opt_task t;
+    memset(&t, 0, sizeof t);
+    t.kind = kind;
+    t.act_max = 1;
+    t.force_pad_mask = 1u << PAD_IPP | 1u << PAD_IMP | 1u << PAD_IDP;
+    t.nstarts = DEFAULT_NSTARTS;
+    t.seed = 1;
+    t.quality_tol = kind == OPT_POSITION ? DEFAULT_QTOL_POS_DEG2 : DEFAULT_QTOL_FORCE_N2;
+    return t;
 }
 
 int opt_solve(const struct opt_task *t, struct opt_result *r, struct hs_error *err)
@@ -651,14 +667,13 @@ int opt_solve(const struct opt_task *t, struct opt_result *r, struct hs_error *e
     for (int k = 0; k < t->nextra; k++)
         for (int i = 0; i < h.n; i++)
             extra[k][i] = h.scale[i] > 0 ? fmin(fmax(t->extra_start[k][t->free_muscle[i]] / h.scale[i], 0), 1) : 0;
-    const int nstarts = t->nstarts > 0 ? t->nstarts : DEFAULT_NSTARTS;
+    const int nstarts = t->nstarts;
     struct opt_problem P = {
         .n = h.n,
         .ncons = h.ncons,
         .eval = hand_eval,
         .ctx = &h,
-        .qtol = t->quality_tol > 0 ? t->quality_tol
-                                   : (t->kind == OPT_POSITION ? DEFAULT_QTOL_POS_DEG2 : DEFAULT_QTOL_FORCE_N2),
+        .qtol = t->quality_tol,
         .nstarts = nstarts,
         .skip = t->seed > 1 ? (int)fmin((t->seed - 1.0) * 2 * nstarts, 1 << 20) : 0,
         .nextra = t->nextra,

@@ -21,7 +21,7 @@ enum opt_kind { OPT_POSITION, OPT_FORCE };
 
 #define OPT_MAX_EXTRA 8              /* extra starts a task may name */
 
-struct opt_task {
+struct opt_task {                    /* start from opt_task_default(kind) */
     enum opt_kind kind;
     const struct hand_model *m;
     const struct environment *env;   /* the object (NULL or ENV_NONE: free motion) */
@@ -34,12 +34,12 @@ struct opt_task {
     double target_rad[DOF_COUNT];
     /* force */
     double target_force_N;
-    unsigned force_pad_mask;         /* pads whose normal forces make f (bit 1 << pad); 0: the index's
-                                        pads IPP, IMP, IDP (the grip force) */
+    unsigned force_pad_mask;         /* pads whose normal forces make f (bit 1 << pad); default the
+                                        index's pads IPP, IMP, IDP (the grip force) */
     unsigned range_dof_mask;         /* bit 1 << dof: that DoF must stay within its physiological
                                         range (rom_min..rom_max; e.g. IP_flex: a stable IP) */
     /* search */
-    int nstarts;                     /* Sobol starts (>= 1; default 8); the certificate runs as
+    int nstarts;                     /* Sobol starts (1..256; default 8); the certificate runs as
                                         many again */
     unsigned seed;                   /* kept for scene compatibility: the starts are deterministic
                                         (Sobol), so it no longer changes the answer */
@@ -76,6 +76,12 @@ struct opt_result {
     double total_act;                /* ... at the reported (minimum-effort) answer */
     int starts_run;                  /* local searches run (both halves, every kind of start) */
 };
+
+/* The defaults of a task of this kind, to be changed field by field (nothing is "0 means default"):
+ * no model, no object, no free muscle, act_max 1, every base activation 0, no target, the grip
+ * (the index pads) as the force, 8 starts, seed 1, quality_tol 0.05 deg^2 (position) or 1e-4 N^2
+ * (force). */
+struct opt_task opt_task_default(enum opt_kind kind);
 
 int opt_solve(const struct opt_task *t, struct opt_result *r, struct hs_error *err);
 

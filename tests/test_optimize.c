@@ -32,8 +32,7 @@ static struct static_result forward(const struct hand_model *m, const struct env
 /* A position task on the index flexion DoFs with the thumb abducted by APL 0.3. */
 static void position_task(struct opt_task *t, const int *muscles, int n, const double q_target[DOF_COUNT])
 {
-    memset(t, 0, sizeof *t);
-    t->kind = OPT_POSITION;
+    *t = opt_task_default(OPT_POSITION);
     t->m = &M;
     t->nfree = n;
     for (int i = 0; i < n; i++) t->free_muscle[i] = muscles[i];
@@ -167,8 +166,7 @@ static void test_force_on_cylinder(void **state)
     const double F = 3.0;
     assert_true(g0 < F && F < g1);
     struct opt_task t;
-    memset(&t, 0, sizeof t);
-    t.kind = OPT_FORCE;
+    t = opt_task_default(OPT_FORCE);
     t.m = &M;
     t.env = &env;
     t.nfree = 1;
@@ -193,8 +191,7 @@ static void test_force_pad_mask_and_range(void **state)
     (void)state;
     struct environment env = cylinder();
     struct opt_task t;
-    memset(&t, 0, sizeof t);
-    t.kind = OPT_FORCE;
+    t = opt_task_default(OPT_FORCE);
     t.m = &M;
     t.env = &env;
     t.nfree = 1;
@@ -261,8 +258,7 @@ static void test_fifteen_muscles(void **state)
     for (int u = 0; u < MUS_COUNT; u++) act[u] = 0.1 + 0.02 * u;
     struct static_result target = forward(&M, NULL, act);
     struct opt_task t;
-    memset(&t, 0, sizeof t);
-    t.kind = OPT_POSITION;
+    t = opt_task_default(OPT_POSITION);
     t.m = &M;
     t.nfree = MUS_COUNT;
     for (int u = 0; u < MUS_COUNT; u++) t.free_muscle[u] = u;

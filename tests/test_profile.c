@@ -146,8 +146,7 @@ static void test_activation_cap_optimizer(void **state)
     /* a flexed index posture that FDP and FDS together reach; with FDP denervated the optimizer may use
      * only FDS (and the others), and must report FDP at 0 */
     struct opt_task t;
-    memset(&t, 0, sizeof t);
-    t.kind = OPT_POSITION;
+    t = opt_task_default(OPT_POSITION);
     t.m = &denerv;
     const int mus[] = {MUS_FDS, MUS_FDP, MUS_EI, MUS_EDC};
     t.nfree = 4;
