@@ -22,6 +22,7 @@
  * model error), which make these standard errors too small; the rms residual says how well the
  * law fits at all. */
 #include "fitpassive.h"
+#include "rng.h"
 #include "linalg.h"
 #include "optimize.h"
 #include <ctype.h>
@@ -404,21 +405,10 @@ double fp_predict(const struct fp_fit *f, const struct fp_sample *s)
 
 /* ---- synthetic data ----------------------------------------------------------------------- */
 
-/* splitmix64 (Steele, Lea & Flood 2014): a small generator whose stream is the same everywhere. */
-static uint64_t splitmix(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-
-static double uniform01(uint64_t *s) { return ((double)(splitmix(s) >> 11) + 0.5) / 9007199254740992.0; }
-
 /* Box-Muller: one standard normal deviate per call (the second is discarded, to keep it simple). */
 static double normal(uint64_t *s)
 {
-    double u1 = uniform01(s), u2 = uniform01(s);
+    double u1 = rng_uniform_open(s), u2 = rng_uniform_open(s);
     return sqrt(-2 * log(u1)) * cos(2 * HS_PI * u2);
 }
 

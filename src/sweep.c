@@ -8,6 +8,7 @@
 #define _XOPEN_SOURCE 700   /* realpath, symlink */
 #include "scene.h"
 #include "fsutil.h"
+#include "rng.h"
 #include "sweep.h"
 #include "paths.h"
 #include "scene_include.h"
@@ -85,25 +86,13 @@ int sweep_variant_has_data(const struct sweep *sw)
     return 0;
 }
 
-/* splitmix64 (Steele, Lea, Flood 2014): tiny, fast, and the same sequence everywhere. */
-static unsigned long long rng_next(unsigned long long *s)
-{
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-static double rng_uniform(unsigned long long *s)   /* [0, 1) */
-{
-    return (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double rng_normal(unsigned long long *s)    /* Box-Muller, one of the pair */
+static double rng_normal(uint64_t *s)    /* Box-Muller, one of the pair */
 {
     double u1 = 1.0 - rng_uniform(s), u2 = rng_uniform(s);
     return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
 }
 
-static void draw(const struct sweep_param *p, unsigned long long *s, struct sweep_value *out)
+static void draw(const struct sweep_param *p, uint64_t *s, struct sweep_value *out)
 {
     memset(out, 0, sizeof *out);
     out->type = SWEEP_NUM;
@@ -927,7 +916,7 @@ static int load_any(const char *path, const char *text, size_t len, const char *
     }
     sw->value = calloc((size_t)sw->nvariants * (size_t)sw->nparams, sizeof *sw->value);
     if (!sw->value) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
-    unsigned long long state = sw->seed;
+    uint64_t state = sw->seed;
     for (int v = 0; v < sw->nvariants; v++) {
         int rest = v;
         for (int p = sw->nparams - 1; p >= 0; p--) {
