@@ -30,12 +30,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#ifndef HANDSIM_VERSION
-#define HANDSIM_VERSION "0.0.0"
-#endif
-#ifndef HANDSIM_GITREV
-#define HANDSIM_GITREV "unknown"
-#endif
+#include "version.h"
 
 /* The public indices are the internal ones: the header's enums are this order, fixed. */
 #define SAME(a, b) ((int)(a) == (int)(b))

@@ -22,12 +22,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#ifndef HANDSIM_VERSION
-#define HANDSIM_VERSION "0.0.0"
-#endif
-#ifndef HANDSIM_GITREV
-#define HANDSIM_GITREV "unknown"
-#endif
+#include "version.h"
 
 
 static int fail(const struct hs_error *err)

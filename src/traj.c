@@ -245,17 +245,6 @@ int traj_row(struct traj *t, double time_s, const double *values, struct hs_erro
     return t->failed ? hs_fail(err, HS_EINTERNAL, file, 0, "", "write failed: %s", strerror(errno)) : 0;
 }
 
-static int close_checked(FILE *f, const char *path, struct hs_error *err)
-{
-    int bad = ferror(f);
-    int e = errno;
-    if (fclose(f) != 0 && !bad) {
-        bad = 1;
-        e = errno;
-    }
-    return bad ? hs_fail(err, HS_EINTERNAL, path, 0, "", "write failed: %s", strerror(e)) : 0;
-}
-
 static FILE *open_file(struct traj *t, const char *ext, const char *mode, char *path, size_t n,
                        struct hs_error *err)
 {
@@ -323,7 +312,7 @@ static int write_opensim(struct traj *t, enum traj_kind kind, struct hs_error *e
     int bad_in = ferror(in);
     fclose(in);
     unlink(t->rows_path[k]);
-    int rc = close_checked(f, path, err);
+    int rc = out_close_staged(f, path, err);
     return rc == 0 && bad_in ? hs_fail(err, HS_EINTERNAL, t->rows_path[k], 0, "", "cannot read back") : rc;
 }
 
@@ -341,7 +330,7 @@ int traj_end(struct traj *t, struct hs_error *err)
         rc = t->failed ? hs_fail(err, HS_EINTERNAL, t->csv_path, 0, "", "a write failed during the run") : 0;
         if (csv) {
             if (rc == 0)
-                rc = close_checked(csv, t->csv_path, err);
+                rc = out_close_staged(csv, t->csv_path, err);
             else
                 fclose(csv);
         }

@@ -17,6 +17,7 @@
 #include "exp_lateral.h"
 #include "exp_optim.h"
 #include "exp_palmar.h"
+#include "handsim_run.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,25 +38,20 @@ static void near_(const char *what, double got, double want, double tol, const c
     }
 }
 
-static const char *bin(void)
-{
-    const char *h = getenv("HANDSIM");
-    return h && h[0] ? h : "./build/handsim";
-}
+static const char *bin(void) { return handsim_bin(); }
 
 static int setup(void **state)
 {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/handsim_spec_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    (void)handsim_run;   /* the header's runner: this test runs check and run through the shell */
+    return make_tmp(tmpdir, sizeof tmpdir, "spec") ? 0 : -1;
 }
 
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[400];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
-    return system(cmd) == 0 ? 0 : -1;
+    remove_tree(tmpdir);
+    return 0;
 }
 
 /* Run handsim with args, stderr into err[n]; the exit status. */
