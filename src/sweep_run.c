@@ -381,49 +381,6 @@ static int write_slurm(const struct ctx *c, const char *sweep_abs, int chunk, st
     return HS_OK;
 }
 
-/* ---- plots ---------------------------------------------------------------------------------- */
-
-/* Plots through scripts/plot, which takes folders (`scripts/plot DIR ...`). A sweep folder holds
- * sweep.tsv rather than results.tsv, so it is handed over only to a scripts/plot that says it reads
- * sweep.tsv; either way summary.md says what happened. Plots never decide the exit status. */
-static void plots(const struct ctx *c)
-{
-    char script[PATH_MAX + 32], note[PATH_MAX * 2 + 160], summary[PATH_MAX + 16];
-    snprintf(script, sizeof script, "%s/scripts/plot", c->data);
-    snprintf(summary, sizeof summary, "%s/summary.md", c->dir);
-    char *body = access(script, X_OK) == 0 ? sweep_util_read(script, NULL) : NULL;
-    if (!body) {
-        snprintf(note, sizeof note, "\nPlots: none (no executable scripts/plot in %s).\n", c->data);
-    } else if (!strstr(body, "sweep.tsv")) {
-        snprintf(note, sizeof note, "\nPlots: none (%s does not draw sweeps: it reads no sweep.tsv).\n", script);
-    } else {
-        char log[PATH_MAX + 16];
-        snprintf(log, sizeof log, "%s/plots.log", c->dir);
-        fflush(NULL);
-        pid_t p = fork();
-        if (p == 0) {
-            int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0666), nul = open("/dev/null", O_RDWR);
-            if (fd >= 0) { dup2(fd, 1); dup2(fd, 2); }
-            if (nul >= 0) dup2(nul, 0);
-            char dirc[PATH_MAX];
-            snprintf(dirc, sizeof dirc, "%s", c->dir);
-            char *argv[] = {script, dirc, NULL};
-            execv(script, argv);
-            _exit(127);
-        }
-        int status = 0;
-        if (p > 0) while (waitpid(p, &status, 0) < 0 && errno == EINTR) {}
-        if (p > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
-            snprintf(note, sizeof note, "\nPlots: `plots/` (scripts/plot; its output in `plots.log`).\n");
-        else
-            snprintf(note, sizeof note, "\nPlots: scripts/plot failed (see `plots.log`); the tables above are complete.\n");
-        if (!c->quiet) fprintf(stderr, "handsim: %s", note + 1);
-    }
-    free(body);
-    FILE *f = fopen(summary, "a");
-    if (f) { fputs(note, f); fclose(f); }
-}
-
 /* ---- the sweep's folder ---------------------------------------------------------------------- */
 
 #define SWEEP_STAMP ".handsim-sweep"
@@ -612,7 +569,6 @@ int sweep_main(int argc, char **argv)
         if (task >= 0) { sweep_free(&sw); return nfailed ? 1 : 0; }
     }
     if (sweep_collect(&sw, c.dir, &nfailed, &nmissing, &err)) { sweep_free(&sw); return report(&err); }
-    plots(&c);
     if (!quiet || nfailed || nmissing)
         fprintf(stderr, "handsim: wrote %s/sweep.tsv and %s/summary.md (%d variants: %d failed, %d not run)\n", c.dir,
                 c.dir, sw.nvariants, nfailed, nmissing);
