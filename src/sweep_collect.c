@@ -183,113 +183,170 @@ static void param_desc(const struct sweep_param *p, char *out, size_t n)
     }
 }
 
-int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nmissing, struct hs_error *err)
+/* ---- gather: every variant's status and rows ------------------------------------------------ */
+
+enum { MAX_Q_SEEN = 512 };
+
+struct gathered {
+    char *status;                /* per variant: 'o' ok, 'f' failed, 'i' invalid, 's' stale, 'm' missing */
+    char (*errline)[300];        /* a failed or invalid variant's first error line */
+    struct figures fs;           /* the wanted figures of the ok variants */
+    char (*q_seen)[64];          /* the quantities the ok variants report, for the collect check */
+    int nq_seen, nok, nfail, nmiss, ninvalid;
+};
+
+static void gathered_free(struct gathered *g)
 {
-    char path[PATH_MAX];
-    snprintf(path, sizeof path, "%s/sweep.tsv", dir);
-    char *tsv = NULL;
-    size_t tsv_len = 0;
-    FILE *out = open_memstream(&tsv, &tsv_len);
-    if (!out) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
-    fprintf(out, "variant\tstatus");
-    for (int p = 0; p < sw->nparams; p++) fprintf(out, "\t%s", sw->param[p].name);
-    fprintf(out, "\texperiment\tcase\tquantity\tvalue\tunit\n");
-    struct figures fs = {0};
-    int nok = 0, nfail = 0, nmiss = 0, rc = HS_OK, nq_seen = 0;
-    enum { MAX_Q_SEEN = 512 };
-    static char q_seen[MAX_Q_SEEN][64];   /* the quantities the ok variants report, for collect's check */
-    char *status = calloc((size_t)sw->nvariants, 1);   /* 'o' ok, 'f' failed, 'i' invalid, 's' stale, 'm' missing */
-    char (*errline)[300] = calloc((size_t)sw->nvariants, sizeof *errline);
-    if (!status || !errline) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
+    free(g->status);
+    free(g->errline);
+    free(g->q_seen);
+    figures_free(&g->fs);
+}
+
+static void put_values(FILE *out, const struct sweep *sw, int v)
+{
+    for (int p = 0; p < sw->nparams; p++) {
+        char val[96];
+        sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
+        fprintf(out, "\t%s", val);
+    }
+}
+
+/* One ok variant's results.tsv: its wanted rows into sweep.tsv and the figures. 0, 1 (the file does
+ * not read as results: errline says why, the variant counts as failed) or -1 (out of memory). */
+static int gather_ok(const struct sweep *sw, const char *dir, int v, FILE *out, struct gathered *g)
+{
+    char rp[PATH_MAX];
+    struct hs_error terr = {0};
+    snprintf(rp, sizeof rp, "%s/runs/%04d/out/results.tsv", dir, v);
+    struct table *t = NULL;
+    int ce, cc, cq, cv, cu;
+    if (table_load(rp, &t, &terr) || (ce = table_col(t, "experiment", &terr)) < 0 ||
+        (cc = table_col(t, "case", &terr)) < 0 || (cq = table_col(t, "quantity", &terr)) < 0 ||
+        (cv = table_col(t, "value", &terr)) < 0 || (cu = table_col(t, "unit", &terr)) < 0) {
+        hs_error_format(&terr, g->errline[v], sizeof g->errline[v]);
+        table_free(t);
+        return 1;
+    }
+    for (int r = 0; r < t->nrows; r++) {
+        const char *q = table_cell(t, r, cq);
+        int known = 0;
+        for (int k = 0; k < g->nq_seen && !known; k++) known = strcmp(g->q_seen[k], q) == 0;
+        if (!known && g->nq_seen < MAX_Q_SEEN) snprintf(g->q_seen[g->nq_seen++], sizeof g->q_seen[0], "%s", q);
+        if (!wanted(sw, q)) continue;
+        fprintf(out, "%04d\tok", v);
+        put_values(out, sw, v);
+        fprintf(out, "\t%s\t%s\t%s\t%s\t%s\n", table_cell(t, r, ce), table_cell(t, r, cc), q, table_cell(t, r, cv),
+                table_cell(t, r, cu));
+        char *end;
+        double x = strtod(table_cell(t, r, cv), &end);
+        struct figure *f = figure_get(&g->fs, table_cell(t, r, ce), table_cell(t, r, cc), q, table_cell(t, r, cu));
+        if (!f || (!*end && isfinite(x) && figure_add(f, x, v))) { table_free(t); return -1; }
+    }
+    table_free(t);
+    return 0;
+}
+
+/* Every variant's status, its rows of sweep.tsv (into out) and the figures. */
+static int gather(const struct sweep *sw, const char *dir, FILE *out, struct gathered *g, const char *path,
+                  struct hs_error *err)
+{
+    g->status = calloc((size_t)sw->nvariants, 1);
+    g->errline = calloc((size_t)sw->nvariants, sizeof *g->errline);
+    g->q_seen = calloc(MAX_Q_SEEN, sizeof *g->q_seen);
+    if (!g->status || !g->errline || !g->q_seen) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
     for (int v = 0; v < sw->nvariants; v++) {
-        const char *st = status_of(sw, dir, v, errline[v], sizeof errline[v]);
-        struct table *t = NULL;
+        const char *st = status_of(sw, dir, v, g->errline[v], sizeof g->errline[v]);
         if (strcmp(st, "ok") == 0) {
-            char rp[PATH_MAX];
-            struct hs_error terr = {0};
-            snprintf(rp, sizeof rp, "%s/runs/%04d/out/results.tsv", dir, v);
-            int ce, cc, cq, cv, cu;
-            if (table_load(rp, &t, &terr) || (ce = table_col(t, "experiment", &terr)) < 0 ||
-                (cc = table_col(t, "case", &terr)) < 0 || (cq = table_col(t, "quantity", &terr)) < 0 ||
-                (cv = table_col(t, "value", &terr)) < 0 || (cu = table_col(t, "unit", &terr)) < 0) {
-                hs_error_format(&terr, errline[v], sizeof errline[v]);
-                table_free(t);
-                t = NULL;
-                st = "failed";
-            } else {
-                for (int r = 0; r < t->nrows; r++) {
-                    const char *q = table_cell(t, r, cq);
-                    int known = 0;
-                    for (int k = 0; k < nq_seen && !known; k++) known = strcmp(q_seen[k], q) == 0;
-                    if (!known && nq_seen < MAX_Q_SEEN) snprintf(q_seen[nq_seen++], sizeof q_seen[0], "%s", q);
-                    if (!wanted(sw, q)) continue;
-                    fprintf(out, "%04d\tok", v);
-                    for (int p = 0; p < sw->nparams; p++) {
-                        char val[96];
-                        sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
-                        fprintf(out, "\t%s", val);
-                    }
-                    fprintf(out, "\t%s\t%s\t%s\t%s\t%s\n", table_cell(t, r, ce), table_cell(t, r, cc), q,
-                            table_cell(t, r, cv), table_cell(t, r, cu));
-                    char *end;
-                    double x = strtod(table_cell(t, r, cv), &end);
-                    struct figure *f = figure_get(&fs, table_cell(t, r, ce), table_cell(t, r, cc), q, table_cell(t, r, cu));
-                    if (!f || (!*end && isfinite(x) && figure_add(f, x, v))) {
-                        rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
-                        table_free(t);
-                        goto done;
-                    }
-                }
-                table_free(t);
-            }
+            int r = gather_ok(sw, dir, v, out, g);
+            if (r < 0) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+            if (r > 0) st = "failed";
         }
         if (strcmp(st, "ok") != 0) {
             fprintf(out, "%04d\t%s", v, st);
-            for (int p = 0; p < sw->nparams; p++) {
-                char val[96];
-                sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
-                fprintf(out, "\t%s", val);
-            }
+            put_values(out, sw, v);
             fprintf(out, "\t\t\t\t\t\n");
         }
-        status[v] = st[0];
-        if (st[0] == 'o') nok++;
-        else if (st[0] == 'f' || st[0] == 'i') nfail++;
-        else nmiss++;
+        g->status[v] = st[0];
+        if (st[0] == 'o') g->nok++;
+        else if (st[0] == 'f' || st[0] == 'i') g->nfail++, g->ninvalid += st[0] == 'i';
+        else g->nmiss++;
     }
-    fclose(out);
-    out = NULL;
-    /* every collect pattern must name something the experiment reports: a typo ("forse") would
-     * otherwise give an empty sweep.tsv and exit 0 */
-    for (int i = 0; i < sw->ncollect && nok > 0; i++) {
+    return HS_OK;
+}
+
+/* Every collect pattern must name something the experiment reports: a typo ("forse") would
+ * otherwise give an empty sweep.tsv and exit 0. */
+static int check_collect(const struct sweep *sw, const struct gathered *g, struct hs_error *err)
+{
+    for (int i = 0; i < sw->ncollect && g->nok > 0; i++) {
         int hit = 0;
-        for (int k = 0; k < nq_seen && !hit; k++) hit = fnmatch(sw->collect[i], q_seen[k], 0) == 0;
+        for (int k = 0; k < g->nq_seen && !hit; k++) hit = fnmatch(sw->collect[i], g->q_seen[k], 0) == 0;
         if (hit) continue;
         char list[400] = "";
         size_t o = 0;
-        for (int k = 0; k < nq_seen && o + 70 < sizeof list; k++)
-            o += (size_t)snprintf(list + o, sizeof list - o, "%s%s", k ? ", " : "", q_seen[k]);
-        rc = hs_fail(err, HS_EINPUT, sw->path, sw->collect_line, "collect",
-                     "'%s' matches no quantity the experiment reports (it reports: %s%s)", sw->collect[i], list,
-                     o + 70 >= sizeof list ? ", ..." : "");
-        goto done;
+        for (int k = 0; k < g->nq_seen && o + 70 < sizeof list; k++)
+            o += (size_t)snprintf(list + o, sizeof list - o, "%s%s", k ? ", " : "", g->q_seen[k]);
+        return hs_fail(err, HS_EINPUT, sw->path, sw->collect_line, "collect",
+                       "'%s' matches no quantity the experiment reports (it reports: %s%s)", sw->collect[i], list,
+                       o + 70 >= sizeof list ? ", ..." : "");
     }
-    if (sweep_util_write(path, tsv, tsv_len)) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write"); goto done; }
+    return HS_OK;
+}
 
-    /* summary.md */
-    char *text = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&text, &len);
-    if (!f) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
+/* ---- statistics ------------------------------------------------------------------------------ */
+
+struct figure_stats {
+    double mean, sd;             /* sd: sample (n - 1), NAN for one value */
+    double min, q05, q25, median, q75, q95, max;
+};
+
+/* -1: out of memory. */
+static int figure_stats(const struct figure *g, struct figure_stats *st)
+{
+    double *s = malloc((size_t)g->n * sizeof *s);
+    if (!s) return -1;
+    memcpy(s, g->val, (size_t)g->n * sizeof *s);
+    qsort(s, (size_t)g->n, sizeof *s, cmp_double);
+    double mean = 0, ss = 0;
+    for (int k = 0; k < g->n; k++) mean += s[k];
+    mean /= g->n;
+    for (int k = 0; k < g->n; k++) ss += (s[k] - mean) * (s[k] - mean);
+    st->mean = mean;
+    st->sd = g->n > 1 ? sqrt(ss / (g->n - 1)) : NAN;
+    st->min = s[0], st->max = s[g->n - 1];
+    st->q05 = quantile(s, g->n, 0.05), st->q25 = quantile(s, g->n, 0.25), st->median = quantile(s, g->n, 0.5);
+    st->q75 = quantile(s, g->n, 0.75), st->q95 = quantile(s, g->n, 0.95);
+    free(s);
+    return 0;
+}
+
+/* Pearson's r between figure g and numeric parameter p over g's variants; NAN where either does
+ * not vary (a relative spread below the rounding of the printed results). */
+static double pearson(const struct sweep *sw, const struct figure *g, int p)
+{
+    double mx = 0, my = 0, sxx = 0, syy = 0, sxy = 0;
+    for (int k = 0; k < g->n; k++) mx += sweep_value_of(sw, g->var[k], p)->num, my += g->val[k];
+    if (g->n) mx /= g->n, my /= g->n;
+    for (int k = 0; k < g->n; k++) {
+        double dx = sweep_value_of(sw, g->var[k], p)->num - mx, dy = g->val[k] - my;
+        sxx += dx * dx, syy += dy * dy, sxy += dx * dy;
+    }
+    if (g->n > 2 && sxx > 1e-24 * (1 + mx * mx) * g->n && syy > 1e-20 * (1 + my * my) * g->n) return sxy / sqrt(sxx * syy);
+    return NAN;
+}
+
+/* ---- summary.md ------------------------------------------------------------------------------ */
+
+static void summary_head(FILE *f, const struct sweep *sw, const struct gathered *g)
+{
     fprintf(f, "# Sweep %s\n\n", sw->name);
     fprintf(f, "Sweep file `%s`, base scene `%s`; %s mode", sw->path, sw->base, sw->random ? "random" : "grid");
     if (sw->random) fprintf(f, " (seed %llu)", sw->seed);
-    int ninvalid = 0;
-    for (int v = 0; v < sw->nvariants; v++) ninvalid += status[v] == 'i';
-    fprintf(f, ", %d variants: %d ok, %d failed", sw->nvariants, nok, nfail - ninvalid);
-    if (ninvalid) fprintf(f, ", %d with invalid results (rerun `handsim sweep` to run them again)", ninvalid);
-    fprintf(f, ", %d not run%s.\n\n", nmiss,
-            nmiss ? " (missing or from an older sweep file: rerun `handsim sweep` to run them)" : "");
+    fprintf(f, ", %d variants: %d ok, %d failed", sw->nvariants, g->nok, g->nfail - g->ninvalid);
+    if (g->ninvalid) fprintf(f, ", %d with invalid results (rerun `handsim sweep` to run them again)", g->ninvalid);
+    fprintf(f, ", %d not run%s.\n\n", g->nmiss,
+            g->nmiss ? " (missing or from an older sweep file: rerun `handsim sweep` to run them)" : "");
     fprintf(f, "Every row of every variant is in `sweep.tsv`; variant NNNN's scene, results and any error are in "
                "`runs/NNNN/`.\n\n## Parameters\n\n| parameter | keys | values |\n|---|---|---|\n");
     for (int p = 0; p < sw->nparams; p++) {
@@ -312,69 +369,65 @@ int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nm
         for (int i = 0; i < sw->ncollect; i++) fprintf(f, " `%s`", sw->collect[i]);
         fprintf(f, ".\n");
     }
-    fprintf(f, "\n## Figures over the %d variants that ran\n\n", nok);
+}
+
+static int summary_figures(FILE *f, const struct gathered *g)
+{
+    const struct figures *fs = &g->fs;
+    fprintf(f, "\n## Figures over the %d variants that ran\n\n", g->nok);
     int multi_exp = 0;
-    for (int i = 1; i < fs.n; i++) multi_exp |= strcmp(fs.f[i].exp, fs.f[0].exp) != 0;
+    for (int i = 1; i < fs->n; i++) multi_exp |= strcmp(fs->f[i].exp, fs->f[0].exp) != 0;
     fprintf(f, "| %scase | quantity | unit | n | mean | sd | min | 5%% | 25%% | median | 75%% | 95%% | max |\n|%s---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
             multi_exp ? "experiment | " : "", multi_exp ? "---|" : "");
-    for (int i = 0; i < fs.n; i++) {
-        struct figure *g = &fs.f[i];
-        if (multi_exp) fprintf(f, "| %s ", g->exp);
-        fprintf(f, "| %s | %s | %s | %d |", g->cas, g->qty, g->unit, g->n);
-        if (g->n == 0) { fprintf(f, " | | | | | | | | |\n"); continue; }
-        double *s = malloc((size_t)g->n * sizeof *s);
-        if (!s) { fclose(f); free(text); rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
-        memcpy(s, g->val, (size_t)g->n * sizeof *s);
-        qsort(s, (size_t)g->n, sizeof *s, cmp_double);
-        double mean = 0, ss = 0;
-        for (int k = 0; k < g->n; k++) mean += s[k];
-        mean /= g->n;
-        for (int k = 0; k < g->n; k++) ss += (s[k] - mean) * (s[k] - mean);
-        if (g->n > 1) fprintf(f, " %.6g | %.4g |", mean, sqrt(ss / (g->n - 1)));
-        else fprintf(f, " %.6g | |", mean);
-        fprintf(f, " %.6g | %.6g | %.6g | %.6g | %.6g | %.6g | %.6g |\n", s[0], quantile(s, g->n, 0.05),
-                quantile(s, g->n, 0.25), quantile(s, g->n, 0.5), quantile(s, g->n, 0.75), quantile(s, g->n, 0.95),
-                s[g->n - 1]);
-        free(s);
+    for (int i = 0; i < fs->n; i++) {
+        const struct figure *fg = &fs->f[i];
+        if (multi_exp) fprintf(f, "| %s ", fg->exp);
+        fprintf(f, "| %s | %s | %s | %d |", fg->cas, fg->qty, fg->unit, fg->n);
+        if (fg->n == 0) { fprintf(f, " | | | | | | | | |\n"); continue; }
+        struct figure_stats st;
+        if (figure_stats(fg, &st)) return -1;
+        if (fg->n > 1) fprintf(f, " %.6g | %.4g |", st.mean, st.sd);
+        else fprintf(f, " %.6g | |", st.mean);
+        fprintf(f, " %.6g | %.6g | %.6g | %.6g | %.6g | %.6g | %.6g |\n", st.min, st.q05, st.q25, st.median, st.q75,
+                st.q95, st.max);
     }
-    /* correlations with the numeric parameters */
+    return 0;
+}
+
+static void summary_correlations(FILE *f, const struct sweep *sw, const struct gathered *g)
+{
     int numeric[SWEEP_MAX_PARAMS], nnum = 0;
     for (int p = 0; p < sw->nparams; p++) {
         numeric[p] = 1;
         for (int v = 0; v < sw->nvariants && numeric[p]; v++) numeric[p] = sweep_value_of(sw, v, p)->type != SWEEP_STR;
         nnum += numeric[p];
     }
-    if (nnum && fs.n && nok > 2) {
-        fprintf(f, "\n## Correlation with the varied values\n\nPearson's r between each figure and each numeric "
-                   "parameter over the variants that ran (empty where either does not vary).\n\n| case | quantity |");
-        for (int p = 0; p < sw->nparams; p++) if (numeric[p]) { char nm[160]; md(nm, sizeof nm, sw->param[p].name); fprintf(f, " %s |", nm); }
-        fprintf(f, "\n|---|---|");
-        for (int p = 0; p < nnum; p++) fprintf(f, "---|");
-        fprintf(f, "\n");
-        for (int i = 0; i < fs.n; i++) {
-            struct figure *g = &fs.f[i];
-            fprintf(f, "| %s | %s |", g->cas, g->qty);
-            for (int p = 0; p < sw->nparams; p++) {
-                if (!numeric[p]) continue;
-                double mx = 0, my = 0, sxx = 0, syy = 0, sxy = 0;
-                for (int k = 0; k < g->n; k++) mx += sweep_value_of(sw, g->var[k], p)->num, my += g->val[k];
-                if (g->n) mx /= g->n, my /= g->n;
-                for (int k = 0; k < g->n; k++) {
-                    double dx = sweep_value_of(sw, g->var[k], p)->num - mx, dy = g->val[k] - my;
-                    sxx += dx * dx, syy += dy * dy, sxy += dx * dy;
-                }
-                /* "does not vary": relative spread below rounding of the printed results */
-                if (g->n > 2 && sxx > 1e-24 * (1 + mx * mx) * g->n && syy > 1e-20 * (1 + my * my) * g->n)
-                    fprintf(f, " %+.2f |", sxy / sqrt(sxx * syy));
-                else fprintf(f, " |");
-            }
-            fprintf(f, "\n");
+    if (!nnum || !g->fs.n || g->nok <= 2) return;
+    fprintf(f, "\n## Correlation with the varied values\n\nPearson's r between each figure and each numeric "
+               "parameter over the variants that ran (empty where either does not vary).\n\n| case | quantity |");
+    for (int p = 0; p < sw->nparams; p++) if (numeric[p]) { char nm[160]; md(nm, sizeof nm, sw->param[p].name); fprintf(f, " %s |", nm); }
+    fprintf(f, "\n|---|---|");
+    for (int p = 0; p < nnum; p++) fprintf(f, "---|");
+    fprintf(f, "\n");
+    for (int i = 0; i < g->fs.n; i++) {
+        const struct figure *fg = &g->fs.f[i];
+        fprintf(f, "| %s | %s |", fg->cas, fg->qty);
+        for (int p = 0; p < sw->nparams; p++) {
+            if (!numeric[p]) continue;
+            double r = pearson(sw, fg, p);
+            if (isnan(r)) fprintf(f, " |");
+            else fprintf(f, " %+.2f |", r);
         }
+        fprintf(f, "\n");
     }
-    if (nfail) {
-        fprintf(f, "\n## Failed variants (%d)\n\n| variant | values | error |\n|---|---|---|\n", nfail);
+}
+
+static void summary_failures(FILE *f, const struct sweep *sw, const struct gathered *g)
+{
+    if (g->nfail) {
+        fprintf(f, "\n## Failed variants (%d)\n\n| variant | values | error |\n|---|---|---|\n", g->nfail);
         for (int v = 0; v < sw->nvariants; v++) {
-            if (status[v] != 'f' && status[v] != 'i') continue;
+            if (g->status[v] != 'f' && g->status[v] != 'i') continue;
             fprintf(f, "| %04d | ", v);
             for (int p = 0; p < sw->nparams; p++) {
                 char val[96], nm[160];
@@ -383,31 +436,57 @@ int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nm
                 fprintf(f, "%s%s = %s", p ? ", " : "", nm, val);
             }
             char e[700];
-            md(e, sizeof e, errline[v]);
-            if (status[v] == 'i') fprintf(f, " | invalid results: %s |\n", e);
+            md(e, sizeof e, g->errline[v]);
+            if (g->status[v] == 'i') fprintf(f, " | invalid results: %s |\n", e);
             else fprintf(f, " | %s (`runs/%04d/error.txt`) |\n", e, v);
         }
     }
-    if (nmiss) {
-        fprintf(f, "\n## Not run (%d)\n\n", nmiss);
+    if (g->nmiss) {
+        fprintf(f, "\n## Not run (%d)\n\n", g->nmiss);
         int shown = 0;
         for (int v = 0; v < sw->nvariants; v++)
-            if (status[v] == 'm' || status[v] == 's') {
-                if (shown++ < 200) fprintf(f, "%s%04d%s", shown > 1 ? ", " : "", v, status[v] == 's' ? " (stale)" : "");
+            if (g->status[v] == 'm' || g->status[v] == 's') {
+                if (shown++ < 200) fprintf(f, "%s%04d%s", shown > 1 ? ", " : "", v, g->status[v] == 's' ? " (stale)" : "");
             }
         fprintf(f, "%s\n", shown > 200 ? ", ..." : "");
     }
-    fclose(f);
-    snprintf(path, sizeof path, "%s/summary.md", dir);
-    if (sweep_util_write(path, text, len)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write");
+}
+
+/* ---- the collect ----------------------------------------------------------------------------- */
+
+int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nmissing, struct hs_error *err)
+{
+    char path[PATH_MAX];
+    snprintf(path, sizeof path, "%s/sweep.tsv", dir);
+    struct gathered g = {0};
+    char *tsv = NULL, *text = NULL;
+    size_t tsv_len = 0, len = 0;
+    FILE *out = open_memstream(&tsv, &tsv_len);
+    int rc = out ? HS_OK : hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    if (!rc) {
+        fprintf(out, "variant\tstatus");
+        for (int p = 0; p < sw->nparams; p++) fprintf(out, "\t%s", sw->param[p].name);
+        fprintf(out, "\texperiment\tcase\tquantity\tvalue\tunit\n");
+        rc = gather(sw, dir, out, &g, path, err);
+        fclose(out);
+    }
+    if (!rc) rc = check_collect(sw, &g, err);
+    if (!rc && sweep_util_write(path, tsv, tsv_len)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write");
+    FILE *f = rc ? NULL : open_memstream(&text, &len);
+    if (!rc && !f) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    if (f) {
+        summary_head(f, sw, &g);
+        int oom = summary_figures(f, &g);
+        if (!oom) summary_correlations(f, sw, &g), summary_failures(f, sw, &g);
+        fclose(f);
+        snprintf(path, sizeof path, "%s/summary.md", dir);
+        if (oom) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+        else if (sweep_util_write(path, text, len)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write");
+    }
     free(text);
-done:
-    if (out) fclose(out);
     free(tsv);
-    free(status);
-    free(errline);
-    figures_free(&fs);
-    if (nfailed) *nfailed = nfail;
-    if (nmissing) *nmissing = nmiss;
+    if (nfailed) *nfailed = g.nfail;
+    if (nmissing) *nmissing = g.nmiss;
+    gathered_free(&g);
     return rc;
 }
