@@ -7,6 +7,7 @@
 #include "still.h"
 #include "output.h"
 #include "paths.h"
+#include "plan.h"
 #include "scene.h"
 #include "sweep.h"
 #include "hand.h"
@@ -45,6 +46,8 @@ static void usage(FILE *f)
             "  check SCENE      validate a scene without running it\n"
             "  list             the experiments, and the scenes in scenes/\n"
             "  sweep SWEEP [-o DIR] [--jobs N] [--slurm] [--quiet]   run a parameter sweep (handsim sweep --help)\n"
+            "  plan PROFILE PLAN -o DIR [--jobs N] [--quiet]   rank a patient's interventions per task, with\n"
+            "        their 5-95%% bands over the uncertain parameters (handsim plan --help)\n"
             "  render SCENE [--case NAME] [--at T] [--view V] [--size WxH] [-o FILE.png]  one picture\n"
             "        (at simulated time T s; without --at, a static case's final posture; default FILE\n"
             "        out/<scene>_<case>_<T>.png or out/<scene>_<case>_final.png)\n"
@@ -385,6 +388,7 @@ int main(int argc, char **argv)
         return cmd_list();
     }
     if (strcmp(argv[1], "sweep") == 0) return sweep_main(argc - 2, argv + 2);
+    if (strcmp(argv[1], "plan") == 0) return plan_main(argc - 2, argv + 2, HANDSIM_VERSION, HANDSIM_GITREV);
     if (strcmp(argv[1], "render") == 0) return cmd_render(argc - 2, argv + 2);
     if (strcmp(argv[1], "export") == 0) {
         struct hs_error err = {0};

@@ -1,0 +1,264 @@
+/* test_plan.c: handsim plan (src/cmd_plan.c, docs/plan.md).
+ *  - the statistics by hand: quantiles (type 7), competition ranks either way with NaN last, Spearman's
+ *    rho of a known permutation;
+ *  - a small plan runs: the key pinch of a fused thumb driven by FPL, with FPL intact against FPL
+ *    transferred to zero moment arms at every thumb joint. A unit with no moment arm exerts no joint
+ *    moment, so the second thumb only rests on the surface under gravity and its passive moments: its
+ *    force must be far below the first's in every draw, and the plan must rank the intact FPL first.
+ *    Its table's median is recomputed here from the sweep's own rows;
+ *  - bad plans and profiles: file:line: key and exit 2, and no output folder. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include "handsim_run.h"
+#include "plan.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static char tmp[512];
+
+static int setup(void **state)
+{
+    (void)state;
+    return make_tmp(tmp, sizeof tmp, "plan") ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    remove_tree(tmp);
+    return 0;
+}
+
+static void test_statistics_by_hand(void **state)
+{
+    (void)state;
+    /* type 7: position p (n - 1) in the sorted values */
+    const double a[5] = {5, 1, 4, 2, 3};            /* sorted 1 2 3 4 5 */
+    assert_float_equal(plan_quantile(a, 5, 0.5), 3.0, 1e-12);
+    assert_float_equal(plan_quantile(a, 5, 0.05), 1.2, 1e-12);   /* 1 + 0.2 (2 - 1) */
+    assert_float_equal(plan_quantile(a, 5, 0.95), 4.8, 1e-12);   /* 4 + 0.8 (5 - 4) */
+    const double b[5] = {10, 0, 5, NAN, 5};         /* NaN skipped: sorted 0 5 5 10 */
+    assert_float_equal(plan_quantile(b, 5, 0.5), 5.0, 1e-12);    /* position 1.5 */
+    assert_float_equal(plan_quantile(b, 5, 0.05), 0.75, 1e-12);  /* position 0.15: 0 + 0.15 x 5 */
+    assert_float_equal(plan_quantile(b, 5, 0.95), 9.25, 1e-12);  /* position 2.85: 5 + 0.85 x 5 */
+    const double none[2] = {NAN, NAN};
+    assert_true(isnan(plan_quantile(none, 2, 0.5)));
+
+    /* a results table by hand: medians of four interventions in a force task and an error task */
+    const double force_N[4] = {3.0, 5.5, 3.0, NAN}, error_deg2[4] = {120, 40, 40, 300};
+    int r[4];
+    plan_rank(force_N, 4, 1, r);                     /* 5.5 first, the two 3.0 share 2, NaN last */
+    assert_int_equal(r[0], 2), assert_int_equal(r[1], 1), assert_int_equal(r[2], 2), assert_int_equal(r[3], 4);
+    plan_rank(error_deg2, 4, 0, r);                  /* lower is better: 40, 40 share 1; 120 is 3; 300 is 4 */
+    assert_int_equal(r[0], 3), assert_int_equal(r[1], 1), assert_int_equal(r[2], 1), assert_int_equal(r[3], 4);
+    /* overall: mean of the two ranks, lower better: (2+3)/2 = 2.5, (1+1)/2 = 1, (2+1)/2 = 1.5, (4+4)/2 = 4 */
+    const double mean_rank[4] = {2.5, 1.0, 1.5, 4.0};
+    plan_rank(mean_rank, 4, 0, r);
+    assert_int_equal(r[0], 3), assert_int_equal(r[1], 1), assert_int_equal(r[2], 2), assert_int_equal(r[3], 4);
+
+    /* Spearman: 1 - 6 sum d^2 / (n (n^2 - 1)) without ties; y a permutation with sum d^2 = 4 */
+    const double x[5] = {1, 2, 3, 4, 5}, y[5] = {1, 3, 2, 5, 4}, up[5] = {2, 4, 6, 8, 100}, flat[5] = {7, 7, 7, 7, 7};
+    assert_float_equal(plan_spearman(x, y, 5), 1 - 6.0 * 4 / (5 * 24), 1e-12);
+    assert_float_equal(plan_spearman(x, up, 5), 1.0, 1e-12);     /* monotone, not linear: still 1 */
+    const double down[5] = {9, 7, 5, 3, 1};
+    assert_float_equal(plan_spearman(x, down, 5), -1.0, 1e-12);
+    assert_true(isnan(plan_spearman(x, flat, 5)));                /* no spread */
+}
+
+static const char profile_text[] =
+    "hand = { hand_length_cm = 19.0; hand_breadth_cm = 9.0; passive = \"normal\"; strength = 1.0; };\n";
+
+static const char small_plan[] =
+    "title = \"FPL intact against FPL without moment arms\";\n"
+    "draws = 3;\n"
+    "seed = 7;\n"
+    "interventions = (\n"
+    "  { name = \"FPL_intact\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; } );\n"
+    "    lateral_pattern = \"FPL\"; },\n"
+    "  { name = \"FPL_no_arms\"; lateral_pattern = \"FPL\";\n"
+    "    surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; },\n"
+    "                  { kind = \"transfer\"; muscle = \"FPL\";\n"
+    "                    arms_cm = { CMC_flex = 0.0; CMC_add = 0.0; MP_flex = 0.0; IP_flex = 0.0; }; } ); }\n"
+    ");\n"
+    "tasks = ( { kind = \"lateral_pinch\"; name = \"key\"; starts = 1; } );\n"
+    "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n";
+
+/* the value of (case, quantity) in a results.tsv text; NaN when absent */
+static double result_of(const char *tsv, const char *cs, const char *q)
+{
+    char pat[256];
+    snprintf(pat, sizeof pat, "\t%s\t%s\t", cs, q);
+    const char *at = strstr(tsv, pat);
+    return at ? strtod(at + strlen(pat), NULL) : NAN;
+}
+
+/* the draws' figures of one unit, from its sweep.tsv: force x ip_stable of case fused_FPL_20 */
+static int unit_figures(const char *dir, double *fig, int max)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/sweep/sweep.tsv", dir);
+    size_t len;
+    char *t = read_all(path, &len);
+    assert_non_null(t);
+    double force[8], stable[8];
+    for (int i = 0; i < 8; i++) force[i] = stable[i] = NAN;
+    for (char *l = strtok(t, "\n"); l; l = strtok(NULL, "\n")) {
+        int v;
+        char st[16], c[64], q[64];
+        double x;
+        /* variant, status, the one parameter, experiment, case, quantity, value, unit */
+        if (sscanf(l, "%d\t%15s\t%*s\t%*s\t%63s\t%63s\t%lf", &v, st, c, q, &x) != 5 || v < 0 || v >= max) continue;
+        if (strcmp(st, "ok") || strcmp(c, "fused_FPL_20")) continue;
+        if (!strcmp(q, "force")) force[v] = x;
+        if (!strcmp(q, "ip_stable")) stable[v] = x;
+    }
+    free(t);
+    int n = 0;
+    for (int v = 0; v < max; v++) fig[v] = force[v] * stable[v], n += isfinite(fig[v]);
+    return n;
+}
+
+static void test_small_plan_ranks_by_physics(void **state)
+{
+    (void)state;
+    char prof[600], plan[600], out[600], errp[600], path[800];
+    snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
+    snprintf(plan, sizeof plan, "%s/plan.cfg", tmp);
+    snprintf(out, sizeof out, "%s/out", tmp);
+    snprintf(errp, sizeof errp, "%s/stderr.txt", tmp);
+    write_text_or_fail(prof, profile_text);
+    write_text_or_fail(plan, small_plan);
+    const char *args[] = {"plan", prof, plan, "-o", out, "--quiet", "--jobs", "2", NULL};
+    int rc = handsim_run(args, errp, 300);
+    if (rc != 0) {
+        char *e = read_all(errp, NULL);
+        print_error("handsim plan exited %d: %s\n", rc, e ? e : "");
+        free(e);
+    }
+    assert_int_equal(rc, 0);
+    snprintf(path, sizeof path, "%s/results.tsv", out);
+    char *res = read_all(path, NULL);
+    assert_non_null(res);
+    snprintf(path, sizeof path, "%s/.handsim", out);
+    assert_int_equal(access(path, F_OK), 0);   /* published as a run's folder */
+
+    /* every draw: the intact FPL presses, the unit without arms barely does (its thumb rests) */
+    double a[3], b[3];
+    char ud[800];
+    snprintf(ud, sizeof ud, "%s/units/key/FPL_intact", out);
+    assert_int_equal(unit_figures(ud, a, 3), 3);
+    snprintf(ud, sizeof ud, "%s/units/key/FPL_no_arms", out);
+    assert_int_equal(unit_figures(ud, b, 3), 3);
+    for (int v = 0; v < 3; v++) {
+        assert_true(a[v] > 1.0);
+        assert_true(b[v] < 0.5 * a[v]);
+    }
+    /* the table: the median of the three draws is the middle one, sorted here */
+    double s[3] = {a[0], a[1], a[2]};
+    for (int i = 0; i < 3; i++)
+        for (int j = i + 1; j < 3; j++)
+            if (s[j] < s[i]) { double t = s[i]; s[i] = s[j]; s[j] = t; }
+    assert_float_equal(result_of(res, "FPL_intact", "key_median"), s[1], 1e-6 * s[1]);
+    assert_float_equal(result_of(res, "FPL_intact", "key_p05"), s[0] + 0.1 * (s[1] - s[0]), 1e-6 * s[1]);
+    assert_float_equal(result_of(res, "FPL_intact", "key_draws"), 3, 0);
+    assert_float_equal(result_of(res, "FPL_intact", "key_rank"), 1, 0);
+    assert_float_equal(result_of(res, "FPL_no_arms", "key_rank"), 2, 0);
+    assert_float_equal(result_of(res, "FPL_intact", "overall_rank"), 1, 0);
+    free(res);
+    snprintf(path, sizeof path, "%s/PLAN.md", out);
+    char *md = read_all(path, NULL);
+    assert_non_null(md);
+    assert_non_null(strstr(md, "| FPL_intact |"));
+    assert_non_null(strstr(md, "Best: FPL_intact"));
+    assert_non_null(strstr(md, "better in 3, equal in 0 and worse in 0 of the 3 draws"));
+    free(md);
+}
+
+struct bad_case {
+    const char *what;
+    const char *profile;   /* NULL: profile_text */
+    const char *plan;      /* NULL: small_plan */
+    const char *expect;    /* in stderr, with FILE standing for the file's path */
+};
+
+static void test_bad_input(void **state)
+{
+    (void)state;
+    static const struct bad_case cases[] = {
+        {"a misspelt intervention key", NULL,
+         "tasks = ( { kind = \"lateral_pinch\"; } );\n"
+         "interventions = ( { name = \"a\"; },\n"
+         "  { name = \"b\"; surgerys = ( ); } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n",
+         "plan.cfg:3: interventions[1].surgerys: unknown key"},
+        {"an unknown task", NULL,
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "tasks = ( { kind = \"tip_pinch\"; },\n"
+         "          { kind = \"key_pinch\"; } );\n",
+         "plan.cfg:4: tasks[1].kind: 'key_pinch' is not one of"},
+        {"a fused pattern without a fusion", NULL,
+         "tasks = ( { kind = \"lateral_pinch\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "interventions = ( { name = \"a\";\n"
+         "                    lateral_pattern = \"AdP\"; } );\n",
+         "plan.cfg:4: interventions[0].lateral_pattern:"},
+        {"a reversed parameter range (the sweep's check, at the plan's line)", NULL,
+         "tasks = ( { kind = \"lateral_pinch\"; } );\n"
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = (\n"
+         "  { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; },\n"
+         "  { key = \"hand.strength\"; range = [1.0, 0.5]; }\n"
+         ");\n",
+         "plan.cfg:5:"},
+        {"no parameters", NULL,
+         "tasks = ( { kind = \"lateral_pinch\"; } );\n"
+         "interventions = ( { name = \"a\"; } );\n",
+         "plan.cfg: parameters: missing"},
+        {"a draw count out of range", NULL,
+         "draws = 0;\ntasks = ( { kind = \"lateral_pinch\"; } );\ninterventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n",
+         "plan.cfg:1: draws: 0 is out of range"},
+        {"a misspelt profile key", "# a profile\nhand = {\n  strenght = 0.5;\n};\n", NULL,
+         "profile.cfg:3: hand.strenght: unknown key"},
+        {"a profile with something besides its hand", "hand = { strength = 0.5; };\ncases = ();\n", NULL,
+         "profile.cfg:2: cases: unknown key in a profile"},
+        {"a libconfig syntax error", NULL, "draws = 4\ntasks = (;\n", "plan.cfg:2:"},
+    };
+    char prof[600], plan[600], out[600], errp[600];
+    snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
+    snprintf(plan, sizeof plan, "%s/plan.cfg", tmp);
+    snprintf(out, sizeof out, "%s/bad_out", tmp);
+    snprintf(errp, sizeof errp, "%s/bad_stderr.txt", tmp);
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        write_text_or_fail(prof, cases[k].profile ? cases[k].profile : profile_text);
+        write_text_or_fail(plan, cases[k].plan ? cases[k].plan : small_plan);
+        const char *args[] = {"plan", prof, plan, "-o", out, "--quiet", NULL};
+        int rc = handsim_run(args, errp, 120);
+        char *e = read_all(errp, NULL);
+        if (rc != 2 || !e || !strstr(e, cases[k].expect))
+            print_error("%s: exit %d, stderr: %s(expected exit 2 and '%s')\n", cases[k].what, rc, e ? e : "",
+                        cases[k].expect);
+        assert_int_equal(rc, 2);
+        assert_non_null(e);
+        assert_non_null(strstr(e, cases[k].expect));
+        free(e);
+        struct stat st;
+        assert_int_not_equal(stat(out, &st), 0);   /* nothing published */
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_statistics_by_hand),
+        cmocka_unit_test(test_small_plan_ranks_by_physics),
+        cmocka_unit_test(test_bad_input),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
