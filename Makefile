@@ -1,5 +1,5 @@
 # handsim: one settings block, strict warnings, pkg-config for every dependency.
-# Targets: all (the handsim binary and libhandsim.so), deps, test, asan, demo, bench, install, clean.
+# Targets: all (the handsim binary and libhandsim.so), deps, test, asan, demo, bench, plan-example, install, clean.
 
 CC      ?= cc
 PKGS    := ode ccd nlopt gsl libconfig libpng osmesa glu
@@ -234,6 +234,17 @@ test-slurm: deps
 uncertainty: deps
 	@$(MAKE) --no-print-directory handsim
 	@bash scripts/uncertainty out
+
+# The example plan (scenes/plans/, docs/plan.md): seven interventions x four tasks x 8 draws of the
+# uncertain parameters into out/plan-example/PLAN.md. Exit 1 of handsim plan means some runs failed
+# (counted in PLAN.md): the plan is still written, so that is not this target's failure.
+.PHONY: plan-example
+plan-example: deps
+	@$(MAKE) --no-print-directory handsim
+	@./handsim plan scenes/plans/tetraplegic_high.cfg scenes/plans/plan_tetraplegic_high.cfg -o out/plan-example --quiet \
+	  >/dev/null; rc=$$?; [ $$rc -le 1 ] || exit $$rc; \
+	  [ $$rc -eq 0 ] || echo "plan-example: some runs failed; out/plan-example/PLAN.md counts them"; \
+	  echo "plan-example: out/plan-example/PLAN.md"
 
 # Every experiment into out/ with out/REPORT.md (FRAMES=1 adds PNG frames of the dynamic ones).
 reproduce: deps

@@ -23,6 +23,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <dirent.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #define PLAN_MAX_INTERVENTIONS 16
@@ -707,18 +711,51 @@ static void finish_unit(const struct task *t, int draws, struct unit *u)
     }
 }
 
+/* One picture by `handsim render` in its own process (a run's output folder is this process's; the
+ * renderer's run would be a second one): 0 when the PNG was written; its stderr goes to log. */
+static int render_still(const char *scene, const char *case_name, const char *at_s, const char *png, const char *log)
+{
+    char exe[PATH_MAX];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len <= 0) return -1;
+    exe[len] = '\0';
+    const char *cargs[16] = {exe, "render", scene, "--size", "480x360", "-o", png, "--quiet"};
+    int n = 8;
+    if (case_name) cargs[n++] = "--case", cargs[n++] = case_name;
+    if (at_s) cargs[n++] = "--at", cargs[n++] = at_s;
+    char *args[16];   /* execv's type; the strings are not written (memcpy: no const cast) */
+    memcpy(args, cargs, sizeof args);
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644), nul = open("/dev/null", O_WRONLY);
+        if (fd >= 0) dup2(fd, 2);
+        if (nul >= 0) dup2(nul, 1);
+        execv(exe, args);
+        _exit(127);
+    }
+    int st;
+    while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+    return WIFEXITED(st) && WEXITSTATUS(st) == 0 ? 0 : -1;
+}
+
 /* ---- the command --------------------------------------------------------------------------- */
 
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--quiet]\n"
+            "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--slurm | --collect] [--quiet]\n"
             "  Rank a patient's candidate interventions per task and overall, with each figure's 5-95%% band over\n"
             "  the plan's uncertain parameters (docs/plan.md). PROFILE: a file with one hand = { ... }; group\n"
             "  (scenes/README.md, \"Patient profile\"); PLAN: interventions, tasks, parameters, draws, seed.\n"
             "  Every intervention x task is a random sweep of `draws` variants (handsim sweep), in DIR/units/.\n"
             "  -o DIR      the output folder (published whole: PLAN.md, results.tsv, table.md, units/)\n"
             "  --jobs N    processes at a time (default: the online cores)\n"
+            "  --slurm     write the sweeps with their Slurm scripts into DIR.units/ and DIR.units/submit.sh, which\n"
+            "              submits them and then the plan's collect step (DIR.units/plan-collect.sh); nothing runs here\n"
+            "  --collect   read the sweeps of DIR.units/ (done) and publish DIR\n"
             "  --quiet     no progress lines\n"
             "exit status: 0 done, 1 some draws failed (PLAN.md counts them), 2 bad input (file:line: key: what is\n"
             "wrong), 4 internal, 128+signal interrupted\n");
@@ -753,6 +790,7 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
 {
     const char *profile = NULL, *planfile = NULL, *outdir = NULL, *jobs = NULL;
     int quiet = 0;
+    enum { MODE_LOCAL, MODE_SLURM, MODE_COLLECT } mode = MODE_LOCAL;
     struct hs_error err = {0};
     for (int i = 0; i < argc; i++) {
         const char *s = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -766,6 +804,11 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
             if (!v || *end || n < 1 || n > 4096) { hs_fail(&err, HS_EINPUT, "", 0, s, "'%s' is not a whole number in [1, 4096]", v ? v : ""); return report_err(&err); }
             jobs = v, i++;
         } else if (strcmp(s, "--quiet") == 0 || strcmp(s, "-q") == 0) quiet = 1;
+        else if (strcmp(s, "--slurm") == 0 || strcmp(s, "--collect") == 0) {
+            int m = s[2] == 's' ? (int)MODE_SLURM : (int)MODE_COLLECT;
+            if (mode != MODE_LOCAL && (int)mode != m) { hs_fail(&err, HS_EINPUT, "", 0, s, "--slurm and --collect exclude one another"); return report_err(&err); }
+            mode = m == (int)MODE_SLURM ? MODE_SLURM : MODE_COLLECT;
+        }
         else if (s[0] == '-') { hs_fail(&err, HS_EINPUT, "", 0, s, "unknown option (handsim plan --help)"); return report_err(&err); }
         else if (!profile) profile = s;
         else if (!planfile) planfile = s;
@@ -786,60 +829,165 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
     if (!realpath(planfile, plan_abs)) snprintf(plan_abs, sizeof plan_abs, "%s", planfile);
     if (!realpath(profile, prof_abs)) snprintf(prof_abs, sizeof prof_abs, "%s", profile);
 
-    /* Every unit's scene and sweep, checked before anything runs: a bad parameter is the plan's error. */
-    struct out *o = out_begin(outdir, "plan", &err);
-    if (!o) { plan_free(&p); return report_err(&err); }
+    /* Where the units live: inside the published folder when they run here; beside it, in DIR.units/,
+     * with --slurm (the jobs write there, long after this process) and --collect (which reads them). */
+    struct out *o = NULL;
+    char uroot[PATH_MAX], ulabel[PATH_MAX];
+    if (mode == MODE_LOCAL) {
+        if (!(o = out_begin(outdir, "plan", &err))) { plan_free(&p); return report_err(&err); }
+        out_path(o, "units", uroot, sizeof uroot);
+        snprintf(ulabel, sizeof ulabel, "units");
+    } else {
+        char od[PATH_MAX];
+        snprintf(od, sizeof od, "%s", outdir);
+        size_t L = strlen(od);
+        while (L > 1 && od[L - 1] == '/') od[--L] = '\0';
+        if (snprintf(uroot, sizeof uroot, "%s.units", od) >= (int)sizeof uroot) uroot[0] = '\0';
+        const char *base = strrchr(uroot, '/');
+        snprintf(ulabel, sizeof ulabel, "%s", base ? base + 1 : uroot);
+        char stamp[PATH_MAX + 32];
+        snprintf(stamp, sizeof stamp, "%s/.handsim-plan", uroot);
+        if (mode == MODE_SLURM) {
+            static const char st[] = "# the units of a handsim plan run by Slurm: handsim plan --slurm writes only into such folders\n";
+            DIR *d = opendir(uroot);
+            int foreign = 0;
+            if (d) {
+                const struct dirent *e;
+                while ((e = readdir(d))) foreign |= e->d_name[0] != '.';
+                closedir(d);
+            }
+            if (foreign && access(stamp, F_OK) != 0)
+                rc = hs_fail(&err, HS_EINPUT, uroot, 0, "-o", "the folder exists and is not a plan's units folder");
+            else if (sweep_util_mkdirs(uroot) || (access(stamp, F_OK) != 0 && sweep_util_write(stamp, st, sizeof st - 1)))
+                rc = hs_fail(&err, HS_EINPUT, uroot, 0, "-o", "cannot create the folder: %s", strerror(errno));
+        } else if (access(stamp, F_OK) != 0)
+            rc = hs_fail(&err, HS_EINPUT, uroot, 0, "--collect", "no plan units here: run handsim plan with --slurm and "
+                                                                 "the jobs of its submit.sh first");
+        if (!rc && mode == MODE_COLLECT && !(o = out_begin(outdir, "plan", &err))) rc = err.status;
+        if (rc) { plan_free(&p); return report_err(&err); }
+    }
     const int draws = (int)p.draws, NI = p.nint, NT = p.ntask;
     static struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];
     memset(unit, 0, sizeof unit);
     int any_failed = 0;
+    struct sbuf submit = {0};   /* --slurm: every unit's array and collect job, then the plan's collect */
+    sb_add(&submit, "#!/bin/bash\n# Submit every sweep of the plan %s to Slurm, then the plan's collect step once they are all\n"
+                    "# done (it publishes the plan's folder). Without Slurm: run each unit's sweep/sweep.sbatch with\n"
+                    "# SLURM_ARRAY_TASK_ID=0.. and its sweep/collect.sh by hand, then bash plan-collect.sh.\nset -eu\n"
+                    "cd \"$(dirname \"$0\")\"\ndeps=\"\"\n", plan_abs);
+    /* Every unit's scene and sweep, checked before anything runs: a bad parameter is the plan's error. */
     for (int t = 0; t < NT && !rc; t++)
         for (int i = 0; i < NI && !rc; i++) {
             int nk = p.task[t].kind == KIND_GRASP ? p.task[t].nobj : 1;
             for (int k = 0; k < nk && !rc; k++) {
-                char rel[256], dir[PATH_MAX], path[PATH_MAX + 64];
-                if (nk > 1) snprintf(rel, sizeof rel, "units/%s/%s/object%d", p.task[t].name, p.iv[i].name, k + 1);
-                else snprintf(rel, sizeof rel, "units/%s/%s", p.task[t].name, p.iv[i].name);
-                out_path(o, rel, dir, sizeof dir);
-                if (sweep_util_mkdirs(dir)) { rc = hs_fail(&err, HS_EINTERNAL, dir, 0, "", "cannot create: %s", strerror(errno)); break; }
+                char rel[256], dir[PATH_MAX + 300], path[PATH_MAX + 460];
+                if (nk > 1) snprintf(rel, sizeof rel, "%s/%s/object%d", p.task[t].name, p.iv[i].name, k + 1);
+                else snprintf(rel, sizeof rel, "%s/%s", p.task[t].name, p.iv[i].name);
+                snprintf(dir, sizeof dir, "%s/%s", uroot, rel);
                 struct sbuf sc = {0}, sw = {0};
                 scene_text(&p, &p.task[t], &p.iv[i], k, &sc);
                 sweep_text(&p, &p.task[t], &sw);
-                snprintf(path, sizeof path, "%s/scene.cfg", dir);
-                if (sc.oom || sw.oom || sweep_util_write(path, sc.p, sc.n))
-                    rc = hs_fail(&err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
-                snprintf(path, sizeof path, "%s/sweep.cfg", dir);
-                if (!rc && sweep_util_write(path, sw.p, sw.n))
-                    rc = hs_fail(&err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+                if (sc.oom || sw.oom) rc = hs_fail(&err, HS_EINTERNAL, dir, 0, "", "out of memory");
+                if (!rc && mode == MODE_COLLECT) {
+                    /* the units must be the ones this profile and plan make */
+                    snprintf(path, sizeof path, "%s/scene.cfg", dir);
+                    char *was = sweep_util_read(path, NULL);
+                    snprintf(path, sizeof path, "%s/sweep.cfg", dir);
+                    char *was_sw = sweep_util_read(path, NULL);
+                    if (!was || !was_sw || strcmp(was, sc.p) || strcmp(was_sw, sw.p))
+                        rc = hs_fail(&err, HS_EINPUT, dir, 0, "--collect", "%s: the profile or the plan changed since "
+                                     "--slurm wrote this unit (or it is missing): run --slurm and the jobs again", rel);
+                    free(was);
+                    free(was_sw);
+                } else if (!rc) {
+                    if (sweep_util_mkdirs(dir)) rc = hs_fail(&err, HS_EINTERNAL, dir, 0, "", "cannot create: %s", strerror(errno));
+                    snprintf(path, sizeof path, "%s/scene.cfg", dir);
+                    if (!rc && sweep_util_write(path, sc.p, sc.n))
+                        rc = hs_fail(&err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+                    snprintf(path, sizeof path, "%s/sweep.cfg", dir);
+                    if (!rc && sweep_util_write(path, sw.p, sw.n))
+                        rc = hs_fail(&err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+                }
                 free(sc.p);
                 free(sw.p);
+                snprintf(path, sizeof path, "%s/sweep.cfg", dir);
                 static struct sweep check;
-                if (!rc && sweep_load(path, data, &check, &err)) {
+                if (!rc && mode != MODE_COLLECT && sweep_load(path, data, &check, &err)) {
                     /* the sweep file holds the plan's parameters on the plan's lines */
                     if (strcmp(err.file, path) == 0) snprintf(err.file, sizeof err.file, "%s", planfile);
                     rc = err.status ? (int)err.status : HS_EINPUT;
                 }
                 sweep_free(&check);
                 if (rc) break;
-                char sdir[PATH_MAX + 16];
+                char sdir[PATH_MAX + 416];
                 snprintf(sdir, sizeof sdir, "%s/sweep", dir);
-                const char *cargs[8] = {path, "-o", sdir, "--quiet", jobs ? "--jobs" : NULL, jobs};
-                char *args[8];   /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
-                memcpy(args, cargs, sizeof args);
-                if (!quiet) fprintf(stderr, "handsim plan: %s x %s%s%s: %d draws\n", p.task[t].name, p.iv[i].name,
-                                    nk > 1 ? ", " : "", nk > 1 ? rel + strlen(rel) - strlen(strrchr(rel, '/') + 1) : "", draws);
-                int s = sweep_main(jobs ? 6 : 4, args);
-                if (s == 1) any_failed = 1;
-                else if (s != 0) {
-                    out_abort(o);
-                    plan_free(&p);
-                    return s;   /* sweep_main has said why */
+                if (mode != MODE_COLLECT) {
+                    const char *cargs[8] = {path, "-o", sdir, "--quiet", NULL, NULL};
+                    int na = 4;
+                    if (mode == MODE_SLURM) cargs[na++] = "--slurm";
+                    else if (jobs) cargs[na++] = "--jobs", cargs[na++] = jobs;
+                    char *args[8];   /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
+                    memcpy(args, cargs, sizeof args);
+                    if (!quiet && mode == MODE_LOCAL) fprintf(stderr, "handsim plan: %s: %d draws\n", rel, draws);
+                    int s = sweep_main(na, args);
+                    if (s == 1) any_failed = 1;
+                    else if (s != 0) {
+                        out_abort(o);
+                        plan_free(&p);
+                        free(submit.p);
+                        return s;   /* sweep_main has said why */
+                    }
+                }
+                if (mode == MODE_SLURM) {
+                    sb_add(&submit, "jid=$(sbatch --parsable '%s/sweep/sweep.sbatch')\n"
+                                    "deps=\"$deps:$(sbatch --parsable --dependency=afterany:$jid '%s/sweep/collect.sh')\"\n", rel, rel);
+                    continue;
                 }
                 snprintf(path, sizeof path, "%s/sweep.tsv", sdir);
-                rc = read_unit(path, &p.task[t], &p.iv[i], draws, k, &unit[t][i], &err);
+                if (mode == MODE_COLLECT && access(path, F_OK) != 0)
+                    rc = hs_fail(&err, HS_EINPUT, path, 0, "--collect", "%s has not been collected yet (its sweep's collect.sh)", rel);
+                if (!rc) rc = read_unit(path, &p.task[t], &p.iv[i], draws, k, &unit[t][i], &err);
+                if (!rc && mode == MODE_COLLECT) any_failed |= unit[t][i].nruns_failed > 0;
             }
             finish_unit(&p.task[t], draws, &unit[t][i]);
         }
+    if (!rc && mode == MODE_SLURM) {
+        /* the plan's own collect: this binary, the data folder, the profile, the plan and DIR by absolute path */
+        char exe[PATH_MAX] = "", dabs[PATH_MAX], oabs[PATH_MAX + 8];
+        ssize_t L = readlink("/proc/self/exe", exe, sizeof exe - 1);
+        exe[L > 0 ? L : 0] = '\0';
+        if (!realpath(data, dabs)) snprintf(dabs, sizeof dabs, "%s", data);
+        char ub[PATH_MAX];
+        if (realpath(uroot, ub)) {
+            size_t n = strlen(ub);
+            snprintf(oabs, sizeof oabs, "%.*s", n > 6 ? (int)(n - 6) : 0, ub);   /* DIR.units less ".units" */
+        } else snprintf(oabs, sizeof oabs, "%s", outdir);
+        const char *q[5] = {dabs, exe, prof_abs, plan_abs, oabs};
+        for (int k = 0; k < 5 && !rc; k++)
+            if (strchr(q[k], '\'') || strchr(q[k], '\n'))
+                rc = hs_fail(&err, HS_EINPUT, q[k], 0, "--slurm", "a path with a quote or line break cannot go into the scripts");
+        struct sbuf col = {0};
+        sb_add(&col, "#!/bin/bash\n# The plan's collect step: reads the units' sweep.tsv and publishes the plan's folder.\nset -u\n"
+                     "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet\n", dabs, exe, prof_abs, plan_abs, oabs);
+        sb_add(&submit, "sbatch --dependency=afterany$deps --job-name=handsim-plan-collect --ntasks=1 --cpus-per-task=1 "
+                        "--output=plan-collect.log plan-collect.sh\n");
+        char sp[PATH_MAX + 32];
+        snprintf(sp, sizeof sp, "%s/plan-collect.sh", uroot);
+        if (!rc && (col.oom || sweep_util_write(sp, col.p, col.n) || chmod(sp, 0755)))
+            rc = hs_fail(&err, HS_EINTERNAL, sp, 0, "", "cannot write: %s", strerror(errno));
+        snprintf(sp, sizeof sp, "%s/submit.sh", uroot);
+        if (!rc && (submit.oom || sweep_util_write(sp, submit.p, submit.n) || chmod(sp, 0755)))
+            rc = hs_fail(&err, HS_EINTERNAL, sp, 0, "", "cannot write: %s", strerror(errno));
+        free(col.p);
+        free(submit.p);
+        plan_free(&p);
+        for (int t = 0; t < NT; t++)
+            for (int i = 0; i < NI; i++) free(unit[t][i].fig), free(unit[t][i].par), free(unit[t][i].raw);
+        if (rc) return report_err(&err);
+        if (!quiet) fprintf(stderr, "handsim: wrote the plan's sweeps into %s/; submit them with: bash %s/submit.sh\n", uroot, uroot);
+        return 0;
+    }
+    free(submit.p);
     if (rc) { out_abort(o); plan_free(&p); return report_err(&err); }
 
     /* medians, bands, ranks */
@@ -989,9 +1137,42 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
             sb_add(&md, "the finger experiment's position optimization toward the target posture; the figure is the "
                         "sum of squared angle errors (deg^2) at the optimum.\n");
     }
-    sb_add(&md, "\nEvery intervention x task is one sweep in `units/TASK/INTERVENTION/` (scene.cfg, sweep.cfg, "
-                "sweep/sweep.tsv and each draw's run). Pictures of the postures are not drawn by the plan: render "
-                "a draw with `handsim render units/TASK/INTERVENTION/sweep/runs/NNNN/scene.cfg`.\n");
+    /* Pictures: per task the baseline (the plan's first intervention) and the best, on the profile's own
+     * hand (the generated scene, no draw applied); each is a rerun of one case, a fraction of a second. */
+    sb_add(&md, "\n## Pictures\n\nPer task, the baseline (the plan's first intervention, %s) and the best, on the "
+                "profile's hand as given (no draw applied): the finger at its optimized posture, the key pinch "
+                "near the end of its settle, the grasp of the first object near its end.\n\n", p.iv[0].name);
+    for (int t = 0; t < NT && !rc; t++) {
+        int best = 0;
+        for (int i = 0; i < NI; i++) if (rank[t][i] == 1) { best = i; break; }
+        for (int w = 0; w < (best == 0 ? 1 : 2); w++) {
+            int i = w ? best : 0;
+            const struct task *tk = &p.task[t];
+            char rel[256], png[PATH_MAX], scp[PATH_MAX + 64], cn[64];
+            snprintf(scp, sizeof scp, "%s/%s/%s%s/scene.cfg", uroot, tk->name, p.iv[i].name, tk->kind == KIND_GRASP ? "/object1" : "");
+            snprintf(rel, sizeof rel, "stills/%s_%s.png", tk->name, p.iv[i].name);
+            out_path(o, rel, png, sizeof png);
+            char at[32] = "", logp[PATH_MAX + 8];
+            if (tk->kind == KIND_LATERAL) lateral_case(&p.iv[i], cn, sizeof cn), snprintf(at, sizeof at, "1.45");
+            if (tk->kind == KIND_GRASP) snprintf(at, sizeof at, "1.9");
+            snprintf(logp, sizeof logp, "%s.log", png);
+            int sr = render_still(scp, tk->kind == KIND_LATERAL ? cn : NULL, at[0] ? at : NULL, png, logp);
+            char msg[512] = "";
+            if (sr) {
+                char *e = sweep_util_read(logp, NULL);
+                snprintf(msg, sizeof msg, "%.*s", e ? (int)strcspn(e, "\n") : 0, e ? e : "");
+                free(e);
+            }
+            remove(logp);
+            if (!sr) sb_add(&md, "%s, %s%s:\n\n![%s %s](%s)\n\n", tk->name, p.iv[i].name, w ? " (best)" : " (baseline)",
+                            tk->name, p.iv[i].name, rel);
+            else sb_add(&md, "%s, %s: not drawn (%s)\n\n", tk->name, p.iv[i].name, msg[0] ? msg : "handsim render failed");
+        }
+    }
+    sb_add(&md, "Every intervention x task is one sweep in `%s/TASK/INTERVENTION/` (scene.cfg, sweep.cfg, "
+                "sweep/sweep.tsv and each draw's run; a grasp has a folder per object). A draw's posture can be "
+                "drawn with `handsim render %s/TASK/INTERVENTION/sweep/runs/NNNN/scene.cfg` (with "
+                "HANDSIM_DATA=%s/TASK/INTERVENTION/sweep/runs/NNNN/data when it has one).\n", ulabel, ulabel, ulabel);
     if (md.oom) rc = hs_fail(&err, HS_EINTERNAL, "", 0, "", "out of memory");
     char mdpath[PATH_MAX];
     out_path(o, "PLAN.md", mdpath, sizeof mdpath);

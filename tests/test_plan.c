@@ -179,6 +179,41 @@ static void test_small_plan_ranks_by_physics(void **state)
     free(md);
 }
 
+/* --slurm writes the same sweeps beside DIR with their scripts; run by hand (as tests/test_sweep.c does) and
+ * collected, they publish the same table as the local run of test_small_plan_ranks_by_physics. */
+static void test_slurm_scripts_by_hand(void **state)
+{
+    (void)state;
+    char prof[600], plan[600], out[600], errp[600], cmd[4096], path[800];
+    snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
+    snprintf(plan, sizeof plan, "%s/plan.cfg", tmp);
+    snprintf(out, sizeof out, "%s/slurm_out", tmp);
+    snprintf(errp, sizeof errp, "%s/slurm_stderr.txt", tmp);
+    write_text_or_fail(prof, profile_text);
+    write_text_or_fail(plan, small_plan);
+    const char *args[] = {"plan", prof, plan, "-o", out, "--slurm", "--quiet", NULL};
+    assert_int_equal(handsim_run(args, errp, 120), 0);
+    struct stat st;
+    assert_int_not_equal(stat(out, &st), 0);        /* nothing published before the jobs ran */
+    snprintf(path, sizeof path, "%s.units/submit.sh", out);
+    char *sub = read_all(path, NULL);
+    assert_non_null(sub);
+    assert_non_null(strstr(sub, "key/FPL_intact/sweep/sweep.sbatch"));
+    assert_non_null(strstr(sub, "plan-collect.sh"));
+    free(sub);
+    const char *const units[] = {"key/FPL_intact", "key/FPL_no_arms"};
+    for (int u = 0; u < 2; u++) {
+        snprintf(cmd, sizeof cmd, "SLURM_ARRAY_TASK_ID=0 bash '%s.units/%s/sweep/sweep.sbatch' >/dev/null 2>&1 && "
+                                  "bash '%s.units/%s/sweep/collect.sh' >/dev/null 2>&1", out, units[u], out, units[u]);
+        assert_int_equal(system(cmd), 0);
+    }
+    snprintf(cmd, sizeof cmd, "bash '%s.units/plan-collect.sh' 2>/dev/null", out);
+    assert_int_equal(system(cmd), 0);
+    char a[800];
+    snprintf(a, sizeof a, "%s/out", tmp);
+    assert_int_equal(same_output_file(out, a, "results.tsv", "between --slurm and the local run"), 1);
+}
+
 struct bad_case {
     const char *what;
     const char *profile;   /* NULL: profile_text */
@@ -258,6 +293,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_statistics_by_hand),
         cmocka_unit_test(test_small_plan_ranks_by_physics),
+        cmocka_unit_test(test_slurm_scripts_by_hand),
         cmocka_unit_test(test_bad_input),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
