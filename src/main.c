@@ -46,7 +46,7 @@ static void usage(FILE *f)
             "  check SCENE      validate a scene without running it\n"
             "  list             the experiments, and the scenes in scenes/\n"
             "  sweep SWEEP [-o DIR] [--jobs N] [--slurm] [--quiet]   run a parameter sweep (handsim sweep --help)\n"
-            "  plan PROFILE PLAN -o DIR [--jobs N] [--quiet]   rank a patient's interventions per task, with\n"
+            "  plan PROFILE PLAN -o DIR [--jobs N] [--slurm] [--quiet]   rank a patient's interventions per task, with\n"
             "        their 5-95%% bands over the uncertain parameters (handsim plan --help)\n"
             "  render SCENE [--case NAME] [--at T] [--view V] [--size WxH] [-o FILE.png]  one picture\n"
             "        (at simulated time T s; without --at, a static case's final posture; default FILE\n"
