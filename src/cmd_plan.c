@@ -711,20 +711,20 @@ static void finish_unit(const struct task *t, int draws, struct unit *u)
     }
 }
 
-/* One picture by `handsim render` in its own process (a run's output folder is this process's; the
- * renderer's run would be a second one): 0 when the PNG was written; its stderr goes to log. */
-static int render_still(const char *scene, const char *case_name, const char *at_s, const char *png, const char *log)
+/* This binary run with args (NULL-terminated, without the program) in its own process, its stdout
+ * discarded and its stderr into log: the exit status, or -1 when it did not exit normally. */
+static int run_self(const char *const *cargs, const char *log)
 {
     char exe[PATH_MAX];
     ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (len <= 0) return -1;
     exe[len] = '\0';
-    const char *cargs[16] = {exe, "render", scene, "--size", "480x360", "-o", png, "--quiet"};
-    int n = 8;
-    if (case_name) cargs[n++] = "--case", cargs[n++] = case_name;
-    if (at_s) cargs[n++] = "--at", cargs[n++] = at_s;
-    char *args[16];   /* execv's type; the strings are not written (memcpy: no const cast) */
-    memcpy(args, cargs, sizeof args);
+    char *args[20];   /* execv's type; the strings are not written (memcpy: no const cast) */
+    int n = 0;
+    const char *e = exe;
+    memcpy(&args[n++], &e, sizeof e);
+    for (int i = 0; cargs[i] && n < 19; i++) memcpy(&args[n++], &cargs[i], sizeof cargs[i]);
+    args[n] = NULL;
     fflush(stdout);
     fflush(stderr);
     pid_t pid = fork();
@@ -738,7 +738,43 @@ static int render_still(const char *scene, const char *case_name, const char *at
     }
     int st;
     while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
-    return WIFEXITED(st) && WEXITSTATUS(st) == 0 ? 0 : -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* One picture by `handsim render` in its own process (a run's output folder is this process's; the
+ * renderer's run would be a second one): 0 when the PNG was written; its stderr goes to log. */
+static int render_still(const char *scene, const char *case_name, const char *at_s, const char *png, const char *log)
+{
+    const char *args[16] = {"render", scene, "--size", "480x360", "-o", png, "--quiet"};
+    int n = 7;
+    if (case_name) args[n++] = "--case", args[n++] = case_name;
+    if (at_s) args[n++] = "--at", args[n++] = at_s;
+    return run_self(args, log) == 0 ? 0 : -1;
+}
+
+/* `handsim check` of a generated scene: what only the model knows (a fusion angle outside the joint's
+ * stops, a transfer of a geometric muscle) is the intervention's error in the plan, not a failure of
+ * every draw. 0, or HS_EINPUT with err at the intervention's line. */
+static int check_unit(const char *scene, const char *log, const char *planfile, const struct task *t,
+                      const struct intervention *iv, int index, struct hs_error *err)
+{
+    const char *args[] = {"check", scene, NULL};
+    int s = run_self(args, log);
+    if (s == 0) return HS_OK;
+    char *text = sweep_util_read(log, NULL);
+    const char *m = text ? text : "";
+    if (strncmp(m, "handsim: ", 9) == 0) m += 9;
+    const char *at = strstr(m, "scene.cfg:");
+    if (at) {   /* "DIR/scene.cfg:11: surgeries[0].angle_deg: ..." less the generated file's place */
+        const char *c = strchr(at + 10, ':');
+        m = c ? c + 1 + (c[1] == ' ') : m;
+    }
+    char key[64];
+    snprintf(key, sizeof key, "interventions[%d]", index);
+    int r = hs_fail(err, s == 2 ? HS_EINPUT : HS_EINTERNAL, planfile, iv->line, key, "in task %s: %.*s", t->name,
+                    (int)strcspn(m, "\n"), m);
+    free(text);
+    return r;
 }
 
 /* ---- the command --------------------------------------------------------------------------- */
@@ -918,6 +954,14 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
                     rc = err.status ? (int)err.status : HS_EINPUT;
                 }
                 sweep_free(&check);
+                /* the model's own checks, once per intervention and once per task */
+                if (!rc && mode != MODE_COLLECT && k == 0 && (t == 0 || i == 0)) {
+                    char sp[PATH_MAX + 460], lp[PATH_MAX + 460];
+                    snprintf(sp, sizeof sp, "%s/scene.cfg", dir);
+                    snprintf(lp, sizeof lp, "%s/check.txt", dir);
+                    rc = check_unit(sp, lp, planfile, &p.task[t], &p.iv[i], i, &err);
+                    remove(lp);
+                }
                 if (rc) break;
                 char sdir[PATH_MAX + 416];
                 snprintf(sdir, sizeof sdir, "%s/sweep", dir);

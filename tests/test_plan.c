@@ -259,6 +259,20 @@ static void test_bad_input(void **state)
          "draws = 0;\ntasks = ( { kind = \"lateral_pinch\"; } );\ninterventions = ( { name = \"a\"; } );\n"
          "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n",
          "plan.cfg:1: draws: 0 is out of range"},
+        {"a fusion outside the joint's stops (the model's check, at the intervention's line)", NULL,
+         "tasks = ( { kind = \"lateral_pinch\"; starts = 1; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "draws = 1;\n"
+         "interventions = ( { name = \"a\"; },\n"
+         "  { name = \"b\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 110.0; } ); } );\n",
+         "plan.cfg:5: interventions[1]: in task lateral_pinch: surgeries[0].angle_deg: fusion angle 110.0 deg is outside"},
+        {"an unknown DoF in a surgery", NULL,
+         "tasks = ( { kind = \"lateral_pinch\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "interventions = ( { name = \"a\";\n"
+         "  surgeries = ( { kind = \"fusion\";\n"
+         "                  dof = \"IP_flx\"; angle_deg = 10.0; } ); } );\n",
+         "plan.cfg:5: interventions[0].surgeries[0].dof: 'IP_flx' is not a DoF"},
         {"a misspelt profile key", "# a profile\nhand = {\n  strenght = 0.5;\n};\n", NULL,
          "profile.cfg:3: hand.strenght: unknown key"},
         {"a profile with something besides its hand", "hand = { strength = 0.5; };\ncases = ();\n", NULL,
