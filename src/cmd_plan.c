@@ -1046,10 +1046,17 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
         }
         plan_rank(med[t], NI, kind_higher_better[p.task[t].kind], rank[t]);
     }
+    /* a task where no intervention has a figure says nothing about their order: left out of the mean */
+    int counted = 0;
     for (int i = 0; i < NI; i++) {
         meanrank[i] = 0;
-        for (int t = 0; t < NT; t++) meanrank[i] += rank[t][i];
-        meanrank[i] /= NT;
+        counted = 0;
+        for (int t = 0; t < NT; t++) {
+            int any = 0;
+            for (int j = 0; j < NI; j++) any |= isfinite(med[t][j]) != 0;
+            if (any) meanrank[i] += rank[t][i], counted++;
+        }
+        meanrank[i] = counted ? meanrank[i] / counted : NAN;
     }
     plan_rank(meanrank, NI, 0, overall);
 
@@ -1068,6 +1075,7 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
             }
         }
     for (int i = 0; i < NI && !rc; i++) {
+        if (!counted) break;   /* no task has a figure: PLAN.md says so */
         rc = out_result(o, p.iv[i].name, "mean_rank", meanrank[i], "rank", &err);
         if (!rc) rc = out_result(o, p.iv[i].name, "overall_rank", overall[i], "rank", &err);
     }
@@ -1102,11 +1110,13 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
                 sb_add(&md, " (%d of %d runs failed)", unit[t][i].nruns_failed, unit[t][i].nruns);
             sb_add(&md, " |");
         }
-        sb_add(&md, " %.2f | %d |\n", meanrank[i], overall[i]);
+        if (isfinite(meanrank[i])) sb_add(&md, " %.2f | %d |\n", meanrank[i], overall[i]);
+        else sb_add(&md, " - | - |\n");
     }
     sb_add(&md, "\nRanking rule: per task by the median (force and objects held: higher is better; posture error: "
                 "lower is better); overall by the mean of the per-task ranks (lower is better), equal means sharing "
-                "a rank. A figure whose every draw failed ranks last.\n\n## What each conclusion hangs on\n\n");
+                "a rank. A figure whose every draw failed ranks last; a task where no intervention has a figure is "
+                "left out of the mean.\n\n## What each conclusion hangs on\n\n");
     for (int t = 0; t < NT; t++) {
         int best = -1, second = -1;
         for (int i = 0; i < NI; i++) if (rank[t][i] == 1 && best < 0) best = i;
