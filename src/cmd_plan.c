@@ -10,6 +10,7 @@
  * their sweep.tsv files give one figure per draw, from which the table is made. */
 #define _XOPEN_SOURCE 700   /* realpath */
 #include "plan.h"
+#include "fsutil.h"
 #include "hand.h"
 #include "output.h"
 #include "paths.h"
@@ -894,7 +895,7 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
             }
             if (foreign && access(stamp, F_OK) != 0)
                 rc = hs_fail(&err, HS_EINPUT, uroot, 0, "-o", "the folder exists and is not a plan's units folder");
-            else if (sweep_util_mkdirs(uroot) || (access(stamp, F_OK) != 0 && sweep_util_write(stamp, st, sizeof st - 1)))
+            else if (fs_mkdir_p(uroot, 0, NULL, 0) || (access(stamp, F_OK) != 0 && sweep_util_write(stamp, st, sizeof st - 1)))
                 rc = hs_fail(&err, HS_EINPUT, uroot, 0, "-o", "cannot create the folder: %s", strerror(errno));
         } else if (access(stamp, F_OK) != 0)
             rc = hs_fail(&err, HS_EINPUT, uroot, 0, "--collect", "no plan units here: run handsim plan with --slurm and "
@@ -936,7 +937,7 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
                     free(was);
                     free(was_sw);
                 } else if (!rc) {
-                    if (sweep_util_mkdirs(dir)) rc = hs_fail(&err, HS_EINTERNAL, dir, 0, "", "cannot create: %s", strerror(errno));
+                    if (fs_mkdir_p(dir, 0, NULL, 0)) rc = hs_fail(&err, HS_EINTERNAL, dir, 0, "", "cannot create: %s", strerror(errno));
                     snprintf(path, sizeof path, "%s/scene.cfg", dir);
                     if (!rc && sweep_util_write(path, sc.p, sc.n))
                         rc = hs_fail(&err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
