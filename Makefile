@@ -1,5 +1,5 @@
 # handsim: one settings block, strict warnings, pkg-config for every dependency.
-# Targets: all (the handsim binary and libhandsim.so), deps, test, asan, demo, bench, install, clean.
+# Targets: all (the handsim binary and libhandsim.so), deps, test, asan, demo, bench, plan-example, install, clean.
 
 CC      ?= cc
 PKGS    := ode ccd nlopt gsl libconfig libpng osmesa glu
@@ -42,11 +42,12 @@ APP_LIB_OBJ := $(APP_LIB_SRC:%.c=$(BUILD)/%.o)
 # OWN_<lib>; every other file of src/ and render/ is compiled with a folder of headers of that
 # library's names that hold only an #error (build/poison/<lib>/), found before the real ones, so
 # that including it anywhere else fails to compile with the owner's name. tests/test_layers.c
-# checks both rules on probe files.
+# checks both rules on probe files. cmd_plan.c writes libconfig settings back as text (the generated
+# scenes and sweep files of handsim plan), which scene.h, a reader, does not offer.
 OWN_ode       := src/dynamics.c
 OWN_nlopt     := src/optimize.c
 OWN_gsl       := src/optimize.c
-OWN_libconfig := src/scene.c src/sweep.c
+OWN_libconfig := src/scene.c src/sweep.c src/cmd_plan.c
 OWN_png       := render/png.c
 OWN_gl        := render/gl.c
 OWN_freetype  := render/text.c
@@ -234,6 +235,17 @@ test-slurm: deps
 uncertainty: deps
 	@$(MAKE) --no-print-directory handsim
 	@bash scripts/uncertainty out
+
+# The example plan (scenes/plans/, docs/plan.md): seven interventions x four tasks x 8 draws of the
+# uncertain parameters into out/plan-example/PLAN.md. Exit 1 of handsim plan means some runs failed
+# (counted in PLAN.md): the plan is still written, so that is not this target's failure.
+.PHONY: plan-example
+plan-example: deps
+	@$(MAKE) --no-print-directory handsim
+	@./handsim plan scenes/plans/tetraplegic_high.cfg scenes/plans/plan_tetraplegic_high.cfg -o out/plan-example --quiet \
+	  >/dev/null; rc=$$?; [ $$rc -le 1 ] || exit $$rc; \
+	  [ $$rc -eq 0 ] || echo "plan-example: some runs failed; out/plan-example/PLAN.md counts them"; \
+	  echo "plan-example: out/plan-example/PLAN.md"
 
 # Every experiment into out/ with out/REPORT.md (FRAMES=1 adds PNG frames of the dynamic ones).
 reproduce: deps
