@@ -183,10 +183,17 @@ uncertainty: deps
 	@$(MAKE) --no-print-directory handsim
 	@bash scripts/uncertainty out
 
-# Every experiment into out/ with out/REPORT.md (FRAMES=1 adds PNG frames of the dynamic ones).
-reproduce: deps
-	@$(MAKE) --no-print-directory handsim
-	@bash scripts/reproduce $(if $(FRAMES),--frames) out
+# Every experiment into out/ with out/REPORT.md and its key charts (FRAMES=1 adds PNG frames of the
+# dynamic ones, PLOTS=all every chart of every run). The Debian package check (about a second: a dpkg
+# per package) runs only when there is no binary yet; a built tree needs only the build brought up to date.
+reproduce: $(if $(wildcard $(BUILD)/handsim),handsim,deps)
+	@$(if $(wildcard $(BUILD)/handsim),,$(MAKE) --no-print-directory handsim)
+	@bash scripts/reproduce $(if $(FRAMES),--frames) $(if $(filter all,$(PLOTS)),--all-plots) out
+
+# Every chart (scripts/plot --all: time series of every case, about 230) of every run folder in out/.
+.PHONY: plots
+plots:
+	@bash scripts/plot --all
 
 # make install [PREFIX=/usr/local] [DESTDIR=]: the binary, its data (muscles/, scenes/ with the hand tables,
 # the sweeps and the stimulation examples) under share/handsim, the documentation under share/doc/handsim
