@@ -1,5 +1,5 @@
 # handsim: one settings block, strict warnings, pkg-config for every dependency.
-# Targets: all (the handsim binary), deps, test, asan, demo, bench, clean.
+# Targets: all (the handsim binary and libhandsim.so), deps, test, asan, demo, bench, install, clean.
 
 CC      ?= cc
 PKGS    := ode ccd nlopt gsl libconfig libpng osmesa glu
@@ -16,14 +16,53 @@ PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
 TEST_LIBS  = $(shell pkg-config --libs $(TESTPKG) 2>/dev/null)
 BUILD   ?= build
+# For the tests and the benchmark only (tests/test_export.c, bench/bench_step.c): MuJoCo, the second engine the
+# exported model is checked against (Debian ships no pkg-config file for it: -lmujoco), and xmllint for the
+# OpenSim export. The simulator itself never links MuJoCo.
+DEBS    += libmujoco-dev libxml2-utils
+MUJOCO_LIBS := -lmujoco
 # The pictures' text (render/text.c): FreeType, and a real font to draw with (DejaVu Sans).
 PKGS    += freetype2
 DEBS    += libfreetype-dev fonts-dejavu-core
 
-CORE_SRC   := $(filter-out src/main.c,$(wildcard src/*.c))
-RENDER_SRC := $(wildcard render/*.c)
-CORE_OBJ   := $(CORE_SRC:%.c=$(BUILD)/%.o)
-RENDER_OBJ := $(RENDER_SRC:%.c=$(BUILD)/%.o)
+# Layers: the core (src/, the physics, its data and outputs; no GL), the renderer (render/, reads the
+# core), the application (main.c and still.c: the command line, which composes both). APP_LIB_SRC:
+# the application files the tests also link (in libhandsim.a, not in libhandsim.so).
+APP_SRC     := src/main.c src/still.c
+APP_LIB_SRC := src/still.c
+CORE_SRC    := $(filter-out $(APP_SRC),$(wildcard src/*.c))
+RENDER_SRC  := $(wildcard render/*.c)
+CORE_OBJ    := $(CORE_SRC:%.c=$(BUILD)/%.o)
+RENDER_OBJ  := $(RENDER_SRC:%.c=$(BUILD)/%.o)
+APP_LIB_OBJ := $(APP_LIB_SRC:%.c=$(BUILD)/%.o)
+
+# The layers, enforced by the compiler rather than hoped for. Include paths: the core sees src/ and
+# the public header only (a core file that includes a renderer header does not compile), the renderer
+# src/ and render/, the application all three. Libraries: each belongs to the files named in
+# OWN_<lib>; every other file of src/ and render/ is compiled with a folder of headers of that
+# library's names that hold only an #error (build/poison/<lib>/), found before the real ones, so
+# that including it anywhere else fails to compile with the owner's name. tests/test_layers.c
+# checks both rules on probe files.
+OWN_ode       := src/dynamics.c
+OWN_nlopt     := src/optimize.c
+OWN_gsl       := src/optimize.c
+OWN_libconfig := src/scene.c src/sweep.c
+OWN_png       := render/png.c
+OWN_gl        := render/gl.c
+OWN_freetype  := render/text.c
+OWN_mujoco    :=
+POISON_LIBS   := ode nlopt gsl libconfig png gl freetype mujoco
+POISON_H_ode       := ode/ode.h
+POISON_H_nlopt     := nlopt.h
+POISON_H_gsl       := gsl/gsl_qrng.h gsl/gsl_rng.h gsl/gsl_randist.h gsl/gsl_statistics.h gsl/gsl_math.h
+POISON_H_libconfig := libconfig.h
+POISON_H_png       := png.h
+POISON_H_gl        := GL/gl.h GL/glu.h GL/osmesa.h
+POISON_H_freetype  := ft2build.h
+POISON_H_mujoco    := mujoco/mujoco.h mujoco.h
+LAYER_INC  = $(if $(filter render/%,$1),-Isrc -Irender,$(if $(filter $(APP_SRC),$1),-Isrc -Irender -Iinclude,-Isrc -Iinclude))
+POISON_FOR = $(foreach l,$(POISON_LIBS),$(if $(filter $1,$(OWN_$(l))),,-I$(BUILD)/poison/$(l)))
+LAYER_FLAGS = $(call POISON_FOR,$1) $(call LAYER_INC,$1)
 TEST_SRC   := $(wildcard tests/test_*.c)
 TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
@@ -42,21 +81,33 @@ $(BUILD)/handsim: $(BUILD)/src/main.o $(BUILD)/libhandsim.a
 	@echo "  LD      $@"
 	@$(CC) $(CFLAGS) -o $@ $^ $(PKG_LIBS)
 
-$(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ)
+$(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ) $(APP_LIB_OBJ)
 	@rm -f $@
 	@ar rcs $@ $^
 
 $(BUILD)/src/main.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
 
-$(BUILD)/%.o: %.c
+$(BUILD)/poison/.made: Makefile
+	@rm -rf $(BUILD)/poison
+	@$(foreach l,$(POISON_LIBS),$(foreach h,$(POISON_H_$(l)),mkdir -p $(dir $(BUILD)/poison/$(l)/$(h)) && \
+	  printf '#error "handsim layers: $(l) belongs to $(or $(OWN_$(l)),the tests and the benchmark) only (Makefile, OWN_$(l))"\n' \
+	  > $(BUILD)/poison/$(l)/$(h) && )) touch $@
+
+# print-layer-flags FILE=src/x.c: the layer flags a file of the tree is compiled with (tests/test_layers.c)
+print-layer-flags: $(BUILD)/poison/.made
+	@echo $(call LAYER_FLAGS,$(FILE))
+
+$(BUILD)/%.o: %.c | $(BUILD)/poison/.made
 	@mkdir -p $(dir $@)
 	@echo "  CC      $<"
-	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -c -o $@ $<
+	@$(CC) $(CFLAGS) $(call LAYER_FLAGS,$<) $(PKG_CFLAGS) -c -o $@ $<
 
 $(BUILD)/tests/%: tests/%.c $(BUILD)/libhandsim.a
 	@mkdir -p $(dir $@)
 	@echo "  LD      $@"
-	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
+	@$(CC) $(CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -Iinclude -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) $(TEST_LIBS)
+
+$(BUILD)/tests/test_export: TEST_LIBS += $(MUJOCO_LIBS)
 
 # Two simulations in two threads (tests/test_sim_state.c): the one test that links -pthread.
 $(BUILD)/tests/test_sim_state: TEST_LIBS += -pthread
@@ -93,7 +144,7 @@ O0_MAKE = $(MAKE) --no-print-directory BUILD=build-O0 OPT="-O0 -g" WARN="-Wall -
 test: deps
 	@$(MAKE) --no-print-directory handsim $(TEST_BIN)
 	@$(O0_MAKE) >/dev/null 2>&1 || { echo "test: the -O0 build failed; see: $(O0_MAKE)" >&2; exit 1; }
-	@HANDSIM_O0=./build-O0/handsim bash tests/run-all $(TEST_BIN)
+	@HANDSIM_O0=./build-O0/handsim PYTHON=$(PYTHON) HANDSIM_LIB=$(BUILD)/libhandsim.so bash tests/run-all $(TEST_BIN) tests/python-tests
 
 # The suite under ASan+UBSan in build-asan/ (the tests reach the binary through $$HANDSIM). -O2 as in the
 # normal build, so that gcc's flow-dependent warnings (-Wformat-truncation ...) are the same under -Werror;
@@ -118,7 +169,8 @@ bench: deps
 $(BUILD)/bench_%: bench/bench_%.c $(BUILD)/libhandsim.a
 	@mkdir -p $(dir $@)
 	@echo "  LD      $@"
-	@$(CC) $(BENCH_CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS)
+	@$(CC) $(BENCH_CFLAGS) $(PKG_CFLAGS) -Isrc -Irender -o $@ $< $(BUILD)/libhandsim.a $(PKG_LIBS) \
+	  $(if $(filter $(BUILD)/bench_step,$@),$(MUJOCO_LIBS))
 
 # Valgrind memcheck over whole runs of the binary (not part of `make test`: about a minute): a static
 # scene, a short dynamic one, a grasp case and a bad input. Any leak or error fails (exit 1).
@@ -151,10 +203,10 @@ fuzz: deps
 	@bash tests/fuzz/run $(FUZZ_SECONDS) $(FUZZ_RUNS)
 
 # the command-line harness compiles main.c into itself (and so needs the renderer's objects)
-build-fuzz/fuzz_cli: tests/fuzz/fuzz_cli.c src/main.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o)
+build-fuzz/fuzz_cli: tests/fuzz/fuzz_cli.c src/main.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o) $(APP_LIB_SRC:%.c=build-fuzz/%.o)
 	@echo "  LD      $@"
-	@$(CC) $(CFLAGS) -fsanitize=fuzzer $(PKG_CFLAGS) -Isrc -Irender -DFUZZ_DATA_DIR='"$(CURDIR)"' -o $@ \
-	  tests/fuzz/fuzz_cli.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o) $(PKG_LIBS)
+	@$(CC) $(CFLAGS) -fsanitize=fuzzer $(PKG_CFLAGS) -Isrc -Irender -Iinclude -DFUZZ_DATA_DIR='"$(CURDIR)"' -o $@ \
+	  tests/fuzz/fuzz_cli.c $(CORE_SRC:%.c=build-fuzz/%.o) $(RENDER_SRC:%.c=build-fuzz/%.o) $(APP_LIB_SRC:%.c=build-fuzz/%.o) $(PKG_LIBS)
 
 build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_targets.c tests/fuzz/fuzz_targets.h $(CORE_SRC:%.c=build-fuzz/%.o)
 	@echo "  LD      $@"
@@ -224,5 +276,84 @@ uninstall:
 
 clean:
 	rm -rf build build-asan build-fuzz build-O0 handsim
+	rm -rf python/handsim/__pycache__ python/tests/__pycache__ python/.pytest_cache
+
+# ---- the library interface: include/handsim.h, libhandsim.so, handsim.pc, the Python package ------------
+# libhandsim.so is linked from its own position-independent objects (build/pic/), compiled with
+# -fvisibility=hidden so that it exports exactly what include/handsim.h marks HS_API (the internal
+# hs_* helpers stay hidden). Its soname carries the major version of VERSION: libhandsim.so.MAJOR,
+# with libhandsim.so.MAJOR and libhandsim.so as links to libhandsim.so.VERSION. The Python package
+# (python/handsim, ctypes) loads it: $$HANDSIM_LIB, else build/libhandsim.so beside the package, else
+# the system's. `make test` runs its pytest suite after the cmocka binaries (tests/python-tests).
+SO_MAJOR := $(firstword $(subst ., ,$(VERSION)))
+SO_REAL  := libhandsim.so.$(VERSION)
+SO_NAME  := libhandsim.so.$(SO_MAJOR)
+PIC_OBJ  := $(CORE_SRC:%.c=$(BUILD)/pic/%.o)
+LIBDIR    = $(DESTDIR)$(PREFIX)/lib
+INCDIR    = $(DESTDIR)$(PREFIX)/include
+# the Python that apt's python3-numpy and python3-pytest serve (/usr/bin/python3), else the first one
+PYTHON  ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
+DEBS    += python3-numpy python3-pytest
+
+.PHONY: lib install-lib-files uninstall-lib
+all: lib
+lib: $(BUILD)/libhandsim.so
+test: lib
+
+# tests/test_api.c: two simulations in two threads, and the exports of the shared library
+$(BUILD)/tests/test_api: TEST_LIBS += -pthread
+$(BUILD)/tests/test_api: $(BUILD)/libhandsim.so
+
+$(BUILD)/src/api.o $(BUILD)/pic/src/api.o: CFLAGS += -DHANDSIM_VERSION='"$(VERSION)"' -DHANDSIM_GITREV='"$(GITREV)"'
+
+$(BUILD)/pic/%.o: %.c | $(BUILD)/poison/.made
+	@mkdir -p $(dir $@)
+	@echo "  CC      $< (PIC)"
+	@$(CC) $(CFLAGS) -fPIC -fvisibility=hidden $(call LAYER_FLAGS,$<) $(PKG_CFLAGS) -c -o $@ $<
+
+# --no-undefined: every symbol resolved at link time; --as-needed: no dependency on the renderer's libraries
+$(BUILD)/$(SO_REAL): $(PIC_OBJ)
+	@echo "  LD      $@"
+	@$(CC) $(CFLAGS) -shared -Wl,-soname,$(SO_NAME) -Wl,--no-undefined -o $@ $^ -Wl,--as-needed $(PKG_LIBS)
+
+$(BUILD)/libhandsim.so: $(BUILD)/$(SO_REAL)
+	@ln -sf $(SO_REAL) $(BUILD)/$(SO_NAME)
+	@ln -sf $(SO_NAME) $@
+
+# The package description, for PREFIX: programs build with `pkg-config --cflags --libs handsim`.
+# Static linking (pkg-config --static) adds the core's own dependencies.
+define HANDSIM_PC
+prefix=$(PREFIX)
+libdir=$${prefix}/lib
+includedir=$${prefix}/include
+
+Name: handsim
+Description: Simulator of the human thumb and index finger (muscles, passive joints, finger pads)
+Version: $(VERSION)
+Requires.private: ode ccd nlopt gsl libconfig
+Libs: -L$${libdir} -lhandsim
+Libs.private: -lm
+Cflags: -I$${includedir}
+endef
+export HANDSIM_PC
+
+install: lib
+install-files: install-lib-files
+# INSTALL_LIB: the library to copy (tests/test_install.c installs the build's this way)
+INSTALL_LIB ?= $(BUILD)/$(SO_REAL)
+install-lib-files:
+	install -d $(LIBDIR)/pkgconfig $(INCDIR)
+	install -m 644 include/handsim.h $(INCDIR)/handsim.h
+	install -m 755 $(INSTALL_LIB) $(LIBDIR)/$(SO_REAL)
+	ln -sf $(SO_REAL) $(LIBDIR)/$(SO_NAME)
+	ln -sf $(SO_NAME) $(LIBDIR)/libhandsim.so
+	printf '%s\n' "$$HANDSIM_PC" > $(LIBDIR)/pkgconfig/handsim.pc
+	chmod 644 $(LIBDIR)/pkgconfig/handsim.pc
+
+uninstall: uninstall-lib
+uninstall-lib:
+	rm -f $(INCDIR)/handsim.h $(LIBDIR)/$(SO_REAL) $(LIBDIR)/$(SO_NAME) $(LIBDIR)/libhandsim.so \
+	  $(LIBDIR)/pkgconfig/handsim.pc
+	-@for d in lib/pkgconfig lib include; do rmdir --ignore-fail-on-non-empty $(DESTDIR)$(PREFIX)/$$d 2>/dev/null; done; true
 
 -include $(shell find $(BUILD) build-asan build-fuzz build-O0 -name '*.d' 2>/dev/null)

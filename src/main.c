@@ -1,13 +1,16 @@
 /* main.c: the handsim command line. Parses, dispatches, prints fatal errors; the only exit(). */
 #include "error.h"
 #include "experiment.h"
+#include "export.h"
 #include "fitpassive.h"
 #include "frames.h"
+#include "still.h"
 #include "output.h"
 #include "paths.h"
 #include "scene.h"
 #include "sweep.h"
 #include "hand.h"
+#include "handsim.h"
 #include "kin.h"
 #include "model.h"
 #include <limits.h>
@@ -19,12 +22,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#ifndef HANDSIM_VERSION
-#define HANDSIM_VERSION "0.0.0"
-#endif
-#ifndef HANDSIM_GITREV
-#define HANDSIM_GITREV "unknown"
-#endif
+#include "version.h"
 
 
 static int fail(const struct hs_error *err)
@@ -56,6 +54,8 @@ static void usage(FILE *f)
             "  fit-passive DATA -o FILE [--level L] [--dof D] [--rom MIN,MAX]   fit one joint's passive moment law\n"
             "        to a measured loop (CSV time_s, angle_deg, moment_Nm): the row for scenes/hand/passive.tsv\n"
             "        with its residual and uncertainty (handsim fit-passive --help)\n"
+            "  export --mjcf FILE | --osim FILE [SCENE [--case NAME]]   the hand as a MuJoCo or OpenSim model\n"
+            "        (handsim export --help)\n"
             "  --version, --help (also COMMAND --help)\n"
             "exit status: 0 done, 2 bad input (file:line: key: what is wrong), 3 numerical failure, 4 internal\n");
 }
@@ -279,35 +279,24 @@ static int cmd_run(int argc, char **argv)
     return 0;
 }
 
+/* check goes through the public interface (include/handsim.h), as a program linked with the library
+ * would: the same reading a run does before its first step, the same message and exit status. */
 static int cmd_check(int argc, char **argv)
 {
     if (argc != 1 || strcmp(argv[0], "--help") == 0) {
         fprintf(argc == 1 ? stdout : stderr, "usage: handsim check SCENE\n");
         return argc == 1 ? 0 : 2;
     }
-    struct hs_error err = {0};
-    char dir[PATH_MAX];
-    hs_data_dir(dir, sizeof dir);
-    static struct scene sc;
-    int r = scene_load(argv[0], dir, &sc, &err);
-    static struct hand_model m;
-    if (!r) r = load_scene_model(&sc, -1, &sc.hand, &m, &err);
-    for (int c = 0; c < sc.ncases && !r; c++) {
-        struct model_spec spec;
-        struct environment env;
-        if (!(r = scene_case_hand(&sc, c, &spec, &err))) r = scene_case_object(&sc, c, &env, &err);
-        if (!r) r = load_scene_model(&sc, c, &spec, &m, &err);
+    hs_scene *sc = hs_scene_load(argv[0]);
+    int r = sc ? hs_scene_check(sc) : hs_error_status();
+    if (r) {
+        fprintf(stderr, "handsim: %s\n", hs_error_message());
+        hs_scene_free(sc);
+        return r;
     }
-    if (!r && !experiment_describe(sc.experiment))
-        r = hs_fail(&err, HS_EINPUT, sc.path, 0, "experiment", "'%s' is not an experiment (handsim list)", sc.experiment);
-    if (!r) {
-        /* the experiment reads and validates every key of its own, computing nothing */
-        struct run_opts opt = {.quiet = 1, .check_only = 1};
-        r = experiment_run(&sc, &opt, NULL, &err);
-    }
-    scene_free(&sc);
-    if (r) return fail(&err);
-    printf("%s: ok (%s, %d case%s)\n", argv[0], sc.experiment, sc.ncases, sc.ncases == 1 ? "" : "s");
+    int n = hs_scene_case_count(sc);
+    printf("%s: ok (%s, %d case%s)\n", argv[0], hs_scene_experiment(sc), n, n == 1 ? "" : "s");
+    hs_scene_free(sc);
     return 0;
 }
 
@@ -397,6 +386,10 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "sweep") == 0) return sweep_main(argc - 2, argv + 2);
     if (strcmp(argv[1], "render") == 0) return cmd_render(argc - 2, argv + 2);
+    if (strcmp(argv[1], "export") == 0) {
+        struct hs_error err = {0};
+        return export_main(argc - 2, argv + 2, &err) ? fail(&err) : 0;
+    }
     if (strcmp(argv[1], "fit-passive") == 0) {
         struct hs_error err = {0};
         return fitpassive_main(argc - 2, argv + 2, &err) ? fail(&err) : 0;

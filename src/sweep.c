@@ -7,6 +7,8 @@
  * check` and `handsim run` to say, on the written scene. */
 #define _XOPEN_SOURCE 700   /* realpath, symlink */
 #include "scene.h"
+#include "fsutil.h"
+#include "rng.h"
 #include "sweep.h"
 #include "paths.h"
 #include "scene_include.h"
@@ -62,41 +64,6 @@ int sweep_util_write(const char *path, const char *text, size_t len)
     return 0;
 }
 
-int sweep_util_mkdirs(const char *path)
-{
-    char p[PATH_MAX];
-    snprintf(p, sizeof p, "%s", path);
-    for (char *s = p + 1; *s; s++) {
-        if (*s != '/') continue;
-        *s = '\0';
-        if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-        *s = '/';
-    }
-    if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-    struct stat st;
-    return stat(p, &st) == 0 && S_ISDIR(st.st_mode) ? 0 : -1;
-}
-
-/* rm -r: symbolic links are removed, never followed. Absent is fine. */
-int sweep_util_rmtree(const char *path)
-{
-    struct stat st;
-    if (lstat(path, &st) != 0) return errno == ENOENT ? 0 : -1;
-    if (!S_ISDIR(st.st_mode)) return unlink(path);
-    DIR *d = opendir(path);
-    if (!d) return -1;
-    struct dirent *e;
-    int rc = 0;
-    while ((e = readdir(d))) {
-        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
-        char sub[PATH_MAX];
-        snprintf(sub, sizeof sub, "%s/%s", path, e->d_name);
-        if (sweep_util_rmtree(sub) != 0) rc = -1;
-    }
-    closedir(d);
-    return rmdir(path) == 0 ? rc : -1;
-}
-
 /* ---- values --------------------------------------------------------------------------------- */
 
 const struct sweep_value *sweep_value_of(const struct sweep *sw, int variant, int param)
@@ -119,25 +86,13 @@ int sweep_variant_has_data(const struct sweep *sw)
     return 0;
 }
 
-/* splitmix64 (Steele, Lea, Flood 2014): tiny, fast, and the same sequence everywhere. */
-static unsigned long long rng_next(unsigned long long *s)
-{
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-static double rng_uniform(unsigned long long *s)   /* [0, 1) */
-{
-    return (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double rng_normal(unsigned long long *s)    /* Box-Muller, one of the pair */
+static double rng_normal(uint64_t *s)    /* Box-Muller, one of the pair */
 {
     double u1 = 1.0 - rng_uniform(s), u2 = rng_uniform(s);
     return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
 }
 
-static void draw(const struct sweep_param *p, unsigned long long *s, struct sweep_value *out)
+static void draw(const struct sweep_param *p, uint64_t *s, struct sweep_value *out)
 {
     memset(out, 0, sizeof *out);
     out->type = SWEEP_NUM;
@@ -961,7 +916,7 @@ static int load_any(const char *path, const char *text, size_t len, const char *
     }
     sw->value = calloc((size_t)sw->nvariants * (size_t)sw->nparams, sizeof *sw->value);
     if (!sw->value) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
-    unsigned long long state = sw->seed;
+    uint64_t state = sw->seed;
     for (int v = 0; v < sw->nvariants; v++) {
         int rest = v;
         for (int p = sw->nparams - 1; p >= 0; p--) {
@@ -1013,7 +968,7 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
                         struct hs_error *err)
 {
     *changed = 0;
-    if (sweep_util_mkdirs(dir)) return hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot create the folder: %s", strerror(errno));
+    if (fs_mkdir_p(dir, 0, NULL, 0)) return hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot create the folder: %s", strerror(errno));
     config_t cfg;
     int rc = variant_config(sw, v, &cfg, err);
     if (rc) return rc;
@@ -1060,7 +1015,7 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
     if (!*changed && stat(path, &st) == 0) return HS_OK;
     char orig[PATH_MAX];
     if (!realpath(data_dir, orig)) return hs_fail(err, HS_EINPUT, data_dir, 0, "", "the data folder: %s", strerror(errno));
-    if (sweep_util_rmtree(path)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove the old data folder");
+    if (fs_remove_tree(path, NULL, 0)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove the old data folder");
     for (int p = 0; p < sw->nparams; p++)
         for (int t = 0; t < sw->param[p].ntargets; t++)
             if (sw->param[p].target[t].is_data &&

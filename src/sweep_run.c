@@ -14,6 +14,7 @@
  * resumes. */
 #define _XOPEN_SOURCE 700   /* realpath */
 #include "output.h"
+#include "fsutil.h"
 #include "paths.h"
 #include "sweep.h"
 #include <dirent.h>
@@ -327,7 +328,7 @@ static int write_slurm(const struct ctx *c, const char *sweep_abs, int chunk, st
                                                           "into a Slurm script");
     job_name(sw->name, job, sizeof job);
     snprintf(logdir, sizeof logdir, "%s/slurm", c->dir);
-    if (sweep_util_mkdirs(logdir)) return hs_fail(err, HS_EINTERNAL, logdir, 0, "", "cannot create: %s", strerror(errno));
+    if (fs_mkdir_p(logdir, 0, NULL, 0)) return hs_fail(err, HS_EINTERNAL, logdir, 0, "", "cannot create: %s", strerror(errno));
     for (int which = 0; which < 2; which++) {
         char *text = NULL;
         size_t len = 0;
@@ -378,49 +379,6 @@ static int write_slurm(const struct ctx *c, const char *sweep_abs, int chunk, st
            "submit: jid=$(sbatch --parsable '%s/sweep.sbatch') && sbatch --dependency=afterany:$jid '%s/collect.sh'\n",
            c->dir, ntasks, chunk, c->dir, c->dir, c->dir);
     return HS_OK;
-}
-
-/* ---- plots ---------------------------------------------------------------------------------- */
-
-/* Plots through scripts/plot, which takes folders (`scripts/plot DIR ...`). A sweep folder holds
- * sweep.tsv rather than results.tsv, so it is handed over only to a scripts/plot that says it reads
- * sweep.tsv; either way summary.md says what happened. Plots never decide the exit status. */
-static void plots(const struct ctx *c)
-{
-    char script[PATH_MAX + 32], note[PATH_MAX * 2 + 160], summary[PATH_MAX + 16];
-    snprintf(script, sizeof script, "%s/scripts/plot", c->data);
-    snprintf(summary, sizeof summary, "%s/summary.md", c->dir);
-    char *body = access(script, X_OK) == 0 ? sweep_util_read(script, NULL) : NULL;
-    if (!body) {
-        snprintf(note, sizeof note, "\nPlots: none (no executable scripts/plot in %s).\n", c->data);
-    } else if (!strstr(body, "sweep.tsv")) {
-        snprintf(note, sizeof note, "\nPlots: none (%s does not draw sweeps: it reads no sweep.tsv).\n", script);
-    } else {
-        char log[PATH_MAX + 16];
-        snprintf(log, sizeof log, "%s/plots.log", c->dir);
-        fflush(NULL);
-        pid_t p = fork();
-        if (p == 0) {
-            int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0666), nul = open("/dev/null", O_RDWR);
-            if (fd >= 0) { dup2(fd, 1); dup2(fd, 2); }
-            if (nul >= 0) dup2(nul, 0);
-            char dirc[PATH_MAX];
-            snprintf(dirc, sizeof dirc, "%s", c->dir);
-            char *argv[] = {script, dirc, NULL};
-            execv(script, argv);
-            _exit(127);
-        }
-        int status = 0;
-        if (p > 0) while (waitpid(p, &status, 0) < 0 && errno == EINTR) {}
-        if (p > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
-            snprintf(note, sizeof note, "\nPlots: `plots/` (scripts/plot; its output in `plots.log`).\n");
-        else
-            snprintf(note, sizeof note, "\nPlots: scripts/plot failed (see `plots.log`); the tables above are complete.\n");
-        if (!c->quiet) fprintf(stderr, "handsim: %s", note + 1);
-    }
-    free(body);
-    FILE *f = fopen(summary, "a");
-    if (f) { fputs(note, f); fclose(f); }
 }
 
 /* ---- the sweep's folder ---------------------------------------------------------------------- */
@@ -537,7 +495,7 @@ int sweep_main(int argc, char **argv)
     snprintf(runs, sizeof runs, "%s/runs", dir);
     snprintf(stamp, sizeof stamp, "%s/" SWEEP_STAMP, dir);
     static const char stamp_text[] = "# a handsim sweep's folder: handsim sweep writes only into folders with this file\n";
-    if (sweep_util_mkdirs(runs) || !realpath(dir, c.dir) ||
+    if (fs_mkdir_p(runs, 0, NULL, 0) || !realpath(dir, c.dir) ||
         (access(stamp, F_OK) != 0 && sweep_util_write(stamp, stamp_text, sizeof stamp_text - 1))) {
         hs_fail(&err, HS_EINPUT, dir, 0, "-o", "cannot create the folder: %s", strerror(errno));
         sweep_free(&sw);
@@ -576,13 +534,13 @@ int sweep_main(int argc, char **argv)
             int changed = 0;
             if (sweep_write_variant(&sw, v, vd, c.data, &changed, &err)) { free(list); sweep_free(&sw); return report(&err); }
             snprintf(p, sizeof p, "%s/out", vd);
-            if (changed) sweep_util_rmtree(p);          /* a result of other values: never reused */
+            if (changed) fs_remove_tree(p, NULL, 0);          /* a result of other values: never reused */
             /* done only if its results are the ones its run published, whole; anything else (a
              * truncated, edited or emptied results.tsv) is removed and run again */
             snprintf(p, sizeof p, "%s/out", vd);
             struct hs_error verr = {0};
             if (out_validate(p, &verr) == 0) { nskip++; continue; }
-            sweep_util_rmtree(p);
+            fs_remove_tree(p, NULL, 0);
             snprintf(p, sizeof p, "%s/error.txt", vd);
             remove(p);
             list[nrun++] = v;
@@ -611,7 +569,6 @@ int sweep_main(int argc, char **argv)
         if (task >= 0) { sweep_free(&sw); return nfailed ? 1 : 0; }
     }
     if (sweep_collect(&sw, c.dir, &nfailed, &nmissing, &err)) { sweep_free(&sw); return report(&err); }
-    plots(&c);
     if (!quiet || nfailed || nmissing)
         fprintf(stderr, "handsim: wrote %s/sweep.tsv and %s/summary.md (%d variants: %d failed, %d not run)\n", c.dir,
                 c.dir, sw.nvariants, nfailed, nmissing);
