@@ -64,8 +64,14 @@ struct surgery {
 #define HS_REFERENCE_HAND_BREADTH_M 0.09
 
 /* What a scene asks of the hand: which data, which size, which passive level, which surgeries. */
+/* Muscle parameter sets: Table 2 of the seed paper (the default), or an alternative whose rows
+ * (muscles/muscle_sets/<name>.tsv) replace b and C of the units they list. */
+enum muscle_set { MUSCLE_SET_TABLE2, MUSCLE_SET_THENAR_JACOBSON1992, MUSCLE_SET_COUNT };
+extern const char *const hs_muscle_set_name[MUSCLE_SET_COUNT + 1];   /* NULL-terminated */
+
 struct model_spec {
     char data_dir[512];          /* repository root holding scenes/hand and muscles */
+    enum muscle_set muscle_set;  /* hand.muscle_set; MUSCLE_SET_TABLE2 by default */
     double hand_length_m;        /* default HS_REFERENCE_HAND_LENGTH_M */
     double hand_breadth_m;       /* default HS_REFERENCE_HAND_BREADTH_M */
     enum hs_passive_level passive_level;

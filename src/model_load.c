@@ -43,6 +43,20 @@ static int check_rows(const struct table *t, struct hs_error *err)
     return HS_OK;
 }
 
+const char *const hs_muscle_set_name[MUSCLE_SET_COUNT + 1] = {"table2", "thenar_jacobson1992", NULL};
+
+/* An alternative set's b and C for unit u over Table 2's (muscle_set.tsv rows name the units they
+ * change; the others keep Table 2's). */
+static int set_override(const struct table *st, int u, double *b, double *C, struct hs_error *err)
+{
+    int ca = table_col(st, "abbr", err);
+    if (ca < 0) return HS_EINPUT;
+    int r = table_find(st, ca, hs_muscle_abbr[u]);
+    if (r < 0) return HS_OK;
+    int rc = num(st, r, "b_per_cm_s", b, err);
+    return rc ? rc : num(st, r, "C_s_per_cm", C, err);
+}
+
 static int load_muscles(struct hand_model *m, const struct model_spec *spec, struct hs_error *err)
 {
     char p1[1024], p2[1024], p3[1024], p4[1024];
@@ -50,8 +64,14 @@ static int load_muscles(struct hand_model *m, const struct model_spec *spec, str
     join(p2, sizeof p2, spec->data_dir, "muscles/moment_arms.tsv");
     join(p3, sizeof p3, spec->data_dir, "muscles/tendons.tsv");
     join(p4, sizeof p4, spec->data_dir, "muscles/geometric.tsv");
-    struct table *mt = NULL, *at = NULL, *tt = NULL, *gt = NULL;
+    struct table *mt = NULL, *at = NULL, *tt = NULL, *gt = NULL, *st = NULL;
     int rc;
+    if (spec->muscle_set != MUSCLE_SET_TABLE2) {
+        char ps[1024], rel[128];
+        snprintf(rel, sizeof rel, "muscles/muscle_sets/%s.tsv", hs_muscle_set_name[spec->muscle_set]);
+        join(ps, sizeof ps, spec->data_dir, rel);
+        if ((rc = table_load(ps, &st, err)) || (rc = check_rows(st, err))) goto done;
+    }
     const double scale = m->hand_length_m / HS_REFERENCE_HAND_LENGTH_M;
     if ((rc = table_load(p1, &mt, err)) || (rc = table_load(p2, &at, err)) || (rc = table_load(p3, &tt, err)) ||
         (rc = table_load(p4, &gt, err)))
@@ -70,6 +90,7 @@ static int load_muscles(struct hand_model *m, const struct model_spec *spec, str
             (rc = num(mt, r, "firing_period_s", &mp->firing_period_s, err)) ||
             (rc = num(mt, r, "activation_tau_s", &mp->activation_tau_s, err)))
             goto done;
+        if (st && (rc = set_override(st, u, &b, &C, err))) goto done;
         mp->b_per_m_s = 100 * b;
         mp->C_s_per_m = 100 * C;
         mp->F0_N *= spec->strength_scale;
@@ -160,6 +181,7 @@ done:
     table_free(at);
     table_free(tt);
     table_free(gt);
+    table_free(st);
     return rc;
 }
 

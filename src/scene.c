@@ -13,9 +13,10 @@
 
 const char *const scene_case_hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "passive_dof",
                                             "passive_rows", "firing_period_ms", "strength", "activation_max",
-                                            "surgeries", NULL};
+                                            "surgeries", "muscle_set", NULL};
 static const char *const hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "passive_dof", "passive_rows",
-                                        "firing_period_ms", "strength", "activation_max", "surgeries", NULL};
+                                        "firing_period_ms", "strength", "activation_max", "surgeries", "muscle_set",
+                                        NULL};
 static const char *const object_keys[] = {"kind", "diameter_cm", "length_cm", "mass_kg", "x_cm", "y_cm", "z_cm",
                                           "normal", "pads", "lateral_pad", NULL};
 static const char *const output_keys[] = {"trajectory", "trajectory_rate_hz", "formats", "frames", "fps", "size",
@@ -338,6 +339,13 @@ static int read_hand(const struct scene *s, const config_setting_t *g, struct mo
         return rc;
     h->firing_period_s = 0.001 * v;
     if ((rc = scene_num(s, g, "strength", h->strength_scale, 0.01, 10, 0, &h->strength_scale, err))) return rc;
+    /* the muscle parameters: Table 2, or a named alternative set (muscles/muscle_sets/) */
+    char set[64];
+    if ((rc = scene_name(s, g, "muscle_set", hs_muscle_set_name[h->muscle_set], hs_muscle_set_name, MUSCLE_SET_COUNT,
+                         set, sizeof set, err)))
+        return rc;
+    for (int k = 0; k < MUSCLE_SET_COUNT; k++)
+        if (strcmp(set, hs_muscle_set_name[k]) == 0) h->muscle_set = (enum muscle_set)k;
     if ((rc = read_activation_max(s, g, h, err))) return rc;
     return read_surgeries(s, g, h, err);
 }

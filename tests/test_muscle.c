@@ -10,9 +10,12 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "hand.h"
+#include "model.h"
 #include "muscle.h"
 #include "table.h"
 
@@ -472,6 +475,72 @@ static void test_geometric_attachment_signs(void **state)
     table_free(g);
 }
 
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The thenar_jacobson1992 set's b and C follow from the tables as its header derives them: k = the
+ * median over the Lieber-length units of (1/(b T_F)) / L_fo (muscles.tsv, tendons.tsv), then
+ * b = 1/(k L_fo T_F) with the set's fibre lengths and C = b/75. A changed table or a mistyped cell
+ * fails here. Then the model loaded with the set carries those b and C for FPB and APB only, and
+ * their excess length at 0 deg follows (e0 = F_iso (1/Km + 1/Kt), Km = F0 b T_F). */
+static void test_thenar_set_derivation(void **state)
+{
+    (void)state;
+    struct table *m = load("muscles.tsv"), *t = load("tendons.tsv"), *set = load("muscle_sets/thenar_jacobson1992.tsv");
+    struct hs_error err = {0};
+    int cabbr = table_col(m, "abbr", &err), csrc = table_col(m, "length_src", &err), tabbr = table_col(t, "abbr", &err);
+    double k[MUS_COUNT];
+    int nk = 0;
+    for (int i = 0; i < m->nrows; i++) {
+        if (strcmp(table_cell(m, i, csrc), "lieber") != 0) continue;
+        int j = table_find(t, tabbr, table_cell(m, i, cabbr));
+        assert_true(j >= 0);
+        double range_cm = 1 / (num(m, i, "b_per_cm_s") * num(m, i, "firing_period_s"));
+        k[nk++] = range_cm / num(t, j, "fibre_length_cm");
+    }
+    assert_int_equal(nk, 7);   /* FDP FDS EI EDC FPL EPL APL */
+    qsort(k, (size_t)nk, sizeof *k, cmp_d);
+    const double kmed = k[nk / 2];
+    assert_float_equal(kmed, 1.606, 0.001);   /* the header's figure */
+    int sabbr = table_col(set, "abbr", &err);
+    assert_int_equal(set->nrows, 2);
+    for (int r = 0; r < set->nrows; r++) {
+        const char *abbr = table_cell(set, r, sabbr);
+        assert_true(strcmp(abbr, "FPB") == 0 || strcmp(abbr, "APB") == 0);
+        double b = 1 / (kmed * num(set, r, "fibre_length_cm") * 0.080);
+        assert_float_equal(num(set, r, "b_per_cm_s"), b, 0.0006);
+        assert_float_equal(num(set, r, "C_s_per_cm"), num(set, r, "b_per_cm_s") / 75, 0.00006);
+    }
+    /* the model with the set, against the default */
+    static struct hand_model a, d;
+    struct model_spec sp;
+    model_spec_default(&sp);
+    snprintf(sp.data_dir, sizeof sp.data_dir, "%s", access("muscles/muscles.tsv", R_OK) == 0 ? "." : "../..");
+    assert_int_equal(model_load(&d, &sp, &err), HS_OK);
+    sp.muscle_set = MUSCLE_SET_THENAR_JACOBSON1992;
+    assert_int_equal(model_load(&a, &sp, &err), HS_OK);
+    for (int u = 0; u < MUS_COUNT; u++) {
+        const struct muscle_params *pa = &a.muscle[u], *pd = &d.muscle[u];
+        if (u != MUS_FPB && u != MUS_APB) {
+            assert_float_equal(pa->b_per_m_s, pd->b_per_m_s, 0);
+            assert_float_equal(pa->C_s_per_m, pd->C_s_per_m, 0);
+            continue;
+        }
+        int r = table_find(set, sabbr, hs_muscle_abbr[u]);
+        assert_float_equal(pa->b_per_m_s, 100 * num(set, r, "b_per_cm_s"), 1e-9);
+        double Km = pa->F0_N * pa->b_per_m_s * pa->firing_period_s, Kt = pa->F0_N / (pa->tendon_strain * pa->tendon_slack_m);
+        assert_float_equal(pa->e0_m, pa->Fiso_N * (1 / Km + 1 / Kt), 1e-12);
+        assert_true(pa->e0_m > 0.03 && pd->e0_m < 0.004);   /* ~4 cm of working range against Table 2's 0.35 cm */
+    }
+    table_free(m);
+    table_free(t);
+    table_free(set);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -490,6 +559,7 @@ int main(void)
         cmocka_unit_test(test_activation_time_constant),
         cmocka_unit_test(test_data_files_derive),
         cmocka_unit_test(test_geometric_attachment_signs),
+        cmocka_unit_test(test_thenar_set_derivation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

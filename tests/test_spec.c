@@ -122,6 +122,8 @@ static void test_other_experiments_refusals(void **state)
     /* a case's hand is loaded (and checked) even where the experiment makes its own cases */
     expect_same_refusal("iso_case_hand.cfg", "experiment = \"isometric\";\ncases = (\n  { name = \"a\"; strength = 50.0; }\n);\n",
                         "3: cases[0].strength: 50 is out of range");
+    expect_same_refusal("iso_muscle_set.cfg", "experiment = \"isometric\";\nhand = { muscle_set = \"jacobson\"; };\n",
+                        "2: hand.muscle_set: 'jacobson' is not one of table2, thenar_jacobson1992");
     expect_same_refusal("sens_steps.cfg", "experiment = \"sensitivity\";\nsteps = 20.0;\n", "2: steps: 20 is out of range");
     expect_same_refusal("finger_target.cfg", "experiment = \"finger\";\ncases = (\n  { name = \"tip\"; muscles = [\"FDS\"]; }\n);\n",
                         "3: target_deg: case tip needs target_deg");
