@@ -28,7 +28,7 @@ DEBS    += libfreetype-dev fonts-dejavu-core
 # Layers: the core (src/, the physics, its data and outputs; no GL), the renderer (render/, reads the
 # core), the application (main.c and still.c: the command line, which composes both). APP_LIB_SRC:
 # the application files the tests also link (in libhandsim.a, not in libhandsim.so).
-APP_SRC     := src/main.c src/still.c
+APP_SRC     := src/main.c src/still.c src/norender.c
 APP_LIB_SRC := src/still.c
 CORE_SRC    := $(filter-out $(APP_SRC),$(wildcard src/*.c))
 RENDER_SRC  := $(wildcard render/*.c)
@@ -74,13 +74,22 @@ GITREV  := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
 
 all: handsim
 
-# The binary lives in the build folder; ./handsim is a link to the default build.
-handsim: $(BUILD)/handsim
+# The binary lives in the build folder; ./handsim is a link to the default build. handsim-core is the
+# same command line without the renderer (src/norender.c in place of render/ and still.c), linked with
+# the core's libraries only: no OSMesa and the LLVM behind it, whose loading costs each process about
+# 0.1 s of CPU. Sweeps run their variants with it, scripts/reproduce its runs without frames.
+CORE_PKGS := ode ccd nlopt gsl libconfig
+CORE_LIBS  = $(shell pkg-config --libs $(CORE_PKGS) 2>/dev/null) -lm
+handsim: $(BUILD)/handsim $(BUILD)/handsim-core
 	@ln -sf $(BUILD)/handsim handsim
 
 $(BUILD)/handsim: $(BUILD)/src/main.o $(BUILD)/libhandsim.a
 	@echo "  LD      $@"
 	@$(CC) $(CFLAGS) -o $@ $^ $(PKG_LIBS)
+
+$(BUILD)/handsim-core: $(BUILD)/src/main.o $(BUILD)/src/norender.o $(CORE_OBJ)
+	@echo "  LD      $@"
+	@$(CC) $(CFLAGS) -o $@ $^ $(CORE_LIBS)
 
 $(BUILD)/libhandsim.a: $(CORE_OBJ) $(RENDER_OBJ) $(APP_LIB_OBJ)
 	@rm -f $@
@@ -153,7 +162,7 @@ test: deps
 asan: deps
 	@$(MAKE) --no-print-directory BUILD=build-asan \
 	  OPT="-O2 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
-	  build-asan/handsim $(TEST_BIN:$(BUILD)/%=build-asan/%)
+	  build-asan/handsim build-asan/handsim-core $(TEST_BIN:$(BUILD)/%=build-asan/%)
 	@HANDSIM=./build-asan/handsim ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp:print_suppressions=0 UBSAN_OPTIONS=print_stacktrace=1 \
 	  bash tests/run-all $(TEST_BIN:$(BUILD)/%=build-asan/%)
@@ -273,6 +282,7 @@ INSTALL_BIN ?= $(BUILD)/handsim
 install-files:
 	install -d $(DESTDIR)$(PREFIX)/bin $(SHARE) $(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/doc/handsim/docs
 	install -m 755 $(INSTALL_BIN) $(DESTDIR)$(PREFIX)/bin/handsim
+	install -m 755 $(INSTALL_BIN)-core $(DESTDIR)$(PREFIX)/bin/handsim-core
 	cp -R muscles scenes $(SHARE)/
 	chmod -R u=rwX,go=rX $(SHARE)
 	install -m 644 docs/handsim.1 $(DESTDIR)$(PREFIX)/share/man/man1/handsim.1
@@ -280,7 +290,7 @@ install-files:
 	install -m 644 docs/*.md $(DESTDIR)$(PREFIX)/share/doc/handsim/docs/
 
 uninstall:
-	rm -f $(DESTDIR)$(PREFIX)/bin/handsim $(DESTDIR)$(PREFIX)/share/man/man1/handsim.1
+	rm -f $(DESTDIR)$(PREFIX)/bin/handsim $(DESTDIR)$(PREFIX)/bin/handsim-core $(DESTDIR)$(PREFIX)/share/man/man1/handsim.1
 	rm -rf $(SHARE) $(DESTDIR)$(PREFIX)/share/doc/handsim
 	@# the folders install made, when they are empty now (never above PREFIX)
 	-@for d in bin share/man/man1 share/man share/doc share; do \

@@ -267,9 +267,8 @@ static int cmd_run(int argc, char **argv)
         if (a.size && parse_size(a.size, 16, 8192, &w, &h) != 0)
             r = hs_fail(&err, HS_EINPUT, "", 0, "--size", "'%s' is not WIDTHxHEIGHT (16..8192)", a.size);
         char msg[256] = "";
-        if (!r && frames_hook_create(&opt.frames, o, w, h, a.view, a.fps > 0 ? a.fps : sc.fps, &sc,
-                                     msg, sizeof msg) != 0)
-            r = hs_fail(&err, HS_EINTERNAL, "", 0, "--frames", "%s", msg);
+        int fr = r ? 0 : frames_hook_create(&opt.frames, o, w, h, a.view, a.fps > 0 ? a.fps : sc.fps, &sc, msg, sizeof msg);
+        if (fr) r = hs_fail(&err, fr == FRAMES_NO_RENDERER ? HS_EINPUT : HS_EINTERNAL, "", 0, "--frames", "%s", msg);
     }
     if (!r) r = experiment_run(&sc, &opt, o, &err);
     frames_hook_destroy(&opt.frames);

@@ -123,8 +123,17 @@ static pid_t launch(const struct ctx *c, int v, const char *cmd)
     if (nul >= 0) { dup2(nul, 0); dup2(nul, 1); }
     if (sweep_variant_has_data(c->sw)) setenv("HANDSIM_DATA", data, 1);
     else setenv("HANDSIM_DATA", c->data, 1);
-    char exe[PATH_MAX], a_run[] = "run", a_check[] = "check", a_o[] = "-o", a_q[] = "-q", a_r[] = "--results-only";
+    char exe[PATH_MAX + 8], a_run[] = "run", a_check[] = "check", a_o[] = "-o", a_q[] = "-q", a_r[] = "--results-only";
     snprintf(exe, sizeof exe, "%s", c->exe);
+    /* a variant that draws nothing runs handsim-core beside this binary when there is one: the same
+     * command line without the renderer, whose libraries cost each process as much CPU as a run */
+    if (strcmp(cmd, "check") == 0 || !c->sw->trajectories) {
+        char core[PATH_MAX + 8];
+        const char *sl = strrchr(c->exe, '/'), *base = sl ? sl + 1 : c->exe;
+        if (strcmp(base, "handsim-core") != 0 &&
+            snprintf(core, sizeof core, "%s-core", c->exe) < (int)sizeof core && access(core, X_OK) == 0)
+            snprintf(exe, sizeof exe, "%s", core);
+    }
     if (strcmp(cmd, "run") == 0) {
         /* results only, unless the sweep file asks for trajectories: 64 variants of 1.5 s at 200 Hz are
          * tens of MB that nothing collects */

@@ -432,6 +432,37 @@ static void test_run_never_replaces_a_users_folder(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+
+/* handsim-core (beside the binary under test): the same results, byte for byte, for a dynamic scene with
+ * a trajectory, and a clear refusal (exit 2) of anything that draws. */
+static void test_core_binary_same_results_no_pictures(void **state)
+{
+    (void)state;
+    char core[600], cmd[3000];
+    snprintf(core, sizeof core, "%s-core", bin());
+    if (access(core, X_OK) != 0) fail_msg("%s: not built (make builds it beside handsim)", core);
+    snprintf(cmd, sizeof cmd, "%s run scenes/darling_cole.cfg -o %s/full -q && %s run scenes/darling_cole.cfg -o %s/core -q && "
+             "cmp %s/full/results.tsv %s/core/results.tsv && cmp %s/full/trajectory.csv %s/core/trajectory.csv",
+             bin(), tmpdir, core, tmpdir, tmpdir, tmpdir, tmpdir, tmpdir);
+    assert_int_equal(system(cmd), 0);
+    char err[4096];
+    snprintf(cmd, sizeof cmd, "%s run scenes/flex_demo.cfg --frames -o %s/nof -q 2>%s/core.err", core, tmpdir, tmpdir);
+    int st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
+    snprintf(cmd, sizeof cmd, "%s/core.err", tmpdir);
+    FILE *f = fopen(cmd, "r");
+    assert_non_null(f);
+    size_t k = fread(err, 1, sizeof err - 1, f);
+    err[k] = '\0';
+    fclose(f);
+    assert_non_null(strstr(err, "--frames: this is handsim-core, the binary without the renderer"));
+    snprintf(cmd, sizeof cmd, "%s/nof", tmpdir);
+    assert_int_not_equal(access(cmd, F_OK), 0);   /* nothing published */
+    snprintf(cmd, sizeof cmd, "%s render scenes/isometric.cfg -o %s/x.png 2>/dev/null", core, tmpdir);
+    st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -445,6 +476,7 @@ int main(void)
         cmocka_unit_test(test_interrupted_run_leaves_nothing),
         cmocka_unit_test(test_killed_run_is_reclaimed),
         cmocka_unit_test(test_run_never_replaces_a_users_folder),
+        cmocka_unit_test(test_core_binary_same_results_no_pictures),
     };
     return cmocka_run_group_tests_name("cli", tests, setup, teardown);
 }

@@ -109,7 +109,7 @@ static void test_make_install(void **state)
     snprintf(cmd, sizeof cmd, "make -s --no-print-directory install-files PREFIX='%s' INSTALL_BIN='%s' > '%s' 2>&1",
              prefix, bin, log);
     assert_int_equal(system(cmd), 0);
-    static const char *const files[] = {"bin/handsim", "share/handsim/scenes/hand/segments.tsv",
+    static const char *const files[] = {"bin/handsim", "bin/handsim-core", "share/handsim/scenes/hand/segments.tsv",
                                         "share/handsim/muscles/muscles.tsv", "share/handsim/scenes/lateral_pinch.cfg",
                                         "share/man/man1/handsim.1", "share/doc/handsim/docs/model.md",
                                         "include/handsim.h", "lib/libhandsim.so", "lib/libhandsim.so.0",

@@ -1,0 +1,26 @@
+/* norender.c: the renderer's three entry points for handsim-core, the binary without the renderer
+ * (Makefile). Loading OSMesa and the LLVM it pulls in costs each process about 0.1 s of CPU, as much
+ * as a whole grasp run's physics; a sweep's variants and a report's runs draw nothing, so they run
+ * handsim-core (sweep_run.c, scripts/reproduce). Asked for a picture, it says so and exits 2. */
+#include "frames.h"
+#include "still.h"
+#include <stdio.h>
+
+#define NO_RENDERER "this is handsim-core, the binary without the renderer: use handsim for pictures"
+
+int frames_hook_create(struct frame_hook *h, struct out *o, int w, int hgt, const char *view, double fps,
+                       const struct scene *sc, char *err, size_t n)
+{
+    (void)h, (void)o, (void)w, (void)hgt, (void)view, (void)fps, (void)sc;
+    snprintf(err, n, "%s", NO_RENDERER);
+    return FRAMES_NO_RENDERER;
+}
+
+void frames_hook_destroy(struct frame_hook *h) { (void)h; }
+
+int frames_still(const struct scene *sc, const struct still_request *rq, const char *png_path,
+                 struct hs_error *err)
+{
+    (void)rq, (void)png_path;
+    return hs_fail(err, HS_EINPUT, sc->path, 0, "render", "%s", NO_RENDERER);
+}
