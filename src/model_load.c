@@ -198,6 +198,49 @@ static int load_shapes(struct hand_model *m, const char *dir, struct hs_error *e
     return HS_OK;
 }
 
+/* Same header and cells (the line numbers only place messages, and only a table that passed is
+ * remembered). */
+static int same_cells(const struct table *a, const struct table *b)
+{
+    if (!a || !b || a->ncols != b->ncols || a->nrows != b->nrows) return 0;
+    for (int c = 0; c < a->ncols; c++)
+        if (strcmp(a->cols[c], b->cols[c])) return 0;
+    for (int i = 0; i < a->nrows * a->ncols; i++)
+        if (strcmp(a->cells[i], b->cells[i])) return 0;
+    return 1;
+}
+
+/* passive_load, remembering the last table that passed. Its checks (every pair of levels ordered
+ * over each DoF's whole range, the loops dissipative) cost about a millisecond, the same for every
+ * hand built from the same table, and a process builds many: a sweep's variants, the fuzz
+ * harnesses' inputs. The parameters are a function of the header and cells alone, so a table with
+ * the same ones reuses them. On a miss the table is read once more after passive_load and
+ * remembered only when that read equals the first (a file rewritten meanwhile is not). Not for
+ * two threads at once (nor is `all` in model_load). */
+static int load_passive_memo(const char *path, struct passive_params all[PASSIVE_LEVEL_COUNT][DOF_COUNT],
+                             struct hs_error *err)
+{
+    static struct table *memo;
+    static struct passive_params memo_all[PASSIVE_LEVEL_COUNT][DOF_COUNT];
+    struct table *now = NULL, *after = NULL;
+    struct hs_error ignored = {0};
+    if (table_load(path, &now, &ignored) == HS_OK && same_cells(now, memo)) {
+        table_free(now);
+        memcpy(all, memo_all, sizeof memo_all);
+        return HS_OK;
+    }
+    int rc = passive_load(path, all, err);   /* every error exactly as passive_load reports it */
+    if (rc == HS_OK && now && table_load(path, &after, &ignored) == HS_OK && same_cells(now, after)) {
+        table_free(memo);
+        memo = now;
+        now = NULL;
+        memcpy(memo_all, all, sizeof memo_all);
+    }
+    table_free(now);
+    table_free(after);
+    return rc;
+}
+
 void model_spec_default(struct model_spec *s)
 {
     memset(s, 0, sizeof *s);
@@ -260,7 +303,7 @@ int model_load(struct hand_model *m, const struct model_spec *spec, struct hs_er
     char path[1024];
     static struct passive_params all[PASSIVE_LEVEL_COUNT][DOF_COUNT];
     join(path, sizeof path, spec->data_dir, "scenes/hand/passive.tsv");
-    if ((rc = passive_load(path, all, err))) return rc;
+    if ((rc = load_passive_memo(path, all, err))) return rc;
     m->passive_level = spec->passive_level;
     memcpy(m->passive, all[spec->passive_level], sizeof m->passive);
     for (int d = 0; d < DOF_COUNT; d++)

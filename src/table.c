@@ -2,6 +2,7 @@
 #include "table.h"
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,11 +41,25 @@ static char *dupstr(const char *s)
     return d;
 }
 
-int table_load(const char *path, struct table **out, struct hs_error *err)
+/* The table held in memory in place of one file (table_memory_set); path "" = none. */
+static struct {
+    char path[1024];
+    const char *text;
+    size_t len;
+} memory;
+
+void table_memory_set(const char *path, const char *text, size_t len)
 {
-    *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open: %s", strerror(errno));
+    snprintf(memory.path, sizeof memory.path, "%s", path && text ? path : "");
+    memory.text = text;
+    memory.len = len;
+}
+
+/* The parser behind both entries: f is the file or the memory buffer opened as a stream (fmemopen),
+ * so a table reads line for line the same, with the same line numbers and messages, either way.
+ * Closes f. */
+static int load_stream(FILE *f, const char *path, struct table **out, struct hs_error *err)
+{
     struct table *t = calloc(1, sizeof *t);
     if (!t) { fclose(f); return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); }
     snprintf(t->path, sizeof t->path, "%s", path);
@@ -100,6 +115,26 @@ done:
     if (rc != HS_OK) { table_free(t); return rc; }
     *out = t;
     return HS_OK;
+}
+
+int table_load_text(const char *text, size_t len, const char *path, struct table **out, struct hs_error *err)
+{
+    *out = NULL;
+    /* "r" never writes the buffer (the cast through uintptr_t only drops const for fmemopen's
+     * signature); a zero-length buffer reads as an empty file. */
+    static char empty[1];
+    FILE *f = len ? fmemopen((void *)(uintptr_t)text, len, "r") : fmemopen(empty, 0, "r");
+    if (!f) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot read the table from memory: %s", strerror(errno));
+    return load_stream(f, path, out, err);
+}
+
+int table_load(const char *path, struct table **out, struct hs_error *err)
+{
+    *out = NULL;
+    if (memory.path[0] && strcmp(path, memory.path) == 0) return table_load_text(memory.text, memory.len, path, out, err);
+    FILE *f = fopen(path, "rb");
+    if (!f) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open: %s", strerror(errno));
+    return load_stream(f, path, out, err);
 }
 
 int table_col(const struct table *t, const char *name, struct hs_error *err)

@@ -9,6 +9,7 @@
 #define HANDSIM_TABLE_H
 
 #include "error.h"
+#include <stddef.h>
 
 struct table {
     char path[512];
@@ -21,6 +22,15 @@ struct table {
 
 /* Load a table. Returns HS_OK and *out, or an error status with err filled; *out is NULL then. */
 int table_load(const char *path, struct table **out, struct hs_error *err);
+/* The same from memory: text[0, len) (no NUL terminator needed) read exactly as a file holding
+ * those bytes; path only names the table in messages and in t->path. */
+int table_load_text(const char *text, size_t len, const char *path, struct table **out, struct hs_error *err);
+/* One table held in memory in place of a file: until cleared (text NULL), table_load of exactly
+ * this path (the string the loaders build, e.g. DIR/scenes/hand/passive.tsv) reads text[0, len)
+ * instead of opening the file. So a harness hands one table to model_load and the other loaders
+ * without writing a file per input; the binary never sets it. The text is not copied (it must
+ * outlive the loads), and setting it while another thread loads tables is a data race. */
+void table_memory_set(const char *path, const char *text, size_t len);
 void table_free(struct table *t);   /* accepts NULL */
 
 /* Column index by name; -1 and an error naming the file when absent. */

@@ -146,6 +146,136 @@ static void test_small_inputs(void **state)
     }
 }
 
+/* The table as a file and the same bytes from memory: the same cells, line numbers and errors (one
+ * parser reads both). The texts cover comments, a blank line, CRLF, an empty cell, a short row,
+ * a NUL byte, no header, and no final line break. */
+static void test_table_text_reads_as_file(void **state)
+{
+    (void)state;
+    static const struct { const char *text; size_t len; int status, line; } c[] = {
+        {"# c\n\na\tb\r\n1\t\n\n2\t3", 0, HS_OK, 0},
+        {"a\tb\n1\n", 0, HS_EINPUT, 2},
+        {"# only\n", 0, HS_EINPUT, 1},
+        {"", 0, HS_EINPUT, 0},
+        {"a\n1\n2\0x\n", 10, HS_EINPUT, 3},
+    };
+    char file[1024];
+    path_in(file, sizeof file, tmp_dir, "text_vs_file.tsv");
+    for (size_t i = 0; i < sizeof c / sizeof *c; i++) {
+        size_t len = c[i].len ? c[i].len : strlen(c[i].text);
+        assert_int_equal(spit(file, c[i].text, len), 0);
+        struct table *tf = NULL, *tm = NULL;
+        struct hs_error ef = {0}, em = {0};
+        int rf = table_load(file, &tf, &ef), rm = table_load_text(c[i].text, len, file, &tm, &em);
+        assert_int_equal(rf, c[i].status);
+        assert_int_equal(rm, c[i].status);
+        assert_int_equal(ef.line, c[i].line);
+        assert_int_equal(em.line, c[i].line);
+        assert_string_equal(ef.file, em.file);
+        assert_string_equal(ef.msg, em.msg);
+        if (rf == HS_OK) {
+            /* the first text: header a, b; rows "1","" on line 4 and "2","3" on line 6 */
+            assert_int_equal(tm->ncols, 2);
+            assert_int_equal(tm->nrows, 2);
+            assert_int_equal(tm->line[0], 4);
+            assert_int_equal(tm->line[1], 6);
+            assert_string_equal(table_cell(tm, 0, 1), "");
+            assert_string_equal(table_cell(tm, 1, 1), "3");
+            assert_string_equal(tm->path, file);
+            for (int k = 0; k < tf->nrows * tf->ncols; k++) assert_string_equal(tf->cells[k], tm->cells[k]);
+        }
+        table_free(tf);
+        table_free(tm);
+    }
+    remove(file);
+}
+
+/* A table held in memory replaces exactly that one file for the loaders, and only until cleared:
+ * the index distal phalanx at 0.2 HL is 0.2 x 19 cm = 3.8 cm long with it, 0.097 x 19 = 1.843 cm
+ * (the file's value) without it. */
+static void test_table_memory_replaces_one_file(void **state)
+{
+    (void)state;
+    static const char seg[] = "segment\tlength_frac_HL\tdiameter_frac_HB\nthumb_MC\t0.251\t0.229\n"
+                              "thumb_PP\t0.196\t0.229\nthumb_DP\t0.158\t0.212\nindex_PP\t0.265\t0.229\n"
+                              "index_MP\t0.143\t0.198\nindex_DP\t0.2\t0.1755\n";
+    char path[1024];
+    path_in(path, sizeof path, data_root, "scenes/hand/segments.tsv");
+    static struct hand_model m;
+    struct hs_error err = {0};
+    table_memory_set(path, seg, sizeof seg - 1);
+    assert_int_equal(model_load_geometry(&m, data_root, 0.19, 0.09, &err), HS_OK);
+    assert_true(fabs(m.seg[SEG_INDEX_DP].length_m - 0.038) < 1e-12);
+    assert_true(fabs(m.seg[SEG_INDEX_PP].length_m - 0.265 * 0.19) < 1e-12);
+    /* another path is still read from its file */
+    char other[1024];
+    path_in(other, sizeof other, data_root, "scenes/hand/bases.tsv");
+    struct table *t = NULL;
+    assert_int_equal(table_load(other, &t, &err), HS_OK);
+    assert_int_equal(table_col(t, "digit", &err), 0);
+    table_free(t);
+    table_memory_set(NULL, NULL, 0);
+    assert_int_equal(model_load_geometry(&m, data_root, 0.19, 0.09, &err), HS_OK);
+    assert_true(fabs(m.seg[SEG_INDEX_DP].length_m - 0.097 * 0.19) < 1e-12);
+    /* an error in the memory table names the path given, at its line */
+    static const char bad[] = "segment\tlength_frac_HL\tdiameter_frac_HB\nthumb_MC\t0.251\n";
+    table_memory_set(path, bad, sizeof bad - 1);
+    assert_int_equal(model_load_geometry(&m, data_root, 0.19, 0.09, &err), HS_EINPUT);
+    table_memory_set(NULL, NULL, 0);
+    assert_string_equal(err.file, path);
+    assert_int_equal(err.line, 2);
+}
+
+/* model_load remembers the last passive table that passed, by its cells: a different table is
+ * never served the remembered parameters, and a bad one is refused even after a good one. The
+ * normal CMC_flex row's viscous coefficient B doubled (0.0094046 -> 0.0188092 N m s/rad; B plays
+ * no part in the levels' order, which is checked at omega = 0) must reach the model. */
+static void test_passive_memo_follows_the_table(void **state)
+{
+    (void)state;
+    char path[1024];
+    path_in(path, sizeof path, data_root, "scenes/hand/passive.tsv");
+    size_t len = 0;
+    char *text = slurp(path, &len);
+    assert_non_null(text);
+    char *edited = malloc(len + 1), *cut = malloc(len + 1);
+    assert_non_null(edited);
+    assert_non_null(cut);
+    memcpy(edited, text, len);
+    edited[len] = '\0';
+    char *b = strstr(edited, "\t0.0094046\t");
+    assert_non_null(b);
+    memcpy(b, "\t0.0188092\t", 11);
+    /* the first data row removed: normal CMC_flex has no row */
+    char *row = strstr(text, "\nnormal\tCMC_flex\t");
+    assert_non_null(row);
+    char *eol = strchr(row + 1, '\n');
+    size_t head = (size_t)(row - text), cut_len = head + (len - (size_t)(eol - text));
+    memcpy(cut, text, head);
+    memcpy(cut + head, eol, len - (size_t)(eol - text));
+    static struct hand_model m;
+    struct model_spec spec;
+    model_spec_default(&spec);
+    snprintf(spec.data_dir, sizeof spec.data_dir, "%s", data_root);
+    struct hs_error err = {0};
+    for (int pass = 0; pass < 2; pass++) {   /* the second pass starts with every table remembered once */
+        assert_int_equal(model_load(&m, &spec, &err), HS_OK);
+        assert_true(fabs(m.passive[DOF_CMC_FLEX].viscous_Nm_s_per_rad - 0.0094046) < 1e-12);
+        table_memory_set(path, edited, len);
+        assert_int_equal(model_load(&m, &spec, &err), HS_OK);
+        assert_true(fabs(m.passive[DOF_CMC_FLEX].viscous_Nm_s_per_rad - 0.0188092) < 1e-12);
+        table_memory_set(path, cut, cut_len);
+        assert_int_equal(model_load(&m, &spec, &err), HS_EINPUT);
+        assert_string_equal(err.file, path);
+        table_memory_set(NULL, NULL, 0);
+    }
+    assert_int_equal(model_load(&m, &spec, &err), HS_OK);
+    assert_true(fabs(m.passive[DOF_CMC_FLEX].viscous_Nm_s_per_rad - 0.0094046) < 1e-12);
+    free(text);
+    free(edited);
+    free(cut);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -156,6 +286,9 @@ int main(void)
         cmocka_unit_test(test_live_scenes_load),
         cmocka_unit_test(test_live_tables_load),
         cmocka_unit_test(test_small_inputs),
+        cmocka_unit_test(test_table_text_reads_as_file),
+        cmocka_unit_test(test_table_memory_replaces_one_file),
+        cmocka_unit_test(test_passive_memo_follows_the_table),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

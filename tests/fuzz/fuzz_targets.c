@@ -22,8 +22,6 @@ const char *const fuzz_table_path[FUZZ_NTABLES] = {
 
 static char tmp_dir[256];                 /* "" until fuzz_init */
 static char data_root[512];
-static char *orig[FUZZ_NTABLES];          /* the original text of each table */
-static size_t orig_len[FUZZ_NTABLES];
 
 static char *slurp(const char *path, size_t *len)
 {
@@ -98,12 +96,14 @@ int fuzz_init(const char *data_dir)
         free(body);
     }
     if (sd) closedir(sd);
-    for (int k = 0; k < FUZZ_NTABLES; k++) {
+    for (int k = 0; k < FUZZ_NTABLES; k++) {   /* the data folder a sweep's base scene names */
         path_in(src, sizeof src, data_dir, fuzz_table_path[k]);
-        orig[k] = slurp(src, &orig_len[k]);
-        if (!orig[k]) { fprintf(stderr, "fuzz_init: cannot read %s\n", src); return -1; }
+        char *body = slurp(src, &len);
+        if (!body) { fprintf(stderr, "fuzz_init: cannot read %s\n", src); return -1; }
         path_in(p, sizeof p, tmp_dir, fuzz_table_path[k]);
-        if (spit(p, orig[k], orig_len[k])) return -1;
+        rc = spit(p, body, len);
+        free(body);
+        if (rc) return -1;
     }
     return 0;
 }
@@ -111,10 +111,6 @@ int fuzz_init(const char *data_dir)
 void fuzz_fini(void)
 {
     if (!tmp_dir[0]) return;
-    for (int k = 0; k < FUZZ_NTABLES; k++) {
-        free(orig[k]);
-        orig[k] = NULL;
-    }
     sweep_util_rmtree(tmp_dir);   /* never follows links */
     tmp_dir[0] = '\0';
 }
@@ -197,12 +193,14 @@ int fuzz_tables_one(const uint8_t *data, size_t size)
 {
     if (size < 1) return -1;
     int k = data[0] % FUZZ_NTABLES;
+    const char *text = (const char *)data + 1;
+    size_t len = size - 1;
+    /* in memory: the bytes as table k's text, first through the reader alone ... */
     char path[1024];
-    path_in(path, sizeof path, tmp_dir, "table.tsv");
-    if (spit(path, data + 1, size - 1)) return -1;
+    path_in(path, sizeof path, data_root, fuzz_table_path[k]);
     struct hs_error err = {0};
     struct table *t = NULL;
-    int rc = table_load(path, &t, &err);
+    int rc = table_load_text(text, len, path, &t, &err);
     if (rc == HS_OK) {
         for (int r = 0; r < t->nrows; r++)
             for (int c = 0; c < t->ncols; c++) {
@@ -213,28 +211,29 @@ int fuzz_tables_one(const uint8_t *data, size_t size)
         (void)table_col(t, "abbr", &err);
     }
     table_free(t);
-    path_in(path, sizeof path, tmp_dir, fuzz_table_path[k]);
-    if (spit(path, data + 1, size - 1)) return -1;
+    /* ... then through the loader of table k, which finds them under the path it builds for that
+     * table (table_memory_set) and reads every other table from the repository's own files. The
+     * loader that reads table k, not the whole model: model_load costs milliseconds in the passive
+     * data's checks whatever table changed. The geometry tables (0-2) go through
+     * model_load_geometry, the passive (7), pad (8) and friction (9) tables through their own
+     * loaders, the muscle tables (3-6) and the contact shapes (10), read only inside model_load,
+     * through model_load. */
+    table_memory_set(path, text, len);
     static struct hand_model m;
     struct model_spec spec;
     model_spec_default(&spec);
-    snprintf(spec.data_dir, sizeof spec.data_dir, "%s", tmp_dir);
-    /* the loader that reads table k, not the whole model: model_load costs milliseconds in the
-     * passive data's checks whatever table changed, which bounded the harness to ~200 inputs a
-     * second. The geometry tables (0-2) go through model_load_geometry, the passive (7), pad (8)
-     * and friction (9) tables through their own loaders, the muscle tables (3-6) and the contact
-     * shapes (10), read only inside model_load, through model_load. */
+    snprintf(spec.data_dir, sizeof spec.data_dir, "%s", data_root);
     int r2;
     static struct passive_params pp[PASSIVE_LEVEL_COUNT][DOF_COUNT];
     static struct pad_params pads[PAD_COUNT];
     static double dmax[PAD_COUNT];
     static struct friction_params fr;
-    if (k <= 2) r2 = model_load_geometry(&m, tmp_dir, spec.hand_length_m, spec.hand_breadth_m, &err);
+    if (k <= 2) r2 = model_load_geometry(&m, data_root, spec.hand_length_m, spec.hand_breadth_m, &err);
     else if (k == 7) r2 = passive_load(path, pp, &err);
     else if (k == 8) r2 = pad_load_range(path, pads, dmax, &err);
     else if (k == 9) r2 = friction_load(path, &fr, &err);
     else r2 = model_load(&m, &spec, &err);
-    spit(path, orig[k], orig_len[k]);
+    table_memory_set(NULL, NULL, 0);
     return rc ? rc : r2;
 }
 

@@ -2,10 +2,10 @@
  * (fuzz_scene.c, fuzz_tables.c) and by the regression test (tests/test_fuzz_regress.c), which
  * runs them over tests/fuzz/regress/ in the normal suite.
  *
- * Each takes one input and hands it to the loader, in memory where the loader takes text (scenes,
- * sweep files), else through one file in a private folder (the data tables: model_load reads a
- * data folder); each returns the loader's status (HS_OK or an error status), never crashes, and
- * frees everything. */
+ * Each takes one input and hands it to the loader in memory, no file written per input: scenes and
+ * sweep files as text (scene_load_text, sweep_load_text), a data table as the text table_load reads
+ * in place of that one file (table_memory_set); each returns the loader's status (HS_OK or an error
+ * status), never crashes, and frees everything. */
 #ifndef HANDSIM_FUZZ_TARGETS_H
 #define HANDSIM_FUZZ_TARGETS_H
 
@@ -13,8 +13,8 @@
 #include <stdint.h>
 
 /* Once per process: data_dir is the repository root (scenes/hand, muscles). A private temporary
- * folder is made, holding hand/default.cfg (so a scene's @include "hand/default.cfg" resolves) and
- * a copy of every data table. Returns 0, or -1 with a message on stderr. */
+ * folder is made, holding hand/default.cfg (so a scene's @include "hand/default.cfg" resolves), the
+ * live scenes and a copy of every data table (the data folder of the sweep harness). Returns 0, or -1 with a message on stderr. */
 int fuzz_init(const char *data_dir);
 /* Remove the temporary folder (the regression test calls it; libFuzzer never returns). */
 void fuzz_fini(void);
@@ -25,10 +25,10 @@ void fuzz_fini(void);
 int fuzz_scene_one(const uint8_t *data, size_t size);
 
 /* The input's first byte picks one of the FUZZ_NTABLES data tables (modulo), the rest is that
- * table's text: table_load on it (reading every cell as a number), then the loader of that table
- * (model_load_geometry, passive_load, pad_load_range, friction_load, or model_load for the
- * muscle and contact tables) over a data folder where that table is replaced by it. The original
- * table is put back afterwards. */
+ * table's text: table_load_text on it (reading every cell as a number), then the loader of that
+ * table (model_load_geometry, passive_load, pad_load_range, friction_load, or model_load for the
+ * muscle and contact tables) over the repository's data folder, with that one table read from the
+ * input instead of its file. */
 #define FUZZ_NTABLES 11
 int fuzz_tables_one(const uint8_t *data, size_t size);
 /* The input as a sweep file's text, placed in scenes/sweeps/ of the private folder (which holds
