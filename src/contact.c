@@ -243,3 +243,28 @@ struct contact_motion contact_relative_velocity(const double point[3], const dou
     for (int i = 0; i < 3; i++) m.v_t_m_per_s[i] = vrel[i] - vn * normal[i];
     return m;
 }
+
+double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m,
+                                   double z0, double z1, int *axis)
+{
+    /* X-Y: the disc against the rectangle */
+    double dx = cx < lo[0] ? lo[0] - cx : cx > hi[0] ? cx - hi[0] : 0;
+    double dy = cy < lo[1] ? lo[1] - cy : cy > hi[1] ? cy - hi[1] : 0;
+    double xy;
+    int ax;
+    if (dx > 0 || dy > 0) {
+        xy = rc_m - hypot(dx, dy);
+        ax = dx >= dy ? 0 : 1;
+    } else {
+        double to_side_x = fmin(cx - lo[0], hi[0] - cx), to_side_y = fmin(cy - lo[1], hi[1] - cy);
+        ax = to_side_x <= to_side_y ? 0 : 1;
+        xy = rc_m + (ax == 0 ? to_side_x : to_side_y);
+    }
+    /* Z: the intervals */
+    double zz = fmin(z1, hi[2]) - fmax(z0, lo[2]);
+    double depth = xy;
+    if (xy < 0 && zz < 0) depth = -hypot(xy, zz);   /* apart both ways: the gap is the diagonal */
+    else if (zz < xy) depth = zz, ax = 2;
+    if (axis) *axis = ax;
+    return depth;
+}

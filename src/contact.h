@@ -74,6 +74,20 @@ struct contact_geom contact_sphere_cylinder(const double centre[3], double radiu
  * edge; choose the half-angle so that tasks stay well inside it. */
 void contact_restrict_sector(struct contact_geom *g, const double axis[3], double half_angle_rad);
 
+/* How deep a cylinder standing along Z (axis point (cx, cy), radius rc, z from z0 to z1, flat ends)
+ * reaches into the box lo..hi (axis-aligned): the shortest translation that separates them, > 0 when
+ * they overlap, <= 0 (minus the gap) when they are apart; *axis (if not NULL) gets the palm-frame axis
+ * of that shortest move (0 X, 1 Y, 2 Z). Both shapes are prisms along Z, so their overlap is the
+ * product of the overlap of a disc with a rectangle in X-Y and of two intervals in Z, and the
+ * shortest move is the smaller of the two:
+ *   X-Y: the axis point outside the rectangle at distance d: rc - d; inside it, rc + (its distance to
+ *        the nearest side), the disc having to clear that side entirely;
+ *   Z:   min(z1, hi_z) - max(z0, lo_z), the intervals' overlap
+ * (apart both ways, the gap is the hypotenuse of the two).
+ * For boxes that are not bodies in the dynamics (the palm: env_palm_overlap), so no point or normal. */
+double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m,
+                                   double z0, double z1, int *axis);
+
 /* Relative motion at a contact. The segment's material point at `point` moves with
  * v_seg + w_seg x (point - com_seg); the object's likewise (NULL obj_* = the fixed world).
  *   rate_m_per_s = -(v_rel . normal)   (dd/dt, positive pressing in: the segment moves toward

@@ -107,3 +107,22 @@ int env_contacts(const struct hand_model *m, const struct environment *e, const 
     }
     return n;
 }
+
+void env_palm_box(const struct hand_model *m, double lo_m[3], double hi_m[3])
+{
+    const double *web = m->shapes.web_palm_m;
+    lo_m[0] = 0, hi_m[0] = m->base[DIGIT_INDEX].origin_m[0];
+    lo_m[1] = -fabs(web[1]), hi_m[1] = fabs(web[1]);
+    hi_m[2] = web[2], lo_m[2] = web[2] - m->hand_breadth_m;
+}
+
+double env_palm_overlap(const struct hand_model *m, const struct environment *e, int *axis)
+{
+    if (axis) *axis = -1;
+    if (e->kind != ENV_FIXED_CYLINDER && e->kind != ENV_FREE_CYLINDER) return -INFINITY;
+    double lo[3], hi[3];
+    env_palm_box(m, lo, hi);
+    const double *c = e->centre_m;
+    return contact_box_zcylinder_depth(lo, hi, c[0], c[1], e->radius_m, c[2] - 0.5 * e->length_m,
+                                       c[2] + 0.5 * e->length_m, axis);
+}

@@ -53,6 +53,31 @@ int env_contacts(const struct hand_model *m, const struct environment *e, const 
  * phalanx pads the capsule of its axis and radius. */
 int env_pad_segment(enum hs_pad pad);
 
+/* The palm as a solid that an object may not start inside. The dynamics has no palm body (only the
+ * pads touch the object), so a cylinder placed in the palm would pass through it unnoticed; the palmar
+ * runner refuses such a start (exp_palmar.c, env_palm_overlap). An axis-aligned box in the palm frame,
+ * from the model's own landmarks (docs/model.md, "Contact geometry"):
+ *   X: from 0 (the wrist's centre) to the index MCP centre, base[DIGIT_INDEX].origin_m[0] (9.1 cm in
+ *      the reference hand): the palm ends at the metacarpal heads, where the fingers' capsules begin;
+ *   Y: from -y_p to y_p, y_p = the web line's palm end, shapes.web_palm_m[1] (1.0 cm: the palmar
+ *      surface at the 2nd metacarpal head; the metacarpals' axes lie at Y = 0 with the index MCP
+ *      centre, and the dorsal surface is taken as far on the other side);
+ *   Z: from the radial border of the 2nd ray, shapes.web_palm_m[2] (2.9 cm), one hand breadth
+ *      (hand_breadth_m, 9 cm: the breadth across the metacarpal heads) toward the ulnar side.
+ * It scales with the hand as its landmarks do. */
+void env_palm_box(const struct hand_model *m, double lo_m[3], double hi_m[3]);
+
+/* A cylinder may reach this far into the palm box and still count as touching it: the box's faces
+ * come from landmarks given to 1 mm (contact.tsv, bases.tsv), and the palm's skin and fat are
+ * several mm of soft tissue that a held object presses into. */
+#define ENV_PALM_TOUCH_M 1e-3
+
+/* How deep the scene's cylinder (fixed or free, at its initial centre) starts inside the palm box,
+ * m: > 0 overlap, <= 0 apart (contact_box_zcylinder_depth, with the cylinder's flat ends); *axis
+ * (if not NULL) gets the palm-frame axis, 0 X, 1 Y, 2 Z, along which the shortest move frees it.
+ * Any other object (a plane, none): -INFINITY and axis -1. */
+double env_palm_overlap(const struct hand_model *m, const struct environment *e, int *axis);
+
 /* The defaults of a scene's object, to be changed field by field: no object (ENV_NONE), every pad
  * may touch, the phalanx pads as capsules (lateral_pad 0), a plane's normal +Z. */
 struct environment environment_default(void);

@@ -432,6 +432,28 @@ void scene_locate_surgery(const struct scene *s, int c, int k, struct hs_error *
     snprintf(err->key, sizeof err->key, "%s", key);
 }
 
+void scene_locate_object(const struct scene *s, int c, const char *key, struct hs_error *err)
+{
+    if (!err) return;
+    const config_setting_t *groups[2] = {NULL, config_setting_get_member(G(s, NULL), "object")};
+    if (c >= 0 && c < s->ncases) groups[0] = config_setting_get_member((const config_setting_t *)s->case_setting[c], "object");
+    const config_setting_t *g = NULL, *m = NULL;
+    for (int i = 0; i < 2 && !m; i++)
+        if (groups[i]) {
+            if (!g) g = groups[i];   /* the nearest group, for a key left at its default */
+            if ((m = config_setting_get_member(groups[i], key))) g = groups[i];
+        }
+    const config_setting_t *w = m ? m : g;
+    char kn[160];
+    keyname(g, key, kn, sizeof kn);
+    const char *file = file_of(s, w);
+    size_t fl = strlen(file);
+    /* err->file holds 511 characters: a longer path keeps its end, which names the file */
+    snprintf(err->file, sizeof err->file, "%s", fl >= sizeof err->file ? file + fl - (sizeof err->file - 1) : file);
+    err->line = scene_line(w);
+    snprintf(err->key, sizeof err->key, "%.120s", kn);
+}
+
 /* ---- the file ------------------------------------------------------------------------------ */
 
 void scene_free(struct scene *s)

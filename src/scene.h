@@ -91,6 +91,12 @@ int scene_load_text(const char *text, size_t len, const char *name, const char *
  * line and key become the scene's, e.g. "scene.cfg:7: surgeries[0].angle_deg". */
 void scene_locate_surgery(const struct scene *s, int c, int k, struct hs_error *err);
 
+/* An error about where the object of case c (-1: the scene-level object) starts, placed at the key
+ * that sets it: err's file, line and key become those of `key` (x_cm, y_cm or z_cm) in the case's
+ * object group, else in the scene's object group, else of the object group itself (the key is then
+ * at its default), e.g. "scenes/x.cfg:19: object.y_cm". */
+void scene_locate_object(const struct scene *s, int c, const char *key, struct hs_error *err);
+
 /* Every @include of the libconfig file path (and of the files it includes, recursively) names a
  * readable regular file, looked up as libconfig does: relative to include_dir. libconfig 1.5 exits
  * the process from its scanner on a folder and reports a missing file without its name, so this
