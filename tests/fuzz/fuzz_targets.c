@@ -178,7 +178,11 @@ int fuzz_scene_one(const uint8_t *data, size_t size)
             struct environment env;
             int r = scene_case_hand(&sc, c, &spec, &err);
             if (!r) r = scene_case_object(&sc, c, &env, &err);
-            if (!r && first && !hand_seen(&spec)) { r = model_load(&m, &spec, &err); first = 0; }
+            if (!r && first && !hand_seen(&spec)) {
+                r = model_load(&m, &spec, &err);
+                first = 0;
+                if (!r) (void)env_palm_overlap(&m, &env, NULL);   /* the palm check of the palmar runner */
+            }
             if (r && !rc) rc = r;
         }
         int r = hand_seen(&sc.hand) ? HS_OK : model_load(&m, &sc.hand, &err);

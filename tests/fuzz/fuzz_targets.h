@@ -21,7 +21,8 @@ void fuzz_fini(void);
 
 /* The input as a scene's text: scene_load_text, then every case's hand and object, the resolved
  * text, and model_load of the scene's hand and the first case's (each distinct hand once per
- * process: see hand_seen in fuzz_targets.c). */
+ * process: see hand_seen in fuzz_targets.c), with that case's object against the palm
+ * (env_palm_overlap). */
 int fuzz_scene_one(const uint8_t *data, size_t size);
 
 /* The input's first byte picks one of the FUZZ_NTABLES data tables (modulo), the rest is that
