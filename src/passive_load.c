@@ -64,6 +64,11 @@ static int read_row(const struct table *t, int row, const struct cols *c, struct
     if ((rc = table_double(t, row, c->plain[C_REST], &rest_deg, err))) return rc;
     if ((rc = table_double(t, row, c->plain[C_ROMMIN], &lo_deg, err))) return rc;
     if ((rc = table_double(t, row, c->plain[C_ROMMAX], &hi_deg, err))) return rc;
+    /* within (-180, 180) deg, as a joint's stops are (joints.tsv): the checks walk the range every
+     * PASSIVE_CHECK_STEP_RAD, and a range of 1e28 deg is no joint (its step count overflowed an int) */
+    if (!(lo_deg > -180) || !(hi_deg < 180))
+        return hs_fail(err, HS_EINPUT, t->path, line, lo_deg > -180 ? "rom_max_deg" : "rom_min_deg",
+                       "range of motion %g..%g deg: a joint's range lies within (-180, 180) deg", lo_deg, hi_deg);
     if (!(lo_deg < rest_deg && rest_deg < hi_deg))
         return hs_fail(err, HS_EINPUT, t->path, line, "rest_deg",
                        "rest angle %g deg must lie inside the range of motion (%g, %g)", rest_deg, lo_deg, hi_deg);

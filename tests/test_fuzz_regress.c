@@ -276,6 +276,47 @@ static void test_passive_memo_follows_the_table(void **state)
     free(cut);
 }
 
+/* A passive range of motion beyond (-180, 180) deg is refused at its cell: the checks walk the range
+ * in 0.05 deg steps, and -1.1e28 deg (a fuzzer's find) made that step count overflow an int. */
+static void test_passive_range_bounded(void **state)
+{
+    (void)state;
+    char path[1024];
+    path_in(path, sizeof path, data_root, "scenes/hand/passive.tsv");
+    size_t len = 0;
+    char *text = slurp(path, &len);
+    assert_non_null(text);
+    char *edited = malloc(len + 16);
+    assert_non_null(edited);
+    /* the normal CMC_add row's rom_min_deg, -28 (its first "\t-28\t"), becomes -180 */
+    char *at = strstr(text, "\t-28\t15\t");
+    assert_non_null(at);
+    size_t head = (size_t)(at - text);
+    memcpy(edited, text, head);
+    size_t n = head + (size_t)sprintf(edited + head, "\t-180\t15\t");
+    memcpy(edited + n, at + 8, len - head - 8);
+    n += len - head - 8;
+    int line = 1;
+    for (size_t i = 0; i < head; i++) line += text[i] == '\n';
+    static struct passive_params pp[PASSIVE_LEVEL_COUNT][DOF_COUNT];
+    struct hs_error err = {0};
+    table_memory_set(path, edited, n);
+    int rc = passive_load(path, pp, &err);
+    table_memory_set(NULL, NULL, 0);
+    assert_int_equal(rc, HS_EINPUT);
+    assert_int_equal(err.line, line);
+    assert_string_equal(err.key, "rom_min_deg");
+    /* -179 is a range still */
+    memcpy(edited + head, "\t-179\t15\t", 9);
+    table_memory_set(path, edited, n);
+    rc = passive_load(path, pp, &err);
+    table_memory_set(NULL, NULL, 0);
+    if (rc) print_error("%s:%d: %s: %s\n", err.file, err.line, err.key, err.msg);
+    assert_true(rc == HS_OK || (rc == HS_EINPUT && strcmp(err.key, "rom_min_deg") != 0));
+    free(edited);
+    free(text);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -289,6 +330,7 @@ int main(void)
         cmocka_unit_test(test_table_text_reads_as_file),
         cmocka_unit_test(test_table_memory_replaces_one_file),
         cmocka_unit_test(test_passive_memo_follows_the_table),
+        cmocka_unit_test(test_passive_range_bounded),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
