@@ -547,6 +547,11 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
                      const char *in, char **out, struct hs_error *err)
 {
     enum { MAXC = 256 };
+    /* "=VALUE" names no column to choose the row by (without this, no column matched and the row
+     * test read the cell before the first) */
+    if (t->row[0] == '=')
+        return hs_fail(err, HS_EINPUT, sw->path, t->line, t->key,
+                       "%s: row '%s': COLUMN=VALUE needs the column's name before '='", t->table, t->row);
     char *res = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&res, &len);

@@ -317,6 +317,26 @@ static void test_passive_range_bounded(void **state)
     free(text);
 }
 
+/* A data target's row "=PB" names no column to choose the row by: refused as such (a fuzzer's find:
+ * the row test read the cell before a row's first). */
+static void test_sweep_row_needs_a_column(void **state)
+{
+    (void)state;
+    static const char text[] = "base = \"../lateral_pinch.cfg\";\nmode = \"grid\";\nparameters = (\n"
+                               "  { key = \"data:muscles/moment_arms.tsv:=PB:*\"; name = \"s\"; op = \"scale\"; "
+                               "values = [1.1]; }\n);\ncollect = [\"force\"];\n";
+    char path[1024];
+    path_in(path, sizeof path, tmp_dir, "scenes/sweeps/fuzz.cfg");
+    static struct sweep sw;
+    struct hs_error err = {0};
+    int rc = sweep_load_text(text, sizeof text - 1, path, tmp_dir, &sw, &err);
+    sweep_free(&sw);
+    if (!strstr(err.msg, "needs the column's name")) print_error("%s:%d: %s: %s\n", err.file, err.line, err.key, err.msg);
+    assert_int_equal(rc, HS_EINPUT);
+    assert_int_equal(err.line, 4);
+    assert_non_null(strstr(err.msg, "needs the column's name"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -331,6 +351,7 @@ int main(void)
         cmocka_unit_test(test_table_memory_replaces_one_file),
         cmocka_unit_test(test_passive_memo_follows_the_table),
         cmocka_unit_test(test_passive_range_bounded),
+        cmocka_unit_test(test_sweep_row_needs_a_column),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
