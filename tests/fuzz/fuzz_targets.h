@@ -16,7 +16,8 @@
  * folder is made, holding hand/default.cfg (so a scene's @include "hand/default.cfg" resolves), the
  * live scenes and a copy of every data table (the data folder of the sweep harness). Returns 0, or -1 with a message on stderr. */
 int fuzz_init(const char *data_dir);
-/* Remove the temporary folder (the regression test calls it; libFuzzer never returns). */
+/* Remove the temporary folder (the regression test calls it; the entry points register it with
+ * atexit, libFuzzer never returning from its loop). */
 void fuzz_fini(void);
 
 /* The input as a scene's text: scene_load_text, then every case's hand and object, the resolved
@@ -52,6 +53,7 @@ extern const char *const fuzz_table_path[FUZZ_NTABLES];
         static int ready;                                                                      \
         if (!ready) {                                                                          \
             if (fuzz_init(FUZZ_DATA_DIR)) abort();                                             \
+            atexit(fuzz_fini); /* libFuzzer ends by exit(): the private folder goes with it */ \
             ready = 1;                                                                         \
         }                                                                                      \
         one(data, size);                                                                       \
