@@ -252,7 +252,7 @@ static void test_palmar_specs(void **state)
     struct hs_error err = {0};
     load("experiment = \"palmar_dynamic\";\nobject_length_cm = 10.0;\nobject_z_cm = 3.0;\nrest_speed_cm_s = 2.0;\n"
          "thumb_apb_act = 0.5;\nobject = { kind = \"free_cylinder\"; length_cm = 12.0; };\n"
-         "cases = (\n  { name = \"a\"; act_max = 0.4; object = { diameter_cm = 6.0; mass_kg = 0.9; x_cm = 10.5; }; }\n);\n",
+         "cases = (\n  { name = \"a\"; act_max = 0.4; object = { diameter_cm = 6.0; mass_kg = 0.9; x_cm = 10.5; y_cm = 4.8; }; }\n);\n",
          NULL);
     static struct exp_palmar_dynamic_spec s;
     assert_int_equal(exp_palmar_dynamic_read(&in, &s, &err), 0);
