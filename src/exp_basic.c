@@ -144,6 +144,7 @@ static int read_simulate_case(const struct exp_inputs *in, int c, struct exp_sim
     if ((r = read_initial(sc, NULL, k->q0_rad, err)) || (cg && (r = read_initial(sc, cg, k->q0_rad, err)))) return r;
     if (cg && (r = scene_num(sc, cg, "duration_s", k->duration_s, 0, 3600, 0, &k->duration_s, err))) return r;
     if ((r = check_duration(in, cg, k->duration_s, err))) return r;
+    if ((r = exp_check_outside_palm(sc, c, k->m, &k->env, err))) return r;
     return check_posture(in, cg, "initial_deg", k->m, k->q0_rad, err);
 }
 

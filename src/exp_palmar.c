@@ -380,31 +380,6 @@ static int grasp_watch(void *ctx, const struct sim *sim)
     return 0;
 }
 
-/* The cylinder of case c must not start inside the palm (env_palm_box): the dynamics has no palm
- * body, so nothing would push it out, and the opened hand, which rests against the cylinder where
- * it would overlap it, cannot move the palm away. Deeper than ENV_PALM_TOUCH_M is an input error at
- * the position key whose change frees it soonest. The fingers' and thumb's capsules are not checked
- * here: the opened posture is solved with the cylinder as an obstacle, and a pad found deep in it
- * at the start is refused by the dynamics (sim.c, "the object starts inside the hand"). */
-static int check_outside_palm(const struct scene *sc, int c, const struct hand_model *m,
-                              const struct environment *env, struct hs_error *err)
-{
-    int axis;
-    double depth_m = env_palm_overlap(m, env, &axis);
-    if (!(depth_m > ENV_PALM_TOUCH_M)) return HS_OK;
-    double lo[3], hi[3];
-    env_palm_box(m, lo, hi);
-    static const char *const key[3] = {"x_cm", "y_cm", "z_cm"};
-    hs_fail(err, HS_EINPUT, sc->path, 0, key[axis],
-            "case %s: the %.1f cm cylinder at (%.2f, %.2f, %.2f) cm starts %.2f cm deep inside the palm (the box "
-            "X %.2f..%.2f, Y %.2f..%.2f, Z %.2f..%.2f cm; up to %.1f mm counts as touching); the shortest way out "
-            "is along %c", sc->case_name[c], 200 * env->radius_m, 100 * env->centre_m[0], 100 * env->centre_m[1],
-            100 * env->centre_m[2], 100 * depth_m, 100 * lo[0], 100 * hi[0], 100 * lo[1], 100 * hi[1], 100 * lo[2],
-            100 * hi[2], 1000 * ENV_PALM_TOUCH_M, "XYZ"[axis]);
-    scene_locate_object(sc, c, key[axis], err);
-    return HS_EINPUT;
-}
-
 int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynamic_spec *spec, struct hs_error *err)
 {
     static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm",
@@ -423,7 +398,7 @@ int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynam
         if (k->env.kind != ENV_FREE_CYLINDER)
             return hs_fail(err, HS_EINPUT, sc->path, scene_line(sc->case_setting[c]), "object.kind",
                            "palmar_dynamic needs a free_cylinder");
-        if ((r = check_outside_palm(sc, c, k->m, &k->env, err))) return r;
+        if ((r = exp_check_outside_palm(sc, c, k->m, &k->env, err))) return r;
     }
     /* every case's grasp runs duration_s */
     return check_duration(in, NULL, spec->duration_s, err);

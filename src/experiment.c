@@ -415,3 +415,29 @@ int experiment_run(const struct scene *sc, const struct run_opts *opt, struct ou
                        sc->experiment, opt->only_case, sc->ncases ? "" : " (the scene defines no cases)");
     return r;
 }
+
+/* The cylinder of case c must not start inside the palm (env_palm_box): the dynamics has no palm
+ * body, so nothing would push it out, and the opened hand, which rests against the cylinder where
+ * it would overlap it, cannot move the palm away. Deeper than ENV_PALM_TOUCH_M is an input error at
+ * the position key whose change frees it soonest. The fingers' and thumb's capsules are not checked
+ * here: the opened posture is solved with the cylinder as an obstacle, and a pad found deep in it
+ * at the start is refused by the dynamics (sim.c, "the object starts inside the hand"). */
+int exp_check_outside_palm(const struct scene *sc, int c, const struct hand_model *m, const struct environment *env,
+                           struct hs_error *err)
+{
+    if (env->kind != ENV_FREE_CYLINDER && env->kind != ENV_FIXED_CYLINDER) return HS_OK;
+    int axis;
+    double depth_m = env_palm_overlap(m, env, &axis);
+    if (!(depth_m > ENV_PALM_TOUCH_M)) return HS_OK;
+    double lo[3], hi[3];
+    env_palm_box(m, lo, hi);
+    static const char *const key[3] = {"x_cm", "y_cm", "z_cm"};
+    hs_fail(err, HS_EINPUT, sc->path, 0, key[axis],
+            "%s%s: the %.1f cm cylinder at (%.2f, %.2f, %.2f) cm starts %.2f cm deep inside the palm (the box "
+            "X %.2f..%.2f, Y %.2f..%.2f, Z %.2f..%.2f cm; up to %.1f mm counts as touching); the shortest way out "
+            "is along %c", c >= 0 ? "case " : "the scene's object", c >= 0 ? sc->case_name[c] : "", 200 * env->radius_m, 100 * env->centre_m[0], 100 * env->centre_m[1],
+            100 * env->centre_m[2], 100 * depth_m, 100 * lo[0], 100 * hi[0], 100 * lo[1], 100 * hi[1], 100 * lo[2],
+            100 * hi[2], 1000 * ENV_PALM_TOUCH_M, "XYZ"[axis]);
+    scene_locate_object(sc, c, key[axis], err);
+    return HS_EINPUT;
+}

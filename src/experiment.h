@@ -149,4 +149,10 @@ int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct
 int report(const struct run_ctx *rc, const char *case_name, const char *quantity, double value, const char *unit,
            struct hs_error *err);
 
+/* The cylinder of case c (-1: the scene's object) must not start inside the palm, which the dynamics
+ * has no body for: deeper than ENV_PALM_TOUCH_M is an input error naming the position key that frees it
+ * soonest (env.h, env_palm_box). Objects other than cylinders pass. */
+int exp_check_outside_palm(const struct scene *sc, int c, const struct hand_model *m, const struct environment *env,
+                           struct hs_error *err);
+
 #endif

@@ -213,6 +213,23 @@ static void test_refused_where_the_position_is(void **state)
     assert_true(stat(out, &st) != 0);
 }
 
+
+/* A simulate scene's cylinder (no cases: the scene's object) is checked the same way, at its line. */
+static void test_simulate_refused_too(void **state)
+{
+    (void)state;
+    char path[400], where[480], *msg;
+    snprintf(path, sizeof path, "%s/sim.cfg", dir);
+    write_text_or_fail(path, "experiment = \"simulate\";\nduration_s = 0.1;\nobject = { kind = \"free_cylinder\"; "
+                             "diameter_cm = 4.0; length_cm = 12.0; mass_kg = 0.2;\n  x_cm = 7.0; y_cm = 2.5; z_cm = 2.0; };\n");
+    assert_int_equal(run_on("check", path, &msg), HS_EINPUT);
+    snprintf(where, sizeof where, "%s:4: object.y_cm: the scene's object: ", path);
+    if (!strstr(msg, where)) print_error("stderr: %s\n", msg);
+    assert_non_null(strstr(msg, where));
+    assert_non_null(strstr(msg, "0.50 cm deep inside the palm"));
+    free(msg);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -221,6 +238,7 @@ int main(void)
         cmocka_unit_test(test_shipped_scenes_clear),
         cmocka_unit_test(test_refused_at_the_key),
         cmocka_unit_test(test_refused_where_the_position_is),
+        cmocka_unit_test(test_simulate_refused_too),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
