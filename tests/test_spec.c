@@ -38,8 +38,6 @@ static void near_(const char *what, double got, double want, double tol, const c
     }
 }
 
-static const char *bin(void) { return handsim_bin(); }
-
 static int setup(void **state)
 {
     (void)state;
@@ -57,15 +55,9 @@ static int teardown(void **state)
 /* Run handsim with args, stderr into err[n]; the exit status. */
 static int run(const char *args, char *err, size_t n)
 {
-    char cmd[2048], errpath[512];
+    char errpath[512];
     snprintf(errpath, sizeof errpath, "%s/stderr.txt", tmpdir);
-    snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", bin(), args, errpath);
-    int st = system(cmd);
-    FILE *f = fopen(errpath, "r");
-    size_t k = f ? fread(err, 1, n - 1, f) : 0;
-    err[k] = '\0';
-    if (f) fclose(f);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return handsim_shell(args, errpath, err, n);
 }
 
 /* The scene text must make check and run fail with exit 2 and the same single line, which holds
