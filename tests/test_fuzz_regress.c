@@ -157,7 +157,7 @@ static void test_table_text_reads_as_file(void **state)
         {"a\tb\n1\n", 0, HS_EINPUT, 2},
         {"# only\n", 0, HS_EINPUT, 1},
         {"", 0, HS_EINPUT, 0},
-        {"a\n1\n2\0x\n", 10, HS_EINPUT, 3},
+        {"a\n1\n2\0x\n", 8, HS_EINPUT, 3},   /* 8 bytes: the NUL inside line 3 */
     };
     char file[1024];
     path_in(file, sizeof file, tmp_dir, "text_vs_file.tsv");
