@@ -29,6 +29,12 @@ struct pad_split pad_split(const struct pad_params *p, double depth_m)
     sp.f1_N = 0.5 * (f_l + f_u), sp.f2_N = 0.5 * (f_l - f_u);
     sp.df1_dd_N_per_m = 0.5 * (p->b_l_per_m * f_l + p->b_u_per_m * f_u);
     sp.df2_dd_N_per_m = 0.5 * (p->b_l_per_m * f_l - p->b_u_per_m * f_u);
+    /* Where the unloading branch has the steeper exponent (b_u > b_l) the fitted branches cross, at
+     * d = ln(a_l/a_u)/(b_u - b_l) (the web: 1.10 cm, past its 1.05 cm fit). Deeper, the printed loop
+     * would turn over and the rate term would push harder on withdrawal than on loading: a pad that
+     * creates energy, whose implicit damping turns negative (the step's system is then not positive
+     * definite). The loop is an extrapolation there; its half-width is held at zero. */
+    if (sp.f2_N < 0) sp.f2_N = sp.df2_dd_N_per_m = 0;
     return sp;
 }
 

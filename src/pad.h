@@ -30,7 +30,8 @@ struct pad_eval {
 struct pad_eval pad_force(const struct pad_params *p, double depth_m, double rate_m_per_s);
 
 /* The depth-dependent parts of the law at depth d, the pad's counterpart of passive_split: the
- * mean branch f1 and the half-width f2 = (f_l - f_u)/2 >= 0 that multiplies g(rate), and their
+ * mean branch f1 and the half-width f2 = (f_l - f_u)/2 that multiplies g(rate) (held at 0 beyond the
+ * depth where the fitted branches cross: pad.c), and their
  * slopes. Evaluated once per contact and step (the exponentials are the cost), then the force at
  * any rate is pad_force_split. All zero for d <= 0; NaN propagates from a NaN depth. */
 struct pad_split {

@@ -83,6 +83,25 @@ static void test_loading_above_unloading(void **state)
         }
 }
 
+/* IDP's branches cross at d = ln(a_l/a_u)/(b_u - b_l) = ln(0.0503/0.0094)/(17.330 - 15.029) = 0.729 cm.
+ * Below it the loop opens (f2 > 0); beyond it the printed law would push harder on withdrawal than on
+ * loading, so the half-width is held at zero: the force is the mean branch at every rate. */
+static void test_loop_never_turns_over(void **state)
+{
+    (void)state;
+    struct pad_params p = idp();
+    const double cross_cm = log(0.0503 / 0.0094) / (17.330 - 15.029);
+    assert_close(cross_cm, 0.7289, 1e-3);
+    assert_true(pad_split(&p, (cross_cm - 0.02) * CM).f2_N > 0);
+    for (double d_cm = cross_cm + 0.01; d_cm < 1.2; d_cm += 0.1) {
+        struct pad_split sp = pad_split(&p, d_cm * CM);
+        assert_true(sp.f2_N == 0 && sp.df2_dd_N_per_m == 0);
+        double fl = 0.0503 * exp(15.029 * d_cm), fu = 0.0094 * exp(17.330 * d_cm);
+        for (double v_cm = -5; v_cm <= 5; v_cm += 2.5)
+            assert_close(pad_force(&p, d_cm * CM, v_cm * CM).force_N, 0.5 * (fl + fu), 1e-12);
+    }
+}
+
 static void test_no_force_without_penetration(void **state)
 {
     (void)state;
@@ -366,6 +385,7 @@ int main(void)
         cmocka_unit_test(test_hand_value_idp),
         cmocka_unit_test(test_rest_is_branch_mean),
         cmocka_unit_test(test_loading_above_unloading),
+        cmocka_unit_test(test_loop_never_turns_over),
         cmocka_unit_test(test_no_force_without_penetration),
         cmocka_unit_test(test_never_pulls),
         cmocka_unit_test(test_derivatives_match_finite_differences),
