@@ -279,6 +279,21 @@ static const struct solve_log *nearest_converged(const struct done_case *done, i
     return best;
 }
 
+/* fixed_case for the cylinder env (its diameter and mass), by continuation from the nearest converged
+ * case solved before it; the solved case joins done[*ndone] for the ones after it. */
+static int fixed_case_continued(struct done_case *done, int *ndone, const struct hand_model *m,
+                                const struct palmar_setup *ps, const struct environment *env, double bound,
+                                struct solve_log *lg, struct recruit *rec, struct environment *env_out,
+                                struct hs_error *err)
+{
+    log_begin(lg);
+    const double dia = 2 * env->radius_m, mass = env->mass_kg;
+    const struct solve_log *seed = nearest_converged(done, *ndone, dia, mass, bound);
+    int r = fixed_case(m, ps, dia, mass, bound, seed, lg, rec, env_out, err);
+    if (!r && *ndone < MAX_DONE) done[(*ndone)++] = (struct done_case){dia, mass, bound, *lg};
+    return r;
+}
+
 /* A case whose static solves did not all converge: said on stderr, and in the table's note. */
 static void note_unconverged(const struct run_ctx *rc, const char *experiment, const char *cn,
                              const struct solve_log *lg, char *note, size_t n)
@@ -335,11 +350,7 @@ int exp_palmar_fixed_run(const struct exp_palmar_fixed_spec *spec, const struct 
         const double bound = k->act_max;
         struct recruit rec;
         struct solve_log lg;
-        log_begin(&lg);
-        const double dia = 2 * env.radius_m;
-        const struct solve_log *seed = nearest_converged(done, ndone, dia, env.mass_kg, bound);
-        if ((r = fixed_case(m, ps, dia, env.mass_kg, bound, seed, &lg, &rec, &env, err))) break;
-        if (ndone < MAX_DONE) done[ndone++] = (struct done_case){dia, env.mass_kg, bound, lg};
+        if ((r = fixed_case_continued(done, &ndone, m, ps, &env, bound, &lg, &rec, &env, err))) break;
         if (!lg.converged) {
             note_unconverged(rc, "palmar_fixed", cn, &lg, note, sizeof note);
             out_set_table_text(rc->out, title, note);
@@ -432,11 +443,7 @@ int exp_palmar_dynamic_run(const struct exp_palmar_dynamic_spec *spec, const str
         const double bound = k->act_max, ei = k->ei_act;
         struct recruit rec;
         struct solve_log lg;
-        log_begin(&lg);
-        const double dia = 2 * env.radius_m;
-        const struct solve_log *seed = nearest_converged(done, ndone, dia, env.mass_kg, bound);
-        if ((r = fixed_case(m, ps, dia, env.mass_kg, bound, seed, &lg, &rec, NULL, err))) break;
-        if (ndone < MAX_DONE) done[ndone++] = (struct done_case){dia, env.mass_kg, bound, lg};
+        if ((r = fixed_case_continued(done, &ndone, m, ps, &env, bound, &lg, &rec, NULL, err))) break;
         double q_open[DOF_COUNT];
         env.length_m = ps->length_m;
         if ((r = open_posture(m, &ps->tp, ei, &env, q_open, &lg, err))) break;
