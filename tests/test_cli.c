@@ -16,27 +16,23 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#include "handsim_run.h"
 
 static char tmpdir[256];
-static const char *bin(void)
-{
-    const char *h = getenv("HANDSIM");
-    return h && h[0] ? h : "./build/handsim";
-}
+static const char *bin(void) { return handsim_bin(); }
 
 static int setup(void **state)
 {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/handsim_cli_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    (void)handsim_run;   /* the header's argv runner: this test runs handsim through the shell */
+    return make_tmp(tmpdir, sizeof tmpdir, "cli") ? 0 : -1;
 }
 
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[400];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
-    return system(cmd) == 0 ? 0 : -1;
+    remove_tree(tmpdir);
+    return 0;
 }
 
 static void write_file(const char *name, const char *text)
@@ -52,15 +48,9 @@ static void write_file(const char *name, const char *text)
 /* Run handsim with args; capture stderr into buf; return the exit status. */
 static int run(const char *args, char *err, size_t n)
 {
-    char cmd[2048], errpath[512];
+    char errpath[512];
     snprintf(errpath, sizeof errpath, "%s/stderr.txt", tmpdir);
-    snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", bin(), args, errpath);
-    int st = system(cmd);
-    FILE *f = fopen(errpath, "r");
-    size_t k = f ? fread(err, 1, n - 1, f) : 0;
-    err[k] = '\0';
-    if (f) fclose(f);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return handsim_shell(args, errpath, err, n);
 }
 
 /* A scene that must fail with exit 2 and a message containing want (e.g. "bad.cfg:4: hand.passive"). */
