@@ -113,6 +113,18 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
         for (int j = 0; j < n; j++)
             if (sys->Jn[k][j] != 0 || sys->Jt[k][0][j] != 0 || sys->Jt[k][1][j] != 0) sys->nz[k][sys->nnz[k]++] = j;
     }
+    /* the envelope of every matrix implicit_solve assembles from this system: H's non-zeros and each
+     * contact's columns (the diagonal terms and the locked rows' zeros stay inside it) */
+    for (int i = 0; i < n; i++) {
+        sys->first[i] = i;
+        for (int j = 0; j < i; j++)
+            if (sys->H[i][j] != 0) { sys->first[i] = j; break; }
+    }
+    for (int k = 0; k < nc; k++)
+        for (int a = 0; a < sys->nnz[k]; a++) {
+            int i = sys->nz[k][a], j0 = sys->nz[k][0];   /* nz ascending: its first is the row's reach */
+            if (j0 < sys->first[i]) sys->first[i] = j0;
+        }
     return 0;
 }
 
@@ -170,13 +182,7 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[DOF_COUNT]
         }
         /* H is positive definite and the added terms semi-definite, locked rows are identity rows:
          * the system is symmetric positive definite */
-        int first[NU];   /* each row's envelope: the thumb's and the index's rows do not meet */
-        for (int i = 0; i < n; i++) {
-            first[i] = i;
-            for (int j = 0; j < i; j++)
-                if (A[i][j] != 0) { first[i] = j; break; }
-        }
-        if (linalg_solve_spd_envelope(n, NU, &A[0][0], rhs, out->u_new, first) != 0) return -1;
+        if (linalg_solve_spd_envelope(n, NU, &A[0][0], rhs, out->u_new, sys->first) != 0) return -1;
         int dropped = 0;
         for (int k = 0; k < nc && active_set; k++) {
             if (!out->active[k]) continue;
