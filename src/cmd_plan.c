@@ -717,9 +717,7 @@ static void finish_unit(const struct task *t, int draws, struct unit *u)
 static int run_self(const char *const *cargs, const char *log)
 {
     char exe[PATH_MAX];
-    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len <= 0) return -1;
-    exe[len] = '\0';
+    if (hs_self_exe(exe, sizeof exe)) return -1;
     char *args[20];   /* execv's type; the strings are not written (memcpy: no const cast) */
     int n = 0;
     const char *e = exe;
@@ -999,8 +997,7 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
     if (!rc && mode == MODE_SLURM) {
         /* the plan's own collect: this binary, the data folder, the profile, the plan and DIR by absolute path */
         char exe[PATH_MAX] = "", dabs[PATH_MAX], oabs[PATH_MAX + 8];
-        ssize_t L = readlink("/proc/self/exe", exe, sizeof exe - 1);
-        exe[L > 0 ? L : 0] = '\0';
+        hs_self_exe(exe, sizeof exe);
         if (!realpath(data, dabs)) snprintf(dabs, sizeof dabs, "%s", data);
         char ub[PATH_MAX];
         if (realpath(uroot, ub)) {

@@ -14,14 +14,20 @@ static int holds_data(const char *dir)
     return access(probe, R_OK) == 0;
 }
 
+int hs_self_exe(char *out, size_t n)
+{
+    ssize_t len = n > 1 ? readlink("/proc/self/exe", out, n - 1) : -1;
+    if (len <= 0 || (size_t)len >= n - 1) { if (n) out[0] = '\0'; return -1; }
+    out[len] = '\0';
+    return 0;
+}
+
 void hs_data_dir(char *out, size_t n)
 {
     const char *env = getenv("HANDSIM_DATA");
     if (env && env[0]) { snprintf(out, n, "%s", env); return; }
     char exe[PATH_MAX];
-    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len > 0) {
-        exe[len] = '\0';
+    if (hs_self_exe(exe, sizeof exe) == 0) {
         /* the folder of the binary's folder: .../build/handsim -> the repository root, and
          * PREFIX/bin/handsim -> PREFIX, whose share/handsim `make install` fills (so an installed
          * tree can be moved as a whole) */

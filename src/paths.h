@@ -10,4 +10,8 @@
  * current folder. */
 void hs_data_dir(char *out, size_t n);
 
+/* The running binary's own path (/proc/self/exe) into out[n]: 0, or -1 with out = "" when it cannot
+ * be read (or does not fit). The sweeps and plans run it again for their variants. */
+int hs_self_exe(char *out, size_t n);
+
 #endif

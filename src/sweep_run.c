@@ -483,9 +483,7 @@ int sweep_main(int argc, char **argv)
     hs_data_dir(c.data, sizeof c.data);
     char abs[PATH_MAX];
     if (realpath(c.data, abs)) snprintf(c.data, sizeof c.data, "%s", abs);
-    ssize_t len = readlink("/proc/self/exe", c.exe, sizeof c.exe - 1);
-    if (len <= 0) { hs_fail(&err, HS_EINTERNAL, "/proc/self/exe", 0, "", "cannot find the handsim binary"); return report(&err); }
-    c.exe[len] = '\0';
+    if (hs_self_exe(c.exe, sizeof c.exe)) { hs_fail(&err, HS_EINTERNAL, "/proc/self/exe", 0, "", "cannot find the handsim binary"); return report(&err); }
     if (sweep_load(file, c.data, &sw, &err)) return report(&err);
     sw.data_hash = sweep_data_hash(c.data);
     if (chunk == 0) chunk = sw.chunk;
