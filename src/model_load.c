@@ -235,32 +235,31 @@ static int same_cells(const struct table *a, const struct table *b)
 /* passive_load, remembering the last table that passed. Its checks (every pair of levels ordered
  * over each DoF's whole range, the loops dissipative) cost about a millisecond, the same for every
  * hand built from the same table, and a process builds many: a sweep's variants, the fuzz
- * harnesses' inputs. The parameters are a function of the header and cells alone, so a table with
- * the same ones reuses them. On a miss the table is read once more after passive_load and
- * remembered only when that read equals the first (a file rewritten meanwhile is not). Not for
- * two threads at once (nor is `all` in model_load). */
+ * harnesses' inputs. The parameters are a function of the header and cells alone, so a table read
+ * with the same ones reuses them; the table is read once either way. Not for two threads at once
+ * (nor is `all` in model_load). */
 static int load_passive_memo(const char *path, struct passive_params all[PASSIVE_LEVEL_COUNT][DOF_COUNT],
                              struct hs_error *err)
 {
     static struct table *memo;
     static struct passive_params memo_all[PASSIVE_LEVEL_COUNT][DOF_COUNT];
-    struct table *now = NULL, *after = NULL;
-    struct hs_error ignored = {0};
-    if (table_load(path, &now, &ignored) == HS_OK && same_cells(now, memo)) {
+    struct table *now = NULL;
+    int rc = table_load(path, &now, err);   /* every error exactly as passive_load reports it */
+    if (rc) return rc;
+    if (same_cells(now, memo)) {
         table_free(now);
         memcpy(all, memo_all, sizeof memo_all);
         return HS_OK;
     }
-    int rc = passive_load(path, all, err);   /* every error exactly as passive_load reports it */
-    if (rc == HS_OK && now && table_load(path, &after, &ignored) == HS_OK && same_cells(now, after)) {
-        table_free(memo);
-        memo = now;
-        now = NULL;
-        memcpy(memo_all, all, sizeof memo_all);
+    rc = passive_load_table(now, all, err);
+    if (rc) {
+        table_free(now);
+        return rc;
     }
-    table_free(now);
-    table_free(after);
-    return rc;
+    table_free(memo);
+    memo = now;
+    memcpy(memo_all, all, sizeof memo_all);
+    return HS_OK;
 }
 
 void model_spec_default(struct model_spec *s)

@@ -68,6 +68,10 @@ struct passive_range {
  * ordered (passive_order_violation). Errors name file, line and column. out[level][dof]. */
 int passive_load(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
                  struct hs_error *err);
+/* Same, from a table already read (its path names the messages). */
+struct table;
+int passive_load_table(const struct table *t, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
+                       struct hs_error *err);
 /* Same, and also returns each row's range of motion. */
 int passive_load_ranges(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
                         struct passive_range rom[PASSIVE_LEVEL_COUNT][DOF_COUNT], struct hs_error *err);

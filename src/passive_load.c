@@ -151,6 +151,13 @@ int passive_load_ranges(const char *path, struct passive_params out[PASSIVE_LEVE
     return rc;
 }
 
+int passive_load_table(const struct table *t, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
+                       struct hs_error *err)
+{
+    struct passive_range rom[PASSIVE_LEVEL_COUNT][DOF_COUNT];
+    return load_table(t, out, rom, err);
+}
+
 int passive_load(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
                  struct hs_error *err)
 {
