@@ -32,8 +32,11 @@ PKGS    += freetype2
 DEBS    += libfreetype-dev fonts-dejavu-core
 
 # Layers, bottom to top, one folder each (README, "Layout"):
-#   src/        the physics, flat: the model built from its data files, the laws, the step, statics,
-#               the optimizer (no file of a higher layer is visible from here);
+#   src/        names (hand), errors, the TSV reader (table), rng and statistics (stats): below all;
+#   src/laws/   the physical laws, pure: muscle, passive, pad (and friction), visco, contact geometry;
+#   src/model/  the model built from its data files (loaders), kinematics, muscle paths, surgeries;
+#   src/step/   the environment's contacts, dynamics (ODE), the implicit step, sim, the meter;
+#   src/solve/  statics and the optimizer (each core folder sees itself and the folders before it);
 #   src/io/     scenes, file paths, the outputs and their publication, the model exporters;
 #   src/study/  the experiments (scene -> typed spec -> run -> outputs) and the passive-law fit;
 #   src/sweep/  sweeps: variants of a scene, run in parallel or on Slurm, collected;
@@ -46,12 +49,18 @@ DEBS    += libfreetype-dev fonts-dejavu-core
 # tests also link (in libhandsim.a, not in libhandsim.so).
 APP_SRC     := src/app/main.c src/app/still.c src/app/norender.c src/app/view.c src/app/view_page.c
 APP_LIB_SRC := src/app/still.c src/app/view.c src/app/view_page.c
-CORE_SRC    := $(filter-out $(APP_SRC),$(wildcard src/*.c src/io/*.c src/study/*.c src/sweep/*.c src/app/*.c))
+CORE_SRC    := $(filter-out $(APP_SRC),$(wildcard src/*.c src/laws/*.c src/model/*.c src/step/*.c src/solve/*.c src/io/*.c src/study/*.c src/sweep/*.c src/app/*.c))
 RENDER_SRC  := $(wildcard render/*.c)
 CORE_OBJ    := $(CORE_SRC:%.c=$(BUILD)/%.o)
 RENDER_OBJ  := $(RENDER_SRC:%.c=$(BUILD)/%.o)
 APP_LIB_OBJ := $(APP_LIB_SRC:%.c=$(BUILD)/%.o)
-INC_PHYSICS := -Isrc
+# the core's folders, each seeing itself and those below: base < laws < model < step < solve
+INC_BASE    := -Isrc
+INC_LAWS    := $(INC_BASE) -Isrc/laws
+INC_MODEL   := $(INC_LAWS) -Isrc/model
+INC_STEP    := $(INC_MODEL) -Isrc/step
+INC_SOLVE   := $(INC_STEP) -Isrc/solve
+INC_PHYSICS := $(INC_SOLVE)
 INC_IO      := $(INC_PHYSICS) -Isrc/io
 INC_STUDY   := $(INC_IO) -Isrc/study
 INC_SWEEP   := $(INC_IO) -Isrc/sweep
@@ -65,9 +74,9 @@ INC_ALL     := $(INC_APP)
 # compile with the owner's name. tests/test_layers.c checks both rules on probe files. The files
 # that edit or write libconfig text (the sweep's variant scenes, the generated scenes and sweep files
 # of handsim plan) do it through scene.h's node and tree functions, so scene.c alone includes it.
-OWN_ode       := src/dynamics.c
-OWN_nlopt     := src/opt_local.c
-OWN_gsl       := src/opt_global.c src/opt_lsq.c src/stats.c
+OWN_ode       := src/step/dynamics.c
+OWN_nlopt     := src/solve/opt_local.c
+OWN_gsl       := src/solve/opt_global.c src/solve/opt_lsq.c src/stats.c
 OWN_libconfig := src/io/scene.c
 OWN_png       := render/png.c
 OWN_gl        := render/gl.c
@@ -87,7 +96,9 @@ POISON_H_mujoco    := mujoco/mujoco.h mujoco.h
 POISON_H_cmark     := cmark-gfm.h cmark-gfm-core-extensions.h
 LAYER_INC  = $(strip $(if $(filter render/%,$1),$(INC_RENDER),$(if $(filter src/app/%,$1),$(INC_APP),\
   $(if $(filter src/sweep/%,$1),$(INC_SWEEP),$(if $(filter src/study/%,$1),$(INC_STUDY),\
-  $(if $(filter src/io/%,$1),$(INC_IO),$(INC_PHYSICS)))))))
+  $(if $(filter src/io/%,$1),$(INC_IO),$(call CORE_INC,$1)))))))
+CORE_INC   = $(if $(filter src/solve/%,$1),$(INC_SOLVE),$(if $(filter src/step/%,$1),$(INC_STEP),\
+  $(if $(filter src/model/%,$1),$(INC_MODEL),$(if $(filter src/laws/%,$1),$(INC_LAWS),$(INC_BASE)))))
 POISON_FOR = $(foreach l,$(POISON_LIBS),$(if $(filter $1,$(OWN_$(l))),,-I$(BUILD)/poison/$(l)))
 LAYER_FLAGS = $(call POISON_FOR,$1) $(call LAYER_INC,$1)
 TEST_SRC   := $(wildcard tests/test_*.c)

@@ -9,7 +9,7 @@
  *    range, 6 starts plus the three named patterns. Prints "lateral_opt_s <value>" and
  *    "lateral_opt_evaluations <count>" (static solves, the optimizer's unit of work).
  * Built by `make bench` (the Makefile's bench rule gives the include paths); by hand, from the repository root:
- *   cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -ffp-contract=off -Isrc -Isrc/io -Isrc/study bench/bench_optimize.c \
+ *   cc -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -ffp-contract=off -Isrc -Isrc/laws -Isrc/model -Isrc/step -Isrc/solve -Isrc/io -Isrc/study bench/bench_optimize.c \
  *      build/libhandsim.a $(pkg-config --libs ode ccd nlopt gsl libconfig libpng osmesa glu) -lm \
  *      -o build/bench_optimize
  * Run: ./build/bench_optimize [data_dir]   (default: the current folder, the repository root) */

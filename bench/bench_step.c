@@ -42,7 +42,7 @@ static int cmp(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     const char *data = argc > 1 ? argv[1] : ".";
-    /* argv[2]: "hand", "hand2" (the grasp with the second-order step, src/scheme2.c), "bare" or "mujoco"
+    /* argv[2]: "hand", "hand2" (the grasp with the second-order step, src/step/scheme2.c), "bare" or "mujoco"
      * runs only that part (for instruction counts under callgrind); argv[3]: the runs (default 5: one is
      * enough for counts, every run being the same) */
     const char *only = argc > 2 ? argv[2] : "";

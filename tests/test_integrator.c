@@ -1,4 +1,4 @@
-/* test_integrator.c: the second-order step (SIM_SECOND_ORDER, src/scheme2.c; docs/model.md,
+/* test_integrator.c: the second-order step (SIM_SECOND_ORDER, src/step/scheme2.c; docs/model.md,
  * "Second-order step") against backward Euler (SIM_JOINT_SPACE) on darling_cole's full-activation
  * FDS flexion from rest, and in a held grasp:
  *   order     the error against a fine reference at h, h/2, h/4 falls by about 4 per halving for

@@ -1,6 +1,7 @@
 /* test_layers.c: the layers the Makefile enforces (its "Layers" block) hold, and can be broken: a
  * probe file compiled with the flags of a core file cannot include a library that another file
- * owns (ODE, libconfig, NLopt, GSL, libpng, GL) nor a header of a higher layer (physics < io < study <
+ * owns (ODE, libconfig, NLopt, GSL, libpng, GL) nor a header of a higher layer (base < laws < model <
+ * step < solve < io < study <
  * sweep, render < app), and compiles when given the owner's flags; no source includes a header by a
  * path (which would step around the include paths). The flags come from the Makefile itself (make print-layer-flags FILE=...), so
  * the test reads the rule the build uses, not a copy of it. */
@@ -64,16 +65,16 @@ static void refused_then_owned(const char *line, const char *core_file, const ch
 static void test_libraries_belong_to_their_owner(void **state)
 {
     (void)state;
-    refused_then_owned("#include <ode/ode.h>\n", "src/sim.c", "src/dynamics.c", "ode belongs to src/dynamics.c");
-    refused_then_owned("#include <libconfig.h>\n", "src/model_load.c", "src/io/scene.c", "libconfig belongs to src/io/scene.c only");
+    refused_then_owned("#include <ode/ode.h>\n", "src/step/sim.c", "src/step/dynamics.c", "ode belongs to src/step/dynamics.c");
+    refused_then_owned("#include <libconfig.h>\n", "src/model/model_load.c", "src/io/scene.c", "libconfig belongs to src/io/scene.c only");
     /* the sweep and plan code edit and write scene text through scene.h, not libconfig itself */
     refused_then_owned("#include <libconfig.h>\n", "src/sweep/sweep.c", "src/io/scene.c", "libconfig belongs to src/io/scene.c only");
     refused_then_owned("#include <libconfig.h>\n", "src/app/cmd_plan.c", "src/io/scene.c", "libconfig belongs to src/io/scene.c only");
-    refused_then_owned("#include <nlopt.h>\n", "src/statics.c", "src/opt_local.c", "nlopt belongs to src/opt_local.c");
+    refused_then_owned("#include <nlopt.h>\n", "src/solve/statics.c", "src/solve/opt_local.c", "nlopt belongs to src/solve/opt_local.c");
     /* the optimizer's other files reach NLopt through opt_local.h only */
-    refused_then_owned("#include <nlopt.h>\n", "src/opt_global.c", "src/opt_local.c", "nlopt belongs to src/opt_local.c");
+    refused_then_owned("#include <nlopt.h>\n", "src/solve/opt_global.c", "src/solve/opt_local.c", "nlopt belongs to src/solve/opt_local.c");
     /* GSL: the optimizer's Sobol starts and the statistics module; the sweeps' bands go through stats.h */
-    refused_then_owned("#include <gsl/gsl_statistics.h>\n", "src/sweep/sweep_bands.c", "src/stats.c", "gsl belongs to src/opt_global.c src/opt_lsq.c src/stats.c");
+    refused_then_owned("#include <gsl/gsl_statistics.h>\n", "src/sweep/sweep_bands.c", "src/stats.c", "gsl belongs to src/solve/opt_global.c src/solve/opt_lsq.c src/stats.c");
     refused_then_owned("#include <gsl/gsl_cdf.h>\n", "src/io/estimates.c", "src/stats.c", "gsl belongs to");
     refused_then_owned("#include <png.h>\n", "render/render.c", "render/png.c", "png belongs to render/png.c");
     refused_then_owned("#include <GL/gl.h>\n", "render/frames.c", "render/gl.c", "gl belongs to render/gl.c");
@@ -83,7 +84,7 @@ static void test_core_never_includes_the_renderer(void **state)
 {
     (void)state;
     /* no message to match: the header is simply not on the core's path */
-    refused_then_owned("#include \"render.h\"\n", "src/sim.c", "render/frames.c", "render.h");
+    refused_then_owned("#include \"render.h\"\n", "src/step/sim.c", "render/frames.c", "render.h");
     refused_then_owned("#include \"frames.h\"\n", "src/study/experiment.c", "src/app/still.c", "frames.h");
     /* the pictures' descriptors are filled below the renderer and read by it, never the reverse */
     refused_then_owned("#include \"present.h\"\n", "src/study/picture.c", "render/frames.c", "present.h");
@@ -92,11 +93,26 @@ static void test_core_never_includes_the_renderer(void **state)
 static void test_each_layer_sees_only_those_below(void **state)
 {
     (void)state;
-    refused_then_owned("#include \"scene.h\"\n", "src/sim.c", "src/io/results.c", "scene.h");
+    refused_then_owned("#include \"scene.h\"\n", "src/step/sim.c", "src/io/results.c", "scene.h");
     refused_then_owned("#include \"experiment.h\"\n", "src/io/scene.c", "src/study/exp_palmar.c", "experiment.h");
     refused_then_owned("#include \"sweep.h\"\n", "src/study/experiment.c", "src/sweep/sweep_run.c", "sweep.h");
     refused_then_owned("#include \"sweep.h\"\n", "render/frames.c", "src/app/main.c", "sweep.h");
     refused_then_owned("#include \"handsim.h\"\n", "src/study/experiment.c", "src/app/api.c", "handsim.h");
+}
+
+/* The core's folders (Makefile, INC_BASE < INC_LAWS < INC_MODEL < INC_STEP < INC_SOLVE): a law sees no
+ * model, step or solve header, a model file no step or solve header, a step file no solve header, the base
+ * none of them; each header compiles from its own folder. */
+static void test_core_folders_run_one_way(void **state)
+{
+    (void)state;
+    refused_then_owned("#include \"model.h\"\n", "src/laws/pad.c", "src/model/model.c", "model.h");
+    refused_then_owned("#include \"kin.h\"\n", "src/laws/contact.c", "src/model/path.c", "kin.h");
+    refused_then_owned("#include \"sim.h\"\n", "src/laws/muscle.c", "src/step/sim.c", "sim.h");
+    refused_then_owned("#include \"sim.h\"\n", "src/model/model_load.c", "src/step/env.c", "sim.h");
+    refused_then_owned("#include \"statics.h\"\n", "src/model/kin.c", "src/solve/statics.c", "statics.h");
+    refused_then_owned("#include \"statics.h\"\n", "src/step/sim.c", "src/solve/statics.c", "statics.h");
+    refused_then_owned("#include \"pad.h\"\n", "src/table.c", "src/laws/padseries.c", "pad.h");
 }
 
 /* An include by path ("io/scene.h", "../src/x.h") would find a higher layer's header from the
@@ -127,6 +143,7 @@ int main(void)
         cmocka_unit_test(test_libraries_belong_to_their_owner),
         cmocka_unit_test(test_core_never_includes_the_renderer),
         cmocka_unit_test(test_each_layer_sees_only_those_below),
+        cmocka_unit_test(test_core_folders_run_one_way),
         cmocka_unit_test(test_no_include_by_path),
     };
     return cmocka_run_group_tests_name("layers", tests, setup, teardown);

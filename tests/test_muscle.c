@@ -1,4 +1,4 @@
-/* test_muscle.c: the muscle-tendon unit (src/muscle.c) against hand calculations, the implicit
+/* test_muscle.c: the muscle-tendon unit (src/laws/muscle.c) against hand calculations, the implicit
  * equation it solves, its limits, and the muscle data files (the muscles/ tables), including the sign of
  * the geometric muscles' moments at the 0 posture (frames as fixed by the integrator, see
  * muscles/geometric.tsv). Run from the repository root (make runs it there). */

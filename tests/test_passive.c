@@ -1,5 +1,5 @@
-/* test_passive.c: passive joint moments (src/passive.c) and their data (scenes/hand/passive.tsv,
- * src/passive_load.c). Sign convention: flexion positive, so above the rest angle the tissues extend
+/* test_passive.c: passive joint moments (src/laws/passive.c) and their data (scenes/hand/passive.tsv,
+ * src/model/passive_load.c). Sign convention: flexion positive, so above the rest angle the tissues extend
  * the joint (M < 0) and below it they flex it (M > 0). Run from the repository root. */
 #include <stdarg.h>
 #include <stddef.h>

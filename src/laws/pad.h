@@ -65,7 +65,7 @@ struct pad_friction_lin {
 void pad_friction_tangent(double mu_n_N, double v_threshold_m_per_s, const double v_t[3], double speed_m_per_s,
                           double f, double df_s_per_m, struct pad_friction_lin *out);
 
-/* ---- Loaders (src/pad_load.c): data files -> SI parameters, converted here and only here. ---- */
+/* ---- Loaders (src/model/pad_load.c): data files -> SI parameters, converted here and only here. ---- */
 
 /* Read a pad table (scenes/hand/pads.tsv: pad, a_l_N, b_l_per_cm, a_u_N, b_u_per_cm, r,
  * v_lin_cm_s, d_max_cm) into out[] in the order of enum hs_pad. Every pad exactly once;

@@ -14,7 +14,7 @@
  *
  * Friction, docs/model.md "Friction": |F_t| = mu F_n f(|v_t|) against v_t, f the line |v_t|/v_th
  * below half the threshold and the ADAMS STEP cubic above it (pad_friction), the law the step runs
- * (src/ratestep.c evaluates it and its tangent here, at the end of the step). */
+ * (src/step/ratestep.c evaluates it and its tangent here, at the end of the step). */
 #include "pad.h"
 #include <math.h>
 #include <string.h>
