@@ -17,6 +17,18 @@ double visco_g(const struct visco_rate *p, double v, double *dg_dv)
 
 double visco_core_slope(const struct visco_rate *p) { return pow(p->v_lin / p->v_unit, p->r) / p->v_lin; }
 
+double visco_g_core(const struct visco_rate *p, double core_slope, double v, double *dg_dv)
+{
+    double a = fabs(v);
+    if (a < p->v_lin) {
+        if (dg_dv) *dg_dv = core_slope;
+        return core_slope * v;
+    }
+    double g = pow(a / p->v_unit, p->r);
+    if (dg_dv) *dg_dv = p->r * g / a;
+    return v > 0 ? g : -g;
+}
+
 struct visco_val visco_eval(const struct visco_rate *p, double core_slope, double v)
 {
     struct visco_val o;

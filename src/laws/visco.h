@@ -33,5 +33,8 @@ double visco_g_integral(const struct visco_rate *p, double v);
 struct visco_val { double g, dg_dv, integral; };
 double visco_core_slope(const struct visco_rate *p);
 struct visco_val visco_eval(const struct visco_rate *p, double core_slope, double v);
+/* visco_g with core_slope = visco_core_slope(p) given (computed once by a caller that evaluates the
+ * same law every step): the same g and slope, without the core's pow. */
+double visco_g_core(const struct visco_rate *p, double core_slope, double v, double *dg_dv);
 
 #endif

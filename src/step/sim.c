@@ -70,6 +70,8 @@ int sim_init(struct sim *sim, const struct hand_model *m, const struct environme
         memcpy(obj.centre_m, env->centre_m, sizeof obj.centre_m);
         memcpy(obj.axis, env->meter_axis, sizeof obj.axis);
     }
+    for (int d = 0; d < DOF_COUNT; d++) sim->joint_core_slope[d] = visco_core_slope(&m->passive[d].rate);
+    for (int p = 0; p < PAD_COUNT; p++) sim->pad_core_slope[p] = visco_core_slope(&m->pad[p].rate);
     sim->dyn = dyn_create(m, &obj, err);
     if (!sim->dyn) return err ? err->status : HS_EINTERNAL;
     double q[DOF_COUNT], zero[DOF_COUNT] = {0};
@@ -163,7 +165,8 @@ struct linear_forces {
  * advance because ODE applies it to the object in the same step; the reference hands it to ODE. */
 static void forces_linearise(const struct hand_model *m, const struct hand_sources *src, const double qd[DOF_COUNT],
                              const double muscle_force_N[MUS_COUNT], const double dF_de_N_per_m[MUS_COUNT], double dt,
-                             const struct table_friction *table, struct linear_forces *lf)
+                             const struct table_friction *table, const double joint_core_slope[DOF_COUNT],
+                             const double pad_core_slope[PAD_COUNT], struct linear_forces *lf)
 {
     struct rate_terms *rt = &lf->rt;
     memset(lf->muscle_Nm, 0, sizeof lf->muscle_Nm);
@@ -181,13 +184,13 @@ static void forces_linearise(const struct hand_model *m, const struct hand_sourc
         const struct passive_params *pp = &m->passive[d];
         const double mean = src->passive_mean_Nm[d], half = src->passive_half_Nm[d];
         const double B = pp->viscous_Nm_s_per_rad, K = -src->passive_dmean_Nm_per_rad[d] * dt;
-        lf->passive_Nm[d] = mean + half * visco_g(&pp->rate, qd[d], NULL) - B * qd[d];
+        lf->passive_Nm[d] = mean + half * visco_g_core(&pp->rate, joint_core_slope[d], qd[d], NULL) - B * qd[d];
         lf->passive_K_Nm_s_per_rad[d] = (K > 0 ? K : 0) + B;
         rt->joint_Q0_Nm[d] = lf->muscle_Nm[d] + mean;
         rt->joint_K_Nm_s_per_rad[d] = lf->muscle_K_Nm_s_per_rad[d] + lf->passive_K_Nm_s_per_rad[d];
         rt->joint_half_Nm[d] = fabs(half);
         rt->joint_rate[d] = &pp->rate;
-        rt->joint_slope[d] = visco_core_slope(&pp->rate);
+        rt->joint_slope[d] = joint_core_slope[d];
     }
     rt->ncontacts = 0;
     for (int c = 0; c < src->ncontacts; c++) {
@@ -202,7 +205,7 @@ static void forces_linearise(const struct hand_model *m, const struct hand_sourc
         rt->pad_k_el_N_s_per_m[k] = pc->split.df1_dd_N_per_m * dt;
         rt->pad_f2_N[k] = pc->split.f2_N;
         rt->pad_rate[k] = &pp->rate;
-        rt->pad_slope[k] = visco_core_slope(&pp->rate);
+        rt->pad_slope[k] = pad_core_slope[pc->pad];
         const double *vt = pc->v_t_m_per_s;
         lf->rate_m_per_s[k] = pc->rate_m_per_s;
         lf->slip_m_per_s[k] = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
@@ -388,7 +391,8 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
     advance_muscles(m, &src.paths, dt, s, dF_de);
     struct linear_forces lf;
     forces_linearise(m, &src, qd, s->muscle_force_N, dF_de, dt,
-                     sim->env.kind == ENV_FREE_CYLINDER ? &sim->table : NULL, &lf);
+                     sim->env.kind == ENV_FREE_CYLINDER ? &sim->table : NULL, sim->joint_core_slope,
+                     sim->pad_core_slope, &lf);
     memcpy(s->moment_muscle_Nm, lf.muscle_Nm, sizeof s->moment_muscle_Nm);
     memcpy(s->moment_passive_Nm, lf.passive_Nm, sizeof s->moment_passive_Nm);
     int r = check_depths(m, &src, s->t_s, err);

@@ -70,6 +70,9 @@ struct sim {
     const struct hand_model *m;
     struct environment env;
     struct table_friction table;   /* the free object's table friction (sim_init; constant) */
+    /* g's slope in its linear core (visco_core_slope) per DoF and per pad, made by sim_init from the
+     * model, which does not change during a run: one pow each per run, not per step */
+    double joint_core_slope[DOF_COUNT], pad_core_slope[PAD_COUNT];
     struct dyn *dyn;
     struct hand_state s;
 };
