@@ -19,10 +19,8 @@ struct branch_eval {
 
 /* expm1 keeps the moment exactly 0 at the rest angle and accurate just beside it, where the
  * static solver looks for the equilibrium. */
-static struct branch_eval branch(const struct passive_branch *b, double delta_rad)
+static struct branch_eval branch_of(const struct passive_branch *b, double e_ext, double e_flex)
 {
-    double e_ext = expm1(-b->q_ext_per_rad * delta_rad);
-    double e_flex = expm1(b->q_flex_per_rad * delta_rad);
     struct branch_eval r;
     r.m = b->k_ext_Nm * e_ext - b->k_flex_Nm * e_flex;
     r.dm = -b->k_ext_Nm * b->q_ext_per_rad * (e_ext + 1.0)
@@ -30,12 +28,22 @@ static struct branch_eval branch(const struct passive_branch *b, double delta_ra
     return r;
 }
 
+/* Both branches at delta. Their exponents are the same in every shipped fit (the loop is a change
+ * of the amplitudes k): each exponential is then taken once for both, the same values. */
+static void branches(const struct passive_params *p, double delta_rad, struct branch_eval *l, struct branch_eval *u)
+{
+    const double le = expm1(-p->load.q_ext_per_rad * delta_rad), lf = expm1(p->load.q_flex_per_rad * delta_rad);
+    const double ue = p->unload.q_ext_per_rad == p->load.q_ext_per_rad ? le : expm1(-p->unload.q_ext_per_rad * delta_rad);
+    const double uf = p->unload.q_flex_per_rad == p->load.q_flex_per_rad ? lf : expm1(p->unload.q_flex_per_rad * delta_rad);
+    *l = branch_of(&p->load, le, lf);
+    *u = branch_of(&p->unload, ue, uf);
+}
+
 void passive_split(const struct passive_params *p, double theta_rad, double *mean_Nm, double *dmean_Nm_per_rad,
                    double *half_Nm)
 {
-    double delta = theta_rad - p->rest_rad;
-    struct branch_eval l = branch(&p->load, delta);
-    struct branch_eval u = branch(&p->unload, delta);
+    struct branch_eval l, u;
+    branches(p, theta_rad - p->rest_rad, &l, &u);
     *mean_Nm = 0.5 * (l.m + u.m);
     *dmean_Nm_per_rad = 0.5 * (l.dm + u.dm);
     *half_Nm = 0.5 * (l.m - u.m);
@@ -44,9 +52,8 @@ void passive_split(const struct passive_params *p, double theta_rad, double *mea
 struct passive_eval passive_moment(const struct passive_params *p, double theta_rad,
                                    double omega_rad_per_s)
 {
-    double delta = theta_rad - p->rest_rad;
-    struct branch_eval l = branch(&p->load, delta);
-    struct branch_eval u = branch(&p->unload, delta);
+    struct branch_eval l, u;
+    branches(p, theta_rad - p->rest_rad, &l, &u);
     double dg = 0.0;
     double g = visco_g(&p->rate, omega_rad_per_s, &dg);
     double mean = 0.5 * (l.m + u.m), half = 0.5 * (l.m - u.m);
@@ -77,8 +84,8 @@ int passive_dissipation_violation(const struct passive_params *p, double min_rad
     int n = grid_n(min_rad, max_rad);
     for (int i = 0; i <= n; i++) {
         double th = grid_at(min_rad, max_rad, i, n);
-        struct branch_eval l = branch(&p->load, th - p->rest_rad);
-        struct branch_eval u = branch(&p->unload, th - p->rest_rad);
+        struct branch_eval l, u;
+        branches(p, th - p->rest_rad, &l, &u);
         if (l.m - u.m > rel_tol * (fabs(l.m) + fabs(u.m)) + abs_tol) {
             if (theta_rad) *theta_rad = th;
             return 1;
