@@ -131,7 +131,9 @@ static void advance_muscles(const struct hand_model *m, const struct path_eval *
 {
     for (int u = 0; u < MUS_COUNT; u++) {
         const struct muscle_params *mp = &m->muscle[u];
-        s->act[u] = muscle_activation_step(s->act[u], model_activation(m, u, s->alpha[u]), mp->activation_tau_s, dt);
+        /* at its input already, the exact step A + (alpha - A)(1 - exp(-dt/tau)) leaves A as it is */
+        const double target = model_activation(m, u, s->alpha[u]);
+        if (s->act[u] != target) s->act[u] = muscle_activation_step(s->act[u], target, mp->activation_tau_s, dt);
         struct muscle_eval me = muscle_step(mp, s->act[u], pe->e_m[u], s->xm_m[u], dt);
         s->xm_m[u] = me.xm_m;
         s->muscle_force_N[u] = me.force_N;
