@@ -33,8 +33,9 @@ static struct branch_eval branch_of(const struct passive_branch *b, double e_ext
 static void branches(const struct passive_params *p, double delta_rad, struct branch_eval *l, struct branch_eval *u)
 {
     const double le = expm1(-p->load.q_ext_per_rad * delta_rad), lf = expm1(p->load.q_flex_per_rad * delta_rad);
-    const double ue = p->unload.q_ext_per_rad == p->load.q_ext_per_rad ? le : expm1(-p->unload.q_ext_per_rad * delta_rad);
-    const double uf = p->unload.q_flex_per_rad == p->load.q_flex_per_rad ? lf : expm1(p->unload.q_flex_per_rad * delta_rad);
+    const struct passive_branch *ld = &p->load, *ul = &p->unload;
+    const double ue = ul->q_ext_per_rad == ld->q_ext_per_rad ? le : expm1(-ul->q_ext_per_rad * delta_rad);
+    const double uf = ul->q_flex_per_rad == ld->q_flex_per_rad ? lf : expm1(ul->q_flex_per_rad * delta_rad);
     *l = branch_of(&p->load, le, lf);
     *u = branch_of(&p->unload, ue, uf);
 }

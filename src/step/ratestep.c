@@ -56,12 +56,14 @@ void rate_secant_coefficients(const struct hand_model *m, const struct rate_term
                               const double *rate, const double *slip, const double *Fn, struct linear_coeffs *lc)
 {
     for (int d = 0; d < rt->ndof; d++) {
-        lc->K_Nm_s_per_rad[d] = rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * secant(rt->joint_rate[d], rt->joint_slope[d], v[d]);
+        lc->K_Nm_s_per_rad[d] =
+            rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * secant(rt->joint_rate[d], rt->joint_slope[d], v[d]);
         lc->Q0_Nm[d] = rt->joint_Q0_Nm[d];
     }
     const double vth = m->friction.v_threshold_m_per_s;
     for (int k = 0; k < rt->ncontacts; k++) {
-        lc->k_N_s_per_m[k] = rt->pad_k_el_N_s_per_m[k] + rt->pad_f2_N[k] * secant(rt->pad_rate[k], rt->pad_slope[k], rate[k]);
+        lc->k_N_s_per_m[k] =
+            rt->pad_k_el_N_s_per_m[k] + rt->pad_f2_N[k] * secant(rt->pad_rate[k], rt->pad_slope[k], rate[k]);
         lc->F0_N[k] = rt->pad_F0_N[k];
         double df, psi, f = pad_friction(slip[k], vth, &df, &psi);
         lc->friction_c_N_s_per_m[k] = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * (slip[k] > 0 ? f / slip[k] : 1 / vth);
