@@ -39,6 +39,97 @@ static int cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+/* The exported model of the grasp (handsim export --mjcf), loaded once; NULL after a message */
+static mjModel *load_mujoco(const struct hand_model *m, const struct environment *env, double dt, struct hs_error *err)
+{
+    char xml[] = "/tmp/handsim-bench-XXXXXX";
+    int fd = mkstemp(xml);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (!f || export_mjcf(f, m, env, dt, NULL, "bench_step's grasp", err) || fclose(f)) {
+        fprintf(stderr, "bench_step: cannot write the MuJoCo model %s\n", xml);
+        return NULL;
+    }
+    char msg[1000] = "";
+    mjModel *mm = mj_loadXML(xml, NULL, msg, sizeof msg);
+    unlink(xml);
+    if (!mm) { fprintf(stderr, "bench_step: MuJoCo: %s\n", msg); return NULL; }
+    /* MuJoCo's default solver, as this benchmark has always timed it: the export's no-slip pass (which
+     * a held grasp needs, docs/export.md) would add its own cost to MuJoCo's figure */
+    mm->opt.noslip_iterations = 0;
+    return mm;
+}
+
+/* handsim's grasp from q0, a0: nsteps of dt; simulated s per wall s (-1: failed). Adds the pads in
+ * contact per step to *contacts and the end state's bits (angles, rates, pad forces, the object) to
+ * *hash: a change meant to be only faster must leave them as they were. */
+static double run_hand(const struct hand_model *m, const struct environment *env, enum sim_integrator integrator,
+                       const double q0[DOF_COUNT], const double a0[MUS_COUNT], int nsteps, double dt,
+                       double *contacts, uint64_t *hash)
+{
+    struct sim s;
+    struct hs_error err = {0};
+    if (sim_init(&s, m, env, q0, a0, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return -1; }
+    s.integrator = integrator;
+    s.s.alpha[MUS_EI] = 0, s.s.alpha[MUS_FDS] = 0.757;
+    double t0 = now();
+    for (int i = 0; i < nsteps; i++) {
+        if (sim_step(&s, dt, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return -1; }
+        for (int p = 0; p < PAD_COUNT; p++) *contacts += s.s.pad_normal_N[p] > 0;
+    }
+    double speed = nsteps * dt / (now() - t0);
+    const struct hand_state *e = &s.s;
+    *hash = fnv1a(*hash, e->q_rad, sizeof e->q_rad);
+    *hash = fnv1a(*hash, e->qd_rad_s, sizeof e->qd_rad_s);
+    *hash = fnv1a(*hash, e->pad_normal_N, sizeof e->pad_normal_N);
+    *hash = fnv1a(*hash, e->pad_force_N, sizeof e->pad_force_N);
+    *hash = fnv1a(*hash, &e->obj, sizeof e->obj);
+    sim_free(&s);
+    return speed;
+}
+
+/* bare ODE stepping the same bodies and joints from q0 with no custom forces */
+static double run_bare(const struct hand_model *m, const double q0[DOF_COUNT], int nsteps, double dt)
+{
+    struct hs_error err = {0};
+    struct dyn *d = dyn_create(m, NULL, &err);
+    if (!d) { fprintf(stderr, "bench_step: %s\n", err.msg); return -1; }
+    struct dyn_inputs in;
+    memset(&in, 0, sizeof in);
+    double still[DOF_COUNT] = {0};
+    dyn_set_posture(d, q0, still);
+    double t0 = now();
+    for (int i = 0; i < nsteps; i++) dyn_step(d, &in, dt, NULL);
+    double speed = nsteps * dt / (now() - t0);
+    dyn_destroy(d);
+    return speed;
+}
+
+/* MuJoCo stepping the exported grasp from q0, the activations a0, the neural inputs held as the
+ * actuators' controls; adds its contacts per step and its warnings */
+static double run_mujoco(const mjModel *mm, const double q0[DOF_COUNT], const double a0[MUS_COUNT], int nsteps,
+                         double dt, double *contacts, int *warnings)
+{
+    mjData *md = mj_makeData(mm);
+    for (int q = 0; q < DOF_COUNT; q++) md->qpos[mm->jnt_qposadr[mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[q])]] = q0[q];
+    /* every actuator has an activation state, in actuator order (all are dyntype filter) */
+    for (int u = 0; u < MUS_COUNT; u++) {
+        int a = mj_name2id(mm, mjOBJ_ACTUATOR, hs_muscle_abbr[u]);
+        if (a < 0) continue;
+        md->act[a] = a0[u];
+        md->ctrl[a] = u == MUS_EI ? 0 : u == MUS_FDS ? 0.757 : a0[u];
+    }
+    mj_forward(mm, md);
+    double t0 = now();
+    for (int i = 0; i < nsteps; i++) {
+        mj_step(mm, md);
+        *contacts += md->ncon;
+    }
+    double speed = nsteps * dt / (now() - t0);
+    for (int w = 0; w < mjNWARNING; w++) *warnings += md->warning[w].number;
+    mj_deleteData(md);
+    return speed;
+}
+
 int main(int argc, char **argv)
 {
     const char *data = argc > 1 ? argv[1] : ".";
@@ -65,24 +156,8 @@ int main(int argc, char **argv)
     double hand[5], bare[5], mujoco[5], contacts = 0, mj_contacts = 0;
     uint64_t state_hash = 1469598103934665603ull;
     int mj_warnings = 0;
-    /* the exported model of the grasp, loaded once */
-    mjModel *mm = NULL;
-    if (do_mujoco) {
-        char xml[] = "/tmp/handsim-bench-XXXXXX";
-        int fd = mkstemp(xml);
-        FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-        if (!f || export_mjcf(f, &m, &env, dt, NULL, "bench_step's grasp", &err) || fclose(f)) {
-            fprintf(stderr, "bench_step: cannot write the MuJoCo model %s\n", xml);
-            return 1;
-        }
-        char msg[1000] = "";
-        mm = mj_loadXML(xml, NULL, msg, sizeof msg);
-        unlink(xml);
-        if (!mm) { fprintf(stderr, "bench_step: MuJoCo: %s\n", msg); return 1; }
-        /* MuJoCo's default solver, as this benchmark has always timed it: the export's no-slip pass (which
-         * a held grasp needs, docs/export.md) would add its own cost to MuJoCo's figure */
-        mm->opt.noslip_iterations = 0;
-    }
+    mjModel *mm = do_mujoco ? load_mujoco(&m, &env, dt, &err) : NULL;
+    if (do_mujoco && !mm) return 1;
     for (int k = 0; k < reps; k++) {
         double q0[DOF_COUNT] = {0}, a0[MUS_COUNT] = {0};
         a0[MUS_EPB] = 0.5, a0[MUS_APB] = 0.3, a0[MUS_EI] = 0.18;
@@ -93,57 +168,10 @@ int main(int argc, char **argv)
         if (statics_solve(&m, &fixed, a0, q0, &sr, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return 1; }
         memcpy(q0, sr.q_rad, sizeof q0);
         hand[k] = bare[k] = mujoco[k] = 0;
-        struct sim s;
-        if (!do_hand) goto bare_part;
-        if (sim_init(&s, &m, &env, q0, a0, &err)) return 1;
-        s.integrator = integrator;
-        s.s.alpha[MUS_EI] = 0, s.s.alpha[MUS_FDS] = 0.757;
-        double t0 = now();
-        for (int i = 0; i < nsteps; i++) {
-            if (sim_step(&s, dt, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return 1; }
-            for (int p = 0; p < PAD_COUNT; p++) contacts += s.s.pad_normal_N[p] > 0;
-        }
-        hand[k] = T / (now() - t0);
-        /* the end state's bits (angles, rates, pad forces, the object): a change meant to be only faster
-         * must leave them as they were */
-        const struct hand_state *e = &s.s;
-        state_hash = fnv1a(state_hash, e->q_rad, sizeof e->q_rad);
-        state_hash = fnv1a(state_hash, e->qd_rad_s, sizeof e->qd_rad_s);
-        state_hash = fnv1a(state_hash, e->pad_normal_N, sizeof e->pad_normal_N);
-        state_hash = fnv1a(state_hash, e->pad_force_N, sizeof e->pad_force_N);
-        state_hash = fnv1a(state_hash, &e->obj, sizeof e->obj);
-        sim_free(&s);
-    bare_part:
-        if (!do_bare) goto mujoco_part;
-        struct dyn *d = dyn_create(&m, NULL, &err);
-        struct dyn_inputs in;
-        memset(&in, 0, sizeof in);
-        double still[DOF_COUNT] = {0};
-        dyn_set_posture(d, q0, still);
-        t0 = now();
-        for (int i = 0; i < nsteps; i++) dyn_step(d, &in, dt, NULL);
-        bare[k] = T / (now() - t0);
-        dyn_destroy(d);
-    mujoco_part:
-        if (!do_mujoco) continue;
-        mjData *md = mj_makeData(mm);
-        for (int q = 0; q < DOF_COUNT; q++) md->qpos[mm->jnt_qposadr[mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[q])]] = q0[q];
-        /* every actuator has an activation state, in actuator order (all are dyntype filter) */
-        for (int u = 0; u < MUS_COUNT; u++) {
-            int a = mj_name2id(mm, mjOBJ_ACTUATOR, hs_muscle_abbr[u]);
-            if (a < 0) continue;
-            md->act[a] = a0[u];
-            md->ctrl[a] = u == MUS_EI ? 0 : u == MUS_FDS ? 0.757 : a0[u];
-        }
-        mj_forward(mm, md);
-        t0 = now();
-        for (int i = 0; i < nsteps; i++) {
-            mj_step(mm, md);
-            mj_contacts += md->ncon;
-        }
-        mujoco[k] = T / (now() - t0);
-        for (int w = 0; w < mjNWARNING; w++) mj_warnings += md->warning[w].number;
-        mj_deleteData(md);
+        if (do_hand && (hand[k] = run_hand(&m, &env, integrator, q0, a0, nsteps, dt, &contacts, &state_hash)) < 0)
+            return 1;
+        if (do_bare && (bare[k] = run_bare(&m, q0, nsteps, dt)) < 0) return 1;
+        if (do_mujoco) mujoco[k] = run_mujoco(mm, q0, a0, nsteps, dt, &mj_contacts, &mj_warnings);
     }
     if (mm) mj_deleteModel(mm);
     qsort(hand, reps, sizeof *hand, cmp);
@@ -153,8 +181,8 @@ int main(int argc, char **argv)
     printf("bare_ode_sim_s_per_wall_s\t%.1f\tsim s/s\n", bare[reps / 2]);
     printf("step_cost_ratio_vs_bare_ode\t%.2f\tx\n", bare[reps / 2] / hand[reps / 2]);
     printf("grasp_mean_pads_in_contact\t%.2f\tpads\n", contacts / (reps * (double)nsteps));
-    printf("steps_per_part\t%d\tsteps\n", reps * nsteps);
-    if (do_hand) printf("grasp_end_state_hash\t%016llx\thash\n", (unsigned long long)state_hash);   /* each part's steps, for per-step instruction counts */
+    printf("steps_per_part\t%d\tsteps\n", reps * nsteps);   /* each part's steps, for per-step instruction counts */
+    if (do_hand) printf("grasp_end_state_hash\t%016llx\thash\n", (unsigned long long)state_hash);
     if (do_mujoco) {
         printf("mujoco_grasp_sim_s_per_wall_s\t%.1f\tsim s/s\n", mujoco[reps / 2]);
         printf("handsim_vs_mujoco_speed_ratio\t%.2f\tx\n", hand[reps / 2] / mujoco[reps / 2]);
