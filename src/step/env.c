@@ -57,6 +57,27 @@ static void meter_face_restrict(const struct environment *e, const struct object
     if (!(across2 <= e->meter_face_radius_m * e->meter_face_radius_m)) g->touching = 0;
 }
 
+/* Where a capsule lying on a meter face presses it: the depth-weighted centroid of the part of its clipped axis
+ * a-b that reaches into the face, u_c = int u d(u) du / int d(u) du with the depth d(u) = d0 + (d1 - d0) u linear
+ * along the axis (a Winkler bed's resultant: the pressure follows the depth). The depth stays the deepest end's.
+ * Without this the point was that deepest end, which for a phalanx lying across the face (nearly parallel to it,
+ * where a pinch holds it) is the disc's rim, and jumped across the disc (2 face radii) as the tilt changed sign. */
+static void meter_face_centroid(const double a[3], const double b[3], double r, const double x[3], const double n[3],
+                                double s0, double s1, struct contact_geom *g)
+{
+    double d0 = r, d1 = r;   /* depth of each end: r - height above the face */
+    for (int i = 0; i < 3; i++) d0 -= (a[i] - x[i]) * n[i], d1 -= (b[i] - x[i]) * n[i];
+    double u;
+    if (d0 > 0 && d1 > 0) u = (d0 + 2 * d1) / (3 * (d0 + d1));   /* a trapezoid of depth */
+    else if (d1 > 0) u = 1 - (d1 / (d1 - d0)) / 3;   /* a triangle from the zero of d to b: a third in from b */
+    else u = (d0 / (d0 - d1)) / 3;                      /* a triangle from a to the zero of d */
+    double c[3];
+    for (int i = 0; i < 3; i++) c[i] = a[i] + u * (b[i] - a[i]);
+    struct contact_geom at = contact_sphere_plane(c, r, x, n);
+    memcpy(g->point, at.point, sizeof g->point);
+    g->seg_param = s0 + u * (s1 - s0);
+}
+
 static struct contact_geom against_object(const struct environment *e, const struct object_state *o, int pad,
                                           const double a[3], const double b[3], double r)
 {
@@ -82,6 +103,7 @@ static struct contact_geom against_object(const struct environment *e, const str
         for (int i = 0; i < 3; i++) a2[i] = a[i] + s0 * (b[i] - a[i]), b2[i] = a[i] + s1 * (b[i] - a[i]);
         struct contact_geom g = contact_capsule_plane(a2, b2, r, x, n);
         if (!(s1 >= s0)) g.touching = 0;
+        else if (g.touching) meter_face_centroid(a2, b2, r, x, n, s0, s1, &g);
         return g;
     }
     if (e->kind == ENV_PLANE) return contact_capsule_plane(a, b, r, e->plane_point_m, e->plane_normal);
