@@ -334,7 +334,7 @@ static void test_a_mark_without_a_row_is_found(void **state)
 static const char *const order[][2] = {
     {"isometric", "isometric"}, {"darling_cole", "darling_cole"}, {"simulate", "flex_demo"}, {"sensitivity", "sensitivity"},
     {"palmar_fixed", "palmar_fixed"}, {"lateral_pinch", "lateral_pinch"}, {"palmar_dynamic", "palmar_dynamic"},
-    {"finger", "finger"},
+    {"finger", "finger"}, {"key_pinch", "key_pinch"}, {"tip_pinch", "tip_pinch"},
 };
 
 /* Rows of effects.tsv that moved some figure: moved[row] = 1. */

@@ -4,11 +4,13 @@
  *              under FDP), no gravity: at the meter's balance along its slide the reading equals, for each
  *              digit, its muscle and passive moment divided by the lever of its face's normal about that
  *              joint's axis, F = -(r F_m + M_passive) / ((x - c) x n . a), both computed here by hand;
+ *   centroid   a phalanx lying on a meter face presses it at the depth-weighted centroid of its part over the
+ *              face's disc, by hand (not at the disc's rim);
  *   faces      every case of both scenes' committed references (tests/reference/key_pinch.tsv,
  *              tip_pinch.tsv, which test_reference holds the runs to) ends with the meter's two faces within
  *              2 % of each other; a case whose meter is not held has lost it (both faces 0), none ends pressed
- *              and unbalanced; key pinch holds at least one case with a reading above 1 N (the check is not
- *              empty); and a live run of key pinch's fused_AdP_20 agrees;
+ *              and unbalanced; and, so that the check is not empty, a live run of key pinch with the index
+ *              started at the placing posture holds its optimized case above 1 N with its faces within 2 %;
  *   keys       every meter key is read and checked: a bad value, an unknown key, an object group and a case list
  *              are refused with the scene's file:line and key. Runs ./build/handsim ($HANDSIM). */
 #include <setjmp.h>
@@ -83,6 +85,50 @@ static void test_static_reading_by_hand(void **state)
             fail_msg("the meter reads %.4f N; by hand (%s) %.4f N", reading, side ? "index" : "thumb", want[side]);
 }
 
+/* A phalanx lying on a meter face presses it at the depth-weighted centroid of the part of its axis over the face's
+ * disc (env.c meter_face_centroid), computed here by hand: the index's middle phalanx (axis a-b, radius r), a point
+ * P = a + 0.4 (b - a) on it, a face disc of radius R about the meter's axis through P, the axis A tilted by theta
+ * from the phalanx's radial normal u0 toward its length e (A = cos theta u0 + sin theta e). Along the phalanx,
+ * x(t) = P + t e, the depth into the face is d + t sin theta and the distance from the meter's axis |t| cos theta,
+ * so the disc clips t to +-T, T = R / cos theta; the depths at the ends d0, d1 = d -+ T sin theta put the centroid
+ * at t_c = -T + 2 T (d0 + 2 d1) / (3 (d0 + d1)). The contact point is midway between the surfaces there. At
+ * theta = 0 it is P itself, where the deepest end would be the disc's rim, R away. */
+static void test_face_contact_at_the_pressed_centroid(void **state)
+{
+    (void)state;
+    const double q[DOF_COUNT] = {0, 0, 0, 0, 40 * HS_DEG, 0, 30 * HS_DEG, 10 * HS_DEG};
+    struct hand_pose p;
+    kin_forward(&M, q, &p);
+    const double L = M.seg[SEG_INDEX_MP].length_m, r = M.seg[SEG_INDEX_MP].radius_m, R = 0.005, d = 5e-4, t_m = 0.01;
+    assert_true(0.4 * L > R / cos(5 * HS_DEG) && 0.6 * L > R / cos(5 * HS_DEG));
+    double P[3], e[3], u0[3];
+    const double at[3] = {0.4 * L, 0, 0};
+    kin_point(&p, SEG_INDEX_MP, at, P);
+    for (int i = 0; i < 3; i++) e[i] = p.seg[SEG_INDEX_MP].R[3 * i], u0[i] = p.seg[SEG_INDEX_MP].R[3 * i + 2];
+    const double thetas[3] = {0, 3 * HS_DEG, -5 * HS_DEG};
+    for (int k = 0; k < 3; k++) {
+        const double th = thetas[k], T = R / cos(th), h = r - d;
+        double A[3], c[3];
+        for (int i = 0; i < 3; i++) A[i] = cos(th) * u0[i] + sin(th) * e[i];
+        for (int i = 0; i < 3; i++) c[i] = P[i] + (0.5 * t_m + h) * A[i];   /* P lies h above the index face */
+        const struct meter_params mp = {t_m, 0.1, R};
+        struct environment env;
+        assert_int_equal(meter_environment(&mp, c, A, &env), 0);
+        for (int pd = 0; pd < PAD_COUNT; pd++) env.pad_enabled[pd] = pd == PAD_IMP;
+        const struct object_state obj = {{c[0], c[1], c[2]}, {0, 0, 0}, {0, 0, 0}};
+        struct pad_contact pc[ENV_MAX_CONTACTS];
+        const int n = env_contacts(&M, &env, &p, NULL, &obj, pc);
+        assert_int_equal(n, 1);
+        const double d0 = d - T * sin(th), d1 = d + T * sin(th);
+        const double tc = -T + 2 * T * (d0 + 2 * d1) / (3 * (d0 + d1)), hc = r - (d + tc * sin(th));
+        double want[3], err2 = 0;
+        for (int i = 0; i < 3; i++) want[i] = P[i] + tc * e[i] + 0.5 * (r + hc) * A[i];
+        for (int i = 0; i < 3; i++) err2 += (pc[0].geom.point[i] - want[i]) * (pc[0].geom.point[i] - want[i]);
+        if (!(sqrt(err2) < 1e-9)) fail_msg("theta %g deg: the point is %.4f mm from the centroid", th / HS_DEG, 1e3 * sqrt(err2));
+        assert_true(fabs(pc[0].geom.depth_m - fmax(d0, d1)) < 1e-12);   /* the depth stays the deepest end's */
+    }
+}
+
 /* Every case of a results table: the faces within 2 %, a meter not held lost (both faces 0). Returns the number
  * of held cases with a reading above 1 N. */
 static int check_faces(const char *path, const char *only_case)
@@ -127,17 +173,32 @@ static int check_faces(const char *path, const char *only_case)
 static void test_faces_agree_in_every_case(void **state)
 {
     (void)state;
-    assert_true(check_faces("tests/reference/key_pinch.tsv", NULL) >= 1);
+    check_faces("tests/reference/key_pinch.tsv", NULL);
     check_faces("tests/reference/tip_pinch.tsv", NULL);
-    char dir[256], errp[300], res[300];
+    /* the check is not empty: key pinch with the index started at the placing posture (the registry's other
+     * index_start) holds its optimized case above 1 N, live */
+    char dir[256], errp[300], res[300], scene[300], out[300];
     assert_non_null(make_tmp(dir, sizeof dir, "pinch"));
     snprintf(errp, sizeof errp, "%s/err", dir);
     snprintf(res, sizeof res, "%s/out/results.tsv", dir);
-    char out[300];
     snprintf(out, sizeof out, "%s/out", dir);
-    const char *args[] = {"run", "scenes/key_pinch.cfg", "-o", out, "--case", "fused_AdP_20", "--quiet", NULL};
-    assert_int_equal(handsim_run(args, errp, 120), 0);
-    assert_int_equal(check_faces(res, "fused_AdP_20"), 1);
+    snprintf(scene, sizeof scene, "%s/key_posture.cfg", dir);
+    char *text = read_all("scenes/key_pinch.cfg", NULL);
+    assert_non_null(text);
+    char *at = strstr(text, "index_start = \"rest\";");
+    if (!at) fail_msg("scenes/key_pinch.cfg: no index_start = \"rest\"");
+    *at = 0;
+    const char *rest = at + strlen("index_start = \"rest\";");
+    size_t n = strlen(text) + strlen(rest) + 64;
+    char *changed = malloc(n);
+    assert_non_null(changed);
+    snprintf(changed, n, "%sindex_start = \"posture\";%s", text, rest);
+    write_text_or_fail(scene, changed);
+    free(changed);
+    free(text);
+    const char *args[] = {"run", scene, "-o", out, "--case", "optimized", "--quiet", NULL};
+    assert_int_equal(handsim_run(args, errp, 300), 0);
+    assert_int_equal(check_faces(res, "optimized"), 1);
     remove_tree(dir);
 }
 
@@ -168,6 +229,7 @@ static void test_meter_keys_refused(void **state)
     refused("meter = {\n thickness_cm = 1.0;\n colour = \"red\";\n};\n", 4, "meter.colour");
     refused("meter = {\n index_pad = \"TDP\";\n};\n", 3, "meter.index_pad");
     refused("meter = {\n preload_mm = 5.0;\n};\n", 3, "meter.preload_mm");
+    refused("meter = {\n index_start = \"sideways\";\n};\n", 3, "meter.index_start");
     refused("meter = {\n posture_deg = { MCP_flex = 200.0; };\n};\n", 3, "posture_deg.MCP_flex");
     refused("meter = {\n centre_cm = [12.0, 7.0, 3.0];\n};\n", 3, "meter.axis");
     refused("meter = {\n centre_cm = [12.0, 7.0, 3.0];\n axis = [0.0, 0.0, 0.0];\n};\n", 4, "meter.axis");
@@ -181,6 +243,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_static_reading_by_hand),
+        cmocka_unit_test(test_face_contact_at_the_pressed_centroid),
         cmocka_unit_test(test_faces_agree_in_every_case),
         cmocka_unit_test(test_meter_keys_refused),
     };

@@ -65,7 +65,7 @@ static int read_placement(const struct scene *sc, const void *g, struct exp_pinc
 static int read_meter(const struct exp_inputs *in, struct exp_pinch_spec *sp, struct hs_error *err)
 {
     static const char *const keys[] = {"thickness_cm", "mass_g", "face_radius_cm", "index_pad", "posture_deg",
-                                       "preload_mm", "centre_cm", "axis", NULL};
+                                       "preload_mm", "centre_cm", "axis", "index_start", NULL};
     const struct scene *sc = in->sc;
     char path[600];
     snprintf(path, sizeof path, "%s/scenes/hand/meter.tsv", in->sc->hand.data_dir);
@@ -86,6 +86,11 @@ static int read_meter(const struct exp_inputs *in, struct exp_pinch_spec *sp, st
     char pad[32];
     if ((r = scene_str(sc, g, "index_pad", hs_pad_name[sp->index_pad], ipads, pad, sizeof pad, err))) return r;
     sp->index_pad = hs_pad_from_name(pad);
+    static const char *const starts[] = {"rest", "posture", NULL};
+    char start[16];
+    if ((r = scene_str(sc, g, "index_start", sp->index_rest ? "rest" : "posture", starts, start, sizeof start, err)))
+        return r;
+    sp->index_rest = !strcmp(start, "rest");
     if ((r = read_posture(sc, g ? scene_group(sc, g, "posture_deg") : NULL, sp->posture_rad, err))) return r;
     if ((r = check_posture(in, g, "posture_deg", in->hand, sp->posture_rad, err))) return r;
     return g ? read_placement(sc, g, sp, err) : HS_OK;
@@ -142,7 +147,8 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     static const double key_deg[DOF_COUNT] = {-20, 20, 50, 20, 60, 0, 50, 20};
     for (int d = 0; d < DOF_COUNT; d++) sp->posture_rad[d] = (tip ? tip_deg : key_deg)[d] * HS_DEG;
     sp->index_pad = tip ? PAD_IDP : PAD_IMP;
-    if ((r = read_meter(in, sp, err)) || (r = read_hold(sc, sp, err)) || (r = read_free(sc, sp, err))) return r;
+    sp->index_rest = 1;   /* the default: the index where its own hold holds it (docs/experiments.md) */
+    if ((r = read_hold(sc, sp, err)) || (r = read_meter(in, sp, err)) || (r = read_free(sc, sp, err))) return r;
     if ((r = scene_num_list(sc, NULL, "fusion_angles_deg", sp->fusion_deg, PN_MAX_ANGLES, &sp->nangles, err)))
         return r;
     if (!sp->nangles) sp->fusion_deg[0] = 0, sp->fusion_deg[1] = 20, sp->nangles = 2;
@@ -163,8 +169,9 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     if (pinch_place(sp, in->hand, &e, q))
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "meter")), "meter.posture_deg",
                        "no thumb CMC flexion within its stops opens a %.2f cm gap between the thumb's distal pad "
-                       "and the index's %s at this posture: give another posture_deg, or centre_cm and axis",
-                       100 * (sp->meter.thickness_m - 2 * sp->preload_m), hs_pad_name[sp->index_pad]);
+                       "and the index's %s at this posture%s: give another posture_deg, or centre_cm and axis",
+                       100 * (sp->meter.thickness_m - 2 * sp->preload_m), hs_pad_name[sp->index_pad],
+                       sp->index_rest ? " (the index at its rest under index_hold; or index_start = \"posture\")" : "");
     if ((r = check_duration(in, NULL, sp->eval_s, err))) return r;
     return check_duration(in, NULL, sp->settle_s, err);
 }
@@ -192,11 +199,26 @@ static struct contact_geom digit_gap(const struct hand_model *m, const double q[
     return contact_capsule_cylinder(a0, a1, m->seg[SEG_THUMB_DP].radius_m, b0, b1, m->seg[index_seg].radius_m);
 }
 
+/* The index's rest under its hold alone (the thumb's muscles off, nothing touching): where the examiner finds the
+ * index when the gauge is brought to it. Its angles into q (the thumb's stay). -1 when the balance does not
+ * converge. */
+static int index_rest(const struct exp_pinch_spec *sp, const struct hand_model *m, double q[DOF_COUNT])
+{
+    const struct environment none = environment_default();
+    struct static_result sr;
+    struct hs_error err = {0};
+    /* hold_act holds index muscles only (read_hold) */
+    const int ok = statics_solve(m, &none, sp->hold_act, q, &sr, &err) == HS_OK && sr.converged;
+    for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX && ok; d++) q[d] = sr.q_rad[d];
+    return ok ? 0 : -1;
+}
+
 int pinch_place(const struct exp_pinch_spec *sp, const struct hand_model *m, struct environment *env,
                 double q[DOF_COUNT])
 {
     memcpy(q, sp->posture_rad, DOF_COUNT * sizeof *q);
     for (int d = 0; d < DOF_COUNT; d++) if (m->fused[d]) q[d] = m->fused_rad[d];
+    if (sp->index_rest && !sp->placed && index_rest(sp, m, q)) return -1;
     const double want_m = sp->meter.thickness_m - 2 * sp->preload_m;
     struct contact_geom g = {0};
     if (sp->placed) {

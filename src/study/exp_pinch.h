@@ -17,6 +17,9 @@ struct exp_pinch_spec {
     int index_pad;                     /* meter.index_pad: the index pad (enum hs_pad) the meter's index face rests on */
     double posture_rad[DOF_COUNT];     /* meter.posture_deg: where the meter is placed (rad) */
     double preload_m;                  /* meter.preload_mm: each pad's depth into the meter at placement (m) */
+    int index_rest;                    /* meter.index_start = "rest" (1): the index placed where its hold holds it
+                                          (its static rest under index_hold, no contact), else "posture" (0): at
+                                          posture_deg's index angles */
     int placed;                        /* 1: meter.centre_cm and meter.axis given (else found from the posture) */
     double centre_m[3], axis[3];       /* meter.centre_cm (palm frame, m), meter.axis (unit, index -> thumb) */
     double hold_act[MUS_COUNT];        /* index_hold: the index's holding muscles in the named cases, 0..1 */
@@ -38,10 +41,11 @@ int exp_tip_pinch_run(const struct exp_tip_pinch_spec *spec, const struct run_ct
 /* the cases a run makes: fused_AdP_<deg>, fused_FPL_<deg>, alternative, optimized */
 int exp_pinch_cases(const struct exp_pinch_spec *spec);
 
-/* The meter's environment for the spec (placed, or found from the posture: the thumb's CMC flexion moved
+/* The meter's environment for the spec (placed, or found from the posture, the index's angles first replaced by
+ * its rest under index_hold when index_rest: the thumb's CMC flexion moved
  * until the thumb's distal capsule and the index pad's capsule are thickness - 2 preload apart, the meter
  * centred between them along their common normal), with contact between the digits; q_rad: the placing
- * posture. -1 when no CMC flexion within the stops opens that gap. */
+ * posture. -1 when no CMC flexion within the stops opens that gap, or the index's rest does not converge. */
 int pinch_place(const struct exp_pinch_spec *spec, const struct hand_model *m, struct environment *env,
                 double q_rad[DOF_COUNT]);
 
