@@ -9,8 +9,9 @@
  *   faces      every case of both scenes' committed references (tests/reference/key_pinch.tsv,
  *              tip_pinch.tsv, which test_reference holds the runs to) ends with the meter's two faces within
  *              2 % of each other; a case whose meter is not held has lost it (both faces 0), none ends pressed
- *              and unbalanced; and, so that the check is not empty, a live run of key pinch with the index
- *              started at the placing posture holds its optimized case above 1 N with its faces within 2 %;
+ *              and unbalanced; and, so that the check is not empty, the hand-calculated configuration held
+ *              dynamically for 1.5 s from its static balance: the meter at rest (below 0.5 mm/s) on the two
+ *              distal pads, its faces within 2 %;
  *   keys       every meter key is read and checked: a bad value, an unknown key, an object group and a case list
  *              are refused with the scene's file:line and key. Runs ./build/handsim ($HANDSIM). */
 #include <setjmp.h>
@@ -35,29 +36,38 @@ static double lever(const struct hand_pose *p, int d, const double x[3], const d
     return (r[1] * n[2] - r[2] * n[1]) * a[0] + (r[2] * n[0] - r[0] * n[2]) * a[1] + (r[0] * n[1] - r[1] * n[0]) * a[2];
 }
 
+/* The tip posture with one free DoF per digit (the thumb's MP under FPL at 10 %, the index's DIP under FDP at
+ * 20 %), no gravity, the meter placed between the distal pads: its static balance along the slide (off: how far the
+ * meter moved). */
+static void fused_tip_balance(struct hand_model *F, struct environment *env, double q[DOF_COUNT],
+                              double act[MUS_COUNT], struct static_result *sr, double *off)
+{
+    *F = M;
+    struct exp_pinch_spec sp;
+    memset(&sp, 0, sizeof sp);
+    sp.m = F;
+    for (int d = 0; d < DOF_COUNT; d++) sp.posture_rad[d] = TIP_DEG[d] * HS_DEG;
+    sp.index_pad = PAD_IDP, sp.preload_m = 5e-4;   /* index_rest 0: the posture's index angles */
+    struct hs_error err = {0};
+    assert_int_equal(meter_load("scenes/hand/meter.tsv", &sp.meter, &err), HS_OK);
+    assert_int_equal(pinch_place(&sp, F, env, q), 0);
+    for (int d = 0; d < DOF_COUNT; d++) F->fused[d] = d != DOF_MP_FLEX && d != DOF_DIP_FLEX, F->fused_rad[d] = q[d];
+    F->gravity_m_per_s2[0] = F->gravity_m_per_s2[1] = F->gravity_m_per_s2[2] = 0;
+    memset(act, 0, MUS_COUNT * sizeof *act);
+    act[MUS_FPL] = 0.1, act[MUS_FDP] = 0.2;
+    assert_int_equal(statics_solve_meter(F, env, act, q, sr, off, &err), HS_OK);
+    if (!sr->converged) fail_msg("no balance of the meter: faces %g and %g N", sr->meter_thumb_N, sr->meter_index_N);
+}
+
 static void test_static_reading_by_hand(void **state)
 {
     (void)state;
     static struct hand_model F;
-    F = M;
-    struct exp_pinch_spec sp;
-    memset(&sp, 0, sizeof sp);
-    sp.m = &F;
-    for (int d = 0; d < DOF_COUNT; d++) sp.posture_rad[d] = TIP_DEG[d] * HS_DEG;
-    sp.index_pad = PAD_IDP, sp.preload_m = 5e-4;
-    struct hs_error err = {0};
-    assert_int_equal(meter_load("scenes/hand/meter.tsv", &sp.meter, &err), HS_OK);
     struct environment env;
-    double q[DOF_COUNT];
-    assert_int_equal(pinch_place(&sp, &F, &env, q), 0);
-    for (int d = 0; d < DOF_COUNT; d++) F.fused[d] = d != DOF_MP_FLEX && d != DOF_DIP_FLEX, F.fused_rad[d] = q[d];
-    F.gravity_m_per_s2[0] = F.gravity_m_per_s2[1] = F.gravity_m_per_s2[2] = 0;
-    double act[MUS_COUNT] = {0};
-    act[MUS_FPL] = 0.1, act[MUS_FDP] = 0.2;
+    double q[DOF_COUNT], act[MUS_COUNT];
     struct static_result sr;
     double off;
-    assert_int_equal(statics_solve_meter(&F, &env, act, q, &sr, &off, &err), HS_OK);
-    if (!sr.converged) fail_msg("no balance of the meter: faces %g and %g N", sr.meter_thumb_N, sr.meter_index_N);
+    fused_tip_balance(&F, &env, q, act, &sr, &off);
     /* the hand calculation at the answer, the meter where the balance put it */
     for (int i = 0; i < 3; i++) env.centre_m[i] += off * env.meter_axis[i];
     struct hand_sources src;
@@ -175,31 +185,38 @@ static void test_faces_agree_in_every_case(void **state)
     (void)state;
     check_faces("tests/reference/key_pinch.tsv", NULL);
     check_faces("tests/reference/tip_pinch.tsv", NULL);
-    /* the check is not empty: key pinch with the index started at the placing posture (the registry's other
-     * index_start) holds its optimized case above 1 N, live */
-    char dir[256], errp[300], res[300], scene[300], out[300];
+    /* and a live run of the shipped scene keeps the rule (held and balanced, or lost with both faces 0) */
+    char dir[256], errp[300], res[300], out[300];
     assert_non_null(make_tmp(dir, sizeof dir, "pinch"));
     snprintf(errp, sizeof errp, "%s/err", dir);
     snprintf(res, sizeof res, "%s/out/results.tsv", dir);
     snprintf(out, sizeof out, "%s/out", dir);
-    snprintf(scene, sizeof scene, "%s/key_posture.cfg", dir);
-    char *text = read_all("scenes/key_pinch.cfg", NULL);
-    assert_non_null(text);
-    char *at = strstr(text, "index_start = \"rest\";");
-    if (!at) fail_msg("scenes/key_pinch.cfg: no index_start = \"rest\"");
-    *at = 0;
-    const char *rest = at + strlen("index_start = \"rest\";");
-    size_t n = strlen(text) + strlen(rest) + 64;
-    char *changed = malloc(n);
-    assert_non_null(changed);
-    snprintf(changed, n, "%sindex_start = \"posture\";%s", text, rest);
-    write_text_or_fail(scene, changed);
-    free(changed);
-    free(text);
-    const char *args[] = {"run", scene, "-o", out, "--case", "optimized", "--quiet", NULL};
-    assert_int_equal(handsim_run(args, errp, 300), 0);
-    assert_int_equal(check_faces(res, "optimized"), 1);
+    const char *args[] = {"run", "scenes/key_pinch.cfg", "-o", out, "--case", "fused_AdP_20", "--quiet", NULL};
+    assert_int_equal(handsim_run(args, errp, 120), 0);
+    check_faces(res, "fused_AdP_20");
     remove_tree(dir);
+    /* the check is not empty: the hand-calculated configuration (one free DoF per digit) held dynamically from its
+     * static balance for 1.5 s: the meter at rest on the two distal pads, its faces within 2 % */
+    static struct hand_model F;
+    struct environment env;
+    double q[DOF_COUNT], act[MUS_COUNT];
+    struct static_result sr;
+    double off;
+    fused_tip_balance(&F, &env, q, act, &sr, &off);
+    for (int i = 0; i < 3; i++) env.centre_m[i] += off * env.meter_axis[i];
+    struct sim sim;
+    struct hs_error err = {0};
+    assert_int_equal(sim_init(&sim, &F, &env, sr.q_rad, act, &err), HS_OK);
+    for (int k = 0; k < 1500; k++) assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
+    const double th = sim.s.meter_thumb_N, ix = sim.s.meter_index_N, mean = meter_reading_N(th, ix);
+    const double v = pinch_slide_m_s(&sim);
+    print_message("held 1.5 s: faces %.4f / %.4f N, slide %.3f mm/s, shares %.2f %.2f\n", th, ix, 1e3 * v,
+                  pinch_pad_share(&sim.s, PAD_TDP), pinch_pad_share(&sim.s, PAD_IDP));
+    assert_true(mean > 0.5);
+    if (!(fabs(th - ix) <= 0.02 * mean)) fail_msg("faces %.4f and %.4f N, more than 2%% apart", th, ix);
+    assert_true(fabs(v) < 5e-4);
+    assert_true(pinch_pad_share(&sim.s, PAD_TDP) > 0.99 && pinch_pad_share(&sim.s, PAD_IDP) > 0.99);
+    sim_free(&sim);
 }
 
 /* A scene with the given body after the experiment line: `handsim check` exits 2 and names line and key. */

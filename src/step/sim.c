@@ -302,6 +302,7 @@ static void record_pads(const struct hand_sources *src, const struct linear_forc
                         const int *active, int meter, struct hand_state *s)
 {
     s->meter_thumb_N = s->meter_index_N = 0;
+    memset(s->meter_pad_N, 0, sizeof s->meter_pad_N);
     memset(s->pad_normal_N, 0, sizeof s->pad_normal_N);
     memset(s->pad_friction_N, 0, sizeof s->pad_friction_N);
     memset(s->pad_force_N, 0, sizeof s->pad_force_N);
@@ -317,6 +318,7 @@ static void record_pads(const struct hand_sources *src, const struct linear_forc
         if (meter && !digit) {   /* the normal force on the meter's face is that on the pad, reversed */
             double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
             if (pc->pad <= PAD_TDP) s->meter_thumb_N += Fn; else s->meter_index_N += Fn;
+            s->meter_pad_N[pc->pad] += Fn;
         }
         kin_force_to_moments(&src->pose, (enum hs_segment)pc->seg, pc->geom.point, F, s->moment_contact_Nm);
         if (!digit) continue;

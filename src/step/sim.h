@@ -55,6 +55,7 @@ struct hand_state {
     double pad_depth_m[PAD_COUNT];
     double digit_force_N[3];             /* the index's force on the thumb (the index takes its opposite) */
     double meter_thumb_N, meter_index_N; /* the pinch meter: normal forces on its thumb's and index's faces */
+    double meter_pad_N[PAD_COUNT];       /* the pinch meter: each pad's normal force on it (which pads press) */
 };
 
 enum sim_integrator {

@@ -253,16 +253,21 @@ struct pn_case {
     double fusion_rad;
 };
 
-static int report_hold(const struct run_ctx *rc, const struct hand_model *m, const struct sim *sim, const char *cn,
-                       int static_start, struct hs_error *err)
+static int report_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct hand_model *m,
+                       const struct sim *sim, const char *cn, int static_start, struct hs_error *err)
 {
     const struct hand_state *s = &sim->s;
     const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = meter_reading_N(th, ix);
     const double slide = pinch_slide_m_s(sim);
-    /* held: both faces pressed, within 2 % of each other, the block at rest; stable: held with every index joint
-     * within its physiological range */
+    double moved_m = 0;
+    for (int i = 0; i < 3; i++) moved_m += (s->obj.centre_m[i] - sim->env.centre_m[i]) * sim->env.meter_axis[i];
+    const double tshare = pinch_pad_share(s, PAD_TDP), ishare = pinch_pad_share(s, sp->index_pad);
+    /* held: both faces pressed, within 2 % of each other, the block at rest; on_pads: the thumb's distal pad and
+     * the index pad press most of each face (the pinch asked for, not the web or another phalanx the meter slid
+     * onto); stable: held on the pads with every index joint within its physiological range */
     const int held = fabs(slide) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 && ix > 0;
-    int stable = held;
+    const int on_pads = tshare > PN_ON_PADS && ishare > PN_ON_PADS;
+    int stable = held && on_pads;
     for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX; d++)
         stable &= s->q_rad[d] >= m->rom_min_rad[d] && s->q_rad[d] <= m->rom_max_rad[d];
     const double dF = s->digit_force_N[0] * s->digit_force_N[0] + s->digit_force_N[1] * s->digit_force_N[1] +
@@ -272,6 +277,10 @@ static int report_hold(const struct run_ctx *rc, const struct hand_model *m, con
     if (!r) r = report(rc, cn, "index_side_N", ix, "N", err);
     if (!r) r = report(rc, cn, "index_stable", stable, "bool", err);
     if (!r) r = report(rc, cn, "meter_held", held, "bool", err);
+    if (!r) r = report(rc, cn, "on_pads", on_pads, "bool", err);
+    if (!r) r = report(rc, cn, "thumb_pad_share", 100 * tshare, "pct", err);
+    if (!r) r = report(rc, cn, "index_pad_share", 100 * ishare, "pct", err);
+    if (!r) r = report(rc, cn, "meter_slide", 1e3 * moved_m, "mm", err);
     if (!r) r = report(rc, cn, "hold_time", s->t_s, "s", err);
     if (!r) r = report(rc, cn, "meter_speed", 1e3 * fabs(slide), "mm/s", err);
     if (!r) r = report(rc, cn, "digit_contact", sqrt(dF), "N", err);
@@ -327,7 +336,7 @@ static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, co
     struct sim sim;
     if ((r = sim_init(&sim, m, &env, q, k->act, err))) return r;
     r = run_dynamic(rc, &sim, k->name, sp->settle_s, NULL, NULL, stop_lost, 1, err);
-    if (!r) r = report_hold(rc, m, &sim, k->name, static_start, err);
+    if (!r) r = report_hold(rc, sp, m, &sim, k->name, static_start, err);
     sim_free(&sim);
     return r;
 }
@@ -348,16 +357,18 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
              "distal pad and the index's %s, the index free and held by its own muscles. pinch_force = the meter's "
              "reading, the mean of thumb_side_N and index_side_N (the normal forces on its two faces, N) at the end "
              "of a %.1f s hold; meter_held = both faces pressed, within 2 %%, the meter slower than 0.5 mm/s "
-             "(meter_speed); index_stable = held with every index joint within its range; hold_time = when the hold "
+             "(meter_speed); on_pads = the thumb's distal pad and the index's %s each press more than half of their face "
+             "(thumb_pad_share, index_pad_share, pct; meter_slide = how far the meter slid from its place, mm, + toward "
+             "the thumb); index_stable = held on the pads with every index joint within its range; hold_time = when the hold "
              "ended (before its end: the meter was squeezed out, both faces 0); digit_contact = force between the "
              "digits themselves (N); static_start = the hold started from the static balance of hand and meter (1) "
              "or from the placing posture (0); the posture (deg). Named cases add the index hold to the thumb's "
              "pattern; optimized: the listed thumb and index muscles' pattern that maximises the reading of a dynamic "
-             "hold with the meter held and the index within its range (eval_force, N; feasible = 0: no pattern "
+             "hold with the meter held on the pads and the index within its range (eval_force, N; feasible = 0: no pattern "
              "held it).",
              sp->tip ? "Tip pinch" : "Key pinch", 100 * sp->meter.thickness_m, 1e3 * sp->meter.mass_kg,
              sp->tip ? "distal pad" : (sp->index_pad == PAD_IMP ? "middle phalanx (radial side)" : "phalanx"),
-             sp->settle_s);
+             sp->settle_s, hs_pad_name[sp->index_pad]);
     out_set_table_text(rc->out, rc->com->title, note);
     double named[LP_NAMED][MUS_COUNT];
     named_patterns(sp, named);

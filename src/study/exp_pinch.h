@@ -59,16 +59,23 @@ double pinch_slide_m_s(const struct sim *sim);
  * ended early when the meter is lost. HS_OK, or the step's error (a pad pushed through a face). */
 struct pinch_hold {
     double thumb_N, index_N, slide_m_s, q_rad[DOF_COUNT];
+    double thumb_share, index_share;   /* pinch_pad_share of the thumb's distal pad and of the index pad */
     int lost;
 };
-int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, const double q[DOF_COUNT],
-                     const double act[MUS_COUNT], double duration_s, double dt_s, struct pinch_hold *out,
-                     struct hs_error *err);
+/* The share of a face's normal force that pad carries (0..1; 0 when the face is not pressed): a pinch is the one
+ * asked for when the thumb's distal pad and the spec's index pad each carry most of their face's force, not the
+ * web or another phalanx the meter has slid onto. */
+double pinch_pad_share(const struct hand_state *s, int pad);
+#define PN_ON_PADS 0.5      /* "most": each named pad carries more than half of its face's force */
+int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, int index_pad,
+                     const double q[DOF_COUNT], const double act[MUS_COUNT], double duration_s, double dt_s,
+                     struct pinch_hold *out, struct hs_error *err);
 
 /* The optimized case (exp_pinch_opt.c): the free muscles' pattern that maximises the meter's reading at the end of
  * a dynamic hold of eval_s from the placing posture (the model of the cases themselves, friction included: a
  * static, friction-free model cannot hold a jointed digit on a flat face), subject to the meter held: both faces
- * pressed (0.1 N), within 2 % of each other, the block slower than 5 mm/s; every index joint within its range;
+ * pressed (0.1 N), within 2 % of each other, the block slower than 5 mm/s, each face pressed mostly by the named
+ * pad (pinch_pad_share above PN_ON_PADS); every index joint within its range;
  * the thumb's IP within its range. Starts: the named patterns with the index hold, and Sobol points. */
 struct pinch_opt_result {
     double act[MUS_COUNT];

@@ -28,9 +28,15 @@ int pinch_meter_lost(const struct sim *sim)
     return sim->s.meter_thumb_N <= 0 && sim->s.meter_index_N <= 0 && fabs(moved) > PO_LOST_M;
 }
 
-int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, const double q[DOF_COUNT],
-                     const double act[MUS_COUNT], double duration_s, double dt_s, struct pinch_hold *out,
-                     struct hs_error *err)
+double pinch_pad_share(const struct hand_state *s, int pad)
+{
+    const double face = pad <= PAD_TDP ? s->meter_thumb_N : s->meter_index_N;
+    return face > 0 ? s->meter_pad_N[pad] / face : 0;
+}
+
+int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, int index_pad,
+                     const double q[DOF_COUNT], const double act[MUS_COUNT], double duration_s, double dt_s,
+                     struct pinch_hold *out, struct hs_error *err)
 {
     struct sim sim;
     int r = sim_init(&sim, m, env, q, act, err);
@@ -41,6 +47,8 @@ int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, 
         if (!(r = sim_step(&sim, dt_s, err))) out->lost = pinch_meter_lost(&sim);
     out->thumb_N = sim.s.meter_thumb_N, out->index_N = sim.s.meter_index_N;
     out->slide_m_s = pinch_slide_m_s(&sim);
+    out->thumb_share = pinch_pad_share(&sim.s, PAD_TDP);
+    out->index_share = pinch_pad_share(&sim.s, index_pad);
     memcpy(out->q_rad, sim.s.q_rad, sizeof out->q_rad);
     sim_free(&sim);
     return r;
@@ -70,7 +78,8 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
     po_act(c, y, act);
     struct pinch_hold h;
     struct hs_error e = {0};
-    if (pinch_hold_quiet(m, c->env, c->q0, act, c->sp->eval_s, c->dt_s, &h, &e)) return 0;   /* a pad through a face */
+    if (pinch_hold_quiet(m, c->env, c->sp->index_pad, c->q0, act, c->sp->eval_s, c->dt_s, &h, &e))
+        return 0;   /* a pad through a face */
     const double th = h.thumb_N, ix = h.index_N, F = meter_reading_N(th, ix);
     res[0] = PO_TARGET_N - F;
     int k = 0;
@@ -79,6 +88,8 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
     cons[k++] = PO_MIN_N - th;
     cons[k++] = PO_MIN_N - ix;
     cons[k++] = 1e3 * (fabs(h.slide_m_s) - PO_STILL_M_S);   /* in mm/s */
+    cons[k++] = PN_ON_PADS - h.thumb_share;                 /* the pinch asked for: the named pads press */
+    cons[k++] = PN_ON_PADS - h.index_share;
     /* the joints in degrees, so that one degree outside weighs as a newton does */
     for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX; d++) {
         cons[k++] = (m->rom_min_rad[d] - h.q_rad[d]) / HS_DEG;
@@ -91,7 +102,7 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
     return 1;
 }
 
-#define PO_NCONS (5 + 2 * 4 + 2)
+#define PO_NCONS (7 + 2 * 4 + 2)
 
 int pinch_optimize(const struct exp_pinch_spec *sp, const struct environment *env, const double q0[DOF_COUNT],
                    const double named[][MUS_COUNT], int nnamed, double dt_s, const atomic_int *cancel,
