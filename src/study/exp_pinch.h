@@ -17,6 +17,9 @@ struct exp_pinch_spec {
     int index_pad;                     /* meter.index_pad: the index pad (enum hs_pad) the meter's index face rests on */
     double posture_rad[DOF_COUNT];     /* meter.posture_deg: where the meter is placed (rad) */
     double preload_m;                  /* meter.preload_mm: each pad's depth into the meter at placement (m) */
+    int index_rest;                    /* meter.index_start = "rest" (1): the index placed where its hold holds it
+                                          (its static rest under index_hold, no contact), else "posture" (0): at
+                                          posture_deg's index angles */
     int placed;                        /* 1: meter.centre_cm and meter.axis given (else found from the posture) */
     double centre_m[3], axis[3];       /* meter.centre_cm (palm frame, m), meter.axis (unit, index -> thumb) */
     double hold_act[MUS_COUNT];        /* index_hold: the index's holding muscles in the named cases, 0..1 */
@@ -38,10 +41,11 @@ int exp_tip_pinch_run(const struct exp_tip_pinch_spec *spec, const struct run_ct
 /* the cases a run makes: fused_AdP_<deg>, fused_FPL_<deg>, alternative, optimized */
 int exp_pinch_cases(const struct exp_pinch_spec *spec);
 
-/* The meter's environment for the spec (placed, or found from the posture: the thumb's CMC flexion moved
+/* The meter's environment for the spec (placed, or found from the posture, the index's angles first replaced by
+ * its rest under index_hold when index_rest: the thumb's CMC flexion moved
  * until the thumb's distal capsule and the index pad's capsule are thickness - 2 preload apart, the meter
  * centred between them along their common normal), with contact between the digits; q_rad: the placing
- * posture. -1 when no CMC flexion within the stops opens that gap. */
+ * posture. -1 when no CMC flexion within the stops opens that gap, or the index's rest does not converge. */
 int pinch_place(const struct exp_pinch_spec *spec, const struct hand_model *m, struct environment *env,
                 double q_rad[DOF_COUNT]);
 
@@ -55,16 +59,23 @@ double pinch_slide_m_s(const struct sim *sim);
  * ended early when the meter is lost. HS_OK, or the step's error (a pad pushed through a face). */
 struct pinch_hold {
     double thumb_N, index_N, slide_m_s, q_rad[DOF_COUNT];
+    double thumb_share, index_share;   /* pinch_pad_share of the thumb's distal pad and of the index pad */
     int lost;
 };
-int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, const double q[DOF_COUNT],
-                     const double act[MUS_COUNT], double duration_s, double dt_s, struct pinch_hold *out,
-                     struct hs_error *err);
+/* The share of a face's normal force that pad carries (0..1; 0 when the face is not pressed): a pinch is the one
+ * asked for when the thumb's distal pad and the spec's index pad each carry most of their face's force, not the
+ * web or another phalanx the meter has slid onto. */
+double pinch_pad_share(const struct hand_state *s, int pad);
+#define PN_ON_PADS 0.5      /* "most": each named pad carries more than half of its face's force */
+int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, int index_pad,
+                     const double q[DOF_COUNT], const double act[MUS_COUNT], double duration_s, double dt_s,
+                     struct pinch_hold *out, struct hs_error *err);
 
 /* The optimized case (exp_pinch_opt.c): the free muscles' pattern that maximises the meter's reading at the end of
  * a dynamic hold of eval_s from the placing posture (the model of the cases themselves, friction included: a
  * static, friction-free model cannot hold a jointed digit on a flat face), subject to the meter held: both faces
- * pressed (0.1 N), within 2 % of each other, the block slower than 5 mm/s; every index joint within its range;
+ * pressed (0.1 N), within 2 % of each other, the block slower than 5 mm/s, each face pressed mostly by the named
+ * pad (pinch_pad_share above PN_ON_PADS); every index joint within its range;
  * the thumb's IP within its range. Starts: the named patterns with the index hold, and Sobol points. */
 struct pinch_opt_result {
     double act[MUS_COUNT];
