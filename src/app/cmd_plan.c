@@ -131,243 +131,311 @@ static int note_dirs(const struct own_ledger *l, const char *uroot, const char *
     return 0;
 }
 
-int plan_main(int argc, char **argv, const char *version, const char *gitrev)
+/* ---- one run of the command: its options, where its units live, the units, the outcome ------- */
+
+enum plan_mode { MODE_LOCAL, MODE_SLURM, MODE_COLLECT };
+
+struct plan_run {
+    const char *profile, *planfile, *outdir, *jobs;
+    int quiet;
+    enum plan_mode mode;
+    char prof_found[PATH_MAX], plan_found[PATH_MAX], data[PATH_MAX], plan_abs[PATH_MAX], prof_abs[PATH_MAX];
+    struct plan p;
+    struct out *o;                 /* the published folder (local and --collect) */
+    char uroot[PATH_MAX], ulabel[PATH_MAX];
+    struct own_ledger ledger;      /* --slurm: DIR.units' stamp */
+    int units_created;
+    struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];
+    int any_failed;
+    struct sbuf submit;            /* --slurm: every unit's array and collect job, then the plan's collect */
+    struct hs_error err;
+};
+
+/* The options and operands into r: 0 to go on, else the exit status (-1: --help, printed). */
+static int parse_args(struct plan_run *r, int argc, char **argv)
 {
-    const char *profile = NULL, *planfile = NULL, *outdir = NULL, *jobs = NULL;
-    int quiet = 0;
-    enum { MODE_LOCAL, MODE_SLURM, MODE_COLLECT } mode = MODE_LOCAL;
-    struct hs_error err = {0};
     enum { O_SLURM = 256, O_COLLECT };
     static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
                                        {"jobs", required_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'},
                                        {"slurm", no_argument, 0, O_SLURM}, {"collect", no_argument, 0, O_COLLECT},
                                        {0, 0, 0, 0}};
+    struct hs_error *err = &r->err;
     struct cli c;
-    if (cli_begin(&c, "plan", argc, argv, "ho:j:q", lo, &err)) return report_err(&err);
-    int v, r = HS_OK, njobs = 0;
-    while (!r && (v = cli_next(&c, &err)) != CLI_DONE) {
-        if (v == CLI_ERROR) r = HS_EINPUT;
-        else if (v == 'h') { cli_end(&c); usage(stdout); return 0; }
-        else if (v == 'o') outdir = c.arg;
-        else if (v == 'j') { r = cli_int(c.flag, c.arg, 1, 4096, "a number of processes", &njobs, &err); jobs = c.arg; }
-        else if (v == 'q') quiet = 1;
+    if (cli_begin(&c, "plan", argc, argv, "ho:j:q", lo, err)) return report_err(err);
+    int v, rc = HS_OK, njobs = 0;
+    while (!rc && (v = cli_next(&c, err)) != CLI_DONE) {
+        if (v == CLI_ERROR) rc = HS_EINPUT;
+        else if (v == 'h') { cli_end(&c); usage(stdout); return -1; }
+        else if (v == 'o') r->outdir = c.arg;
+        else if (v == 'j') { rc = cli_int(c.flag, c.arg, 1, 4096, "a number of processes", &njobs, err); r->jobs = c.arg; }
+        else if (v == 'q') r->quiet = 1;
         else if (v == O_SLURM || v == O_COLLECT) {
-            int m = v == O_SLURM ? (int)MODE_SLURM : (int)MODE_COLLECT;
-            if (mode != MODE_LOCAL && (int)mode != m) r = hs_fail(&err, HS_EINPUT, "", 0, c.flag, "--slurm and --collect exclude one another");
-            mode = m == (int)MODE_SLURM ? MODE_SLURM : MODE_COLLECT;
+            const enum plan_mode m = v == O_SLURM ? MODE_SLURM : MODE_COLLECT;
+            if (r->mode != MODE_LOCAL && r->mode != m) rc = hs_fail(err, HS_EINPUT, "", 0, c.flag, "--slurm and --collect exclude one another");
+            r->mode = m;
         }
     }
     char **ops;
-    int nops = r ? 0 : cli_operands(&c, &ops);
-    char prof_found[PATH_MAX], plan_found[PATH_MAX];
-    if (nops > 2) r = hs_fail(&err, HS_EINPUT, "", 0, ops[2], "one profile and one plan (handsim plan --help)");
-    if (!r && nops >= 1) hs_find_data_file(ops[0], prof_found, sizeof prof_found), profile = prof_found;
-    if (!r && nops >= 2) hs_find_data_file(ops[1], plan_found, sizeof plan_found), planfile = plan_found;
+    int nops = rc ? 0 : cli_operands(&c, &ops);
+    if (nops > 2) rc = hs_fail(err, HS_EINPUT, "", 0, ops[2], "one profile and one plan (handsim plan --help)");
+    if (!rc && nops >= 1) hs_find_data_file(ops[0], r->prof_found, sizeof r->prof_found), r->profile = r->prof_found;
+    if (!rc && nops >= 2) hs_find_data_file(ops[1], r->plan_found, sizeof r->plan_found), r->planfile = r->plan_found;
     cli_end(&c);
-    if (r) return report_err(&err);
-    if (!profile || !planfile || !outdir) { usage(stderr); return 2; }
-    char data[PATH_MAX];
-    hs_data_dir(data, sizeof data);
-    static struct plan p;
-    memset(&p, 0, sizeof p);
-    int rc = plan_read_profile(profile, data, &p, &err);
-    if (!rc) rc = plan_read_plan(planfile, data, &p, &err);
-    if (!rc) rc = plan_read_protocols(data, &p, &err);
-    if (!rc) rc = plan_registry_fix(data, &p, &err);
-    if (!rc && !p.params.oom && !p.hand.oom && mode != MODE_COLLECT) rc = plan_validate(&p, planfile, data, &err);
-    if (rc || p.params.oom || p.hand.oom) {
-        plan_free(&p);
-        return rc ? report_err(&err) : report_err(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"});
-    }
-    char plan_abs[PATH_MAX], prof_abs[PATH_MAX];
-    if (!realpath(planfile, plan_abs)) snprintf(plan_abs, sizeof plan_abs, "%s", planfile);
-    if (!realpath(profile, prof_abs)) snprintf(prof_abs, sizeof prof_abs, "%s", profile);
+    if (rc) return report_err(err);
+    if (!r->profile || !r->planfile || !r->outdir) { usage(stderr); return 2; }
+    return 0;
+}
 
-    /* Where the units live: inside the published folder when they run here; beside it, in DIR.units/,
-     * with --slurm (the jobs write there, long after this process) and --collect (which reads them). */
-    struct out *o = NULL;
-    char uroot[PATH_MAX], ulabel[PATH_MAX];
-    struct own_ledger ledger = {-1, ""};   /* --slurm: DIR.units' stamp */
-    int units_created = 0;
-    if (mode == MODE_LOCAL) {
-        if (!(o = out_begin(outdir, "plan", &err))) { plan_free(&p); return report_err(&err); }
-        out_path(o, "units", uroot, sizeof uroot);
-        snprintf(ulabel, sizeof ulabel, "units");
-    } else {
-        char od[PATH_MAX];
-        snprintf(od, sizeof od, "%s", outdir);
-        size_t L = strlen(od);
-        while (L > 1 && od[L - 1] == '/') od[--L] = '\0';
-        if (snprintf(uroot, sizeof uroot, "%s.units", od) >= (int)sizeof uroot) uroot[0] = '\0';
-        const char *base = strrchr(uroot, '/');
-        snprintf(ulabel, sizeof ulabel, "%s", base ? base + 1 : uroot);
-        char stamp[PATH_MAX + 32];
-        snprintf(stamp, sizeof stamp, "%s/" OWN_PLAN_STAMP, uroot);
-        if (mode == MODE_SLURM) {
-            char exe[PATH_MAX] = "", dabs[PATH_MAX], oabs[PATH_MAX];
-            hs_self_exe(exe, sizeof exe);
-            if (!realpath(data, dabs)) snprintf(dabs, sizeof dabs, "%s", data);
-            abs_path_of(od, oabs, sizeof oabs);
-            const char *q[5] = {dabs, exe, prof_abs, plan_abs, oabs};
-            rc = slurm_names_ok(uroot, q, 5, &err);
-            if (!rc) rc = claim_units(uroot, &ledger, &units_created, &err);
-        } else if (access(stamp, F_OK) != 0)
-            rc = hs_fail(&err, HS_EINPUT, uroot, 0, "--collect", "no plan units here: run handsim plan with --slurm and "
-                                                                 "the jobs of its submit.sh first");
-        if (!rc && mode == MODE_COLLECT && !(o = out_begin(outdir, "plan", &err))) rc = err.status;
-        if (rc) { plan_free(&p); return report_err(&err); }
+/* The profile, the plan, the shipped protocols and the registry's fixed rows, all checked (plan_validate) before
+ * anything is written: HS_OK or the error in r->err. */
+static int read_inputs(struct plan_run *r)
+{
+    struct plan *p = &r->p;
+    hs_data_dir(r->data, sizeof r->data);
+    int rc = plan_read_profile(r->profile, r->data, p, &r->err);
+    if (!rc) rc = plan_read_plan(r->planfile, r->data, p, &r->err);
+    if (!rc) rc = plan_read_protocols(r->data, p, &r->err);
+    if (!rc) rc = plan_registry_fix(r->data, p, &r->err);
+    if (!rc && !p->params.oom && !p->hand.oom && r->mode != MODE_COLLECT) rc = plan_validate(p, r->planfile, r->data, &r->err);
+    if (!rc && (p->params.oom || p->hand.oom)) rc = hs_fail(&r->err, HS_EINTERNAL, "", 0, "", "out of memory");
+    if (!realpath(r->planfile, r->plan_abs)) snprintf(r->plan_abs, sizeof r->plan_abs, "%s", r->planfile);
+    if (!realpath(r->profile, r->prof_abs)) snprintf(r->prof_abs, sizeof r->prof_abs, "%s", r->profile);
+    return rc;
+}
+
+/* Where the units live: inside the published folder when they run here; beside it, in DIR.units/, with --slurm
+ * (the jobs write there, long after this process) and --collect (which reads them). */
+static int open_units_root(struct plan_run *r)
+{
+    struct hs_error *err = &r->err;
+    if (r->mode == MODE_LOCAL) {
+        if (!(r->o = out_begin(r->outdir, "plan", err))) return err->status ? (int)err->status : HS_EINTERNAL;
+        out_path(r->o, "units", r->uroot, sizeof r->uroot);
+        snprintf(r->ulabel, sizeof r->ulabel, "units");
+        return HS_OK;
     }
-    const int draws = p.ndraws, NI = p.nint, NT = p.ntask;
-    static struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];
-    memset(unit, 0, sizeof unit);
-    int any_failed = 0;
-    struct sbuf submit = {0};   /* --slurm: every unit's array and collect job, then the plan's collect */
-    plan_sb_add(&submit, "#!/bin/bash\n# Submit every sweep of the plan %s to Slurm, then the plan's collect step once they are all\n"
-                    "# done (it publishes the plan's folder). Without Slurm: run each unit's sweep/sweep.sbatch with\n"
-                    "# SLURM_ARRAY_TASK_ID=0.. and its sweep/collect.sh by hand, then bash plan-collect.sh.\nset -eu\n"
-                    "cd \"$(dirname \"$0\")\"\ndeps=\"\"\n", plan_abs);
-    /* Every unit's scene and sweep, checked before anything runs: a bad parameter is the plan's error. */
-    for (int t = 0; t < NT && !rc; t++)
-        for (int i = 0; i < NI && !rc; i++) {
-            int nk = p.task[t].kind == KIND_GRASP ? p.task[t].nobj : 1;
-            for (int k = 0; k < nk && !rc; k++) {
-                char rel[256], dir[PATH_MAX + 300], path[PATH_MAX + 460];
-                if (nk > 1) snprintf(rel, sizeof rel, "%s/%s/object%d", p.task[t].name, p.iv[i].name, k + 1);
-                else snprintf(rel, sizeof rel, "%s/%s", p.task[t].name, p.iv[i].name);
-                snprintf(dir, sizeof dir, "%s/%s", uroot, rel);
-                struct sbuf sc = {0}, sw = {0};
-                plan_scene_text(&p, &p.task[t], &p.iv[i], k, &sc);
-                plan_sweep_text(&p, &p.task[t], &p.iv[i], &sw);
-                if (sc.oom || sw.oom) rc = hs_fail(&err, HS_EINTERNAL, dir, 0, "", "out of memory");
-                if (!rc && mode == MODE_COLLECT) {
-                    /* the units must be the ones this profile and plan make */
-                    snprintf(path, sizeof path, "%s/scene.cfg", dir);
-                    char *was = sweep_util_read(path, NULL);
-                    snprintf(path, sizeof path, "%s/sweep.cfg", dir);
-                    char *was_sw = sweep_util_read(path, NULL);
-                    if (!was || !was_sw || strcmp(was, sc.p) || strcmp(was_sw, sw.p))
-                        rc = hs_fail(&err, HS_EINPUT, dir, 0, "--collect", "%s: the profile or the plan changed since "
-                                     "--slurm wrote this unit (or it is missing): run --slurm and the jobs again", rel);
-                    free(was);
-                    free(was_sw);
-                } else if (!rc) {
-                    if (fs_mkdir_p(dir, 0, NULL, 0) || note_dirs(&ledger, uroot, rel))
-                        rc = hs_fail(&err, HS_EINTERNAL, dir, 0, "", "cannot create: %s", strerror(errno));
-                    snprintf(path, sizeof path, "%s/scene.cfg", dir);
-                    if (!rc && own_write(&ledger, path, sc.p, sc.n))
-                        rc = hs_fail(&err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
-                    snprintf(path, sizeof path, "%s/sweep.cfg", dir);
-                    if (!rc && own_write(&ledger, path, sw.p, sw.n))
-                        rc = hs_fail(&err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
-                }
-                free(sc.p);
-                free(sw.p);
-                snprintf(path, sizeof path, "%s/sweep.cfg", dir);
-                static struct sweep check;
-                if (!rc && mode != MODE_COLLECT && sweep_load(path, data, &check, &err)) {
-                    /* the sweep file holds the plan's parameters on the plan's lines */
-                    if (strcmp(err.file, path) == 0) snprintf(err.file, sizeof err.file, "%.*s", (int)sizeof err.file - 1, planfile);
-                    rc = err.status ? (int)err.status : HS_EINPUT;
-                }
-                sweep_free(&check);
-                /* (the model's own checks of every intervention and parameter: plan_validate, above) */
-                if (rc) break;
-                char sdir[PATH_MAX + 416];
-                snprintf(sdir, sizeof sdir, "%s/sweep", dir);
-                if (mode != MODE_COLLECT) {
-                    const char *cargs[8] = {path, "-o", sdir, "--quiet", NULL, NULL};
-                    int na = 4;
-                    if (mode == MODE_SLURM) cargs[na++] = "--slurm";
-                    else if (jobs) cargs[na++] = "--jobs", cargs[na++] = jobs;
-                    char *args[8];   /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
-                    memcpy(args, cargs, sizeof args);
-                    if (!quiet && mode == MODE_LOCAL) fprintf(stderr, "handsim plan: %s: %d draws\n", rel, draws);
-                    /* a stopped plan keeps nothing: its folder is published whole or not at all */
-                    int s = own_note(&ledger, "sweep", sdir) ? HS_EINTERNAL
-                            : sweep_run_command(na, args, "plan interrupted: nothing is kept (the plan's folder is published "
-                                                          "only when every unit is done, and its staging folder has been "
-                                                          "removed); run the same command again to start over");
-                    if (s != 0 && s != 1) {   /* 1: some run failed; plan_read_unit tells an outcome from a failure */
-                        own_ledger_close(&ledger);
-                        if (units_created) fs_remove_tree(uroot, NULL, 0);
-                        out_abort(o);
-                        plan_free(&p);
-                        free(submit.p);
-                        return s;   /* sweep_main has said why */
-                    }
-                }
-                if (mode == MODE_SLURM) {
-                    plan_sb_add(&submit, "jid=$(sbatch --parsable '%s/sweep/sweep.sbatch')\n"
-                                    "deps=\"$deps:$(sbatch --parsable --dependency=afterany:$jid '%s/sweep/collect.sh')\"\n", rel, rel);
-                    continue;
-                }
-                snprintf(path, sizeof path, "%s/sweep.tsv", sdir);
-                if (mode == MODE_COLLECT && access(path, F_OK) != 0)
-                    rc = hs_fail(&err, HS_EINPUT, path, 0, "--collect", "%s has not been collected yet (its sweep's collect.sh)", rel);
-                if (!rc) rc = plan_read_unit(path, &p.task[t], &p.iv[i], draws, k, &unit[t][i], &err);
-                if (!rc) any_failed |= unit[t][i].nruns_failed > 0;
-            }
-            plan_finish_unit(&p.task[t], draws, &unit[t][i]);
-        }
-    if (!rc && mode == MODE_SLURM) {
-        /* the plan's own collect: this binary, the data folder, the profile, the plan and DIR by absolute path */
-        char exe[PATH_MAX] = "", dabs[PATH_MAX], oabs[PATH_MAX + 8];
+    char od[PATH_MAX];
+    snprintf(od, sizeof od, "%s", r->outdir);
+    size_t L = strlen(od);
+    while (L > 1 && od[L - 1] == '/') od[--L] = '\0';
+    if (snprintf(r->uroot, sizeof r->uroot, "%s.units", od) >= (int)sizeof r->uroot) r->uroot[0] = '\0';
+    const char *base = strrchr(r->uroot, '/');
+    snprintf(r->ulabel, sizeof r->ulabel, "%s", base ? base + 1 : r->uroot);
+    char stamp[PATH_MAX + 32];
+    snprintf(stamp, sizeof stamp, "%s/" OWN_PLAN_STAMP, r->uroot);
+    int rc = HS_OK;
+    if (r->mode == MODE_SLURM) {
+        char exe[PATH_MAX] = "", dabs[PATH_MAX], oabs[PATH_MAX];
         hs_self_exe(exe, sizeof exe);
-        if (!realpath(data, dabs)) snprintf(dabs, sizeof dabs, "%s", data);
-        char ub[PATH_MAX];
-        if (realpath(uroot, ub)) {
-            size_t n = strlen(ub);
-            snprintf(oabs, sizeof oabs, "%.*s", n > 6 ? (int)(n - 6) : 0, ub);   /* DIR.units less ".units" */
-        } else snprintf(oabs, sizeof oabs, "%s", outdir);
-        /* (every path here was checked for quotes and line breaks before anything was written) */
-        struct sbuf col = {0};
-        plan_sb_add(&col, "#!/bin/bash\n# The plan's collect step: reads the units' sweep.tsv and publishes the plan's folder.\nset -u\n"
-                     "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet\n", dabs, exe, prof_abs, plan_abs, oabs);
-        plan_sb_add(&submit, "sbatch --dependency=afterany$deps --job-name=handsim-plan-collect --ntasks=1 --cpus-per-task=1 "
-                        "--output=plan-collect.log plan-collect.sh\n");
-        char sp[PATH_MAX + 32];
-        snprintf(sp, sizeof sp, "%s/plan-collect.sh", uroot);
-        if (!rc && (col.oom || own_write(&ledger, sp, col.p, col.n) || chmod(sp, 0777 & ~fs_umask())))
-            rc = hs_fail(&err, HS_EINTERNAL, sp, 0, "", "cannot write: %s", strerror(errno));
-        snprintf(sp, sizeof sp, "%s/submit.sh", uroot);
-        if (!rc && (submit.oom || own_write(&ledger, sp, submit.p, submit.n) || chmod(sp, 0777 & ~fs_umask())))
-            rc = hs_fail(&err, HS_EINTERNAL, sp, 0, "", "cannot write: %s", strerror(errno));
-        snprintf(sp, sizeof sp, "%s/plan-collect.log", uroot);   /* Slurm writes it (submit.sh's --output) */
-        if (!rc && own_note(&ledger, "any", sp)) rc = hs_fail(&err, HS_EINTERNAL, sp, 0, "", "cannot record it: %s", strerror(errno));
-        free(col.p);
-        free(submit.p);
-        plan_free(&p);
-        for (int t = 0; t < NT; t++)
-            for (int i = 0; i < NI; i++) free(unit[t][i].fig), free(unit[t][i].par), free(unit[t][i].raw);
-        own_ledger_close(&ledger);
-        if (rc && units_created) fs_remove_tree(uroot, NULL, 0);   /* refused: nothing left behind */
-        if (rc) return report_err(&err);
-        if (!quiet) fprintf(stderr, "handsim: wrote the plan's sweeps into %s/; submit them with: bash %s/submit.sh\n", uroot, uroot);
-        return 0;
-    }
-    free(submit.p);
-    own_ledger_close(&ledger);
-    if (rc && units_created) fs_remove_tree(uroot, NULL, 0);   /* refused: nothing left behind */
-    if (rc) { out_abort(o); plan_free(&p); return report_err(&err); }
+        if (!realpath(r->data, dabs)) snprintf(dabs, sizeof dabs, "%s", r->data);
+        abs_path_of(od, oabs, sizeof oabs);
+        const char *q[5] = {dabs, exe, r->prof_abs, r->plan_abs, oabs};
+        rc = slurm_names_ok(r->uroot, q, 5, err);
+        if (!rc) rc = claim_units(r->uroot, &r->ledger, &r->units_created, err);
+    } else if (access(stamp, F_OK) != 0)
+        rc = hs_fail(err, HS_EINPUT, r->uroot, 0, "--collect", "no plan units here: run handsim plan with --slurm and "
+                                                              "the jobs of its submit.sh first");
+    if (!rc && r->mode == MODE_COLLECT && !(r->o = out_begin(r->outdir, "plan", err))) rc = err->status;
+    return rc;
+}
 
-    struct sbuf md = {0};
-    rc = plan_report(o, &p, unit, profile, planfile, uroot, ulabel, &md, &err);
-    /* the run record: the profile and the plan as they were read */
-    struct sbuf rec = {0};
-    char *pt = sweep_util_read(profile, NULL), *pl = sweep_util_read(planfile, NULL);
-    plan_sb_add(&rec, "# handsim plan %s %s\n# ---- profile %s\n%s\n# ---- plan %s\n%s\n", prof_abs, plan_abs, prof_abs,
-           pt ? pt : "", plan_abs, pl ? pl : "");
+/* One unit's scene and sweep file: written into dir (or, with --collect, found there as this profile and plan
+ * make them), and the sweep loaded as a check (a bad parameter is the plan's error at its line). */
+static int prepare_unit(struct plan_run *r, int t, int i, int k, const char *rel, const char *dir)
+{
+    const struct plan *p = &r->p;
+    struct hs_error *err = &r->err;
+    char path[PATH_MAX + 460];
+    struct sbuf sc = {0}, sw = {0};
+    int rc = HS_OK;
+    plan_scene_text(p, &p->task[t], &p->iv[i], k, &sc);
+    plan_sweep_text(p, &p->task[t], &p->iv[i], &sw);
+    if (sc.oom || sw.oom) rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
+    if (!rc && r->mode == MODE_COLLECT) {
+        /* the units must be the ones this profile and plan make */
+        snprintf(path, sizeof path, "%s/scene.cfg", dir);
+        char *was = sweep_util_read(path, NULL);
+        snprintf(path, sizeof path, "%s/sweep.cfg", dir);
+        char *was_sw = sweep_util_read(path, NULL);
+        if (!was || !was_sw || strcmp(was, sc.p) || strcmp(was_sw, sw.p))
+            rc = hs_fail(err, HS_EINPUT, dir, 0, "--collect", "%s: the profile or the plan changed since --slurm wrote this "
+                         "unit (or it is missing): run --slurm and the jobs again", rel);
+        free(was);
+        free(was_sw);
+    } else if (!rc) {
+        if (fs_mkdir_p(dir, 0, NULL, 0) || note_dirs(&r->ledger, r->uroot, rel))
+            rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot create: %s", strerror(errno));
+        snprintf(path, sizeof path, "%s/scene.cfg", dir);
+        if (!rc && own_write(&r->ledger, path, sc.p, sc.n)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+        snprintf(path, sizeof path, "%s/sweep.cfg", dir);
+        if (!rc && own_write(&r->ledger, path, sw.p, sw.n)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+    }
+    free(sc.p);
+    free(sw.p);
+    snprintf(path, sizeof path, "%s/sweep.cfg", dir);
+    static struct sweep check;
+    if (!rc && r->mode != MODE_COLLECT && sweep_load(path, r->data, &check, err)) {
+        /* the sweep file holds the plan's parameters on the plan's lines */
+        if (strcmp(err->file, path) == 0) snprintf(err->file, sizeof err->file, "%.*s", (int)sizeof err->file - 1, r->planfile);
+        rc = err->status ? (int)err->status : HS_EINPUT;
+    }
+    sweep_free(&check);
+    /* (the model's own checks of every intervention and parameter: plan_validate, in read_inputs) */
+    return rc;
+}
+
+/* One unit's sweep: run here (local), scheduled (--slurm: its lines of submit.sh) or found (--collect); then its
+ * table read into r->unit[t][i]. HS_OK, the error, or (*stopped) the sweep's own exit status, said already. */
+static int run_unit(struct plan_run *r, int t, int i, int k, const char *rel, const char *dir, int *stopped)
+{
+    const struct plan *p = &r->p;
+    const int draws = p->task[t].ndraws;
+    char sdir[PATH_MAX + 416], path[PATH_MAX + 460];
+    snprintf(sdir, sizeof sdir, "%s/sweep", dir);
+    snprintf(path, sizeof path, "%s/sweep.cfg", dir);
+    if (r->mode != MODE_COLLECT) {
+        const char *cargs[8] = {path, "-o", sdir, "--quiet", NULL, NULL};
+        int na = 4;
+        if (r->mode == MODE_SLURM) cargs[na++] = "--slurm";
+        else if (r->jobs) cargs[na++] = "--jobs", cargs[na++] = r->jobs;
+        char *args[8];   /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
+        memcpy(args, cargs, sizeof args);
+        if (!r->quiet && r->mode == MODE_LOCAL) fprintf(stderr, "handsim plan: %s: %d draws\n", rel, draws);
+        /* a stopped plan keeps nothing: its folder is published whole or not at all */
+        int s = own_note(&r->ledger, "sweep", sdir) ? HS_EINTERNAL
+                : sweep_run_command(na, args, "plan interrupted: nothing is kept (the plan's folder is published "
+                                              "only when every unit is done, and its staging folder has been "
+                                              "removed); run the same command again to start over");
+        if (s != 0 && s != 1) { *stopped = s; return s; }   /* 1: some run failed; plan_read_unit tells an outcome from a failure */
+    }
+    if (r->mode == MODE_SLURM) {
+        plan_sb_add(&r->submit, "jid=$(sbatch --parsable '%s/sweep/sweep.sbatch')\n"
+                                "deps=\"$deps:$(sbatch --parsable --dependency=afterany:$jid '%s/sweep/collect.sh')\"\n", rel, rel);
+        return HS_OK;
+    }
+    snprintf(path, sizeof path, "%s/sweep.tsv", sdir);
+    if (r->mode == MODE_COLLECT && access(path, F_OK) != 0)
+        return hs_fail(&r->err, HS_EINPUT, path, 0, "--collect", "%s has not been collected yet (its sweep's collect.sh)", rel);
+    int rc = plan_read_unit(path, &p->task[t], &p->iv[i], draws, k, &r->unit[t][i], &r->err);
+    if (!rc) r->any_failed |= r->unit[t][i].nruns_failed > 0;
+    return rc;
+}
+
+/* Every unit, task by task (a grasp: one per object), checked before it runs. */
+static int run_units(struct plan_run *r, int *stopped)
+{
+    const struct plan *p = &r->p;
+    plan_sb_add(&r->submit, "#!/bin/bash\n# Submit every sweep of the plan %s to Slurm, then the plan's collect step once they are all\n"
+                            "# done (it publishes the plan's folder). Without Slurm: run each unit's sweep/sweep.sbatch with\n"
+                            "# SLURM_ARRAY_TASK_ID=0.. and its sweep/collect.sh by hand, then bash plan-collect.sh.\nset -eu\n"
+                            "cd \"$(dirname \"$0\")\"\ndeps=\"\"\n", r->plan_abs);
+    int rc = HS_OK;
+    for (int t = 0; t < p->ntask && !rc; t++)
+        for (int i = 0; i < p->nint && !rc; i++) {
+            const int nk = p->task[t].kind == KIND_GRASP ? p->task[t].nobj : 1;
+            for (int k = 0; k < nk && !rc; k++) {
+                char rel[256], dir[PATH_MAX + 300];
+                if (nk > 1) snprintf(rel, sizeof rel, "%s/%s/object%d", p->task[t].name, p->iv[i].name, k + 1);
+                else snprintf(rel, sizeof rel, "%s/%s", p->task[t].name, p->iv[i].name);
+                snprintf(dir, sizeof dir, "%s/%s", r->uroot, rel);
+                rc = prepare_unit(r, t, i, k, rel, dir);
+                if (!rc) rc = run_unit(r, t, i, k, rel, dir, stopped);
+            }
+            plan_finish_unit(&p->task[t], p->task[t].ndraws, &r->unit[t][i]);
+        }
+    return rc;
+}
+
+/* --slurm: the plan's own collect script (this binary, the data folder, the profile, the plan and DIR by absolute
+ * path; every path was checked for quotes and line breaks before anything was written) and submit.sh. */
+static int write_slurm_scripts(struct plan_run *r)
+{
+    struct hs_error *err = &r->err;
+    char exe[PATH_MAX] = "", dabs[PATH_MAX], oabs[PATH_MAX + 8], ub[PATH_MAX];
+    hs_self_exe(exe, sizeof exe);
+    if (!realpath(r->data, dabs)) snprintf(dabs, sizeof dabs, "%s", r->data);
+    if (realpath(r->uroot, ub)) {
+        size_t n = strlen(ub);
+        snprintf(oabs, sizeof oabs, "%.*s", n > 6 ? (int)(n - 6) : 0, ub);   /* DIR.units less ".units" */
+    } else snprintf(oabs, sizeof oabs, "%s", r->outdir);
+    struct sbuf col = {0};
+    plan_sb_add(&col, "#!/bin/bash\n# The plan's collect step: reads the units' sweep.tsv and publishes the plan's folder.\nset -u\n"
+                      "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet\n",
+                dabs, exe, r->prof_abs, r->plan_abs, oabs);
+    plan_sb_add(&r->submit, "sbatch --dependency=afterany$deps --job-name=handsim-plan-collect --ntasks=1 --cpus-per-task=1 "
+                            "--output=plan-collect.log plan-collect.sh\n");
+    char sp[PATH_MAX + 32];
+    int rc = HS_OK;
+    snprintf(sp, sizeof sp, "%s/plan-collect.sh", r->uroot);
+    if (col.oom || own_write(&r->ledger, sp, col.p, col.n) || chmod(sp, 0777 & ~fs_umask()))
+        rc = hs_fail(err, HS_EINTERNAL, sp, 0, "", "cannot write: %s", strerror(errno));
+    snprintf(sp, sizeof sp, "%s/submit.sh", r->uroot);
+    if (!rc && (r->submit.oom || own_write(&r->ledger, sp, r->submit.p, r->submit.n) || chmod(sp, 0777 & ~fs_umask())))
+        rc = hs_fail(err, HS_EINTERNAL, sp, 0, "", "cannot write: %s", strerror(errno));
+    snprintf(sp, sizeof sp, "%s/plan-collect.log", r->uroot);   /* Slurm writes it (submit.sh's --output) */
+    if (!rc && own_note(&r->ledger, "any", sp)) rc = hs_fail(err, HS_EINTERNAL, sp, 0, "", "cannot record it: %s", strerror(errno));
+    free(col.p);
+    return rc;
+}
+
+/* PLAN.md and the tables into the staging folder, the run record (the profile and the plan as they were read),
+ * then the folder published; PLAN.md printed unless quiet. */
+static int publish(struct plan_run *r, const char *version, const char *gitrev)
+{
+    struct sbuf md = {0}, rec = {0};
+    int rc = plan_report(r->o, &r->p, r->unit, r->profile, r->planfile, r->uroot, r->ulabel, &md, &r->err);
+    char *pt = sweep_util_read(r->profile, NULL), *pl = sweep_util_read(r->planfile, NULL);
+    plan_sb_add(&rec, "# handsim plan %s %s\n# ---- profile %s\n%s\n# ---- plan %s\n%s\n", r->prof_abs, r->plan_abs, r->prof_abs,
+                pt ? pt : "", r->plan_abs, pl ? pl : "");
     free(pt);
     free(pl);
-    if (!rc) rc = out_record(o, rec.p ? rec.p : "", version, gitrev, &err);
+    if (!rc) rc = out_record(r->o, rec.p ? rec.p : "", version, gitrev, &r->err);
     free(rec.p);
-    if (!quiet && !rc) fwrite(md.p, 1, md.n, stdout), fflush(stdout);
+    if (!r->quiet && !rc) fwrite(md.p, 1, md.n, stdout), fflush(stdout);
     free(md.p);
-    for (int t = 0; t < NT; t++)
-        for (int i = 0; i < NI; i++) free(unit[t][i].fig), free(unit[t][i].par), free(unit[t][i].raw);
-    plan_free(&p);
-    if (rc) { out_abort(o); return report_err(&err); }
-    if ((rc = out_commit(o, &err))) return report_err(&err);
-    if (!quiet) fprintf(stderr, "handsim: wrote %s/PLAN.md\n", outdir);
-    return any_failed ? 1 : 0;
+    if (!rc) rc = out_commit(r->o, &r->err);
+    else out_abort(r->o);
+    r->o = NULL;
+    return rc;
+}
+
+static void plan_run_free(struct plan_run *r)
+{
+    for (int t = 0; t < r->p.ntask; t++)
+        for (int i = 0; i < r->p.nint; i++) free(r->unit[t][i].fig), free(r->unit[t][i].par), free(r->unit[t][i].raw);
+    free(r->submit.p);
+    plan_free(&r->p);
+}
+
+int plan_main(int argc, char **argv, const char *version, const char *gitrev)
+{
+    static struct plan_run r;   /* the plan and its units: too large for the stack */
+    memset(&r, 0, sizeof r);
+    r.ledger.fd = -1;
+    int rc = parse_args(&r, argc, argv);
+    if (rc) return rc < 0 ? 0 : rc;
+    if ((rc = read_inputs(&r)) || (rc = open_units_root(&r))) {
+        plan_run_free(&r);
+        return report_err(&r.err);
+    }
+    int stopped = 0;
+    rc = run_units(&r, &stopped);
+    if (!rc && r.mode == MODE_SLURM) rc = write_slurm_scripts(&r);
+    own_ledger_close(&r.ledger);
+    if (rc && r.units_created) fs_remove_tree(r.uroot, NULL, 0);   /* refused or stopped: nothing left behind */
+    if (rc) {
+        out_abort(r.o);
+        plan_run_free(&r);
+        return stopped ? stopped : report_err(&r.err);   /* a stopped sweep has said why */
+    }
+    if (r.mode == MODE_SLURM) {
+        plan_run_free(&r);
+        if (!r.quiet) fprintf(stderr, "handsim: wrote the plan's sweeps into %s/; submit them with: bash %s/submit.sh\n", r.uroot, r.uroot);
+        return 0;
+    }
+    rc = publish(&r, version, gitrev);
+    plan_run_free(&r);
+    if (rc) return report_err(&r.err);
+    if (!r.quiet) fprintf(stderr, "handsim: wrote %s/PLAN.md\n", r.outdir);
+    return r.any_failed ? 1 : 0;
 }

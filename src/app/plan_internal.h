@@ -21,6 +21,7 @@
  * once one intervention wins 40 of them (62.5%), and the 5% and 95% quantiles lie between the
  * fourth and fifth most extreme draws rather than on the first (docs/plan.md) */
 #define PLAN_DEFAULT_DRAWS 64
+#define PLAN_NPROTOCOLS 5
 
 /* ---- growing text (plan_text.c) ------------------------------------------------------------ */
 
@@ -46,7 +47,15 @@ void plan_emit_value(struct sbuf *b, const struct scene_node *s, int keep_lines)
 
 /* ---- the plan (plan_read.c) ---------------------------------------------------------------- */
 
-enum plan_kind { KIND_TIP_PINCH, KIND_RECIPROCAL, KIND_LATERAL, KIND_GRASP };
+/* KIND_TIP_PINCH is the finger's tip-pinch posture (no force); KIND_KEY_METER and KIND_TIP_METER are key and tip
+ * pinch on the pinch meter between the thumb and the index (the key_pinch and tip_pinch experiments), read as a
+ * clinic reads them: the meter's force with the index stable */
+enum plan_kind { KIND_TIP_PINCH, KIND_RECIPROCAL, KIND_LATERAL, KIND_GRASP, KIND_KEY_METER, KIND_TIP_METER };
+#define PLAN_NKINDS 6
+/* the kinds whose figure depends on the intervention's thumb pattern (lateral_pattern): a named case of the
+ * experiment (plan_lateral_case) */
+int plan_kind_has_pattern(enum plan_kind kind);
+int plan_kind_is_meter(enum plan_kind kind);
 /* the kinds' names in a plan file (NULL-terminated); what each task's figure is, its unit, and
  * which way is better */
 extern const char *const plan_kind_names[];
@@ -76,14 +85,18 @@ struct task {
     int nmuscles;
     char muscles[MUS_COUNT][32];
     double act_max, starts;
+    double draws;                /* the task's draws (key draws; default the plan's): every unit of the task has as
+                                    many, so its draws stay paired; tasks may differ */
+    int ndraws;                  /* the draws each of its units holds: draws, or draws + 1 with the registry */
     int nobj;
     struct grasp_object obj[PLAN_MAX_OBJECTS];
 };
 
 struct plan {
     double draws, seed;
-    int ndraws;                  /* the draws each unit holds: draws, or draws + 1 with the registry (its variant
-                                    0 is the hand with every estimate at its nominal value) */
+    int ndraws;                  /* the plan's draws as each unit holds them: draws, or draws + 1 with the registry
+                                    (its variant 0 is the hand with every estimate at its nominal value); a task
+                                    with its own draws has its own count (task.ndraws) */
     int registry;                /* 1: the plan names no parameters, its units draw the registry of estimates */
     int nfix;                    /* the registry's rows the profile fixes (it states their keys), not drawn */
     char fix[64][64];
@@ -93,8 +106,9 @@ struct plan {
     struct sbuf params;          /* "parameters = ( ... );" on the plan's own lines */
     struct sbuf hand;            /* the profile's hand members, less surgeries */
     struct sbuf hand_surgeries;  /* the profile's own surgeries (kept before the intervention's) */
-    struct sbuf protocol[3];     /* finger.cfg, lateral_pinch.cfg, palmar_dynamic.cfg as shipped, less the
-                                    settings a unit's scene writes itself (plan_read_protocols) */
+    struct sbuf protocol[PLAN_NPROTOCOLS];   /* finger.cfg, lateral_pinch.cfg, palmar_dynamic.cfg, key_pinch.cfg,
+                                    tip_pinch.cfg as shipped, less the settings a unit's scene writes itself
+                                    (plan_read_protocols) */
     char title[256];
 };
 
@@ -111,11 +125,11 @@ int plan_read_protocols(const char *data_dir, struct plan *p, struct hs_error *e
  * key the profile sets (hand_size when it states hand_length_cm), and p->ndraws. HS_OK, or the
  * registry's error at its file:line. */
 int plan_registry_fix(const char *data_dir, struct plan *p, struct hs_error *err);
-/* the experiment a kind of task runs (finger, lateral_pinch, palmar_dynamic) */
+/* the experiment a kind of task runs (finger, lateral_pinch, palmar_dynamic, key_pinch, tip_pinch) */
 const char *plan_kind_experiment(enum plan_kind kind);
 /* the index into p->protocol of a kind of task, and the shipped scene of each index */
 int plan_protocol_of(enum plan_kind kind);
-extern const char *const plan_protocol_scene[3];
+extern const char *const plan_protocol_scene[PLAN_NPROTOCOLS];
 void plan_free(struct plan *p);
 /* The plan checked whole before anything runs or any folder is made (plan_check.c): every
  * intervention on every task, every parameter at the ends of what it draws. HS_OK, or the error at the
@@ -127,14 +141,16 @@ int plan_validate(const struct plan *p, const char *planfile, const char *data_d
 /* The scene of task t for intervention iv (object k alone for a grasp), and the unit's sweep file. */
 void plan_scene_text(const struct plan *p, const struct task *t, const struct intervention *iv, int k, struct sbuf *b);
 void plan_sweep_text(const struct plan *p, const struct task *t, const struct intervention *iv, struct sbuf *b);
-/* the lateral pinch case that is the intervention's pinch */
+/* the lateral pinch (or meter pinch) case that is the intervention's pinch: fused_AdP_<deg>, fused_FPL_<deg>,
+ * alternative, optimized */
 void plan_lateral_case(const struct intervention *iv, char *out, size_t n);
 
 /* ---- the units: their sweep.tsv, their figures, the processes (plan_units.c) ---------------- */
 
 struct unit {
     double *fig;                 /* [draws] the figure per draw (NaN: the draw failed) */
-    double *raw;                 /* [draws * 2 * PLAN_MAX_OBJECTS] force and ip_stable, or success per object */
+    double *raw;                 /* [draws * 2 * PLAN_MAX_OBJECTS] force and ip_stable; or success per object; or the
+                                    meter's pinch_force, index_stable, meter_held, feasible (PLAN_RAW_*) */
     int nruns, nruns_failed;     /* the runs behind the figures (a grasp: draws x objects), and those that failed */
     int nruns_unreachable;       /* a grasp's runs whose object started where the drawn hand could not make room
                                   * for it ("the object cannot be reached"): counted as not held, not as failed */
@@ -142,7 +158,13 @@ struct unit {
     int npar;
     char parname[SWEEP_MAX_PARAMS][128];
     int nfailed;
+    /* a meter task's draws that score 0 N, by why (plan_finish_unit; docs/plan.md, "Pinch on the meter"): the
+     * meter held but an index joint outside its range, the meter not held (squeezed out, or the faces unequal or
+     * moving), no pattern the optimizer tried held it */
+    int n_unstable, n_not_held, n_no_pattern;
 };
+/* a meter unit's raw figures per draw */
+enum { PLAN_RAW_FORCE, PLAN_RAW_STABLE, PLAN_RAW_HELD, PLAN_RAW_FEASIBLE };
 
 /* One sweep's table tsv into u: the draws' parameter values and raw figures (object k of a grasp). */
 int plan_read_unit(const char *tsv, const struct task *t, const struct intervention *iv, int draws, int k,
@@ -170,6 +192,11 @@ struct plan_summary {
     int overall[PLAN_MAX_INTERVENTIONS];
     int counted;                                          /* tasks in the mean rank (some figure exists) */
 };
+
+/* Medians, bands, paired comparisons, decisive ranks, the mean and overall ranks of the units' figures
+ * (plan_report.c; tests/test_plan_meter.c runs it on constructed units). */
+void plan_summarize(const struct plan *p, const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS],
+                    struct plan_summary *s);
 
 /* differences of a task's figure at most this large count as ties (docs/plan.md) */
 extern const double plan_kind_tie[];

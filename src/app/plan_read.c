@@ -14,12 +14,20 @@
 
 /* ---- the plan ------------------------------------------------------------------------------ */
 
-const char *const plan_kind_names[] = {"tip_pinch", "reciprocal", "lateral_pinch", "palmar_grasp", NULL};
+const char *const plan_kind_names[] = {"tip_pinch", "reciprocal", "lateral_pinch", "palmar_grasp", "key_pinch_meter",
+                                       "tip_pinch_meter", NULL};
 /* what each task's figure is, its unit, and which way is better */
 const char *const plan_kind_figure[] = {"posture error (RMS over the targeted joints)", "posture error (RMS over the targeted joints)",
-                                          "pinch force with a stable IP", "objects held"};
-const char *const plan_kind_unit[] = {"deg", "deg", "N", "pct"};
-const int plan_kind_higher_better[] = {0, 0, 1, 1};
+                                          "pinch force with a stable IP", "objects held",
+                                          "key pinch on the meter with the index stable",
+                                          "tip pinch on the meter with the index stable"};
+const char *const plan_kind_unit[] = {"deg", "deg", "N", "pct", "N", "N"};
+const int plan_kind_higher_better[] = {0, 0, 1, 1, 1, 1};
+
+int plan_kind_is_meter(enum plan_kind kind) { return kind == KIND_KEY_METER || kind == KIND_TIP_METER; }
+
+int plan_kind_has_pattern(enum plan_kind kind) { return kind == KIND_LATERAL || plan_kind_is_meter(kind); }
+
 static const char *const patterns[] = {"AdP", "FPL", "alternative", "optimized", NULL};
 
 static int valid_name(const char *s)
@@ -155,6 +163,96 @@ static int read_interventions(const struct scene *sc, struct plan *p, struct hs_
     return HS_OK;
 }
 
+/* A posture task's targets and muscles (tip pinch, reciprocal): the seed paper's by default
+ * (docs/experiments.md, finger), with the muscles the paper stimulates for each. */
+static int read_finger_task(const struct scene *sc, const struct scene_node *g, struct task *t, struct hs_error *err)
+{
+    static const char *const target_keys[] = {"MCP", "PIP", "DIP", "MCP_add", NULL};
+    static const double tip[4] = {40, 45, 15, NAN}, rec[4] = {90, 0, 0, NAN};
+    int r;
+    memcpy(t->target_deg, t->kind == KIND_TIP_PINCH ? tip : rec, sizeof tip);
+    const void *tg = scene_group(sc, g, "target_deg");
+    if (tg) {
+        if ((r = scene_check_keys(sc, tg, "target_deg", target_keys, err))) return r;
+        for (int d = 0; d < 4; d++) {
+            t->target_deg[d] = NAN;
+            if (scene_group(sc, tg, target_keys[d]) && (r = scene_num(sc, tg, target_keys[d], 0, -90, 120, 1, &t->target_deg[d], err)))
+                return r;
+        }
+        if (scene_node_length(tg) == 0)
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(tg), kn(g, "target_deg"), "empty: name at least one DoF");
+    }
+    if ((r = scene_str_list(sc, g, "muscles", check_muscle, t->muscles, MUS_COUNT, &t->nmuscles, err))) return r;
+    if (!t->nmuscles) {
+        static const char *const tipm[] = {"FDS", "EI", "EDC", "PI1"}, *const recm[] = {"FDS", "EI"};
+        t->nmuscles = t->kind == KIND_TIP_PINCH ? 4 : 2;
+        for (int m = 0; m < t->nmuscles; m++) snprintf(t->muscles[m], 32, "%s", t->kind == KIND_TIP_PINCH ? tipm[m] : recm[m]);
+    }
+    return HS_OK;
+}
+
+/* A grasp's objects: the seed paper's light and medium cylinders, each near and far along the palm
+ * (palmar_dynamic.cfg cases 1, 2, 4, 5), unless the task lists its own. */
+static int read_grasp_task(const struct scene *sc, const struct scene_node *g, struct task *t, struct hs_error *err)
+{
+    static const char *const object_keys[] = {"diameter_cm", "mass_kg", "x_cm", "y_cm", "ei_act", NULL};
+    const struct scene_node *O = scene_group(sc, g, "objects");
+    if (!O) {
+        static const struct grasp_object dflt[4] = {
+            {4, 0.3, 9.5, 3.8, 0.08}, {4, 0.3, 13.5, 3.8, 0.25}, {6, 0.9, 10.5, 4.8, 0.18}, {6, 0.9, 14.5, 4.8, 0.35}};
+        memcpy(t->obj, dflt, sizeof dflt);
+        t->nobj = 4;
+        return HS_OK;
+    }
+    if (!(scene_node_type(O) == SCENE_LIST) || scene_node_length(O) < 1 || scene_node_length(O) > PLAN_MAX_OBJECTS)
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(O), kn(g, "objects"),
+                       "expected a list of 1 to %d groups ( { diameter_cm = 4.0; x_cm = 10.0; }, ... )", PLAN_MAX_OBJECTS);
+    int r;
+    for (int k = 0; k < scene_node_length(O); k++) {
+        const struct scene_node *e = scene_list_elem(O, k);
+        struct grasp_object *ob = &t->obj[t->nobj++];
+        if (!(scene_node_type(e) == SCENE_GROUP))
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "objects", "entry %d is not a group", k + 1);
+        if ((r = scene_check_keys(sc, e, "objects", object_keys, err))) return r;
+        if ((r = scene_num(sc, e, "diameter_cm", 0, 1, 15, 1, &ob->diameter_cm, err))) return r;
+        if ((r = scene_num(sc, e, "mass_kg", 0.3, 0.001, 50, 0, &ob->mass_kg, err))) return r;
+        if ((r = scene_num(sc, e, "x_cm", 0, 0, 30, 1, &ob->x_cm, err))) return r;
+        /* on the palm, as the paper's cylinders: y = 1.8 cm + the radius */
+        if ((r = scene_num(sc, e, "y_cm", 1.8 + ob->diameter_cm / 2, -100, 100, 0, &ob->y_cm, err))) return r;
+        if ((r = scene_num(sc, e, "ei_act", 0.2, 0, 1, 0, &ob->ei_act, err))) return r;
+    }
+    return HS_OK;
+}
+
+/* One task: its kind, the keys its kind accepts, its name (unique in the plan), its draws and the kind's own
+ * keys. The meter tasks accept starts (the optimized pattern's, as the scene's) and draws only. */
+static int read_task(const struct scene *sc, const struct scene_node *g, struct plan *p, struct task *t, struct hs_error *err)
+{
+    static const char *const finger_keys[] = {"kind", "name", "draws", "target_deg", "muscles", "act_max", "starts", NULL};
+    static const char *const lateral_keys[] = {"kind", "name", "draws", "starts", NULL};
+    static const char *const grasp_keys[] = {"kind", "name", "draws", "act_max", "objects", NULL};
+    char kind[32];
+    int r;
+    if ((r = scene_str(sc, g, "kind", NULL, plan_kind_names, kind, sizeof kind, err))) return r;
+    for (int k = 0; plan_kind_names[k]; k++) if (strcmp(kind, plan_kind_names[k]) == 0) t->kind = (enum plan_kind)k;
+    const char *const *keys = plan_kind_has_pattern(t->kind) ? lateral_keys : t->kind == KIND_GRASP ? grasp_keys : finger_keys;
+    if ((r = scene_check_keys(sc, g, "tasks", keys, err))) return r;
+    if ((r = scene_str(sc, g, "name", kind, NULL, t->name, sizeof t->name, err))) return r;
+    if (!valid_name(t->name))
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"), "'%s': letters, digits, '_', '-' and '.' only", t->name);
+    for (int j = 0; j < p->ntask - 1; j++)
+        if (strcmp(p->task[j].name, t->name) == 0)
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"), "task '%s' appears twice (give each a name)", t->name);
+    if ((r = scene_num(sc, g, "draws", p->draws, 1, PLAN_MAX_DRAWS, 0, &t->draws, err))) return r;
+    if (t->draws != floor(t->draws))
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, g, "draws")), kn(g, "draws"), "%g is not a whole number", t->draws);
+    if ((r = scene_num(sc, g, "act_max", 1.0, 0.01, 1, 0, &t->act_max, err))) return r;
+    if ((r = scene_num(sc, g, "starts", plan_kind_has_pattern(t->kind) ? 2 : 4, 1, 64, 0, &t->starts, err))) return r;
+    if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL) return read_finger_task(sc, g, t, err);
+    if (t->kind == KIND_GRASP) return read_grasp_task(sc, g, t, err);
+    return HS_OK;
+}
+
 static int read_tasks(const struct scene *sc, struct plan *p, struct hs_error *err)
 {
     const struct scene_node *L = scene_group(sc, NULL, "tasks");
@@ -163,83 +261,13 @@ static int read_tasks(const struct scene *sc, struct plan *p, struct hs_error *e
                        "%s (expected a list of groups ( { kind = \"lateral_pinch\"; }, ... ))", L ? "not a non-empty list" : "missing");
     if (scene_node_length(L) > PLAN_MAX_TASKS)
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "tasks", "%d entries, at most %d", scene_node_length(L), PLAN_MAX_TASKS);
-    static const char *const finger_keys[] = {"kind", "name", "target_deg", "muscles", "act_max", "starts", NULL};
-    static const char *const lateral_keys[] = {"kind", "name", "starts", NULL};
-    static const char *const grasp_keys[] = {"kind", "name", "act_max", "objects", NULL};
-    static const char *const object_keys[] = {"diameter_cm", "mass_kg", "x_cm", "y_cm", "ei_act", NULL};
-    static const char *const target_keys[] = {"MCP", "PIP", "DIP", "MCP_add", NULL};
-    int r;
     for (int i = 0; i < scene_node_length(L); i++) {
         const struct scene_node *g = scene_list_elem(L, i);
         struct task *t = &p->task[p->ntask++];
         if (!(scene_node_type(g) == SCENE_GROUP))
             return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), "tasks", "entry %d is not a group { kind = ...; }", i + 1);
-        char kind[32];
-        if ((r = scene_str(sc, g, "kind", NULL, plan_kind_names, kind, sizeof kind, err))) return r;
-        for (int k = 0; plan_kind_names[k]; k++) if (strcmp(kind, plan_kind_names[k]) == 0) t->kind = (enum plan_kind)k;
-        const char *const *keys = t->kind == KIND_LATERAL ? lateral_keys : t->kind == KIND_GRASP ? grasp_keys : finger_keys;
-        if ((r = scene_check_keys(sc, g, "tasks", keys, err))) return r;
-        if ((r = scene_str(sc, g, "name", kind, NULL, t->name, sizeof t->name, err))) return r;
-        if (!valid_name(t->name))
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"), "'%s': letters, digits, '_', '-' and '.' only", t->name);
-        for (int j = 0; j < p->ntask - 1; j++)
-            if (strcmp(p->task[j].name, t->name) == 0)
-                return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"), "task '%s' appears twice (give each a name)", t->name);
-        if ((r = scene_num(sc, g, "act_max", 1.0, 0.01, 1, 0, &t->act_max, err))) return r;
-        if ((r = scene_num(sc, g, "starts", t->kind == KIND_LATERAL ? 2 : 4, 1, 64, 0, &t->starts, err))) return r;
-        if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL) {
-            /* the seed paper's targets (docs/experiments.md, finger): tip pinch of a thin object and the
-             * reciprocal posture, with the muscles the paper stimulates for each */
-            static const double tip[4] = {40, 45, 15, NAN}, rec[4] = {90, 0, 0, NAN};
-            memcpy(t->target_deg, t->kind == KIND_TIP_PINCH ? tip : rec, sizeof tip);
-            const void *tg = scene_group(sc, g, "target_deg");
-            if (tg) {
-                if ((r = scene_check_keys(sc, tg, "target_deg", target_keys, err))) return r;
-                for (int d = 0; d < 4; d++) {
-                    t->target_deg[d] = NAN;
-                    if (scene_group(sc, tg, target_keys[d]) &&
-                        (r = scene_num(sc, tg, target_keys[d], 0, -90, 120, 1, &t->target_deg[d], err)))
-                        return r;
-                }
-                if (scene_node_length(tg) == 0)
-                    return hs_fail(err, HS_EINPUT, sc->path, scene_line(tg), kn(g, "target_deg"), "empty: name at least one DoF");
-            }
-            if ((r = scene_str_list(sc, g, "muscles", check_muscle, t->muscles, MUS_COUNT, &t->nmuscles, err))) return r;
-            if (!t->nmuscles) {
-                static const char *const tipm[] = {"FDS", "EI", "EDC", "PI1"}, *const recm[] = {"FDS", "EI"};
-                t->nmuscles = t->kind == KIND_TIP_PINCH ? 4 : 2;
-                for (int m = 0; m < t->nmuscles; m++)
-                    snprintf(t->muscles[m], 32, "%s", t->kind == KIND_TIP_PINCH ? tipm[m] : recm[m]);
-            }
-        }
-        if (t->kind == KIND_GRASP) {
-            const struct scene_node *O = scene_group(sc, g, "objects");
-            if (!O) {
-                /* the seed paper's light and medium cylinders, each near and far along the palm
-                 * (palmar_dynamic.cfg cases 1, 2, 4, 5) */
-                static const struct grasp_object dflt[4] = {
-                    {4, 0.3, 9.5, 3.8, 0.08}, {4, 0.3, 13.5, 3.8, 0.25}, {6, 0.9, 10.5, 4.8, 0.18}, {6, 0.9, 14.5, 4.8, 0.35}};
-                memcpy(t->obj, dflt, sizeof dflt);
-                t->nobj = 4;
-            } else {
-                if (!(scene_node_type(O) == SCENE_LIST) || scene_node_length(O) < 1 || scene_node_length(O) > PLAN_MAX_OBJECTS)
-                    return hs_fail(err, HS_EINPUT, sc->path, scene_line(O), kn(g, "objects"),
-                                   "expected a list of 1 to %d groups ( { diameter_cm = 4.0; x_cm = 10.0; }, ... )", PLAN_MAX_OBJECTS);
-                for (int k = 0; k < scene_node_length(O); k++) {
-                    const struct scene_node *e = scene_list_elem(O, k);
-                    struct grasp_object *ob = &t->obj[t->nobj++];
-                    if (!(scene_node_type(e) == SCENE_GROUP))
-                        return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "objects", "entry %d is not a group", k + 1);
-                    if ((r = scene_check_keys(sc, e, "objects", object_keys, err))) return r;
-                    if ((r = scene_num(sc, e, "diameter_cm", 0, 1, 15, 1, &ob->diameter_cm, err))) return r;
-                    if ((r = scene_num(sc, e, "mass_kg", 0.3, 0.001, 50, 0, &ob->mass_kg, err))) return r;
-                    if ((r = scene_num(sc, e, "x_cm", 0, 0, 30, 1, &ob->x_cm, err))) return r;
-                    /* on the palm, as the paper's cylinders: y = 1.8 cm + the radius */
-                    if ((r = scene_num(sc, e, "y_cm", 1.8 + ob->diameter_cm / 2, -100, 100, 0, &ob->y_cm, err))) return r;
-                    if ((r = scene_num(sc, e, "ei_act", 0.2, 0, 1, 0, &ob->ei_act, err))) return r;
-                }
-            }
-        }
+        int r = read_task(sc, g, p, t, err);
+        if (r) return r;
     }
     return HS_OK;
 }
@@ -296,6 +324,7 @@ int plan_read_plan(const char *path, const char *data_dir, struct plan *p, struc
     /* no parameters: the units draw the registry of estimates (plan_registry_fix) */
     p->registry = !r && !P;
     p->ndraws = (int)p->draws;
+    for (int t = 0; t < p->ntask; t++) p->task[t].ndraws = (int)p->task[t].draws;
     if (!r && P && (!(scene_node_type(P) == SCENE_LIST) || scene_node_length(P) < 1))
         r = hs_fail(err, HS_EINPUT, path, scene_line(P), "parameters",
                     "expected a non-empty list: the uncertain parameters, as a sweep's list ( { key = "
@@ -310,11 +339,13 @@ int plan_read_plan(const char *path, const char *data_dir, struct plan *p, struc
     return r;
 }
 
-const char *const plan_protocol_scene[3] = {"finger.cfg", "lateral_pinch.cfg", "palmar_dynamic.cfg"};
+const char *const plan_protocol_scene[PLAN_NPROTOCOLS] = {"finger.cfg", "lateral_pinch.cfg", "palmar_dynamic.cfg",
+                                                           "key_pinch.cfg", "tip_pinch.cfg"};
 
 int plan_protocol_of(enum plan_kind kind)
 {
-    return kind == KIND_LATERAL ? 1 : kind == KIND_GRASP ? 2 : 0;
+    static const int proto[PLAN_NKINDS] = {0, 0, 1, 2, 3, 4};
+    return proto[kind];
 }
 
 int plan_read_protocols(const char *data_dir, struct plan *p, struct hs_error *err)
@@ -322,7 +353,7 @@ int plan_read_protocols(const char *data_dir, struct plan *p, struct hs_error *e
     static const char *const drop[] = {"title", "hand", "outputs", "cases", "starts", "seed", "fusion_angles_deg", NULL};
     char inc[PATH_MAX], path[PATH_MAX + 64];
     snprintf(inc, sizeof inc, "%s/scenes", data_dir && data_dir[0] ? data_dir : ".");
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < PLAN_NPROTOCOLS; i++) {
         snprintf(path, sizeof path, "%s/%s", inc, plan_protocol_scene[i]);
         struct scene_tree *tr = scene_tree_new(SCENE_TREE_SCENE, inc);
         if (!tr) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
@@ -353,7 +384,7 @@ int plan_read_protocols(const char *data_dir, struct plan *p, struct hs_error *e
 
 void plan_free(struct plan *p)
 {
-    for (int i = 0; i < 3; i++) free(p->protocol[i].p);
+    for (int i = 0; i < PLAN_NPROTOCOLS; i++) free(p->protocol[i].p);
     free(p->params.p);
     free(p->hand.p);
     free(p->hand_surgeries.p);

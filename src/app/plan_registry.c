@@ -14,7 +14,7 @@
 
 const char *plan_kind_experiment(enum plan_kind kind)
 {
-    static const char *const name[] = {"finger", "finger", "lateral_pinch", "palmar_dynamic"};
+    static const char *const name[PLAN_NKINDS] = {"finger", "finger", "lateral_pinch", "palmar_dynamic", "key_pinch", "tip_pinch"};
     return name[kind];
 }
 
@@ -59,6 +59,7 @@ int plan_registry_fix(const char *data_dir, struct plan *p, struct hs_error *err
 {
     p->nfix = 0;
     p->ndraws = (int)p->draws + (p->registry ? 1 : 0);
+    for (int t = 0; t < p->ntask; t++) p->task[t].ndraws = (int)p->task[t].draws + (p->registry ? 1 : 0);
     if (!p->registry) return HS_OK;
     char dir[1100];
     snprintf(dir, sizeof dir, "%.1000s/scenes/estimates", data_dir && data_dir[0] ? data_dir : ".");

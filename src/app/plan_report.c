@@ -21,7 +21,7 @@
 /* Ties (docs/plan.md): a posture error within 0.05 deg RMS (below the optimizer's own tolerance of
  * 1 deg^2 on the summed squares, which is 0.06 deg RMS at 2.7 deg RMS over three joints and less
  * beyond), a force within 0.01 N (the table's printed precision), a share of objects held exactly. */
-const double plan_kind_tie[] = {0.05, 0.05, 0.01, 1e-9};
+const double plan_kind_tie[PLAN_NKINDS] = {0.05, 0.05, 0.01, 1e-9, 0.01, 0.01};
 
 /* markdown of a figure: the unit's precision, never scientific notation */
 static void fmt_fig(char *out, size_t n, double v, enum plan_kind k)
@@ -31,13 +31,13 @@ static void fmt_fig(char *out, size_t n, double v, enum plan_kind k)
     else snprintf(out, n, "%.2f", v);
 }
 
-/* Medians, bands, paired comparisons, decisive ranks, the mean and overall ranks. */
-static void summarize(const struct plan *p, struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS],
-                      struct plan_summary *s)
+void plan_summarize(const struct plan *p, const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS],
+                    struct plan_summary *s)
 {
-    const int draws = p->ndraws, NI = p->nint, NT = p->ntask;
+    const int NI = p->nint, NT = p->ntask;
     for (int t = 0; t < NT; t++) {
         const enum plan_kind k = p->task[t].kind;
+        const int draws = p->task[t].ndraws;
         int beats[PLAN_MAX_INTERVENTIONS * PLAN_MAX_INTERVENTIONS] = {0};
         for (int i = 0; i < NI; i++) {
             s->med[t][i] = stats_quantile_finite(unit[t][i].fig, draws, 0.5);
@@ -71,11 +71,12 @@ static void summarize(const struct plan *p, struct unit unit[PLAN_MAX_TASKS][PLA
 static int write_tables(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS],
                         const struct plan_summary *s, struct hs_error *err)
 {
-    const int draws = p->ndraws, NI = p->nint, NT = p->ntask;
+    const int NI = p->nint, NT = p->ntask;
     int rc = HS_OK;
     for (int t = 0; t < NT && !rc; t++)
         for (int i = 0; i < NI && !rc; i++) {
             const char *u = plan_kind_unit[p->task[t].kind];
+            const int draws = p->task[t].ndraws;
             char q[96];
             struct { const char *suffix; double v; const char *unit; } row[] = {
                 {"median", s->med[t][i], u}, {"p05", s->lo[t][i], u}, {"p95", s->hi[t][i], u},
@@ -111,18 +112,53 @@ static int write_tables(struct out *o, const struct plan *p, struct unit unit[PL
     return rc;
 }
 
+/* a meter cell's draws that scored 0 N, by why (plan_units.c, meter_figure) */
+static void meter_zeros(const struct unit *u, struct sbuf *md)
+{
+    const int n[3] = {u->n_unstable, u->n_not_held, u->n_no_pattern};
+    static const char *const why[3] = {"index gave way", "meter not held", "no pattern held the meter"};
+    if (!n[0] && !n[1] && !n[2]) return;
+    plan_sb_add(md, " (0 N in");
+    for (int k = 0, first = 1; k < 3; k++)
+        if (n[k]) plan_sb_add(md, "%s %d: %s", first ? "" : ";", n[k], why[k]), first = 0;
+    plan_sb_add(md, ")");
+}
+
+/* "With 64 draws" or, when a task has its own count, "With 64 draws (12 in key_pinch_meter)" */
+static void draws_note(const struct plan *p, struct sbuf *md)
+{
+    plan_sb_add(md, "%d draws", p->ndraws);
+    int any = 0;
+    for (int t = 0; t < p->ntask; t++)
+        if (p->task[t].ndraws != p->ndraws)
+            plan_sb_add(md, "%s%d in %s", any++ ? ", " : " (", p->task[t].ndraws, p->task[t].name);
+    if (any) plan_sb_add(md, ")");
+}
+
 /* the technical table: median [5%, 95%] #rank per cell */
 static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS],
                           const struct plan_summary *s, struct sbuf *md)
 {
     const int draws = p->ndraws, NI = p->nint, NT = p->ntask;
+    int fewest = draws;
+    for (int t = 0; t < NT; t++) fewest = p->task[t].ndraws < fewest ? p->task[t].ndraws : fewest;
     plan_sb_add(md, "## The figures\n\nEach cell: the median of the task's figure over the draws, [5%%, 95%%] band (quantiles "
                 "interpolated between the sorted draws), and the intervention's rank in the task: 1 + the number of "
                 "interventions clearly better than it, directly or through a chain of clear differences (the rule "
                 "under \"Comparing two interventions\"), so interventions with no clear difference between them "
-                "can share a rank. With %d draws the band's ends rest on the %s draws at either end: read it as the "
-                "spread of plausible outcomes, not as a confidence interval of the median.\n\n",
-                draws, draws < 20 ? "one or two most extreme" : draws < 100 ? "three to five most extreme" : "most extreme few percent of");
+                "can share a rank. With ");
+    draws_note(p, md);
+    plan_sb_add(md, " the band's ends rest on the %s draws at either end: read it as the spread of plausible outcomes, not "
+                "as a confidence interval of the median.",
+                fewest < 20 ? "one or two most extreme" : fewest < 100 ? "three to five most extreme" : "most extreme few percent of");
+    for (int t = 0; t < NT; t++)
+        if (plan_kind_is_meter(p->task[t].kind)) {
+            plan_sb_add(md, " A pinch on the meter counts only with the index stable: a draw whose index gave way (a joint "
+                        "outside its range), whose meter was not held (squeezed out, faces unequal or still moving) or "
+                        "whose optimization found no pattern that held the meter scores 0 N, and the cell says how many.");
+            break;
+        }
+    plan_sb_add(md, "\n\n");
     plan_sb_add(md, "| intervention |");
     for (int t = 0; t < NT; t++)
         plan_sb_add(md, " %s: %s, %s (%s better) |", p->task[t].name, plan_kind_figure[p->task[t].kind],
@@ -142,6 +178,7 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
             if (unit[t][i].nruns_unreachable)
                 plan_sb_add(md, " (%d of %d runs: start out of the hand's reach, not held)", unit[t][i].nruns_unreachable,
                             unit[t][i].nruns);
+            meter_zeros(&unit[t][i], md);
             plan_sb_add(md, " |");
         }
         if (isfinite(s->meanrank[i])) plan_sb_add(md, " %.2f | %d |\n", s->meanrank[i], s->overall[i]);
@@ -166,8 +203,13 @@ static void comparisons(const struct plan *p, const struct plan_summary *s, stru
                 "%.0f draws, a clear difference needs one intervention to win about %.0f%% of them. comparisons.tsv "
                 "holds every pair.\n\n", (double)p->ndraws, 100 * (0.5 + 0.98 / sqrt(p->ndraws > 0 ? p->ndraws : 1)));
     for (int t = 0; t < p->ntask; t++) {
-        plan_sb_add(md, "**%s**\n\n| A | B | A better | equal | B better | P(A beats B) [95%% Wilson] | verdict |\n"
-                    "|---|---|---|---|---|---|---|\n", p->task[t].name);
+        const int nd = p->task[t].ndraws;
+        plan_sb_add(md, "**%s**", p->task[t].name);
+        if (nd != p->ndraws)
+            plan_sb_add(md, " (%d draws: %s)", nd, nd < 6 ? "too few for any difference to be clear"
+                                                                 : "a clear difference needs about two thirds of them or more");
+        plan_sb_add(md, "\n\n| A | B | A better | equal | B better | P(A beats B) [95%% Wilson] | verdict |\n"
+                    "|---|---|---|---|---|---|---|\n");
         for (int i = 0; i < NI; i++)
             for (int j = i + 1; j < NI; j++) {
                 const struct plan_pair *pr = &s->pair[t][i][j];
@@ -184,7 +226,7 @@ static void comparisons(const struct plan *p, const struct plan_summary *s, stru
 /* the parameter each figure hangs on most (Spearman's rho) */
 static void hangs_on(const struct plan *p, struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS], struct sbuf *md)
 {
-    const int draws = p->ndraws, NI = p->nint, NT = p->ntask;
+    const int NI = p->nint, NT = p->ntask;
     plan_sb_add(md, "## What each figure hangs on\n\nThe parameter with the largest |Spearman's rho| between its drawn "
                 "values and the figure across the draws (- when the figure is the same in every draw):\n\n| intervention |");
     for (int t = 0; t < NT; t++) plan_sb_add(md, " %s |", p->task[t].name);
@@ -195,6 +237,7 @@ static void hangs_on(const struct plan *p, struct unit unit[PLAN_MAX_TASKS][PLAN
         plan_sb_add(md, "| %s |", p->iv[i].name);
         for (int t = 0; t < NT; t++) {
             const struct unit *u = &unit[t][i];
+            const int draws = p->task[t].ndraws;
             int kb = -1;
             double rb = 0;
             for (int k = 0; k < u->npar; k++) {
@@ -223,6 +266,16 @@ static void tasks_section(const struct plan *p, struct sbuf *md)
                         "stimulation: fused_AdP (adductor at full command) or fused_FPL for a fused IP, the "
                         "alternative pattern (AdP, APB, FPL at 30%%), or the optimized pattern of the free thumb "
                         "(the default without an IP fusion); the profile's activation bounds cap every command.\n");
+        else if (plan_kind_is_meter(tk->kind))
+            plan_sb_add(md, "the %s experiment on the intervention's hand: the thumb's distal pad and the index's %s on the "
+                        "two faces of the pinch meter, the index free and held by its own muscles. The figure is the "
+                        "meter's reading (pinch_force) at the end of the hold, counted only when the index held stable "
+                        "(index_stable: the meter held, its faces within 2%% and at rest, every index joint within its "
+                        "range); otherwise 0 N, as a reading taken while the index gives way is no usable pinch. The "
+                        "stimulation is the intervention's key-pinch pattern, as in lateral_pinch, with the scene's index "
+                        "hold added; the optimized pattern searches the thumb's and the index's muscles and scores 0 N when "
+                        "none of its patterns held the meter.\n", plan_kind_experiment(tk->kind),
+                        tk->kind == KIND_KEY_METER ? "middle phalanx (radial side)" : "distal pad");
         else if (tk->kind == KIND_GRASP)
             plan_sb_add(md, "the palmar_dynamic grasp of %d cylinder%s (sizes and starting positions of the plan), each "
                         "object its own run; the figure is the percentage of the objects held at the end, among "
@@ -244,13 +297,30 @@ static int median_draw(const struct unit *u, int draws, double med)
     return best;
 }
 
-/* the settle time of the lateral pinch protocol (its figure is the force at its end), as the shipped
- * scene's text gives it; exp_lateral's default 1.5 s when it does not */
-static double lateral_settle_s(const struct plan *p)
+/* the settle (hold) time of a pinch protocol (its figure is the force at its end), as the shipped scene's text
+ * gives it; the experiments' default 1.5 s when it does not */
+static double pinch_settle_s(const struct plan *p, enum plan_kind kind)
 {
-    const char *s = p->protocol[plan_protocol_of(KIND_LATERAL)].p, *at = s ? strstr(s, "settle_s = ") : NULL;
+    const char *s = p->protocol[plan_protocol_of(kind)].p, *at = s ? strstr(s, "settle_s = ") : NULL;
     double v = at ? strtod(at + 11, NULL) : 0;
     return v > 0 ? v : 1.5;
+}
+
+/* A meter draw's picture time: the end of its hold (hold_time in the draw's results.tsv: a hold that lost the meter
+ * ends early, and a picture after the run's end cannot be drawn), else the protocol's settle time; 0 when the case
+ * held nothing to draw (an optimized case none of whose patterns held the meter reports feasible = 0 and no hold). */
+static double meter_at_s(const char *run, const char *cn, double settle_s)
+{
+    char path[PATH_MAX + 200], pat[160];
+    snprintf(path, sizeof path, "%s/out/results.tsv", run);
+    char *t = sweep_util_read(path, NULL);
+    snprintf(pat, sizeof pat, "\t%s\tfeasible\t0\t", cn);
+    double at = t && strstr(t, pat) ? 0 : settle_s;
+    snprintf(pat, sizeof pat, "\t%s\thold_time\t", cn);
+    const char *h = t && at > 0 ? strstr(t, pat) : NULL;
+    if (h) at = fmin(settle_s, strtod(h + strlen(pat), NULL));
+    free(t);
+    return at;
 }
 
 /* One picture: intervention i in task t at its median draw, from a copy of that draw's scene named for
@@ -260,7 +330,7 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
                    struct hs_error *err)
 {
     const struct task *tk = &p->task[t];
-    const int draws = p->ndraws, v = median_draw(&unit[t][i], draws, s->med[t][i]);
+    const int draws = tk->ndraws, v = median_draw(&unit[t][i], draws, s->med[t][i]);
     char tw[256], iw[512], rel[256], png[PATH_MAX], cfg[PATH_MAX], run[PATH_MAX + 128], src[PATH_MAX + 160],
         data[PATH_MAX + 160], logp[PATH_MAX + 8], cn[64], at[32] = "", a[32], b[32], c[32];
     plan_task_words(p, tk, tw, sizeof tw);
@@ -281,12 +351,16 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
         return hs_fail(err, HS_EINTERNAL, cfg, 0, "", "cannot copy the draw's scene %s: %s", src, strerror(errno));
     }
     free(text);
-    if (tk->kind == KIND_LATERAL) plan_lateral_case(&p->iv[i], cn, sizeof cn), snprintf(at, sizeof at, "%.17g", lateral_settle_s(p));
+    const int pat = plan_kind_has_pattern(tk->kind);
+    if (pat) plan_lateral_case(&p->iv[i], cn, sizeof cn), snprintf(at, sizeof at, "%.17g", pinch_settle_s(p, tk->kind));
+    if (plan_kind_is_meter(tk->kind)) snprintf(at, sizeof at, "%g", meter_at_s(run, cn, pinch_settle_s(p, tk->kind)));
     if (tk->kind == KIND_GRASP) snprintf(at, sizeof at, "1.9");
     snprintf(logp, sizeof logp, "%s.log", png);
-    int sr = plan_render_still(cfg, tk->kind == KIND_LATERAL ? cn : NULL, at[0] ? at : NULL, png, logp,
-                               access(data, F_OK) == 0 ? data : NULL);
-    if (sr) {
+    const int nothing = plan_kind_is_meter(tk->kind) && strtod(at, NULL) <= 0;
+    int sr = nothing ? -1 : plan_render_still(cfg, pat ? cn : NULL, at[0] ? at : NULL, png, logp,
+                                              access(data, F_OK) == 0 ? data : NULL);
+    if (nothing) snprintf(msg, sizeof msg, "no pattern the optimizer tried held the meter: there is no hold to draw");
+    if (sr && !nothing) {
         char *e = sweep_util_read(logp, NULL);
         snprintf(msg, sizeof msg, "%.*s", e ? (int)strcspn(e, "\n") : 0, e ? e : "");
         free(e);
@@ -299,6 +373,8 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
                 "draws: %s to %s %s.", tw, iw, role, v, draws, a, u, b, c, u);
     if (tk->kind == KIND_GRASP) plan_sb_add(md, " The picture shows the first cylinder near the end of its run.");
     if (tk->kind == KIND_LATERAL) plan_sb_add(md, " The picture shows the end of the settle, where the force is taken.");
+    if (plan_kind_is_meter(tk->kind))
+        plan_sb_add(md, " The picture shows the end of the hold (t = %s s), where the reading is taken.", at);
     if (!sr) plan_sb_add(md, "\n\n![%s %s draw %04d](%s)\n\n", tk->name, p->iv[i].name, v, relp);
     else plan_sb_add(md, " Not drawn (%s).\n\n", msg[0] ? msg : "handsim render failed");
     return HS_OK;
@@ -319,22 +395,23 @@ int plan_report(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_T
                 const char *profile, const char *planfile, const char *uroot, const char *ulabel, struct sbuf *md,
                 struct hs_error *err)
 {
-    const int draws = p->ndraws, NI = p->nint, NT = p->ntask;
+    const int NI = p->nint, NT = p->ntask;
     static struct plan_summary s;
     memset(&s, 0, sizeof s);
-    summarize(p, unit, &s);
+    plan_summarize(p, unit, &s);
     int rc = write_tables(o, p, unit, &s, err);
 
     plan_sb_add(md, "# %s\n\n", p->title);
     plan_bottom_line(p, unit, &s, md);
     plan_sb_add(md, "The sections below are for the modeller: profile `%s`, plan `%s`, %d intervention%s x %d task%s, each "
-                "judged over %d draws (draw k holds the same parameter values for every intervention). ",
-                profile, planfile, NI, NI == 1 ? "" : "s", NT, NT == 1 ? "" : "s", draws);
+                "judged over ", profile, planfile, NI, NI == 1 ? "" : "s", NT, NT == 1 ? "" : "s");
+    draws_note(p, md);
+    plan_sb_add(md, " (draw k holds the same parameter values for every intervention of a task). ");
     if (p->registry) {
         plan_sb_add(md, "The draws are the registry of estimates' (scenes/estimates/): every row that applies to the task's "
-                    "experiment, draw 0 with every row at its nominal value, draws 1 to %d a quasi-random design over "
+                    "experiment, draw 0 with every row at its nominal value, the other draws a quasi-random design over "
                     "them (each unit's sweep.cfg and bands.md name the rows). Held at their nominal because the profile "
-                    "states them: ", draws - 1);
+                    "states them: ");
         for (int k = 0; k < p->nfix; k++) plan_sb_add(md, "%s%s", k ? ", " : "", p->fix[k]);
         plan_sb_add(md, "%s.\n\n", p->nfix ? "" : "none");
     } else
@@ -349,7 +426,7 @@ int plan_report(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_T
     plan_sb_add(md, "## Pictures\n\nPer task, the baseline (the plan's first intervention) and the best, each drawn at "
                 "its median draw (the draw whose figure is nearest the median), so the picture shows a hand whose "
                 "figure lies inside the table's band: the finger at its optimized posture, the key pinch at the end "
-                "of its settle, the grasp of the first object near its end. Each picture's scene is beside it "
+                "of its settle, a pinch on the meter at the end of its hold, the grasp of the first object near its end. Each picture's scene is beside it "
                 "(stills/*.cfg; its data folder is the draw's, in %s/).\n\n", ulabel);
     for (int t = 0; t < NT && !rc; t++) {
         const int hb = plan_kind_higher_better[p->task[t].kind];

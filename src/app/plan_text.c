@@ -132,10 +132,11 @@ void plan_scene_text(const struct plan *p, const struct task *t, const struct in
         int n = iv->nmuscles ? iv->nmuscles : t->nmuscles;
         for (int m = 0; m < n; m++) plan_sb_add(b, "%s\"%s\"", m ? ", " : "", iv->nmuscles ? iv->muscles[m] : t->muscles[m]);
         plan_sb_add(b, "]; } );\n");
-    } else if (t->kind == KIND_LATERAL) {
+    } else if (plan_kind_has_pattern(t->kind)) {
+        /* the one fusion angle the intervention's fused case needs; the meter's experiments take no seed */
         plan_sb_add(b, "fusion_angles_deg = [");
         plan_emit_number(b, iv->ip_fused ? iv->ip_angle_deg : 0.0);
-        plan_sb_add(b, "];\nstarts = %d;\nseed = 1;\n", (int)t->starts);
+        plan_sb_add(b, "];\nstarts = %d;\n%s", (int)t->starts, t->kind == KIND_LATERAL ? "seed = 1;\n" : "");
     } else {
         const struct grasp_object *o = &t->obj[k];
         plan_sb_add(b, "cases = (\n  { name = \"object\"; ");
@@ -162,24 +163,30 @@ void plan_lateral_case(const struct intervention *iv, char *out, size_t n)
  * plan names none, a registry sweep holding the rows the profile fixes (plan_registry.c). */
 void plan_sweep_text(const struct plan *p, const struct task *t, const struct intervention *iv, struct sbuf *b)
 {
-    /* a key pinch unit runs the one case that is its intervention's pinch (plan_lateral_case): the lateral
-     * pinch scene's other cases (the fused patterns at the other angle, the alternative, the optimization) are
-     * not read, and the optimization is most of a run's time */
+    /* a key pinch unit (lateral or on the meter) runs the one case that is its intervention's pinch
+     * (plan_lateral_case): the scene's other cases (the fused patterns at the other angle, the alternative, the
+     * optimization) are not read, and the optimization is most of a run's time */
     char lc[64] = "";
-    if (t->kind == KIND_LATERAL) plan_lateral_case(iv, lc, sizeof lc);
-    static const char *const collect[] = {"[\"objective\"]", "[\"objective\"]", "[\"force\", \"ip_stable\"]", "[\"success\"]"};
+    if (plan_kind_has_pattern(t->kind)) plan_lateral_case(iv, lc, sizeof lc);
+    /* a meter unit collects every quantity: which of them its case reports depends on the hold (an optimized case
+     * that no pattern held reports feasible = 0 and no force), and a collect pattern that matches nothing in any
+     * draw would be the sweep's error */
+    static const char *const collect[PLAN_NKINDS] = {"[\"objective\"]", "[\"objective\"]", "[\"force\", \"ip_stable\"]",
+                                                     "[\"success\"]", NULL, NULL};
+    const char *cl = collect[t->kind];
+    const int draws = (int)t->draws;
     if (p->registry) {
         /* the registry's rows that apply to the experiment, less those the profile fixes; its design is the
          * same for every unit of the task, so the draws stay paired */
-        plan_sb_add(b, "base = \"scene.cfg\"; mode = \"registry\"; draws = %d; collect = %s;\nfix = [", (int)p->draws,
-                    collect[t->kind]);
+        plan_sb_add(b, "base = \"scene.cfg\"; mode = \"registry\"; draws = %d;%s%s%s\nfix = [", draws, cl ? " collect = " : "",
+                    cl ? cl : "", cl ? ";" : "");
         for (int k = 0; k < p->nfix; k++) plan_sb_add(b, "%s\"%s\"", k ? ", " : "", p->fix[k]);
         plan_sb_add(b, "];\n");
         if (lc[0]) plan_sb_add(b, "case = \"%s\";\n", lc);
         return;
     }
-    plan_sb_add(b, "base = \"scene.cfg\"; mode = \"random\"; draws = %d; seed = %.0f; collect = %s; ", (int)p->draws, p->seed,
-           collect[t->kind]);
+    plan_sb_add(b, "base = \"scene.cfg\"; mode = \"random\"; draws = %d; seed = %.0f; ", draws, p->seed);
+    if (cl) plan_sb_add(b, "collect = %s; ", cl);
     if (lc[0]) plan_sb_add(b, "case = \"%s\"; ", lc);
     plan_sb_add(b, "%s", p->params.p);
 }

@@ -86,6 +86,10 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
             if (strcmp(cs, lc) != 0) continue;
             if (!strcmp(q, "force")) av[0] = x;
             if (!strcmp(q, "ip_stable")) av[1] = x;
+        } else if (plan_kind_is_meter(t->kind)) {
+            static const char *const mq[] = {"pinch_force", "index_stable", "meter_held", "feasible"};
+            if (strcmp(cs, lc) != 0) continue;
+            for (int m = 0; m < 4; m++) if (!strcmp(q, mq[m])) av[m] = x;
         } else if (t->kind == KIND_GRASP) {
             if (!strcmp(q, "success")) av[k] = x;
         } else if (!strcmp(cs, iv->name) && !strcmp(q, "objective")) av[0] = x;
@@ -94,11 +98,27 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
     return HS_OK;
 }
 
+/* A meter draw's figure: the reading a clinic would accept, the meter's pinch_force when the index held stable
+ * (index_stable: the meter held, its faces within 2 % and at rest, every index joint within its range), else 0 N:
+ * a reading taken while the index gives way, or with the meter squeezed out or still moving, is no usable pinch,
+ * and an optimized case none of whose patterns held the meter (feasible = 0, no force reported) has none either.
+ * Each zero is counted by why (u->n_unstable, n_not_held, n_no_pattern). NaN when the run reported neither a
+ * force nor feasible = 0 (it failed, or its table lacks the rows). */
+static double meter_figure(const double *av, struct unit *u)
+{
+    if (av[PLAN_RAW_FEASIBLE] == 0) { u->n_no_pattern++; return 0; }
+    if (!isfinite(av[PLAN_RAW_FORCE]) || !isfinite(av[PLAN_RAW_STABLE])) return NAN;
+    if (av[PLAN_RAW_STABLE] == 1) return av[PLAN_RAW_FORCE];
+    if (av[PLAN_RAW_HELD] == 1) u->n_unstable++;
+    else u->n_not_held++;
+    return 0;
+}
+
 /* Each draw's figure from the raw ones: a posture's is the RMS of its angle errors over the task's
  * targeted DoFs, sqrt(objective / ntargets) in degrees (the optimizer's objective is their sum of
  * squares in deg^2, Eq. 3); a lateral pinch's force counts only with a stable IP (an IP that
- * hyperextends holds no pinch: 0 N); a grasp's is the percentage held of the objects whose run
- * succeeded in that draw. */
+ * hyperextends holds no pinch: 0 N); a meter pinch's only with the index stable (meter_figure); a grasp's
+ * is the percentage held of the objects whose run succeeded in that draw. */
 void plan_finish_unit(const struct task *t, int draws, struct unit *u)
 {
     int ntargets = 0;
@@ -109,6 +129,7 @@ void plan_finish_unit(const struct task *t, int draws, struct unit *u)
         if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL)
             y = ntargets && av[0] >= 0 ? sqrt(av[0] / ntargets) : NAN;
         else if (t->kind == KIND_LATERAL) y = av[0] * av[1];
+        else if (plan_kind_is_meter(t->kind)) y = meter_figure(av, u);
         else if (t->kind == KIND_GRASP) {
             double held = 0;
             int ran = 0;

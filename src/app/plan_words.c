@@ -65,7 +65,7 @@ void plan_iv_words(const struct plan *p, const struct task *t, int i, char *out,
     surgery_words(iv, surg, sizeof surg);
     size_t k = (size_t)snprintf(out, n, "%s", surg[0] ? surg : "no surgery");
     const int dflt = strcmp(iv->pattern, iv->ip_fused ? "AdP" : "optimized") == 0;
-    if (k < n && t->kind == KIND_LATERAL) {
+    if (k < n && plan_kind_has_pattern(t->kind)) {
         static const char *const pat[] = {"AdP", "pinch by the adductor", "FPL", "pinch by FPL", "alternative",
                                           "the alternative pattern: AdP, APB and FPL at 30%", "optimized",
                                           "the free thumb's best pattern"};
@@ -93,7 +93,9 @@ void plan_iv_words(const struct plan *p, const struct task *t, int i, char *out,
 
 void plan_task_words(const struct plan *p, const struct task *t, char *out, size_t n)
 {
-    static const char *const kind_words[] = {"Tip-pinch posture", "Reciprocal posture", "Key pinch", "Palmar grasp"};
+    static const char *const kind_words[PLAN_NKINDS] = {"Tip-pinch posture", "Reciprocal posture", "Key pinch",
+                                                        "Palmar grasp", "Key pinch on the pinch meter",
+                                                        "Tip pinch on the pinch meter"};
     size_t k = (size_t)snprintf(out, n, "%s", kind_words[t->kind]);
     if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL) {
         static const char *const dn[4] = {"MCP", "PIP", "DIP", "MCP abduction"};
@@ -131,7 +133,7 @@ void plan_value_words(const struct task *t, double v, char *out, size_t n)
     plain_number(v, num, sizeof num);
     const char *about = fabs(v) < 0.01 ? "" : "about ";   /* "0 N", "less than 0.01 N" stand alone */
     if (!isfinite(v)) snprintf(out, n, "no figure (every run failed)");
-    else if (t->kind == KIND_LATERAL) snprintf(out, n, "%s%s N", about, num);
+    else if (t->kind == KIND_LATERAL || plan_kind_is_meter(t->kind)) snprintf(out, n, "%s%s N", about, num);
     else if (t->kind == KIND_GRASP) snprintf(out, n, "%s%s%% of them held", about, num);
     else snprintf(out, n, "%s%s° RMS from the target", about, num);
 }
@@ -160,11 +162,17 @@ static void task_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
     const int NI = p->nint, hb = plan_kind_higher_better[tk->kind];
     char tw[256], w[512], v[96], d[64];
     plan_task_words(p, tk, tw, sizeof tw);
-    static const char *const what[] = {"how far the index stays from the target, lower is better",
-                                       "how far the index stays from the target, lower is better",
-                                       "force of the thumb pad on the side of the index, higher is better",
-                                       "share of the cylinders held at the end, higher is better"};
+    static const char *const what[PLAN_NKINDS] = {
+        "how far the index stays from the target, lower is better",
+        "how far the index stays from the target, lower is better",
+        "force of the thumb pad on the side of the index, higher is better",
+        "share of the cylinders held at the end, higher is better",
+        "the meter's reading between the thumb and the side of the index, counted only while the index holds "
+        "steady, higher is better",
+        "the meter's reading between the thumb's and the index's tips, counted only while the index holds steady, "
+        "higher is better"};
     plan_sb_add(md, "- **%s** (%s).", tw, what[tk->kind]);
+    if (tk->ndraws != p->ndraws) plan_sb_add(md, " Tried in %d versions of the hand.", tk->ndraws);
     /* interventions in rank order, then by median (better first), then in the plan's order */
     int order[PLAN_MAX_INTERVENTIONS], nbest = 0, any = 0;
     for (int i = 0; i < NI; i++) order[i] = i, any |= isfinite(s->med[t][i]) != 0;
@@ -234,6 +242,20 @@ static void task_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
     int failed = 0, runs = 0, unreach = 0;
     for (int i = 0; i < NI; i++)
         failed += unit[t][i].nruns_failed, runs += unit[t][i].nruns, unreach += unit[t][i].nruns_unreachable;
+    int unstable = 0, not_held = 0, no_pattern = 0;
+    for (int i = 0; i < NI; i++)
+        unstable += unit[t][i].n_unstable, not_held += unit[t][i].n_not_held, no_pattern += unit[t][i].n_no_pattern;
+    if (unstable + not_held + no_pattern) {
+        const int nz[3] = {unstable, not_held, no_pattern};
+        static const char *const why[3] = {"the index gave way in", "the meter was not held in",
+                                           "no stimulation pattern tried held it in"};
+        plan_sb_add(md, " Of the task's %d runs, %d count as no usable pinch (0 N):", runs, unstable + not_held + no_pattern);
+        for (int z = 0, sep = 0; z < 3; z++)
+            if (nz[z]) {
+                plan_sb_add(md, "%s %s %d", sep++ ? "," : "", why[z], nz[z]);
+            }
+        plan_sb_add(md, ".");
+    }
     if (unreach)
         plan_sb_add(md, " In %d of the task's %d runs the cylinder started where that drawn hand, opened, could not make "
                     "room for it: counted as not held.", unreach, runs);
@@ -249,7 +271,7 @@ void plan_bottom_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
     const int draws = p->ndraws, NI = p->nint;
     plan_sb_add(md, "## Bottom line\n\n");
     plan_sb_add(md, "What the model says for this hand, tried in %d plausible versions (draws) in which what is only "
-                "estimated about it varies within its range; every intervention meets the same %d versions. A "
+                "estimated about it varies within its range; in a task every intervention meets the same %d versions. A "
                 "figure is the middle value over them. \"Worse\" is said only where one intervention beats the other "
                 "in clearly more than half of the versions (the rule is under \"Comparing two interventions\" "
                 "below); otherwise the plan says \"no clear difference\". The model is a model: these are "
