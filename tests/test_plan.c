@@ -10,7 +10,8 @@
  *    1/2 exactly, and "no clear difference". Its table's median is recomputed here from the sweep's
  *    own rows; PLAN.md opens with its bottom line, in words without the plan's identifiers, and its
  *    picture is of the draw nearest the median, whose figure lies within the table's band;
- *  - bad plans and profiles: file:line: key and exit 2, and no output folder. */
+ *  - bad plans and profiles: file:line: key and exit 2, and no output folder (the pinch tasks on the meter
+ *    among them: tests/test_plan_meter.c holds their ranking). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -409,6 +410,47 @@ static void test_bad_input(void **state)
          "  surgeries = ( { kind = \"fusion\";\n"
          "                  dof = \"IP_flx\"; angle_deg = 10.0; } ); } );\n",
          "plan.cfg:5: interventions[0].surgeries[0].dof: 'IP_flx' is not a DoF"},
+        /* the pinch tasks on the meter: their keys, their counts, their kind, the model's checks at their lines */
+        {"a grasp's key in a meter task", NULL,
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "tasks = ( { kind = \"key_pinch_meter\";\n"
+         "            objects = ( ); } );\n",
+         "plan.cfg:4: tasks[0].objects: unknown key in tasks (expected one of: kind, name, draws, starts)"},
+        {"a meter task's starts out of range", NULL,
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "tasks = ( { kind = \"tip_pinch_meter\"; starts = 0; } );\n",
+         "plan.cfg:3: tasks[0].starts: 0 is out of range"},
+        {"a meter task's draws not whole", NULL,
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "tasks = ( { kind = \"key_pinch_meter\";\n"
+         "            draws = 2.5; } );\n",
+         "plan.cfg:4: tasks[0].draws: 2.5 is not a whole number"},
+        {"a misspelt meter kind", NULL,
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "tasks = ( { kind = \"key_pinch_metre\"; } );\n",
+         "plan.cfg:3: tasks[0].kind: 'key_pinch_metre' is not one of"},
+        {"two meter tasks of one name", NULL,
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "tasks = ( { kind = \"key_pinch_meter\"; },\n"
+         "          { kind = \"key_pinch_meter\"; } );\n",
+         "plan.cfg:4: tasks[1].name: task 'key_pinch_meter' appears twice"},
+        {"a fusion outside the stops in a meter task (the model's check, at the intervention's line)", NULL,
+         "tasks = ( { kind = \"tip_pinch_meter\"; } );\n"
+         "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+         "draws = 1;\n"
+         "interventions = ( { name = \"a\"; },\n"
+         "  { name = \"b\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 110.0; } ); } );\n",
+         "plan.cfg:5: interventions[1]: in task tip_pinch_meter: surgeries[0].angle_deg: fusion angle 110.0 deg is outside"},
+        {"a meter parameter beyond its key's bounds (the experiment's check, at the parameter's line)", NULL,
+         "tasks = ( { kind = \"key_pinch_meter\"; } );\n"
+         "interventions = ( { name = \"a\"; } );\n"
+         "parameters = ( { key = \"meter.thickness_cm\"; range = [0.5, 20.0]; } );\n",
+         "plan.cfg:3: meter.thickness_cm: in task key_pinch_meter, at meter.thickness_cm = 20 (the high end of what it draws)"},
         {"a misspelt profile key", "# a profile\nhand = {\n  strenght = 0.5;\n};\n", NULL,
          "profile.cfg:3: hand.strenght: unknown key"},
         {"a profile with something besides its hand", "hand = { strength = 0.5; };\ncases = ();\n", NULL,
