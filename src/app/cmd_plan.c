@@ -3,14 +3,15 @@
  * How it works. The profile (one `hand = { ... };` group) and the plan are read through scene.c, so
  * every complaint names file:line: key. For each task and intervention a scene is generated: the
  * profile's hand with the intervention's surgeries appended to its own, and the task's experiment
- * (finger for the two postures, lateral_pinch, palmar_dynamic over the task's objects). Each scene
- * gets a random sweep file whose parameter list is the plan's own, written on the same lines as in
- * the plan (so that the sweep loader's messages, relocated to the plan's file, name the plan's
- * lines), with the plan's draws and seed. The sweeps run through sweep_main (local processes);
+ * (finger for the two postures, lateral_pinch, palmar_dynamic over the task's objects, key_pinch and
+ * tip_pinch on the pinch meter). Each scene gets a sweep file: of the registry of estimates, or whose
+ * parameter list is the plan's own, written on the same lines as in the plan (so that the sweep
+ * loader's messages, relocated to the plan's file, name the plan's lines), with the task's draws and
+ * the plan's seed. The sweeps run through sweep_main (local processes);
  * their sweep.tsv files give one figure per draw, from which the table is made.
  *
  * The files: this one holds the command (its options, where the units live, running them, the run
- * record); plan_read.c the profile and plan, plan_text.c the generated text, plan_units.c the units'
+ * record: one struct plan_run, a function per step); plan_read.c the profile and plan, plan_text.c the generated text, plan_units.c the units'
  * tables, statistics and child processes, plan_report.c the ranking and PLAN.md (plan_internal.h). */
 #define _XOPEN_SOURCE 700   /* realpath */
 #include "plan.h"

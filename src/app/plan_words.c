@@ -242,6 +242,12 @@ static void task_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
     int failed = 0, runs = 0, unreach = 0;
     for (int i = 0; i < NI; i++)
         failed += unit[t][i].nruns_failed, runs += unit[t][i].nruns, unreach += unit[t][i].nruns_unreachable;
+    int all_zero = plan_kind_is_meter(tk->kind);
+    for (int i = 0; i < NI; i++)
+        for (int dr = 0; dr < tk->ndraws && unit[t][i].fig; dr++) all_zero &= !isfinite(unit[t][i].fig[dr]) || unit[t][i].fig[dr] == 0;
+    if (all_zero)
+        plan_sb_add(md, " The model gave no usable pinch on the meter under any intervention, in any version of the hand, "
+                    "so it cannot rank them on this reading.");
     int unstable = 0, not_held = 0, no_pattern = 0;
     for (int i = 0; i < NI; i++)
         unstable += unit[t][i].n_unstable, not_held += unit[t][i].n_not_held, no_pattern += unit[t][i].n_no_pattern;
