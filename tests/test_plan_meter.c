@@ -49,11 +49,12 @@ enum { STEADY, CLOSE, GIVES_WAY, SQUEEZED, NO_PATTERN, NIV };
 static void write_unit(const char *path, int which, const char *cs)
 {
     char text[16384];
-    size_t n = (size_t)snprintf(text, sizeof text, "variant\tstatus\thand.hand_length_cm\texperiment\tcase\tquantity\tvalue\tunit\n");
+    size_t n = (size_t)snprintf(text, sizeof text,
+                                "variant\tstatus\thand.hand_length_cm\texperiment\tcase\tquantity\tvalue\tunit\n");
     for (int v = 0; v < ND; v++) {
         const double len = 18 + 0.1 * v, f = 4.0 + 0.1 * v;
         double force = f, stable = 1, held = 1;
-        if (which == STEADY && v == 5) {   /* a failed run: one row, no figures */
+        if (which == STEADY && v == 5) { /* a failed run: one row, no figures */
             n += (size_t)snprintf(text + n, sizeof text - n, "%04d\tfailed\t%g\t\t\t\t\t\n", v, len);
             continue;
         }
@@ -61,17 +62,20 @@ static void write_unit(const char *path, int which, const char *cs)
         if (which == GIVES_WAY) force = 9.0, stable = 0;
         if (which == SQUEEZED) force = 0, stable = 0, held = 0;
         if (which == NO_PATTERN) {
-            n += (size_t)snprintf(text + n, sizeof text - n, "%04d\tok\t%g\tkey_pinch\t%s\tfeasible\t0\tbool\n", v, len, cs);
+            n += (size_t)snprintf(text + n, sizeof text - n, "%04d\tok\t%g\tkey_pinch\t%s\tfeasible\t0\tbool\n", v, len,
+                                  cs);
             continue;
         }
-        n += (size_t)snprintf(text + n, sizeof text - n,
-                              "%04d\tok\t%g\tkey_pinch\t%s\tpinch_force\t%g\tN\n%04d\tok\t%g\tkey_pinch\t%s\tindex_stable\t%g\tbool\n"
-                              "%04d\tok\t%g\tkey_pinch\t%s\tmeter_held\t%g\tbool\n",
-                              v, len, cs, force, v, len, cs, stable, v, len, cs, held);
-        if (which == GIVES_WAY)   /* another case of the scene, which the unit does not read */
+        n += (size_t)snprintf(
+            text + n, sizeof text - n,
+            "%04d\tok\t%g\tkey_pinch\t%s\tpinch_force\t%g\tN\n%04d\tok\t%g\tkey_pinch\t%s\tindex_stable\t%g\tbool\n"
+            "%04d\tok\t%g\tkey_pinch\t%s\tmeter_held\t%g\tbool\n",
+            v, len, cs, force, v, len, cs, stable, v, len, cs, held);
+        if (which == GIVES_WAY) /* another case of the scene, which the unit does not read */
             n += (size_t)snprintf(text + n, sizeof text - n,
                                   "%04d\tok\t%g\tkey_pinch\talternative\tpinch_force\t50\tN\n"
-                                  "%04d\tok\t%g\tkey_pinch\talternative\tindex_stable\t1\tbool\n", v, len, v, len);
+                                  "%04d\tok\t%g\tkey_pinch\talternative\tindex_stable\t1\tbool\n",
+                                  v, len, v, len);
     }
     write_text_or_fail(path, text);
 }
@@ -125,7 +129,7 @@ static void test_constructed_meter_case_ranks_as_known(void **state)
     plan_summarize(&p, unit, &s);
     const struct plan_pair *sc = &s.pair[0][STEADY][CLOSE];
     assert_int_equal(sc->n, 11);
-    assert_int_equal(sc->a_better, 4 - 0);   /* draws 8..11 (none failed there) */
+    assert_int_equal(sc->a_better, 4 - 0); /* draws 8..11 (none failed there) */
     assert_int_equal(sc->equal, 7);
     assert_float_equal(sc->p, 7.5 / 11, 1e-12);
     assert_int_equal(sc->verdict, 0);
@@ -151,7 +155,7 @@ static void test_constructed_meter_case_ranks_as_known(void **state)
     static const int want_rank[NIV] = {1, 1, 3, 3, 3};
     for (int i = 0; i < NIV; i++) assert_int_equal(s.rank[0][i], want_rank[i]);
     assert_float_equal(s.med[0][GIVES_WAY], 0, 0);
-    assert_float_equal(s.med[0][STEADY], 4.0 + 0.1 * 6, 1e-12);   /* the median of draws 0..11 less 5: draw 6 */
+    assert_float_equal(s.med[0][STEADY], 4.0 + 0.1 * 6, 1e-12); /* the median of draws 0..11 less 5: draw 6 */
     for (int i = 0; i < NIV; i++) free(unit[0][i].fig), free(unit[0][i].par), free(unit[0][i].raw);
 }
 
@@ -164,7 +168,8 @@ static void test_meter_unit_text(void **state)
     struct hs_error err = {0};
     assert_int_equal(plan_read_protocols(".", &p, &err), HS_OK);
     p.nint = 2, p.ntask = 2, p.registry = 1, p.draws = 8;
-    p.iv[0].ip_fused = 1, p.iv[0].ip_angle_deg = 20, snprintf(p.iv[0].pattern, 16, "AdP"), snprintf(p.iv[0].name, 48, "f20");
+    p.iv[0].ip_fused = 1, p.iv[0].ip_angle_deg = 20, snprintf(p.iv[0].pattern, 16, "AdP"),
+    snprintf(p.iv[0].name, 48, "f20");
     snprintf(p.iv[1].pattern, 16, "optimized"), snprintf(p.iv[1].name, 48, "none");
     for (int t = 0; t < 2; t++) {
         p.task[t].kind = t ? KIND_TIP_METER : KIND_KEY_METER, p.task[t].starts = 3, p.task[t].draws = 5;
@@ -182,10 +187,10 @@ static void test_meter_unit_text(void **state)
             assert_non_null(strstr(sc.p, "meter"));
             assert_non_null(strstr(sc.p, i == 0 ? "fusion_angles_deg = [20.0];" : "fusion_angles_deg = [0.0];"));
             assert_non_null(strstr(sc.p, "starts = 3;"));
-            assert_null(strstr(sc.p, "seed ="));          /* key_pinch and tip_pinch take no seed */
-            assert_null(strstr(sc.p, "[0.0, 20.0]"));     /* the scene's own angles replaced */
+            assert_null(strstr(sc.p, "seed ="));      /* key_pinch and tip_pinch take no seed */
+            assert_null(strstr(sc.p, "[0.0, 20.0]")); /* the scene's own angles replaced */
             assert_non_null(strstr(sw.p, i == 0 ? "case = \"fused_AdP_20\";" : "case = \"optimized\";"));
-            assert_non_null(strstr(sw.p, "draws = 5;"));  /* the task's own count */
+            assert_non_null(strstr(sw.p, "draws = 5;")); /* the task's own count */
             assert_null(strstr(sw.p, "collect"));
             free(sc.p), free(sw.p);
         }
@@ -209,14 +214,16 @@ static void test_small_meter_plan_reads_its_runs(void **state)
     snprintf(plan, sizeof plan, "%s/plan.cfg", tmp);
     snprintf(out, sizeof out, "%s/out", tmp);
     snprintf(errp, sizeof errp, "%s/plan.err", tmp);
-    write_text_or_fail(prof, "hand = { hand_length_cm = 19.0; hand_breadth_cm = 9.0; passive = \"normal\"; strength = 1.0; };\n");
-    write_text_or_fail(plan, "title = \"meter\";\ndraws = 3;\nseed = 3;\n"
-                             "interventions = (\n"
-                             "  { name = \"a\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; } ); },\n"
-                             "  { name = \"b\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; } ); },\n"
-                             "  { name = \"c\"; lateral_pattern = \"alternative\"; } );\n"
-                             "tasks = ( { kind = \"key_pinch_meter\"; } );\n"
-                             "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.5, 19.5]; } );\n");
+    write_text_or_fail(
+        prof, "hand = { hand_length_cm = 19.0; hand_breadth_cm = 9.0; passive = \"normal\"; strength = 1.0; };\n");
+    write_text_or_fail(
+        plan, "title = \"meter\";\ndraws = 3;\nseed = 3;\n"
+              "interventions = (\n"
+              "  { name = \"a\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; } ); },\n"
+              "  { name = \"b\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; } ); },\n"
+              "  { name = \"c\"; lateral_pattern = \"alternative\"; } );\n"
+              "tasks = ( { kind = \"key_pinch_meter\"; } );\n"
+              "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.5, 19.5]; } );\n");
     const char *args[] = {"plan", prof, plan, "-o", out, "--quiet", NULL};
     int rc = handsim_run(args, errp, 600);
     char *e = read_all(errp, NULL);
@@ -234,7 +241,8 @@ static void test_small_meter_plan_reads_its_runs(void **state)
             const char *cs = i < 2 ? "fused_AdP_20" : "alternative";
             const double force = result_of(t, cs, "pinch_force"), stable = result_of(t, cs, "index_stable");
             assert_true(isfinite(force) && (stable == 0 || stable == 1));
-            assert_true(isnan(result_of(t, i < 2 ? "alternative" : "fused_AdP_20", "pinch_force")));   /* its case alone */
+            assert_true(
+                isnan(result_of(t, i < 2 ? "alternative" : "fused_AdP_20", "pinch_force"))); /* its case alone */
             f[v] = force * stable;
             free(t);
         }
