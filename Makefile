@@ -71,13 +71,16 @@ INC_ALL     := $(INC_APP)
 # Libraries: each belongs to the files named in OWN_<lib>; every other file of src/ and render/ is
 # compiled with a folder of headers of that library's names that hold only an #error
 # (build/poison/<lib>/), found before the real ones, so that including it anywhere else fails to
-# compile with the owner's name. tests/test_layers.c checks both rules on probe files. The files
-# that edit or write libconfig text (the sweep's variant scenes, the generated scenes and sweep files
-# of handsim plan) do it through scene.h's node and tree functions, so scene.c alone includes it.
+# compile with the owner's name. tests/test_layers.c checks both rules on probe files. libconfig's
+# owner is one module, the scene reader (scene.h), in four files: scene.c (the file and its top-level
+# keys), scene_keys.c (the key readers), scene_hand.c (the hand, object and surgery groups) and
+# scene_node.c (settings as a tree); they share scene_internal.h. The files that edit or write libconfig
+# text (the sweep's variant scenes, the generated scenes and sweep files of handsim plan) do it through
+# scene.h's node and tree functions, so no file outside the scene reader includes it.
 OWN_ode       := src/step/dynamics.c
 OWN_nlopt     := src/solve/opt_local.c
 OWN_gsl       := src/solve/opt_global.c src/solve/opt_lsq.c src/stats.c
-OWN_libconfig := src/io/scene.c
+OWN_libconfig := src/io/scene.c src/io/scene_keys.c src/io/scene_hand.c src/io/scene_node.c
 OWN_png       := render/png.c
 OWN_gl        := render/gl.c
 OWN_freetype  := render/text.c

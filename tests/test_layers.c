@@ -66,10 +66,15 @@ static void test_libraries_belong_to_their_owner(void **state)
 {
     (void)state;
     refused_then_owned("#include <ode/ode.h>\n", "src/step/sim.c", "src/step/dynamics.c", "ode belongs to src/step/dynamics.c");
-    refused_then_owned("#include <libconfig.h>\n", "src/model/model_load.c", "src/io/scene.c", "libconfig belongs to src/io/scene.c only");
+    /* libconfig's owner is one module, the scene reader, in four files (Makefile, OWN_libconfig) */
+#define SCENE_READER "libconfig belongs to src/io/scene.c src/io/scene_keys.c src/io/scene_hand.c src/io/scene_node.c only"
+    refused_then_owned("#include <libconfig.h>\n", "src/model/model_load.c", "src/io/scene.c", SCENE_READER);
+    refused_then_owned("#include <libconfig.h>\n", "src/io/scene_include.c", "src/io/scene_keys.c", SCENE_READER);
+    refused_then_owned("#include <libconfig.h>\n", "src/io/results.c", "src/io/scene_hand.c", SCENE_READER);
+    refused_then_owned("#include \"scene_internal.h\"\n", "src/io/paths.c", "src/io/scene_node.c", SCENE_READER);
     /* the sweep and plan code edit and write scene text through scene.h, not libconfig itself */
-    refused_then_owned("#include <libconfig.h>\n", "src/sweep/sweep.c", "src/io/scene.c", "libconfig belongs to src/io/scene.c only");
-    refused_then_owned("#include <libconfig.h>\n", "src/app/cmd_plan.c", "src/io/scene.c", "libconfig belongs to src/io/scene.c only");
+    refused_then_owned("#include <libconfig.h>\n", "src/sweep/sweep.c", "src/io/scene.c", SCENE_READER);
+    refused_then_owned("#include <libconfig.h>\n", "src/app/cmd_plan.c", "src/io/scene.c", SCENE_READER);
     refused_then_owned("#include <nlopt.h>\n", "src/solve/statics.c", "src/solve/opt_local.c", "nlopt belongs to src/solve/opt_local.c");
     /* the optimizer's other files reach NLopt through opt_local.h only */
     refused_then_owned("#include <nlopt.h>\n", "src/solve/opt_global.c", "src/solve/opt_local.c", "nlopt belongs to src/solve/opt_local.c");

@@ -1,10 +1,14 @@
-/* scene.c: libconfig scene files (see scene.h). The only user of <libconfig.h>. */
+/* scene.c: a scene file (scene.h) loaded: its @includes expanded (scene_include.h), its text read by
+ * libconfig, every setting placed back at the file and line it was written at, and the scene-level keys
+ * (experiment, time step, outputs, cases) read into struct scene. The key readers are in scene_keys.c,
+ * the hand, object and surgery groups in scene_hand.c, the settings as a tree in scene_node.c: these four
+ * files are the scene reader, the only module that includes <libconfig.h> (Makefile, OWN_libconfig). */
 #include "scene.h"
 #include "paths.h"
 #include "scene_include.h"
+#include "scene_internal.h"
 #include "scene_ints.h"
 #include <libconfig.h>
-#include <math.h>
 #include <stdio.h>
 #include <errno.h>
 #include <limits.h>
@@ -12,19 +16,13 @@
 #include <string.h>
 #include <sys/stat.h>
 
-const char *const scene_case_hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "passive_dof",
-                                            "passive_rows", "firing_period_ms", "strength", "activation_max",
-                                            "surgeries", "muscle_set", NULL};
 static const char *const hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "passive_dof", "passive_rows",
                                         "firing_period_ms", "strength", "activation_max", "surgeries", "muscle_set",
                                         NULL};
-static const char *const object_keys[] = {"kind", "diameter_cm", "length_cm", "mass_kg", "x_cm", "y_cm", "z_cm",
-                                          "normal", "pads", "lateral_pad", NULL};
 static const char *const output_keys[] = {"trajectory", "trajectory_rate_hz", "formats", "frames", "fps", "size",
                                           "view", NULL};
-static const char *const surgery_keys[] = {"kind", "dof", "angle_deg", "muscle", "arms_cm", NULL};
 
-static const config_setting_t *G(const struct scene *s, const void *g)
+const config_setting_t *scene_root_or(const struct scene *s, const void *g)
 {
     return g ? (const config_setting_t *)g : config_root_setting((const config_t *)s->cfg);
 }
@@ -34,14 +32,14 @@ int scene_line(const void *setting)
     return setting ? (int)config_setting_source_line((const config_setting_t *)setting) : 0;
 }
 
-static const char *file_of(const struct scene *s, const config_setting_t *st)
+const char *scene_file_of(const struct scene *s, const config_setting_t *st)
 {
     const char *f = st ? config_setting_source_file(st) : NULL;
     return f ? f : s->path;
 }
 
 /* "hand.passive" style name of key inside group g */
-static void keyname(const config_setting_t *g, const char *key, char *out, size_t n)
+void scene_key_name(const config_setting_t *g, const char *key, char *out, size_t n)
 {
     const char *gn = g ? config_setting_name(g) : NULL;
     if (gn && gn[0]) snprintf(out, n, "%s.%s", gn, key);
@@ -49,450 +47,6 @@ static void keyname(const config_setting_t *g, const char *key, char *out, size_
         const char *pn = config_setting_name(config_setting_parent(g));
         snprintf(out, n, "%s[%d].%s", pn ? pn : "", config_setting_index(g), key);
     } else snprintf(out, n, "%s", key);
-}
-
-#define FAIL(err, s, g, st, key, ...)                                                                  \
-    do {                                                                                               \
-        char kn_[160];                                                                                 \
-        keyname((g), (key), kn_, sizeof kn_);                                                          \
-        const config_setting_t *w_ = (st) ? (st) : (g);                                                \
-        return hs_fail((err), HS_EINPUT, file_of((s), w_), scene_line(w_), kn_, __VA_ARGS__);          \
-    } while (0)
-
-int scene_check_keys(const struct scene *s, const void *group, const char *what, const char *const *allowed,
-                     struct hs_error *err)
-{
-    const config_setting_t *g = G(s, group);
-    if (!config_setting_is_group(g)) FAIL(err, s, g, NULL, what, "expected a group { ... }");
-    int n = config_setting_length(g);
-    for (int i = 0; i < n; i++) {
-        const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
-        const char *name = config_setting_name(m);
-        int ok = 0;
-        for (int k = 0; allowed[k]; k++) if (strcmp(allowed[k], name) == 0) ok = 1;
-        if (!ok) {
-            char list[1024] = "";
-            size_t len = 0;
-            for (int k = 0; allowed[k]; k++)
-                len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "", allowed[k]);
-            FAIL(err, s, g, m, name, "unknown key in %s (expected one of: %s)", what, list);
-        }
-    }
-    return HS_OK;
-}
-
-int scene_refuse_unused(const struct scene *s, const void *group, const char *const *used, const char *who,
-                        const char *why, struct hs_error *err)
-{
-    if (!group) return HS_OK;
-    const config_setting_t *g = group;
-    int n = config_setting_is_group(g) ? config_setting_length(g) : 0;
-    for (int i = 0; i < n; i++) {
-        const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
-        const char *name = config_setting_name(m);
-        int ok = 0;
-        for (int k = 0; used && used[k]; k++) if (strcmp(used[k], name) == 0) ok = 1;
-        if (ok) continue;
-        char list[512] = "";
-        size_t len = 0;
-        for (int k = 0; used && used[k] && len < sizeof list; k++)
-            len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "", used[k]);
-        FAIL(err, s, g, m, name, "%s does not use this key (%s); it reads %s%s: remove it", who, why,
-             used && used[0] ? "only " : "none", list);
-    }
-    return HS_OK;
-}
-
-const void *scene_group(const struct scene *s, const void *group, const char *key)
-{
-    const config_setting_t *m = config_setting_get_member(G(s, group), key);
-    return m;
-}
-
-/* v as %g, or in full when it is a whole number below 1e18 (%g would show 4294967297 as 4.29497e+09). */
-static const char *num_text(double v, char buf[32])
-{
-    if (v == floor(v) && fabs(v) < 1e18) snprintf(buf, 32, "%.0f", v);
-    else snprintf(buf, 32, "%g", v);
-    return buf;
-}
-
-int scene_num(const struct scene *s, const void *group, const char *key, double dflt, double lo, double hi,
-              int required, double *out, struct hs_error *err)
-{
-    const config_setting_t *g = G(s, group);
-    const config_setting_t *m = config_setting_get_member(g, key);
-    if (!m) {
-        if (required) FAIL(err, s, g, NULL, key, "missing (expected a number in [%g, %g])", lo, hi);
-        *out = dflt;
-        return HS_OK;
-    }
-    int t = config_setting_type(m);
-    double v;
-    if (t == CONFIG_TYPE_FLOAT) v = config_setting_get_float(m);
-    else if (t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64) v = (double)config_setting_get_int64(m);   /* 64-bit: see widen_ints */
-    else FAIL(err, s, g, m, key, "wrong type (expected a number in [%g, %g])", lo, hi);
-    if (!isfinite(v) || v < lo || v > hi) {
-        char vs[32], ls[32], hs[32];   /* a whole number as written (4294967297, not 4.29497e+09) */
-        FAIL(err, s, g, m, key, "%s is out of range (expected %s to %s)", num_text(v, vs), num_text(lo, ls), num_text(hi, hs));
-    }
-    *out = v;
-    return HS_OK;
-}
-
-int scene_bool(const struct scene *s, const void *group, const char *key, int dflt, int *out, struct hs_error *err)
-{
-    const config_setting_t *g = G(s, group);
-    const config_setting_t *m = config_setting_get_member(g, key);
-    if (!m) { *out = dflt; return HS_OK; }
-    if (config_setting_type(m) != CONFIG_TYPE_BOOL) FAIL(err, s, g, m, key, "wrong type (expected true or false)");
-    *out = config_setting_get_bool(m);
-    return HS_OK;
-}
-
-int scene_str(const struct scene *s, const void *group, const char *key, const char *dflt,
-              const char *const *allowed, char *out, size_t n, struct hs_error *err)
-{
-    const config_setting_t *g = G(s, group);
-    const config_setting_t *m = config_setting_get_member(g, key);
-    const char *v = dflt;
-    if (m) {
-        if (config_setting_type(m) != CONFIG_TYPE_STRING) FAIL(err, s, g, m, key, "wrong type (expected a \"string\")");
-        v = config_setting_get_string(m);
-    }
-    if (!v) FAIL(err, s, g, NULL, key, "missing (expected a \"string\")");
-    if (allowed) {
-        int ok = 0;
-        char list[512] = "";
-        size_t len = 0;
-        for (int k = 0; allowed[k]; k++) {
-            if (strcmp(allowed[k], v) == 0) ok = 1;
-            len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "", allowed[k]);
-        }
-        if (!ok) FAIL(err, s, g, m, key, "'%s' is not one of %s", v, list);
-    }
-    if (strlen(v) >= n) FAIL(err, s, g, m, key, "too long (at most %zu characters)", n - 1);
-    snprintf(out, n, "%s", v);
-    return HS_OK;
-}
-
-/* scene_str over one of hand.h's name tables, which have n entries and no NULL terminator. */
-static int scene_name(const struct scene *s, const config_setting_t *g, const char *key, const char *dflt,
-                      const char *const *names, int n, char *out, size_t len, struct hs_error *err)
-{
-    const char *list[32 + 1];
-    if (n > 32) n = 32;
-    for (int i = 0; i < n; i++) list[i] = names[i];
-    list[n] = NULL;
-    return scene_str(s, g, key, dflt, list, out, len, err);
-}
-
-static int is_seq(const config_setting_t *m)
-{
-    return config_setting_is_list(m) || config_setting_is_array(m);
-}
-
-int scene_str_list(const struct scene *s, const void *group, const char *key, int (*check)(const char *),
-                   char out[][32], int max, int *count, struct hs_error *err)
-{
-    const config_setting_t *g = G(s, group);
-    const config_setting_t *m = config_setting_get_member(g, key);
-    *count = 0;
-    if (!m) return HS_OK;
-    if (!is_seq(m)) FAIL(err, s, g, m, key, "wrong type (expected a list of strings [\"a\", \"b\"])");
-    int n = config_setting_length(m);
-    if (n > max) FAIL(err, s, g, m, key, "%d entries, at most %d", n, max);
-    for (int i = 0; i < n; i++) {
-        const config_setting_t *e = config_setting_get_elem(m, (unsigned)i);
-        if (config_setting_type(e) != CONFIG_TYPE_STRING) FAIL(err, s, g, m, key, "entry %d is not a string", i + 1);
-        const char *v = config_setting_get_string(e);
-        if (check && check(v) < 0) FAIL(err, s, g, m, key, "unknown name '%s'", v);
-        snprintf(out[i], 32, "%s", v);
-    }
-    *count = n;
-    return HS_OK;
-}
-
-int scene_num_list(const struct scene *s, const void *group, const char *key, double *out, int max, int *count,
-                   struct hs_error *err)
-{
-    const config_setting_t *g = G(s, group);
-    const config_setting_t *m = config_setting_get_member(g, key);
-    *count = 0;
-    if (!m) return HS_OK;
-    if (!is_seq(m)) FAIL(err, s, g, m, key, "wrong type (expected a list of numbers [1.0, 2.0])");
-    int n = config_setting_length(m);
-    if (n > max) FAIL(err, s, g, m, key, "%d entries, at most %d", n, max);
-    for (int i = 0; i < n; i++) {
-        const config_setting_t *e = config_setting_get_elem(m, (unsigned)i);
-        int t = config_setting_type(e);
-        if (t == CONFIG_TYPE_FLOAT) out[i] = config_setting_get_float(e);
-        else if (t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64) out[i] = (double)config_setting_get_int64(e);
-        else FAIL(err, s, g, m, key, "entry %d is not a number", i + 1);
-        if (!isfinite(out[i])) FAIL(err, s, g, m, key, "entry %d is not finite", i + 1);
-    }
-    *count = n;
-    return HS_OK;
-}
-
-/* ---- hand ---------------------------------------------------------------------------------- */
-
-static int read_surgeries(const struct scene *s, const config_setting_t *g, struct model_spec *h,
-                          struct hs_error *err)
-{
-    const config_setting_t *L = config_setting_get_member(g, "surgeries");
-    if (!L) return HS_OK;
-    if (!config_setting_is_list(L)) FAIL(err, s, g, L, "surgeries", "expected a list of groups ( { kind = \"...\"; }, ... )");
-    int n = config_setting_length(L);
-    if (n > MAX_SURGERIES) FAIL(err, s, g, L, "surgeries", "%d surgeries, at most %d", n, MAX_SURGERIES);
-    h->nsurgeries = 0;
-    static const char *const kinds[] = {"zancolli_lasso", "intrinsicplasty", "fusion", "transfer", NULL};
-    for (int i = 0; i < n; i++) {
-        const config_setting_t *e = config_setting_get_elem(L, (unsigned)i);
-        if (!config_setting_is_group(e)) FAIL(err, s, g, L, "surgeries", "entry %d is not a group { kind = ...; }", i + 1);
-        int rc;
-        if ((rc = scene_check_keys(s, e, "a surgery", surgery_keys, err))) return rc;
-        char kind[32], name[32];
-        if ((rc = scene_str(s, e, "kind", NULL, kinds, kind, sizeof kind, err))) return rc;
-        struct surgery *sg = &h->surgery[h->nsurgeries++];
-        memset(sg, 0, sizeof *sg);
-        if (strcmp(kind, "zancolli_lasso") == 0) sg->kind = SURGERY_ZANCOLLI_LASSO;
-        else if (strcmp(kind, "intrinsicplasty") == 0) sg->kind = SURGERY_INTRINSICPLASTY;
-        else if (strcmp(kind, "fusion") == 0) {
-            double a;
-            sg->kind = SURGERY_FUSION;
-            if ((rc = scene_name(s, e, "dof", NULL, hs_dof_name, DOF_COUNT, name, sizeof name, err))) return rc;
-            if ((rc = scene_num(s, e, "angle_deg", 0, -90, 120, 1, &a, err))) return rc;
-            sg->dof = hs_dof_from_name(name);
-            sg->angle_rad = a * HS_DEG;
-        } else {
-            sg->kind = SURGERY_TRANSFER;
-            if ((rc = scene_name(s, e, "muscle", NULL, hs_muscle_abbr, MUS_COUNT, name, sizeof name, err))) return rc;
-            sg->muscle = hs_muscle_from_abbr(name);
-            const config_setting_t *arms = config_setting_get_member(e, "arms_cm");
-            if (!arms || !config_setting_is_group(arms))
-                FAIL(err, s, e, arms, "arms_cm", "a transfer needs arms_cm = { DOF = moment arm in cm; ... }");
-            int na = config_setting_length(arms);
-            for (int k = 0; k < na; k++) {
-                const config_setting_t *a = config_setting_get_elem(arms, (unsigned)k);
-                int d = hs_dof_from_name(config_setting_name(a));
-                if (d < 0) FAIL(err, s, arms, a, config_setting_name(a), "unknown degree of freedom (e.g. PIP_flex)");
-                double v;
-                if ((rc = scene_num(s, arms, config_setting_name(a), 0, -5, 5, 1, &v, err))) return rc;
-                sg->set[d] = 1;
-                sg->arm_m[d] = 0.01 * v;
-            }
-        }
-    }
-    return HS_OK;
-}
-
-/* hand.passive_dof = { MCP_flex = "high"; ... }: a level per DoF, over hand.passive. */
-static int read_passive_dof(const struct scene *s, const config_setting_t *g, struct model_spec *h,
-                            struct hs_error *err)
-{
-    const config_setting_t *pd = config_setting_get_member(g, "passive_dof");
-    if (!pd) return HS_OK;
-    if (!config_setting_is_group(pd)) FAIL(err, s, g, pd, "passive_dof", "expected a group { DOF = \"level\"; ... }");
-    int n = config_setting_length(pd), rc;
-    for (int k = 0; k < n; k++) {
-        const config_setting_t *e = config_setting_get_elem(pd, (unsigned)k);
-        const char *name = config_setting_name(e);
-        int d = hs_dof_from_name(name);
-        if (d < 0) FAIL(err, s, pd, e, name, "unknown degree of freedom (e.g. MCP_flex)");
-        char lev[32];
-        if ((rc = scene_name(s, pd, name, NULL, hs_passive_level_name, PASSIVE_LEVEL_COUNT, lev, sizeof lev, err)))
-            return rc;
-        h->passive_dof_set[d] = 1;
-        h->passive_dof_level[d] = (enum hs_passive_level)hs_passive_level_from_name(lev);
-    }
-    return HS_OK;
-}
-
-/* hand.activation_max = { FDS = 0.4; EDC = 0.0; }: the activation each named muscle can reach. */
-static int read_activation_max(const struct scene *s, const config_setting_t *g, struct model_spec *h,
-                               struct hs_error *err)
-{
-    const config_setting_t *am = config_setting_get_member(g, "activation_max");
-    if (!am) return HS_OK;
-    if (!config_setting_is_group(am)) FAIL(err, s, g, am, "activation_max", "expected a group { MUSCLE = 0.4; ... }");
-    int n = config_setting_length(am), rc;
-    for (int k = 0; k < n; k++) {
-        const config_setting_t *e = config_setting_get_elem(am, (unsigned)k);
-        const char *name = config_setting_name(e);
-        int u = hs_muscle_from_abbr(name);
-        if (u < 0) FAIL(err, s, am, e, name, "unknown muscle (e.g. FDS)");
-        if ((rc = scene_num(s, am, name, 1, 0, 1, 1, &h->act_cap[u], err))) return rc;
-        h->act_cap_set[u] = 1;
-    }
-    return HS_OK;
-}
-
-/* hand.passive_rows = "file.tsv": relative to the folder of the file that sets it (a profile may keep
- * its rows beside it), or absolute. Read by model_load, which names the rows file in its errors. */
-static int read_passive_rows(const struct scene *s, const config_setting_t *g, struct model_spec *h,
-                             struct hs_error *err)
-{
-    const config_setting_t *m = config_setting_get_member(g, "passive_rows");
-    if (!m) return HS_OK;
-    char v[512];
-    int rc = scene_str(s, g, "passive_rows", NULL, NULL, v, sizeof v, err);
-    if (rc) return rc;
-    if (!v[0]) FAIL(err, s, g, m, "passive_rows", "empty file name");
-    /* the file that sets it, as the include search found it (scene_include.h): a path that opens */
-    const char *where = file_of(s, m);
-    const char *sl = strrchr(where, '/');
-    int n = v[0] == '/' || !sl ? snprintf(h->passive_rows, sizeof h->passive_rows, "%s", v)
-                               : snprintf(h->passive_rows, sizeof h->passive_rows, "%.*s/%s", (int)(sl - where), where, v);
-    if (n < 0 || (size_t)n >= sizeof h->passive_rows) FAIL(err, s, g, m, "passive_rows", "path too long");
-    FILE *t = fopen(h->passive_rows, "r");
-    if (!t) FAIL(err, s, g, m, "passive_rows", "cannot read %s", h->passive_rows);
-    fclose(t);
-    return HS_OK;
-}
-
-/* Read hand keys of group g over h (values absent from g keep h's). */
-static int read_hand(const struct scene *s, const config_setting_t *g, struct model_spec *h, struct hs_error *err)
-{
-    int rc;
-    double v;
-    char lev[32];
-    if ((rc = scene_num(s, g, "hand_length_cm", 100 * h->hand_length_m, 10, 30, 0, &v, err))) return rc;
-    h->hand_length_m = 0.01 * v;
-    if ((rc = scene_num(s, g, "hand_breadth_cm", 100 * h->hand_breadth_m, 5, 15, 0, &v, err))) return rc;
-    h->hand_breadth_m = 0.01 * v;
-    if ((rc = scene_name(s, g, "passive", hs_passive_level_name[h->passive_level], hs_passive_level_name,
-                         PASSIVE_LEVEL_COUNT, lev, sizeof lev, err)))
-        return rc;
-    h->passive_level = (enum hs_passive_level)hs_passive_level_from_name(lev);
-    if ((rc = read_passive_dof(s, g, h, err))) return rc;
-    if ((rc = read_passive_rows(s, g, h, err))) return rc;
-    if ((rc = scene_num(s, g, "firing_period_ms", h->firing_period_s > 0 ? 1000 * h->firing_period_s : 80, 20, 200, 0,
-                        &v, err)))
-        return rc;
-    h->firing_period_s = 0.001 * v;
-    if ((rc = scene_num(s, g, "strength", h->strength_scale, 0.01, 10, 0, &h->strength_scale, err))) return rc;
-    /* the muscle parameters: Table 2, or a named alternative set (muscles/muscle_sets/) */
-    char set[64];
-    if ((rc = scene_name(s, g, "muscle_set", hs_muscle_set_name[h->muscle_set], hs_muscle_set_name, MUSCLE_SET_COUNT,
-                         set, sizeof set, err)))
-        return rc;
-    for (int k = 0; k < MUSCLE_SET_COUNT; k++)
-        if (strcmp(set, hs_muscle_set_name[k]) == 0) h->muscle_set = (enum muscle_set)k;
-    if ((rc = read_activation_max(s, g, h, err))) return rc;
-    return read_surgeries(s, g, h, err);
-}
-
-/* ---- object -------------------------------------------------------------------------------- */
-
-static int read_object(const struct scene *s, const config_setting_t *g, struct environment *e, struct hs_error *err)
-{
-    int rc;
-    static const char *const kinds[] = {"none", "fixed_cylinder", "free_cylinder", "plane", NULL};
-    static const char *const knames[] = {"none", "fixed_cylinder", "free_cylinder", "plane"};
-    char kind[32];
-    if ((rc = scene_check_keys(s, g, "object", object_keys, err))) return rc;
-    if ((rc = scene_str(s, g, "kind", knames[e->kind], kinds, kind, sizeof kind, err))) return rc;
-    for (int k = 0; k < 4; k++) if (strcmp(kind, knames[k]) == 0) e->kind = (enum env_kind)k;
-    double v;
-    if ((rc = scene_num(s, g, "diameter_cm", 200 * e->radius_m, 0.1, 30, 0, &v, err))) return rc;
-    e->radius_m = 0.005 * v;
-    if ((rc = scene_num(s, g, "length_cm", 100 * e->length_m, 0.1, 100, 0, &v, err))) return rc;
-    e->length_m = 0.01 * v;
-    if ((rc = scene_num(s, g, "mass_kg", e->mass_kg, 0.001, 50, 0, &e->mass_kg, err))) return rc;
-    static const char *const pos[3] = {"x_cm", "y_cm", "z_cm"};
-    for (int i = 0; i < 3; i++) {
-        double *c = e->kind == ENV_PLANE ? &e->plane_point_m[i] : &e->centre_m[i];
-        if ((rc = scene_num(s, g, pos[i], 100 * *c, -100, 100, 0, &v, err))) return rc;
-        *c = 0.01 * v;
-    }
-    double nrm[3];
-    int cnt;
-    if ((rc = scene_num_list(s, g, "normal", nrm, 3, &cnt, err))) return rc;
-    if (cnt) {
-        double len = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
-        if (cnt != 3 || len < 1e-9)
-            FAIL(err, s, g, config_setting_get_member(g, "normal"), "normal", "expected three numbers, not all zero");
-        for (int i = 0; i < 3; i++) e->plane_normal[i] = nrm[i] / len;
-    }
-    char pads[PAD_COUNT + 2][32];
-    if ((rc = scene_str_list(s, g, "pads", hs_pad_from_name, pads, PAD_COUNT, &cnt, err))) return rc;
-    if (config_setting_get_member(g, "pads")) {
-        memset(e->pad_enabled, 0, sizeof e->pad_enabled);
-        for (int i = 0; i < cnt; i++) e->pad_enabled[hs_pad_from_name(pads[i])] = 1;
-    }
-    if ((rc = scene_bool(s, g, "lateral_pad", e->lateral_pad, &e->lateral_pad, err))) return rc;
-    return HS_OK;
-}
-
-static int check_object(const struct scene *s, const config_setting_t *g, const struct environment *e,
-                        struct hs_error *err)
-{
-    if ((e->kind == ENV_FIXED_CYLINDER || e->kind == ENV_FREE_CYLINDER) && (!(e->radius_m > 0) || !(e->length_m > 0)))
-        FAIL(err, s, g, NULL, "diameter_cm", "a cylinder needs diameter_cm and length_cm");
-    if (e->kind == ENV_FREE_CYLINDER && !(e->mass_kg > 0)) FAIL(err, s, g, NULL, "mass_kg", "a free cylinder needs a mass");
-    if (e->kind == ENV_PLANE && fabs(e->plane_normal[0]) + fabs(e->plane_normal[1]) + fabs(e->plane_normal[2]) == 0)
-        FAIL(err, s, g, NULL, "normal", "a plane needs a normal");
-    return HS_OK;
-}
-
-int scene_case_hand(const struct scene *s, int c, struct model_spec *out, struct hs_error *err)
-{
-    *out = s->hand;
-    return read_hand(s, (const config_setting_t *)s->case_setting[c], out, err);
-}
-
-int scene_case_object(const struct scene *s, int c, struct environment *out, struct hs_error *err)
-{
-    *out = s->object;
-    const config_setting_t *g = config_setting_get_member((const config_setting_t *)s->case_setting[c], "object");
-    if (!g) return HS_OK;
-    int rc = read_object(s, g, out, err);
-    return rc ? rc : check_object(s, g, out, err);
-}
-
-void scene_locate_surgery(const struct scene *s, int c, int k, struct hs_error *err)
-{
-    const config_setting_t *L = NULL;
-    if (c >= 0 && c < s->ncases) L = config_setting_get_member((const config_setting_t *)s->case_setting[c], "surgeries");
-    if (!L) {
-        const config_setting_t *hg = config_setting_get_member(G(s, NULL), "hand");
-        L = hg ? config_setting_get_member(hg, "surgeries") : NULL;
-    }
-    const config_setting_t *e = L ? config_setting_get_elem(L, (unsigned)k) : NULL;
-    if (!e || !err) return;
-    const config_setting_t *m = err->key[0] ? config_setting_get_member(e, err->key) : NULL;
-    const config_setting_t *w = m ? m : e;
-    char key[128];
-    snprintf(key, sizeof key, "surgeries[%d]%s%.100s", k % 100, err->key[0] ? "." : "", err->key);
-    const char *file = file_of(s, w);
-    size_t fl = strlen(file);
-    /* err->file holds 511 characters: a longer path keeps its end, which names the file */
-    snprintf(err->file, sizeof err->file, "%s", fl >= sizeof err->file ? file + fl - (sizeof err->file - 1) : file);
-    err->line = scene_line(w);
-    snprintf(err->key, sizeof err->key, "%s", key);
-}
-
-void scene_locate_object(const struct scene *s, int c, const char *key, struct hs_error *err)
-{
-    if (!err) return;
-    const config_setting_t *groups[2] = {NULL, config_setting_get_member(G(s, NULL), "object")};
-    if (c >= 0 && c < s->ncases) groups[0] = config_setting_get_member((const config_setting_t *)s->case_setting[c], "object");
-    const config_setting_t *g = NULL, *m = NULL;
-    for (int i = 0; i < 2 && !m; i++)
-        if (groups[i]) {
-            if (!g) g = groups[i];   /* the nearest group, for a key left at its default */
-            if ((m = config_setting_get_member(groups[i], key))) g = groups[i];
-        }
-    const config_setting_t *w = m ? m : g;
-    char kn[160];
-    keyname(g, key, kn, sizeof kn);
-    const char *file = file_of(s, w);
-    size_t fl = strlen(file);
-    /* err->file holds 511 characters: a longer path keeps its end, which names the file */
-    snprintf(err->file, sizeof err->file, "%s", fl >= sizeof err->file ? file + fl - (sizeof err->file - 1) : file);
-    err->line = scene_line(w);
-    snprintf(err->key, sizeof err->key, "%.120s", kn);
 }
 
 /* ---- the file ------------------------------------------------------------------------------ */
@@ -574,12 +128,7 @@ static void scene_names(struct scene *s, const char *path)
     if (dot) *dot = '\0';
 }
 
-/* How scenes are read and written back (the run record's scene.cfg, a sweep variant's scene):
- * groups as "name :", braces on their own lines. A sweep file is only read, without those two. */
-#define SCENE_READ_OPTIONS (CONFIG_OPTION_AUTOCONVERT | CONFIG_OPTION_SEMICOLON_SEPARATORS)
-#define SCENE_OPTIONS (SCENE_READ_OPTIONS | CONFIG_OPTION_COLON_ASSIGNMENT_FOR_GROUPS | CONFIG_OPTION_OPEN_BRACE_ON_SEPARATE_LINE)
-
-static void config_prepare(config_t *cfg, int options, const char *include_dir)
+void scene_config_prepare(config_t *cfg, int options, const char *include_dir)
 {
     config_init(cfg);
     config_set_options(cfg, options);
@@ -589,7 +138,7 @@ static void config_prepare(config_t *cfg, int options, const char *include_dir)
 static config_t *new_config(const char *include_dir)
 {
     config_t *cfg = malloc(sizeof *cfg);
-    if (cfg) config_prepare(cfg, SCENE_OPTIONS, include_dir);
+    if (cfg) scene_config_prepare(cfg, SCENE_OPTIONS, include_dir);
     return cfg;
 }
 
@@ -682,7 +231,7 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
     const config_setting_t *hg = config_setting_get_member(root, "hand");
     if (hg) {
         if ((rc = scene_check_keys(s, hg, "hand", hand_keys, err))) return rc;
-        if ((rc = read_hand(s, hg, &s->hand, err))) return rc;
+        if ((rc = scene_read_hand(s, hg, &s->hand, err))) return rc;
     }
     double v;
     if ((rc = scene_num(s, root, "time_step_ms", 1.0, 0.001, 1000, 0, &v, err))) return rc;
@@ -708,7 +257,7 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
     s->object = environment_default();
     const config_setting_t *og = config_setting_get_member(root, "object");
     if (og) {
-        if ((rc = read_object(s, og, &s->object, err))) return rc;
+        if ((rc = scene_read_object(s, og, &s->object, err))) return rc;
     }
     s->fps = 30;
     s->traj_rate_hz = 200;
@@ -779,124 +328,7 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
         }
     }
     /* a scene-level object is complete by itself unless cases fill it in (scene_case_object checks those) */
-    if (og && s->ncases == 0 && (rc = check_object(s, og, &s->object, err))) return rc;
+    if (og && s->ncases == 0 && (rc = scene_check_object(s, og, &s->object, err))) return rc;
     return HS_OK;
 }
 
-/* The i-th element of a list setting (NULL past the end): for runners that walk lists of groups. */
-const void *scene_list_elem(const void *list, int i)
-{
-    const config_setting_t *L = list;
-    if (!L || i < 0 || i >= config_setting_length(L)) return NULL;
-    return config_setting_get_elem(L, (unsigned)i);
-}
-
-/* ---- settings as a tree (scene.h): libconfig's functions under scene.c's names --------------------- */
-
-#define N(n) ((config_setting_t *)(n))
-#define CN(n) ((const config_setting_t *)(n))
-
-static const int type_of_lib[] = {
-    [CONFIG_TYPE_NONE] = SCENE_NONE,     [CONFIG_TYPE_GROUP] = SCENE_GROUP, [CONFIG_TYPE_INT] = SCENE_INT,
-    [CONFIG_TYPE_INT64] = SCENE_INT64,   [CONFIG_TYPE_FLOAT] = SCENE_FLOAT, [CONFIG_TYPE_STRING] = SCENE_STRING,
-    [CONFIG_TYPE_BOOL] = SCENE_BOOL,     [CONFIG_TYPE_ARRAY] = SCENE_ARRAY, [CONFIG_TYPE_LIST] = SCENE_LIST,
-};
-static const int lib_of_type[] = {
-    [SCENE_NONE] = CONFIG_TYPE_NONE,     [SCENE_GROUP] = CONFIG_TYPE_GROUP, [SCENE_INT] = CONFIG_TYPE_INT,
-    [SCENE_INT64] = CONFIG_TYPE_INT64,   [SCENE_FLOAT] = CONFIG_TYPE_FLOAT, [SCENE_STRING] = CONFIG_TYPE_STRING,
-    [SCENE_BOOL] = CONFIG_TYPE_BOOL,     [SCENE_ARRAY] = CONFIG_TYPE_ARRAY, [SCENE_LIST] = CONFIG_TYPE_LIST,
-};
-
-enum scene_type scene_node_type(const struct scene_node *n)
-{
-    if (!n) return SCENE_NONE;
-    int t = config_setting_type(CN(n));
-    return t >= 0 && t < (int)(sizeof type_of_lib / sizeof *type_of_lib) ? (enum scene_type)type_of_lib[t] : SCENE_NONE;
-}
-
-int scene_node_length(const struct scene_node *n) { return config_setting_length(CN(n)); }
-struct scene_node *scene_node_elem(const struct scene_node *n, int i)
-{
-    return i < 0 ? NULL : (struct scene_node *)config_setting_get_elem(CN(n), (unsigned)i);
-}
-struct scene_node *scene_node_member(const struct scene_node *n, const char *name)
-{
-    return (struct scene_node *)config_setting_get_member(CN(n), name);
-}
-struct scene_node *scene_node_parent(const struct scene_node *n) { return (struct scene_node *)config_setting_parent(CN(n)); }
-int scene_node_index(const struct scene_node *n) { return config_setting_index(CN(n)); }
-const char *scene_node_name(const struct scene_node *n) { return config_setting_name(CN(n)); }
-const char *scene_node_file(const struct scene_node *n) { return config_setting_source_file(CN(n)); }
-int scene_node_line(const struct scene_node *n) { return scene_line(n); }
-int scene_node_int(const struct scene_node *n) { return config_setting_get_int(CN(n)); }
-long long scene_node_int64(const struct scene_node *n) { return (long long)config_setting_get_int64(CN(n)); }
-double scene_node_float(const struct scene_node *n) { return config_setting_get_float(CN(n)); }
-int scene_node_bool(const struct scene_node *n) { return config_setting_get_bool(CN(n)); }
-const char *scene_node_string(const struct scene_node *n) { return config_setting_get_string(CN(n)); }
-int scene_node_set_int(struct scene_node *n, int v) { return config_setting_set_int(N(n), v) == CONFIG_TRUE ? 0 : -1; }
-int scene_node_set_float(struct scene_node *n, double v) { return config_setting_set_float(N(n), v) == CONFIG_TRUE ? 0 : -1; }
-int scene_node_set_bool(struct scene_node *n, int v) { return config_setting_set_bool(N(n), v) == CONFIG_TRUE ? 0 : -1; }
-int scene_node_set_string(struct scene_node *n, const char *v)
-{
-    return config_setting_set_string(N(n), v) == CONFIG_TRUE ? 0 : -1;
-}
-struct scene_node *scene_node_add(struct scene_node *g, const char *name, enum scene_type type)
-{
-    return (struct scene_node *)config_setting_add(N(g), name, lib_of_type[type]);
-}
-int scene_node_remove(struct scene_node *g, const char *name)
-{
-    return config_setting_remove(N(g), name) == CONFIG_TRUE ? 0 : -1;
-}
-
-struct scene_tree {
-    config_t cfg;
-    char wide_msg[256];          /* a number beyond 64 bits (scene_ints.h), when wide_line > 0 */
-    int wide_line;
-};
-
-struct scene_tree *scene_tree_new(enum scene_tree_style style, const char *include_dir)
-{
-    struct scene_tree *t = malloc(sizeof *t);
-    if (!t) return NULL;
-    config_prepare(&t->cfg, style == SCENE_TREE_SWEEP ? SCENE_READ_OPTIONS : SCENE_OPTIONS, include_dir);
-    t->wide_line = 0;
-    t->wide_msg[0] = '\0';
-    return t;
-}
-
-int scene_tree_read(struct scene_tree *t, const char *path, const char *text)
-{
-    size_t len = 0;
-    char *owned = text ? NULL : scene_read_file(path, &len);
-    if (owned && memchr(owned, 0, len)) { free(owned); owned = NULL; }   /* binary: config_read_file says so */
-    if (!text && !owned) return config_read_file(&t->cfg, path) == CONFIG_TRUE ? 0 : -1;
-    char *wide = NULL;
-    struct scene_int_error we;
-    const char *in = text ? text : owned;
-    if (strncmp(in, "\xEF\xBB\xBF", 3) == 0) in += 3;   /* a UTF-8 byte-order mark: no part of the first line */
-    int w = scene_widen_ints(in, &wide, &we);
-    free(owned);
-    if (w) {
-        t->wide_line = w == -1 ? we.line : 0;
-        snprintf(t->wide_msg, sizeof t->wide_msg, w == -1 ? "%s: %s is too large for a whole number (at most 64 bits)"
-                 : "out of memory", we.key, we.literal);
-        if (w == -2) t->wide_line = 0, snprintf(t->wide_msg, sizeof t->wide_msg, "out of memory");
-        return -1;
-    }
-    int r = config_read_string(&t->cfg, wide) == CONFIG_TRUE ? 0 : -1;
-    free(wide);
-    return r;
-}
-const char *scene_tree_error_text(const struct scene_tree *t) { return t->wide_msg[0] ? t->wide_msg : config_error_text(&t->cfg); }
-const char *scene_tree_error_file(const struct scene_tree *t) { return t->wide_msg[0] ? NULL : config_error_file(&t->cfg); }
-int scene_tree_error_line(const struct scene_tree *t) { return t->wide_msg[0] ? t->wide_line : config_error_line(&t->cfg); }
-int scene_tree_error_is_io(const struct scene_tree *t) { return config_error_type(&t->cfg) == CONFIG_ERR_FILE_IO; }
-struct scene_node *scene_tree_root(const struct scene_tree *t) { return (struct scene_node *)config_root_setting(&t->cfg); }
-void scene_tree_write(const struct scene_tree *t, FILE *f) { config_write(&t->cfg, f); }
-void scene_tree_free(struct scene_tree *t)
-{
-    if (!t) return;
-    config_destroy(&t->cfg);
-    free(t);
-}

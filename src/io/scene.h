@@ -116,9 +116,10 @@ int scene_check_includes_text(const char *text, size_t len, const char *name, co
 /* ---- settings as a tree: for the files that read, edit and write libconfig text -----------------
  * The sweep code reads sweep files, and writes each variant's scene (the base scene edited); handsim
  * plan writes its generated scenes and sweeps from the settings of its profile and plan. They reach
- * libconfig only through these, so that scene.c stays its one user (Makefile, OWN_libconfig). A node
- * is a setting of a tree or of a loaded scene (the const void * settings above are nodes too). The
- * functions mirror libconfig's: same values, same lines, same text written. */
+ * libconfig only through these, so that the scene reader (scene.c, scene_keys.c, scene_hand.c,
+ * scene_node.c) stays its one user (Makefile, OWN_libconfig). A node is a setting of a tree or of a
+ * loaded scene (the const void * settings above are nodes too). The functions mirror libconfig's: same
+ * values, same lines, same text written. */
 enum scene_type { SCENE_NONE, SCENE_GROUP, SCENE_INT, SCENE_INT64, SCENE_FLOAT, SCENE_STRING, SCENE_BOOL,
                   SCENE_ARRAY, SCENE_LIST };
 struct scene_node;   /* opaque: a libconfig setting */

@@ -3,7 +3,7 @@
  * (scenes) and sweep_data.c (data tables), run by sweep_run.c and aggregated by sweep_collect.c.
  * Contract: a sweep that loads has every target's path checked on the first variant, so that a bad
  * key is the sweep file's error (its line) before anything runs. The file is read through scene.h's
- * tree functions (scene.c is libconfig's one user). */
+ * tree functions (the scene reader, scene.c and its three siblings, is libconfig's one user). */
 #define _XOPEN_SOURCE 700   /* realpath */
 #include "sweep_internal.h"
 #include "scene.h"
