@@ -33,9 +33,9 @@ static const char *const allowed[][2] = {
     {"api.o", "cancel_free_list"},        /* cancel tokens are never freed (a signal handler may touch */
     {"api.o", "cancel_lock"},             /* one), so the freed ones wait on a list (its own mutex) */
     {"api.o", "cancel_once"},
-    {"publish.o", "g_active"},            /* the runs a signal handler cleans up: it gets only the */
-    {"publish.o", "g_active_lock"},       /* signal's number, so they must be reachable from a static */
-    {"publish.o", "g_active_once"},
+    {"out_cleanup.o", "g_active"},        /* the runs a signal handler cleans up: it gets only the */
+    {"out_cleanup.o", "g_active_lock"},   /* signal's number, so they must be reachable from a static */
+    {"out_cleanup.o", "g_active_once"},
     {"sweep_run.o", "g_signal"},          /* the sweep's stopping signal and pool flag, set by its */
     {"sweep_run.o", "g_pool"},            /* handler (sig_atomic_t) */
     /* Large scratch of the one-per-process commands (handsim sweep, plan): reached from

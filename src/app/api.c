@@ -8,7 +8,7 @@
  * tests/test_globals.c holds it to), so two threads may load, solve and run at once. What is truly
  * process-wide has its own small guard: the data folder (found once, call_once), the cancel tokens'
  * free list (cancel_lock), the handle registry (handles.c), ODE's library state and error handlers
- * (dynamics.c), and the signal cleanup's list of active runs (publish.c). docs/api.md says which.
+ * (dynamics.c), and the signal cleanup's list of active runs (out_cleanup.c). docs/api.md says which.
  *
  * Why the host survives: every handle is looked up in the registry of live handles (handles.h) before
  * it is read, so a freed or foreign pointer is refused and a second free does nothing; a saved state

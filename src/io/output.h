@@ -1,6 +1,7 @@
 /* output.h: everything a run writes (docs/outputs.md), and nothing else. Implemented in publish.c
- * (the staging folder, the stamp, publication and cleanup), results.c (results.tsv, table.md, run.cfg)
- * and traj.c (trajectories, which depend on the run, never the other way round).
+ * (the staging folder, the stamp, publication), out_cleanup.c (what a signal handler removes),
+ * out_files.c (the staging folder's files), results.c (results.tsv, table.md, run.cfg) and traj.c
+ * (trajectories, which depend on the run, never the other way round).
  *
  * A run writes into a staging folder next to its output folder and only publishes it when the run
  * succeeded: out_commit() replaces DIR by the staged folder in one rename, so a failed or

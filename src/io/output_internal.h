@@ -1,10 +1,12 @@
 /* output_internal.h: what the output files share and output.h does not show. Not part of the API;
- * only publish.c (the folder and its publication), results.c (results.tsv, table.md, run.cfg) and
- * traj.c (trajectories) include it. */
+ * only publish.c (the folder and its publication), out_cleanup.c (what a signal handler removes),
+ * out_files.c (the staging folder's files), results.c (results.tsv, table.md, run.cfg) and traj.c
+ * (trajectories) include it. */
 #ifndef HANDSIM_OUTPUT_INTERNAL_H
 #define HANDSIM_OUTPUT_INTERNAL_H
 
 #include "output.h"
+#include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -38,10 +40,23 @@ struct out {
     unsigned long long results_sum;   /* FNV-1a 64 of results.tsv as written (the stamp records it) */
     char **clean;            /* paths inside staging, in creation order, for the signal cleanup */
     size_t nclean, cap_clean;
-    struct out *next_active; /* the next active run (publish.c's registry for the signal handler) */
+    struct out *next_active; /* the next active run (out_cleanup.c's registry for the signal handler) */
 };
 
-/* ---- publish.c ------------------------------------------------------------------------------- */
+/* ---- out_cleanup.c: the runs a signal handler cleans up --------------------------------------- */
+
+/* Block (in this thread only) the signals whose handler calls out_signal_cleanup, the old mask into
+ * *old; and restore it. */
+void out_signals_block(sigset_t *old);
+void out_signals_restore(const sigset_t *old);
+/* Call with signals blocked: o's staging folder exists; o joins the active runs. */
+void out_cleanup_start(struct out *o);
+/* Call with signals blocked: o's run is over (published or removed); nothing is left to remove. */
+void out_cleanup_stop(struct out *o);
+/* Register path (inside o's staging folder) for removal by the handler; 0, or -1 when out of memory. */
+int out_cleanup_add(struct out *o, const char *path);
+
+/* ---- out_files.c: files in the staging folder, trajectories, helpers -------------------------- */
 
 /* Path of staging/name into path[n], registered with the signal cleanup before the caller creates
  * the file, so an interrupted write still leaves nothing behind. name is a plain file name. */
