@@ -167,6 +167,122 @@ static void set_stops(struct dyn *d, enum hs_joint j)
     }
 }
 
+/* The segments' bodies: solid cylinders of the model's masses and sizes. */
+static void create_bodies(struct dyn *d, const struct hand_model *m)
+{
+    for (int s = 0; s < SEG_COUNT; s++) {
+        dMass mass;
+        d->body[s] = dBodyCreate(d->world);
+        /* solid cylinder along the body's x axis (ODE direction 1) */
+        dMassSetCylinderTotal(&mass, m->seg[s].mass_kg, 1, m->seg[s].radius_m, m->seg[s].length_m);
+        dBodySetMass(d->body[s], &mass);
+        dBodySetGyroscopicMode(d->body[s], 1);
+    }
+}
+
+/* The joints at the zero posture `pose`: a universal joint (CMC, MCP) or a hinge, each with the angular
+ * motor that applies its moments, and its stops. */
+static void create_joints(struct dyn *d, const struct hand_pose *pose)
+{
+    for (int j = 0; j < JOINT_COUNT; j++) {
+        enum hs_segment s = hs_joint_segment((enum hs_joint)j);
+        const double *c = pose->seg[s].origin_m;
+        dBodyID parent = parent_body(d, (enum hs_joint)j);
+        if (j == JOINT_CMC || j == JOINT_MCP) {
+            int qf = (int)hs_joint_first_dof((enum hs_joint)j);
+            d->joint[j] = dJointCreateUniversal(d->world, 0);
+            dJointAttach(d->joint[j], d->body[s], parent);
+            dJointSetUniversalAnchor(d->joint[j], c[0], c[1], c[2]);
+            /* axis 2 first: ODE's default axis 1 is +X, axis 2 is +Y, and setting axis 1 to +Y first
+             * would momentarily make the two parallel */
+            dJointSetUniversalAxis2(d->joint[j], pose->axis[qf][0], pose->axis[qf][1], pose->axis[qf][2]);
+            dJointSetUniversalAxis1(d->joint[j], pose->axis[qf + 1][0], pose->axis[qf + 1][1], pose->axis[qf + 1][2]);
+            d->amotor[j] = dJointCreateAMotor(d->world, 0);
+            dJointAttach(d->amotor[j], d->body[s], parent);
+            dJointSetAMotorMode(d->amotor[j], dAMotorUser);
+            dJointSetAMotorNumAxes(d->amotor[j], 2);
+            dJointSetAMotorAxis(d->amotor[j], 0, 0, pose->axis[qf][0], pose->axis[qf][1], pose->axis[qf][2]);
+            dJointSetAMotorAxis(d->amotor[j], 1, 1, pose->axis[qf + 1][0], pose->axis[qf + 1][1], pose->axis[qf + 1][2]);
+        } else {
+            int q = (int)hs_joint_first_dof((enum hs_joint)j);
+            d->joint[j] = dJointCreateHinge(d->world, 0);
+            dJointAttach(d->joint[j], d->body[s], parent);
+            dJointSetHingeAnchor(d->joint[j], c[0], c[1], c[2]);
+            dJointSetHingeAxis(d->joint[j], pose->axis[q][0], pose->axis[q][1], pose->axis[q][2]);
+            d->amotor[j] = dJointCreateAMotor(d->world, 0);
+            dJointAttach(d->amotor[j], d->body[s], parent);
+            dJointSetAMotorMode(d->amotor[j], dAMotorUser);
+            dJointSetAMotorNumAxes(d->amotor[j], 1);
+            dJointSetAMotorAxis(d->amotor[j], 0, 1, pose->axis[q][0], pose->axis[q][1], pose->axis[q][2]);
+        }
+        set_stops(d, (enum hs_joint)j);
+    }
+}
+
+/* the pinch meter (env.h): a block free along its axis only, held by the examiner (a slider joint to
+ * the world: no rotation, no motion across the axis), who also carries its weight (no gravity) */
+static void create_meter(struct dyn *d, const struct dyn_object *object)
+{
+    dMass mass;
+    d->obj = *object;
+    d->object = dBodyCreate(d->world);
+    dMassSetBoxTotal(&mass, object->mass_kg, object->length_m, object->length_m, object->length_m);
+    dBodySetMass(d->object, &mass);
+    dBodySetPosition(d->object, object->centre_m[0], object->centre_m[1], object->centre_m[2]);
+    dBodySetGravityMode(d->object, 0);
+    dJointID slide = dJointCreateSlider(d->world, 0);
+    dJointAttach(slide, d->object, 0);
+    dJointSetSliderAxis(slide, object->axis[0], object->axis[1], object->axis[2]);
+}
+
+/* A free cylinder on the table, which carries its weight, keeps it upright, and holds it by friction. */
+static void create_free_cylinder(struct dyn *d, const struct dyn_object *object)
+{
+    dMass mass;
+    d->obj = *object;
+    d->object = dBodyCreate(d->world);
+    dMassSetCylinderTotal(&mass, object->mass_kg, 3, object->radius_m, object->length_m);
+    dBodySetMass(d->object, &mass);
+    dBodySetPosition(d->object, object->centre_m[0], object->centre_m[1], object->centre_m[2]);
+    /* The table carries the cylinder's weight and keeps it upright: no vertical motion, no tilt. */
+    d->table_lin = dJointCreateLMotor(d->world, 0);
+    dJointAttach(d->table_lin, d->object, 0);
+    dJointSetLMotorNumAxes(d->table_lin, 1);
+    dJointSetLMotorAxis(d->table_lin, 0, 0, 0, 0, 1);
+    dJointSetLMotorParam(d->table_lin, dParamFMax, dInfinity);
+    d->table_ang = dJointCreateAMotor(d->world, 0);
+    dJointAttach(d->table_ang, d->object, 0);
+    dJointSetAMotorNumAxes(d->table_ang, 2);
+    dJointSetAMotorAxis(d->table_ang, 0, 0, 1, 0, 0);
+    dJointSetAMotorAxis(d->table_ang, 1, 0, 0, 1, 0);
+    dJointSetAMotorParam(d->table_ang, dParamFMax, dInfinity);
+    dJointSetAMotorParam(d->table_ang, dParamFMax2, dInfinity);
+    /* Table friction on the base (object->table, env_table_friction): motor rows with target
+     * velocity 0, the bound F_max and constraint force mixing 1/c, so that lambda = -c v_new up to
+     * the bound (c = 0, no ramp: mixing 0, a hard bound). */
+    const struct table_friction *tf = &object->table;
+    const double fmax = tf->F_max_N, tmax = tf->T_max_Nm;
+    const double cfm = tf->c_N_s_per_m > 0 ? 1 / tf->c_N_s_per_m : 0;
+    const double cfm_yaw = tf->c_yaw_Nm_s_per_rad > 0 ? 1 / tf->c_yaw_Nm_s_per_rad : 0;
+    d->table_fric = dJointCreateLMotor(d->world, 0);
+    dJointAttach(d->table_fric, d->object, 0);
+    dJointSetLMotorNumAxes(d->table_fric, 2);
+    dJointSetLMotorAxis(d->table_fric, 0, 0, 1, 0, 0);
+    dJointSetLMotorAxis(d->table_fric, 1, 0, 0, 1, 0);
+    dJointSetLMotorParam(d->table_fric, dParamFMax, fmax);
+    dJointSetLMotorParam(d->table_fric, dParamFMax2, fmax);
+    if (fmax > 0) {
+        dJointSetLMotorParam(d->table_fric, dParamCFM, cfm);
+        dJointSetLMotorParam(d->table_fric, dParamCFM2, cfm);
+    }
+    d->table_yaw = dJointCreateAMotor(d->world, 0);
+    dJointAttach(d->table_yaw, d->object, 0);
+    dJointSetAMotorNumAxes(d->table_yaw, 1);
+    dJointSetAMotorAxis(d->table_yaw, 0, 0, 0, 0, 1);
+    dJointSetAMotorParam(d->table_yaw, dParamFMax, tmax);
+    if (tmax > 0) dJointSetAMotorParam(d->table_yaw, dParamCFM, cfm_yaw);
+}
+
 struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *object,
                        struct hs_error *err)
 {
@@ -190,110 +306,14 @@ struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *obje
     dWorldSetContactSurfaceLayer(d->world, 0);
     dWorldSetAutoDisableFlag(d->world, 0);
     d->contacts = dJointGroupCreate(0);
-    for (int s = 0; s < SEG_COUNT; s++) {
-        dMass mass;
-        d->body[s] = dBodyCreate(d->world);
-        /* solid cylinder along the body's x axis (ODE direction 1) */
-        dMassSetCylinderTotal(&mass, m->seg[s].mass_kg, 1, m->seg[s].radius_m, m->seg[s].length_m);
-        dBodySetMass(d->body[s], &mass);
-        dBodySetGyroscopicMode(d->body[s], 1);
-    }
+    create_bodies(d, m);
     double zero[DOF_COUNT] = {0};
     place_bodies(d, zero, zero);
     struct hand_pose p;
     kin_forward(m, zero, &p);
-    for (int j = 0; j < JOINT_COUNT; j++) {
-        enum hs_segment s = hs_joint_segment((enum hs_joint)j);
-        const double *c = p.seg[s].origin_m;
-        dBodyID parent = parent_body(d, (enum hs_joint)j);
-        if (j == JOINT_CMC || j == JOINT_MCP) {
-            int qf = (int)hs_joint_first_dof((enum hs_joint)j);
-            d->joint[j] = dJointCreateUniversal(d->world, 0);
-            dJointAttach(d->joint[j], d->body[s], parent);
-            dJointSetUniversalAnchor(d->joint[j], c[0], c[1], c[2]);
-            /* axis 2 first: ODE's default axis 1 is +X, axis 2 is +Y, and setting axis 1 to +Y first
-             * would momentarily make the two parallel */
-            dJointSetUniversalAxis2(d->joint[j], p.axis[qf][0], p.axis[qf][1], p.axis[qf][2]);
-            dJointSetUniversalAxis1(d->joint[j], p.axis[qf + 1][0], p.axis[qf + 1][1], p.axis[qf + 1][2]);
-            d->amotor[j] = dJointCreateAMotor(d->world, 0);
-            dJointAttach(d->amotor[j], d->body[s], parent);
-            dJointSetAMotorMode(d->amotor[j], dAMotorUser);
-            dJointSetAMotorNumAxes(d->amotor[j], 2);
-            dJointSetAMotorAxis(d->amotor[j], 0, 0, p.axis[qf][0], p.axis[qf][1], p.axis[qf][2]);
-            dJointSetAMotorAxis(d->amotor[j], 1, 1, p.axis[qf + 1][0], p.axis[qf + 1][1], p.axis[qf + 1][2]);
-        } else {
-            int q = (int)hs_joint_first_dof((enum hs_joint)j);
-            d->joint[j] = dJointCreateHinge(d->world, 0);
-            dJointAttach(d->joint[j], d->body[s], parent);
-            dJointSetHingeAnchor(d->joint[j], c[0], c[1], c[2]);
-            dJointSetHingeAxis(d->joint[j], p.axis[q][0], p.axis[q][1], p.axis[q][2]);
-            d->amotor[j] = dJointCreateAMotor(d->world, 0);
-            dJointAttach(d->amotor[j], d->body[s], parent);
-            dJointSetAMotorMode(d->amotor[j], dAMotorUser);
-            dJointSetAMotorNumAxes(d->amotor[j], 1);
-            dJointSetAMotorAxis(d->amotor[j], 0, 1, p.axis[q][0], p.axis[q][1], p.axis[q][2]);
-        }
-        set_stops(d, (enum hs_joint)j);
-    }
-    if (object && object->kind == DYN_OBJECT_METER) {
-        /* the pinch meter (env.h): a block free along its axis only, held by the examiner (a slider joint to
-         * the world: no rotation, no motion across the axis), who also carries its weight (no gravity) */
-        dMass mass;
-        d->obj = *object;
-        d->object = dBodyCreate(d->world);
-        dMassSetBoxTotal(&mass, object->mass_kg, object->length_m, object->length_m, object->length_m);
-        dBodySetMass(d->object, &mass);
-        dBodySetPosition(d->object, object->centre_m[0], object->centre_m[1], object->centre_m[2]);
-        dBodySetGravityMode(d->object, 0);
-        dJointID slide = dJointCreateSlider(d->world, 0);
-        dJointAttach(slide, d->object, 0);
-        dJointSetSliderAxis(slide, object->axis[0], object->axis[1], object->axis[2]);
-    }
-    if (object && object->kind == DYN_OBJECT_FREE_CYLINDER) {
-        dMass mass;
-        d->obj = *object;
-        d->object = dBodyCreate(d->world);
-        dMassSetCylinderTotal(&mass, object->mass_kg, 3, object->radius_m, object->length_m);
-        dBodySetMass(d->object, &mass);
-        dBodySetPosition(d->object, object->centre_m[0], object->centre_m[1], object->centre_m[2]);
-        /* The table carries the cylinder's weight and keeps it upright: no vertical motion, no tilt. */
-        d->table_lin = dJointCreateLMotor(d->world, 0);
-        dJointAttach(d->table_lin, d->object, 0);
-        dJointSetLMotorNumAxes(d->table_lin, 1);
-        dJointSetLMotorAxis(d->table_lin, 0, 0, 0, 0, 1);
-        dJointSetLMotorParam(d->table_lin, dParamFMax, dInfinity);
-        d->table_ang = dJointCreateAMotor(d->world, 0);
-        dJointAttach(d->table_ang, d->object, 0);
-        dJointSetAMotorNumAxes(d->table_ang, 2);
-        dJointSetAMotorAxis(d->table_ang, 0, 0, 1, 0, 0);
-        dJointSetAMotorAxis(d->table_ang, 1, 0, 0, 1, 0);
-        dJointSetAMotorParam(d->table_ang, dParamFMax, dInfinity);
-        dJointSetAMotorParam(d->table_ang, dParamFMax2, dInfinity);
-        /* Table friction on the base (object->table, env_table_friction): motor rows with target
-         * velocity 0, the bound F_max and constraint force mixing 1/c, so that lambda = -c v_new up to
-         * the bound (c = 0, no ramp: mixing 0, a hard bound). */
-        const struct table_friction *tf = &object->table;
-        const double fmax = tf->F_max_N, tmax = tf->T_max_Nm;
-        const double cfm = tf->c_N_s_per_m > 0 ? 1 / tf->c_N_s_per_m : 0;
-        const double cfm_yaw = tf->c_yaw_Nm_s_per_rad > 0 ? 1 / tf->c_yaw_Nm_s_per_rad : 0;
-        d->table_fric = dJointCreateLMotor(d->world, 0);
-        dJointAttach(d->table_fric, d->object, 0);
-        dJointSetLMotorNumAxes(d->table_fric, 2);
-        dJointSetLMotorAxis(d->table_fric, 0, 0, 1, 0, 0);
-        dJointSetLMotorAxis(d->table_fric, 1, 0, 0, 1, 0);
-        dJointSetLMotorParam(d->table_fric, dParamFMax, fmax);
-        dJointSetLMotorParam(d->table_fric, dParamFMax2, fmax);
-        if (fmax > 0) {
-            dJointSetLMotorParam(d->table_fric, dParamCFM, cfm);
-            dJointSetLMotorParam(d->table_fric, dParamCFM2, cfm);
-        }
-        d->table_yaw = dJointCreateAMotor(d->world, 0);
-        dJointAttach(d->table_yaw, d->object, 0);
-        dJointSetAMotorNumAxes(d->table_yaw, 1);
-        dJointSetAMotorAxis(d->table_yaw, 0, 0, 0, 0, 1);
-        dJointSetAMotorParam(d->table_yaw, dParamFMax, tmax);
-        if (tmax > 0) dJointSetAMotorParam(d->table_yaw, dParamCFM, cfm_yaw);
-    }
+    create_joints(d, &p);
+    if (object && object->kind == DYN_OBJECT_METER) create_meter(d, object);
+    if (object && object->kind == DYN_OBJECT_FREE_CYLINDER) create_free_cylinder(d, object);
     return d;
 }
 

@@ -287,13 +287,212 @@ static int check_registry_paths(struct sweep *sw, const char *data_dir, struct h
     return rc;
 }
 
+/* base = "scene.cfg": the scene to vary, relative to the sweep file's folder dir (or absolute); it must
+ * be a regular file and not the sweep file itself. */
+static int read_base(struct sweep *sw, const struct scene_node *root, const char *path, const char *dir,
+                     struct hs_error *err)
+{
+    char base[1024];
+    int rc;
+    if ((rc = member_str(sw, root, "base", base, sizeof base, err))) {
+        if (rc == 1) rc = hs_fail(err, HS_EINPUT, path, 0, "base", "missing: the scene to vary, relative to the sweep file");
+        return rc;
+    }
+    if (base[0] == '/') snprintf(sw->base, sizeof sw->base, "%s", base);
+    else snprintf(sw->base, sizeof sw->base, "%s/%s", dir, base);
+    char a[PATH_MAX], b[PATH_MAX];
+    const struct scene_node *bm = scene_node_member(root, "base");
+    if (realpath(sw->base, a) && realpath(path, b) && strcmp(a, b) == 0)
+        return fail_at(err, sw, bm, "base", "names this sweep file itself; base is the scene file to vary (e.g. \"../palmar_dynamic.cfg\")");
+    struct stat st;
+    if (stat(sw->base, &st) != 0 || !S_ISREG(st.st_mode)) {
+        char msg[PATH_MAX + 80];
+        snprintf(msg, sizeof msg, "cannot open the base scene (looked for %.3000s: %s)", sw->base,
+                 stat(sw->base, &st) != 0 ? strerror(errno) : "not a regular file");
+        return fail_at(err, sw, bm, "base", msg);
+    }
+    return HS_OK;
+}
+
+/* mode (grid, random or registry), the registry's keys, draws (draws_over > 0 replaces a registry
+ * sweep's) and seed. */
+static int read_mode(struct sweep *sw, const struct scene_node *root, int draws_over, enum sweep_design design_over,
+                     struct hs_error *err)
+{
+    int rc;
+    char mode[16] = "grid";
+    if ((rc = member_str(sw, root, "mode", mode, sizeof mode, err)) > 1) return rc;
+    if (strcmp(mode, "grid") == 0) sw->random = 0;
+    else if (strcmp(mode, "random") == 0) sw->random = 1;
+    else if (strcmp(mode, "registry") == 0) sw->random = 1, sw->design = SWEEP_RANK;
+    else return fail_at(err, sw, scene_node_member(root, "mode"), "mode", "expected \"grid\", \"random\" or \"registry\"");
+    if ((rc = registry_keys(sw, root, design_over, err))) return rc;
+    double x = 256;
+    rc = member_num(sw, root, "draws", &x, sw->random && !sw->design, err);
+    if (rc > 1) return rc;
+    if (rc == 0 && !sw->random) return fail_at(err, sw, scene_node_member(root, "draws"), "draws", "draws are for mode = \"random\"");
+    if (rc == 0 && (x != floor(x) || x < 1 || x > SWEEP_MAX_VARIANTS)) return fail_at(err, sw, scene_node_member(root, "draws"), "draws", "expected a whole number from 1 to 100000");
+    if (rc == 0 || sw->design) sw->draws = (int)x;
+    if (draws_over > 0 && sw->design) sw->draws = draws_over;
+    x = 1;
+    if ((rc = member_num(sw, root, "seed", &x, 0, err)) > 1) return rc;
+    if (x != floor(x) || x < 0 || x > 9e15) return fail_at(err, sw, scene_node_member(root, "seed"), "seed", "expected a whole number, 0 or more");
+    sw->seed = (unsigned long long)x;
+    return HS_OK;
+}
+
+/* trajectories, case and viewer: what each variant's run writes, and which case it runs. */
+static int read_run_keys(struct sweep *sw, const struct scene_node *root, struct hs_error *err)
+{
+    const struct scene_node *tj = scene_node_member(root, "trajectories");
+    if (tj) {
+        if (scene_node_type(tj) != SCENE_BOOL) return fail_at(err, sw, tj, "trajectories", "expected true or false");
+        sw->trajectories = scene_node_bool(tj);
+    }
+    const struct scene_node *oc = scene_node_member(root, "case");
+    if (oc) {
+        const char *cs = scene_node_type(oc) == SCENE_STRING ? scene_node_string(oc) : "";
+        if (!cs[0] || strlen(cs) >= sizeof sw->only_case || strpbrk(cs, " \t\n'\"\\"))
+            return fail_at(err, sw, oc, "case", "expected one case's name, as `handsim run --case` takes it (\"optimized\")");
+        snprintf(sw->only_case, sizeof sw->only_case, "%s", cs);
+    }
+    const struct scene_node *vw = scene_node_member(root, "viewer");
+    if (vw) {
+        if (scene_node_type(vw) != SCENE_BOOL) return fail_at(err, sw, vw, "viewer", "expected true or false");
+        sw->viewer = scene_node_bool(vw);
+        if (sw->viewer) sw->trajectories = 1;   /* the view draws the trajectory */
+    }
+    return HS_OK;
+}
+
+/* collect = ["force", "F*"]: the quantities sweep.tsv gathers. */
+static int read_collect(struct sweep *sw, const struct scene_node *root, struct hs_error *err)
+{
+    const struct scene_node *coll = scene_node_member(root, "collect");
+    if (!coll) return HS_OK;
+    int n = scene_node_length(coll);
+    if ((!(scene_node_type(coll) == SCENE_ARRAY) && !(scene_node_type(coll) == SCENE_LIST)) || n > SWEEP_MAX_COLLECT)
+        return fail_at(err, sw, coll, "collect", "expected a list of at most 32 quantity names [\"force\", \"friction\"]");
+    for (int i = 0; i < n; i++) {
+        const struct scene_node *e = scene_node_elem(coll, i);
+        if (scene_node_type(e) != SCENE_STRING || strlen(scene_node_string(e)) >= 64)
+            return fail_at(err, sw, coll, "collect", "each entry is a quantity name (or a pattern like \"F*\")");
+        snprintf(sw->collect[sw->ncollect++], 64, "%s", scene_node_string(e));
+    }
+    sw->collect_line = LINE(coll);
+    return HS_OK;
+}
+
+/* slurm = { chunk; time; cpus_per_task; partition; }: how the job array is cut and asked for. */
+static int read_slurm(struct sweep *sw, const struct scene_node *root, struct hs_error *err)
+{
+    static const char *const slurm_keys[] = {"chunk", "time", "cpus_per_task", "partition", NULL};
+    const struct scene_node *sg = scene_node_member(root, "slurm");
+    if (!sg) return HS_OK;
+    int rc;
+    if (!(scene_node_type(sg) == SCENE_GROUP)) return fail_at(err, sw, sg, "slurm", "expected a group { chunk = 8; time = \"01:00:00\"; }");
+    if ((rc = check_keys(sw, sg, "slurm", slurm_keys, err))) return rc;
+    double x = sw->chunk;
+    if ((rc = member_num(sw, sg, "chunk", &x, 0, err)) > 1) return rc;
+    if (x != floor(x) || x < 1 || x > SWEEP_MAX_VARIANTS) return fail_at(err, sw, sg, "slurm.chunk", "expected a whole number from 1");
+    sw->chunk = (int)x;
+    x = sw->slurm_cpus;
+    if ((rc = member_num(sw, sg, "cpus_per_task", &x, 0, err)) > 1) return rc;
+    if (x != floor(x) || x < 1 || x > 1024) return fail_at(err, sw, sg, "slurm.cpus_per_task", "expected a whole number from 1 to 1024");
+    sw->slurm_cpus = (int)x;
+    if ((rc = member_str(sw, sg, "time", sw->slurm_time, sizeof sw->slurm_time, err)) > 1) return rc;
+    if ((rc = member_str(sw, sg, "partition", sw->slurm_partition, sizeof sw->slurm_partition, err)) > 1) return rc;
+    for (const char *c = sw->slurm_partition; *c; c++)
+        if (!(*c == '_' || *c == '-' || *c == ',' || (*c >= '0' && *c <= '9') || (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z')))
+            return fail_at(err, sw, sg, "slurm.partition", "letters, digits, '_', '-' and ',' only");
+    for (const char *c = sw->slurm_time; *c; c++)
+        if (!((*c >= '0' && *c <= '9') || *c == ':' || *c == '-'))
+            return fail_at(err, sw, sg, "slurm.time", "expected a Slurm time such as \"01:00:00\" or \"1-00:00:00\"");
+    return HS_OK;
+}
+
+/* parameters = ( { key; values or a distribution; }, ... ): each read, no name twice; *params the list. */
+static int read_params(struct sweep *sw, const struct scene_node *root, const char *path,
+                       const struct scene_node **params, struct hs_error *err)
+{
+    int rc;
+    *params = scene_node_member(root, "parameters");
+    if (!*params || !(scene_node_type(*params) == SCENE_LIST) || scene_node_length(*params) < 1)
+        return hs_fail(err, HS_EINPUT, path, *params ? LINE(*params) : 0, "parameters",
+                       "expected a list of groups ( { key = \"hand.strength\"; values = [0.8, 1.0]; }, ... )");
+    if (scene_node_length(*params) > SWEEP_MAX_PARAMS) return fail_at(err, sw, *params, "parameters", "at most 32 parameters");
+    for (int i = 0; i < scene_node_length(*params); i++) {
+        if ((rc = read_param(sw, scene_node_elem(*params, i), &sw->param[i], err))) return rc;
+        sw->nparams = i + 1;
+        for (int k = 0; k < i; k++)
+            if (strcmp(sw->param[k].name, sw->param[i].name) == 0)
+                return hs_fail(err, HS_EINPUT, path, sw->param[i].line, sw->param[i].name, "appears twice (give one of them a name = \"...\")");
+    }
+    return HS_OK;
+}
+
+/* The variants' values: every combination of the grid (the last parameter varying fastest), or
+ * sw->draws random draws from sw->seed. */
+static int expand_variants(struct sweep *sw, const struct scene_node *params, const char *path, struct hs_error *err)
+{
+    if (sw->random) sw->nvariants = sw->draws;
+    else {
+        double n = 1;
+        for (int p = 0; p < sw->nparams; p++) n *= sw->param[p].nvalues;
+        if (n > SWEEP_MAX_VARIANTS) return hs_fail(err, HS_EINPUT, path, LINE(params), "parameters", "the grid has %.0f variants, at most %d", n, SWEEP_MAX_VARIANTS);
+        sw->nvariants = (int)n;
+    }
+    sw->value = calloc((size_t)sw->nvariants * (size_t)sw->nparams, sizeof *sw->value);
+    if (!sw->value) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    struct stats_rng *state = sw->random ? stats_rng_new(sw->seed) : NULL;
+    if (sw->random && !state) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    for (int v = 0; v < sw->nvariants; v++) {
+        int rest = v;
+        for (int p = sw->nparams - 1; p >= 0; p--) {
+            struct sweep_value *out = &sw->value[(size_t)v * (size_t)sw->nparams + (size_t)p];
+            if (sw->random) continue;
+            *out = sw->param[p].values[rest % sw->param[p].nvalues];   /* the last parameter varies fastest */
+            rest /= sw->param[p].nvalues;
+        }
+        if (sw->random)
+            for (int p = 0; p < sw->nparams; p++) sweep_draw(&sw->param[p], state, &sw->value[(size_t)v * (size_t)sw->nparams + (size_t)p]);
+    }
+    stats_rng_free(state);
+    return HS_OK;
+}
+
+/* The sweep file's keys read into sw from its tree (the file read, its includes checked); dir is the
+ * sweep file's folder. */
+static int read_sweep(struct sweep *sw, const struct scene_node *root, const char *path, const char *dir,
+                      const char *data_dir, int draws_over, enum sweep_design design_over, struct hs_error *err)
+{
+    static const char *const keys[] = {"base", "title", "mode", "draws", "seed", "parameters", "collect", "slurm",
+                                       "trajectories", "registry", "rows", "fix", "design", "viewer", "case", NULL};
+    int rc;
+    if ((rc = check_keys(sw, root, "a sweep file", keys, err))) return rc;
+    if ((rc = read_base(sw, root, path, dir, err))) return rc;
+    if ((rc = read_mode(sw, root, draws_over, design_over, err))) return rc;
+    if ((rc = read_run_keys(sw, root, err))) return rc;
+    if ((rc = read_collect(sw, root, err))) return rc;
+    if ((rc = read_slurm(sw, root, err))) return rc;
+    if (sw->design) {   /* the registry's rows are the parameters (sweep_registry.c) */
+        if ((rc = sweep_registry_expand(sw, root, dir, data_dir, err))) return rc;
+        return check_registry_paths(sw, data_dir, err);
+    }
+    const struct scene_node *params;
+    if ((rc = read_params(sw, root, path, &params, err))) return rc;
+    if ((rc = expand_variants(sw, params, path, err))) return rc;
+    /* every path, on the first variant */
+    struct scene_tree *vc = NULL;
+    if ((rc = sweep_variant_scene(sw, 0, &vc, err))) return rc;
+    scene_tree_free(vc);
+    return sweep_check_data(sw, 0, data_dir, err);
+}
+
 /* sweep_load of the file path, or of text[0..len) when text is not NULL (path then names it). */
 static int load_any(const char *path, const char *text, size_t len, const char *data_dir, int draws_over,
                     enum sweep_design design_over, struct sweep *sw, struct hs_error *err)
 {
-    static const char *const keys[] = {"base", "title", "mode", "draws", "seed", "parameters", "collect", "slurm",
-                                       "trajectories", "registry", "rows", "fix", "design", "viewer", "case", NULL};
-    static const char *const slurm_keys[] = {"chunk", "time", "cpus_per_task", "partition", NULL};
     memset(sw, 0, sizeof *sw);
     snprintf(sw->path, sizeof sw->path, "%s", path);
     const char *bn = strrchr(path, '/');
@@ -310,174 +509,15 @@ static int load_any(const char *path, const char *text, size_t len, const char *
     struct scene_tree *cfg = scene_tree_new(SCENE_TREE_SWEEP, dir);
     if (!cfg) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
     int rc = HS_OK;
-    if (text && (memchr(text, 0, len) || text[len] != '\0')) {
+    if (text && (memchr(text, 0, len) || text[len] != '\0'))
         rc = hs_fail(err, HS_EINPUT, path, 0, "", "binary data (NUL byte): not a sweep file");
-        goto done;
-    }
-    rc = text ? scene_check_includes_text(text, len, path, dir, err) : scene_check_includes(path, dir, err);
-    if (rc) goto done;
-    if (scene_tree_read(cfg, path, text)) {
+    if (!rc) rc = text ? scene_check_includes_text(text, len, path, dir, err) : scene_check_includes(path, dir, err);
+    if (!rc && scene_tree_read(cfg, path, text)) {
         const char *ef = scene_tree_error_file(cfg);
         rc = hs_fail(err, HS_EINPUT, ef ? ef : path, scene_tree_error_line(cfg), "", "%s%s", scene_tree_error_text(cfg),
                      scene_tree_error_is_io(cfg) ? " (cannot read the sweep file)" : "");
-        goto done;
     }
-    const struct scene_node *root = scene_tree_root(cfg);
-    if ((rc = check_keys(sw, root, "a sweep file", keys, err))) goto done;
-    char base[1024];
-    if ((rc = member_str(sw, root, "base", base, sizeof base, err))) {
-        if (rc == 1) rc = hs_fail(err, HS_EINPUT, path, 0, "base", "missing: the scene to vary, relative to the sweep file");
-        goto done;
-    }
-    if (base[0] == '/') snprintf(sw->base, sizeof sw->base, "%s", base);
-    else snprintf(sw->base, sizeof sw->base, "%s/%s", dir, base);
-    {
-        char a[PATH_MAX], b[PATH_MAX];
-        const struct scene_node *bm = scene_node_member(root, "base");
-        if (realpath(sw->base, a) && realpath(path, b) && strcmp(a, b) == 0) {
-            rc = fail_at(err, sw, bm, "base", "names this sweep file itself; base is the scene file to vary (e.g. \"../palmar_dynamic.cfg\")");
-            goto done;
-        }
-        struct stat st;
-        if (stat(sw->base, &st) != 0 || !S_ISREG(st.st_mode)) {
-            char msg[PATH_MAX + 80];
-            snprintf(msg, sizeof msg, "cannot open the base scene (looked for %.3000s: %s)", sw->base,
-                     stat(sw->base, &st) != 0 ? strerror(errno) : "not a regular file");
-            rc = fail_at(err, sw, bm, "base", msg);
-            goto done;
-        }
-    }
-    char mode[16] = "grid";
-    if ((rc = member_str(sw, root, "mode", mode, sizeof mode, err)) > 1) goto done;
-    if (strcmp(mode, "grid") == 0) sw->random = 0;
-    else if (strcmp(mode, "random") == 0) sw->random = 1;
-    else if (strcmp(mode, "registry") == 0) sw->random = 1, sw->design = SWEEP_RANK;
-    else { rc = fail_at(err, sw, scene_node_member(root, "mode"), "mode", "expected \"grid\", \"random\" or \"registry\""); goto done; }
-    if ((rc = registry_keys(sw, root, design_over, err))) goto done;
-    double x = 256;
-    rc = member_num(sw, root, "draws", &x, sw->random && !sw->design, err);
-    if (rc > 1) goto done;
-    if (rc == 0 && !sw->random) { rc = fail_at(err, sw, scene_node_member(root, "draws"), "draws", "draws are for mode = \"random\""); goto done; }
-    if (rc == 0 && (x != floor(x) || x < 1 || x > SWEEP_MAX_VARIANTS)) { rc = fail_at(err, sw, scene_node_member(root, "draws"), "draws", "expected a whole number from 1 to 100000"); goto done; }
-    if (rc == 0 || sw->design) sw->draws = (int)x;
-    if (draws_over > 0 && sw->design) sw->draws = draws_over;
-    x = 1;
-    if ((rc = member_num(sw, root, "seed", &x, 0, err)) > 1) goto done;
-    if (x != floor(x) || x < 0 || x > 9e15) { rc = fail_at(err, sw, scene_node_member(root, "seed"), "seed", "expected a whole number, 0 or more"); goto done; }
-    sw->seed = (unsigned long long)x;
-    const struct scene_node *tj = scene_node_member(root, "trajectories");
-    if (tj) {
-        if (scene_node_type(tj) != SCENE_BOOL) { rc = fail_at(err, sw, tj, "trajectories", "expected true or false"); goto done; }
-        sw->trajectories = scene_node_bool(tj);
-    }
-    const struct scene_node *oc = scene_node_member(root, "case");
-    if (oc) {
-        const char *cs = scene_node_type(oc) == SCENE_STRING ? scene_node_string(oc) : "";
-        if (!cs[0] || strlen(cs) >= sizeof sw->only_case || strpbrk(cs, " \t\n'\"\\")) {
-            rc = fail_at(err, sw, oc, "case", "expected one case's name, as `handsim run --case` takes it (\"optimized\")");
-            goto done;
-        }
-        snprintf(sw->only_case, sizeof sw->only_case, "%s", cs);
-    }
-    const struct scene_node *vw = scene_node_member(root, "viewer");
-    if (vw) {
-        if (scene_node_type(vw) != SCENE_BOOL) { rc = fail_at(err, sw, vw, "viewer", "expected true or false"); goto done; }
-        sw->viewer = scene_node_bool(vw);
-        if (sw->viewer) sw->trajectories = 1;   /* the view draws the trajectory */
-    }
-    const struct scene_node *coll = scene_node_member(root, "collect");
-    if (coll) {
-        int n = scene_node_length(coll);
-        if ((!(scene_node_type(coll) == SCENE_ARRAY) && !(scene_node_type(coll) == SCENE_LIST)) || n > SWEEP_MAX_COLLECT) {
-            rc = fail_at(err, sw, coll, "collect", "expected a list of at most 32 quantity names [\"force\", \"friction\"]");
-            goto done;
-        }
-        for (int i = 0; i < n; i++) {
-            const struct scene_node *e = scene_node_elem(coll, i);
-            if (scene_node_type(e) != SCENE_STRING || strlen(scene_node_string(e)) >= 64) {
-                rc = fail_at(err, sw, coll, "collect", "each entry is a quantity name (or a pattern like \"F*\")");
-                goto done;
-            }
-            snprintf(sw->collect[sw->ncollect++], 64, "%s", scene_node_string(e));
-        }
-        sw->collect_line = LINE(coll);
-    }
-    const struct scene_node *sg = scene_node_member(root, "slurm");
-    if (sg) {
-        if (!(scene_node_type(sg) == SCENE_GROUP)) { rc = fail_at(err, sw, sg, "slurm", "expected a group { chunk = 8; time = \"01:00:00\"; }"); goto done; }
-        if ((rc = check_keys(sw, sg, "slurm", slurm_keys, err))) goto done;
-        x = sw->chunk;
-        if ((rc = member_num(sw, sg, "chunk", &x, 0, err)) > 1) goto done;
-        if (x != floor(x) || x < 1 || x > SWEEP_MAX_VARIANTS) { rc = fail_at(err, sw, sg, "slurm.chunk", "expected a whole number from 1"); goto done; }
-        sw->chunk = (int)x;
-        x = sw->slurm_cpus;
-        if ((rc = member_num(sw, sg, "cpus_per_task", &x, 0, err)) > 1) goto done;
-        if (x != floor(x) || x < 1 || x > 1024) { rc = fail_at(err, sw, sg, "slurm.cpus_per_task", "expected a whole number from 1 to 1024"); goto done; }
-        sw->slurm_cpus = (int)x;
-        if ((rc = member_str(sw, sg, "time", sw->slurm_time, sizeof sw->slurm_time, err)) > 1) goto done;
-        if ((rc = member_str(sw, sg, "partition", sw->slurm_partition, sizeof sw->slurm_partition, err)) > 1) goto done;
-        for (const char *c = sw->slurm_partition; *c; c++)
-            if (!(*c == '_' || *c == '-' || *c == ',' || (*c >= '0' && *c <= '9') || (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z'))) {
-                rc = fail_at(err, sw, sg, "slurm.partition", "letters, digits, '_', '-' and ',' only");
-                goto done;
-            }
-        for (const char *c = sw->slurm_time; *c; c++)
-            if (!((*c >= '0' && *c <= '9') || *c == ':' || *c == '-')) {
-                rc = fail_at(err, sw, sg, "slurm.time", "expected a Slurm time such as \"01:00:00\" or \"1-00:00:00\"");
-                goto done;
-            }
-    }
-    if (sw->design) {   /* the registry's rows are the parameters (sweep_registry.c) */
-        if ((rc = sweep_registry_expand(sw, root, dir, data_dir, err))) goto done;
-        rc = check_registry_paths(sw, data_dir, err);
-        goto done;
-    }
-    const struct scene_node *params = scene_node_member(root, "parameters");
-    if (!params || !(scene_node_type(params) == SCENE_LIST) || scene_node_length(params) < 1) {
-        rc = hs_fail(err, HS_EINPUT, path, params ? LINE(params) : 0, "parameters",
-                     "expected a list of groups ( { key = \"hand.strength\"; values = [0.8, 1.0]; }, ... )");
-        goto done;
-    }
-    if (scene_node_length(params) > SWEEP_MAX_PARAMS) { rc = fail_at(err, sw, params, "parameters", "at most 32 parameters"); goto done; }
-    for (int i = 0; i < scene_node_length(params); i++) {
-        if ((rc = read_param(sw, scene_node_elem(params, i), &sw->param[i], err))) goto done;
-        sw->nparams = i + 1;
-        for (int k = 0; k < i; k++)
-            if (strcmp(sw->param[k].name, sw->param[i].name) == 0) {
-                rc = hs_fail(err, HS_EINPUT, path, sw->param[i].line, sw->param[i].name, "appears twice (give one of them a name = \"...\")");
-                goto done;
-            }
-    }
-    /* the variants */
-    if (sw->random) sw->nvariants = sw->draws;
-    else {
-        double n = 1;
-        for (int p = 0; p < sw->nparams; p++) n *= sw->param[p].nvalues;
-        if (n > SWEEP_MAX_VARIANTS) { rc = hs_fail(err, HS_EINPUT, path, LINE(params), "parameters", "the grid has %.0f variants, at most %d", n, SWEEP_MAX_VARIANTS); goto done; }
-        sw->nvariants = (int)n;
-    }
-    sw->value = calloc((size_t)sw->nvariants * (size_t)sw->nparams, sizeof *sw->value);
-    if (!sw->value) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
-    struct stats_rng *state = sw->random ? stats_rng_new(sw->seed) : NULL;
-    if (sw->random && !state) { rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); goto done; }
-    for (int v = 0; v < sw->nvariants; v++) {
-        int rest = v;
-        for (int p = sw->nparams - 1; p >= 0; p--) {
-            struct sweep_value *out = &sw->value[(size_t)v * (size_t)sw->nparams + (size_t)p];
-            if (sw->random) continue;
-            *out = sw->param[p].values[rest % sw->param[p].nvalues];   /* the last parameter varies fastest */
-            rest /= sw->param[p].nvalues;
-        }
-        if (sw->random)
-            for (int p = 0; p < sw->nparams; p++) sweep_draw(&sw->param[p], state, &sw->value[(size_t)v * (size_t)sw->nparams + (size_t)p]);
-    }
-    stats_rng_free(state);
-    /* every path, on the first variant */
-    struct scene_tree *vc = NULL;
-    if ((rc = sweep_variant_scene(sw, 0, &vc, err))) goto done;
-    scene_tree_free(vc);
-    rc = sweep_check_data(sw, 0, data_dir, err);
-done:
+    if (!rc) rc = read_sweep(sw, scene_tree_root(cfg), path, dir, data_dir, draws_over, design_over, err);
     scene_tree_free(cfg);
     if (rc) sweep_free(sw);
     return rc;
