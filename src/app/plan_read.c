@@ -39,7 +39,7 @@ static int check_muscle(const char *m) { return hs_muscle_from_abbr(m); }
 static int load_as_scene(const char *path, const char *data_dir, struct scene *sc, struct hs_error *err)
 {
     size_t len = 0;
-    char *text = sweep_util_read(path, &len);
+    char *text = fs_read_whole_file(path, &len);
     if (!text) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot read the file: %s", strerror(errno));
     if (memchr(text, 0, len)) { free(text); return hs_fail(err, HS_EINPUT, path, 0, "", "binary data (NUL byte)"); }
     static const char tail[] = "\nexperiment = \"plan\";\n";

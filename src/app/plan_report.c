@@ -275,7 +275,7 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
     out_path(o, relp, png, sizeof png);
     out_path(o, relc, cfg, sizeof cfg);
     size_t len;
-    char *text = sweep_util_read(src, &len), msg[512] = "";
+    char *text = fs_read_whole_file(src, &len), msg[512] = "";
     if (fs_mkdir_p(cfg, 1, NULL, 0) || !text || sweep_util_write(cfg, text, len)) {
         free(text);
         return hs_fail(err, HS_EINTERNAL, cfg, 0, "", "cannot copy the draw's scene %s: %s", src, strerror(errno));
@@ -287,7 +287,7 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
     int sr = plan_render_still(cfg, tk->kind == KIND_LATERAL ? cn : NULL, at[0] ? at : NULL, png, logp,
                                access(data, F_OK) == 0 ? data : NULL);
     if (sr) {
-        char *e = sweep_util_read(logp, NULL);
+        char *e = fs_read_whole_file(logp, NULL);
         snprintf(msg, sizeof msg, "%.*s", e ? (int)strcspn(e, "\n") : 0, e ? e : "");
         free(e);
     }

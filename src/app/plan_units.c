@@ -29,7 +29,7 @@ static int unreachable_start(const char *tsv, int v)
     int n = slash ? (int)(slash - tsv) : 0;
     snprintf(path, sizeof path, "%.*s%sruns/%04d/error.txt", n, tsv, n ? "/" : "", v);
     size_t len;
-    char *text = sweep_util_read(path, &len);
+    char *text = fs_read_whole_file(path, &len);
     int yes = text && strstr(text, "the object cannot be reached") != NULL;
     free(text);
     return yes;
@@ -172,7 +172,7 @@ int plan_check_unit(const char *scene, const char *log, const char *planfile, co
     const char *args[] = {"check", scene, NULL};
     int s = run_self(args, log, NULL);
     if (s == 0) return HS_OK;
-    char *text = sweep_util_read(log, NULL);
+    char *text = fs_read_whole_file(log, NULL);
     const char *m = text ? text : "";
     if (strncmp(m, "handsim: ", 9) == 0) m += 9;
     const char *at = strstr(m, "scene.cfg:");

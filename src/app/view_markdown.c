@@ -6,7 +6,7 @@
  * is handsim's own report, and the SVG nodes are raw HTML. */
 #include "view_markdown.h"
 #include "cliopt.h"
-#include "sweep.h"   /* sweep_util_read (a whole file), sweep_util_put_html */
+#include "fsutil.h"   /* fs_read_whole_file, fs_put_html_escaped */
 #include <cmark-gfm-core-extensions.h>
 #include <cmark-gfm.h>
 #include <ctype.h>
@@ -31,7 +31,7 @@ static char *svg_twin(const char *base, const char *url)
     if (L < 5 || strcmp(url + L - 4, ".png") != 0 || strstr(url, "://") || url[0] == '/') return NULL;
     char path[4400];
     snprintf(path, sizeof path, "%s/%.*s.svg", base, (int)(L - 4), url);
-    char *svg = sweep_util_read(path, NULL);
+    char *svg = fs_read_whole_file(path, NULL);
     char *at = svg ? strstr(svg, "<svg") : NULL;
     if (!at || !strstr(at, "</svg>")) { free(svg); return NULL; }
     size_t n = strlen(at);
@@ -126,7 +126,7 @@ static void put_toc(FILE *f, const struct heading *hs, int nh)
         else if (hs[i].level == 2 && depth == 1) { fputs("</ul></li>\n", f); depth = 0; open = 0; }
         else if (open && depth == 0) fputs("</li>\n", f);
         fprintf(f, "<li><a href=\"#%s\">", hs[i].id);
-        sweep_util_put_html(f, hs[i].text);
+        fs_put_html_escaped(f, hs[i].text);
         fputs(depth ? "</a></li>\n" : "</a>", f);
         open = depth == 0;
     }
@@ -150,7 +150,7 @@ static void put_page(FILE *f, const char *body, const struct heading *hs, int nh
     fputs(VIEW_HTML_MARK " written from Markdown by handsim (src/app/view_markdown.c) -->\n<html lang=\"en\">\n<head>\n"
           "<meta charset=\"utf-8\">\n<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
           "style-src 'unsafe-inline'; img-src 'self' data:\">\n<title>", f);
-    sweep_util_put_html(f, title);
+    fs_put_html_escaped(f, title);
     fprintf(f, "</title>\n<style>%s</style>\n</head>\n<body>\n", STYLE);
     int toc = 0;
     for (int i = 0; i < nh; i++) toc += hs[i].level == 2 || hs[i].level == 3;
@@ -267,7 +267,7 @@ int view_html_main(int argc, char **argv, struct hs_error *err)
     size_t L = strlen(md_path);
     if (!out) snprintf(html_path, sizeof html_path, "%.*s.html", (int)(L > 3 && strcmp(md_path + L - 3, ".md") == 0 ? L - 3 : L), md_path);
     size_t len = 0;
-    char *md = sweep_util_read(md_path, &len);
+    char *md = fs_read_whole_file(md_path, &len);
     if (!md) return hs_fail(err, HS_EINPUT, md_path, 0, "html", "cannot be read: %s", strerror(errno));
     char base[4096];
     snprintf(base, sizeof base, "%s", md_path);

@@ -1,7 +1,7 @@
 /* view_page.c: the page of handsim run --view (view.h): the viewer's template with the run's JSON
  * document in its data element. */
 #include "view.h"
-#include "sweep.h"   /* sweep_util_read: a whole file */
+#include "fsutil.h"   /* fs_read_whole_file */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,7 +11,7 @@ int view_page_write(const char *tpl_path, const char *json, size_t json_len, con
 {
     static const char marker[] = "@HANDSIM_DATA@";
     size_t tlen = 0;
-    char *tpl = sweep_util_read(tpl_path, &tlen);
+    char *tpl = fs_read_whole_file(tpl_path, &tlen);
     if (!tpl) return hs_fail(err, HS_EINPUT, tpl_path, 0, "--viewer", "cannot be read (make viewer builds it)");
     char *at = strstr(tpl, marker);
     if (!at) {

@@ -1,4 +1,4 @@
-/* fsutil.c: mkdir -p and rm -r (see fsutil.h). */
+/* fsutil.c: mkdir -p and rm -r, a whole file read, HTML text (see fsutil.h). */
 #include "fsutil.h"
 #include <dirent.h>
 #include <errno.h>
@@ -126,4 +126,41 @@ int fs_mkdtemp(char *path)
     }
     errno = EEXIST;
     return -1;
+}
+
+/* The whole file, NUL-terminated (NULL when unreadable, and when a read fails). */
+char *fs_read_whole_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (n + 2048 > cap) {
+            char *nb = realloc(buf, cap *= 2);
+            if (!nb) { free(buf); buf = NULL; break; }
+            buf = nb;
+        }
+        size_t got = fread(buf + n, 1, cap - n - 1, f);
+        n += got;
+        if (got == 0) break;
+    }
+    if (ferror(f)) { free(buf); buf = NULL; }   /* a read error is no file, never a truncated one */
+    fclose(f);
+    if (!buf) return NULL;
+    buf[n] = '\0';
+    if (len) *len = n;
+    return buf;
+}
+
+/* < > & " as character references, every other byte as it is */
+void fs_put_html_escaped(FILE *f, const char *s)
+{
+    for (; *s; s++) {
+        if (*s == '<') fputs("&lt;", f);
+        else if (*s == '>') fputs("&gt;", f);
+        else if (*s == '&') fputs("&amp;", f);
+        else if (*s == '"') fputs("&quot;", f);
+        else fputc(*s, f);
+    }
 }

@@ -1,10 +1,12 @@
-/* fsutil.h: the folder operations every writer needs, in one place (the run's publication, the
- * sweeps, handsim render): mkdir -p and rm -r. Neither follows a symbolic link it meets inside a
- * tree: a link is removed, never its target. */
+/* fsutil.h: the file and folder operations every writer needs, in one place (the run's publication,
+ * the sweeps, handsim render and plan, the reports): mkdir -p and rm -r, neither of which follows a
+ * symbolic link it meets inside a tree (a link is removed, never its target); a whole file read; text
+ * written into an HTML page. */
 #ifndef HANDSIM_FSUTIL_H
 #define HANDSIM_FSUTIL_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 /* mkdir -p of path's parents (parents_only) or of path and its parents. 0, or -1 with errno set and
  * the prefix that failed in failed[n] (may be NULL); an existing prefix that is not a folder is
@@ -23,5 +25,12 @@ int fs_mkdtemp(char *path);
 /* The process's umask, read without changing it (Linux's /proc/self/status; else umask(2) set and put
  * back, which is not thread-safe). For chmod of a file that should be as open as the umask allows. */
 unsigned fs_umask(void);
+
+/* The whole file at path, NUL-terminated, its length in *len (len may be NULL); NULL when it cannot be
+ * opened or a read fails (never a truncated text). Caller frees. */
+char *fs_read_whole_file(const char *path, size_t *len);
+
+/* s into f as HTML text: < > & and " escaped (the sweep's view.html, the reports' HTML pages). */
+void fs_put_html_escaped(FILE *f, const char *s);
 
 #endif

@@ -26,6 +26,7 @@
 
 #include "error.h"
 #include "estimates.h"
+#include "fsutil.h"
 #include "owned.h"
 #include <stddef.h>
 
@@ -157,13 +158,14 @@ int sweep_variant_has_data(const struct sweep *sw);
  * written then. */
 int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nmissing, struct hs_error *err);
 
-/* File helpers shared by sweep*.c: the whole file NUL-terminated (NULL when unreadable; caller
- * frees); written whole through path.tmp and a rename (a link at path is replaced, not followed).
- * 0 on success, -1 with errno. (mkdir -p and rm -r: fsutil.h.) */
-char *sweep_util_read(const char *path, size_t *len);
-/* s into f as HTML text (< > & " escaped): the sweep's view.html and the reports' HTML pages. */
-void sweep_util_put_html(FILE *f, const char *s);
+/* A file written whole through path.tmp and a rename (a link at path is replaced, not followed): 0 on
+ * success, -1 with errno. (A whole file read, HTML text, mkdir -p and rm -r: fsutil.h.) */
 int sweep_util_write(const char *path, const char *text, size_t len);
+/* The former names of fs_read_whole_file and fs_put_html_escaped (fsutil.h), kept only while callers
+ * written before the move (tests/test_sweep.c, sweep_run.c, cmd_plan.c, on other branches this round)
+ * are merged: remove these two once no file calls them. */
+static inline char *sweep_util_read(const char *path, size_t *len) { return fs_read_whole_file(path, len); }
+static inline void sweep_util_put_html(FILE *f, const char *s) { fs_put_html_escaped(f, s); }
 /* Can a Slurm script name this folder in its #SBATCH lines (letters, digits, spaces, /._+,=@:~-)? */
 int sweep_slurm_path_ok(const char *dir);
 

@@ -102,7 +102,7 @@ static const char *status_of(const struct sweep *sw, const char *dir, int v, cha
     err1[0] = '\0';
     /* the folder must be this sweep's variant v */
     snprintf(path, sizeof path, "%s/runs/%04d/variant.tsv", dir, v);
-    char *have = sweep_util_read(path, NULL);
+    char *have = fs_read_whole_file(path, NULL);
     if (!have) return "missing";
     char want[8192];
     size_t o = (size_t)snprintf(want, sizeof want, "parameter\tvalue\n");
@@ -122,7 +122,7 @@ static const char *status_of(const struct sweep *sw, const char *dir, int v, cha
         return "invalid";
     }
     snprintf(path, sizeof path, "%s/runs/%04d/error.txt", dir, v);
-    char *e = sweep_util_read(path, NULL);
+    char *e = fs_read_whole_file(path, NULL);
     if (!e) return "missing";
     /* the first line that says what went wrong (handsim's own message if there is one) */
     const char *line = e, *pick = NULL;

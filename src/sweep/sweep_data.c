@@ -192,7 +192,7 @@ static void hash_tree(const char *dir, const char *rel, unsigned long long *h)
             if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) hash_tree(path, sub, h);
             else if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
                 size_t len = 0;
-                char *text = sweep_util_read(path, &len);
+                char *text = fs_read_whole_file(path, &len);
                 for (const char *c = sub; *c; c++) *h = (*h ^ (unsigned char)*c) * 0x100000001b3ULL;
                 for (size_t k = 0; text && k < len; k++) *h = (*h ^ (unsigned char)text[k]) * 0x100000001b3ULL;
                 free(text);

@@ -20,32 +20,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-/* ---- small file helpers (sweep.h, sweep_util_*) ------------------------------------------------ */
-
-/* The whole file, NUL-terminated (NULL when unreadable). */
-char *sweep_util_read(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        if (n + 2048 > cap) {
-            char *nb = realloc(buf, cap *= 2);
-            if (!nb) { free(buf); buf = NULL; break; }
-            buf = nb;
-        }
-        size_t got = fread(buf + n, 1, cap - n - 1, f);
-        n += got;
-        if (got == 0) break;
-    }
-    if (ferror(f)) { free(buf); buf = NULL; }   /* a read error is no file, never a truncated one */
-    fclose(f);
-    if (!buf) return NULL;
-    buf[n] = '\0';
-    if (len) *len = n;
-    return buf;
-}
+/* ---- small file helpers (sweep.h, sweep_util_write) --------------------------------------------- */
 
 /* Written whole: into path.tmp, then renamed over path (a symbolic link at path is replaced, never
  * followed: the original data files behind the links are never written). */
@@ -316,7 +291,7 @@ int sweep_variant_scene(const struct sweep *sw, int v, struct scene_tree **cfg, 
 static int update_file(const struct sweep *sw, const char *path, const char *text, size_t len, int *changed)
 {
     size_t old_len = 0;
-    char *old = sweep_util_read(path, &old_len);
+    char *old = fs_read_whole_file(path, &old_len);
     int same = old && old_len == len && memcmp(old, text, len) == 0;
     free(old);
     if (same) return 0;

@@ -11,17 +11,6 @@
 #include <string.h>
 #include <unistd.h>
 
-void sweep_util_put_html(FILE *f, const char *s)
-{
-    for (; *s; s++) {
-        if (*s == '<') fputs("&lt;", f);
-        else if (*s == '>') fputs("&gt;", f);
-        else if (*s == '&') fputs("&amp;", f);
-        else if (*s == '"') fputs("&quot;", f);
-        else fputc(*s, f);
-    }
-}
-
 static const char HEAD[] =
     "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; script-src 'unsafe-inline'; "
@@ -34,9 +23,9 @@ static const char HEAD[] =
 static int put_page(FILE *f, const struct sweep *sw, const char *dir)
 {
     fputs(HEAD, f);
-    sweep_util_put_html(f, sw->name);
+    fs_put_html_escaped(f, sw->name);
     fputs("</title>\n</head>\n<body>\n<header><h1>", f);
-    sweep_util_put_html(f, sw->name);
+    fs_put_html_escaped(f, sw->name);
     fputs("</h1>\n<label>variant <select id=\"variant\">\n", f);
     int shown = 0;
     for (int v = 0; v < sw->nvariants; v++) {
@@ -49,9 +38,9 @@ static int put_page(FILE *f, const struct sweep *sw, const char *dir)
             char val[80];
             sweep_value_text(sweep_value_of(sw, v, p), val, sizeof val);
             fputs(p ? ", " : ": ", f);
-            sweep_util_put_html(f, sw->param[p].name);
+            fs_put_html_escaped(f, sw->param[p].name);
             fputs(" = ", f);
-            sweep_util_put_html(f, val);
+            fs_put_html_escaped(f, val);
         }
         fputs("</option>\n", f);
         shown++;
