@@ -227,7 +227,7 @@ int export_main(int argc, char **argv, struct hs_error *err)
     if (!r && scene && !no_run) r = check_target(side, mjcf ? EXPORT_CSV_SIGNATURE : EXPORT_STO_SIGNATURE, err);
     if (r) return r;
 
-    struct export_work *w = calloc(1, sizeof *w);   /* the captured run is large (0.5 MB) */
+    struct export_work *w = calloc(1, sizeof *w);   /* the captured run: too large for the stack */
     if (!w) return hs_fail(err, HS_EINTERNAL, "", 0, "export", "out of memory");
     r = export_write(w, file, side, scene, only_case, mjcf, no_run, err);
     free(w);

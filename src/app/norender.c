@@ -1,8 +1,9 @@
 /* norender.c: the renderer's entry points (the frames, the still, and --view's recorder, which draws
  * the frames' draw lists) for handsim-core, the binary without the renderer
- * (Makefile). Loading OSMesa and the LLVM it pulls in costs each process about 0.1 s of CPU, as much
- * as a whole grasp run's physics; a sweep's variants and a report's runs draw nothing, so they run
- * handsim-core (sweep_run.c, scripts/reproduce). Asked for a picture, it says so and exits 2. */
+ * (Makefile). Loading OSMesa and the LLVM it pulls in costs each process CPU time of the order of a
+ * short run's physics (build/bench_rss, which make bench builds, times a command: compare a run of
+ * handsim with the same run of handsim-core); a sweep's variants and a report's runs draw nothing, so
+ * they run handsim-core (sweep_run.c, scripts/reproduce). Asked for a picture, it says so and exits 2. */
 #include "frames.h"
 #include "still.h"
 #include "view.h"

@@ -1,5 +1,6 @@
 /* fmtg.h: printf's "%.7g" without printf, for the trajectories (a row of a hundred numbers at every
- * output sample: printf spent 2,000 instructions a number, an eighth of a grasp's run).
+ * output sample, where printf's exact decimal conversion was a large part of a grasp run's
+ * instructions: valgrind --tool=callgrind on a `handsim run` counts them).
  *
  * The text is byte for byte what snprintf(buf, n, "%.7g", v) gives (tests/test_fmt.c compares them
  * on millions of values): the 7 significant digits are taken from v scaled by an exact power of ten

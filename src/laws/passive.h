@@ -87,8 +87,7 @@ int passive_load_rows(const char *path, struct passive_params out[DOF_COUNT], in
 /* Grid used by the checks below: every PASSIVE_CHECK_STEP_RAD from the start of a range, and its end.
  * 0.25 deg: the branches are sums of exponentials whose steepest scale (1/q, q < 10 per rad in the
  * shipped tables) is about 6 deg, so two of them cannot cross and cross back between grid points
- * unless they merely touch; a finer grid made the check a twentieth of a run's CPU time, since it
- * runs at every model load. */
+ * unless they merely touch; a finer grid would cost more at every model load, where the check runs. */
 #define PASSIVE_CHECK_STEP_RAD (0.25 * HS_DEG)
 
 /* Dissipation: 1 and *theta_rad = the first grid angle in [min_rad, max_rad] where the loading

@@ -319,9 +319,9 @@ int model_load(struct hand_model *m, const struct model_spec *spec, struct hs_er
             return hs_fail(err, HS_EINPUT, "", 0, "activation_max", "%s: %g is outside [0, 1]", hs_muscle_abbr[u],
                            spec->act_cap[u]);
     }
-    /* every level of the passive table, read and checked at each load (its checks cost a few
-     * milliseconds, a small part of any run; a cache of the last table read would be state shared by
-     * every load in the process, and loads run in parallel threads through the library) */
+    /* every level of the passive table, read and checked at each load (not cached: a cache of the last
+     * table read would be state shared by every load in the process, and loads run in parallel threads
+     * through the library) */
     char path[1024];
     struct passive_params all[PASSIVE_LEVEL_COUNT][DOF_COUNT];
     join(path, sizeof path, spec->data_dir, "scenes/hand/passive.tsv");

@@ -21,7 +21,7 @@
  *   optimum within qtol of the best (at most STAGE2_MAX_RUNS), the least sum y^2 with E <= E_best +
  *   qtol (opt_local.c). Alternatives: the optima within qtol of the best and the stage-2 answers,
  *   grouped by distinct; alternatives = groups - 1.
- * Memory: the end points of every run (up to 522) live in a struct search allocated per call, so the
+ * Memory: the end points of every run (up to MAX_ENDS) live in a struct search allocated per call, so the
  * search keeps nothing between calls and two searches do not share anything. */
 #include "opt_global.h"
 #include "opt_local.h"

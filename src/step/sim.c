@@ -377,8 +377,8 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
 {
     const struct hand_model *m = sim->m;
     struct hand_state *s = &sim->s;
-    /* the state the last step left (sim_init sets it first): reading it back from ODE costs as much
-     * as a fifth of a step */
+    /* the state the last step left (sim_init sets it first): reading it back from ODE would cost
+     * a noticeable part of a step (make bench-step counts it in the step's bookkeeping stage) */
     double q[DOF_COUNT], qd[DOF_COUNT];
     memcpy(q, s->q_rad, sizeof q);
     memcpy(qd, s->qd_rad_s, sizeof qd);
