@@ -30,16 +30,17 @@ static const char *const allowed[][3] = {
     {"src/sweep/sweep_run.c", "sweep_main_in", "162 lines: being split on branch draws3"},
     {"src/app/cmd_plan.c", "plan_main", "239 lines: being split on branch plantask"},
     {"bench/bench_step.c", "main", "123 lines: being split on branch speed3"},
-    {"tests/test_sweep.c", NULL, "839 lines: branch draws3 owns and extends it this round (no other branch may "
-                                 "edit it); to be split by test after that merge"},
+    {"tests/test_sweep.c", NULL,
+     "839 lines: branch draws3 owns and extends it this round (no other branch may "
+     "edit it); to be split by test after that merge"},
 };
 #define NALLOWED ((int)(sizeof allowed / sizeof *allowed))
 
 struct finding {
     char path[512];
-    char func[128];     /* "" for the file's length */
+    char func[128]; /* "" for the file's length */
     int lines;
-    int line;           /* where the function's body starts; 0 for a file */
+    int line; /* where the function's body starts; 0 for a file */
 };
 
 struct scan {
@@ -86,7 +87,7 @@ static void scan_file(struct scan *s, const char *path)
     char *line = NULL, sig[4096] = "";
     size_t cap = 0;
     int n = 0, start = 0;
-    while (getline(&line, &cap, fp) > 0) {   /* a line, whatever its length; a last one without '\n' too */
+    while (getline(&line, &cap, fp) > 0) { /* a line, whatever its length; a last one without '\n' too */
         n++;
         if (line[0] == '{') start = n;
         else if (line[0] == '}' && start) {
@@ -156,8 +157,7 @@ static void test_files_and_functions_are_short(void **state)
         if (f->func[0])
             print_error("%s:%d: %s: %d lines, more than %d: cut it into functions\n", f->path, f->line, f->func,
                         f->lines, MAX_FUNC_LINES);
-        else
-            print_error("%s: %d lines, more than %d: split it by concept\n", f->path, f->lines, MAX_FILE_LINES);
+        else print_error("%s: %d lines, more than %d: split it by concept\n", f->path, f->lines, MAX_FILE_LINES);
     }
     for (int k = 0; k < NALLOWED; k++)
         if (!used[k]) {
@@ -200,7 +200,7 @@ static void test_the_scan_finds_what_passes_the_limits(void **state)
     write_probe(over, MAX_FILE_LINES + 1, MAX_FUNC_LINES + 1);
     struct scan s = {0};
     scan_dir(&s, dir);
-    assert_int_equal(s.n, 2);   /* over.c's function and its length; nothing of at.c */
+    assert_int_equal(s.n, 2); /* over.c's function and its length; nothing of at.c */
     int func = s.f[0].func[0] ? 0 : 1, file = 1 - func;
     assert_string_equal(s.f[func].path, over);
     assert_string_equal(s.f[func].func, "probe_function");
