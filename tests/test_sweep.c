@@ -230,7 +230,7 @@ static void test_bad_paths_name_the_line(void **state)
     write_file(f->sweep, text);
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H sweep %s -o %s -q", f->sweep, f->out), 2);
-    char *e = sweep_util_read(errf, NULL), want[256];
+    char *e = fs_read_whole_file(errf, NULL), want[256];
     snprintf(want, sizeof want, "%s:4: hand.strenght:", f->sweep);
     assert_non_null(e);
     if (!strstr(e, want)) fprintf(stderr, "%s", e);
@@ -254,7 +254,7 @@ static void test_data_targets_use_a_private_copy(void **state)
     char orig_arms[PATH_MAX + 32], orig_contact[PATH_MAX + 32];
     snprintf(orig_arms, sizeof orig_arms, "%s/muscles/moment_arms.tsv", g_repo);
     snprintf(orig_contact, sizeof orig_contact, "%s/scenes/hand/contact.tsv", g_repo);
-    char *before_a = sweep_util_read(orig_arms, NULL), *before_c = sweep_util_read(orig_contact, NULL);
+    char *before_a = fs_read_whole_file(orig_arms, NULL), *before_c = fs_read_whole_file(orig_contact, NULL);
     assert_non_null(before_a);
     static struct sweep sw;
     struct hs_error err = {0};
@@ -265,18 +265,18 @@ static void test_data_targets_use_a_private_copy(void **state)
     assert_int_equal(sweep_write_variant(&sw, 0, dir, g_repo, &changed, &err), HS_OK);
     /* FPL 0.83 0.85 1.0 0.98 x 1.2; FDP untouched; the note column and comments kept */
     snprintf(path, sizeof path, "%s/data/muscles/moment_arms.tsv", dir);
-    char *a = sweep_util_read(path, NULL);
+    char *a = fs_read_whole_file(path, NULL);
     assert_non_null(a);
     assert_non_null(strstr(a, "\nFPL\t0.996\t1.02\t1.2\t1.176\t"));
     assert_non_null(strstr(a, "\nFDP\t1.11\t0.11\t0.79\t0.41\t"));
     assert_non_null(strstr(a, "transcription loss"));
     assert_int_equal(strlen(a), strlen(before_a) + 2);   /* "0.83" -> "0.996", "0.85" -> "1.02", "1.0" -> "1.2", "0.98" -> "1.176" */
     snprintf(path, sizeof path, "%s/data/scenes/hand/contact.tsv", dir);
-    char *c = sweep_util_read(path, NULL);
+    char *c = fs_read_whole_file(path, NULL);
     assert_non_null(strstr(c, "\nlateral_centre_x_cm\t1.1\tdocs/model.md"));
     /* a row chosen by another column than the first */
     snprintf(path, sizeof path, "%s/data/muscles/muscles.tsv", dir);
-    char *m = sweep_util_read(path, NULL);
+    char *m = fs_read_whole_file(path, NULL);
     assert_non_null(m);
     const char *fds = strstr(m, "\tFDS\tindex\t");
     assert_non_null(fds);
@@ -297,7 +297,7 @@ static void test_data_targets_use_a_private_copy(void **state)
     assert_int_equal(lstat(path, &st), 0);
     assert_true(S_ISLNK(st.st_mode));
     /* and the originals are as they were */
-    char *after_a = sweep_util_read(orig_arms, NULL), *after_c = sweep_util_read(orig_contact, NULL);
+    char *after_a = fs_read_whole_file(orig_arms, NULL), *after_c = fs_read_whole_file(orig_contact, NULL);
     assert_string_equal(after_a, before_a);
     assert_string_equal(after_c, before_c);
     free(a); free(c); free(before_a); free(before_c); free(after_a); free(after_c);
@@ -353,7 +353,7 @@ static double fdp_force(const char *runs_out, int v)
 {
     char path[300];
     snprintf(path, sizeof path, "%s/runs/%04d/out/results.tsv", runs_out, v);
-    char *t = sweep_util_read(path, NULL);
+    char *t = fs_read_whole_file(path, NULL);
     assert_non_null(t);
     const char *r = strstr(t, "\tFDP\tforce\t");
     assert_non_null(r);
@@ -367,7 +367,7 @@ static void check_aggregate(const char *out, int nvariants)
 {
     char path[300];
     snprintf(path, sizeof path, "%s/sweep.tsv", out);
-    char *agg = sweep_util_read(path, NULL);
+    char *agg = fs_read_whole_file(path, NULL);
     assert_non_null(agg);
     assert_true(strncmp(agg, "variant\tstatus\thand.strength\thand.hand_length_cm\texperiment\tcase\tquantity\tvalue\tunit\n", 84) == 0);
     int rows = 0;
@@ -376,12 +376,12 @@ static void check_aggregate(const char *out, int nvariants)
     for (int v = 0; v < nvariants; v++) {
         char vp[300];
         snprintf(vp, sizeof vp, "%s/runs/%04d/variant.tsv", out, v);
-        char *vt = sweep_util_read(vp, NULL), s[32], l[32];
+        char *vt = fs_read_whole_file(vp, NULL), s[32], l[32];
         assert_non_null(vt);
         assert_int_equal(sscanf(vt, "parameter\tvalue\nhand.strength\t%31s\nhand.hand_length_cm\t%31s", s, l), 2);
         free(vt);
         snprintf(vp, sizeof vp, "%s/runs/%04d/out/results.tsv", out, v);
-        char *res = sweep_util_read(vp, NULL);
+        char *res = fs_read_whole_file(vp, NULL);
         assert_non_null(res);
         char *save = NULL;
         for (char *line = strtok_r(res, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
@@ -415,7 +415,7 @@ static void test_run_aggregates_and_resumes(void **state)
     for (int v = 0; v < 9; v++) mean += fdp_force(f->out, v) / 9;
     char path[300], want[128];
     snprintf(path, sizeof path, "%s/summary.md", f->out);
-    char *sum = sweep_util_read(path, NULL);
+    char *sum = fs_read_whole_file(path, NULL);
     snprintf(want, sizeof want, "| FDP | force | N | 9 | %.6g |", mean);
     assert_non_null(sum);
     if (!strstr(sum, want)) fprintf(stderr, "%s\nwanted %s\n", sum, want);
@@ -435,7 +435,7 @@ static void test_run_aggregates_and_resumes(void **state)
     char errf[160];
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H sweep %s -o %s --jobs 2", f->sweep, f->out), 0);
-    char *e = sweep_util_read(errf, NULL);
+    char *e = fs_read_whole_file(errf, NULL);
     assert_non_null(strstr(e, "ran 1 variant in"));
     assert_non_null(strstr(e, "(8 already done)"));
     free(e);
@@ -451,7 +451,7 @@ static void test_run_aggregates_and_resumes(void **state)
     /* a changed value makes those variants stale: rerun with strength 3 instead of 2 */
     write_grid(f, "0.5, 1.0, 3.0");
     assert_int_equal(sh(errf, "$H sweep %s -o %s --jobs 2", f->sweep, f->out), 0);
-    e = sweep_util_read(errf, NULL);
+    e = fs_read_whole_file(errf, NULL);
     assert_non_null(strstr(e, "ran 3 variants in"));
     free(e);
     assert_double_equal(fdp_force(f->out, 7), 3 * fdp_force(f->out, 4), 1e-3);
@@ -467,7 +467,7 @@ static void test_failed_variant_is_reported(void **state)
     assert_int_equal(sh(errf, "$H sweep %s -o %s -q", f->sweep, f->out), 1);
     for (int v = 0; v < 9; v++) {
         snprintf(path, sizeof path, "%s/runs/%04d/error.txt", f->out, v);
-        char *e = sweep_util_read(path, NULL);
+        char *e = fs_read_whole_file(path, NULL);
         if (v >= 3 && v <= 5) {
             assert_non_null(e);
             assert_non_null(strstr(e, "hand.strength: 50 is out of range"));
@@ -476,19 +476,19 @@ static void test_failed_variant_is_reported(void **state)
         free(e);
     }
     snprintf(path, sizeof path, "%s/sweep.tsv", f->out);
-    char *t = sweep_util_read(path, NULL);
+    char *t = fs_read_whole_file(path, NULL);
     assert_non_null(strstr(t, "\n0004\tfailed\t50\t19\t\t\t\t\t\n"));
     assert_non_null(strstr(t, "\n0006\tok\t2\t17\tisometric\tFDP\tforce\t"));
     free(t);
     snprintf(path, sizeof path, "%s/summary.md", f->out);
-    char *s = sweep_util_read(path, NULL);
+    char *s = fs_read_whole_file(path, NULL);
     assert_non_null(strstr(s, "6 ok, 3 failed"));
     assert_non_null(strstr(s, "| 0005 | hand.strength = 50, hand.hand_length_cm = 21 |"));
     assert_non_null(strstr(s, "| FDP | force | N | 6 |"));
     free(s);
     /* a rerun tries the failed ones again, and they fail again */
     assert_int_equal(sh(errf, "$H sweep %s -o %s", f->sweep, f->out), 1);
-    char *e = sweep_util_read(errf, NULL);
+    char *e = fs_read_whole_file(errf, NULL);
     assert_non_null(strstr(e, "ran 3 variants in"));
     assert_non_null(strstr(e, "variant 0003 failed"));
     free(e);
@@ -501,7 +501,7 @@ static void test_slurm_tasks_and_collect(void **state)
     assert_int_equal(sh(NULL, "$H sweep %s -o %s --slurm --chunk 4", f->sweep, f->out), 0);
     char path[300];
     snprintf(path, sizeof path, "%s/sweep.sbatch", f->out);
-    char *script = sweep_util_read(path, NULL);
+    char *script = fs_read_whole_file(path, NULL);
     assert_non_null(script);
     assert_non_null(strstr(script, "\n#SBATCH --array=0-2\n"));     /* 9 variants in chunks of 4 */
     assert_non_null(strstr(script, "--task \"${SLURM_ARRAY_TASK_ID"));
@@ -520,7 +520,7 @@ static void test_slurm_tasks_and_collect(void **state)
     /* collecting now: five variants missing, said so, exit 1 */
     assert_int_equal(sh(NULL, "bash %s/collect.sh", f->out), 1);
     snprintf(path, sizeof path, "%s/sweep.tsv", f->out);
-    char *t = sweep_util_read(path, NULL);
+    char *t = fs_read_whole_file(path, NULL);
     assert_non_null(strstr(t, "\n0000\tmissing\t0.5\t17\t"));
     assert_non_null(strstr(t, "\n0005\tok\t1\t21\tisometric\t"));
     free(t);
@@ -536,7 +536,7 @@ static void test_slurm_tasks_and_collect(void **state)
 /* The file at path holds a, and b unless b is NULL (what a command said on stderr). */
 static void file_has(const char *path, const char *a, const char *b)
 {
-    char *e = sweep_util_read(path, NULL);
+    char *e = fs_read_whole_file(path, NULL);
     assert_non_null(e);
     if (!strstr(e, a) || (b && !strstr(e, b))) fprintf(stderr, "%s: %s\n", path, e);
     assert_non_null(strstr(e, a));
@@ -567,7 +567,7 @@ static void test_slurm_scripts_refuse_injection(void **state)
     /* a space: the scripts run and collect as usual */
     assert_int_equal(sh(NULL, "$H sweep %s -o '%s/a b' --slurm --chunk 4", f->sweep, f->root), 0);
     snprintf(path, sizeof path, "%s/a b/sweep.sbatch", f->root);
-    char *script = sweep_util_read(path, NULL);
+    char *script = fs_read_whole_file(path, NULL);
     assert_non_null(script);
     char want[400];
     snprintf(want, sizeof want, "\n#SBATCH --output=\"%s/a b/slurm/task_%%a.log\"\n", f->root);
@@ -625,7 +625,7 @@ static void test_collect_validates_and_reruns(void **state)
     assert_int_equal(sh(NULL, "$H sweep %s -o %s --jobs 2 -q", f->sweep, f->out), 0);
     char path[300];
     snprintf(path, sizeof path, "%s/runs/0002/out/results.tsv", f->out);
-    char *orig = sweep_util_read(path, NULL);
+    char *orig = fs_read_whole_file(path, NULL);
     assert_non_null(orig);
     char *dropped = strdup(orig), *nan = strdup(orig);
     char *second = strchr(strchr(dropped, '\n') + 1, '\n') + 1;          /* after the header and first row */
@@ -641,7 +641,7 @@ static void test_collect_validates_and_reruns(void **state)
     free(orig), free(dropped), free(nan);
     assert_int_equal(sh(NULL, "$H sweep %s -o %s --collect -q", f->sweep, f->out), 1);
     snprintf(path, sizeof path, "%s/sweep.tsv", f->out);
-    char *t = sweep_util_read(path, NULL);
+    char *t = fs_read_whole_file(path, NULL);
     for (int v = 1; v <= 5; v++) {
         char want[32];
         snprintf(want, sizeof want, "\n%04d\tinvalid\t", v);
@@ -650,7 +650,7 @@ static void test_collect_validates_and_reruns(void **state)
     assert_null(strstr(t, "\tnan\t"));
     free(t);
     snprintf(path, sizeof path, "%s/summary.md", f->out);
-    char *sm = sweep_util_read(path, NULL);
+    char *sm = fs_read_whole_file(path, NULL);
     assert_non_null(strstr(sm, "4 ok, 0 failed, 5 with invalid results"));
     assert_non_null(strstr(sm, "| FDP | force | N | 4 |"));
     free(sm);
@@ -698,7 +698,7 @@ static void test_collect_typo_is_an_input_error(void **state)
     char errf[160];
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H sweep %s -o %s -q", f->sweep, f->out), 2);
-    char *e = sweep_util_read(errf, NULL);
+    char *e = fs_read_whole_file(errf, NULL);
     char want[300];
     snprintf(want, sizeof want, "%s:3: collect: 'forse' matches no quantity the experiment reports (it reports: force)", f->sweep);
     if (!strstr(e, want)) fprintf(stderr, "%s\n", e);
@@ -746,7 +746,7 @@ static void test_sweep_file_errors_named(void **state)
         snprintf(text, sizeof text, "%s", cases[i].sweep);
         write_file(f->sweep, text);
         assert_int_equal(sh(errf, "$H sweep %s -o %s -q", f->sweep, f->out), 2);
-        char *e = sweep_util_read(errf, NULL);
+        char *e = fs_read_whole_file(errf, NULL);
         if (!strstr(e, cases[i].want)) fprintf(stderr, "case %zu: %s\n", i, e);
         assert_non_null(strstr(e, cases[i].want));
         assert_int_equal(strchr(e, '\n') - e + 1, (long)strlen(e));   /* one line */
@@ -791,7 +791,7 @@ static void test_case_key_runs_one_case(void **state)
     assert_int_equal(sh(NULL, "$H sweep %s -o %s --jobs 1 -q", f->sweep, f->out), 0);
     char path[300];
     snprintf(path, sizeof path, "%s/sweep.tsv", f->out);
-    char *tsv = sweep_util_read(path, NULL);
+    char *tsv = fs_read_whole_file(path, NULL);
     assert_non_null(tsv);
     int rows = 0, other = 0;
     for (char *line = strtok(tsv, "\n"); line; line = strtok(NULL, "\n")) {
@@ -808,7 +808,7 @@ static void test_case_key_runs_one_case(void **state)
     char errf[160];
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H sweep %s -o %s/bad -q", f->sweep, f->root), 2);
-    char *e = sweep_util_read(errf, NULL);
+    char *e = fs_read_whole_file(errf, NULL);
     assert_non_null(e);
     assert_non_null(strstr(e, ":3: case: "));
     free(e);

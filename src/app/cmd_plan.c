@@ -255,9 +255,9 @@ static int prepare_unit(struct plan_run *r, int t, int i, int k, const char *rel
     if (!rc && r->mode == MODE_COLLECT) {
         /* the units must be the ones this profile and plan make */
         snprintf(path, sizeof path, "%s/scene.cfg", dir);
-        char *was = sweep_util_read(path, NULL);
+        char *was = fs_read_whole_file(path, NULL);
         snprintf(path, sizeof path, "%s/sweep.cfg", dir);
-        char *was_sw = sweep_util_read(path, NULL);
+        char *was_sw = fs_read_whole_file(path, NULL);
         if (!was || !was_sw || strcmp(was, sc.p) || strcmp(was_sw, sw.p))
             rc = hs_fail(err, HS_EINPUT, dir, 0, "--collect", "%s: the profile or the plan changed since --slurm wrote this "
                          "unit (or it is missing): run --slurm and the jobs again", rel);
@@ -385,7 +385,7 @@ static int publish(struct plan_run *r, const char *version, const char *gitrev)
 {
     struct sbuf md = {0}, rec = {0};
     int rc = plan_report(r->o, &r->p, r->unit, r->profile, r->planfile, r->uroot, r->ulabel, &md, &r->err);
-    char *pt = sweep_util_read(r->profile, NULL), *pl = sweep_util_read(r->planfile, NULL);
+    char *pt = fs_read_whole_file(r->profile, NULL), *pl = fs_read_whole_file(r->planfile, NULL);
     plan_sb_add(&rec, "# handsim plan %s %s\n# ---- profile %s\n%s\n# ---- plan %s\n%s\n", r->prof_abs, r->plan_abs, r->prof_abs,
                 pt ? pt : "", r->plan_abs, pl ? pl : "");
     free(pt);

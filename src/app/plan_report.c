@@ -313,7 +313,7 @@ static double meter_at_s(const char *run, const char *cn, double settle_s)
 {
     char path[PATH_MAX + 200], pat[160];
     snprintf(path, sizeof path, "%s/out/results.tsv", run);
-    char *t = sweep_util_read(path, NULL);
+    char *t = fs_read_whole_file(path, NULL);
     snprintf(pat, sizeof pat, "\t%s\tfeasible\t0\t", cn);
     double at = t && strstr(t, pat) ? 0 : settle_s;
     snprintf(pat, sizeof pat, "\t%s\thold_time\t", cn);
@@ -345,7 +345,7 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
     out_path(o, relp, png, sizeof png);
     out_path(o, relc, cfg, sizeof cfg);
     size_t len;
-    char *text = sweep_util_read(src, &len), msg[512] = "";
+    char *text = fs_read_whole_file(src, &len), msg[512] = "";
     if (fs_mkdir_p(cfg, 1, NULL, 0) || !text || sweep_util_write(cfg, text, len)) {
         free(text);
         return hs_fail(err, HS_EINTERNAL, cfg, 0, "", "cannot copy the draw's scene %s: %s", src, strerror(errno));
@@ -361,7 +361,7 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
                                               access(data, F_OK) == 0 ? data : NULL);
     if (nothing) snprintf(msg, sizeof msg, "no pattern the optimizer tried held the meter: there is no hold to draw");
     if (sr && !nothing) {
-        char *e = sweep_util_read(logp, NULL);
+        char *e = fs_read_whole_file(logp, NULL);
         snprintf(msg, sizeof msg, "%.*s", e ? (int)strcspn(e, "\n") : 0, e ? e : "");
         free(e);
     }
