@@ -40,6 +40,7 @@ static const double VIEW_TARGET_M[3] = {0.10, 0.02, 0.0};
 
 static const float PALM_RGB[3] = {0.87f, 0.72f, 0.62f};
 static const float OBJECT_RGB[3] = {0.55f, 0.62f, 0.75f};
+static const float METER_RGB[3] = {0.45f, 0.47f, 0.50f};   /* a gauge's grey steel, apart from the skin and the cylinders' blue */
 static const float TABLE_RGB[3] = {0.93f, 0.90f, 0.84f};
 static const float PLANE_RGB[3] = {0.74f, 0.80f, 0.77f};
 static const float ARROW_RGB[3] = {0.10f, 0.62f, 0.20f};
@@ -311,11 +312,12 @@ static int add_scenery(const struct snapshot *s, struct drawlist *out, char *err
         table_xy[0] = 0.5 * (s->view_min_m[0] + s->view_max_m[0]);
         table_xy[1] = 0.5 * (s->view_min_m[1] + s->view_max_m[1]);
     }
-    if (s->object == SNAP_OBJECT_CYLINDER) {
+    if (s->object == SNAP_OBJECT_CYLINDER || s->object == SNAP_OBJECT_METER) {
         if (!finite3(s->object_p0) || !finite3(s->object_p1) || !isfinite(s->object_radius_m) ||
             s->object_radius_m <= 0)
             return fail(err, errn, "cylinder object: ends or radius not finite and positive", -1);
-        struct dl_prim *p = push(out, DL_CYLINDER, DL_LAYER_SOLID, OBJECT_RGB);
+        const float *rgb = s->object == SNAP_OBJECT_METER ? METER_RGB : OBJECT_RGB;
+        struct dl_prim *p = push(out, DL_CYLINDER, DL_LAYER_SOLID, rgb);
         p->part = SNAP_PART_OBJECT;
         memcpy(p->p0, s->object_p0, sizeof p->p0);
         memcpy(p->p1, s->object_p1, sizeof p->p1);

@@ -267,6 +267,24 @@ static void lateral_index_posture(const struct hand_model *m, const struct hand_
     }
 }
 
+/* The pinch meter (env.h ENV_METER): its faces at centre -/+ thickness / 2 along its slide (the index's,
+ * then the thumb's), centred where the block is now (it slides), with a legend line of its size; the
+ * view box holds it where it was placed. */
+static void add_meter(struct snapshot *o, const struct environment *env, const struct object_state *obj, double lo[3],
+                      double hi[3])
+{
+    o->object = SNAP_OBJECT_METER;
+    const double half = 0.5 * env->meter_thickness_m;
+    for (int i = 0; i < 3; i++) {
+        o->object_p0[i] = obj->centre_m[i] - half * env->meter_axis[i];
+        o->object_p1[i] = obj->centre_m[i] + half * env->meter_axis[i];
+    }
+    o->object_radius_m = env->meter_face_radius_m;
+    grow(lo, hi, env->centre_m, half + env->meter_face_radius_m);
+    snprintf(o->note, sizeof o->note, "pinch meter: its two faces, discs %.1f cm across, %.1f cm apart",
+             200 * env->meter_face_radius_m, 100 * env->meter_thickness_m);
+}
+
 void snapshot_fill(struct snapshot *o, const struct hand_model *m, const struct environment *env,
                    const struct hand_state *s, const char *caption)
 {
@@ -309,6 +327,8 @@ void snapshot_fill(struct snapshot *o, const struct hand_model *m, const struct 
         e1[2] += 0.5 * env->length_m;
         grow(lo, hi, e0, env->radius_m);
         grow(lo, hi, e1, env->radius_m);
+    } else if (env && env->kind == ENV_METER) {
+        add_meter(o, env, &s->obj, lo, hi);
     } else if (env && env->kind == ENV_PLANE && env->lateral_pad) {
         /* a lateral_pad plane stands in for the index's radial side, which the index finger's own
          * capsules draw (docs/experiments.md); a drawn plane would hide the finger it stands for */

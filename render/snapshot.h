@@ -13,7 +13,10 @@
 #define SNAP_MAX_LINES 32
 #define SNAP_MAX_LINE_POINTS 6
 
-enum snap_object_kind { SNAP_OBJECT_NONE, SNAP_OBJECT_CYLINDER, SNAP_OBJECT_PLANE };
+/* SNAP_OBJECT_METER: the pinch meter between the digits as the model has it: two disc faces of radius
+ * object_radius_m at object_p0 (the face the index presses) and object_p1 (the thumb's), drawn as the
+ * short cylinder between them in a colour of its own; it slides between the digits, so its ends move. */
+enum snap_object_kind { SNAP_OBJECT_NONE, SNAP_OBJECT_CYLINDER, SNAP_OBJECT_PLANE, SNAP_OBJECT_METER };
 
 /* Which body a shape belongs to: for the legend and for render_opts.pick (tests ask which body drew
  * a pixel). */
@@ -57,8 +60,8 @@ struct snapshot {
     struct snap_sphere spheres[SNAP_MAX_SPHERES];
     /* the object */
     enum snap_object_kind object;
-    double object_p0[3], object_p1[3];  /* cylinder: the two ends of its axis, m */
-    double object_radius_m;
+    double object_p0[3], object_p1[3];  /* cylinder, meter: the two ends of its axis, m */
+    double object_radius_m;   /* cylinder; the meter's faces */
     double plane_point[3], plane_normal[3]; /* plane: a point and the unit normal */
     double plane_half_size_m;    /* drawn as a square of this half size around plane_point */
     int table;                   /* 1: draw a horizontal table (normal +Z) at table_z_m */

@@ -535,6 +535,72 @@ static void test_picture_reaches_frame(void **state)
     scene_free(&flex);
 }
 
+/* The pinch meter between the digits is drawn (render/snapfill.c add_meter): in a frame of tip_pinch (side
+ * view, while its pads press the faces) and of key_pinch (palmar view, in its hold) the snapshot holds the
+ * meter as the model has it, its faces thickness apart along its slide about the block's current centre,
+ * of the faces' radius, and the picture has pixels drawn by it (the object), as many as a visible face
+ * makes at this size: none before it was drawn. */
+struct meter_probe {
+    struct pick_probe pp;        /* first: probe_frame's context */
+    int kind;
+    double len_m, radius_m, off_centre_m, off_axis;   /* the drawn meter against the environment's */
+    double thickness_m, face_radius_m;
+};
+
+static int meter_frame(void *ctx, const struct sim *sim, const char *case_name, int index, char *err, size_t n)
+{
+    struct meter_probe *mp = ctx;
+    static struct snapshot snap;
+    snapshot_fill(&snap, sim->m, &sim->env, &sim->s, "");
+    mp->kind = snap.object;
+    double d[3], len = 0, mid = 0, ax = 0;
+    for (int k = 0; k < 3; k++) d[k] = snap.object_p1[k] - snap.object_p0[k], len += d[k] * d[k];
+    len = sqrt(len);
+    for (int k = 0; k < 3; k++) {
+        double c = 0.5 * (snap.object_p0[k] + snap.object_p1[k]) - sim->s.obj.centre_m[k];
+        double a = (len > 0 ? d[k] / len : 0) - sim->env.meter_axis[k];
+        mid += c * c, ax += a * a;
+    }
+    mp->len_m = len, mp->radius_m = snap.object_radius_m, mp->off_centre_m = sqrt(mid), mp->off_axis = sqrt(ax);
+    mp->thickness_m = sim->env.meter_thickness_m, mp->face_radius_m = sim->env.meter_face_radius_m;
+    return probe_frame(ctx, sim, case_name, index, err, n);
+}
+
+static void test_meter_drawn(void **state)
+{
+    (void)state;
+    static const struct { const char *scene, *case_name, *view; double at_s; } runs[] = {
+        {"scenes/tip_pinch.cfg", "fused_AdP_0", "side", 0.02}, {"scenes/key_pinch.cfg", "fused_AdP_20", "palmar", 1.4}};
+    for (int r = 0; r < 2; r++) {
+        static struct scene sc;
+        struct hs_error err = {0};
+        assert_int_equal(scene_load(runs[r].scene, ".", &sc, &err), 0);
+        struct meter_probe mp = {.pp = {.sc = &sc}};
+        struct run_opts opt;
+        char dir[128];
+        struct out *o = begin_run(&sc, "meter", r, &opt, dir);
+        opt.only_case = runs[r].case_name;
+        opt.frames.frame = meter_frame;
+        opt.frames.ctx = &mp;
+        opt.frames.picture = probe_picture;
+        opt.frames.picture_ctx = &mp.pp;
+        opt.frames.at_s = runs[r].at_s;
+        if (experiment_run(&sc, &opt, o, &err)) fail_msg("%s: %s", runs[r].scene, err.msg);
+        out_abort(o);
+        assert_int_equal(mp.pp.called, 1);
+        assert_string_equal(mp.pp.view, runs[r].view);
+        assert_int_equal(mp.kind, SNAP_OBJECT_METER);
+        assert_true(fabs(mp.len_m - mp.thickness_m) < 1e-12 && fabs(mp.radius_m - mp.face_radius_m) < 1e-15);
+        assert_true(mp.off_centre_m < 1e-12 && mp.off_axis < 1e-12);
+        assert_true(mp.pp.pinch_N > 0.5);   /* the thumb's pad presses: the meter is between the digits */
+        if (mp.pp.drawn_parts[SNAP_PART_OBJECT] < 300)
+            fail_msg("%s at %.2f s: the meter draws %d pixels", runs[r].scene, runs[r].at_s, mp.pp.drawn_parts[SNAP_PART_OBJECT]);
+        print_message("%s at %.2f s: the meter draws %d of 640x480 pixels\n", runs[r].scene, runs[r].at_s,
+                      mp.pp.drawn_parts[SNAP_PART_OBJECT]);
+        scene_free(&sc);
+    }
+}
+
 /* LeakSanitizer (make asan): Mesa's OSMesa keeps ~0.5 kB per context it has made current (its
  * framebuffer records) after OSMesaDestroyContext. Measured bounded: the same for 1 frame and for
  * 50 frames of one renderer, so it is not ours and does not grow. Only frames inside libOSMesa are
@@ -551,6 +617,7 @@ int main(void)
         cmocka_unit_test(test_captions),
         cmocka_unit_test(test_frames_hook_pngs),
         cmocka_unit_test(test_lateral_view_contact),
+        cmocka_unit_test(test_meter_drawn),
         cmocka_unit_test(test_every_scene_renders),
         cmocka_unit_test(test_still_requests),
         cmocka_unit_test(test_render_all),

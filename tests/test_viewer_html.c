@@ -5,7 +5,8 @@
  * view page (handsim run --viewer), filled into a template of the test's own (so that no node is needed):
  * 2 s of palmar_dynamic at 30 and at 10 frames per simulated second are 61 and 21 frames (t = 0 and the
  * end included), and the plotted headline (the caption's grip) ends at the run's reported grip; the finger's
- * angles, printed with their degree sign, are plotted in degrees and end at its reported posture. */
+ * angles, printed with their degree sign, are plotted in degrees and end at its reported posture; tip pinch's
+ * meter is in the frames as a cylinder of its faces' size, in more than one pose (it slides). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -220,6 +221,27 @@ static void test_view_page_frames(void **state)
         if (!(fabs(last - want) <= 0.05 + 1e-9)) fail_msg("%s ends at %g deg in the view, %g in results.tsv", dof[d], last, want);
     }
     assert_null(strstr(page, "\"label\":\"(target\""));   /* "(target 20°/25°/15°)" is no figure */
+    free(page);
+    /* the pinch meter (tip_pinch, pressed between the pads and squeezed out along its slide): a cylinder,
+     * its two faces as the model has them (scenes/tip_pinch.cfg: discs of 1.0 cm radius, 1.0 cm apart),
+     * in every frame's primitives, its pose changing as it slides, and the frames' legend line about it */
+    snprintf(out, sizeof out, "%s/tip", tmp);
+    snprintf(errf, sizeof errf, "%s/tip.err", tmp);
+    const char *tip[] = {"run", "scenes/tip_pinch.cfg", "--case", "fused_AdP_0", "--viewer", "-o", out, "-q", NULL};
+    assert_int_equal(handsim_run(tip, errf, 300), 0);
+    snprintf(page_path, sizeof page_path, "%s/view.html", out);
+    page = read_text(page_path);
+    assert_non_null(page);
+    int poses = 0;
+    for (const char *p = page; (p = strstr(p, "[3,0,\"#")) != NULL; p++, poses++) {
+        double a[3], b[3], r;
+        assert_int_equal(sscanf(strstr(p, "\",") + 2, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &a[0], &a[1], &a[2], &b[0], &b[1],
+                                &b[2], &r), 7);
+        const double len = sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
+        if (!(fabs(len - 1.0) < 0.003 && fabs(r - 1.0) < 1e-9)) fail_msg("a meter %g cm thick, of radius %g cm", len, r);
+    }
+    if (poses < 2) fail_msg("the meter is drawn in %d poses: it slides", poses);
+    assert_non_null(strstr(page, "\"note\":\"pinch meter: its two faces, discs 2.0 cm across, 1.0 cm apart\""));
     free(page);
     unsetenv("HANDSIM_DATA");
 }

@@ -10,12 +10,14 @@
  *
  * JSON (viewer/src/main.js reads it):
  *   {"format": "handsim-view 1", "scene", "title", "experiment", "version", "fps",
- *    "tracks": [{"name", "camera": {"eye", "target", "up", "fovy_deg"}, "t": [s...],
+ *    "tracks": [{"name", "note", "camera": {"eye", "target", "up", "fovy_deg"}, "t": [s...],
  *                "caption": [...], "figures": [{"label", "unit", "values": [...]}], "frames": [[prim|0...]...]}]}
  *   prim: [kind, layer, "#rrggbb", numbers...] (viewer/src/scene.js: capsule p0 p1 r0 r1; sphere c r;
  *   box c half; cylinder p0 p1 r; arrow tail tip r head_length head_r; polyline width_px points...;
- *   plane centre normal half_size). The figures are the caption's "label value unit" fields after its
- *   time, so the plot's headline is the one the frames print. */
+ *   plane centre normal half_size; the pinch meter is a cylinder, its two faces). note: the frames' legend
+ *   line on how something is drawn ("" none; the pinch meter's size, the index posed under a lateral pad).
+ *   The figures are the caption's "label value unit" fields after its time, so the plot's headline is the
+ *   one the frames print. */
 #include "view.h"
 #include "drawlist.h"
 #include "output.h"
@@ -36,6 +38,7 @@ struct figure {
 
 struct track {
     char name[96], case_name[64];
+    char note[96];                      /* the frames' legend line on how something is drawn (snapshot.h) */
     FILE *frames, *t, *caption, *values[VIEW_MAX_FIGURES];
     char *frames_buf, *t_buf, *caption_buf, *values_buf[VIEW_MAX_FIGURES];
     size_t frames_len, t_len, caption_len, values_len[VIEW_MAX_FIGURES];
@@ -212,6 +215,7 @@ static int record(struct view *v, const struct sim *sim, const char *case_name, 
     if (present_target(&v->pic, case_name, sim->s.q_rad, qt)) snapshot_add_ghost(&v->snap, sim->m, qt);
     if (drawlist_build(&v->snap, &v->opts, &v->dl, err, n)) return -1;
     if (t->nframes == 0 && dl_camera_fit(&v->opts, &v->snap, &t->camera, err, n)) return -1;
+    if (t->nframes == 0) snprintf(t->note, sizeof t->note, "%.*s", (int)sizeof v->snap.note, v->snap.note);
     struct figure fig[VIEW_MAX_FIGURES];
     double val[VIEW_MAX_FIGURES];
     int nf = caption_figures(caption, fig, val);
@@ -324,6 +328,8 @@ static void put_track(FILE *f, struct track *t)
 {
     fputs("{\"name\":", f);
     put_string(f, t->name);
+    fputs(",\"note\":", f);
+    put_string(f, t->note);
     const struct dl_camera *c = &t->camera;
     fputs(",\"camera\":{\"eye\":[", f);
     for (int k = 0; k < 3; k++) fputs(k ? "," : "", f), put_cm(f, c->eye[k]);

@@ -82,6 +82,7 @@ function start() {
     const tr = data.tracks[k];
     state.track = tr;
     state.frames = resolveFrames(tr);
+    $('note').replaceChildren(...(tr.note ? [tr.note, document.createElement('br')] : []));
     for (const o of state.objects) if (o) bodies.remove(o.obj);
     state.objects = [];
     const slider = $('slider');
