@@ -87,8 +87,9 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
 }
 
 /* Make copy a real folder holding links to every entry of orig (unless it already is one). At the
- * root (top = 1) only the data folders are linked, muscles/ and scenes/: never the repository's out/
- * or build folders, which may hold the sweep itself (a loop for tools that follow links). */
+ * root (top = 1) only the data folders are linked, muscles/ and scenes/, and viewer/ (its built
+ * template, which a variant's --viewer reads from its data folder): never the repository's out/ or
+ * build folders, which may hold the sweep itself (a loop for tools that follow links). */
 static int real_dir(const char *copy, const char *orig, int top)
 {
     struct stat st;
@@ -101,7 +102,9 @@ static int real_dir(const char *copy, const char *orig, int top)
     int rc = 0;
     while ((e = readdir(d))) {
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
-        if (top && strcmp(e->d_name, "muscles") != 0 && strcmp(e->d_name, "scenes") != 0) continue;
+        if (top && strcmp(e->d_name, "muscles") != 0 && strcmp(e->d_name, "scenes") != 0 &&
+            strcmp(e->d_name, "viewer") != 0)
+            continue;
         char a[PATH_MAX], b[PATH_MAX];
         snprintf(a, sizeof a, "%s/%s", orig, e->d_name);
         snprintf(b, sizeof b, "%s/%s", copy, e->d_name);
