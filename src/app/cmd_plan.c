@@ -15,6 +15,7 @@
 #define _XOPEN_SOURCE 700   /* realpath */
 #include "plan.h"
 #include "plan_internal.h"
+#include "view_plan.h"
 #include "fsutil.h"
 #include "output.h"
 #include "owned.h"
@@ -35,7 +36,7 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--slurm | --collect] [--quiet]\n"
+            "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--slurm | --collect] [--viewer] [--quiet]\n"
             "  Compare a patient's candidate interventions per task draw by draw (paired draws of what is estimated:\n"
             "  the registry of estimates, or the plan's parameters), with each pair's probability of one beating the\n"
             "  other and its 95%% Wilson interval, ranked only where that is decisive (docs/plan.md). PROFILE: a file\n"
@@ -47,6 +48,8 @@ static void usage(FILE *f)
             "  --slurm     write the sweeps with their Slurm scripts into DIR.units/ and DIR.units/submit.sh, which\n"
             "              submits them and then the plan's collect step (DIR.units/plan-collect.sh); nothing runs here\n"
             "  --collect   read the sweeps of DIR.units/ (done) and publish DIR\n"
+            "  --viewer    also DIR/view.html: each intervention x task at its median draw in the 3D player, chosen\n"
+            "              from a list (docs/viewer.md; needs make viewer)\n"
             "  --quiet     no progress lines\n"
             "exit status: 0 done, 1 some draws failed (PLAN.md counts them), 2 bad input (file:line: key: what is\n"
             "wrong), 4 internal, 128+signal interrupted\n");
@@ -134,13 +137,14 @@ static int note_dirs(const struct own_ledger *l, const char *uroot, const char *
 int plan_main(int argc, char **argv, const char *version, const char *gitrev)
 {
     const char *profile = NULL, *planfile = NULL, *outdir = NULL, *jobs = NULL;
-    int quiet = 0;
+    int quiet = 0, viewer = 0;
     enum { MODE_LOCAL, MODE_SLURM, MODE_COLLECT } mode = MODE_LOCAL;
     struct hs_error err = {0};
-    enum { O_SLURM = 256, O_COLLECT };
+    enum { O_SLURM = 256, O_COLLECT, O_VIEWER };
     static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
                                        {"jobs", required_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'},
                                        {"slurm", no_argument, 0, O_SLURM}, {"collect", no_argument, 0, O_COLLECT},
+                                       {"viewer", no_argument, 0, O_VIEWER},
                                        {0, 0, 0, 0}};
     struct cli c;
     if (cli_begin(&c, "plan", argc, argv, "ho:j:q", lo, &err)) return report_err(&err);
@@ -151,6 +155,7 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
         else if (v == 'o') outdir = c.arg;
         else if (v == 'j') { r = cli_int(c.flag, c.arg, 1, 4096, "a number of processes", &njobs, &err); jobs = c.arg; }
         else if (v == 'q') quiet = 1;
+        else if (v == O_VIEWER) viewer = 1;
         else if (v == O_SLURM || v == O_COLLECT) {
             int m = v == O_SLURM ? (int)MODE_SLURM : (int)MODE_COLLECT;
             if (mode != MODE_LOCAL && (int)mode != m) r = hs_fail(&err, HS_EINPUT, "", 0, c.flag, "--slurm and --collect exclude one another");
@@ -166,10 +171,13 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
     cli_end(&c);
     if (r) return report_err(&err);
     if (!profile || !planfile || !outdir) { usage(stderr); return 2; }
+    char view_exe[PATH_MAX];   /* --viewer: the template built and a binary that draws, before anything runs */
+    if (viewer && plan_view_check(view_exe, sizeof view_exe, &err)) return report_err(&err);
     char data[PATH_MAX];
     hs_data_dir(data, sizeof data);
     static struct plan p;
     memset(&p, 0, sizeof p);
+    p.viewer = viewer;
     int rc = plan_read_profile(profile, data, &p, &err);
     if (!rc) rc = plan_read_plan(planfile, data, &p, &err);
     if (!rc) rc = plan_read_protocols(data, &p, &err);
@@ -322,7 +330,8 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
         /* (every path here was checked for quotes and line breaks before anything was written) */
         struct sbuf col = {0};
         plan_sb_add(&col, "#!/bin/bash\n# The plan's collect step: reads the units' sweep.tsv and publishes the plan's folder.\nset -u\n"
-                     "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet\n", dabs, exe, prof_abs, plan_abs, oabs);
+                     "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet%s\n", dabs, exe, prof_abs, plan_abs, oabs,
+                     viewer ? " --viewer" : "");
         plan_sb_add(&submit, "sbatch --dependency=afterany$deps --job-name=handsim-plan-collect --ntasks=1 --cpus-per-task=1 "
                         "--output=plan-collect.log plan-collect.sh\n");
         char sp[PATH_MAX + 32];

@@ -96,6 +96,7 @@ struct plan {
     struct sbuf protocol[3];     /* finger.cfg, lateral_pinch.cfg, palmar_dynamic.cfg as shipped, less the
                                     settings a unit's scene writes itself (plan_read_protocols) */
     char title[256];
+    int viewer;                  /* --viewer: DIR/view.html, each unit's median draw in 3D (view_plan.c) */
 };
 
 /* The profile (one hand group, kept as text for the generated scenes) and the plan into p: HS_OK, or

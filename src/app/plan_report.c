@@ -8,6 +8,7 @@
 #include "plan.h"
 #include "plan_internal.h"
 #include "view_markdown.h"
+#include "view_plan.h"
 #include "fsutil.h"
 #include "stats.h"
 #include <errno.h>
@@ -365,6 +366,7 @@ int plan_report(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_T
                 "sweep/sweep.tsv and each draw's run; a grasp has a folder per object). A draw's posture can be "
                 "drawn with `handsim render %s/TASK/INTERVENTION/sweep/runs/NNNN/scene.cfg` (with "
                 "HANDSIM_DATA=%s/TASK/INTERVENTION/sweep/runs/NNNN/data when it has one).\n", ulabel, ulabel, ulabel);
+    if (!rc && p->viewer) rc = plan_view_write(o, p, unit, &s, uroot, md, err);   /* --viewer: view.html */
     if (md->oom) rc = hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory");
     char mdpath[PATH_MAX];
     out_path(o, "PLAN.md", mdpath, sizeof mdpath);

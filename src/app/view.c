@@ -279,20 +279,6 @@ static void view_picture(void *ctx, const struct picture *pic)
     if (v->inner.picture) v->inner.picture(v->inner.picture_ctx, pic);
 }
 
-int view_template_path(char *out, size_t n, struct hs_error *err)
-{
-    char dir[4096];
-    hs_data_dir(dir, sizeof dir);
-    if (snprintf(out, n, "%s/%s", dir, VIEW_TEMPLATE) >= (int)n)
-        return hs_fail(err, HS_EINPUT, "", 0, "--viewer", "the data folder's path is too long");
-    FILE *f = fopen(out, "rb");
-    if (!f)
-        return hs_fail(err, HS_EINPUT, out, 0, "--viewer", "not found: the viewer is not built (make viewer builds it: "
-                       "it needs node and npm, which make deps-viewer installs)");
-    fclose(f);
-    return HS_OK;
-}
-
 struct view *view_create(struct frame_hook *h, struct out *o, const struct scene *sc, const char *view, double fps,
                          int w, int hgt, struct hs_error *err)
 {

@@ -29,7 +29,8 @@ int view_finish(struct view *v, const char *version, struct hs_error *err);
 
 void view_destroy(struct view *v);   /* accepts NULL; restores nothing (the hook is the caller's) */
 
-/* The template's path in the data folder into out[n]: HS_OK, or HS_EINPUT naming it and make viewer. */
+/* The template's path in the data folder into out[n]: HS_OK, or HS_EINPUT naming it and make viewer.
+ * (view_plan.c, which the core links: handsim plan --viewer checks it before it runs anything.) */
 int view_template_path(char *out, size_t n, struct hs_error *err);
 
 /* The page: the template at tpl_path with its data marker replaced by json (escaped for a <script>

@@ -134,6 +134,12 @@ void sweep_value_text(const struct sweep_value *v, char *out, size_t n);
 /* DIR/view.html: the variants that have a view.html (viewer = true), to choose from (sweep_view.c).
  * HS_OK or a status. */
 int sweep_view_write(const struct sweep *sw, const char *dir, struct hs_error *err);
+/* That page's frame, for any list of runs to choose from (handsim plan --viewer writes one too): the head
+ * titled `title` up to the list's opening, then (after the caller's <option> and <optgroup> elements,
+ * each option's value a view.html relative to the page) a note beside the list, the frame that shows the
+ * chosen run and the script that points it there. */
+void sweep_view_page_begin(FILE *f, const char *title);
+void sweep_view_page_end(FILE *f, const char *note);
 
 /* Write variant v's folder dir (created): scene.cfg (the base scene with the variant's values,
  * includes expanded), variant.tsv (parameter and value per line) and, when it has data targets,

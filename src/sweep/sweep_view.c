@@ -30,14 +30,29 @@ static const char HEAD[] =
     "h1{font-size:16px;margin:0 0 6px}select{font:inherit;max-width:100%}"
     "iframe{width:100%;height:calc(100vh - 90px);border:0;border-top:1px solid #ccc}</style>\n<title>";
 
+void sweep_view_page_begin(FILE *f, const char *title)
+{
+    fputs(HEAD, f);
+    sweep_util_put_html(f, title);
+    fputs("</title>\n</head>\n<body>\n<header><h1>", f);
+    sweep_util_put_html(f, title);
+    fputs("</h1>\n<label>variant <select id=\"variant\">\n", f);
+}
+
+void sweep_view_page_end(FILE *f, const char *note)
+{
+    fputs("</select></label> <span>", f);
+    sweep_util_put_html(f, note);
+    fputs("</span></header>\n<iframe id=\"run\" title=\"the variant's run in 3D\"></iframe>\n<script>\n"
+          "const s = document.getElementById('variant'), frame = document.getElementById('run');\n"
+          "function show() { if (s.value) frame.src = s.value; }\n"
+          "s.addEventListener('change', show);\nshow();\n</script>\n</body>\n</html>\n", f);
+}
+
 /* the page's text into f: the variants that have a view, in order */
 static int put_page(FILE *f, const struct sweep *sw, const char *dir)
 {
-    fputs(HEAD, f);
-    sweep_util_put_html(f, sw->name);
-    fputs("</title>\n</head>\n<body>\n<header><h1>", f);
-    sweep_util_put_html(f, sw->name);
-    fputs("</h1>\n<label>variant <select id=\"variant\">\n", f);
+    sweep_view_page_begin(f, sw->name);
     int shown = 0;
     for (int v = 0; v < sw->nvariants; v++) {
         char rel[64], path[PATH_MAX + 80];
@@ -56,12 +71,10 @@ static int put_page(FILE *f, const struct sweep *sw, const char *dir)
         fputs("</option>\n", f);
         shown++;
     }
-    fprintf(f, "</select></label> <span>%d of %d variants have a view (the others failed or have not run: "
-               "summary.md)</span></header>\n", shown, sw->nvariants);
-    fputs("<iframe id=\"run\" title=\"the variant's run in 3D\"></iframe>\n<script>\n"
-          "const s = document.getElementById('variant'), frame = document.getElementById('run');\n"
-          "function show() { if (s.value) frame.src = s.value; }\n"
-          "s.addEventListener('change', show);\nshow();\n</script>\n</body>\n</html>\n", f);
+    char note[160];
+    snprintf(note, sizeof note, "%d of %d variants have a view (the others failed or have not run: summary.md)", shown,
+             sw->nvariants);
+    sweep_view_page_end(f, note);
     return shown;
 }
 

@@ -7,8 +7,12 @@
 //   3. the console shows no error and the page threw nothing;
 //   4. no request leaves the machine: every request the page makes is file:, data: or blob: (the page
 //      should make none beyond itself), and the browser's own background services are off.
-// With --sweep, PAGE is a sweep's view.html (src/sweep/sweep_view.c): its variant list shows the first
-// variant's own page in its frame, drawn; choosing the second variant loads that one's page; and 3, 4 as above.
+// With --sweep or --plan, PAGE is a page that chooses between runs (a sweep's view.html, src/sweep/sweep_view.c;
+// a plan's, src/app/view_plan.c): its list shows the first run's own page in its frame, drawn; choosing the
+// second loads that one's page, drawn, and the drawn frame changes (the two canvases differ); and 3, 4 as above.
+// A run's page counts as drawn once its player is ready and its canvas has more than 20 colours, within 60 s
+// of the page's load (SwiftShader draws slowly on a loaded machine); when it is not, the check says what
+// the frame held (ready or not, the canvas's size and colours, a lost WebGL context, the page's error).
 // Each check prints one line "ok N - what" or "not ok N - what: why" (TAP), and the exit status is the
 // number of failed checks.
 import { chromium } from 'playwright-core';
@@ -16,10 +20,10 @@ import { writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const sweep = process.argv[2] === '--sweep';
-const page_path = process.argv[sweep ? 3 : 2];
-const shots = sweep ? null : process.argv[3];
-if (!page_path) { console.error('usage: node test/browser.mjs PAGE.html [SHOTS_DIR] | --sweep SWEEP_VIEW.html'); process.exit(2); }
+const select = ['--sweep', '--plan'].includes(process.argv[2]);
+const page_path = process.argv[select ? 3 : 2];
+const shots = select ? null : process.argv[3];
+if (!page_path) { console.error('usage: node test/browser.mjs PAGE.html [SHOTS_DIR] | --sweep|--plan VIEW.html'); process.exit(2); }
 const url = pathToFileURL(resolve(page_path)).href;
 const executablePath = process.env.CHROMIUM || '/usr/bin/chromium';
 
@@ -33,34 +37,50 @@ const args = ['--headless=new', '--use-gl=swiftshader', '--enable-unsafe-swiftsh
 let failed = 0, n = 0;
 class Done extends Error {}
 
-// the variant's frame: its player ready and its canvas drawn (more than one colour)
+// The run's page in the frame, once drawn: { drawn: true, image } (its canvas as a data URL), or
+// { drawn: false, why } after 60 s.
 async function frameDrawn(page, suffix) {
-  for (let k = 0; k < 100; k++) {
+  const deadline = Date.now() + 60000;
+  let last = 'no frame shows it';
+  for (;;) {
     const f = page.frames().find((fr) => fr.url().endsWith(suffix));
     if (f) {
-      const ok = await f.evaluate(() => {
-        if (!(window.handsimView && window.handsimView.ready)) return false;
-        const c = document.querySelector('#scene canvas');
+      const s = await f.evaluate(() => {
+        const v = window.handsimView, c = document.querySelector('#scene canvas');
+        const e = document.getElementById('error');
+        const r = { ready: !!(v && v.ready), error: e ? e.textContent : '' };
+        if (!c) return r;
+        r.size = `${c.width}x${c.height}`;
+        const gl = c.getContext('webgl2');
+        r.lost = !!(gl && gl.isContextLost());
+        if (!r.ready || !c.width || !c.height) return r;
         const g = Object.assign(document.createElement('canvas'), { width: c.width, height: c.height }).getContext('2d');
         g.drawImage(c, 0, 0);
         const px = g.getImageData(0, 0, c.width, c.height).data, seen = new Set();
         for (let i = 0; i < px.length; i += 400) seen.add(px[i] * 65536 + px[i + 1] * 256 + px[i + 2]);
-        return seen.size > 20;
-      }).catch(() => false);
-      if (ok) return true;
+        r.colours = seen.size;
+        if (r.colours > 20) r.image = c.toDataURL();
+        return r;
+      }).catch((e) => ({ evaluate: String(e).split('\n')[0] }));
+      if (s.image) return { drawn: true, image: s.image };
+      last = JSON.stringify(s);
     }
+    if (Date.now() > deadline) return { drawn: false, why: `after 60 s: ${last}` };
     await page.waitForTimeout(100);
   }
-  return false;
 }
 
-async function sweepChecks(page) {
+async function selectChecks(page) {
   const options = await page.evaluate(() => [...document.querySelectorAll('#variant option')].map((o) => o.value));
-  check(options.length >= 2, 'the sweep lists its variants', `${options.length} variants listed`);
+  check(options.length >= 2, 'the page lists its runs', `${options.length} runs listed`);
   if (options.length < 2) return;
-  check(await frameDrawn(page, options[0]), 'the first variant\'s run is drawn in the frame', `no drawn ${options[0]}`);
+  const first = await frameDrawn(page, options[0]);
+  check(first.drawn, 'the first run is drawn in the frame', `${options[0]}: ${first.why}`);
   await page.selectOption('#variant', options[1]);
-  check(await frameDrawn(page, options[1]), 'choosing another variant shows its run', `no drawn ${options[1]}`);
+  const second = await frameDrawn(page, options[1]);
+  check(second.drawn, 'choosing another run shows it, drawn', `${options[1]}: ${second.why}`);
+  check(first.drawn && second.drawn && first.image !== second.image, 'choosing another run changes the drawn frame',
+    first.drawn && second.drawn ? 'the two canvases are the same' : 'not both drawn');
 }
 function check(ok, what, why) {
   n++;
@@ -78,8 +98,8 @@ try {
   page.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
   context.on('request', (r) => requests.push(r.url()));
   await page.goto(url, { waitUntil: 'load' });
-  if (sweep) {
-    await sweepChecks(page);
+  if (select) {
+    await selectChecks(page);
     check(errors.length === 0, 'no console error and no uncaught exception', errors.join(' | '));
     const outside = requests.filter((u) => !/^(file|data|blob):/.test(u));
     check(outside.length === 0, 'no request leaves the machine', `requests: ${outside.join(', ')}`);
