@@ -109,6 +109,9 @@ function start() {
   $('figure').addEventListener('change', (e) => { state.figure = Number(e.target.value); showFrame(state.index); });
   $('slider').addEventListener('input', (e) => { pause(); showFrame(Number(e.target.value)); });
   controls.addEventListener('change', render);
+  // a GPU reset (a driver's, or a loaded machine's GPU watchdog) loses the context: three.js makes it again
+  // on restore, and the frame is drawn again here, else the canvas would stay blank until the next input
+  renderer.domElement.addEventListener('webglcontextrestored', () => render());
 
   // play at the simulated time's own pace (1 s of simulation in 1 s), from the current frame
   function tick(now) {
