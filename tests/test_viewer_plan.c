@@ -56,7 +56,8 @@ static double result_of(const char *path, const char *cs, const char *q)
     for (char *line = strtok(t, "\n"); line; line = strtok(NULL, "\n")) {
         char e[64], c[64], qq[64];
         double x;
-        if (sscanf(line, "%63[^\t]\t%63[^\t]\t%63[^\t]\t%lf", e, c, qq, &x) == 4 && (!cs || !strcmp(c, cs)) && !strcmp(qq, q))
+        if (sscanf(line, "%63[^\t]\t%63[^\t]\t%63[^\t]\t%lf", e, c, qq, &x) == 4 && (!cs || !strcmp(c, cs)) &&
+            !strcmp(qq, q))
             v = x;
     }
     free(t);
@@ -74,7 +75,8 @@ static void make_data(const char *data, int with_template)
     snprintf(cmd, sizeof cmd, "mkdir -p '%s/viewer/dist'", data);
     assert_int_equal(system(cmd), 0);
     snprintf(tpl, sizeof tpl, "%s/viewer/dist/view-template.html", data);
-    write_text_or_fail(tpl, "<html><script type=\"application/json\" id=\"handsim-data\">@HANDSIM_DATA@</script></html>\n");
+    write_text_or_fail(tpl,
+                       "<html><script type=\"application/json\" id=\"handsim-data\">@HANDSIM_DATA@</script></html>\n");
 }
 
 static void test_plan_view(void **state)
@@ -93,18 +95,26 @@ static void test_plan_view(void **state)
     const char *args[] = {"plan", prof, plan, "-o", out, "--viewer", "--quiet", "--jobs", "2", NULL};
     int rc = handsim_run(args, errf, 1200);
     unsetenv("HANDSIM_DATA");
-    if (rc != 0) { char *m = read_all(errf, NULL); fail_msg("handsim plan --viewer: exit %d: %s", rc, m ? m : ""); }
+    if (rc != 0) {
+        char *m = read_all(errf, NULL);
+        fail_msg("handsim plan --viewer: exit %d: %s", rc, m ? m : "");
+    }
     snprintf(path, sizeof path, "%s/view.html", out);
     char *page = read_all(path, NULL);
     assert_non_null(page);
     /* the options in order: the key pinch's interventions, then the grasp's, object by object */
-    static const struct { const char *value, *label; } want[] = {
-        {"views/key/fused_0/view.html", "key · fused_0 (IP fusion at 0° (pinch by the adductor)): draw "},
-        {"views/key/fused_40/view.html", "key · fused_40 (IP fusion at 40° (pinch by the adductor)): draw "},
-        {"views/grasp/fused_0/object1/view.html", "grasp · fused_0 (IP fusion at 0°), object 1: 4 cm cylinder at x = 9 cm: draw "},
-        {"views/grasp/fused_0/object2/view.html", "grasp · fused_0 (IP fusion at 0°), object 2: 6 cm cylinder at x = 9 cm: draw "},
-        {"views/grasp/fused_40/object1/view.html", "grasp · fused_40 (IP fusion at 40°), object 1: 4 cm cylinder at x = 9 cm: draw "},
-        {"views/grasp/fused_40/object2/view.html", "grasp · fused_40 (IP fusion at 40°), object 2: 6 cm cylinder at x = 9 cm: draw "}};
+    static const struct {
+        const char *value, *label;
+    } want[] = {{"views/key/fused_0/view.html", "key · fused_0 (IP fusion at 0° (pinch by the adductor)): draw "},
+                {"views/key/fused_40/view.html", "key · fused_40 (IP fusion at 40° (pinch by the adductor)): draw "},
+                {"views/grasp/fused_0/object1/view.html",
+                 "grasp · fused_0 (IP fusion at 0°), object 1: 4 cm cylinder at x = 9 cm: draw "},
+                {"views/grasp/fused_0/object2/view.html",
+                 "grasp · fused_0 (IP fusion at 0°), object 2: 6 cm cylinder at x = 9 cm: draw "},
+                {"views/grasp/fused_40/object1/view.html",
+                 "grasp · fused_40 (IP fusion at 40°), object 1: 4 cm cylinder at x = 9 cm: draw "},
+                {"views/grasp/fused_40/object2/view.html",
+                 "grasp · fused_40 (IP fusion at 40°), object 2: 6 cm cylinder at x = 9 cm: draw "}};
     const char *at = page;
     int draw[6];
     for (int k = 0; k < 6; k++) {
@@ -117,7 +127,7 @@ static void test_plan_view(void **state)
         snprintf(path, sizeof path, "%s/%s", out, want[k].value);
         if (access(path, R_OK) != 0) fail_msg("the option's page %s was not written", path);
     }
-    assert_null(strstr(at + 1, "<option"));   /* no other */
+    assert_null(strstr(at + 1, "<option")); /* no other */
     assert_non_null(strstr(page, "<optgroup label=\"key: Key pinch\">"));
     assert_non_null(strstr(page, "<optgroup label=\"grasp: Palmar grasp of 2 cylinders\">"));
     free(page);
@@ -164,10 +174,11 @@ static void test_plan_view_needs_the_template(void **state)
     unsetenv("HANDSIM_DATA");
     char *msg = read_all(errf, NULL);
     assert_non_null(msg);
-    if (rc != 2 || !strstr(msg, "/bare/viewer/dist/view-template.html: --viewer: not found") || !strstr(msg, "make viewer"))
+    if (rc != 2 || !strstr(msg, "/bare/viewer/dist/view-template.html: --viewer: not found") ||
+        !strstr(msg, "make viewer"))
         fail_msg("exit %d: %s", rc, msg);
     free(msg);
-    assert_int_not_equal(access(out, F_OK), 0);   /* nothing ran, no folder */
+    assert_int_not_equal(access(out, F_OK), 0); /* nothing ran, no folder */
 }
 
 int main(void)

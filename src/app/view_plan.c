@@ -10,7 +10,7 @@
  * with the draw and its figure), and shows the chosen one's player in a frame below (the sweep's selector
  * page, sweep_view.c). It also holds where the viewer's template is (view_template_path), so that the
  * plan, which the core links, can check it before it runs anything. */
-#define _XOPEN_SOURCE 700   /* realpath, setenv */
+#define _XOPEN_SOURCE 700 /* realpath, setenv */
 #include "view_plan.h"
 #include "view.h"
 #include "fsutil.h"
@@ -34,7 +34,8 @@ int view_template_path(char *out, size_t n, struct hs_error *err)
         return hs_fail(err, HS_EINPUT, "", 0, "--viewer", "the data folder's path is too long");
     FILE *f = fopen(out, "rb");
     if (!f)
-        return hs_fail(err, HS_EINPUT, out, 0, "--viewer", "not found: the viewer is not built (make viewer builds it: "
+        return hs_fail(err, HS_EINPUT, out, 0, "--viewer",
+                       "not found: the viewer is not built (make viewer builds it: "
                        "it needs node and npm, which make deps-viewer installs)");
     fclose(f);
     return HS_OK;
@@ -50,9 +51,10 @@ int plan_view_check(char *exe, size_t n, struct hs_error *err)
     static const char core[] = "handsim-core";
     if (len >= sizeof core - 1 && strcmp(exe + len - (sizeof core - 1), core) == 0 &&
         (len == sizeof core - 1 || exe[len - sizeof core] == '/')) {
-        exe[len - 5] = '\0';   /* less "-core" */
+        exe[len - 5] = '\0'; /* less "-core" */
         if (access(exe, X_OK) != 0)
-            return hs_fail(err, HS_EINPUT, exe, 0, "--viewer", "handsim-core draws nothing and there is no handsim "
+            return hs_fail(err, HS_EINPUT, exe, 0, "--viewer",
+                           "handsim-core draws nothing and there is no handsim "
                            "beside it to write the views: run handsim plan");
     }
     return HS_OK;
@@ -62,7 +64,7 @@ int plan_view_check(char *exe, size_t n, struct hs_error *err)
  * into log, HANDSIM_DATA set to data_dir unless NULL: its exit status, or -1 when it did not exit. */
 static int run_child(const char *exe, const char *const *cargs, const char *log, const char *data_dir)
 {
-    char *args[16];   /* execv's type; the strings are not written (memcpy: no const cast) */
+    char *args[16]; /* execv's type; the strings are not written (memcpy: no const cast) */
     int k = 0;
     memcpy(&args[k++], &exe, sizeof exe);
     for (int i = 0; cargs[i] && k < 15; i++) memcpy(&args[k++], &cargs[i], sizeof cargs[i]);
@@ -96,16 +98,16 @@ static int median_draw(const struct unit *u, int draws, double med)
 
 /* One variant: the unit's folder (rel under the units' root) and the run of its median draw. */
 struct variant {
-    int t, i, k, draw;           /* task, intervention, object (grasp; else 0), draw (-1: none ran) */
-    char rel[256];               /* TASK/INTERVENTION[/objectK] */
-    int shown;                   /* 1: views/rel/view.html was written */
-    char why[400];               /* else why not */
+    int t, i, k, draw; /* task, intervention, object (grasp; else 0), draw (-1: none ran) */
+    char rel[256];     /* TASK/INTERVENTION[/objectK] */
+    int shown;         /* 1: views/rel/view.html was written */
+    char why[400];     /* else why not */
 };
 
 /* The case the unit's sweep runs alone (its `case`), into out[n]; "" when it runs every case. */
 static void unit_case(const char *sweep_cfg, const char *data_dir, char *out, size_t n)
 {
-    struct sweep *sw = calloc(1, sizeof *sw);   /* too large for the stack */
+    struct sweep *sw = calloc(1, sizeof *sw); /* too large for the stack */
     struct hs_error e = {0};
     out[0] = '\0';
     if (sw && sweep_load(sweep_cfg, data_dir, sw, &e) == HS_OK) snprintf(out, n, "%s", sw->only_case);
@@ -198,13 +200,19 @@ static int write_page(struct out *o, const struct plan *p, struct unit unit[PLAN
     }
     if (group >= 0) fputs("</optgroup>\n", f);
     char note[160];
-    snprintf(note, sizeof note, "%d of %d runs have a view (each intervention x task at its median draw; PLAN.md "
-                                "says why any has none)", shown, nw);
+    snprintf(note, sizeof note,
+             "%d of %d runs have a view (each intervention x task at its median draw; PLAN.md "
+             "says why any has none)",
+             shown, nw);
     sweep_view_page_end(f, note);
     int bad = ferror(f);
-    if (fclose(f) != 0 || bad) { free(text); return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); }
-    int rc = sweep_util_write(path, text, len) ? hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno))
-                                               : HS_OK;
+    if (fclose(f) != 0 || bad) {
+        free(text);
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    }
+    int rc = sweep_util_write(path, text, len)
+                 ? hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno))
+                 : HS_OK;
     free(text);
     return rc;
 }
@@ -214,11 +222,13 @@ static void md_section(const struct plan *p, const struct variant *w, int nw, st
 {
     int shown = 0;
     for (int j = 0; j < nw; j++) shown += w[j].shown;
-    plan_sb_add(md, "\n## The runs in 3D\n\n[view.html](view.html) plays, in the 3D player (docs/viewer.md), each "
+    plan_sb_add(md,
+                "\n## The runs in 3D\n\n[view.html](view.html) plays, in the 3D player (docs/viewer.md), each "
                 "intervention x task (a grasp: each object) at its median draw, the draw the pictures show: %d of %d "
                 "runs, chosen from a list by task and intervention. Each is `handsim run --viewer` of that draw's "
                 "scene, in `views/TASK/INTERVENTION/` with its results.tsv, and plays the whole run: the hand, the "
-                "object, the pads' forces and the muscles' activations against time.\n\n", shown, nw);
+                "object, the pads' forces and the muscles' activations against time.\n\n",
+                shown, nw);
     for (int j = 0; j < nw; j++) {
         if (w[j].shown) continue;
         plan_sb_add(md, "- %s, %s", p->task[w[j].t].name, p->iv[w[j].i].name);
