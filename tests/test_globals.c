@@ -46,8 +46,7 @@ static const char *const allowed[][2] = {
     {"sweep_run.o", "sw"},                /* the sweep (363 kB) of sweep_main_in */
     {"sweep_registry.o", "only"},         /* a registry sweep's row names */
     {"sweep_registry.o", "fix"},
-    {"cmd_plan.o", "p"},                  /* handsim plan: the plan, its units (1 MB), its check sweep */
-    {"cmd_plan.o", "unit"},
+    {"cmd_plan.o", "r"},                  /* handsim plan: one run (the plan, its units: 1 MB), its check sweep */
     {"cmd_plan.o", "check"},
     {"plan_check.o", "sc"},
     {"plan_check.o", "sw"},

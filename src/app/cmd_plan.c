@@ -16,6 +16,7 @@
 #define _XOPEN_SOURCE 700   /* realpath */
 #include "plan.h"
 #include "plan_internal.h"
+#include "view_plan.h"
 #include "fsutil.h"
 #include "output.h"
 #include "owned.h"
@@ -36,7 +37,7 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--slurm | --collect] [--quiet]\n"
+            "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--slurm | --collect] [--viewer] [--quiet]\n"
             "  Compare a patient's candidate interventions per task draw by draw (paired draws of what is estimated:\n"
             "  the registry of estimates, or the plan's parameters), with each pair's probability of one beating the\n"
             "  other and its 95%% Wilson interval, ranked only where that is decisive (docs/plan.md). PROFILE: a file\n"
@@ -48,6 +49,8 @@ static void usage(FILE *f)
             "  --slurm     write the sweeps with their Slurm scripts into DIR.units/ and DIR.units/submit.sh, which\n"
             "              submits them and then the plan's collect step (DIR.units/plan-collect.sh); nothing runs here\n"
             "  --collect   read the sweeps of DIR.units/ (done) and publish DIR\n"
+            "  --viewer    also DIR/view.html: each intervention x task at its median draw in the 3D player, chosen\n"
+            "              from a list (docs/viewer.md; needs make viewer)\n"
             "  --quiet     no progress lines\n"
             "exit status: 0 done, 1 some draws failed (PLAN.md counts them), 2 bad input (file:line: key: what is\n"
             "wrong), 4 internal, 128+signal interrupted\n");
@@ -138,7 +141,7 @@ enum plan_mode { MODE_LOCAL, MODE_SLURM, MODE_COLLECT };
 
 struct plan_run {
     const char *profile, *planfile, *outdir, *jobs;
-    int quiet;
+    int quiet, viewer;
     enum plan_mode mode;
     char prof_found[PATH_MAX], plan_found[PATH_MAX], data[PATH_MAX], plan_abs[PATH_MAX], prof_abs[PATH_MAX];
     struct plan p;
@@ -155,10 +158,11 @@ struct plan_run {
 /* The options and operands into r: 0 to go on, else the exit status (-1: --help, printed). */
 static int parse_args(struct plan_run *r, int argc, char **argv)
 {
-    enum { O_SLURM = 256, O_COLLECT };
+    enum { O_SLURM = 256, O_COLLECT, O_VIEWER };
     static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
                                        {"jobs", required_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'},
                                        {"slurm", no_argument, 0, O_SLURM}, {"collect", no_argument, 0, O_COLLECT},
+                                       {"viewer", no_argument, 0, O_VIEWER},
                                        {0, 0, 0, 0}};
     struct hs_error *err = &r->err;
     struct cli c;
@@ -170,6 +174,7 @@ static int parse_args(struct plan_run *r, int argc, char **argv)
         else if (v == 'o') r->outdir = c.arg;
         else if (v == 'j') { rc = cli_int(c.flag, c.arg, 1, 4096, "a number of processes", &njobs, err); r->jobs = c.arg; }
         else if (v == 'q') r->quiet = 1;
+        else if (v == O_VIEWER) r->viewer = 1;
         else if (v == O_SLURM || v == O_COLLECT) {
             const enum plan_mode m = v == O_SLURM ? MODE_SLURM : MODE_COLLECT;
             if (r->mode != MODE_LOCAL && r->mode != m) rc = hs_fail(err, HS_EINPUT, "", 0, c.flag, "--slurm and --collect exclude one another");
@@ -184,6 +189,8 @@ static int parse_args(struct plan_run *r, int argc, char **argv)
     cli_end(&c);
     if (rc) return report_err(err);
     if (!r->profile || !r->planfile || !r->outdir) { usage(stderr); return 2; }
+    char view_exe[PATH_MAX];   /* --viewer: the template built and a binary that draws, before anything runs */
+    if (r->viewer && plan_view_check(view_exe, sizeof view_exe, err)) return report_err(err);
     return 0;
 }
 
@@ -193,6 +200,7 @@ static int read_inputs(struct plan_run *r)
 {
     struct plan *p = &r->p;
     hs_data_dir(r->data, sizeof r->data);
+    p->viewer = r->viewer;
     int rc = plan_read_profile(r->profile, r->data, p, &r->err);
     if (!rc) rc = plan_read_plan(r->planfile, r->data, p, &r->err);
     if (!rc) rc = plan_read_protocols(r->data, p, &r->err);
@@ -361,8 +369,8 @@ static int write_slurm_scripts(struct plan_run *r)
     } else snprintf(oabs, sizeof oabs, "%s", r->outdir);
     struct sbuf col = {0};
     plan_sb_add(&col, "#!/bin/bash\n# The plan's collect step: reads the units' sweep.tsv and publishes the plan's folder.\nset -u\n"
-                      "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet\n",
-                dabs, exe, r->prof_abs, r->plan_abs, oabs);
+                      "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet%s\n",
+                dabs, exe, r->prof_abs, r->plan_abs, oabs, r->viewer ? " --viewer" : "");
     plan_sb_add(&r->submit, "sbatch --dependency=afterany$deps --job-name=handsim-plan-collect --ntasks=1 --cpus-per-task=1 "
                             "--output=plan-collect.log plan-collect.sh\n");
     char sp[PATH_MAX + 32];
