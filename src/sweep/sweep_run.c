@@ -213,7 +213,7 @@ static int finish(const struct ctx *c, int v, int status)
     run_dir(c, v, final, sizeof final, "error.txt");
     own_rename(c->sw->own, errf, final);
     {   /* failures are reported even with --quiet */
-        char *e = sweep_util_read(final, NULL);
+        char *e = fs_read_whole_file(final, NULL);
         const char *line = e ? e : "";
         size_t L = strcspn(line, "\n");
         fprintf(stderr, "%shandsim: variant %04d failed: %.*s\n", !c->quiet && isatty(2) ? "\r\033[K" : "", v, (int)L, line);
@@ -286,7 +286,7 @@ static int check_variant(const struct ctx *c, int v, struct hs_error *err)
     while (waitpid(p, &status, 0) < 0 && errno == EINTR) {}
     char path[PATH_MAX + 16];
     run_dir(c, v, path, sizeof path, "check.txt");
-    char *text = sweep_util_read(path, NULL);
+    char *text = fs_read_whole_file(path, NULL);
     remove(path);
     int rc = HS_OK;
     if (WIFEXITED(status) && WEXITSTATUS(status) == 2 && text && strstr(text, "unknown key")) {
@@ -443,7 +443,7 @@ static long lock_holder(const char *dir)
 {
     char path[PATH_MAX + 32];
     snprintf(path, sizeof path, "%.4000s/" OWN_SWEEP_STAMP, dir);
-    char *text = sweep_util_read(path, NULL);
+    char *text = fs_read_whole_file(path, NULL);
     long pid = 0;
     for (const char *c = text; c && (c = strstr(c, "pid\t")) != NULL; c += 4)
         if (c == text || c[-1] == '\n') pid = strtol(c + 4, NULL, 10);
