@@ -17,7 +17,9 @@
  * Constraints, stated as constraints (c(y) <= 0, never "a worse objective"):
  *   - activation bounds: the box 0 <= y <= 1 (Eq. 5), handled natively;
  *   - joint ranges: every DoF that is not fused stays STOP_MARGIN off its hard stops (a joint
- *     pressed into a stop carries the load on the stop's reaction, not on muscles and ligaments);
+ *     pressed into a stop carries the load on the stop's reaction, not on muscles and ligaments),
+ *     but for those of stop_free_dof_mask: DoFs the search cannot move, whose stops say nothing
+ *     about the pattern;
  *   - physiological range (range_dof_mask): e.g. IP_flex within rom_min..rom_max, the stable IP of
  *     lateral pinch (a hyperextending IP is the failure the surgery is about);
  *   - contact maintained (force tasks): the force of Eq. 4 stays >= CONTACT_MIN_N, the pads press.
@@ -117,8 +119,10 @@ static void build_constraints(struct hand *h)
     h->ncons = 0;
     for (int d = 0; d < DOF_COUNT; d++) {
         if (m->fused[d]) continue;
-        h->cons[h->ncons++] = (struct hcons){HC_ABOVE, d, m->stop_min_rad[d] + STOP_MARGIN_RAD};
-        h->cons[h->ncons++] = (struct hcons){HC_BELOW, d, m->stop_max_rad[d] - STOP_MARGIN_RAD};
+        if (!(t->stop_free_dof_mask & (1u << d))) {
+            h->cons[h->ncons++] = (struct hcons){HC_ABOVE, d, m->stop_min_rad[d] + STOP_MARGIN_RAD};
+            h->cons[h->ncons++] = (struct hcons){HC_BELOW, d, m->stop_max_rad[d] - STOP_MARGIN_RAD};
+        }
         if (t->range_dof_mask & (1u << d)) {
             h->cons[h->ncons++] = (struct hcons){HC_ABOVE, d, m->rom_min_rad[d]};
             h->cons[h->ncons++] = (struct hcons){HC_BELOW, d, m->rom_max_rad[d]};

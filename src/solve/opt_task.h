@@ -40,6 +40,12 @@ struct opt_task {                    /* start from opt_task_default(kind) */
                                         index's pads IPP, IMP, IDP (the grip force) */
     unsigned range_dof_mask;         /* bit 1 << dof: that DoF must stay within its physiological
                                         range (rom_min..rom_max; e.g. IP_flex: a stable IP) */
+    unsigned stop_free_dof_mask;     /* bit 1 << dof: that DoF's hard stops do not constrain the
+                                        search. Only for a DoF the search cannot move (no free
+                                        muscle crosses its digit, nothing couples the digits): its
+                                        posture is the same at every point, so a stop it rests on
+                                        would make every pattern infeasible for a reason outside
+                                        the task (exp_finger: the thumb held aside by APL) */
     /* search */
     int nstarts;                     /* Sobol starts (1..256; default 8); the certificate runs as
                                         many again */

@@ -232,6 +232,23 @@ static int read_finger_case(const struct exp_inputs *in, int c, struct opt_task 
     return r;
 }
 
+/* The thumb's DoFs, when no free muscle of the case crosses the thumb; else 0. The finger experiment has
+ * no object and no contact between the digits (environment_default), so the thumb's posture is set by
+ * the held activations (APL's thumb_apl_act) and its passive moments alone, the same at every point of
+ * the search. A thumb that APL holds on its abduction stop (a strong APL on a lax thumb: specific
+ * tension drawn high at the normal passive level) is a thumb held fully aside, not a pattern the index
+ * cannot make: its stops are left out of the search's constraints (opt_task.h, stop_free_dof_mask). */
+static unsigned idle_thumb_dofs(const struct opt_task *t)
+{
+    for (int i = 0; i < t->nfree; i++) {
+        const int u = t->free_muscle[i];
+        if (t->m->geometric[u]) return 0;   /* a line-of-action unit: its arms are the posture's */
+        for (int d = DOF_CMC_FLEX; d <= DOF_IP_FLEX; d++)
+            if (t->m->moment_arm_m[u][d] != 0) return 0;
+    }
+    return 1u << DOF_CMC_FLEX | 1u << DOF_CMC_ADD | 1u << DOF_MP_FLEX | 1u << DOF_IP_FLEX;
+}
+
 int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, struct hs_error *err)
 {
     static const char *const root_extra[] = {"thumb_apl_act", "starts", "seed", "quality_tol_deg2", "objective", NULL};
@@ -264,6 +281,7 @@ int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, s
         t->quality_tol = qtol;
         t->position_only = strcmp(objective, "position") == 0;
         r = read_finger_case(in, c, t, err);
+        if (!r) t->stop_free_dof_mask = idle_thumb_dofs(t);
     }
     return r;
 }
