@@ -2,13 +2,15 @@
  * "sensitivity"): each muscle alone from 0 to 100 % in nsteps equal steps, the static posture at each
  * step warm-started from the previous one (from the straight posture when that fails); a muscle is in
  * the positive (negative) list of DoF d if its slope exceeds +SENS_MIN_SLOPE_RAD (is below
- * -SENS_MIN_SLOPE_RAD). */
+ * -SENS_MIN_SLOPE_RAD). A step neither the previous posture nor the straight one converges from is
+ * approached by continuation from the previous step; where that fails too, the muscle is lost. */
 #include "opt_sensitivity.h"
 #include "opt_task.h"
 #include <math.h>
 #include <string.h>
 
 #define SENS_MIN_SLOPE_RAD (0.1 * HS_DEG) /* per unit activation: below it a muscle "does not move" d */
+#define CONTINUATION_STEPS 8              /* sub-steps of the last-resort solve between two steps */
 
 /* Rank the muscles in list (n of them) by |slope| descending (ties: lower index first). */
 static void rank_list(const double slope[MUS_COUNT], const int *list, int n, int rank[MUS_COUNT])
@@ -21,6 +23,24 @@ static void rank_list(const double slope[MUS_COUNT], const int *list, int n, int
         }
         rank[list[a]] = r;
     }
+}
+
+/* The posture at act (unit u at act[u]) by continuation from the converged posture q_prev at u's
+ * activation a_prev: CONTINUATION_STEPS equal steps of u's activation, each warm-started from the one
+ * before (where a step of a whole 1/nsteps is too far for Newton, e.g. a joint near a kink of its
+ * moment arm). 1 when every step converged (sr: the last). */
+static int by_continuation(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT], int u,
+                           double a_prev, const double q_prev[DOF_COUNT], struct static_result *sr)
+{
+    double a[MUS_COUNT], q[DOF_COUNT];
+    memcpy(a, act, sizeof a);
+    memcpy(q, q_prev, sizeof q);
+    for (int j = 1; j <= CONTINUATION_STEPS; j++) {
+        a[u] = a_prev + (act[u] - a_prev) * j / CONTINUATION_STEPS;
+        if (!opt_statics_from(m, env, a, q, sr)) return 0;
+        memcpy(q, sr->q_rad, sizeof q);
+    }
+    return 1;
 }
 
 int opt_sensitivity(const struct hand_model *m, const struct environment *env, const double base_act[MUS_COUNT],
@@ -42,20 +62,26 @@ int opt_sensitivity(const struct hand_model *m, const struct environment *env, c
         double act[MUS_COUNT], qw[DOF_COUNT];
         memcpy(act, base, sizeof act);
         memcpy(qw, q0, sizeof qw);
-        for (int k = 0; k <= nsteps; k++) {
+        for (int k = 0; k <= nsteps && !out->lost[u]; k++) {
+            const double prev = act[u];
             act[u] = (double)k / nsteps;
             struct static_result sr;
             int ok = opt_statics_from(m, env, act, qw, &sr);
             if (!ok) ok = opt_statics_from(m, env, act, q0, &sr);
-            if (!ok)
-                return hs_fail(err, HS_ENUMERIC, "", 0, hs_muscle_abbr[u],
-                               "sensitivity: the static posture did not converge at %.0f %% activation "
-                               "(residual %.3g N m)", 100.0 * act[u], sr.residual_Nm);
+            if (!ok && k > 0) ok = by_continuation(m, env, act, u, prev, qw, &sr);
+            if (!ok) {
+                out->lost[u] = 1, out->nlost++;
+                out->lost_act[u] = act[u], out->lost_residual_Nm[u] = sr.residual_Nm;
+                break;
+            }
             memcpy(out->q_rad[u][k], sr.q_rad, sizeof qw);
             memcpy(qw, sr.q_rad, sizeof qw);
         }
-        for (int d = 0; d < DOF_COUNT; d++) out->slope_rad[u][d] = (out->q_rad[u][nsteps][d] - out->q_rad[u][0][d]) / 1.0;
+        for (int d = 0; d < DOF_COUNT && !out->lost[u]; d++)
+            out->slope_rad[u][d] = (out->q_rad[u][nsteps][d] - out->q_rad[u][0][d]) / 1.0;
     }
+    (void)err;
+    if (out->nlost) return HS_OK;   /* ranks among every muscle: none without all of them */
     for (int d = 0; d < DOF_COUNT; d++) {
         double s[MUS_COUNT];
         int pos[MUS_COUNT], neg[MUS_COUNT], np = 0, nn = 0;

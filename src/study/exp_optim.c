@@ -1,6 +1,7 @@
 /* exp_optim.c: the experiments built on the optimizer: sensitivity (docs/experiments.md,
  * "sensitivity") and finger (tip pinch and reciprocal postures, "finger"). Their specs: exp_optim.h. */
 #include "exp_optim.h"
+#include "lost.h"
 #include "picture.h"
 #include "statics.h"
 #include <math.h>
@@ -37,9 +38,15 @@ static void sensitivity_table(const struct run_ctx *rc, const struct sensitivity
     fputc('\n', f);
     for (int u = 0; u < MUS_COUNT; u++) {
         fprintf(f, "| %s |", hs_muscle_abbr[u]);
-        for (int d = 0; d < DOF_COUNT; d++) fprintf(f, " %.1f |", S->q_rad[u][S->nsteps][d] / HS_DEG);
+        for (int d = 0; d < DOF_COUNT; d++)
+            if (S->lost[u]) fputs(" (lost) |", f);
+            else fprintf(f, " %.1f |", S->q_rad[u][S->nsteps][d] / HS_DEG);
         fputc('\n', f);
     }
+    if (S->nlost)
+        fprintf(f, "\n%d muscle%s lost (the static posture did not converge at some step, even by continuation): no "
+                   "figure of %s, and no ranks, which are among every muscle.\n",
+                S->nlost, S->nlost == 1 ? "" : "s", S->nlost == 1 ? "it" : "them");
     fclose(f);
     out_set_table_body(rc->out, buf);
     free(buf);
@@ -63,6 +70,13 @@ static int sensitivity_report(const struct run_ctx *rc, const struct sensitivity
     for (int u = 0; u < MUS_COUNT && !r; u++) {
         const char *cn = hs_muscle_abbr[u];
         if (!run_wants(rc, cn)) continue;
+        if (S->lost[u]) {   /* lost.h: its line on stderr, no figure */
+            struct hs_error lost;
+            hs_fail(&lost, HS_ENUMERIC, "", 0, cn, "sensitivity: the static posture did not converge at %.0f %% activation "
+                    "(residual %.3g N m), even by continuation from the step before", 100 * S->lost_act[u], S->lost_residual_Nm[u]);
+            r = case_lost(rc, cn, HS_ENUMERIC, &lost);
+            continue;
+        }
         for (int k = 0; k <= S->nsteps && !r; k++) {
             int pct = (int)lround(100.0 * k / S->nsteps);
             for (int d = 0; d < DOF_COUNT && !r; d++) {
@@ -315,7 +329,10 @@ int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc,
         struct opt_result res;
         r = opt_solve(&t, &res, err);
         progress_end(op.p);
-        if (r) break;
+        if (r) {   /* no feasible pattern: the case is lost (lost.h), the next one goes on */
+            r = case_lost(rc, cn, r, err);
+            continue;
+        }
         have_prev = 1;
         prev_nfree = t.nfree;
         memcpy(prev_free, t.free_muscle, sizeof prev_free);

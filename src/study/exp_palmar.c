@@ -15,6 +15,7 @@
  * finds for that cylinder (EI relaxes), and the grasp runs dynamically. Their specs: exp_palmar.h. */
 #include "exp_palmar.h"
 #include "kin.h"
+#include "lost.h"
 #include "statics.h"
 #include <math.h>
 #include <stdio.h>
@@ -480,9 +481,12 @@ int exp_palmar_fixed_run(const struct exp_palmar_fixed_spec *spec, const struct 
         const double bound = k->act_max;
         struct recruit rec;
         struct solve_log lg;
-        if ((r = case_failed("palmar_fixed", cn, fixed_case_continued(done, &ndone, m, ps, &env, bound, &lg, &rec, &env, err),
-                             err)))
-            break;
+        const int rf = case_failed("palmar_fixed", cn, fixed_case_continued(done, &ndone, m, ps, &env, bound, &lg, &rec, &env, err),
+                                   err);
+        if (rf) {   /* a case the model cannot solve is lost (lost.h); the others go on */
+            r = case_lost_noted(rc, cn, rf, note, NOTE_SIZE, err);
+            continue;
+        }
         if (!lg.converged) {
             note_unconverged(rc, "palmar_fixed", cn, &lg, note, NOTE_SIZE);
             out_set_table_text(rc->out, title, note);
@@ -549,15 +553,71 @@ int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynam
     return check_duration(in, NULL, spec->duration_s, err);
 }
 
+/* One case of palmar_dynamic: its palmar_fixed activations, the opened hand, the grasp; its figures. */
+static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct run_ctx *rc, const struct palmar_case *k,
+                      struct palmar_work *w, int *ndone, struct hs_error *err)
+{
+    const struct palmar_setup *ps = &spec->ps;
+    const char *cn = k->name;
+    int r;
+    const struct hand_model *m = k->m;
+    struct environment env = k->env;
+    const double bound = k->act_max, ei = k->ei_act;
+    struct recruit rec;
+    struct solve_log lg;
+    if ((r = case_failed("palmar_dynamic", cn, fixed_case_continued(w->done, ndone, m, ps, &env, bound, &lg, &rec, NULL, err),
+                         err)))
+        return r;
+    double q_open[DOF_COUNT], q_free[DOF_COUNT];
+    /* the opened hand without the object, for the opening criterion's clearance */
+    if ((r = case_failed("palmar_dynamic", cn, open_posture(m, &ps->tp, ei, NULL, NULL, q_free, &lg, err), err))) return r;
+    const double clearance_m = thumb_clearance_m(m, q_free, &env);
+    if ((r = case_failed("palmar_dynamic", cn, open_posture(m, &ps->tp, ei, &env, k, q_open, &lg, err), err))) return r;
+    if (!lg.converged) {
+        note_unconverged(rc, "palmar_dynamic", cn, &lg, w->note, NOTE_SIZE);
+        out_set_table_text(rc->out, rc->com->title, w->note);
+    }
+    double a0[MUS_COUNT] = {0};
+    a0[MUS_EPB] = ps->tp.epb, a0[MUS_APB] = ps->tp.apb, a0[MUS_EI] = ei;
+    struct sim sim;
+    if ((r = sim_init(&sim, m, &env, q_open, a0, err))) return r;
+    struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0};
+    r = run_dynamic(rc, &sim, cn, spec->duration_s, grasp_schedule, &g, grasp_watch, 1, err);
+    double settle = g.settle_s;
+    if (r) { sim_free(&sim); return r; }
+    const struct hand_state *s = &sim.s;
+    double v = hypot(s->obj.vel_m_s[0], s->obj.vel_m_s[1]);
+    int index_more_than_tip = s->pad_normal_N[PAD_IPP] > 0 || s->pad_normal_N[PAD_IMP] > 0;
+    int thumb_side = s->pad_normal_N[PAD_WEB] > 0 || s->pad_normal_N[PAD_TPP] > 0 || s->pad_normal_N[PAD_TDP] > 0;
+    int success = v <= spec->rest_speed_m_s && index_more_than_tip && thumb_side;
+    /* residual moment about the object's axis: sum of (x - c) x (-F_pad), z component */
+    double Mz = 0;
+    for (int p = 0; p < PAD_COUNT; p++) {
+        if (!(s->pad_normal_N[p] > 0)) continue;
+        double rx = s->pad_point_m[p][0] - s->obj.centre_m[0], ry = s->pad_point_m[p][1] - s->obj.centre_m[1];
+        Mz += rx * (-s->pad_force_N[p][1]) - ry * (-s->pad_force_N[p][0]);
+    }
+    if (!r) r = report(rc, cn, "success", success, "bool", err);
+    if (!r) r = report(rc, cn, "FDS", 100 * rec.fds, "pct", err);
+    if (!r) r = report(rc, cn, "FDP", 100 * rec.fdp, "pct", err);
+    if (!r) r = report(rc, cn, "X", 100 * s->obj.centre_m[0], "cm", err);
+    if (!r) r = report(rc, cn, "Y", 100 * s->obj.centre_m[1], "cm", err);
+    if (!r) r = report(rc, cn, "grip", sim_index_grip_N(s), "N", err);
+    if (!r) r = report(rc, cn, "residual_moment", 100 * Mz, "N cm", err);
+    if (!r) r = report(rc, cn, "settle_time", settle, "s", err);
+    if (!r) r = report(rc, cn, "thumb_clearance", 100 * clearance_m, "cm", err);
+    if (!r) r = report(rc, cn, "converged", lg.converged, "bool", err);
+    sim_free(&sim);
+    return r;
+}
+
 int exp_palmar_dynamic_run(const struct exp_palmar_dynamic_spec *spec, const struct run_ctx *rc,
                            struct hs_error *err)
 {
-    const struct palmar_setup *ps = &spec->ps;
     const char *title = rc->com->title;
     struct palmar_work *w = malloc(sizeof *w);
     if (!w) return hs_fail(err, HS_EINTERNAL, "", 0, "", "palmar_dynamic: out of memory");
     char *note = w->note;
-    struct done_case *done = w->done;
     int r = HS_OK;
     snprintf(note, NOTE_SIZE,
              "The cylinder stands on the table (friction 0.5) at its initial position; thumb extended and abducted, "
@@ -573,57 +633,10 @@ int exp_palmar_dynamic_run(const struct exp_palmar_dynamic_spec *spec, const str
     out_set_table_text(rc->out, title, note);
     int ndone = 0;
     for (int c = 0; c < spec->ncases && !r; c++) {
-        const struct palmar_case *k = &spec->c[c];
-        const char *cn = k->name;
-        if (!run_wants(rc, cn)) continue;
-        const struct hand_model *m = k->m;
-        struct environment env = k->env;
-        const double bound = k->act_max, ei = k->ei_act;
-        struct recruit rec;
-        struct solve_log lg;
-        if ((r = case_failed("palmar_dynamic", cn, fixed_case_continued(done, &ndone, m, ps, &env, bound, &lg, &rec, NULL, err),
-                             err)))
-            break;
-        double q_open[DOF_COUNT], q_free[DOF_COUNT];
-        /* the opened hand without the object, for the opening criterion's clearance */
-        if ((r = case_failed("palmar_dynamic", cn, open_posture(m, &ps->tp, ei, NULL, NULL, q_free, &lg, err), err))) break;
-        const double clearance_m = thumb_clearance_m(m, q_free, &env);
-        if ((r = case_failed("palmar_dynamic", cn, open_posture(m, &ps->tp, ei, &env, k, q_open, &lg, err), err))) break;
-        if (!lg.converged) {
-            note_unconverged(rc, "palmar_dynamic", cn, &lg, note, NOTE_SIZE);
-            out_set_table_text(rc->out, title, note);
-        }
-        double a0[MUS_COUNT] = {0};
-        a0[MUS_EPB] = ps->tp.epb, a0[MUS_APB] = ps->tp.apb, a0[MUS_EI] = ei;
-        struct sim sim;
-        if ((r = sim_init(&sim, m, &env, q_open, a0, err))) break;
-        struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0};
-        r = run_dynamic(rc, &sim, cn, spec->duration_s, grasp_schedule, &g, grasp_watch, 1, err);
-        double settle = g.settle_s;
-        if (r) { sim_free(&sim); break; }
-        const struct hand_state *s = &sim.s;
-        double v = hypot(s->obj.vel_m_s[0], s->obj.vel_m_s[1]);
-        int index_more_than_tip = s->pad_normal_N[PAD_IPP] > 0 || s->pad_normal_N[PAD_IMP] > 0;
-        int thumb_side = s->pad_normal_N[PAD_WEB] > 0 || s->pad_normal_N[PAD_TPP] > 0 || s->pad_normal_N[PAD_TDP] > 0;
-        int success = v <= spec->rest_speed_m_s && index_more_than_tip && thumb_side;
-        /* residual moment about the object's axis: sum of (x - c) x (-F_pad), z component */
-        double Mz = 0;
-        for (int p = 0; p < PAD_COUNT; p++) {
-            if (!(s->pad_normal_N[p] > 0)) continue;
-            double rx = s->pad_point_m[p][0] - s->obj.centre_m[0], ry = s->pad_point_m[p][1] - s->obj.centre_m[1];
-            Mz += rx * (-s->pad_force_N[p][1]) - ry * (-s->pad_force_N[p][0]);
-        }
-        if (!r) r = report(rc, cn, "success", success, "bool", err);
-        if (!r) r = report(rc, cn, "FDS", 100 * rec.fds, "pct", err);
-        if (!r) r = report(rc, cn, "FDP", 100 * rec.fdp, "pct", err);
-        if (!r) r = report(rc, cn, "X", 100 * s->obj.centre_m[0], "cm", err);
-        if (!r) r = report(rc, cn, "Y", 100 * s->obj.centre_m[1], "cm", err);
-        if (!r) r = report(rc, cn, "grip", sim_index_grip_N(s), "N", err);
-        if (!r) r = report(rc, cn, "residual_moment", 100 * Mz, "N cm", err);
-        if (!r) r = report(rc, cn, "settle_time", settle, "s", err);
-        if (!r) r = report(rc, cn, "thumb_clearance", 100 * clearance_m, "cm", err);
-        if (!r) r = report(rc, cn, "converged", lg.converged, "bool", err);
-        sim_free(&sim);
+        if (!run_wants(rc, spec->c[c].name)) continue;
+        /* a case the model cannot compute is lost (lost.h); the others go on */
+        r = case_lost_noted(rc, spec->c[c].name, grasp_case(spec, rc, &spec->c[c], w, &ndone, err), w->note, NOTE_SIZE,
+                            err);
     }
     free(w);
     return r;

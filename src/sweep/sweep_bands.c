@@ -2,10 +2,12 @@
  *
  * DIR/bands.tsv, one row per figure (experiment, case, quantity):
  *   experiment case quantity unit nominal p05 p50 p95 draws failed   (the columns make uncertainty promises)
- *   mean p05_half p95_half method top1 top2 top3 noise
+ *   mean p05_half p95_half method top1 top2 top3 noise failed_why
  * nominal: the figure of variant 0 (every row at its shipped value: the shipped scene's own figure).
  * p05 p50 p95: quantiles over the draws (stats.h, definition 7); draws: how many were drawn; failed: how
- * many of them gave no finite figure (the run failed, or did not report it), left out of the quantiles.
+ * many of them gave no finite figure (the run failed, or did not report it), left out of the quantiles;
+ * failed_why: why (why_failed: the commonest reason with its count, the run's error or the reason the run
+ * gave for losing that case, lost_line.h).
  * mean: over the draws (a bool figure's share of draws where it holds). p05_half, p95_half: the same
  * quantiles over the first half of the draws (itself a balanced quasi-random set), so the distance between
  * a band's ends and its half-draw ends says whether the band is stable at this many draws.
@@ -30,6 +32,7 @@
 struct band {
     double nominal, p05, p50, p95, mean, p05h, p95h, noise;
     int n, failed;
+    char why[400];               /* why the failed draws gave no figure: the commonest reason, its count */
     int top[3];                  /* parameter indices, -1 none */
     double topv[3], topt[3];     /* rho, or S_i with ST_i */
 };
@@ -102,6 +105,39 @@ static int sobol_indices(const struct sweep *sw, const struct sweep_figure *f, s
     return 0;
 }
 
+/* Why the draws that gave figure f no value failed: "K x REASON" for the commonest reason (the run's error, or
+ * the reason its case was lost: sweep_figures.why), "; and K' other" for the rest; a draw with no known reason
+ * did not report the figure (e.g. a rank only given to the muscles that move its DoF). */
+static void why_failed(const struct sweep *sw, const struct sweep_figures *fs, const struct sweep_figure *f, struct band *b)
+{
+    b->why[0] = '\0';
+    if (b->failed <= 0) return;
+    const int N = sw->draws;
+    char (*r)[300] = calloc((size_t)N, sizeof *r);
+    if (!r) return;
+    int nr = 0;
+    for (int v = 1; v <= N; v++) {
+        int have = 0;
+        for (int k = 0; k < f->n && !have; k++) have = f->var[k] == v;
+        if (have) continue;
+        sweep_why_of(fs, v, f->cas, r[nr], sizeof r[nr]);
+        if (!r[nr][0]) snprintf(r[nr], sizeof r[nr], "not reported");
+        nr++;
+    }
+    int best = -1, best_n = 0;
+    for (int i = 0; i < nr; i++) {
+        int c = 0;
+        for (int j = 0; j < nr; j++) c += strcmp(r[i], r[j]) == 0;
+        if (c > best_n) best_n = c, best = i;
+    }
+    if (best >= 0) {
+        int o = snprintf(b->why, sizeof b->why, "%d x %.300s", best_n, r[best]);
+        if (nr > best_n && o > 0 && (size_t)o < sizeof b->why)
+            snprintf(b->why + o, sizeof b->why - (size_t)o, "; %d other", nr - best_n);
+    }
+    free(r);
+}
+
 static int band_of(const struct sweep *sw, const struct sweep_figure *f, struct band *b)
 {
     int N = sw->draws, half = N / 2, n = 0, nh = 0;
@@ -137,18 +173,30 @@ static void top_text(const struct sweep *sw, const struct band *b, int t, char *
     else snprintf(out, n, "%s %+.2f", sw->param[p].name, b->topv[t]);
 }
 
+/* bands.md's failed cell: K/N, and why when some failed ('|' kept out of the table's cells). */
+static void md_failed(FILE *f, const struct sweep *sw, const struct band *b)
+{
+    fprintf(f, " %d/%d", b->failed, sw->draws);
+    if (b->why[0]) {
+        fputs(" (", f);
+        for (const char *c = b->why; *c; c++) fputc(*c == '|' ? '/' : *c, f);
+        fputc(')', f);
+    }
+    fputs(" |", f);
+}
+
 static void md_row(FILE *f, const struct sweep *sw, const struct sweep_figure *fg, const struct band *b)
 {
     fprintf(f, "| %s | %s | %s |", fg->cas, fg->qty, fg->unit);
     if (isfinite(b->nominal)) fprintf(f, " %.4g |", b->nominal); else fprintf(f, " (failed) |");
-    if (b->n == 0) fprintf(f, " | | | %d/%d |", b->failed, sw->draws);
-    else if (strcmp(fg->unit, "bool") == 0) fprintf(f, " true in %.0f %% of draws | | | %d/%d |", 100 * b->mean, b->failed, sw->draws);
+    if (b->n == 0) fprintf(f, " | | |"), md_failed(f, sw, b);
+    else if (strcmp(fg->unit, "bool") == 0) fprintf(f, " true in %.0f %% of draws | | |", 100 * b->mean), md_failed(f, sw, b);
     else {
         double w = b->p95 - b->p05, mv = fmax(fabs(b->p05h - b->p05), fabs(b->p95h - b->p95));
         fprintf(f, " %.4g | [%.4g, %.4g] |", b->p50, b->p05, b->p95);
         if (w > 1e-12 * (1 + fabs(b->p50))) fprintf(f, " %.0f %% |", 100 * mv / w);
         else fprintf(f, " %s |", mv > 1e-12 * (1 + fabs(b->p50)) ? "(band 0)" : "0 %");
-        fprintf(f, " %d/%d |", b->failed, sw->draws);
+        md_failed(f, sw, b);
     }
     for (int t = 0; t < 3; t++) {
         char s[200];
@@ -218,7 +266,7 @@ static int write_bands(const struct sweep *sw, const char *dir, const struct swe
     size_t tl = 0, ml = 0;
     FILE *t = open_memstream(&tsv, &tl), *m = open_memstream(&md, &ml);
     if (!t || !m) { if (t) fclose(t); if (m) fclose(m); free(tsv); free(md); return hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory"); }
-    fprintf(t, "experiment\tcase\tquantity\tunit\tnominal\tp05\tp50\tp95\tdraws\tfailed\tmean\tp05_half\tp95_half\tmethod\ttop1\ttop2\ttop3\tnoise\n");
+    fprintf(t, "experiment\tcase\tquantity\tunit\tnominal\tp05\tp50\tp95\tdraws\tfailed\tmean\tp05_half\tp95_half\tmethod\ttop1\ttop2\ttop3\tnoise\tfailed_why\n");
     md_head(m, sw, fs);
     int rc = HS_OK;
     struct band *all = calloc((size_t)fs->n + 1, sizeof *all);
@@ -227,6 +275,7 @@ static int write_bands(const struct sweep *sw, const char *dir, const struct swe
         const struct sweep_figure *fg = &fs->f[i];
         struct band b;
         if (band_of(sw, fg, &b)) { rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory"); break; }
+        why_failed(sw, fs, fg, &b);
         all[i] = b;
         fprintf(t, "%s\t%s\t%s\t%s", fg->exp, fg->cas, fg->qty, fg->unit);
         num(t, b.nominal), num(t, b.p05), num(t, b.p50), num(t, b.p95);
@@ -239,7 +288,7 @@ static int write_bands(const struct sweep *sw, const char *dir, const struct swe
             fprintf(t, "\t%s", s);
         }
         num(t, b.noise);
-        fputc('\n', t);
+        fprintf(t, "\t%s\n", b.why);
         if (fs->n <= MD_ALL) md_row(m, sw, fg, &b);
     }
     if (!rc && fs->n > MD_ALL) {   /* the widest bands, widest first */

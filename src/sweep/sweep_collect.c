@@ -13,6 +13,7 @@
  * statistics (Hyndman and Fan 1996, definition 7, as R's and NumPy's default). A bool figure's mean
  * is the fraction of variants where it is true (e.g. grasp success). Then Pearson's r between
  * each figure and each numeric parameter: which uncertain parameter a result hangs on. */
+#include "lost_line.h"
 #include "output.h"
 #include "stats.h"
 #include "sweep_internal.h"
@@ -75,6 +76,78 @@ static void figures_free(struct sweep_figures *fs)
 {
     for (int i = 0; i < fs->n; i++) { free(fs->f[i].val); free(fs->f[i].var); }
     free(fs->f);
+    for (int v = 0; v < fs->nvariants && fs->why; v++) free(fs->why[v]);
+    free(fs->why);
+}
+
+/* ---- why a draw gave no figure ------------------------------------------------------------- */
+
+/* A reason as it is counted: "handsim: " dropped, every number (digits with their point, sign and exponent)
+ * as '#', at most n - 1 bytes, on one line. */
+static void reason_key(const char *in, size_t len, char *out, size_t n)
+{
+    if (len >= 9 && strncmp(in, "handsim: ", 9) == 0) in += 9, len -= 9;
+    size_t o = 0;
+    for (size_t i = 0; i < len && o + 1 < n; i++) {
+        const char c = in[i];
+        if ((c >= '0' && c <= '9') || ((c == '.' || c == '-' || c == '+') && i + 1 < len && in[i + 1] >= '0' && in[i + 1] <= '9' &&
+                                       (i == 0 || in[i - 1] == ' ' || in[i - 1] == '(' || (in[i - 1] >= '0' && in[i - 1] <= '9')))) {
+            while (i + 1 < len && ((in[i + 1] >= '0' && in[i + 1] <= '9') || in[i + 1] == '.' ||
+                                   ((in[i + 1] == 'e') && i + 2 < len && (in[i + 2] == '-' || (in[i + 2] >= '0' && in[i + 2] <= '9')))))
+                i += in[i + 1] == 'e' ? 2 : 1;
+            if (!(o > 0 && out[o - 1] == '#')) out[o++] = '#';
+        } else out[o++] = c == '\t' || c == '\n' || c == '\r' ? ' ' : c;
+    }
+    out[o] = '\0';
+}
+
+static int why_add(char **why, const char *cas, const char *reason, size_t len)
+{
+    char key[300];
+    reason_key(reason, len, key, sizeof key);
+    size_t old = *why ? strlen(*why) : 0, add = strlen(cas) + strlen(key) + 3;
+    char *w = realloc(*why, old + add);
+    if (!w) return -1;
+    snprintf(w + old, add, "%s\t%s\n", cas, key);
+    *why = w;
+    return 0;
+}
+
+/* An ok variant's lost cases, from the lines its run wrote on stderr (runs/NNNN/log.txt). */
+static int why_from_log(const char *dir, int v, char **why)
+{
+    char path[PATH_MAX];
+    snprintf(path, sizeof path, "%s/runs/%04d/log.txt", dir, v);
+    char *log = sweep_util_read(path, NULL);
+    int rc = 0;
+    const size_t hl = strlen(LOST_HEAD);
+    for (const char *s = log; s && *s && !rc;) {
+        const char *eol = strchr(s, '\n'), *end = eol ? eol : s + strlen(s);
+        const char *mid = strncmp(s, LOST_HEAD, hl) == 0 ? strstr(s + hl, LOST_MID) : NULL;
+        if (mid && mid < end) {
+            char cas[64];
+            snprintf(cas, sizeof cas, "%.*s", (int)(mid - s - hl), s + hl);
+            const char *r = mid + strlen(LOST_MID);
+            rc = why_add(why, cas, r, (size_t)(end - r));
+        }
+        s = eol ? eol + 1 : end;
+    }
+    free(log);
+    return rc;
+}
+
+void sweep_why_of(const struct sweep_figures *fs, int v, const char *cas, char *out, size_t n)
+{
+    out[0] = '\0';
+    const char *w = v >= 0 && v < fs->nvariants && fs->why ? fs->why[v] : NULL;
+    for (const char *s = w; s && *s; s = strchr(s, '\n') + 1) {
+        const char *tab = strchr(s, '\t'), *eol = strchr(s, '\n');
+        if (!tab || !eol) break;
+        if ((tab - s == 1 && s[0] == '*') || ((size_t)(tab - s) == strlen(cas) && strncmp(s, cas, strlen(cas)) == 0)) {
+            snprintf(out, n, "%.*s", (int)(eol - tab - 1), tab + 1);
+            return;
+        }
+    }
 }
 
 static int wanted(const struct sweep *sw, const char *quantity)
@@ -240,14 +313,19 @@ static int gather(const struct sweep *sw, const char *dir, FILE *out, struct gat
     g->status = calloc((size_t)sw->nvariants, 1);
     g->errline = calloc((size_t)sw->nvariants, sizeof *g->errline);
     g->q_seen = calloc(MAX_Q_SEEN, sizeof *g->q_seen);
-    if (!g->status || !g->errline || !g->q_seen) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    g->fs.why = calloc((size_t)sw->nvariants, sizeof *g->fs.why);
+    g->fs.nvariants = g->fs.why ? sw->nvariants : 0;
+    if (!g->status || !g->errline || !g->q_seen || !g->fs.why) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
     for (int v = 0; v < sw->nvariants; v++) {
         const char *st = status_of(sw, dir, v, g->errline[v], sizeof g->errline[v]);
         if (strcmp(st, "ok") == 0) {
             int r = gather_ok(sw, dir, v, out, g);
             if (r < 0) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
             if (r > 0) st = "failed";
+            else if (why_from_log(dir, v, &g->fs.why[v])) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
         }
+        if ((st[0] == 'f' || st[0] == 'i') && why_add(&g->fs.why[v], "*", g->errline[v], strlen(g->errline[v])))
+            return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
         if (strcmp(st, "ok") != 0) {
             fprintf(out, "%04d\t%s", v, st);
             put_values(out, sw, v);

@@ -45,7 +45,14 @@ struct sweep_figure {
 struct sweep_figures {
     int n, cap, hint;
     struct sweep_figure *f;
+    /* why a variant gave no figure, per variant (nvariants of them; NULL: no reason known): lines
+       "CASE\tREASON\n", CASE "*" for every case (a failed run: its error) or a case the run lost
+       (lost_line.h: its log.txt), REASON with its numbers as '#' so that like reasons count together */
+    int nvariants;
+    char **why;
 };
+/* The reason case cas of variant v gave no figure (sweep_figures.why), into out: "" when none is known. */
+void sweep_why_of(const struct sweep_figures *fs, int v, const char *cas, char *out, size_t n);
 /* DIR/bands.tsv and DIR/bands.md of a registry sweep (sweep_bands.c, format there). */
 int sweep_bands_write(const struct sweep *sw, const char *dir, const struct sweep_figures *fs, struct hs_error *err);
 
