@@ -51,6 +51,12 @@ struct sweep_figures {
     int nvariants;
     char **why;
 };
+/* A path or name with a control character (sweep_slurm.c): it cannot go into a generated script or scene. */
+int sweep_has_control(const char *s);
+/* DIR/sweep.sbatch and DIR/collect.sh of sw (sweep_slurm.c): exe and data as the tasks' binary and HANDSIM_DATA,
+ * draws and design (0: the file's) passed on to every task. */
+int sweep_slurm_write(const struct sweep *sw, const char *dir, const char *exe, const char *data, int draws,
+                      enum sweep_design design, const char *sweep_abs, int chunk, struct hs_error *err);
 /* The reason case cas of variant v gave no figure (sweep_figures.why), into out: "" when none is known. */
 void sweep_why_of(const struct sweep_figures *fs, int v, const char *cas, char *out, size_t n);
 /* DIR/bands.tsv and DIR/bands.md of a registry sweep (sweep_bands.c, format there). */

@@ -19,6 +19,7 @@
 #include "paths.h"
 #include "cliopt.h"
 #include "sweep.h"
+#include "sweep_internal.h"
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -310,131 +311,6 @@ static int check_variant(const struct ctx *c, int v, struct hs_error *err)
     return rc;
 }
 
-/* ---- Slurm ---------------------------------------------------------------------------------- */
-
-/* 'text' quoted for the shell */
-static void sq(FILE *f, const char *s)
-{
-    fputc('\'', f);
-    for (; *s; s++) {
-        if (*s == '\'') fputs("'\\''", f);
-        else fputc(*s, f);
-    }
-    fputc('\'', f);
-}
-
-/* A path or name with a control character (a line break above all) cannot go into a generated
- * script or scene file: a newline in a comment line would start a command. */
-static int has_control(const char *s)
-{
-    for (const unsigned char *c = (const unsigned char *)s; *c; c++)
-        if (*c < 0x20 || *c == 0x7f) return 1;
-    return 0;
-}
-
-/* Characters an #SBATCH line can carry inside double quotes: sbatch reads those lines itself (no
- * shell), so the shell's quoting does not apply and anything that could end the quote is refused. */
-static int sbatch_safe(const char *s)
-{
-    return sweep_slurm_path_ok(s);
-}
-
-int sweep_slurm_path_ok(const char *s)
-{
-    for (const unsigned char *c = (const unsigned char *)s; *c; c++)
-        if (!((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') ||
-              strchr(" /._+,=@:~-", *c)))
-            return 0;
-    return 1;
-}
-
-/* The job name: the sweep's name with everything but letters, digits, '_', '-' and '.' as '_'. */
-static void job_name(const char *name, char *out, size_t n)
-{
-    size_t o = 0;
-    for (const unsigned char *c = (const unsigned char *)name; *c && o + 1 < n; c++)
-        out[o++] = (char)(((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') ||
-                           *c == '_' || *c == '-' || *c == '.') ? *c : '_');
-    out[o] = '\0';
-}
-
-static int write_slurm(const struct ctx *c, const char *sweep_abs, int chunk, struct hs_error *err)
-{
-    const struct sweep *sw = c->sw;
-    int ntasks = (sw->nvariants + chunk - 1) / chunk;
-    char path[PATH_MAX + 32], logdir[PATH_MAX + 16], job[128];
-    if (!sbatch_safe(c->dir))
-        return hs_fail(err, HS_EINPUT, c->dir, 0, "-o",
-                       "a Slurm script cannot name this folder in its #SBATCH lines (letters, digits, spaces and "
-                       "/._+,=@:~- only)");
-    if (has_control(sweep_abs) || has_control(c->exe) || has_control(c->data))
-        return hs_fail(err, HS_EINPUT, sweep_abs, 0, "", "a path with a line break or control character cannot go "
-                                                          "into a Slurm script");
-    job_name(sw->name, job, sizeof job);
-    snprintf(logdir, sizeof logdir, "%s/slurm", c->dir);
-    if (own_note(sw->own, "dir", logdir) || fs_mkdir_p(logdir, 0, NULL, 0))
-        return hs_fail(err, HS_EINTERNAL, logdir, 0, "", "cannot create: %s", strerror(errno));
-    /* the logs Slurm writes where the scripts say */
-    for (int t = 0; t <= ntasks; t++) {
-        char lp[PATH_MAX + 48];
-        if (t < ntasks) snprintf(lp, sizeof lp, "%.4000s/task_%d.log", logdir, t);
-        else snprintf(lp, sizeof lp, "%.4000s/collect.log", logdir);
-        if (own_note(sw->own, "any", lp)) return hs_fail(err, HS_EINTERNAL, lp, 0, "", "cannot record it: %s", strerror(errno));
-    }
-    for (int which = 0; which < 2; which++) {
-        char *text = NULL;
-        size_t len = 0;
-        FILE *f = open_memstream(&text, &len);
-        if (!f) return hs_fail(err, HS_EINTERNAL, c->dir, 0, "", "out of memory");
-        fprintf(f, "#!/bin/bash\n");
-        if (which == 0) {
-            /* the folder in the comments is shell-quoted: the submit line is meant to be copied */
-            fprintf(f, "# Slurm job array of the handsim sweep %s: %d variants in %d tasks of at most %d.\n"
-                       "# Submit with the collect step after it (from the sweep's folder):\n"
-                       "#   jid=$(sbatch --parsable sweep.sbatch) && sbatch --dependency=afterany:$jid collect.sh\n"
-                       "# Without Slurm: SLURM_ARRAY_TASK_ID=N bash sweep.sbatch for N = 0..%d, then bash collect.sh.\n"
-                       "# A task that runs again skips its variants that are already done.\n# Folder: ",
-                    job, sw->nvariants, ntasks, chunk, ntasks - 1);
-            sq(f, c->dir);
-            fprintf(f, "\n#SBATCH --job-name=handsim-%s\n#SBATCH --array=0-%d\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=%d\n"
-                       "#SBATCH --time=%s\n#SBATCH --output=\"%s/task_%%a.log\"\n",
-                    job, ntasks - 1, sw->slurm_cpus, sw->slurm_time, logdir);
-        } else {
-            fprintf(f, "# The collect step of the handsim sweep %s: aggregates DIR/runs into sweep.tsv and summary.md\n"
-                       "# once the array is done (sbatch --dependency=afterany:<array job id> collect.sh, or bash collect.sh).\n",
-                    job);
-            fprintf(f, "#SBATCH --job-name=handsim-%s-collect\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
-                       "#SBATCH --time=00:30:00\n#SBATCH --output=\"%s/collect.log\"\n",
-                    job, logdir);
-        }
-        if (sw->slurm_partition[0]) fprintf(f, "#SBATCH --partition=%s\n", sw->slurm_partition);
-        fprintf(f, "set -u\nexport HANDSIM_DATA=");
-        sq(f, c->data);
-        fprintf(f, "\nexec ");
-        sq(f, c->exe);
-        fprintf(f, " sweep ");
-        sq(f, sweep_abs);
-        fprintf(f, " -o ");
-        sq(f, c->dir);
-        if (c->draws) fprintf(f, " --draws %d", c->draws);
-        if (c->design) fprintf(f, " --design %s", c->design == SWEEP_SOBOL ? "sobol" : c->design == SWEEP_OAT ? "oat" : "rank");
-        if (which == 0)
-            fprintf(f, " --task \"${SLURM_ARRAY_TASK_ID:?set by sbatch --array, or by hand}\" --chunk %d"
-                       " --jobs \"${SLURM_CPUS_PER_TASK:-%d}\" --quiet\n",
-                    chunk, sw->slurm_cpus);
-        else fprintf(f, " --collect\n");
-        fclose(f);
-        snprintf(path, sizeof path, "%s/%s", c->dir, which == 0 ? "sweep.sbatch" : "collect.sh");
-        int w = own_write(sw->own, path, text, len);
-        free(text);
-        if (w || chmod(path, 0777 & ~fs_umask())) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
-    }
-    printf("wrote %s/sweep.sbatch (%d array tasks of at most %d variants) and %s/collect.sh\n"
-           "submit: jid=$(sbatch --parsable '%s/sweep.sbatch') && sbatch --dependency=afterany:$jid '%s/collect.sh'\n",
-           c->dir, ntasks, chunk, c->dir, c->dir, c->dir);
-    return HS_OK;
-}
-
 /* ---- the sweep's folder ---------------------------------------------------------------------- */
 
 /* The process that holds dir's lock, as its last "pid" line in the stamp says, if it is alive; 0 when
@@ -542,12 +418,17 @@ int sweep_run_command(int argc, char **argv, const char *on_interrupt)
     return rc;
 }
 
-static int sweep_main_in(int argc, char **argv, const char *on_interrupt, struct ctx *c)
+/* The command line of `handsim sweep`. */
+struct sweep_args {
+    const char *file, *outdir;
+    int jobs, quiet, slurm, collect_only, task, chunk, draws;
+    enum sweep_design design;
+    char file_found[PATH_MAX];
+};
+
+/* Read the options and the sweep file's name into a: HS_OK, 1 (--help: done), or an error in err. */
+static int parse_args(int argc, char **argv, struct sweep_args *a, struct hs_error *err)
 {
-    const char *file = NULL, *outdir = NULL;
-    int jobs = 0, quiet = 0, slurm = 0, collect_only = 0, task = -1, chunk = 0, draws = 0;
-    enum sweep_design design = SWEEP_NO_DESIGN;
-    struct hs_error err = {0};
     enum { O_CHUNK = 256, O_TASK, O_SLURM, O_COLLECT, O_DRAWS, O_DESIGN };
     static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
                                        {"jobs", required_argument, 0, 'j'}, {"chunk", required_argument, 0, O_CHUNK},
@@ -556,150 +437,174 @@ static int sweep_main_in(int argc, char **argv, const char *on_interrupt, struct
                                        {"draws", required_argument, 0, O_DRAWS}, {"design", required_argument, 0, O_DESIGN},
                                        {0, 0, 0, 0}};
     struct cli cl;
-    if (cli_begin(&cl, "sweep", argc, argv, "ho:j:q", lo, &err)) return report(&err);
+    a->task = -1;
+    if (cli_begin(&cl, "sweep", argc, argv, "ho:j:q", lo, err)) return err->status;
     int ov, r = HS_OK;
-    while (!r && (ov = cli_next(&cl, &err)) != CLI_DONE) {
+    while (!r && (ov = cli_next(&cl, err)) != CLI_DONE) {
         switch (ov) {
         case CLI_ERROR: r = HS_EINPUT; break;
-        case 'h': cli_end(&cl); usage(stdout); return 0;
-        case 'o': outdir = cl.arg; break;
-        case 'j': r = cli_int(cl.flag, cl.arg, 1, 4096, "a number of processes", &jobs, &err); break;
-        case O_CHUNK: r = cli_int(cl.flag, cl.arg, 1, SWEEP_MAX_VARIANTS, "a number of variants per job", &chunk, &err); break;
-        case O_TASK: r = cli_int(cl.flag, cl.arg, 0, SWEEP_MAX_VARIANTS, "a job's index", &task, &err); break;
-        case 'q': quiet = 1; break;
-        case O_SLURM: slurm = 1; break;
-        case O_COLLECT: collect_only = 1; break;
-        case O_DRAWS: r = cli_int(cl.flag, cl.arg, 2, SWEEP_MAX_VARIANTS, "a number of draws", &draws, &err); break;
+        case 'h': cli_end(&cl); usage(stdout); return 1;
+        case 'o': a->outdir = cl.arg; break;
+        case 'j': r = cli_int(cl.flag, cl.arg, 1, 4096, "a number of processes", &a->jobs, err); break;
+        case O_CHUNK: r = cli_int(cl.flag, cl.arg, 1, SWEEP_MAX_VARIANTS, "a number of variants per job", &a->chunk, err); break;
+        case O_TASK: r = cli_int(cl.flag, cl.arg, 0, SWEEP_MAX_VARIANTS, "a job's index", &a->task, err); break;
+        case 'q': a->quiet = 1; break;
+        case O_SLURM: a->slurm = 1; break;
+        case O_COLLECT: a->collect_only = 1; break;
+        case O_DRAWS: r = cli_int(cl.flag, cl.arg, 2, SWEEP_MAX_VARIANTS, "a number of draws", &a->draws, err); break;
         case O_DESIGN:
-            if (strcmp(cl.arg, "rank") == 0) design = SWEEP_RANK;
-            else if (strcmp(cl.arg, "sobol") == 0) design = SWEEP_SOBOL;
-            else if (strcmp(cl.arg, "oat") == 0) design = SWEEP_OAT;
-            else r = hs_fail(&err, HS_EINPUT, "", 0, cl.flag, "expected rank, sobol or oat, not '%s'", cl.arg);
+            if (strcmp(cl.arg, "rank") == 0) a->design = SWEEP_RANK;
+            else if (strcmp(cl.arg, "sobol") == 0) a->design = SWEEP_SOBOL;
+            else if (strcmp(cl.arg, "oat") == 0) a->design = SWEEP_OAT;
+            else r = hs_fail(err, HS_EINPUT, "", 0, cl.flag, "expected rank, sobol or oat, not '%s'", cl.arg);
             break;
         default: break;
         }
     }
     char **ops;
     int nops = r ? 0 : cli_operands(&cl, &ops);
-    char file_found[PATH_MAX];
-    if (nops > 1) r = hs_fail(&err, HS_EINPUT, "", 0, ops[1], "one sweep file at a time (handsim sweep --help)");
-    else if (nops == 1) hs_find_data_file(ops[0], file_found, sizeof file_found), file = file_found;
+    if (nops > 1) r = hs_fail(err, HS_EINPUT, "", 0, ops[1], "one sweep file at a time (handsim sweep --help)");
+    else if (nops == 1) hs_find_data_file(ops[0], a->file_found, sizeof a->file_found), a->file = a->file_found;
     cli_end(&cl);
-    if (r) return report(&err);
-    if (!file) { usage(stderr); return 2; }
-    if (has_control(file) || (outdir && has_control(outdir))) {
-        hs_fail(&err, HS_EINPUT, "", 0, has_control(file) ? "sweep file" : "-o",
-                "holds a line break or control character: such a name cannot go into the variants' scene files "
-                "and scripts");
+    if (r) return r;
+    if (a->file && (sweep_has_control(a->file) || (a->outdir && sweep_has_control(a->outdir))))
+        return hs_fail(err, HS_EINPUT, "", 0, sweep_has_control(a->file) ? "sweep file" : "-o",
+                       "holds a line break or control character: such a name cannot go into the variants' scene files "
+                       "and scripts");
+    if (a->slurm + a->collect_only + (a->task >= 0) > 1)
+        return hs_fail(err, HS_EINPUT, "", 0, "--slurm", "--slurm, --task and --collect exclude one another");
+    return HS_OK;
+}
+
+/* The variants of [from, to) that are not done (their folders written, stale results removed) into list. */
+static int pending(const struct ctx *c, struct sweep *sw, int from, int to, int *list, int *nrun, int *nskip,
+                   struct hs_error *err)
+{
+    *nrun = *nskip = 0;
+    for (int v = from; v < to; v++) {
+        char vd[PATH_MAX + 16], p[PATH_MAX + 32];
+        run_dir(c, v, vd, sizeof vd, NULL);
+        int changed = 0;
+        if (sweep_write_variant(sw, v, vd, c->data, &changed, err)) return err->status;
+        snprintf(p, sizeof p, "%s/out", vd);
+        if (changed) fs_remove_tree(p, NULL, 0);          /* a result of other values: never reused */
+        /* done only if its results are the ones its run published, whole; anything else (a
+         * truncated, edited or emptied results.tsv) is removed and run again */
+        struct hs_error verr = {0};
+        if (out_validate(p, &verr) == 0) { (*nskip)++; continue; }
+        fs_remove_tree(p, NULL, 0);
+        snprintf(p, sizeof p, "%s/error.txt", vd);
+        remove(p);
+        list[(*nrun)++] = v;
+    }
+    return HS_OK;
+}
+
+/* Run this machine's share of the variants (all, or --task's chunk): the exit status to return, or -1
+ * to go on to the collect. */
+static int run_local(struct ctx *c, struct sweep *sw, const struct sweep_args *a, int chunk, const char *on_interrupt,
+                     int *nfailed)
+{
+    struct hs_error err = {0};
+    int from = 0, to = sw->nvariants, jobs = a->jobs;
+    if (a->task >= 0) {
+        from = a->task * chunk;
+        if (from >= sw->nvariants) {
+            hs_fail(&err, HS_EINPUT, "", 0, "--task", "task %d of chunk %d starts past the last variant (%d variants: tasks 0 to %d)",
+                    a->task, chunk, sw->nvariants, (sw->nvariants + chunk - 1) / chunk - 1);
+            return report(&err);
+        }
+        to = from + chunk < sw->nvariants ? from + chunk : sw->nvariants;
+    }
+    if (jobs == 0) {
+        long n = sysconf(_SC_NPROCESSORS_ONLN);
+        jobs = n > 0 ? (int)n : 1;
+    }
+    int *list = malloc((size_t)(to - from) * sizeof *list), nrun = 0, nskip = 0;
+    if (!list) return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"});
+    if (pending(c, sw, from, to, list, &nrun, &nskip, &err)) { free(list); return report(&err); }
+    /* From here a stopping signal is the sweep's (sweep_signal): the check's child writes into the
+     * folder too, so a signal during it must not clean the folder up under it; it is taken, the
+     * check finishes, and the pool then starts nothing. */
+    g_pool = 1;
+    /* the check runs a variant that applies its values (a registry sweep's variant 0 applies none) */
+    int probe = nrun > 1 && sw->design && list[0] == 0 ? list[1] : nrun > 0 ? list[0] : -1;
+    if (probe >= 0 && !g_signal && check_variant(c, probe, &err)) {
+        g_pool = 0;
+        free(list);
         return report(&err);
     }
-    if (slurm + collect_only + (task >= 0) > 1) {
-        hs_fail(&err, HS_EINPUT, "", 0, "--slurm", "--slurm, --task and --collect exclude one another");
-        return report(&err);
+    double t0 = now_s();
+    if (jobs > nrun && nrun > 0) jobs = nrun;
+    int rc = nrun ? run_pool(c, list, nrun, jobs, nfailed) : 0;
+    g_pool = 0;
+    free(list);
+    if (rc) return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"});
+    if (g_signal) {
+        fprintf(stderr, "\nhandsim: %s\n", on_interrupt ? on_interrupt : "sweep interrupted; run the same command again to "
+                                                "resume (finished variants are kept)");
+        return 128 + g_signal;
     }
-    static struct sweep sw;
-    c->sw = &sw;
-    c->quiet = quiet;
+    if (!a->quiet)
+        fprintf(stderr, "handsim: %s: ran %d variant%s in %.1f s on %d process%s (%d already done), %d failed\n",
+                sw->name, nrun, nrun == 1 ? "" : "s", now_s() - t0, jobs, jobs == 1 ? "" : "es", nskip, *nfailed);
+    return a->task >= 0 ? (*nfailed ? 1 : 0) : -1;
+}
+
+/* Load the sweep file and take its folder: HS_OK, or an error in err (sw freed). */
+static int prepare(struct ctx *c, struct sweep *sw, const struct sweep_args *a, struct hs_error *err)
+{
+    c->sw = sw;
+    c->quiet = a->quiet;
     hs_data_dir(c->data, sizeof c->data);
     char abs[PATH_MAX];
     if (realpath(c->data, abs)) snprintf(c->data, sizeof c->data, "%s", abs);
-    if (hs_self_exe(c->exe, sizeof c->exe)) { hs_fail(&err, HS_EINTERNAL, "/proc/self/exe", 0, "", "cannot find the handsim binary"); return report(&err); }
-    if (sweep_load_with(file, c->data, draws, design, &sw, &err)) return report(&err);
-    if ((draws || design) && !sw.design) {
-        hs_fail(&err, HS_EINPUT, file, 0, draws ? "--draws" : "--design", "is for a registry sweep (mode = \"registry\")");
-        sweep_free(&sw);
-        return report(&err);
-    }
-    c->draws = draws, c->design = design;
-    sw.data_hash = sweep_data_hash(c->data);
-    if (chunk == 0) chunk = sw.chunk;
-    char dir[PATH_MAX];
-    if (outdir) snprintf(dir, sizeof dir, "%s", outdir);
-    else snprintf(dir, sizeof dir, "out/sweeps/%s", sw.name);
-    char cwd[PATH_MAX];
-    if (slurm && (!sbatch_safe(dir) || (dir[0] != '/' && (!getcwd(cwd, sizeof cwd) || !sbatch_safe(cwd))))) {
-        hs_fail(&err, HS_EINPUT, "", 0, "-o", "a Slurm script cannot name this folder in its #SBATCH lines (letters, "
-                                             "digits, spaces and /._+,=@:~- only)");
-        sweep_free(&sw);
-        return report(&err);
-    }
-    if (claim_sweep_dir(c, dir, task >= 0, collect_only, &err)) { sweep_free(&sw); return report(&err); }
-    sw.own = &c->own;
+    if (hs_self_exe(c->exe, sizeof c->exe)) return hs_fail(err, HS_EINTERNAL, "/proc/self/exe", 0, "", "cannot find the handsim binary");
+    if (sweep_load_with(a->file, c->data, a->draws, a->design, sw, err)) return err->status;
+    int r = HS_OK;
+    if ((a->draws || a->design) && !sw->design)
+        r = hs_fail(err, HS_EINPUT, a->file, 0, a->draws ? "--draws" : "--design", "is for a registry sweep (mode = \"registry\")");
+    c->draws = a->draws, c->design = a->design;
+    sw->data_hash = sweep_data_hash(c->data);
+    char dir[PATH_MAX], cwd[PATH_MAX];
+    if (a->outdir) snprintf(dir, sizeof dir, "%s", a->outdir);
+    else snprintf(dir, sizeof dir, "out/sweeps/%s", sw->name);
+    if (!r && a->slurm && (!sweep_slurm_path_ok(dir) || (dir[0] != '/' && (!getcwd(cwd, sizeof cwd) || !sweep_slurm_path_ok(cwd)))))
+        r = hs_fail(err, HS_EINPUT, "", 0, "-o", "a Slurm script cannot name this folder in its #SBATCH lines (letters, "
+                                               "digits, spaces and /._+,=@:~- only)");
+    if (!r) r = claim_sweep_dir(c, dir, a->task >= 0, a->collect_only, err);
+    if (r) { sweep_free(sw); return r; }
+    sw->own = &c->own;
+    return HS_OK;
+}
+
+static int sweep_main_in(int argc, char **argv, const char *on_interrupt, struct ctx *c)
+{
+    struct sweep_args a;
+    memset(&a, 0, sizeof a);
+    struct hs_error err = {0};
+    int r = parse_args(argc, argv, &a, &err);
+    if (r == 1) return 0;   /* --help */
+    if (r) return report(&err);
+    if (!a.file) { usage(stderr); return 2; }
+    static struct sweep sw;
+    if (prepare(c, &sw, &a, &err)) return report(&err);
+    const int chunk = a.chunk ? a.chunk : sw.chunk;
     int rc = 0;
-    if (slurm) {
+    if (a.slurm) {
         char sweep_abs[PATH_MAX];
-        if (!realpath(file, sweep_abs)) snprintf(sweep_abs, sizeof sweep_abs, "%s", file);
-        if (write_slurm(c, sweep_abs, chunk, &err)) rc = report(&err);
+        if (!realpath(a.file, sweep_abs)) snprintf(sweep_abs, sizeof sweep_abs, "%s", a.file);
+        if (sweep_slurm_write(&sw, c->dir, c->exe, c->data, c->draws, c->design, sweep_abs, chunk, &err)) rc = report(&err);
         sweep_free(&sw);
         return rc;
     }
     int nfailed = 0, nmissing = 0;
-    if (!collect_only) {
-        int from = 0, to = sw.nvariants;
-        if (task >= 0) {
-            from = task * chunk;
-            if (from >= sw.nvariants) {
-                hs_fail(&err, HS_EINPUT, "", 0, "--task", "task %d of chunk %d starts past the last variant (%d variants: tasks 0 to %d)",
-                        task, chunk, sw.nvariants, (sw.nvariants + chunk - 1) / chunk - 1);
-                sweep_free(&sw);
-                return report(&err);
-            }
-            to = from + chunk < sw.nvariants ? from + chunk : sw.nvariants;
-        }
-        if (jobs == 0) {
-            long n = sysconf(_SC_NPROCESSORS_ONLN);
-            jobs = n > 0 ? (int)n : 1;
-        }
-        int *list = malloc((size_t)(to - from) * sizeof *list), nrun = 0, nskip = 0;
-        if (!list) { sweep_free(&sw); return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"}); }
-        for (int v = from; v < to; v++) {
-            char vd[PATH_MAX + 16], p[PATH_MAX + 32];
-            run_dir(c, v, vd, sizeof vd, NULL);
-            int changed = 0;
-            if (sweep_write_variant(&sw, v, vd, c->data, &changed, &err)) { free(list); sweep_free(&sw); return report(&err); }
-            snprintf(p, sizeof p, "%s/out", vd);
-            if (changed) fs_remove_tree(p, NULL, 0);          /* a result of other values: never reused */
-            /* done only if its results are the ones its run published, whole; anything else (a
-             * truncated, edited or emptied results.tsv) is removed and run again */
-            snprintf(p, sizeof p, "%s/out", vd);
-            struct hs_error verr = {0};
-            if (out_validate(p, &verr) == 0) { nskip++; continue; }
-            fs_remove_tree(p, NULL, 0);
-            snprintf(p, sizeof p, "%s/error.txt", vd);
-            remove(p);
-            list[nrun++] = v;
-        }
-        /* From here a stopping signal is the sweep's (sweep_signal): the check's child writes into the
-         * folder too, so a signal during it must not clean the folder up under it; it is taken, the
-         * check finishes, and the pool then starts nothing. */
-        g_pool = 1;
-        /* the check runs a variant that applies its values (a registry sweep's variant 0 applies none) */
-        int probe = nrun > 1 && sw.design && list[0] == 0 ? list[1] : nrun > 0 ? list[0] : -1;
-        if (probe >= 0 && !g_signal && check_variant(c, probe, &err)) {
-            g_pool = 0;
-            free(list);
-            sweep_free(&sw);
-            return report(&err);
-        }
-        double t0 = now_s();
-        if (jobs > nrun && nrun > 0) jobs = nrun;
-        rc = nrun ? run_pool(c, list, nrun, jobs, &nfailed) : 0;
-        g_pool = 0;
-        free(list);
-        if (rc) { sweep_free(&sw); return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"}); }
-        if (g_signal) {
-            fprintf(stderr, "\nhandsim: %s\n", on_interrupt ? on_interrupt : "sweep interrupted; run the same command again to "
-                                                    "resume (finished variants are kept)");
-            sweep_free(&sw);
-            return 128 + g_signal;
-        }
-        if (!quiet)
-            fprintf(stderr, "handsim: %s: ran %d variant%s in %.1f s on %d process%s (%d already done), %d failed\n",
-                    sw.name, nrun, nrun == 1 ? "" : "s", now_s() - t0, jobs, jobs == 1 ? "" : "es", nskip, nfailed);
-        if (task >= 0) { sweep_free(&sw); return nfailed ? 1 : 0; }
+    if (!a.collect_only && (rc = run_local(c, &sw, &a, chunk, on_interrupt, &nfailed)) >= 0) {
+        sweep_free(&sw);
+        return rc;
     }
     if (sweep_collect(&sw, c->dir, &nfailed, &nmissing, &err)) { sweep_free(&sw); return report(&err); }
-    if (!quiet || nfailed || nmissing)
+    if (!a.quiet || nfailed || nmissing)
         fprintf(stderr, "handsim: wrote %s/sweep.tsv and %s/summary.md (%d variants: %d failed, %d not run)\n", c->dir,
                 c->dir, sw.nvariants, nfailed, nmissing);
     sweep_free(&sw);
