@@ -814,6 +814,71 @@ static void test_case_key_runs_one_case(void **state)
     free(e);
 }
 
+/* A case the model cannot compute is lost, not the run (src/io/lost_line.h), and a registry sweep says why
+ * each figure failed. The finger scene's thumb is held aside by APL alone: at a strength of 2.5 and APL 1.0 on
+ * the normal passive level it rests on its abduction stop (CMC_add -43 deg). A case whose free muscles include
+ * one that crosses the thumb (EPB) keeps the thumb's stops as constraints, and EPB only abducts further: no
+ * pattern is feasible and the case is lost. The index-only case does not constrain the thumb it cannot move
+ * and is solved (before, the thumb's stop made it infeasible too, and the first case's failure lost the run). */
+static void test_a_lost_case_keeps_the_others(void **state)
+{
+    struct fx *f = *state;
+    char scene[160], text[2048], errf[160], path[300];
+    static const char target[] = "task = \"tip_pinch_thin\"; target_deg = { MCP = 40.0; PIP = 45.0; DIP = 15.0; }; "
+                                 "passive = \"normal\"; act_max = 1.0;";
+    snprintf(scene, sizeof scene, "%s/lost.cfg", f->root);
+    snprintf(text, sizeof text,
+             "experiment = \"finger\";\ntitle = \"a lost case\";\nhand = { strength = 2.5; };\nthumb_apl_act = 1.0;\n"
+             "starts = 2;\ncases = (\n  { name = \"thumb_on_stop\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\", \"EPB\"]; },\n"
+             "  { name = \"index_only\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\"]; }\n);\n", target, target);
+    write_file(scene, text);
+    snprintf(errf, sizeof errf, "%s/err.txt", f->root);
+    assert_int_equal(sh(errf, "$H run %s -o %s/run -q --results-only", scene, f->root), 0);
+    char *e = sweep_util_read(errf, NULL);
+    assert_non_null(e);
+    assert_non_null(strstr(e, "handsim: case thumb_on_stop lost: "));
+    assert_non_null(strstr(e, "feasible activation pattern"));
+    free(e);
+    snprintf(path, sizeof path, "%s/run/results.tsv", f->root);
+    char *res = sweep_util_read(path, NULL);
+    assert_non_null(res);
+    assert_non_null(strstr(res, "finger\tindex_only\tFDS\t"));
+    assert_null(strstr(res, "thumb_on_stop"));
+    free(res);
+    snprintf(path, sizeof path, "%s/run/table.md", f->root);
+    char *md = sweep_util_read(path, NULL);
+    assert_non_null(md);
+    assert_non_null(strstr(md, "Lost (no figures): case thumb_on_stop"));
+    free(md);
+
+    /* At APL 0.3 and the shipped strength the EPB case is solved; drawn stronger (specific_tension up to
+     * x2.5), it is lost in some draws, and its figures' failed_why says why. */
+    snprintf(text, sizeof text,
+             "experiment = \"finger\";\ntitle = \"lost in some draws\";\nthumb_apl_act = 0.3;\nstarts = 2;\n"
+             "cases = ( { name = \"with_epb\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\", \"EPB\"]; } );\n", target);
+    write_file(scene, text);
+    snprintf(text, sizeof text, "base = \"%s\";\nmode = \"registry\";\ndraws = 8;\nrows = [\"specific_tension\"];\n", scene);
+    write_file(f->sweep, text);
+    assert_int_equal(sh(NULL, "HANDSIM_DATA='%s' $H sweep %s -o %s --jobs 2 -q", g_repo, f->sweep, f->out), 1);
+    snprintf(path, sizeof path, "%s/bands.tsv", f->out);
+    char *tsv = sweep_util_read(path, NULL);
+    assert_non_null(tsv);
+    assert_non_null(strstr(strtok(tsv, "\n"), "\tfailed\t"));
+    assert_non_null(strstr(tsv, "\tnoise\tfailed_why"));
+    int rows = 0;
+    for (char *line = strtok(NULL, "\n"); line; line = strtok(NULL, "\n")) {
+        if (strncmp(line, "finger\twith_epb\tFDS\t", 20) != 0) continue;
+        rows++;
+        const char *why = strrchr(line, '\t');
+        assert_non_null(why);
+        /* some draws lost, each for this reason, with its numbers as # */
+        assert_non_null(strstr(why, " x optimization: optimization: none of # starts reached a feasible"));
+        assert_true(atoi(why + 1) >= 1 && atoi(why + 1) < 8);
+    }
+    assert_int_equal(rows, 1);
+    free(tsv);
+}
+
 int main(void)
 {
     if (!getcwd(g_repo, sizeof g_repo)) return 1;
@@ -834,6 +899,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_sweep_file_errors_named, setup, teardown),
         cmocka_unit_test_setup_teardown(test_sweep_refuses_a_foreign_folder, setup, teardown),
         cmocka_unit_test_setup_teardown(test_case_key_runs_one_case, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_a_lost_case_keeps_the_others, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

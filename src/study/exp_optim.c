@@ -302,7 +302,9 @@ int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, s
 
 int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc, struct hs_error *err)
 {
-    const char *title = rc->com->title, *note = finger_note;
+    const char *title = rc->com->title;
+    char note[sizeof finger_note + 2048];   /* the note, and the cases lost (lost.h) */
+    snprintf(note, sizeof note, "%s", finger_note);
     out_set_table_text(rc->out, title, note);
     int r = HS_OK, have_prev = 0, prev_nfree = 0, prev_free[MUS_COUNT] = {0};
     double prev_act[MUS_COUNT] = {0};
@@ -330,7 +332,7 @@ int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc,
         r = opt_solve(&t, &res, err);
         progress_end(op.p);
         if (r) {   /* no feasible pattern: the case is lost (lost.h), the next one goes on */
-            r = case_lost(rc, cn, r, err);
+            r = case_lost_noted(rc, cn, r, note, sizeof note, err);
             continue;
         }
         have_prev = 1;

@@ -90,8 +90,10 @@ static void reason_key(const char *in, size_t len, char *out, size_t n)
     size_t o = 0;
     for (size_t i = 0; i < len && o + 1 < n; i++) {
         const char c = in[i];
-        if ((c >= '0' && c <= '9') || ((c == '.' || c == '-' || c == '+') && i + 1 < len && in[i + 1] >= '0' && in[i + 1] <= '9' &&
-                                       (i == 0 || in[i - 1] == ' ' || in[i - 1] == '(' || (in[i - 1] >= '0' && in[i - 1] <= '9')))) {
+        const char p = i ? in[i - 1] : ' ';
+        const int in_word = (p >= 'a' && p <= 'z') || (p >= 'A' && p <= 'Z') || p == '_';   /* DI1t, d3_x: a name */
+        if (!in_word && ((c >= '0' && c <= '9') ||
+                         ((c == '.' || c == '-' || c == '+') && i + 1 < len && in[i + 1] >= '0' && in[i + 1] <= '9'))) {
             while (i + 1 < len && ((in[i + 1] >= '0' && in[i + 1] <= '9') || in[i + 1] == '.' ||
                                    ((in[i + 1] == 'e') && i + 2 < len && (in[i + 2] == '-' || (in[i + 2] >= '0' && in[i + 2] <= '9')))))
                 i += in[i + 1] == 'e' ? 2 : 1;
@@ -113,11 +115,12 @@ static int why_add(char **why, const char *cas, const char *reason, size_t len)
     return 0;
 }
 
-/* An ok variant's lost cases, from the lines its run wrote on stderr (runs/NNNN/log.txt). */
-static int why_from_log(const char *dir, int v, char **why)
+/* A variant's lost cases, from the lines its run wrote on stderr (runs/NNNN/log.txt of an ok run, error.txt of
+ * one that failed or published nothing). */
+static int why_from_log(const char *dir, int v, const char *file, char **why)
 {
     char path[PATH_MAX];
-    snprintf(path, sizeof path, "%s/runs/%04d/log.txt", dir, v);
+    snprintf(path, sizeof path, "%s/runs/%04d/%s", dir, v, file);
     char *log = sweep_util_read(path, NULL);
     int rc = 0;
     const size_t hl = strlen(LOST_HEAD);
@@ -322,9 +325,11 @@ static int gather(const struct sweep *sw, const char *dir, FILE *out, struct gat
             int r = gather_ok(sw, dir, v, out, g);
             if (r < 0) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
             if (r > 0) st = "failed";
-            else if (why_from_log(dir, v, &g->fs.why[v])) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+            else if (why_from_log(dir, v, "log.txt", &g->fs.why[v])) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
         }
-        if ((st[0] == 'f' || st[0] == 'i') && why_add(&g->fs.why[v], "*", g->errline[v], strlen(g->errline[v])))
+        /* a failed run's lost cases first (they say why more closely), then its error for every case */
+        if ((st[0] == 'f' || st[0] == 'i') && (why_from_log(dir, v, "error.txt", &g->fs.why[v]) ||
+                                               why_add(&g->fs.why[v], "*", g->errline[v], strlen(g->errline[v]))))
             return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
         if (strcmp(st, "ok") != 0) {
             fprintf(out, "%04d\t%s", v, st);
