@@ -850,6 +850,10 @@ static void test_a_lost_case_keeps_the_others(void **state)
     assert_non_null(md);
     assert_non_null(strstr(md, "Lost (no figures): case thumb_on_stop"));
     free(md);
+    /* a run whose every case is lost has nothing to say: a numerical failure (exit 3), nothing published */
+    assert_int_equal(sh(errf, "$H run %s -o %s/one -q --results-only --case thumb_on_stop", scene, f->root), 3);
+    snprintf(path, sizeof path, "%s/one", f->root);
+    assert_int_equal(access(path, F_OK), -1);
 
     /* At APL 0.3 and the shipped strength the EPB case is solved; drawn stronger (specific_tension up to
      * x2.5), it is lost in some draws, and its figures' failed_why says why. */

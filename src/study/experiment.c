@@ -587,9 +587,12 @@ int experiment_run(const struct scene *sc, const struct run_opts *opt, struct ou
         /* under dyn_guarded: a check of ODE's own ends the run with an error (the command line then
          * removes its staging folder and exits 4) instead of ODE's abort() */
         char unconverged[1024] = "";
-        struct run_ctx rc = {&rd.in.com, opt, out, wall_now(), unconverged, sizeof unconverged};
+        struct hs_error lost = {0};
+        struct run_ctx rc = {&rd.in.com, opt, out, wall_now(), unconverged, sizeof unconverged, &lost};
         struct guarded_run g = {&rd, &rc, err};
         r = dyn_guarded(run_guarded, &g, err);
+        /* every case it ran lost (lost.h): a numerical failure, not a run with nothing to say */
+        if (!r && lost.status && out_result_count(out) == 0) *err = lost, r = (int)lost.status;
     }
     read_free(&rd);
     /* runners that make their own cases (isometric, lateral_pinch, sensitivity) report only the

@@ -83,6 +83,8 @@ struct run_ctx {
     char *unconverged;           /* [unconverged_size]: this run's cases whose optimization is not converged,
                                     comma-separated (report_certificate); the run's own, like out */
     size_t unconverged_size;
+    struct hs_error *lost;       /* the last case lost (lost.h), status 0 while none: a run whose every case
+                                    was lost reports nothing, and ends with this error */
 };
 
 /* Run the scene's experiment into out: experiment_read, then the experiment's run. */

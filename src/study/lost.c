@@ -21,6 +21,7 @@ int case_lost_noted(const struct run_ctx *rc, const char *case_name, int r, char
         if (len + 1 < note_size) snprintf(note + len, note_size - len, " Lost (no figures): case %s: %s.", cn, buf);
         out_set_table_text(rc->out, rc->com->title, note);
     }
+    if (rc->lost) *rc->lost = *err;
     memset(err, 0, sizeof *err);
     return HS_OK;
 }
