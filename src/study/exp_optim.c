@@ -1,6 +1,7 @@
 /* exp_optim.c: the experiments built on the optimizer: sensitivity (docs/experiments.md,
  * "sensitivity") and finger (tip pinch and reciprocal postures, "finger"). Their specs: exp_optim.h. */
 #include "exp_optim.h"
+#include "lost.h"
 #include "picture.h"
 #include "statics.h"
 #include <math.h>
@@ -37,9 +38,15 @@ static void sensitivity_table(const struct run_ctx *rc, const struct sensitivity
     fputc('\n', f);
     for (int u = 0; u < MUS_COUNT; u++) {
         fprintf(f, "| %s |", hs_muscle_abbr[u]);
-        for (int d = 0; d < DOF_COUNT; d++) fprintf(f, " %.1f |", S->q_rad[u][S->nsteps][d] / HS_DEG);
+        for (int d = 0; d < DOF_COUNT; d++)
+            if (S->lost[u]) fputs(" (lost) |", f);
+            else fprintf(f, " %.1f |", S->q_rad[u][S->nsteps][d] / HS_DEG);
         fputc('\n', f);
     }
+    if (S->nlost)
+        fprintf(f, "\n%d muscle%s lost (the static posture did not converge at some step, even by continuation): no "
+                   "figure of %s, and no ranks, which are among every muscle.\n",
+                S->nlost, S->nlost == 1 ? "" : "s", S->nlost == 1 ? "it" : "them");
     fclose(f);
     out_set_table_body(rc->out, buf);
     free(buf);
@@ -63,6 +70,13 @@ static int sensitivity_report(const struct run_ctx *rc, const struct sensitivity
     for (int u = 0; u < MUS_COUNT && !r; u++) {
         const char *cn = hs_muscle_abbr[u];
         if (!run_wants(rc, cn)) continue;
+        if (S->lost[u]) {   /* lost.h: its line on stderr, no figure */
+            struct hs_error lost;
+            hs_fail(&lost, HS_ENUMERIC, "", 0, cn, "sensitivity: the static posture did not converge at %.0f %% activation "
+                    "(residual %.3g N m), even by continuation from the step before", 100 * S->lost_act[u], S->lost_residual_Nm[u]);
+            r = case_lost(rc, cn, HS_ENUMERIC, &lost);
+            continue;
+        }
         for (int k = 0; k <= S->nsteps && !r; k++) {
             int pct = (int)lround(100.0 * k / S->nsteps);
             for (int d = 0; d < DOF_COUNT && !r; d++) {
@@ -232,6 +246,23 @@ static int read_finger_case(const struct exp_inputs *in, int c, struct opt_task 
     return r;
 }
 
+/* The thumb's DoFs, when no free muscle of the case crosses the thumb; else 0. The finger experiment has
+ * no object and no contact between the digits (environment_default), so the thumb's posture is set by
+ * the held activations (APL's thumb_apl_act) and its passive moments alone, the same at every point of
+ * the search. A thumb that APL holds on its abduction stop (a strong APL on a lax thumb: specific
+ * tension drawn high at the normal passive level) is a thumb held fully aside, not a pattern the index
+ * cannot make: its stops are left out of the search's constraints (opt_task.h, stop_free_dof_mask). */
+static unsigned idle_thumb_dofs(const struct opt_task *t)
+{
+    for (int i = 0; i < t->nfree; i++) {
+        const int u = t->free_muscle[i];
+        if (t->m->geometric[u]) return 0;   /* a line-of-action unit: its arms are the posture's */
+        for (int d = DOF_CMC_FLEX; d <= DOF_IP_FLEX; d++)
+            if (t->m->moment_arm_m[u][d] != 0) return 0;
+    }
+    return 1u << DOF_CMC_FLEX | 1u << DOF_CMC_ADD | 1u << DOF_MP_FLEX | 1u << DOF_IP_FLEX;
+}
+
 int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, struct hs_error *err)
 {
     static const char *const root_extra[] = {"thumb_apl_act", "starts", "seed", "quality_tol_deg2", "objective", NULL};
@@ -264,13 +295,16 @@ int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, s
         t->quality_tol = qtol;
         t->position_only = strcmp(objective, "position") == 0;
         r = read_finger_case(in, c, t, err);
+        if (!r) t->stop_free_dof_mask = idle_thumb_dofs(t);
     }
     return r;
 }
 
 int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc, struct hs_error *err)
 {
-    const char *title = rc->com->title, *note = finger_note;
+    const char *title = rc->com->title;
+    char note[sizeof finger_note + 2048];   /* the note, and the cases lost (lost.h) */
+    snprintf(note, sizeof note, "%s", finger_note);
     out_set_table_text(rc->out, title, note);
     int r = HS_OK, have_prev = 0, prev_nfree = 0, prev_free[MUS_COUNT] = {0};
     double prev_act[MUS_COUNT] = {0};
@@ -297,7 +331,10 @@ int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc,
         struct opt_result res;
         r = opt_solve(&t, &res, err);
         progress_end(op.p);
-        if (r) break;
+        if (r) {   /* no feasible pattern: the case is lost (lost.h), the next one goes on */
+            r = case_lost_noted(rc, cn, r, note, sizeof note, err);
+            continue;
+        }
         have_prev = 1;
         prev_nfree = t.nfree;
         memcpy(prev_free, t.free_muscle, sizeof prev_free);
