@@ -26,8 +26,6 @@
 
 /* The exceptions: path, function (NULL: the file's length), why. Each names the branch that removes it. */
 static const char *const allowed[][3] = {
-    {"src/sweep/sweep_run.c", NULL, "707 lines: being split on branch draws3"},
-    {"src/sweep/sweep_run.c", "sweep_main_in", "162 lines: being split on branch draws3"},
     {"tests/test_sweep.c", NULL,
      "839 lines: branch draws3 owns and extends it this round (no other branch may "
      "edit it); to be split by test after that merge"},

@@ -121,7 +121,7 @@ static int why_from_log(const char *dir, int v, const char *file, char **why)
 {
     char path[PATH_MAX];
     snprintf(path, sizeof path, "%s/runs/%04d/%s", dir, v, file);
-    char *log = sweep_util_read(path, NULL);
+    char *log = fs_read_whole_file(path, NULL);
     int rc = 0;
     const size_t hl = strlen(LOST_HEAD);
     for (const char *s = log; s && *s && !rc;) {
