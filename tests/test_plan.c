@@ -251,7 +251,7 @@ static void test_small_plan_ranks_by_physics(void **state)
     free(md);
 }
 
-/* --slurm writes the same sweeps beside DIR with their scripts; run by hand (as tests/test_sweep.c does) and
+/* --slurm writes the same sweeps beside DIR with their scripts; run by hand (as tests/test_sweep_run.c does) and
  * collected, they publish the same table as the local run of test_small_plan_ranks_by_physics. */
 static void test_slurm_scripts_by_hand(void **state)
 {

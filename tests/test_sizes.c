@@ -24,13 +24,12 @@
 #define MAX_FILE_LINES 700
 #define MAX_FUNC_LINES 120
 
-/* The exceptions: path, function (NULL: the file's length), why. Each names the branch that removes it. */
+/* The exceptions: path, function (NULL: the file's length), why; none today. The list ends with a NULL path,
+ * so that it may be empty. */
 static const char *const allowed[][3] = {
-    {"tests/test_sweep.c", NULL,
-     "839 lines: branch draws3 owns and extends it this round (no other branch may "
-     "edit it); to be split by test after that merge"},
+    {NULL, NULL, NULL},
 };
-#define NALLOWED ((int)(sizeof allowed / sizeof *allowed))
+#define NALLOWED ((int)(sizeof allowed / sizeof *allowed) - 1)
 
 struct finding {
     char path[512];
@@ -145,7 +144,7 @@ static void test_files_and_functions_are_short(void **state)
     static const char *const roots[] = {"src", "render", "include", "tests", "bench"};
     struct scan s = {0};
     for (size_t i = 0; i < sizeof roots / sizeof *roots; i++) scan_dir(&s, roots[i]);
-    int used[NALLOWED] = {0}, bad = 0;
+    int used[NALLOWED + 1] = {0}, bad = 0;
     for (int i = 0; i < s.n; i++) {
         const struct finding *f = &s.f[i];
         if (is_allowed(f, used)) continue;
