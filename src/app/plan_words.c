@@ -13,9 +13,10 @@
 /* a DoF's name in words */
 static const char *dof_words(const char *dof)
 {
-    static const char *const name[] = {"CMC_flex", "CMC_add", "MP_flex", "IP_flex", "MCP_flex", "MCP_add", "PIP_flex", "DIP_flex"};
-    static const char *const words[] = {"thumb CMC (flexion)", "thumb CMC (adduction)", "thumb MP", "thumb IP",
-                                        "index MCP", "index MCP (adduction)", "index PIP", "index DIP"};
+    static const char *const name[] = {"CMC_flex", "CMC_add", "MP_flex",  "IP_flex",
+                                       "MCP_flex", "MCP_add", "PIP_flex", "DIP_flex"};
+    static const char *const words[] = {"thumb CMC (flexion)", "thumb CMC (adduction)", "thumb MP",  "thumb IP",
+                                        "index MCP",           "index MCP (adduction)", "index PIP", "index DIP"};
     for (size_t k = 0; k < sizeof name / sizeof name[0]; k++)
         if (strcmp(dof, name[k]) == 0) return words[k];
     return dof;
@@ -38,7 +39,7 @@ static void surgery_words(const struct intervention *iv, char *out, size_t n)
     out[0] = '\0';
     size_t k = 0;
     const char *s = iv->surgeries.p;
-    for (const char *at = s ? strstr(s, "kind = \"") : NULL; at && k < n; ) {
+    for (const char *at = s ? strstr(s, "kind = \"") : NULL; at && k < n;) {
         const char *next = strstr(at + 8, "kind = \"");
         char kind[32], dof[32], mus[32], w[128];
         quoted_after(at, next, "kind = \"", kind, sizeof kind);
@@ -66,24 +67,30 @@ void plan_iv_words(const struct plan *p, const struct task *t, int i, char *out,
     size_t k = (size_t)snprintf(out, n, "%s", surg[0] ? surg : "no surgery");
     const int dflt = strcmp(iv->pattern, iv->ip_fused ? "AdP" : "optimized") == 0;
     if (k < n && plan_kind_has_pattern(t->kind)) {
-        static const char *const pat[] = {"AdP", "pinch by the adductor", "FPL", "pinch by FPL", "alternative",
-                                          "the alternative pattern: AdP, APB and FPL at 30%", "optimized",
-                                          "the free thumb's best pattern"};
+        static const char *const pat[] = {"AdP",         "pinch by the adductor",
+                                          "FPL",         "pinch by FPL",
+                                          "alternative", "the alternative pattern: AdP, APB and FPL at 30%",
+                                          "optimized",   "the free thumb's best pattern"};
         for (int q = 0; q < 8; q += 2)
             if (strcmp(iv->pattern, pat[q]) == 0) k += (size_t)snprintf(out + k, n - k, " (%s)", pat[q + 1]);
-    } else if (k < n && !dflt)   /* the same hand as another in this task: say what sets it apart */
+    } else if (k < n && !dflt) /* the same hand as another in this task: say what sets it apart */
         k += (size_t)snprintf(out + k, n - k, ", with the %s key-pinch pattern", iv->pattern);
     if (k < n && iv->nmuscles && (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL)) {
         k += (size_t)snprintf(out + k, n - k, ", stimulating ");
         for (int m = 0; m < iv->nmuscles && k < n; m++)
-            k += (size_t)snprintf(out + k, n - k, "%s%s", m == 0 ? "" : m == iv->nmuscles - 1 ? " and " : ", ", iv->muscles[m]);
+            k += (size_t)snprintf(out + k, n - k, "%s%s",
+                                  m == 0                  ? ""
+                                  : m == iv->nmuscles - 1 ? " and "
+                                                          : ", ",
+                                  iv->muscles[m]);
     }
     /* two interventions the words cannot tell apart: the plan's order can */
     for (int j = 0; j < p->nint && k < n; j++) {
         if (j == i) continue;
         char other[320];
         surgery_words(&p->iv[j], other, sizeof other);
-        if (strcmp(other, surg) == 0 && strcmp(p->iv[j].pattern, iv->pattern) == 0 && p->iv[j].nmuscles == iv->nmuscles &&
+        if (strcmp(other, surg) == 0 && strcmp(p->iv[j].pattern, iv->pattern) == 0 &&
+            p->iv[j].nmuscles == iv->nmuscles &&
             (iv->nmuscles == 0 || memcmp(p->iv[j].muscles, iv->muscles, sizeof iv->muscles) == 0)) {
             snprintf(out + k, n - k, " (the plan's intervention %d of %d)", i + 1, p->nint);
             break;
@@ -93,15 +100,16 @@ void plan_iv_words(const struct plan *p, const struct task *t, int i, char *out,
 
 void plan_task_words(const struct plan *p, const struct task *t, char *out, size_t n)
 {
-    static const char *const kind_words[PLAN_NKINDS] = {"Tip-pinch posture", "Reciprocal posture", "Key pinch",
-                                                        "Palmar grasp", "Key pinch on the pinch meter",
-                                                        "Tip pinch on the pinch meter"};
+    static const char *const kind_words[PLAN_NKINDS] = {
+        "Tip-pinch posture", "Reciprocal posture",           "Key pinch",
+        "Palmar grasp",      "Key pinch on the pinch meter", "Tip pinch on the pinch meter"};
     size_t k = (size_t)snprintf(out, n, "%s", kind_words[t->kind]);
     if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL) {
         static const char *const dn[4] = {"MCP", "PIP", "DIP", "MCP abduction"};
         const char *sep = " (target ";
         for (int d = 0; d < 4 && k < n; d++)
-            if (isfinite(t->target_deg[d])) k += (size_t)snprintf(out + k, n - k, "%s%s %.0f°", sep, dn[d], t->target_deg[d]), sep = ", ";
+            if (isfinite(t->target_deg[d]))
+                k += (size_t)snprintf(out + k, n - k, "%s%s %.0f°", sep, dn[d], t->target_deg[d]), sep = ", ";
         if (k < n) k += (size_t)snprintf(out + k, n - k, ")");
     } else if (t->kind == KIND_GRASP && k < n)
         k += (size_t)snprintf(out + k, n - k, " of %d cylinder%s", t->nobj, t->nobj == 1 ? "" : "s");
@@ -131,7 +139,7 @@ void plan_value_words(const struct task *t, double v, char *out, size_t n)
 {
     char num[32];
     plain_number(v, num, sizeof num);
-    const char *about = fabs(v) < 0.01 ? "" : "about ";   /* "0 N", "less than 0.01 N" stand alone */
+    const char *about = fabs(v) < 0.01 ? "" : "about "; /* "0 N", "less than 0.01 N" stand alone */
     if (!isfinite(v)) snprintf(out, n, "no figure (every run failed)");
     else if (t->kind == KIND_LATERAL || plan_kind_is_meter(t->kind)) snprintf(out, n, "%s%s N", about, num);
     else if (t->kind == KIND_GRASP) snprintf(out, n, "%s%s%% of them held", about, num);
@@ -151,6 +159,46 @@ static int clear_winner(const struct plan_summary *s, int t, int NI, const int *
     for (int b = 0; b < NI; b++)
         if (s->pair[t][order[b]][x].verdict > 0) return order[b];
     return -1;
+}
+
+/* What a task's runs did not give: the meter's zero readings by why, the unreachable starts, the failed runs. */
+static void task_counts(const struct task *tk, const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS], int t,
+                        int NI, struct sbuf *md)
+{
+    int failed = 0, runs = 0, unreach = 0;
+    for (int i = 0; i < NI; i++)
+        failed += unit[t][i].nruns_failed, runs += unit[t][i].nruns, unreach += unit[t][i].nruns_unreachable;
+    int all_zero = plan_kind_is_meter(tk->kind);
+    for (int i = 0; i < NI; i++)
+        for (int dr = 0; dr < tk->ndraws && unit[t][i].fig; dr++)
+            all_zero &= !isfinite(unit[t][i].fig[dr]) || unit[t][i].fig[dr] == 0;
+    if (all_zero)
+        plan_sb_add(md,
+                    " The model gave no usable pinch on the meter under any intervention, in any version of the hand, "
+                    "so it cannot rank them on this reading.");
+    int unstable = 0, not_held = 0, no_pattern = 0;
+    for (int i = 0; i < NI; i++)
+        unstable += unit[t][i].n_unstable, not_held += unit[t][i].n_not_held, no_pattern += unit[t][i].n_no_pattern;
+    if (unstable + not_held + no_pattern) {
+        const int nz[3] = {unstable, not_held, no_pattern};
+        static const char *const why[3] = {"the index gave way in", "the meter was not held in",
+                                           "no stimulation pattern tried held it in"};
+        plan_sb_add(md, " Of the task's %d runs, %d count as no usable pinch (0 N):", runs,
+                    unstable + not_held + no_pattern);
+        for (int z = 0, sep = 0; z < 3; z++)
+            if (nz[z]) { plan_sb_add(md, "%s %s %d", sep++ ? "," : "", why[z], nz[z]); }
+        plan_sb_add(md, ".");
+    }
+    if (unreach)
+        plan_sb_add(md,
+                    " In %d of the task's %d runs the cylinder started where that drawn hand, opened, could not make "
+                    "room for it: counted as not held.",
+                    unreach, runs);
+    if (failed)
+        plan_sb_add(md,
+                    " %d of the task's %d runs failed; a draw whose run failed is left out of the comparisons "
+                    "it would enter.",
+                    failed, runs);
 }
 
 /* One task's paragraph: the best interventions, then each clearly worse one with the clear win that
@@ -176,7 +224,10 @@ static void task_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
     /* interventions in rank order, then by median (better first), then in the plan's order */
     int order[PLAN_MAX_INTERVENTIONS], nbest = 0, any = 0;
     for (int i = 0; i < NI; i++) order[i] = i, any |= isfinite(s->med[t][i]) != 0;
-    if (!any) { plan_sb_add(md, " No run succeeded, so the plan says nothing about this task.\n"); return; }
+    if (!any) {
+        plan_sb_add(md, " No run succeeded, so the plan says nothing about this task.\n");
+        return;
+    }
     for (int a = 0; a < NI; a++)
         for (int b = a + 1; b < NI; b++) {
             int x = order[a], y = order[b];
@@ -210,7 +261,7 @@ static void task_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
     for (int a = nbest; a < NI;) {
         const int x = order[a];
         plan_value_words(tk, s->med[t][x], v, sizeof v);
-        const int by = clear_winner(s, t, NI, order, x);   /* -1: none beats x directly */
+        const int by = clear_winner(s, t, NI, order, x); /* -1: none beats x directly */
         const struct plan_pair *pr = by >= 0 ? &s->pair[t][by][x] : NULL;
         int end = a + 1;
         for (; end < NI; end++) {
@@ -239,35 +290,7 @@ static void task_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
         else plan_sb_add(md, " (behind through a chain of clear differences; see the comparisons).");
         a = end;
     }
-    int failed = 0, runs = 0, unreach = 0;
-    for (int i = 0; i < NI; i++)
-        failed += unit[t][i].nruns_failed, runs += unit[t][i].nruns, unreach += unit[t][i].nruns_unreachable;
-    int all_zero = plan_kind_is_meter(tk->kind);
-    for (int i = 0; i < NI; i++)
-        for (int dr = 0; dr < tk->ndraws && unit[t][i].fig; dr++) all_zero &= !isfinite(unit[t][i].fig[dr]) || unit[t][i].fig[dr] == 0;
-    if (all_zero)
-        plan_sb_add(md, " The model gave no usable pinch on the meter under any intervention, in any version of the hand, "
-                    "so it cannot rank them on this reading.");
-    int unstable = 0, not_held = 0, no_pattern = 0;
-    for (int i = 0; i < NI; i++)
-        unstable += unit[t][i].n_unstable, not_held += unit[t][i].n_not_held, no_pattern += unit[t][i].n_no_pattern;
-    if (unstable + not_held + no_pattern) {
-        const int nz[3] = {unstable, not_held, no_pattern};
-        static const char *const why[3] = {"the index gave way in", "the meter was not held in",
-                                           "no stimulation pattern tried held it in"};
-        plan_sb_add(md, " Of the task's %d runs, %d count as no usable pinch (0 N):", runs, unstable + not_held + no_pattern);
-        for (int z = 0, sep = 0; z < 3; z++)
-            if (nz[z]) {
-                plan_sb_add(md, "%s %s %d", sep++ ? "," : "", why[z], nz[z]);
-            }
-        plan_sb_add(md, ".");
-    }
-    if (unreach)
-        plan_sb_add(md, " In %d of the task's %d runs the cylinder started where that drawn hand, opened, could not make "
-                    "room for it: counted as not held.", unreach, runs);
-    if (failed)
-        plan_sb_add(md, " %d of the task's %d runs failed; a draw whose run failed is left out of the comparisons "
-                    "it would enter.", failed, runs);
+    task_counts(tk, unit, t, NI, md);
     plan_sb_add(md, "\n");
 }
 
@@ -276,20 +299,25 @@ void plan_bottom_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
 {
     const int draws = p->ndraws, NI = p->nint;
     plan_sb_add(md, "## Bottom line\n\n");
-    plan_sb_add(md, "What the model says for this hand, tried in %d plausible versions (draws) in which what is only "
-                "estimated about it varies within its range; in a task every intervention meets the same %d versions. A "
-                "figure is the middle value over them. \"Worse\" is said only where one intervention beats the other "
-                "in clearly more than half of the versions (the rule is under \"Comparing two interventions\" "
-                "below); otherwise the plan says \"no clear difference\". The model is a model: these are "
-                "comparisons between interventions on a simulated hand, not predictions for the patient.\n\n",
-                draws, draws);
+    plan_sb_add(
+        md,
+        "What the model says for this hand, tried in %d plausible versions (draws) in which what is only "
+        "estimated about it varies within its range; in a task every intervention meets the same %d versions. A "
+        "figure is the middle value over them. \"Worse\" is said only where one intervention beats the other "
+        "in clearly more than half of the versions (the rule is under \"Comparing two interventions\" "
+        "below); otherwise the plan says \"no clear difference\". The model is a model: these are "
+        "comparisons between interventions on a simulated hand, not predictions for the patient.\n\n",
+        draws, draws);
     for (int t = 0; t < p->ntask; t++) task_line(p, unit, s, t, md);
-    if (s->counted < 2) { plan_sb_add(md, "\n"); return; }   /* one task: its line is the whole answer */
+    if (s->counted < 2) {
+        plan_sb_add(md, "\n");
+        return;
+    } /* one task: its line is the whole answer */
     /* overall: the interventions sharing the first place */
     int first = 0;
     for (int i = 0; i < NI; i++) first += s->overall[i] == 1;
     plan_sb_add(md, "\nTaking the %d tasks as equally important, ", s->counted);
-    static const struct task neutral = {.kind = KIND_GRASP};   /* words without a task's detail (the pinch's pattern) */
+    static const struct task neutral = {.kind = KIND_GRASP}; /* words without a task's detail (the pinch's pattern) */
     const struct task *lt = &neutral;
     for (int i = 0, k = 0; i < NI; i++) {
         if (s->overall[i] != 1) continue;
@@ -298,6 +326,8 @@ void plan_bottom_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
         plan_sb_add(md, "%s%s", k == 0 ? "" : k == first - 1 ? " and " : ", ", w);
         k++;
     }
-    plan_sb_add(md, " come%s first overall (the lowest average place over the tasks, a place counting only clear "
-                "differences).\n\n", first == 1 ? "s" : "");
+    plan_sb_add(md,
+                " come%s first overall (the lowest average place over the tasks, a place counting only clear "
+                "differences).\n\n",
+                first == 1 ? "s" : "");
 }

@@ -12,48 +12,116 @@
 
 static int name_char(int c) { return isalnum(c) || c == '_' || c == '-' || c == '*'; }
 
+/* The output as it grows: o[0..len) of cap bytes, and the input's line. */
+struct grow {
+    char *o;
+    size_t len, cap;
+    int line;
+};
+
+/* c appended: 0, or -1 out of memory (the buffer freed). */
+static int put_char(struct grow *g, char c)
+{
+    if (g->len + 2 > g->cap) {
+        char *b = realloc(g->o, g->cap *= 2);
+        if (!b) {
+            free(g->o);
+            return -1;
+        }
+        g->o = b;
+    }
+    g->o[g->len++] = c;
+    return 0;
+}
+
+/* A block comment or a string (from its opening) copied through its end, counting lines: the input after it,
+ * or NULL out of memory. */
+static const char *copy_comment(struct grow *g, const char *p)
+{
+    for (int k = 0; k < 2; k++)
+        if (put_char(g, *p++)) return NULL;
+    while (*p && !(p[0] == '*' && p[1] == '/')) {
+        if (*p == '\n') g->line++;
+        if (put_char(g, *p++)) return NULL;
+    }
+    for (int k = 0; k < 2 && *p; k++)
+        if (put_char(g, *p++)) return NULL;
+    return p;
+}
+
+static const char *copy_string(struct grow *g, const char *p)
+{
+    if (put_char(g, *p++)) return NULL;
+    while (*p && *p != '"') {
+        if (*p == '\\' && p[1] && put_char(g, *p++)) return NULL;
+        if (*p == '\n') g->line++;
+        if (put_char(g, *p++)) return NULL;
+    }
+    if (*p && put_char(g, *p++)) return NULL;
+    return p;
+}
+
+#define PUT(c)                            \
+    do {                                  \
+        if (put_char(&g, (c))) return -2; \
+    } while (0)
+
 int scene_widen_ints(const char *text, char **out, struct scene_int_error *e)
 {
-    size_t n = strlen(text), cap = n + n / 8 + 16, len = 0;
-    char *o = malloc(cap);
-    if (!o) return -2;
+    size_t n = strlen(text);
+    struct grow g = {NULL, 0, n + n / 8 + 16, 1};
+    if (!(g.o = malloc(g.cap))) return -2;
     char last[128] = "", key[128] = "", stack[16][128];
-    int depth = 0, line = 1;
+    int depth = 0;
     const char *p = text;
-#define PUT(c) do { if (len + 2 > cap) { char *b_ = realloc(o, cap *= 2); if (!b_) { free(o); return -2; } o = b_; } o[len++] = (c); } while (0)
     while (*p) {
-        if (*p == '\n') { line++; PUT(*p++); continue; }
-        if (*p == '#' || (p[0] == '/' && p[1] == '/')) { while (*p && *p != '\n') PUT(*p++); continue; }
-        if (p[0] == '/' && p[1] == '*') {
-            PUT(*p); p++; PUT(*p); p++;
-            while (*p && !(p[0] == '*' && p[1] == '/')) { if (*p == '\n') line++; PUT(*p++); }
-            if (*p) { PUT(*p); p++; PUT(*p); p++; }
+        if (*p == '\n') {
+            g.line++;
+            PUT(*p++);
             continue;
         }
-        if (*p == '"') {
-            PUT(*p++);
-            while (*p && *p != '"') { if (*p == '\\' && p[1]) PUT(*p++); if (*p == '\n') line++; PUT(*p++); }
-            if (*p) PUT(*p++);
+        if (*p == '#' || (p[0] == '/' && p[1] == '/')) {
+            while (*p && *p != '\n') PUT(*p++);
+            continue;
+        }
+        if ((p[0] == '/' && p[1] == '*') || *p == '"') {
+            if (!(p = *p == '"' ? copy_string(&g, p) : copy_comment(&g, p))) return -2;
             continue;
         }
         if (isalpha((unsigned char)*p) || *p == '*' || *p == '@') {
             size_t k = 0;
-            PUT(*p); last[k++] = *p++;
-            while (name_char((unsigned char)*p)) { if (k + 1 < sizeof last) last[k++] = *p; PUT(*p++); }
+            PUT(*p);
+            last[k++] = *p++;
+            while (name_char((unsigned char)*p)) {
+                if (k + 1 < sizeof last) last[k++] = *p;
+                PUT(*p++);
+            }
             last[k] = '\0';
             continue;
         }
         if (*p == '=' || *p == ':') {
-            const int top = depth < 16 ? depth : 16;   /* groups nested deeper: named by the 16th */
+            const int top = depth < 16 ? depth : 16; /* groups nested deeper: named by the 16th */
             if (top > 0 && stack[top - 1][0]) snprintf(key, sizeof key, "%.60s.%.60s", stack[top - 1], last);
             else snprintf(key, sizeof key, "%s", last);
             PUT(*p++);
             continue;
         }
-        if (*p == '{') { if (depth < 16) snprintf(stack[depth], sizeof stack[0], "%s", last); depth++; PUT(*p++); continue; }
-        if (*p == '}') { if (depth > 0) depth--; PUT(*p++); continue; }
+        if (*p == '{') {
+            if (depth < 16) snprintf(stack[depth], sizeof stack[0], "%s", last);
+            depth++;
+            PUT(*p++);
+            continue;
+        }
+        if (*p == '}') {
+            if (depth > 0) depth--;
+            PUT(*p++);
+            continue;
+        }
         const int sign = (*p == '-' || *p == '+') && isdigit((unsigned char)p[1]);
-        if (!isdigit((unsigned char)*p) && !sign) { PUT(*p++); continue; }
+        if (!isdigit((unsigned char)*p) && !sign) {
+            PUT(*p++);
+            continue;
+        }
         /* a number: sign, then letters, digits, '.', and a sign right after a decimal exponent's e */
         const char *t = p + sign;
         int hex = t[0] == '0' && (t[1] == 'x' || t[1] == 'X');
@@ -67,7 +135,8 @@ int scene_widen_ints(const char *text, char **out, struct scene_int_error *e)
         int is_float = !hex && strpbrk(tok, ".eE") != NULL;
         int suffixed = tl > 0 && (end[-1] == 'L');
         int digits_only = 1;
-        for (const char *c = t + (hex ? 2 : 0); c < end - (suffixed ? (end - 2 >= t && end[-2] == 'L' ? 2 : 1) : 0); c++)
+        for (const char *c = t + (hex ? 2 : 0); c < end - (suffixed ? (end - 2 >= t && end[-2] == 'L' ? 2 : 1) : 0);
+             c++)
             digits_only &= hex ? isxdigit((unsigned char)*c) != 0 : isdigit((unsigned char)*c) != 0;
         int widen = 0;
         if (!is_float && digits_only && tl < sizeof tok && !(hex && sign)) {
@@ -83,22 +152,21 @@ int scene_widen_ints(const char *text, char **out, struct scene_int_error *e)
                 widen = !suffixed && (v > INT_MAX || v < INT_MIN);
             }
         } else if (!is_float && digits_only && !(hex && sign)) {
-            goto too_wide;   /* 64 characters of digits */
-        }   /* a signed hexadecimal number is no libconfig number: copied, libconfig says so */
+            goto too_wide; /* 64 characters of digits */
+        }                  /* a signed hexadecimal number is no libconfig number: copied, libconfig says so */
         for (const char *c = p; c < end; c++) PUT(*c);
         if (widen) PUT('L');
         p = end;
         continue;
     too_wide:
-        e->line = line;
+        e->line = g.line;
         snprintf(e->key, sizeof e->key, "%s", key);
         snprintf(e->literal, sizeof e->literal, "%.40s%s", tok, tl > 40 ? "..." : "");
-        free(o);
+        free(g.o);
         return -1;
     }
 #undef PUT
-    o[len] = '\0';
-    *out = o;
+    g.o[g.len] = '\0';
+    *out = g.o;
     return 0;
 }
-
