@@ -84,14 +84,15 @@ int main(int argc, char **argv)
     struct opt_result r;
     double tpos = median_time(&t, &r);
     if (!(tpos >= 0)) return 1;
-    fprintf(stderr, "case 1: FDS %.1f EI %.1f EDC %.1f PI1 %.1f %%; MCP %.2f PIP %.2f DIP %.2f deg; objective %.4g deg^2; "
-                    "%d evaluations; alternatives %d\n",
+    fprintf(stderr,
+            "case 1: FDS %.1f EI %.1f EDC %.1f PI1 %.1f %%; MCP %.2f PIP %.2f DIP %.2f deg; objective %.4g deg^2; "
+            "%d evaluations; alternatives %d\n",
             100 * r.act[MUS_FDS], 100 * r.act[MUS_EI], 100 * r.act[MUS_EDC], 100 * r.act[MUS_PI1],
             r.q_rad[DOF_MCP_FLEX] / HS_DEG, r.q_rad[DOF_PIP_FLEX] / HS_DEG, r.q_rad[DOF_DIP_FLEX] / HS_DEG, r.objective,
             r.evaluations, r.alternatives);
     printf("position_opt_4muscle_s %.4f\n", tpos);
 
-    static struct scene sc;   /* the lateral-pinch surface, from the scene itself */
+    static struct scene sc; /* the lateral-pinch surface, from the scene itself */
     char path[sizeof sp.data_dir + 32];
     snprintf(path, sizeof path, "%s/scenes/lateral_pinch.cfg", sp.data_dir);
     if (scene_load(path, sp.data_dir, &sc, &err) != HS_OK) {
@@ -106,8 +107,10 @@ int main(int argc, char **argv)
     lateral_opt_task(&t, &m, &env, 6, mus, 6, 1);
     double tlat = median_time(&t, &r);
     if (!(tlat >= 0)) return 1;
-    fprintf(stderr, "lateral pinch: static force %.3f N, converged %d, %d distinct optima (spread %.2f N), "
-                    "%d local searches\n", r.force_N, r.converged, r.optima, r.optima_spread, r.starts_run);
+    fprintf(stderr,
+            "lateral pinch: static force %.3f N, converged %d, %d distinct optima (spread %.2f N), "
+            "%d local searches\n",
+            r.force_N, r.converged, r.optima, r.optima_spread, r.starts_run);
     printf("lateral_opt_s %.4f\n", tlat);
     printf("lateral_opt_evaluations %d\n", r.evaluations);
     return 0;

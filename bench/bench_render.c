@@ -79,8 +79,9 @@ static void scene(struct snapshot *s, double angle_rad, int frame)
         memcpy(l->points[2], s->capsules[i].p1, sizeof l->points[2]);
         l->activation = 0.5 * i;
     }
-    snprintf(s->caption, sizeof s->caption, "bench  case %d  t = %.3f s  MCP %.1f\xC2\xB0  grip 2.50 N  cylinder moved 1.2 mm",
-             frame, frame / 30.0, angle_rad * 180.0 / 3.14159265358979323846);
+    snprintf(s->caption, sizeof s->caption,
+             "bench  case %d  t = %.3f s  MCP %.1f\xC2\xB0  grip 2.50 N  cylinder moved 1.2 mm", frame, frame / 30.0,
+             angle_rad * 180.0 / 3.14159265358979323846);
 }
 
 int main(int argc, char **argv)
@@ -112,8 +113,8 @@ int main(int argc, char **argv)
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
-    printf("%d frames of %dx%d (%s view, PNG level 2) in %.3f s: %.1f frames per second\n", frames,
-           opts.width, opts.height, view, secs, frames / secs);
+    printf("%d frames of %dx%d (%s view, PNG level 2) in %.3f s: %.1f frames per second\n", frames, opts.width,
+           opts.height, view, secs, frames / secs);
     renderer_destroy(r);
     return 0;
 }

@@ -21,14 +21,20 @@ int main(int argc, char **argv)
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     pid_t pid = fork();
-    if (pid < 0) { perror("bench_rss: fork"); return 1; }
+    if (pid < 0) {
+        perror("bench_rss: fork");
+        return 1;
+    }
     if (pid == 0) {
         execvp(argv[1], argv + 1);
         perror("bench_rss: exec");
         _exit(127);
     }
     int st = 0;
-    if (waitpid(pid, &st, 0) < 0) { perror("bench_rss: waitpid"); return 1; }
+    if (waitpid(pid, &st, 0) < 0) {
+        perror("bench_rss: waitpid");
+        return 1;
+    }
     clock_gettime(CLOCK_MONOTONIC, &t1);
     struct rusage ru;
     getrusage(RUSAGE_CHILDREN, &ru);
@@ -36,9 +42,9 @@ int main(int argc, char **argv)
     if (!out) out = stdout;
     fprintf(out, "wall_s %.4f\ncpu_s %.4f\nmax_rss_kb %ld\nstatus %d\n",
             (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
-            (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec),
-            ru.ru_maxrss,
-            WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st));
+            (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec),
+            ru.ru_maxrss, WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st));
     fclose(out);
     return 0;
 }

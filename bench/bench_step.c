@@ -52,7 +52,10 @@ static mjModel *load_mujoco(const struct hand_model *m, const struct environment
     char msg[1000] = "";
     mjModel *mm = mj_loadXML(xml, NULL, msg, sizeof msg);
     unlink(xml);
-    if (!mm) { fprintf(stderr, "bench_step: MuJoCo: %s\n", msg); return NULL; }
+    if (!mm) {
+        fprintf(stderr, "bench_step: MuJoCo: %s\n", msg);
+        return NULL;
+    }
     /* MuJoCo's default solver, as this benchmark has always timed it: the export's no-slip pass (which
      * a held grasp needs, docs/export.md) would add its own cost to MuJoCo's figure */
     mm->opt.noslip_iterations = 0;
@@ -63,17 +66,23 @@ static mjModel *load_mujoco(const struct hand_model *m, const struct environment
  * contact per step to *contacts and the end state's bits (angles, rates, pad forces, the object) to
  * *hash: a change meant to be only faster must leave them as they were. */
 static double run_hand(const struct hand_model *m, const struct environment *env, enum sim_integrator integrator,
-                       const double q0[DOF_COUNT], const double a0[MUS_COUNT], int nsteps, double dt,
-                       double *contacts, uint64_t *hash)
+                       const double q0[DOF_COUNT], const double a0[MUS_COUNT], int nsteps, double dt, double *contacts,
+                       uint64_t *hash)
 {
     struct sim s;
     struct hs_error err = {0};
-    if (sim_init(&s, m, env, q0, a0, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return -1; }
+    if (sim_init(&s, m, env, q0, a0, &err)) {
+        fprintf(stderr, "bench_step: %s\n", err.msg);
+        return -1;
+    }
     s.integrator = integrator;
     s.s.alpha[MUS_EI] = 0, s.s.alpha[MUS_FDS] = 0.757;
     double t0 = now();
     for (int i = 0; i < nsteps; i++) {
-        if (sim_step(&s, dt, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return -1; }
+        if (sim_step(&s, dt, &err)) {
+            fprintf(stderr, "bench_step: %s\n", err.msg);
+            return -1;
+        }
         for (int p = 0; p < PAD_COUNT; p++) *contacts += s.s.pad_normal_N[p] > 0;
     }
     double speed = nsteps * dt / (now() - t0);
@@ -92,7 +101,10 @@ static double run_bare(const struct hand_model *m, const double q0[DOF_COUNT], i
 {
     struct hs_error err = {0};
     struct dyn *d = dyn_create(m, NULL, &err);
-    if (!d) { fprintf(stderr, "bench_step: %s\n", err.msg); return -1; }
+    if (!d) {
+        fprintf(stderr, "bench_step: %s\n", err.msg);
+        return -1;
+    }
     struct dyn_inputs in;
     memset(&in, 0, sizeof in);
     double still[DOF_COUNT] = {0};
@@ -146,10 +158,13 @@ int main(int argc, char **argv)
     model_spec_default(&sp);
     snprintf(sp.data_dir, sizeof sp.data_dir, "%s", data);
     struct hs_error err = {0};
-    if (model_load(&m, &sp, &err)) { fprintf(stderr, "bench_step: %s: %s\n", err.file, err.msg); return 1; }
+    if (model_load(&m, &sp, &err)) {
+        fprintf(stderr, "bench_step: %s: %s\n", err.file, err.msg);
+        return 1;
+    }
     const double dt = 1e-3, T = 2.0;
     const int nsteps = (int)(T / dt);
-    struct environment env = environment_default();   /* every pad may touch */
+    struct environment env = environment_default(); /* every pad may touch */
     env.kind = ENV_FREE_CYLINDER;
     env.radius_m = 0.03, env.length_m = 0.12, env.mass_kg = 0.9;
     env.centre_m[0] = 0.105, env.centre_m[1] = 0.048, env.centre_m[2] = 0.02;
@@ -165,7 +180,10 @@ int main(int argc, char **argv)
         struct environment fixed = env;
         fixed.kind = ENV_FIXED_CYLINDER;
         struct static_result sr;
-        if (statics_solve(&m, &fixed, a0, q0, &sr, &err)) { fprintf(stderr, "bench_step: %s\n", err.msg); return 1; }
+        if (statics_solve(&m, &fixed, a0, q0, &sr, &err)) {
+            fprintf(stderr, "bench_step: %s\n", err.msg);
+            return 1;
+        }
         memcpy(q0, sr.q_rad, sizeof q0);
         hand[k] = bare[k] = mujoco[k] = 0;
         if (do_hand && (hand[k] = run_hand(&m, &env, integrator, q0, a0, nsteps, dt, &contacts, &state_hash)) < 0)
@@ -181,7 +199,7 @@ int main(int argc, char **argv)
     printf("bare_ode_sim_s_per_wall_s\t%.1f\tsim s/s\n", bare[reps / 2]);
     printf("step_cost_ratio_vs_bare_ode\t%.2f\tx\n", bare[reps / 2] / hand[reps / 2]);
     printf("grasp_mean_pads_in_contact\t%.2f\tpads\n", contacts / (reps * (double)nsteps));
-    printf("steps_per_part\t%d\tsteps\n", reps * nsteps);   /* each part's steps, for per-step instruction counts */
+    printf("steps_per_part\t%d\tsteps\n", reps * nsteps); /* each part's steps, for per-step instruction counts */
     if (do_hand) printf("grasp_end_state_hash\t%016llx\thash\n", (unsigned long long)state_hash);
     if (do_mujoco) {
         printf("mujoco_grasp_sim_s_per_wall_s\t%.1f\tsim s/s\n", mujoco[reps / 2]);

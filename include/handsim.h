@@ -63,28 +63,46 @@ HS_API const char *hs_version(void);
 /* ---- statuses and the error record -------------------------------------------------------------- */
 enum {
     HS_STATUS_OK = 0,
-    HS_STATUS_INPUT = 2,         /* bad input: a file, a key, an argument */
-    HS_STATUS_NUMERIC = 3,       /* a run failed numerically (non-finite state, a solve that did not converge) */
-    HS_STATUS_INTERNAL = 4,      /* out of memory, a file that cannot be written, misuse of a handle */
-    HS_STATUS_CANCELLED = 5      /* the run was cancelled through its hs_cancel token */
+    HS_STATUS_INPUT = 2,    /* bad input: a file, a key, an argument */
+    HS_STATUS_NUMERIC = 3,  /* a run failed numerically (non-finite state, a solve that did not converge) */
+    HS_STATUS_INTERNAL = 4, /* out of memory, a file that cannot be written, misuse of a handle */
+    HS_STATUS_CANCELLED = 5 /* the run was cancelled through its hs_cancel token */
 };
 /* The calling thread's last error (status HS_STATUS_OK and "" when nothing failed yet). */
 HS_API int hs_error_status(void);
-HS_API const char *hs_error_message(void);   /* "file:line: key: message" */
-HS_API const char *hs_error_file(void);      /* "" when no file is concerned */
-HS_API int hs_error_line(void);              /* 1-based; 0 when not applicable */
-HS_API const char *hs_error_key(void);       /* "" when not applicable */
+HS_API const char *hs_error_message(void); /* "file:line: key: message" */
+HS_API const char *hs_error_file(void);    /* "" when no file is concerned */
+HS_API int hs_error_line(void);            /* 1-based; 0 when not applicable */
+HS_API const char *hs_error_key(void);     /* "" when not applicable */
 
 /* ---- names and indices --------------------------------------------------------------------------- */
 enum hs_dof_index {
-    HS_DOF_CMC_FLEX, HS_DOF_CMC_ADD, HS_DOF_MP_FLEX, HS_DOF_IP_FLEX,      /* thumb */
-    HS_DOF_MCP_FLEX, HS_DOF_MCP_ADD, HS_DOF_PIP_FLEX, HS_DOF_DIP_FLEX,    /* index */
+    HS_DOF_CMC_FLEX,
+    HS_DOF_CMC_ADD,
+    HS_DOF_MP_FLEX,
+    HS_DOF_IP_FLEX, /* thumb */
+    HS_DOF_MCP_FLEX,
+    HS_DOF_MCP_ADD,
+    HS_DOF_PIP_FLEX,
+    HS_DOF_DIP_FLEX, /* index */
     HS_DOF_COUNT
 };
 enum hs_muscle_index {
-    HS_MUSCLE_FDP, HS_MUSCLE_FDS, HS_MUSCLE_EI, HS_MUSCLE_EDC, HS_MUSCLE_PI1, HS_MUSCLE_DI1P,
-    HS_MUSCLE_FPL, HS_MUSCLE_FPB, HS_MUSCLE_EPL, HS_MUSCLE_EPB, HS_MUSCLE_APL, HS_MUSCLE_APB,
-    HS_MUSCLE_ADPO, HS_MUSCLE_ADPT, HS_MUSCLE_DI1T,
+    HS_MUSCLE_FDP,
+    HS_MUSCLE_FDS,
+    HS_MUSCLE_EI,
+    HS_MUSCLE_EDC,
+    HS_MUSCLE_PI1,
+    HS_MUSCLE_DI1P,
+    HS_MUSCLE_FPL,
+    HS_MUSCLE_FPB,
+    HS_MUSCLE_EPL,
+    HS_MUSCLE_EPB,
+    HS_MUSCLE_APL,
+    HS_MUSCLE_APB,
+    HS_MUSCLE_ADPO,
+    HS_MUSCLE_ADPT,
+    HS_MUSCLE_DI1T,
     HS_MUSCLE_COUNT
 };
 /* web space, thumb proximal and distal, index proximal, middle and distal phalanx pads */
@@ -107,10 +125,10 @@ HS_API hs_scene *hs_scene_load(const char *path);
  * HS_STATUS_OK, or the status and message `handsim check` would give. */
 HS_API int hs_scene_check(const hs_scene *sc);
 HS_API void hs_scene_free(hs_scene *sc);
-HS_API const char *hs_scene_experiment(const hs_scene *sc);   /* e.g. "palmar_dynamic" */
+HS_API const char *hs_scene_experiment(const hs_scene *sc); /* e.g. "palmar_dynamic" */
 HS_API int hs_scene_case_count(const hs_scene *sc);
-HS_API const char *hs_scene_case_name(const hs_scene *sc, int case_index);   /* NULL when out of range */
-HS_API int hs_scene_case_index(const hs_scene *sc, const char *case_name);  /* -1 when absent */
+HS_API const char *hs_scene_case_name(const hs_scene *sc, int case_index); /* NULL when out of range */
+HS_API int hs_scene_case_index(const hs_scene *sc, const char *case_name); /* -1 when absent */
 /* The scene's time step (time_step_ms, default 1 ms) and duration (duration_s; 0 when the scene
  * leaves it to its experiment), in s. */
 HS_API double hs_scene_time_step_s(const hs_scene *sc);
@@ -162,14 +180,14 @@ HS_API int hs_sim_step(hs_sim *s, double dt_s, int nsteps);
 
 /* The state after the last step (or at the start). Each writes its count of values into out. */
 HS_API double hs_sim_time_s(const hs_sim *s);
-HS_API void hs_sim_angles_rad(const hs_sim *s, double *out);          /* HS_DOF_COUNT */
-HS_API void hs_sim_rates_rad_s(const hs_sim *s, double *out);         /* HS_DOF_COUNT */
-HS_API void hs_sim_excitations(const hs_sim *s, double *out);         /* HS_MUSCLE_COUNT */
-HS_API void hs_sim_activations(const hs_sim *s, double *out);         /* HS_MUSCLE_COUNT */
-HS_API void hs_sim_muscle_forces_N(const hs_sim *s, double *out);     /* HS_MUSCLE_COUNT, last step */
-HS_API void hs_sim_pad_normal_forces_N(const hs_sim *s, double *out); /* HS_PAD_COUNT, last step */
+HS_API void hs_sim_angles_rad(const hs_sim *s, double *out);            /* HS_DOF_COUNT */
+HS_API void hs_sim_rates_rad_s(const hs_sim *s, double *out);           /* HS_DOF_COUNT */
+HS_API void hs_sim_excitations(const hs_sim *s, double *out);           /* HS_MUSCLE_COUNT */
+HS_API void hs_sim_activations(const hs_sim *s, double *out);           /* HS_MUSCLE_COUNT */
+HS_API void hs_sim_muscle_forces_N(const hs_sim *s, double *out);       /* HS_MUSCLE_COUNT, last step */
+HS_API void hs_sim_pad_normal_forces_N(const hs_sim *s, double *out);   /* HS_PAD_COUNT, last step */
 HS_API void hs_sim_pad_friction_forces_N(const hs_sim *s, double *out); /* HS_PAD_COUNT, last step */
-HS_API void hs_sim_object_centre_m(const hs_sim *s, double *out);     /* 3, palm frame; a fixed object's centre */
+HS_API void hs_sim_object_centre_m(const hs_sim *s, double *out);       /* 3, palm frame; a fixed object's centre */
 /* The grip: the index finger pads' total normal force on the object (N), last step. */
 HS_API double hs_sim_grip_N(const hs_sim *s);
 
@@ -179,7 +197,7 @@ HS_API double hs_sim_grip_N(const hs_sim *s);
 typedef struct hs_state hs_state;
 HS_API hs_state *hs_state_create(void);
 HS_API void hs_state_free(hs_state *st);
-HS_API void hs_sim_save(hs_sim *s, hs_state *st);   /* not const: the save renormalises the bodies' orientations */
+HS_API void hs_sim_save(hs_sim *s, hs_state *st); /* not const: the save renormalises the bodies' orientations */
 /* HS_STATUS_INPUT, before ODE sees anything, for a state never saved or one that does not fit s: saved with
  * a free object into a simulation without one or the other way round, from a hand of other segments or
  * other fused DoFs, or holding a non-finite value or an orientation quaternion whose norm is not 1. */
@@ -205,7 +223,7 @@ HS_API void hs_cancel_free(hs_cancel *c);
  * no lock, no allocation): a program maps SIGINT or SIGTERM to it. HS_STATUS_INTERNAL for a token that
  * is not live (it is freed, or NULL). */
 HS_API int hs_cancel_request(hs_cancel *c);
-HS_API int hs_cancel_requested(const hs_cancel *c);   /* 1 once requested, until hs_cancel_reset */
+HS_API int hs_cancel_requested(const hs_cancel *c); /* 1 once requested, until hs_cancel_reset */
 HS_API int hs_cancel_reset(hs_cancel *c);
 /* hs_run, stopped when cancel (NULL: never) is requested. A token already requested stops the run at
  * its first poll. */
@@ -215,8 +233,8 @@ HS_API void hs_results_free(hs_results *r);
 HS_API int hs_results_count(const hs_results *r);
 /* Row i in the order reported: case, quantity ("grip"), value, unit ("N"); any output may be NULL.
  * HS_STATUS_INPUT when i is out of range. */
-HS_API int hs_results_get(const hs_results *r, int i, const char **case_name, const char **quantity,
-                          double *value, const char **unit);
+HS_API int hs_results_get(const hs_results *r, int i, const char **case_name, const char **quantity, double *value,
+                          const char **unit);
 /* The value of (case, quantity) into *value; HS_STATUS_INPUT when there is no such row. */
 HS_API int hs_results_find(const hs_results *r, const char *case_name, const char *quantity, double *value);
 

@@ -15,13 +15,13 @@
 #include "render.h"
 
 enum dl_kind {
-    DL_CAPSULE,   /* segment p0-p1 with spherical ends, radius_m at p0 and radius1_m at p1 (a cone between) */
-    DL_SPHERE,    /* centre p0, radius_m */
-    DL_BOX,       /* axis-aligned: centre p0, half_extent_m (the palm: with four edge capsules) */
-    DL_CYLINDER,  /* closed (flat caps): axis p0-p1, radius_m */
-    DL_ARROW,     /* from p0 (tail) to p1 (tip): shaft of radius_m, a cone head */
-    DL_POLYLINE,  /* npoints points, drawn width_px wide (output pixels), unlit */
-    DL_PLANE,     /* a square of half size half_size_m around p0, unit normal `normal` */
+    DL_CAPSULE,  /* segment p0-p1 with spherical ends, radius_m at p0 and radius1_m at p1 (a cone between) */
+    DL_SPHERE,   /* centre p0, radius_m */
+    DL_BOX,      /* axis-aligned: centre p0, half_extent_m (the palm: with four edge capsules) */
+    DL_CYLINDER, /* closed (flat caps): axis p0-p1, radius_m */
+    DL_ARROW,    /* from p0 (tail) to p1 (tip): shaft of radius_m, a cone head */
+    DL_POLYLINE, /* npoints points, drawn width_px wide (output pixels), unlit */
+    DL_PLANE,    /* a square of half size half_size_m around p0, unit normal `normal` */
     DL_KIND_COUNT
 };
 
@@ -33,26 +33,26 @@ enum dl_layer { DL_LAYER_SOLID, DL_LAYER_GHOST, DL_LAYER_ARROW, DL_LAYER_LINE };
 struct dl_prim {
     enum dl_kind kind;
     enum dl_layer layer;
-    float rgb[3];               /* 0..1 */
-    int part;                   /* enum snap_part: which body (render_opts.pick) */
-    double p0[3], p1[3];        /* m (see dl_kind for their meaning) */
-    double radius_m;            /* capsule (at p0), sphere, cylinder, arrow shaft */
-    double radius1_m;           /* capsule at p1 */
-    double head_length_m;       /* arrow: length of the cone head */
-    double head_radius_m;       /* arrow: radius of the cone's base */
-    double half_extent_m[3];    /* box */
-    double normal[3];           /* plane, unit */
-    double half_size_m;         /* plane */
-    int npoints;                /* polyline: 2..DL_MAX_POINTS */
+    float rgb[3];                    /* 0..1 */
+    int part;                        /* enum snap_part: which body (render_opts.pick) */
+    double p0[3], p1[3];             /* m (see dl_kind for their meaning) */
+    double radius_m;                 /* capsule (at p0), sphere, cylinder, arrow shaft */
+    double radius1_m;                /* capsule at p1 */
+    double head_length_m;            /* arrow: length of the cone head */
+    double head_radius_m;            /* arrow: radius of the cone's base */
+    double half_extent_m[3];         /* box */
+    double normal[3];                /* plane, unit */
+    double half_size_m;              /* plane */
+    int npoints;                     /* polyline: 2..DL_MAX_POINTS */
     double points[DL_MAX_POINTS][3]; /* polyline, m */
-    double width_px;            /* polyline */
+    double width_px;                 /* polyline */
 };
 
 /* A pinhole camera looking from eye at target; up is a unit vector perpendicular to eye->target. */
 struct dl_camera {
-    double eye[3], target[3], up[3];  /* m, m, unit */
-    double fovy_deg;                  /* vertical field of view, degrees */
-    double near_m, far_m;             /* clip distances from the eye, m */
+    double eye[3], target[3], up[3]; /* m, m, unit */
+    double fovy_deg;                 /* vertical field of view, degrees */
+    double near_m, far_m;            /* clip distances from the eye, m */
 };
 
 struct drawlist {
@@ -73,18 +73,17 @@ int dl_camera_for(const struct render_opts *opts, struct dl_camera *cam, char *e
 
 /* The camera for a snapshot: fitted to its view box (drawlist.c, "Framing") when it has one and
  * opts->view_height_m is 0, else dl_camera_for's fixed framing. 0, or non-zero and a message. */
-int dl_camera_fit(const struct render_opts *opts, const struct snapshot *s, struct dl_camera *cam,
-                  char *err, size_t errn);
+int dl_camera_fit(const struct render_opts *opts, const struct snapshot *s, struct dl_camera *cam, char *err,
+                  size_t errn);
 
 /* Build the draw list. Checks every number of the snapshot is finite and every count in range.
  * 0, or non-zero with a message. */
-int drawlist_build(const struct snapshot *s, const struct render_opts *opts, struct drawlist *out,
-                   char *err, size_t errn);
+int drawlist_build(const struct snapshot *s, const struct render_opts *opts, struct drawlist *out, char *err,
+                   size_t errn);
 
 /* Project a world point for a camera and an image of w x h px (see render_project for the pixel
  * convention). 0, or non-zero when the point is not in front of the eye. */
-int dl_project(const struct dl_camera *cam, int w_px, int h_px, const double world[3],
-               double *px, double *py);
+int dl_project(const struct dl_camera *cam, int w_px, int h_px, const double world[3], double *px, double *py);
 
 /* The camera's orthonormal basis: right, true up, and forward (eye towards target). */
 void dl_camera_basis(const struct dl_camera *cam, double right[3], double up[3], double fwd[3]);

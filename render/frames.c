@@ -23,11 +23,11 @@ struct frames {
     struct renderer *r;
     struct render_opts opts;
     char view[16];
-    int view_given;              /* 1: --view chose the view, the experiment's does not replace it */
+    int view_given; /* 1: --view chose the view, the experiment's does not replace it */
     struct out *out;
     const struct scene *sc;
-    struct picture pic;          /* what the experiment's pictures show (take_picture) */
-    struct snapshot snap;        /* the frame being drawn: this hook's own (9 kB), reused frame after frame */
+    struct picture pic;   /* what the experiment's pictures show (take_picture) */
+    struct snapshot snap; /* the frame being drawn: this hook's own (9 kB), reused frame after frame */
 };
 
 static int write_frame(void *ctx, const struct sim *sim, const char *case_name, int index, char *err, size_t n)
@@ -41,7 +41,10 @@ static int write_frame(void *ctx, const struct sim *sim, const char *case_name, 
     if (many) snprintf(rel, sizeof rel, "frames/%s/%s", case_name, file);
     else snprintf(rel, sizeof rel, "frames/%s", file);
     /* out_path creates the subfolders and registers the file for cleanup on interruption */
-    if (!out_path(f->out, rel, path, sizeof path)) { snprintf(err, n, "cannot make the path %s", rel); return -1; }
+    if (!out_path(f->out, rel, path, sizeof path)) {
+        snprintf(err, n, "cannot make the path %s", rel);
+        return -1;
+    }
     char caption[256];
     present_caption(f->sc, &f->pic, case_name, sim, index, caption, sizeof caption);
     snapshot_fill(&f->snap, sim->m, &sim->env, &sim->s, caption);
@@ -63,9 +66,15 @@ int frames_hook_create(struct frame_hook *h, struct out *o, int w, int hgt, cons
                        const struct scene *sc, char *err, size_t n)
 {
     struct frames *f = calloc(1, sizeof *f);
-    if (!f) { snprintf(err, n, "out of memory"); return -1; }
+    if (!f) {
+        snprintf(err, n, "out of memory");
+        return -1;
+    }
     f->r = renderer_create(w, hgt, err, n);
-    if (!f->r) { free(f); return -1; }
+    if (!f->r) {
+        free(f);
+        return -1;
+    }
     f->pic.desc = picture_default;
     f->view_given = view != NULL;
     snprintf(f->view, sizeof f->view, "%s", view ? view : present_view(sc, &f->pic.desc));

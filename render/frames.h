@@ -12,6 +12,6 @@
 #define FRAMES_NO_RENDERER (-2)
 int frames_hook_create(struct frame_hook *h, struct out *o, int w, int hgt, const char *view, double fps,
                        const struct scene *sc, char *err, size_t n);
-void frames_hook_destroy(struct frame_hook *h);   /* accepts a hook never created */
+void frames_hook_destroy(struct frame_hook *h); /* accepts a hook never created */
 
 #endif

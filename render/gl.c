@@ -34,15 +34,14 @@ enum { LIST_SPHERE, LIST_HEMISPHERE, LIST_CYLINDER, LIST_CONE, LIST_OBJECT_CYLIN
 
 struct gl_ctx {
     OSMesaContext ctx;
-    uint8_t *buf;        /* SUPERSAMPLE*w x SUPERSAMPLE*h RGBA, bottom row first (OSMesa's default) */
-    int buf_w, buf_h;    /* px of buf */
-    GLuint lists;        /* LIST_COUNT consecutive display lists; 0 until the first draw */
+    uint8_t *buf;     /* SUPERSAMPLE*w x SUPERSAMPLE*h RGBA, bottom row first (OSMesa's default) */
+    int buf_w, buf_h; /* px of buf */
+    GLuint lists;     /* LIST_COUNT consecutive display lists; 0 until the first draw */
 };
 
 static int fail(char *err, size_t errn, const char *msg)
 {
-    if (err && errn)
-        snprintf(err, errn, "render (gl): %s", msg);
+    if (err && errn) snprintf(err, errn, "render (gl): %s", msg);
     return 1;
 }
 
@@ -64,11 +63,10 @@ struct gl_ctx *gl_create(char *err, size_t errn)
 
 void gl_destroy(struct gl_ctx *g)
 {
-    if (!g)
-        return;
+    if (!g) return;
     if (OSMesaGetCurrentContext() == g->ctx)
-        OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);   /* unbind first: Mesa may keep a current context alive */
-    OSMesaDestroyContext(g->ctx);   /* frees the display lists with it */
+        OSMesaMakeCurrent(NULL, NULL, 0, 0, 0); /* unbind first: Mesa may keep a current context alive */
+    OSMesaDestroyContext(g->ctx);               /* frees the display lists with it */
     free(g->buf);
     free(g);
 }
@@ -99,8 +97,7 @@ static void hemisphere(void)
 static int build_lists(struct gl_ctx *g)
 {
     GLUquadric *q = gluNewQuadric();
-    if (!q)
-        return 1;
+    if (!q) return 1;
     gluQuadricNormals(q, GLU_SMOOTH);
     g->lists = glGenLists(LIST_COUNT);
     if (g->lists == 0) {
@@ -142,19 +139,16 @@ static int build_lists(struct gl_ctx *g)
  * u x v = n; d = b - a. 0, or 1 when a and b coincide. */
 static int axis_frame(const double a[3], const double b[3], double d[3], double n[3], double u[3], double v[3])
 {
-    for (int k = 0; k < 3; k++)
-        d[k] = b[k] - a[k];
+    for (int k = 0; k < 3; k++) d[k] = b[k] - a[k];
     double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (len < 1e-12)
-        return 1;
-    for (int k = 0; k < 3; k++)
-        n[k] = d[k] / len;
+    if (len < 1e-12) return 1;
+    for (int k = 0; k < 3; k++) n[k] = d[k] / len;
     double seed[3] = {0, 0, 0};
     seed[fabs(n[0]) < 0.6 ? 0 : (fabs(n[1]) < 0.6 ? 1 : 2)] = 1.0;
-    u[0] = n[1] * seed[2] - n[2] * seed[1], u[1] = n[2] * seed[0] - n[0] * seed[2], u[2] = n[0] * seed[1] - n[1] * seed[0];
+    u[0] = n[1] * seed[2] - n[2] * seed[1], u[1] = n[2] * seed[0] - n[0] * seed[2],
+    u[2] = n[0] * seed[1] - n[1] * seed[0];
     double ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    for (int k = 0; k < 3; k++)
-        u[k] /= ul;
+    for (int k = 0; k < 3; k++) u[k] /= ul;
     v[0] = n[1] * u[2] - n[2] * u[1], v[1] = n[2] * u[0] - n[0] * u[2], v[2] = n[0] * u[1] - n[1] * u[0];
     return 0;
 }
@@ -164,10 +158,9 @@ static int axis_frame(const double a[3], const double b[3], double d[3], double 
 static void draw_along(const struct gl_ctx *g, int list, const double a[3], const double b[3], double r)
 {
     double d[3], n[3], u[3], v[3];
-    if (axis_frame(a, b, d, n, u, v))
-        return;
+    if (axis_frame(a, b, d, n, u, v)) return;
     GLdouble m[16] = {u[0] * r, u[1] * r, u[2] * r, 0, v[0] * r, v[1] * r, v[2] * r, 0,
-                      d[0], d[1], d[2], 0, a[0], a[1], a[2], 1};
+                      d[0],     d[1],     d[2],     0, a[0],     a[1],     a[2],     1};
     glPushMatrix();
     glMultMatrixd(m);
     glCallList(g->lists + (GLuint)list);
@@ -179,8 +172,7 @@ static void draw_along(const struct gl_ctx *g, int list, const double a[3], cons
 static void draw_frustum(const double a[3], const double b[3], double ra, double rb)
 {
     double d[3], n[3], u[3], v[3];
-    if (axis_frame(a, b, d, n, u, v))
-        return;
+    if (axis_frame(a, b, d, n, u, v)) return;
     double slope = (ra - rb) / sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     glBegin(GL_QUAD_STRIP);
     for (int i = 0; i <= SLICES; i++) {
@@ -247,11 +239,9 @@ static void draw_plane(const struct dl_prim *p)
     const double *n = p->normal;
     double seed[3] = {0, 0, 0};
     seed[fabs(n[0]) < 0.6 ? 0 : (fabs(n[1]) < 0.6 ? 1 : 2)] = 1.0;
-    double u[3] = {n[1] * seed[2] - n[2] * seed[1], n[2] * seed[0] - n[0] * seed[2],
-                   n[0] * seed[1] - n[1] * seed[0]};
+    double u[3] = {n[1] * seed[2] - n[2] * seed[1], n[2] * seed[0] - n[0] * seed[2], n[0] * seed[1] - n[1] * seed[0]};
     double ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    for (int k = 0; k < 3; k++)
-        u[k] *= p->half_size_m / ul;
+    for (int k = 0; k < 3; k++) u[k] *= p->half_size_m / ul;
     double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
     static const double S[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
     glBegin(GL_QUADS);
@@ -266,12 +256,10 @@ static void draw_arrow(const struct gl_ctx *g, const struct dl_prim *p)
 {
     double d[3] = {p->p1[0] - p->p0[0], p->p1[1] - p->p0[1], p->p1[2] - p->p0[2]};
     double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (len < 1e-12)
-        return;
+    if (len < 1e-12) return;
     double head = p->head_length_m < len ? p->head_length_m : len;
     double base[3];
-    for (int k = 0; k < 3; k++)
-        base[k] = p->p1[k] - d[k] / len * head;
+    for (int k = 0; k < 3; k++) base[k] = p->p1[k] - d[k] / len * head;
     draw_along(g, LIST_CYLINDER, p->p0, base, p->radius_m);
     draw_along(g, LIST_CONE, base, p->p1, p->head_radius_m);
 }
@@ -289,43 +277,31 @@ static void draw_prim(const struct gl_ctx *g, const struct dl_prim *p, int pick)
     }
     switch (p->kind) {
     case DL_CAPSULE:
-        if (fabs(p->radius1_m - p->radius_m) < 1e-9)
-            draw_along(g, LIST_CYLINDER, p->p0, p->p1, p->radius_m);
-        else
-            draw_frustum(p->p0, p->p1, p->radius_m, p->radius1_m);
+        if (fabs(p->radius1_m - p->radius_m) < 1e-9) draw_along(g, LIST_CYLINDER, p->p0, p->p1, p->radius_m);
+        else draw_frustum(p->p0, p->p1, p->radius_m, p->radius1_m);
         draw_cap(g, p->p0, p->p1, p->radius_m);
         draw_cap(g, p->p1, p->p0, p->radius1_m);
         break;
-    case DL_SPHERE:
-        draw_sphere(g, p->p0, p->radius_m);
-        break;
-    case DL_BOX:
-        draw_box(p->p0, p->half_extent_m);
-        break;
-    case DL_CYLINDER:
-        draw_along(g, LIST_OBJECT_CYLINDER, p->p0, p->p1, p->radius_m);
-        break;
-    case DL_ARROW:
-        draw_arrow(g, p);
-        break;
+    case DL_SPHERE: draw_sphere(g, p->p0, p->radius_m); break;
+    case DL_BOX: draw_box(p->p0, p->half_extent_m); break;
+    case DL_CYLINDER: draw_along(g, LIST_OBJECT_CYLINDER, p->p0, p->p1, p->radius_m); break;
+    case DL_ARROW: draw_arrow(g, p); break;
     case DL_PLANE:
         /* every solid is closed with its faces counter-clockwise seen from outside: the back faces are
      * hidden behind the front ones, so the rasteriser may skip them */
-    glCullFace(GL_BACK);
-    glFrontFace(GL_CCW);
-    glEnable(GL_CULL_FACE);   /* a plane may be seen from either side */
+        glCullFace(GL_BACK);
+        glFrontFace(GL_CCW);
+        glEnable(GL_CULL_FACE); /* a plane may be seen from either side */
         draw_plane(p);
         glEnable(GL_CULL_FACE);
         break;
     case DL_POLYLINE:
         glLineWidth((GLfloat)(p->width_px * SUPERSAMPLE));
         glBegin(GL_LINE_STRIP);
-        for (int i = 0; i < p->npoints; i++)
-            glVertex3dv(p->points[i]);
+        for (int i = 0; i < p->npoints; i++) glVertex3dv(p->points[i]);
         glEnd();
         break;
-    case DL_KIND_COUNT:
-        break;
+    case DL_KIND_COUNT: break;
     }
 }
 
@@ -343,7 +319,7 @@ static void setup(const struct dl_camera *cam, int w, int h, const uint8_t bg[3]
     gluPerspective(cam->fovy_deg, (double)w / (double)h, cam->near_m, cam->far_m);
     glMatrixMode(GL_MODELVIEW);
     glLoadIdentity();
-    glLightfv(GL_LIGHT0, GL_POSITION, KEY_DIR);   /* eye space: the modelview is the identity here */
+    glLightfv(GL_LIGHT0, GL_POSITION, KEY_DIR); /* eye space: the modelview is the identity here */
     glLightfv(GL_LIGHT0, GL_DIFFUSE, KEY);
     glLightfv(GL_LIGHT0, GL_SPECULAR, KEY);
     glLightfv(GL_LIGHT1, GL_POSITION, FILL_DIR);
@@ -365,15 +341,14 @@ static void setup(const struct dl_camera *cam, int w, int h, const uint8_t bg[3]
     glFrontFace(GL_CCW);
     glEnable(GL_CULL_FACE);
     glDepthFunc(GL_LESS);
-    gluLookAt(cam->eye[0], cam->eye[1], cam->eye[2], cam->target[0], cam->target[1], cam->target[2],
-              cam->up[0], cam->up[1], cam->up[2]);
+    gluLookAt(cam->eye[0], cam->eye[1], cam->eye[2], cam->target[0], cam->target[1], cam->target[2], cam->up[0],
+              cam->up[1], cam->up[2]);
 }
 
 static void draw_layer(const struct gl_ctx *g, const struct drawlist *dl, enum dl_layer layer, int pick)
 {
     for (int i = 0; i < dl->nprims; i++)
-        if (dl->prims[i].layer == layer)
-            draw_prim(g, &dl->prims[i], pick);
+        if (dl->prims[i].layer == layer) draw_prim(g, &dl->prims[i], pick);
 }
 
 void gl_pick_rgb(int part, uint8_t rgb[3])
@@ -388,8 +363,7 @@ int gl_pick_part(const uint8_t rgb[3])
     for (int part = 0; part < SNAP_PART_COUNT; part++) {
         uint8_t c[3];
         gl_pick_rgb(part, c);
-        if (rgb[0] == c[0] && rgb[1] == c[1] && rgb[2] == c[2])
-            return part;
+        if (rgb[0] == c[0] && rgb[1] == c[1] && rgb[2] == c[2]) return part;
     }
     return -1;
 }
@@ -412,24 +386,21 @@ static void downsample(const uint8_t *src, int w, int h, uint8_t *dst)
     }
 }
 
-int gl_draw(struct gl_ctx *g, const struct drawlist *dl, int w, int h, const uint8_t bg[3], int pick,
-            uint8_t *rgba_out, char *err, size_t errn)
+int gl_draw(struct gl_ctx *g, const struct drawlist *dl, int w, int h, const uint8_t bg[3], int pick, uint8_t *rgba_out,
+            char *err, size_t errn)
 {
     int bw = SUPERSAMPLE * w, bh = SUPERSAMPLE * h;
-    if (!g || !dl || !rgba_out || w <= 0 || h <= 0)
-        return fail(err, errn, "bad arguments");
+    if (!g || !dl || !rgba_out || w <= 0 || h <= 0) return fail(err, errn, "bad arguments");
     if (bw != g->buf_w || bh != g->buf_h) {
         uint8_t *nb = realloc(g->buf, (size_t)bw * (size_t)bh * 4);
-        if (!nb)
-            return fail(err, errn, "out of memory for the frame buffer");
+        if (!nb) return fail(err, errn, "out of memory for the frame buffer");
         g->buf = nb;
         g->buf_w = bw;
         g->buf_h = bh;
     }
     if (!OSMesaMakeCurrent(g->ctx, g->buf, GL_UNSIGNED_BYTE, bw, bh))
         return fail(err, errn, "OSMesaMakeCurrent failed (image too large?)");
-    if (g->lists == 0 && build_lists(g))
-        return fail(err, errn, "cannot build display lists");
+    if (g->lists == 0 && build_lists(g)) return fail(err, errn, "cannot build display lists");
     setup(&dl->camera, bw, bh, bg);
     glEnable(GL_DEPTH_TEST);
     if (pick) {
@@ -451,8 +422,8 @@ int gl_draw(struct gl_ctx *g, const struct drawlist *dl, int w, int h, const uin
         glDepthMask(GL_TRUE);
         glDepthFunc(GL_LESS);
         glDisable(GL_BLEND);
-        glClear(GL_DEPTH_BUFFER_BIT);   /* overlays: see drawlist.h */
-        glDisable(GL_CULL_FACE);        /* an arrow's shaft is an open tube: its tail end shows inside */
+        glClear(GL_DEPTH_BUFFER_BIT); /* overlays: see drawlist.h */
+        glDisable(GL_CULL_FACE);      /* an arrow's shaft is an open tube: its tail end shows inside */
         draw_layer(g, dl, DL_LAYER_ARROW, 0);
         glDisable(GL_LIGHTING);
         glDisable(GL_DEPTH_TEST);
@@ -461,8 +432,7 @@ int gl_draw(struct gl_ctx *g, const struct drawlist *dl, int w, int h, const uin
     glFinish();
     GLenum e = glGetError();
     if (e != GL_NO_ERROR) {
-        if (err && errn)
-            snprintf(err, errn, "render (gl): GL error 0x%x", (unsigned)e);
+        if (err && errn) snprintf(err, errn, "render (gl): GL error 0x%x", (unsigned)e);
         return 1;
     }
     downsample(g->buf, w, h, rgba_out);

@@ -22,7 +22,7 @@
 
 static const uint8_t INK[3] = {25, 28, 38};
 static const uint8_t PANEL[3] = {255, 255, 255};
-static const uint8_t AXIS_RGB[3][3] = {{200, 40, 40}, {30, 140, 50}, {40, 70, 200}};   /* X red, Y green, Z blue */
+static const uint8_t AXIS_RGB[3][3] = {{200, 40, 40}, {30, 140, 50}, {40, 70, 200}}; /* X red, Y green, Z blue */
 
 static int line_px(int size_px) { return (int)ceil(1.17 * size_px); }
 
@@ -126,10 +126,10 @@ static void triad(struct text_face *f, uint8_t *rgba, int w, int h, const struct
     int asc = text_ascent_px(f, px);
     static const char *const NAME[3] = {"X", "Y", "Z"};
     for (int k = 0; k < 3; k++) {
-        double sx = right[k], sy = -up[k], toward = -fwd[k];   /* the axis e_k in camera terms */
+        double sx = right[k], sy = -up[k], toward = -fwd[k]; /* the axis e_k in camera terms */
         double sl = hypot(sx, sy);
         int tw = width_of(f, NAME[k], px);
-        if (sl < 0.25) {   /* along the line of sight */
+        if (sl < 0.25) { /* along the line of sight */
             ring(rgba, w, h, cx, cy, 0.25 * L, lw, AXIS_RGB[k]);
             if (toward > 0) {
                 ring(rgba, w, h, cx, cy, 0.05 * L, 2 * lw, AXIS_RGB[k]);
@@ -144,7 +144,7 @@ static void triad(struct text_face *f, uint8_t *rgba, int w, int h, const struct
         double ux = sx / sl, uy = sy / sl, len = L * sl;
         double ex = cx + len * ux, ey = cy + len * uy;
         seg(rgba, w, h, cx, cy, ex, ey, lw, AXIS_RGB[k]);
-        double hd = 0.3 * L;   /* arrow head */
+        double hd = 0.3 * L; /* arrow head */
         seg(rgba, w, h, ex, ey, ex - hd * (ux - 0.5 * uy), ey - hd * (uy + 0.5 * ux), lw, AXIS_RGB[k]);
         seg(rgba, w, h, ex, ey, ex - hd * (ux + 0.5 * uy), ey - hd * (uy - 0.5 * ux), lw, AXIS_RGB[k]);
         /* the letter centred just beyond the tip */
@@ -176,18 +176,19 @@ int overlay_arrow_key_N(double px_per_N, double max_px)
 static void arrow_row(struct text_face *f, uint8_t *rgba, int w, int h, int x, int y, int px, int max_w,
                       const struct render_opts *opts, const struct dl_camera *cam)
 {
-    static const uint8_t GREEN[3] = {26, 158, 51};   /* drawlist.c's ARROW_RGB */
+    static const uint8_t GREEN[3] = {26, 158, 51}; /* drawlist.c's ARROW_RGB */
     double per_N_cm = 100 * dl_arrow_length_m(opts, 1.0), ppc = px_per_cm(cam, w, h);
     int capped = opts && opts->arrow_max_m > 0;
     int key_N = overlay_arrow_key_N(ppc * per_N_cm, 6.0 * px);
     double len = ppc * per_N_cm * key_N;
-    if (!(len >= 0.5 * px)) len = 0.5 * px;   /* too small a view to show it: a stub, the words still say it */
+    if (!(len >= 0.5 * px)) len = 0.5 * px; /* too small a view to show it: a stub, the words still say it */
     char t[160];
     if (capped)
         snprintf(t, sizeof t, "= %d N of contact force on the pad (%.3g cm per N, capped at %.3g N)", key_N, per_N_cm,
                  100 * opts->arrow_max_m / per_N_cm);
     else
-        snprintf(t, sizeof t, "= %d N of contact force on the pad (%.3g cm per N, every arrow to scale)", key_N, per_N_cm);
+        snprintf(t, sizeof t, "= %d N of contact force on the pad (%.3g cm per N, every arrow to scale)", key_N,
+                 per_N_cm);
     int lp = line_px(px), tx = x + (int)ceil(len) + px / 2;
     struct text_line ln[1];
     int n = 0, sz = text_fit(f, t, px, 6, max_w - (tx - x), ln, 1, &n);
@@ -231,8 +232,8 @@ static void digit_labels(struct text_face *f, uint8_t *rgba, int w, int h, const
 }
 
 /* The right block: the scale bar over the colour bar, right-aligned at xr; returns its left edge. */
-static int right_block(struct text_face *f, uint8_t *rgba, int w, int h, const struct dl_camera *cam, int xr,
-                       int y0, int px, int pad)
+static int right_block(struct text_face *f, uint8_t *rgba, int w, int h, const struct dl_camera *cam, int xr, int y0,
+                       int px, int pad)
 {
     int lp = line_px(px);
     const char *act = "muscle activation";
@@ -247,7 +248,7 @@ static int right_block(struct text_face *f, uint8_t *rgba, int w, int h, const s
         int tw = width_of(f, txt, px), len = (int)lround(ppc * L);
         int x1 = xr - tw - pad / 2, x0b = x1 - len, yb = y0 + lp / 2 + 1;
         if (x0b < left) left = x0b;
-        int t = px / 8 < 2 ? 2 : px / 8;   /* stroke, px */
+        int t = px / 8 < 2 ? 2 : px / 8; /* stroke, px */
         fill(rgba, w, h, x0b, yb - t / 2, x1, yb - t / 2 + t, INK, 1);
         fill(rgba, w, h, x0b, yb - lp / 3, x0b + t, yb + lp / 3, INK, 1);
         fill(rgba, w, h, x1 - t, yb - lp / 3, x1, yb + lp / 3, INK, 1);
@@ -277,10 +278,10 @@ static void legend_row(struct text_face *f, uint8_t *rgba, int w, int h, int x, 
     int lp = line_px(px), sw = kind == 2 ? 0 : 2 * px;
     struct text_line ln[1];
     int n = 0, s = text_fit(f, text, px, 6, max_w - sw, ln, 1, &n);
-    if (!(s > 0 && n == 1)) return;   /* no room for the words: no swatch either */
+    if (!(s > 0 && n == 1)) return; /* no room for the words: no swatch either */
     double ym = y + 0.55 * lp;
     if (kind == 0) {
-        static const uint8_t GREEN[3] = {26, 158, 51};   /* drawlist.c's ARROW_RGB */
+        static const uint8_t GREEN[3] = {26, 158, 51}; /* drawlist.c's ARROW_RGB */
         seg(rgba, w, h, x, ym, x + 1.5 * px, ym, 0.2 * px + 1, GREEN);
         seg(rgba, w, h, x + 1.5 * px, ym, x + 1.0 * px, ym - 0.3 * px, 0.2 * px + 1, GREEN);
         seg(rgba, w, h, x + 1.5 * px, ym, x + 1.0 * px, ym + 0.3 * px, 0.2 * px + 1, GREEN);
@@ -300,7 +301,7 @@ int overlay_draw(struct text_face *f, uint8_t *rgba, int w, int h, const struct 
     /* caption */
     char caption[sizeof s->caption + 1];
     memcpy(caption, s->caption, sizeof s->caption);
-    caption[sizeof s->caption] = '\0';   /* the core may fill all 256 bytes */
+    caption[sizeof s->caption] = '\0'; /* the core may fill all 256 bytes */
     if (caption[0]) {
         struct text_line lines[CAPTION_MAX_LINES];
         int n = 0, px = overlay_caption_layout(f, caption, w, h, lines, &n);
@@ -314,7 +315,7 @@ int overlay_draw(struct text_face *f, uint8_t *rgba, int w, int h, const struct 
     if (z.bottom_px > 0) digit_labels(f, rgba, w, h, s, cam, z.small_px, z.top_px, h - z.bottom_px - 1);
     /* the strip, on a light panel so the table or the object never muddles it */
     int y0 = h - z.bottom_px;
-    if (z.bottom_px == 0 || y0 < h / 2) return rc;   /* too small an image for a strip */
+    if (z.bottom_px == 0 || y0 < h / 2) return rc; /* too small an image for a strip */
     fill(rgba, w, h, 0, y0, w, h, PANEL, 0.72);
     int side = z.bottom_px - z.pad_px;
     triad(f, rgba, w, h, cam, z.pad_px / 2, y0 + z.pad_px / 2, side, z.small_px);

@@ -24,7 +24,7 @@ static void on_error(png_structp png, png_const_charp msg)
 static void on_warning(png_structp png, png_const_charp msg)
 {
     (void)png;
-    (void)msg;   /* warnings do not change the file we write */
+    (void)msg; /* warnings do not change the file we write */
 }
 
 /* Everything libpng touches after setjmp lives here, behind a pointer, so nothing needs volatile. */
@@ -34,8 +34,8 @@ struct png_job {
     png_infop info;
 };
 
-static int encode(struct png_job *job, struct png_status *st, int w, int h, const uint8_t *rgba,
-                  int keep_alpha, int zlevel)
+static int encode(struct png_job *job, struct png_status *st, int w, int h, const uint8_t *rgba, int keep_alpha,
+                  int zlevel)
 {
     job->png = png_create_write_struct(PNG_LIBPNG_VER_STRING, st, on_error, on_warning);
     if (!job->png) {
@@ -47,43 +47,37 @@ static int encode(struct png_job *job, struct png_status *st, int w, int h, cons
         snprintf(st->msg, sizeof st->msg, "out of memory");
         return 1;
     }
-    if (setjmp(png_jmpbuf(job->png)))
-        return 1;
+    if (setjmp(png_jmpbuf(job->png))) return 1;
     png_init_io(job->png, job->fp);
     png_set_compression_level(job->png, zlevel);
     png_set_filter(job->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_IHDR(job->png, job->info, (png_uint_32)w, (png_uint_32)h, 8,
-                 keep_alpha ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+                 keep_alpha ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE,
+                 PNG_FILTER_TYPE_BASE);
     png_write_info(job->png, job->info);
-    if (!keep_alpha)
-        png_set_filler(job->png, 0, PNG_FILLER_AFTER);   /* input has a 4th byte: strip it */
-    for (int y = 0; y < h; y++)
-        png_write_row(job->png, rgba + (size_t)y * (size_t)w * 4);
+    if (!keep_alpha) png_set_filler(job->png, 0, PNG_FILLER_AFTER); /* input has a 4th byte: strip it */
+    for (int y = 0; y < h; y++) png_write_row(job->png, rgba + (size_t)y * (size_t)w * 4);
     png_write_end(job->png, NULL);
     return 0;
 }
 
-int png_write_rgba(const char *path, int w, int h, const uint8_t *rgba, int keep_alpha, int zlevel,
-                   char *err, size_t errn)
+int png_write_rgba(const char *path, int w, int h, const uint8_t *rgba, int keep_alpha, int zlevel, char *err,
+                   size_t errn)
 {
     char tmp[4096];
     struct png_status st = {{0}};
     struct png_job job = {NULL, NULL, NULL};
     if (!path || !rgba || w <= 0 || h <= 0 || zlevel < 0 || zlevel > 9) {
-        if (err && errn)
-            snprintf(err, errn, "png: bad arguments (path, image, size %dx%d or level %d)", w, h, zlevel);
+        if (err && errn) snprintf(err, errn, "png: bad arguments (path, image, size %dx%d or level %d)", w, h, zlevel);
         return 1;
     }
     if ((size_t)snprintf(tmp, sizeof tmp, "%s.tmp", path) >= sizeof tmp) {
-        if (err && errn)
-            snprintf(err, errn, "png: path too long: %s", path);
+        if (err && errn) snprintf(err, errn, "png: path too long: %s", path);
         return 1;
     }
     job.fp = fopen(tmp, "wb");
     if (!job.fp) {
-        if (err && errn)
-            snprintf(err, errn, "png: cannot create %s", tmp);
+        if (err && errn) snprintf(err, errn, "png: cannot create %s", tmp);
         return 1;
     }
     int rc = encode(&job, &st, w, h, rgba, keep_alpha, zlevel);
@@ -98,8 +92,7 @@ int png_write_rgba(const char *path, int w, int h, const uint8_t *rgba, int keep
     }
     if (rc) {
         remove(tmp);
-        if (err && errn)
-            snprintf(err, errn, "png: %s: %s", tmp, st.msg);
+        if (err && errn) snprintf(err, errn, "png: %s: %s", tmp, st.msg);
     }
     return rc;
 }

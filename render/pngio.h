@@ -10,7 +10,7 @@
  * keep_alpha 0) or RGBA (keep_alpha 1), zlib level zlevel (1 fastest .. 9 smallest). Writes
  * "path.tmp" and renames it to path, so a reader never sees a half-written file; on failure the
  * temporary file is removed. 0, or non-zero with a message. */
-int png_write_rgba(const char *path, int w, int h, const uint8_t *rgba, int keep_alpha, int zlevel,
-                   char *err, size_t errn);
+int png_write_rgba(const char *path, int w, int h, const uint8_t *rgba, int keep_alpha, int zlevel, char *err,
+                   size_t errn);
 
 #endif

@@ -8,12 +8,12 @@
 #include <stdio.h>
 #include <string.h>
 
-#define DEG "\xC2\xB0"   /* UTF-8 degree sign */
+#define DEG "\xC2\xB0" /* UTF-8 degree sign */
 
 const char *present_view(const struct scene *sc, const struct picture_desc *d)
 {
     const void *out = scene_group(sc, NULL, "outputs");
-    if (out && scene_group(sc, out, "view")) return sc->view;   /* the scene's, read and checked by scene_load */
+    if (out && scene_group(sc, out, "view")) return sc->view; /* the scene's, read and checked by scene_load */
     return d && d->view ? d->view : "side";
 }
 
@@ -41,7 +41,8 @@ static size_t angles(char *out, size_t n, size_t k, const double q[DOF_COUNT])
 {
     static const int d[3] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX};
     static const char *const nm[3] = {"MCP", "PIP", "DIP"};
-    for (int i = 0; i < 3 && k < n; i++) k += (size_t)snprintf(out + k, n - k, "  %s %.1f" DEG, nm[i], q[d[i]] / HS_DEG);
+    for (int i = 0; i < 3 && k < n; i++)
+        k += (size_t)snprintf(out + k, n - k, "  %s %.1f" DEG, nm[i], q[d[i]] / HS_DEG);
     return k;
 }
 
@@ -56,8 +57,7 @@ static size_t figure(char *out, size_t n, size_t k, const struct picture_figure 
     case PIC_PAD_NORMAL_N:
         if (w < 0 || w >= PAD_COUNT) return k;
         return k + (size_t)snprintf(out + k, n - k, "  %s %.2f N", label, s->pad_normal_N[w]);
-    case PIC_INDEX_GRIP_N:
-        return k + (size_t)snprintf(out + k, n - k, "  %s %.2f N", label, sim_index_grip_N(s));
+    case PIC_INDEX_GRIP_N: return k + (size_t)snprintf(out + k, n - k, "  %s %.2f N", label, sim_index_grip_N(s));
     case PIC_OBJECT_MOVED_MM: {
         double dx = s->obj.centre_m[0] - sim->env.centre_m[0], dy = s->obj.centre_m[1] - sim->env.centre_m[1],
                dz = s->obj.centre_m[2] - sim->env.centre_m[2];
@@ -66,8 +66,7 @@ static size_t figure(char *out, size_t n, size_t k, const struct picture_figure 
     case PIC_ACTIVATION_PCT:
         if (w < 0 || w >= MUS_COUNT) return k;
         return k + (size_t)snprintf(out + k, n - k, "  %s %.0f %%", label, 100 * s->act[w]);
-    case PIC_INDEX_ANGLES:
-        return angles(out, n, k, s->q_rad);
+    case PIC_INDEX_ANGLES: return angles(out, n, k, s->q_rad);
     case PIC_TARGET_ANGLES: {
         double qt[DOF_COUNT];
         if (!present_target(pic, case_name, s->q_rad, qt)) return k;

@@ -33,7 +33,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define MUSCLE_MIN_ACT 0.01    /* draw muscles active above 1 % */
+#define MUSCLE_MIN_ACT 0.01 /* draw muscles active above 1 % */
 #define INTRINSIC_ORIGIN_M 0.03
 
 static void grow(double lo[3], double hi[3], const double p[3], double r)
@@ -57,10 +57,7 @@ static void grow_pose(double lo[3], double hi[3], const struct hand_model *m, co
     }
 }
 
-static int is_flexion(int d)
-{
-    return d != DOF_CMC_ADD && d != DOF_MCP_ADD;
-}
+static int is_flexion(int d) { return d != DOF_CMC_ADD && d != DOF_MCP_ADD; }
 
 /* The reach box: every combination of 0 and the range maximum at the flexion DoFs, each with the
  * adduction DoFs at 0 and at both ends of their ranges (a run whose APL abducts the thumb takes it
@@ -71,7 +68,7 @@ static void reach_box(const struct hand_model *m, double lo[3], double hi[3])
     for (int d = 0; d < DOF_COUNT; d++)
         if (is_flexion(d)) flex[nflex++] = d;
     for (int bits = 0; bits < (1 << nflex); bits++)
-        for (int a = 0; a < 9; a++) {   /* CMC_add and MCP_add each at min, 0, max */
+        for (int a = 0; a < 9; a++) { /* CMC_add and MCP_add each at min, 0, max */
             double q[DOF_COUNT] = {0};
             for (int i = 0; i < nflex; i++)
                 if (bits & (1 << i)) q[flex[i]] = m->rom_max_rad[flex[i]] > 0 ? m->rom_max_rad[flex[i]] : 0;
@@ -97,8 +94,8 @@ static void col(const double R[9], int j, double out[3])
  * c + rf * pad - ra * zflex (a positive flexion arm lies on the pad side, tendon pulling
  * proximally; a positive adduction arm lies toward -z of the adduction rotation, which carries the
  * long axis toward -z: kin.h), pad being the mean pad direction of the two bodies the joint joins. */
-static void joint_point(const double c[3], const double pad_a[3], const double pad_b[3], const double zf[3],
-                        double rf, double ra, double out[3])
+static void joint_point(const double c[3], const double pad_a[3], const double pad_b[3], const double zf[3], double rf,
+                        double ra, double out[3])
 {
     double pad[3] = {pad_a[0] + pad_b[0], pad_a[1] + pad_b[1], pad_a[2] + pad_b[2]};
     double n = sqrt(pad[0] * pad[0] + pad[1] * pad[1] + pad[2] * pad[2]);
@@ -113,13 +110,16 @@ static int nominal_path(const struct hand_model *m, const struct hand_pose *p, i
     for (int d = 0; d < DOF_COUNT && digit < 0; d++)
         if (arm[d] != 0) digit = (int)hs_dof_digit((enum hs_dof)d);
     if (digit < 0) return 0;
-    const int d0 = digit * DOFS_PER_DIGIT;   /* flex, add (universal joint), then two hinges */
+    const int d0 = digit * DOFS_PER_DIGIT; /* flex, add (universal joint), then two hinges */
     const int seg0 = digit == DIGIT_THUMB ? SEG_THUMB_MC : SEG_INDEX_PP;
     /* joints in order: the universal (d0, d0+1), then d0+2, d0+3; the body each moves is seg0+j */
     double rf[3] = {arm[d0], arm[d0 + 2], arm[d0 + 3]}, ra[3] = {arm[d0 + 1], 0, 0};
     int first = -1, last = -1;
     for (int j = 0; j < 3; j++)
-        if (rf[j] != 0 || ra[j] != 0) { if (first < 0) first = j; last = j; }
+        if (rf[j] != 0 || ra[j] != 0) {
+            if (first < 0) first = j;
+            last = j;
+        }
     double base_long[3], base_pad[3];
     col(m->base[digit].R0, 0, base_long);
     col(m->base[digit].R0, 1, base_pad);
@@ -138,7 +138,7 @@ static int nominal_path(const struct hand_model *m, const struct hand_pose *p, i
         }
         double back = INTRINSIC_ORIGIN_M;
         if (is_extrinsic(u) && first == 0 && long_axis[0] > 0.2)
-            back = c[0] / long_axis[0];          /* back to the wrist line X = 0 */
+            back = c[0] / long_axis[0]; /* back to the wrist line X = 0 */
         double side = rf[first] != 0 ? rf[first] : 0;
         for (int k = 0; k < 3; k++) l->points[n][k] = c[k] - back * long_axis[k] + side * pad[k];
         n++;
@@ -166,8 +166,8 @@ static int nominal_path(const struct hand_model *m, const struct hand_pose *p, i
  * phalanx in a darker tone, so CMC, MP and IP (MCP, PIP, DIP) read as joints. The drawing is at most
  * the contact capsule's size (the knuckles aside), so no contact looks deeper than it is. ghost 1:
  * the capsules only, translucent, no knuckles (a target posture). */
-static void add_digits(struct snapshot *o, const struct hand_model *m, const struct hand_pose *p,
-                       const float skin[3], const float thumbc[3], int ghost)
+static void add_digits(struct snapshot *o, const struct hand_model *m, const struct hand_pose *p, const float skin[3],
+                       const float thumbc[3], int ghost)
 {
     static const float ghostc[3] = {0.35f, 0.47f, 0.78f};
     for (int seg = 0; seg < SEG_COUNT && o->ncapsules < SNAP_MAX_CAPSULES; seg++) {
@@ -259,7 +259,7 @@ static void lateral_index_posture(const struct hand_model *m, const struct hand_
     q[DOF_MCP_ADD] = q[DOF_DIP_FLEX] = q[DOF_PIP_FLEX] = 0;
     q[DOF_MCP_FLEX] = phi;
     if (D > L1 && D - L1 <= 0.9 * L2) {
-        double sd = fmin(0.9 * L2, D - L1 + 0.3 * L2);   /* C at sd along the middle phalanx */
+        double sd = fmin(0.9 * L2, D - L1 + 0.3 * L2); /* C at sd along the middle phalanx */
         double alpha = acos(fmax(-1, fmin(1, (L1 * L1 + D * D - sd * sd) / (2 * L1 * D))));
         double beta = acos(fmax(-1, fmin(1, (L1 * L1 + sd * sd - D * D) / (2 * L1 * sd))));
         q[DOF_MCP_FLEX] = phi - alpha;
@@ -293,7 +293,8 @@ void snapshot_fill(struct snapshot *o, const struct hand_model *m, const struct 
     memcpy(q, s->q_rad, sizeof q);
     if (env && env->kind == ENV_PLANE && env->lateral_pad) {
         lateral_index_posture(m, s, q);
-        snprintf(o->note, sizeof o->note, "index posed under the thumb pad: its radial side is the model's pinch surface");
+        snprintf(o->note, sizeof o->note,
+                 "index posed under the thumb pad: its radial side is the model's pinch surface");
     }
     struct hand_pose p;
     kin_forward(m, q, &p);
@@ -319,7 +320,10 @@ void snapshot_fill(struct snapshot *o, const struct hand_model *m, const struct 
         o->object_p0[2] -= 0.5 * env->length_m;
         o->object_p1[2] += 0.5 * env->length_m;
         o->object_radius_m = env->radius_m;
-        if (env->kind == ENV_FREE_CYLINDER) { o->table = 1; o->table_z_m = o->object_p0[2]; }
+        if (env->kind == ENV_FREE_CYLINDER) {
+            o->table = 1;
+            o->table_z_m = o->object_p0[2];
+        }
         double e0[3], e1[3];
         memcpy(e0, env->centre_m, sizeof e0);
         memcpy(e1, env->centre_m, sizeof e1);

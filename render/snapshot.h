@@ -20,55 +20,54 @@ enum snap_object_kind { SNAP_OBJECT_NONE, SNAP_OBJECT_CYLINDER, SNAP_OBJECT_PLAN
 
 /* Which body a shape belongs to: for the legend and for render_opts.pick (tests ask which body drew
  * a pixel). */
-enum snap_part { SNAP_PART_OTHER, SNAP_PART_THUMB, SNAP_PART_INDEX, SNAP_PART_PALM, SNAP_PART_OBJECT,
-                 SNAP_PART_COUNT };
+enum snap_part { SNAP_PART_OTHER, SNAP_PART_THUMB, SNAP_PART_INDEX, SNAP_PART_PALM, SNAP_PART_OBJECT, SNAP_PART_COUNT };
 
-struct snap_capsule {            /* a phalanx: segment p0-p1 with rounded ends */
-    double p0[3], p1[3];         /* m */
-    double radius_m;             /* at p0 */
-    double radius1_m;            /* at p1; 0: radius_m (a plain capsule). A phalanx narrows distally */
-    float rgb[3];                /* 0..1 */
-    int part;                    /* enum snap_part */
-    int ghost;                   /* 1: drawn translucent (a target posture), not a body */
+struct snap_capsule {    /* a phalanx: segment p0-p1 with rounded ends */
+    double p0[3], p1[3]; /* m */
+    double radius_m;     /* at p0 */
+    double radius1_m;    /* at p1; 0: radius_m (a plain capsule). A phalanx narrows distally */
+    float rgb[3];        /* 0..1 */
+    int part;            /* enum snap_part */
+    int ghost;           /* 1: drawn translucent (a target posture), not a body */
 };
 
-struct snap_sphere {             /* a joint centre, or a soft-tissue mass of the palm */
+struct snap_sphere { /* a joint centre, or a soft-tissue mass of the palm */
     double centre[3];
     double radius_m;
     float rgb[3];
-    int part;                    /* enum snap_part */
+    int part; /* enum snap_part */
 };
 
-struct snap_arrow {              /* a contact force, drawn from point along force */
-    double point[3];             /* m, where the force acts */
-    double force_N[3];           /* N */
+struct snap_arrow {    /* a contact force, drawn from point along force */
+    double point[3];   /* m, where the force acts */
+    double force_N[3]; /* N */
 };
 
-struct snap_line {               /* a muscle's line of action, coloured by activation */
-    int npoints;                 /* 2..SNAP_MAX_LINE_POINTS */
+struct snap_line { /* a muscle's line of action, coloured by activation */
+    int npoints;   /* 2..SNAP_MAX_LINE_POINTS */
     double points[SNAP_MAX_LINE_POINTS][3];
-    double activation;           /* 0..1 */
+    double activation; /* 0..1 */
 };
 
 struct snapshot {
     /* the palm: a box, fixed */
-    double palm_centre[3];       /* m */
-    double palm_half_extent[3];  /* m, along palm-frame X, Y, Z */
+    double palm_centre[3];      /* m */
+    double palm_half_extent[3]; /* m, along palm-frame X, Y, Z */
     int ncapsules;
     struct snap_capsule capsules[SNAP_MAX_CAPSULES];
     int nspheres;
     struct snap_sphere spheres[SNAP_MAX_SPHERES];
     /* the object */
     enum snap_object_kind object;
-    double object_p0[3], object_p1[3];  /* cylinder, meter: the two ends of its axis, m */
-    double object_radius_m;   /* cylinder; the meter's faces */
+    double object_p0[3], object_p1[3];      /* cylinder, meter: the two ends of its axis, m */
+    double object_radius_m;                 /* cylinder; the meter's faces */
     double plane_point[3], plane_normal[3]; /* plane: a point and the unit normal */
-    double plane_half_size_m;    /* drawn as a square of this half size around plane_point */
-    int table;                   /* 1: draw a horizontal table (normal +Z) at table_z_m */
+    double plane_half_size_m;               /* drawn as a square of this half size around plane_point */
+    int table;                              /* 1: draw a horizontal table (normal +Z) at table_z_m */
     double table_z_m;
     int narrows;
     struct snap_arrow arrows[SNAP_MAX_ARROWS];
-    int contact_possible;        /* 1: there is something to touch: the legend explains the arrows in every
+    int contact_possible; /* 1: there is something to touch: the legend explains the arrows in every
                                     frame, also those before the first contact (no flicker in a video) */
     int nlines;
     struct snap_line lines[SNAP_MAX_LINES];
@@ -80,7 +79,7 @@ struct snapshot {
     /* caption: lines separated by '\n', wrapped at word boundaries to the image width (never inside
      * a number and its unit: text.c); e.g. "scene  case 5\nt = 0.350 s  grip 4.56 N" */
     char caption[256];
-    char note[96];               /* a legend line on how something is drawn ("" none), e.g. a digit posed under a pad */
+    char note[96]; /* a legend line on how something is drawn ("" none), e.g. a digit posed under a pad */
 };
 
 #endif

@@ -25,21 +25,21 @@ static const char *const FONT_PATHS[] = {
 };
 
 struct glyph {
-    int left, top;        /* px: bitmap offset from the pen position (top above the baseline) */
-    int w, h, advance;    /* px */
-    uint8_t *bits;        /* w x h coverage, NULL for a blank */
+    int left, top;     /* px: bitmap offset from the pen position (top above the baseline) */
+    int w, h, advance; /* px */
+    uint8_t *bits;     /* w x h coverage, NULL for a blank */
 };
 
 struct size_cache {
-    int size_px;          /* 0: empty slot */
-    int ascent, line;     /* px */
+    int size_px;      /* 0: empty slot */
+    int ascent, line; /* px */
     struct glyph g[ASCII_COUNT];
 };
 
 struct text_face {
     FT_Library lib;
     FT_Face face;
-    int face_size;        /* the size FT_Set_Pixel_Sizes was last called with */
+    int face_size; /* the size FT_Set_Pixel_Sizes was last called with */
     struct size_cache cache[CACHE_SIZES];
     int next_slot;
 };
@@ -65,10 +65,12 @@ static int render_glyph(struct text_face *f, unsigned long cp, struct glyph *g)
     g->h = (int)s->bitmap.rows;
     if (g->w > 0 && g->h > 0 && s->bitmap.pixel_mode == FT_PIXEL_MODE_GRAY) {
         g->bits = malloc((size_t)g->w * (size_t)g->h);
-        if (!g->bits) { g->w = g->h = 0; return 1; }
+        if (!g->bits) {
+            g->w = g->h = 0;
+            return 1;
+        }
         for (int y = 0; y < g->h; y++)
-            memcpy(g->bits + (size_t)y * (size_t)g->w, s->bitmap.buffer + (ptrdiff_t)y * s->bitmap.pitch,
-                   (size_t)g->w);
+            memcpy(g->bits + (size_t)y * (size_t)g->w, s->bitmap.buffer + (ptrdiff_t)y * s->bitmap.pitch, (size_t)g->w);
     } else {
         g->w = g->h = 0;
     }
@@ -106,13 +108,17 @@ struct text_face *text_open(char *err, size_t errn)
     } else {
         for (int i = 0; FONT_PATHS[i] && !path; i++) {
             FILE *t = fopen(FONT_PATHS[i], "rb");
-            if (t) { fclose(t); path = FONT_PATHS[i]; }
+            if (t) {
+                fclose(t);
+                path = FONT_PATHS[i];
+            }
         }
     }
     if (!path) {
         if (err && errn)
-            snprintf(err, errn, "render: no font: install the Debian package fonts-dejavu-core (make deps), or set "
-                                "HANDSIM_FONT to a TrueType file");
+            snprintf(err, errn,
+                     "render: no font: install the Debian package fonts-dejavu-core (make deps), or set "
+                     "HANDSIM_FONT to a TrueType file");
         return NULL;
     }
     struct text_face *f = calloc(1, sizeof *f);
@@ -164,16 +170,20 @@ static unsigned long next_cp(const char *s, size_t len, size_t *i)
     if (extra && *i + (size_t)extra < len) {
         unsigned long cp = c & (0x3Fu >> extra);
         size_t k;
-        for (k = 1; k <= (size_t)extra && *i + k < len && (u[*i + k] & 0xC0) == 0x80; k++) cp = (cp << 6) | (u[*i + k] & 0x3F);
-        if (k == (size_t)extra + 1) { *i += k; return cp; }
+        for (k = 1; k <= (size_t)extra && *i + k < len && (u[*i + k] & 0xC0) == 0x80; k++)
+            cp = (cp << 6) | (u[*i + k] & 0x3F);
+        if (k == (size_t)extra + 1) {
+            *i += k;
+            return cp;
+        }
     }
     (*i)++;
     return c;
 }
 
 /* Draw (rgba != NULL) or measure one run of text; returns the pen advance in px. */
-static int run(struct text_face *f, uint8_t *rgba, int w, int h, int x, int by, int size_px, const char *s,
-               size_t len, const uint8_t rgb[3])
+static int run(struct text_face *f, uint8_t *rgba, int w, int h, int x, int by, int size_px, const char *s, size_t len,
+               const uint8_t rgb[3])
 {
     struct size_cache *c = cache_for(f, size_px);
     if (!c) return 0;
@@ -213,8 +223,8 @@ int text_width_px(struct text_face *f, const char *s, size_t len, int size_px)
     return run(f, NULL, 0, 0, 0, 0, size_px, s, len, NULL);
 }
 
-void text_draw(struct text_face *f, uint8_t *rgba, int w, int h, int x, int baseline_y, int size_px,
-               const char *s, size_t len, const uint8_t rgb[3])
+void text_draw(struct text_face *f, uint8_t *rgba, int w, int h, int x, int baseline_y, int size_px, const char *s,
+               size_t len, const uint8_t rgb[3])
 {
     run(f, rgba, w, h, x, baseline_y, size_px, s, len, rgb);
 }
@@ -226,12 +236,12 @@ static int may_break(const char *s, size_t a, size_t b, size_t len)
 {
     if (a == 0 || b >= len) return 1;
     char prev = s[a - 1], next = s[b];
-    if (prev == '=' || next == '=' || prev == '/' || next == '/') return 0;   /* "t = 1.2 s", "40 / 45" */
+    if (prev == '=' || next == '=' || prev == '/' || next == '/') return 0; /* "t = 1.2 s", "40 / 45" */
     if (((prev >= 'A' && prev <= 'Z') || (prev >= 'a' && prev <= 'z')) && (is_digit(next) || next == '-'))
-        return 0;   /* a label and its value: "MCP 40.1", "grip 4.56 N", "case 3" */
+        return 0; /* a label and its value: "MCP 40.1", "grip 4.56 N", "case 3" */
     /* a number and its unit: "15.16 N", "12 %", "40 deg", "3.0 °" (UTF-8 lead byte 0xC2) */
-    if (is_digit(prev) && ((next >= 'A' && next <= 'Z') || (next >= 'a' && next <= 'z') || next == '%' ||
-                           (unsigned char)next == 0xC2))
+    if (is_digit(prev) &&
+        ((next >= 'A' && next <= 'Z') || (next >= 'a' && next <= 'z') || next == '%' || (unsigned char)next == 0xC2))
         return 0;
     return 1;
 }
@@ -245,8 +255,11 @@ int text_layout(struct text_face *f, const char *text, int size_px, int max_widt
     while (i < len && n < max_lines) {
         /* one line: grow by unbreakable pieces while it fits */
         while (i < len && text[i] == ' ') i++;
-        if (i < len && text[i] == '\n') { i++; continue; }
-        size_t start = i, end = i;   /* [start, end): the line so far */
+        if (i < len && text[i] == '\n') {
+            i++;
+            continue;
+        }
+        size_t start = i, end = i; /* [start, end): the line so far */
         size_t j = i;
         int first = 1;
         for (;;) {
@@ -256,12 +269,15 @@ int text_layout(struct text_face *f, const char *text, int size_px, int max_widt
                 while (p < len && text[p] != ' ' && text[p] != '\n') p++;
                 size_t q = p;
                 while (q < len && text[q] == ' ') q++;
-                if (q < len && text[q] != '\n' && !may_break(text, p, q, len)) { p = q; continue; }
+                if (q < len && text[q] != '\n' && !may_break(text, p, q, len)) {
+                    p = q;
+                    continue;
+                }
                 break;
             }
             int wpx = text_width_px(f, text + start, p - start, size_px);
             if (wpx > max_width_px) {
-                if (first) return -1;   /* one piece alone is too wide */
+                if (first) return -1; /* one piece alone is too wide */
                 break;
             }
             end = p;
@@ -281,8 +297,8 @@ int text_layout(struct text_face *f, const char *text, int size_px, int max_widt
     return n;
 }
 
-int text_fit(struct text_face *f, const char *text, int size_px, int min_px, int max_width_px,
-             struct text_line *lines, int max_lines, int *nlines)
+int text_fit(struct text_face *f, const char *text, int size_px, int min_px, int max_width_px, struct text_line *lines,
+             int max_lines, int *nlines)
 {
     if (min_px < 1) min_px = 1;
     for (int s = size_px; s >= min_px; s--) {

@@ -19,7 +19,7 @@ struct text_face;
 /* Open the font ($HANDSIM_FONT, else the first of the known Debian paths that exists). NULL and a
  * message naming the package to install when there is none. */
 struct text_face *text_open(char *err, size_t errn);
-void text_close(struct text_face *f);   /* accepts NULL */
+void text_close(struct text_face *f); /* accepts NULL */
 
 /* Heights in px of a line of text at size_px (the pixel size of the em): ascent above the baseline,
  * and the advance from one baseline to the next. */
@@ -30,7 +30,7 @@ int text_line_px(struct text_face *f, int size_px);
 int text_width_px(struct text_face *f, const char *s, size_t len, int size_px);
 
 struct text_line {
-    size_t start, len;   /* bytes of the text, trailing spaces dropped */
+    size_t start, len; /* bytes of the text, trailing spaces dropped */
     int width_px;
 };
 
@@ -42,12 +42,12 @@ int text_layout(struct text_face *f, const char *text, int size_px, int max_widt
 
 /* The largest size <= size_px (and >= min_px) at which text_layout succeeds within max_lines lines;
  * its lines in lines[], their count in *nlines. Returns the size, or 0 when even min_px does not fit. */
-int text_fit(struct text_face *f, const char *text, int size_px, int min_px, int max_width_px,
-             struct text_line *lines, int max_lines, int *nlines);
+int text_fit(struct text_face *f, const char *text, int size_px, int min_px, int max_width_px, struct text_line *lines,
+             int max_lines, int *nlines);
 
 /* Draw bytes s[0 .. len) with the left end of the baseline at (x, baseline_y), colour rgb blended by
  * the glyphs' coverage; pixels outside the w x h image are clipped. */
-void text_draw(struct text_face *f, uint8_t *rgba, int w, int h, int x, int baseline_y, int size_px,
-               const char *s, size_t len, const uint8_t rgb[3]);
+void text_draw(struct text_face *f, uint8_t *rgba, int w, int h, int x, int baseline_y, int size_px, const char *s,
+               size_t len, const uint8_t rgb[3]);
 
 #endif

@@ -14,8 +14,8 @@
 #include <stdio.h>
 #include <string.h>
 
-int hs_fail(struct hs_error *err, enum hs_status status, const char *file, int line,
-            const char *key, const char *fmt, ...)
+int hs_fail(struct hs_error *err, enum hs_status status, const char *file, int line, const char *key, const char *fmt,
+            ...)
 {
     if (err) {
         err->status = status;
@@ -45,7 +45,10 @@ static unsigned long code_point(const unsigned char *s, size_t *n)
     *n = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 1;
     unsigned long cp = c & (0x7f >> *n);
     for (size_t i = 1; i < *n; i++) {
-        if ((s[i] & 0xc0) != 0x80) { *n = 1; return 0; }
+        if ((s[i] & 0xc0) != 0x80) {
+            *n = 1;
+            return 0;
+        }
         cp = cp << 6 | (s[i] & 0x3f);
     }
     return *n > 1 ? cp : 0;
@@ -64,7 +67,7 @@ static size_t printable_utf8(const unsigned char *s)
         if ((s[i] & 0xc0) != 0x80) return 0;
         cp = cp << 6 | (s[i] & 0x3f);
     }
-    static const unsigned long least[5] = {0, 0, 0x80, 0x800, 0x10000};   /* no overlong forms */
+    static const unsigned long least[5] = {0, 0, 0x80, 0x800, 0x10000}; /* no overlong forms */
     if (cp < least[n] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff) || (cp >= 0x80 && cp <= 0x9f)) return 0;
     return invisible(cp) ? 0 : n;
 }

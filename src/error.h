@@ -9,14 +9,14 @@ enum hs_status { HS_OK = 0, HS_EINPUT = 2, HS_ENUMERIC = 3, HS_EINTERNAL = 4, HS
 struct hs_error {
     enum hs_status status;
     char file[512];
-    int line;                /* 1-based; 0 when not applicable */
-    char key[128];           /* column or key name; "" when not applicable */
+    int line;      /* 1-based; 0 when not applicable */
+    char key[128]; /* column or key name; "" when not applicable */
     char msg[512];
 };
 
 /* Fill err (if not NULL) and return status. printf-style message. */
-int hs_fail(struct hs_error *err, enum hs_status status, const char *file, int line,
-            const char *key, const char *fmt, ...) __attribute__((format(printf, 6, 7)));
+int hs_fail(struct hs_error *err, enum hs_status status, const char *file, int line, const char *key, const char *fmt,
+            ...) __attribute__((format(printf, 6, 7)));
 
 /* "file:line: key: message" into buf. */
 void hs_error_format(const struct hs_error *err, char *buf, unsigned long size);

@@ -8,7 +8,7 @@
 #include <stdint.h>
 
 uint64_t rng_next(uint64_t *state);
-double rng_uniform(uint64_t *state);        /* [0, 1), 53 bits */
-double rng_uniform_open(uint64_t *state);   /* (0, 1), 53 bits: safe under log */
+double rng_uniform(uint64_t *state);      /* [0, 1), 53 bits */
+double rng_uniform_open(uint64_t *state); /* (0, 1), 53 bits: safe under log */
 
 #endif

@@ -17,9 +17,9 @@
 /* ---- quasi-random points --------------------------------------------------------------------- */
 
 struct stats_qrng {
-    gsl_qrng *q;                 /* Sobol; NULL for a Latin hypercube */
-    int dim, n, next;            /* the hypercube's points, and the next one to hand out */
-    double *lhs;                 /* [n * dim] */
+    gsl_qrng *q;      /* Sobol; NULL for a Latin hypercube */
+    int dim, n, next; /* the hypercube's points, and the next one to hand out */
+    double *lhs;      /* [n * dim] */
     gsl_rng *r;
 };
 
@@ -27,11 +27,15 @@ struct stats_qrng {
 static void lhs_fill(struct stats_qrng *s)
 {
     size_t *perm = malloc((size_t)s->n * sizeof *perm);
-    if (!perm) { for (int k = 0; k < s->n * s->dim; k++) s->lhs[k] = gsl_rng_uniform_pos(s->r); return; }
+    if (!perm) {
+        for (int k = 0; k < s->n * s->dim; k++) s->lhs[k] = gsl_rng_uniform_pos(s->r);
+        return;
+    }
     for (int i = 0; i < s->dim; i++) {
         for (int j = 0; j < s->n; j++) perm[j] = (size_t)j;
         gsl_ran_shuffle(s->r, perm, (size_t)s->n, sizeof *perm);
-        for (int j = 0; j < s->n; j++) s->lhs[(size_t)j * s->dim + i] = ((double)perm[j] + gsl_rng_uniform_pos(s->r)) / s->n;
+        for (int j = 0; j < s->n; j++)
+            s->lhs[(size_t)j * s->dim + i] = ((double)perm[j] + gsl_rng_uniform_pos(s->r)) / s->n;
     }
     free(perm);
     s->next = 0;
@@ -52,7 +56,10 @@ struct stats_qrng *stats_qrng_new(int dim, int n)
         lhs_fill(s);
     }
     gsl_set_error_handler(old);
-    if (!s->q && !s->lhs) { stats_qrng_free(s); return NULL; }
+    if (!s->q && !s->lhs) {
+        stats_qrng_free(s);
+        return NULL;
+    }
     return s;
 }
 
@@ -63,8 +70,9 @@ void stats_qrng_next(struct stats_qrng *s, double *u)
         if (s->next == s->n) lhs_fill(s);
         memcpy(u, s->lhs + (size_t)s->next++ * s->dim, (size_t)s->dim * sizeof *u);
     }
-    for (int i = 0; i < s->dim; i++)   /* never on the boundary, where a normal's quantile is infinite */
-        if (!(u[i] > 0.0)) u[i] = 0x1p-53; else if (!(u[i] < 1.0)) u[i] = 1.0 - 0x1p-53;
+    for (int i = 0; i < s->dim; i++) /* never on the boundary, where a normal's quantile is infinite */
+        if (!(u[i] > 0.0)) u[i] = 0x1p-53;
+        else if (!(u[i] < 1.0)) u[i] = 1.0 - 0x1p-53;
 }
 
 const char *stats_qrng_name(const struct stats_qrng *s) { return s->q ? "sobol" : "latin hypercube"; }
@@ -80,16 +88,21 @@ void stats_qrng_free(struct stats_qrng *s)
 
 /* ---- pseudo-random numbers ------------------------------------------------------------------- */
 
-struct stats_rng { gsl_rng *r; };
+struct stats_rng {
+    gsl_rng *r;
+};
 
 struct stats_rng *stats_rng_new(uint64_t seed)
 {
     struct stats_rng *s = malloc(sizeof *s);
     if (!s) return NULL;
-    gsl_error_handler_t *old = gsl_set_error_handler_off();   /* as in stats_qrng_new */
+    gsl_error_handler_t *old = gsl_set_error_handler_off(); /* as in stats_qrng_new */
     s->r = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_set_error_handler(old);
-    if (!s->r) { free(s); return NULL; }
+    if (!s->r) {
+        free(s);
+        return NULL;
+    }
     /* mt19937 takes a 32-bit seed: fold the high half in so that seeds 2^32 apart differ */
     gsl_rng_set(s->r, (unsigned long)((seed ^ (seed >> 32)) & 0xffffffffULL));
     return s;
@@ -200,7 +213,8 @@ double stats_quantile_finite(const double *v, int n, double p)
     double *s = malloc((size_t)(n > 0 ? n : 1) * sizeof *s);
     if (!s) return NAN;
     int m = 0;
-    for (int i = 0; i < n; i++) if (isfinite(v[i])) s[m++] = v[i];
+    for (int i = 0; i < n; i++)
+        if (isfinite(v[i])) s[m++] = v[i];
     double q = stats_quantile(s, m, p);
     free(s);
     return q;
@@ -212,7 +226,8 @@ double stats_spearman_finite(const double *x, const double *y, int n)
     if (!a) return NAN;
     double *xs = a, *ys = a + n;
     int m = 0;
-    for (int i = 0; i < n; i++) if (isfinite(x[i]) && isfinite(y[i])) xs[m] = x[i], ys[m] = y[i], m++;
+    for (int i = 0; i < n; i++)
+        if (isfinite(x[i]) && isfinite(y[i])) xs[m] = x[i], ys[m] = y[i], m++;
     double rho = stats_spearman(xs, ys, m);
     free(a);
     return rho;

@@ -35,32 +35,32 @@ struct stats_qrng *stats_qrng_new(int dim, int n);
  * Gray-code order). A Latin
  * hypercube past its n points starts another. Every coordinate lies in (0, 1). */
 void stats_qrng_next(struct stats_qrng *q, double *u);
-const char *stats_qrng_name(const struct stats_qrng *q);   /* "sobol" or "latin hypercube" */
-void stats_qrng_free(struct stats_qrng *q);                /* accepts NULL */
+const char *stats_qrng_name(const struct stats_qrng *q); /* "sobol" or "latin hypercube" */
+void stats_qrng_free(struct stats_qrng *q);              /* accepts NULL */
 
 /* ---- pseudo-random numbers ------------------------------------------------------------------- */
 /* GSL's Mersenne twister (gsl_rng_mt19937) from a seed: the same stream on every machine for a seed.
  * (Seed 0 is GSL's default seed, 4357.) */
 struct stats_rng;
-struct stats_rng *stats_rng_new(uint64_t seed);            /* NULL when out of memory */
-double stats_rng_uniform(struct stats_rng *r);             /* [0, 1) */
-double stats_rng_uniform_pos(struct stats_rng *r);         /* (0, 1) */
-double stats_rng_gaussian(struct stats_rng *r);            /* standard normal (GSL's ziggurat) */
-void stats_rng_free(struct stats_rng *r);                  /* accepts NULL */
+struct stats_rng *stats_rng_new(uint64_t seed);    /* NULL when out of memory */
+double stats_rng_uniform(struct stats_rng *r);     /* [0, 1) */
+double stats_rng_uniform_pos(struct stats_rng *r); /* (0, 1) */
+double stats_rng_gaussian(struct stats_rng *r);    /* standard normal (GSL's ziggurat) */
+void stats_rng_free(struct stats_rng *r);          /* accepts NULL */
 
 /* ---- distributions --------------------------------------------------------------------------- */
-double stats_normal_quantile(double p);                    /* Phi^-1(p), 0 < p < 1 */
-double stats_normal_cdf(double x);                         /* Phi(x) */
+double stats_normal_quantile(double p); /* Phi^-1(p), 0 < p < 1 */
+double stats_normal_cdf(double x);      /* Phi(x) */
 
 /* ---- descriptive statistics ------------------------------------------------------------------ */
-void stats_sort(double *v, int n);                         /* ascending, in place */
+void stats_sort(double *v, int n); /* ascending, in place */
 /* Quantile p (0..1) of sorted s[0..n) by linear interpolation between order statistics (Hyndman and Fan
  * 1996, definition 7, as R's and NumPy's default): s[h] at h = (n - 1) p. NAN when n < 1. */
 double stats_quantile_sorted(const double *s, int n, double p);
 /* The same of unsorted v (copied; v unchanged). NAN when n < 1 or out of memory. */
 double stats_quantile(const double *v, int n, double p);
 double stats_mean(const double *v, int n);
-double stats_sd(const double *v, int n);                   /* sample (n - 1); NAN when n < 2 */
+double stats_sd(const double *v, int n); /* sample (n - 1); NAN when n < 2 */
 /* Pearson's r and Spearman's rho (Pearson's r of the ranks, ties given their mean rank) of x and y over n
  * pairs. NAN when n < 3 or either side has no spread (a relative spread below 1e-10: the rounding of
  * printed results). */
@@ -81,7 +81,6 @@ double stats_spearman_finite(const double *x, const double *y, int n);
 /* fA[n], fB[n]: f at the rows of A and B; fAB[i * n + j]: f at row j of AB_i, i < d. S[d] and ST[d]
  * (either may be NULL) receive the first-order and total indices (above). NAN where V is 0. 0, or -1 when
  * n < 2. */
-int stats_sobol_indices(const double *fA, const double *fB, const double *fAB, int n, int d, double *S,
-                        double *ST);
+int stats_sobol_indices(const double *fA, const double *fB, const double *fAB, int n, int d, double *S, double *ST);
 
 #endif

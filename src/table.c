@@ -51,7 +51,7 @@ static _Thread_local struct {
     char path[1024];
     const char *text;
     size_t len;
-} memory;   /* per thread: a test's table replaces a file for its own loads only */
+} memory; /* per thread: a test's table replaces a file for its own loads only */
 
 void table_memory_set(const char *path, const char *text, size_t len)
 {
@@ -66,7 +66,10 @@ void table_memory_set(const char *path, const char *text, size_t len)
 static int load_stream(FILE *f, const char *path, unsigned options, struct table **out, struct hs_error *err)
 {
     struct table *t = calloc(1, sizeof *t);
-    if (!t) { fclose(f); return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); }
+    if (!t) {
+        fclose(f);
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    }
     snprintf(t->path, sizeof t->path, "%s", path);
     char *buf = NULL;
     size_t cap = 0;
@@ -86,7 +89,10 @@ static int load_stream(FILE *f, const char *path, unsigned options, struct table
             size_t nc = srccap ? srccap : 4096;
             while (nc < t->srclen + (size_t)len + 1) nc *= 2;
             char *ns = realloc(t->src, nc);
-            if (!ns) { rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory"); goto done; }
+            if (!ns) {
+                rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory");
+                goto done;
+            }
             t->src = ns;
             srccap = nc;
         }
@@ -95,24 +101,38 @@ static int load_stream(FILE *f, const char *path, unsigned options, struct table
         t->src[t->srclen] = '\0';
         while (len > 0 && (buf[len - 1] == '\n' || buf[len - 1] == '\r')) buf[--len] = '\0';
         /* a UTF-8 byte-order mark (a spreadsheet's "UTF-8" export) is no part of the first column's name */
-        if (lineno == 1 && len >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) memmove(buf, buf + 3, (size_t)(len -= 3) + 1);
+        if (lineno == 1 && len >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0)
+            memmove(buf, buf + 3, (size_t)(len -= 3) + 1);
         if (len == 0 || buf[0] == '#') continue;
         int n = split_tabs(buf, fields, MAXF);
-        if (n > MAXF) { rc = hs_fail(err, HS_EINPUT, path, lineno, "", "more than %d columns", MAXF); goto done; }
+        if (n > MAXF) {
+            rc = hs_fail(err, HS_EINPUT, path, lineno, "", "more than %d columns", MAXF);
+            goto done;
+        }
         if (!t->cols) {
             t->cols = calloc((size_t)n, sizeof *t->cols);
-            if (!t->cols) { rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory"); goto done; }
+            if (!t->cols) {
+                rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory");
+                goto done;
+            }
             t->ncols = n;
             for (int i = 0; i < n; i++) {
-                if (!fields[i][0]) { rc = hs_fail(err, HS_EINPUT, path, lineno, "", "empty column name in header (column %d)", i + 1); goto done; }
+                if (!fields[i][0]) {
+                    rc = hs_fail(err, HS_EINPUT, path, lineno, "", "empty column name in header (column %d)", i + 1);
+                    goto done;
+                }
                 for (int k = 0; k < i && !(options & TABLE_REPEATED_COLUMNS); k++)
-                    if (strcmp(t->cols[k], fields[i]) == 0) { rc = hs_fail(err, HS_EINPUT, path, lineno, fields[i], "duplicate column"); goto done; }
+                    if (strcmp(t->cols[k], fields[i]) == 0) {
+                        rc = hs_fail(err, HS_EINPUT, path, lineno, fields[i], "duplicate column");
+                        goto done;
+                    }
                 t->cols[i] = dupstr(fields[i]);
             }
             continue;
         }
         if (n != t->ncols) {
-            rc = hs_fail(err, HS_EINPUT, path, lineno, "", "%d cells, the header has %d columns (cells are separated by one tab)", n, t->ncols);
+            rc = hs_fail(err, HS_EINPUT, path, lineno, "",
+                         "%d cells, the header has %d columns (cells are separated by one tab)", n, t->ncols);
             goto done;
         }
         if (t->nrows == rowcap) {
@@ -121,18 +141,25 @@ static int load_stream(FILE *f, const char *path, unsigned options, struct table
             int *l = realloc(t->line, (size_t)rowcap * sizeof *l);
             if (c) t->cells = c;
             if (l) t->line = l;
-            if (!c || !l) { rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory"); goto done; }
+            if (!c || !l) {
+                rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory");
+                goto done;
+            }
         }
         for (int i = 0; i < n; i++) t->cells[t->nrows * t->ncols + i] = dupstr(fields[i]);
         t->line[t->nrows] = lineno;
         t->nrows++;
     }
     if (ferror(f)) rc = hs_fail(err, HS_EINPUT, path, lineno, "", "read error");
-    else if (!t->cols) rc = hs_fail(err, HS_EINPUT, path, lineno, "", "no header line: the file is empty or only comments");
+    else if (!t->cols)
+        rc = hs_fail(err, HS_EINPUT, path, lineno, "", "no header line: the file is empty or only comments");
 done:
     free(buf);
     fclose(f);
-    if (rc != HS_OK) { table_free(t); return rc; }
+    if (rc != HS_OK) {
+        table_free(t);
+        return rc;
+    }
     *out = t;
     return HS_OK;
 }
@@ -143,7 +170,7 @@ static int load_text(const char *text, size_t len, const char *path, unsigned op
     *out = NULL;
     /* "r" never writes the buffer (the cast through uintptr_t only drops const for fmemopen's
      * signature); a zero-length buffer reads as an empty file. */
-    char empty[1] = "";   /* the stream is closed before this returns */
+    char empty[1] = ""; /* the stream is closed before this returns */
     FILE *f = len ? fmemopen((void *)(uintptr_t)text, len, "r") : fmemopen(empty, 0, "r");
     if (!f) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot read the table from memory: %s", strerror(errno));
     return load_stream(f, path, options, out, err);
@@ -157,16 +184,14 @@ int table_load_text(const char *text, size_t len, const char *path, struct table
 int table_load_opt(const char *path, unsigned options, struct table **out, struct hs_error *err)
 {
     *out = NULL;
-    if (memory.path[0] && strcmp(path, memory.path) == 0) return load_text(memory.text, memory.len, path, options, out, err);
+    if (memory.path[0] && strcmp(path, memory.path) == 0)
+        return load_text(memory.text, memory.len, path, options, out, err);
     FILE *f = fopen(path, "rb");
     if (!f) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open: %s", strerror(errno));
     return load_stream(f, path, options, out, err);
 }
 
-int table_load(const char *path, struct table **out, struct hs_error *err)
-{
-    return table_load_opt(path, 0, out, err);
-}
+int table_load(const char *path, struct table **out, struct hs_error *err) { return table_load_opt(path, 0, out, err); }
 
 int table_col(const struct table *t, const char *name, struct hs_error *err)
 {
@@ -191,10 +216,7 @@ int table_find(const struct table *t, int col, const char *value)
     return -1;
 }
 
-const char *table_cell(const struct table *t, int row, int col)
-{
-    return t->cells[row * t->ncols + col];
-}
+const char *table_cell(const struct table *t, int row, int col) { return t->cells[row * t->ncols + col]; }
 
 int table_double(const struct table *t, int row, int col, double *out, struct hs_error *err)
 {
@@ -213,10 +235,12 @@ int table_double(const struct table *t, int row, int col, double *out, struct hs
     return HS_OK;
 }
 
-int table_double_or(const struct table *t, int row, int col, double dflt, double *out,
-                    struct hs_error *err)
+int table_double_or(const struct table *t, int row, int col, double dflt, double *out, struct hs_error *err)
 {
-    if (!table_cell(t, row, col)[0]) { *out = dflt; return HS_OK; }
+    if (!table_cell(t, row, col)[0]) {
+        *out = dflt;
+        return HS_OK;
+    }
     return table_double(t, row, col, out, err);
 }
 
@@ -237,7 +261,7 @@ int table_write(const struct table *t, FILE *f)
     int row = 0, lineno = 0;
     for (size_t at = 0; at < t->srclen;) {
         const char *line = t->src + at, *eol = memchr(line, '\n', t->srclen - at);
-        size_t n = eol ? (size_t)(eol - line) : t->srclen - at;   /* without the newline */
+        size_t n = eol ? (size_t)(eol - line) : t->srclen - at; /* without the newline */
         lineno++;
         at += n + (eol != NULL);
         int is_row = row < t->nrows && t->line[row] == lineno, any = 0;

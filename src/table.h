@@ -17,13 +17,13 @@
 struct table {
     char path[512];
     int ncols;
-    char **cols;         /* [ncols] column names */
+    char **cols; /* [ncols] column names */
     int nrows;
-    char **cells;        /* [nrows * ncols], row-major; "" when the cell is empty */
-    int *line;           /* [nrows] 1-based line number of each row in the file */
-    char *src;           /* the bytes the table was read from, NUL-terminated (table_write) */
+    char **cells; /* [nrows * ncols], row-major; "" when the cell is empty */
+    int *line;    /* [nrows] 1-based line number of each row in the file */
+    char *src;    /* the bytes the table was read from, NUL-terminated (table_write) */
     size_t srclen;
-    unsigned char *edited;   /* [nrows * ncols] 1: changed by table_set; NULL until the first change */
+    unsigned char *edited; /* [nrows * ncols] 1: changed by table_set; NULL until the first change */
 };
 
 /* Load a table. Returns HS_OK and *out, or an error status with err filled; *out is NULL then. */
@@ -45,7 +45,7 @@ int table_load_text(const char *text, size_t len, const char *path, struct table
  * without writing a file per input; the binary never sets it. The text is not copied (it must
  * outlive the loads), and setting it while another thread loads tables is a data race. */
 void table_memory_set(const char *path, const char *text, size_t len);
-void table_free(struct table *t);   /* accepts NULL */
+void table_free(struct table *t); /* accepts NULL */
 
 /* Column index by name; -1 and an error naming the file when absent. */
 int table_col(const struct table *t, const char *name, struct hs_error *err);
@@ -64,8 +64,7 @@ const char *table_cell(const struct table *t, int row, int col);
  * larger cells are errors (file:line: column: ...). */
 int table_double(const struct table *t, int row, int col, double *out, struct hs_error *err);
 /* Same, with a default for an empty cell. */
-int table_double_or(const struct table *t, int row, int col, double dflt, double *out,
-                    struct hs_error *err);
+int table_double_or(const struct table *t, int row, int col, double dflt, double *out, struct hs_error *err);
 
 /* ---- write-back: change cells, write the table out (sweep variants' data tables) -------------- */
 /* Cell (row, col) becomes text (copied; no tab or line break in it). HS_EINTERNAL when out of memory. */

@@ -32,7 +32,7 @@ static int handsim_run(const char *const *args, const char *err_path, double wat
 /* The same with another handsim binary (test_builds.c: the -O0 build). */
 static int handsim_run_bin(const char *bin, const char *const *args, const char *err_path, double watchdog_s)
 {
-    char *argv[32];   /* execv's type; the strings are not written (memcpy: no const cast) */
+    char *argv[32]; /* execv's type; the strings are not written (memcpy: no const cast) */
     int n = 0;
     memcpy(&argv[n++], &bin, sizeof bin);
     for (int i = 0; args[i] && n < 31; i++) memcpy(&argv[n++], &args[i], sizeof args[i]);
@@ -76,8 +76,10 @@ static char *read_all(const char *path, size_t *len)
         if (got == 0) break;
         if (n + 1 == cap) {
             char *nb = realloc(b, cap *= 2);
-            if (!nb) { free(b); b = NULL; }
-            else b = nb;
+            if (!nb) {
+                free(b);
+                b = NULL;
+            } else b = nb;
         }
     }
     fclose(f);
@@ -108,7 +110,10 @@ __attribute__((unused)) static int same_output_file(const char *a, const char *b
     snprintf(pb, sizeof pb, "%s/%s", b, name);
     size_t na = 0, nb = 0;
     char *x = read_all(pa, &na), *y = read_all(pb, &nb);
-    if (!x) { free(y); return 0; }
+    if (!x) {
+        free(y);
+        return 0;
+    }
     assert_non_null(y);
     int same = na == nb && memcmp(x, y, na) == 0;
     if (!same) {

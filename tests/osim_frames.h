@@ -17,7 +17,8 @@ static inline void mat_mul(const double A[9], const double B[9], double C[9])
 static inline void rot_axis(int axis, double q, double R[9])
 {
     double c = cos(q), s = sin(q);
-    double X[9] = {1, 0, 0, 0, c, -s, 0, s, c}, Y[9] = {c, 0, s, 0, 1, 0, -s, 0, c}, Z[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
+    double X[9] = {1, 0, 0, 0, c, -s, 0, s, c}, Y[9] = {c, 0, s, 0, 1, 0, -s, 0, c},
+           Z[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
     memcpy(R, axis == 0 ? X : axis == 1 ? Y : Z, sizeof X);
 }
 

@@ -14,22 +14,20 @@
 #include <unistd.h>
 
 struct fixture {
-    char root[64];          /* the test's private folder */
-    char dir[128];          /* root/sub/out: the output folder (parents do not exist yet) */
+    char root[64]; /* the test's private folder */
+    char dir[128]; /* root/sub/out: the output folder (parents do not exist yet) */
 };
 
 __attribute__((unused)) static void rm_rf(const char *path)
 {
     struct stat st;
-    if (lstat(path, &st) != 0)
-        return;
+    if (lstat(path, &st) != 0) return;
     if (S_ISDIR(st.st_mode)) {
         DIR *d = opendir(path);
         if (d) {
             const struct dirent *e;
             while ((e = readdir(d)) != NULL) {
-                if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
-                    continue;
+                if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
                 char child[1024];
                 snprintf(child, sizeof child, "%s/%s", path, e->d_name);
                 rm_rf(child);
@@ -37,15 +35,13 @@ __attribute__((unused)) static void rm_rf(const char *path)
             closedir(d);
         }
         rmdir(path);
-    } else
-        unlink(path);
+    } else unlink(path);
 }
 
 __attribute__((unused)) static int setup(void **state)
 {
     struct fixture *f = calloc(1, sizeof *f);
-    if (!f)
-        return -1;
+    if (!f) return -1;
     snprintf(f->root, sizeof f->root, "/tmp/handsim_test_output_XXXXXX");
     if (!mkdtemp(f->root)) {
         free(f);
@@ -83,8 +79,7 @@ __attribute__((unused)) static char *slurp(const char *dir, const char *name)
     char p[1024];
     snprintf(p, sizeof p, "%s/%s", dir, name);
     FILE *fp = fopen(p, "rb");
-    if (!fp)
-        fail_msg("cannot open %s: %s", p, strerror(errno));
+    if (!fp) fail_msg("cannot open %s: %s", p, strerror(errno));
     char *buf = malloc(1 << 20);
     assert_non_null(buf);
     size_t n = fread(buf, 1, (1 << 20) - 1, fp);
@@ -97,13 +92,11 @@ __attribute__((unused)) static char *slurp(const char *dir, const char *name)
 __attribute__((unused)) static int count_prefixed(const char *dir, const char *prefix)
 {
     DIR *d = opendir(dir);
-    if (!d)
-        return 0;
+    if (!d) return 0;
     int n = 0;
     const struct dirent *e;
     while ((e = readdir(d)) != NULL)
-        if (strncmp(e->d_name, prefix, strlen(prefix)) == 0)
-            n++;
+        if (strncmp(e->d_name, prefix, strlen(prefix)) == 0) n++;
     closedir(d);
     return n;
 }
@@ -132,8 +125,7 @@ __attribute__((unused)) static void find_staging(const char *dir, char *out, siz
     assert_non_null(d);
     const struct dirent *e;
     while ((e = readdir(d)) != NULL)
-        if (strncmp(e->d_name, prefix, strlen(prefix)) == 0)
-            snprintf(out, n, "%.300s/%.200s", parent, e->d_name);
+        if (strncmp(e->d_name, prefix, strlen(prefix)) == 0) snprintf(out, n, "%.300s/%.200s", parent, e->d_name);
     closedir(d);
 }
 
@@ -152,8 +144,7 @@ __attribute__((unused)) static int split_lines(char *s, char **lines, int max)
 {
     int n = 0;
     char *save = NULL;
-    for (char *l = strtok_r(s, "\n", &save); l && n < max; l = strtok_r(NULL, "\n", &save))
-        lines[n++] = l;
+    for (char *l = strtok_r(s, "\n", &save); l && n < max; l = strtok_r(NULL, "\n", &save)) lines[n++] = l;
     return n;
 }
 

@@ -33,7 +33,7 @@ static inline struct snapshot *cylinder_only(void)
 {
     struct snapshot *s = calloc(1, sizeof *s);
     s->object = SNAP_OBJECT_CYLINDER;
-    set3(s->object_p0, 0.13, 0.05, -0.05);   /* asymmetric about the target's z = 0: catches a flip */
+    set3(s->object_p0, 0.13, 0.05, -0.05); /* asymmetric about the target's z = 0: catches a flip */
     set3(s->object_p1, 0.13, 0.05, 0.02);
     s->object_radius_m = 0.03;
     return s;
@@ -99,8 +99,7 @@ static inline const uint8_t *px_at(const uint8_t *img, int w, double x, double y
 
 static inline int is_background(const uint8_t *p)
 {
-    return p[0] == RENDER_BACKGROUND_R && p[1] == RENDER_BACKGROUND_G && p[2] == RENDER_BACKGROUND_B &&
-           p[3] == 255;
+    return p[0] == RENDER_BACKGROUND_R && p[1] == RENDER_BACKGROUND_G && p[2] == RENDER_BACKGROUND_B && p[3] == 255;
 }
 
 static inline uint8_t *draw(struct renderer *r, const struct snapshot *s, const struct render_opts *o)
@@ -108,8 +107,7 @@ static inline uint8_t *draw(struct renderer *r, const struct snapshot *s, const 
     char err[256] = "";
     uint8_t *img = malloc((size_t)o->width * (size_t)o->height * 4);
     int rc = renderer_draw(r, s, o, img, err, sizeof err);
-    if (rc)
-        print_error("renderer_draw: %s\n", err);
+    if (rc) print_error("renderer_draw: %s\n", err);
     assert_int_equal(rc, 0);
     return img;
 }
@@ -140,10 +138,9 @@ static inline struct hand_model *load_model(void)
     if (!loaded) {
         struct model_spec spec;
         struct hs_error err = {0};
-        model_spec_default(&spec);   /* data from the repository root, where the tests run */
+        model_spec_default(&spec); /* data from the repository root, where the tests run */
         int rc = model_load(&m, &spec, &err);
-        if (rc)
-            print_error("model_load: %s\n", err.msg);
+        if (rc) print_error("model_load: %s\n", err.msg);
         assert_int_equal(rc, 0);
         loaded = 1;
     }

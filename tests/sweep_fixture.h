@@ -30,7 +30,7 @@
 
 #define assert_double_equal(a, b, eps) assert_true(fabs((double)(a) - (double)(b)) <= (eps))
 
-__attribute__((unused)) static char g_repo[512];   /* the repository root (the tests run from it) */
+__attribute__((unused)) static char g_repo[512]; /* the repository root (the tests run from it) */
 
 __attribute__((unused)) static const char *bin(void)
 {
@@ -65,8 +65,8 @@ __attribute__((unused)) static void write_file(const char *path, const char *tex
 
 struct fx {
     char root[64];
-    char sweep[128];             /* root/s.cfg */
-    char out[128];               /* root/out */
+    char sweep[128]; /* root/s.cfg */
+    char out[128];   /* root/out */
 };
 
 __attribute__((unused)) static int setup(void **state)

@@ -5,7 +5,7 @@
  * two threads give what they give one after the other; the palmar grasp stepped through the
  * interface grips as `handsim run` reports, and less with its flexor denervated; hs_run leaves
  * nothing behind without an output folder and publishes one with it. Links -pthread. */
-#define _XOPEN_SOURCE 700   /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -46,10 +46,7 @@ static const char *shared_lib(void)
     return path;
 }
 
-static int contains(const char *text, const char *word)
-{
-    return text && strstr(text, word) != NULL;
-}
+static int contains(const char *text, const char *word) { return text && strstr(text, word) != NULL; }
 
 /* VERSION, the header's macros, hs_version() and the shared library's soname agree. */
 static void test_version_and_soname(void **state)
@@ -82,10 +79,10 @@ static int declared(char names[][64], int max)
     for (char *p = h; (p = strstr(p, "HS_API ")) && n < max; p++) {
         char *paren = strchr(p, '(');
         char *name = paren;
-        while (name > p && (name[-1] == '_' || (name[-1] >= 'a' && name[-1] <= 'z') || (name[-1] >= 'A' && name[-1] <= 'Z') ||
-                            (name[-1] >= '0' && name[-1] <= '9')))
+        while (name > p && (name[-1] == '_' || (name[-1] >= 'a' && name[-1] <= 'z') ||
+                            (name[-1] >= 'A' && name[-1] <= 'Z') || (name[-1] >= '0' && name[-1] <= '9')))
             name--;
-        if (!paren || paren - name <= 3 || strncmp(name, "hs_", 3) != 0) continue;   /* the macro's own definition */
+        if (!paren || paren - name <= 3 || strncmp(name, "hs_", 3) != 0) continue; /* the macro's own definition */
         snprintf(names[n++], 64, "%.*s", (int)(paren - name), name);
     }
     free(h);
@@ -98,7 +95,7 @@ static void test_exports_only_the_interface(void **state)
     (void)state;
     static char decl[128][64];
     int nd = declared(decl, 128);
-    assert_true(nd > 30);   /* the header's functions were found at all */
+    assert_true(nd > 30); /* the header's functions were found at all */
     char cmd[512], path[300];
     snprintf(path, sizeof path, "%s/nm.txt", tmp);
     snprintf(cmd, sizeof cmd, "nm -D --defined-only '%s' > '%s'", shared_lib(), path);
@@ -150,8 +147,8 @@ static void test_errors_as_the_command_line(void **state)
     char root[PATH_MAX], scene[400], text[PATH_MAX + 400], log[400];
     assert_non_null(realpath(".", root));
     snprintf(scene, sizeof scene, "%s/bad.cfg", tmp);
-    snprintf(text, sizeof text, "experiment = \"isometric\";\n@include \"%s/scenes/hand/default.cfg\"\ntime_step_ms = -1.0;\n",
-             root);
+    snprintf(text, sizeof text,
+             "experiment = \"isometric\";\n@include \"%s/scenes/hand/default.cfg\"\ntime_step_ms = -1.0;\n", root);
     write_text_or_fail(scene, text);
     assert_null(hs_scene_load(scene));
     assert_int_equal(hs_error_status(), HS_STATUS_INPUT);
@@ -170,9 +167,11 @@ static void test_errors_as_the_command_line(void **state)
     free(cli);
     /* a case key the experiment does not know: the scene loads, its check refuses it as handsim check does */
     snprintf(scene, sizeof scene, "%s/case.cfg", tmp);
-    snprintf(text, sizeof text, "experiment = \"palmar_fixed\";\n@include \"%s/scenes/hand/default.cfg\"\n"
+    snprintf(text, sizeof text,
+             "experiment = \"palmar_fixed\";\n@include \"%s/scenes/hand/default.cfg\"\n"
              "object = { kind = \"fixed_cylinder\"; length_cm = 12.0; };\ncases = (\n"
-             "  { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3; }; act_maxx = 1.0; }\n);\n", root);
+             "  { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3; }; act_maxx = 1.0; }\n);\n",
+             root);
     write_text_or_fail(scene, text);
     hs_scene *sc = hs_scene_load(scene);
     if (!sc) fail_msg("%s", hs_error_message());
@@ -186,7 +185,7 @@ static void test_errors_as_the_command_line(void **state)
     snprintf(want, sizeof want, "handsim: %s", hs_error_message());
     assert_string_equal(cli, want);
     free(cli);
-    assert_null(hs_run(sc, NULL, NULL));   /* a run reads the same before it computes */
+    assert_null(hs_run(sc, NULL, NULL)); /* a run reads the same before it computes */
     assert_string_equal(hs_error_key(), "cases[0].act_maxx");
     hs_scene_free(sc);
     sc = hs_scene_load("scenes/palmar_fixed.cfg");
@@ -219,7 +218,7 @@ static void test_errors_as_the_command_line(void **state)
     assert_int_equal(hs_sim_set_excitation(s, HS_MUSCLE_COUNT, 0.5), HS_STATUS_INPUT);
     assert_int_equal(hs_model_set_activation_max(m, HS_MUSCLE_EI, -0.1), HS_STATUS_INPUT);
     double bent[HS_DOF_COUNT] = {0};
-    bent[HS_DOF_PIP_FLEX] = 3.0;   /* 172 deg: beyond the PIP's stop */
+    bent[HS_DOF_PIP_FLEX] = 3.0; /* 172 deg: beyond the PIP's stop */
     assert_null(hs_sim_create(m, NULL, -1, bent, NULL));
     assert_string_equal(hs_error_key(), "PIP_flex");
     assert_true(contains(hs_error_message(), "outside the hard stops"));
@@ -242,7 +241,7 @@ static void test_static_posture_is_the_rest(void **state)
     double act[HS_MUSCLE_COUNT] = {0}, q[HS_DOF_COUNT], q1[HS_DOF_COUNT], qd[HS_DOF_COUNT];
     act[HS_MUSCLE_FDS] = 0.2, act[HS_MUSCLE_EI] = 0.1;
     assert_int_equal(hs_static_posture(m, NULL, -1, act, NULL, q), HS_STATUS_OK);
-    assert_true(q[HS_DOF_PIP_FLEX] > 10 * PI / 180);   /* FDS flexes the PIP */
+    assert_true(q[HS_DOF_PIP_FLEX] > 10 * PI / 180); /* FDS flexes the PIP */
     hs_sim *s = hs_sim_create(m, NULL, -1, q, act);
     assert_non_null(s);
     assert_int_equal(hs_sim_step(s, DT, 200), HS_STATUS_OK);
@@ -250,7 +249,8 @@ static void test_static_posture_is_the_rest(void **state)
     hs_sim_angles_rad(s, q1);
     hs_sim_rates_rad_s(s, qd);
     for (int d = 0; d < HS_DOF_COUNT; d++) {
-        if (fabs(q1[d] - q[d]) > 2e-3) fail_msg("%s moved %g rad from its static posture", hs_name_of(HS_KIND_DOF, d), q1[d] - q[d]);
+        if (fabs(q1[d] - q[d]) > 2e-3)
+            fail_msg("%s moved %g rad from its static posture", hs_name_of(HS_KIND_DOF, d), q1[d] - q[d]);
         assert_true(fabs(qd[d]) < 0.05);
     }
     /* from straight, the activations stepping from 0 to act: the same posture once settled */
@@ -268,7 +268,7 @@ static void test_static_posture_is_the_rest(void **state)
     hs_sim_excitations(s, e);
     hs_sim_muscle_forces_N(s, f);
     assert_true(fabs(a[HS_MUSCLE_FDS] - 0.2) < 1e-6 && e[HS_MUSCLE_FDS] == 0.2 && a[HS_MUSCLE_FDP] == 0);
-    assert_true(f[HS_MUSCLE_FDS] > 1 && f[HS_MUSCLE_FDS] < 60.9);   /* pulling, below its full isometric force */
+    assert_true(f[HS_MUSCLE_FDS] > 1 && f[HS_MUSCLE_FDS] < 60.9); /* pulling, below its full isometric force */
     hs_sim_free(s);
     hs_model_free(m);
 }
@@ -289,7 +289,9 @@ static hs_sim *flexing(const hs_model *m, const hs_scene *sc, double fds)
     return s;
 }
 
-struct snapshot { double t, q[HS_DOF_COUNT], qd[HS_DOF_COUNT], act[HS_MUSCLE_COUNT], pads[HS_PAD_COUNT], obj[3]; };
+struct snapshot {
+    double t, q[HS_DOF_COUNT], qd[HS_DOF_COUNT], act[HS_MUSCLE_COUNT], pads[HS_PAD_COUNT], obj[3];
+};
 
 static void snap(const hs_sim *s, struct snapshot *out)
 {
@@ -309,9 +311,9 @@ static void test_save_restore(void **state)
     hs_model *m = hs_model_from_scene(sc, -1);
     assert_non_null(m);
     hs_sim *a = flexing(m, sc, 0.3), *b = flexing(m, sc, 0.0);
-    hs_model_free(m);   /* each simulation holds its own copy */
+    hs_model_free(m); /* each simulation holds its own copy */
     assert_int_equal(hs_sim_step(a, DT, 60), HS_STATUS_OK);
-    assert_true(hs_sim_grip_N(a) > 0);   /* in contact */
+    assert_true(hs_sim_grip_N(a) > 0); /* in contact */
     hs_state *st = hs_state_create();
     hs_sim_save(a, st);
     assert_int_equal(hs_sim_step(a, DT, 120), HS_STATUS_OK);
@@ -322,18 +324,24 @@ static void test_save_restore(void **state)
     assert_int_equal(hs_sim_step(a, DT, 120), HS_STATUS_OK);
     snap(a, &again);
     assert_memory_equal(&again, &after, sizeof after);
-    assert_int_equal(hs_sim_restore(b, st), HS_STATUS_OK);   /* into another simulation of the same scene */
+    assert_int_equal(hs_sim_restore(b, st), HS_STATUS_OK); /* into another simulation of the same scene */
     assert_int_equal(hs_sim_step(b, DT, 120), HS_STATUS_OK);
     snap(b, &other);
     assert_memory_equal(&other, &after, sizeof after);
-    assert_true(fabs(after.obj[0] - 0.14) > 1e-3);   /* the finger has pushed the object */
+    assert_true(fabs(after.obj[0] - 0.14) > 1e-3); /* the finger has pushed the object */
     hs_state_free(st);
     hs_sim_free(a);
     hs_sim_free(b);
     hs_scene_free(sc);
 }
 
-struct job { const hs_model *m; const hs_scene *sc; double fds; int rc; struct snapshot end; };
+struct job {
+    const hs_model *m;
+    const hs_scene *sc;
+    double fds;
+    int rc;
+    struct snapshot end;
+};
 
 static void *job_run(void *arg)
 {
@@ -376,7 +384,7 @@ static void *fail_elsewhere(void *arg)
 {
     (void)arg;
     static int status;
-    status = hs_sim_step(NULL, DT, 1);   /* a misuse in this thread only */
+    status = hs_sim_step(NULL, DT, 1); /* a misuse in this thread only */
     return &status;
 }
 
@@ -405,7 +413,7 @@ static void test_error_record_per_thread(void **state)
 static double palmar_grip(const hs_scene *sc, const hs_model *m, double fds, double fdp)
 {
     double act[HS_MUSCLE_COUNT] = {0}, open[HS_DOF_COUNT], q[HS_DOF_COUNT];
-    act[HS_MUSCLE_EPB] = 0.79, act[HS_MUSCLE_APB] = 0.79, act[HS_MUSCLE_EI] = 0.08;   /* the scenes' opening */
+    act[HS_MUSCLE_EPB] = 0.79, act[HS_MUSCLE_APB] = 0.79, act[HS_MUSCLE_EI] = 0.08; /* the scenes' opening */
     int c = hs_scene_case_index(sc, "1");
     assert_true(c >= 0);
     assert_int_equal(hs_static_posture(m, NULL, -1, act, NULL, open), HS_STATUS_OK);
@@ -414,8 +422,9 @@ static double palmar_grip(const hs_scene *sc, const hs_model *m, double fds, dou
     assert_non_null(s);
     act[HS_MUSCLE_EI] = 0, act[HS_MUSCLE_FDS] = fds, act[HS_MUSCLE_FDP] = fdp;
     assert_int_equal(hs_sim_set_excitations(s, act), HS_STATUS_OK);
-    assert_int_equal(hs_sim_step(s, hs_scene_time_step_s(sc), (int)lround(hs_scene_duration_s(sc) / hs_scene_time_step_s(sc))),
-                     HS_STATUS_OK);
+    assert_int_equal(
+        hs_sim_step(s, hs_scene_time_step_s(sc), (int)lround(hs_scene_duration_s(sc) / hs_scene_time_step_s(sc))),
+        HS_STATUS_OK);
     double grip = hs_sim_grip_N(s), pads[HS_PAD_COUNT];
     hs_sim_pad_normal_forces_N(s, pads);
     assert_true(fabs(grip - (pads[HS_PAD_IPP] + pads[HS_PAD_IMP] + pads[HS_PAD_IDP])) < 1e-9 * (1 + grip));
@@ -439,7 +448,7 @@ static void test_palmar_grasp(void **state)
     assert_int_equal(hs_results_find(rf, "d4_m0.3_lim100", "FDP", &fdp_pct), HS_STATUS_OK);
     assert_int_equal(hs_results_find(rd, "1", "grip", &grip_run), HS_STATUS_OK);
     assert_int_equal(hs_results_find(rd, "1", "nothing", NULL), HS_STATUS_INPUT);
-    assert_true(fds_pct > 0 && fdp_pct == 0);   /* FDS alone suffices for this light cylinder */
+    assert_true(fds_pct > 0 && fdp_pct == 0); /* FDS alone suffices for this light cylinder */
     hs_model *m = hs_model_from_scene(dyn, hs_scene_case_index(dyn, "1"));
     assert_non_null(m);
     double grip = palmar_grip(dyn, m, fds_pct / 100, 0);
@@ -500,7 +509,7 @@ static void test_run_outputs(void **state)
         double v, v0;
         assert_int_equal(hs_results_get(w, i, &c, &q, &v, &u), HS_STATUS_OK);
         assert_int_equal(hs_results_find(r, c, q, &v0), HS_STATUS_OK);
-        assert_true(v == v0);   /* the same run, with or without a folder */
+        assert_true(v == v0); /* the same run, with or without a folder */
         char row[300];
         snprintf(row, sizeof row, "\t%s\t%s\t", c, q);
         if (!contains(tsv, row)) fail_msg("results.tsv has no row %s %s", c, q);

@@ -17,9 +17,9 @@
 #include <dirent.h>
 #include <sys/stat.h>
 
-#define WATCHDOG_S 300.0   /* -O0 is several times slower */
+#define WATCHDOG_S 300.0 /* -O0 is several times slower */
 
-static char g_o0[1024];   /* the -O0 binary */
+static char g_o0[1024]; /* the -O0 binary */
 
 static int setup_o0(void **state)
 {
@@ -88,13 +88,25 @@ static void both_builds(const char *scene)
     remove_tree(tmp);
 }
 
-static void test_isometric(void **state) { (void)state; both_builds("scenes/isometric.cfg"); }
-static void test_darling_cole(void **state) { (void)state; both_builds("scenes/darling_cole.cfg"); }
-static void test_free_cylinder_grasp(void **state) { (void)state; both_builds("tests/scenes/fault_hand_small.cfg"); }
+static void test_isometric(void **state)
+{
+    (void)state;
+    both_builds("scenes/isometric.cfg");
+}
+static void test_darling_cole(void **state)
+{
+    (void)state;
+    both_builds("scenes/darling_cole.cfg");
+}
+static void test_free_cylinder_grasp(void **state)
+{
+    (void)state;
+    both_builds("tests/scenes/fault_hand_small.cfg");
+}
 
 int main(void)
 {
-    (void)handsim_run;   /* the header's runner of $HANDSIM: this test names both binaries */
+    (void)handsim_run; /* the header's runner of $HANDSIM: this test names both binaries */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_isometric),
         cmocka_unit_test(test_darling_cole),

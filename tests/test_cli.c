@@ -24,7 +24,7 @@ static const char *bin(void) { return handsim_bin(); }
 static int setup(void **state)
 {
     (void)state;
-    (void)handsim_run;   /* the header's argv runner: this test runs handsim through the shell */
+    (void)handsim_run; /* the header's argv runner: this test runs handsim through the shell */
     return make_tmp(tmpdir, sizeof tmpdir, "cli") ? 0 : -1;
 }
 
@@ -60,7 +60,8 @@ static void expect_bad(const char *name, const char *text, const char *want)
     char args[600], err[4096];
     snprintf(args, sizeof args, "check %s/%s", tmpdir, name);
     int st = run(args, err, sizeof err);
-    if (st != 2 || !strstr(err, want)) fail_msg("%s: exit %d, stderr '%s', expected exit 2 and '%s'", name, st, err, want);
+    if (st != 2 || !strstr(err, want))
+        fail_msg("%s: exit %d, stderr '%s', expected exit 2 and '%s'", name, st, err, want);
     /* exactly one line */
     const char *nl = strchr(err, '\n');
     assert_true(nl && nl[1] == '\0');
@@ -80,7 +81,8 @@ static void expect_bad_both(const char *name, const char *text, const char *want
     snprintf(out, sizeof out, "%s/%s.out", tmpdir, name);
     snprintf(args, sizeof args, "run %s/%s -o %s -q", tmpdir, name, out);
     int st = run(args, err, sizeof err);
-    if (st != 2 || !strstr(err, want)) fail_msg("run %s: exit %d, stderr '%s', expected exit 2 and '%s'", name, st, err, want);
+    if (st != 2 || !strstr(err, want))
+        fail_msg("run %s: exit %d, stderr '%s', expected exit 2 and '%s'", name, st, err, want);
     assert_int_not_equal(access(out, F_OK), 0);
 }
 
@@ -91,11 +93,13 @@ static void test_error_format_holds(void **state)
 {
     (void)state;
     static char cmd[8192];
-    expect_bad_both("fusion.cfg", HEAD "hand = {\n  surgeries = (\n    { kind = \"fusion\"; dof = \"PIP_flex\";\n"
-                                  "      angle_deg = 119.0; }\n  );\n};\n",
+    expect_bad_both("fusion.cfg",
+                    HEAD "hand = {\n  surgeries = (\n    { kind = \"fusion\"; dof = \"PIP_flex\";\n"
+                         "      angle_deg = 119.0; }\n  );\n};\n",
                     "fusion.cfg:5: surgeries[0].angle_deg: fusion angle 119.0 deg is outside the PIP_flex stops");
-    expect_bad_both("transfer.cfg", HEAD "hand = { surgeries = (\n  { kind = \"zancolli_lasso\"; },\n"
-                                    "  { kind = \"transfer\"; muscle = \"AdPt\"; arms_cm = { MP_flex = 1.0; }; }\n); };\n",
+    expect_bad_both("transfer.cfg",
+                    HEAD "hand = { surgeries = (\n  { kind = \"zancolli_lasso\"; },\n"
+                         "  { kind = \"transfer\"; muscle = \"AdPt\"; arms_cm = { MP_flex = 1.0; }; }\n); };\n",
                     "transfer.cfg:4: surgeries[1].muscle: AdPt is a geometric muscle");
     snprintf(cmd, sizeof cmd, "mkdir -p %s/incdir", tmpdir);
     assert_int_equal(system(cmd), 0);
@@ -104,8 +108,10 @@ static void test_error_format_holds(void **state)
     char deep[1200];
     int n = snprintf(deep, sizeof deep, "%s", tmpdir);
     for (int i = 0; i < 3; i++) n += snprintf(deep + n, sizeof deep - (size_t)n, "/%0200d", i);
-    snprintf(cmd, sizeof cmd, "mkdir -p %s && printf 'hand = { strength = 1.0; };\\n' > %s/h.cfg && "
-                              "printf 'experiment = \"isometric\";\\n@include \"h.cfg\"\\n' > %s/s.cfg", deep, deep, deep);
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p %s && printf 'hand = { strength = 1.0; };\\n' > %s/h.cfg && "
+             "printf 'experiment = \"isometric\";\\n@include \"h.cfg\"\\n' > %s/s.cfg",
+             deep, deep, deep);
     assert_int_equal(system(cmd), 0);
     char args[1400], err[4096];
     snprintf(args, sizeof args, "check %.1200s/s.cfg", deep);
@@ -143,10 +149,12 @@ static void test_command_line_gaps(void **state)
         snprintf(args, sizeof args, "run %s/nocases.cfg --size '%s' -o %s/size_out -q", tmpdir, size_bad[i], tmpdir);
         assert_int_equal(run(args, err, sizeof err), 2);
         assert_non_null(strstr(err, "--size"));
-        snprintf(args, sizeof args, "render scenes/isometric.cfg --at 0 --size '%s' -o %s/s.png -q", size_bad[i], tmpdir);
+        snprintf(args, sizeof args, "render scenes/isometric.cfg --at 0 --size '%s' -o %s/s.png -q", size_bad[i],
+                 tmpdir);
         assert_int_equal(run(args, err, sizeof err), 2);
     }
-    expect_bad("outsize.cfg", SIM "outputs = { size = \"64x64x\"; };\n" ACT, "outsize.cfg:2: outputs.size: '64x64x' is not WIDTHxHEIGHT");
+    expect_bad("outsize.cfg", SIM "outputs = { size = \"64x64x\"; };\n" ACT,
+               "outsize.cfg:2: outputs.size: '64x64x' is not WIDTHxHEIGHT");
 }
 
 /* Implausible geometry in the data tables: an attachment point 1e9 cm from its body, a moment arm
@@ -157,7 +165,9 @@ static void test_implausible_data_refused(void **state)
     (void)state;
     static char cmd[4096];
     char err[4096];
-    struct { const char *table, *col, *want; } t[] = {
+    struct {
+        const char *table, *col, *want;
+    } t[] = {
         {"muscles/geometric.tsv", "3", "geometric.tsv:"},
         {"muscles/moment_arms.tsv", "2", "moment_arms.tsv:"},
     };
@@ -186,7 +196,8 @@ static void test_bad_durations_names_postures(void **state)
     (void)state;
     expect_bad_both("step.cfg", SIM "duration_s = 0.3;\ntime_step_ms = 1000.0;\n" ACT,
                     "step.cfg:3: time_step_ms: a step of 1000 ms is longer than the run's duration of 0.3 s");
-    expect_bad_both("zero.cfg", SIM "duration_s = 0;\n" ACT, "zero.cfg:2: duration_s: 0 s: a run needs a duration above 0");
+    expect_bad_both("zero.cfg", SIM "duration_s = 0;\n" ACT,
+                    "zero.cfg:2: duration_s: 0 s: a run needs a duration above 0");
     expect_bad_both("case_zero.cfg", SIM ACT "cases = (\n  { name = \"a\"; duration_s = 0.0; }\n);\n",
                     "case_zero.cfg:4: duration_s: 0 s");
     expect_bad_both("dots.cfg", SIM "duration_s = 0.05;\n" ACT "cases = (\n  { name = \"..\"; }\n);\n",
@@ -206,12 +217,17 @@ static void test_bad_inputs(void **state)
     (void)state;
     expect_bad("unknown_key.cfg", HEAD "hand = {\n  passive = \"normal\";\n  pasive = \"high\";\n};\n",
                "unknown_key.cfg:4: hand.pasive: unknown key");
-    expect_bad("wrong_type.cfg", HEAD "\nhand = { hand_length_cm = \"long\"; };\n", "wrong_type.cfg:3: hand.hand_length_cm: wrong type");
-    expect_bad("range.cfg", HEAD "time_step_ms = 1.0;\nhand = {\n  strength = 50.0;\n};\n", "range.cfg:4: hand.strength: 50 is out of range");
-    expect_bad("level.cfg", HEAD "hand = { passive = \"severe\"; };\n", "level.cfg:2: hand.passive: 'severe' is not one of normal");
-    expect_bad("muscle.cfg", "experiment = \"simulate\";\nactivations = (\n  { muscle = \"FDX\"; t_s = [0.0]; value = [0.5]; }\n);\n",
+    expect_bad("wrong_type.cfg", HEAD "\nhand = { hand_length_cm = \"long\"; };\n",
+               "wrong_type.cfg:3: hand.hand_length_cm: wrong type");
+    expect_bad("range.cfg", HEAD "time_step_ms = 1.0;\nhand = {\n  strength = 50.0;\n};\n",
+               "range.cfg:4: hand.strength: 50 is out of range");
+    expect_bad("level.cfg", HEAD "hand = { passive = \"severe\"; };\n",
+               "level.cfg:2: hand.passive: 'severe' is not one of normal");
+    expect_bad("muscle.cfg",
+               "experiment = \"simulate\";\nactivations = (\n  { muscle = \"FDX\"; t_s = [0.0]; value = [0.5]; }\n);\n",
                "muscle.cfg:3");
-    expect_bad("surgery.cfg", HEAD "hand = { surgeries = (\n  { kind = \"amputation\"; }\n); };\n", "surgery.cfg:3: surgeries[0].kind: 'amputation'");
+    expect_bad("surgery.cfg", HEAD "hand = { surgeries = (\n  { kind = \"amputation\"; }\n); };\n",
+               "surgery.cfg:3: surgeries[0].kind: 'amputation'");
     expect_bad("include.cfg", HEAD "@include \"no/such/file.cfg\"\n",
                "include.cfg:2: @include: cannot open 'no/such/file.cfg' (looked for ");
     expect_bad("truncated.cfg", HEAD "hand = { passive = \"normal\";\n", "truncated.cfg:");
@@ -278,7 +294,7 @@ static void test_minimal_run_and_outputs(void **state)
     assert_non_null(strstr(text, ",object_x_cm,"));
     assert_null(strstr(text, "_rad"));
     snprintf(path, sizeof path, "%s/mini_out/trajectory.sto", tmpdir);
-    assert_int_equal(access(path, F_OK), -1);   /* the default formats: csv and mot */
+    assert_int_equal(access(path, F_OK), -1); /* the default formats: csv and mot */
     snprintf(path, sizeof path, "%s/mini_out/trajectory.mot", tmpdir);
     read_text(path, text, sizeof text);
     assert_non_null(strstr(text, "version=1\n"));
@@ -288,7 +304,7 @@ static void test_minimal_run_and_outputs(void **state)
     assert_int_equal(atoi(nr + 6), csv_rows);
     const char *eh = strstr(text, "endheader\n");
     assert_non_null(eh);
-    assert_int_equal(count_lines(eh) - 2, csv_rows);   /* endheader line, column header line */
+    assert_int_equal(count_lines(eh) - 2, csv_rows); /* endheader line, column header line */
     /* --dt: a 10 ms step, longer than the 5 ms row interval, gives a row every step */
     snprintf(args, sizeof args, "run %s/mini.cfg -o %s/mini_dt --dt 0.01 -q", tmpdir, tmpdir);
     assert_int_equal(run(args, err, sizeof err), 0);
@@ -305,7 +321,8 @@ static void test_minimal_run_and_outputs(void **state)
     assert_int_equal(count_lines(strstr(text, "endheader\n")) - 2, 51);
     snprintf(path, sizeof path, "%s/rate_out/trajectory.csv", tmpdir);
     assert_int_equal(access(path, F_OK), -1);
-    write_file("fmt.cfg", "experiment = \"simulate\";\nduration_s = 0.05;\noutputs = { formats = [\"csv\", \"c3d\"]; };\n");
+    write_file("fmt.cfg",
+               "experiment = \"simulate\";\nduration_s = 0.05;\noutputs = { formats = [\"csv\", \"c3d\"]; };\n");
     snprintf(args, sizeof args, "check %s/fmt.cfg", tmpdir);
     assert_int_equal(run(args, err, sizeof err), 2);
     assert_non_null(strstr(err, "fmt.cfg:3: outputs.formats: 'c3d' is not a trajectory format"));
@@ -326,7 +343,7 @@ static void test_case_option(void **state)
     char path[600];
     snprintf(path, sizeof path, "%s/iso_one/results.tsv", tmpdir);
     read_text(path, text, sizeof text);
-    assert_int_equal(count_lines(text), 2);   /* header and FDS only */
+    assert_int_equal(count_lines(text), 2); /* header and FDS only */
     assert_non_null(strstr(text, "isometric\tFDS\tforce\t60.9\tN\n"));
     snprintf(args, sizeof args, "run scenes/isometric.cfg --case nosuch -o %s/iso_none -q", tmpdir);
     assert_int_equal(run(args, err, sizeof err), 2);
@@ -394,10 +411,10 @@ static void test_killed_run_is_reclaimed(void **state)
     int st = run_long_then_signal(out, SIGKILL);
     assert_true(WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL);
     snprintf(cmd, sizeof cmd, "ls -d %s.staging-* >/dev/null 2>&1", out);
-    assert_int_equal(system(cmd), 0);   /* left behind */
+    assert_int_equal(system(cmd), 0); /* left behind */
     snprintf(args, sizeof args, "run %s/short.cfg -o %s -q", tmpdir, out);
     assert_int_equal(run(args, err, sizeof err), 0);
-    assert_int_not_equal(system(cmd), 0);   /* reclaimed */
+    assert_int_not_equal(system(cmd), 0); /* reclaimed */
 }
 
 /* A folder that merely holds a results.tsv (a user's project) is refused with exit 2, untouched;
@@ -431,7 +448,8 @@ static void test_core_binary_same_results_no_pictures(void **state)
     char core[600], cmd[3000];
     snprintf(core, sizeof core, "%s-core", bin());
     if (access(core, X_OK) != 0) fail_msg("%s: not built (make builds it beside handsim)", core);
-    snprintf(cmd, sizeof cmd, "%s run scenes/darling_cole.cfg -o %s/full -q && %s run scenes/darling_cole.cfg -o %s/core -q && "
+    snprintf(cmd, sizeof cmd,
+             "%s run scenes/darling_cole.cfg -o %s/full -q && %s run scenes/darling_cole.cfg -o %s/core -q && "
              "cmp %s/full/results.tsv %s/core/results.tsv && cmp %s/full/trajectory.csv %s/core/trajectory.csv",
              bin(), tmpdir, core, tmpdir, tmpdir, tmpdir, tmpdir, tmpdir);
     assert_int_equal(system(cmd), 0);
@@ -447,7 +465,7 @@ static void test_core_binary_same_results_no_pictures(void **state)
     fclose(f);
     assert_non_null(strstr(err, "--frames: this is handsim-core, the binary without the renderer"));
     snprintf(cmd, sizeof cmd, "%s/nof", tmpdir);
-    assert_int_not_equal(access(cmd, F_OK), 0);   /* nothing published */
+    assert_int_not_equal(access(cmd, F_OK), 0); /* nothing published */
     snprintf(cmd, sizeof cmd, "%s render scenes/isometric.cfg -o %s/x.png 2>/dev/null", core, tmpdir);
     st = system(cmd);
     assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);

@@ -71,7 +71,7 @@ static void test_every_command_answers_h_and_has_a_man_section(void **state)
     (void)state;
     char names[16][32];
     int n = listed_commands(names);
-    assert_true(n >= 9);   /* run check list sweep plan render pose fit-passive export, at least */
+    assert_true(n >= 9); /* run check list sweep plan render pose fit-passive export, at least */
     char *man = read_all("docs/handsim.1", NULL);
     assert_non_null(man);
     const char *cmds = strstr(man, "\n.SH COMMANDS\n"), *end = cmds ? strstr(cmds + 1, "\n.SH ") : NULL;
@@ -131,7 +131,8 @@ static void expect(const char *args, const char *want)
 {
     char err[4096];
     int st = sh(args, err, sizeof err);
-    if (st != 2 || !strstr(err, want)) fail_msg("handsim %s: exit %d, stderr '%s'; expected 2 and '%s'", args, st, err, want);
+    if (st != 2 || !strstr(err, want))
+        fail_msg("handsim %s: exit %d, stderr '%s'; expected 2 and '%s'", args, st, err, want);
     const char *nl = strchr(err, '\n');
     assert_true(nl && nl[1] == '\0');
 }
@@ -146,8 +147,10 @@ static void test_refusals_say_what_is_accepted(void **state)
     expect("run scenes/isometric.cfg --frames=2", "--frames: takes no value: write --frames alone");
     expect("run scenes/isometric.cfg --nosuch", "--nosuch: unknown option (handsim run --help lists them)");
     expect("run scenes/isometric.cfg --view top", "--view: 'top' is not a view: side, palmar or front is accepted");
-    expect("render scenes/isometric.cfg --size=8x8", "--size: '8x8' is not WIDTHxHEIGHT: two whole numbers of pixels from 16 to 4096");
-    expect("sweep scenes/sweeps/palmar_grasp_object.cfg --jobs=0", "--jobs: 0 is too small: a number of processes from 1 to 4096");
+    expect("render scenes/isometric.cfg --size=8x8",
+           "--size: '8x8' is not WIDTHxHEIGHT: two whole numbers of pixels from 16 to 4096");
+    expect("sweep scenes/sweeps/palmar_grasp_object.cfg --jobs=0",
+           "--jobs: 0 is too small: a number of processes from 1 to 4096");
     expect("pose MCP_flex=200", "MCP_flex: 200 deg is too large: an angle from -180 to 180 deg is accepted");
     expect("pose --hand-length-cm=x", "--hand-length-cm: 'x' is not a number: a hand length from 1 to 100 cm");
     expect("list extra", "list: takes no arguments");
@@ -210,15 +213,19 @@ static void test_mixed_array_names_key_and_fix(void **state)
                              "  { muscle = \"FDS\"; t_s = [0.0, 0.1, 0.15, 0.2]; value = [0.0, 40, 40, 0.0]; }\n);\n");
     snprintf(args, sizeof args, "check %s", path);
     char want[600];
-    snprintf(want, sizeof want, "%s:4: value: an array holds numbers of one kind, and this one mixes decimals with whole "
-                                "numbers: write 40.0 for 40", path);
+    snprintf(want, sizeof want,
+             "%s:4: value: an array holds numbers of one kind, and this one mixes decimals with whole "
+             "numbers: write 40.0 for 40",
+             path);
     expect(args, want);
     snprintf(path, sizeof path, "%s/mixed2.cfg", tmp);
     write_text_or_fail(path, "experiment = \"lateral_pinch\";\n@include \"hand/default.cfg\"\nfusion_angles_deg = [\n"
                              "  10, 20.5 ];\n");
     snprintf(args, sizeof args, "check %s", path);
-    snprintf(want, sizeof want, "%s:4: fusion_angles_deg: an array holds numbers of one kind, and this one mixes decimals "
-                                "with whole numbers: write 10.0 for 10", path);
+    snprintf(want, sizeof want,
+             "%s:4: fusion_angles_deg: an array holds numbers of one kind, and this one mixes decimals "
+             "with whole numbers: write 10.0 for 10",
+             path);
     expect(args, want);
 }
 

@@ -176,7 +176,10 @@ static void test_normal_points_toward_segment(void **state)
     uint64_t seed = 99;
     for (int trial = 0; trial < 100; trial++) {
         double p0[3], p1[3];
-        for (int k = 0; k < 3; k++) { p0[k] = 4 * CM * rnd(&seed); p1[k] = 4 * CM * rnd(&seed); }
+        for (int k = 0; k < 3; k++) {
+            p0[k] = 4 * CM * rnd(&seed);
+            p1[k] = 4 * CM * rnd(&seed);
+        }
         struct segment_closest cs = contact_closest_segments(p0, p1, c0, c1);
         g = contact_capsule_cylinder(p0, p1, 0.8 * CM, c0, c1, 2 * CM);
         double along = 0.0, len = 0.0;
@@ -276,11 +279,11 @@ static void test_sector_restriction(void **state)
     /* pad axis 30 deg away from -Y, in the X-Y plane */
     double axis[3] = {sin(30 * deg), -cos(30 * deg), 0};
     struct contact_geom g = contact_sphere_plane(c, 2.8 * CM, pp, pn);
-    contact_restrict_sector(&g, axis, 45 * deg);         /* 30 < 45: inside the pad */
+    contact_restrict_sector(&g, axis, 45 * deg); /* 30 < 45: inside the pad */
     assert_true(g.touching);
     assert_near(g.depth_m, 0.3 * CM, 1e-15);
     g = contact_sphere_plane(c, 2.8 * CM, pp, pn);
-    contact_restrict_sector(&g, axis, 20 * deg);         /* 30 > 20: outside the pad */
+    contact_restrict_sector(&g, axis, 20 * deg); /* 30 > 20: outside the pad */
     assert_false(g.touching);
     /* a sector never creates a contact that the sphere does not have */
     double far[3] = {0, 4 * CM, 0};
@@ -330,8 +333,7 @@ static void rotate(const double x[3], const double c[3], const double u[3], doub
     double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
     double ur = u[0] * r[0] + u[1] * r[1] + u[2] * r[2];
     double uxr[3] = {u[1] * r[2] - u[2] * r[1], u[2] * r[0] - u[0] * r[2], u[0] * r[1] - u[1] * r[0]};
-    for (int k = 0; k < 3; k++)
-        out[k] = c[k] + r[k] * cos(a) + uxr[k] * sin(a) + u[k] * ur * (1 - cos(a));
+    for (int k = 0; k < 3; k++) out[k] = c[k] + r[k] * cos(a) + uxr[k] * sin(a) + u[k] * ur * (1 - cos(a));
 }
 
 static void test_rate_is_depth_derivative(void **state)
@@ -352,7 +354,10 @@ static void test_rate_is_depth_derivative(void **state)
         double dt = k ? h : -h, b0[3], b1[3];
         rotate(a0, com, u, wn * dt, b0);
         rotate(a1, com, u, wn * dt, b1);
-        for (int i = 0; i < 3; i++) { b0[i] += v[i] * dt; b1[i] += v[i] * dt; }
+        for (int i = 0; i < 3; i++) {
+            b0[i] += v[i] * dt;
+            b1[i] += v[i] * dt;
+        }
         dep[k] = contact_capsule_cylinder(b0, b1, 0.9 * CM, c0, c1, 2 * CM).depth_m;
     }
     assert_near(m.rate_m_per_s, (dep[1] - dep[0]) / (2 * h), 1e-8);

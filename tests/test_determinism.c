@@ -48,9 +48,21 @@ static void twice(const char *scene, const char *only_case)
     remove_tree(tmp);
 }
 
-static void test_isometric_twice(void **state) { (void)state; twice("scenes/isometric.cfg", NULL); }
-static void test_darling_cole_twice(void **state) { (void)state; twice("scenes/darling_cole.cfg", NULL); }
-static void test_palmar_dynamic_case_twice(void **state) { (void)state; twice("scenes/palmar_dynamic.cfg", "4"); }
+static void test_isometric_twice(void **state)
+{
+    (void)state;
+    twice("scenes/isometric.cfg", NULL);
+}
+static void test_darling_cole_twice(void **state)
+{
+    (void)state;
+    twice("scenes/darling_cole.cfg", NULL);
+}
+static void test_palmar_dynamic_case_twice(void **state)
+{
+    (void)state;
+    twice("scenes/palmar_dynamic.cfg", "4");
+}
 
 int main(void)
 {

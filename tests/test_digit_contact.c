@@ -20,8 +20,8 @@
 #include "kin.h"
 #include <math.h>
 
-static const double KEY_DEG[DOF_COUNT] = {-20, 20, 50, 20, 60, 0, 0, 0};   /* TDP on the index middle phalanx */
-static const double TIP_DEG[DOF_COUNT] = {-10, 0, 40, 20, 60, 0, 30, 0};   /* TDP on the index distal pad */
+static const double KEY_DEG[DOF_COUNT] = {-20, 20, 50, 20, 60, 0, 0, 0}; /* TDP on the index middle phalanx */
+static const double TIP_DEG[DOF_COUNT] = {-10, 0, 40, 20, 60, 0, 30, 0}; /* TDP on the index distal pad */
 
 static void to_rad(const double deg[DOF_COUNT], double q[DOF_COUNT])
 {
@@ -31,7 +31,7 @@ static void to_rad(const double deg[DOF_COUNT], double q[DOF_COUNT])
 static struct environment digits_only(void)
 {
     struct environment e = environment_default();
-    e.digit_contact = 1;   /* no object: ENV_NONE */
+    e.digit_contact = 1; /* no object: ENV_NONE */
     return e;
 }
 
@@ -50,7 +50,7 @@ static double digit_depth(const struct environment *e, const double q[DOF_COUNT]
 static void check_rates(const double deg[DOF_COUNT], int want_index_pad)
 {
     const struct environment e = digits_only();
-    const double qd[DOF_COUNT] = {0.3, -0.2, 0.5, 0.4, -0.3, 0.2, 0.6, -0.5};   /* rad/s, every DoF moving */
+    const double qd[DOF_COUNT] = {0.3, -0.2, 0.5, 0.4, -0.3, 0.2, 0.6, -0.5}; /* rad/s, every DoF moving */
     double q[DOF_COUNT];
     to_rad(deg, q);
     struct hand_pose p;
@@ -66,8 +66,9 @@ static void check_rates(const double deg[DOF_COUNT], int want_index_pad)
     const double h = 1e-6;
     double qp[DOF_COUNT], qm[DOF_COUNT];
     for (int d = 0; d < DOF_COUNT; d++) qp[d] = q[d] + h * qd[d], qm[d] = q[d] - h * qd[d];
-    double rate_fd = (digit_depth(&e, qp, PAD_TDP, want_index_pad) - digit_depth(&e, qm, PAD_TDP, want_index_pad)) / (2 * h);
-    assert_true(fabs(rate_fd) > 1e-3);   /* the motion changes the depth: the comparison means something */
+    double rate_fd = (digit_depth(&e, qp, PAD_TDP, want_index_pad) - digit_depth(&e, qm, PAD_TDP, want_index_pad)) /
+                     (2 * h);
+    assert_true(fabs(rate_fd) > 1e-3); /* the motion changes the depth: the comparison means something */
     if (!(fabs(pc[k].rate_m_per_s - rate_fd) <= 1e-6 * fabs(rate_fd) + 1e-9))
         fail_msg("env rate %.12g m/s, depth derivative %.12g m/s", pc[k].rate_m_per_s, rate_fd);
     /* the implicit solve's Jacobian row, J_n qd, and its tangential rows against env's tangential velocity */

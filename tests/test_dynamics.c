@@ -27,11 +27,11 @@ static void test_masses_inertias(void **state)
 {
     (void)state;
     /* index distal phalanx: L = 0.097 * 19 cm, d = 0.1755 * 9 cm, rho = 1.1 g/cm^3 */
-    double L = 0.097 * 19, r = 0.5 * 0.1755 * 9;           /* cm */
-    double m_g = 1.1 * HS_PI * r * r * L;                   /* g */
+    double L = 0.097 * 19, r = 0.5 * 0.1755 * 9; /* cm */
+    double m_g = 1.1 * HS_PI * r * r * L;        /* g */
     assert_float_equal(M.seg[SEG_INDEX_DP].mass_kg, m_g / 1000, 1e-9);
-    assert_float_equal(M.seg[SEG_INDEX_DP].mass_kg, 0.003972, 2e-6);   /* 3.972 g by hand */
-    double Ia = 0.5 * m_g * r * r * 1e-7;                  /* g cm^2 -> kg m^2 */
+    assert_float_equal(M.seg[SEG_INDEX_DP].mass_kg, 0.003972, 2e-6); /* 3.972 g by hand */
+    double Ia = 0.5 * m_g * r * r * 1e-7;                            /* g cm^2 -> kg m^2 */
     double It = m_g * (3 * r * r + L * L) / 12 * 1e-7;
     assert_float_equal(M.seg[SEG_INDEX_DP].inertia_axial_kg_m2, Ia, 1e-12);
     assert_float_equal(M.seg[SEG_INDEX_DP].inertia_trans_kg_m2, It, 1e-12);
@@ -85,7 +85,10 @@ static void test_set_then_read(void **state)
     assert_non_null(d);
     const double qs[DOF_COUNT] = {20, -15, 30, 40, 50, 10, 60, 35};
     double q[DOF_COUNT], qd[DOF_COUNT], rd[DOF_COUNT], r[DOF_COUNT];
-    for (int k = 0; k < DOF_COUNT; k++) { q[k] = qs[k] * HS_DEG; qd[k] = 0.1 * (k + 1); }
+    for (int k = 0; k < DOF_COUNT; k++) {
+        q[k] = qs[k] * HS_DEG;
+        qd[k] = 0.1 * (k + 1);
+    }
     dyn_set_posture(d, q, qd);
     dyn_get_coords(d, r, rd);
     for (int k = 0; k < DOF_COUNT; k++) {
@@ -143,7 +146,11 @@ static void test_pendulum_period(void **state)
     struct hand_model m = M;
     m.gravity_m_per_s2[1] = -9.80665;
     m.gravity_m_per_s2[2] = 0;
-    for (int k = 0; k < DOF_COUNT; k++) if (k != DOF_DIP_FLEX) { m.fused[k] = 1; m.fused_rad[k] = 0; }
+    for (int k = 0; k < DOF_COUNT; k++)
+        if (k != DOF_DIP_FLEX) {
+            m.fused[k] = 1;
+            m.fused_rad[k] = 0;
+        }
     m.stop_min_rad[DOF_DIP_FLEX] = -170 * HS_DEG;
     m.stop_max_rad[DOF_DIP_FLEX] = 170 * HS_DEG;
     const struct segment_geom *g = &m.seg[SEG_INDEX_DP];
@@ -165,8 +172,9 @@ static void test_pendulum_period(void **state)
         t += dt;
         dyn_get_coords(d, r, NULL);
         double x = r[DOF_DIP_FLEX] + 90 * HS_DEG;
-        if (prev > 0 && x <= 0) crossings[nc++] = t - dt * x / (x - prev);   /* downward zero crossings */
-        else if (prev < 0 && x >= 0) {}
+        if (prev > 0 && x <= 0) crossings[nc++] = t - dt * x / (x - prev); /* downward zero crossings */
+        else if (prev < 0 && x >= 0) {
+        }
         prev = x;
     }
     assert_int_equal(nc, 3);
@@ -184,12 +192,18 @@ static void test_energy_drift(void **state)
     struct hand_model m = M;
     m.gravity_m_per_s2[1] = -9.80665;
     m.gravity_m_per_s2[2] = 0;
-    for (int k = 0; k < DOF_PIP_FLEX; k++) { m.fused[k] = 1; m.fused_rad[k] = 0; }
-    for (int k = DOF_PIP_FLEX; k < DOF_COUNT; k++) { m.stop_min_rad[k] = -170 * HS_DEG; m.stop_max_rad[k] = 170 * HS_DEG; }
+    for (int k = 0; k < DOF_PIP_FLEX; k++) {
+        m.fused[k] = 1;
+        m.fused_rad[k] = 0;
+    }
+    for (int k = DOF_PIP_FLEX; k < DOF_COUNT; k++) {
+        m.stop_min_rad[k] = -170 * HS_DEG;
+        m.stop_max_rad[k] = 170 * HS_DEG;
+    }
     struct hs_error err = {0};
     struct dyn *d = dyn_create(&m, NULL, &err);
     double q[DOF_COUNT] = {0}, qd[DOF_COUNT] = {0};
-    q[DOF_PIP_FLEX] = -60 * HS_DEG;   /* hanging is -90: a 30 deg swing */
+    q[DOF_PIP_FLEX] = -60 * HS_DEG; /* hanging is -90: a 30 deg swing */
     q[DOF_DIP_FLEX] = 10 * HS_DEG;
     dyn_set_posture(d, q, qd);
     double E0 = dyn_energy(d), Emax = 0, Emin = 0, first = 0, last = 0;
@@ -203,7 +217,7 @@ static void test_energy_drift(void **state)
         double dE = dyn_energy(d) - E0;
         if (dE > Emax) Emax = dE;
         if (dE < Emin) Emin = dE;
-        if (n < 300) first += dE / 300;      /* means over the first and last 0.3 s (a few periods) */
+        if (n < 300) first += dE / 300; /* means over the first and last 0.3 s (a few periods) */
         if (n >= 1700) last += dE / 300;
     }
     print_message("energy: drift %.3g J, fluctuation %.3g J, scale %.3g J\n", last - first, Emax - Emin, scale);

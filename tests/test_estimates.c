@@ -70,7 +70,8 @@ static void refused(const char *name, const char *row, const char *says)
     /* the row is line 3 of its file */
     char where[800];
     snprintf(where, sizeof where, "%s/model.tsv:3: ", name);
-    if (!strstr(msg, where) || !strstr(msg, says)) fail_msg("%s: expected \"%s\" and \"%s\" in: %s", name, where, says, msg);
+    if (!strstr(msg, where) || !strstr(msg, says))
+        fail_msg("%s: expected \"%s\" and \"%s\" in: %s", name, where, says, msg);
 }
 
 static void test_reader(void **state)
@@ -80,14 +81,18 @@ static void test_reader(void **state)
     snprintf(dir, sizeof dir, "%s/good", tmp);
     mkdir(dir, 0700);
     snprintf(path, sizeof path, "%s/a.tsv", dir);
-    write_text_or_fail(path, "# rows\nname\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
-                             "size\t*\thand.hand_length_cm + hand.hand_breadth_cm\tscale\t1\tnormal\t1\t0.05\t1\tPheasant\n"
-                             "mu\tpalmar_dynamic,finger\tdata:scenes/hand/friction.tsv:*:mu_table\tset\t0.5\tuniform\t0.2\t0.7\t1\treasoning: x\n");
+    write_text_or_fail(path,
+                       "# rows\nname\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
+                       "size\t*\thand.hand_length_cm + hand.hand_breadth_cm\tscale\t1\tnormal\t1\t0.05\t1\tPheasant\n"
+                       "mu\tpalmar_dynamic,finger\tdata:scenes/hand/"
+                       "friction.tsv:*:mu_table\tset\t0.5\tuniform\t0.2\t0.7\t1\treasoning: x\n");
     snprintf(path, sizeof path, "%s/b.tsv", dir);
-    write_text_or_fail(path, "name\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
-                             "set\tlateral_pinch\thand.muscle_set\tset\ttable2\tchoice\ttable2|thenar_jacobson1992|x\t-\t1\tmodel form\n"
-                             "k\t*\tdata:scenes/hand/passive.tsv:dof=MCP_flex:load_k_flex_Nm\tscale\t1\tloguniform\t0.5\t2\t1\tr\n");
-    snprintf(path, sizeof path, "%s/notes.md", dir);   /* not a .tsv: not read */
+    write_text_or_fail(
+        path,
+        "name\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
+        "set\tlateral_pinch\thand.muscle_set\tset\ttable2\tchoice\ttable2|thenar_jacobson1992|x\t-\t1\tmodel form\n"
+        "k\t*\tdata:scenes/hand/passive.tsv:dof=MCP_flex:load_k_flex_Nm\tscale\t1\tloguniform\t0.5\t2\t1\tr\n");
+    snprintf(path, sizeof path, "%s/notes.md", dir); /* not a .tsv: not read */
     write_text_or_fail(path, "name\n");
     struct est_registry reg;
     struct hs_error err = {0};
@@ -100,9 +105,9 @@ static void test_reader(void **state)
     assert_int_equal(r->line, 3);
     assert_true(r->op == EST_SCALE && r->dist == EST_NORMAL && r->a == 1 && r->b == 0.05);
     /* the inverse distribution functions, by hand */
-    assert_true(fabs(est_value_at(r, 0.5).num - 1) < 1e-12);                        /* the normal's median */
-    assert_true(est_value_at(r, 1e-300).num >= 1 - 3 * 0.05 - 1e-9);                /* truncated at -3 sd */
-    assert_true(fabs(est_value_at(r, 0.8413447460685429).num - (1 + 0.05 * 0.9974)) < 2e-3);   /* about +1 sd */
+    assert_true(fabs(est_value_at(r, 0.5).num - 1) < 1e-12);                                 /* the normal's median */
+    assert_true(est_value_at(r, 1e-300).num >= 1 - 3 * 0.05 - 1e-9);                         /* truncated at -3 sd */
+    assert_true(fabs(est_value_at(r, 0.8413447460685429).num - (1 + 0.05 * 0.9974)) < 2e-3); /* about +1 sd */
     r = est_find(&reg, "mu");
     assert_true(fabs(est_value_at(r, 0.25).num - (0.2 + 0.25 * 0.5)) < 1e-12);
     assert_true(est_applies(r, "finger") && est_applies(r, "palmar_dynamic") && !est_applies(r, "palmar_fixed") &&
@@ -111,7 +116,8 @@ static void test_reader(void **state)
     assert_true(fabs(est_value_at(r, 0.5).num - 1) < 1e-12 && fabs(est_value_at(r, 0.75).num - sqrt(2)) < 1e-12);
     r = est_find(&reg, "set");
     assert_int_equal(r->nchoices, 3);
-    assert_true(est_value_at(r, 0.2).choice == 0 && est_value_at(r, 0.5).choice == 1 && est_value_at(r, 0.99).choice == 2);
+    assert_true(est_value_at(r, 0.2).choice == 0 && est_value_at(r, 0.5).choice == 1 &&
+                est_value_at(r, 0.99).choice == 2);
     char txt[64];
     struct est_value nv = est_nominal(r);
     est_value_text(r, &nv, txt, sizeof txt);
@@ -119,17 +125,22 @@ static void test_reader(void **state)
     est_free(&reg);
 
     refused("name", "Hand\t*\thand.strength\tscale\t1\tuniform\t0.5\t2\t1\tr\n", "name: 'Hand'");
-    refused("applies", "h\tpalmer_fixed\thand.strength\tscale\t1\tuniform\t0.5\t2\t1\tr\n", "applies: 'palmer_fixed' is not an experiment");
-    refused("key", "h\t*\tdata:scenes/hand/pads.tsv:web\tscale\t1\tuniform\t0.5\t2\t1\tr\n", "key: 'data:scenes/hand/pads.tsv:web'");
+    refused("applies", "h\tpalmer_fixed\thand.strength\tscale\t1\tuniform\t0.5\t2\t1\tr\n",
+            "applies: 'palmer_fixed' is not an experiment");
+    refused("key", "h\t*\tdata:scenes/hand/pads.tsv:web\tscale\t1\tuniform\t0.5\t2\t1\tr\n",
+            "key: 'data:scenes/hand/pads.tsv:web'");
     refused("op", "h\t*\thand.strength\ttimes\t1\tuniform\t0.5\t2\t1\tr\n", "op: 'times'");
     refused("scale1", "h\t*\thand.strength\tscale\t1.2\tuniform\t0.5\t2\t1\tr\n", "nominal: a scale's nominal is 1");
     refused("outside", "h\t*\thand.strength\tset\t3\tuniform\t0.5\t2\t1\tr\n", "nominal: 3 lies outside [a, b]");
     refused("dist", "h\t*\thand.strength\tscale\t1\tgaussian\t1\t0.1\t1\tr\n", "distribution: 'gaussian'");
-    refused("logneg", "h\t*\thand.strength\tscale\t1\tloguniform\t0\t2\t1\tr\n", "a: a loguniform's low end is above 0");
+    refused("logneg", "h\t*\thand.strength\tscale\t1\tloguniform\t0\t2\t1\tr\n",
+            "a: a loguniform's low end is above 0");
     refused("sd", "h\t*\thand.strength\tscale\t1\tnormal\t1\t0\t1\tr\n", "b: a normal's sd is above 0");
-    refused("choice", "h\t*\thand.muscle_set\tset\tthenar\tchoice\ttable2|thenar\t-\t1\tr\n", "nominal: a choice's nominal is its first");
+    refused("choice", "h\t*\thand.muscle_set\tset\tthenar\tchoice\ttable2|thenar\t-\t1\tr\n",
+            "nominal: a choice's nominal is its first");
     refused("source", "h\t*\thand.strength\tscale\t1\tuniform\t0.5\t2\t1\t \n", "source: empty");
-    refused("number", "h\t*\thand.strength\tscale\t1\tuniform\tlow\t2\t1\tr\n", "a: expected a finite number, not 'low'");
+    refused("number", "h\t*\thand.strength\tscale\t1\tuniform\tlow\t2\t1\tr\n",
+            "a: expected a finite number, not 'low'");
     char msg[1500];
     assert_int_equal(load_text("cols", "name\tapplies\tkey\n", msg, sizeof msg), HS_EINPUT);
     assert_non_null(strstr(msg, "expected the 10 columns"));
@@ -143,7 +154,10 @@ static void test_duplicate_name_names_both_lines(void **state)
 {
     (void)state;
     char text[600], msg[1500];
-    snprintf(text, sizeof text, "%sh\t*\thand.strength\tscale\t1\tuniform\t0.5\t2\t1\tr\nh\t*\thand.strength\tscale\t1\tuniform\t0.5\t2\t1\tr\n", HDR);
+    snprintf(text, sizeof text,
+             "%sh\t*\thand.strength\tscale\t1\tuniform\t0.5\t2\t1\tr\nh\t*\thand.strength\tscale\t1\tuniform\t0."
+             "5\t2\t1\tr\n",
+             HDR);
     assert_int_equal(load_text("dup2", text, msg, sizeof msg), HS_EINPUT);
     assert_non_null(strstr(msg, "dup2/model.tsv:3: name: 'h' is already a row at "));
     assert_non_null(strstr(msg, "model.tsv:2"));
@@ -174,7 +188,8 @@ static int cells(const struct table *t, const char *row, const char *col, unsign
     if (eq) {
         keycol = -1;
         for (int i = 0; i < t->ncols; i++)
-            if (strlen(t->cols[i]) == (size_t)(eq - row) && strncmp(t->cols[i], row, (size_t)(eq - row)) == 0) keycol = i;
+            if (strlen(t->cols[i]) == (size_t)(eq - row) && strncmp(t->cols[i], row, (size_t)(eq - row)) == 0)
+                keycol = i;
         if (keycol < 0) return 0;
         rowval = eq + 1;
     }
@@ -185,7 +200,7 @@ static int cells(const struct table *t, const char *row, const char *col, unsign
                 char *end;
                 const char *s = table_cell(t, r, c);
                 strtod(s, &end);
-                if (!s[0] || *end) continue;   /* '*': the numeric cells */
+                if (!s[0] || *end) continue; /* '*': the numeric cells */
             } else if (strcmp(t->cols[c], col) != 0) continue;
             hit[r * t->ncols + c] = 1, n++;
         }
@@ -203,7 +218,7 @@ static int marks(const char *text, char (*pat)[128], int max)
         if (!eol) eol = p + strlen(p);
         while (p < eol && n < max) {
             while (p < eol && *p == ' ') p++;
-            if (p >= eol || *p == '(') break;   /* "(...)": a remark */
+            if (p >= eol || *p == '(') break; /* "(...)": a remark */
             size_t k = strcspn(p, " \n");
             snprintf(pat[n++], 128, "%.*s", (int)(k < 127 ? k : 127), p);
             p += k;
@@ -227,7 +242,7 @@ static void cover_file(const char *rel, struct coverage *cv)
     free(text);
     if (!np) return;
     size_t L = strlen(rel);
-    if (L > 4 && strcmp(rel + L - 4, ".cfg") == 0) {   /* scene keys: a row with that key */
+    if (L > 4 && strcmp(rel + L - 4, ".cfg") == 0) { /* scene keys: a row with that key */
         for (int i = 0; i < np; i++) {
             int ok = 0;
             cv->nmarks++;
@@ -245,7 +260,8 @@ static void cover_file(const char *rel, struct coverage *cv)
     assert_non_null(want), assert_non_null(have);
     for (int i = 0; i < np; i++) {
         char row[128], *col = strchr(strcpy(row, pat[i]), ':');
-        if (!col || cells(t, row, (*col = '\0', col + 1), want) == 0) fail_msg("%s: the mark %s names no cell", rel, pat[i]);
+        if (!col || cells(t, row, (*col = '\0', col + 1), want) == 0)
+            fail_msg("%s: the mark %s names no cell", rel, pat[i]);
         cv->nmarks++;
     }
     /* the registry's data keys into this table */
@@ -299,7 +315,7 @@ static void test_every_marked_estimate_is_in_the_registry(void **state)
     walk("muscles", &cv);
     walk("scenes", &cv);
     est_free(&reg);
-    assert_true(cv.nmarks >= 30);   /* the shipped files mark their estimates (passive.tsv alone ten columns) */
+    assert_true(cv.nmarks >= 30); /* the shipped files mark their estimates (passive.tsv alone ten columns) */
     if (cv.uncovered) fail_msg("%d marked estimates are in no registry row; the first: %s", cv.uncovered, cv.first);
 }
 
@@ -332,9 +348,16 @@ static void test_a_mark_without_a_row_is_found(void **state)
 
 /* The experiments, cheapest first, and the shipped scene of each. */
 static const char *const order[][2] = {
-    {"isometric", "isometric"}, {"darling_cole", "darling_cole"}, {"simulate", "flex_demo"}, {"sensitivity", "sensitivity"},
-    {"palmar_fixed", "palmar_fixed"}, {"lateral_pinch", "lateral_pinch"}, {"palmar_dynamic", "palmar_dynamic"},
-    {"finger", "finger"}, {"key_pinch", "key_pinch"}, {"tip_pinch", "tip_pinch"},
+    {"isometric", "isometric"},
+    {"darling_cole", "darling_cole"},
+    {"simulate", "flex_demo"},
+    {"sensitivity", "sensitivity"},
+    {"palmar_fixed", "palmar_fixed"},
+    {"lateral_pinch", "lateral_pinch"},
+    {"palmar_dynamic", "palmar_dynamic"},
+    {"finger", "finger"},
+    {"key_pinch", "key_pinch"},
+    {"tip_pinch", "tip_pinch"},
 };
 
 /* Rows of effects.tsv that moved some figure: moved[row] = 1. */
@@ -365,9 +388,10 @@ static void test_every_row_reaches_the_model(void **state)
      * (muscles/tendons.tsv); every other row must move a figure, this one must not */
     char noop[900];
     snprintf(noop, sizeof noop, "%s/scenes/estimates/zz_test_noop.tsv", data);
-    write_text_or_fail(noop, "name\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
-                             "test_noop\tisometric\tdata:muscles/tendons.tsv:FDP:fibre_length_cm\tscale\t1\tuniform\t0.5\t2\t1\t"
-                             "reasoning: reported only, read by no law\n");
+    write_text_or_fail(
+        noop, "name\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
+              "test_noop\tisometric\tdata:muscles/tendons.tsv:FDP:fibre_length_cm\tscale\t1\tuniform\t0.5\t2\t1\t"
+              "reasoning: reported only, read by no law\n");
     struct est_registry reg;
     struct hs_error err = {0};
     snprintf(cmd, sizeof cmd, "%s/scenes/estimates", data);
@@ -386,12 +410,13 @@ static void test_every_row_reaches_the_model(void **state)
         snprintf(sweep, sizeof sweep, "%s/oat_%s.cfg", tmp, order[e][0]);
         snprintf(out, sizeof out, "%s/oat_%s", tmp, order[e][0]);
         snprintf(errp, sizeof errp, "%s/oat_%s.err", tmp, order[e][0]);
-        snprintf(cmd, sizeof cmd, "base = \"%s/scenes/%s.cfg\";\nmode = \"registry\";\ndesign = \"oat\";\nrows = [%s];\n", data,
+        snprintf(cmd, sizeof cmd,
+                 "base = \"%s/scenes/%s.cfg\";\nmode = \"registry\";\ndesign = \"oat\";\nrows = [%s];\n", data,
                  order[e][1], rows);
         write_text_or_fail(sweep, cmd);
         const char *args[] = {"sweep", sweep, "-o", out, "--quiet", NULL};
         int rc = handsim_run(args, errp, 300);
-        if (rc != 0 && rc != 1) {   /* 1: some variant failed; its row then simply moved nothing here */
+        if (rc != 0 && rc != 1) { /* 1: some variant failed; its row then simply moved nothing here */
             char *m = read_all(errp, NULL);
             fail_msg("the oat sweep of %s exited %d: %s", order[e][0], rc, m ? m : "");
         }
@@ -403,7 +428,10 @@ static void test_every_row_reaches_the_model(void **state)
     size_t o = 0;
     int noop_moved = 1;
     for (int i = 0; i < reg.nrows; i++) {
-        if (strcmp(reg.row[i].name, "test_noop") == 0) { noop_moved = moved[i]; continue; }
+        if (strcmp(reg.row[i].name, "test_noop") == 0) {
+            noop_moved = moved[i];
+            continue;
+        }
         if (!moved[i]) o += (size_t)snprintf(list + o, sizeof list - o, " %s", reg.row[i].name);
     }
     free(moved);
@@ -480,13 +508,14 @@ static void test_passive_draws_keep_the_levels_ordered(void **state)
             }
         nrest++;
     }
-    assert_int_equal(nrest, 8);   /* one rest row per degree of freedom */
+    assert_int_equal(nrest, 8); /* one rest row per degree of freedom */
     est_free(&reg);
     /* op rest keeps what the recipe states: each row's mean moment at its range's ends (the loop's two
      * branches averaged), here by hand from the cells, for the thumb IP moved by +20 deg */
     struct table *t = NULL;
     assert_int_equal(table_load("scenes/hand/passive.tsv", &t, &err), HS_OK);
-    const char *names[] = {"rest_deg", "rom_min_deg", "rom_max_deg", "load_k_flex_Nm", "unload_k_flex_Nm", "load_k_ext_Nm",
+    const char *names[] = {"rest_deg",        "rom_min_deg",         "rom_max_deg",
+                           "load_k_flex_Nm",  "unload_k_flex_Nm",    "load_k_ext_Nm",
                            "unload_k_ext_Nm", "load_q_flex_per_rad", "load_q_ext_per_rad"};
     int col[9];
     for (int i = 0; i < 9; i++) col[i] = table_col(t, names[i], &err);
@@ -505,13 +534,16 @@ static void test_passive_draws_keep_the_levels_ordered(void **state)
             double m[2];
             for (int pass = 0; pass < 2; pass++) {
                 const double *x = v[pass];
-                double d = (x[end] - x[0]) * (3.14159265358979323846 / 180), kf = 0.5 * (x[3] + x[4]), ke = 0.5 * (x[5] + x[6]);
+                double d = (x[end] - x[0]) * (3.14159265358979323846 / 180), kf = 0.5 * (x[3] + x[4]),
+                       ke = 0.5 * (x[5] + x[6]);
                 m[pass] = ke * expm1(-x[8] * d) - kf * expm1(x[7] * d);
             }
             if (fabs(m[1] - m[0]) > 1e-6 * fabs(m[0]))
-                fail_msg("%s IP_flex: the mean moment at %s moved from %g to %g N m", table_cell(t, r, 0), names[end], m[0], m[1]);
+                fail_msg("%s IP_flex: the mean moment at %s moved from %g to %g N m", table_cell(t, r, 0), names[end],
+                         m[0], m[1]);
         }
-        assert_true(v[1][8] < v[0][8] && v[1][7] > v[0][7]);   /* the extension side is longer, the flexion side shorter */
+        assert_true(v[1][8] < v[0][8] &&
+                    v[1][7] > v[0][7]); /* the extension side is longer, the flexion side shorter */
     }
     table_free(t);
     assert_int_equal(drawn_passive("IP_flex", 14.296875, 1.18671875, 1, msg, sizeof msg), HS_EINPUT);
@@ -528,12 +560,14 @@ static void test_band_of_a_linear_function_through_a_sweep(void **state)
     snprintf(reg, sizeof reg, "%s/linreg", tmp);
     mkdir(reg, 0700);
     snprintf(path, sizeof path, "%s/one.tsv", reg);
-    write_text_or_fail(path, "name\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
-                             "strength\tisometric\tdata:muscles/muscles.tsv:*:F0_N + data:muscles/muscles.tsv:*:Fiso_N\tscale\t1\t"
-                             "uniform\t0.5\t1.5\t1\ttest\n");
+    write_text_or_fail(
+        path, "name\tapplies\tkey\top\tnominal\tdistribution\ta\tb\tunit\tsource\n"
+              "strength\tisometric\tdata:muscles/muscles.tsv:*:F0_N + data:muscles/muscles.tsv:*:Fiso_N\tscale\t1\t"
+              "uniform\t0.5\t1.5\t1\ttest\n");
     snprintf(sweep, sizeof sweep, "%s/lin.cfg", tmp);
     char text[3000];
-    snprintf(text, sizeof text, "base = \"%s/scenes/isometric.cfg\";\nmode = \"registry\";\nregistry = \"%s\";\ndraws = 64;\n", repo, reg);
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/isometric.cfg\";\nmode = \"registry\";\nregistry = \"%s\";\ndraws = 64;\n", repo, reg);
     write_text_or_fail(sweep, text);
     snprintf(out, sizeof out, "%s/lin", tmp);
     snprintf(errp, sizeof errp, "%s/lin.err", tmp);
@@ -556,10 +590,11 @@ static void test_band_of_a_linear_function_through_a_sweep(void **state)
     for (int r = 0; r < bt->nrows; r++) {
         if (strcmp(table_cell(bt, r, 2), "force") != 0) continue;
         int k = -1;
-        for (int i = 0; i < rt->nrows; i++) if (strcmp(table_cell(rt, i, 1), table_cell(bt, r, 1)) == 0) k = i;
+        for (int i = 0; i < rt->nrows; i++)
+            if (strcmp(table_cell(rt, i, 1), table_cell(bt, r, 1)) == 0) k = i;
         assert_true(k >= 0);
         double fiso = strtod(table_cell(rt, k, 3), NULL), nominal = strtod(table_cell(bt, r, 4), NULL);
-        assert_true(nominal == fiso);   /* variant 0 is the shipped scene, to the printed digit */
+        assert_true(nominal == fiso); /* variant 0 is the shipped scene, to the printed digit */
         assert_string_equal(table_cell(bt, r, 8), "64");
         assert_string_equal(table_cell(bt, r, 9), "0");
         /* the bound of tests/test_stats.c (2/N of the range) plus the 6 digits results.tsv prints */
@@ -568,15 +603,17 @@ static void test_band_of_a_linear_function_through_a_sweep(void **state)
         for (int j = 0; j < 3; j++) {
             double want = fiso * (0.5 + ps[j]);
             double bound = fiso * 2.0 / 64 + 1e-5 * fiso, got = strtod(table_cell(bt, r, col[j]), NULL);
-            if (fabs(got - want) > bound) fail_msg("%s p%.2f: %g, analytic %g, bound %g", table_cell(bt, r, 1), ps[j], got, want, bound);
+            if (fabs(got - want) > bound)
+                fail_msg("%s p%.2f: %g, analytic %g, bound %g", table_cell(bt, r, 1), ps[j], got, want, bound);
             if (colh[j] < 0) continue;
-            got = strtod(table_cell(bt, r, colh[j]), NULL);   /* the first 32 draws: twice the bound */
-            if (fabs(got - want) > 2 * bound) fail_msg("%s half p%.2f: %g, analytic %g", table_cell(bt, r, 1), ps[j], got, want);
+            got = strtod(table_cell(bt, r, colh[j]), NULL); /* the first 32 draws: twice the bound */
+            if (fabs(got - want) > 2 * bound)
+                fail_msg("%s half p%.2f: %g, analytic %g", table_cell(bt, r, 1), ps[j], got, want);
         }
         assert_string_equal(table_cell(bt, r, 14), "strength +1.00");
         checked++;
     }
-    assert_int_equal(checked, 16);   /* the 15 muscles and the extensors together (EI + EDC) */
+    assert_int_equal(checked, 16); /* the 15 muscles and the extensors together (EI + EDC) */
     table_free(rt);
     table_free(bt);
 }

@@ -158,8 +158,9 @@ static void test_plan_example_every_run_succeeds_or_is_a_grasp_outcome(void **st
     char out[400], err[400];
     snprintf(out, sizeof out, "%s/plan", tmp);
     snprintf(err, sizeof err, "%s/plan.err", tmp);
-    const char *args[] = {"plan", "scenes/plans/tetraplegic_high.cfg", "scenes/plans/plan_tetraplegic_high.cfg", "-o",
-                          out, "--quiet", NULL};
+    const char *args[] = {
+        "plan", "scenes/plans/tetraplegic_high.cfg", "scenes/plans/plan_tetraplegic_high.cfg", "-o", out, "--quiet",
+        NULL};
     int rc = handsim_run(args, err, 2400);
     char *e = read_all(err, NULL);
     assert_non_null(e);
@@ -181,19 +182,20 @@ static void test_plan_example_every_run_succeeds_or_is_a_grasp_outcome(void **st
     assert_non_null(strstr(plan, "- **Key pinch on the pinch meter**"));
     assert_non_null(strstr(plan, "- **Tip pinch on the pinch meter**"));
     free(plan);
-    static const char *const ivs[] = {"none", "IP_fusion_0", "IP_fusion_20", "IP_fusion_40", "lasso", "intrinsicplasty",
-                                      "alternative_pinch"};
+    static const char *const ivs[] = {"none",  "IP_fusion_0",     "IP_fusion_20",     "IP_fusion_40",
+                                      "lasso", "intrinsicplasty", "alternative_pinch"};
     char *res = slurp(out, "results.tsv"), *cmp = slurp(out, "comparisons.tsv");
     for (size_t i = 0; i < sizeof ivs / sizeof ivs[0]; i++)
         for (int t = 0; t < 2; t++) {
             char pat[160];
             snprintf(pat, sizeof pat, "plan\t%s\t%s_pinch_meter_rank\t", ivs[i], t ? "tip" : "key");
-            if (!strstr(res, pat)) fail_msg("results.tsv has no rank of %s on the %s pinch meter", ivs[i], t ? "tip" : "key");
+            if (!strstr(res, pat))
+                fail_msg("results.tsv has no rank of %s on the %s pinch meter", ivs[i], t ? "tip" : "key");
         }
     int pairs[2] = {0, 0};
     for (char *line = strtok(cmp, "\n"); line; line = strtok(NULL, "\n"))
         for (int t = 0; t < 2; t++) pairs[t] += strncmp(line, t ? "tip_pinch_meter\t" : "key_pinch_meter\t", 16) == 0;
-    assert_int_equal(pairs[0], 21);   /* every pair of the 7 interventions, per reading */
+    assert_int_equal(pairs[0], 21); /* every pair of the 7 interventions, per reading */
     assert_int_equal(pairs[1], 21);
     free(res);
     free(cmp);
@@ -228,18 +230,17 @@ static void test_unreachable_object_is_an_input_error(void **state)
     snprintf(scene, sizeof scene, "%s/unreachable.cfg", tmp);
     snprintf(out, sizeof out, "%s/unreach", tmp);
     snprintf(err, sizeof err, "%s/unreach.err", tmp);
-    write_text_or_fail(scene,
-                       "experiment = \"palmar_dynamic\";\n"
-                       "@include \"hand/default.cfg\"\n"
-                       "duration_s = 0.1;\n"
-                       "thumb_epb_act = 1.0;\n"
-                       "thumb_apb_act = 1.0;\n"
-                       "object = { kind = \"free_cylinder\"; length_cm = 12.0; z_cm = 2.0; };\n"
-                       "cases = (\n"
-                       "  { name = \"in_thumb\"; ei_act = 0.18;\n"
-                       "    object = { diameter_cm = 5.0; mass_kg = 0.9;\n"
-                       "               x_cm = 6.0; y_cm = 4.0; }; }\n"
-                       ");\n");
+    write_text_or_fail(scene, "experiment = \"palmar_dynamic\";\n"
+                              "@include \"hand/default.cfg\"\n"
+                              "duration_s = 0.1;\n"
+                              "thumb_epb_act = 1.0;\n"
+                              "thumb_apb_act = 1.0;\n"
+                              "object = { kind = \"free_cylinder\"; length_cm = 12.0; z_cm = 2.0; };\n"
+                              "cases = (\n"
+                              "  { name = \"in_thumb\"; ei_act = 0.18;\n"
+                              "    object = { diameter_cm = 5.0; mass_kg = 0.9;\n"
+                              "               x_cm = 6.0; y_cm = 4.0; }; }\n"
+                              ");\n");
     const char *args[] = {"run", scene, "-o", out, NULL};
     assert_int_equal(handsim_run(args, err, 300), 2);
     char *e = read_all(err, NULL);
@@ -250,7 +251,7 @@ static void test_unreachable_object_is_an_input_error(void **state)
     assert_non_null(strstr(e, where));
     assert_non_null(strstr(e, "web presses"));
     struct stat st;
-    assert_int_not_equal(stat(out, &st), 0);   /* nothing published */
+    assert_int_not_equal(stat(out, &st), 0); /* nothing published */
     free(e);
 }
 

@@ -40,22 +40,22 @@ static void test_csv_interpolates_and_holds(void **state)
     assert_int_equal(e.muscle[1], MUS_EI);
     double a[MUS_COUNT];
     for (int u = 0; u < MUS_COUNT; u++) a[u] = -1;
-    excitation_eval(&e, 0.0, a);          /* before the first row: the first row */
+    excitation_eval(&e, 0.0, a); /* before the first row: the first row */
     assert_float_equal(a[MUS_FDS], 0.0, 1e-15);
     assert_float_equal(a[MUS_EI], 0.5, 1e-15);
-    assert_float_equal(a[MUS_FDP], -1, 0);   /* a muscle the file does not name is left alone */
-    excitation_eval(&e, 0.25, a);         /* 3/4 of the way from 0.1 to 0.3: 0.3 and 0.5 - 0.3 = 0.2 */
+    assert_float_equal(a[MUS_FDP], -1, 0); /* a muscle the file does not name is left alone */
+    excitation_eval(&e, 0.25, a);          /* 3/4 of the way from 0.1 to 0.3: 0.3 and 0.5 - 0.3 = 0.2 */
     assert_float_equal(a[MUS_FDS], 0.3, 1e-12);
     assert_float_equal(a[MUS_EI], 0.2, 1e-12);
-    excitation_eval(&e, 0.35, a);         /* half-way between the last two rows */
+    excitation_eval(&e, 0.35, a); /* half-way between the last two rows */
     assert_float_equal(a[MUS_FDS], 0.7, 1e-12);
     excitation_eval(&e, 0.4, a);
     assert_float_equal(a[MUS_FDS], 1.0, 1e-15);
-    excitation_eval(&e, 9.0, a);          /* held after the last row */
+    excitation_eval(&e, 9.0, a); /* held after the last row */
     assert_float_equal(a[MUS_FDS], 1.0, 1e-15);
     assert_float_equal(a[MUS_EI], 0.1, 1e-15);
     excitation_free(&e);
-    excitation_free(&e);                  /* twice is harmless */
+    excitation_free(&e); /* twice is harmless */
 }
 
 static void test_opensim_controls(void **state)
@@ -87,7 +87,7 @@ static void expect_error(const char *name, const char *text, double act_max, int
     if (err.line != line) fail_msg("%s: line %d, expected %d (%s)", name, err.line, line, buf);
     assert_string_equal(err.key, key);
     if (!strstr(buf, msg_part)) fail_msg("'%s' not in '%s'", msg_part, buf);
-    assert_null(e.t_s);                   /* nothing half-read is handed back */
+    assert_null(e.t_s); /* nothing half-read is handed back */
 }
 
 static void test_errors_name_file_line_column(void **state)
@@ -127,8 +127,10 @@ static void test_scene_hook(void **state)
     /* a scene that drives FDS from the file and from activations too */
     const char *csv = write_file("p.csv", "time_s,FDS\n0,0.1\n");
     char scene[1024], cmd[1200];
-    snprintf(scene, sizeof scene, "experiment = \"simulate\";\nduration_s = 0.05;\nexcitation_file = \"%s\";\n"
-                                  "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.2]; } );\n", csv);
+    snprintf(scene, sizeof scene,
+             "experiment = \"simulate\";\nduration_s = 0.05;\nexcitation_file = \"%s\";\n"
+             "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.2]; } );\n",
+             csv);
     const char *sc = write_file("both.cfg", scene);
     snprintf(out, sizeof out, "%s/both", dir);
     snprintf(log, sizeof log, "%s/both.log", dir);
@@ -148,7 +150,7 @@ static void test_scene_hook(void **state)
     if (!strstr(msg, "bad.cfg:3: excitation_file: ") || !strstr(msg, "bad.csv:3: FDS: excitation 7 outside"))
         fail_msg("unexpected message: %s", msg);
     free(msg);
-    assert_int_equal(access(out, F_OK), -1);   /* nothing half-written */
+    assert_int_equal(access(out, F_OK), -1); /* nothing half-written */
 }
 
 static int teardown(void **state)

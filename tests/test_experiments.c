@@ -14,7 +14,10 @@
 #include <sys/wait.h>
 
 #define MAXROWS 4096
-struct row { char exp[32], cas[64], q[48], unit[16]; double v; };
+struct row {
+    char exp[32], cas[64], q[48], unit[16];
+    double v;
+};
 static struct row rows[MAXROWS];
 static int nrows;
 static char tmpdir[128];
@@ -80,9 +83,12 @@ static double get(const char *cas, const char *q)
 }
 
 /* Hard stops of scenes/hand/joints.tsv (deg), by results.tsv quantity name. */
-static const struct { const char *q; double lo, hi; } stops[] = {
-    {"CMC_flex", -40, 60}, {"CMC_add", -60, 30}, {"MP", -25, 95}, {"IP", -30, 95},
-    {"MCP", -15, 105}, {"MCP_add", -30, 57}, {"PIP", -15, 115}, {"DIP", -25, 105},
+static const struct {
+    const char *q;
+    double lo, hi;
+} stops[] = {
+    {"CMC_flex", -40, 60}, {"CMC_add", -60, 30}, {"MP", -25, 95},   {"IP", -30, 95},
+    {"MCP", -15, 105},     {"MCP_add", -30, 57}, {"PIP", -15, 115}, {"DIP", -25, 105},
 };
 
 static void check_common(double act_max_pct)
@@ -90,13 +96,17 @@ static void check_common(double act_max_pct)
     for (int i = 0; i < nrows; i++) {
         const struct row *r = &rows[i];
         if (!strcmp(r->unit, "N") && strcmp(r->q, "residual_moment")) assert_true(r->v >= -1e-9);
-        if (!strcmp(r->unit, "pct")) { assert_true(r->v >= -1e-9); assert_true(r->v <= act_max_pct + 1e-6); }
+        if (!strcmp(r->unit, "pct")) {
+            assert_true(r->v >= -1e-9);
+            assert_true(r->v <= act_max_pct + 1e-6);
+        }
         if (!strcmp(r->unit, "bool")) assert_true(r->v == 0 || r->v == 1);
         if (!strcmp(r->unit, "deg"))
             for (size_t k = 0; k < sizeof stops / sizeof stops[0]; k++)
                 if (!strcmp(r->q, stops[k].q)) {
                     if (r->v < stops[k].lo - 1 || r->v > stops[k].hi + 1)
-                        fail_msg("%s %s = %g deg outside the stops [%g, %g]", r->cas, r->q, r->v, stops[k].lo, stops[k].hi);
+                        fail_msg("%s %s = %g deg outside the stops [%g, %g]", r->cas, r->q, r->v, stops[k].lo,
+                                 stops[k].hi);
                 }
     }
 }
@@ -105,13 +115,13 @@ static void test_isometric(void **state)
 {
     (void)state;
     run_scene("isometric");
-    static const char *const m[] = {"FDP", "FDS", "EI", "EDC", "PI1", "DI1p", "FPL", "FPB", "EPL", "EPB", "APL",
-                                    "APB", "AdPo", "AdPt", "DI1t", "extensor"};
+    static const char *const m[] = {"FDP", "FDS", "EI",  "EDC", "PI1",  "DI1p", "FPL",  "FPB",
+                                    "EPL", "EPB", "APL", "APB", "AdPo", "AdPt", "DI1t", "extensor"};
     /* The model is calibrated to reproduce the paper's F_iso exactly with every joint at 0 deg (Table 2,
      * muscles/muscles.tsv): the experiment must give those numbers back, and the extensor mechanism the
      * table's EI + EDC (13.7 + 13.8 N). */
-    static const double fiso[] = {57.9, 60.9, 13.7, 13.8, 19.2, 19.5, 81.9, 27.7, 22.7, 19.9, 65.5, 17.3, 45.2, 17.1,
-                                  40.2, 27.5};
+    static const double fiso[] = {57.9, 60.9, 13.7, 13.8, 19.2, 19.5, 81.9, 27.7,
+                                  22.7, 19.9, 65.5, 17.3, 45.2, 17.1, 40.2, 27.5};
     for (int i = 0; i < 16; i++) assert_float_equal(get(m[i], "force"), fiso[i], 0.05);
     assert_int_equal(nrows, 16);
     check_common(100);
@@ -128,10 +138,10 @@ static void test_sensitivity(void **state)
     assert_float_equal(get("FDS", "rank_MCP_flex_pos"), 1, 0);
     /* Every muscle moves some DoF by more than 2 deg at full activation: none is inert (FPB and APB were,
      * while the thumb rested where they are slack), and every muscle is ranked. */
-    static const char *const mus[] = {"FDP", "FDS", "EI", "EDC", "PI1", "DI1p", "FPL", "FPB", "EPL", "EPB", "APL",
-                                      "APB", "AdPo", "AdPt", "DI1t"};
-    static const char *const dof[] = {"CMC_flex", "CMC_add", "MP_flex", "IP_flex", "MCP_flex", "MCP_add", "PIP_flex",
-                                      "DIP_flex"};
+    static const char *const mus[] = {"FDP", "FDS", "EI",  "EDC", "PI1",  "DI1p", "FPL", "FPB",
+                                      "EPL", "EPB", "APL", "APB", "AdPo", "AdPt", "DI1t"};
+    static const char *const dof[] = {"CMC_flex", "CMC_add", "MP_flex",  "IP_flex",
+                                      "MCP_flex", "MCP_add", "PIP_flex", "DIP_flex"};
     char q0[32], q1[32];
     for (int u = 0; u < 15; u++) {
         double most = 0;
@@ -149,7 +159,8 @@ static void test_sensitivity(void **state)
      * posture, scenes/hand/passive_recipe.tsv) against gravity, palm vertical. */
     for (int d = 0; d < 4; d++) {
         snprintf(q0, sizeof q0, "%s@0", dof[d]);
-        if (fabs(get("FDS", q0)) > 3.0) fail_msg("relaxed thumb %s = %.2f deg, more than 3 deg from rest", dof[d], get("FDS", q0));
+        if (fabs(get("FDS", q0)) > 3.0)
+            fail_msg("relaxed thumb %s = %.2f deg, more than 3 deg from rest", dof[d], get("FDS", q0));
     }
 }
 
@@ -164,7 +175,10 @@ static void test_finger(void **state)
         for (int k = 0; k < 7; k++) assert_non_null(find(cn, q[k]));
         double bound = c >= 10 ? 40 : 100;
         const char *mus[] = {"FDS", "EI", "EDC", "PI1"};
-        for (int k = 0; k < 4; k++) { const struct row *r = find(cn, mus[k]); if (r) assert_true(r->v <= bound + 1e-6); }
+        for (int k = 0; k < 4; k++) {
+            const struct row *r = find(cn, mus[k]);
+            if (r) assert_true(r->v <= bound + 1e-6);
+        }
         /* the objective is the squared distance of the reported posture from the case's target (the
          * paper's Table 5: tip pinch thin 40/45/15, thick 20/25/15, reciprocal 90/0/0 deg) */
         static const double T[3][3] = {{40, 45, 15}, {20, 25, 15}, {90, 0, 0}};
@@ -174,7 +188,7 @@ static void test_finger(void **state)
         for (int k = 0; k < 3; k++) e += (get(cn, j[k]) - t[k]) * (get(cn, j[k]) - t[k]);
         assert_float_equal(get(cn, "objective"), e, 1e-3 * (1 + e));
     }
-    assert_null(find("4", "FDS"));   /* only the muscles the case uses */
+    assert_null(find("4", "FDS")); /* only the muscles the case uses */
     check_common(100);
 }
 
@@ -188,19 +202,23 @@ static void test_lateral_pinch(void **state)
         for (int k = 0; k < 7; k++) assert_non_null(find(cases[c], q[k]));
     for (int i = 0; i < nrows; i++)
         if (!strcmp(rows[i].q, "friction")) assert_true(rows[i].v <= 0.5 * get(rows[i].cas, "force") * 1.05 + 1e-6);
-    assert_float_equal(get("fused_AdP_20", "IP"), 20, 0.5);   /* the fused joint holds its angle */
+    assert_float_equal(get("fused_AdP_20", "IP"), 20, 0.5); /* the fused joint holds its angle */
     /* The pinch forces, pinned: the figures of tests/reference/lateral_pinch.tsv (made from commit 757eac2,
      * tests/reference/CHANGES.md), within its tolerance for N (1e-5 relative). The README once quoted
      * other forces for these cases and nothing noticed when they drifted; a change that moves them on purpose
      * regenerates the references, says why in CHANGES.md and updates these lines with the same figures. */
-    static const struct { const char *cas, *q; double N; } pin[] = {
-        {"optimized", "force", 18.3867},      {"optimized", "static_force", 20.7522}, {"alternative", "force", 13.4268},
-        {"fused_FPL_0", "force", 8.2744},     {"fused_FPL_40", "force", 7.67401},     {"fused_AdP_0", "force", 10.3287},
+    static const struct {
+        const char *cas, *q;
+        double N;
+    } pin[] = {
+        {"optimized", "force", 18.3867},    {"optimized", "static_force", 20.7522}, {"alternative", "force", 13.4268},
+        {"fused_FPL_0", "force", 8.2744},   {"fused_FPL_40", "force", 7.67401},     {"fused_AdP_0", "force", 10.3287},
         {"fused_AdP_40", "force", 10.8556},
     };
     for (size_t k = 0; k < sizeof pin / sizeof pin[0]; k++)
         if (fabs(get(pin[k].cas, pin[k].q) - pin[k].N) > 1e-5 * pin[k].N)
-            fail_msg("lateral_pinch %s %s = %g N, pinned at %g N", pin[k].cas, pin[k].q, get(pin[k].cas, pin[k].q), pin[k].N);
+            fail_msg("lateral_pinch %s %s = %g N, pinned at %g N", pin[k].cas, pin[k].q, get(pin[k].cas, pin[k].q),
+                     pin[k].N);
     /* the optimizer's static force is the force of its pattern in the frictionless static model; the settle,
      * in which friction takes part, ends below it (docs/experiments.md, "How to read it") */
     assert_true(get("optimized", "force") < get("optimized", "static_force"));
@@ -219,7 +237,7 @@ static void test_palmar_fixed(void **state)
                 char cn[64];
                 snprintf(cn, sizeof cn, "d%g_m%g_lim%d", d[i], mass[k], lim ? 40 : 100);
                 double total = get(cn, "FDS") + get(cn, "FDP");
-                assert_true(total >= prev - 1e-6);   /* heavier never needs less */
+                assert_true(total >= prev - 1e-6); /* heavier never needs less */
                 prev = total;
                 double N = 1.4 * mass[k] * 9.80665 / (4 * 0.5);
                 /* A case whose static balance converged holds exactly the required force when feasible. One
@@ -256,9 +274,12 @@ static void test_palmar_dynamic(void **state)
         char cn[8];
         snprintf(cn, sizeof cn, "%d", c);
         for (int k = 0; k < 6; k++) assert_non_null(find(cn, q[k]));
-        if (get(cn, "success") == 1) { succeeded++; assert_true(get(cn, "settle_time") < 2.0); }
+        if (get(cn, "success") == 1) {
+            succeeded++;
+            assert_true(get(cn, "settle_time") < 2.0);
+        }
     }
-    assert_true(succeeded > 0 && succeeded < 8);   /* the scene shows both outcomes */
+    assert_true(succeeded > 0 && succeeded < 8); /* the scene shows both outcomes */
     check_common(100);
 
     run_scene("tests/scenes/palmar_out_of_reach.cfg");
@@ -282,7 +303,7 @@ static void test_darling_cole(void **state)
     assert_true(get("FDS_step", "PIP_max") > pip0 + 30);
     assert_true(get("FDS_step", "MCP_min") < mcp0 - 1e-3);
     assert_true(get("FDS_step", "MCP_min_time") > 0 && get("FDS_step", "MCP_min_time") < 0.05);
-    assert_true(get("FDS_step", "MCP_max") > mcp0 + 30);   /* then the FDS flexes the MCP too */
+    assert_true(get("FDS_step", "MCP_max") > mcp0 + 30); /* then the FDS flexes the MCP too */
     assert_int_equal(nrows, 7);
     check_common(100);
 }
@@ -290,9 +311,9 @@ static void test_darling_cole(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_isometric),      cmocka_unit_test(test_sensitivity),
-        cmocka_unit_test(test_finger),         cmocka_unit_test(test_lateral_pinch),
-        cmocka_unit_test(test_palmar_fixed),   cmocka_unit_test(test_palmar_dynamic),
+        cmocka_unit_test(test_isometric),    cmocka_unit_test(test_sensitivity),
+        cmocka_unit_test(test_finger),       cmocka_unit_test(test_lateral_pinch),
+        cmocka_unit_test(test_palmar_fixed), cmocka_unit_test(test_palmar_dynamic),
         cmocka_unit_test(test_darling_cole),
     };
     return cmocka_run_group_tests_name("experiments", tests, setup, teardown);

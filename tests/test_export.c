@@ -71,7 +71,7 @@ static void test_mjcf_same_bodies_frames_paths(void **state)
     assert_int_equal(mm->nbody, 1 + SEG_COUNT);
     assert_int_equal(mm->njnt, DOF_COUNT);
     assert_int_equal(mm->nu, MUS_COUNT);
-    mm->opt.jacobian = mjJAC_DENSE;   /* ten_J as a dense ntendon x nv matrix */
+    mm->opt.jacobian = mjJAC_DENSE; /* ten_J as a dense ntendon x nv matrix */
     mjData *md = mj_makeData(mm);
     double q[DOF_COUNT];
     for (int d = 0; d < DOF_COUNT; d++) q[d] = Q_TEST_DEG[d] * HS_DEG, md->qpos[joint_qpos(mm, d)] = q[d];
@@ -84,7 +84,7 @@ static void test_mjcf_same_bodies_frames_paths(void **state)
         /* mass and principal moments of the solid cylinder, by hand: m r^2/2 axial, m (3 r^2 + L^2)/12 */
         double ms = M.seg[s].mass_kg, r = M.seg[s].radius_m, L = M.seg[s].length_m;
         assert_float_equal(mm->body_mass[b], ms, 1e-15);
-        assert_float_equal(ms, 1100.0 * HS_PI * r * r * L, 1e-3 * ms);   /* rho pi r^2 L, rho = 1.1 g/cm^3 */
+        assert_float_equal(ms, 1100.0 * HS_PI * r * r * L, 1e-3 * ms); /* rho pi r^2 L, rho = 1.1 g/cm^3 */
         double I[3] = {ms * r * r / 2, ms * (3 * r * r + L * L) / 12, ms * (3 * r * r + L * L) / 12};
         double Ib[3];
         memcpy(Ib, &mm->body_inertia[3 * b], sizeof Ib);
@@ -112,11 +112,12 @@ static void test_mjcf_same_bodies_frames_paths(void **state)
         for (int d = 0; d < DOF_COUNT; d++) {
             int dof = mm->jnt_dofadr[mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[d])];
             double J = md->ten_J[t * mm->nv + dof];
-            if (fabs(J + pe.r_m[u][d]) > 1e-12) print_error("%s at %s: %g vs %g\n", hs_muscle_abbr[u], hs_dof_name[d], J, -pe.r_m[u][d]);
+            if (fabs(J + pe.r_m[u][d]) > 1e-12)
+                print_error("%s at %s: %g vs %g\n", hs_muscle_abbr[u], hs_dof_name[d], J, -pe.r_m[u][d]);
             assert_float_equal(J, -pe.r_m[u][d], 1e-12);
         }
     }
-    assert_int_equal(mm->na, mm->nu);   /* every actuator has its activation state, in actuator order */
+    assert_int_equal(mm->na, mm->nu); /* every actuator has its activation state, in actuator order */
     for (int u = 0; u < MUS_COUNT; u++) md->act[u] = 1.0;
     mj_forward(mm, md);
     int pulling = 0;
@@ -125,7 +126,7 @@ static void test_mjcf_same_bodies_frames_paths(void **state)
         assert_float_equal(-md->actuator_force[u], F, 1e-9 * (1 + F));
         pulling += F > 1;
     }
-    assert_true(pulling >= 5);   /* the comparison covers real forces, not zeros */
+    assert_true(pulling >= 5); /* the comparison covers real forces, not zeros */
     mj_deleteData(md);
     mj_deleteModel(mm);
 }
@@ -156,7 +157,7 @@ static void test_gravity_swing_matches_mujoco(void **state)
     const double dt = 1e-4, T = 0.5, sample = 0.01;
     double q0[DOF_COUNT];
     for (int d = 0; d < DOF_COUNT; d++) q0[d] = q_start_deg[d] * HS_DEG;
-    struct environment env = environment_default();   /* ENV_NONE: no contact */
+    struct environment env = environment_default(); /* ENV_NONE: no contact */
     struct sim s;
     struct hs_error err = {0};
     assert_int_equal(sim_init(&s, &bare, &env, q0, NULL, &err), HS_OK);
@@ -183,10 +184,11 @@ static void test_gravity_swing_matches_mujoco(void **state)
         }
     }
     print_message("gravity swing, 0.5 s: largest angle difference %.4f deg; largest excursion %.1f deg; "
-                  "nearest stop %.1f deg away\n", worst_deg, moved_deg, margin_deg);
-    assert_true(moved_deg > 10);     /* a real swing */
-    assert_true(margin_deg > 1);     /* never at a stop: the stops are rigid in ODE, soft in MuJoCo */
-    assert_true(worst_deg < 0.02);   /* docs/export.md: "the angles agree within 0.02°" */
+                  "nearest stop %.1f deg away\n",
+                  worst_deg, moved_deg, margin_deg);
+    assert_true(moved_deg > 10);   /* a real swing */
+    assert_true(margin_deg > 1);   /* never at a stop: the stops are rigid in ODE, soft in MuJoCo */
+    assert_true(worst_deg < 0.02); /* docs/export.md: "the angles agree within 0.02°" */
     mj_deleteData(md);
     mj_deleteModel(mm);
     sim_free(&s);
@@ -214,7 +216,7 @@ static void test_mjcf_scene_object(void **state)
     double N = 0.9 * HS_G_M_PER_S2, mu = M.friction.mu_table;
     assert_float_equal(mm->dof_frictionloss[mm->jnt_dofadr[jx]], mu * N, 1e-12);
     assert_float_equal(mm->dof_frictionloss[mm->jnt_dofadr[jz]], 2.0 / 3.0 * mu * N * 0.03, 1e-12);
-    assert_float_equal(mm->opt.timestep, 0.001, 1e-15);   /* the scene's time step */
+    assert_float_equal(mm->opt.timestep, 0.001, 1e-15); /* the scene's time step */
     mj_deleteModel(mm);
 }
 
@@ -232,10 +234,11 @@ static void test_mjcf_fused_joint(void **state)
     assert_int_equal(mm->eq_obj1id[0], mj_name2id(mm, mjOBJ_JOINT, "PIP_flex"));
     mjData *md = mj_makeData(mm);
     int a = joint_qpos(mm, DOF_PIP_FLEX);
-    assert_int_equal(mm->nkey, 1);   /* the start at the fused angle */
+    assert_int_equal(mm->nkey, 1); /* the start at the fused angle */
     mj_resetDataKeyframe(mm, md, 0);
-    for (int d = 0; d < DOF_COUNT; d++) assert_true(md->qpos[joint_qpos(mm, d)] == (d == DOF_PIP_FLEX ? 40 * HS_DEG : 0));
-    md->qpos[joint_qpos(mm, DOF_MCP_ADD)] = 20 * HS_DEG;   /* gravity (-Z) then loads the PIP */
+    for (int d = 0; d < DOF_COUNT; d++)
+        assert_true(md->qpos[joint_qpos(mm, d)] == (d == DOF_PIP_FLEX ? 40 * HS_DEG : 0));
+    md->qpos[joint_qpos(mm, DOF_MCP_ADD)] = 20 * HS_DEG; /* gravity (-Z) then loads the PIP */
     for (int i = 0; i < 200; i++) mj_step(mm, md);
     print_message("fused PIP at 40 deg: %.3f deg after 0.2 s under gravity\n", md->qpos[a] / HS_DEG);
     assert_float_equal(md->qpos[a] / HS_DEG, 40, 0.1);
@@ -261,16 +264,16 @@ static void test_export_refuses_overwrite(void **state)
     snprintf(errp, sizeof errp, "%s/again.err", tmpdir);
     const char *a1[] = {"export", "--mjcf", out, NULL};
     assert_int_equal(handsim_run(a1, errp, 30), 0);
-    assert_int_equal(handsim_run(a1, errp, 30), 0);        /* an earlier export: replaced */
+    assert_int_equal(handsim_run(a1, errp, 30), 0); /* an earlier export: replaced */
     const char *a2[] = {"export", "--osim", out, NULL};
-    assert_int_equal(handsim_run(a2, errp, 30), 0);        /* one kind of export over the other */
+    assert_int_equal(handsim_run(a2, errp, 30), 0); /* one kind of export over the other */
     write_text_or_fail(doc, "<?xml version=\"1.0\"?>\n<notes>mine</notes>\n");
     const char *a3[] = {"export", "--mjcf", doc, NULL};
     assert_int_equal(handsim_run(a3, errp, 30), 2);
     assert_true(file_contains(errp, doc) && file_contains(errp, "refusing to overwrite"));
     assert_true(file_contains(doc, "<notes>mine</notes>"));
     const char *a4[] = {"export", "--mjcf", out, "scenes/palmar_dynamic.cfg", NULL};
-    assert_int_equal(handsim_run(a4, errp, 30), 2);        /* eight cases: which? */
+    assert_int_equal(handsim_run(a4, errp, 30), 2); /* eight cases: which? */
     assert_true(file_contains(errp, "scenes/palmar_dynamic.cfg") && file_contains(errp, "--case"));
     const char *a5[] = {"export", "--mjcf", out, "scenes/palmar_dynamic.cfg", "--case", "nine", NULL};
     assert_int_equal(handsim_run(a5, errp, 30), 2);
@@ -289,7 +292,7 @@ static void test_export_refuses_overwrite(void **state)
     FILE *none = fopen(own, "r");
     assert_null(none);
     remove(side);
-    assert_int_equal(handsim_run(a7, errp, 60), 0);    /* then both are written, and replaced the next time */
+    assert_int_equal(handsim_run(a7, errp, 60), 0); /* then both are written, and replaced the next time */
     assert_true(file_contains(side, EXPORT_CSV_SIGNATURE) && file_contains(own, "<key name=\"hold\""));
     assert_int_equal(handsim_run(a7, errp, 60), 0);
 }
@@ -353,7 +356,6 @@ static void test_osim_plays_trajectory_mot(void **state)
 }
 
 
-
 /* Three numbers of the .osim at an XPath (xmllint), e.g. a frame's translation. */
 static void osim_vec(const char *osim, const char *xpath, double v[3])
 {
@@ -407,7 +409,7 @@ static void test_osim_frames_are_handsims(void **state)
         osim_vec(osim, xp, tc);
         snprintf(xp, sizeof xp, "//*[@name=\"%s\"]/frames/PhysicalOffsetFrame[2]/orientation", hs_joint_name[j]);
         osim_vec(osim, xp, oc);
-        for (int i = 0; i < 3; i++) assert_true(tc[i] == 0);   /* child frame at the segment origin */
+        for (int i = 0; i < 3; i++) assert_true(tc[i] == 0); /* child frame at the segment origin */
         euler_xyz(op, Rp);
         euler_xyz(oc, Rc);
         if (universal) {
@@ -422,7 +424,7 @@ static void test_osim_frames_are_handsims(void **state)
         for (int a = 0; a < 3; a++)
             for (int b = 0; b < 3; b++) Rct[3 * a + b] = Rc[3 * b + a];
         double Rpar[9], opar[3] = {0, 0, 0};
-        memcpy(Rpar, Rw, sizeof Rpar);   /* the palm's frame in the ground */
+        memcpy(Rpar, Rw, sizeof Rpar); /* the palm's frame in the ground */
         if (!universal) memcpy(Rpar, R_world[s - 1], sizeof Rpar), memcpy(opar, o_world[s - 1], sizeof opar);
         mat_mul(Rpar, Rp, R);
         mat_mul(R, Rj, R);
@@ -431,7 +433,9 @@ static void test_osim_frames_are_handsims(void **state)
             o_world[s][i] = opar[i] + Rpar[3 * i] * tp[0] + Rpar[3 * i + 1] * tp[1] + Rpar[3 * i + 2] * tp[2];
         /* handsim's frames seen from the ground: Rw x, Rw R */
         double o_h[3], R_h[9];
-        for (int i = 0; i < 3; i++) o_h[i] = Rw[3 * i] * p.seg[s].origin_m[0] + Rw[3 * i + 1] * p.seg[s].origin_m[1] + Rw[3 * i + 2] * p.seg[s].origin_m[2];
+        for (int i = 0; i < 3; i++)
+            o_h[i] = Rw[3 * i] * p.seg[s].origin_m[0] + Rw[3 * i + 1] * p.seg[s].origin_m[1] +
+                     Rw[3 * i + 2] * p.seg[s].origin_m[2];
         mat_mul(Rw, p.seg[s].R, R_h);
         for (int i = 0; i < 3; i++) assert_float_equal(o_world[s][i], o_h[i], 1e-12);
         for (int k = 0; k < 9; k++) assert_float_equal(R_world[s][k], R_h[k], 1e-12);
@@ -457,7 +461,7 @@ static void test_passive_fit_by_hand(void **state)
     assert_float_equal(f.b_Nm_s_per_rad, p.viscous_Nm_s_per_rad, 0);
     const struct passive_params *real = &M.passive[DOF_MCP_FLEX];
     export_passive_fit(real, 10 * HS_DEG, 88 * HS_DEG, NAN, &f);
-    assert_true(f.k_Nm_per_rad > 0 && f.max_err_Nm > 0.01);   /* the exponentials are no line */
+    assert_true(f.k_Nm_per_rad > 0 && f.max_err_Nm > 0.01); /* the exponentials are no line */
     const double at = 47 * HS_DEG;
     export_passive_fit(real, 15 * HS_DEG, 47 * HS_DEG, at, &f);
     double M0, dM0, H;

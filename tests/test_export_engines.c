@@ -138,7 +138,7 @@ static void test_hold_grasp_in_mujoco(void **state)
         mj_step(mm, md);
         double dx = md->qpos[mm->jnt_qposadr[jx]] - x0, dy = md->qpos[mm->jnt_qposadr[jy]] - y0;
         moved_max = fmax(moved_max, hypot(dx, dy));
-        if (i > nsteps - navg) grip_mj += normal_force_on_object(mm, md, b_lo, b_hi) / navg;   /* the last 0.1 s */
+        if (i > nsteps - navg) grip_mj += normal_force_on_object(mm, md, b_lo, b_hi) / navg; /* the last 0.1 s */
     }
     /* each pad: MuJoCo's normal force at the end, against handsim's at the same time (the pads share the
      * grip differently when the contacts are stiff: docs/export.md) */
@@ -154,7 +154,7 @@ static void test_hold_grasp_in_mujoco(void **state)
                   "%.3f N over its last 0.1 s (%.1f%%); the object moved at most %.3f cm in MuJoCo (handsim %.3f cm)\n",
                   t_hold, tr.grip_N[h], grip_hs, grip_start, grip_mj, 100 * (grip_mj / grip_hs - 1), 100 * moved_max,
                   100 * hypot(tr.obj_m[e][0] - tr.obj_m[h][0], tr.obj_m[e][1] - tr.obj_m[h][1]));
-    assert_true(grip_hs > 1);                      /* a real grip */
+    assert_true(grip_hs > 1); /* a real grip */
     assert_true(moved_max < 0.005);
     assert_true(fabs(grip_mj - grip_hs) < 0.2 * grip_hs);
     mj_deleteData(md);
@@ -172,19 +172,20 @@ static void test_start_keyframe_clear_of_object(void **state)
     mjData *md = mj_makeData(mm);
     int obj = mj_name2id(mm, mjOBJ_GEOM, "object"), palm = mj_name2id(mm, mjOBJ_GEOM, "palm");
     assert_true(obj >= 0 && palm >= 0);
-    assert_int_equal(mm->geom_bodyid[palm], 0);   /* the palm is the world's */
+    assert_int_equal(mm->geom_bodyid[palm], 0); /* the palm is the world's */
     int at_zero = 0;
-    mj_forward(mm, md);   /* the default pose */
-    for (int i = 0; i < md->ncon; i++) at_zero += (md->contact[i].geom1 == obj || md->contact[i].geom2 == obj) && md->contact[i].dist < 0;
+    mj_forward(mm, md); /* the default pose */
+    for (int i = 0; i < md->ncon; i++)
+        at_zero += (md->contact[i].geom1 == obj || md->contact[i].geom2 == obj) && md->contact[i].dist < 0;
     mj_resetDataKeyframe(mm, md, key_id(mm, "start"));
     mj_forward(mm, md);
     int touching = 0;
     for (int i = 0; i < md->ncon; i++) touching += md->contact[i].geom1 == obj || md->contact[i].geom2 == obj;
     print_message("start: %d contacts with the object (at 0 deg: %d penetrating)\n", touching, at_zero);
-    assert_true(at_zero > 0);   /* the keyframe is needed */
+    assert_true(at_zero > 0); /* the keyframe is needed */
     assert_int_equal(touching, 0);
     assert_float_equal(md->time, 0, 0);
-    assert_float_equal(md->act[MUS_EPB], 0.79, 1e-12);   /* the scenes' opening criterion */
+    assert_float_equal(md->act[MUS_EPB], 0.79, 1e-12); /* the scenes' opening criterion */
     assert_float_equal(md->act[MUS_APB], 0.79, 1e-12);
     assert_float_equal(md->act[MUS_EI], 0.18, 1e-12);
     mj_deleteData(md);
@@ -207,7 +208,7 @@ static void read_schedule(const char *path, struct schedule *S)
     int header = 0;
     while (fgets(line, sizeof line, f)) {
         if (line[0] == '#') continue;
-        if (!header) {   /* the columns are the actuators, in order */
+        if (!header) { /* the columns are the actuators, in order */
             char want[1024] = "time_s";
             for (int u = 0; u < MUS_COUNT; u++) strcat(want, ","), strcat(want, hs_muscle_abbr[u]);
             assert_int_equal(strncmp(line, want, strlen(want)), 0);
@@ -262,8 +263,8 @@ static void mujoco_replay(mjModel *mm, const struct schedule *S, int nsteps, int
 
 /* handsim itself driven by the CSV (sim_init at the trajectory's first posture, alpha from the schedule
  * before every step, as run_dynamic does), model hm, substeps steps per ms: q at every ms into tr. */
-static void handsim_replay(const struct hand_model *hm, const struct schedule *S, const double q0[DOF_COUNT], int nsteps,
-                           int substeps, struct traj *tr)
+static void handsim_replay(const struct hand_model *hm, const struct schedule *S, const double q0[DOF_COUNT],
+                           int nsteps, int substeps, struct traj *tr)
 {
     struct environment env = environment_default();
     struct sim s;
@@ -329,7 +330,7 @@ static void test_flex_demo_replayed_in_mujoco(void **state)
     snprintf(csv, sizeof csv, "%s/flex_schedule.csv", tmpdir);
     static struct schedule S;
     read_schedule(csv, &S);
-    assert_true(S.n <= 8);   /* small: flex_demo's schedule is piecewise linear with 6 corners */
+    assert_true(S.n <= 8); /* small: flex_demo's schedule is piecewise linear with 6 corners */
     static struct traj run, again, lin, lin_fine, mj, mj_fine;
     run.n = 0;
     run_case_every_step("scenes/flex_demo.cfg", NULL, 0.001, record, &run);
@@ -355,11 +356,13 @@ static void test_flex_demo_replayed_in_mujoco(void **state)
     for (int d = 0; d < DOF_COUNT; d++) {
         double moved = 0;
         for (int i = 0; i < run.n; i++) moved = fmax(moved, fabs(run.q[i][d] - run.q[0][d]) / HS_DEG);
-        fit[d] = traj_diff(&run, &lin, d), engine[d] = traj_diff(&mj_fine, &lin_fine, d), study[d] = traj_diff(&mj, &run, d);
+        fit[d] = traj_diff(&run, &lin, d), engine[d] = traj_diff(&mj_fine, &lin_fine, d),
+        study[d] = traj_diff(&mj, &run, d);
         again_deg[d] = traj_diff(&run, &again, d);
-        print_message("flex_demo %-9s moves %5.1f deg; MuJoCo within %6.3f deg of handsim (tolerance %6.3f = passive fit "
-                      "%6.3f + %.1f); engines on the same laws %6.3f deg\n",
-                      hs_dof_name[d], moved, study[d], fit[d] + ENGINE_TOL_DEG, fit[d], ENGINE_TOL_DEG, engine[d]);
+        print_message(
+            "flex_demo %-9s moves %5.1f deg; MuJoCo within %6.3f deg of handsim (tolerance %6.3f = passive fit "
+            "%6.3f + %.1f); engines on the same laws %6.3f deg\n",
+            hs_dof_name[d], moved, study[d], fit[d] + ENGINE_TOL_DEG, fit[d], ENGINE_TOL_DEG, engine[d]);
     }
     for (int d = 0; d < DOF_COUNT; d++) {
         assert_true(again_deg[d] < 1e-9);
@@ -388,11 +391,12 @@ static double digit_force_mj(const mjModel *mm, const mjData *md)
 static double digit_force_at(const mjModel *mm, const struct export_run *run, const double act[MUS_COUNT], int nsteps)
 {
     mjData *md = mj_makeData(mm);
-    for (int d = 0; d < DOF_COUNT; d++) md->qpos[mm->jnt_qposadr[mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[d])]] = run->hold.q_rad[d];
+    for (int d = 0; d < DOF_COUNT; d++)
+        md->qpos[mm->jnt_qposadr[mj_name2id(mm, mjOBJ_JOINT, hs_dof_name[d])]] = run->hold.q_rad[d];
     for (int u = 0; u < MUS_COUNT; u++) {
         const int a = mj_name2id(mm, mjOBJ_ACTUATOR, hs_muscle_abbr[u]);
         md->ctrl[a] = act[u];
-        if (a - (mm->nu - mm->na) >= 0) md->act[a - (mm->nu - mm->na)] = run->hold.act[u];   /* stateful ones last */
+        if (a - (mm->nu - mm->na) >= 0) md->act[a - (mm->nu - mm->na)] = run->hold.act[u]; /* stateful ones last */
     }
     for (int i = 0; i < nsteps; i++) mj_step(mm, md);
     const double F = digit_force_mj(mm, md);
@@ -437,14 +441,16 @@ static void test_tip_pinch_between_digits_in_mujoco(void **state)
     memcpy(run.hold.q_rad, s.s.q_rad, sizeof run.hold.q_rad);
     memcpy(run.hold.act, s.s.act, sizeof run.hold.act);
     memcpy(run.hold.alpha, act, sizeof run.hold.alpha);
-    for (int d = 0; d < DOF_COUNT; d++) run.q_min_rad[d] = s.s.q_rad[d] - 10 * HS_DEG, run.q_max_rad[d] = s.s.q_rad[d] + 10 * HS_DEG;
-    for (int u = 0; u < MUS_COUNT; u++) run.act_max[u] = act[u], memcpy(run.q_at_act_max_rad[u], s.s.q_rad, sizeof s.s.q_rad);
+    for (int d = 0; d < DOF_COUNT; d++)
+        run.q_min_rad[d] = s.s.q_rad[d] - 10 * HS_DEG, run.q_max_rad[d] = s.s.q_rad[d] + 10 * HS_DEG;
+    for (int u = 0; u < MUS_COUNT; u++)
+        run.act_max[u] = act[u], memcpy(run.q_at_act_max_rad[u], s.s.q_rad, sizeof s.s.q_rad);
     /* each pad's share of the digits' overlap at the hold, as export_capture.c copies it from the run's state:
      * the capsules are shrunk by it (capsule_shrink_m) */
     memcpy(run.hold.pad_depth_m, s.s.pad_depth_m, sizeof run.hold.pad_depth_m);
     memcpy(run.hold.pad_normal_N, s.s.pad_normal_N, sizeof run.hold.pad_normal_N);
     assert_true(run.hold.pad_depth_m[PAD_TDP] > 0 && run.hold.pad_depth_m[PAD_IDP] > 0);
-    for (int i = 0; i < 1000; i++) {   /* handsim's second second, the one MuJoCo is compared with */
+    for (int i = 0; i < 1000; i++) { /* handsim's second second, the one MuJoCo is compared with */
         assert_int_equal(sim_step(&s, 0.001, &err), HS_OK);
         memcpy(dF, s.s.digit_force_N, sizeof dF);
         if (i >= 900) F_hs += sqrt(dF[0] * dF[0] + dF[1] * dF[1] + dF[2] * dF[2]) / 100;
@@ -462,12 +468,12 @@ static void test_tip_pinch_between_digits_in_mujoco(void **state)
     if (!mm) fail_msg("MuJoCo refused %s: %s", xml, msg);
     assert_int_equal(mm->npair, 6);
     double F0_mj = digit_force_at(mm, &run, act, 1), F_mj = 0;
-    for (int n = 901; n <= 1000; n += 11) F_mj += digit_force_at(mm, &run, act, n) / 10;   /* over the last 0.1 s */
+    for (int n = 901; n <= 1000; n += 11) F_mj += digit_force_at(mm, &run, act, n) / 10; /* over the last 0.1 s */
     print_message("tip pinch between the digits: handsim %.3f N at 1 s, %.3f N at 2 s (PIP %.2f deg); MuJoCo from the "
-                  "hold %.3f N after one step, %.3f N over its last 0.1 s (%.1f%%)\n", F_hs1, F_hs, pip_hs / HS_DEG,
-                  F0_mj, F_mj, 100 * (F_mj / F_hs - 1));
+                  "hold %.3f N after one step, %.3f N over its last 0.1 s (%.1f%%)\n",
+                  F_hs1, F_hs, pip_hs / HS_DEG, F0_mj, F_mj, 100 * (F_mj / F_hs - 1));
     mj_deleteModel(mm);
-    assert_true(F_hs > 1 && fabs(F_hs - F_hs1) < 0.01 * F_hs1);   /* handsim holds */
+    assert_true(F_hs > 1 && fabs(F_hs - F_hs1) < 0.01 * F_hs1); /* handsim holds */
     assert_true(fabs(F_mj - F_hs) < DIGIT_TOL * F_hs);
     /* without the pairs nothing acts between the digits */
     env.digit_contact = 0;

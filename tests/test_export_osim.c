@@ -115,14 +115,17 @@ static const char *attr(xmlNodePtr n, const char *name)
 /* ---- OpenSim's kinematics, as its documentation states it -------------------------------------- */
 
 #define MAX_BODIES 16
-struct frame { double R[9], o[3]; };   /* x_ground = R x_local + o */
+struct frame {
+    double R[9], o[3];
+}; /* x_ground = R x_local + o */
 
 
 static void compose(const struct frame *a, const struct frame *b, struct frame *out)
 {
     struct frame t;
     mat_mul(a->R, b->R, t.R);
-    for (int i = 0; i < 3; i++) t.o[i] = a->o[i] + a->R[3 * i] * b->o[0] + a->R[3 * i + 1] * b->o[1] + a->R[3 * i + 2] * b->o[2];
+    for (int i = 0; i < 3; i++)
+        t.o[i] = a->o[i] + a->R[3 * i] * b->o[0] + a->R[3 * i + 1] * b->o[1] + a->R[3 * i + 2] * b->o[2];
     *out = t;
 }
 
@@ -130,7 +133,8 @@ static void invert(const struct frame *a, struct frame *out)
 {
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) out->R[3 * i + j] = a->R[3 * j + i];
-    for (int i = 0; i < 3; i++) out->o[i] = -(out->R[3 * i] * a->o[0] + out->R[3 * i + 1] * a->o[1] + out->R[3 * i + 2] * a->o[2]);
+    for (int i = 0; i < 3; i++)
+        out->o[i] = -(out->R[3 * i] * a->o[0] + out->R[3 * i + 1] * a->o[1] + out->R[3 * i + 2] * a->o[2]);
 }
 
 struct bodies {
@@ -166,7 +170,8 @@ static void pose(const double q[DOF_COUNT], struct bodies *B)
     snprintf(B->name[0], sizeof B->name[0], "ground");
     memset(&B->X[0], 0, sizeof B->X[0]);
     B->X[0].R[0] = B->X[0].R[4] = B->X[0].R[8] = 1;
-    for (int i = 0; i < bs->nodeNr && B->n < MAX_BODIES; i++) snprintf(B->name[B->n++], sizeof B->name[0], "%s", attr(bs->nodeTab[i], "name"));
+    for (int i = 0; i < bs->nodeNr && B->n < MAX_BODIES; i++)
+        snprintf(B->name[B->n++], sizeof B->name[0], "%s", attr(bs->nodeTab[i], "name"));
     for (int i = 0; i < js->nodeNr; i++) {
         xmlNodePtr j = js->nodeTab[i];
         const char *type = (const char *)j->name;
@@ -174,7 +179,7 @@ static void pose(const double q[DOF_COUNT], struct bodies *B)
         int nf = 0;
         for (xmlNodePtr c = frames->children; c; c = c->next)
             if (c->type == XML_ELEMENT_NODE && nf < 2) f[nf++] = c;
-        assert_int_equal(nf, 2);   /* parent offset, then child offset (by their sockets below) */
+        assert_int_equal(nf, 2); /* parent offset, then child offset (by their sockets below) */
         struct frame off[2];
         int body[2];
         for (int k = 0; k < 2; k++) {
@@ -225,8 +230,11 @@ static double path_length(xmlNodePtr mus, const double q[DOF_COUNT])
         double loc[3], x[3];
         child_vec(p, "location", loc);
         const struct frame *F = &B.X[body_index(&B, child_text(p, "socket_parent_frame"))];
-        for (int i = 0; i < 3; i++) x[i] = F->o[i] + F->R[3 * i] * loc[0] + F->R[3 * i + 1] * loc[1] + F->R[3 * i + 2] * loc[2];
-        if (n++) L += sqrt((x[0] - prev[0]) * (x[0] - prev[0]) + (x[1] - prev[1]) * (x[1] - prev[1]) + (x[2] - prev[2]) * (x[2] - prev[2]));
+        for (int i = 0; i < 3; i++)
+            x[i] = F->o[i] + F->R[3 * i] * loc[0] + F->R[3 * i + 1] * loc[1] + F->R[3 * i + 2] * loc[2];
+        if (n++)
+            L += sqrt((x[0] - prev[0]) * (x[0] - prev[0]) + (x[1] - prev[1]) * (x[1] - prev[1]) +
+                      (x[2] - prev[2]) * (x[2] - prev[2]));
         memcpy(prev, x, sizeof prev);
     }
     assert_true(n >= 2);
@@ -315,7 +323,10 @@ static void test_osim_arms_away_from_rest(void **state)
                 path_evaluate(&M, &p, q, &pe);
                 for (int k = 0; k < DOF_COUNT; k++) {
                     double r = arm_m(mus, q, k), h = pe.r_m[u][k], e = fabs(r - h);
-                    if (M.geometric[u]) { assert_true(e < ARM_TOL_M); continue; }
+                    if (M.geometric[u]) {
+                        assert_true(e < ARM_TOL_M);
+                        continue;
+                    }
                     if (100 * e > worst_cm)
                         worst_cm = 100 * e, snprintf(where, sizeof where, "%s at %s, %s %+d deg", hs_muscle_abbr[u],
                                                      hs_dof_name[k], hs_dof_name[d], 20 * sgn);
@@ -325,7 +336,8 @@ static void test_osim_arms_away_from_rest(void **state)
         xmlXPathFreeObject(keep);
     }
     print_message("osim arms 20 deg from rest: constant-arm units within %.3f cm of handsim (worst %s), within "
-                  "%.0f%% where handsim's arm is 0.5 cm or more; geometric units exact\n", worst_cm, where, 100 * worst_rel);
+                  "%.0f%% where handsim's arm is 0.5 cm or more; geometric units exact\n",
+                  worst_cm, where, 100 * worst_rel);
     assert_true(worst_cm < 0.5 && worst_rel < 0.5);
 }
 
@@ -340,7 +352,7 @@ static void test_osim_muscle_parameters(void **state)
     int n = 0;
     for (int u = 0; u < MUS_COUNT; u++)
         if (M.muscle[u].fibre_length_m > 0 && M.muscle[u].tendon_slack_m < 0.05) sum += M.muscle[u].fibre_length_m, n++;
-    assert_int_equal(n, 2);   /* FPB and APB: the intrinsics with a transcribed fibre length */
+    assert_int_equal(n, 2); /* FPB and APB: the intrinsics with a transcribed fibre length */
     char *text = read_all(osim, NULL);
     for (int u = 0; u < MUS_COUNT; u++) {
         xmlXPathObjectPtr keep;
@@ -390,7 +402,7 @@ static void test_osim_palm_object_y_up(void **state)
     static struct bodies B;
     pose(q, &B);
     const struct frame *F = &B.X[body_index(&B, "/bodyset/object")];
-    assert_float_equal(F->R[3 * 1 + 2], 1, 1e-12);   /* the body's z (handsim's vertical) along ground Y */
+    assert_float_equal(F->R[3 * 1 + 2], 1, 1e-12); /* the body's z (handsim's vertical) along ground Y */
     xmlNodeSetPtr g = nodes("//Model/gravity", &keep);
     double gv[3];
     assert_int_equal(sscanf((const char *)g->nodeTab[0]->children->content, "%lf %lf %lf", &gv[0], &gv[1], &gv[2]), 3);

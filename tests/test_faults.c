@@ -25,8 +25,8 @@
 #include <math.h>
 
 #define MAX_SCENES 64
-#define WALL_LIMIT "20"       /* s, handed to --wall-limit unless the scene sets its own */
-#define WATCHDOG_S 60.0       /* s, beyond which the run counts as a hang */
+#define WALL_LIMIT "20" /* s, handed to --wall-limit unless the scene sets its own */
+#define WATCHDOG_S 60.0 /* s, beyond which the run counts as a hang */
 #define STOP_MARGIN_DEG 2.0
 
 static char scene_path[MAX_SCENES][1024];
@@ -36,10 +36,13 @@ static char scene_test_name[MAX_SCENES][128];
 static int file_all_finite(const char *path, char *bad, size_t n)
 {
     char *text = read_all(path, NULL);
-    if (!text) return 1;   /* absent file: nothing to check */
+    if (!text) return 1; /* absent file: nothing to check */
     int ok = 1, line = 1;
     for (char *p = text; *p && ok;) {
-        while (*p == '\t' || *p == ',' || *p == ' ' || *p == '\n' || *p == '\r') { if (*p == '\n') line++; p++; }
+        while (*p == '\t' || *p == ',' || *p == ' ' || *p == '\n' || *p == '\r') {
+            if (*p == '\n') line++;
+            p++;
+        }
         char *start = p;
         while (*p && *p != '\t' && *p != ',' && *p != ' ' && *p != '\n' && *p != '\r') p++;
         if (p == start) continue;
@@ -119,7 +122,7 @@ static void test_fault_scene(void **state)
     if (sy) sscanf(sy + 9, "%255[^\n]", says);
     int own_limit = strstr(text, "wall_limit_s") != NULL;
     const char *ex = strstr(text, "# expect:");
-    assert_non_null(ex);   /* every fault scene states what it expects */
+    assert_non_null(ex); /* every fault scene states what it expects */
     for (const char *p = ex + 9; *p && *p != '\n' && *p != '(' && nexpect < 8;) {
         while (*p == ' ') p++;
         if (!isdigit((unsigned char)*p)) break;
@@ -128,7 +131,7 @@ static void test_fault_scene(void **state)
         p = end;
     }
     free(text);
-    assert_int_equal(nexpect, 1);   /* one outcome, not a choice of them */
+    assert_int_equal(nexpect, 1); /* one outcome, not a choice of them */
 
     char tmp[512], out[700], errp[700];
     assert_non_null(make_tmp(tmp, sizeof tmp, "fault"));
@@ -137,7 +140,7 @@ static void test_fault_scene(void **state)
     const char *args_limit[] = {"run", scene, "-o", out, "-q", "--wall-limit", WALL_LIMIT, NULL};
     const char *args_own[] = {"run", scene, "-o", out, "-q", NULL};
     int rc = handsim_run(own_limit ? args_own : args_limit, errp, WATCHDOG_S);
-    char msg[2048] = "";   /* copied, so that a failing assertion (a longjmp) leaks nothing */
+    char msg[2048] = ""; /* copied, so that a failing assertion (a longjmp) leaks nothing */
     char *m = read_all(errp, NULL);
     if (m) snprintf(msg, sizeof msg, "%s", m);
     free(m);
@@ -156,12 +159,12 @@ static void test_fault_scene(void **state)
         if (bad && lax_stops) print_message("  warning: %d angle(s) beyond the stops (known, see the scene)\n", bad);
         else assert_int_equal(bad, 0);
     } else {
-        assert_true(strncmp(msg, "handsim: ", 9) == 0 && strlen(msg) > 12);   /* a diagnostic */
+        assert_true(strncmp(msg, "handsim: ", 9) == 0 && strlen(msg) > 12); /* a diagnostic */
         if (!says[0]) print_error("%s: a failing scene names its diagnostic in a \"# says:\" line\n", scene);
         assert_true(says[0] != '\0');
         if (!strstr(msg, says)) print_error("%s: the diagnostic does not say '%s'\n", scene, says);
         assert_non_null(strstr(msg, says));
-        assert_int_not_equal(access(out, F_OK), 0);                             /* nothing published */
+        assert_int_not_equal(access(out, F_OK), 0); /* nothing published */
     }
     remove_tree(tmp);
 }

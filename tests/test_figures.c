@@ -83,11 +83,12 @@ static void test_arrows_in_proportion(void **state)
         for (int k = 0; k < dl.nprims; k++)
             if (dl.prims[k].kind == DL_ARROW) {
                 const struct dl_prim *p = &dl.prims[k];
-                len_m[i] = sqrt(pow(p->p1[0] - p->p0[0], 2) + pow(p->p1[1] - p->p0[1], 2) + pow(p->p1[2] - p->p0[2], 2));
+                len_m[i] = sqrt(pow(p->p1[0] - p->p0[0], 2) + pow(p->p1[1] - p->p0[1], 2) +
+                                pow(p->p1[2] - p->p0[2], 2));
                 n++;
             }
         assert_int_equal(n, 1);
-        assert_float_equal(len_m[i], 0.004 * f_N[i], 1e-12);   /* 0.4 cm per N: 3.12 cm and 7.36 cm */
+        assert_float_equal(len_m[i], 0.004 * f_N[i], 1e-12); /* 0.4 cm per N: 3.12 cm and 7.36 cm */
         uint8_t *img = draw(&s, &o);
         px[i] = green_extent(img);
         free(img);
@@ -102,7 +103,7 @@ static void test_arrows_in_proportion(void **state)
     if (fabs((px[1] - px[0]) - want_px) > 3)
         fail_msg("arrows of 7.8 and 18.4 N: %g and %g px wide, their difference %g px, expected %g", px[0], px[1],
                  px[1] - px[0], want_px);
-    assert_true(px[1] / px[0] > 0.85 * 18.4 / 7.8);   /* nowhere near equal, as a cap made them */
+    assert_true(px[1] / px[0] > 0.85 * 18.4 / 7.8); /* nowhere near equal, as a cap made them */
     /* a cap only when asked for: 5 cm caps the 18.4 N arrow, not the 7.8 N one */
     o.arrow_max_m = 0.05;
     assert_float_equal(dl_arrow_length_m(&o, 18.4), 0.05, 1e-12);
@@ -113,11 +114,11 @@ static void test_arrows_in_proportion(void **state)
 static void test_arrow_key(void **state)
 {
     (void)state;
-    assert_int_equal(overlay_arrow_key_N(3.5, 40), 10);   /* 10 N: 35 px; 20 N: 70 px */
+    assert_int_equal(overlay_arrow_key_N(3.5, 40), 10); /* 10 N: 35 px; 20 N: 70 px */
     assert_int_equal(overlay_arrow_key_N(3.5, 35), 10);
     assert_int_equal(overlay_arrow_key_N(3.5, 34.9), 5);
     assert_int_equal(overlay_arrow_key_N(0.5, 40), 50);
-    assert_int_equal(overlay_arrow_key_N(100, 40), 1);   /* even 1 N is longer: 1 N */
+    assert_int_equal(overlay_arrow_key_N(100, 40), 1); /* even 1 N is longer: 1 N */
 }
 
 /* A thumb and an index capsule side by side: the picture with their parts named differs from the one
@@ -127,9 +128,9 @@ static void digits(struct snapshot *s, int named)
 {
     memset(s, 0, sizeof *s);
     s->ncapsules = 2;
-    set3(s->capsules[0].p0, 0.06, 0.03, 0.0);    /* thumb: tip at x = 0.10 m, low on the screen */
+    set3(s->capsules[0].p0, 0.06, 0.03, 0.0); /* thumb: tip at x = 0.10 m, low on the screen */
     set3(s->capsules[0].p1, 0.10, 0.03, 0.0);
-    set3(s->capsules[1].p0, 0.10, 0.07, 0.0);    /* index: tip at x = 0.14 m */
+    set3(s->capsules[1].p0, 0.10, 0.07, 0.0); /* index: tip at x = 0.14 m */
     set3(s->capsules[1].p1, 0.14, 0.07, 0.0);
     for (int i = 0; i < 2; i++) {
         s->capsules[i].radius_m = 0.008;
@@ -148,7 +149,7 @@ static void test_digit_labels(void **state)
     uint8_t *ia = draw(&a, &o), *ib = draw(&b, &o);
     double tx[2], ty[2];
     for (int d = 0; d < 2; d++) assert_int_equal(render_project(&o, &a, a.capsules[d].p1, &tx[d], &ty[d]), 0);
-    double ppc = 0;   /* px per cm at the tips */
+    double ppc = 0; /* px per cm at the tips */
     {
         double q[3] = {0.11, 0.03, 0.0}, qx, qy;
         assert_int_equal(render_project(&o, &a, q, &qx, &qy), 0);
@@ -160,9 +161,17 @@ static void test_digit_labels(void **state)
             const uint8_t *p = ia + 4 * ((size_t)y * W + (size_t)x), *q = ib + 4 * ((size_t)y * W + (size_t)x);
             if (!memcmp(p, q, 3)) continue;
             int which = -1;
-            for (int d = 0; d < 2; d++)   /* within 4 cm of a tip: a label's reach (radius, gap, a word) */
-                if (hypot(x + 0.5 - tx[d], y + 0.5 - ty[d]) < 4 * ppc) which = which < 0 ? d : (hypot(x + 0.5 - tx[d], y + 0.5 - ty[d]) < hypot(x + 0.5 - tx[!d], y + 0.5 - ty[!d]) ? d : !d);
-            if (which < 0) { far++; continue; }
+            for (int d = 0; d < 2; d++) /* within 4 cm of a tip: a label's reach (radius, gap, a word) */
+                if (hypot(x + 0.5 - tx[d], y + 0.5 - ty[d]) < 4 * ppc)
+                    which = which < 0
+                                ? d
+                                : (hypot(x + 0.5 - tx[d], y + 0.5 - ty[d]) < hypot(x + 0.5 - tx[!d], y + 0.5 - ty[!d])
+                                       ? d
+                                       : !d);
+            if (which < 0) {
+                far++;
+                continue;
+            }
             near[which]++;
             if (p[0] < 90 && p[1] < 90 && p[2] < 90) dark[which]++;
         }
@@ -170,7 +179,9 @@ static void test_digit_labels(void **state)
     free(ib);
     if (far) fail_msg("%d pixels differ away from the tips", far);
     for (int d = 0; d < 2; d++)
-        if (dark[d] < 15) fail_msg("%s: %d pixels changed near its tip, %d of them text-dark", d ? "index" : "thumb", near[d], dark[d]);
+        if (dark[d] < 15)
+            fail_msg("%s: %d pixels changed near its tip, %d of them text-dark", d ? "index" : "thumb", near[d],
+                     dark[d]);
 }
 
 int main(void)

@@ -30,7 +30,7 @@
 static char tmp[512];
 static struct passive_params table[PASSIVE_LEVEL_COUNT][DOF_COUNT];
 static struct passive_range rom[PASSIVE_LEVEL_COUNT][DOF_COUNT];
-static const double periods[] = {10, 4, 2};   /* the protocol of handsim fit-passive --synthesize */
+static const double periods[] = {10, 4, 2}; /* the protocol of handsim fit-passive --synthesize */
 
 static int setup(void **state)
 {
@@ -115,9 +115,10 @@ static void test_box_is_physical(void **state)
         double back[FP_NPAR];
         fp_vector(&p, back);
         for (int k = 0; k < FP_NPAR; k++)
-            if (!(k == FP_H && (x[FP_K_EXT] == 0 || x[FP_K_FLEX] == 0)))   /* no loop without both sides */
+            if (!(k == FP_H && (x[FP_K_EXT] == 0 || x[FP_K_FLEX] == 0))) /* no loop without both sides */
             {
-                if (!(fabs(back[k] - x[k]) <= 1e-9 * (1 + fabs(x[k])))) print_error("i %d k %d: %.17g vs %.17g\n", i, k, back[k], x[k]);
+                if (!(fabs(back[k] - x[k]) <= 1e-9 * (1 + fabs(x[k]))))
+                    print_error("i %d k %d: %.17g vs %.17g\n", i, k, back[k], x[k]);
                 assert_true(fabs(back[k] - x[k]) <= 1e-9 * (1 + fabs(x[k])));
             }
     }
@@ -130,7 +131,8 @@ static void test_box_is_physical(void **state)
 /* ---- recovery ---- */
 
 /* The --synthesize protocol at rate_hz samples per second: 2 cycles of 10, 4 and 2 s. */
-static void write_loop(const char *path, const struct passive_params *p, double rate_hz, double noise, unsigned long seed)
+static void write_loop(const char *path, const struct passive_params *p, double rate_hz, double noise,
+                       unsigned long seed)
 {
     FILE *f = fopen(path, "w");
     assert_non_null(f);
@@ -144,7 +146,7 @@ static void fit_file(const char *path, double rate_hz, struct fp_fit *f)
     struct hs_error err = {0};
     assert_int_equal(fp_data_read(path, &d, &err), HS_OK);
     assert_int_equal(d.nrec, 3);
-    assert_int_equal(d.n, (int)lround(32 * rate_hz) + 3);   /* 2 x (10 + 4 + 2) s, and each t = 0 */
+    assert_int_equal(d.n, (int)lround(32 * rate_hz) + 3); /* 2 x (10 + 4 + 2) s, and each t = 0 */
     int rc = fp_fit(&d, f, &err);
     if (rc) print_error("%s:%d: %s: %s\n", err.file, err.line, err.key, err.msg);
     assert_int_equal(rc, HS_OK);
@@ -184,7 +186,7 @@ static void test_recover_shipped_example(void **state)
     assert_true(fabs(f.rms_Nm - 0.005) < 0.0005);
     for (int i = 0; i < FP_NPAR; i++) {
         assert_int_equal(f.status[i], FP_FREE);
-        assert_true(fabs(f.x[i] - x[i]) <= 1.96 * f.se[i]);   /* inside the stated 95 % interval */
+        assert_true(fabs(f.x[i] - x[i]) <= 1.96 * f.se[i]); /* inside the stated 95 % interval */
     }
     /* and the intervals say something: stated half-widths (1.96 SE) under these limits */
     assert_true(1.96 * f.se[FP_REST] < 0.5 * HS_DEG);
@@ -231,7 +233,7 @@ static void test_no_loop(void **state)
     struct passive_params p = table[PASSIVE_HIGH][DOF_MCP_FLEX];
     double x[FP_NPAR];
     fp_vector(&p, x);
-    x[FP_H] = 0;   /* both branches the mean: only the damper dissipates */
+    x[FP_H] = 0; /* both branches the mean: only the damper dissipates */
     fp_params(x, &p);
     char path[600];
     snprintf(path, sizeof path, "%s/noloop.csv", tmp);
@@ -268,7 +270,8 @@ static void test_row_loads(void **state)
     snprintf(row_path, sizeof row_path, "%s/row.tsv", tmp);
     FILE *o = fopen(row_path, "w");
     struct hs_error err = {0};
-    assert_int_equal(fp_write_row(o, &f, "high", "MCP_flex", &rom[PASSIVE_HIGH][DOF_MCP_FLEX], "test fit", &err), HS_OK);
+    assert_int_equal(fp_write_row(o, &f, "high", "MCP_flex", &rom[PASSIVE_HIGH][DOF_MCP_FLEX], "test fit", &err),
+                     HS_OK);
     fclose(o);
     char *rows = slurp(row_path), *row = strstr(rows, "\nhigh\tMCP_flex\t");
     assert_non_null(row);
@@ -316,8 +319,8 @@ static void test_example_is_generated(void **state)
     char out[600], errp[600];
     snprintf(out, sizeof out, "%s/gen.csv", tmp);
     snprintf(errp, sizeof errp, "%s/gen.err", tmp);
-    const char *args[] = {"fit-passive", "--synthesize", "--level", "high", "--dof", "MCP_flex", "--noise-Nm", "0.005",
-                          "--seed", "1", "-o", out, NULL};
+    const char *args[] = {"fit-passive", "--synthesize", "--level", "high", "--dof", "MCP_flex", "--noise-Nm",
+                          "0.005",       "--seed",       "1",       "-o",   out,     NULL};
     assert_int_equal(handsim_run(args, errp, 60), 0);
     char *a = slurp(out), *b = slurp("scenes/hand/examples/mcp_high_loop.csv");
     assert_string_equal(a, b);
@@ -390,7 +393,7 @@ static void test_bad_data(void **state)
     (void)state;
     static char good[4096], c1[4096], c2[4096], c3[4096], c4[4096], c5[4096], c6[8192], c7[4096];
     good_file(good, sizeof good, 0, NULL);
-    good_file(c1, sizeof c1, 11, "0.65,20,0");     /* line 10 is at 0.7 s */
+    good_file(c1, sizeof c1, 11, "0.65,20,0"); /* line 10 is at 0.7 s */
     good_file(c2, sizeof c2, 5, "0.20,30,nan");
     good_file(c3, sizeof c3, 6, "0.30,30");
     good_file(c4, sizeof c4, 7, "x.40,30,0");
@@ -409,12 +412,8 @@ static void test_bad_data(void **state)
         snprintf(c7 + L, sizeof c7 - L, "%.2f,%.3f,0.01\n", 0.04 * i, 10 + 0.8 * i);
     }
     const struct bad_case cases[] = {
-        {"time", c1, 11, "time_s"},
-        {"nan", c2, 5, "moment_Nm"},
-        {"columns", c3, 6, "row"},
-        {"number", c4, 7, "time_s"},
-        {"few", c5, 21, "samples"},
-        {"short", c6, 54, "recording"},
+        {"time", c1, 11, "time_s"},     {"nan", c2, 5, "moment_Nm"}, {"columns", c3, 6, "row"},
+        {"number", c4, 7, "time_s"},    {"few", c5, 21, "samples"},  {"short", c6, 54, "recording"},
         {"oneway", c7, 2, "angle_deg"},
     };
     char path[600], errp[600], out[600];

@@ -36,11 +36,11 @@ struct pick_probe {
     const struct scene *sc;
     int part, drawn_parts[SNAP_PART_COUNT];
     double pinch_N;
-    double gap_m, along;   /* the contact point from the nearest drawn index phalanx's surface, and where along it */
-    double depth_m;        /* the thumb pad's depth into the surface */
+    double gap_m, along; /* the contact point from the nearest drawn index phalanx's surface, and where along it */
+    double depth_m;      /* the thumb pad's depth into the surface */
     int called;
-    int pictures, picture_first;   /* picture callbacks, and whether the first came before any frame */
-    char view[16];         /* the view the experiment handed over (present_view of its descriptor) */
+    int pictures, picture_first; /* picture callbacks, and whether the first came before any frame */
+    char view[16];               /* the view the experiment handed over (present_view of its descriptor) */
 };
 
 static void probe_picture(void *ctx, const struct picture *pic)
@@ -78,7 +78,8 @@ static int probe_frame(void *ctx, const struct sim *sim, const char *case_name, 
         if (c->part != SNAP_PART_INDEX) continue;
         const double *cp = sim->s.pad_point_m[PAD_TDP];
         double d[3], e[3], dd = 0, de = 0;
-        for (int k = 0; k < 3; k++) d[k] = c->p1[k] - c->p0[k], e[k] = cp[k] - c->p0[k], dd += d[k] * d[k], de += d[k] * e[k];
+        for (int k = 0; k < 3; k++)
+            d[k] = c->p1[k] - c->p0[k], e[k] = cp[k] - c->p0[k], dd += d[k] * d[k], de += d[k] * e[k];
         double t = de / dd, dist2 = 0;
         double along = t;
         t = t < 0 ? 0 : t > 1 ? 1 : t;
@@ -115,19 +116,19 @@ static void test_lateral_view_contact(void **state)
     opt.frames.ctx = &pp;
     opt.frames.picture = probe_picture;
     opt.frames.picture_ctx = &pp;
-    opt.frames.at_s = 1.4;   /* settled (settle_s 1.5) */
+    opt.frames.at_s = 1.4; /* settled (settle_s 1.5) */
     assert_int_equal(experiment_run(&sc, &opt, o, &err), 0);
     out_abort(o);
     assert_int_equal(pp.called, 1);
-    assert_int_equal(pp.pictures, 1);   /* handed once, before the frame, the view drawn above */
+    assert_int_equal(pp.pictures, 1); /* handed once, before the frame, the view drawn above */
     assert_true(pp.picture_first);
     assert_string_equal(pp.view, "palmar");
-    assert_true(pp.pinch_N > 1.0);   /* the pad presses: there is a contact to show */
+    assert_true(pp.pinch_N > 1.0); /* the pad presses: there is a contact to show */
     if (pp.part != SNAP_PART_THUMB && pp.part != SNAP_PART_INDEX)
         fail_msg("the contact point's pixel is drawn by part %d, not the thumb or the index", pp.part);
-    assert_true(pp.drawn_parts[SNAP_PART_INDEX] > 2000);   /* the index finger is visible */
+    assert_true(pp.drawn_parts[SNAP_PART_INDEX] > 2000); /* the index finger is visible */
     assert_true(pp.drawn_parts[SNAP_PART_THUMB] > 2000);
-    assert_int_equal(pp.drawn_parts[SNAP_PART_OBJECT], 0);   /* no plane standing in for the index */
+    assert_int_equal(pp.drawn_parts[SNAP_PART_OBJECT], 0); /* no plane standing in for the index */
     /* within the pad's depth into the surface, plus 1.5 mm: the middle phalanx is that much thinner than
      * the proximal one whose radial side the surface is */
     if (!(fabs(pp.gap_m) < pp.depth_m + 0.0015))
@@ -169,7 +170,9 @@ static void test_every_scene_renders(void **state)
         char dir[128], msg[256] = "";
         struct run_opts opt;
         struct out *o = begin_run(&sc, "scene", scenes, &opt, dir);
-        opt.only_case = sc.ncases > 0 ? sc.case_name[0] : strcmp(sc.experiment, "lateral_pinch") == 0 ? "optimized" : NULL;
+        opt.only_case = sc.ncases > 0                                 ? sc.case_name[0]
+                        : strcmp(sc.experiment, "lateral_pinch") == 0 ? "optimized"
+                                                                      : NULL;
         struct first_frame ff = {{0}, 0};
         assert_int_equal(frames_hook_create(&ff.real, o, 160, 120, NULL, sc.fps, &sc, msg, sizeof msg), 0);
         opt.frames = ff.real;
@@ -248,7 +251,8 @@ static void test_render_all(void **state)
              "sed 's/^duration_s = .*/duration_s = 0.2;/' scenes/flex_demo.cfg > %s/scenes/short_flex.cfg; "
              "sed 's/^duration_s = .*/duration_s = 0.2;/' scenes/darling_cole.cfg > %s/scenes/short_dc.cfg; "
              "echo 'experiment = \"no_such\";' > %s/scenes/bad.cfg; "
-             "sed 's/^duration_s = .*/duration_s = 0.2; wall_limit_s = 0.000001;/' scenes/flex_demo.cfg > %s/scenes/slow.cfg; "
+             "sed 's/^duration_s = .*/duration_s = 0.2; wall_limit_s = 0.000001;/' scenes/flex_demo.cfg > "
+             "%s/scenes/slow.cfg; "
              "set +e; HANDSIM=%s OUT=%s/out SIZE=96x72 FPS=60 JOBS=2 bash scripts/render-all "
              "%s/scenes/bad.cfg %s/scenes/short_flex.cfg %s/scenes/slow.cfg %s/scenes/short_dc.cfg > %s/log 2>&1; "
              "echo $? > %s/status",
@@ -275,18 +279,22 @@ static void test_render_all(void **state)
         fclose(mp4);
         /* H.264 in yuv420p at the frames' size (96 x 72, even): what browsers and presentation programs
          * play; ffprobe reads the stream, not the script's intent (Debian's ffmpeg has libx264) */
-        snprintf(cmd, sizeof cmd, "ffprobe -v error -select_streams v:0 -show_entries stream=codec_name,pix_fmt,width,height "
-                                  "-of default=noprint_wrappers=1 '%s' > %s/probe 2>&1", path, dir);
+        snprintf(cmd, sizeof cmd,
+                 "ffprobe -v error -select_streams v:0 -show_entries stream=codec_name,pix_fmt,width,height "
+                 "-of default=noprint_wrappers=1 '%s' > %s/probe 2>&1",
+                 path, dir);
         assert_int_equal(system(cmd), 0);
-        snprintf(cmd, sizeof cmd, "grep -qx codec_name=h264 %s/probe && grep -qx pix_fmt=yuv420p %s/probe && "
-                                  "grep -qx width=96 %s/probe && grep -qx height=72 %s/probe", dir, dir, dir, dir);
+        snprintf(cmd, sizeof cmd,
+                 "grep -qx codec_name=h264 %s/probe && grep -qx pix_fmt=yuv420p %s/probe && "
+                 "grep -qx width=96 %s/probe && grep -qx height=72 %s/probe",
+                 dir, dir, dir, dir);
         if (system(cmd) != 0) {
             snprintf(cmd, sizeof cmd, "cat %s/probe >&2", dir);
             assert_int_equal(system(cmd), 0);
             fail_msg("%s is not H.264 yuv420p 96x72", path);
         }
         snprintf(path, sizeof path, "%s/out/%s/%s/frame_00000.png", dir, names[i][0], names[i][1]);
-        assert_int_equal(access(path, F_OK), 0);   /* frame 0 is t = 0 */
+        assert_int_equal(access(path, F_OK), 0); /* frame 0 is t = 0 */
         snprintf(path, sizeof path, "%s/out/%s/%s_sheet.png", dir, names[i][0], names[i][1]);
         int w, h;
         uint8_t *img;
@@ -324,11 +332,12 @@ static void test_captions(void **state)
     static const char *const SCENES[] = {"scenes/palmar_dynamic.cfg", "scenes/lateral_pinch.cfg", "scenes/finger.cfg",
                                          "scenes/flex_demo.cfg"};
     static const char *const CASES[] = {"4", NULL, "7", NULL};
-    static const char *const WANT[] = {"palmar_dynamic  case 4  t = 0.250 s  grip 6.00 N  cylinder moved 5.0 mm",
-                                       "lateral_pinch  t = 0.250 s  pinch force 7.50 N",
-                                       "finger  case 7  t = 0.250 s  MCP 45.0\xC2\xB0  PIP 0.0\xC2\xB0  DIP 0.0\xC2\xB0  "
-                                       "(target 90\xC2\xB0/0\xC2\xB0/0\xC2\xB0)",
-                                       "flex_demo  final posture  MCP 45.0\xC2\xB0  PIP 0.0\xC2\xB0  DIP 0.0\xC2\xB0"};
+    static const char *const WANT[] = {
+        "palmar_dynamic  case 4  t = 0.250 s  grip 6.00 N  cylinder moved 5.0 mm",
+        "lateral_pinch  t = 0.250 s  pinch force 7.50 N",
+        "finger  case 7  t = 0.250 s  MCP 45.0\xC2\xB0  PIP 0.0\xC2\xB0  DIP 0.0\xC2\xB0  "
+        "(target 90\xC2\xB0/0\xC2\xB0/0\xC2\xB0)",
+        "flex_demo  final posture  MCP 45.0\xC2\xB0  PIP 0.0\xC2\xB0  DIP 0.0\xC2\xB0"};
     const struct hand_model *m = load_model();
     for (int i = 0; i < 4; i++) {
         static struct scene sc;
@@ -386,34 +395,31 @@ static void test_frames_hook_pngs(void **state)
         struct run_opts opt;
         struct out *o = begin_run(&sc, "frames", mode, &opt, dir);
         assert_int_equal(frames_hook_create(&opt.frames, o, 96, 64, "side", 4.0, &sc, msg, sizeof msg), 0);
-        assert_true(opt.frames.at_s < 0);   /* frames at fps unless asked otherwise */
-        if (mode == 1)
-            opt.frames.at_s = 0.7;
+        assert_true(opt.frames.at_s < 0); /* frames at fps unless asked otherwise */
+        if (mode == 1) opt.frames.at_s = 0.7;
         int rc = experiment_run(&sc, &opt, o, &err);
         frames_hook_destroy(&opt.frames);
         assert_int_equal(rc, 0);
         assert_int_equal(out_commit(o, &err), 0);
         int n = 0;
-        for (int i = 0; i < 100; i++) {   /* frame_00000.png is t = 0 */
+        for (int i = 0; i < 100; i++) { /* frame_00000.png is t = 0 */
             snprintf(path, sizeof path, "%s/frames/frame_%05d.png", dir, i);
-            if (access(path, F_OK) != 0)
-                break;
+            if (access(path, F_OK) != 0) break;
             int w, h;
             uint8_t *img;
             read_png(path, &w, &h, &img);
             assert_int_equal(w, 96);
             assert_int_equal(h, 64);
             int ink = 0;
-            for (int j = 0; j < w * h; j++)
-                ink += !is_background(img + 4 * j);
-            assert_true(ink > 100);   /* the hand is in the picture */
+            for (int j = 0; j < w * h; j++) ink += !is_background(img + 4 * j);
+            assert_true(ink > 100); /* the hand is in the picture */
             free(img);
             n++;
             remove(path);
         }
         /* flex_demo lasts 1.5 s: frames at 0, 0.25, ..., 1.5 s; one frame in at_s mode */
         assert_int_equal(n, mode == 0 ? 7 : 1);
-        if (mode == 0) assert_int_equal(doc_first_frame(), 0);   /* the doc's numbering is this one's */
+        if (mode == 0) assert_int_equal(doc_first_frame(), 0); /* the doc's numbering is this one's */
         char cmd[400];
         snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
         assert_int_equal(system(cmd), 0);
@@ -446,7 +452,8 @@ static void test_picture_default_and_rows(void **state)
 
 /* Draw sim through a real frame hook of scene sc (handed pic first when pic is not NULL) and return the
  * PNG it wrote, read back (w x h RGBA). */
-static uint8_t *hook_frame(const struct scene *sc, const struct picture *pic, const struct sim *sim, int n, int w, int h)
+static uint8_t *hook_frame(const struct scene *sc, const struct picture *pic, const struct sim *sim, int n, int w,
+                           int h)
 {
     char dir[128], msg[256] = "", path[300];
     struct run_opts opt;
@@ -497,7 +504,8 @@ static void test_picture_reaches_frame(void **state)
     assert_int_equal(scene_load("scenes/flex_demo.cfg", ".", &flex, &err), 0);
     static struct picture pic;
     memset(&pic, 0, sizeof pic);
-    pic.desc = (struct picture_desc){"palmar", 2, {{PIC_PAD_NORMAL_N, PAD_TDP, "squeeze"}, {PIC_ACTIVATION_PCT, MUS_FDS, "FDS"}}};
+    pic.desc = (struct picture_desc){
+        "palmar", 2, {{PIC_PAD_NORMAL_N, PAD_TDP, "squeeze"}, {PIC_ACTIVATION_PCT, MUS_FDS, "FDS"}}};
     static struct sim sim;
     double q[DOF_COUNT] = {0};
     q[DOF_MCP_FLEX] = 45 * HS_DEG;
@@ -517,13 +525,13 @@ static void test_picture_reaches_frame(void **state)
     uint8_t *want = expected_frame(r, &sim, cap, "palmar", PW, PH);
     uint8_t *side = expected_frame(r, &sim, cap, "side", PW, PH);
     assert_memory_equal(got, want, bytes);
-    assert_memory_not_equal(got, side, bytes);   /* the view mattered */
+    assert_memory_not_equal(got, side, bytes); /* the view mattered */
     free(got), free(want), free(side);
     got = hook_frame(&made_up, NULL, &sim, 1, PW, PH);
     want = expected_frame(r, &sim, "made_up  t = 0.250 s", "side", PW, PH);
     uint8_t *captioned = expected_frame(r, &sim, cap, "side", PW, PH);
     assert_memory_equal(got, want, bytes);
-    assert_memory_not_equal(got, captioned, bytes);   /* the caption mattered */
+    assert_memory_not_equal(got, captioned, bytes); /* the caption mattered */
     free(got), free(want), free(captioned);
     got = hook_frame(&flex, &pic, &sim, 2, PW, PH);
     want = expected_frame(r, &sim, "flex_demo  t = 0.250 s  squeeze 7.50 N  FDS 40 %", "side", PW, PH);
@@ -541,11 +549,11 @@ static void test_picture_reaches_frame(void **state)
  * its slide about the block's current centre, of the faces' radius, and the picture has pixels drawn by
  * it (the object), as many as a visible face makes at this size: none before it was drawn. */
 struct meter_probe {
-    struct pick_probe pp;        /* first: probe_frame's context */
+    struct pick_probe pp; /* first: probe_frame's context */
     int kind;
-    double len_m, radius_m, off_centre_m, off_axis;   /* the drawn meter against the environment's */
+    double len_m, radius_m, off_centre_m, off_axis; /* the drawn meter against the environment's */
     double thickness_m, face_radius_m;
-    double faces_N;              /* the normal forces on its two faces: pressed, so between the digits */
+    double faces_N; /* the normal forces on its two faces: pressed, so between the digits */
 };
 
 static int meter_frame(void *ctx, const struct sim *sim, const char *case_name, int index, char *err, size_t n)
@@ -571,8 +579,11 @@ static int meter_frame(void *ctx, const struct sim *sim, const char *case_name, 
 static void test_meter_drawn(void **state)
 {
     (void)state;
-    static const struct { const char *scene, *case_name, *view; double at_s; } runs[] = {
-        {"scenes/tip_pinch.cfg", "fused_AdP_0", "side", 0.02}, {"scenes/key_pinch.cfg", "fused_AdP_20", "palmar", 0.1}};
+    static const struct {
+        const char *scene, *case_name, *view;
+        double at_s;
+    } runs[] = {{"scenes/tip_pinch.cfg", "fused_AdP_0", "side", 0.02},
+                {"scenes/key_pinch.cfg", "fused_AdP_20", "palmar", 0.1}};
     for (int r = 0; r < 2; r++) {
         static struct scene sc;
         struct hs_error err = {0};
@@ -594,9 +605,10 @@ static void test_meter_drawn(void **state)
         assert_int_equal(mp.kind, SNAP_OBJECT_METER);
         assert_true(fabs(mp.len_m - mp.thickness_m) < 1e-12 && fabs(mp.radius_m - mp.face_radius_m) < 1e-15);
         assert_true(mp.off_centre_m < 1e-12 && mp.off_axis < 1e-12);
-        assert_true(mp.faces_N > 0.5);   /* a digit presses on it: the meter is between them (which one: the physics') */
+        assert_true(mp.faces_N > 0.5); /* a digit presses on it: the meter is between them (which one: the physics') */
         if (mp.pp.drawn_parts[SNAP_PART_OBJECT] < 300)
-            fail_msg("%s at %.2f s: the meter draws %d pixels", runs[r].scene, runs[r].at_s, mp.pp.drawn_parts[SNAP_PART_OBJECT]);
+            fail_msg("%s at %.2f s: the meter draws %d pixels", runs[r].scene, runs[r].at_s,
+                     mp.pp.drawn_parts[SNAP_PART_OBJECT]);
         print_message("%s at %.2f s: the meter draws %d of 640x480 pixels\n", runs[r].scene, runs[r].at_s,
                       mp.pp.drawn_parts[SNAP_PART_OBJECT]);
         scene_free(&sc);
@@ -608,10 +620,7 @@ static void test_meter_drawn(void **state)
  * 50 frames of one renderer, so it is not ours and does not grow. Only frames inside libOSMesa are
  * suppressed; a leak of ours still fails. Unused in a build without the sanitizer. */
 const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void)
-{
-    return "leak:libOSMesa.so\n";
-}
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
 
 int main(void)
 {

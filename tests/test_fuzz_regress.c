@@ -164,17 +164,23 @@ static void test_live_tables_load(void **state)
 static void test_small_inputs(void **state)
 {
     (void)state;
-    static const char *const scenes[] = {"", "experiment", "experiment = 1;", "experiment = \"x\"; hand = 3;",
-                                         "experiment = \"x\"; cases = ( 1 );", "experiment = \"x\"; cases = ( { } );",
-                                         "@include \"scene.cfg\"", "experiment = \"x\"; object = { kind = \"plane\"; normal = [0, 0, 0]; };",
+    static const char *const scenes[] = {"",
+                                         "experiment",
+                                         "experiment = 1;",
+                                         "experiment = \"x\"; hand = 3;",
+                                         "experiment = \"x\"; cases = ( 1 );",
+                                         "experiment = \"x\"; cases = ( { } );",
+                                         "@include \"scene.cfg\"",
+                                         "experiment = \"x\"; object = { kind = \"plane\"; normal = [0, 0, 0]; };",
                                          "experiment = \"x\"; outputs = { size = \"0x0\"; };",
                                          "experiment = \"x\"; time_step_ms = 1e400;"};
     for (size_t i = 0; i < sizeof scenes / sizeof *scenes; i++) {
         int rc = fuzz_scene_one((const uint8_t *)scenes[i], strlen(scenes[i]));
         assert_int_equal(rc, HS_EINPUT);
     }
-    static const char *const tables[] = {"\003", "\003a\tb\n1\n", "\003a\ta\n", "\000x\n\t\n", "\011mu_pad\n1\n2\n",
-                                         "\012quantity\tvalue\nlateral_radius_cm\tnan\n"};
+    static const char *const tables[] = {
+        "\003",        "\003a\tb\n1\n",      "\003a\ta\n",
+        "\000x\n\t\n", "\011mu_pad\n1\n2\n", "\012quantity\tvalue\nlateral_radius_cm\tnan\n"};
     for (size_t i = 0; i < sizeof tables / sizeof *tables; i++) {
         size_t len = strlen(tables[i] + 1) + 1;
         int rc = fuzz_tables_one((const uint8_t *)tables[i], len);
@@ -188,12 +194,16 @@ static void test_small_inputs(void **state)
 static void test_table_text_reads_as_file(void **state)
 {
     (void)state;
-    static const struct { const char *text; size_t len; int status, line; } c[] = {
+    static const struct {
+        const char *text;
+        size_t len;
+        int status, line;
+    } c[] = {
         {"# c\n\na\tb\r\n1\t\n\n2\t3", 0, HS_OK, 0},
         {"a\tb\n1\n", 0, HS_EINPUT, 2},
         {"# only\n", 0, HS_EINPUT, 1},
         {"", 0, HS_EINPUT, 0},
-        {"a\n1\n2\0x\n", 8, HS_EINPUT, 3},   /* 8 bytes: the NUL inside line 3 */
+        {"a\n1\n2\0x\n", 8, HS_EINPUT, 3}, /* 8 bytes: the NUL inside line 3 */
     };
     char file[1024];
     path_in(file, sizeof file, tmp_dir, "text_vs_file.tsv");
@@ -294,7 +304,7 @@ static void test_passive_memo_follows_the_table(void **state)
     model_spec_default(&spec);
     snprintf(spec.data_dir, sizeof spec.data_dir, "%s", data_root);
     struct hs_error err = {0};
-    for (int pass = 0; pass < 2; pass++) {   /* the second pass starts with every table remembered once */
+    for (int pass = 0; pass < 2; pass++) { /* the second pass starts with every table remembered once */
         assert_int_equal(model_load(&m, &spec, &err), HS_OK);
         assert_true(fabs(m.passive[DOF_CMC_FLEX].viscous_Nm_s_per_rad - 0.0094046) < 1e-12);
         table_memory_set(path, edited, len);
@@ -367,7 +377,8 @@ static void test_sweep_row_needs_a_column(void **state)
     struct hs_error err = {0};
     int rc = sweep_load_text(text, sizeof text - 1, path, tmp_dir, &sw, &err);
     sweep_free(&sw);
-    if (!strstr(err.msg, "needs the column's name")) print_error("%s:%d: %s: %s\n", err.file, err.line, err.key, err.msg);
+    if (!strstr(err.msg, "needs the column's name"))
+        print_error("%s:%d: %s: %s\n", err.file, err.line, err.key, err.msg);
     assert_int_equal(rc, HS_EINPUT);
     assert_int_equal(err.line, 4);
     assert_non_null(strstr(err.msg, "needs the column's name"));

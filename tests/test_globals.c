@@ -18,41 +18,41 @@
 /* object file, symbol (a function-scope static without its ".N" suffix) */
 static const char *const allowed[][2] = {
     /* process-wide by nature (docs/api.md, "What is global"), each with its own guard */
-    {"dynamics.o", "ode_users"},          /* ODE's dInitODE2/dCloseODE: the first world opens ODE, */
-    {"dynamics.o", "ode_users_lock"},     /* the last closes it (counted under a mutex) */
+    {"dynamics.o", "ode_users"},      /* ODE's dInitODE2/dCloseODE: the first world opens ODE, */
+    {"dynamics.o", "ode_users_lock"}, /* the last closes it (counted under a mutex) */
     {"dynamics.o", "ode_users_once"},
-    {"dynamics.o", "ode_handlers_once"},  /* ODE's error handlers are process-wide: installed once */
-    {"handles.o", "table"},               /* the registry of live handles: any pointer a host passes */
-    {"handles.o", "cap"},                 /* is looked up there (its own mutex) */
+    {"dynamics.o", "ode_handlers_once"}, /* ODE's error handlers are process-wide: installed once */
+    {"handles.o", "table"},              /* the registry of live handles: any pointer a host passes */
+    {"handles.o", "cap"},                /* is looked up there (its own mutex) */
     {"handles.o", "used"},
     {"handles.o", "live"},
     {"handles.o", "lock"},
     {"handles.o", "once"},
-    {"api.o", "api_data"},                /* the data folder: found once (call_once), then only read */
+    {"api.o", "api_data"}, /* the data folder: found once (call_once), then only read */
     {"api.o", "api_once"},
-    {"api.o", "cancel_free_list"},        /* cancel tokens are never freed (a signal handler may touch */
-    {"api.o", "cancel_lock"},             /* one), so the freed ones wait on a list (its own mutex) */
+    {"api.o", "cancel_free_list"}, /* cancel tokens are never freed (a signal handler may touch */
+    {"api.o", "cancel_lock"},      /* one), so the freed ones wait on a list (its own mutex) */
     {"api.o", "cancel_once"},
-    {"out_cleanup.o", "g_active"},        /* the runs a signal handler cleans up: it gets only the */
-    {"out_cleanup.o", "g_active_lock"},   /* signal's number, so they must be reachable from a static */
+    {"out_cleanup.o", "g_active"},      /* the runs a signal handler cleans up: it gets only the */
+    {"out_cleanup.o", "g_active_lock"}, /* signal's number, so they must be reachable from a static */
     {"out_cleanup.o", "g_active_once"},
-    {"sweep_run.o", "g_signal"},          /* the sweep's stopping signal and pool flag, set by its */
-    {"sweep_run.o", "g_pool"},            /* handler (sig_atomic_t) */
+    {"sweep_run.o", "g_signal"}, /* the sweep's stopping signal and pool flag, set by its */
+    {"sweep_run.o", "g_pool"},   /* handler (sig_atomic_t) */
     /* Large scratch of the one-per-process commands (handsim sweep, plan): reached from
      * main.c only, never from include/handsim.h, and run once per process. Still to be moved onto
      * the heap as their files are split (each function there holding one is over 120 lines or owned
      * by another change in progress). */
-    {"sweep_run.o", "c"},                 /* struct ctx of sweep_run_command */
-    {"sweep_run.o", "sw"},                /* the sweep (363 kB) of sweep_main_in */
-    {"sweep_registry.o", "only"},         /* a registry sweep's row names */
+    {"sweep_run.o", "c"},         /* struct ctx of sweep_run_command */
+    {"sweep_run.o", "sw"},        /* the sweep (363 kB) of sweep_main_in */
+    {"sweep_registry.o", "only"}, /* a registry sweep's row names */
     {"sweep_registry.o", "fix"},
-    {"cmd_plan.o", "r"},                  /* handsim plan: one run (the plan, its units: 1 MB), its check sweep */
+    {"cmd_plan.o", "r"}, /* handsim plan: one run (the plan, its units: 1 MB), its check sweep */
     {"cmd_plan.o", "check"},
     {"plan_check.o", "sc"},
     {"plan_check.o", "sw"},
     {"plan_check.o", "ends"},
     {"plan_read.o", "sc"},
-    {"plan_read.o", "buf"},               /* rotating buffers of a formatter and their index */
+    {"plan_read.o", "buf"}, /* rotating buffers of a formatter and their index */
     {"plan_read.o", "next"},
     {"plan_report.o", "s"},
 };
@@ -74,7 +74,9 @@ static int instrumentation(const char *name)
            strncmp(name, "__ubsan", 7) == 0 || strncmp(name, "__sancov", 8) == 0;
 }
 
-struct found { char obj[128], name[128]; };
+struct found {
+    char obj[128], name[128];
+};
 
 /* The binary under test, as the other tests find it (tests/handsim_run.h). */
 static const char *handsim_bin(void)
@@ -119,18 +121,17 @@ static int writable_objects(FILE *f, struct found *out, int cap)
 static void test_parser_finds_writable_objects(void **state)
 {
     (void)state;
-    static const char sample[] =
-        "In archive lib.a:\n\n"
-        "a.o:     file format elf64-x86-64\n\n"
-        "SYMBOL TABLE:\n"
-        "0000000000000000 l    df *ABS*\t0000000000000000 a.c\n"
-        "0000000000000010 l     O .bss\t0000000000000008 memo.2\n"
-        "0000000000000000 l     O .rodata\t0000000000000010 table\n"
-        "0000000000000000 l     O .data.rel.ro.local\t0000000000000018 names\n"
-        "0000000000000000 l     O .tbss\t0000000000000100 note\n"
-        "0000000000000000 l     F .text\t0000000000000030 helper\n\n"
-        "b.o:     file format elf64-x86-64\n\n"
-        "0000000000000000 g     O .data\t0000000000000008 counter\n";
+    static const char sample[] = "In archive lib.a:\n\n"
+                                 "a.o:     file format elf64-x86-64\n\n"
+                                 "SYMBOL TABLE:\n"
+                                 "0000000000000000 l    df *ABS*\t0000000000000000 a.c\n"
+                                 "0000000000000010 l     O .bss\t0000000000000008 memo.2\n"
+                                 "0000000000000000 l     O .rodata\t0000000000000010 table\n"
+                                 "0000000000000000 l     O .data.rel.ro.local\t0000000000000018 names\n"
+                                 "0000000000000000 l     O .tbss\t0000000000000100 note\n"
+                                 "0000000000000000 l     F .text\t0000000000000030 helper\n\n"
+                                 "b.o:     file format elf64-x86-64\n\n"
+                                 "0000000000000000 g     O .data\t0000000000000008 counter\n";
     FILE *f = fmemopen((void *)(uintptr_t)sample, sizeof sample - 1, "r");
     assert_non_null(f);
     struct found got[8];

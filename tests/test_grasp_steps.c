@@ -22,7 +22,9 @@
 #include <string.h>
 #include <unistd.h>
 
-struct last { double grip_N, x_m, y_m, t_s; };
+struct last {
+    double grip_N, x_m, y_m, t_s;
+};
 
 static int record(void *ctx, const struct sim *sim, const char *case_name, int index, char *err, size_t n)
 {
@@ -38,16 +40,16 @@ static struct last run_case(const char *case_name, double dt)
 {
     struct last l = {0};
     run_case_every_step("scenes/palmar_dynamic.cfg", case_name, dt, record, &l);
-    assert_true(l.t_s > 1.9);   /* the whole 2 s ran */
+    assert_true(l.t_s > 1.9); /* the whole 2 s ran */
     return l;
 }
 
 static void check_case(const char *case_name)
 {
     struct last a = run_case(case_name, 1e-3), b = run_case(case_name, 2.5e-4);
-    print_message("case %s: grip %.4f N at 1 ms, %.4f N at 0.25 ms; object (%.3f, %.3f) and (%.3f, %.3f) cm\n", case_name,
-                  a.grip_N, b.grip_N, 100 * a.x_m, 100 * a.y_m, 100 * b.x_m, 100 * b.y_m);
-    assert_true(b.grip_N > 1);   /* held */
+    print_message("case %s: grip %.4f N at 1 ms, %.4f N at 0.25 ms; object (%.3f, %.3f) and (%.3f, %.3f) cm\n",
+                  case_name, a.grip_N, b.grip_N, 100 * a.x_m, 100 * a.y_m, 100 * b.x_m, 100 * b.y_m);
+    assert_true(b.grip_N > 1); /* held */
     assert_true(fabs(a.grip_N - b.grip_N) < 0.01 * b.grip_N);
     assert_true(fabs(a.x_m - b.x_m) < 5e-4);
     assert_true(fabs(a.y_m - b.y_m) < 5e-4);
@@ -90,7 +92,8 @@ static void test_integrators_agree_on_a_free_object(void **state)
     held_cylinder(SIM_JOINT_SPACE, &ga, qa);
     held_cylinder(SIM_ODE_ROWS, &gb, qb);
     print_message("grip %.4f N (default), %.4f N (ODE rows); MCP %.2f / %.2f, PIP %.2f / %.2f deg\n", ga, gb,
-                  qa[DOF_MCP_FLEX] / HS_DEG, qb[DOF_MCP_FLEX] / HS_DEG, qa[DOF_PIP_FLEX] / HS_DEG, qb[DOF_PIP_FLEX] / HS_DEG);
+                  qa[DOF_MCP_FLEX] / HS_DEG, qb[DOF_MCP_FLEX] / HS_DEG, qa[DOF_PIP_FLEX] / HS_DEG,
+                  qb[DOF_PIP_FLEX] / HS_DEG);
     assert_true(gb > 1);
     assert_true(fabs(ga - gb) < 0.01 * gb);
     for (int d = DOF_MCP_FLEX; d < DOF_COUNT; d++) assert_true(fabs(qa[d] - qb[d]) < 1.0 * HS_DEG);
@@ -110,7 +113,7 @@ static void test_table_friction_by_hand(void **state)
     assert_float_equal(t.c_N_s_per_m, 441.299, 1e-3);
     assert_float_equal(t.T_max_Nm, 0.0882599, 1e-7);
     assert_float_equal(t.c_yaw_Nm_s_per_rad, 0.264780, 1e-6);
-    t = env_table_friction(&m, 0.5, 0, 0.9, 0.03);   /* no ramp: no damper slope (a pure bound) */
+    t = env_table_friction(&m, 0.5, 0, 0.9, 0.03); /* no ramp: no damper slope (a pure bound) */
     assert_float_equal(t.c_N_s_per_m, 0, 0);
 }
 

@@ -43,7 +43,11 @@ static double worst_change(double t_from, int *pad_out, double *t_out)
 {
     double worst = 0;
     int first = -1;
-    for (int i = 0; i < nsteps; i++) if (time_s[i] >= t_from - 1e-9) { first = i; break; }
+    for (int i = 0; i < nsteps; i++)
+        if (time_s[i] >= t_from - 1e-9) {
+            first = i;
+            break;
+        }
     assert_true(first >= 0 && nsteps - first > 100);
     for (int p = 0; p < PAD_COUNT; p++) {
         int held = 1;

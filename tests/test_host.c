@@ -53,9 +53,9 @@ static hs_scene *scene_of(const char *name, const char *text)
     return sc;
 }
 
-static const char free_cylinder[] =
-    "experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 0.1;\n"
-    "object = { kind = \"free_cylinder\"; diameter_cm = 4.0; length_cm = 12.0; mass_kg = 0.3; x_cm = 14.0; y_cm = 3.0; z_cm = 0.0; };\n";
+static const char free_cylinder[] = "experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 0.1;\n"
+                                    "object = { kind = \"free_cylinder\"; diameter_cm = 4.0; length_cm = 12.0; mass_kg "
+                                    "= 0.3; x_cm = 14.0; y_cm = 3.0; z_cm = 0.0; };\n";
 
 /* ---- states ---------------------------------------------------------------------------------------- */
 
@@ -80,16 +80,17 @@ static void test_restore_refuses_another_layout(void **state)
     assert_true(contains(hs_error_message(), "without a free object"));
     hs_sim_angles_rad(obj, q_after);
     hs_sim_object_centre_m(obj, c_after);
-    assert_memory_equal(q_after, q_before, sizeof q_before);   /* nothing of the state was taken */
+    assert_memory_equal(q_after, q_before, sizeof q_before); /* nothing of the state was taken */
     assert_memory_equal(c_after, c_before, sizeof c_before);
     assert_true(fabs(hs_sim_time_s(obj) - 5 * DT) < 1e-12);
-    assert_int_equal(hs_sim_step(obj, DT, 5), HS_STATUS_OK);   /* and it steps on */
+    assert_int_equal(hs_sim_step(obj, DT, 5), HS_STATUS_OK); /* and it steps on */
     hs_sim_save(obj, st);
     assert_int_equal(hs_sim_restore(bare, st), HS_STATUS_INPUT);
     assert_true(contains(hs_error_message(), "with a free object"));
     assert_int_equal(hs_sim_step(bare, DT, 5), HS_STATUS_OK);
     /* another hand: a smaller one */
-    hs_scene *small = scene_of("small.cfg", "experiment = \"simulate\";\nhand = { hand_length_cm = 16.0; hand_breadth_cm = 8.0; };\n");
+    hs_scene *small = scene_of(
+        "small.cfg", "experiment = \"simulate\";\nhand = { hand_length_cm = 16.0; hand_breadth_cm = 8.0; };\n");
     hs_model *ms = hs_model_from_scene(small, -1);
     assert_non_null(ms);
     hs_sim *other = hs_sim_create(ms, NULL, -1, NULL, NULL);
@@ -99,7 +100,8 @@ static void test_restore_refuses_another_layout(void **state)
     assert_true(contains(hs_error_message(), "another hand"));
     /* a fused DoF: the same segments, another DoF layout */
     hs_scene *fused = scene_of("fused.cfg", "experiment = \"simulate\";\n@include \"hand/default.cfg\"\n"
-                                            "cases = ( { name = \"f\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; } ); } );\n");
+                                            "cases = ( { name = \"f\"; surgeries = ( { kind = \"fusion\"; dof = "
+                                            "\"IP_flex\"; angle_deg = 20.0; } ); } );\n");
     hs_model *mf = hs_model_from_scene(fused, 0);
     assert_non_null(mf);
     hs_sim *f = hs_sim_create(mf, NULL, -1, NULL, NULL);
@@ -124,7 +126,7 @@ static void test_restore_refuses_unsaved_and_foreign(void **state)
     assert_int_equal(hs_sim_restore(s, (const hs_state *)(const void *)m), HS_STATUS_INTERNAL);
     assert_true(contains(hs_error_message(), "not a live handle"));
     hs_state_free(st);
-    assert_int_equal(hs_sim_restore(s, st), HS_STATUS_INTERNAL);   /* freed */
+    assert_int_equal(hs_sim_restore(s, st), HS_STATUS_INTERNAL); /* freed */
     assert_int_equal(hs_sim_step(s, DT, 3), HS_STATUS_OK);
     hs_sim_free(s);
     hs_model_free(m);
@@ -151,7 +153,7 @@ static void test_freed_handles_refused(void **state)
     assert_true(isnan(hs_sim_grip_N(s)));
     assert_int_equal(hs_sim_set_excitation(s, 0, 0.5), HS_STATUS_INTERNAL);
     assert_int_equal(hs_sim_reset(s, NULL, NULL), HS_STATUS_INTERNAL);
-    hs_sim_free(s);   /* harmless */
+    hs_sim_free(s); /* harmless */
     hs_sim_free(NULL);
     /* a model freed twice, used after free */
     hs_model_free(m);
@@ -172,8 +174,8 @@ static void test_freed_handles_refused(void **state)
     /* a handle of one kind passed as another */
     hs_model *m2 = hs_model_load(NULL);
     assert_int_equal(hs_sim_step((hs_sim *)(void *)m2, DT, 1), HS_STATUS_INTERNAL);
-    hs_sim_free((hs_sim *)(void *)m2);   /* not a simulation: not freed as one */
-    assert_int_equal(hs_model_set_activation_max(m2, 0, 0.5), HS_STATUS_OK);   /* still a live model */
+    hs_sim_free((hs_sim *)(void *)m2);                                       /* not a simulation: not freed as one */
+    assert_int_equal(hs_model_set_activation_max(m2, 0, 0.5), HS_STATUS_OK); /* still a live model */
     hs_model_free(m2);
     hs_state *st = hs_state_create();
     hs_state_free(st);
@@ -188,7 +190,7 @@ static int zero_quaternions(void *ctx)
 {
     (void)ctx;
     double st[DYN_BODY_STATE_COUNT];
-    memset(st, 0, sizeof st);   /* every orientation (0, 0, 0, 0): ODE's dNormalize4 check fails */
+    memset(st, 0, sizeof st); /* every orientation (0, 0, 0, 0): ODE's dNormalize4 check fails */
     dyn_set_bodies(ode_world, st);
     return HS_OK;
 }
@@ -204,7 +206,7 @@ static void test_ode_check_unwinds(void **state)
     assert_int_equal(model_load(&ode_model, &spec, &err), HS_OK);
     ode_world = dyn_create(&ode_model, NULL, &err);
     assert_non_null(ode_world);
-    for (int k = 0; k < 2; k++) {   /* twice: the guard is re-armed */
+    for (int k = 0; k < 2; k++) { /* twice: the guard is re-armed */
         memset(&err, 0, sizeof err);
         assert_int_equal(dyn_guarded(zero_quaternions, NULL, &err), HS_EINTERNAL);
         assert_string_equal(err.key, "ODE");
@@ -227,14 +229,16 @@ static void test_no_signal_handler_in_library(void **state)
     const char *bin = handsim_bin(), *slash = strrchr(bin, '/');
     int dirlen = slash ? (int)(slash - bin + 1) : 0;
     snprintf(out, sizeof out, "%s/undefined.txt", tmp);
-    snprintf(cmd, sizeof cmd, "{ nm -D --undefined-only '%.*slibhandsim.so'; nm --undefined-only '%.*slibhandsim.a'; } > '%s' 2>/dev/null",
-             dirlen, bin, dirlen, bin, out);
+    snprintf(
+        cmd, sizeof cmd,
+        "{ nm -D --undefined-only '%.*slibhandsim.so'; nm --undefined-only '%.*slibhandsim.a'; } > '%s' 2>/dev/null",
+        dirlen, bin, dirlen, bin, out);
     assert_int_equal(system(cmd), 0);
     char *text = read_all(out, NULL);
     assert_non_null(text);
-    assert_true(contains(text, "mkdtemp"));   /* the listing is real */
-    static const char *const banned[] = {"sigaction", "signal", "sigset", "bsd_signal", "sysv_signal", "__sysv_signal",
-                                         "abort", "exit"};
+    assert_true(contains(text, "mkdtemp")); /* the listing is real */
+    static const char *const banned[] = {"sigaction",   "signal",        "sigset", "bsd_signal",
+                                         "sysv_signal", "__sysv_signal", "abort",  "exit"};
     for (char *line = strtok(text, "\n"); line; line = strtok(NULL, "\n")) {
         char name[200] = "";
         if (sscanf(line, " U %199s", name) != 1) continue;
@@ -319,19 +323,19 @@ static void test_cancel_run_from_another_thread(void **state)
             sigaction(SIGTERM, NULL, &seen);
             assert_true(seen.sa_handler == on_usr);
         }
-        assert_false(r.done);   /* still running: the run is long */
-        raise(SIGINT);          /* the program's handler runs, and the run goes on */
+        assert_false(r.done); /* still running: the run is long */
+        raise(SIGINT);        /* the program's handler runs, and the run goes on */
         assert_int_equal(got_sigusr, SIGINT);
         assert_int_equal(hs_cancel_request(r.cancel), HS_STATUS_OK);
         pthread_join(t, NULL);
         assert_null(r.res);
         assert_int_equal(r.status, HS_STATUS_CANCELLED);
         assert_true(contains(r.msg, "cancelled"));
-        assert_int_equal(entries_starting(tdir, "") - 2, 0);   /* only . and .. */
-        assert_int_equal(access(out, F_OK), -1);   /* no output folder */
+        assert_int_equal(entries_starting(tdir, "") - 2, 0); /* only . and .. */
+        assert_int_equal(access(out, F_OK), -1);             /* no output folder */
         assert_int_equal(entries_starting(tmp, "out"), 0);   /* no out.staging-XXXXXX beside it */
         hs_cancel_free(r.cancel);
-        assert_int_equal(hs_cancel_request(r.cancel), HS_STATUS_INTERNAL);   /* freed: refused, harmless */
+        assert_int_equal(hs_cancel_request(r.cancel), HS_STATUS_INTERNAL); /* freed: refused, harmless */
         got_sigusr = 0;
     }
     sigaction(SIGINT, &old_int, NULL);
@@ -357,11 +361,11 @@ static void test_cancel_before_and_reset(void **state)
     if (!r) fail_msg("%s", hs_error_message());
     assert_true(hs_results_count(r) > 0);
     hs_results_free(r);
-    hs_results_free(r);   /* harmless */
+    hs_results_free(r); /* harmless */
     assert_int_equal(hs_results_count(r), 0);
     hs_cancel_free(c);
     hs_cancel_free(c);
-    assert_null(hs_run_cancellable(sc, NULL, NULL, c));   /* a freed token is refused */
+    assert_null(hs_run_cancellable(sc, NULL, NULL, c)); /* a freed token is refused */
     assert_int_equal(hs_error_status(), HS_STATUS_INTERNAL);
     hs_scene_free(sc);
 }
@@ -426,7 +430,7 @@ static void test_concurrent_frees(void **state)
 static void test_command_line_still_cleans_up(void **state)
 {
     (void)state;
-    (void)handsim_run;   /* handsim_run.h's watchdog runner: the signal is sent by hand here */
+    (void)handsim_run; /* handsim_run.h's watchdog runner: the signal is sent by hand here */
     char scene[400], out[400];
     snprintf(scene, sizeof scene, "%s/long.cfg", tmp);
     write_text_or_fail(scene, long_run);
@@ -437,8 +441,13 @@ static void test_command_line_still_cleans_up(void **state)
     if (pid == 0) {
         int devnull = open("/dev/null", O_WRONLY);
         dup2(devnull, 1), dup2(devnull, 2);
-        char *argv[] = {(char *)(uintptr_t)handsim_bin(), (char *)(uintptr_t)"run", scene, (char *)(uintptr_t)"-o", out,
-                        (char *)(uintptr_t)"--quiet", NULL};
+        char *argv[] = {(char *)(uintptr_t)handsim_bin(),
+                        (char *)(uintptr_t) "run",
+                        scene,
+                        (char *)(uintptr_t) "-o",
+                        out,
+                        (char *)(uintptr_t) "--quiet",
+                        NULL};
         execv(argv[0], argv);
         _exit(127);
     }

@@ -17,7 +17,7 @@
 
 static const double Q_DEG[DOF_COUNT] = {-20, 20, 40, 20, 50, 5, 40, 20};
 static const double QD[DOF_COUNT] = {0.3, -0.2, 0.5, 0.4, -0.3, 0.2, 0.6, -0.5};
-static const int LOCKED[DOF_COUNT] = {0, 0, 0, 1, 0, 0, 0, 0};   /* thumb IP held */
+static const int LOCKED[DOF_COUNT] = {0, 0, 0, 1, 0, 0, 0, 0}; /* thumb IP held */
 
 /* A free object touched by the thumb's and the index's distal pads (points and normals need only be
  * plausible: the test is of the algebra), prepared at Q_DEG. */
@@ -71,7 +71,7 @@ static void test_solve_halves_are_the_solve(void **state)
     prepare(&sys, ic);
     double Q0[IMPLICIT_NU], K[IMPLICIT_NU];
     coefficients(1, Q0, K, ic);
-    ic[1].F0_N = -50;   /* a pad that would pull: the active set drops it, and its force is zero */
+    ic[1].F0_N = -50; /* a pad that would pull: the active set drops it, and its force is zero */
     struct implicit_out whole, halves;
     memset(&whole, 0, sizeof whole), memset(&halves, 0, sizeof halves);
     assert_int_equal(implicit_solve(&sys, Q0, K, LOCKED, ic, 1e-3, 1, &whole), 0);

@@ -3,7 +3,7 @@
  * `make install` into a temporary prefix gives a binary that finds its data with no repository near it,
  * a man page that renders, a library with its header and pkg-config file that a program builds against
  * and runs with (examples/palmar.c), and `make uninstall` removes what it put there. */
-#define _XOPEN_SOURCE 700   /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -69,7 +69,7 @@ static void test_copied_scene_finds_the_hand(void **state)
     snprintf(w, sizeof w, "%s/elsewhere", tmp);
     assert_int_equal(mkdir(w, 0700), 0);
     snprintf(scene, sizeof scene, "%s/copy.cfg", w);
-    copy_file("scenes/isometric.cfg", scene);   /* @include "hand/default.cfg", which is not beside it */
+    copy_file("scenes/isometric.cfg", scene); /* @include "hand/default.cfg", which is not beside it */
     snprintf(log, sizeof log, "%s/copy.log", tmp);
     snprintf(out, sizeof out, "%s/copy_out", tmp);
     const char *run[] = {"run", "copy.cfg", "-o", out, "-q", NULL};
@@ -92,7 +92,7 @@ static void test_copied_scene_finds_the_hand(void **state)
     char *msg = read_all(log, NULL);
     assert_non_null(msg);
     char want[PATH_MAX + 64];
-    snprintf(want, sizeof want, "%s/scenes/hand/nowhere.cfg", root);   /* the data folder's candidate */
+    snprintf(want, sizeof want, "%s/scenes/hand/nowhere.cfg", root); /* the data folder's candidate */
     if (!strstr(msg, "missing.cfg:3: @include: cannot open 'hand/nowhere.cfg' (looked for ./hand/nowhere.cfg, ") ||
         !strstr(msg, want))
         fail_msg("unexpected message: %s", msg);
@@ -109,10 +109,16 @@ static void test_make_install(void **state)
     snprintf(cmd, sizeof cmd, "make -s --no-print-directory install-files PREFIX='%s' INSTALL_BIN='%s' > '%s' 2>&1",
              prefix, bin, log);
     assert_int_equal(system(cmd), 0);
-    static const char *const files[] = {"bin/handsim", "bin/handsim-core", "share/handsim/scenes/hand/segments.tsv",
-                                        "share/handsim/muscles/muscles.tsv", "share/handsim/scenes/lateral_pinch.cfg",
-                                        "share/man/man1/handsim.1", "share/doc/handsim/docs/model.md",
-                                        "include/handsim.h", "lib/libhandsim.so", "lib/libhandsim.so.0",
+    static const char *const files[] = {"bin/handsim",
+                                        "bin/handsim-core",
+                                        "share/handsim/scenes/hand/segments.tsv",
+                                        "share/handsim/muscles/muscles.tsv",
+                                        "share/handsim/scenes/lateral_pinch.cfg",
+                                        "share/man/man1/handsim.1",
+                                        "share/doc/handsim/docs/model.md",
+                                        "include/handsim.h",
+                                        "lib/libhandsim.so",
+                                        "lib/libhandsim.so.0",
                                         "lib/pkgconfig/handsim.pc"};
     for (size_t i = 0; i < sizeof files / sizeof *files; i++) {
         char p[700];
@@ -145,39 +151,45 @@ static void test_make_install(void **state)
     snprintf(cmd, sizeof cmd, "test $(cut -f2 '%s/results.tsv' | sed 1d | sort -u | wc -l) -eq 12", out);
     assert_int_equal(system(cmd), 0);
     /* every scene name `list` prints checks from / (the names that work) */
-    snprintf(cmd, sizeof cmd, "cd / && env -u HANDSIM_DATA '%s' list > '%s/list.txt' && n=0 && "
-                              "for s in $(sed -n 's/^  \\(scenes\\/[^ ]*\\.cfg\\)$/\\1/p' '%s/list.txt'); do "
-                              "env -u HANDSIM_DATA '%s' check \"$s\" > /dev/null 2>> '%s' || exit 1; n=$((n+1)); done; "
-                              "test $n -ge 10", ibin, tmp, tmp, ibin, log);
+    snprintf(cmd, sizeof cmd,
+             "cd / && env -u HANDSIM_DATA '%s' list > '%s/list.txt' && n=0 && "
+             "for s in $(sed -n 's/^  \\(scenes\\/[^ ]*\\.cfg\\)$/\\1/p' '%s/list.txt'); do "
+             "env -u HANDSIM_DATA '%s' check \"$s\" > /dev/null 2>> '%s' || exit 1; n=$((n+1)); done; "
+             "test $n -ge 10",
+             ibin, tmp, tmp, ibin, log);
     if (system(cmd) != 0) {
         char *msg = read_all(log, NULL);
         fail_msg("a name handsim list prints does not check from /: %s", msg ? msg : "");
     }
     /* a file of that name in the current folder comes first */
-    snprintf(cmd, sizeof cmd, "mkdir -p '%s/scenes' && printf 'experiment = \"nonesuch\";\\n' > '%s/scenes/lateral_pinch.cfg' && "
-                              "cd '%s' && ! env -u HANDSIM_DATA '%s' check scenes/lateral_pinch.cfg 2> '%s' && grep -q nonesuch '%s'",
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p '%s/scenes' && printf 'experiment = \"nonesuch\";\\n' > '%s/scenes/lateral_pinch.cfg' && "
+             "cd '%s' && ! env -u HANDSIM_DATA '%s' check scenes/lateral_pinch.cfg 2> '%s' && grep -q nonesuch '%s'",
              w, w, w, ibin, log, log);
     assert_int_equal(system(cmd), 0);
     /* the man page renders (man -l; groff's nroff where man is missing) */
-    snprintf(cmd, sizeof cmd, "(command -v man >/dev/null && MANWIDTH=80 man -l '%s/share/man/man1/handsim.1' || "
-                              "nroff -man '%s/share/man/man1/handsim.1') 2>/dev/null | grep -q 'EXIT STATUS'",
+    snprintf(cmd, sizeof cmd,
+             "(command -v man >/dev/null && MANWIDTH=80 man -l '%s/share/man/man1/handsim.1' || "
+             "nroff -man '%s/share/man/man1/handsim.1') 2>/dev/null | grep -q 'EXIT STATUS'",
              prefix, prefix);
     assert_int_equal(system(cmd), 0);
     /* a program built against the installed library through its pkg-config file (examples/palmar.c) runs
      * from an unrelated folder: the library finds share/handsim beside its lib/ folder */
     char pal[700];
     snprintf(pal, sizeof pal, "%s/palmar", w);
-    snprintf(cmd, sizeof cmd, "PKG_CONFIG_PATH='%s/lib/pkgconfig' && export PKG_CONFIG_PATH && "
-                              "cc -std=c11 -Wall -Wextra -Werror examples/palmar.c $(pkg-config --cflags --libs handsim) "
-                              "-o '%s' > '%s' 2>&1", prefix, pal, log);
+    snprintf(cmd, sizeof cmd,
+             "PKG_CONFIG_PATH='%s/lib/pkgconfig' && export PKG_CONFIG_PATH && "
+             "cc -std=c11 -Wall -Wextra -Werror examples/palmar.c $(pkg-config --cflags --libs handsim) "
+             "-o '%s' > '%s' 2>&1",
+             prefix, pal, log);
     if (system(cmd) != 0) {
         char *msg = read_all(log, NULL);
         fail_msg("examples/palmar.c did not build against the installed handsim.pc: %s", msg ? msg : "");
     }
     char outtxt[700];
     snprintf(outtxt, sizeof outtxt, "%s/palmar.txt", tmp);
-    snprintf(cmd, sizeof cmd, "cd '%s' && env -u HANDSIM_DATA LD_LIBRARY_PATH='%s/lib' ./palmar > '%s' 2> '%s'", w, prefix,
-             outtxt, log);
+    snprintf(cmd, sizeof cmd, "cd '%s' && env -u HANDSIM_DATA LD_LIBRARY_PATH='%s/lib' ./palmar > '%s' 2> '%s'", w,
+             prefix, outtxt, log);
     if (system(cmd) != 0) {
         char *msg = read_all(log, NULL);
         fail_msg("the installed palmar example failed: %s", msg ? msg : "");
@@ -189,8 +201,10 @@ static void test_make_install(void **state)
     if (!(grip_N > 0.5) || !strstr(said, "N, held")) fail_msg("the palmar example said: %s", said);
     free(said);
     /* and make uninstall leaves nothing of it */
-    snprintf(cmd, sizeof cmd, "make -s --no-print-directory uninstall PREFIX='%s' > '%s' 2>&1 && test -z \"$(find '%s' "
-                              "-mindepth 1 2>/dev/null)\"", prefix, log, prefix);
+    snprintf(cmd, sizeof cmd,
+             "make -s --no-print-directory uninstall PREFIX='%s' > '%s' 2>&1 && test -z \"$(find '%s' "
+             "-mindepth 1 2>/dev/null)\"",
+             prefix, log, prefix);
     assert_int_equal(system(cmd), 0);
 }
 
@@ -207,50 +221,63 @@ static void test_install_with_spaces_and_manifest(void **state)
     snprintf(moved, sizeof moved, "%s/moved tree", tmp);
     snprintf(log, sizeof log, "%s/install2.log", tmp);
     /* a user's own things under the prefix, beside where install writes */
-    snprintf(cmd, sizeof cmd, "mkdir -p '%s/my prefix/share/handsim-notes' '%s/my prefix/share/doc' && "
-                              "echo mine > '%s/my prefix/share/handsim-notes/n.txt' && echo mine > '%s/my prefix/share/doc/x.txt'",
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p '%s/my prefix/share/handsim-notes' '%s/my prefix/share/doc' && "
+             "echo mine > '%s/my prefix/share/handsim-notes/n.txt' && echo mine > '%s/my prefix/share/doc/x.txt'",
              dest, dest, dest, dest);
     assert_int_equal(system(cmd), 0);
-    snprintf(cmd, sizeof cmd, "git status --porcelain --ignored > '%s/before.txt' 2>/dev/null; "
-                              "make -s --no-print-directory install-files DESTDIR='%s' PREFIX='/my prefix' INSTALL_BIN='%s' > '%s' 2>&1 && "
-                              "git status --porcelain --ignored > '%s/after.txt' 2>/dev/null; cmp -s '%s/before.txt' '%s/after.txt'",
-             tmp, dest, bin, log, tmp, tmp, tmp);
+    snprintf(
+        cmd, sizeof cmd,
+        "git status --porcelain --ignored > '%s/before.txt' 2>/dev/null; "
+        "make -s --no-print-directory install-files DESTDIR='%s' PREFIX='/my prefix' INSTALL_BIN='%s' > '%s' 2>&1 && "
+        "git status --porcelain --ignored > '%s/after.txt' 2>/dev/null; cmp -s '%s/before.txt' '%s/after.txt'",
+        tmp, dest, bin, log, tmp, tmp, tmp);
     if (system(cmd) != 0) {
         char *msg = read_all(log, NULL);
         fail_msg("make install with spaces failed or wrote into the checkout: %s", msg ? msg : "");
     }
-    snprintf(cmd, sizeof cmd, "test -x '%s/my prefix/bin/handsim' && test -f '%s/my prefix/share/handsim/install-manifest.txt' && "
-                              "grep -qx 'share/handsim/scenes/hand/segments.tsv' '%s/my prefix/share/handsim/install-manifest.txt' && "
-                              "grep -q '^prefix=${pcfiledir}/../..$' '%s/my prefix/lib/pkgconfig/handsim.pc'", dest, dest, dest, dest);
+    snprintf(cmd, sizeof cmd,
+             "test -x '%s/my prefix/bin/handsim' && test -f '%s/my prefix/share/handsim/install-manifest.txt' && "
+             "grep -qx 'share/handsim/scenes/hand/segments.tsv' '%s/my prefix/share/handsim/install-manifest.txt' && "
+             "grep -q '^prefix=${pcfiledir}/../..$' '%s/my prefix/lib/pkgconfig/handsim.pc'",
+             dest, dest, dest, dest);
     assert_int_equal(system(cmd), 0);
     /* moved as a whole (to a path without spaces: $(pkg-config ...) is split by the shell at spaces) */
     char plain[512];
     snprintf(plain, sizeof plain, "%s/movedtree", tmp);
-    snprintf(cmd, sizeof cmd, "mv '%s/my prefix' '%s' && export PKG_CONFIG_PATH='%s/lib/pkgconfig' && "
-                              "test \"$(pkg-config --variable=includedir handsim)\" = '%s/lib/pkgconfig/../../include' && "
-                              "cc -std=c11 -Wall -Wextra -Werror examples/palmar.c $(pkg-config --cflags --libs handsim) -o '%s/palmar2' "
-                              "> '%s' 2>&1 && cd / && env -u HANDSIM_DATA LD_LIBRARY_PATH='%s/lib' '%s/palmar2' | grep -q 'N, held'",
-             dest, plain, plain, plain, tmp, log, plain, tmp);
+    snprintf(
+        cmd, sizeof cmd,
+        "mv '%s/my prefix' '%s' && export PKG_CONFIG_PATH='%s/lib/pkgconfig' && "
+        "test \"$(pkg-config --variable=includedir handsim)\" = '%s/lib/pkgconfig/../../include' && "
+        "cc -std=c11 -Wall -Wextra -Werror examples/palmar.c $(pkg-config --cflags --libs handsim) -o '%s/palmar2' "
+        "> '%s' 2>&1 && cd / && env -u HANDSIM_DATA LD_LIBRARY_PATH='%s/lib' '%s/palmar2' | grep -q 'N, held'",
+        dest, plain, plain, plain, tmp, log, plain, tmp);
     if (system(cmd) != 0) {
         char *msg = read_all(log, NULL);
         fail_msg("the moved install tree did not build and run examples/palmar.c: %s", msg ? msg : "");
     }
     (void)moved;
     /* back under the spaced name, uninstalled there */
-    snprintf(cmd, sizeof cmd, "mv '%s' '%s/my prefix' && make -s --no-print-directory uninstall DESTDIR='%s' PREFIX='/my prefix' "
-                              "> '%s' 2>&1", plain, dest, dest, log);
+    snprintf(cmd, sizeof cmd,
+             "mv '%s' '%s/my prefix' && make -s --no-print-directory uninstall DESTDIR='%s' PREFIX='/my prefix' "
+             "> '%s' 2>&1",
+             plain, dest, dest, log);
     assert_int_equal(system(cmd), 0);
-    snprintf(cmd, sizeof cmd, "cd '%s/my prefix' && test \"$(find . -type f | LC_ALL=C sort | tr '\\n' ' ')\" = "
-                              "'./share/doc/x.txt ./share/handsim-notes/n.txt ' && test ! -e bin && test ! -e lib && test ! -e share/handsim",
-             dest);
+    snprintf(
+        cmd, sizeof cmd,
+        "cd '%s/my prefix' && test \"$(find . -type f | LC_ALL=C sort | tr '\\n' ' ')\" = "
+        "'./share/doc/x.txt ./share/handsim-notes/n.txt ' && test ! -e bin && test ! -e lib && test ! -e share/handsim",
+        dest);
     if (system(cmd) != 0) {
         snprintf(cmd, sizeof cmd, "find '%s' >&2", dest);
         (void)!system(cmd);
         fail_msg("make uninstall did not remove exactly the installed files");
     }
     /* no manifest: nothing removed */
-    snprintf(cmd, sizeof cmd, "make -s --no-print-directory uninstall DESTDIR='%s' PREFIX='/my prefix' > '%s' 2>&1 && "
-                              "grep -q 'nothing removed' '%s' && test -f '%s/my prefix/share/doc/x.txt'", dest, log, log, dest);
+    snprintf(cmd, sizeof cmd,
+             "make -s --no-print-directory uninstall DESTDIR='%s' PREFIX='/my prefix' > '%s' 2>&1 && "
+             "grep -q 'nothing removed' '%s' && test -f '%s/my prefix/share/doc/x.txt'",
+             dest, log, log, dest);
     assert_int_equal(system(cmd), 0);
 }
 

@@ -19,7 +19,7 @@
 #include <math.h>
 #include <string.h>
 
-#define SAMPLES 100                          /* MCP and PIP every 1 ms over the first 100 ms */
+#define SAMPLES 100 /* MCP and PIP every 1 ms over the first 100 ms */
 
 /* darling_cole's run: from the rest posture with every muscle off, FDS steps to full input at t = 0.
  * angle_deg[i] = (MCP, PIP) flexion at t = (i + 1) ms. */
@@ -104,7 +104,8 @@ static void test_one_degree_at_1ms(void **state)
     fds_flexion(SIM_JOINT_SPACE, 1e-3, run);
     const double e_euler = max_error_deg(run, ref_second_order);
     print_message("at 1 ms: second order %.3f / %.3f deg (against the second-order / backward-Euler reference), "
-                  "backward Euler %.3f deg\n", e_so, e_be, e_euler);
+                  "backward Euler %.3f deg\n",
+                  e_so, e_be, e_euler);
     assert_true(e_euler > 1);
 }
 

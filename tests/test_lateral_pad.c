@@ -52,7 +52,7 @@ static double settle_on_sphere(int fpl, double fusion_deg)
     const double R = m.shapes.lat_radius_m, cos_half = cos(m.shapes.lat_half_angle_rad);
     double worst_deg = 0;
     for (int i = 0; i < 1500; i++) {
-        double q[DOF_COUNT];   /* the posture the step computes its contacts at */
+        double q[DOF_COUNT]; /* the posture the step computes its contacts at */
         memcpy(q, sim.s.q_rad, sizeof q);
         assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
         if (!(sim.s.pad_normal_N[PAD_TDP] > 0)) continue;
@@ -66,7 +66,8 @@ static double settle_on_sphere(int fpl, double fusion_deg)
         double dist = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
         if (fabs(dist - (R - 0.5 * d)) > 1e-9)
             fail_msg("%s, fusion %g deg, t = %.3f s: the contact point is %.3f cm from the sphere's centre, not "
-                     "R - d/2 = %.3f cm", fpl ? "FPL" : "AdP", fusion_deg, sim.s.t_s, 100 * dist, 100 * (R - 0.5 * d));
+                     "R - d/2 = %.3f cm",
+                     fpl ? "FPL" : "AdP", fusion_deg, sim.s.t_s, 100 * dist, 100 * (R - 0.5 * d));
         /* and straight below the centre: along the plane's normal */
         assert_float_equal(r[0] / dist, 0, 1e-9);
         assert_float_equal(r[1] / dist, 0, 1e-9);
@@ -75,7 +76,8 @@ static double settle_on_sphere(int fpl, double fusion_deg)
         if (ang > worst_deg) worst_deg = ang;
         if (cosang < cos_half - 1e-9)
             fail_msg("%s, fusion %g deg, t = %.3f s: the contact point is %.1f deg from the pad's direction, outside "
-                     "the sector", fpl ? "FPL" : "AdP", fusion_deg, sim.s.t_s, ang);
+                     "the sector",
+                     fpl ? "FPL" : "AdP", fusion_deg, sim.s.t_s, ang);
     }
     if (!(sim.s.pad_normal_N[PAD_TDP] > 1))
         fail_msg("%s, fusion %g deg: the pad does not press at the end (%.3g N): the thumb left the sector",
@@ -90,7 +92,8 @@ static void test_sphere_only_over_fusion_range(void **state)
     for (int fpl = 0; fpl < 2; fpl++)
         for (double a = -10; a <= 50; a += 10) {
             double w = settle_on_sphere(fpl, a);
-            if (getenv("LATERAL_VERBOSE")) print_message("%s fusion %g: widest contact %.1f deg from the pad axis\n", fpl ? "FPL" : "AdP", a, w);
+            if (getenv("LATERAL_VERBOSE"))
+                print_message("%s fusion %g: widest contact %.1f deg from the pad axis\n", fpl ? "FPL" : "AdP", a, w);
         }
 }
 

@@ -18,7 +18,7 @@ static char tmp[512];
 static int setup(void **state)
 {
     (void)state;
-    (void)handsim_run;   /* the header's runner of handsim: this test runs the compiler instead */
+    (void)handsim_run; /* the header's runner of handsim: this test runs the compiler instead */
     return make_tmp(tmp, sizeof tmp, "layers") ? 0 : -1;
 }
 
@@ -42,9 +42,11 @@ static int compile_as(const char *as_file, const char *line, char **msg)
     assert_int_equal(system(cmd), 0);
     char *flags = read_all(flags_path, NULL);
     assert_non_null(flags);
-    for (char *c = flags; *c; c++) if (*c == '\n') *c = ' ';
-    snprintf(cmd, sizeof cmd, "cc -std=c11 -fsyntax-only %s $(pkg-config --cflags ode libconfig libpng 2>/dev/null) %s 2> %s",
-             flags, probe, err_path);
+    for (char *c = flags; *c; c++)
+        if (*c == '\n') *c = ' ';
+    snprintf(cmd, sizeof cmd,
+             "cc -std=c11 -fsyntax-only %s $(pkg-config --cflags ode libconfig libpng 2>/dev/null) %s 2> %s", flags,
+             probe, err_path);
     free(flags);
     int rc = system(cmd);
     *msg = read_all(err_path, NULL);
@@ -65,9 +67,11 @@ static void refused_then_owned(const char *line, const char *core_file, const ch
 static void test_libraries_belong_to_their_owner(void **state)
 {
     (void)state;
-    refused_then_owned("#include <ode/ode.h>\n", "src/step/sim.c", "src/step/dynamics.c", "ode belongs to src/step/dynamics.c");
+    refused_then_owned("#include <ode/ode.h>\n", "src/step/sim.c", "src/step/dynamics.c",
+                       "ode belongs to src/step/dynamics.c");
     /* libconfig's owner is one module, the scene reader, in four files (Makefile, OWN_libconfig) */
-#define SCENE_READER "libconfig belongs to src/io/scene.c src/io/scene_keys.c src/io/scene_hand.c src/io/scene_node.c only"
+#define SCENE_READER \
+    "libconfig belongs to src/io/scene.c src/io/scene_keys.c src/io/scene_hand.c src/io/scene_node.c only"
     refused_then_owned("#include <libconfig.h>\n", "src/model/model_load.c", "src/io/scene.c", SCENE_READER);
     refused_then_owned("#include <libconfig.h>\n", "src/io/scene_include.c", "src/io/scene_keys.c", SCENE_READER);
     refused_then_owned("#include <libconfig.h>\n", "src/io/results.c", "src/io/scene_hand.c", SCENE_READER);
@@ -75,11 +79,14 @@ static void test_libraries_belong_to_their_owner(void **state)
     /* the sweep and plan code edit and write scene text through scene.h, not libconfig itself */
     refused_then_owned("#include <libconfig.h>\n", "src/sweep/sweep.c", "src/io/scene.c", SCENE_READER);
     refused_then_owned("#include <libconfig.h>\n", "src/app/cmd_plan.c", "src/io/scene.c", SCENE_READER);
-    refused_then_owned("#include <nlopt.h>\n", "src/solve/statics.c", "src/solve/opt_local.c", "nlopt belongs to src/solve/opt_local.c");
+    refused_then_owned("#include <nlopt.h>\n", "src/solve/statics.c", "src/solve/opt_local.c",
+                       "nlopt belongs to src/solve/opt_local.c");
     /* the optimizer's other files reach NLopt through opt_local.h only */
-    refused_then_owned("#include <nlopt.h>\n", "src/solve/opt_global.c", "src/solve/opt_local.c", "nlopt belongs to src/solve/opt_local.c");
+    refused_then_owned("#include <nlopt.h>\n", "src/solve/opt_global.c", "src/solve/opt_local.c",
+                       "nlopt belongs to src/solve/opt_local.c");
     /* GSL: the optimizer's Sobol starts and the statistics module; the sweeps' bands go through stats.h */
-    refused_then_owned("#include <gsl/gsl_statistics.h>\n", "src/sweep/sweep_bands.c", "src/stats.c", "gsl belongs to src/solve/opt_global.c src/solve/opt_lsq.c src/stats.c");
+    refused_then_owned("#include <gsl/gsl_statistics.h>\n", "src/sweep/sweep_bands.c", "src/stats.c",
+                       "gsl belongs to src/solve/opt_global.c src/solve/opt_lsq.c src/stats.c");
     refused_then_owned("#include <gsl/gsl_cdf.h>\n", "src/io/estimates.c", "src/stats.c", "gsl belongs to");
     refused_then_owned("#include <png.h>\n", "render/render.c", "render/png.c", "png belongs to render/png.c");
     refused_then_owned("#include <GL/gl.h>\n", "render/frames.c", "render/gl.c", "gl belongs to render/gl.c");

@@ -36,7 +36,7 @@ static void test_random_spd_agree(void **state)
                 s = s * 6364136223846793005ULL + 1442695040888963407ULL;
                 B[i][j] = (double)(s >> 11) / 9007199254740992.0 - 0.5;
             }
-        for (int i = 0; i < N; i++) {   /* A = B B^T + I is symmetric positive definite */
+        for (int i = 0; i < N; i++) { /* A = B B^T + I is symmetric positive definite */
             for (int j = 0; j < N; j++) {
                 double v = i == j ? 1 : 0;
                 for (int k = 0; k < N; k++) v += B[i][k] * B[j][k];
@@ -50,7 +50,7 @@ static void test_random_spd_agree(void **state)
         for (int i = 0; i < N; i++) {
             double r = -b0[i];
             for (int j = 0; j < N; j++) r += A0[i][j] * x2[j];
-            assert_true(fabs(r) < 1e-12);            /* residual of the Cholesky answer */
+            assert_true(fabs(r) < 1e-12); /* residual of the Cholesky answer */
             assert_true(fabs(x1[i] - x2[i]) < 1e-10);
         }
     }
@@ -73,13 +73,13 @@ static void test_envelope_matches_dense(void **state)
             for (int j = 0; j <= i; j++) {
                 s = s * 6364136223846793005ULL + 1442695040888963407ULL;
                 double v = (double)(s >> 11) / 9007199254740992.0 - 0.5;
-                if (i >= 4 && i < 8 && j < 4) v = 0;   /* no thumb-index coupling */
+                if (i >= 4 && i < 8 && j < 4) v = 0; /* no thumb-index coupling */
                 A0[i][j] = A0[j][i] = v;
             }
         for (int i = 0; i < N; i++) {
             double r = 0;
             for (int j = 0; j < N; j++) r += fabs(A0[i][j]);
-            A0[i][i] = r + 1;   /* diagonally dominant with a positive diagonal: SPD */
+            A0[i][i] = r + 1; /* diagonally dominant with a positive diagonal: SPD */
             b0[i] = 0.1 * (i + 1) - 0.3;
         }
         memcpy(A1, A0, sizeof A0), memcpy(A2, A0, sizeof A0), memcpy(A3, A0, sizeof A0);
@@ -103,8 +103,8 @@ static void test_refusals(void **state)
 {
     (void)state;
     double S[2][2] = {{1, 2}, {2, 4}}, b[2] = {1, 1}, x[2];
-    assert_int_equal(linalg_solve(2, 2, &S[0][0], b, x), -1);   /* singular */
-    double I[2][2] = {{1, 2}, {2, 1}}, c[2] = {1, 1};           /* symmetric, eigenvalues 3 and -1 */
+    assert_int_equal(linalg_solve(2, 2, &S[0][0], b, x), -1); /* singular */
+    double I[2][2] = {{1, 2}, {2, 1}}, c[2] = {1, 1};         /* symmetric, eigenvalues 3 and -1 */
     assert_int_equal(linalg_solve_spd(2, 2, &I[0][0], c, x), -1);
 }
 

@@ -51,7 +51,8 @@ static void tip_setup(const struct hand_model *m, double q[DOF_COUNT], struct en
     struct meter_params mp;
     struct hs_error err = {0};
     assert_int_equal(meter_load("scenes/hand/meter.tsv", &mp, &err), HS_OK);
-    assert_true(fabs(mp.thickness_m - 0.01) < 1e-15 && fabs(mp.mass_kg - 0.1) < 1e-15 && fabs(mp.face_radius_m - 0.01) < 1e-15);
+    assert_true(fabs(mp.thickness_m - 0.01) < 1e-15 && fabs(mp.mass_kg - 0.1) < 1e-15 &&
+                fabs(mp.face_radius_m - 0.01) < 1e-15);
     assert_int_equal(meter_environment(&mp, g.point, g.normal, e), 0);
 }
 
@@ -94,7 +95,7 @@ static void test_hold_faces_agree(void **state)
 static void test_static_by_hand(void **state)
 {
     (void)state;
-    static struct hand_model F;   /* the model with every DoF but MP fused, frictionless, without gravity */
+    static struct hand_model F; /* the model with every DoF but MP fused, frictionless, without gravity */
     F = M;
     double q[DOF_COUNT], a0[MUS_COUNT] = {0};
     struct environment e;
@@ -113,16 +114,18 @@ static void test_static_by_hand(void **state)
     sim_sources_evaluate(&F, &e, sim.s.q_rad, NULL, &sim.s.obj, &src);
     const struct hand_pose *p = &src.pose;
     double n[3], x[3], mean, dmean, half;
-    for (int i = 0; i < 3; i++) n[i] = e.meter_axis[i], x[i] = sim.s.pad_point_m[PAD_TDP][i];   /* thumb face: +axis */
+    for (int i = 0; i < 3; i++) n[i] = e.meter_axis[i], x[i] = sim.s.pad_point_m[PAD_TDP][i]; /* thumb face: +axis */
     const double *c = p->centre_m[DOF_MP_FLEX], *a = p->axis[DOF_MP_FLEX];
     double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
-    double lever = (r[1] * n[2] - r[2] * n[1]) * a[0] + (r[2] * n[0] - r[0] * n[2]) * a[1] + (r[0] * n[1] - r[1] * n[0]) * a[2];
+    double lever = (r[1] * n[2] - r[2] * n[1]) * a[0] + (r[2] * n[0] - r[0] * n[2]) * a[1] +
+                   (r[0] * n[1] - r[1] * n[0]) * a[2];
     passive_split(&F.passive[DOF_MP_FLEX], sim.s.q_rad[DOF_MP_FLEX], &mean, &dmean, &half);
     const double r_fpl = src.paths.r_m[MUS_FPL][DOF_MP_FLEX], F_fpl = sim.s.muscle_force_N[MUS_FPL];
     const double want = -(r_fpl * F_fpl + mean) / lever;
     const double th = sim.s.meter_thumb_N, ix = sim.s.meter_index_N;
     print_message("MP %.2f deg: r_FPL %.2f mm, F_FPL %.2f N, M_passive %.4f N m, lever %.2f mm: %.4f N by hand, faces "
-                  "%.4f and %.4f N\n", sim.s.q_rad[DOF_MP_FLEX] / HS_DEG, 1e3 * r_fpl, F_fpl, mean, 1e3 * lever, want, th, ix);
+                  "%.4f and %.4f N\n",
+                  sim.s.q_rad[DOF_MP_FLEX] / HS_DEG, 1e3 * r_fpl, F_fpl, mean, 1e3 * lever, want, th, ix);
     assert_true(want > 0.5);
     if (!(fabs(th - want) <= 0.02 * want && fabs(ix - want) <= 0.02 * want))
         fail_msg("the meter reads %.4f N (thumb face) and %.4f N (index face); by hand %.4f N", th, ix, want);

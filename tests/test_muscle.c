@@ -38,12 +38,15 @@ static struct table *load(const char *name)
     char path[256];
     struct table *t = NULL;
     struct hs_error err = {0};
-    const char *prefix[] = {"", "../../"};   /* repository root, or build/tests */
+    const char *prefix[] = {"", "../../"}; /* repository root, or build/tests */
     for (int i = 0; i < 2 && !t; i++) {
         snprintf(path, sizeof path, "%smuscles/%s", prefix[i], name);
         if (table_load(path, &t, &err) != HS_OK) t = NULL;
     }
-    if (!t) { print_error("cannot load muscles/%s: %s\n", name, err.msg); fail(); }
+    if (!t) {
+        print_error("cannot load muscles/%s: %s\n", name, err.msg);
+        fail();
+    }
     return t;
 }
 
@@ -65,25 +68,25 @@ static void test_data_files_derive(void **state)
     int mabbr = table_col(m, "abbr", &err), tabbr = table_col(t, "abbr", &err);
     assert_int_equal(m->nrows, MUS_COUNT);
     assert_int_equal(t->nrows, MUS_COUNT);
-    assert_int_equal(ma->nrows, MUS_COUNT - 3);   /* the geometric muscles have no row */
+    assert_int_equal(ma->nrows, MUS_COUNT - 3); /* the geometric muscles have no row */
     for (int i = 0; i < MUS_COUNT; i++) {
-        assert_string_equal(table_cell(m, i, mabbr), hs_muscle_abbr[i]);   /* enum order */
+        assert_string_equal(table_cell(m, i, mabbr), hs_muscle_abbr[i]); /* enum order */
         int j = table_find(t, tabbr, hs_muscle_abbr[i]);
         assert_true(j >= 0);
         struct muscle_params p = {0};
         p.F0_N = num(m, i, "F0_N");
         p.Fiso_N = num(m, i, "Fiso_N");
         p.a_per_s = num(m, i, "a_per_s");
-        p.b_per_m_s = num(m, i, "b_per_cm_s") * 100.0;    /* 1/(cm s) -> 1/(m s) */
-        p.C_s_per_m = num(m, i, "C_s_per_cm") * 100.0;    /* s/cm -> s/m */
+        p.b_per_m_s = num(m, i, "b_per_cm_s") * 100.0; /* 1/(cm s) -> 1/(m s) */
+        p.C_s_per_m = num(m, i, "C_s_per_cm") * 100.0; /* s/cm -> s/m */
         p.firing_period_s = num(m, i, "firing_period_s");
         p.activation_tau_s = num(m, i, "activation_tau_s");
         p.tendon_slack_m = num(t, j, "tendon_slack_cm") / 100.0;
         p.tendon_strain = num(t, j, "tendon_strain");
         assert_int_equal(muscle_params_derive(&p), 0);
-        assert_true(p.Fiso_N < p.F0_N);   /* docs/model.md, "Muscle-tendon units": ascending limb at 0 deg */
+        assert_true(p.Fiso_N < p.F0_N); /* docs/model.md, "Muscle-tendon units": ascending limb at 0 deg */
         assert_close(muscle_force_static(&p, 1.0, p.e0_m, NULL), p.Fiso_N, 1e-12, "calibration");
-        if (i == MUS_FDS) {   /* the one row converted by hand above */
+        if (i == MUS_FDS) { /* the one row converted by hand above */
             assert_close(p.Km_N_per_m, 607.104, 1e-12, "FDS Km from file");
             assert_close(p.Kt_N_per_m, 6455.08337816, 1e-9, "FDS Kt from file");
         }
@@ -97,8 +100,14 @@ static void test_data_files_derive(void **state)
 
 /* ---- geometric muscles: moment signs at the 0 posture ---- */
 
-typedef struct { double x, y, z; } v3;
-static v3 v(double x, double y, double z) { v3 r = {x, y, z}; return r; }
+typedef struct {
+    double x, y, z;
+} v3;
+static v3 v(double x, double y, double z)
+{
+    v3 r = {x, y, z};
+    return r;
+}
 static v3 add(v3 a, v3 b) { return v(a.x + b.x, a.y + b.y, a.z + b.z); }
 static v3 sub(v3 a, v3 b) { return v(a.x - b.x, a.y - b.y, a.z - b.z); }
 static v3 scl(v3 a, double s) { return v(a.x * s, a.y * s, a.z * s); }
@@ -114,7 +123,9 @@ static v3 rot(v3 p, v3 c, v3 u, double t)
     return add(c, out);
 }
 
-struct frames { v3 cmc, mp, mcp, el, ep, f; };
+struct frames {
+    v3 cmc, mp, mcp, el, ep, f;
+};
 
 /* The 0 posture (cm): thumb CMC (2.5, 1.5, 3.0), e_long ~ (0.72, 0.60, 0.34), e_pad ~ (0.26, 0.22,
  * -0.94) made orthogonal to e_long, f = e_long x e_pad; MP = CMC + 4.77 e_long; index MCP (9.1, 0, 2),
@@ -157,7 +168,7 @@ static void test_geometric_attachment_signs(void **state)
     int cabbr = table_col(g, "abbr", &err), cob = table_col(g, "origin_body", &err);
     int cib = table_col(g, "insertion_body", &err);
     struct frames F = zero_posture();
-    assert_true(fabs(dot(F.f, v(-0.64, 0.77, 0.0)) - 1.0) < 0.01);   /* f as the integrator states */
+    assert_true(fabs(dot(F.f, v(-0.64, 0.77, 0.0)) - 1.0) < 0.01); /* f as the integrator states */
     assert_int_equal(g->nrows, 3);
     for (int i = 0; i < g->nrows; i++) {
         const char *abbr = table_cell(g, i, cabbr);
@@ -166,11 +177,11 @@ static void test_geometric_attachment_signs(void **state)
         v3 d = point(&F, table_cell(g, i, cib),
                      v(num(g, i, "insertion_x_cm"), num(g, i, "insertion_y_cm"), num(g, i, "insertion_z_cm")));
         assert_true(isfinite(o.x) && isfinite(d.x));
-        assert_true(len(sub(o, d)) > 1.0);   /* a muscle, not a point */
+        assert_true(len(sub(o, d)) > 1.0); /* a muscle, not a point */
         if (strcmp(abbr, "AdPo") == 0 || strcmp(abbr, "AdPt") == 0) {
             assert_string_equal(table_cell(g, i, cib), "thumb_PP");
-            double add_cmc = moment(o, d, F.cmc, F.ep);    /* CMC adduction axis: e_pad */
-            double flex_mp = moment(o, d, F.mp, F.f);      /* MP flexion axis: f */
+            double add_cmc = moment(o, d, F.cmc, F.ep); /* CMC adduction axis: e_pad */
+            double flex_mp = moment(o, d, F.mp, F.f);   /* MP flexion axis: f */
             print_message("%s: line %.2f cm, CMC add %.3f cm, CMC flex %.3f cm, MP flex %.3f cm\n", abbr,
                           len(sub(o, d)), add_cmc, moment(o, d, F.cmc, F.f), flex_mp);
             /* Published roles (Smutz et al., J Biomech 31:565, 1998, tendon excursion in 7 cadaver hands):
@@ -188,7 +199,7 @@ static void test_geometric_attachment_signs(void **state)
         } else {
             assert_string_equal(abbr, "DI1t");
             assert_string_equal(table_cell(g, i, cib), "index_PP");
-            v3 y_pp = v(0, 1, 0), z_pp = v(0, 0, 1);       /* MCP adduction about +y, flexion about +z */
+            v3 y_pp = v(0, 1, 0), z_pp = v(0, 0, 1); /* MCP adduction about +y, flexion about +z */
             double add_mcp = moment(o, d, F.mcp, y_pp);
             print_message("DI1t: line %.2f cm, MCP add %.3f cm, MCP flex %.3f cm\n", len(sub(o, d)), add_mcp,
                           moment(o, d, F.mcp, z_pp));
@@ -197,7 +208,7 @@ static void test_geometric_attachment_signs(void **state)
              * head's in the paper's Table 3 (DI1p: ab/adduction -0.61 cm, flexion 0.37 cm): abduction
              * 0.4 to 1.2 cm, flexion 0 to 0.8 cm. */
             double flex_mcp = moment(o, d, F.mcp, z_pp);
-            assert_true(add_mcp < -0.4 && add_mcp > -1.2);  /* abduction, toward +Z (radial) */
+            assert_true(add_mcp < -0.4 && add_mcp > -1.2); /* abduction, toward +Z (radial) */
             assert_true(flex_mcp > 0.0 && flex_mcp < 0.8);
             assert_close(add_mcp, moment_from_length(o, d, F.mcp, y_pp), 1e-6, "MCP add = -dL/dtheta");
             /* the convention itself: +adduction (about +y) moves the fingertip toward -Z */
@@ -238,10 +249,10 @@ static void test_thenar_set_derivation(void **state)
         double range_cm = 1 / (num(m, i, "b_per_cm_s") * num(m, i, "firing_period_s"));
         k[nk++] = range_cm / num(t, j, "fibre_length_cm");
     }
-    assert_int_equal(nk, 7);   /* FDP FDS EI EDC FPL EPL APL */
+    assert_int_equal(nk, 7); /* FDP FDS EI EDC FPL EPL APL */
     qsort(k, (size_t)nk, sizeof *k, cmp_d);
     const double kmed = k[nk / 2];
-    assert_float_equal(kmed, 1.606, 0.001);   /* the header's figure */
+    assert_float_equal(kmed, 1.606, 0.001); /* the header's figure */
     int sabbr = table_col(set, "abbr", &err);
     assert_int_equal(set->nrows, 2);
     for (int r = 0; r < set->nrows; r++) {
@@ -268,9 +279,10 @@ static void test_thenar_set_derivation(void **state)
         }
         int r = table_find(set, sabbr, hs_muscle_abbr[u]);
         assert_float_equal(pa->b_per_m_s, 100 * num(set, r, "b_per_cm_s"), 1e-9);
-        double Km = pa->F0_N * pa->b_per_m_s * pa->firing_period_s, Kt = pa->F0_N / (pa->tendon_strain * pa->tendon_slack_m);
+        double Km = pa->F0_N * pa->b_per_m_s * pa->firing_period_s,
+               Kt = pa->F0_N / (pa->tendon_strain * pa->tendon_slack_m);
         assert_float_equal(pa->e0_m, pa->Fiso_N * (1 / Km + 1 / Kt), 1e-12);
-        assert_true(pa->e0_m > 0.03 && pd->e0_m < 0.004);   /* ~4 cm of working range against Table 2's 0.35 cm */
+        assert_true(pa->e0_m > 0.03 && pd->e0_m < 0.004); /* ~4 cm of working range against Table 2's 0.35 cm */
     }
     table_free(m);
     table_free(t);
@@ -294,7 +306,7 @@ static void hand_at(struct hand_model *m, double HL_m, double HB_m)
     sp.surgery[0].kind = SURGERY_TRANSFER;
     sp.surgery[0].muscle = MUS_FDS;
     sp.surgery[0].set[DOF_PIP_FLEX] = 1;
-    sp.surgery[0].arm_m[DOF_PIP_FLEX] = 0.003;   /* 0.3 cm, written for the reference hand */
+    sp.surgery[0].arm_m[DOF_PIP_FLEX] = 0.003; /* 0.3 cm, written for the reference hand */
     assert_int_equal(model_load(m, &sp, &err), HS_OK);
 }
 
@@ -336,7 +348,8 @@ static void test_hand_size_rule(void **state)
         assert_float_equal(s.seg[g].radius_m, k * d.seg[g].radius_m, 1e-15);
         assert_float_equal(l.seg[g].radius_m, d.seg[g].radius_m, 1e-15);
     }
-    for (int u = 0; u < MUS_COUNT; u++) assert_float_equal(l.muscle[u].tendon_slack_m, k * d.muscle[u].tendon_slack_m, 1e-15);
+    for (int u = 0; u < MUS_COUNT; u++)
+        assert_float_equal(l.muscle[u].tendon_slack_m, k * d.muscle[u].tendon_slack_m, 1e-15);
     assert_float_equal(s.shapes.lat_radius_m, k * d.shapes.lat_radius_m, 1e-15);
     assert_float_equal(l.shapes.lat_radius_m, d.shapes.lat_radius_m, 1e-15);
     assert_float_equal(l.shapes.web_palm_m[0], k * d.shapes.web_palm_m[0], 1e-15);
@@ -376,18 +389,21 @@ static void test_geometric_arms_over_range(void **state)
     (void)state;
     static struct hand_model m;
     hand_at(&m, 0.19, 0.09);
-    static const struct { int u, dof; double lo_deg, hi_deg, sign; } role[] = {
-        {MUS_ADPO, DOF_CMC_FLEX, -25, 45, 1}, {MUS_ADPT, DOF_CMC_FLEX, -25, 45, 1},
-        {MUS_ADPO, DOF_CMC_ADD, -28, 15, 1},  {MUS_ADPT, DOF_CMC_ADD, -28, 15, 1},
-        {MUS_ADPO, DOF_MP_FLEX, -10, 80, 1},  {MUS_ADPT, DOF_MP_FLEX, -10, 70, 1},
+    static const struct {
+        int u, dof;
+        double lo_deg, hi_deg, sign;
+    } role[] = {
+        {MUS_ADPO, DOF_CMC_FLEX, -25, 45, 1}, {MUS_ADPT, DOF_CMC_FLEX, -25, 45, 1}, {MUS_ADPO, DOF_CMC_ADD, -28, 15, 1},
+        {MUS_ADPT, DOF_CMC_ADD, -28, 15, 1},  {MUS_ADPO, DOF_MP_FLEX, -10, 80, 1},  {MUS_ADPT, DOF_MP_FLEX, -10, 70, 1},
         {MUS_DI1T, DOF_MCP_ADD, -15, 42, -1}, {MUS_DI1T, DOF_MCP_FLEX, 0, 70, 1},
     };
     for (size_t i = 0; i < sizeof role / sizeof role[0]; i++)
         for (double a = role[i].lo_deg; a <= role[i].hi_deg + 1e-9; a += 5) {
             double fd, r = line_arm(&m, role[i].u, role[i].dof, a, &fd);
             assert_float_equal(r, fd, 1e-7);
-            if (!(role[i].sign * r > 0)) fail_msg("%s at %s %.0f deg: arm %.3f cm", hs_muscle_abbr[role[i].u],
-                                                   hs_dof_name[role[i].dof], a, 100 * r);
+            if (!(role[i].sign * r > 0))
+                fail_msg("%s at %s %.0f deg: arm %.3f cm", hs_muscle_abbr[role[i].u], hs_dof_name[role[i].dof], a,
+                         100 * r);
         }
     /* DI1t's MCP abduction arm over MCP flexion: abduction (negative) to 70 deg, falling toward zero,
      * and within 0.25 cm of zero beyond (the straight line's limit, above) */
@@ -402,7 +418,7 @@ static void test_geometric_arms_over_range(void **state)
         double r = pe.r_m[MUS_DI1T][DOF_MCP_ADD];
         if (a <= 70) assert_true(r < 0);
         else assert_true(fabs(r) < 0.0025);
-        assert_true(r > prev - 1e-12);   /* the abduction arm shrinks monotonically with flexion */
+        assert_true(r > prev - 1e-12); /* the abduction arm shrinks monotonically with flexion */
         prev = r;
     }
     /* AdPt's MP arm beyond 70 deg: within 0.1 cm of zero */
@@ -413,10 +429,8 @@ static void test_geometric_arms_over_range(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_data_files_derive),
-        cmocka_unit_test(test_geometric_attachment_signs),
-        cmocka_unit_test(test_thenar_set_derivation),
-        cmocka_unit_test(test_hand_size_rule),
+        cmocka_unit_test(test_data_files_derive),         cmocka_unit_test(test_geometric_attachment_signs),
+        cmocka_unit_test(test_thenar_set_derivation),     cmocka_unit_test(test_hand_size_rule),
         cmocka_unit_test(test_geometric_arms_over_range),
     };
     return cmocka_run_group_tests_name("muscle", tests, NULL, NULL);

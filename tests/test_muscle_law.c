@@ -80,11 +80,16 @@ static void test_derive_rejects_bad_parameters(void **state)
     for (int field = 0; field < 8; field++) {
         for (int k = 0; k < 4; k++) {
             struct muscle_params p = fds();
-            double *f = field == 0 ? &p.F0_N : field == 1 ? &p.Fiso_N : field == 2 ? &p.b_per_m_s
-                      : field == 3 ? &p.firing_period_s : field == 4 ? &p.tendon_slack_m
-                      : field == 5 ? &p.tendon_strain : field == 6 ? &p.activation_tau_s : &p.C_s_per_m;
+            double *f = field == 0   ? &p.F0_N
+                        : field == 1 ? &p.Fiso_N
+                        : field == 2 ? &p.b_per_m_s
+                        : field == 3 ? &p.firing_period_s
+                        : field == 4 ? &p.tendon_slack_m
+                        : field == 5 ? &p.tendon_strain
+                        : field == 6 ? &p.activation_tau_s
+                                     : &p.C_s_per_m;
             *f = bad[k];
-            int want_ok = (field == 7 && k == 0);   /* C = 0 is legal: no force-velocity effect */
+            int want_ok = (field == 7 && k == 0); /* C = 0 is legal: no force-velocity effect */
             assert_int_equal(muscle_params_derive(&p), want_ok ? 0 : -1);
         }
     }
@@ -114,9 +119,9 @@ static void test_fiso_after_many_steps(void **state)
 {
     (void)state;
     struct muscle_params p = fds();
-    double x = p.e0_m;   /* starts slack-tendoned, as after a long rest at A = 0 */
+    double x = p.e0_m; /* starts slack-tendoned, as after a long rest at A = 0 */
     struct muscle_eval r = {0};
-    for (int i = 0; i < 20000; i++) {   /* 20 s at 1 ms */
+    for (int i = 0; i < 20000; i++) { /* 20 s at 1 ms */
         r = muscle_step(&p, 1.0, p.e0_m, x, 1e-3);
         x = r.xm_m;
     }
@@ -135,7 +140,7 @@ static void test_flexed_posture_by_hand(void **state)
     assert_close(e, 0.1035159019, 1e-9, "e at 30 deg");
     assert_close(muscle_force_static(&p, 1.0, e, NULL), 57.4424275, 1e-8, "F at 30 deg");
     double x = muscle_xm_static(&p, 1.0, e);
-    struct muscle_eval r = muscle_step(&p, 1.0, e, x, 1e-3);   /* at rest: the step keeps it */
+    struct muscle_eval r = muscle_step(&p, 1.0, e, x, 1e-3); /* at rest: the step keeps it */
     assert_close(r.force_N, 57.4424275, 1e-8, "step at rest = static");
     assert_close(r.xm_m, x, 1e-12, "x_m unchanged at rest");
 }
@@ -155,7 +160,7 @@ static void test_shortening_by_hand(void **state)
     assert_close(r.xm_m, x_hand, 1e-12, "x_m");
     assert_close(r.force_N, 4000.0 * (0.030 - x_hand), 1e-10, "F = Kt (e - x)");
     assert_close(r.vm_m_per_s, (x_hand - 0.035) / 0.01, 1e-10, "v = (x - x0)/dt");
-    assert_true(r.vm_m_per_s < 0.0);   /* shortening, so less than the static 24 N */
+    assert_true(r.vm_m_per_s < 0.0); /* shortening, so less than the static 24 N */
     assert_true(r.force_N < muscle_force_static(&p, 1.0, 0.030, NULL));
     /* the muscle side of item 2 gives the same force: q x (1 + C v) */
     assert_close(r.force_N, 1000.0 * r.xm_m * (1.0 + 1.0 * r.vm_m_per_s), 1e-9, "F_m = F_t");
@@ -197,9 +202,9 @@ static void test_no_pushing(void **state)
     (void)state;
     struct muscle_params p = fds();
     struct muscle_eval r;
-    r = muscle_step(&p, 1.0, -0.01, 0.0, 1e-3);          /* path shorter than slack */
+    r = muscle_step(&p, 1.0, -0.01, 0.0, 1e-3); /* path shorter than slack */
     assert_true(r.force_N == 0.0 && r.xm_m == -0.01 && r.dF_de_N_per_m == 0.0);
-    r = muscle_step(&p, 0.0, p.e0_m, 0.05, 1e-3);          /* no activation */
+    r = muscle_step(&p, 0.0, p.e0_m, 0.05, 1e-3); /* no activation */
     assert_true(r.force_N == 0.0 && r.xm_m == p.e0_m && r.dF_de_N_per_m == 0.0);
     /* shortening so fast that 1 + C v <= 0 even with the tendon slack: v = -1/C = -0.714 m/s,
      * here e - x0 = -1 mm in 1 ms = -1 m/s */
@@ -222,8 +227,11 @@ static void test_dF_de_finite_difference(void **state)
 {
     (void)state;
     struct muscle_params p = fds();
-    const double cases[][3] = {   /* A, e, x0 : at rest, lengthening, shortening */
-        {1.0, 0.1097, 0.1003}, {0.5, 0.10, 0.08}, {0.8, 0.09, 0.0905}, {0.05, 0.02, 0.0199}};
+    const double cases[][3] = {/* A, e, x0 : at rest, lengthening, shortening */
+                               {1.0, 0.1097, 0.1003},
+                               {0.5, 0.10, 0.08},
+                               {0.8, 0.09, 0.0905},
+                               {0.05, 0.02, 0.0199}};
     for (int i = 0; i < 4; i++) {
         double A = cases[i][0], e = cases[i][1], x0 = cases[i][2], h = 1e-7, dt = 1e-3;
         double fp = muscle_step(&p, A, e + h, x0, dt).force_N;
@@ -234,8 +242,8 @@ static void test_dF_de_finite_difference(void **state)
     }
     double k;
     muscle_force_static(&p, 0.6, 0.05, &k);
-    double fd = (muscle_force_static(&p, 0.6, 0.05 + 1e-6, NULL) -
-                 muscle_force_static(&p, 0.6, 0.05 - 1e-6, NULL)) / 2e-6;
+    double fd = (muscle_force_static(&p, 0.6, 0.05 + 1e-6, NULL) - muscle_force_static(&p, 0.6, 0.05 - 1e-6, NULL)) /
+                2e-6;
     assert_close(k, fd, 1e-8, "static dF/de");
 }
 
@@ -245,7 +253,7 @@ static void test_converges_to_static(void **state)
     struct muscle_params p = fds();
     const double A[] = {0.1, 0.5, 1.0}, e[] = {0.03, 0.08, 0.12};
     for (int i = 0; i < 3; i++) {
-        double x = 0.0;   /* far from equilibrium: muscle at slack, tendon carrying all of e */
+        double x = 0.0; /* far from equilibrium: muscle at slack, tendon carrying all of e */
         struct muscle_eval r = {0};
         for (int k = 0; k < 40000; k++) {
             r = muscle_step(&p, A[i], e[i], x, 1e-3);
@@ -266,20 +274,19 @@ static void test_static_limits_C0_and_tiny_A(void **state)
 {
     (void)state;
     struct muscle_params p = fds();
-    p.C_s_per_m = 0.0;   /* linear unit: any step is the static solution */
+    p.C_s_per_m = 0.0; /* linear unit: any step is the static solution */
     struct muscle_eval r = muscle_step(&p, 0.7, 0.08, 0.0, 1e-3);
     assert_close(r.force_N, muscle_force_static(&p, 0.7, 0.08, NULL), 1e-14, "C = 0");
-    r = muscle_step(&p, 0.7, 0.08, 0.0, 0.0);   /* dt = 0 also has no velocity term */
+    r = muscle_step(&p, 0.7, 0.08, 0.0, 0.0); /* dt = 0 also has no velocity term */
     assert_close(r.force_N, muscle_force_static(&p, 0.7, 0.08, NULL), 1e-14, "dt = 0");
     /* A -> 0: F -> q e s (1 - O(q/Kt)), q = A Km. Computing Kt (e - x) would lose all digits
      * here (x = e to 1e-13); the result must keep its relative precision. */
     p = fds();
     double A = 1e-12, e = 0.1, x0 = 0.1 - 1e-4, dt = 1e-3;
-    double s = 1.0 + p.C_s_per_m * (e - x0) / dt;   /* 1 + 1.4 * 0.1 = 1.14 */
+    double s = 1.0 + p.C_s_per_m * (e - x0) / dt; /* 1 + 1.4 * 0.1 = 1.14 */
     r = muscle_step(&p, A, e, x0, dt);
     assert_close(r.force_N, A * p.Km_N_per_m * e * s, 1e-9, "tiny A");
-    assert_close(r.dF_de_N_per_m, A * p.Km_N_per_m * (1.0 + p.C_s_per_m * (2 * e - x0) / dt), 1e-9,
-                 "tiny A stiffness");
+    assert_close(r.dF_de_N_per_m, A * p.Km_N_per_m * (1.0 + p.C_s_per_m * (2 * e - x0) / dt), 1e-9, "tiny A stiffness");
     assert_true(isfinite(r.xm_m) && fabs(r.xm_m - e) < 1e-12);
 }
 
@@ -294,7 +301,7 @@ static void test_activation_time_constant(void **state)
     assert_close(muscle_activation_step(0.0, 1.0, 0.033, 0.033), 0.6321205588, 1e-9, "one step");
     /* deactivation: 1 -> 0 falls to 36.8% */
     assert_close(muscle_activation_step(1.0, 0.0, 0.033, 0.033), exp(-1.0), 1e-12, "decay");
-    assert_true(muscle_activation_step(0.4, 0.4, 0.033, 0.01) == 0.4);   /* fixed point */
+    assert_true(muscle_activation_step(0.4, 0.4, 0.033, 0.01) == 0.4); /* fixed point */
     assert_true(muscle_activation_step(0.2, 0.9, 0.033, 0.0) == 0.2);
 }
 

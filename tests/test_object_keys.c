@@ -36,7 +36,8 @@ static void refused_at(const char *name, const char *text, int line, const char 
     int rc = handsim_run(args, err, 120);
     char *e = read_all(err, NULL);
     snprintf(want, sizeof want, "%s:%d: %s: %s does not use this key", scene, line, key, exp);
-    if (rc != 2 || !e || !strstr(e, want)) print_error("%s: exit %d, wanted \"%s\", got: %s\n", name, rc, want, e ? e : "");
+    if (rc != 2 || !e || !strstr(e, want))
+        print_error("%s: exit %d, wanted \"%s\", got: %s\n", name, rc, want, e ? e : "");
     assert_int_equal(rc, 2);
     assert_non_null(e);
     assert_non_null(strstr(e, want));
@@ -48,45 +49,58 @@ static void refused_at(const char *name, const char *text, int line, const char 
 static void test_experiments_without_an_object_refuse_one(void **state)
 {
     (void)state;
-    refused_at("iso", "experiment = \"isometric\";\n" HAND "object = { kind = \"fixed_cylinder\";\n"
-               "  diameter_cm = 4.0; length_cm = 12.0; };\n", 3, "object.kind", "isometric");
+    refused_at("iso",
+               "experiment = \"isometric\";\n" HAND "object = { kind = \"fixed_cylinder\";\n"
+               "  diameter_cm = 4.0; length_cm = 12.0; };\n",
+               3, "object.kind", "isometric");
     refused_at("sens", "experiment = \"sensitivity\";\n" HAND "object = {\n  diameter_cm = 4.0; };\n", 4,
                "object.diameter_cm", "sensitivity");
     refused_at("dc", "experiment = \"darling_cole\";\n" HAND "object = { mass_kg = 0.3; };\n", 3, "object.mass_kg",
                "darling_cole");
-    refused_at("finger", "experiment = \"finger\";\n" HAND
+    refused_at("finger",
+               "experiment = \"finger\";\n" HAND
                "cases = ( { name = \"tip\"; muscles = [\"FDS\", \"EI\"]; target_deg = { MCP = 45.0; };\n"
-               "  object = { x_cm = 3.0; }; } );\n", 4, "object.x_cm", "finger");
+               "  object = { x_cm = 3.0; }; } );\n",
+               4, "object.x_cm", "finger");
 }
 
 static void test_palmar_fixed_refuses_a_placement(void **state)
 {
     (void)state;
     /* it places the cylinder against the thumb and the web space itself: x_cm, y_cm are not read */
-    refused_at("pf", "experiment = \"palmar_fixed\";\n" HAND
+    refused_at("pf",
+               "experiment = \"palmar_fixed\";\n" HAND
                "object = { kind = \"fixed_cylinder\"; length_cm = 12.0; z_cm = 2.0; };\n"
                "cases = ( { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3;\n"
-               "    x_cm = 9.5; }; } );\n", 5, "object.x_cm", "palmar_fixed");
-    refused_at("pf_lat", "experiment = \"palmar_fixed\";\n" HAND
+               "    x_cm = 9.5; }; } );\n",
+               5, "object.x_cm", "palmar_fixed");
+    refused_at("pf_lat",
+               "experiment = \"palmar_fixed\";\n" HAND
                "object = { kind = \"fixed_cylinder\"; length_cm = 12.0; lateral_pad = true; };\n"
-               "cases = ( { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3; }; } );\n", 3,
-               "object.lateral_pad", "palmar_fixed");
+               "cases = ( { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3; }; } );\n",
+               3, "object.lateral_pad", "palmar_fixed");
 }
 
 static void test_palmar_dynamic_and_lateral_and_simulate_refuse_other_kinds_keys(void **state)
 {
     (void)state;
-    refused_at("pd", "experiment = \"palmar_dynamic\";\n" HAND
-               "object = { kind = \"free_cylinder\"; length_cm = 12.0; z_cm = 2.0;\n  normal = [0.0, 0.0, 1.0]; };\n"
-               "cases = ( { name = \"1\"; object = { diameter_cm = 4.0; mass_kg = 0.3; x_cm = 9.5; y_cm = 3.8; }; } );\n",
-               4, "object.normal", "palmar_dynamic");
-    refused_at("lp", "experiment = \"lateral_pinch\";\n" HAND
+    refused_at(
+        "pd",
+        "experiment = \"palmar_dynamic\";\n" HAND
+        "object = { kind = \"free_cylinder\"; length_cm = 12.0; z_cm = 2.0;\n  normal = [0.0, 0.0, 1.0]; };\n"
+        "cases = ( { name = \"1\"; object = { diameter_cm = 4.0; mass_kg = 0.3; x_cm = 9.5; y_cm = 3.8; }; } );\n",
+        4, "object.normal", "palmar_dynamic");
+    refused_at("lp",
+               "experiment = \"lateral_pinch\";\n" HAND
                "object = { kind = \"plane\"; z_cm = 3.03; normal = [0.0, 0.0, 1.0]; lateral_pad = true;\n"
-               "  diameter_cm = 4.0; };\n", 4, "object.diameter_cm", "lateral_pinch");
+               "  diameter_cm = 4.0; };\n",
+               4, "object.diameter_cm", "lateral_pinch");
     /* a fixed cylinder has no mass in simulate (only a free one moves) */
-    refused_at("sim", "experiment = \"simulate\";\n" HAND "duration_s = 0.01;\n"
+    refused_at("sim",
+               "experiment = \"simulate\";\n" HAND "duration_s = 0.01;\n"
                "object = { kind = \"fixed_cylinder\"; diameter_cm = 4.0; length_cm = 12.0;\n"
-               "  x_cm = 14.0; y_cm = 6.0; z_cm = 2.0; mass_kg = 0.3; };\n", 5, "object.mass_kg", "simulate");
+               "  x_cm = 14.0; y_cm = 6.0; z_cm = 2.0; mass_kg = 0.3; };\n",
+               5, "object.mass_kg", "simulate");
 }
 
 /* The FDS activation of palmar_fixed's case d6_m0.9_lim100 with the scene's pads, or with the web
@@ -98,11 +112,12 @@ static double fds_with(const char *name, const char *pads)
     snprintf(out, sizeof out, "%s/%s", tmp, name);
     snprintf(err, sizeof err, "%s/%s.err", tmp, name);
     char text[1200];
-    snprintf(text, sizeof text,
-             "experiment = \"palmar_fixed\";\n" HAND
-             "object = { kind = \"fixed_cylinder\"; length_cm = 12.0; z_cm = 2.0; pads = [%s]; };\n"
-             "cases = ( { name = \"d6_m0.9_lim100\"; object = { diameter_cm = 6.0; mass_kg = 0.9; }; act_max = 1.0; } );\n",
-             pads);
+    snprintf(
+        text, sizeof text,
+        "experiment = \"palmar_fixed\";\n" HAND
+        "object = { kind = \"fixed_cylinder\"; length_cm = 12.0; z_cm = 2.0; pads = [%s]; };\n"
+        "cases = ( { name = \"d6_m0.9_lim100\"; object = { diameter_cm = 6.0; mass_kg = 0.9; }; act_max = 1.0; } );\n",
+        pads);
     write_text_or_fail(scene, text);
     const char *args[] = {"run", scene, "-o", out, "-q", NULL};
     assert_int_equal(handsim_run(args, err, 300), 0);

@@ -16,7 +16,10 @@
  * a = (0.45, 0.55) a broad basin around the centre (phi ~ 0.51 at its bottom), g = (0.85, 0.12) a
  * narrow one (phi ~ 0.0035, the global minimum). Residual sqrt(phi) (phi > 0 everywhere). The
  * optional constraint y_1 <= 0.7 puts the global basin out of bounds. */
-struct trap { int constrained; int calls; };
+struct trap {
+    int constrained;
+    int calls;
+};
 
 static double trap_phi(const double *y)
 {
@@ -39,8 +42,16 @@ static int trap_eval(void *ctx, const double *y, int probe, double *res, double 
 
 static struct opt_problem trap_problem(struct trap *t, int nstarts)
 {
-    struct opt_problem P = {.n = 2, .nres = 1, .ncons = t->constrained, .eval = trap_eval, .ctx = t, .qtol = 1e-6,
-                            .cert_abs = 1e-6, .nstarts = nstarts, .stage2 = 1, .distinct = 0.05};
+    struct opt_problem P = {.n = 2,
+                            .nres = 1,
+                            .ncons = t->constrained,
+                            .eval = trap_eval,
+                            .ctx = t,
+                            .qtol = 1e-6,
+                            .cert_abs = 1e-6,
+                            .nstarts = nstarts,
+                            .stage2 = 1,
+                            .distinct = 0.05};
     return P;
 }
 
@@ -61,7 +72,7 @@ static void test_global_behind_local_trap(void **state)
     assert_float_equal(o.best.y[0], 0.85, 0.01);
     assert_float_equal(o.best.y[1], 0.12, 0.01);
     assert_true(o.converged);
-    assert_true(o.optima >= 2);   /* the trap was found too */
+    assert_true(o.optima >= 2); /* the trap was found too */
     assert_true(o.evaluations > 0 && tr.calls == o.evaluations);
     /* One Sobol start (the centre) and the corners: the first half stays in the trap. The second
      * half's point, (0.75, 0.25), reaches the global basin, and the certificate must then say
@@ -96,8 +107,8 @@ static void test_constraint_is_a_constraint(void **state)
             double y[2] = {i / 1000.0, j / 1000.0};
             grid = fmin(grid, trap_phi(y));
         }
-    assert_true(grid > 0.01);                     /* the global minimum is beyond the constraint */
-    assert_true(o.best.obj <= grid + 1e-4);       /* and the best feasible point was found */
+    assert_true(grid > 0.01);               /* the global minimum is beyond the constraint */
+    assert_true(o.best.obj <= grid + 1e-4); /* and the best feasible point was found */
     assert_true(o.best.obj >= grid - 1e-3);
 }
 
@@ -129,8 +140,16 @@ static int two_minima_eval(void *ctx, const double *y, int probe, double *res, d
 static void test_two_known_optima(void **state)
 {
     (void)state;
-    struct opt_problem P = {.n = 2, .nres = 3, .ncons = 0, .eval = two_minima_eval, .ctx = NULL, .qtol = 1e-6,
-                            .cert_abs = 1e-6, .nstarts = 8, .stage2 = 1, .distinct = 0.05};
+    struct opt_problem P = {.n = 2,
+                            .nres = 3,
+                            .ncons = 0,
+                            .eval = two_minima_eval,
+                            .ctx = NULL,
+                            .qtol = 1e-6,
+                            .cert_abs = 1e-6,
+                            .nstarts = 8,
+                            .stage2 = 1,
+                            .distinct = 0.05};
     static struct opt_outcome o;
     struct hs_error err = {0};
     assert_int_equal(opt_global(&P, &o, &err), HS_OK);
@@ -151,7 +170,9 @@ static void test_two_known_optima(void **state)
  * F_1 = 100 N and F_2 = 120 N, hold a moment M = 1.2 N m: residual k . y - M with k_i = r_i F_i.
  * Every y on the line k . y = M is optimal in stage 1; the least sum of squared activations is,
  * in closed form (Lagrange), y_i = M k_i / (k_1^2 + k_2^2) = (0.28302, 0.50943). */
-struct flexors { double k[2], M; };
+struct flexors {
+    double k[2], M;
+};
 
 static int flexors_eval(void *ctx, const double *y, int probe, double *res, double *cons, double *figure,
                         double state[OPT_MAX_STATE])
@@ -169,8 +190,16 @@ static void test_redundant_flexors_min_effort(void **state)
 {
     (void)state;
     struct flexors f = {{0.010 * 100, 0.015 * 120}, 1.2};
-    struct opt_problem P = {.n = 2, .nres = 1, .ncons = 0, .eval = flexors_eval, .ctx = &f, .qtol = 1e-12,
-                            .cert_abs = 1e-12, .nstarts = 4, .stage2 = 1, .distinct = 0.05};
+    struct opt_problem P = {.n = 2,
+                            .nres = 1,
+                            .ncons = 0,
+                            .eval = flexors_eval,
+                            .ctx = &f,
+                            .qtol = 1e-12,
+                            .cert_abs = 1e-12,
+                            .nstarts = 4,
+                            .stage2 = 1,
+                            .distinct = 0.05};
     static struct opt_outcome o;
     struct hs_error err = {0};
     assert_int_equal(opt_global(&P, &o, &err), HS_OK);
@@ -181,7 +210,7 @@ static void test_redundant_flexors_min_effort(void **state)
     double e1 = o.best.y[0] * o.best.y[0] + o.best.y[1] * o.best.y[1];
     double e2 = o.chosen.y[0] * o.chosen.y[0] + o.chosen.y[1] * o.chosen.y[1];
     assert_true(e2 <= e1 + 1e-12);
-    assert_true(o.alternatives >= 1);   /* the line of stage-1 optima: other solutions of that quality */
+    assert_true(o.alternatives >= 1); /* the line of stage-1 optima: other solutions of that quality */
     /* without stage 2 the answer is just one point of the line, not the least-effort one */
     P.stage2 = 0;
     assert_int_equal(opt_global(&P, &o, &err), HS_OK);

@@ -17,10 +17,11 @@
 #include <math.h>
 #include <string.h>
 
-#include "hand_fixture.h"   /* M, loaded once by setup_model */
+#include "hand_fixture.h" /* M, loaded once by setup_model */
 
 /* The static posture at act from the straight posture; asserts convergence. */
-static struct static_result forward(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT])
+static struct static_result forward(const struct hand_model *m, const struct environment *env,
+                                    const double act[MUS_COUNT])
 {
     double q0[DOF_COUNT] = {0};
     struct static_result sr;
@@ -71,8 +72,7 @@ static void check_answer_is_honest(const struct opt_task *t, const struct opt_re
     for (int d = 0; d < DOF_COUNT; d++) assert_float_equal(r->q_rad[d], sr.q_rad[d], 0.01 * HS_DEG);
     if (t->kind == OPT_POSITION)
         assert_float_equal(r->objective, objective_deg2(t, sr.q_rad), 1e-3 + 1e-4 * r->objective);
-    else
-        assert_float_equal(r->force_N, sr.grip_N, 1e-4 * (1 + sr.grip_N));
+    else assert_float_equal(r->force_N, sr.grip_N, 1e-4 * (1 + sr.grip_N));
     assert_true(r->evaluations > 0);
 }
 
@@ -93,7 +93,7 @@ static void test_recover_known_posture(void **state)
     assert_true(r.converged);
     for (int d = 0; d < DOF_COUNT; d++)
         if (t.target[d]) assert_float_equal(r.q_rad[d], target.q_rad[d], 0.25 * HS_DEG);
-    assert_true(r.objective <= 0.05 + 1e-9);   /* default quality_tol */
+    assert_true(r.objective <= 0.05 + 1e-9); /* default quality_tol */
 }
 
 /* act_max 0.4 with a target that needs FDS 0.8 and PI1 0.6: never beyond the bound, the residual
@@ -116,7 +116,7 @@ static void test_bounds_respected(void **state)
     corner[MUS_APL] = 0.3, corner[MUS_FDS] = 0.4, corner[MUS_PI1] = 0.4;
     struct static_result sc = forward(&M, NULL, corner);
     assert_true(r.objective <= objective_deg2(&t, sc.q_rad) + 0.05 + 1e-9);
-    assert_true(r.objective > 1.0);   /* the target is out of reach within the bound */
+    assert_true(r.objective > 1.0); /* the target is out of reach within the bound */
 }
 
 /* MCP 90, PIP 0, DIP 0 with EI alone (an extensor): the best is EI off; the objective is large and
@@ -140,8 +140,8 @@ static void test_unreachable_reports_residual(void **state)
         best = fmin(best, objective_deg2(&t, forward(&M, NULL, act).q_rad));
     }
     assert_true(r.objective > 1000);
-    assert_true(r.objective >= best - 1.0);   /* a grid of 0.02 cannot be beaten by much ... */
-    assert_true(r.objective <= best + 0.05);  /* ... and the optimizer is as good as the grid */
+    assert_true(r.objective >= best - 1.0);  /* a grid of 0.02 cannot be beaten by much ... */
+    assert_true(r.objective <= best + 0.05); /* ... and the optimizer is as good as the grid */
 }
 
 static struct environment cylinder(void)
@@ -274,9 +274,9 @@ static void test_fifteen_muscles(void **state)
     assert_true(r.converged);
     print_message("15 muscles: stage-1 objective %g, reported %g deg^2; total activation %g -> %g\n", r.figure,
                   r.objective, r.total_act_stage1, r.total_act);
-    assert_true(r.figure <= 0.05);                          /* stage 1 reaches the target */
-    assert_true(r.objective <= r.figure + 0.05 + 1e-6);     /* stage 2 stays within quality_tol of it */
-    assert_true(r.total_act < r.total_act_stage1 - 0.01);   /* and spends the redundancy on less effort */
+    assert_true(r.figure <= 0.05);                        /* stage 1 reaches the target */
+    assert_true(r.objective <= r.figure + 0.05 + 1e-6);   /* stage 2 stays within quality_tol of it */
+    assert_true(r.total_act < r.total_act_stage1 - 0.01); /* and spends the redundancy on less effort */
     for (int d = 0; d < DOF_COUNT; d++) assert_float_equal(r.q_rad[d], target.q_rad[d], 0.25 * HS_DEG);
 }
 
@@ -328,7 +328,7 @@ static void test_failed_statics_never_reported(void **state)
         check_answer_is_honest(&t, &r);
         assert_true(isfinite(r.objective));
     } else {
-        assert_int_equal(rc, HS_ENUMERIC);   /* "no converged point", never a made-up answer */
+        assert_int_equal(rc, HS_ENUMERIC); /* "no converged point", never a made-up answer */
     }
 }
 
@@ -358,11 +358,11 @@ static void test_progress_reported(void **state)
     struct opt_result r;
     struct hs_error err = {0};
     assert_int_equal(opt_solve(&t, &r, &err), HS_OK);
-    assert_true(log.calls >= r.evaluations / 20);   /* every few evaluations */
+    assert_true(log.calls >= r.evaluations / 20); /* every few evaluations */
     assert_true(log.calls >= 2);
     assert_true(log.monotone);
     assert_int_equal(log.last_evaluations, r.evaluations);
-    assert_float_equal(log.last_best, r.objective, 0.05 + 1e-9);   /* within quality_tol of the best seen */
+    assert_float_equal(log.last_best, r.objective, 0.05 + 1e-9); /* within quality_tol of the best seen */
 }
 
 static void test_bad_input(void **state)
@@ -381,7 +381,7 @@ static void test_bad_input(void **state)
     t.free_muscle[1] = t.free_muscle[0];
     assert_int_equal(opt_solve(&t, &r, &err), HS_EINPUT);
     case1_task(&t);
-    t.kind = OPT_FORCE;   /* no object */
+    t.kind = OPT_FORCE; /* no object */
     t.target_force_N = 2;
     assert_int_equal(opt_solve(&t, &r, &err), HS_EINPUT);
     case1_task(&t);
@@ -444,8 +444,16 @@ static void test_sensitivity_ranking(void **state)
         int np = 0, nn = 0, seen_p[MUS_COUNT + 1] = {0}, seen_n[MUS_COUNT + 1] = {0};
         for (int u = 0; u < MUS_COUNT; u++) {
             assert_false(s.rank_pos[d][u] > 0 && s.rank_neg[d][u] > 0);
-            if (s.rank_pos[d][u]) { np++; assert_true(s.slope_rad[u][d] > 0); seen_p[s.rank_pos[d][u]]++; }
-            if (s.rank_neg[d][u]) { nn++; assert_true(s.slope_rad[u][d] < 0); seen_n[s.rank_neg[d][u]]++; }
+            if (s.rank_pos[d][u]) {
+                np++;
+                assert_true(s.slope_rad[u][d] > 0);
+                seen_p[s.rank_pos[d][u]]++;
+            }
+            if (s.rank_neg[d][u]) {
+                nn++;
+                assert_true(s.slope_rad[u][d] < 0);
+                seen_n[s.rank_neg[d][u]]++;
+            }
         }
         for (int k = 1; k <= np; k++) assert_int_equal(seen_p[k], 1);
         for (int k = 1; k <= nn; k++) assert_int_equal(seen_n[k], 1);
@@ -530,7 +538,7 @@ static void test_lateral_pinch_optimum(void **state)
     assert_true(r16.converged);
     assert_true(r16.starts_run == LP_NAMED + 2 + 2 * 16);
     for (const struct opt_result *r = &r4; r; r = r == &r4 ? &r16 : NULL) {
-        assert_true(r->q_rad[DOF_IP_FLEX] >= M.rom_min_rad[DOF_IP_FLEX] - 1e-6);   /* the constraint tolerance */
+        assert_true(r->q_rad[DOF_IP_FLEX] >= M.rom_min_rad[DOF_IP_FLEX] - 1e-6); /* the constraint tolerance */
         assert_true(r->q_rad[DOF_IP_FLEX] <= M.rom_max_rad[DOF_IP_FLEX] + 1e-6);
         /* every optimum is the end of a start, and their spread is a range of forces: the best force
          * (the certificate's figure) minus the least, which is not below 0 */

@@ -63,12 +63,12 @@ static void test_results_tsv_contract(void **state)
         char *end;
         double got = strtod(fl[3], &end);
         assert_true(*end == '\0');
-        assert_true(fabs(got - want_v[i]) <= 5e-6 * fabs(want_v[i]));   /* %.6g: half a unit in the 6th digit */
+        assert_true(fabs(got - want_v[i]) <= 5e-6 * fabs(want_v[i])); /* %.6g: half a unit in the 6th digit */
         assert_string_equal(fl[4], want_u[i]);
     }
     free(text);
     text = slurp(f->dir, "results.tsv");
-    assert_non_null(strstr(text, "finger\t4\tMCP\t0\tdeg\n"));   /* -0 reads as 0 */
+    assert_non_null(strstr(text, "finger\t4\tMCP\t0\tdeg\n")); /* -0 reads as 0 */
     assert_non_null(strstr(text, "finger\t4\tobjective\t1.23457e-07\tdeg^2\n"));
     free(text);
     assert_true(exists_in(f->dir, "table.md"));
@@ -148,7 +148,7 @@ static void test_table_layout_2x2(void **state)
     free(mem);
     assert_int_equal(out_commit(o, &err), 0);
     char *text = slurp(f->dir, "table.md");
-    assert_string_equal(text, want);   /* the file and the terminal show the same text */
+    assert_string_equal(text, want); /* the file and the terminal show the same text */
     free(text);
 }
 
@@ -226,7 +226,7 @@ static void test_mot_sto_csv(void **state)
     assert_int_equal(sscanf(lines[2], "nRows=%d", &rows), 1);
     assert_int_equal(sscanf(lines[3], "nColumns=%d", &cols), 1);
     assert_int_equal(rows, nrows);
-    assert_int_equal(rows, n - 7);   /* as many data rows as the header says */
+    assert_int_equal(rows, n - 7); /* as many data rows as the header says */
     assert_string_equal(lines[4], "inDegrees=yes");
     assert_string_equal(lines[5], "endheader");
     char *fl[8];
@@ -238,7 +238,7 @@ static void test_mot_sto_csv(void **state)
     for (int i = 0; i < nrows; i++) {
         assert_int_equal(split_fields(lines[7 + i], '\t', fl, 8), cols);
         assert_true(fabs(strtod(fl[0], NULL) - 0.001 * i) < 1e-12);
-        assert_true(fabs(strtod(fl[1], NULL) - 90.0 * i) < 1e-6);   /* degrees */
+        assert_true(fabs(strtod(fl[1], NULL) - 90.0 * i) < 1e-6); /* degrees */
         assert_true(fabs(strtod(fl[2], NULL) - -30.0) < 1e-6);
     }
     free(text);
@@ -256,9 +256,9 @@ static void test_mot_sto_csv(void **state)
                                   "/jointset/MCP/MCP_flex/speed");
     for (int i = 1; i < nrows; i++) {
         assert_int_equal(split_fields(lines[7 + i], '\t', fl, 8), 4);
-        assert_true(fabs(strtod(fl[1], NULL) - PI / 2 * i) < 1e-6 * i);     /* rad */
+        assert_true(fabs(strtod(fl[1], NULL) - PI / 2 * i) < 1e-6 * i); /* rad */
         assert_true(fabs(strtod(fl[2], NULL) - -PI / 6) < 1e-6);
-        assert_true(fabs(strtod(fl[3], NULL) - 1570.796) < 1e-3);           /* rad/s */
+        assert_true(fabs(strtod(fl[3], NULL) - 1570.796) < 1e-3); /* rad/s */
     }
     free(text);
 
@@ -269,7 +269,7 @@ static void test_mot_sto_csv(void **state)
     assert_int_equal(split_fields(lines[2], ',', fl, 8), 5);
     assert_true(fabs(strtod(fl[1], NULL) - 90.0) < 1e-6);
     assert_true(strtod(fl[2], NULL) == 10.0);
-    assert_true(fabs(strtod(fl[4], NULL) - 90000.0) < 0.1);   /* deg/s: 90 deg per ms */
+    assert_true(fabs(strtod(fl[4], NULL) - 90000.0) < 0.1); /* deg/s: 90 deg per ms */
     free(text);
 }
 
@@ -292,7 +292,7 @@ static void test_traj_per_case_and_refusals(void **state)
     assert_int_equal(traj_row(t, INFINITY, v, &err), HS_ENUMERIC);
     assert_string_equal(err.key, "time_s");
     assert_int_equal(traj_row(t, 0.25, v, &err), 0);
-    assert_int_equal(traj_row(t, 0.1, v, &err), HS_EINTERNAL);   /* time backwards */
+    assert_int_equal(traj_row(t, 0.1, v, &err), HS_EINTERNAL); /* time backwards */
     /* a second trajectory for the same case would overwrite the first */
     assert_null(traj_begin(o, "5", 2, names, kinds, &err));
     assert_int_equal(err.status, HS_EINPUT);
@@ -301,7 +301,7 @@ static void test_traj_per_case_and_refusals(void **state)
     assert_null(traj_begin(o, "6", 2, bad, kinds, &err));
     const char *dup[2] = {"MCP_flex_deg", "MCP_flex"};
     const enum traj_kind dk[2] = {TRAJ_OTHER, TRAJ_ANGLE_RAD};
-    assert_null(traj_begin(o, "7", 2, dup, dk, &err));   /* both would be MCP_flex_deg in the .csv */
+    assert_null(traj_begin(o, "7", 2, dup, dk, &err)); /* both would be MCP_flex_deg in the .csv */
     assert_int_equal(traj_end(t, &err), 0);
     assert_int_equal(out_commit(o, &err), 0);
     assert_true(exists_in(f->dir, "trajectory_5.csv"));
@@ -329,25 +329,22 @@ static void test_trajectory_streams(void **state)
         const char *names[4] = {"MCP_flex", "PIP_flex", "act_FDS", "force_FDS_N"};
         const enum traj_kind kinds[4] = {TRAJ_ANGLE_RAD, TRAJ_ANGLE_RAD, TRAJ_OTHER, TRAJ_OTHER};
         struct traj *t = o ? traj_begin(o, "", 4, names, kinds, &err) : NULL;
-        if (!t)
-            _exit(40);
+        if (!t) _exit(40);
         struct rusage before, after;
         getrusage(RUSAGE_SELF, &before);
         for (int r = 0; r < NROWS; r++) {
             double v[4] = {0.001 * r, 0.5, 0.25, 10.0 + r};
-            if (traj_row(t, 0.001 * r, v, &err))
-                _exit(41);
+            if (traj_row(t, 0.001 * r, v, &err)) _exit(41);
         }
         getrusage(RUSAGE_SELF, &after);
-        if (traj_end(t, &err) || out_result(o, "run", "MCP", 1, "deg", &err) || out_commit(o, &err))
-            _exit(42);
-        _exit(after.ru_maxrss - before.ru_maxrss < 4096 ? 0 : 43);   /* kB */
+        if (traj_end(t, &err) || out_result(o, "run", "MCP", 1, "deg", &err) || out_commit(o, &err)) _exit(42);
+        _exit(after.ru_maxrss - before.ru_maxrss < 4096 ? 0 : 43); /* kB */
     }
     int status = 0;
     assert_int_equal(waitpid(pid, &status, 0), pid);
     assert_true(WIFEXITED(status));
     assert_int_equal(WEXITSTATUS(status), 0);
-    char *mot = slurp(f->dir, "trajectory.mot");   /* its first megabyte */
+    char *mot = slurp(f->dir, "trajectory.mot"); /* its first megabyte */
     assert_non_null(strstr(mot, "\nnRows=400000\nnColumns=3\n"));
     free(mot);
     char path[512], tail[64] = "";
@@ -357,13 +354,12 @@ static void test_trajectory_streams(void **state)
     assert_int_equal(fseek(fm, -32, SEEK_END), 0);
     assert_true(fread(tail, 1, 32, fm) == 32);
     fclose(fm);
-    assert_non_null(strstr(tail, "\n399.999\t22918.25\t28.64789\n"));   /* the last row, rad in degrees, 7 digits */
+    assert_non_null(strstr(tail, "\n399.999\t22918.25\t28.64789\n")); /* the last row, rad in degrees, 7 digits */
     snprintf(path, sizeof path, "%s/trajectory.csv", f->dir);
     FILE *fp = fopen(path, "r");
     assert_non_null(fp);
     int lines = 0;
-    for (int c; (c = fgetc(fp)) != EOF;)
-        lines += c == '\n';
+    for (int c; (c = fgetc(fp)) != EOF;) lines += c == '\n';
     fclose(fp);
     assert_int_equal(lines, NROWS + 1);
     assert_false(exists_in(f->dir, "trajectory.mot.rows"));
@@ -384,8 +380,8 @@ static void test_commit_with_open_traj_fails_safely(void **state)
     assert_false(exists(f->dir));
     assert_no_leftovers(f);
     double v = 0;
-    assert_int_equal(traj_row(t, 0, &v, &err), 0);   /* the orphan still holds its rows */
-    assert_int_equal(traj_end(t, &err), HS_EINTERNAL);   /* but has nowhere to write them */
+    assert_int_equal(traj_row(t, 0, &v, &err), 0);     /* the orphan still holds its rows */
+    assert_int_equal(traj_end(t, &err), HS_EINTERNAL); /* but has nowhere to write them */
 }
 
 int main(void)

@@ -1,4 +1,4 @@
-#define _XOPEN_SOURCE 700   /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath */
 /* test_ownership.c: handsim replaces only what it wrote (docs/outputs.md, "Which folders handsim
  * replaces"), plans are refused up front at their own lines, variants die with their sweep, two
  * sweeps into one folder do not race, published modes follow the umask, and data-table errors name
@@ -15,7 +15,7 @@
 #include <sys/stat.h>
 
 static char tmp[256];
-static char scene[PATH_MAX + 64];   /* a quick scene (flex_demo, absolute) */
+static char scene[PATH_MAX + 64]; /* a quick scene (flex_demo, absolute) */
 
 static int setup(void **state)
 {
@@ -109,7 +109,8 @@ static void test_copied_run_folder(void **state)
     snprintf(cmd, sizeof cmd, "cp -a '%s' '%s'", a, b);
     assert_int_equal(system(cmd), 0);
     assert_int_equal(run_into(b, err, sizeof err), 0);
-    snprintf(cmd, sizeof cmd, "rm -rf '%s' && cp -a '%s' '%s' && mkdir '%s/notes' && echo x > '%s/notes/n.md'", b, a, b, b, b);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && cp -a '%s' '%s' && mkdir '%s/notes' && echo x > '%s/notes/n.md'", b, a, b,
+             b, b);
     assert_int_equal(system(cmd), 0);
     assert_int_equal(run_into(b, err, sizeof err), 2);
     expect_in(err, "'notes'");
@@ -140,21 +141,22 @@ static void test_sweep_names_are_not_a_stamp(void **state)
     snprintf(f, sizeof f, "%s/plots", dir);
     assert_int_equal(mkdir(f, 0777), 0);
     path_in(sw, sizeof sw, "tiny_sweep.cfg");
-    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.9, 1.0]; } );\n", scene);
+    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.9, 1.0]; } );\n",
+             scene);
     write_text_or_fail(sw, text);
     path_in(log, sizeof log, "sweep.log");
     const char *args[] = {"sweep", sw, "-o", dir, "-q", NULL};
     assert_int_equal(handsim_run(args, log, 120), 2);
     char *e = read_all(log, NULL);
     assert_non_null(e);
-    expect_in(e, "'collect.sh'");   /* the first entry in name order */
+    expect_in(e, "'collect.sh'"); /* the first entry in name order */
     free(e);
     for (int i = 0; i < 3; i++) {
         snprintf(f, sizeof f, "%s/%s", dir, names[i]);
         expect_text(f, "the user's\n");
     }
     snprintf(f, sizeof f, "%s/.handsim-sweep", dir);
-    assert_int_equal(access(f, F_OK), -1);   /* nothing written into it */
+    assert_int_equal(access(f, F_OK), -1); /* nothing written into it */
 }
 
 /* A sweep folder that a user added to, or whose summary the user edited, is refused; restored, it runs. */
@@ -164,7 +166,8 @@ static void test_sweep_folder_with_a_users_file(void **state)
     char dir[600], sw[600], f[700], log[700], text[16384];
     path_in(dir, sizeof dir, "sweep1");
     path_in(sw, sizeof sw, "tiny_sweep2.cfg");
-    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.9, 1.0]; } );\n", scene);
+    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.9, 1.0]; } );\n",
+             scene);
     write_text_or_fail(sw, text);
     path_in(log, sizeof log, "sweep.log");
     const char *args[] = {"sweep", sw, "-o", dir, "-q", NULL};
@@ -224,7 +227,8 @@ static void test_concurrent_sweeps(void **state)
     write_text_or_fail(base, "experiment = \"simulate\";\nduration_s = 600.0;\nhand = { strength = 1.0; };\n"
                              "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.3]; } );\n");
     path_in(sw, sizeof sw, "race_sweep.cfg");
-    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.8, 0.9]; } );\n", base);
+    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.8, 0.9]; } );\n",
+             base);
     write_text_or_fail(sw, text);
     pid_t pid[4];
     for (int i = 0; i < 4; i++) {
@@ -239,7 +243,7 @@ static void test_concurrent_sweeps(void **state)
         }
     }
     int done[4] = {0}, status[4] = {0}, ndone = 0;
-    for (int t = 0; t < 1200 && ndone < 3; t++) {   /* at most a minute for the three to give up */
+    for (int t = 0; t < 1200 && ndone < 3; t++) { /* at most a minute for the three to give up */
         for (int i = 0; i < 4; i++)
             if (!done[i] && waitpid(pid[i], &status[i], WNOHANG) == pid[i]) done[i] = 1, ndone++;
         nanosleep(&(struct timespec){0, 50000000}, NULL);
@@ -276,8 +280,10 @@ static void test_slurm_tasks_side_by_side(void **state)
     write_text_or_fail(base, "experiment = \"simulate\";\nduration_s = 0.05;\nhand = { strength = 1.0; };\n"
                              "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.3]; } );\n");
     path_in(sw, sizeof sw, "tasks_sweep.cfg");
-    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; "
-                                "range = [0.6, 1.4]; steps = 32; } );\n", base);
+    snprintf(text, sizeof text,
+             "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; "
+             "range = [0.6, 1.4]; steps = 32; } );\n",
+             base);
     write_text_or_fail(sw, text);
     for (int round = 0; round < 5; round++) {
         char dir[700], errs[4][700], log[700];
@@ -293,8 +299,8 @@ static void test_slurm_tasks_side_by_side(void **state)
                 dup2(nul, 1), dup2(e, 2);
                 char task[8];
                 snprintf(task, sizeof task, "%d", i);
-                execl(handsim_bin(), handsim_bin(), "sweep", sw, "-o", dir, "--task", task, "--chunk", "8",
-                      "--jobs", "1", "--quiet", (char *)NULL);
+                execl(handsim_bin(), handsim_bin(), "sweep", sw, "-o", dir, "--task", task, "--chunk", "8", "--jobs",
+                      "1", "--quiet", (char *)NULL);
                 _exit(127);
             }
         }
@@ -322,8 +328,10 @@ static void test_modes_follow_the_umask(void **state)
     (void)state;
     char dir[600], cmd[16384];
     path_in(dir, sizeof dir, "modes");
-    snprintf(cmd, sizeof cmd, "umask 027 && '%s' run '%s' -o '%s' -q 2>/dev/null && umask 002 && '%s' run '%s' -o '%s/g' -q "
-                              "2>/dev/null", handsim_bin(), scene, dir, handsim_bin(), scene, dir);
+    snprintf(cmd, sizeof cmd,
+             "umask 027 && '%s' run '%s' -o '%s' -q 2>/dev/null && umask 002 && '%s' run '%s' -o '%s/g' -q "
+             "2>/dev/null",
+             handsim_bin(), scene, dir, handsim_bin(), scene, dir);
     assert_int_equal(system(cmd), 0);
     struct stat st;
     char f[700];
@@ -362,7 +370,8 @@ static void test_variants_die_with_their_parent(void **state)
     path_in(base, sizeof base, "long.cfg");
     write_text_or_fail(base, "experiment = \"simulate\";\nduration_s = 600.0;\nhand = { strength = 1.0; };\n"
                              "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.3]; } );\n");
-    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.8, 0.9]; } );\n", base);
+    snprintf(text, sizeof text, "base = \"%s\";\nparameters = ( { key = \"hand.strength\"; values = [0.8, 0.9]; } );\n",
+             base);
     write_text_or_fail(sw, text);
     pid_t pid = fork();
     assert_true(pid >= 0);
@@ -395,8 +404,10 @@ static int plan_run(const char *plan_text, const char *out, const char *extra, c
     write_text_or_fail(plan, plan_text);
     path_in(log, sizeof log, "plan.log");
     if (!getcwd(cwd, sizeof cwd) || !realpath(handsim_bin(), bin)) return -1;
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' plan '%s/scenes/plans/tetraplegic_high.cfg' plan.cfg -o '%s' -q %s "
-                              ">/dev/null 2> '%s'", tmp, bin, cwd, out, extra, log);
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' plan '%s/scenes/plans/tetraplegic_high.cfg' plan.cfg -o '%s' -q %s "
+             ">/dev/null 2> '%s'",
+             tmp, bin, cwd, out, extra, log);
     int st = system(cmd);
     char *e = read_all(log, NULL);
     snprintf(err, n, "%s", e ? e : "");
@@ -432,8 +443,10 @@ static void test_plan_refused_at_its_lines(void **state)
     expect_in(err, "200 is out of range");
     expect_nothing_left("p_range");
     /* a data cell driven beyond any physical value: the plan's line of that target */
-    snprintf(text, sizeof text, "%s  { key = \"hand.hand_length_cm\"; range = [18.0, 20.0];\n"
-                                "    with = ( { key = \"data:muscles/tendons.tsv:*:tendon_slack_cm\"; op = \"scale\"; gain = 1e300; } ); }\n);\n",
+    snprintf(text, sizeof text,
+             "%s  { key = \"hand.hand_length_cm\"; range = [18.0, 20.0];\n"
+             "    with = ( { key = \"data:muscles/tendons.tsv:*:tendon_slack_cm\"; op = \"scale\"; gain = 1e300; } ); "
+             "}\n);\n",
              plan_head);
     assert_int_equal(plan_run(text, "p_data", "", err, sizeof err), 2);
     expect_in(err, "plan.cfg:8: data:muscles/tendons.tsv:*:tendon_slack_cm: ");
@@ -474,9 +487,10 @@ static void test_plan_sigterm_says_what_is_kept(void **state)
 {
     (void)state;
     char text[2048], plan[600], log[600], out[600], cwd[PATH_MAX], prof[PATH_MAX + 64];
-    snprintf(text, sizeof text, "title = \"t\";\ndraws = 4;\nseed = 1;\ninterventions = ( { name = \"none\"; } );\n"
-                                "tasks = ( { kind = \"palmar_grasp\"; } );\nparameters = (\n"
-                                "  { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; }\n);\n");
+    snprintf(text, sizeof text,
+             "title = \"t\";\ndraws = 4;\nseed = 1;\ninterventions = ( { name = \"none\"; } );\n"
+             "tasks = ( { kind = \"palmar_grasp\"; } );\nparameters = (\n"
+             "  { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; }\n);\n");
     path_in(plan, sizeof plan, "slow_plan.cfg");
     write_text_or_fail(plan, text);
     path_in(log, sizeof log, "term.log");
@@ -516,8 +530,9 @@ static int run_with_table(const char *table, const char *expr, char *err, size_t
     char data[600], cmd[16384], log[600];
     path_in(data, sizeof data, "data");
     path_in(log, sizeof log, "data.log");
-    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir '%s' && cp -r muscles scenes '%s/' && sed -i '%s' '%s/%s' && "
-                              "HANDSIM_DATA='%s' '%s' run '%s' -o '%s/dout' -q > /dev/null 2> '%s'",
+    snprintf(cmd, sizeof cmd,
+             "rm -rf '%s' && mkdir '%s' && cp -r muscles scenes '%s/' && sed -i '%s' '%s/%s' && "
+             "HANDSIM_DATA='%s' '%s' run '%s' -o '%s/dout' -q > /dev/null 2> '%s'",
              data, data, data, expr, data, table, data, handsim_bin(), scene, tmp, log);
     int st = system(cmd);
     char *e = read_all(log, NULL);
@@ -532,7 +547,8 @@ static void test_table_huge_value(void **state)
     (void)state;
     char err[2048], want[256];
     /* FDP's tendon_strain (tendons.tsv: abbr, tendon_slack_cm, tendon_strain, ...) */
-    assert_int_equal(run_with_table("muscles/tendons.tsv", "s/^\\(FDP\t[^\t]*\\)\t[^\t]*/\\1\t1e300/", err, sizeof err), 2);
+    assert_int_equal(run_with_table("muscles/tendons.tsv", "s/^\\(FDP\t[^\t]*\\)\t[^\t]*/\\1\t1e300/", err, sizeof err),
+                     2);
     FILE *p = popen("grep -n '^FDP\t' muscles/tendons.tsv | cut -d: -f1", "r");
     int line = 0;
     assert_true(p && fscanf(p, "%d", &line) == 1);
@@ -540,7 +556,8 @@ static void test_table_huge_value(void **state)
     snprintf(want, sizeof want, "muscles/tendons.tsv:%d: tendon_strain: 1e+300 is beyond", line);
     expect_in(err, want);
     /* and in another table: a pad's loading coefficient */
-    assert_int_equal(run_with_table("scenes/hand/pads.tsv", "0,/^IDP\t/s/^\\(IDP\t\\)[^\t]*/\\11e300/", err, sizeof err), 2);
+    assert_int_equal(
+        run_with_table("scenes/hand/pads.tsv", "0,/^IDP\t/s/^\\(IDP\t\\)[^\t]*/\\11e300/", err, sizeof err), 2);
     expect_in(err, "scenes/hand/pads.tsv:");
     expect_in(err, "1e+300 is beyond");
 }

@@ -15,7 +15,7 @@
 
 #include "pad.h"
 
-#define CM 0.01   /* m per cm */
+#define CM 0.01 /* m per cm */
 
 /* IDP in SI, converted by hand (b per m = 100 b per cm; v_unit 1 cm/s; v_lin 0.01 cm/s). */
 static struct pad_params idp(void)
@@ -44,7 +44,7 @@ static void test_hand_value_idp(void **state)
     /* d = 0.2 cm pressing at 1 cm/s: g = 1, F = f1 + f2 = f_l = a_l exp(b_l 0.2). */
     struct pad_eval e = pad_force(&p, 0.2 * CM, 1.0 * CM);
     assert_close(e.force_N, 0.0503 * exp(15.029 * 0.2), 1e-12);
-    assert_close(e.force_N, 1.0164, 1e-3);                      /* 0.0503 e^3.0058 */
+    assert_close(e.force_N, 1.0164, 1e-3); /* 0.0503 e^3.0058 */
     /* Withdrawing at 1 cm/s: g = -1, F = f_u = a_u exp(b_u 0.2). */
     e = pad_force(&p, 0.2 * CM, -1.0 * CM);
     assert_close(e.force_N, 0.0094 * exp(17.330 * 0.2), 1e-12);
@@ -126,8 +126,7 @@ static void test_never_pulls(void **state)
     struct pad_eval e = pad_force(&p, 0.1 * CM, -2.0);
     assert_true(e.force_N == 0.0);
     assert_true(e.dF_dd_N_per_m == 0.0 && e.dF_drate_N_s_per_m == 0.0);
-    for (double v = -5.0; v <= 5.0; v += 0.01)
-        assert_true(pad_force(&p, 0.1 * CM, v).force_N >= 0.0);
+    for (double v = -5.0; v <= 5.0; v += 0.01) assert_true(pad_force(&p, 0.1 * CM, v).force_N >= 0.0);
 }
 
 static void test_derivatives_match_finite_differences(void **state)
@@ -151,11 +150,11 @@ static void test_derivatives_match_finite_differences(void **state)
 static void test_step_landmarks(void **state)
 {
     (void)state;
-    assert_true(pad_step(1.0, 1.0, 2.0, 3.0, 6.0) == 2.0);          /* at v0: h0 */
-    assert_true(pad_step(3.0, 1.0, 2.0, 3.0, 6.0) == 6.0);          /* at v1: h1 */
-    assert_true(pad_step(-9.0, 1.0, 2.0, 3.0, 6.0) == 2.0);         /* below: h0 */
-    assert_true(pad_step(9.0, 1.0, 2.0, 3.0, 6.0) == 6.0);          /* above: h1 */
-    assert_close(pad_step(2.0, 1.0, 2.0, 3.0, 6.0), 4.0, 1e-15);    /* midpoint: mean */
+    assert_true(pad_step(1.0, 1.0, 2.0, 3.0, 6.0) == 2.0);       /* at v0: h0 */
+    assert_true(pad_step(3.0, 1.0, 2.0, 3.0, 6.0) == 6.0);       /* at v1: h1 */
+    assert_true(pad_step(-9.0, 1.0, 2.0, 3.0, 6.0) == 2.0);      /* below: h0 */
+    assert_true(pad_step(9.0, 1.0, 2.0, 3.0, 6.0) == 6.0);       /* above: h1 */
+    assert_close(pad_step(2.0, 1.0, 2.0, 3.0, 6.0), 4.0, 1e-15); /* midpoint: mean */
     /* x = 0.25: x^2 (3 - 2x) = 0.0625 * 2.5 = 0.15625 -> 2 + 4 * 0.15625 = 2.625 */
     assert_close(pad_step(1.5, 1.0, 2.0, 3.0, 6.0), 2.625, 1e-15);
     /* flat at both ends (zero slope), so the step joins its constants smoothly */
@@ -176,10 +175,10 @@ static void test_rate_potential(void **state)
     (void)state;
     struct pad_params p = idp();
     const struct visco_rate *r = &p.rate;
-    double slope = pow(0.01, 0.1) / 1e-4;   /* (1e-4 / 0.01)^0.1 / 1e-4 */
+    double slope = pow(0.01, 0.1) / 1e-4; /* (1e-4 / 0.01)^0.1 / 1e-4 */
     assert_close(visco_g_integral(r, 5e-5), 0.5 * slope * 25e-10, 1e-12);
     double at_lin = 0.5 * slope * 1e-8;
-    double want = at_lin + 0.01 / 1.1 * (pow(2.0, 1.1) - pow(0.01, 1.1));   /* v = 2 cm/s */
+    double want = at_lin + 0.01 / 1.1 * (pow(2.0, 1.1) - pow(0.01, 1.1)); /* v = 2 cm/s */
     assert_close(visco_g_integral(r, 0.02), want, 1e-12);
     assert_close(visco_g_integral(r, -0.02), want, 1e-15);
     for (double v = -0.03; v <= 0.03; v += 0.00137) {
@@ -203,7 +202,8 @@ static void friction_at(double mu_n, double vth, const double v[3], double F[3])
     struct pad_friction_lin fl;
     pad_friction_tangent(mu_n, vth, v, s, f, df, &fl);
     double ev = fl.dir[0] * v[0] + fl.dir[1] * v[1] + fl.dir[2] * v[2];
-    for (int i = 0; i < 3; i++) F[i] = -(fl.c_N_s_per_m * v[i] + fl.c_dir_N_s_per_m * fl.dir[i] * ev + fl.off_N * fl.dir[i]);
+    for (int i = 0; i < 3; i++)
+        F[i] = -(fl.c_N_s_per_m * v[i] + fl.c_dir_N_s_per_m * fl.dir[i] * ev + fl.off_N * fl.dir[i]);
 }
 
 /* The shape by hand, v_th = 0.01 cm/s = 1e-4 m/s:
@@ -223,7 +223,8 @@ static void test_friction_shape_by_hand(void **state)
     for (int i = 0; i < 5; i++) {
         double df, psi, f = pad_friction(x[i] * vth, vth, &df, &psi);
         assert_close(f, f_want[i], 1e-13);
-        if (df_want[i] == 0) assert_true(df == 0.0); else assert_close(df, df_want[i], 1e-13);
+        if (df_want[i] == 0) assert_true(df == 0.0);
+        else assert_close(df, df_want[i], 1e-13);
         assert_close(psi, psi_want[i], 1e-12);
     }
     double df, psi;
@@ -233,7 +234,8 @@ static void test_friction_shape_by_hand(void **state)
         double h = 1e-6 * vth, d1, p1, d2, p2, dfs, ps, fs = pad_friction(s, vth, &dfs, &ps);
         double fp = pad_friction(s + h, vth, &d1, &p1), fm = pad_friction(s - h, vth, &d2, &p2);
         assert_close((p1 - p2) / (2 * h), fs, 1e-6);
-        if (fabs(s - 0.5 * vth) > 2 * h && fabs(s - vth) > 2 * h) assert_true(fabs((fp - fm) / (2 * h) - dfs) <= 1e-6 / vth);
+        if (fabs(s - 0.5 * vth) > 2 * h && fabs(s - vth) > 2 * h)
+            assert_true(fabs((fp - fm) / (2 * h) - dfs) <= 1e-6 / vth);
     }
 }
 
@@ -374,14 +376,14 @@ static void test_load_good_fixture(void **state)
     int rc = pad_load(path, p, &err);
     unlink(path);
     assert_int_equal(rc, HS_OK);
-    assert_close(p[PAD_IDP].a_l_N, 0.0503, 1e-15);     /* placed by name, not by row order */
+    assert_close(p[PAD_IDP].a_l_N, 0.0503, 1e-15); /* placed by name, not by row order */
     assert_close(p[PAD_WEB].a_l_N, 0.06, 1e-15);
 }
 
 static void test_load_errors(void **state)
 {
     (void)state;
-    const char *rest = ROW_TPP ROW_TDP ROW_IPP ROW_IMP ROW_IDP;   /* lines 4..8 after HDR+web */
+    const char *rest = ROW_TPP ROW_TDP ROW_IPP ROW_IMP ROW_IDP; /* lines 4..8 after HDR+web */
     char buf[2048];
     /* unknown pad name on line 3 */
     snprintf(buf, sizeof buf, "# c\n" HDR "thumbtip\t0.06\t7.0\t0.02\t8.0\t0.1\t0.01\t1.05\n%s", rest);
@@ -405,11 +407,14 @@ static void test_load_errors(void **state)
     snprintf(buf, sizeof buf, "# c\n" HDR "web\t0.01\t7.0\t0.02\t8.0\t0.1\t0.01\t1.05\n%s", rest);
     expect_error(buf, 3, "a_l_N", "loading branch");
     /* IDP checked beyond its crossing at 0.73 cm: f_l < f_u at d = 1 cm (line 8) */
-    snprintf(buf, sizeof buf, "# c\n" HDR ROW_WEB ROW_TPP ROW_TDP ROW_IPP ROW_IMP
+    snprintf(buf, sizeof buf,
+             "# c\n" HDR ROW_WEB ROW_TPP ROW_TDP ROW_IPP ROW_IMP
              "IDP\t0.0503\t15.029\t0.0094\t17.330\t0.1\t0.01\t1.0\n");
     expect_error(buf, 8, "d_max_cm", "loading branch");
     /* missing column */
-    expect_error("pad\ta_l_N\n" "web\t0.06\n", 0, "b_l_per_cm", "missing column");
+    expect_error("pad\ta_l_N\n"
+                 "web\t0.06\n",
+                 0, "b_l_per_cm", "missing column");
 }
 
 static void test_load_friction(void **state)
@@ -421,7 +426,7 @@ static void test_load_friction(void **state)
     if (rc != HS_OK) fail_msg("%s:%d: %s: %s", err.file, err.line, err.key, err.msg);
     assert_close(f.mu_pad, 0.5, 1e-15);
     assert_close(f.mu_table, 0.5, 1e-15);
-    assert_close(f.v_threshold_m_per_s, 1e-4, 1e-12);    /* 0.01 cm/s */
+    assert_close(f.v_threshold_m_per_s, 1e-4, 1e-12); /* 0.01 cm/s */
     char path[64];
     write_tmp(path, "# c\nmu_pad\tv_th_cm_s\tmu_table\n0.5\t0\t0.5\n");
     rc = friction_load(path, &f, &err);

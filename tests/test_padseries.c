@@ -15,7 +15,7 @@
 
 #include "padseries.h"
 
-#define CM 0.01   /* m per cm */
+#define CM 0.01 /* m per cm */
 
 static struct pad_params pad(double a_l, double b_l_per_cm, double a_u, double b_u_per_cm)
 {
@@ -34,7 +34,10 @@ static void assert_close(double got, double want, double rel, const char *what)
 
 /* The residual of the split x = d_A: pad A's force at x minus pad B's at d - x, on one branch (rate
  * +1 cm/s: g = 1, the loading branch; -1 cm/s: the unloading one). */
-struct split_problem { const struct pad_params *a, *b; double depth_m, rate_m_per_s; };
+struct split_problem {
+    const struct pad_params *a, *b;
+    double depth_m, rate_m_per_s;
+};
 static double split_residual(double x, void *arg)
 {
     const struct split_problem *sp = arg;
@@ -47,7 +50,7 @@ static double brent_force(const struct pad_params *a, const struct pad_params *b
     struct split_problem sp = {a, b, d, rate};
     gsl_function f = {split_residual, &sp};
     gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    gsl_root_fsolver_set(s, &f, 0, d);   /* residual < 0 at 0 (A carries nothing), > 0 at d */
+    gsl_root_fsolver_set(s, &f, 0, d); /* residual < 0 at 0 (A carries nothing), > 0 at d */
     double x = 0;
     for (int it = 0; it < 200; it++) {
         gsl_root_fsolver_iterate(s);
@@ -68,13 +71,13 @@ static void check_against_brent(const struct pad_params *a, const struct pad_par
     for (size_t i = 0; i < sizeof depths_cm / sizeof *depths_cm; i++) {
         double d = depths_cm[i] * CM, x;
         for (int branch = 0; branch < 2; branch++) {
-            double rate = branch ? -CM : CM;   /* g(+-1 cm/s) = +-1 */
+            double rate = branch ? -CM : CM; /* g(+-1 cm/s) = +-1 */
             double want = brent_force(a, b, d, rate, &x);
             struct series_branch s = branch ? pad_series_branch(a->a_u_N, a->b_u_per_m, b->a_u_N, b->b_u_per_m, d)
                                             : pad_series_branch(a->a_l_N, a->b_l_per_m, b->a_l_N, b->b_l_per_m, d);
             assert_close(s.force_N, want, 1e-9, name);
-            if (!(fabs(s.depth_a_m - x) <= 1e-12)) fail_msg("%s d = %g cm: share %.15g, Brent %.15g", name, depths_cm[i],
-                                                             s.depth_a_m, x);
+            if (!(fabs(s.depth_a_m - x) <= 1e-12))
+                fail_msg("%s d = %g cm: share %.15g, Brent %.15g", name, depths_cm[i], s.depth_a_m, x);
             /* the composite law at that rate is the series of the branches */
             struct pad_split sp = pad_series_split(a, b, d, NULL);
             struct pad_eval e = pad_force_split(a, &sp, rate);
@@ -122,7 +125,8 @@ static void test_softer_continuous_slopes(void **state)
         double d = d_cm * CM, h = 1e-7 * CM;
         struct pad_split sp = pad_series_split(&a, &b, d, NULL);
         double fa = pad_force(&a, d, 0).force_N, fb = pad_force(&b, d, 0).force_N;
-        if (!(sp.f1_N < fa && sp.f1_N < fb)) fail_msg("d = %g cm: series %g not below %g and %g", d_cm, sp.f1_N, fa, fb);
+        if (!(sp.f1_N < fa && sp.f1_N < fb))
+            fail_msg("d = %g cm: series %g not below %g and %g", d_cm, sp.f1_N, fa, fb);
         struct pad_split p1 = pad_series_split(&a, &b, d + h, NULL), p0 = pad_series_split(&a, &b, d - h, NULL);
         assert_close(sp.df1_dd_N_per_m, (p1.f1_N - p0.f1_N) / (2 * h), 1e-5, "df1/dd");
         if (sp.f2_N > 0) assert_close(sp.df2_dd_N_per_m, (p1.f2_N - p0.f2_N) / (2 * h), 1e-5, "df2/dd");

@@ -129,12 +129,13 @@ static void write_scene(const char *name, const char *scene_obj, const char *cas
     snprintf(path, n, "%s/%s", dir, name);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    fprintf(f, "experiment = \"palmar_dynamic\";\n"
-               "@include \"hand/default.cfg\"\n"
-               "object = { kind = \"free_cylinder\"; length_cm = 12.0; z_cm = 2.0; %s };\n"
-               "cases = (\n"
-               "  { name = \"a\"; ei_act = 0.1; object = { diameter_cm = 4.0; mass_kg = 0.3; %s }; }\n"
-               ");\n",
+    fprintf(f,
+            "experiment = \"palmar_dynamic\";\n"
+            "@include \"hand/default.cfg\"\n"
+            "object = { kind = \"free_cylinder\"; length_cm = 12.0; z_cm = 2.0; %s };\n"
+            "cases = (\n"
+            "  { name = \"a\"; ei_act = 0.1; object = { diameter_cm = 4.0; mass_kg = 0.3; %s }; }\n"
+            ");\n",
             scene_obj, case_obj);
     assert_int_equal(fclose(f), 0);
 }
@@ -158,7 +159,11 @@ static int run_on(const char *cmd, const char *scene, char **msg)
 static void test_refused_at_the_key(void **state)
 {
     (void)state;
-    static const struct { const char *y; int status; const char *depth; } c[] = {
+    static const struct {
+        const char *y;
+        int status;
+        const char *depth;
+    } c[] = {
         {"2.8", HS_EINPUT, "0.20 cm deep inside the palm"},
         {"2.85", HS_EINPUT, "0.15 cm deep inside the palm"},
         {"2.95", HS_OK, NULL},
@@ -220,8 +225,9 @@ static void test_simulate_refused_too(void **state)
     (void)state;
     char path[400], where[480], *msg;
     snprintf(path, sizeof path, "%s/sim.cfg", dir);
-    write_text_or_fail(path, "experiment = \"simulate\";\nduration_s = 0.1;\nobject = { kind = \"free_cylinder\"; "
-                             "diameter_cm = 4.0; length_cm = 12.0; mass_kg = 0.2;\n  x_cm = 7.0; y_cm = 2.5; z_cm = 2.0; };\n");
+    write_text_or_fail(
+        path, "experiment = \"simulate\";\nduration_s = 0.1;\nobject = { kind = \"free_cylinder\"; "
+              "diameter_cm = 4.0; length_cm = 12.0; mass_kg = 0.2;\n  x_cm = 7.0; y_cm = 2.5; z_cm = 2.0; };\n");
     assert_int_equal(run_on("check", path, &msg), HS_EINPUT);
     snprintf(where, sizeof where, "%s:4: object.y_cm: the scene's object: ", path);
     if (!strstr(msg, where)) print_error("stderr: %s\n", msg);
@@ -233,12 +239,9 @@ static void test_simulate_refused_too(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_box_cylinder_by_hand),
-        cmocka_unit_test(test_palm_box_from_tables),
-        cmocka_unit_test(test_shipped_scenes_clear),
-        cmocka_unit_test(test_refused_at_the_key),
-        cmocka_unit_test(test_refused_where_the_position_is),
-        cmocka_unit_test(test_simulate_refused_too),
+        cmocka_unit_test(test_box_cylinder_by_hand),          cmocka_unit_test(test_palm_box_from_tables),
+        cmocka_unit_test(test_shipped_scenes_clear),          cmocka_unit_test(test_refused_at_the_key),
+        cmocka_unit_test(test_refused_where_the_position_is), cmocka_unit_test(test_simulate_refused_too),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

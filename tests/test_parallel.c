@@ -30,8 +30,9 @@ static int teardown(void **state)
     return 0;
 }
 
-#define CASE4 "cases = ( { name = \"4\"; target_deg = { MCP = 20.0; PIP = 25.0; DIP = 15.0; }; act_max = 1.0;\n" \
-              "  muscles = [\"EI\", \"EDC\", \"PI1\"]; } );\n"
+#define CASE4                                                                                          \
+    "cases = ( { name = \"4\"; target_deg = { MCP = 20.0; PIP = 25.0; DIP = 15.0; }; act_max = 1.0;\n" \
+    "  muscles = [\"EI\", \"EDC\", \"PI1\"]; } );\n"
 
 static char *run_finger(const char *name, const char *extra, int want_rc)
 {
@@ -74,8 +75,8 @@ static void test_split_range_and_eq3(void **state)
     double lo = value(d, "EI_min"), hi = value(d, "EI_max");
     assert_float_equal(total, ei + edc, 2e-3);
     assert_true(lo <= ei + 1e-9 && ei <= hi + 1e-9);
-    assert_true(total > 1);               /* the extensors do work in this case */
-    assert_true(hi - lo >= 0.5 * total);  /* nearly parallel: the split is largely free */
+    assert_true(total > 1);              /* the extensors do work in this case */
+    assert_true(hi - lo >= 0.5 * total); /* nearly parallel: the split is largely free */
     char *p = run_finger("eq3", "objective = \"position\";\n", 0);
     assert_true(value(p, "objective") <= value(d, "objective") + 1.0);
     char *bad = run_finger("bad", "objective = \"effort\";\n", 2);

@@ -133,10 +133,10 @@ static void test_derivatives(void **state)
                 for (size_t k = 0; k < sizeof omegas / sizeof omegas[0]; k++) {
                     double w = omegas[k];
                     struct passive_eval e = passive_moment(q, th, w);
-                    double fd_th = (passive_moment(q, th + h, w).moment_Nm -
-                                    passive_moment(q, th - h, w).moment_Nm) / (2 * h);
-                    double fd_w = (passive_moment(q, th, w + h).moment_Nm -
-                                   passive_moment(q, th, w - h).moment_Nm) / (2 * h);
+                    double fd_th = (passive_moment(q, th + h, w).moment_Nm - passive_moment(q, th - h, w).moment_Nm) /
+                                   (2 * h);
+                    double fd_w = (passive_moment(q, th, w + h).moment_Nm - passive_moment(q, th, w - h).moment_Nm) /
+                                  (2 * h);
                     assert_float_equal(e.dM_dtheta_Nm_per_rad, fd_th, 1e-6 * (1 + fabs(fd_th)));
                     assert_float_equal(e.dM_domega_Nm_s_per_rad, fd_w, 1e-6 * (1 + fabs(fd_w)));
                 }
@@ -237,7 +237,7 @@ static void test_magnitudes(void **state)
         double mn = fabs(passive_moment(&p[PASSIVE_NORMAL][DOF_MCP_FLEX], th, 0).moment_Nm);
         double mh = fabs(passive_moment(&p[PASSIVE_HIGH][DOF_MCP_FLEX], th, 0).moment_Nm);
         assert_true(mn >= 0.01 && mn <= 0.5);
-        assert_true(mh >= 1.5 * mn && mh <= 10.0 * mn);   /* "a few times more" */
+        assert_true(mh >= 1.5 * mn && mh <= 10.0 * mn); /* "a few times more" */
     }
     /* Over the normal range, at 1 rad/s: the index joints stay inside the 0.5 N m band of the reference
      * curve; the thumb's ends resist more (its CMC rows are three times the moment-arm scaling, so that
@@ -248,8 +248,7 @@ static void test_magnitudes(void **state)
             int thumb = hs_dof_digit(d) == DIGIT_THUMB;
             double cap = l == PASSIVE_NORMAL ? (thumb ? 1.0 : 0.5) : (thumb ? 3.0 : 2.0);
             for (double th = rom[PASSIVE_NORMAL][d].min_rad; th <= rom[PASSIVE_NORMAL][d].max_rad; th += 0.5 * HS_DEG)
-                for (int k = -1; k <= 1; k++)
-                    assert_true(fabs(passive_moment(&p[l][d], th, k * 1.0).moment_Nm) < cap);
+                for (int k = -1; k <= 1; k++) assert_true(fabs(passive_moment(&p[l][d], th, k * 1.0).moment_Nm) < cap);
         }
 }
 
@@ -278,14 +277,17 @@ static void test_unit_conversion(void **state)
 
 /* Write the real file with one edit: line `lineno` (1-based) replaced by `repl` (NULL: dropped), or,
  * when col_from is given, that header column renamed. Returns the path. */
-static char dir[64];   /* write_variant's folder, removed at the end of the loader test */
+static char dir[64]; /* write_variant's folder, removed at the end of the loader test */
 
 static const char *write_variant(const char *name, int lineno, const char *repl, const char *col_from,
                                  const char *col_to)
 {
     static char path[256];
     /* a private folder, so the test does not depend on which build folder exists */
-    if (!dir[0]) { snprintf(dir, sizeof dir, "/tmp/handsim_passive_XXXXXX"); assert_non_null(mkdtemp(dir)); }
+    if (!dir[0]) {
+        snprintf(dir, sizeof dir, "/tmp/handsim_passive_XXXXXX");
+        assert_non_null(mkdtemp(dir));
+    }
     snprintf(path, sizeof path, "%s/%s.tsv", dir, name);
     FILE *in = fopen(DATA, "r"), *out = fopen(path, "w");
     assert_non_null(in);
@@ -321,7 +323,10 @@ static int row_line(const char *level, const char *dof)
     int n = 0, found = 0;
     while (fgets(line, sizeof line, in)) {
         n++;
-        if (strncmp(line, want, strlen(want)) == 0) { found = n; break; }
+        if (strncmp(line, want, strlen(want)) == 0) {
+            found = n;
+            break;
+        }
     }
     fclose(in);
     assert_true(found > 0);
@@ -350,13 +355,19 @@ static void test_loader_errors(void **state)
     /* missing column: the header no longer has v_lin_rad_s */
     expect_error(write_variant("passive_nocol", 0, NULL, "v_lin_rad_s", "vlin"), 0, "v_lin_rad_s", "missing column");
     /* bad number in load_q_flex_per_rad of normal PIP_flex */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.005\t3.8x\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
+    snprintf(
+        bad, sizeof bad,
+        "normal\tPIP_flex\t40\t0.005\t3.8x\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
     expect_error(write_variant("passive_badnum", ln, bad, NULL, NULL), ln, "load_q_flex_per_rad", "3.8x");
     /* a zero rate */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.005\t0\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
+    snprintf(
+        bad, sizeof bad,
+        "normal\tPIP_flex\t40\t0.005\t0\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
     expect_error(write_variant("passive_zeroq", ln, bad, NULL, NULL), ln, "load_q_flex_per_rad", "outside");
     /* branches swapped: the loop would create energy */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.0027\t3.8\t0.0073\t3.58\t0.005\t3.8\t0.0048\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
+    snprintf(
+        bad, sizeof bad,
+        "normal\tPIP_flex\t40\t0.0027\t3.8\t0.0073\t3.58\t0.005\t3.8\t0.0048\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
     expect_error(write_variant("passive_energy", ln, bad, NULL, NULL), ln, "", "create energy");
     /* a row missing */
     expect_error(write_variant("passive_missing", ln, NULL, NULL, NULL), 0, "", "normal, DoF PIP_flex");
@@ -368,16 +379,22 @@ static void test_loader_errors(void **state)
     fclose(in);
     expect_error(write_variant("passive_dup", ln2, line, NULL, NULL), ln2, "dof", "appears twice");
     /* levels out of order: normal PIP made stiffer than intermediate (x10 every k) */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.05035574\t3.819719\t0.04802668\t3.580986\t0.02711463\t3.819719\t0.0728172\t3.580986\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
+    snprintf(bad, sizeof bad,
+             "normal\tPIP_flex\t40\t0.05035574\t3.819719\t0.04802668\t3.580986\t0.02711463\t3.819719\t0.0728172\t3."
+             "580986\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
     expect_error(write_variant("passive_order", ln, bad, NULL, NULL), ln, "", "not ordered at PIP_flex");
     /* a table for the earlier law (an angle-independent loop width) is refused, not half-read */
     expect_error(write_variant("passive_oldlaw", 0, NULL, "viscous_Nm_s_per_rad", "rest_half_width_Nm"), 0,
                  "rest_half_width_Nm", "earlier passive law");
     /* a negative viscous coefficient would feed energy in */
-    snprintf(bad, sizeof bad, "normal\tPIP_flex\t40\t0.005\t3.8\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t-0.001\t0\t100\tx\n");
+    snprintf(
+        bad, sizeof bad,
+        "normal\tPIP_flex\t40\t0.005\t3.8\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t-0.001\t0\t100\tx\n");
     expect_error(write_variant("passive_negvisc", ln, bad, NULL, NULL), ln, "viscous_Nm_s_per_rad", "outside");
     /* unknown level name */
-    snprintf(bad, sizeof bad, "severe\tPIP_flex\t40\t0.005\t3.8\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
+    snprintf(
+        bad, sizeof bad,
+        "severe\tPIP_flex\t40\t0.005\t3.8\t0.0048\t3.58\t0.0027\t3.8\t0.0073\t3.58\t0.1\t1\t0.05\t0.002\t0\t100\tx\n");
     expect_error(write_variant("passive_level", ln, bad, NULL, NULL), ln, "level", "severe");
     char cmd[128];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
@@ -387,14 +404,10 @@ static void test_loader_errors(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_zero_at_rest),
-        cmocka_unit_test(test_sign),
-        cmocka_unit_test(test_hand_value),
-        cmocka_unit_test(test_derivatives),
-        cmocka_unit_test(test_hysteresis_area),
-        cmocka_unit_test(test_levels_ordered),
-        cmocka_unit_test(test_magnitudes),
-        cmocka_unit_test(test_unit_conversion),
+        cmocka_unit_test(test_zero_at_rest),    cmocka_unit_test(test_sign),
+        cmocka_unit_test(test_hand_value),      cmocka_unit_test(test_derivatives),
+        cmocka_unit_test(test_hysteresis_area), cmocka_unit_test(test_levels_ordered),
+        cmocka_unit_test(test_magnitudes),      cmocka_unit_test(test_unit_conversion),
         cmocka_unit_test(test_loader_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

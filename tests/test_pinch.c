@@ -39,15 +39,15 @@ static double lever(const struct hand_pose *p, int d, const double x[3], const d
 /* The tip posture with one free DoF per digit (the thumb's MP under FPL at 10 %, the index's DIP under FDP at
  * 20 %), no gravity, the meter placed between the distal pads: its static balance along the slide (off: how far the
  * meter moved). */
-static void fused_tip_balance(struct hand_model *F, struct environment *env, double q[DOF_COUNT],
-                              double act[MUS_COUNT], struct static_result *sr, double *off)
+static void fused_tip_balance(struct hand_model *F, struct environment *env, double q[DOF_COUNT], double act[MUS_COUNT],
+                              struct static_result *sr, double *off)
 {
     *F = M;
     struct exp_pinch_spec sp;
     memset(&sp, 0, sizeof sp);
     sp.m = F;
     for (int d = 0; d < DOF_COUNT; d++) sp.posture_rad[d] = TIP_DEG[d] * HS_DEG;
-    sp.index_pad = PAD_IDP, sp.preload_m = 5e-4;   /* index_rest 0: the posture's index angles */
+    sp.index_pad = PAD_IDP, sp.preload_m = 5e-4; /* index_rest 0: the posture's index angles */
     struct hs_error err = {0};
     assert_int_equal(meter_load("scenes/hand/meter.tsv", &sp.meter, &err), HS_OK);
     assert_int_equal(pinch_place(&sp, F, env, q), 0);
@@ -80,7 +80,7 @@ static void test_static_reading_by_hand(void **state)
         for (int k = 0; k < src.ncontacts; k++)
             if (src.contact[k].pad == pad[side] && src.contact[k].other_seg < 0) pc = &src.contact[k];
         assert_non_null(pc);
-        double n[3], mean, dmean, half;   /* the face's normal force on the pad: +axis on the thumb, -axis on the index */
+        double n[3], mean, dmean, half; /* the face's normal force on the pad: +axis on the thumb, -axis on the index */
         for (int i = 0; i < 3; i++) n[i] = (side ? -1 : 1) * env.meter_axis[i];
         passive_split(&F.passive[dof[side]], sr.q_rad[dof[side]], &mean, &dmean, &half);
         const double M_m = src.paths.r_m[mus[side]][dof[side]] * sr.muscle_force_N[mus[side]];
@@ -120,7 +120,7 @@ static void test_face_contact_at_the_pressed_centroid(void **state)
         const double th = thetas[k], T = R / cos(th), h = r - d;
         double A[3], c[3];
         for (int i = 0; i < 3; i++) A[i] = cos(th) * u0[i] + sin(th) * e[i];
-        for (int i = 0; i < 3; i++) c[i] = P[i] + (0.5 * t_m + h) * A[i];   /* P lies h above the index face */
+        for (int i = 0; i < 3; i++) c[i] = P[i] + (0.5 * t_m + h) * A[i]; /* P lies h above the index face */
         const struct meter_params mp = {t_m, 0.1, R};
         struct environment env;
         assert_int_equal(meter_environment(&mp, c, A, &env), 0);
@@ -134,8 +134,9 @@ static void test_face_contact_at_the_pressed_centroid(void **state)
         double want[3], err2 = 0;
         for (int i = 0; i < 3; i++) want[i] = P[i] + tc * e[i] + 0.5 * (r + hc) * A[i];
         for (int i = 0; i < 3; i++) err2 += (pc[0].geom.point[i] - want[i]) * (pc[0].geom.point[i] - want[i]);
-        if (!(sqrt(err2) < 1e-9)) fail_msg("theta %g deg: the point is %.4f mm from the centroid", th / HS_DEG, 1e3 * sqrt(err2));
-        assert_true(fabs(pc[0].geom.depth_m - fmax(d0, d1)) < 1e-12);   /* the depth stays the deepest end's */
+        if (!(sqrt(err2) < 1e-9))
+            fail_msg("theta %g deg: the point is %.4f mm from the centroid", th / HS_DEG, 1e3 * sqrt(err2));
+        assert_true(fabs(pc[0].geom.depth_m - fmax(d0, d1)) < 1e-12); /* the depth stays the deepest end's */
     }
 }
 
@@ -167,7 +168,7 @@ static int check_faces(const char *path, const char *only_case)
     int good = 0, seen = 0;
     for (int c = 0; c < n; c++) {
         if (only_case && strcmp(cases[c], only_case) != 0) continue;
-        if (isnan(th[c])) continue;   /* a case that reports no hold (optimized, none feasible) */
+        if (isnan(th[c])) continue; /* a case that reports no hold (optimized, none feasible) */
         seen++;
         const double mean = 0.5 * (th[c] + ix[c]);
         if (!(fabs(th[c] - ix[c]) <= 0.02 * mean))

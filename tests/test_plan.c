@@ -114,9 +114,11 @@ static void test_units_run_the_shipped_protocol(void **state)
     (void)state;
     char data[600], cmd[2600], prof[600], plan[600], out[600], errp[600], scene[900], err[2000];
     snprintf(data, sizeof data, "%s/data", tmp);
-    snprintf(cmd, sizeof cmd, "mkdir -p '%s' && cp -r scenes muscles '%s/' && "
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p '%s' && cp -r scenes muscles '%s/' && "
              "sed -i 's/^settle_s = 1.5;/settle_s = 1.25;/' '%s/scenes/lateral_pinch.cfg' && "
-             "grep -q '^settle_s = 1.25;' '%s/scenes/lateral_pinch.cfg'", data, data, data, data);
+             "grep -q '^settle_s = 1.25;' '%s/scenes/lateral_pinch.cfg'",
+             data, data, data, data);
     assert_int_equal(system(cmd), 0);
     small_plan_files("proto", prof, plan, out, errp);
     const char *was = getenv("HANDSIM_DATA");
@@ -126,7 +128,8 @@ static void test_units_run_the_shipped_protocol(void **state)
     char args[2000];
     snprintf(args, sizeof args, "plan '%s' '%s' -o '%s' --slurm --quiet", prof, plan, out);
     int rc = handsim_shell(args, errp, err, sizeof err);
-    if (was) setenv("HANDSIM_DATA", saved, 1); else unsetenv("HANDSIM_DATA");
+    if (was) setenv("HANDSIM_DATA", saved, 1);
+    else unsetenv("HANDSIM_DATA");
     if (rc != 0) fail_msg("handsim plan --slurm exited %d: %s", rc, err);
     snprintf(scene, sizeof scene, "%s.units/key/FPL_intact/scene.cfg", out);
     char *text = read_all(scene, NULL);
@@ -134,7 +137,7 @@ static void test_units_run_the_shipped_protocol(void **state)
     if (!strstr(text, "settle_s = 1.25;") || strstr(text, "settle_s = 1.5;"))
         fail_msg("the unit's scene does not carry the shipped scene's settle_s:\n%s", text);
     assert_non_null(strstr(text, "experiment = \"lateral_pinch\";"));
-    assert_non_null(strstr(text, "fusion_angles_deg = [20"));   /* the unit's own setting replaces the scene's */
+    assert_non_null(strstr(text, "fusion_angles_deg = [20")); /* the unit's own setting replaces the scene's */
     assert_null(strstr(text, "fusion_angles_deg = [ 0.0, 10.0"));
     free(text);
 }
@@ -156,7 +159,7 @@ static void test_small_plan_ranks_by_physics(void **state)
     char *res = read_all(path, NULL);
     assert_non_null(res);
     snprintf(path, sizeof path, "%s/.handsim", out);
-    assert_int_equal(access(path, F_OK), 0);   /* published as a run's folder */
+    assert_int_equal(access(path, F_OK), 0); /* published as a run's folder */
 
     /* every draw: the intact FPL presses, the unit without arms barely does (its thumb rests); the
      * same intervention under another name gives the same figure */
@@ -179,7 +182,11 @@ static void test_small_plan_ranks_by_physics(void **state)
     memcpy(s, a, sizeof s);
     for (int i = 0; i < N; i++)
         for (int j = i + 1; j < N; j++)
-            if (s[j] < s[i]) { double t = s[i]; s[i] = s[j]; s[j] = t; }
+            if (s[j] < s[i]) {
+                double t = s[i];
+                s[i] = s[j];
+                s[j] = t;
+            }
     const double p05 = s[0] + 0.2 * (s[1] - s[0]), p95 = s[3] + 0.8 * (s[4] - s[3]);
     assert_float_equal(result_of(res, "FPL_intact", "key_median"), s[2], 1e-6 * s[2]);
     assert_float_equal(result_of(res, "FPL_intact", "key_p05"), p05, 1e-6 * s[2]);
@@ -202,10 +209,12 @@ static void test_small_plan_ranks_by_physics(void **state)
     assert_non_null(cmp);
     snprintf(row, sizeof row, "key\tFPL_intact\tFPL_no_arms\t5\t5\t0\t0\t1.000000\t%.6f\t1.000000\ta_better\n", lo5);
     if (!strstr(cmp, row)) fail_msg("comparisons.tsv lacks the row\n%s\nin\n%s", row, cmp);
-    snprintf(row, sizeof row, "key\tFPL_intact\tFPL_intact_again\t5\t0\t5\t0\t0.500000\t%.6f\t%.6f\tno_clear_difference\n",
-             0.5 - half, 0.5 + half);
+    snprintf(row, sizeof row,
+             "key\tFPL_intact\tFPL_intact_again\t5\t0\t5\t0\t0.500000\t%.6f\t%.6f\tno_clear_difference\n", 0.5 - half,
+             0.5 + half);
     if (!strstr(cmp, row)) fail_msg("comparisons.tsv lacks the row\n%s\nin\n%s", row, cmp);
-    snprintf(row, sizeof row, "key\tFPL_no_arms\tFPL_intact_again\t5\t0\t0\t5\t0.000000\t0.000000\t%.6f\tb_better\n", 1 - lo5);
+    snprintf(row, sizeof row, "key\tFPL_no_arms\tFPL_intact_again\t5\t0\t0\t5\t0.000000\t0.000000\t%.6f\tb_better\n",
+             1 - lo5);
     if (!strstr(cmp, row)) fail_msg("comparisons.tsv lacks the row\n%s\nin\n%s", row, cmp);
     free(cmp);
 
@@ -226,7 +235,8 @@ static void test_small_plan_ranks_by_physics(void **state)
         fail_msg("the bottom line lacks the comparisons:\n%s", bottom);
     /* the technical comparison table follows it, with both verdicts */
     assert_true(strstr(md, "| FPL_intact | FPL_no_arms | 5 | 0 | 0 | 1.00 [0.57, 1.00] | FPL_intact better |") > next);
-    assert_non_null(strstr(md, "| FPL_intact | FPL_intact_again | 0 | 5 | 0 | 0.50 [0.17, 0.83] | no clear difference |"));
+    assert_non_null(
+        strstr(md, "| FPL_intact | FPL_intact_again | 0 | 5 | 0 | 0.50 [0.17, 0.83] | no clear difference |"));
     assert_non_null(strstr(md, "| FPL_intact |"));
 
     /* the picture: the draw nearest the median, its figure inside the band; the caption names it */
@@ -241,7 +251,8 @@ static void test_small_plan_ranks_by_physics(void **state)
     snprintf(path, sizeof path, "%s/units/key/FPL_intact/sweep/runs/%04d/out/results.tsv", out, d);
     char *run = read_all(path, NULL);
     assert_non_null(run);
-    assert_float_equal(result_of(run, "fused_FPL_20", "force") * result_of(run, "fused_FPL_20", "ip_stable"), a[d], 1e-9);
+    assert_float_equal(result_of(run, "fused_FPL_20", "force") * result_of(run, "fused_FPL_20", "ip_stable"), a[d],
+                       1e-9);
     free(run);
     char caption[128];
     snprintf(caption, sizeof caption, "draw %04d of the 5, the median draw. In this draw: %.2f N", d, a[d]);
@@ -261,7 +272,7 @@ static void test_slurm_scripts_by_hand(void **state)
     const char *args[] = {"plan", prof, plan, "-o", out, "--slurm", "--quiet", NULL};
     assert_int_equal(handsim_run(args, errp, 120), 0);
     struct stat st;
-    assert_int_not_equal(stat(out, &st), 0);        /* nothing published before the jobs ran */
+    assert_int_not_equal(stat(out, &st), 0); /* nothing published before the jobs ran */
     snprintf(path, sizeof path, "%s.units/submit.sh", out);
     char *sub = read_all(path, NULL);
     assert_non_null(sub);
@@ -270,8 +281,10 @@ static void test_slurm_scripts_by_hand(void **state)
     free(sub);
     const char *const units[] = {"key/FPL_intact", "key/FPL_no_arms", "key/FPL_intact_again"};
     for (int u = 0; u < 3; u++) {
-        snprintf(cmd, sizeof cmd, "SLURM_ARRAY_TASK_ID=0 bash '%s.units/%s/sweep/sweep.sbatch' >/dev/null 2>&1 && "
-                                  "bash '%s.units/%s/sweep/collect.sh' >/dev/null 2>&1", out, units[u], out, units[u]);
+        snprintf(cmd, sizeof cmd,
+                 "SLURM_ARRAY_TASK_ID=0 bash '%s.units/%s/sweep/sweep.sbatch' >/dev/null 2>&1 && "
+                 "bash '%s.units/%s/sweep/collect.sh' >/dev/null 2>&1",
+                 out, units[u], out, units[u]);
         assert_int_equal(system(cmd), 0);
     }
     snprintf(cmd, sizeof cmd, "bash '%s.units/plan-collect.sh' 2>/dev/null", out);
@@ -289,11 +302,11 @@ static void test_slurm_scripts_by_hand(void **state)
 static void test_registry_draws_paired(void **state)
 {
     (void)state;
-    static const char plan_text[] =
-        "draws = 2;\n"
-        "interventions = ( { name = \"fused\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 20.0; } ); },\n"
-        "                  { name = \"free\"; } );\n"
-        "tasks = ( { kind = \"lateral_pinch\"; name = \"key\"; starts = 1; } );\n";
+    static const char plan_text[] = "draws = 2;\n"
+                                    "interventions = ( { name = \"fused\"; surgeries = ( { kind = \"fusion\"; dof = "
+                                    "\"IP_flex\"; angle_deg = 20.0; } ); },\n"
+                                    "                  { name = \"free\"; } );\n"
+                                    "tasks = ( { kind = \"lateral_pinch\"; name = \"key\"; starts = 1; } );\n";
     char prof[600], plan[600], out[600], errp[600], path[900];
     snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
     snprintf(plan, sizeof plan, "%s/registry_plan.cfg", tmp);
@@ -313,7 +326,7 @@ static void test_registry_draws_paired(void **state)
     assert_non_null(strstr(sw, "mode = \"registry\"; draws = 2;"));
     assert_non_null(strstr(sw, "fix = [\"hand_size\", \"hand_breadth_ratio\"];"));
     free(sw);
-    for (int v = 0; v < 3; v++) {   /* draw 0 the nominal, draws 1 and 2 the design's */
+    for (int v = 0; v < 3; v++) { /* draw 0 the nominal, draws 1 and 2 the design's */
         char pa[900], pb[900];
         snprintf(pa, sizeof pa, "%s/units/key/fused/sweep/runs/%04d/variant.tsv", out, v);
         snprintf(pb, sizeof pb, "%s/units/key/free/sweep/runs/%04d/variant.tsv", out, v);
@@ -321,7 +334,7 @@ static void test_registry_draws_paired(void **state)
         assert_non_null(a);
         assert_non_null(b);
         if (strcmp(a, b) != 0) fail_msg("draw %d differs between the interventions:\n%s\n---\n%s", v, a, b);
-        assert_null(strstr(a, "hand_size"));   /* fixed by the profile: not a parameter */
+        assert_null(strstr(a, "hand_size")); /* fixed by the profile: not a parameter */
         assert_non_null(strstr(a, "specific_tension"));
         free(a), free(b);
     }
@@ -329,12 +342,13 @@ static void test_registry_draws_paired(void **state)
     char *res = read_all(path, NULL);
     assert_non_null(res);
     double n = result_of(res, "fused", "key_draws");
-    assert_true(n >= 1 && n <= 3);   /* the draws + 1 that ran */
+    assert_true(n >= 1 && n <= 3); /* the draws + 1 that ran */
     free(res);
     snprintf(path, sizeof path, "%s/PLAN.md", out);
     char *md = read_all(path, NULL);
     assert_non_null(md);
-    assert_non_null(strstr(md, "Held at their nominal because the profile states them: hand_size, hand_breadth_ratio."));
+    assert_non_null(
+        strstr(md, "Held at their nominal because the profile states them: hand_size, hand_breadth_ratio."));
     free(md);
 
     /* a profile that states no size fixes no row */
@@ -352,9 +366,9 @@ static void test_registry_draws_paired(void **state)
 
 struct bad_case {
     const char *what;
-    const char *profile;   /* NULL: profile_text */
-    const char *plan;      /* NULL: small_plan */
-    const char *expect;    /* in stderr, with FILE standing for the file's path */
+    const char *profile; /* NULL: profile_text */
+    const char *plan;    /* NULL: small_plan */
+    const char *expect;  /* in stderr, with FILE standing for the file's path */
 };
 
 /* Each bad plan or profile, and the line of stderr that must name it (file:line: key). */
@@ -443,12 +457,14 @@ static const struct bad_case cases[] = {
      "draws = 1;\n"
      "interventions = ( { name = \"a\"; },\n"
      "  { name = \"b\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 110.0; } ); } );\n",
-     "plan.cfg:5: interventions[1]: in task tip_pinch_meter: surgeries[0].angle_deg: fusion angle 110.0 deg is outside"},
+     "plan.cfg:5: interventions[1]: in task tip_pinch_meter: surgeries[0].angle_deg: fusion angle 110.0 deg is "
+     "outside"},
     {"a meter parameter beyond its key's bounds (the experiment's check, at the parameter's line)", NULL,
      "tasks = ( { kind = \"key_pinch_meter\"; } );\n"
      "interventions = ( { name = \"a\"; } );\n"
      "parameters = ( { key = \"meter.thickness_cm\"; range = [0.5, 20.0]; } );\n",
-     "plan.cfg:3: meter.thickness_cm: in task key_pinch_meter, at meter.thickness_cm = 20 (the high end of what it draws)"},
+     "plan.cfg:3: meter.thickness_cm: in task key_pinch_meter, at meter.thickness_cm = 20 (the high end of what it "
+     "draws)"},
     {"a misspelt profile key", "# a profile\nhand = {\n  strenght = 0.5;\n};\n", NULL,
      "profile.cfg:3: hand.strenght: unknown key"},
     {"a profile with something besides its hand", "hand = { strength = 0.5; };\ncases = ();\n", NULL,
@@ -478,7 +494,7 @@ static void test_bad_input(void **state)
         assert_non_null(strstr(e, cases[k].expect));
         free(e);
         struct stat st;
-        assert_int_not_equal(stat(out, &st), 0);   /* nothing published */
+        assert_int_not_equal(stat(out, &st), 0); /* nothing published */
     }
 }
 

@@ -14,7 +14,7 @@
 #include "plan.h"
 #include <math.h>
 
-static const double z = 1.959963984540054;   /* the standard normal's 97.5% quantile */
+static const double z = 1.959963984540054; /* the standard normal's 97.5% quantile */
 
 /* The Wilson bounds as the roots of (1 + z^2/n) p^2 - (2 phat + z^2/n) p + phat^2 = 0: the definition,
  * by another route than plan_wilson's centre and half-width. */
@@ -29,16 +29,23 @@ static void wilson_roots(double k, int n, double *lo, double *hi)
 static void test_wilson_published_and_by_hand(void **state)
 {
     (void)state;
-    static const struct { double k; int n; double lo, hi; } newcombe[] = {
+    static const struct {
+        double k;
+        int n;
+        double lo, hi;
+    } newcombe[] = {
         {81, 263, 0.2553, 0.3662}, {15, 148, 0.0624, 0.1605}, {0, 20, 0.0000, 0.1611}, {1, 29, 0.0061, 0.1718}};
     for (int i = 0; i < 4; i++) {
         double lo, hi;
         plan_wilson(newcombe[i].k, newcombe[i].n, &lo, &hi);
-        assert_float_equal(lo, newcombe[i].lo, 0.00005 + 1e-12);   /* the paper gives four decimals */
+        assert_float_equal(lo, newcombe[i].lo, 0.00005 + 1e-12); /* the paper gives four decimals */
         assert_float_equal(hi, newcombe[i].hi, 0.00005 + 1e-12);
     }
     /* 8 wins of 10: phat 0.8; the quadratic's roots 0.49016 and 0.94332 (not decisive: 1/2 inside) */
-    static const struct { double k; int n; } own[] = {{8, 10}, {2.5, 5}, {40, 64}, {39, 64}, {3, 7}};
+    static const struct {
+        double k;
+        int n;
+    } own[] = {{8, 10}, {2.5, 5}, {40, 64}, {39, 64}, {3, 7}};
     for (int i = 0; i < 5; i++) {
         double lo, hi, rlo, rhi;
         plan_wilson(own[i].k, own[i].n, &lo, &hi);
@@ -52,10 +59,10 @@ static void test_wilson_published_and_by_hand(void **state)
     assert_float_equal(hi, 0.94332, 1e-5);
     /* every win: the lower bound is n / (n + z^2), the upper 1 (the roots of a p^2 - (2 + z^2/n) p + 1) */
     plan_wilson(5, 5, &lo, &hi);
-    assert_float_equal(lo, 5 / (5 + z * z), 1e-12);   /* 0.5655: 5 of 5 is decisive */
+    assert_float_equal(lo, 5 / (5 + z * z), 1e-12); /* 0.5655: 5 of 5 is decisive */
     assert_float_equal(hi, 1.0, 0);
     plan_wilson(3, 3, &lo, &hi);
-    assert_float_equal(lo, 3 / (3 + z * z), 1e-12);   /* 0.4385: 3 of 3 is not */
+    assert_float_equal(lo, 3 / (3 + z * z), 1e-12); /* 0.4385: 3 of 3 is not */
     /* 40 of 64 is the fewest wins that exclude 1/2 at the plan's default draws, 39 is not */
     plan_wilson(40, 64, &lo, &hi);
     assert_true(lo > 0.5);
@@ -78,17 +85,17 @@ static void test_paired_comparison_known_counts(void **state)
     assert_int_equal(r.a_better, 7);
     assert_int_equal(r.equal, 2);
     assert_int_equal(r.b_better, 1);
-    assert_float_equal(r.p, (7 + 1.0) / 10, 1e-15);   /* a tie counts half */
+    assert_float_equal(r.p, (7 + 1.0) / 10, 1e-15); /* a tie counts half */
     double lo, hi;
     wilson_roots(8, 10, &lo, &hi);
     assert_float_equal(r.lo, lo, 1e-12);
     assert_float_equal(r.hi, hi, 1e-12);
-    assert_int_equal(r.verdict, 0);                    /* [0.49, 0.94] holds 1/2: no clear difference */
+    assert_int_equal(r.verdict, 0); /* [0.49, 0.94] holds 1/2: no clear difference */
     /* the same figures as errors (lower is better): B is now better in 7, and P(A beats B) is 0.2 */
     plan_compare(a, b, 12, 0, 0.01, &r);
     assert_int_equal(r.a_better, 1), assert_int_equal(r.b_better, 7), assert_int_equal(r.equal, 2);
     assert_float_equal(r.p, 0.2, 1e-15);
-    assert_float_equal(r.lo, 1 - hi, 1e-12);           /* the interval mirrored */
+    assert_float_equal(r.lo, 1 - hi, 1e-12); /* the interval mirrored */
     assert_int_equal(r.verdict, 0);
     /* 20 draws, A better in every one: p = 1, lower bound 20 / (20 + z^2) = 0.839, decisive */
     double x[20], y[20];

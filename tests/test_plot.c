@@ -64,10 +64,7 @@ static char *out_text(void)
     return s;
 }
 
-static int have_gnuplot(void)
-{
-    return system("command -v gnuplot > /dev/null 2>&1") == 0;
-}
+static int have_gnuplot(void) { return system("command -v gnuplot > /dev/null 2>&1") == 0; }
 
 /* A lateral pinch folder: three motors fused at several angles (rows out of order, a friction row that
  * is not a force), two cases drawn as levels; trajectory_1 and trajectory_4 with angle, activation and
@@ -79,20 +76,20 @@ static int setup(void **state)
     char cmd[256];
     snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s/lp %s/sens", dir, dir, dir);
     if (system(cmd) != 0) return -1;
-    write_file("lp/results.tsv",
-               "experiment\tcase\tquantity\tvalue\tunit\n"
-               "lateral_pinch\tfused_FPL_20\tforce\t7\tN\n"
-               "lateral_pinch\tfused_AdP_10\tforce\t10\tN\n"
-               "lateral_pinch\tfused_EPL_10\tforce\t4\tN\n"
-               "lateral_pinch\tfused_AdP_0\tforce\t9\tN\n"
-               "lateral_pinch\tfused_AdP_0\tfriction\t3\tN\n"
-               "lateral_pinch\tfused_FPL_0\tforce\t8\tN\n"
-               "lateral_pinch\tfused_EPL_0\tforce\t5\tN\n"
-               "lateral_pinch\talternative\tforce\t13\tN\n"
-               "lateral_pinch\toptimized\tforce\t11.5\tN\n");
+    write_file("lp/results.tsv", "experiment\tcase\tquantity\tvalue\tunit\n"
+                                 "lateral_pinch\tfused_FPL_20\tforce\t7\tN\n"
+                                 "lateral_pinch\tfused_AdP_10\tforce\t10\tN\n"
+                                 "lateral_pinch\tfused_EPL_10\tforce\t4\tN\n"
+                                 "lateral_pinch\tfused_AdP_0\tforce\t9\tN\n"
+                                 "lateral_pinch\tfused_AdP_0\tfriction\t3\tN\n"
+                                 "lateral_pinch\tfused_FPL_0\tforce\t8\tN\n"
+                                 "lateral_pinch\tfused_EPL_0\tforce\t5\tN\n"
+                                 "lateral_pinch\talternative\tforce\t13\tN\n"
+                                 "lateral_pinch\toptimized\tforce\t11.5\tN\n");
     /* 17 rows: markers every 17 / 8 = 2 rows */
     char csv[4096];
-    size_t n = (size_t)snprintf(csv, sizeof csv, "time_s,IP_flex_deg,MP_flex_deg,act_FPL,act_AdP,force_FPL_N,pad_TDP_normal_N\n");
+    size_t n = (size_t)snprintf(csv, sizeof csv,
+                                "time_s,IP_flex_deg,MP_flex_deg,act_FPL,act_AdP,force_FPL_N,pad_TDP_normal_N\n");
     for (int i = 0; i < 17; i++)
         n += (size_t)snprintf(csv + n, sizeof csv - n, "%.2f,%d,0,%.2f,0,%d,%d\n", 0.1 * i, 2 * i, 0.05 * i, i, i % 3);
     write_file("lp/trajectory_4.csv", csv);
@@ -106,8 +103,8 @@ static int setup(void **state)
     for (int m = 0; m < 2; m++)
         for (int p = 0; p <= 100; p += 50)
             for (int d = 0; d < 2; d++)
-                n += (size_t)snprintf(tsv + n, sizeof tsv - n, "sensitivity\t%s\t%s@%d\t%d\tdeg\n", muscles[m], dofs[d], p,
-                                      (m + 1) * p / 10 + d);
+                n += (size_t)snprintf(tsv + n, sizeof tsv - n, "sensitivity\t%s\t%s@%d\t%d\tdeg\n", muscles[m], dofs[d],
+                                      p, (m + 1) * p / 10 + d);
     write_file("sens/results.tsv", tsv);
     return 0;
 }
@@ -239,11 +236,15 @@ static void test_draw(void **state)
                            "# AdP\n0 0 1\n50 10 11\n100 20 21\n\n\n");
     free(s);
 
-    static const struct { const char *name; int w, h; uint32_t colour; } charts[] = {
+    static const struct {
+        const char *name;
+        int w, h;
+        uint32_t colour;
+    } charts[] = {
         {"lp/plots/lateral_pinch.png", 1000, 600, 0x009e73},
-        {"lp/plots/trajectory_4_angles.png", 1000, 600, 0x0072b2},   /* IP_flex, line type 1 */
-        {"lp/plots/trajectory_4_forces.png", 1000, 800, 0xd55e00},   /* the pad force, line type 2, lower panel */
-        {"sens/plots/sensitivity.png", 1600, 1400, 0xd55e00},        /* CMC_add, line type 2 */
+        {"lp/plots/trajectory_4_angles.png", 1000, 600, 0x0072b2}, /* IP_flex, line type 1 */
+        {"lp/plots/trajectory_4_forces.png", 1000, 800, 0xd55e00}, /* the pad force, line type 2, lower panel */
+        {"sens/plots/sensitivity.png", 1600, 1400, 0xd55e00},      /* CMC_add, line type 2 */
     };
     for (size_t i = 0; i < sizeof charts / sizeof charts[0]; i++) {
         int w, h;
@@ -251,19 +252,30 @@ static void test_draw(void **state)
         uint8_t *rgba = read_png(path, &w, &h);
         assert_int_equal(w, charts[i].w);
         assert_int_equal(h, charts[i].h);
-        if (pixels_of(rgba, w, h, charts[i].colour) < 20) fail_msg("%s: the series of colour %06x is not drawn", path, charts[i].colour);
+        if (pixels_of(rgba, w, h, charts[i].colour) < 20)
+            fail_msg("%s: the series of colour %06x is not drawn", path, charts[i].colour);
         free(rgba);
     }
     /* every chart's SVG beside its PNG, of the same size, its legends in words and not the CSV's column
      * names; the forces chart in two panels, muscle forces above pad forces, each with its own axis */
-    static const struct { const char *name, *size, *words[4], *not[3]; } svgs[] = {
-        {"lp/plots/trajectory_4_forces.svg", "width=\"1000\" height=\"800\"",
-         {"FPL force", "thumb distal pad", "muscle force (N)", "pad normal force (N)"}, {"force_FPL_N", "pad_TDP", NULL}},
-        {"lp/plots/trajectory_4_angles.svg", "width=\"1000\" height=\"600\"",
-         {"thumb IP flexion", "angle (deg)", NULL, NULL}, {"IP_flex_deg", NULL, NULL}},
-        {"sens/plots/sensitivity.svg", "width=\"1600\" height=\"1400\"",
-         {"thumb IP flexion", "thumb CMC adduction", NULL, NULL}, {"IP_flex", "CMC_add", NULL}},
-        {"lp/plots/lateral_pinch.svg", "width=\"1000\" height=\"600\"", {"IP fused, FPL alone", "alternative pattern (13 N)", "optimized pattern (11.5 N)", "pinch force (N)"},
+    static const struct {
+        const char *name, *size, *words[4], *not [3];
+    } svgs[] = {
+        {"lp/plots/trajectory_4_forces.svg",
+         "width=\"1000\" height=\"800\"",
+         {"FPL force", "thumb distal pad", "muscle force (N)", "pad normal force (N)"},
+         {"force_FPL_N", "pad_TDP", NULL}},
+        {"lp/plots/trajectory_4_angles.svg",
+         "width=\"1000\" height=\"600\"",
+         {"thumb IP flexion", "angle (deg)", NULL, NULL},
+         {"IP_flex_deg", NULL, NULL}},
+        {"sens/plots/sensitivity.svg",
+         "width=\"1600\" height=\"1400\"",
+         {"thumb IP flexion", "thumb CMC adduction", NULL, NULL},
+         {"IP_flex", "CMC_add", NULL}},
+        {"lp/plots/lateral_pinch.svg",
+         "width=\"1000\" height=\"600\"",
+         {"IP fused, FPL alone", "alternative pattern (13 N)", "optimized pattern (11.5 N)", "pinch force (N)"},
          {NULL, NULL, NULL}},
     };
     for (size_t i = 0; i < sizeof svgs / sizeof svgs[0]; i++) {
@@ -273,8 +285,8 @@ static void test_draw(void **state)
         if (!strstr(svg, svgs[i].size)) fail_msg("%s: not %s", path, svgs[i].size);
         for (int k = 0; k < 4 && svgs[i].words[k]; k++)
             if (!strstr(svg, svgs[i].words[k])) fail_msg("%s: no '%s'", path, svgs[i].words[k]);
-        for (int k = 0; k < 3 && svgs[i].not[k]; k++)
-            if (strstr(svg, svgs[i].not[k])) fail_msg("%s: a column name '%s' in the chart", path, svgs[i].not[k]);
+        for (int k = 0; k < 3 && svgs[i].not [k]; k++)
+            if (strstr(svg, svgs[i].not [k])) fail_msg("%s: a column name '%s' in the chart", path, svgs[i].not [k]);
         free(svg);
     }
     /* the two panels: "muscle force (N)" above "pad normal force (N)" (SVG draws in reading order) */
@@ -283,16 +295,17 @@ static void test_draw(void **state)
     assert_true(strstr(s, "muscle-tendon forces") < strstr(s, "contact forces of the finger pads"));
     free(s);
     /* the pinch chart without its FPL rows: no line type 3 anywhere (the colour test can fail) */
-    write_file("lp/results.tsv", "experiment\tcase\tquantity\tvalue\tunit\n"
-                                 "lateral_pinch\tfused_AdP_0\tforce\t9\tN\nlateral_pinch\tfused_EPL_0\tforce\t5\tN\n"
-                                 "lateral_pinch\tfused_AdP_10\tforce\t10\tN\nlateral_pinch\tfused_EPL_10\tforce\t4\tN\n");
+    write_file("lp/results.tsv",
+               "experiment\tcase\tquantity\tvalue\tunit\n"
+               "lateral_pinch\tfused_AdP_0\tforce\t9\tN\nlateral_pinch\tfused_EPL_0\tforce\t5\tN\n"
+               "lateral_pinch\tfused_AdP_10\tforce\t10\tN\nlateral_pinch\tfused_EPL_10\tforce\t4\tN\n");
     snprintf(args, sizeof args, "%s/lp", dir);
     assert_int_equal(plot(args), 0);
     int w, h;
     snprintf(path, sizeof path, "%s/lp/plots/lateral_pinch.png", dir);
     uint8_t *rgba = read_png(path, &w, &h);
     assert_int_equal(pixels_of(rgba, w, h, 0x009e73), 0);
-    assert_true(pixels_of(rgba, w, h, 0xd55e00) >= 20);   /* EPL, line type 2 */
+    assert_true(pixels_of(rgba, w, h, 0xd55e00) >= 20); /* EPL, line type 2 */
     free(rgba);
 }
 
@@ -301,8 +314,9 @@ static void test_parallel_same_bytes(void **state)
 {
     (void)state;
     if (!have_gnuplot()) return;
-    static const char *names[] = {"lateral_pinch.png", "trajectory_1_angles.png", "trajectory_1_activations.png",
-                                  "trajectory_4_angles.png", "trajectory_4_activations.png", "trajectory_4_forces.png"};
+    static const char *names[] = {
+        "lateral_pinch.png",       "trajectory_1_angles.png",      "trajectory_1_activations.png",
+        "trajectory_4_angles.png", "trajectory_4_activations.png", "trajectory_4_forces.png"};
     enum { N = sizeof names / sizeof names[0] };
     char *one[N];
     size_t len[N];

@@ -61,7 +61,7 @@ static void test_example_profile(void **state)
     assert_int_equal(passive_load_rows("scenes/hand/examples/mcp_high_fit.tsv", rows, have, &err), HS_OK);
     for (int d = 0; d < DOF_COUNT; d++) assert_int_equal(have[d], d == DOF_MCP_FLEX);
     for (int d = 0; d < DOF_COUNT; d++) {
-        const struct passive_params *want = d == DOF_MCP_FLEX                    ? &rows[d]
+        const struct passive_params *want = d == DOF_MCP_FLEX                        ? &rows[d]
                                             : d == DOF_PIP_FLEX || d == DOF_DIP_FLEX ? &table[PASSIVE_INTERMEDIATE][d]
                                                                                      : &table[PASSIVE_HIGH][d];
         assert_true(same_params(&m.passive[d], want));
@@ -112,7 +112,7 @@ static void test_activation_cap_statics_and_step(void **state)
     struct static_result a = settle(&capped, full), b = settle(&free_m, at_cap), c = settle(&free_m, full);
     assert_memory_equal(a.q_rad, b.q_rad, sizeof a.q_rad);
     assert_true(a.muscle_force_N[MUS_FDS] == b.muscle_force_N[MUS_FDS]);
-    assert_true(fabs(a.q_rad[DOF_PIP_FLEX] - c.q_rad[DOF_PIP_FLEX]) > 1 * HS_DEG);   /* and the cap matters */
+    assert_true(fabs(a.q_rad[DOF_PIP_FLEX] - c.q_rad[DOF_PIP_FLEX]) > 1 * HS_DEG); /* and the cap matters */
     /* a denervated FDP: no force, the posture of FDS alone */
     double fds_only[MUS_COUNT] = {0};
     fds_only[MUS_FDS] = 1;
@@ -124,12 +124,12 @@ static void test_activation_cap_statics_and_step(void **state)
     struct hs_error err = {0};
     double q0[DOF_COUNT] = {0};
     struct environment env;
-    memset(&env, 0, sizeof env);   /* ENV_NONE: free motion */
+    memset(&env, 0, sizeof env); /* ENV_NONE: free motion */
     assert_int_equal(sim_init(&sim, &capped, &env, q0, full, &err), HS_OK);
     assert_true(sim.s.act[MUS_FDS] == 0.4 && sim.s.act[MUS_FDP] == 1);
     for (int k = 0; k < 50; k++) assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
     assert_true(sim.s.act[MUS_FDS] <= 0.4 + 1e-15 && sim.s.act[MUS_FDS] > 0.399);
-    assert_true(sim.s.alpha[MUS_FDS] == 1);   /* the command is kept as given */
+    assert_true(sim.s.alpha[MUS_FDS] == 1); /* the command is kept as given */
     sim_free(&sim);
 }
 
@@ -140,7 +140,7 @@ static void test_activation_cap_optimizer(void **state)
     struct model_spec sp;
     model_spec_default(&sp);
     sp.act_cap_set[MUS_FDP] = 1, sp.act_cap[MUS_FDP] = 0;
-    sp.act_cap_set[MUS_APL] = 1, sp.act_cap[MUS_APL] = 0.1;   /* a held muscle, commanded above its cap */
+    sp.act_cap_set[MUS_APL] = 1, sp.act_cap[MUS_APL] = 0.1; /* a held muscle, commanded above its cap */
     struct hs_error err = {0};
     assert_int_equal(model_load(&denerv, &sp, &err), HS_OK);
     /* a flexed index posture that FDP and FDS together reach; with FDP denervated the optimizer may use
@@ -153,13 +153,14 @@ static void test_activation_cap_optimizer(void **state)
     for (int i = 0; i < 4; i++) t.free_muscle[i] = mus[i];
     t.act_max = 1;
     t.target[DOF_MCP_FLEX] = t.target[DOF_PIP_FLEX] = t.target[DOF_DIP_FLEX] = 1;
-    t.target_rad[DOF_MCP_FLEX] = 30 * HS_DEG, t.target_rad[DOF_PIP_FLEX] = 40 * HS_DEG, t.target_rad[DOF_DIP_FLEX] = 20 * HS_DEG;
+    t.target_rad[DOF_MCP_FLEX] = 30 * HS_DEG, t.target_rad[DOF_PIP_FLEX] = 40 * HS_DEG,
+    t.target_rad[DOF_DIP_FLEX] = 20 * HS_DEG;
     t.nstarts = 2;
     t.base_act[MUS_APL] = 0.3;
     struct opt_result r;
     assert_int_equal(opt_solve(&t, &r, &err), HS_OK);
     assert_true(r.act[MUS_FDP] == 0);
-    assert_true(r.act[MUS_APL] == 0.1);   /* reported as reached, not as commanded */
+    assert_true(r.act[MUS_APL] == 0.1); /* reported as reached, not as commanded */
     /* the reported posture is the statics at the reported activations */
     struct static_result sr = settle(&denerv, r.act);
     for (int d = 0; d < DOF_COUNT; d++) assert_true(fabs(sr.q_rad[d] - r.q_rad[d]) < 1e-6);
@@ -167,8 +168,8 @@ static void test_activation_cap_optimizer(void **state)
 }
 
 struct bad {
-    const char *name, *profile, *rows;   /* profile text (hand group), rows file text or NULL */
-    const char *where;                   /* "profile" or "rows": the file the error must name */
+    const char *name, *profile, *rows; /* profile text (hand group), rows file text or NULL */
+    const char *where;                 /* "profile" or "rows": the file the error must name */
     int line;
     const char *key;
 };
@@ -186,10 +187,10 @@ static void test_bad_profiles(void **state)
     int row_line = 2;
     for (char *p = fit; p < row; p++) row_line += *p == '\n';
     char *cell = row + 1;
-    for (int k = 0; k < 11; k++) cell = strchr(cell, '\t') + 1;   /* column 12: r */
+    for (int k = 0; k < 11; k++) cell = strchr(cell, '\t') + 1; /* column 12: r */
     char *cell_end = strchr(cell, '\t');
     snprintf(rows_bad_r, sizeof rows_bad_r, "%.*s1%s", (int)(cell - fit), fit, cell_end);
-    snprintf(rows_dup, sizeof rows_dup, "%s%s", fit, row + 1);   /* the row twice */
+    snprintf(rows_dup, sizeof rows_dup, "%s%s", fit, row + 1); /* the row twice */
     const struct bad cases[] = {
         {"dof", "hand = {\n  passive = \"high\";\n  passive_dof = {\n    MCP_flx = \"normal\";\n  };\n};\n", NULL,
          "profile", 4, "passive_dof.MCP_flx"},

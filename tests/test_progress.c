@@ -1,6 +1,6 @@
 /* test_progress.c: the progress bar (output.h, progress.c): silent off a terminal and when quiet, and on
  * a pseudo-terminal one line redrawn in place, rate-limited, ending blanked. */
-#define _XOPEN_SOURCE 700   /* posix_openpt, grantpt, unlockpt, ptsname: a terminal for the bar test */
+#define _XOPEN_SOURCE 700 /* posix_openpt, grantpt, unlockpt, ptsname: a terminal for the bar test */
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -37,7 +37,7 @@ static void run_bar(int fd, int quiet)
     assert_true(dup2(fd, 2) >= 0);
     struct progress *p = progress_begin("darling_cole", 1.0, quiet);
     progress_update(p, 0.0);
-    progress_update(p, 0.01);   /* within 0.1 s of the last draw: skipped */
+    progress_update(p, 0.01); /* within 0.1 s of the last draw: skipped */
     sleep_s(0.12);
     progress_update(p, 0.42);
     progress_update(p, 1.0);
@@ -70,8 +70,7 @@ static size_t drain(int master, char *buf, size_t n)
     struct pollfd pf = {master, POLLIN, 0};
     while (got + 1 < n && poll(&pf, 1, 300) > 0) {
         ssize_t r = read(master, buf + got, n - 1 - got);
-        if (r <= 0)
-            break;
+        if (r <= 0) break;
         got += (size_t)r;
     }
     buf[got] = '\0';
@@ -83,9 +82,8 @@ static void test_progress_on_terminal(void **state)
     (void)state;
     int master = posix_openpt(O_RDWR | O_NOCTTY);
     if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0) {
-        if (master >= 0)
-            close(master);
-        skip();   /* no pseudo-terminals here */
+        if (master >= 0) close(master);
+        skip(); /* no pseudo-terminals here */
     }
     const char *name = ptsname(master);
     assert_non_null(name);
@@ -93,7 +91,7 @@ static void test_progress_on_terminal(void **state)
     assert_true(slave >= 0);
     char buf[4096];
 
-    run_bar(slave, 1);   /* quiet: nothing even on a terminal */
+    run_bar(slave, 1); /* quiet: nothing even on a terminal */
     assert_int_equal(drain(master, buf, sizeof buf), 0);
 
     run_bar(slave, 0);
@@ -101,10 +99,10 @@ static void test_progress_on_terminal(void **state)
     assert_non_null(strstr(buf, "\rdarling_cole [........"));
     assert_non_null(strstr(buf, "\rdarling_cole [########............] 42% t=0.42/1.00 s ETA "));
     assert_non_null(strstr(buf, "\rdarling_cole [####################] 100% t=1.00/1.00 s ETA 0 s"));
-    assert_null(strstr(buf, "t=0.01/"));   /* rate-limited */
-    assert_null(strchr(buf, '\n'));        /* one line, redrawn in place */
+    assert_null(strstr(buf, "t=0.01/")); /* rate-limited */
+    assert_null(strchr(buf, '\n'));      /* one line, redrawn in place */
     size_t len = strlen(buf);
-    assert_true(len > 0 && buf[len - 1] == '\r');   /* ends by blanking the line */
+    assert_true(len > 0 && buf[len - 1] == '\r'); /* ends by blanking the line */
     close(slave);
     close(master);
 }

@@ -34,7 +34,7 @@ static void test_abort_leaves_nothing(void **state)
     char staging[512];
     find_staging(f->dir, staging, sizeof staging);
     assert_true(exists(staging));
-    assert_false(exists(f->dir));   /* dir appears only when published */
+    assert_false(exists(f->dir)); /* dir appears only when published */
     assert_int_equal(out_record(o, "experiment = \"darling_cole\";\n", "0.1.0", "abc123", &err), 0);
     const char *names[1] = {"MCP_flex"};
     const enum traj_kind kinds[1] = {TRAJ_ANGLE_RAD};
@@ -51,7 +51,7 @@ static void test_abort_leaves_nothing(void **state)
     assert_false(exists(staging));
     assert_false(exists(f->dir));
     assert_no_leftovers(f);
-    out_abort(NULL);   /* accepted */
+    out_abort(NULL); /* accepted */
 }
 
 static void test_commit_replaces_old_entirely(void **state)
@@ -71,7 +71,7 @@ static void test_commit_replaces_old_entirely(void **state)
     assert_non_null(ofp);
     fputs("old frame", ofp);
     fclose(ofp);
-    opath = out_path(o, "stray.txt", op, sizeof op);   /* any file the run itself put there */
+    opath = out_path(o, "stray.txt", op, sizeof op); /* any file the run itself put there */
     assert_non_null(opath);
     ofp = fopen(opath, "w");
     assert_non_null(ofp);
@@ -283,32 +283,26 @@ static void child_run_then_raise(const char *dir, int sig)
     sigemptyset(&sa.sa_mask);
     sigaction(sig, &sa, NULL);
     struct out *o = out_begin(dir, "darling_cole", &err);
-    if (!o)
-        _exit(10);
-    if (out_result(o, "1", "MCP_min", -1.5, "deg", &err))
-        _exit(11);
-    if (out_record(o, "experiment = \"darling_cole\";\n", "0.1.0", "abc", &err))
-        _exit(12);
+    if (!o) _exit(10);
+    if (out_result(o, "1", "MCP_min", -1.5, "deg", &err)) _exit(11);
+    if (out_record(o, "experiment = \"darling_cole\";\n", "0.1.0", "abc", &err)) _exit(12);
     const char *names[2] = {"MCP_flex", "act_FDS"};
     const enum traj_kind kinds[2] = {TRAJ_ANGLE_RAD, TRAJ_OTHER};
     struct traj *t = traj_begin(o, "1", 2, names, kinds, &err);
     double v[2] = {0.1, 1.0};
-    if (!t || traj_row(t, 0.0, v, &err) || traj_end(t, &err))
-        _exit(13);
+    if (!t || traj_row(t, 0.0, v, &err) || traj_end(t, &err)) _exit(13);
     char p[512];
     const char *path = out_path(o, "frames/0001.png", p, sizeof p);
     FILE *fp = path ? fopen(path, "w") : NULL;
-    if (!fp)
-        _exit(14);
+    if (!fp) _exit(14);
     fputs("frame", fp);
     fclose(fp);
     char staging[512];
     find_staging(dir, staging, sizeof staging);
     struct stat st;
-    if (stat(staging, &st) != 0 || !exists_in(staging, "run.cfg") || !exists_in(staging, "trajectory_1.mot"))
-        _exit(15);
+    if (stat(staging, &st) != 0 || !exists_in(staging, "run.cfg") || !exists_in(staging, "trajectory_1.mot")) _exit(15);
     raise(sig);
-    _exit(16);   /* the handler should have ended the process */
+    _exit(16); /* the handler should have ended the process */
 }
 
 static void check_signal_cleanup(const struct fixture *f, int sig, int want_status)
@@ -316,8 +310,7 @@ static void check_signal_cleanup(const struct fixture *f, int sig, int want_stat
     fflush(NULL);
     pid_t pid = fork();
     assert_true(pid >= 0);
-    if (pid == 0)
-        child_run_then_raise(f->dir, sig);
+    if (pid == 0) child_run_then_raise(f->dir, sig);
     int status = 0;
     assert_int_equal(waitpid(pid, &status, 0), pid);
     assert_true(WIFEXITED(status));
@@ -326,25 +319,16 @@ static void check_signal_cleanup(const struct fixture *f, int sig, int want_stat
     assert_no_leftovers(f);
 }
 
-static void test_sigint_removes_staging(void **state)
-{
-    check_signal_cleanup(*state, SIGINT, 130);
-}
+static void test_sigint_removes_staging(void **state) { check_signal_cleanup(*state, SIGINT, 130); }
 
-static void test_sigterm_removes_staging(void **state)
-{
-    check_signal_cleanup(*state, SIGTERM, 143);
-}
+static void test_sigterm_removes_staging(void **state) { check_signal_cleanup(*state, SIGTERM, 143); }
 
 static void test_sighup_removes_staging(void **state)
 {
-    check_signal_cleanup(*state, SIGHUP, 129);   /* the terminal closed, or the ssh session dropped */
+    check_signal_cleanup(*state, SIGHUP, 129); /* the terminal closed, or the ssh session dropped */
 }
 
-static void test_sigquit_removes_staging(void **state)
-{
-    check_signal_cleanup(*state, SIGQUIT, 131);
-}
+static void test_sigquit_removes_staging(void **state) { check_signal_cleanup(*state, SIGQUIT, 131); }
 
 /* A run killed outright (SIGKILL: no handler runs) leaves its staging folder; the next run on the
  * same folder removes it, because nobody holds its lock any more. A live run's staging folder is
@@ -355,14 +339,13 @@ static void test_killed_run_staging_reclaimed(void **state)
     fflush(NULL);
     pid_t pid = fork();
     assert_true(pid >= 0);
-    if (pid == 0)
-        child_run_then_raise(f->dir, SIGKILL);
+    if (pid == 0) child_run_then_raise(f->dir, SIGKILL);
     int status = 0;
     assert_int_equal(waitpid(pid, &status, 0), pid);
     assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
     char parent[128], dead[512];
     snprintf(parent, sizeof parent, "%s/sub", f->root);
-    find_staging(f->dir, dead, sizeof dead);   /* left behind, as SIGKILL allows nothing else */
+    find_staging(f->dir, dead, sizeof dead); /* left behind, as SIGKILL allows nothing else */
     assert_true(exists_in(dead, "run.cfg"));
 
     /* a live run, waiting in a child, keeps its staging folder while another run starts */
@@ -377,8 +360,7 @@ static void test_killed_run_staging_reclaimed(void **state)
         snprintf(dirb, sizeof dirb, "%s", f->dir);
         struct out *o = out_begin(dirb, "finger", &e);
         char c = o ? 'y' : 'n';
-        if (write(ready[1], &c, 1) != 1 || read(go[0], &c, 1) != 1)
-            _exit(20);
+        if (write(ready[1], &c, 1) != 1 || read(go[0], &c, 1) != 1) _exit(20);
         _exit(o ? 0 : 21);
     }
     char c = 0;
@@ -387,14 +369,14 @@ static void test_killed_run_staging_reclaimed(void **state)
     struct hs_error err = {0};
     struct out *o = out_begin(f->dir, "finger", &err);
     assert_non_null(o);
-    assert_false(exists(dead));                                   /* the dead run's: removed */
-    assert_int_equal(count_prefixed(parent, "out.staging-"), 2);  /* the live child's and ours */
+    assert_false(exists(dead));                                  /* the dead run's: removed */
+    assert_int_equal(count_prefixed(parent, "out.staging-"), 2); /* the live child's and ours */
     assert_int_equal(out_result(o, "1", "MCP", 10, "deg", &err), 0);
     assert_int_equal(out_commit(o, &err), 0);
-    assert_int_equal(count_prefixed(parent, "out.staging-"), 1);  /* the child's, still live */
+    assert_int_equal(count_prefixed(parent, "out.staging-"), 1); /* the child's, still live */
     assert_int_equal(write(go[1], "x", 1), 1);
     assert_int_equal(waitpid(pid, &status, 0), pid);
-    assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);   /* it exited without cleaning up */
+    assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0); /* it exited without cleaning up */
     /* now that one is dead too: the next run reclaims it */
     o = out_begin(f->dir, "finger", &err);
     assert_non_null(o);
@@ -430,7 +412,7 @@ static void test_concurrent_publication(void **state)
                 snprintf(cn, sizeof cn, "%d", i);
                 if (out_result(o, cn, "run", k, "count", &e) || out_commit(o, &e) != 0) {
                     hs_error_format(&e, msg, sizeof msg);
-                    fprintf(stderr, "process %d, run %d, commit: %s\n", i, k, msg);   /* why, when it fails */
+                    fprintf(stderr, "process %d, run %d, commit: %s\n", i, k, msg); /* why, when it fails */
                     _exit(31);
                 }
             }
@@ -447,7 +429,7 @@ static void test_concurrent_publication(void **state)
     struct hs_error err = {0};
     assert_int_equal(out_validate(f->dir, &err), 0);
     char *text = slurp(f->dir, "results.tsv");
-    assert_non_null(strstr(text, "\trun\t24\tcount\n"));   /* the last publication is some process's last run */
+    assert_non_null(strstr(text, "\trun\t24\tcount\n")); /* the last publication is some process's last run */
     free(text);
     assert_no_leftovers(f);
 }
@@ -464,7 +446,7 @@ static void test_handlers_removed_after_commit(void **state)
     assert_non_null(o);
     for (int i = 0; i < 4; i++) {
         sigaction(sigs[i], NULL, &during);
-        assert_true(during.sa_handler == SIG_DFL || during.sa_handler == SIG_IGN);   /* the test installs none */
+        assert_true(during.sa_handler == SIG_DFL || during.sa_handler == SIG_IGN); /* the test installs none */
     }
     assert_int_equal(out_commit(o, &err), 0);
     sigaction(SIGINT, NULL, &after);
@@ -480,7 +462,7 @@ static void test_handlers_removed_after_commit(void **state)
     assert_int_equal(count_prefixed(parent, "out.staging-"), 2);
     out_abort(o2);
     out_abort(o);
-    assert_true(exists_in(f->dir, "results.tsv"));   /* aborting both kept the first's outputs */
+    assert_true(exists_in(f->dir, "results.tsv")); /* aborting both kept the first's outputs */
     assert_int_equal(count_prefixed(parent, "out.staging-"), 0);
 }
 
@@ -502,8 +484,7 @@ static void test_signal_removes_every_active_run(void **state)
         sigemptyset(&sa.sa_mask);
         sigaction(SIGTERM, &sa, NULL);
         struct out *a = out_begin(f->dir, "darling_cole", &err), *b = out_begin(dir2, "darling_cole", &err);
-        if (!a || !b)
-            _exit(10);
+        if (!a || !b) _exit(10);
         if (out_record(a, "experiment = \"darling_cole\";\n", "0.1.0", "abc", &err) ||
             out_record(b, "experiment = \"darling_cole\";\n", "0.1.0", "abc", &err))
             _exit(11);
@@ -518,7 +499,7 @@ static void test_signal_removes_every_active_run(void **state)
     assert_false(exists(dir2));
     char parent[128];
     snprintf(parent, sizeof parent, "%s/sub", f->root);
-    assert_int_equal(count_prefixed(parent, "out"), 0);   /* neither staging folder is left */
+    assert_int_equal(count_prefixed(parent, "out"), 0); /* neither staging folder is left */
 }
 
 int main(void)

@@ -33,7 +33,7 @@ static char dir[160];
 static int setup(void **state)
 {
     (void)state;
-    (void)handsim_run;   /* handsim_run.h's other runner, not needed here */
+    (void)handsim_run; /* handsim_run.h's other runner, not needed here */
     return make_tmp(dir, sizeof dir, "readers") ? 0 : -1;
 }
 
@@ -72,7 +72,8 @@ static void check_scene(const char *scene_text, size_t len, int status, const ch
     char cmd[600], err[2000];
     snprintf(cmd, sizeof cmd, "check '%s'", p);
     int rc = cli(cmd, err, sizeof err);
-    if (rc != status || !strstr(err, part)) fail_msg("status %d (expected %d), stderr '%s', expected '%s'", rc, status, err, part);
+    if (rc != status || !strstr(err, part))
+        fail_msg("status %d (expected %d), stderr '%s', expected '%s'", rc, status, err, part);
 }
 #define CHECK_SCENE(text, status, part) check_scene((text), sizeof(text) - 1, (status), (part))
 
@@ -81,21 +82,26 @@ static void test_wide_integers_in_scenes(void **state)
     (void)state;
     /* 757eac2: ok, a run of 1 s */
     CHECK_SCENE("experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 4294967297;\n", 2,
-                 "ints.cfg:3: duration_s: 4294967297 is out of range (expected 0 to 3600)");
+                "ints.cfg:3: duration_s: 4294967297 is out of range (expected 0 to 3600)");
     CHECK_SCENE("experiment = \"simulate\";\n@include \"hand/default.cfg\"\n\n\nduration_s = -4294967295;\n", 2,
-                 "ints.cfg:5: duration_s: -4294967295 is out of range");
+                "ints.cfg:5: duration_s: -4294967295 is out of range");
     CHECK_SCENE("experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 0x100000002;\n", 2,
-                 "ints.cfg:3: duration_s: 4294967298 is out of range");
-    CHECK_SCENE("experiment = \"simulate\";\n@include \"hand/default.cfg\"\nobject = { kind = \"fixed_cylinder\";\n"
-                 "  diameter_cm = 99999999999999999999; };\n", 2,
-                 "ints.cfg:4: object.diameter_cm: 99999999999999999999 is too large for a whole number (at most 64 bits)");
+                "ints.cfg:3: duration_s: 4294967298 is out of range");
+    CHECK_SCENE(
+        "experiment = \"simulate\";\n@include \"hand/default.cfg\"\nobject = { kind = \"fixed_cylinder\";\n"
+        "  diameter_cm = 99999999999999999999; };\n",
+        2, "ints.cfg:4: object.diameter_cm: 99999999999999999999 is too large for a whole number (at most 64 bits)");
     /* the seed of an optimization: 3000000000 is a valid unsigned seed (757eac2: read as -1294967296) */
-#define PINCH "experiment = \"lateral_pinch\";\n@include \"hand/default.cfg\"\nobject = { kind = \"plane\"; x_cm = 12.0; " \
-              "y_cm = 2.0; z_cm = 3.03; normal = [0.0, 0.0, 1.0]; pads = [\"TDP\"]; lateral_pad = true; };\n"
-    CHECK_SCENE(PINCH "seed = 8589934593;\n", 2, "ints.cfg:4: seed: 8589934593 is out of range (expected 0 to 4294967295)");
+#define PINCH                                                                                                    \
+    "experiment = \"lateral_pinch\";\n@include \"hand/default.cfg\"\nobject = { kind = \"plane\"; x_cm = 12.0; " \
+    "y_cm = 2.0; z_cm = 3.03; normal = [0.0, 0.0, 1.0]; pads = [\"TDP\"]; lateral_pad = true; };\n"
+    CHECK_SCENE(PINCH "seed = 8589934593;\n", 2,
+                "ints.cfg:4: seed: 8589934593 is out of range (expected 0 to 4294967295)");
     CHECK_SCENE(PINCH "seed = 3000000000;\n", 0, "");
     /* a scene saved as "UTF-8 with BOM" (757eac2: "ints.cfg:1: syntax error", the mark invisible) */
-    CHECK_SCENE("\xEF\xBB\xBF" "experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 1.0;\n", 0, "");
+    CHECK_SCENE("\xEF\xBB\xBF"
+                "experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 1.0;\n",
+                0, "");
 }
 
 /* The text libconfig is given: the suffix on the wide numbers only; strings, comments, names, floats,
@@ -118,7 +124,7 @@ static void test_widening_touches_only_wide_numbers(void **state)
     assert_int_equal(scene_widen_ints(in, &out, &e), 0);
     assert_string_equal(out, want);
     free(out);
-    assert_int_equal(scene_widen_ints("x = -0x10; y = 0x;\n", &out, &e), 0);   /* no libconfig numbers: copied */
+    assert_int_equal(scene_widen_ints("x = -0x10; y = 0x;\n", &out, &e), 0); /* no libconfig numbers: copied */
     assert_string_equal(out, "x = -0x10; y = 0x;\n");
     free(out);
     assert_int_equal(scene_widen_ints("x = 1;\ng : {\n  h = 123456789012345678901234;\n};\n", &out, &e), -1);
@@ -130,7 +136,7 @@ static void test_widening_touches_only_wide_numbers(void **state)
     strcat(deep, "h = 123456789012345678901234;\n");
     assert_int_equal(scene_widen_ints(deep, &out, &e), -1);
     assert_int_equal(e.line, 21);
-    assert_string_equal(e.key, "g15.h");   /* named by the 16th group, the deepest the stack keeps */
+    assert_string_equal(e.key, "g15.h"); /* named by the 16th group, the deepest the stack keeps */
 }
 
 /* A sweep's draws and a plan's draws and seed (757eac2: 2 draws, and seed 1's draws). */
@@ -139,8 +145,10 @@ static void test_wide_integers_in_sweeps_and_plans(void **state)
     (void)state;
     char cwd[300], text[6000], cmd[1200], err[2000];
     assert_non_null(getcwd(cwd, sizeof cwd));
-    snprintf(text, sizeof text, "base = \"%s/scenes/flex_demo.cfg\";\nmode = \"random\";\ndraws = 4294967298; seed = 1;\n"
-             "parameters = ( { key = \"hand.strength\"; distribution = \"uniform\"; min = 0.8; max = 1.2; } );\n", cwd);
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/flex_demo.cfg\";\nmode = \"random\";\ndraws = 4294967298; seed = 1;\n"
+             "parameters = ( { key = \"hand.strength\"; distribution = \"uniform\"; min = 0.8; max = 1.2; } );\n",
+             cwd);
     const char *sw = file_with("sweep.cfg", text, strlen(text));
     snprintf(cmd, sizeof cmd, "sweep '%s' -o '%s/sweep_out' --quiet", sw, dir);
     assert_int_equal(cli(cmd, err, sizeof err), 2);
@@ -176,7 +184,9 @@ static void test_bom_and_opensim4_labels(void **state)
     excitation_eval(&e, 0.5, a);
     assert_float_equal(a[MUS_FDS], 0.3, 1e-12);
     excitation_free(&e);
-    p = FILE_WITH("bom.sto", "\xEF\xBB\xBF" "controls\nversion=1\nendheader\ntime\t/forceset/FDP\t/forceset/APB\n0\t0.2\t0\n1\t0.6\t0.4\n");
+    p = FILE_WITH("bom.sto",
+                  "\xEF\xBB\xBF"
+                  "controls\nversion=1\nendheader\ntime\t/forceset/FDP\t/forceset/APB\n0\t0.2\t0\n1\t0.6\t0.4\n");
     if (excitation_load(p, 1.0, &e, &err)) fail_msg("%s: %s", err.key, err.msg);
     assert_int_equal(e.muscle[0], MUS_FDP);
     assert_int_equal(e.muscle[1], MUS_APB);
@@ -201,8 +211,8 @@ static void test_bom_and_opensim4_labels(void **state)
     char cmd[700], out[2000];
     snprintf(cmd, sizeof cmd, "fit-passive '%s' -o '%s/row.tsv' --no-plot", p, dir);
     int rc = cli(cmd, out, sizeof out);
-    assert_false(strstr(out, "time_s") && strstr(out, "not a number"));   /* the header is the header */
-    assert_true(rc == 0 || rc == 3);   /* read; whether this loop fits the law is not the point */
+    assert_false(strstr(out, "time_s") && strstr(out, "not a number")); /* the header is the header */
+    assert_true(rc == 0 || rc == 3); /* read; whether this loop fits the law is not the point */
 }
 
 /* ---- messages ----------------------------------------------------------------------------------------- */
@@ -211,20 +221,27 @@ static void test_control_bytes_escaped(void **state)
 {
     (void)state;
     struct hs_error e = {0};
-    hs_fail(&e, HS_EINPUT, "f\x1b[2J.csv", 3, "F\x1b]0;pwn\x07", "cell '\xff\xfe' \xC2\x9B" "31m tab\there, caf\xC3\xA9");
+    hs_fail(&e, HS_EINPUT, "f\x1b[2J.csv", 3, "F\x1b]0;pwn\x07",
+            "cell '\xff\xfe' \xC2\x9B"
+            "31m tab\there, caf\xC3\xA9");
     char buf[600];
     hs_error_format(&e, buf, sizeof buf);
-    assert_string_equal(buf, "f\\x1b[2J.csv:3: F\\x1b]0;pwn\\x07: cell '\\xff\\xfe' \\xc2\\x9b31m tab\\there, caf\xC3\xA9");
-    assert_string_equal(e.key, "F\x1b]0;pwn\x07");   /* the record keeps the raw bytes */
+    assert_string_equal(buf,
+                        "f\\x1b[2J.csv:3: F\\x1b]0;pwn\\x07: cell '\\xff\\xfe' \\xc2\\x9b31m tab\\there, caf\xC3\xA9");
+    assert_string_equal(e.key, "F\x1b]0;pwn\x07"); /* the record keeps the raw bytes */
     /* invisible and reordering characters: a byte-order mark inside a cell, a right-to-left override */
-    hs_fail(&e, HS_EINPUT, "", 0, "F\xE2\x80\xAESD", "cell '\xEF\xBB\xBF" "1'");
+    hs_fail(&e, HS_EINPUT, "", 0, "F\xE2\x80\xAESD",
+            "cell '\xEF\xBB\xBF"
+            "1'");
     hs_error_format(&e, buf, sizeof buf);
     assert_string_equal(buf, "F\\u202eSD: cell '\\ufeff1'");
     /* end to end: a binary replay file's bytes in a column label */
     const char *x = FILE_WITH("bin.csv", "time_s,FD\x1b[31mS\x9b\n0,0.1\n");
     char scene[600];
-    int n = snprintf(scene, sizeof scene, "experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 0.1;\n"
-                     "excitation_file = \"%s\";\n", x);
+    int n = snprintf(scene, sizeof scene,
+                     "experiment = \"simulate\";\n@include \"hand/default.cfg\"\nduration_s = 0.1;\n"
+                     "excitation_file = \"%s\";\n",
+                     x);
     const char *sp = file_with("bin.cfg", scene, (size_t)n);
     char cmd[600], err[2000];
     snprintf(cmd, sizeof cmd, "check '%s'", sp);
@@ -242,7 +259,7 @@ static void test_full_disk_names_the_file(void **state)
     (void)state;
     FILE *f = fopen("/dev/full", "w");
     assert_non_null(f);
-    for (int i = 0; i < 2000; i++) fprintf(f, "row %d\n", i);   /* more than a buffer: the writes fail */
+    for (int i = 0; i < 2000; i++) fprintf(f, "row %d\n", i); /* more than a buffer: the writes fail */
     struct hs_error err = {0};
     assert_int_equal(out_close_staged(f, "/dev/full", &err), HS_EINTERNAL);
     assert_string_equal(err.file, "/dev/full");
@@ -275,7 +292,7 @@ static void test_full_disk_names_the_file(void **state)
     assert_int_equal(rc, 4);
     if (!strstr(out, mnt) || !strstr(out, "trajectory.csv: write failed: No space left on device")) fail_msg("%s", out);
     assert_non_null(count);
-    assert_int_equal(atoi(count), 0);   /* no staging folder, no out/ */
+    assert_int_equal(atoi(count), 0); /* no staging folder, no out/ */
     free(count);
     assert_int_equal(rc2, 4);
     if (!strstr(out2, "hand.xml.tmp: write failed: No space left on device")) fail_msg("%s", out2);
@@ -342,7 +359,11 @@ static void test_validate_rows_behind_a_matching_stamp(void **state)
     assert_non_null(at);
     at += 17;
     static const char head[] = "experiment\tcase\tquantity\tvalue\tunit\n";
-    static const struct { const char *rows; int line; const char *key, *says; } bad[] = {
+    static const struct {
+        const char *rows;
+        int line;
+        const char *key, *says;
+    } bad[] = {
         {"lateral_pinch\tfused\tforce\t10.5\tN\nlateral_pinch\talt\tforce\t9\n", 3, "", "4 cells"},
         {"lateral_pinch\tfused\tforce\t10.5\tN\nlateral_pinch\tfused\tforce\t9\tN\n", 3, "", "appears twice"},
         {"lateral_pinch\tfused\tforce\tnan\tN\nlateral_pinch\talt\tforce\t9\tN\n", 2, "value", "not a finite number"},
@@ -357,7 +378,10 @@ static void test_validate_rows_behind_a_matching_stamp(void **state)
         write_text_or_fail(rp, text);
         write_text_or_fail(sp, stamp);
         memset(&err, 0, sizeof err);
-        if (bad[i].line < 0) { assert_int_equal(out_validate(pub, &err), 0); continue; }
+        if (bad[i].line < 0) {
+            assert_int_equal(out_validate(pub, &err), 0);
+            continue;
+        }
         assert_int_equal(out_validate(pub, &err), HS_EINPUT);
         if (err.line != bad[i].line || strcmp(err.key, bad[i].key) != 0 || !strstr(err.msg, bad[i].says))
             fail_msg("case %zu: %s:%d: %s: %s", i, err.file, err.line, err.key, err.msg);

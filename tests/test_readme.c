@@ -77,19 +77,20 @@ static void test_every_example_exits_0(void **state)
     (void)state;
     char bin[PATH_MAX], link[400];
     assert_non_null(realpath(handsim_bin(), bin));
-    (void)handsim_run;   /* the header's runner: these lines go through the shell instead */
+    (void)handsim_run; /* the header's runner: these lines go through the shell instead */
     snprintf(link, sizeof link, "%s/handsim", tmp);
     assert_int_equal(symlink(bin, link), 0);
     static char line[MAX_EXAMPLES][1024];
     int n = example_lines(line, MAX_EXAMPLES);
-    assert_true(n >= 5);   /* the section lists the commands of every kind: run, sweep, plan, export */
+    assert_true(n >= 5); /* the section lists the commands of every kind: run, sweep, plan, export */
     char tpl[PATH_MAX + 64];
     snprintf(tpl, sizeof tpl, "%s/viewer/dist/view-template.html", top);
     struct stat st;
     const int viewer_built = stat(tpl, &st) == 0;
     int ran = 0;
     for (int k = 0; k < n; k++) {
-        static const char plan[] = "./handsim plan scenes/plans/tetraplegic_high.cfg scenes/plans/plan_tetraplegic_high.cfg -o ";
+        static const char plan[] =
+            "./handsim plan scenes/plans/tetraplegic_high.cfg scenes/plans/plan_tetraplegic_high.cfg -o ";
         if (strncmp(line[k], "./handsim plan ", 15) == 0) {
             if (strncmp(line[k], plan, sizeof plan - 1) != 0)
                 fail_msg("README's plan example is not the example plan that test_examples runs: %s", line[k]);
@@ -99,7 +100,8 @@ static void test_every_example_exits_0(void **state)
         int rc = run_line(line[k], k, err, sizeof err);
         if (strstr(line[k], "--viewer") && !viewer_built) {
             if (rc != 2 || !strstr(err, "make viewer"))
-                fail_msg("without the viewer built, `%s` exited %d (expected 2 naming make viewer): %s", line[k], rc, err);
+                fail_msg("without the viewer built, `%s` exited %d (expected 2 naming make viewer): %s", line[k], rc,
+                         err);
             print_message("README example (viewer not built: refused as documented): %s\n", line[k]);
             continue;
         }

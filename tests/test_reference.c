@@ -29,7 +29,7 @@ static char tmpdir[256];
 static int setup(void **state)
 {
     (void)state;
-    (void)handsim_run;   /* the comparison runs through the shell */
+    (void)handsim_run; /* the comparison runs through the shell */
     if (!make_tmp(tmpdir, sizeof tmpdir, "reference")) return -1;
     char cmd[1024];
     snprintf(cmd, sizeof cmd, "mkdir -p '%s/data' && cp -R muscles scenes '%s/data/'", tmpdir, tmpdir);
@@ -50,8 +50,8 @@ static int check_reference(const char *name, char *out, size_t n)
     const char *h = getenv("HANDSIM");
     snprintf(bin, sizeof bin, "%s-core", h && h[0] ? h : "./build/handsim");
     snprintf(outpath, sizeof outpath, "%s/check.txt", tmpdir);
-    snprintf(cmd, sizeof cmd, "HANDSIM_DATA='%s/data' BIN='%s' bash scripts/reference check %s >'%s' 2>&1",
-             tmpdir, bin, name, outpath);
+    snprintf(cmd, sizeof cmd, "HANDSIM_DATA='%s/data' BIN='%s' bash scripts/reference check %s >'%s' 2>&1", tmpdir, bin,
+             name, outpath);
     int st = system(cmd);
     FILE *f = fopen(outpath, "r");
     size_t k = f ? fread(out, 1, n - 1, f) : 0;
@@ -70,7 +70,8 @@ static const char *reference_value(const char *name, const char *cas, const char
     assert_non_null(f);
     value[0] = '\0';
     while (fgets(line, sizeof line, f))
-        if (sscanf(line, "%*[^\t]\t%63[^\t]\t%63[^\t]\t%63[^\t]", c, q, v) == 3 && !strcmp(c, cas) && !strcmp(q, quantity))
+        if (sscanf(line, "%*[^\t]\t%63[^\t]\t%63[^\t]\t%63[^\t]", c, q, v) == 3 && !strcmp(c, cas) &&
+            !strcmp(q, quantity))
             snprintf(value, sizeof value, "%s", v);
     fclose(f);
     if (!value[0]) fail_msg("%s has no case %s, quantity %s", path, cas, quantity);
@@ -148,14 +149,17 @@ static void test_quoted_figures_are_checked(void **state)
     double ref = strtod(v, NULL);
     char doc[512], text[512], out[4096];
     snprintf(doc, sizeof doc, "%s/quote.md", tmpdir);
-    snprintf(text, sizeof text, "# a doc\n\nThe pinch settles at %.1f N<!-- ref lateral_pinch optimized force -->.\n", ref);
+    snprintf(text, sizeof text, "# a doc\n\nThe pinch settles at %.1f N<!-- ref lateral_pinch optimized force -->.\n",
+             ref);
     write_text_or_fail(doc, text);
     if (check_doc(doc, out, sizeof out) != 0) fail_msg("a right figure is refused:\n%s", out);
-    snprintf(text, sizeof text, "# a doc\n\nThe pinch settles at %.1f N<!-- ref lateral_pinch optimized force -->.\n", ref * 1.01);
+    snprintf(text, sizeof text, "# a doc\n\nThe pinch settles at %.1f N<!-- ref lateral_pinch optimized force -->.\n",
+             ref * 1.01);
     write_text_or_fail(doc, text);
     assert_int_equal(check_doc(doc, out, sizeof out), 1);
     char want[600];
-    snprintf(want, sizeof want, "%s:3: %.1f quotes lateral_pinch case optimized force, which is %s N", doc, ref * 1.01, v);
+    snprintf(want, sizeof want, "%s:3: %.1f quotes lateral_pinch case optimized force, which is %s N", doc, ref * 1.01,
+             v);
     if (!strstr(out, want)) fail_msg("expected '%s' in:\n%s", want, out);
     write_text_or_fail(doc, "x 1.0 N<!-- ref lateral_pinch no_such_case force -->\n");
     assert_int_equal(check_doc(doc, out, sizeof out), 1);

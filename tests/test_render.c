@@ -42,7 +42,7 @@ static void test_png_file_valid(void **state)
     struct renderer *r = renderer_create(o.width, o.height, err, sizeof err);
     assert_non_null(r);
     assert_int_equal(renderer_write_png(r, s, &o, path, err, sizeof err), 0);
-    assert_int_not_equal(access(tmp, F_OK), 0);   /* renamed away */
+    assert_int_not_equal(access(tmp, F_OK), 0); /* renamed away */
 
     unsigned char head[26];
     FILE *f = fopen(path, "rb");
@@ -53,7 +53,7 @@ static void test_png_file_valid(void **state)
     assert_memory_equal(head + 12, "IHDR", 4);
     assert_int_equal(be32(head + 16), 200);
     assert_int_equal(be32(head + 20), 150);
-    assert_int_equal(head[24], 8);                 /* bit depth */
+    assert_int_equal(head[24], 8); /* bit depth */
     assert_int_equal(head[25], PNG_COLOR_TYPE_RGB);
 
     png_image img;
@@ -100,27 +100,27 @@ static void test_png_errors(void **state)
 static void test_project_hand_calc(void **state)
 {
     (void)state;
-    const double cm_px = 0.01 / 0.13 * 240;   /* for H = 480 */
+    const double cm_px = 0.01 / 0.13 * 240; /* for H = 480 */
     struct render_opts o = opts_for("side", 640, 480);
     double px = 0, py = 0, p[3];
     set3(p, 0.10, 0.02, 0.0);
     assert_int_equal(render_project(&o, NULL, p, &px, &py), 0);
     assert_float_equal(px, 320.0, 1e-9);
     assert_float_equal(py, 240.0, 1e-9);
-    set3(p, 0.09, 0.02, 0.0);                 /* side: -X is to the right (fingertips left) */
+    set3(p, 0.09, 0.02, 0.0); /* side: -X is to the right (fingertips left) */
     render_project(&o, NULL, p, &px, &py);
     assert_float_equal(px, 320.0 + cm_px, 1e-9);
     assert_float_equal(py, 240.0, 1e-9);
-    set3(p, 0.10, 0.01, 0.0);                 /* side: -Y (dorsal) is up */
+    set3(p, 0.10, 0.01, 0.0); /* side: -Y (dorsal) is up */
     render_project(&o, NULL, p, &px, &py);
     assert_float_equal(py, 240.0 - cm_px, 1e-9);
-    set3(p, 0.09, 0.02, 0.1);                 /* 0.1 m nearer the eye: scale 0.6/0.5 */
+    set3(p, 0.09, 0.02, 0.1); /* 0.1 m nearer the eye: scale 0.6/0.5 */
     render_project(&o, NULL, p, &px, &py);
     assert_float_equal(px, 320.0 + cm_px * 0.6 / 0.5, 1e-9);
-    set3(p, 0.10, 0.02, 1.0);                 /* behind the eye (z = 0.6) */
+    set3(p, 0.10, 0.02, 1.0); /* behind the eye (z = 0.6) */
     assert_int_not_equal(render_project(&o, NULL, p, &px, &py), 0);
 
-    o.view = "palmar";                        /* +Z up, +X to the left */
+    o.view = "palmar"; /* +Z up, +X to the left */
     set3(p, 0.10, 0.02, 0.01);
     render_project(&o, NULL, p, &px, &py);
     assert_float_equal(px, 320.0, 1e-9);
@@ -128,11 +128,11 @@ static void test_project_hand_calc(void **state)
     set3(p, 0.11, 0.02, 0.0);
     render_project(&o, NULL, p, &px, &py);
     assert_float_equal(px, 320.0 - cm_px, 1e-9);
-    o.view = "front";                         /* +Y (palmar) to the right, +Z up */
+    o.view = "front"; /* +Y (palmar) to the right, +Z up */
     set3(p, 0.10, 0.03, 0.0);
     render_project(&o, NULL, p, &px, &py);
     assert_float_equal(px, 320.0 + cm_px, 1e-9);
-    o.view_height_m = 0.13;                   /* zoom x2 */
+    o.view_height_m = 0.13; /* zoom x2 */
     render_project(&o, NULL, p, &px, &py);
     assert_float_equal(px, 320.0 + 2 * cm_px, 1e-9);
     o.view = "top";
@@ -148,17 +148,23 @@ static void test_object_lands_where_projected(void **state)
     struct render_opts o = opts_for("palmar", W, H);
     struct renderer *r = renderer_create(W, H, err, sizeof err);
     assert_non_null(r);
-    o.pick = 1;   /* the bodies without the overlay (its strip would cover the image's bottom rows) */
+    o.pick = 1; /* the bodies without the overlay (its strip would cover the image's bottom rows) */
     uint8_t *img = draw(r, s, &o);
     o.pick = 0;
     uint8_t *lit = draw(r, s, &o);
     const double c[3] = {0.13, 0.05, -0.015}, rad = 0.03;
     /* inside: the axis, and 0.8 r either side of it on the near surface */
-    const double in[][3] = {{c[0], c[1], c[2]}, {c[0] + 0.8 * rad, c[1], c[2]}, {c[0] - 0.8 * rad, c[1], c[2]},
-                            {c[0], c[1], 0.015}, {c[0], c[1], -0.045}};
+    const double in[][3] = {{c[0], c[1], c[2]},
+                            {c[0] + 0.8 * rad, c[1], c[2]},
+                            {c[0] - 0.8 * rad, c[1], c[2]},
+                            {c[0], c[1], 0.015},
+                            {c[0], c[1], -0.045}};
     /* outside: 1.25 r beside the axis, 1 cm beyond either end */
-    const double out[][3] = {{c[0] + 1.25 * rad, c[1], c[2]}, {c[0] - 1.25 * rad, c[1], c[2]},
-                             {c[0], c[1], 0.03}, {c[0], c[1], -0.06}, {0.02, 0.0, 0.0}};
+    const double out[][3] = {{c[0] + 1.25 * rad, c[1], c[2]},
+                             {c[0] - 1.25 * rad, c[1], c[2]},
+                             {c[0], c[1], 0.03},
+                             {c[0], c[1], -0.06},
+                             {0.02, 0.0, 0.0}};
     double px, py;
     for (size_t i = 0; i < sizeof in / sizeof in[0]; i++) {
         assert_int_equal(render_project(&o, s, in[i], &px, &py), 0);
@@ -218,7 +224,9 @@ static void test_object_lands_where_projected(void **state)
     free(s);
 }
 
-struct box { double x0, y0, x1, y1; };
+struct box {
+    double x0, y0, x1, y1;
+};
 
 /* Screen box of a capsule (the projected ends +- radius_px + margin). */
 static struct box capsule_box(const struct render_opts *o, const struct snap_capsule *c, double rad_px)
@@ -250,7 +258,7 @@ static void test_posture_difference(void **state)
     a->capsules[0].rgb[0] = 0.9f;
     b = malloc(sizeof *b);
     memcpy(b, a, sizeof *a);
-    set3(b->capsules[0].p1, 0.15, 0.04, 0.02);   /* flexed towards +Y */
+    set3(b->capsules[0].p1, 0.15, 0.04, 0.02); /* flexed towards +Y */
     struct render_opts o = opts_for("side", W, H);
     struct renderer *r = renderer_create(W, H, err, sizeof err);
     uint8_t *ia = draw(r, a, &o), *ib = draw(r, b, &o);
@@ -261,10 +269,8 @@ static void test_posture_difference(void **state)
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             int d = memcmp(ia + 4 * (y * W + x), ib + 4 * (y * W + x), 4) != 0;
-            if (in_box(&ba, x, y) || in_box(&bb, x, y))
-                differ_in += d;
-            else
-                differ_out += d;
+            if (in_box(&ba, x, y) || in_box(&bb, x, y)) differ_in += d;
+            else differ_out += d;
         }
     assert_int_equal(differ_out, 0);
     assert_true(differ_in > 100);
@@ -303,7 +309,7 @@ static void test_drawlist_known(void **state)
     s->table_z_m = -0.05;
     s->narrows = 3;
     set3(s->arrows[0].point, 0.14, 0.01, 0.02);
-    set3(s->arrows[0].force_N, 0, 3.0, 0);      /* 3 N: 1.2 cm at 0.4 cm per N */
+    set3(s->arrows[0].force_N, 0, 3.0, 0); /* 3 N: 1.2 cm at 0.4 cm per N */
     set3(s->arrows[1].point, 0.15, 0.01, 0.02);
     set3(s->arrows[1].force_N, -30.0, 0, 0);    /* 30 N: 12 cm, no cap */
     set3(s->arrows[2].point, 0.15, 0.01, 0.02); /* 0 N: no arrow */
@@ -315,7 +321,7 @@ static void test_drawlist_known(void **state)
     struct render_opts o = opts_for("side", W, H);
     static struct drawlist dl;
     assert_int_equal(drawlist_build(s, &o, &dl, err, sizeof err), 0);
-    assert_int_equal(dl.nprims, 1 + 4 + 1 + 1 + 2 + 1 + 2 + 3);   /* the palm: a box and 4 edges */
+    assert_int_equal(dl.nprims, 1 + 4 + 1 + 1 + 2 + 1 + 2 + 3); /* the palm: a box and 4 edges */
     int n[DL_KIND_COUNT] = {0}, ncap = 0, narrow = 0, nline = 0, npalm = 0;
     for (int i = 0; i < dl.nprims; i++) {
         const struct dl_prim *p = &dl.prims[i];
@@ -334,17 +340,16 @@ static void test_drawlist_known(void **state)
         } else if (p->kind == DL_ARROW) {
             const double want[2][3] = {{0.14, 0.022, 0.02}, {0.03, 0.01, 0.02}};
             assert_int_equal(p->layer, DL_LAYER_ARROW);
-            for (int k = 0; k < 3; k++)
-                assert_float_equal(p->p1[k], want[narrow][k], 1e-12);
+            for (int k = 0; k < 3; k++) assert_float_equal(p->p1[k], want[narrow][k], 1e-12);
             narrow++;
         } else if (p->kind == DL_POLYLINE) {
             assert_int_equal(p->layer, DL_LAYER_LINE);
-            assert_float_equal(p->rgb[0], 0.5 * nline, 1e-6);   /* blue 0 -> red 1 */
+            assert_float_equal(p->rgb[0], 0.5 * nline, 1e-6); /* blue 0 -> red 1 */
             assert_float_equal(p->rgb[1], 0.0, 0);
             assert_float_equal(p->rgb[2], 1.0 - 0.5 * nline, 1e-6);
             nline++;
         } else if (p->kind == DL_PLANE) {
-            assert_float_equal(p->p0[0], 0.13, 1e-12);   /* the table lies under the object */
+            assert_float_equal(p->p0[0], 0.13, 1e-12); /* the table lies under the object */
             assert_float_equal(p->p0[1], 0.05, 1e-12);
             assert_float_equal(p->p0[2], -0.05, 0);
             assert_float_equal(p->normal[2], 1.0, 0);
@@ -375,7 +380,7 @@ static void test_drawlist_known(void **state)
     assert_float_equal(dl_arrow_length_m(NULL, 2.5), 0.01, 1e-12);
     assert_float_equal(dl_arrow_length_m(NULL, 100.0), 0.4, 1e-12);
     float rgb[3];
-    dl_activation_rgb(1.7, rgb);   /* clamped */
+    dl_activation_rgb(1.7, rgb); /* clamped */
     assert_float_equal(rgb[0], 1.0, 0);
     assert_float_equal(rgb[2], 0.0, 0);
     free(s);
@@ -401,9 +406,9 @@ static void test_drawlist_rejects(void **state)
     s->lines[0].npoints = 1;
     assert_int_not_equal(drawlist_build(s, &o, &dl, err, sizeof err), 0);
     s->lines[0].npoints = 2;
-    s->object = SNAP_OBJECT_PLANE;   /* normal left at zero */
+    s->object = SNAP_OBJECT_PLANE; /* normal left at zero */
     assert_int_not_equal(drawlist_build(s, &o, &dl, err, sizeof err), 0);
-    s->plane_normal[2] = 2.0;        /* normalised by the draw list */
+    s->plane_normal[2] = 2.0; /* normalised by the draw list */
     assert_int_equal(drawlist_build(s, &o, &dl, err, sizeof err), 0);
     o.view = "top";
     assert_int_not_equal(drawlist_build(s, &o, &dl, err, sizeof err), 0);
@@ -457,7 +462,7 @@ static void test_text_breaks(void **state)
     int whi = text_width_px(f, "HI", 2, px), wsp = text_width_px(f, " ", 1, px);
     assert_true(whi > 0 && wsp > 0);
     assert_int_equal(text_width_px(f, "HI HI", 5, px), 2 * whi + wsp);
-    assert_true(text_width_px(f, "HI", 2, 32) > whi);   /* sized: twice the size, wider */
+    assert_true(text_width_px(f, "HI", 2, 32) > whi); /* sized: twice the size, wider */
     const char *cap = "lateral_pinch  case optimized  t = 1.467 s  thumb pad on the index 15.16 N  MCP 40.1\xC2\xB0";
     /* the pieces that must stay whole, wherever the lines break */
     const char *whole[] = {"t = 1.467 s", "15.16 N", "MCP 40.1\xC2\xB0", "lateral_pinch"};
@@ -465,7 +470,7 @@ static void test_text_breaks(void **state)
     for (int maxw = 120; maxw <= 900; maxw += 7) {
         struct text_line ln[TEXT_MAX_LINES];
         int n = text_layout(f, cap, px, maxw, ln, TEXT_MAX_LINES);
-        if (n < 0) continue;   /* a piece wider than maxw: text_fit takes a smaller size */
+        if (n < 0) continue; /* a piece wider than maxw: text_fit takes a smaller size */
         multi |= n > 1;
         /* nothing dropped: the lines' characters, spaces aside, are the text's */
         char all[256] = "", want[256] = "";
@@ -488,7 +493,7 @@ static void test_text_breaks(void **state)
             if (!inside) fail_msg("width %d px: \"%s\" split across lines", maxw, whole[k]);
         }
     }
-    assert_true(multi);   /* the narrow widths did wrap */
+    assert_true(multi); /* the narrow widths did wrap */
     /* a forced break, and a piece too wide for the width */
     struct text_line ln[TEXT_MAX_LINES];
     assert_int_equal(text_layout(f, "a\nb", px, 500, ln, TEXT_MAX_LINES), 2);
@@ -506,8 +511,8 @@ static void test_caption_fits(void **state)
     char err[256] = "";
     struct text_face *f = text_open(err, sizeof err);
     assert_non_null(f);
-    static const int SIZES[][2] = {{160, 120}, {320, 240}, {640, 480}, {800, 600}, {1280, 720}, {1600, 1200},
-                                   {1920, 1080}, {4096, 3072}, {480, 640}};
+    static const int SIZES[][2] = {{160, 120},   {320, 240},   {640, 480},   {800, 600}, {1280, 720},
+                                   {1600, 1200}, {1920, 1080}, {4096, 3072}, {480, 640}};
     const char *cap = "palmar_dynamic  case d4_m0.9_lim100  t = 1.467 s  grip 15.16 N  cylinder moved 12.3 mm";
     for (size_t i = 0; i < sizeof SIZES / sizeof SIZES[0]; i++) {
         int w = SIZES[i][0], h = SIZES[i][1];
@@ -517,7 +522,8 @@ static void test_caption_fits(void **state)
         overlay_sizes(w, h, 2, &z);
         assert_true(px > 0 && n >= 1 && n <= 3);
         for (int k = 0; k < n; k++)
-            if (z.pad_px + ln[k].width_px > w - z.pad_px) fail_msg("%dx%d: caption line %d is %d px wide", w, h, k, ln[k].width_px);
+            if (z.pad_px + ln[k].width_px > w - z.pad_px)
+                fail_msg("%dx%d: caption line %d is %d px wide", w, h, k, ln[k].width_px);
         /* sized relative to the image (3.4 % of the height, at most 2.8 % of the width, at least 9 px),
          * and wrapping rather than shrinking wherever the caption fits in 3 lines */
         int want_px = (int)lround(fmax(9, fmin(0.034 * h, 0.028 * w)));
@@ -588,7 +594,7 @@ static void test_size_change(void **state)
     assert_true(is_background(px_at(img, 200, px, py)));
     render_project(&o, s, c, &px, &py);
     assert_false(is_background(px_at(img, 200, px, py)));
-    assert_true(is_background(px_at(img, 200, 2, 2)));   /* no caption: the top left is background */
+    assert_true(is_background(px_at(img, 200, 2, 2))); /* no caption: the top left is background */
     free(img);
     renderer_destroy(r);
     free(s);
@@ -599,26 +605,17 @@ static void test_size_change(void **state)
  * 50 frames of one renderer, so it is not ours and does not grow. Only frames inside libOSMesa are
  * suppressed; a leak of ours still fails. Unused in a build without the sanitizer. */
 const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void)
-{
-    return "leak:libOSMesa.so\n";
-}
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_png_file_valid),
-        cmocka_unit_test(test_png_errors),
-        cmocka_unit_test(test_project_hand_calc),
-        cmocka_unit_test(test_object_lands_where_projected),
-        cmocka_unit_test(test_posture_difference),
-        cmocka_unit_test(test_drawlist_known),
-        cmocka_unit_test(test_drawlist_rejects),
-        cmocka_unit_test(test_determinism),
-        cmocka_unit_test(test_text_breaks),
-        cmocka_unit_test(test_caption_fits),
-        cmocka_unit_test(test_scale_bar),
-        cmocka_unit_test(test_size_change),
+        cmocka_unit_test(test_png_file_valid),     cmocka_unit_test(test_png_errors),
+        cmocka_unit_test(test_project_hand_calc),  cmocka_unit_test(test_object_lands_where_projected),
+        cmocka_unit_test(test_posture_difference), cmocka_unit_test(test_drawlist_known),
+        cmocka_unit_test(test_drawlist_rejects),   cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_text_breaks),        cmocka_unit_test(test_caption_fits),
+        cmocka_unit_test(test_scale_bar),          cmocka_unit_test(test_size_change),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

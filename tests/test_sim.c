@@ -26,7 +26,7 @@ static void test_fiso_all_muscles(void **state)
     kin_forward(&M, q, &p);
     path_evaluate(&M, &p, q, &pe);
     static const double fiso[MUS_COUNT] = {57.9, 60.9, 13.7, 13.8, 19.2, 19.5, 81.9, 27.7,
-                                           22.7, 19.9, 65.5, 17.3, 45.2, 17.1, 40.2};   /* Table 2 */
+                                           22.7, 19.9, 65.5, 17.3, 45.2, 17.1, 40.2}; /* Table 2 */
     for (int u = 0; u < MUS_COUNT; u++) {
         double F = muscle_force_static(&M.muscle[u], 1.0, pe.e_m[u], NULL);
         assert_float_equal(F, fiso[u], 0.005 * fiso[u]);
@@ -48,14 +48,17 @@ static void test_unit_force_flexed(void **state)
     path_evaluate(&M, &p, q, &pe);
     assert_float_equal(pe.e_m[MUS_FDS], e, 1e-9);
     assert_float_equal(muscle_force_static(&M.muscle[MUS_FDS], 1.0, pe.e_m[MUS_FDS], NULL), K * e, 1e-9);
-    assert_float_equal(K * e, 57.44, 0.01);   /* by hand */
+    assert_float_equal(K * e, 57.44, 0.01); /* by hand */
 }
 
 static void load_with(struct hand_model *m, const struct surgery *s)
 {
     struct model_spec sp;
     model_spec_default(&sp);
-    if (s) { sp.nsurgeries = 1; sp.surgery[0] = *s; }
+    if (s) {
+        sp.nsurgeries = 1;
+        sp.surgery[0] = *s;
+    }
     struct hs_error err = {0};
     assert_int_equal(model_load(m, &sp, &err), HS_OK);
 }
@@ -108,14 +111,14 @@ static void test_fused_joint_holds(void **state)
     memcpy(sim.s.alpha, alpha, sizeof alpha);
     for (int i = 0; i < 500; i++) assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
     assert_float_equal(sim.s.q_rad[DOF_PIP_FLEX], 30 * HS_DEG, 0.5 * HS_DEG);
-    assert_true(sim.s.q_rad[DOF_DIP_FLEX] > 20 * HS_DEG);   /* the FDP still flexes the DIP */
+    assert_true(sim.s.q_rad[DOF_DIP_FLEX] > 20 * HS_DEG); /* the FDP still flexes the DIP */
     sim_free(&sim);
 }
 
 /* Settle a dynamic run from the straight posture for T seconds at constant activations. */
 static enum sim_integrator integrator = SIM_JOINT_SPACE;
-static void settle(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
-                   double dt, double T, struct hand_state *out)
+static void settle(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT], double dt,
+                   double T, struct hand_state *out)
 {
     double q0[DOF_COUNT] = {0};
     struct sim sim;
@@ -148,8 +151,8 @@ static void test_static_equals_dynamic(void **state)
         settle(&M, &env, pats[k], 1e-3, 12.0, &s);
         for (int d = 0; d < DOF_COUNT; d++) {
             if (fabs(s.q_rad[d] - sr.q_rad[d]) > 0.5 * HS_DEG)
-                print_error("pattern %d %s: dynamic %.3f static %.3f deg\n", k, hs_dof_name[d],
-                            s.q_rad[d] / HS_DEG, sr.q_rad[d] / HS_DEG);
+                print_error("pattern %d %s: dynamic %.3f static %.3f deg\n", k, hs_dof_name[d], s.q_rad[d] / HS_DEG,
+                            sr.q_rad[d] / HS_DEG);
             assert_float_equal(s.q_rad[d], sr.q_rad[d], 0.5 * HS_DEG);
         }
     }
@@ -231,15 +234,19 @@ static void test_free_cylinder_pushed(void **state)
         assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
         double F[3] = {0, 0, 0};
         for (int p = PAD_IPP; p <= PAD_IDP; p++)
-            for (int k = 0; k < 3; k++) F[k] -= sim.s.pad_force_N[p][k];   /* force on the object */
-        if (touched < 0 && sim_index_grip_N(&sim.s) > 0) { touched = i; memcpy(start, sim.s.obj.centre_m, sizeof start); }
-        if (touched >= 0 && i < touched + 20) for (int k = 0; k < 3; k++) push[k] += F[k];
+            for (int k = 0; k < 3; k++) F[k] -= sim.s.pad_force_N[p][k]; /* force on the object */
+        if (touched < 0 && sim_index_grip_N(&sim.s) > 0) {
+            touched = i;
+            memcpy(start, sim.s.obj.centre_m, sizeof start);
+        }
+        if (touched >= 0 && i < touched + 20)
+            for (int k = 0; k < 3; k++) push[k] += F[k];
         if (touched >= 0 && i == touched + 20) {
             double dx[3] = {sim.s.obj.centre_m[0] - start[0], sim.s.obj.centre_m[1] - start[1], 0};
             double dot = dx[0] * push[0] + dx[1] * push[1];
             double cosang = dot / (sqrt(dx[0] * dx[0] + dx[1] * dx[1]) * sqrt(push[0] * push[0] + push[1] * push[1]));
             assert_true(cosang > 0.9);
-            assert_float_equal(sim.s.obj.centre_m[2], env.centre_m[2], 1e-6);   /* stays on the table */
+            assert_float_equal(sim.s.obj.centre_m[2], env.centre_m[2], 1e-6); /* stays on the table */
         }
     }
     assert_true(touched >= 0);
@@ -252,14 +259,10 @@ static void test_free_cylinder_pushed(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_fiso_all_muscles),
-        cmocka_unit_test(test_unit_force_flexed),
-        cmocka_unit_test(test_zancolli_only_fds_pip),
-        cmocka_unit_test(test_intrinsicplasty_and_transfer),
-        cmocka_unit_test(test_fused_joint_holds),
-        cmocka_unit_test(test_static_equals_dynamic),
-        cmocka_unit_test(test_time_step_convergence),
-        cmocka_unit_test(test_free_cylinder_pushed),
+        cmocka_unit_test(test_fiso_all_muscles),      cmocka_unit_test(test_unit_force_flexed),
+        cmocka_unit_test(test_zancolli_only_fds_pip), cmocka_unit_test(test_intrinsicplasty_and_transfer),
+        cmocka_unit_test(test_fused_joint_holds),     cmocka_unit_test(test_static_equals_dynamic),
+        cmocka_unit_test(test_time_step_convergence), cmocka_unit_test(test_free_cylinder_pushed),
         cmocka_unit_test(test_integrators_agree),
     };
     return cmocka_run_group_tests_name("sim", tests, setup_model, NULL);

@@ -47,7 +47,7 @@ static void test_save_and_resume(void **state)
         struct sim_saved saved;
         start(&a, (enum sim_integrator)ig, 0.3);
         assert_int_equal(run(&a, 60), 0);
-        assert_true(sim_index_grip_N(&a.s) > 0 && fabs(a.s.obj.vel_m_s[0]) > 0.1);   /* in contact, the object moving */
+        assert_true(sim_index_grip_N(&a.s) > 0 && fabs(a.s.obj.vel_m_s[0]) > 0.1); /* in contact, the object moving */
         sim_get_state(&a, &saved);
         assert_int_equal(run(&a, 120), 0);
         struct hand_state after = a.s;
@@ -125,7 +125,7 @@ static void test_two_threads(void **state)
     for (int k = 0; k < 3; k++) {
         assert_int_equal(seq[k].rc, 0);
         assert_int_equal(par[k].rc, 0);
-        assert_true(fabs(seq[k].end.obj.centre_m[0] - 0.14) > 0.01);   /* the finger has pushed the object */
+        assert_true(fabs(seq[k].end.obj.centre_m[0] - 0.14) > 0.01); /* the finger has pushed the object */
         assert_memory_equal(&par[k].end, &seq[k].end, sizeof seq[k].end);
     }
     /* the two runs differ, so the comparison sees which result went where */
@@ -190,8 +190,8 @@ static void test_pad_split(void **state)
         assert_true(a.force_N == b.force_N && a.dF_dd_N_per_m == b.dF_dd_N_per_m &&
                     a.dF_drate_N_s_per_m == b.dF_drate_N_s_per_m);
     }
-    assert_true(pad_force(pp, d, 0).force_N == sp.f1_N);            /* g(0) = 0 */
-    assert_float_equal(pad_force(pp, d, pp->rate.v_unit).force_N, sp.f1_N + sp.f2_N, 1e-12);   /* g(v_unit) = 1 */
+    assert_true(pad_force(pp, d, 0).force_N == sp.f1_N);                                     /* g(0) = 0 */
+    assert_float_equal(pad_force(pp, d, pp->rate.v_unit).force_N, sp.f1_N + sp.f2_N, 1e-12); /* g(v_unit) = 1 */
     struct pad_split none = pad_split(pp, -0.001);
     assert_true(none.f1_N == 0 && none.f2_N == 0 && pad_force_split(pp, &none, 0.1).force_N == 0);
     assert_true(isnan(pad_split(pp, NAN).f1_N));
@@ -214,9 +214,9 @@ static void test_table_friction_uses_model_gravity(void **state)
     assert_int_equal(sim_init(&a, &low, &env, q0, NULL, &err), HS_OK);
     struct sim_saved sv;
     sim_get_state(&a, &sv);
-    const double v0 = 0.3, T = 0.05;   /* stays far above the 0.1 mm/s ramp: 0.3 - 2 x 0.05 = 0.2 m/s */
+    const double v0 = 0.3, T = 0.05; /* stays far above the 0.1 mm/s ramp: 0.3 - 2 x 0.05 = 0.2 m/s */
     sv.s.obj.vel_m_s[0] = v0;
-    sv.bodies[13 * SEG_COUNT + 7] = v0;   /* the object's linear velocity, x */
+    sv.bodies[13 * SEG_COUNT + 7] = v0; /* the object's linear velocity, x */
     sim_set_state(&a, &sv);
     assert_int_equal(run(&a, (int)lround(T / DT)), 0);
     double decel = (v0 - a.s.obj.vel_m_s[0]) / T;
@@ -244,12 +244,9 @@ static void test_environment_default(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_save_and_resume),
-        cmocka_unit_test(test_reset_repeats_the_run),
-        cmocka_unit_test(test_two_threads),
-        cmocka_unit_test(test_gravity_moments_from_potential),
-        cmocka_unit_test(test_pad_split),
-        cmocka_unit_test(test_table_friction_uses_model_gravity),
+        cmocka_unit_test(test_save_and_resume),     cmocka_unit_test(test_reset_repeats_the_run),
+        cmocka_unit_test(test_two_threads),         cmocka_unit_test(test_gravity_moments_from_potential),
+        cmocka_unit_test(test_pad_split),           cmocka_unit_test(test_table_friction_uses_model_gravity),
         cmocka_unit_test(test_environment_default),
     };
     return cmocka_run_group_tests(tests, setup_model, NULL);

@@ -41,7 +41,7 @@ static void near_(const char *what, double got, double want, double tol, const c
 static int setup(void **state)
 {
     (void)state;
-    (void)handsim_run;   /* the header's runner: this test runs check and run through the shell */
+    (void)handsim_run; /* the header's runner: this test runs check and run through the shell */
     return make_tmp(tmpdir, sizeof tmpdir, "spec") ? 0 : -1;
 }
 
@@ -96,41 +96,50 @@ static void test_simulate_refusals(void **state)
     expect_same_refusal("sim_stops.cfg", SIM "initial_deg = { PIP_flex = 170.0; };\n",
                         "3: initial_deg.PIP_flex: starting angle 170 deg is outside the joint's stops");
     /* a case's start past the stops, in the second case: the reading covers every case */
-    expect_same_refusal("sim_case_stops.cfg",
-                        SIM "cases = (\n  { name = \"a\"; },\n  { name = \"b\"; initial_deg = { MCP_flex = -100.0; }; }\n);\n",
-                        "5: initial_deg.MCP_flex: starting angle -100 deg is outside the joint's stops");
+    expect_same_refusal(
+        "sim_case_stops.cfg",
+        SIM "cases = (\n  { name = \"a\"; },\n  { name = \"b\"; initial_deg = { MCP_flex = -100.0; }; }\n);\n",
+        "5: initial_deg.MCP_flex: starting angle -100 deg is outside the joint's stops");
     expect_same_refusal("sim_case_key.cfg", SIM "cases = (\n  { name = \"a\"; settle_s = 1.0; }\n);\n",
                         "4: cases[0].settle_s: unknown key in a case");
     /* the default duration (1 s) against a step of 1000 ms is fine; 0.5 s is not */
-    expect_same_refusal("sim_step.cfg", "experiment = \"simulate\";\ntime_step_ms = 1000.0;\n"
-                                        "cases = (\n  { name = \"a\"; duration_s = 0.5; }\n);\n",
+    expect_same_refusal("sim_step.cfg",
+                        "experiment = \"simulate\";\ntime_step_ms = 1000.0;\n"
+                        "cases = (\n  { name = \"a\"; duration_s = 0.5; }\n);\n",
                         "4: time_step_ms: a step of 1000 ms is longer than the run's duration of 0.5 s");
 }
 
 static void test_other_experiments_refusals(void **state)
 {
     (void)state;
-    expect_same_refusal("iso_key.cfg", "experiment = \"isometric\";\nsteps = 4;\n", "2: steps: unknown key in the scene");
+    expect_same_refusal("iso_key.cfg", "experiment = \"isometric\";\nsteps = 4;\n",
+                        "2: steps: unknown key in the scene");
     /* a case's hand is loaded (and checked) even where the experiment makes its own cases */
-    expect_same_refusal("iso_case_hand.cfg", "experiment = \"isometric\";\ncases = (\n  { name = \"a\"; strength = 50.0; }\n);\n",
+    expect_same_refusal("iso_case_hand.cfg",
+                        "experiment = \"isometric\";\ncases = (\n  { name = \"a\"; strength = 50.0; }\n);\n",
                         "3: cases[0].strength: 50 is out of range");
     expect_same_refusal("iso_muscle_set.cfg", "experiment = \"isometric\";\nhand = { muscle_set = \"jacobson\"; };\n",
                         "2: hand.muscle_set: 'jacobson' is not one of table2, thenar_jacobson1992");
-    expect_same_refusal("sens_steps.cfg", "experiment = \"sensitivity\";\nsteps = 20.0;\n", "2: steps: 20 is out of range");
-    expect_same_refusal("finger_target.cfg", "experiment = \"finger\";\ncases = (\n  { name = \"tip\"; muscles = [\"FDS\"]; }\n);\n",
+    expect_same_refusal("sens_steps.cfg", "experiment = \"sensitivity\";\nsteps = 20.0;\n",
+                        "2: steps: 20 is out of range");
+    expect_same_refusal("finger_target.cfg",
+                        "experiment = \"finger\";\ncases = (\n  { name = \"tip\"; muscles = [\"FDS\"]; }\n);\n",
                         "3: target_deg: case tip needs target_deg");
-    expect_same_refusal("finger_dots.cfg", "experiment = \"finger\";\ncases = (\n  { name = \"..\"; muscles = [\"FDS\"]; "
-                                           "target_deg = { MCP = 10.0; }; }\n);\n",
+    expect_same_refusal("finger_dots.cfg",
+                        "experiment = \"finger\";\ncases = (\n  { name = \"..\"; muscles = [\"FDS\"]; "
+                        "target_deg = { MCP = 10.0; }; }\n);\n",
                         "3: cases[0].name: '..'");
     expect_same_refusal("lateral_key.cfg", "experiment = \"lateral_pinch\";\n" PLANE "settle = 1.0;\n",
                         "3: settle: unknown key in the scene");
     /* settle_s is the experiment's duration: shorter than the step, it would take none */
-    expect_same_refusal("lateral_step.cfg", "experiment = \"lateral_pinch\";\n" PLANE "time_step_ms = 1000.0;\nsettle_s = 0.5;\n",
+    expect_same_refusal("lateral_step.cfg",
+                        "experiment = \"lateral_pinch\";\n" PLANE "time_step_ms = 1000.0;\nsettle_s = 0.5;\n",
                         "3: time_step_ms: a step of 1000 ms is longer than the run's duration of 0.5 s");
-    expect_same_refusal("fixed_key.cfg",
-                        "experiment = \"palmar_fixed\";\nobject = { kind = \"fixed_cylinder\"; length_cm = 12.0; };\n"
-                        "cases = (\n  { name = \"a\"; ei_act = 0.2; object = { diameter_cm = 4.0; mass_kg = 0.3; }; }\n);\n",
-                        "4: cases[0].ei_act: unknown key in a case");
+    expect_same_refusal(
+        "fixed_key.cfg",
+        "experiment = \"palmar_fixed\";\nobject = { kind = \"fixed_cylinder\"; length_cm = 12.0; };\n"
+        "cases = (\n  { name = \"a\"; ei_act = 0.2; object = { diameter_cm = 4.0; mass_kg = 0.3; }; }\n);\n",
+        "4: cases[0].ei_act: unknown key in a case");
     expect_same_refusal("dynamic_kind.cfg",
                         "experiment = \"palmar_dynamic\";\nobject = { kind = \"fixed_cylinder\"; length_cm = 12.0; };\n"
                         "cases = (\n  { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3; }; }\n);\n",
@@ -233,11 +242,11 @@ static void test_common_settings(void **state)
     load("experiment = \"darling_cole\";\ntime_step_ms = 2.0;\nwall_limit_s = 30.0;\n", NULL);
     assert_double_equal(in.com.dt_s, 0.002, 1e-18);
     assert_double_equal(in.com.wall_limit_s, 30, 0);
-    assert_double_equal(in.com.traj_rate_hz, 200, 0);   /* outputs.trajectory_rate_hz's default */
+    assert_double_equal(in.com.traj_rate_hz, 200, 0); /* outputs.trajectory_rate_hz's default */
     struct hs_error err = {0};
     struct exp_darling_cole_spec d;
     assert_int_equal(exp_darling_cole_read(&in, &d, &err), 0);
-    assert_double_equal(d.duration_s, 0.3, 0);          /* darling_cole's default duration */
+    assert_double_equal(d.duration_s, 0.3, 0); /* darling_cole's default duration */
     assert_ptr_equal(d.m, in.hand);
     unload();
 }
@@ -248,29 +257,32 @@ static void test_palmar_specs(void **state)
     struct hs_error err = {0};
     load("experiment = \"palmar_dynamic\";\nrest_speed_cm_s = 2.0;\n"
          "thumb_apb_act = 0.5;\nobject = { kind = \"free_cylinder\"; length_cm = 10.0; z_cm = 3.0; };\n"
-         "cases = (\n  { name = \"a\"; act_max = 0.4; object = { diameter_cm = 6.0; mass_kg = 0.9; x_cm = 10.5; y_cm = 4.8; }; }\n);\n",
+         "cases = (\n  { name = \"a\"; act_max = 0.4; object = { diameter_cm = 6.0; mass_kg = 0.9; x_cm = 10.5; y_cm = "
+         "4.8; }; }\n);\n",
          NULL);
     static struct exp_palmar_dynamic_spec s;
     assert_int_equal(exp_palmar_dynamic_read(&in, &s, &err), 0);
-    assert_double_equal(s.c[0].env.length_m, 0.10, 1e-15);   /* the object's own length and height */
+    assert_double_equal(s.c[0].env.length_m, 0.10, 1e-15); /* the object's own length and height */
     assert_double_equal(s.c[0].env.centre_m[2], 0.03, 1e-15);
-    assert_double_equal(s.ps.tp.epb, 0.79, 0);          /* default: the opening criterion's level */
+    assert_double_equal(s.ps.tp.epb, 0.79, 0); /* default: the opening criterion's level */
     assert_double_equal(s.ps.tp.apb, 0.5, 0);
     assert_double_equal(s.rest_speed_m_s, 0.02, 1e-15);
-    assert_double_equal(s.duration_s, 2.0, 0);          /* palmar_dynamic's default duration */
+    assert_double_equal(s.duration_s, 2.0, 0); /* palmar_dynamic's default duration */
     assert_int_equal(s.ncases, 1);
     assert_double_equal(s.c[0].act_max, 0.4, 0);
-    assert_double_equal(s.c[0].ei_act, 0, 0);           /* default: EI off */
+    assert_double_equal(s.c[0].ei_act, 0, 0); /* default: EI off */
     assert_int_equal(s.c[0].env.kind, ENV_FREE_CYLINDER);
     assert_double_equal(s.c[0].env.radius_m, 0.03, 1e-15);
     assert_double_equal(s.c[0].env.centre_m[0], 0.105, 1e-15);
     assert_ptr_equal(s.c[0].m, in.hand);
     unload();
-    load("experiment = \"palmar_fixed\";\nobject = { kind = \"fixed_cylinder\"; length_cm = 12.0; z_cm = 2.5; pads = [\"IPP\"]; };\n"
-         "cases = (\n  { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3; }; }\n);\n", NULL);
+    load("experiment = \"palmar_fixed\";\nobject = { kind = \"fixed_cylinder\"; length_cm = 12.0; z_cm = 2.5; pads = "
+         "[\"IPP\"]; };\n"
+         "cases = (\n  { name = \"a\"; object = { diameter_cm = 4.0; mass_kg = 0.3; }; }\n);\n",
+         NULL);
     static struct exp_palmar_fixed_spec f;
     assert_int_equal(exp_palmar_fixed_read(&in, &f, &err), 0);
-    assert_double_equal(f.c[0].env.length_m, 0.12, 1e-15);   /* palmar_fixed honours the object's keys */
+    assert_double_equal(f.c[0].env.length_m, 0.12, 1e-15); /* palmar_fixed honours the object's keys */
     assert_double_equal(f.c[0].env.centre_m[2], 0.025, 1e-15);
     assert_int_equal(f.c[0].env.pad_enabled[PAD_IPP], 1);
     assert_int_equal(f.c[0].env.pad_enabled[PAD_WEB], 0);
@@ -286,7 +298,7 @@ static void test_optimizer_specs(void **state)
     load("experiment = \"lateral_pinch\";\n" PLANE "starts = 3.0;\n", NULL);
     struct exp_lateral_pinch_spec l;
     assert_int_equal(exp_lateral_pinch_read(&in, &l, &err), 0);
-    assert_int_equal(l.nangles, 5);                      /* 0, 10, 20, 30, 40 deg */
+    assert_int_equal(l.nangles, 5); /* 0, 10, 20, 30, 40 deg */
     assert_double_equal(l.fusion_deg[4], 40, 0);
     assert_double_equal(l.fusion_rad[2], PI / 9, 1e-15);
     assert_double_equal(l.settle_s, 1.5, 0);
@@ -298,8 +310,10 @@ static void test_optimizer_specs(void **state)
     assert_double_equal(l.env.plane_point_m[2], 0.03, 1e-15);
     unload();
     load("experiment = \"finger\";\nstarts = 4.0;\n"
-         "cases = (\n  { name = \"tip\"; muscles = [\"FDS\", \"EI\"]; act_max = 0.5; target_deg = { MCP = 45.0; DIP = -9.0; }; },\n"
-         "  { name = \"all\"; muscles = [\"all\"]; target_deg = { PIP = 90.0; }; }\n);\n", NULL);
+         "cases = (\n  { name = \"tip\"; muscles = [\"FDS\", \"EI\"]; act_max = 0.5; target_deg = { MCP = 45.0; DIP = "
+         "-9.0; }; },\n"
+         "  { name = \"all\"; muscles = [\"all\"]; target_deg = { PIP = 90.0; }; }\n);\n",
+         NULL);
     static struct exp_finger_spec fs;
     assert_int_equal(exp_finger_read(&in, &fs, &err), 0);
     assert_int_equal(fs.ncases, 2);
@@ -309,7 +323,7 @@ static void test_optimizer_specs(void **state)
     assert_int_equal(t->free_muscle[0], MUS_FDS);
     assert_int_equal(t->free_muscle[1], MUS_EI);
     assert_double_equal(t->act_max, 0.5, 0);
-    assert_double_equal(t->base_act[MUS_APL], 0.3, 0);  /* thumb_apl_act's default */
+    assert_double_equal(t->base_act[MUS_APL], 0.3, 0); /* thumb_apl_act's default */
     assert_int_equal(t->nstarts, 4);
     assert_double_equal(t->quality_tol, 1.0, 0);
     assert_true(t->target[DOF_MCP_FLEX] && t->target[DOF_DIP_FLEX] && !t->target[DOF_PIP_FLEX]);
@@ -323,12 +337,9 @@ static void test_optimizer_specs(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_simulate_refusals),
-        cmocka_unit_test(test_other_experiments_refusals),
-        cmocka_unit_test(test_simulate_spec),
-        cmocka_unit_test(test_common_settings),
-        cmocka_unit_test(test_palmar_specs),
-        cmocka_unit_test(test_optimizer_specs),
+        cmocka_unit_test(test_simulate_refusals), cmocka_unit_test(test_other_experiments_refusals),
+        cmocka_unit_test(test_simulate_spec),     cmocka_unit_test(test_common_settings),
+        cmocka_unit_test(test_palmar_specs),      cmocka_unit_test(test_optimizer_specs),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

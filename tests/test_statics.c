@@ -36,7 +36,7 @@ static void test_continuation_reaches_the_plain_answer(void **state)
     assert_true(rest.converged);
     assert_int_equal(statics_solve(&M, &env, act, q0, &plain, &err), HS_OK);
     assert_true(plain.converged);
-    assert_true(plain.grip_N > 0.5);   /* the finger presses the cylinder: not a trivial balance */
+    assert_true(plain.grip_N > 0.5); /* the finger presses the cylinder: not a trivial balance */
     assert_int_equal(statics_continue(&M, &env, act, rest_act, rest.q_rad, &cont, &err), HS_OK);
     assert_true(cont.converged);
     assert_true(cont.residual_Nm < 1e-6);
@@ -99,7 +99,7 @@ static void test_unconverged_case_is_reported(void **state)
         assert_true(conv == 0 || conv == 1);
         if (conv == 0) {
             bad++;
-            assert_true(res > 1e-6);   /* the tolerance is 1e-6 N m */
+            assert_true(res > 1e-6); /* the tolerance is 1e-6 N m */
             assert_non_null(strstr(e, said));
             assert_non_null(strstr(md, listed));
         } else {
@@ -135,7 +135,7 @@ static double moment_by_hand(const struct hand_pose *p, int d, const double x[3]
 static void test_digit_reaction_balances_both_digits(void **state)
 {
     (void)state;
-    static const double deg[DOF_COUNT] = {-10, 0, 40, 20, 60, 0, 30, 0};   /* TDP on the index distal pad */
+    static const double deg[DOF_COUNT] = {-10, 0, 40, 20, 60, 0, 30, 0}; /* TDP on the index distal pad */
     static struct hand_model F;
     F = M;
     /* two DoFs free, the thumb's MP and the index's PIP: the balance of two levers, well posed without friction */
@@ -165,7 +165,7 @@ static void test_digit_reaction_balances_both_digits(void **state)
         Mindex += moment_by_hand(&p, DOF_PIP_FLEX, pc[k].geom.point, minus);
     }
     const double Fmag = sqrt(Fsum[0] * Fsum[0] + Fsum[1] * Fsum[1] + Fsum[2] * Fsum[2]);
-    double R0[DOF_COUNT];   /* every other moment: the residual with the digits apart */
+    double R0[DOF_COUNT]; /* every other moment: the residual with the digits apart */
     statics_residual(&F, &apart, act, sr.q_rad, R0, NULL);
     print_message("contact %.3f N: MP %.5f + %.5f N m, PIP %.5f + %.5f N m\n", Fmag, R0[DOF_MP_FLEX], Mthumb,
                   R0[DOF_PIP_FLEX], Mindex);

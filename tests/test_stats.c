@@ -24,10 +24,10 @@ static void test_quantiles_by_hand(void **state)
     assert_true(fabs(stats_quantile(v, 4, 0.5) - 2.5) < 1e-12);
     assert_true(fabs(stats_quantile(v, 4, 0.95) - 3.85) < 1e-12);
     assert_true(fabs(stats_quantile(v, 4, 0.0) - 1) < 1e-12 && fabs(stats_quantile(v, 4, 1.0) - 4) < 1e-12);
-    assert_true(v[0] == 4 && v[1] == 1);   /* unsorted input left as it was */
+    assert_true(v[0] == 4 && v[1] == 1); /* unsorted input left as it was */
     assert_true(isnan(stats_quantile(v, 0, 0.5)));
     assert_true(fabs(stats_mean(v, 4) - 2.5) < 1e-12);
-    assert_true(fabs(stats_sd(v, 4) - sqrt(5.0 / 3.0)) < 1e-12);   /* squares 2.25 .25 .25 2.25 over 3 */
+    assert_true(fabs(stats_sd(v, 4) - sqrt(5.0 / 3.0)) < 1e-12); /* squares 2.25 .25 .25 2.25 over 3 */
 }
 
 static void test_ranks_and_correlations_by_hand(void **state)
@@ -41,7 +41,7 @@ static void test_ranks_and_correlations_by_hand(void **state)
     assert_true(fabs(stats_pearson(x, y, 4) - 3.5 / sqrt(23.75)) < 1e-12);
     /* ranks of y: 1, 2.5, 4, 2.5 (deviations -1.5 0 1.5 0) against x's (-1.5 -.5 .5 1.5): sxy 3, syy 4.5 */
     assert_true(fabs(stats_spearman(x, y, 4) - 3.0 / sqrt(5 * 4.5)) < 1e-12);
-    double z[] = {1, 8, 27, 64};   /* monotone, not linear: rho 1, r below 1 */
+    double z[] = {1, 8, 27, 64}; /* monotone, not linear: rho 1, r below 1 */
     assert_true(fabs(stats_spearman(x, z, 4) - 1) < 1e-12);
     assert_true(stats_pearson(x, z, 4) < 0.99);
     double c[] = {5, 5, 5, 5};
@@ -55,7 +55,7 @@ static void test_sequences(void **state)
     assert_non_null(q);
     assert_string_equal(stats_qrng_name(q), "sobol");
     double u[3];
-    stats_qrng_next(q, u);   /* no origin: (1/2, 1/2, 1/2), then (3/4, 1/4, 3/4), (1/4, 3/4, 1/4) (Bratley & Fox 1988) */
+    stats_qrng_next(q, u); /* no origin: (1/2, 1/2, 1/2), then (3/4, 1/4, 3/4), (1/4, 3/4, 1/4) (Bratley & Fox 1988) */
     assert_true(u[0] == 0.5 && u[1] == 0.5 && u[2] == 0.5);
     stats_qrng_next(q, u);
     assert_true(u[0] == 0.75 && u[1] == 0.25 && u[2] == 0.75);
@@ -97,7 +97,9 @@ static void test_designs_are_balanced(void **state)
                 assert_true(x > 0 && x < 1);
                 if (j < m) seen[(int)(x * n)]++;
             }
-            for (int k = 0; k < n; k++) if (seen[k] > 1 || (t == 1 && seen[k] != 1)) fail_msg("%d dims, coordinate %d: stratum %d holds %d points", d, i, k, seen[k]);
+            for (int k = 0; k < n; k++)
+                if (seen[k] > 1 || (t == 1 && seen[k] != 1))
+                    fail_msg("%d dims, coordinate %d: stratum %d holds %d points", d, i, k, seen[k]);
             free(seen);
         }
         double worst = 0;
@@ -122,9 +124,10 @@ static void test_sobol_indices_of_ishigami(void **state)
     (void)state;
     const double a = 7, b = 0.1, pi = 3.14159265358979323846;
     const double V = a * a / 8 + b * pow(pi, 4) / 5 + b * b * pow(pi, 8) / 18 + 0.5;
-    const double V1 = 0.5 * pow(1 + b * pow(pi, 4) / 5, 2), V2 = a * a / 8, V13 = b * b * pow(pi, 8) * (1.0 / 18 - 1.0 / 50);
+    const double V1 = 0.5 * pow(1 + b * pow(pi, 4) / 5, 2), V2 = a * a / 8,
+                 V13 = b * b * pow(pi, 8) * (1.0 / 18 - 1.0 / 50);
     const double S[3] = {V1 / V, V2 / V, 0}, ST[3] = {(V1 + V13) / V, V2 / V, V13 / V};
-    assert_true(fabs(S[0] - 0.3139) < 1e-3 && fabs(S[1] - 0.4424) < 1e-3);   /* the values usually quoted */
+    assert_true(fabs(S[0] - 0.3139) < 1e-3 && fabs(S[1] - 0.4424) < 1e-3); /* the values usually quoted */
     const int N = 8192, d = 3;
     double *fA = malloc(N * sizeof *fA), *fB = malloc(N * sizeof *fB), *fAB = malloc((size_t)N * d * sizeof *fAB);
     assert_non_null(fA), assert_non_null(fB), assert_non_null(fAB);
@@ -178,7 +181,8 @@ static void test_band_of_a_linear_function(void **state)
         const double ps[] = {0.05, 0.5, 0.95};
         for (int k = 0; k < 3; k++) {
             double want = c0 + c1 * (row.a + ps[k] * (row.b - row.a)), got = stats_quantile(y, N, ps[k]);
-            if (fabs(got - want) > bound) fail_msg("N %d, p %.2f: %.5f, analytic %.5f, bound %.5f", N, ps[k], got, want, bound);
+            if (fabs(got - want) > bound)
+                fail_msg("N %d, p %.2f: %.5f, analytic %.5f, bound %.5f", N, ps[k], got, want, bound);
         }
         free(y);
     }
@@ -189,23 +193,23 @@ static void test_finite_quantiles_ranks_by_hand(void **state)
 {
     (void)state;
     /* type 7: position p (n - 1) in the sorted values */
-    const double a[5] = {5, 1, 4, 2, 3};            /* sorted 1 2 3 4 5 */
+    const double a[5] = {5, 1, 4, 2, 3}; /* sorted 1 2 3 4 5 */
     assert_float_equal(stats_quantile_finite(a, 5, 0.5), 3.0, 1e-12);
-    assert_float_equal(stats_quantile_finite(a, 5, 0.05), 1.2, 1e-12);   /* 1 + 0.2 (2 - 1) */
-    assert_float_equal(stats_quantile_finite(a, 5, 0.95), 4.8, 1e-12);   /* 4 + 0.8 (5 - 4) */
-    const double b[5] = {10, 0, 5, NAN, 5};         /* NaN skipped: sorted 0 5 5 10 */
-    assert_float_equal(stats_quantile_finite(b, 5, 0.5), 5.0, 1e-12);    /* position 1.5 */
-    assert_float_equal(stats_quantile_finite(b, 5, 0.05), 0.75, 1e-12);  /* position 0.15: 0 + 0.15 x 5 */
-    assert_float_equal(stats_quantile_finite(b, 5, 0.95), 9.25, 1e-12);  /* position 2.85: 5 + 0.85 x 5 */
+    assert_float_equal(stats_quantile_finite(a, 5, 0.05), 1.2, 1e-12);  /* 1 + 0.2 (2 - 1) */
+    assert_float_equal(stats_quantile_finite(a, 5, 0.95), 4.8, 1e-12);  /* 4 + 0.8 (5 - 4) */
+    const double b[5] = {10, 0, 5, NAN, 5};                             /* NaN skipped: sorted 0 5 5 10 */
+    assert_float_equal(stats_quantile_finite(b, 5, 0.5), 5.0, 1e-12);   /* position 1.5 */
+    assert_float_equal(stats_quantile_finite(b, 5, 0.05), 0.75, 1e-12); /* position 0.15: 0 + 0.15 x 5 */
+    assert_float_equal(stats_quantile_finite(b, 5, 0.95), 9.25, 1e-12); /* position 2.85: 5 + 0.85 x 5 */
     const double none[2] = {NAN, NAN};
     assert_true(isnan(stats_quantile_finite(none, 2, 0.5)));
 
     /* competition ranks, a results table by hand: medians of four interventions in a force task and an error task */
     const double force_N[4] = {3.0, 5.5, 3.0, NAN}, error_deg2[4] = {120, 40, 40, 300};
     int r[4];
-    stats_ranks_competition(force_N, 4, 1, r);                     /* 5.5 first, the two 3.0 share 2, NaN last */
+    stats_ranks_competition(force_N, 4, 1, r); /* 5.5 first, the two 3.0 share 2, NaN last */
     assert_int_equal(r[0], 2), assert_int_equal(r[1], 1), assert_int_equal(r[2], 2), assert_int_equal(r[3], 4);
-    stats_ranks_competition(error_deg2, 4, 0, r);                  /* lower is better: 40, 40 share 1; 120 is 3; 300 is 4 */
+    stats_ranks_competition(error_deg2, 4, 0, r); /* lower is better: 40, 40 share 1; 120 is 3; 300 is 4 */
     assert_int_equal(r[0], 3), assert_int_equal(r[1], 1), assert_int_equal(r[2], 1), assert_int_equal(r[3], 4);
     /* overall: mean of the two ranks, lower better: (2+3)/2 = 2.5, (1+1)/2 = 1, (2+1)/2 = 1.5, (4+4)/2 = 4 */
     const double mean_rank[4] = {2.5, 1.0, 1.5, 4.0};
@@ -215,10 +219,10 @@ static void test_finite_quantiles_ranks_by_hand(void **state)
     /* Spearman: 1 - 6 sum d^2 / (n (n^2 - 1)) without ties; y a permutation with sum d^2 = 4 */
     const double x[5] = {1, 2, 3, 4, 5}, y[5] = {1, 3, 2, 5, 4}, up[5] = {2, 4, 6, 8, 100}, flat[5] = {7, 7, 7, 7, 7};
     assert_float_equal(stats_spearman_finite(x, y, 5), 1 - 6.0 * 4 / (5 * 24), 1e-12);
-    assert_float_equal(stats_spearman_finite(x, up, 5), 1.0, 1e-12);     /* monotone, not linear: still 1 */
+    assert_float_equal(stats_spearman_finite(x, up, 5), 1.0, 1e-12); /* monotone, not linear: still 1 */
     const double down[5] = {9, 7, 5, 3, 1};
     assert_float_equal(stats_spearman_finite(x, down, 5), -1.0, 1e-12);
-    assert_true(isnan(stats_spearman_finite(x, flat, 5)));                /* no spread */
+    assert_true(isnan(stats_spearman_finite(x, flat, 5))); /* no spread */
 }
 
 int main(void)

@@ -100,8 +100,10 @@ static void test_sto_states_in_si(void **state)
         char jtag[80], ctag[80];
         snprintf(jtag, sizeof jtag, "Joint name=\"%s\">", joint);
         snprintf(ctag, sizeof ctag, "<Coordinate name=\"%s\">", coord);
-        const char *j = strstr(model, jtag), *k = j ? strstr(j, ctag) : NULL, *jend = j ? strstr(j, "</coordinates>") : NULL;
-        if (!j || !k || k > jend) fail_msg("%s: no joint %s holding coordinate %s in the exported model", lab[c], joint, coord);
+        const char *j = strstr(model, jtag), *k = j ? strstr(j, ctag) : NULL,
+                   *jend = j ? strstr(j, "</coordinates>") : NULL;
+        if (!j || !k || k > jend)
+            fail_msg("%s: no joint %s holding coordinate %s in the exported model", lab[c], joint, coord);
     }
     /* the rows: SI values against the .csv's degrees, and the speed as the derivative of the value */
     snprintf(path, sizeof path, "%s/trajectory.csv", out);
@@ -130,7 +132,7 @@ static void test_sto_states_in_si(void **state)
         n++;
     }
     assert_int_equal(n, nrows);
-    assert_int_equal(n, 201);   /* 0.2 s at 1 kHz, t = 0 included */
+    assert_int_equal(n, 201); /* 0.2 s at 1 kHz, t = 0 included */
     /* the index flexes: MCP_flex (column 5) moves by more than 0.05 rad */
     assert_true(fabs(v[n - 1][4] - v[0][4]) > 0.05);
     /* the speed integrates to the value: per DoF that moves, the least-squares slope of each row's change
@@ -146,7 +148,8 @@ static void test_sto_states_in_si(void **state)
         if (fabs(v[n - 1][d] - v[0][d]) < 0.01) continue;
         judged++;
         double slope = sxy / sxx;
-        if (fabs(slope - 1) > 0.1) fail_msg("%s: the value changes by %g times the integral of the speed", lab[1 + d], slope);
+        if (fabs(slope - 1) > 0.1)
+            fail_msg("%s: the value changes by %g times the integral of the speed", lab[1 + d], slope);
     }
     assert_true(judged >= 2);
     free(csv);

@@ -3,7 +3,7 @@
  * written); reproducible random draws; errors naming the sweep file's line; a folder the sweep did not write
  * refused; the case key. The running of a sweep is test_sweep_run.c. The base scene is scenes/isometric.cfg
  * (milliseconds per run). Every test works in its own mkdtemp folder, removed afterwards. */
-#define _XOPEN_SOURCE 700   /* mkdtemp, realpath */
+#define _XOPEN_SOURCE 700 /* mkdtemp, realpath */
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -37,7 +37,7 @@ static void test_grid_expands_to_nine_scenes(void **state)
         snprintf(path, sizeof path, "%s/scene.cfg", dir);
         assert_int_equal(config_read_file(&c, path), CONFIG_TRUE);
         double s = cfg_num(&c, "hand.strength"), l = cfg_num(&c, "hand.hand_length_cm");
-        assert_double_equal(cfg_num(&c, "hand.hand_breadth_cm"), 9.0, 0);   /* the base's other keys kept */
+        assert_double_equal(cfg_num(&c, "hand.hand_breadth_cm"), 9.0, 0); /* the base's other keys kept */
         config_destroy(&c);
         /* grid order: the first parameter outermost */
         assert_double_equal(s, S[v / 3], 0);
@@ -86,11 +86,11 @@ static void test_scene_paths_create_and_reach_lists(void **state)
     assert_double_equal(cfg_num(&c, "cases.[0].object.y_cm"), 4.3, 1e-12);
     assert_double_equal(cfg_num(&c, "cases.[5].object.diameter_cm"), 9.0, 1e-12);
     assert_double_equal(cfg_num(&c, "cases.[5].object.y_cm"), 6.3, 1e-12);
-    assert_double_equal(cfg_num(&c, "cases.[0].object.x_cm"), 9.5, 1e-12);      /* untouched */
+    assert_double_equal(cfg_num(&c, "cases.[0].object.x_cm"), 9.5, 1e-12); /* untouched */
     assert_double_equal(cfg_num(&c, "cases.[2].act_max"), 0.5, 0);
     assert_double_equal(cfg_num(&c, "cases.[1].act_max"), 1.0, 0);
     assert_string_equal(config_setting_get_string(config_lookup(&c, "hand.passive")), "high");
-    assert_double_equal(cfg_num(&c, "wall_limit_s"), 100, 0);                    /* created at the root */
+    assert_double_equal(cfg_num(&c, "wall_limit_s"), 100, 0); /* created at the root */
     config_destroy(&c);
     sweep_free(&sw);
 }
@@ -99,9 +99,11 @@ static void test_scene_paths_create_and_reach_lists(void **state)
 static void test_bad_paths_name_the_line(void **state)
 {
     struct fx *f = *state;
-    static const struct { const char *param, *msg; } bad[] = {
+    static const struct {
+        const char *param, *msg;
+    } bad[] = {
         {"{ key = \"objekt.z_cm\"; values = [1.0]; }", "no such group"},
-        {"{ key = \"cases.[0].act_max\"; values = [1.0]; }", "no such group"},  /* isometric has no cases */
+        {"{ key = \"cases.[0].act_max\"; values = [1.0]; }", "no such group"}, /* isometric has no cases */
         {"{ key = \"hand\"; values = [1.0]; }", "group or list"},
         {"{ key = \"hand.nonesuch\"; op = \"scale\"; values = [1.0]; }", "nothing to scale"},
         {"{ key = \"data:muscles/moment_arms.tsv:XYZ:dof1\"; values = [1.0]; }", "no row 'XYZ'"},
@@ -111,7 +113,9 @@ static void test_bad_paths_name_the_line(void **state)
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         char text[4096];
-        snprintf(text, sizeof text, "base = \"%s/scenes/isometric.cfg\";\nparameters = (\n  { key = \"hand.strength\"; values = [1.0]; },\n  %s\n);\n",
+        snprintf(text, sizeof text,
+                 "base = \"%s/scenes/isometric.cfg\";\nparameters = (\n  { key = \"hand.strength\"; values = [1.0]; "
+                 "},\n  %s\n);\n",
                  g_repo, bad[i].param);
         write_file(f->sweep, text);
         static struct sweep sw;
@@ -124,7 +128,10 @@ static void test_bad_paths_name_the_line(void **state)
     }
     /* a key the scene does not know (created by the sweep, refused by handsim check): exit 2 at its line */
     char text[4096], errf[160];
-    snprintf(text, sizeof text, "base = \"%s/scenes/isometric.cfg\";\nparameters = (\n\n  { key = \"hand.strenght\"; values = [1.0, 2.0]; }\n);\n", g_repo);
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/isometric.cfg\";\nparameters = (\n\n  { key = \"hand.strenght\"; values = [1.0, 2.0]; "
+             "}\n);\n",
+             g_repo);
     write_file(f->sweep, text);
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H sweep %s -o %s -q", f->sweep, f->out), 2);
@@ -144,7 +151,8 @@ static void test_data_targets_use_a_private_copy(void **state)
              "base = \"%s/scenes/isometric.cfg\";\n"
              "parameters = (\n"
              "  { key = \"data:muscles/moment_arms.tsv:FPL:*\"; name = \"FPL\"; op = \"scale\"; values = [1.2]; },\n"
-             "  { key = \"data:scenes/hand/contact.tsv:lateral_centre_x_cm:value\"; name = \"dx\"; op = \"add\"; values = [-0.2]; },\n"
+             "  { key = \"data:scenes/hand/contact.tsv:lateral_centre_x_cm:value\"; name = \"dx\"; op = \"add\"; "
+             "values = [-0.2]; },\n"
              "  { key = \"data:muscles/muscles.tsv:abbr=FDS:F0_N\"; name = \"FDS_F0\"; values = [12.5]; }\n"
              ");\n",
              g_repo);
@@ -168,7 +176,8 @@ static void test_data_targets_use_a_private_copy(void **state)
     assert_non_null(strstr(a, "\nFPL\t0.996\t1.02\t1.2\t1.176\t"));
     assert_non_null(strstr(a, "\nFDP\t1.11\t0.11\t0.79\t0.41\t"));
     assert_non_null(strstr(a, "transcription loss"));
-    assert_int_equal(strlen(a), strlen(before_a) + 2);   /* "0.83" -> "0.996", "0.85" -> "1.02", "1.0" -> "1.2", "0.98" -> "1.176" */
+    assert_int_equal(strlen(a),
+                     strlen(before_a) + 2); /* "0.83" -> "0.996", "0.85" -> "1.02", "1.0" -> "1.2", "0.98" -> "1.176" */
     snprintf(path, sizeof path, "%s/data/scenes/hand/contact.tsv", dir);
     char *c = fs_read_whole_file(path, NULL);
     assert_non_null(strstr(c, "\nlateral_centre_x_cm\t1.1\tdocs/model.md"));
@@ -180,14 +189,14 @@ static void test_data_targets_use_a_private_copy(void **state)
     assert_non_null(fds);
     int tabs = 0;
     const char *q = fds;
-    for (; *q && tabs < 6; q++) tabs += *q == '\t';   /* abbr digit a b C | F0_N */
+    for (; *q && tabs < 6; q++) tabs += *q == '\t'; /* abbr digit a b C | F0_N */
     assert_true(strncmp(q, "12.5\t", 5) == 0);
     free(m);
     /* the rest of the data folder: links to the originals */
     struct stat st;
     snprintf(path, sizeof path, "%s/data/muscles/muscles.tsv", dir);
     assert_int_equal(lstat(path, &st), 0);
-    assert_true(S_ISREG(st.st_mode));                    /* rewritten */
+    assert_true(S_ISREG(st.st_mode)); /* rewritten */
     snprintf(path, sizeof path, "%s/data/muscles/tendons.tsv", dir);
     assert_int_equal(lstat(path, &st), 0);
     assert_true(S_ISLNK(st.st_mode));
@@ -198,7 +207,12 @@ static void test_data_targets_use_a_private_copy(void **state)
     char *after_a = fs_read_whole_file(orig_arms, NULL), *after_c = fs_read_whole_file(orig_contact, NULL);
     assert_string_equal(after_a, before_a);
     assert_string_equal(after_c, before_c);
-    free(a); free(c); free(before_a); free(before_c); free(after_a); free(after_c);
+    free(a);
+    free(c);
+    free(before_a);
+    free(before_c);
+    free(after_a);
+    free(after_c);
     sweep_free(&sw);
 }
 
@@ -232,13 +246,13 @@ static void test_random_draws_are_reproducible(void **state)
             assert_true(y >= 0.8 && y <= 1.2);
             high += strcmp(sweep_value_of(&a, v, 2)->str, "high") == 0;
         }
-        assert_true(lo >= 17.0);                          /* truncated */
-        assert_true(fabs(m - 19.0) < 0.2);                /* a normal of sd 1, truncated 2 sd below: mean ~19.06 */
+        assert_true(lo >= 17.0);           /* truncated */
+        assert_true(fabs(m - 19.0) < 0.2); /* a normal of sd 1, truncated 2 sd below: mean ~19.06 */
         assert_true(fabs(sqrt(s2 - m * m) - 1.0) < 0.15);
         assert_true(high > 150 && high < 250);
         static double first;
         if (seed == 1) first = sweep_value_of(&a, 0, 0)->num;
-        else assert_true(first != sweep_value_of(&a, 0, 0)->num);   /* another seed, other draws */
+        else assert_true(first != sweep_value_of(&a, 0, 0)->num); /* another seed, other draws */
         sweep_free(&a);
         sweep_free(&b);
     }
@@ -252,7 +266,9 @@ static void test_sweep_file_errors_named(void **state)
     struct fx *f = *state;
     char errf[160], text[1024];
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
-    struct { const char *sweep, *want; } cases[] = {
+    struct {
+        const char *sweep, *want;
+    } cases[] = {
         {"base = \"s.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [1.0]; } );\n",
          "s.cfg:1: base: names this sweep file itself"},
         {"base = \"base.cfg\";\nparameters = ( { key = \"title\"; values = [\"a\\tb\"]; } );\n",
@@ -278,7 +294,7 @@ static void test_sweep_file_errors_named(void **state)
         char *e = fs_read_whole_file(errf, NULL);
         if (!strstr(e, cases[i].want)) fprintf(stderr, "case %zu: %s\n", i, e);
         assert_non_null(strstr(e, cases[i].want));
-        assert_int_equal(strchr(e, '\n') - e + 1, (long)strlen(e));   /* one line */
+        assert_int_equal(strchr(e, '\n') - e + 1, (long)strlen(e)); /* one line */
         free(e);
     }
 }
@@ -303,7 +319,7 @@ static void test_sweep_refuses_a_foreign_folder(void **state)
     int n = 0;
     for (struct dirent *de; (de = readdir(d));) n += de->d_name[0] != '.';
     closedir(d);
-    assert_int_equal(n, 1);   /* thesis.tex only */
+    assert_int_equal(n, 1); /* thesis.tex only */
     assert_int_equal(sh(NULL, "$H sweep %s -o %s -q && $H sweep %s -o %s -q", f->sweep, f->out, f->sweep, f->out), 0);
 }
 
@@ -315,7 +331,8 @@ static void test_case_key_runs_one_case(void **state)
     char text[2048];
     snprintf(text, sizeof text,
              "base = \"%s/scenes/lateral_pinch.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [1.0]; } );\n"
-             "case = \"alternative\";\n", g_repo);
+             "case = \"alternative\";\n",
+             g_repo);
     write_file(f->sweep, text);
     assert_int_equal(sh(NULL, "$H sweep %s -o %s --jobs 1 -q", f->sweep, f->out), 0);
     char path[300];
@@ -331,8 +348,10 @@ static void test_case_key_runs_one_case(void **state)
     free(tsv);
     assert_true(rows > 0);
     assert_int_equal(other, 0);
-    snprintf(text, sizeof text, "base = \"%s/scenes/lateral_pinch.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [1.0]; } );\n"
-             "case = \"\";\n", g_repo);
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/lateral_pinch.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [1.0]; } );\n"
+             "case = \"\";\n",
+             g_repo);
     write_file(f->sweep, text);
     char errf[160];
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);

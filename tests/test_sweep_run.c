@@ -3,7 +3,7 @@
  * variant is reported and sets the exit status, a lost case keeps the others, signals reach the variants, and
  * the generated Slurm array script runs its chunk when given SLURM_ARRAY_TASK_ID, after which collect.sh
  * aggregates. The sweep file and its expansion are test_sweep.c. Every test works in its own mkdtemp folder. */
-#define _XOPEN_SOURCE 700   /* mkdtemp, realpath */
+#define _XOPEN_SOURCE 700 /* mkdtemp, realpath */
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -33,7 +33,9 @@ static void check_aggregate(const char *out, int nvariants)
     snprintf(path, sizeof path, "%s/sweep.tsv", out);
     char *agg = fs_read_whole_file(path, NULL);
     assert_non_null(agg);
-    assert_true(strncmp(agg, "variant\tstatus\thand.strength\thand.hand_length_cm\texperiment\tcase\tquantity\tvalue\tunit\n", 84) == 0);
+    assert_true(
+        strncmp(agg, "variant\tstatus\thand.strength\thand.hand_length_cm\texperiment\tcase\tquantity\tvalue\tunit\n",
+                84) == 0);
     int rows = 0;
     for (const char *s = strchr(agg, '\n') + 1; *s; s = strchr(s, '\n') + 1) rows++;
     int expected = 0;
@@ -61,7 +63,7 @@ static void check_aggregate(const char *out, int nvariants)
         free(res);
     }
     assert_int_equal(rows, expected);
-    assert_int_equal(expected, nvariants * 16);     /* isometric: 15 muscles and "extensor" */
+    assert_int_equal(expected, nvariants * 16); /* isometric: 15 muscles and "extensor" */
     free(agg);
 }
 
@@ -125,7 +127,7 @@ static void test_run_aggregates_and_resumes(void **state)
 static void test_failed_variant_is_reported(void **state)
 {
     struct fx *f = *state;
-    write_grid(f, "1.0, 50.0, 2.0");    /* strength 50 is out of the scene's range: variants 3..5 fail */
+    write_grid(f, "1.0, 50.0, 2.0"); /* strength 50 is out of the scene's range: variants 3..5 fail */
     char errf[160], path[300];
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H sweep %s -o %s -q", f->sweep, f->out), 1);
@@ -167,7 +169,7 @@ static void test_slurm_tasks_and_collect(void **state)
     snprintf(path, sizeof path, "%s/sweep.sbatch", f->out);
     char *script = fs_read_whole_file(path, NULL);
     assert_non_null(script);
-    assert_non_null(strstr(script, "\n#SBATCH --array=0-2\n"));     /* 9 variants in chunks of 4 */
+    assert_non_null(strstr(script, "\n#SBATCH --array=0-2\n")); /* 9 variants in chunks of 4 */
     assert_non_null(strstr(script, "--task \"${SLURM_ARRAY_TASK_ID"));
     assert_non_null(strstr(script, "--chunk 4"));
     free(script);
@@ -190,7 +192,10 @@ static void test_slurm_tasks_and_collect(void **state)
     free(t);
     /* without SLURM_ARRAY_TASK_ID the script refuses */
     assert_int_not_equal(sh(NULL, "env -u SLURM_ARRAY_TASK_ID bash %s/sweep.sbatch", f->out), 0);
-    assert_int_equal(sh(NULL, "SLURM_ARRAY_TASK_ID=0 bash %s/sweep.sbatch && SLURM_ARRAY_TASK_ID=2 bash %s/sweep.sbatch", f->out, f->out), 0);
+    assert_int_equal(sh(NULL,
+                        "SLURM_ARRAY_TASK_ID=0 bash %s/sweep.sbatch && SLURM_ARRAY_TASK_ID=2 bash %s/sweep.sbatch",
+                        f->out, f->out),
+                     0);
     assert_int_equal(sh(NULL, "bash %s/collect.sh", f->out), 0);
     check_aggregate(f->out, 9);
     /* a task past the end is an input error */
@@ -224,7 +229,8 @@ static void test_slurm_scripts_refuse_injection(void **state)
     snprintf(want, sizeof want, "\n#SBATCH --output=\"%s/a b/slurm/task_%%a.log\"\n", f->root);
     assert_non_null(strstr(script, want));
     free(script);
-    assert_int_equal(sh(NULL, "SLURM_ARRAY_TASK_ID=0 bash '%s/a b/sweep.sbatch' && bash '%s/a b/collect.sh'", f->root, f->root), 0);
+    assert_int_equal(
+        sh(NULL, "SLURM_ARRAY_TASK_ID=0 bash '%s/a b/sweep.sbatch' && bash '%s/a b/collect.sh'", f->root, f->root), 0);
     snprintf(path, sizeof path, "%s/a b/sweep.tsv", f->root);
     assert_int_equal(access(path, F_OK), 0);
     assert_int_not_equal(access(pwned, F_OK), 0);
@@ -239,7 +245,8 @@ static void test_sighup_forwarded_to_variants(void **state)
     snprintf(base, sizeof base, "%s/long.cfg", f->root);
     write_file(base, "experiment = \"simulate\";\nduration_s = 600.0;\nhand = { strength = 1.0; };\n"
                      "activations = ( { muscle = \"FDS\"; t_s = [0.0]; value = [0.3]; } );\n");
-    snprintf(text, sizeof text, "base = \"long.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [0.9, 1.0]; } );\n");
+    snprintf(text, sizeof text,
+             "base = \"long.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [0.9, 1.0]; } );\n");
     write_file(f->sweep, text);
     fflush(NULL);
     pid_t pid = fork();
@@ -261,7 +268,7 @@ static void test_sighup_forwarded_to_variants(void **state)
     assert_int_equal(WEXITSTATUS(st), 129);
     snprintf(cmd, sizeof cmd, "ls -d %s/runs/*/out.staging-* >/dev/null 2>&1", f->out);
     assert_int_not_equal(system(cmd), 0);
-    snprintf(cmd, sizeof cmd, "pgrep -f '%s/[r]uns/' >/dev/null", f->out);   /* [r]: not this shell itself */
+    snprintf(cmd, sizeof cmd, "pgrep -f '%s/[r]uns/' >/dev/null", f->out); /* [r]: not this shell itself */
     assert_int_not_equal(system(cmd), 0);
 }
 
@@ -279,9 +286,9 @@ static void test_collect_validates_and_reruns(void **state)
     char *orig = fs_read_whole_file(path, NULL);
     assert_non_null(orig);
     char *dropped = strdup(orig), *nan = strdup(orig);
-    char *second = strchr(strchr(dropped, '\n') + 1, '\n') + 1;          /* after the header and first row */
-    memmove(strchr(dropped, '\n') + 1, second, strlen(second) + 1);     /* the first row dropped */
-    char *tab = strstr(nan, "\tforce\t") + 7;                          /* the first value */
+    char *second = strchr(strchr(dropped, '\n') + 1, '\n') + 1;     /* after the header and first row */
+    memmove(strchr(dropped, '\n') + 1, second, strlen(second) + 1); /* the first row dropped */
+    char *tab = strstr(nan, "\tforce\t") + 7;                       /* the first value */
     memcpy(tab, "nan", 3);
     memmove(tab + 3, strchr(tab, '\t'), strlen(strchr(tab, '\t')) + 1);
     const char *bad[5] = {"experiment\tcase\tquantity\tvalue\tunit\n", dropped, nan, "", "\x7f\x01garbage\n"};
@@ -344,14 +351,16 @@ static void test_collect_typo_is_an_input_error(void **state)
     char text[1024];
     snprintf(text, sizeof text,
              "base = \"%s/scenes/isometric.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [1.0]; } );\n"
-             "collect = [\"forse\"];\n", g_repo);
+             "collect = [\"forse\"];\n",
+             g_repo);
     write_file(f->sweep, text);
     char errf[160];
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H sweep %s -o %s -q", f->sweep, f->out), 2);
     char *e = fs_read_whole_file(errf, NULL);
     char want[300];
-    snprintf(want, sizeof want, "%s:3: collect: 'forse' matches no quantity the experiment reports (it reports: force)", f->sweep);
+    snprintf(want, sizeof want, "%s:3: collect: 'forse' matches no quantity the experiment reports (it reports: force)",
+             f->sweep);
     if (!strstr(e, want)) fprintf(stderr, "%s\n", e);
     assert_non_null(strstr(e, want));
     free(e);
@@ -361,7 +370,8 @@ static void test_collect_typo_is_an_input_error(void **state)
     /* a pattern that matches is fine */
     snprintf(text, sizeof text,
              "base = \"%s/scenes/isometric.cfg\";\nparameters = ( { key = \"hand.strength\"; values = [1.0]; } );\n"
-             "collect = [\"for*\"];\n", g_repo);
+             "collect = [\"for*\"];\n",
+             g_repo);
     write_file(f->sweep, text);
     assert_int_equal(sh(NULL, "$H sweep %s -o %s -q", f->sweep, f->out), 0);
 }
@@ -378,8 +388,10 @@ static void test_a_lost_case_keeps_the_others(void **state)
     snprintf(scene, sizeof scene, "%s/lost.cfg", f->root);
     snprintf(text, sizeof text,
              "experiment = \"finger\";\ntitle = \"a lost case\";\nhand = { strength = 2.5; };\nthumb_apl_act = 1.0;\n"
-             "starts = 2;\ncases = (\n  { name = \"thumb_on_stop\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\", \"EPB\"]; },\n"
-             "  { name = \"index_only\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\"]; }\n);\n", target, target);
+             "starts = 2;\ncases = (\n  { name = \"thumb_on_stop\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\", "
+             "\"EPB\"]; },\n"
+             "  { name = \"index_only\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\"]; }\n);\n",
+             target, target);
     write_file(scene, text);
     snprintf(errf, sizeof errf, "%s/err.txt", f->root);
     assert_int_equal(sh(errf, "$H run %s -o %s/run -q --results-only", scene, f->root), 0);
@@ -408,9 +420,11 @@ static void test_a_lost_case_keeps_the_others(void **state)
      * x2.5), it is lost in some draws, and its figures' failed_why says why. */
     snprintf(text, sizeof text,
              "experiment = \"finger\";\ntitle = \"lost in some draws\";\nthumb_apl_act = 0.3;\nstarts = 2;\n"
-             "cases = ( { name = \"with_epb\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\", \"EPB\"]; } );\n", target);
+             "cases = ( { name = \"with_epb\"; %s muscles = [\"FDS\", \"EI\", \"EDC\", \"PI1\", \"EPB\"]; } );\n",
+             target);
     write_file(scene, text);
-    snprintf(text, sizeof text, "base = \"%s\";\nmode = \"registry\";\ndraws = 8;\nrows = [\"specific_tension\"];\n", scene);
+    snprintf(text, sizeof text, "base = \"%s\";\nmode = \"registry\";\ndraws = 8;\nrows = [\"specific_tension\"];\n",
+             scene);
     write_file(f->sweep, text);
     assert_int_equal(sh(NULL, "HANDSIM_DATA='%s' $H sweep %s -o %s --jobs 2 -q", g_repo, f->sweep, f->out), 1);
     snprintf(path, sizeof path, "%s/bands.tsv", f->out);

@@ -16,7 +16,7 @@
 #include "optimize.h"
 #include "scene.h"
 #include "handsim_run.h"
-#include "hand_fixture.h"   /* M, loaded once by setup_model */
+#include "hand_fixture.h" /* M, loaded once by setup_model */
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -24,16 +24,19 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#define MEET_TIMEOUT_S 120.0   /* a search waits at most this long for the other to start */
+#define MEET_TIMEOUT_S 120.0 /* a search waits at most this long for the other to start */
 
 /* ---- two optimizations at once ---- */
 
-struct meeting { atomic_int in; atomic_int met; };
+struct meeting {
+    atomic_int in;
+    atomic_int met;
+};
 struct search_job {
     struct opt_task t;
     struct opt_result r;
     int rc;
-    struct meeting *meet;        /* NULL: alone */
+    struct meeting *meet; /* NULL: alone */
     int waited;
 };
 
@@ -109,7 +112,7 @@ static void test_two_searches_at_once(void **state)
     for (int k = 0; k < 2; k++) {
         search_run(&alone[k]);
         assert_int_equal(alone[k].rc, HS_OK);
-        assert_true(alone[k].r.evaluations >= 20);   /* progress is reported every 10 */
+        assert_true(alone[k].r.evaluations >= 20); /* progress is reported every 10 */
     }
     struct meeting meet = {0, 0};
     pthread_t th[2];
@@ -118,7 +121,7 @@ static void test_two_searches_at_once(void **state)
         assert_int_equal(pthread_create(&th[k], NULL, search_run, &together[k]), 0);
     }
     for (int k = 0; k < 2; k++) assert_int_equal(pthread_join(th[k], NULL), 0);
-    assert_int_equal(atomic_load(&meet.met), 2);   /* both were inside opt_solve at once */
+    assert_int_equal(atomic_load(&meet.met), 2); /* both were inside opt_solve at once */
     for (int k = 0; k < 2; k++) {
         assert_int_equal(together[k].rc, HS_OK);
         /* struct opt_result holds doubles and ints only, each written by opt_solve after a memset */
@@ -126,13 +129,17 @@ static void test_two_searches_at_once(void **state)
             fail_msg("search %d: at once %.17g (%d evaluations), alone %.17g (%d)", k, together[k].r.objective,
                      together[k].r.evaluations, alone[k].r.objective, alone[k].r.evaluations);
     }
-    assert_true(alone[0].r.force_N > 1);   /* the two tasks are different problems */
+    assert_true(alone[0].r.force_N > 1); /* the two tasks are different problems */
     assert_true(alone[1].r.objective >= 0 && alone[1].r.objective < 1e3);
 }
 
 /* ---- two model loads at once ---- */
 
-struct load_job { struct hand_model *m; int rounds, rc, same; const struct hand_model *ref; };
+struct load_job {
+    struct hand_model *m;
+    int rounds, rc, same;
+    const struct hand_model *ref;
+};
 
 static void *load_run(void *arg)
 {
@@ -173,7 +180,12 @@ static void test_two_loads_at_once(void **state)
 
 /* ---- two experiments at once, through the public interface ---- */
 
-struct run_job { const hs_scene *sc; const char *case_name, *out_dir; hs_results *res; char err[600]; };
+struct run_job {
+    const hs_scene *sc;
+    const char *case_name, *out_dir;
+    hs_results *res;
+    char err[600];
+};
 
 static void *run_run(void *arg)
 {
@@ -242,7 +254,7 @@ static void test_two_experiments_at_once(void **state)
             same_results(alone[p == 0 ? k : 1].res, pairs[p][k].res, p == 0 ? "two scenes" : "one scene twice");
         }
     }
-    for (int k = 0; k < 2; k++) {   /* the folders published at once hold what the lone runs published */
+    for (int k = 0; k < 2; k++) { /* the folders published at once hold what the lone runs published */
         char pa[2048], pb[2048];
         snprintf(pa, sizeof pa, "%s/results.tsv", dir[k]);
         snprintf(pb, sizeof pb, "%s/results.tsv", dir[k + 2]);
@@ -262,7 +274,7 @@ static void test_two_experiments_at_once(void **state)
 
 int main(void)
 {
-    (void)handsim_run;   /* the helpers header's; this test runs no binary */
+    (void)handsim_run; /* the helpers header's; this test runs no binary */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_two_searches_at_once),
         cmocka_unit_test(test_two_loads_at_once),

@@ -76,11 +76,11 @@ static void test_markdown_page(void **state)
     assert_int_equal(strlen(html), n);
     assert_memory_equal(html, VIEW_HTML_MARK, strlen(VIEW_HTML_MARK));
     assert_non_null(strstr(html, "<title>Report title</title>"));
-    assert_non_null(strstr(html, "<td>2.5</td>"));                  /* the table, as a table */
-    assert_non_null(strstr(html, "<circle id=\"mark\""));           /* the chart inline */
+    assert_non_null(strstr(html, "<td>2.5</td>"));        /* the table, as a table */
+    assert_non_null(strstr(html, "<circle id=\"mark\"")); /* the chart inline */
     assert_null(strstr(html, "<?xml"));
     assert_null(strstr(html, "src=\"plots/chart.png\""));
-    assert_non_null(strstr(html, "<img src=\"still.png\""));        /* no twin: linked */
+    assert_non_null(strstr(html, "<img src=\"still.png\"")); /* no twin: linked */
     assert_non_null(strstr(html, "default-src 'none'"));
     /* the contents before the first section, and every link of it has its heading */
     const char *nav = strstr(html, "<nav>"), *alpha = strstr(html, "<h2 id=\"alpha\">Alpha</h2>");
@@ -96,7 +96,7 @@ static void test_markdown_page(void **state)
         snprintf(want, sizeof want, " id=\"%s\">", id);
         if (!strstr(alpha, want)) fail_msg("the contents link to #%s, which no heading has", id);
     }
-    assert_int_equal(links, 3);   /* Alpha, Beta & more, Beta one */
+    assert_int_equal(links, 3); /* Alpha, Beta & more, Beta one */
     free(html);
 }
 
@@ -115,7 +115,7 @@ static void test_html_command_replaces_only_its_own(void **state)
     assert_non_null(page);
     assert_non_null(strstr(page, "<h2 id=\"alpha\">"));
     free(page);
-    assert_int_equal(handsim_run(args, errf, 30), 0);   /* its own page: replaced */
+    assert_int_equal(handsim_run(args, errf, 30), 0); /* its own page: replaced */
     write_text(html, "a page of the user's\n");
     assert_int_equal(handsim_run(args, errf, 30), 2);
     page = read_text(html);
@@ -155,7 +155,9 @@ static double reported(const char *dir, const char *case_name, const char *quant
     while (fgets(line, sizeof line, f)) {
         char e[64], c[64], q[64];
         double x;
-        if (sscanf(line, "%63[^\t]\t%63[^\t]\t%63[^\t]\t%lf", e, c, q, &x) == 4 && !strcmp(c, case_name) && !strcmp(q, quantity)) v = x;
+        if (sscanf(line, "%63[^\t]\t%63[^\t]\t%63[^\t]\t%lf", e, c, q, &x) == 4 && !strcmp(c, case_name) &&
+            !strcmp(q, quantity))
+            v = x;
     }
     fclose(f);
     return v;
@@ -172,15 +174,21 @@ static void test_view_page_frames(void **state)
     snprintf(tpl, sizeof tpl, "%s/viewer/dist/view-template.html", data);
     write_text(tpl, "<html><script type=\"application/json\" id=\"handsim-data\">@HANDSIM_DATA@</script></html>\n");
     setenv("HANDSIM_DATA", data, 1);
-    static const struct { const char *fps; int frames; } runs[] = {{"30", 61}, {"10", 21}};
+    static const struct {
+        const char *fps;
+        int frames;
+    } runs[] = {{"30", 61}, {"10", 21}};
     for (int k = 0; k < 2; k++) {
         char out[400], errf[400], page_path[500];
         snprintf(out, sizeof out, "%s/v%d", tmp, k);
         snprintf(errf, sizeof errf, "%s/v%d.err", tmp, k);
-        const char *args[] = {"run", "scenes/palmar_dynamic.cfg", "--case", "1", "--viewer", "--fps", runs[k].fps,
-                              "-o", out, "-q", NULL};
+        const char *args[] = {
+            "run", "scenes/palmar_dynamic.cfg", "--case", "1", "--viewer", "--fps", runs[k].fps, "-o", out, "-q", NULL};
         int rc = handsim_run(args, errf, 120);
-        if (rc != 0) { char *m = read_text(errf); fail_msg("handsim run --viewer: exit %d: %s", rc, m ? m : ""); }
+        if (rc != 0) {
+            char *m = read_text(errf);
+            fail_msg("handsim run --viewer: exit %d: %s", rc, m ? m : "");
+        }
         snprintf(page_path, sizeof page_path, "%s/view.html", out);
         char *page = read_text(page_path);
         assert_non_null(page);
@@ -195,10 +203,12 @@ static void test_view_page_frames(void **state)
         double t_last = 0, grip_last = 0;
         assert_int_equal(json_array(json, "\"t\":", &t_last), runs[k].frames);
         assert_true(fabs(t_last - 2.0) < 1e-9);
-        assert_int_equal(json_array(json, "{\"label\":\"grip\",\"unit\":\"N\",\"values\":", &grip_last), runs[k].frames);
+        assert_int_equal(json_array(json, "{\"label\":\"grip\",\"unit\":\"N\",\"values\":", &grip_last),
+                         runs[k].frames);
         double grip = reported(out, "1", "grip");
         /* the caption prints the grip to 0.01 N; the run reports it at the end of its hold */
-        if (!(fabs(grip_last - grip) <= 0.005 + 1e-9)) fail_msg("the plotted grip ends at %g N, the run reports %g N", grip_last, grip);
+        if (!(fabs(grip_last - grip) <= 0.005 + 1e-9))
+            fail_msg("the plotted grip ends at %g N, the run reports %g N", grip_last, grip);
         free(page);
     }
     /* the finger's caption prints its angles with the degree sign on the number ("MCP 20.8°"): plotted
@@ -218,9 +228,10 @@ static void test_view_page_frames(void **state)
         double last = 0;
         if (json_array(page, key, &last) < 2) fail_msg("no %s figure in degrees in the finger's view", dof[d]);
         double want = reported(out, "4", dof[d]);
-        if (!(fabs(last - want) <= 0.05 + 1e-9)) fail_msg("%s ends at %g deg in the view, %g in results.tsv", dof[d], last, want);
+        if (!(fabs(last - want) <= 0.05 + 1e-9))
+            fail_msg("%s ends at %g deg in the view, %g in results.tsv", dof[d], last, want);
     }
-    assert_null(strstr(page, "\"label\":\"(target\""));   /* "(target 20°/25°/15°)" is no figure */
+    assert_null(strstr(page, "\"label\":\"(target\"")); /* "(target 20°/25°/15°)" is no figure */
     free(page);
     /* the pinch meter (tip_pinch, pressed between the pads and squeezed out along its slide): a cylinder,
      * its two faces as the model has them (scenes/tip_pinch.cfg: discs of 1.0 cm radius, 1.0 cm apart),
@@ -235,10 +246,13 @@ static void test_view_page_frames(void **state)
     int poses = 0;
     for (const char *p = page; (p = strstr(p, "[3,0,\"#")) != NULL; p++, poses++) {
         double a[3], b[3], r;
-        assert_int_equal(sscanf(strstr(p, "\",") + 2, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &a[0], &a[1], &a[2], &b[0], &b[1],
-                                &b[2], &r), 7);
-        const double len = sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
-        if (!(fabs(len - 1.0) < 0.003 && fabs(r - 1.0) < 1e-9)) fail_msg("a meter %g cm thick, of radius %g cm", len, r);
+        assert_int_equal(
+            sscanf(strstr(p, "\",") + 2, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &a[0], &a[1], &a[2], &b[0], &b[1], &b[2], &r),
+            7);
+        const double len = sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) +
+                                (b[2] - a[2]) * (b[2] - a[2]));
+        if (!(fabs(len - 1.0) < 0.003 && fabs(r - 1.0) < 1e-9))
+            fail_msg("a meter %g cm thick, of radius %g cm", len, r);
     }
     if (poses < 2) fail_msg("the meter is drawn in %d poses: it slides", poses);
     assert_non_null(strstr(page, "\"note\":\"pinch meter: its two faces, discs 2.0 cm across, 1.0 cm apart\""));

@@ -16,7 +16,7 @@
  * unit quaternions) before ODE sees it; the calls that reach ODE run under dyn_guarded, so a check
  * of ODE's own unwinds to here instead of aborting; and the library installs no signal handler: a
  * run is stopped through an hs_cancel token, which the command line's handlers or a host's set. */
-#define _GNU_SOURCE   /* dladdr: where the shared library itself lies, to find its data folder */
+#define _GNU_SOURCE /* dladdr: where the shared library itself lies, to find its data folder */
 #include "handsim.h"
 #include "dynamics.h"
 #include "error.h"
@@ -49,19 +49,32 @@
 
 /* The public indices are the internal ones: the header's enums are this order, fixed. */
 #define SAME(a, b) ((int)(a) == (int)(b))
-_Static_assert(SAME(HS_DOF_COUNT, DOF_COUNT) && SAME(HS_DOF_CMC_ADD, DOF_CMC_ADD) && SAME(HS_DOF_MCP_FLEX, DOF_MCP_FLEX) &&
-               SAME(HS_DOF_DIP_FLEX, DOF_DIP_FLEX), "DoF order");
+_Static_assert(SAME(HS_DOF_COUNT, DOF_COUNT) && SAME(HS_DOF_CMC_ADD, DOF_CMC_ADD) &&
+                   SAME(HS_DOF_MCP_FLEX, DOF_MCP_FLEX) && SAME(HS_DOF_DIP_FLEX, DOF_DIP_FLEX),
+               "DoF order");
 _Static_assert(SAME(HS_MUSCLE_COUNT, MUS_COUNT) && SAME(HS_MUSCLE_FDS, MUS_FDS) && SAME(HS_MUSCLE_FPL, MUS_FPL) &&
-               SAME(HS_MUSCLE_EPB, MUS_EPB) && SAME(HS_MUSCLE_APB, MUS_APB) && SAME(HS_MUSCLE_DI1T, MUS_DI1T),
+                   SAME(HS_MUSCLE_EPB, MUS_EPB) && SAME(HS_MUSCLE_APB, MUS_APB) && SAME(HS_MUSCLE_DI1T, MUS_DI1T),
                "muscle order");
 _Static_assert(SAME(HS_PAD_COUNT, PAD_COUNT) && SAME(HS_PAD_WEB, PAD_WEB) && SAME(HS_PAD_IPP, PAD_IPP) &&
-               SAME(HS_PAD_IDP, PAD_IDP), "pad order");
+                   SAME(HS_PAD_IDP, PAD_IDP),
+               "pad order");
 _Static_assert(SAME(HS_STATUS_INPUT, HS_EINPUT) && SAME(HS_STATUS_NUMERIC, HS_ENUMERIC) &&
-               SAME(HS_STATUS_INTERNAL, HS_EINTERNAL) && SAME(HS_STATUS_CANCELLED, HS_ECANCELLED), "statuses");
+                   SAME(HS_STATUS_INTERNAL, HS_EINTERNAL) && SAME(HS_STATUS_CANCELLED, HS_ECANCELLED),
+               "statuses");
 
-struct hs_cancel { atomic_int live; atomic_int requested; struct hs_cancel *next_free; };
-struct hs_result_row { char *case_name, *quantity, *unit; double value; };
-struct hs_results { int n; struct hs_result_row *row; };
+struct hs_cancel {
+    atomic_int live;
+    atomic_int requested;
+    struct hs_cancel *next_free;
+};
+struct hs_result_row {
+    char *case_name, *quantity, *unit;
+    double value;
+};
+struct hs_results {
+    int n;
+    struct hs_result_row *row;
+};
 
 /* ---- the error record, one per thread -------------------------------------------------------------- */
 static _Thread_local struct hs_error api_err;
@@ -71,7 +84,7 @@ static _Thread_local char api_msg[1400];
 int keep(const struct hs_error *err)
 {
     api_err = *err;
-    if (api_err.status == HS_OK) api_err.status = HS_EINTERNAL;   /* a failure always has a status */
+    if (api_err.status == HS_OK) api_err.status = HS_EINTERNAL; /* a failure always has a status */
     hs_error_format(&api_err, api_msg, sizeof api_msg);
     return (int)api_err.status;
 }
@@ -116,7 +129,7 @@ const char *hs_version(void) { return HANDSIM_VERSION; }
 
 /* ---- the data folder, found once ------------------------------------------------------------------- */
 static once_flag api_once = ONCE_FLAG_INIT;
-static char api_data[PATH_MAX];   /* written once under api_once, then only read */
+static char api_data[PATH_MAX]; /* written once under api_once, then only read */
 
 static int holds_data(const char *dir)
 {
@@ -132,7 +145,10 @@ static int holds_data(const char *dir)
 static void api_init(void)
 {
     const char *env = getenv("HANDSIM_DATA");
-    if (env && env[0]) { snprintf(api_data, sizeof api_data, "%s", env); return; }
+    if (env && env[0]) {
+        snprintf(api_data, sizeof api_data, "%s", env);
+        return;
+    }
     Dl_info info;
     char lib[PATH_MAX];
     if (dladdr((void *)hs_data_folder, &info) && info.dli_fname && realpath(info.dli_fname, lib)) {
@@ -141,9 +157,15 @@ static void api_init(void)
         char up[PATH_MAX + 32];
         snprintf(up, sizeof up, "%s/..", lib);
         char canon[PATH_MAX];
-        if (holds_data(up) && realpath(up, canon)) { snprintf(api_data, sizeof api_data, "%s", canon); return; }
+        if (holds_data(up) && realpath(up, canon)) {
+            snprintf(api_data, sizeof api_data, "%s", canon);
+            return;
+        }
         snprintf(up, sizeof up, "%s/../share/handsim", lib);
-        if (holds_data(up) && realpath(up, canon)) { snprintf(api_data, sizeof api_data, "%s", canon); return; }
+        if (holds_data(up) && realpath(up, canon)) {
+            snprintf(api_data, sizeof api_data, "%s", canon);
+            return;
+        }
     }
     hs_data_dir(api_data, sizeof api_data);
 }
@@ -186,14 +208,24 @@ int hs_index_of(int kind, const char *name)
 /* ---- scenes ---------------------------------------------------------------------------------------- */
 hs_scene *hs_scene_load(const char *path)
 {
-    if (!path) { misuse(HS_EINPUT, "path", "hs_scene_load: no scene file given"); return NULL; }
+    if (!path) {
+        misuse(HS_EINPUT, "path", "hs_scene_load: no scene file given");
+        return NULL;
+    }
     hs_scene *h = calloc(1, sizeof *h);
-    if (!h) { misuse(HS_EINTERNAL, "", "%s: out of memory", path); return NULL; }
+    if (!h) {
+        misuse(HS_EINTERNAL, "", "%s: out of memory", path);
+        return NULL;
+    }
     struct hs_error err = {0};
     find_data();
     int r = scene_load(path, api_data, &h->sc, &err);
     if (r) scene_free(&h->sc);
-    if (r) { keep(&err); free(h); return NULL; }
+    if (r) {
+        keep(&err);
+        free(h);
+        return NULL;
+    }
     return registered(h, HANDLE_SCENE, free);
 }
 
@@ -211,7 +243,7 @@ int hs_scene_check(const hs_scene *h)
 
 void hs_scene_free(hs_scene *sc)
 {
-    if (!handle_remove(sc, HANDLE_SCENE)) return;   /* NULL, freed already, or not a scene: nothing to do */
+    if (!handle_remove(sc, HANDLE_SCENE)) return; /* NULL, freed already, or not a scene: nothing to do */
     scene_free(&sc->sc);
     free(sc);
 }
@@ -223,7 +255,10 @@ static int scene_ok(const hs_scene *sc, const char *fn)
     dead(fn, "sc");
     return 0;
 }
-const char *hs_scene_experiment(const hs_scene *sc) { return scene_ok(sc, "hs_scene_experiment") ? sc->sc.experiment : NULL; }
+const char *hs_scene_experiment(const hs_scene *sc)
+{
+    return scene_ok(sc, "hs_scene_experiment") ? sc->sc.experiment : NULL;
+}
 int hs_scene_case_count(const hs_scene *sc) { return scene_ok(sc, "hs_scene_case_count") ? sc->sc.ncases : 0; }
 double hs_scene_time_step_s(const hs_scene *sc) { return scene_ok(sc, "hs_scene_time_step_s") ? sc->sc.dt_s : 0; }
 double hs_scene_duration_s(const hs_scene *sc) { return scene_ok(sc, "hs_scene_duration_s") ? sc->sc.duration_s : 0; }
@@ -244,9 +279,13 @@ int hs_scene_case_index(const hs_scene *sc, const char *name)
 /* The object of case c (-1: the scene's own), or none without a scene. */
 int case_object(const hs_scene *sc, int c, struct environment *env, struct hs_error *err)
 {
-    if (!sc) { *env = environment_default(); return HS_OK; }
+    if (!sc) {
+        *env = environment_default();
+        return HS_OK;
+    }
     if (!LIVE_SCENE(sc))
-        return hs_fail(err, HS_EINTERNAL, "", 0, "sc", "the scene is not a live handle (already freed, or of another kind)");
+        return hs_fail(err, HS_EINTERNAL, "", 0, "sc",
+                       "the scene is not a live handle (already freed, or of another kind)");
     if (c < -1 || c >= sc->sc.ncases)
         return hs_fail(err, HS_EINPUT, sc->sc.path, 0, "case_index", "%d is not a case of the scene (it has %d)", c,
                        sc->sc.ncases);
@@ -265,25 +304,36 @@ int case_object(const hs_scene *sc, int c, struct environment *env, struct hs_er
 hs_model *hs_model_load(const char *data_dir)
 {
     hs_model *h = calloc(1, sizeof *h);
-    if (!h) { misuse(HS_EINTERNAL, "", "hs_model_load: out of memory"); return NULL; }
+    if (!h) {
+        misuse(HS_EINTERNAL, "", "hs_model_load: out of memory");
+        return NULL;
+    }
     struct model_spec spec;
     model_spec_default(&spec);
     struct hs_error err = {0};
     find_data();
     const char *dir = data_dir ? data_dir : api_data;
     size_t len = strlen(dir);
-    int r = len < sizeof spec.data_dir ? HS_OK
-            : hs_fail(&err, HS_EINPUT, "", 0, "data_dir", "the folder name is %zu characters long (at most %zu)", len,
-                      sizeof spec.data_dir - 1);
+    int r = len < sizeof spec.data_dir
+                ? HS_OK
+                : hs_fail(&err, HS_EINPUT, "", 0, "data_dir", "the folder name is %zu characters long (at most %zu)",
+                          len, sizeof spec.data_dir - 1);
     if (!r) memcpy(spec.data_dir, dir, len + 1);
     if (!r) r = model_load(&h->m, &spec, &err);
-    if (r) { keep(&err); free(h); return NULL; }
+    if (r) {
+        keep(&err);
+        free(h);
+        return NULL;
+    }
     return registered(h, HANDLE_MODEL, free);
 }
 
 hs_model *hs_model_from_scene(const hs_scene *sc, int c)
 {
-    if (!LIVE_SCENE(sc)) { dead("hs_model_from_scene", "sc"); return NULL; }
+    if (!LIVE_SCENE(sc)) {
+        dead("hs_model_from_scene", "sc");
+        return NULL;
+    }
     struct hs_error err = {0};
     struct model_spec spec;
     if (c < -1 || c >= sc->sc.ncases) {
@@ -293,10 +343,17 @@ hs_model *hs_model_from_scene(const hs_scene *sc, int c)
         return NULL;
     }
     hs_model *h = calloc(1, sizeof *h);
-    if (!h) { misuse(HS_EINTERNAL, "", "hs_model_from_scene: out of memory"); return NULL; }
+    if (!h) {
+        misuse(HS_EINTERNAL, "", "hs_model_from_scene: out of memory");
+        return NULL;
+    }
     int r = c >= 0 ? scene_case_hand(&sc->sc, c, &spec, &err) : (spec = sc->sc.hand, HS_OK);
     if (!r) r = load_scene_model(&sc->sc, c, &spec, &h->m, &err);
-    if (r) { keep(&err); free(h); return NULL; }
+    if (r) {
+        keep(&err);
+        free(h);
+        return NULL;
+    }
     return registered(h, HANDLE_MODEL, free);
 }
 
@@ -308,7 +365,8 @@ void hs_model_free(hs_model *m)
 int hs_model_set_activation_max(hs_model *m, int u, double a)
 {
     if (!LIVE_MODEL(m)) return dead("hs_model_set_activation_max", "m");
-    if (u < 0 || u >= MUS_COUNT) return misuse(HS_EINPUT, "muscle", "%d is not a muscle index (0 to %d)", u, MUS_COUNT - 1);
+    if (u < 0 || u >= MUS_COUNT)
+        return misuse(HS_EINPUT, "muscle", "%d is not a muscle index (0 to %d)", u, MUS_COUNT - 1);
     if (!(a >= 0 && a <= 1)) return misuse(HS_EINPUT, hs_muscle_abbr[u], "activation_max %g is outside [0, 1]", a);
     m->m.act_cap_set[u] = 1;
     m->m.act_cap[u] = a;
@@ -338,8 +396,9 @@ int check_start(const struct hand_model *m, const double *q)
     int r = check_angles(q, "q0_rad");
     for (int d = 0; q && !r && d < DOF_COUNT; d++)
         if (q[d] < m->stop_min_rad[d] || q[d] > m->stop_max_rad[d])
-            r = misuse(HS_EINPUT, hs_dof_name[d], "q0_rad %.4g rad (%.1f deg) is outside the hard stops [%.1f, %.1f] deg",
-                       q[d], q[d] / HS_DEG, m->stop_min_rad[d] / HS_DEG, m->stop_max_rad[d] / HS_DEG);
+            r = misuse(HS_EINPUT, hs_dof_name[d],
+                       "q0_rad %.4g rad (%.1f deg) is outside the hard stops [%.1f, %.1f] deg", q[d], q[d] / HS_DEG,
+                       m->stop_min_rad[d] / HS_DEG, m->stop_max_rad[d] / HS_DEG);
     return r;
 }
 
@@ -355,7 +414,7 @@ int hs_static_posture(const hs_model *m, const hs_scene *sc, int c, const double
     struct hs_error err = {0};
     struct environment env;
     if ((r = case_object(sc, c, &env, &err))) return keep(&err);
-    if (env.kind == ENV_FREE_CYLINDER) env.kind = ENV_FIXED_CYLINDER;   /* held where it stands */
+    if (env.kind == ENV_FREE_CYLINDER) env.kind = ENV_FIXED_CYLINDER; /* held where it stands */
     double q0[DOF_COUNT] = {0};
     if (q_guess) memcpy(q0, q_guess, sizeof q0);
     struct static_result sr;
@@ -363,8 +422,9 @@ int hs_static_posture(const hs_model *m, const hs_scene *sc, int c, const double
     if (r) return keep(&err);
     memcpy(q_out, sr.q_rad, sizeof sr.q_rad);
     if (!sr.converged) {
-        hs_fail(&err, HS_ENUMERIC, "", 0, "statics", "the static solve did not balance (residual %.3g N m after %d iterations)",
-                sr.residual_Nm, sr.iterations);
+        hs_fail(&err, HS_ENUMERIC, "", 0, "statics",
+                "the static solve did not balance (residual %.3g N m after %d iterations)", sr.residual_Nm,
+                sr.iterations);
         return keep(&err);
     }
     return HS_OK;
@@ -438,7 +498,10 @@ hs_cancel *hs_cancel_create(void)
     hs_cancel *c = cancel_free_list;
     if (c) cancel_free_list = c->next_free;
     list_unlock();
-    if (!c && !(c = calloc(1, sizeof *c))) { misuse(HS_EINTERNAL, "", "hs_cancel_create: out of memory"); return NULL; }
+    if (!c && !(c = calloc(1, sizeof *c))) {
+        misuse(HS_EINTERNAL, "", "hs_cancel_create: out of memory");
+        return NULL;
+    }
     c->next_free = NULL;
     atomic_store(&c->requested, 0);
     atomic_store(&c->live, CANCEL_LIVE);
@@ -512,14 +575,23 @@ static int call_run(void *ctx)
         r = hs_fail(err, HS_ECANCELLED, "", 0, "", "the run was cancelled (hs_cancel_request)");
     if (!r && !(c->res = collect(o, err))) r = HS_EINTERNAL;
     if (o && (r || !c->out_dir)) out_abort(o);
-    else if (o && (r = out_commit(o, err))) { hs_results_free(c->res); c->res = NULL; }
+    else if (o && (r = out_commit(o, err))) {
+        hs_results_free(c->res);
+        c->res = NULL;
+    }
     return r;
 }
 
 hs_results *hs_run_cancellable(const hs_scene *h, const char *case_name, const char *out_dir, hs_cancel *cancel)
 {
-    if (!LIVE_SCENE(h)) { dead("hs_run", "sc"); return NULL; }
-    if (cancel && !handle_live(cancel, HANDLE_CANCEL)) { dead("hs_run_cancellable", "cancel"); return NULL; }
+    if (!LIVE_SCENE(h)) {
+        dead("hs_run", "sc");
+        return NULL;
+    }
+    if (cancel && !handle_live(cancel, HANDLE_CANCEL)) {
+        dead("hs_run_cancellable", "cancel");
+        return NULL;
+    }
     struct hs_error err = {0};
     char tmp[PATH_MAX] = "", dir[PATH_MAX + 8];
     if (!out_dir) {
@@ -548,7 +620,10 @@ hs_results *hs_run_cancellable(const hs_scene *h, const char *case_name, const c
         free(run_sc);
     }
     if (tmp[0]) nftw(tmp, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
-    if (r) { keep(&err); return NULL; }
+    if (r) {
+        keep(&err);
+        return NULL;
+    }
     return call.res;
 }
 
@@ -580,6 +655,6 @@ int hs_results_find(const hs_results *r, const char *case_name, const char *quan
             if (value) *value = r->row[i].value;
             return HS_OK;
         }
-    return misuse(HS_EINPUT, quantity ? quantity : "", "no result for case '%s', quantity '%s'", case_name ? case_name : "",
-                  quantity ? quantity : "");
+    return misuse(HS_EINPUT, quantity ? quantity : "", "no result for case '%s', quantity '%s'",
+                  case_name ? case_name : "", quantity ? quantity : "");
 }

@@ -12,23 +12,31 @@
 #include "scene.h"
 #include "sim.h"
 
-struct hs_scene { struct scene sc; };
-struct hs_model { struct hand_model m; };
+struct hs_scene {
+    struct scene sc;
+};
+struct hs_model {
+    struct hand_model m;
+};
 struct hs_sim {
-    struct hand_model m;         /* the simulation's own copy: sim.m points here */
+    struct hand_model m; /* the simulation's own copy: sim.m points here */
     struct sim sim;
-    int failed;                  /* 1: ODE stopped on a check of its own; only hs_sim_free is left */
+    int failed; /* 1: ODE stopped on a check of its own; only hs_sim_free is left */
 };
 /* What a state must match in the simulation it is restored into: its rigid bodies (the free object
  * or none, its size and mass), the segments' sizes and the locked (fused) DoFs. */
 struct hs_layout {
     int free_object;
-    double object_m_kg[3];                       /* radius (m), length (m), mass (kg) */
-    double seg_m[SEG_COUNT][2];                  /* length, radius (m) */
+    double object_m_kg[3];      /* radius (m), length (m), mass (kg) */
+    double seg_m[SEG_COUNT][2]; /* length, radius (m) */
     int fused[DOF_COUNT];
     double fused_rad[DOF_COUNT];
 };
-struct hs_state { int saved; struct hs_layout layout; struct sim_saved s; };
+struct hs_state {
+    int saved;
+    struct hs_layout layout;
+    struct sim_saved s;
+};
 /* A cancel token's memory is never given back to malloc (hs_cancel_free returns it to a free list):
  * hs_cancel_request, which a signal handler may call, then never touches freed memory and needs no
  * lock; it reads the token's state instead of the registry. */

@@ -17,8 +17,8 @@ struct sim_call {
     const double *q0, *act0;
     double dt_s;
     int nsteps;
-    const struct sim_saved *in;       /* restore */
-    struct sim_saved *out;            /* save */
+    const struct sim_saved *in; /* restore */
+    struct sim_saved *out;      /* save */
     struct hs_error *err;
 };
 
@@ -72,24 +72,37 @@ static int sim_usable(const hs_sim *s, const char *fn)
 {
     if (!LIVE_SIM(s)) return dead(fn, "s");
     if (s->failed)
-        return misuse(HS_EINTERNAL, "s", "%s: the simulation failed inside the rigid-body engine; free it and create a new one", fn);
+        return misuse(HS_EINTERNAL, "s",
+                      "%s: the simulation failed inside the rigid-body engine; free it and create a new one", fn);
     return HS_OK;
 }
 
 hs_sim *hs_sim_create(const hs_model *m, const hs_scene *sc, int c, const double *q0, const double *act0)
 {
-    if (!LIVE_MODEL(m)) { dead("hs_sim_create", "m"); return NULL; }
-    if (sc && !LIVE_SCENE(sc)) { dead("hs_sim_create", "sc"); return NULL; }
+    if (!LIVE_MODEL(m)) {
+        dead("hs_sim_create", "m");
+        return NULL;
+    }
+    if (sc && !LIVE_SCENE(sc)) {
+        dead("hs_sim_create", "sc");
+        return NULL;
+    }
     if (check_fractions(act0, MUS_COUNT, "activation") || check_start(&m->m, q0)) return NULL;
     struct hs_error err = {0};
     struct environment env;
-    if (case_object(sc, c, &env, &err)) { keep(&err); return NULL; }
+    if (case_object(sc, c, &env, &err)) {
+        keep(&err);
+        return NULL;
+    }
     hs_sim *h = calloc(1, sizeof *h);
-    if (!h) { misuse(HS_EINTERNAL, "", "hs_sim_create: out of memory"); return NULL; }
+    if (!h) {
+        misuse(HS_EINTERNAL, "", "hs_sim_create: out of memory");
+        return NULL;
+    }
     h->m = m->m;
     struct sim_call call = {.h = h, .env = &env, .q0 = q0, .act0 = act0, .err = &err};
     if (dyn_guarded(call_init, &call, &err)) {
-        if (strcmp(err.key, "ODE") != 0) sim_free(&h->sim);   /* after an ODE failure its world is not touched again */
+        if (strcmp(err.key, "ODE") != 0) sim_free(&h->sim); /* after an ODE failure its world is not touched again */
         free(h);
         keep(&err);
         return NULL;
@@ -118,14 +131,15 @@ int hs_sim_reset(hs_sim *s, const double *q0, const double *act0)
     if (r) return r;
     struct hs_error err = {0};
     struct sim_call call = {.h = s, .q0 = q0, .act0 = act0, .err = &err};
-    s->failed = 0;   /* a fresh world */
+    s->failed = 0; /* a fresh world */
     return guarded(s, call_reset, &call) ? keep(&err) : HS_OK;
 }
 
 int hs_sim_set_excitation(hs_sim *s, int u, double e)
 {
     if (!LIVE_SIM(s)) return dead("hs_sim_set_excitation", "s");
-    if (u < 0 || u >= MUS_COUNT) return misuse(HS_EINPUT, "muscle", "%d is not a muscle index (0 to %d)", u, MUS_COUNT - 1);
+    if (u < 0 || u >= MUS_COUNT)
+        return misuse(HS_EINPUT, "muscle", "%d is not a muscle index (0 to %d)", u, MUS_COUNT - 1);
     if (!(e >= 0 && e <= 1)) return misuse(HS_EINPUT, hs_muscle_abbr[u], "excitation %g is outside [0, 1]", e);
     s->sim.s.alpha[u] = e;
     return HS_OK;
@@ -145,7 +159,8 @@ int hs_sim_step(hs_sim *s, double dt_s, int nsteps)
 {
     int r = sim_usable(s, "hs_sim_step");
     if (r) return r;
-    if (!(dt_s >= 1e-6 && dt_s <= 0.1)) return misuse(HS_EINPUT, "dt_s", "%g s is not a time step in [1e-6, 0.1] s", dt_s);
+    if (!(dt_s >= 1e-6 && dt_s <= 0.1))
+        return misuse(HS_EINPUT, "dt_s", "%g s is not a time step in [1e-6, 0.1] s", dt_s);
     if (nsteps < 0) return misuse(HS_EINPUT, "nsteps", "%d steps: expected 0 or more", nsteps);
     struct hs_error err = {0};
     struct sim_call call = {.h = s, .dt_s = dt_s, .nsteps = nsteps, .err = &err};
@@ -153,7 +168,10 @@ int hs_sim_step(hs_sim *s, double dt_s, int nsteps)
 }
 
 double hs_sim_time_s(const hs_sim *s) { return LIVE_SIM(s) ? s->sim.s.t_s : (dead("hs_sim_time_s", "s"), NAN); }
-double hs_sim_grip_N(const hs_sim *s) { return LIVE_SIM(s) ? sim_index_grip_N(&s->sim.s) : (dead("hs_sim_grip_N", "s"), NAN); }
+double hs_sim_grip_N(const hs_sim *s)
+{
+    return LIVE_SIM(s) ? sim_index_grip_N(&s->sim.s) : (dead("hs_sim_grip_N", "s"), NAN);
+}
 
 /* n values of the simulation's field at offset into out; NaN for a dead handle, so that a misuse
  * cannot pass for a state. */
@@ -164,8 +182,11 @@ static void copy_out(const hs_sim *s, const char *fn, size_t offset, int n, doub
     const double *from = ok ? (const double *)((const char *)&s->sim.s + offset) : NULL;
     for (int i = 0; out && i < n; i++) out[i] = ok ? from[i] : NAN;
 }
-#define GETTER(name, field, n) \
-    void hs_sim_##name(const hs_sim *s, double *out) { copy_out(s, "hs_sim_" #name, offsetof(struct hand_state, field), n, out); }
+#define GETTER(name, field, n)                                                    \
+    void hs_sim_##name(const hs_sim *s, double *out)                              \
+    {                                                                             \
+        copy_out(s, "hs_sim_" #name, offsetof(struct hand_state, field), n, out); \
+    }
 GETTER(angles_rad, q_rad, DOF_COUNT)
 GETTER(rates_rad_s, qd_rad_s, DOF_COUNT)
 GETTER(excitations, alpha, MUS_COUNT)
@@ -192,19 +213,29 @@ static struct hs_layout layout_of(const hs_sim *s)
     struct hs_layout L;
     memset(&L, 0, sizeof L);
     L.free_object = s->sim.env.kind == ENV_FREE_CYLINDER;
-    if (L.free_object) L.object_m_kg[0] = s->sim.env.radius_m, L.object_m_kg[1] = s->sim.env.length_m, L.object_m_kg[2] = s->sim.env.mass_kg;
+    if (L.free_object)
+        L.object_m_kg[0] = s->sim.env.radius_m, L.object_m_kg[1] = s->sim.env.length_m,
+        L.object_m_kg[2] = s->sim.env.mass_kg;
     for (int k = 0; k < SEG_COUNT; k++) L.seg_m[k][0] = s->m.seg[k].length_m, L.seg_m[k][1] = s->m.seg[k].radius_m;
-    for (int d = 0; d < DOF_COUNT; d++) L.fused[d] = s->m.fused[d], L.fused_rad[d] = s->m.fused[d] ? s->m.fused_rad[d] : 0;
+    for (int d = 0; d < DOF_COUNT; d++)
+        L.fused[d] = s->m.fused[d], L.fused_rad[d] = s->m.fused[d] ? s->m.fused_rad[d] : 0;
     return L;
 }
 
 void hs_sim_save(hs_sim *s, hs_state *st)
 {
     if (sim_usable(s, "hs_sim_save")) return;
-    if (!LIVE_STATE(st)) { dead("hs_sim_save", "st"); return; }
+    if (!LIVE_STATE(st)) {
+        dead("hs_sim_save", "st");
+        return;
+    }
     struct hs_error err = {0};
     struct sim_call call = {.h = s, .out = &st->s, .err = &err};
-    if (guarded(s, call_save, &call)) { st->saved = 0; keep(&err); return; }
+    if (guarded(s, call_save, &call)) {
+        st->saved = 0;
+        keep(&err);
+        return;
+    }
     st->layout = layout_of(s);
     st->saved = 1;
 }
@@ -219,11 +250,14 @@ static int check_state(const hs_sim *s, const hs_state *st)
         return misuse(HS_EINPUT, "st", "the state was saved %s a free object, the simulation has %s",
                       S->free_object ? "with" : "without", L.free_object ? "one" : "none");
     if (memcmp(S->object_m_kg, L.object_m_kg, sizeof L.object_m_kg) != 0)
-        return misuse(HS_EINPUT, "st", "the state's free object (diameter %.4g m, mass %.4g kg) is not the simulation's "
-                      "(%.4g m, %.4g kg)", 2 * S->object_m_kg[0], S->object_m_kg[2], 2 * L.object_m_kg[0], L.object_m_kg[2]);
+        return misuse(HS_EINPUT, "st",
+                      "the state's free object (diameter %.4g m, mass %.4g kg) is not the simulation's "
+                      "(%.4g m, %.4g kg)",
+                      2 * S->object_m_kg[0], S->object_m_kg[2], 2 * L.object_m_kg[0], L.object_m_kg[2]);
     for (int k = 0; k < SEG_COUNT; k++)
         if (memcmp(S->seg_m[k], L.seg_m[k], sizeof L.seg_m[k]) != 0)
-            return misuse(HS_EINPUT, "st", "the state was saved from another hand (segment %s: length %.4g m, here %.4g m)",
+            return misuse(HS_EINPUT, "st",
+                          "the state was saved from another hand (segment %s: length %.4g m, here %.4g m)",
                           hs_segment_name[k], S->seg_m[k][0], L.seg_m[k][0]);
     for (int d = 0; d < DOF_COUNT; d++)
         if (S->fused[d] != L.fused[d] || S->fused_rad[d] != L.fused_rad[d])
@@ -234,11 +268,12 @@ static int check_state(const hs_sim *s, const hs_state *st)
         const double *x = st->s.bodies + 13 * b;
         double n2 = 0;
         for (int i = 0; i < 13; i++)
-            if (!isfinite(x[i])) return misuse(HS_EINPUT, "st", "body %d of the state holds a value that is not finite", b);
+            if (!isfinite(x[i]))
+                return misuse(HS_EINPUT, "st", "body %d of the state holds a value that is not finite", b);
         for (int i = 3; i < 7; i++) n2 += x[i] * x[i];
         if (!(fabs(sqrt(n2) - 1) <= 1e-6))
-            return misuse(HS_EINPUT, "st", "body %d of the state has an orientation quaternion of norm %.9g (expected 1)", b,
-                          sqrt(n2));
+            return misuse(HS_EINPUT, "st",
+                          "body %d of the state has an orientation quaternion of norm %.9g (expected 1)", b, sqrt(n2));
     }
     const struct hand_state *h = &st->s.s;
     for (int d = 0; d < DOF_COUNT; d++)
@@ -262,4 +297,3 @@ int hs_sim_restore(hs_sim *s, const hs_state *st)
     struct sim_call call = {.h = s, .in = &st->s, .err = &err};
     return guarded(s, call_restore, &call) ? keep(&err) : HS_OK;
 }
-

@@ -45,7 +45,8 @@ static int check_target(const char *path, const char *signature, struct hs_error
 {
     struct stat st;
     if (lstat(path, &st) != 0) return HS_OK;
-    if (!S_ISREG(st.st_mode)) return hs_fail(err, HS_EINPUT, path, 0, "", "exists and is not a file; refusing to replace it");
+    if (!S_ISREG(st.st_mode))
+        return hs_fail(err, HS_EINPUT, path, 0, "", "exists and is not a file; refusing to replace it");
     char head[256] = {0};
     size_t want = strlen(signature);
     FILE *f = fopen(path, "rb");
@@ -61,7 +62,8 @@ static void companion(const char *file, const char *suffix, char *out, size_t n)
 {
     size_t len = strlen(file);
     const char *dot = strrchr(file, '.'), *slash = strrchr(file, '/');
-    if (dot && (!slash || dot > slash) && (strcmp(dot, ".xml") == 0 || strcmp(dot, ".osim") == 0)) len = (size_t)(dot - file);
+    if (dot && (!slash || dot > slash) && (strcmp(dot, ".xml") == 0 || strcmp(dot, ".osim") == 0))
+        len = (size_t)(dot - file);
     snprintf(out, n, "%.*s%s", (int)len, file, suffix);
 }
 
@@ -73,7 +75,8 @@ static int write_tmp(const char *file, char *tmp, size_t n, int (*writer)(FILE *
     FILE *o = fopen(tmp, "w");
     if (!o) return hs_fail(err, HS_EINPUT, file, 0, "", "cannot write: %s", strerror(errno));
     int r = writer(o, ctx, err);
-    if (r && !err->file[0]) snprintf(err->file, sizeof err->file, "%.500s", tmp);   /* a write error names the file written */
+    if (r && !err->file[0])
+        snprintf(err->file, sizeof err->file, "%.500s", tmp); /* a write error names the file written */
     if (fclose(o) != 0 && !r) r = hs_fail(err, HS_EINTERNAL, tmp, 0, "", "write failed: %s", strerror(errno));
     if (r) remove(tmp);
     return r;
@@ -84,7 +87,7 @@ struct export_job {
     const struct hand_model *m;
     const struct environment *env;
     double dt_s;
-    const struct export_run *run;   /* NULL: none */
+    const struct export_run *run; /* NULL: none */
     const char *source;
 };
 
@@ -129,7 +132,10 @@ static int export_write(struct export_work *w, const char *file, const char *sid
         if ((r = model_load(&w->m, &spec, err))) return r;
         snprintf(source, sizeof source, "the default hand");
     } else {
-        if ((r = scene_load(scene, dir, &w->sc, err))) { scene_free(&w->sc); return r; }
+        if ((r = scene_load(scene, dir, &w->sc, err))) {
+            scene_free(&w->sc);
+            return r;
+        }
         int c = -1;
         if (only_case) {
             for (int k = 0; k < w->sc.ncases; k++)
@@ -147,12 +153,15 @@ static int export_write(struct export_work *w, const char *file, const char *sid
         if (!r && c >= 0) r = scene_case_object(&w->sc, c, &env, err);
         if (!r) r = load_scene_model(&w->sc, c, &spec, &w->m, err);
         dt_s = w->sc.dt_s;
-        snprintf(source, sizeof source, "%s%s%s", w->sc.name, c >= 0 ? ", case " : "", c >= 0 ? w->sc.case_name[c] : "");
+        snprintf(source, sizeof source, "%s%s%s", w->sc.name, c >= 0 ? ", case " : "",
+                 c >= 0 ? w->sc.case_name[c] : "");
         if (!r && !no_run) {
             /* a real run of the case, through the study layer: the keyframes, the fit's ranges, the schedule */
             double rest_cm_s = 0.5;
             r = scene_num(&w->sc, NULL, "rest_speed_cm_s", 0.5, 0.001, 100, 0, &rest_cm_s, err);
-            if (!r) r = export_capture_run(&w->sc, c >= 0 ? w->sc.case_name[c] : NULL, &env, 0.01 * rest_cm_s, &w->run, err);
+            if (!r)
+                r = export_capture_run(&w->sc, c >= 0 ? w->sc.case_name[c] : NULL, &env, 0.01 * rest_cm_s, &w->run,
+                                       err);
             if (!r) have_run = 1;
         }
         scene_free(&w->sc);
@@ -177,7 +186,8 @@ static int export_write(struct export_work *w, const char *file, const char *sid
         remove(tmp);
         return r;
     }
-    if (with_side && rename(tmp_side, side) != 0) r = hs_fail(err, HS_EINPUT, side, 0, "", "cannot rename: %s", strerror(errno));
+    if (with_side && rename(tmp_side, side) != 0)
+        r = hs_fail(err, HS_EINPUT, side, 0, "", "cannot rename: %s", strerror(errno));
     if (!r && rename(tmp, file) != 0) r = hs_fail(err, HS_EINPUT, file, 0, "", "cannot rename: %s", strerror(errno));
     if (r) {
         remove(tmp);
@@ -194,17 +204,19 @@ int export_main(int argc, char **argv, struct hs_error *err)
     const char *file = NULL, *scene = NULL, *only_case = NULL;
     int mjcf = 0, no_run = 0;
     enum { O_MJCF = 256, O_OSIM, O_CASE, O_NORUN };
-    static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"mjcf", required_argument, 0, O_MJCF},
+    static const struct option lo[] = {{"help", no_argument, 0, 'h'},          {"mjcf", required_argument, 0, O_MJCF},
                                        {"osim", required_argument, 0, O_OSIM}, {"case", required_argument, 0, O_CASE},
-                                       {"no-run", no_argument, 0, O_NORUN},
-                                       {0, 0, 0, 0}};
+                                       {"no-run", no_argument, 0, O_NORUN},    {0, 0, 0, 0}};
     struct cli cl;
     if (cli_begin(&cl, "export", argc, argv, "h", lo, err)) return err->status;
     int v, r = HS_OK;
     while (!r && (v = cli_next(&cl, err)) != CLI_DONE) {
         if (v == CLI_ERROR) r = HS_EINPUT;
-        else if (v == 'h') { cli_end(&cl); usage_export(stdout); return HS_OK; }
-        else if (v == O_MJCF || v == O_OSIM) {
+        else if (v == 'h') {
+            cli_end(&cl);
+            usage_export(stdout);
+            return HS_OK;
+        } else if (v == O_MJCF || v == O_OSIM) {
             if (file) r = hs_fail(err, HS_EINPUT, "", 0, cl.flag, "one model per export (--mjcf or --osim, once)");
             else if (!cl.arg[0]) r = hs_fail(err, HS_EINPUT, "", 0, cl.flag, "needs a FILE");
             else file = cl.arg, mjcf = v == O_MJCF;
@@ -218,7 +230,8 @@ int export_main(int argc, char **argv, struct hs_error *err)
     else if (nops == 1) hs_find_data_file(ops[0], scene_found, sizeof scene_found), scene = scene_found;
     cli_end(&cl);
     if (r) return r;
-    if (!file) return hs_fail(err, HS_EINPUT, "", 0, "export", "needs --mjcf FILE or --osim FILE (handsim export --help)");
+    if (!file)
+        return hs_fail(err, HS_EINPUT, "", 0, "export", "needs --mjcf FILE or --osim FILE (handsim export --help)");
     if (only_case && !scene) return hs_fail(err, HS_EINPUT, "", 0, "--case", "needs a SCENE");
     if (no_run && !scene) return hs_fail(err, HS_EINPUT, "", 0, "--no-run", "needs a SCENE");
     char side[PATH_MAX + 32];
@@ -227,7 +240,7 @@ int export_main(int argc, char **argv, struct hs_error *err)
     if (!r && scene && !no_run) r = check_target(side, mjcf ? EXPORT_CSV_SIGNATURE : EXPORT_STO_SIGNATURE, err);
     if (r) return r;
 
-    struct export_work *w = calloc(1, sizeof *w);   /* the captured run: too large for the stack */
+    struct export_work *w = calloc(1, sizeof *w); /* the captured run: too large for the stack */
     if (!w) return hs_fail(err, HS_EINTERNAL, "", 0, "export", "out of memory");
     r = export_write(w, file, side, scene, only_case, mjcf, no_run, err);
     free(w);

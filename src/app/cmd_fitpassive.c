@@ -24,16 +24,15 @@ static const double synth_periods_s[] = {10, 4, 2};
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: handsim fit-passive DATA -o FILE [--level L] [--dof D] [--rom MIN,MAX] [--no-plot]\n"
-            "  fit the passive joint moment law to a measured loop: DATA is CSV (time_s, angle_deg, moment_Nm;\n"
-            "  a blank line starts another recording, e.g. another speed). FILE receives the row for\n"
-            "  scenes/hand/passive.tsv (level L, default high; DoF D, default MCP_flex; range of motion MIN..MAX\n"
-            "  deg, default the measured angles) with the residual and each parameter's standard error in\n"
-            "  comments; FILE's stem + .png plots data against fit when gnuplot is installed.\n"
-            "       handsim fit-passive --synthesize -o FILE [--level L] [--dof D] [--noise-Nm S] [--seed N]\n"
-            "  write a synthetic loop (periods 10, 4, 2 s, two cycles each, 50 Hz, 5..95 %% of the range) from\n"
-            "  that row of scenes/hand/passive.tsv with Gaussian moment noise S N m (default 0.005).\n");
+    fprintf(f, "usage: handsim fit-passive DATA -o FILE [--level L] [--dof D] [--rom MIN,MAX] [--no-plot]\n"
+               "  fit the passive joint moment law to a measured loop: DATA is CSV (time_s, angle_deg, moment_Nm;\n"
+               "  a blank line starts another recording, e.g. another speed). FILE receives the row for\n"
+               "  scenes/hand/passive.tsv (level L, default high; DoF D, default MCP_flex; range of motion MIN..MAX\n"
+               "  deg, default the measured angles) with the residual and each parameter's standard error in\n"
+               "  comments; FILE's stem + .png plots data against fit when gnuplot is installed.\n"
+               "       handsim fit-passive --synthesize -o FILE [--level L] [--dof D] [--noise-Nm S] [--seed N]\n"
+               "  write a synthetic loop (periods 10, 4, 2 s, two cycles each, 50 Hz, 5..95 %% of the range) from\n"
+               "  that row of scenes/hand/passive.tsv with Gaussian moment noise S N m (default 0.005).\n");
 }
 
 static int is_executable_on_path(const char *name)
@@ -41,7 +40,7 @@ static int is_executable_on_path(const char *name)
     const char *path = getenv("PATH");
     if (!path) return 0;
     char dir[PATH_MAX + 64];
-    for (const char *p = path; *p; ) {
+    for (const char *p = path; *p;) {
         const char *c = strchr(p, ':');
         size_t n = c ? (size_t)(c - p) : strlen(p);
         snprintf(dir, sizeof dir, "%.*s/%s", (int)(n < PATH_MAX ? n : PATH_MAX), p, name);
@@ -76,10 +75,12 @@ static void plot(const struct fp_data *d, const struct fp_fit *f, const char *fi
         return;
     }
     fprintf(g, "set terminal png size 900,600 noenhanced\nset output '%s'\n", png);
-    fprintf(g, "set title '%s'\nset xlabel 'angle (deg)'\nset ylabel 'passive moment (N m)'\nset key top right\n"
-               "set grid\n$D << EOD\n", title);
+    fprintf(g,
+            "set title '%s'\nset xlabel 'angle (deg)'\nset ylabel 'passive moment (N m)'\nset key top right\n"
+            "set grid\n$D << EOD\n",
+            title);
     for (int i = 0; i < d->n; i++) {
-        if (i > 0 && d->s[i].rec != d->s[i - 1].rec) fprintf(g, "\n\n");   /* a new recording: a new block */
+        if (i > 0 && d->s[i].rec != d->s[i - 1].rec) fprintf(g, "\n\n"); /* a new recording: a new block */
         fprintf(g, "%.5f %.6f %.6f\n", d->s[i].theta_rad / HS_DEG, d->s[i].moment_Nm, fp_predict(f, &d->s[i]));
     }
     fprintf(g, "EOD\nplot $D using 1:2 with points pt 7 ps 0.3 lc rgb '#888888' title 'measured', "
@@ -99,9 +100,11 @@ static int write_atomic(const char *file, int (*writer)(FILE *, void *, struct h
     if (!o) return hs_fail(err, HS_EINPUT, file, 0, "-o", "cannot write: %s", strerror(errno));
     int rc = writer(o, ctx, err);
     if (!rc && ferror(o)) rc = hs_fail(err, HS_EINTERNAL, tmp, 0, "-o", "write failed: %s", strerror(errno));
-    if (rc && !err->file[0]) snprintf(err->file, sizeof err->file, "%.500s", tmp);   /* a write error names the file written */
+    if (rc && !err->file[0])
+        snprintf(err->file, sizeof err->file, "%.500s", tmp); /* a write error names the file written */
     if (fclose(o) != 0 && !rc) rc = hs_fail(err, HS_EINTERNAL, tmp, 0, "-o", "write failed: %s", strerror(errno));
-    if (!rc && rename(tmp, file) != 0) rc = hs_fail(err, HS_EINPUT, file, 0, "-o", "cannot rename: %s", strerror(errno));
+    if (!rc && rename(tmp, file) != 0)
+        rc = hs_fail(err, HS_EINPUT, file, 0, "-o", "cannot rename: %s", strerror(errno));
     if (rc) remove(tmp);
     return rc;
 }
@@ -117,10 +120,11 @@ struct synth_ctx {
 static int write_synth(FILE *o, void *ctx, struct hs_error *err)
 {
     const struct synth_ctx *s = ctx;
-    fprintf(o, "# Synthetic passive loop: handsim fit-passive --synthesize --level %s --dof %s --noise-Nm %g --seed %lu\n"
-               "# from that row of scenes/hand/passive.tsv; theta(t) = mid - A cos(2 pi t / T) over 5..95 %% of the\n"
-               "# row's range (%g..%g deg), periods 10, 4, 2 s (one recording each, two cycles), 50 Hz; the moment\n"
-               "# is passive_moment at the exact speed plus Gaussian noise of SD %g N m (the angle is exact).\n",
+    fprintf(o,
+            "# Synthetic passive loop: handsim fit-passive --synthesize --level %s --dof %s --noise-Nm %g --seed %lu\n"
+            "# from that row of scenes/hand/passive.tsv; theta(t) = mid - A cos(2 pi t / T) over 5..95 %% of the\n"
+            "# row's range (%g..%g deg), periods 10, 4, 2 s (one recording each, two cycles), 50 Hz; the moment\n"
+            "# is passive_moment at the exact speed plus Gaussian noise of SD %g N m (the angle is exact).\n",
             s->level, s->dof, s->noise_Nm, s->seed, s->rom->min_rad / HS_DEG, s->rom->max_rad / HS_DEG, s->noise_Nm);
     if (fp_synthesize(o, s->p, s->rom, synth_periods_s, 3, SYNTH_CYCLES, SYNTH_RATE_HZ, s->noise_Nm, s->seed))
         return hs_fail(err, HS_EINTERNAL, "", 0, "-o", "write failed: %s", strerror(errno));
@@ -174,18 +178,26 @@ int fitpassive_main(int argc, char **argv, struct hs_error *err)
     int synth = 0, no_plot = 0;
     double noise = 0.005, seed = 1;
     enum { O_LEVEL = 256, O_DOF, O_ROM, O_NOISE, O_SEED, O_SYNTH, O_NOPLOT };
-    static const struct option longopts[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
-                                       {"level", required_argument, 0, O_LEVEL}, {"dof", required_argument, 0, O_DOF},
-                                       {"rom", required_argument, 0, O_ROM}, {"noise-Nm", required_argument, 0, O_NOISE},
-                                       {"seed", required_argument, 0, O_SEED}, {"synthesize", no_argument, 0, O_SYNTH},
-                                       {"no-plot", no_argument, 0, O_NOPLOT}, {0, 0, 0, 0}};
+    static const struct option longopts[] = {{"help", no_argument, 0, 'h'},
+                                             {"out", required_argument, 0, 'o'},
+                                             {"level", required_argument, 0, O_LEVEL},
+                                             {"dof", required_argument, 0, O_DOF},
+                                             {"rom", required_argument, 0, O_ROM},
+                                             {"noise-Nm", required_argument, 0, O_NOISE},
+                                             {"seed", required_argument, 0, O_SEED},
+                                             {"synthesize", no_argument, 0, O_SYNTH},
+                                             {"no-plot", no_argument, 0, O_NOPLOT},
+                                             {0, 0, 0, 0}};
     struct cli cl;
     if (cli_begin(&cl, "fit-passive", argc, argv, "ho:", longopts, err)) return (int)err->status;
     int v, r = HS_OK;
     while (!r && (v = cli_next(&cl, err)) != CLI_DONE) {
         switch (v) {
         case CLI_ERROR: r = HS_EINPUT; break;
-        case 'h': cli_end(&cl); usage(stdout); return 0;
+        case 'h':
+            cli_end(&cl);
+            usage(stdout);
+            return 0;
         case 'o': out = cl.arg; break;
         case O_LEVEL: level = cl.arg; break;
         case O_DOF: dof = cl.arg; break;
@@ -213,7 +225,8 @@ int fitpassive_main(int argc, char **argv, struct hs_error *err)
     else if (d < 0) hs_fail(err, HS_EINPUT, "", 0, "--dof", "unknown degree of freedom '%s'", dof);
     else if (!out) hs_fail(err, HS_EINPUT, "", 0, "-o", "needs an output FILE (handsim fit-passive --help)");
     else if (synth && data) hs_fail(err, HS_EINPUT, "", 0, data, "--synthesize reads no DATA");
-    else if (!synth && !data) hs_fail(err, HS_EINPUT, "", 0, "fit-passive", "needs a DATA file (handsim fit-passive --help)");
+    else if (!synth && !data)
+        hs_fail(err, HS_EINPUT, "", 0, "fit-passive", "needs a DATA file (handsim fit-passive --help)");
     if (err->status) return (int)err->status;
     level = hs_passive_level_name[lev];
     dof = hs_dof_name[d];
@@ -249,13 +262,14 @@ int fitpassive_main(int argc, char **argv, struct hs_error *err)
     struct fp_fit f;
     int rc = fp_fit(&dat, &f, err);
     if (!rc && !(rom.min_rad < f.p.rest_rad && f.p.rest_rad < rom.max_rad))
-        rc = hs_fail(err, HS_EINPUT, "", 0, "--rom", "the fitted rest angle %.2f deg is outside the range %.7g..%.7g deg",
-                     f.p.rest_rad / HS_DEG, rom.min_rad / HS_DEG, rom.max_rad / HS_DEG);
+        rc = hs_fail(err, HS_EINPUT, "", 0, "--rom",
+                     "the fitted rest angle %.2f deg is outside the range %.7g..%.7g deg", f.p.rest_rad / HS_DEG,
+                     rom.min_rad / HS_DEG, rom.max_rad / HS_DEG);
     char source[400];
     const char *base = strrchr(data, '/');
     snprintf(source, sizeof source, "fit to %s (rms %.3g N m; handsim fit-passive)", base ? base + 1 : data, f.rms_Nm);
     for (char *p = source; *p; p++)
-        if (*p == '\t' || *p == '\n' || *p == '\r') *p = ' ';   /* a cell of a tab-separated table */
+        if (*p == '\t' || *p == '\n' || *p == '\r') *p = ' '; /* a cell of a tab-separated table */
     struct fit_out w = {&dat, &f, &rom, level, dof, source};
     if (!rc) rc = write_atomic(out, write_fit, &w, err);
     if (!rc) {
@@ -264,7 +278,7 @@ int fitpassive_main(int argc, char **argv, struct hs_error *err)
             char title[700];
             snprintf(title, sizeof title, "%s %s: %s", level, dof, base ? base + 1 : data);
             for (char *p = title; *p; p++)
-                if (*p == '\'') *p = ' ';   /* inside a gnuplot string */
+                if (*p == '\'') *p = ' '; /* inside a gnuplot string */
             plot(&dat, &f, out, title);
         }
     }

@@ -13,7 +13,7 @@
  * The files: this one holds the command (its options, where the units live, running them, the run
  * record: one struct plan_run, a function per step); plan_read.c the profile and plan, plan_text.c the generated text, plan_units.c the units'
  * tables, statistics and child processes, plan_report.c the ranking and PLAN.md (plan_internal.h). */
-#define _XOPEN_SOURCE 700   /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "plan.h"
 #include "plan_internal.h"
 #include "view_plan.h"
@@ -36,24 +36,26 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--slurm | --collect] [--viewer] [--quiet]\n"
-            "  Compare a patient's candidate interventions per task draw by draw (paired draws of what is estimated:\n"
-            "  the registry of estimates, or the plan's parameters), with each pair's probability of one beating the\n"
-            "  other and its 95%% Wilson interval, ranked only where that is decisive (docs/plan.md). PROFILE: a file\n"
-            "  with one hand = { ... }; group (scenes/README.md, \"Patient profile\"); PLAN: interventions, tasks,\n"
-            "  draws (default 64), and optionally parameters and seed. Every intervention x task is a sweep in DIR/units/.\n"
-            "  -o DIR      the output folder (published whole: PLAN.md with its bottom line first, results.tsv,\n"
-            "              comparisons.tsv, table.md, stills/, units/)\n"
-            "  --jobs N    processes at a time (default: the online cores)\n"
-            "  --slurm     write the sweeps with their Slurm scripts into DIR.units/ and DIR.units/submit.sh, which\n"
-            "              submits them and then the plan's collect step (DIR.units/plan-collect.sh); nothing runs here\n"
-            "  --collect   read the sweeps of DIR.units/ (done) and publish DIR\n"
-            "  --viewer    also DIR/view.html: each intervention x task at its median draw in the 3D player, chosen\n"
-            "              from a list (docs/viewer.md; needs make viewer)\n"
-            "  --quiet     no progress lines\n"
-            "exit status: 0 done, 1 some draws failed (PLAN.md counts them), 2 bad input (file:line: key: what is\n"
-            "wrong), 4 internal, 128+signal interrupted\n");
+    fprintf(
+        f,
+        "usage: handsim plan PROFILE PLAN -o DIR [--jobs N] [--slurm | --collect] [--viewer] [--quiet]\n"
+        "  Compare a patient's candidate interventions per task draw by draw (paired draws of what is estimated:\n"
+        "  the registry of estimates, or the plan's parameters), with each pair's probability of one beating the\n"
+        "  other and its 95%% Wilson interval, ranked only where that is decisive (docs/plan.md). PROFILE: a file\n"
+        "  with one hand = { ... }; group (scenes/README.md, \"Patient profile\"); PLAN: interventions, tasks,\n"
+        "  draws (default 64), and optionally parameters and seed. Every intervention x task is a sweep in "
+        "DIR/units/.\n"
+        "  -o DIR      the output folder (published whole: PLAN.md with its bottom line first, results.tsv,\n"
+        "              comparisons.tsv, table.md, stills/, units/)\n"
+        "  --jobs N    processes at a time (default: the online cores)\n"
+        "  --slurm     write the sweeps with their Slurm scripts into DIR.units/ and DIR.units/submit.sh, which\n"
+        "              submits them and then the plan's collect step (DIR.units/plan-collect.sh); nothing runs here\n"
+        "  --collect   read the sweeps of DIR.units/ (done) and publish DIR\n"
+        "  --viewer    also DIR/view.html: each intervention x task at its median draw in the 3D player, chosen\n"
+        "              from a list (docs/viewer.md; needs make viewer)\n"
+        "  --quiet     no progress lines\n"
+        "exit status: 0 done, 1 some draws failed (PLAN.md counts them), 2 bad input (file:line: key: what is\n"
+        "wrong), 4 internal, 128+signal interrupted\n");
 }
 
 static int report_err(const struct hs_error *err)
@@ -73,7 +75,8 @@ static void abs_path_of(const char *path, char *out, size_t n)
     char *sl = strrchr(parent, '/');
     const char *base = sl ? sl + 1 : path;
     if (sl) *sl = '\0';
-    if (realpath(sl ? (parent[0] ? parent : "/") : ".", r)) snprintf(out, n, "%.3000s/%.1000s", strcmp(r, "/") ? r : "", base);
+    if (realpath(sl ? (parent[0] ? parent : "/") : ".", r))
+        snprintf(out, n, "%.3000s/%.1000s", strcmp(r, "/") ? r : "", base);
     else if (path[0] != '/' && getcwd(cwd, sizeof cwd)) snprintf(out, n, "%.3000s/%.1000s", cwd, path);
     else snprintf(out, n, "%s", path);
 }
@@ -86,11 +89,13 @@ static int slurm_names_ok(const char *uroot, const char *const *q, int nq, struc
     char ua[PATH_MAX];
     abs_path_of(uroot, ua, sizeof ua);
     if (!sweep_slurm_path_ok(ua))
-        return hs_fail(err, HS_EINPUT, ua, 0, "--slurm", "a Slurm script cannot name this folder in its #SBATCH lines "
-                                                          "(letters, digits, spaces and /._+,=@:~- only)");
+        return hs_fail(err, HS_EINPUT, ua, 0, "--slurm",
+                       "a Slurm script cannot name this folder in its #SBATCH lines "
+                       "(letters, digits, spaces and /._+,=@:~- only)");
     for (int k = 0; k < nq; k++)
         if (strchr(q[k], '\'') || strpbrk(q[k], "\n\r"))
-            return hs_fail(err, HS_EINPUT, q[k], 0, "--slurm", "a path with a quote or line break cannot go into the scripts");
+            return hs_fail(err, HS_EINPUT, q[k], 0, "--slurm",
+                           "a path with a quote or line break cannot go into the scripts");
     return HS_OK;
 }
 
@@ -107,15 +112,18 @@ static int claim_units(const char *uroot, struct own_ledger *l, int *created, st
         int r = own_check(uroot, OWN_PLAN_STAMP, foreign, sizeof foreign, why, sizeof why);
         if (r < 0) return hs_fail(err, HS_EINPUT, uroot, 0, "-o", "cannot read the folder: %s", strerror(errno));
         if (r > 0)
-            return hs_fail(err, HS_EINPUT, uroot, 0, "-o", "the folder holds '%s', which is not this plan's (%s): choose "
-                                                          "another -o, or move that entry away", foreign, why);
+            return hs_fail(err, HS_EINPUT, uroot, 0, "-o",
+                           "the folder holds '%s', which is not this plan's (%s): choose "
+                           "another -o, or move that entry away",
+                           foreign, why);
     } else if (fs_mkdir_p(uroot, 0, NULL, 0))
         return hs_fail(err, HS_EINPUT, uroot, 0, "-o", "cannot create the folder: %s", strerror(errno));
-    static const char heading[] = "# the units of a handsim plan run by Slurm: every entry handsim plan --slurm writes here is "
-                                  "recorded below;\n# it writes only into a folder holding nothing else, unchanged\n";
+    static const char heading[] =
+        "# the units of a handsim plan run by Slurm: every entry handsim plan --slurm writes here is "
+        "recorded below;\n# it writes only into a folder holding nothing else, unchanged\n";
     if (!realpath(uroot, abs) || own_ledger_open(l, abs, OWN_PLAN_STAMP, heading))
         return hs_fail(err, HS_EINPUT, uroot, 0, "-o", "cannot write the folder's stamp: %s", strerror(errno));
-    snprintf(l->root, sizeof l->root, "%s", uroot);   /* the paths below are built from uroot as given */
+    snprintf(l->root, sizeof l->root, "%s", uroot); /* the paths below are built from uroot as given */
     return HS_OK;
 }
 
@@ -145,13 +153,13 @@ struct plan_run {
     enum plan_mode mode;
     char prof_found[PATH_MAX], plan_found[PATH_MAX], data[PATH_MAX], plan_abs[PATH_MAX], prof_abs[PATH_MAX];
     struct plan p;
-    struct out *o;                 /* the published folder (local and --collect) */
+    struct out *o; /* the published folder (local and --collect) */
     char uroot[PATH_MAX], ulabel[PATH_MAX];
-    struct own_ledger ledger;      /* --slurm: DIR.units' stamp */
+    struct own_ledger ledger; /* --slurm: DIR.units' stamp */
     int units_created;
     struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];
     int any_failed;
-    struct sbuf submit;            /* --slurm: every unit's array and collect job, then the plan's collect */
+    struct sbuf submit; /* --slurm: every unit's array and collect job, then the plan's collect */
     struct hs_error err;
 };
 
@@ -159,25 +167,30 @@ struct plan_run {
 static int parse_args(struct plan_run *r, int argc, char **argv)
 {
     enum { O_SLURM = 256, O_COLLECT, O_VIEWER };
-    static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
-                                       {"jobs", required_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'},
-                                       {"slurm", no_argument, 0, O_SLURM}, {"collect", no_argument, 0, O_COLLECT},
-                                       {"viewer", no_argument, 0, O_VIEWER},
-                                       {0, 0, 0, 0}};
+    static const struct option lo[] = {{"help", no_argument, 0, 'h'},        {"out", required_argument, 0, 'o'},
+                                       {"jobs", required_argument, 0, 'j'},  {"quiet", no_argument, 0, 'q'},
+                                       {"slurm", no_argument, 0, O_SLURM},   {"collect", no_argument, 0, O_COLLECT},
+                                       {"viewer", no_argument, 0, O_VIEWER}, {0, 0, 0, 0}};
     struct hs_error *err = &r->err;
     struct cli c;
     if (cli_begin(&c, "plan", argc, argv, "ho:j:q", lo, err)) return report_err(err);
     int v, rc = HS_OK, njobs = 0;
     while (!rc && (v = cli_next(&c, err)) != CLI_DONE) {
         if (v == CLI_ERROR) rc = HS_EINPUT;
-        else if (v == 'h') { cli_end(&c); usage(stdout); return -1; }
-        else if (v == 'o') r->outdir = c.arg;
-        else if (v == 'j') { rc = cli_int(c.flag, c.arg, 1, 4096, "a number of processes", &njobs, err); r->jobs = c.arg; }
-        else if (v == 'q') r->quiet = 1;
+        else if (v == 'h') {
+            cli_end(&c);
+            usage(stdout);
+            return -1;
+        } else if (v == 'o') r->outdir = c.arg;
+        else if (v == 'j') {
+            rc = cli_int(c.flag, c.arg, 1, 4096, "a number of processes", &njobs, err);
+            r->jobs = c.arg;
+        } else if (v == 'q') r->quiet = 1;
         else if (v == O_VIEWER) r->viewer = 1;
         else if (v == O_SLURM || v == O_COLLECT) {
             const enum plan_mode m = v == O_SLURM ? MODE_SLURM : MODE_COLLECT;
-            if (r->mode != MODE_LOCAL && r->mode != m) rc = hs_fail(err, HS_EINPUT, "", 0, c.flag, "--slurm and --collect exclude one another");
+            if (r->mode != MODE_LOCAL && r->mode != m)
+                rc = hs_fail(err, HS_EINPUT, "", 0, c.flag, "--slurm and --collect exclude one another");
             r->mode = m;
         }
     }
@@ -188,8 +201,11 @@ static int parse_args(struct plan_run *r, int argc, char **argv)
     if (!rc && nops >= 2) hs_find_data_file(ops[1], r->plan_found, sizeof r->plan_found), r->planfile = r->plan_found;
     cli_end(&c);
     if (rc) return report_err(err);
-    if (!r->profile || !r->planfile || !r->outdir) { usage(stderr); return 2; }
-    char view_exe[PATH_MAX];   /* --viewer: the template built and a binary that draws, before anything runs */
+    if (!r->profile || !r->planfile || !r->outdir) {
+        usage(stderr);
+        return 2;
+    }
+    char view_exe[PATH_MAX]; /* --viewer: the template built and a binary that draws, before anything runs */
     if (r->viewer && plan_view_check(view_exe, sizeof view_exe, err)) return report_err(err);
     return 0;
 }
@@ -205,7 +221,8 @@ static int read_inputs(struct plan_run *r)
     if (!rc) rc = plan_read_plan(r->planfile, r->data, p, &r->err);
     if (!rc) rc = plan_read_protocols(r->data, p, &r->err);
     if (!rc) rc = plan_registry_fix(r->data, p, &r->err);
-    if (!rc && !p->params.oom && !p->hand.oom && r->mode != MODE_COLLECT) rc = plan_validate(p, r->planfile, r->data, &r->err);
+    if (!rc && !p->params.oom && !p->hand.oom && r->mode != MODE_COLLECT)
+        rc = plan_validate(p, r->planfile, r->data, &r->err);
     if (!rc && (p->params.oom || p->hand.oom)) rc = hs_fail(&r->err, HS_EINTERNAL, "", 0, "", "out of memory");
     if (!realpath(r->planfile, r->plan_abs)) snprintf(r->plan_abs, sizeof r->plan_abs, "%s", r->planfile);
     if (!realpath(r->profile, r->prof_abs)) snprintf(r->prof_abs, sizeof r->prof_abs, "%s", r->profile);
@@ -242,8 +259,9 @@ static int open_units_root(struct plan_run *r)
         rc = slurm_names_ok(r->uroot, q, 5, err);
         if (!rc) rc = claim_units(r->uroot, &r->ledger, &r->units_created, err);
     } else if (access(stamp, F_OK) != 0)
-        rc = hs_fail(err, HS_EINPUT, r->uroot, 0, "--collect", "no plan units here: run handsim plan with --slurm and "
-                                                              "the jobs of its submit.sh first");
+        rc = hs_fail(err, HS_EINPUT, r->uroot, 0, "--collect",
+                     "no plan units here: run handsim plan with --slurm and "
+                     "the jobs of its submit.sh first");
     if (!rc && r->mode == MODE_COLLECT && !(r->o = out_begin(r->outdir, "plan", err))) rc = err->status;
     return rc;
 }
@@ -267,17 +285,21 @@ static int prepare_unit(struct plan_run *r, int t, int i, int k, const char *rel
         snprintf(path, sizeof path, "%s/sweep.cfg", dir);
         char *was_sw = fs_read_whole_file(path, NULL);
         if (!was || !was_sw || strcmp(was, sc.p) || strcmp(was_sw, sw.p))
-            rc = hs_fail(err, HS_EINPUT, dir, 0, "--collect", "%s: the profile or the plan changed since --slurm wrote this "
-                         "unit (or it is missing): run --slurm and the jobs again", rel);
+            rc = hs_fail(err, HS_EINPUT, dir, 0, "--collect",
+                         "%s: the profile or the plan changed since --slurm wrote this "
+                         "unit (or it is missing): run --slurm and the jobs again",
+                         rel);
         free(was);
         free(was_sw);
     } else if (!rc) {
         if (fs_mkdir_p(dir, 0, NULL, 0) || note_dirs(&r->ledger, r->uroot, rel))
             rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot create: %s", strerror(errno));
         snprintf(path, sizeof path, "%s/scene.cfg", dir);
-        if (!rc && own_write(&r->ledger, path, sc.p, sc.n)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+        if (!rc && own_write(&r->ledger, path, sc.p, sc.n))
+            rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
         snprintf(path, sizeof path, "%s/sweep.cfg", dir);
-        if (!rc && own_write(&r->ledger, path, sw.p, sw.n)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+        if (!rc && own_write(&r->ledger, path, sw.p, sw.n))
+            rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
     }
     free(sc.p);
     free(sw.p);
@@ -285,7 +307,8 @@ static int prepare_unit(struct plan_run *r, int t, int i, int k, const char *rel
     static struct sweep check;
     if (!rc && r->mode != MODE_COLLECT && sweep_load(path, r->data, &check, err)) {
         /* the sweep file holds the plan's parameters on the plan's lines */
-        if (strcmp(err->file, path) == 0) snprintf(err->file, sizeof err->file, "%.*s", (int)sizeof err->file - 1, r->planfile);
+        if (strcmp(err->file, path) == 0)
+            snprintf(err->file, sizeof err->file, "%.*s", (int)sizeof err->file - 1, r->planfile);
         rc = err->status ? (int)err->status : HS_EINPUT;
     }
     sweep_free(&check);
@@ -307,24 +330,32 @@ static int run_unit(struct plan_run *r, int t, int i, int k, const char *rel, co
         int na = 4;
         if (r->mode == MODE_SLURM) cargs[na++] = "--slurm";
         else if (r->jobs) cargs[na++] = "--jobs", cargs[na++] = r->jobs;
-        char *args[8];   /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
+        char *args[8]; /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
         memcpy(args, cargs, sizeof args);
         if (!r->quiet && r->mode == MODE_LOCAL) fprintf(stderr, "handsim plan: %s: %d draws\n", rel, draws);
         /* a stopped plan keeps nothing: its folder is published whole or not at all */
-        int s = own_note(&r->ledger, "sweep", sdir) ? HS_EINTERNAL
-                : sweep_run_command(na, args, "plan interrupted: nothing is kept (the plan's folder is published "
-                                              "only when every unit is done, and its staging folder has been "
-                                              "removed); run the same command again to start over");
-        if (s != 0 && s != 1) { *stopped = s; return s; }   /* 1: some run failed; plan_read_unit tells an outcome from a failure */
+        int s = own_note(&r->ledger, "sweep", sdir)
+                    ? HS_EINTERNAL
+                    : sweep_run_command(na, args,
+                                        "plan interrupted: nothing is kept (the plan's folder is published "
+                                        "only when every unit is done, and its staging folder has been "
+                                        "removed); run the same command again to start over");
+        if (s != 0 && s != 1) {
+            *stopped = s;
+            return s;
+        } /* 1: some run failed; plan_read_unit tells an outcome from a failure */
     }
     if (r->mode == MODE_SLURM) {
-        plan_sb_add(&r->submit, "jid=$(sbatch --parsable '%s/sweep/sweep.sbatch')\n"
-                                "deps=\"$deps:$(sbatch --parsable --dependency=afterany:$jid '%s/sweep/collect.sh')\"\n", rel, rel);
+        plan_sb_add(&r->submit,
+                    "jid=$(sbatch --parsable '%s/sweep/sweep.sbatch')\n"
+                    "deps=\"$deps:$(sbatch --parsable --dependency=afterany:$jid '%s/sweep/collect.sh')\"\n",
+                    rel, rel);
         return HS_OK;
     }
     snprintf(path, sizeof path, "%s/sweep.tsv", sdir);
     if (r->mode == MODE_COLLECT && access(path, F_OK) != 0)
-        return hs_fail(&r->err, HS_EINPUT, path, 0, "--collect", "%s has not been collected yet (its sweep's collect.sh)", rel);
+        return hs_fail(&r->err, HS_EINPUT, path, 0, "--collect",
+                       "%s has not been collected yet (its sweep's collect.sh)", rel);
     int rc = plan_read_unit(path, &p->task[t], &p->iv[i], draws, k, &r->unit[t][i], &r->err);
     if (!rc) r->any_failed |= r->unit[t][i].nruns_failed > 0;
     return rc;
@@ -334,10 +365,13 @@ static int run_unit(struct plan_run *r, int t, int i, int k, const char *rel, co
 static int run_units(struct plan_run *r, int *stopped)
 {
     const struct plan *p = &r->p;
-    plan_sb_add(&r->submit, "#!/bin/bash\n# Submit every sweep of the plan %s to Slurm, then the plan's collect step once they are all\n"
-                            "# done (it publishes the plan's folder). Without Slurm: run each unit's sweep/sweep.sbatch with\n"
-                            "# SLURM_ARRAY_TASK_ID=0.. and its sweep/collect.sh by hand, then bash plan-collect.sh.\nset -eu\n"
-                            "cd \"$(dirname \"$0\")\"\ndeps=\"\"\n", r->plan_abs);
+    plan_sb_add(
+        &r->submit,
+        "#!/bin/bash\n# Submit every sweep of the plan %s to Slurm, then the plan's collect step once they are all\n"
+        "# done (it publishes the plan's folder). Without Slurm: run each unit's sweep/sweep.sbatch with\n"
+        "# SLURM_ARRAY_TASK_ID=0.. and its sweep/collect.sh by hand, then bash plan-collect.sh.\nset -eu\n"
+        "cd \"$(dirname \"$0\")\"\ndeps=\"\"\n",
+        r->plan_abs);
     int rc = HS_OK;
     for (int t = 0; t < p->ntask && !rc; t++)
         for (int i = 0; i < p->nint && !rc; i++) {
@@ -365,14 +399,17 @@ static int write_slurm_scripts(struct plan_run *r)
     if (!realpath(r->data, dabs)) snprintf(dabs, sizeof dabs, "%s", r->data);
     if (realpath(r->uroot, ub)) {
         size_t n = strlen(ub);
-        snprintf(oabs, sizeof oabs, "%.*s", n > 6 ? (int)(n - 6) : 0, ub);   /* DIR.units less ".units" */
+        snprintf(oabs, sizeof oabs, "%.*s", n > 6 ? (int)(n - 6) : 0, ub); /* DIR.units less ".units" */
     } else snprintf(oabs, sizeof oabs, "%s", r->outdir);
     struct sbuf col = {0};
-    plan_sb_add(&col, "#!/bin/bash\n# The plan's collect step: reads the units' sweep.tsv and publishes the plan's folder.\nset -u\n"
-                      "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet%s\n",
-                dabs, exe, r->prof_abs, r->plan_abs, oabs, r->viewer ? " --viewer" : "");
-    plan_sb_add(&r->submit, "sbatch --dependency=afterany$deps --job-name=handsim-plan-collect --ntasks=1 --cpus-per-task=1 "
-                            "--output=plan-collect.log plan-collect.sh\n");
+    plan_sb_add(
+        &col,
+        "#!/bin/bash\n# The plan's collect step: reads the units' sweep.tsv and publishes the plan's folder.\nset -u\n"
+        "export HANDSIM_DATA='%s'\nexec '%s' plan '%s' '%s' -o '%s' --collect --quiet%s\n",
+        dabs, exe, r->prof_abs, r->plan_abs, oabs, r->viewer ? " --viewer" : "");
+    plan_sb_add(&r->submit,
+                "sbatch --dependency=afterany$deps --job-name=handsim-plan-collect --ntasks=1 --cpus-per-task=1 "
+                "--output=plan-collect.log plan-collect.sh\n");
     char sp[PATH_MAX + 32];
     int rc = HS_OK;
     snprintf(sp, sizeof sp, "%s/plan-collect.sh", r->uroot);
@@ -381,8 +418,9 @@ static int write_slurm_scripts(struct plan_run *r)
     snprintf(sp, sizeof sp, "%s/submit.sh", r->uroot);
     if (!rc && (r->submit.oom || own_write(&r->ledger, sp, r->submit.p, r->submit.n) || chmod(sp, 0777 & ~fs_umask())))
         rc = hs_fail(err, HS_EINTERNAL, sp, 0, "", "cannot write: %s", strerror(errno));
-    snprintf(sp, sizeof sp, "%s/plan-collect.log", r->uroot);   /* Slurm writes it (submit.sh's --output) */
-    if (!rc && own_note(&r->ledger, "any", sp)) rc = hs_fail(err, HS_EINTERNAL, sp, 0, "", "cannot record it: %s", strerror(errno));
+    snprintf(sp, sizeof sp, "%s/plan-collect.log", r->uroot); /* Slurm writes it (submit.sh's --output) */
+    if (!rc && own_note(&r->ledger, "any", sp))
+        rc = hs_fail(err, HS_EINTERNAL, sp, 0, "", "cannot record it: %s", strerror(errno));
     free(col.p);
     return rc;
 }
@@ -394,8 +432,8 @@ static int publish(struct plan_run *r, const char *version, const char *gitrev)
     struct sbuf md = {0}, rec = {0};
     int rc = plan_report(r->o, &r->p, r->unit, r->profile, r->planfile, r->uroot, r->ulabel, &md, &r->err);
     char *pt = fs_read_whole_file(r->profile, NULL), *pl = fs_read_whole_file(r->planfile, NULL);
-    plan_sb_add(&rec, "# handsim plan %s %s\n# ---- profile %s\n%s\n# ---- plan %s\n%s\n", r->prof_abs, r->plan_abs, r->prof_abs,
-                pt ? pt : "", r->plan_abs, pl ? pl : "");
+    plan_sb_add(&rec, "# handsim plan %s %s\n# ---- profile %s\n%s\n# ---- plan %s\n%s\n", r->prof_abs, r->plan_abs,
+                r->prof_abs, pt ? pt : "", r->plan_abs, pl ? pl : "");
     free(pt);
     free(pl);
     if (!rc) rc = out_record(r->o, rec.p ? rec.p : "", version, gitrev, &r->err);
@@ -418,7 +456,7 @@ static void plan_run_free(struct plan_run *r)
 
 int plan_main(int argc, char **argv, const char *version, const char *gitrev)
 {
-    static struct plan_run r;   /* the plan and its units: too large for the stack */
+    static struct plan_run r; /* the plan and its units: too large for the stack */
     memset(&r, 0, sizeof r);
     r.ledger.fd = -1;
     int rc = parse_args(&r, argc, argv);
@@ -431,15 +469,17 @@ int plan_main(int argc, char **argv, const char *version, const char *gitrev)
     rc = run_units(&r, &stopped);
     if (!rc && r.mode == MODE_SLURM) rc = write_slurm_scripts(&r);
     own_ledger_close(&r.ledger);
-    if (rc && r.units_created) fs_remove_tree(r.uroot, NULL, 0);   /* refused or stopped: nothing left behind */
+    if (rc && r.units_created) fs_remove_tree(r.uroot, NULL, 0); /* refused or stopped: nothing left behind */
     if (rc) {
         out_abort(r.o);
         plan_run_free(&r);
-        return stopped ? stopped : report_err(&r.err);   /* a stopped sweep has said why */
+        return stopped ? stopped : report_err(&r.err); /* a stopped sweep has said why */
     }
     if (r.mode == MODE_SLURM) {
         plan_run_free(&r);
-        if (!r.quiet) fprintf(stderr, "handsim: wrote the plan's sweeps into %s/; submit them with: bash %s/submit.sh\n", r.uroot, r.uroot);
+        if (!r.quiet)
+            fprintf(stderr, "handsim: wrote the plan's sweeps into %s/; submit them with: bash %s/submit.sh\n", r.uroot,
+                    r.uroot);
         return 0;
     }
     rc = publish(&r, version, gitrev);

@@ -14,7 +14,7 @@
 struct capture {
     struct export_state *st;
     int n, cap;
-    int done;                    /* a second run of the case began: only the first is taken */
+    int done; /* a second run of the case began: only the first is taken */
     int overflow;
 };
 
@@ -22,12 +22,18 @@ static int capture_frame(void *ctx, const struct sim *sim, const char *case_name
 {
     struct capture *c = ctx;
     (void)case_name;
-    if (index == 0 || c->done) return 0;   /* a static case's still, or a later run */
-    if (c->n > 0 && sim->s.t_s < c->st[c->n - 1].t_s) { c->done = 1; return 0; }
+    if (index == 0 || c->done) return 0; /* a static case's still, or a later run */
+    if (c->n > 0 && sim->s.t_s < c->st[c->n - 1].t_s) {
+        c->done = 1;
+        return 0;
+    }
     if (c->n == c->cap) {
         int cap = c->cap ? 2 * c->cap : 4096;
         struct export_state *p = realloc(c->st, (size_t)cap * sizeof *p);
-        if (!p) { snprintf(msg, n, "out of memory recording the run"); return 1; }
+        if (!p) {
+            snprintf(msg, n, "out of memory recording the run");
+            return 1;
+        }
         c->st = p, c->cap = cap;
     }
     struct export_state *e = &c->st[c->n++];
@@ -36,7 +42,7 @@ static int capture_frame(void *ctx, const struct sim *sim, const char *case_name
     memcpy(e->q_rad, s->q_rad, sizeof e->q_rad);
     memcpy(e->qd_rad_s, s->qd_rad_s, sizeof e->qd_rad_s);
     memcpy(e->act, s->act, sizeof e->act);
-    memcpy(e->alpha, s->alpha, sizeof e->alpha);   /* the input that led here; shifted below */
+    memcpy(e->alpha, s->alpha, sizeof e->alpha); /* the input that led here; shifted below */
     memcpy(e->obj_centre_m, s->obj.centre_m, sizeof e->obj_centre_m);
     e->obj_yaw_rad = s->object_yaw_rad;
     memcpy(e->pad_depth_m, s->pad_depth_m, sizeof e->pad_depth_m);
@@ -93,20 +99,29 @@ int export_capture_run(const struct scene *sc, const char *case_name, const stru
     char outdir[sizeof dir + 8];
     snprintf(outdir, sizeof outdir, "%s/run", dir);
     struct out *o = out_begin(outdir, sc->experiment, err);
-    if (!o) { rmdir(dir); return err->status ? (int)err->status : HS_EINTERNAL; }
+    if (!o) {
+        rmdir(dir);
+        return err->status ? (int)err->status : HS_EINTERNAL;
+    }
     struct run_opts opt = {.only_case = case_name, .quiet = 1};
     opt.frames.frame = capture_frame;
     opt.frames.ctx = &c;
-    opt.frames.fps = 1 / sc->dt_s;   /* every step */
+    opt.frames.fps = 1 / sc->dt_s; /* every step */
     opt.frames.at_s = -1;
     struct scene copy = *sc;
     copy.want_trajectory = 0;
     int r = experiment_run(&copy, &opt, o, err);
     out_abort(o);
     rmdir(dir);
-    if (r) { free(c.st); return r; }
+    if (r) {
+        free(c.st);
+        return r;
+    }
     const int n = c.n;
-    if (n < 2) { free(c.st); return HS_OK; }   /* no dynamic run: nothing to add */
+    if (n < 2) {
+        free(c.st);
+        return HS_OK;
+    } /* no dynamic run: nothing to add */
     /* the input applied from each state on is the one the next state was reached with */
     for (int i = 0; i + 1 < n; i++) memcpy(c.st[i].alpha, c.st[i + 1].alpha, sizeof c.st[i].alpha);
     run->duration_s = c.st[n - 1].t_s;

@@ -6,17 +6,20 @@
 #include <stdlib.h>
 #include <threads.h>
 
-struct slot { const void *p; int kind; };   /* p NULL: empty; kind 0 with p set: deleted */
+struct slot {
+    const void *p;
+    int kind;
+}; /* p NULL: empty; kind 0 with p set: deleted */
 
 static struct slot *table;
-static size_t cap, used, live;   /* slots, slots ever filled since the last rebuild, live handles */
+static size_t cap, used, live; /* slots, slots ever filled since the last rebuild, live handles */
 static mtx_t lock;
 static once_flag once = ONCE_FLAG_INIT;
 static void init(void) { mtx_init(&lock, mtx_plain); }
 
 static size_t hash(const void *p)
 {
-    uint64_t x = (uint64_t)(uintptr_t)p;   /* splitmix64's finaliser: malloc's addresses differ in few bits */
+    uint64_t x = (uint64_t)(uintptr_t)p; /* splitmix64's finaliser: malloc's addresses differ in few bits */
     x ^= x >> 30, x *= 0xbf58476d1ce4e5b9ULL;
     x ^= x >> 27, x *= 0x94d049bb133111ebULL;
     return (size_t)(x ^ (x >> 31));

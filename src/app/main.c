@@ -56,7 +56,8 @@ static void install_stop_handlers(void)
     for (int i = 0; i < NSTOP; i++) sigaddset(&sa.sa_mask, stop_signal[i]);
     for (int i = 0; i < NSTOP; i++) {
         struct sigaction old;
-        if (sigaction(stop_signal[i], NULL, &old) == 0 && old.sa_handler != SIG_IGN) sigaction(stop_signal[i], &sa, NULL);
+        if (sigaction(stop_signal[i], NULL, &old) == 0 && old.sa_handler != SIG_IGN)
+            sigaction(stop_signal[i], &sa, NULL);
     }
 }
 
@@ -70,34 +71,34 @@ static int fail(const struct hs_error *err)
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: handsim COMMAND [options]\n"
-            "commands:\n"
-            "  run [SCENE] [-o DIR] [--case NAME] [--dt SECONDS] [--frames] [--fps N] [--size WxH]\n"
-            "      [--view side|palmar|front] [--wall-limit SECONDS] [--quiet]\n"
-            "        run every case of a scene (default: scenes/palmar_dynamic.cfg) into DIR\n"
-            "        (default out/<scene name>/): results.tsv, table.md, trajectories, run.cfg\n"
-            "  check SCENE      validate a scene without running it; the number of cases its run makes\n"
-            "  list             the experiments, and the shipped scenes by names that work from any folder\n"
-            "  sweep SWEEP [-o DIR] [--jobs N] [--slurm] [--quiet]   run a parameter sweep (handsim sweep --help)\n"
-            "  plan PROFILE PLAN -o DIR [--jobs N] [--slurm] [--quiet]   rank a patient's interventions per task, with\n"
-            "        their 5-95%% bands over the uncertain parameters (handsim plan --help)\n"
-            "  render SCENE [--case NAME] [--at T] [--view V] [--size WxH] [-o FILE.png]  one picture\n"
-            "        (at simulated time T s; without --at, a static case's final posture; default FILE\n"
-            "        out/<scene>_<case>_<T>.png or out/<scene>_<case>_final.png)\n"
-            "  pose [DOF=ANGLE_DEG ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
-            "        segment endpoints and fingertips (cm, palm frame) at the given joint angles\n"
-            "        (DOFs: CMC_flex CMC_add MP_flex IP_flex MCP_flex MCP_add PIP_flex DIP_flex; all 0 by default)\n"
-            "  fit-passive DATA -o FILE [--level L] [--dof D] [--rom MIN,MAX]   fit one joint's passive moment law\n"
-            "        to a measured loop (CSV time_s, angle_deg, moment_Nm): the row for scenes/hand/passive.tsv\n"
-            "        with its residual and uncertainty (handsim fit-passive --help)\n"
-            "  export --mjcf FILE | --osim FILE [SCENE [--case NAME]]   the hand as a MuJoCo or OpenSim model\n"
-            "        (handsim export --help)\n"
-            "  html FILE.md [-o FILE.html]   a Markdown report as one HTML page: contents, charts inline as SVG\n"
-            "  --version, --help (also COMMAND --help or COMMAND -h)\n"
-            "options take their value as --opt VALUE or --opt=VALUE; a SCENE (or sweep, profile, plan) not found\n"
-            "from the current folder is looked for in the data folder (handsim list prints its scenes)\n"
-            "exit status: 0 done, 2 bad input (file:line: key: what is wrong), 3 numerical failure, 4 internal\n");
+    fprintf(
+        f, "usage: handsim COMMAND [options]\n"
+           "commands:\n"
+           "  run [SCENE] [-o DIR] [--case NAME] [--dt SECONDS] [--frames] [--fps N] [--size WxH]\n"
+           "      [--view side|palmar|front] [--wall-limit SECONDS] [--quiet]\n"
+           "        run every case of a scene (default: scenes/palmar_dynamic.cfg) into DIR\n"
+           "        (default out/<scene name>/): results.tsv, table.md, trajectories, run.cfg\n"
+           "  check SCENE      validate a scene without running it; the number of cases its run makes\n"
+           "  list             the experiments, and the shipped scenes by names that work from any folder\n"
+           "  sweep SWEEP [-o DIR] [--jobs N] [--slurm] [--quiet]   run a parameter sweep (handsim sweep --help)\n"
+           "  plan PROFILE PLAN -o DIR [--jobs N] [--slurm] [--quiet]   rank a patient's interventions per task, with\n"
+           "        their 5-95%% bands over the uncertain parameters (handsim plan --help)\n"
+           "  render SCENE [--case NAME] [--at T] [--view V] [--size WxH] [-o FILE.png]  one picture\n"
+           "        (at simulated time T s; without --at, a static case's final posture; default FILE\n"
+           "        out/<scene>_<case>_<T>.png or out/<scene>_<case>_final.png)\n"
+           "  pose [DOF=ANGLE_DEG ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
+           "        segment endpoints and fingertips (cm, palm frame) at the given joint angles\n"
+           "        (DOFs: CMC_flex CMC_add MP_flex IP_flex MCP_flex MCP_add PIP_flex DIP_flex; all 0 by default)\n"
+           "  fit-passive DATA -o FILE [--level L] [--dof D] [--rom MIN,MAX]   fit one joint's passive moment law\n"
+           "        to a measured loop (CSV time_s, angle_deg, moment_Nm): the row for scenes/hand/passive.tsv\n"
+           "        with its residual and uncertainty (handsim fit-passive --help)\n"
+           "  export --mjcf FILE | --osim FILE [SCENE [--case NAME]]   the hand as a MuJoCo or OpenSim model\n"
+           "        (handsim export --help)\n"
+           "  html FILE.md [-o FILE.html]   a Markdown report as one HTML page: contents, charts inline as SVG\n"
+           "  --version, --help (also COMMAND --help or COMMAND -h)\n"
+           "options take their value as --opt VALUE or --opt=VALUE; a SCENE (or sweep, profile, plan) not found\n"
+           "from the current folder is looked for in the data folder (handsim list prints its scenes)\n"
+           "exit status: 0 done, 2 bad input (file:line: key: what is wrong), 3 numerical failure, 4 internal\n");
 }
 
 /* "WIDTHxHEIGHT" and nothing else ("16x16x" and "640x480 " are not sizes); 0 on success. */
@@ -129,24 +130,23 @@ static int check_png_target(const char *path, struct hs_error *err)
 /* Per-command help: what the command does, every option with its unit, and what it writes. */
 static void usage_run(FILE *f)
 {
-    fprintf(f,
-            "usage: handsim run [SCENE] [options]\n"
-            "  Run every case of SCENE (default scenes/palmar_dynamic.cfg) and publish its results in DIR.\n"
-            "  -o DIR             output folder (default out/<scene name>/); only a folder handsim published (it\n"
-            "                     holds a .handsim stamp) or an empty one is replaced\n"
-            "  --case NAME        only this case\n"
-            "  --dt SECONDS       time step instead of the scene's time_step_ms\n"
-            "  --frames           also PNG frames of the dynamic cases (DIR/frames/<case>/frame_NNNNN.png)\n"
-            "  --fps N            frames per simulated second (default the scene's, else 30)\n"
-            "  --size WxH         frame size in pixels (default 640x480)\n"
-            "  --view side|palmar|front   camera (default: the experiment's view of its contact)\n"
-            "  --wall-limit SECONDS       stop a dynamic run that takes longer (exit 3)\n"
-            "  --results-only     no trajectories and no frames, whatever the scene asks (sweeps run variants so)\n"
-            "  --quiet            no table and no progress on the terminal\n"
-            "writes DIR/results.tsv (experiment case quantity value unit), table.md, run.cfg, .handsim and, where\n"
-            "time passes, trajectory.csv/.mot/.sto\n"
-            "exit status: 0 done, 2 bad input (file:line: key: what is wrong), 3 numerical failure, 4 internal,\n"
-            "128 + signal when interrupted\n");
+    fprintf(f, "usage: handsim run [SCENE] [options]\n"
+               "  Run every case of SCENE (default scenes/palmar_dynamic.cfg) and publish its results in DIR.\n"
+               "  -o DIR             output folder (default out/<scene name>/); only a folder handsim published (it\n"
+               "                     holds a .handsim stamp) or an empty one is replaced\n"
+               "  --case NAME        only this case\n"
+               "  --dt SECONDS       time step instead of the scene's time_step_ms\n"
+               "  --frames           also PNG frames of the dynamic cases (DIR/frames/<case>/frame_NNNNN.png)\n"
+               "  --fps N            frames per simulated second (default the scene's, else 30)\n"
+               "  --size WxH         frame size in pixels (default 640x480)\n"
+               "  --view side|palmar|front   camera (default: the experiment's view of its contact)\n"
+               "  --wall-limit SECONDS       stop a dynamic run that takes longer (exit 3)\n"
+               "  --results-only     no trajectories and no frames, whatever the scene asks (sweeps run variants so)\n"
+               "  --quiet            no table and no progress on the terminal\n"
+               "writes DIR/results.tsv (experiment case quantity value unit), table.md, run.cfg, .handsim and, where\n"
+               "time passes, trajectory.csv/.mot/.sto\n"
+               "exit status: 0 done, 2 bad input (file:line: key: what is wrong), 3 numerical failure, 4 internal,\n"
+               "128 + signal when interrupted\n");
 }
 
 static void usage_render(FILE *f)
@@ -163,32 +163,49 @@ static void usage_render(FILE *f)
 
 static void usage_pose(FILE *f)
 {
-    fprintf(f,
-            "usage: handsim pose [DOF=ANGLE_DEG ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
-            "  Segment endpoints and fingertips (cm, palm frame: X distal, Y palmar, Z radial) at the given\n"
-            "  joint angles (deg, flexion and adduction positive, -180..180); every other DoF at 0.\n"
-            "  DOFs: CMC_flex CMC_add MP_flex IP_flex MCP_flex MCP_add PIP_flex DIP_flex\n"
-            "  --hand-length-cm L, --hand-breadth-cm B   hand size (default 19 x 9 cm)\n"
-            "exit status: 0 done, 2 bad input\n");
+    fprintf(f, "usage: handsim pose [DOF=ANGLE_DEG ...] [--hand-length-cm L] [--hand-breadth-cm B]\n"
+               "  Segment endpoints and fingertips (cm, palm frame: X distal, Y palmar, Z radial) at the given\n"
+               "  joint angles (deg, flexion and adduction positive, -180..180); every other DoF at 0.\n"
+               "  DOFs: CMC_flex CMC_add MP_flex IP_flex MCP_flex MCP_add PIP_flex DIP_flex\n"
+               "  --hand-length-cm L, --hand-breadth-cm B   hand size (default 19 x 9 cm)\n"
+               "exit status: 0 done, 2 bad input\n");
 }
 
-enum { OPT_CASE = 256, OPT_DT, OPT_FPS, OPT_SIZE, OPT_VIEW, OPT_WALL, OPT_FRAMES, OPT_RESULTS_ONLY, OPT_AT,
-       OPT_HAND_LENGTH, OPT_HAND_BREADTH, OPT_DEG, OPT_VIEWER };
+enum {
+    OPT_CASE = 256,
+    OPT_DT,
+    OPT_FPS,
+    OPT_SIZE,
+    OPT_VIEW,
+    OPT_WALL,
+    OPT_FRAMES,
+    OPT_RESULTS_ONLY,
+    OPT_AT,
+    OPT_HAND_LENGTH,
+    OPT_HAND_BREADTH,
+    OPT_DEG,
+    OPT_VIEWER
+};
 
 static int cmd_pose(int argc, char **argv)
 {
     double q[DOF_COUNT] = {0}, hl = 19, hb = 9;
     struct hs_error err = {0};
-    static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"hand-length-cm", required_argument, 0, OPT_HAND_LENGTH},
+    static const struct option lo[] = {{"help", no_argument, 0, 'h'},
+                                       {"hand-length-cm", required_argument, 0, OPT_HAND_LENGTH},
                                        {"hand-breadth-cm", required_argument, 0, OPT_HAND_BREADTH},
-                                       {"deg", no_argument, 0, OPT_DEG}, {0, 0, 0, 0}};
+                                       {"deg", no_argument, 0, OPT_DEG},
+                                       {0, 0, 0, 0}};
     struct cli c;
     if (cli_begin(&c, "pose", argc, argv, "h", lo, &err)) return fail(&err);
     int v, r = HS_OK;
     while (!r && (v = cli_next(&c, &err)) != CLI_DONE) {
         if (v == CLI_ERROR) r = HS_EINPUT;
-        else if (v == 'h') { cli_end(&c); usage_pose(stdout); return 0; }
-        else if (v == OPT_HAND_LENGTH) r = cli_double(c.flag, c.arg, 1, 100, "a hand length", "cm", &hl, &err);
+        else if (v == 'h') {
+            cli_end(&c);
+            usage_pose(stdout);
+            return 0;
+        } else if (v == OPT_HAND_LENGTH) r = cli_double(c.flag, c.arg, 1, 100, "a hand length", "cm", &hl, &err);
         else if (v == OPT_HAND_BREADTH) r = cli_double(c.flag, c.arg, 1, 100, "a hand breadth", "cm", &hb, &err);
         /* --deg: the DOF=ANGLE words are in degrees, as they always are */
     }
@@ -196,13 +213,18 @@ static int cmd_pose(int argc, char **argv)
     int nw = r ? 0 : cli_operands(&c, &words);
     for (int i = 0; !r && i < nw; i++) {
         const char *a = words[i], *eq = strchr(a, '=');
-        if (!eq) { r = hs_fail(&err, HS_EINPUT, "", 0, a, "expected DOF=ANGLE_DEG, e.g. MCP_flex=45 (handsim pose --help)"); break; }
+        if (!eq) {
+            r = hs_fail(&err, HS_EINPUT, "", 0, a, "expected DOF=ANGLE_DEG, e.g. MCP_flex=45 (handsim pose --help)");
+            break;
+        }
         char name[64];
         snprintf(name, sizeof name, "%.*s", (int)(eq - a), a);
         int d = hs_dof_from_name(name);
         double deg = 0;
-        if (d < 0) r = hs_fail(&err, HS_EINPUT, "", 0, name, "unknown degree of freedom (CMC_flex CMC_add MP_flex IP_flex "
-                                                              "MCP_flex MCP_add PIP_flex DIP_flex are accepted)");
+        if (d < 0)
+            r = hs_fail(&err, HS_EINPUT, "", 0, name,
+                        "unknown degree of freedom (CMC_flex CMC_add MP_flex IP_flex "
+                        "MCP_flex MCP_add PIP_flex DIP_flex are accepted)");
         else r = cli_double(name, eq + 1, -180, 180, "an angle", "deg", &deg, &err);
         if (!r) q[d] = deg * HS_DEG;
     }
@@ -222,8 +244,8 @@ static int cmd_pose(int argc, char **argv)
         double dl[3] = {m.seg[s].length_m, 0, 0}, e[3];
         kin_point(&p, s, dl, e);
         const double *o = p.seg[s].origin_m;
-        printf("%s\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\n", hs_segment_name[s], 100 * o[0], 100 * o[1],
-               100 * o[2], 100 * e[0], 100 * e[1], 100 * e[2], 200 * m.seg[s].radius_m);
+        printf("%s\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\n", hs_segment_name[s], 100 * o[0], 100 * o[1], 100 * o[2],
+               100 * e[0], 100 * e[1], 100 * e[2], 200 * m.seg[s].radius_m);
     }
     printf("fingertip\tx\ty\tz\n");
     static const char *const dn[DIGIT_COUNT] = {"thumb", "index"};
@@ -251,8 +273,10 @@ static int check_view(const char *flag, const char *v, struct hs_error *err)
 static int check_size(const char *flag, const char *v, int lo, int hi, int *w, int *h, struct hs_error *err)
 {
     if (parse_size(v, lo, hi, w, h) != 0)
-        return hs_fail(err, HS_EINPUT, "", 0, flag, "'%s' is not WIDTHxHEIGHT: two whole numbers of pixels from %d to %d, "
-                                                   "e.g. 640x480", v, lo, hi);
+        return hs_fail(err, HS_EINPUT, "", 0, flag,
+                       "'%s' is not WIDTHxHEIGHT: two whole numbers of pixels from %d to %d, "
+                       "e.g. 640x480",
+                       v, lo, hi);
     return HS_OK;
 }
 
@@ -261,28 +285,45 @@ static int check_size(const char *flag, const char *v, int lo, int hi, int *w, i
 static int parse_run_args(int argc, char **argv, struct run_args *a, struct hs_error *err)
 {
     memset(a, 0, sizeof *a);
-    static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
-                                       {"case", required_argument, 0, OPT_CASE}, {"dt", required_argument, 0, OPT_DT},
-                                       {"fps", required_argument, 0, OPT_FPS}, {"wall-limit", required_argument, 0, OPT_WALL},
-                                       {"size", required_argument, 0, OPT_SIZE}, {"view", required_argument, 0, OPT_VIEW},
-                                       {"frames", no_argument, 0, OPT_FRAMES}, {"viewer", no_argument, 0, OPT_VIEWER},
+    static const struct option lo[] = {{"help", no_argument, 0, 'h'},
+                                       {"out", required_argument, 0, 'o'},
+                                       {"case", required_argument, 0, OPT_CASE},
+                                       {"dt", required_argument, 0, OPT_DT},
+                                       {"fps", required_argument, 0, OPT_FPS},
+                                       {"wall-limit", required_argument, 0, OPT_WALL},
+                                       {"size", required_argument, 0, OPT_SIZE},
+                                       {"view", required_argument, 0, OPT_VIEW},
+                                       {"frames", no_argument, 0, OPT_FRAMES},
+                                       {"viewer", no_argument, 0, OPT_VIEWER},
                                        {"results-only", no_argument, 0, OPT_RESULTS_ONLY},
-                                       {"quiet", no_argument, 0, 'q'}, {0, 0, 0, 0}};
+                                       {"quiet", no_argument, 0, 'q'},
+                                       {0, 0, 0, 0}};
     struct cli c;
     if (cli_begin(&c, "run", argc, argv, "ho:q", lo, err)) return err->status;
     int v, r = HS_OK, w, h;
     while (!r && (v = cli_next(&c, err)) != CLI_DONE) {
         switch (v) {
         case CLI_ERROR: r = HS_EINPUT; break;
-        case 'h': cli_end(&c); usage_run(stdout); return 1;
+        case 'h':
+            cli_end(&c);
+            usage_run(stdout);
+            return 1;
         case 'o': a->outdir = c.arg; break;
         case 'q': a->quiet = 1; break;
         case OPT_CASE: a->only_case = c.arg; break;
         case OPT_DT: r = cli_double(c.flag, c.arg, 1e-6, 0.1, "a time step", "s", &a->dt_s, err); break;
-        case OPT_FPS: r = cli_double(c.flag, c.arg, 0.1, 10000, "a frame rate", "frames per simulated second", &a->fps, err); break;
+        case OPT_FPS:
+            r = cli_double(c.flag, c.arg, 0.1, 10000, "a frame rate", "frames per simulated second", &a->fps, err);
+            break;
         case OPT_WALL: r = cli_double(c.flag, c.arg, 0.001, 1e7, "a wall-clock limit", "s", &a->wall_s, err); break;
-        case OPT_SIZE: a->size = c.arg; r = check_size(c.flag, c.arg, 16, 8192, &w, &h, err); break;
-        case OPT_VIEW: a->view = c.arg; r = check_view(c.flag, c.arg, err); break;
+        case OPT_SIZE:
+            a->size = c.arg;
+            r = check_size(c.flag, c.arg, 16, 8192, &w, &h, err);
+            break;
+        case OPT_VIEW:
+            a->view = c.arg;
+            r = check_view(c.flag, c.arg, err);
+            break;
         case OPT_FRAMES: a->frames = 1; break;
         case OPT_VIEWER: a->viewer = 1; break;
         case OPT_RESULTS_ONLY: a->results_only = 1; break;
@@ -308,13 +349,19 @@ static int cmd_run(int argc, char **argv)
     if (a.scene) hs_find_data_file(a.scene, scene_path, sizeof scene_path);
     else snprintf(scene_path, sizeof scene_path, "%s/scenes/palmar_dynamic.cfg", dir);
     static struct scene sc;
-    if (scene_load(scene_path, dir, &sc, &err)) { scene_free(&sc); return fail(&err); }
-    if (a.results_only) sc.want_trajectory = 0, sc.want_frames = 0;   /* what sweeps ask of their variants */
+    if (scene_load(scene_path, dir, &sc, &err)) {
+        scene_free(&sc);
+        return fail(&err);
+    }
+    if (a.results_only) sc.want_trajectory = 0, sc.want_frames = 0; /* what sweeps ask of their variants */
     char outdir[PATH_MAX + 80];
     if (a.outdir) snprintf(outdir, sizeof outdir, "%s", a.outdir);
     else snprintf(outdir, sizeof outdir, "out/%s", sc.name);
     struct out *o = out_begin(outdir, sc.experiment, &err);
-    if (!o) { scene_free(&sc); return fail(&err); }
+    if (!o) {
+        scene_free(&sc);
+        return fail(&err);
+    }
     char *text = scene_resolved_text(&sc);
     int r = out_record(o, text ? text : "", HANDSIM_VERSION, HANDSIM_GITREV, &err);
     free(text);
@@ -325,7 +372,8 @@ static int cmd_run(int argc, char **argv)
         if (a.size && parse_size(a.size, 16, 8192, &w, &h) != 0)
             r = hs_fail(&err, HS_EINPUT, "", 0, "--size", "'%s' is not WIDTHxHEIGHT (16..8192)", a.size);
         char msg[256] = "";
-        int fr = r ? 0 : frames_hook_create(&opt.frames, o, w, h, a.view, a.fps > 0 ? a.fps : sc.fps, &sc, msg, sizeof msg);
+        int fr = r ? 0
+                   : frames_hook_create(&opt.frames, o, w, h, a.view, a.fps > 0 ? a.fps : sc.fps, &sc, msg, sizeof msg);
         if (fr) r = hs_fail(&err, fr == FRAMES_NO_RENDERER ? HS_EINPUT : HS_EINTERNAL, "", 0, "--frames", "%s", msg);
     }
     /* the frame hook as it is (frames or none), wrapped by the view's recorder */
@@ -345,7 +393,11 @@ static int cmd_run(int argc, char **argv)
     if (!r && vw) r = view_finish(vw, version, &err);
     view_destroy(vw);
     frames_hook_destroy(&frames);
-    if (r) { out_abort(o); scene_free(&sc); return fail(&err); }
+    if (r) {
+        out_abort(o);
+        scene_free(&sc);
+        return fail(&err);
+    }
     if (!a.quiet) out_print_table(o, stdout);
     r = out_commit(o, &err);
     scene_free(&sc);
@@ -363,8 +415,15 @@ static int parse_help_only(const char *cmd, int argc, char **argv, void (*help)(
     if (cli_begin(c, cmd, argc, argv, "h", lo, err)) return -1;
     int v;
     while ((v = cli_next(c, err)) != CLI_DONE) {
-        if (v == CLI_ERROR) { cli_end(c); return -1; }
-        if (v == 'h') { cli_end(c); help(stdout); return 1; }
+        if (v == CLI_ERROR) {
+            cli_end(c);
+            return -1;
+        }
+        if (v == 'h') {
+            cli_end(c);
+            help(stdout);
+            return 1;
+        }
     }
     *nops = cli_operands(c, ops);
     return 0;
@@ -394,7 +453,10 @@ static int cmd_check(int argc, char **argv)
     if (nops == 1) hs_find_data_file(ops[0], path, sizeof path);
     const char *name = nops == 1 ? ops[0] : NULL;
     cli_end(&c);
-    if (!name) { usage_check(stderr); return 2; }
+    if (!name) {
+        usage_check(stderr);
+        return 2;
+    }
     hs_scene *sc = hs_scene_load(path);
     int r = sc ? hs_scene_check(sc) : hs_error_status();
     if (r) {
@@ -411,7 +473,10 @@ static int cmd_check(int argc, char **argv)
     r = scene_load(path, data, &full, &err);
     if (!r) r = experiment_check_cases(&full, &opt, &n, &err);
     scene_free(&full);
-    if (r) { hs_scene_free(sc); return fail(&err); }
+    if (r) {
+        hs_scene_free(sc);
+        return fail(&err);
+    }
     printf("%s: ok (%s, %d case%s)\n", name, experiment, n, n == 1 ? "" : "s");
     hs_scene_free(sc);
     return 0;
@@ -422,10 +487,14 @@ static int cmd_render(int argc, char **argv)
     struct hs_error err = {0};
     struct still_request rq = {.at_s = -1, .width = 0, .height = 0};
     const char *png = NULL, *size = NULL;
-    static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
-                                       {"case", required_argument, 0, OPT_CASE}, {"at", required_argument, 0, OPT_AT},
-                                       {"dt", required_argument, 0, OPT_DT}, {"size", required_argument, 0, OPT_SIZE},
-                                       {"view", required_argument, 0, OPT_VIEW}, {"quiet", no_argument, 0, 'q'},
+    static const struct option lo[] = {{"help", no_argument, 0, 'h'},
+                                       {"out", required_argument, 0, 'o'},
+                                       {"case", required_argument, 0, OPT_CASE},
+                                       {"at", required_argument, 0, OPT_AT},
+                                       {"dt", required_argument, 0, OPT_DT},
+                                       {"size", required_argument, 0, OPT_SIZE},
+                                       {"view", required_argument, 0, OPT_VIEW},
+                                       {"quiet", no_argument, 0, 'q'},
                                        {0, 0, 0, 0}};
     struct cli c;
     if (cli_begin(&c, "render", argc, argv, "ho:q", lo, &err)) return fail(&err);
@@ -433,14 +502,23 @@ static int cmd_render(int argc, char **argv)
     while (!r && (v = cli_next(&c, &err)) != CLI_DONE) {
         switch (v) {
         case CLI_ERROR: r = HS_EINPUT; break;
-        case 'h': cli_end(&c); usage_render(stdout); return 0;
+        case 'h':
+            cli_end(&c);
+            usage_render(stdout);
+            return 0;
         case 'o': png = c.arg; break;
         case 'q': rq.quiet = 1; break;
         case OPT_CASE: rq.only_case = c.arg; break;
         case OPT_AT: r = cli_double(c.flag, c.arg, 0, 1e6, "a simulated time", "s", &rq.at_s, &err); break;
         case OPT_DT: r = cli_double(c.flag, c.arg, 1e-6, 0.1, "a time step", "s", &rq.dt_s, &err); break;
-        case OPT_SIZE: size = c.arg; r = check_size(c.flag, c.arg, 16, 4096, &rq.width, &rq.height, &err); break;
-        case OPT_VIEW: rq.view = c.arg; r = check_view(c.flag, c.arg, &err); break;
+        case OPT_SIZE:
+            size = c.arg;
+            r = check_size(c.flag, c.arg, 16, 4096, &rq.width, &rq.height, &err);
+            break;
+        case OPT_VIEW:
+            rq.view = c.arg;
+            r = check_view(c.flag, c.arg, &err);
+            break;
         default: break;
         }
     }
@@ -455,12 +533,16 @@ static int cmd_render(int argc, char **argv)
     char dir[PATH_MAX];
     hs_data_dir(dir, sizeof dir);
     static struct scene sc;
-    if (scene_load(scene, dir, &sc, &err)) { scene_free(&sc); return fail(&err); }
+    if (scene_load(scene, dir, &sc, &err)) {
+        scene_free(&sc);
+        return fail(&err);
+    }
     if (!size) rq.width = sc.frame_w, rq.height = sc.frame_h;
     const char *cn = rq.only_case ? rq.only_case : sc.ncases == 1 ? sc.case_name[0] : NULL;
     char path[PATH_MAX + 200];
     if (png) snprintf(path, sizeof path, "%s", png);
-    else if (rq.at_s >= 0) snprintf(path, sizeof path, "out/%s%s%s_%g.png", sc.name, cn ? "_" : "", cn ? cn : "", rq.at_s);
+    else if (rq.at_s >= 0)
+        snprintf(path, sizeof path, "out/%s%s%s_%g.png", sc.name, cn ? "_" : "", cn ? cn : "", rq.at_s);
     else snprintf(path, sizeof path, "out/%s%s%s_final.png", sc.name, cn ? "_" : "", cn ? cn : "");
     r = check_png_target(path, &err);
     if (!r) r = frames_still(&sc, &rq, path, &err);
@@ -485,9 +567,13 @@ static int cmd_list(int argc, char **argv)
     int nops = 0, pr = parse_help_only("list", argc, argv, usage_list, &c, &ops, &nops, &err);
     if (pr) return pr > 0 ? 0 : fail(&err);
     cli_end(&c);
-    if (nops) { hs_fail(&err, HS_EINPUT, "", 0, "list", "takes no arguments (handsim list --help)"); return fail(&err); }
+    if (nops) {
+        hs_fail(&err, HS_EINPUT, "", 0, "list", "takes no arguments (handsim list --help)");
+        return fail(&err);
+    }
     printf("experiments:\n");
-    for (int i = 0; experiment_names[i]; i++) printf("  %-15s %s\n", experiment_names[i], experiment_describe(experiment_names[i]));
+    for (int i = 0; experiment_names[i]; i++)
+        printf("  %-15s %s\n", experiment_names[i], experiment_describe(experiment_names[i]));
     char dir[PATH_MAX], sd[PATH_MAX + 16];
     hs_data_dir(dir, sizeof dir);
     snprintf(sd, sizeof sd, "%s/scenes", dir);

@@ -21,8 +21,7 @@ int frames_hook_create(struct frame_hook *h, struct out *o, int w, int hgt, cons
 
 void frames_hook_destroy(struct frame_hook *h) { (void)h; }
 
-int frames_still(const struct scene *sc, const struct still_request *rq, const char *png_path,
-                 struct hs_error *err)
+int frames_still(const struct scene *sc, const struct still_request *rq, const char *png_path, struct hs_error *err)
 {
     (void)rq, (void)png_path;
     return hs_fail(err, HS_EINPUT, sc->path, 0, "render", "%s", NO_RENDERER);

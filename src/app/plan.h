@@ -23,11 +23,11 @@ void plan_wilson(double k, int n, double *lo, double *hi);
 
 /* One paired comparison of two interventions in one task over the draws both ran. */
 struct plan_pair {
-    int n;                       /* draws where both figures are finite */
+    int n; /* draws where both figures are finite */
     int a_better, equal, b_better;
-    double p;                    /* probability that a beats b: (a_better + equal / 2) / n */
-    double lo, hi;               /* its 95% Wilson interval */
-    int verdict;                 /* +1 a is better, -1 b is better (the interval excludes 0.5), 0 no clear difference */
+    double p;      /* probability that a beats b: (a_better + equal / 2) / n */
+    double lo, hi; /* its 95% Wilson interval */
+    int verdict;   /* +1 a is better, -1 b is better (the interval excludes 0.5), 0 no clear difference */
 };
 
 /* a[v] against b[v] for the draws v < n (the same draw is the same hand for both), higher_is_better

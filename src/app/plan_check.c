@@ -27,8 +27,9 @@ static int write_scene(const struct plan *p, int t, int i, const char *path, str
     struct sbuf sc = {0};
     plan_scene_text(p, &p->task[t], &p->iv[i], 0, &sc);
     int rc = sc.oom ? hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory")
-                    : sweep_util_write(path, sc.p, sc.n) ? hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno))
-                                                         : HS_OK;
+             : sweep_util_write(path, sc.p, sc.n)
+                 ? hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno))
+                 : HS_OK;
     free(sc.p);
     return rc;
 }
@@ -81,7 +82,7 @@ static int check_param(struct sweep *sw, int q, const struct task *t, const char
 {
     static struct sweep_value ends[SWEEP_MAX_VALUES];
     int nend = ends_of(&sw->param[q], ends, SWEEP_MAX_VALUES);
-    struct sweep_value *slot = &sw->value[q];   /* variant 0's value of q */
+    struct sweep_value *slot = &sw->value[q]; /* variant 0's value of q */
     const struct sweep_value keep = *slot;
     int rc = HS_OK;
     for (int k = 0; k < nend && !rc; k++) {
@@ -103,7 +104,8 @@ static int check_param(struct sweep *sw, int q, const struct task *t, const char
             for (int x = 0; x < sw->param[q].ntargets; x++) {
                 const struct sweep_target *d = &sw->param[q].target[x];
                 size_t tl = strlen(d->table);
-                if (d->is_data && fl > tl && strcmp(e.file + fl - tl, d->table) == 0 && e.file[fl - tl - 1] == '/') tg = d;
+                if (d->is_data && fl > tl && strcmp(e.file + fl - tl, d->table) == 0 && e.file[fl - tl - 1] == '/')
+                    tg = d;
             }
             if (strcmp(e.key, tg->key) == 0) snprintf(why, sizeof why, "%s", e.msg);
             else if (tg->is_data) snprintf(why, sizeof why, "%s, line %d: %s: %s", tg->table, e.line, e.key, e.msg);
@@ -165,7 +167,8 @@ static int validate_in_tmp(const struct plan *p, const char *planfile, const cha
     const char *td = getenv("TMPDIR");
     char dir[PATH_MAX];
     snprintf(dir, sizeof dir, "%s/handsim-plan-check-XXXXXX", td && td[0] == '/' ? td : "/tmp");
-    if (!mkdtemp(dir)) return hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot make a temporary folder: %s", strerror(errno));
+    if (!mkdtemp(dir))
+        return hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot make a temporary folder: %s", strerror(errno));
     int rc = HS_OK;
     /* the interventions, once per intervention and once per task (as the units would be checked) */
     for (int t = 0; t < p->ntask && !rc; t++)

@@ -32,8 +32,8 @@ void plan_compare(const double *a, const double *b, int n, int higher_is_better,
 {
     memset(r, 0, sizeof *r);
     for (int v = 0; v < n; v++) {
-        if (!isfinite(a[v]) || !isfinite(b[v])) continue;   /* a failed run: this draw says nothing */
-        const double d = higher_is_better ? a[v] - b[v] : b[v] - a[v];   /* > 0: a is better */
+        if (!isfinite(a[v]) || !isfinite(b[v])) continue;              /* a failed run: this draw says nothing */
+        const double d = higher_is_better ? a[v] - b[v] : b[v] - a[v]; /* > 0: a is better */
         r->n++;
         if (fabs(d) <= tie_tol) r->equal++;
         else if (d > 0) r->a_better++;
@@ -49,7 +49,7 @@ void plan_rank_decisive(const int *beats, int n, int *rank)
     /* above[i * n + j]: a chain of clear wins leads from i to j (Warshall's closure, n <= 16) */
     int *above = malloc((size_t)(n > 0 ? n * n : 1) * sizeof *above);
     if (!above) {
-        for (int i = 0; i < n; i++) rank[i] = 1;   /* no memory: no order claimed */
+        for (int i = 0; i < n; i++) rank[i] = 1; /* no memory: no order claimed */
         return;
     }
     for (int i = 0; i < n * n; i++) above[i] = beats[i] != 0;

@@ -28,7 +28,7 @@
 struct sbuf {
     char *p;
     size_t n, cap;
-    int line;      /* the line being written, 1-based */
+    int line; /* the line being written, 1-based */
     int oom;
 };
 
@@ -66,11 +66,11 @@ extern const int plan_kind_higher_better[];
 struct intervention {
     char name[48];
     int line;
-    struct sbuf surgeries;       /* its surgery groups as libconfig text, comma separated */
+    struct sbuf surgeries; /* its surgery groups as libconfig text, comma separated */
     int ip_fused;
     double ip_angle_deg;
-    char pattern[16];            /* lateral pinch: AdP, FPL (both need an IP fusion), alternative, optimized */
-    int nmuscles;                /* finger tasks: the stimulated muscles (0: the task's) */
+    char pattern[16]; /* lateral pinch: AdP, FPL (both need an IP fusion), alternative, optimized */
+    int nmuscles;     /* finger tasks: the stimulated muscles (0: the task's) */
     char muscles[MUS_COUNT][32];
 };
 
@@ -81,36 +81,36 @@ struct grasp_object {
 struct task {
     char name[48];
     enum plan_kind kind;
-    double target_deg[4];        /* MCP PIP DIP MCP_add; NaN: not a target */
+    double target_deg[4]; /* MCP PIP DIP MCP_add; NaN: not a target */
     int nmuscles;
     char muscles[MUS_COUNT][32];
     double act_max, starts;
-    double draws;                /* the task's draws (key draws; default the plan's): every unit of the task has as
+    double draws; /* the task's draws (key draws; default the plan's): every unit of the task has as
                                     many, so its draws stay paired; tasks may differ */
-    int ndraws;                  /* the draws each of its units holds: draws, or draws + 1 with the registry */
+    int ndraws;   /* the draws each of its units holds: draws, or draws + 1 with the registry */
     int nobj;
     struct grasp_object obj[PLAN_MAX_OBJECTS];
 };
 
 struct plan {
     double draws, seed;
-    int ndraws;                  /* the plan's draws as each unit holds them: draws, or draws + 1 with the registry
+    int ndraws;   /* the plan's draws as each unit holds them: draws, or draws + 1 with the registry
                                     (its variant 0 is the hand with every estimate at its nominal value); a task
                                     with its own draws has its own count (task.ndraws) */
-    int registry;                /* 1: the plan names no parameters, its units draw the registry of estimates */
-    int nfix;                    /* the registry's rows the profile fixes (it states their keys), not drawn */
+    int registry; /* 1: the plan names no parameters, its units draw the registry of estimates */
+    int nfix;     /* the registry's rows the profile fixes (it states their keys), not drawn */
     char fix[64][64];
     int nint, ntask;
     struct intervention iv[PLAN_MAX_INTERVENTIONS];
     struct task task[PLAN_MAX_TASKS];
-    struct sbuf params;          /* "parameters = ( ... );" on the plan's own lines */
-    struct sbuf hand;            /* the profile's hand members, less surgeries */
-    struct sbuf hand_surgeries;  /* the profile's own surgeries (kept before the intervention's) */
-    struct sbuf protocol[PLAN_NPROTOCOLS];   /* finger.cfg, lateral_pinch.cfg, palmar_dynamic.cfg, key_pinch.cfg,
+    struct sbuf params;                    /* "parameters = ( ... );" on the plan's own lines */
+    struct sbuf hand;                      /* the profile's hand members, less surgeries */
+    struct sbuf hand_surgeries;            /* the profile's own surgeries (kept before the intervention's) */
+    struct sbuf protocol[PLAN_NPROTOCOLS]; /* finger.cfg, lateral_pinch.cfg, palmar_dynamic.cfg, key_pinch.cfg,
                                     tip_pinch.cfg as shipped, less the settings a unit's scene writes itself
                                     (plan_read_protocols) */
     char title[256];
-    int viewer;                  /* --viewer: DIR/view.html, each unit's median draw in 3D (view_plan.c) */
+    int viewer; /* --viewer: DIR/view.html, each unit's median draw in 3D (view_plan.c) */
 };
 
 /* The profile (one hand group, kept as text for the generated scenes) and the plan into p: HS_OK, or
@@ -149,13 +149,13 @@ void plan_lateral_case(const struct intervention *iv, char *out, size_t n);
 /* ---- the units: their sweep.tsv, their figures, the processes (plan_units.c) ---------------- */
 
 struct unit {
-    double *fig;                 /* [draws] the figure per draw (NaN: the draw failed) */
-    double *raw;                 /* [draws * 2 * PLAN_MAX_OBJECTS] force and ip_stable; or success per object; or the
+    double *fig;             /* [draws] the figure per draw (NaN: the draw failed) */
+    double *raw;             /* [draws * 2 * PLAN_MAX_OBJECTS] force and ip_stable; or success per object; or the
                                     meter's pinch_force, index_stable, meter_held, feasible (PLAN_RAW_*) */
-    int nruns, nruns_failed;     /* the runs behind the figures (a grasp: draws x objects), and those that failed */
-    int nruns_unreachable;       /* a grasp's runs whose object started where the drawn hand could not make room
+    int nruns, nruns_failed; /* the runs behind the figures (a grasp: draws x objects), and those that failed */
+    int nruns_unreachable;   /* a grasp's runs whose object started where the drawn hand could not make room
                                   * for it ("the object cannot be reached"): counted as not held, not as failed */
-    double *par;                 /* [draws * npar] */
+    double *par;             /* [draws * npar] */
     int npar;
     char parname[SWEEP_MAX_PARAMS][128];
     int nfailed;
@@ -184,14 +184,14 @@ int plan_check_unit(const char *scene, const char *log, const char *planfile, co
 
 /* What the report concludes from the units' figures (plan_report.c computes it). */
 struct plan_summary {
-    double med[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];   /* the median over the draws that ran */
-    double lo[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];    /* its 5% and 95% quantiles */
+    double med[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS]; /* the median over the draws that ran */
+    double lo[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];  /* its 5% and 95% quantiles */
     double hi[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];
-    struct plan_pair pair[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS][PLAN_MAX_INTERVENTIONS];   /* [t][i][j]: i against j */
-    int rank[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];     /* plan_rank_decisive of the task's clear wins */
+    struct plan_pair pair[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS][PLAN_MAX_INTERVENTIONS]; /* [t][i][j]: i against j */
+    int rank[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS]; /* plan_rank_decisive of the task's clear wins */
     double meanrank[PLAN_MAX_INTERVENTIONS];
     int overall[PLAN_MAX_INTERVENTIONS];
-    int counted;                                          /* tasks in the mean rank (some figure exists) */
+    int counted; /* tasks in the mean rank (some figure exists) */
 };
 
 /* Medians, bands, paired comparisons, decisive ranks, the mean and overall ranks of the units' figures

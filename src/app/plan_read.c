@@ -3,7 +3,7 @@
  * object is checked (names, kinds, muscles, targets) and the profile's hand and the plan's parameter
  * list are held as libconfig text for the generated scenes and sweeps; what only the model or the
  * sweep loader can judge is checked later, on the generated files (plan_check_unit, sweep_load). */
-#define _XOPEN_SOURCE 700   /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "plan_internal.h"
 #include <errno.h>
 #include <limits.h>
@@ -14,13 +14,15 @@
 
 /* ---- the plan ------------------------------------------------------------------------------ */
 
-const char *const plan_kind_names[] = {"tip_pinch", "reciprocal", "lateral_pinch", "palmar_grasp", "key_pinch_meter",
-                                       "tip_pinch_meter", NULL};
+const char *const plan_kind_names[] = {
+    "tip_pinch", "reciprocal", "lateral_pinch", "palmar_grasp", "key_pinch_meter", "tip_pinch_meter", NULL};
 /* what each task's figure is, its unit, and which way is better */
-const char *const plan_kind_figure[] = {"posture error (RMS over the targeted joints)", "posture error (RMS over the targeted joints)",
-                                          "pinch force with a stable IP", "objects held",
-                                          "key pinch on the meter with the index stable",
-                                          "tip pinch on the meter with the index stable"};
+const char *const plan_kind_figure[] = {"posture error (RMS over the targeted joints)",
+                                        "posture error (RMS over the targeted joints)",
+                                        "pinch force with a stable IP",
+                                        "objects held",
+                                        "key pinch on the meter with the index stable",
+                                        "tip pinch on the meter with the index stable"};
 const char *const plan_kind_unit[] = {"deg", "deg", "N", "pct", "N", "N"};
 const int plan_kind_higher_better[] = {0, 0, 1, 1, 1, 1};
 
@@ -49,10 +51,16 @@ static int load_as_scene(const char *path, const char *data_dir, struct scene *s
     size_t len = 0;
     char *text = fs_read_whole_file(path, &len);
     if (!text) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot read the file: %s", strerror(errno));
-    if (memchr(text, 0, len)) { free(text); return hs_fail(err, HS_EINPUT, path, 0, "", "binary data (NUL byte)"); }
+    if (memchr(text, 0, len)) {
+        free(text);
+        return hs_fail(err, HS_EINPUT, path, 0, "", "binary data (NUL byte)");
+    }
     static const char tail[] = "\nexperiment = \"plan\";\n";
     char *all = malloc(len + sizeof tail);
-    if (!all) { free(text); return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); }
+    if (!all) {
+        free(text);
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    }
     memcpy(all, text, len);
     memcpy(all + len, tail, sizeof tail);
     free(text);
@@ -72,8 +80,10 @@ static const char *kn(const struct scene_node *g, const char *key)
     if (g && ln && (scene_node_type(up) == SCENE_LIST)) {
         const struct scene_node *upup = scene_node_parent(up);
         const char *gn = upup && scene_node_parent(upup) && (scene_node_type(scene_node_parent(upup)) == SCENE_LIST)
-                             ? scene_node_name(scene_node_parent(upup)) : NULL;
-        if (gn) snprintf(b, sizeof buf[0], "%s[%d].%s[%d].%s", gn, scene_node_index(upup), ln, scene_node_index(g), key);
+                             ? scene_node_name(scene_node_parent(upup))
+                             : NULL;
+        if (gn)
+            snprintf(b, sizeof buf[0], "%s[%d].%s[%d].%s", gn, scene_node_index(upup), ln, scene_node_index(g), key);
         else snprintf(b, sizeof buf[0], "%s[%d].%s", ln, scene_node_index(g), key);
     } else snprintf(b, sizeof buf[0], "%s", key);
     return b;
@@ -84,14 +94,16 @@ static int read_surgeries(const struct scene *sc, const void *g, struct interven
     const struct scene_node *L = scene_group(sc, g, "surgeries");
     if (!L) return HS_OK;
     if (!(scene_node_type(L) == SCENE_LIST))
-        return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "surgeries", "expected a list of groups ( { kind = ...; }, ... )");
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "surgeries",
+                       "expected a list of groups ( { kind = ...; }, ... )");
     static const char *const keys[] = {"kind", "dof", "angle_deg", "muscle", "arms_cm", NULL};
     static const char *const kinds[] = {"zancolli_lasso", "intrinsicplasty", "fusion", "transfer", NULL};
     int r;
     for (int k = 0; k < scene_node_length(L); k++) {
         const struct scene_node *s = scene_list_elem(L, k);
         if (!(scene_node_type(s) == SCENE_GROUP))
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(s), "surgeries", "entry %d is not a group { kind = ...; }", k + 1);
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(s), "surgeries",
+                           "entry %d is not a group { kind = ...; }", k + 1);
         char kind[32], dof[32], mus[32];
         if ((r = scene_check_keys(sc, s, "surgeries", keys, err))) return r;
         if ((r = scene_str(sc, s, "kind", NULL, kinds, kind, sizeof kind, err))) return r;
@@ -99,15 +111,19 @@ static int read_surgeries(const struct scene *sc, const void *g, struct interven
             double a;
             if ((r = scene_str(sc, s, "dof", NULL, NULL, dof, sizeof dof, err))) return r;
             if (hs_dof_from_name(dof) < 0)
-                return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, s, "dof")), kn(s, "dof"), "'%s' is not a DoF", dof);
+                return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, s, "dof")), kn(s, "dof"),
+                               "'%s' is not a DoF", dof);
             if ((r = scene_num(sc, s, "angle_deg", 0, -90, 120, 1, &a, err))) return r;
             if (strcmp(dof, "IP_flex") == 0) iv->ip_fused = 1, iv->ip_angle_deg = a;
         } else if (strcmp(kind, "transfer") == 0) {
             if ((r = scene_str(sc, s, "muscle", NULL, NULL, mus, sizeof mus, err))) return r;
             if (hs_muscle_from_abbr(mus) < 0)
-                return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, s, "muscle")), kn(s, "muscle"), "'%s' is not a muscle", mus);
+                return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, s, "muscle")), kn(s, "muscle"),
+                               "'%s' is not a muscle", mus);
             const void *arms = scene_group(sc, s, "arms_cm");
-            if (!arms) return hs_fail(err, HS_EINPUT, sc->path, scene_line(s), kn(s, "arms_cm"), "a transfer needs arms_cm = { DOF = cm; }");
+            if (!arms)
+                return hs_fail(err, HS_EINPUT, sc->path, scene_line(s), kn(s, "arms_cm"),
+                               "a transfer needs arms_cm = { DOF = cm; }");
             const char *dofs[DOF_COUNT + 1];
             for (int d = 0; d < DOF_COUNT; d++) dofs[d] = hs_dof_name[d];
             dofs[DOF_COUNT] = NULL;
@@ -128,7 +144,8 @@ static int read_interventions(const struct scene *sc, struct plan *p, struct hs_
     const struct scene_node *L = scene_group(sc, NULL, "interventions");
     if (!L || !(scene_node_type(L) == SCENE_LIST) || scene_node_length(L) < 1)
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "interventions",
-                       "%s (expected a list of groups ( { name = \"none\"; }, ... ))", L ? "not a non-empty list" : "missing");
+                       "%s (expected a list of groups ( { name = \"none\"; }, ... ))",
+                       L ? "not a non-empty list" : "missing");
     if (scene_node_length(L) > PLAN_MAX_INTERVENTIONS)
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "interventions", "%d entries, at most %d",
                        scene_node_length(L), PLAN_MAX_INTERVENTIONS);
@@ -139,26 +156,31 @@ static int read_interventions(const struct scene *sc, struct plan *p, struct hs_
         struct intervention *iv = &p->iv[p->nint++];
         iv->line = scene_line(g);
         if (!(scene_node_type(g) == SCENE_GROUP))
-            return hs_fail(err, HS_EINPUT, sc->path, iv->line, "interventions", "entry %d is not a group { name = ...; }", i + 1);
+            return hs_fail(err, HS_EINPUT, sc->path, iv->line, "interventions",
+                           "entry %d is not a group { name = ...; }", i + 1);
         if ((r = scene_check_keys(sc, g, "interventions", keys, err))) return r;
         if ((r = scene_str(sc, g, "name", NULL, NULL, iv->name, sizeof iv->name, err))) return r;
         const void *nm = scene_group(sc, g, "name");
         if (!valid_name(iv->name))
             return hs_fail(err, HS_EINPUT, sc->path, scene_line(nm), kn(g, "name"),
-                           "'%s': names may hold letters, digits, '_', '-' and '.' only (not starting with '.')", iv->name);
+                           "'%s': names may hold letters, digits, '_', '-' and '.' only (not starting with '.')",
+                           iv->name);
         for (int j = 0; j < p->nint - 1; j++)
             if (strcmp(p->iv[j].name, iv->name) == 0)
-                return hs_fail(err, HS_EINPUT, sc->path, scene_line(nm), kn(g, "name"), "intervention '%s' appears twice", iv->name);
+                return hs_fail(err, HS_EINPUT, sc->path, scene_line(nm), kn(g, "name"),
+                               "intervention '%s' appears twice", iv->name);
         if ((r = read_surgeries(sc, g, iv, err))) return r;
         if ((r = scene_str(sc, g, "lateral_pattern", iv->ip_fused ? "AdP" : "optimized", patterns, iv->pattern,
                            sizeof iv->pattern, err)))
             return r;
         if (!iv->ip_fused && (strcmp(iv->pattern, "AdP") == 0 || strcmp(iv->pattern, "FPL") == 0))
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, g, "lateral_pattern")), kn(g, "lateral_pattern"),
-                           "'%s' is a pattern of the fused thumb: the intervention needs a fusion of IP_flex", iv->pattern);
+            return hs_fail(
+                err, HS_EINPUT, sc->path, scene_line(scene_group(sc, g, "lateral_pattern")), kn(g, "lateral_pattern"),
+                "'%s' is a pattern of the fused thumb: the intervention needs a fusion of IP_flex", iv->pattern);
         if ((r = scene_str_list(sc, g, "muscles", check_muscle, iv->muscles, MUS_COUNT, &iv->nmuscles, err))) return r;
         if (scene_group(sc, g, "muscles") && iv->nmuscles == 0)
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, g, "muscles")), kn(g, "muscles"), "empty: name at least one muscle");
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, g, "muscles")), kn(g, "muscles"),
+                           "empty: name at least one muscle");
     }
     return HS_OK;
 }
@@ -176,17 +198,20 @@ static int read_finger_task(const struct scene *sc, const struct scene_node *g, 
         if ((r = scene_check_keys(sc, tg, "target_deg", target_keys, err))) return r;
         for (int d = 0; d < 4; d++) {
             t->target_deg[d] = NAN;
-            if (scene_group(sc, tg, target_keys[d]) && (r = scene_num(sc, tg, target_keys[d], 0, -90, 120, 1, &t->target_deg[d], err)))
+            if (scene_group(sc, tg, target_keys[d]) &&
+                (r = scene_num(sc, tg, target_keys[d], 0, -90, 120, 1, &t->target_deg[d], err)))
                 return r;
         }
         if (scene_node_length(tg) == 0)
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(tg), kn(g, "target_deg"), "empty: name at least one DoF");
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(tg), kn(g, "target_deg"),
+                           "empty: name at least one DoF");
     }
     if ((r = scene_str_list(sc, g, "muscles", check_muscle, t->muscles, MUS_COUNT, &t->nmuscles, err))) return r;
     if (!t->nmuscles) {
         static const char *const tipm[] = {"FDS", "EI", "EDC", "PI1"}, *const recm[] = {"FDS", "EI"};
         t->nmuscles = t->kind == KIND_TIP_PINCH ? 4 : 2;
-        for (int m = 0; m < t->nmuscles; m++) snprintf(t->muscles[m], 32, "%s", t->kind == KIND_TIP_PINCH ? tipm[m] : recm[m]);
+        for (int m = 0; m < t->nmuscles; m++)
+            snprintf(t->muscles[m], 32, "%s", t->kind == KIND_TIP_PINCH ? tipm[m] : recm[m]);
     }
     return HS_OK;
 }
@@ -206,7 +231,8 @@ static int read_grasp_task(const struct scene *sc, const struct scene_node *g, s
     }
     if (!(scene_node_type(O) == SCENE_LIST) || scene_node_length(O) < 1 || scene_node_length(O) > PLAN_MAX_OBJECTS)
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(O), kn(g, "objects"),
-                       "expected a list of 1 to %d groups ( { diameter_cm = 4.0; x_cm = 10.0; }, ... )", PLAN_MAX_OBJECTS);
+                       "expected a list of 1 to %d groups ( { diameter_cm = 4.0; x_cm = 10.0; }, ... )",
+                       PLAN_MAX_OBJECTS);
     int r;
     for (int k = 0; k < scene_node_length(O); k++) {
         const struct scene_node *e = scene_list_elem(O, k);
@@ -226,26 +252,34 @@ static int read_grasp_task(const struct scene *sc, const struct scene_node *g, s
 
 /* One task: its kind, the keys its kind accepts, its name (unique in the plan), its draws and the kind's own
  * keys. The meter tasks accept starts (the optimized pattern's, as the scene's) and draws only. */
-static int read_task(const struct scene *sc, const struct scene_node *g, struct plan *p, struct task *t, struct hs_error *err)
+static int read_task(const struct scene *sc, const struct scene_node *g, struct plan *p, struct task *t,
+                     struct hs_error *err)
 {
-    static const char *const finger_keys[] = {"kind", "name", "draws", "target_deg", "muscles", "act_max", "starts", NULL};
+    static const char *const finger_keys[] = {"kind",    "name",    "draws",  "target_deg",
+                                              "muscles", "act_max", "starts", NULL};
     static const char *const lateral_keys[] = {"kind", "name", "draws", "starts", NULL};
     static const char *const grasp_keys[] = {"kind", "name", "draws", "act_max", "objects", NULL};
     char kind[32];
     int r;
     if ((r = scene_str(sc, g, "kind", NULL, plan_kind_names, kind, sizeof kind, err))) return r;
-    for (int k = 0; plan_kind_names[k]; k++) if (strcmp(kind, plan_kind_names[k]) == 0) t->kind = (enum plan_kind)k;
-    const char *const *keys = plan_kind_has_pattern(t->kind) ? lateral_keys : t->kind == KIND_GRASP ? grasp_keys : finger_keys;
+    for (int k = 0; plan_kind_names[k]; k++)
+        if (strcmp(kind, plan_kind_names[k]) == 0) t->kind = (enum plan_kind)k;
+    const char *const *keys = plan_kind_has_pattern(t->kind) ? lateral_keys
+                              : t->kind == KIND_GRASP        ? grasp_keys
+                                                             : finger_keys;
     if ((r = scene_check_keys(sc, g, "tasks", keys, err))) return r;
     if ((r = scene_str(sc, g, "name", kind, NULL, t->name, sizeof t->name, err))) return r;
     if (!valid_name(t->name))
-        return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"), "'%s': letters, digits, '_', '-' and '.' only", t->name);
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"),
+                       "'%s': letters, digits, '_', '-' and '.' only", t->name);
     for (int j = 0; j < p->ntask - 1; j++)
         if (strcmp(p->task[j].name, t->name) == 0)
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"), "task '%s' appears twice (give each a name)", t->name);
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), kn(g, "name"),
+                           "task '%s' appears twice (give each a name)", t->name);
     if ((r = scene_num(sc, g, "draws", p->draws, 1, PLAN_MAX_DRAWS, 0, &t->draws, err))) return r;
     if (t->draws != floor(t->draws))
-        return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, g, "draws")), kn(g, "draws"), "%g is not a whole number", t->draws);
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, g, "draws")), kn(g, "draws"),
+                       "%g is not a whole number", t->draws);
     if ((r = scene_num(sc, g, "act_max", 1.0, 0.01, 1, 0, &t->act_max, err))) return r;
     if ((r = scene_num(sc, g, "starts", plan_kind_has_pattern(t->kind) ? 2 : 4, 1, 64, 0, &t->starts, err))) return r;
     if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL) return read_finger_task(sc, g, t, err);
@@ -258,14 +292,17 @@ static int read_tasks(const struct scene *sc, struct plan *p, struct hs_error *e
     const struct scene_node *L = scene_group(sc, NULL, "tasks");
     if (!L || !(scene_node_type(L) == SCENE_LIST) || scene_node_length(L) < 1)
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "tasks",
-                       "%s (expected a list of groups ( { kind = \"lateral_pinch\"; }, ... ))", L ? "not a non-empty list" : "missing");
+                       "%s (expected a list of groups ( { kind = \"lateral_pinch\"; }, ... ))",
+                       L ? "not a non-empty list" : "missing");
     if (scene_node_length(L) > PLAN_MAX_TASKS)
-        return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "tasks", "%d entries, at most %d", scene_node_length(L), PLAN_MAX_TASKS);
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(L), "tasks", "%d entries, at most %d", scene_node_length(L),
+                       PLAN_MAX_TASKS);
     for (int i = 0; i < scene_node_length(L); i++) {
         const struct scene_node *g = scene_list_elem(L, i);
         struct task *t = &p->task[p->ntask++];
         if (!(scene_node_type(g) == SCENE_GROUP))
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), "tasks", "entry %d is not a group { kind = ...; }", i + 1);
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), "tasks", "entry %d is not a group { kind = ...; }",
+                           i + 1);
         int r = read_task(sc, g, p, t, err);
         if (r) return r;
     }
@@ -311,11 +348,13 @@ int plan_read_plan(const char *path, const char *data_dir, struct plan *p, struc
 {
     static struct scene sc;
     int r = load_as_scene(path, data_dir, &sc, err);
-    static const char *const keys[] = {"title", "draws", "seed", "interventions", "tasks", "parameters", "experiment", NULL};
+    static const char *const keys[] = {"title", "draws",      "seed",       "interventions",
+                                       "tasks", "parameters", "experiment", NULL};
     if (!r) r = scene_check_keys(&sc, NULL, "a plan", keys, err);
     if (!r) r = scene_num(&sc, NULL, "draws", PLAN_DEFAULT_DRAWS, 1, PLAN_MAX_DRAWS, 0, &p->draws, err);
     if (!r && p->draws != floor(p->draws))
-        r = hs_fail(err, HS_EINPUT, path, scene_line(scene_group(&sc, NULL, "draws")), "draws", "%g is not a whole number", p->draws);
+        r = hs_fail(err, HS_EINPUT, path, scene_line(scene_group(&sc, NULL, "draws")), "draws",
+                    "%g is not a whole number", p->draws);
     if (!r) r = scene_num(&sc, NULL, "seed", 1, 0, 4294967295.0, 0, &p->seed, err);
     if (!r) r = scene_str(&sc, NULL, "title", sc.name, NULL, p->title, sizeof p->title, err);
     if (!r) r = read_interventions(&sc, p, err);
@@ -340,7 +379,7 @@ int plan_read_plan(const char *path, const char *data_dir, struct plan *p, struc
 }
 
 const char *const plan_protocol_scene[PLAN_NPROTOCOLS] = {"finger.cfg", "lateral_pinch.cfg", "palmar_dynamic.cfg",
-                                                           "key_pinch.cfg", "tip_pinch.cfg"};
+                                                          "key_pinch.cfg", "tip_pinch.cfg"};
 
 int plan_protocol_of(enum plan_kind kind)
 {
@@ -350,7 +389,8 @@ int plan_protocol_of(enum plan_kind kind)
 
 int plan_read_protocols(const char *data_dir, struct plan *p, struct hs_error *err)
 {
-    static const char *const drop[] = {"title", "hand", "outputs", "cases", "starts", "seed", "fusion_angles_deg", NULL};
+    static const char *const drop[] = {"title",  "hand", "outputs",           "cases",
+                                       "starts", "seed", "fusion_angles_deg", NULL};
     char inc[PATH_MAX], path[PATH_MAX + 64];
     snprintf(inc, sizeof inc, "%s/scenes", data_dir && data_dir[0] ? data_dir : ".");
     for (int i = 0; i < PLAN_NPROTOCOLS; i++) {
@@ -365,7 +405,7 @@ int plan_read_protocols(const char *data_dir, struct plan *p, struct hs_error *e
             return r;
         }
         struct scene_node *root = scene_tree_root(tr);
-        for (int d = 0; drop[d]; d++) scene_node_remove(root, drop[d]);   /* absent: nothing to drop */
+        for (int d = 0; drop[d]; d++) scene_node_remove(root, drop[d]); /* absent: nothing to drop */
         char *text = NULL;
         size_t len = 0;
         FILE *f = open_memstream(&text, &len);

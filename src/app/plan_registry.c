@@ -14,7 +14,8 @@
 
 const char *plan_kind_experiment(enum plan_kind kind)
 {
-    static const char *const name[PLAN_NKINDS] = {"finger", "finger", "lateral_pinch", "palmar_dynamic", "key_pinch", "tip_pinch"};
+    static const char *const name[PLAN_NKINDS] = {"finger",         "finger",    "lateral_pinch",
+                                                  "palmar_dynamic", "key_pinch", "tip_pinch"};
     return name[kind];
 }
 
@@ -44,8 +45,10 @@ static int add_shipped_hand_key(const char *data_dir, struct plan *p, const char
     if (scene_tree_read(tr, path, NULL) == 0) h = scene_node_member(scene_tree_root(tr), "hand");
     if (h) m = scene_node_member(h, key);
     if (!m)
-        rc = hs_fail(err, HS_EINPUT, path, 0, key, "the registry scales hand.%s, which neither the profile nor the "
-                     "shipped hand states", key);
+        rc = hs_fail(err, HS_EINPUT, path, 0, key,
+                     "the registry scales hand.%s, which neither the profile nor the "
+                     "shipped hand states",
+                     key);
     else {
         plan_sb_add(&p->hand, "  %s = ", key);
         plan_emit_value(&p->hand, m, 0);
@@ -70,7 +73,8 @@ int plan_registry_fix(const char *data_dir, struct plan *p, struct hs_error *err
         const struct est_row *r = &reg.row[i];
         int fixed = 0;
         for (int k = 0; k < r->nkeys && !fixed; k++)
-            fixed = strncmp(r->key[k], "hand.", 5) == 0 && !strchr(r->key[k] + 5, '.') && profile_sets(p, r->key[k] + 5);
+            fixed = strncmp(r->key[k], "hand.", 5) == 0 && !strchr(r->key[k] + 5, '.') &&
+                    profile_sets(p, r->key[k] + 5);
         if (!fixed) continue;
         if (p->nfix == (int)(sizeof p->fix / sizeof p->fix[0])) {
             rc = hs_fail(err, HS_EINPUT, r->file, r->line, "name", "the profile fixes more than %d registry rows",

@@ -4,7 +4,7 @@
  * (out_result), comparisons.tsv and PLAN.md: its bottom line in plain words first (plan_words.c), then
  * the technical tables and the pictures, each drawn at its unit's median draw. Contract: the figures
  * are read, never changed; a unit whose every draw failed ranks last and has no row in results.tsv. */
-#define _XOPEN_SOURCE 700   /* snprintf of paths, access */
+#define _XOPEN_SOURCE 700 /* snprintf of paths, access */
 #include "plan.h"
 #include "plan_internal.h"
 #include "view_markdown.h"
@@ -47,9 +47,11 @@ void plan_summarize(const struct plan *p, const struct unit unit[PLAN_MAX_TASKS]
         }
         for (int i = 0; i < NI; i++)
             for (int j = 0; j < NI; j++) {
-                plan_compare(unit[t][i].fig, unit[t][j].fig, draws, plan_kind_higher_better[k], plan_kind_tie[k], &s->pair[t][i][j]);
+                plan_compare(unit[t][i].fig, unit[t][j].fig, draws, plan_kind_higher_better[k], plan_kind_tie[k],
+                             &s->pair[t][i][j]);
                 /* a unit with a figure is ahead of one whose every draw failed, as in stats_ranks_competition */
-                beats[i * NI + j] = i != j && (s->pair[t][i][j].verdict > 0 || (isfinite(s->med[t][i]) && !isfinite(s->med[t][j])));
+                beats[i * NI + j] = i != j && (s->pair[t][i][j].verdict > 0 ||
+                                               (isfinite(s->med[t][i]) && !isfinite(s->med[t][j])));
             }
         plan_rank_decisive(beats, NI, s->rank[t]);
     }
@@ -79,17 +81,23 @@ static int write_tables(struct out *o, const struct plan *p, struct unit unit[PL
             const char *u = plan_kind_unit[p->task[t].kind];
             const int draws = p->task[t].ndraws;
             char q[96];
-            struct { const char *suffix; double v; const char *unit; } row[] = {
-                {"median", s->med[t][i], u}, {"p05", s->lo[t][i], u}, {"p95", s->hi[t][i], u},
-                {"draws", draws - unit[t][i].nfailed, "count"}, {"rank", s->rank[t][i], "rank"}};
+            struct {
+                const char *suffix;
+                double v;
+                const char *unit;
+            } row[] = {{"median", s->med[t][i], u},
+                       {"p05", s->lo[t][i], u},
+                       {"p95", s->hi[t][i], u},
+                       {"draws", draws - unit[t][i].nfailed, "count"},
+                       {"rank", s->rank[t][i], "rank"}};
             for (size_t k = 0; k < sizeof row / sizeof row[0] && !rc; k++) {
-                if (!isfinite(row[k].v)) continue;   /* no draw succeeded: PLAN.md says so */
+                if (!isfinite(row[k].v)) continue; /* no draw succeeded: PLAN.md says so */
                 snprintf(q, sizeof q, "%s_%s", p->task[t].name, row[k].suffix);
                 rc = out_result(o, p->iv[i].name, q, row[k].v, row[k].unit, err);
             }
         }
     for (int i = 0; i < NI && !rc; i++) {
-        if (!s->counted) break;   /* no task has a figure: PLAN.md says so */
+        if (!s->counted) break; /* no task has a figure: PLAN.md says so */
         rc = out_result(o, p->iv[i].name, "mean_rank", s->meanrank[i], "rank", err);
         if (!rc) rc = out_result(o, p->iv[i].name, "overall_rank", s->overall[i], "rank", err);
     }
@@ -103,7 +111,10 @@ static int write_tables(struct out *o, const struct plan *p, struct unit unit[PL
                             pr->a_better, pr->equal, pr->b_better);
                 if (pr->n) plan_sb_add(&c, "%.6f\t%.6f\t%.6f\t", pr->p, pr->lo, pr->hi);
                 else plan_sb_add(&c, "\t\t\t");
-                plan_sb_add(&c, "%s\n", pr->verdict > 0 ? "a_better" : pr->verdict < 0 ? "b_better" : "no_clear_difference");
+                plan_sb_add(&c, "%s\n",
+                            pr->verdict > 0   ? "a_better"
+                            : pr->verdict < 0 ? "b_better"
+                                              : "no_clear_difference");
             }
     char path[PATH_MAX];
     out_path(o, "comparisons.tsv", path, sizeof path);
@@ -143,20 +154,25 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
     const int draws = p->ndraws, NI = p->nint, NT = p->ntask;
     int fewest = draws;
     for (int t = 0; t < NT; t++) fewest = p->task[t].ndraws < fewest ? p->task[t].ndraws : fewest;
-    plan_sb_add(md, "## The figures\n\nEach cell: the median of the task's figure over the draws, [5%%, 95%%] band (quantiles "
-                "interpolated between the sorted draws), and the intervention's rank in the task: 1 + the number of "
-                "interventions clearly better than it, directly or through a chain of clear differences (the rule "
-                "under \"Comparing two interventions\"), so interventions with no clear difference between them "
-                "can share a rank. With ");
+    plan_sb_add(
+        md, "## The figures\n\nEach cell: the median of the task's figure over the draws, [5%%, 95%%] band (quantiles "
+            "interpolated between the sorted draws), and the intervention's rank in the task: 1 + the number of "
+            "interventions clearly better than it, directly or through a chain of clear differences (the rule "
+            "under \"Comparing two interventions\"), so interventions with no clear difference between them "
+            "can share a rank. With ");
     draws_note(p, md);
-    plan_sb_add(md, " the band's ends rest on the %s draws at either end: read it as the spread of plausible outcomes, not "
+    plan_sb_add(md,
+                " the band's ends rest on the %s draws at either end: read it as the spread of plausible outcomes, not "
                 "as a confidence interval of the median.",
-                fewest < 20 ? "one or two most extreme" : fewest < 100 ? "three to five most extreme" : "most extreme few percent of");
+                fewest < 20    ? "one or two most extreme"
+                : fewest < 100 ? "three to five most extreme"
+                               : "most extreme few percent of");
     for (int t = 0; t < NT; t++)
         if (plan_kind_is_meter(p->task[t].kind)) {
-            plan_sb_add(md, " A pinch on the meter counts only with the index stable: a draw whose index gave way (a joint "
-                        "outside its range), whose meter was not held (squeezed out, faces unequal or still moving) or "
-                        "whose optimization found no pattern that held the meter scores 0 N, and the cell says how many.");
+            plan_sb_add(
+                md, " A pinch on the meter counts only with the index stable: a draw whose index gave way (a joint "
+                    "outside its range), whose meter was not held (squeezed out, faces unequal or still moving) or "
+                    "whose optimization found no pattern that held the meter scores 0 N, and the cell says how many.");
             break;
         }
     plan_sb_add(md, "\n\n");
@@ -172,20 +188,22 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
         for (int t = 0; t < NT; t++) {
             char a[32], b[32], c[32];
             enum plan_kind k = p->task[t].kind;
-            fmt_fig(a, sizeof a, s->med[t][i], k), fmt_fig(b, sizeof b, s->lo[t][i], k), fmt_fig(c, sizeof c, s->hi[t][i], k);
+            fmt_fig(a, sizeof a, s->med[t][i], k), fmt_fig(b, sizeof b, s->lo[t][i], k),
+                fmt_fig(c, sizeof c, s->hi[t][i], k);
             plan_sb_add(md, " %s [%s, %s] #%d", a, b, c, s->rank[t][i]);
             if (unit[t][i].nruns_failed)
                 plan_sb_add(md, " (%d of %d runs failed)", unit[t][i].nruns_failed, unit[t][i].nruns);
             if (unit[t][i].nruns_unreachable)
-                plan_sb_add(md, " (%d of %d runs: start out of the hand's reach, not held)", unit[t][i].nruns_unreachable,
-                            unit[t][i].nruns);
+                plan_sb_add(md, " (%d of %d runs: start out of the hand's reach, not held)",
+                            unit[t][i].nruns_unreachable, unit[t][i].nruns);
             meter_zeros(&unit[t][i], md);
             plan_sb_add(md, " |");
         }
         if (isfinite(s->meanrank[i])) plan_sb_add(md, " %.2f | %d |\n", s->meanrank[i], s->overall[i]);
         else plan_sb_add(md, " - | - |\n");
     }
-    plan_sb_add(md, "\nOverall: by the mean of the per-task ranks (lower is better), equal means sharing a rank; every "
+    plan_sb_add(md,
+                "\nOverall: by the mean of the per-task ranks (lower is better), equal means sharing a rank; every "
                 "task weighs the same. A figure whose every draw failed ranks last; a task where no intervention has "
                 "a figure is left out of the mean. results.tsv holds these numbers.\n\n");
 }
@@ -194,7 +212,8 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
 static void comparisons(const struct plan *p, const struct plan_summary *s, struct sbuf *md)
 {
     const int NI = p->nint;
-    plan_sb_add(md, "## Comparing two interventions\n\nDraw k is the same hand under every intervention, so two "
+    plan_sb_add(md,
+                "## Comparing two interventions\n\nDraw k is the same hand under every intervention, so two "
                 "interventions are compared draw by draw, over the draws both ran. The probability that A beats B is "
                 "the share of those draws in which A's figure is better, a tie counting half (a posture error within "
                 "0.05 deg RMS, a force within 0.01 N, the same share of objects held); with it, its 95%% Wilson score "
@@ -202,19 +221,22 @@ static void comparisons(const struct plan *p, const struct plan_summary *s, stru
                 "(decisive) when the interval excludes 1/2: the draws are then unlikely (below 5%%) to have come from "
                 "two interventions that each win half of the plausible hands. Otherwise: no clear difference. With "
                 "%.0f draws, a clear difference needs one intervention to win about %.0f%% of them. comparisons.tsv "
-                "holds every pair.\n\n", (double)p->ndraws, 100 * (0.5 + 0.98 / sqrt(p->ndraws > 0 ? p->ndraws : 1)));
+                "holds every pair.\n\n",
+                (double)p->ndraws, 100 * (0.5 + 0.98 / sqrt(p->ndraws > 0 ? p->ndraws : 1)));
     for (int t = 0; t < p->ntask; t++) {
         const int nd = p->task[t].ndraws;
         plan_sb_add(md, "**%s**", p->task[t].name);
         if (nd != p->ndraws)
-            plan_sb_add(md, " (%d draws: %s)", nd, nd < 6 ? "too few for any difference to be clear"
-                                                                 : "a clear difference needs about two thirds of them or more");
+            plan_sb_add(md, " (%d draws: %s)", nd,
+                        nd < 6 ? "too few for any difference to be clear"
+                               : "a clear difference needs about two thirds of them or more");
         plan_sb_add(md, "\n\n| A | B | A better | equal | B better | P(A beats B) [95%% Wilson] | verdict |\n"
-                    "|---|---|---|---|---|---|---|\n");
+                        "|---|---|---|---|---|---|---|\n");
         for (int i = 0; i < NI; i++)
             for (int j = i + 1; j < NI; j++) {
                 const struct plan_pair *pr = &s->pair[t][i][j];
-                plan_sb_add(md, "| %s | %s | %d | %d | %d | ", p->iv[i].name, p->iv[j].name, pr->a_better, pr->equal, pr->b_better);
+                plan_sb_add(md, "| %s | %s | %d | %d | %d | ", p->iv[i].name, p->iv[j].name, pr->a_better, pr->equal,
+                            pr->b_better);
                 if (pr->n) plan_sb_add(md, "%.2f [%.2f, %.2f] | ", pr->p, pr->lo, pr->hi);
                 else plan_sb_add(md, "- | ");
                 if (pr->verdict) plan_sb_add(md, "%s better |\n", pr->verdict > 0 ? p->iv[i].name : p->iv[j].name);
@@ -228,8 +250,10 @@ static void comparisons(const struct plan *p, const struct plan_summary *s, stru
 static void hangs_on(const struct plan *p, struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS], struct sbuf *md)
 {
     const int NI = p->nint, NT = p->ntask;
-    plan_sb_add(md, "## What each figure hangs on\n\nThe parameter with the largest |Spearman's rho| between its drawn "
-                "values and the figure across the draws (- when the figure is the same in every draw):\n\n| intervention |");
+    plan_sb_add(
+        md,
+        "## What each figure hangs on\n\nThe parameter with the largest |Spearman's rho| between its drawn "
+        "values and the figure across the draws (- when the figure is the same in every draw):\n\n| intervention |");
     for (int t = 0; t < NT; t++) plan_sb_add(md, " %s |", p->task[t].name);
     plan_sb_add(md, "\n|---|");
     for (int t = 0; t < NT; t++) plan_sb_add(md, "---|");
@@ -262,27 +286,34 @@ static void tasks_section(const struct plan *p, struct sbuf *md)
         const struct task *tk = &p->task[t];
         plan_sb_add(md, "- **%s** (%s): ", tk->name, plan_kind_names[tk->kind]);
         if (tk->kind == KIND_LATERAL)
-            plan_sb_add(md, "the lateral_pinch experiment on the intervention's hand; the figure is the thumb pad's normal "
+            plan_sb_add(md,
+                        "the lateral_pinch experiment on the intervention's hand; the figure is the thumb pad's normal "
                         "force at the end of the settle, counted as 0 N when the IP hyperextends (ip_stable = 0). The "
                         "stimulation: fused_AdP (adductor at full command) or fused_FPL for a fused IP, the "
                         "alternative pattern (AdP, APB, FPL at 30%%), or the optimized pattern of the free thumb "
                         "(the default without an IP fusion); the profile's activation bounds cap every command.\n");
         else if (plan_kind_is_meter(tk->kind))
-            plan_sb_add(md, "the %s experiment on the intervention's hand: the thumb's distal pad and the index's %s on the "
-                        "two faces of the pinch meter, the index free and held by its own muscles. The figure is the "
-                        "meter's reading (pinch_force) at the end of the hold, counted only when the index held stable "
-                        "(index_stable: the meter held, its faces within 2%% and at rest, every index joint within its "
-                        "range); otherwise 0 N, as a reading taken while the index gives way is no usable pinch. The "
-                        "stimulation is the intervention's key-pinch pattern, as in lateral_pinch, with the scene's index "
-                        "hold added; the optimized pattern searches the thumb's and the index's muscles and scores 0 N when "
-                        "none of its patterns held the meter.\n", plan_kind_experiment(tk->kind),
-                        tk->kind == KIND_KEY_METER ? "middle phalanx (radial side)" : "distal pad");
+            plan_sb_add(
+                md,
+                "the %s experiment on the intervention's hand: the thumb's distal pad and the index's %s on the "
+                "two faces of the pinch meter, the index free and held by its own muscles. The figure is the "
+                "meter's reading (pinch_force) at the end of the hold, counted only when the index held stable "
+                "(index_stable: the meter held, its faces within 2%% and at rest, every index joint within its "
+                "range); otherwise 0 N, as a reading taken while the index gives way is no usable pinch. The "
+                "stimulation is the intervention's key-pinch pattern, as in lateral_pinch, with the scene's index "
+                "hold added; the optimized pattern searches the thumb's and the index's muscles and scores 0 N when "
+                "none of its patterns held the meter.\n",
+                plan_kind_experiment(tk->kind),
+                tk->kind == KIND_KEY_METER ? "middle phalanx (radial side)" : "distal pad");
         else if (tk->kind == KIND_GRASP)
-            plan_sb_add(md, "the palmar_dynamic grasp of %d cylinder%s (sizes and starting positions of the plan), each "
+            plan_sb_add(md,
+                        "the palmar_dynamic grasp of %d cylinder%s (sizes and starting positions of the plan), each "
                         "object its own run; the figure is the percentage of the objects held at the end, among "
-                        "those whose run succeeded in that draw.\n", tk->nobj, tk->nobj == 1 ? "" : "s");
+                        "those whose run succeeded in that draw.\n",
+                        tk->nobj, tk->nobj == 1 ? "" : "s");
         else
-            plan_sb_add(md, "the finger experiment's position optimization toward the target posture; the figure is the "
+            plan_sb_add(md,
+                        "the finger experiment's position optimization toward the target posture; the figure is the "
                         "RMS of the angle errors over the targeted joints at the optimum, sqrt(objective / joints), in "
                         "deg (the objective being their sum of squares in deg^2).\n");
     }
@@ -336,8 +367,12 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
         data[PATH_MAX + 160], logp[PATH_MAX + 8], cn[64], at[32] = "", a[32], b[32], c[32];
     plan_task_words(p, tk, tw, sizeof tw);
     plan_iv_words(p, tk, i, iw, sizeof iw);
-    if (v < 0) { plan_sb_add(md, "%s, %s (%s): not drawn, no draw ran.\n\n", tw, iw, role); return HS_OK; }
-    snprintf(run, sizeof run, "%s/%s/%s%s/sweep/runs/%04d", uroot, tk->name, p->iv[i].name, tk->kind == KIND_GRASP ? "/object1" : "", v);
+    if (v < 0) {
+        plan_sb_add(md, "%s, %s (%s): not drawn, no draw ran.\n\n", tw, iw, role);
+        return HS_OK;
+    }
+    snprintf(run, sizeof run, "%s/%s/%s%s/sweep/runs/%04d", uroot, tk->name, p->iv[i].name,
+             tk->kind == KIND_GRASP ? "/object1" : "", v);
     snprintf(src, sizeof src, "%s/scene.cfg", run);
     snprintf(data, sizeof data, "%s/data", run);
     snprintf(rel, sizeof rel, "stills/%s_%s_draw%04d", tk->name, p->iv[i].name, v);
@@ -358,8 +393,9 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
     if (tk->kind == KIND_GRASP) snprintf(at, sizeof at, "1.9");
     snprintf(logp, sizeof logp, "%s.log", png);
     const int nothing = plan_kind_is_meter(tk->kind) && strtod(at, NULL) <= 0;
-    int sr = nothing ? -1 : plan_render_still(cfg, pat ? cn : NULL, at[0] ? at : NULL, png, logp,
-                                              access(data, F_OK) == 0 ? data : NULL);
+    int sr = nothing ? -1
+                     : plan_render_still(cfg, pat ? cn : NULL, at[0] ? at : NULL, png, logp,
+                                         access(data, F_OK) == 0 ? data : NULL);
     if (nothing) snprintf(msg, sizeof msg, "no pattern the optimizer tried held the meter: there is no hold to draw");
     if (sr && !nothing) {
         char *e = fs_read_whole_file(logp, NULL);
@@ -370,10 +406,13 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
     fmt_fig(a, sizeof a, unit[t][i].fig[v], tk->kind), fmt_fig(b, sizeof b, s->lo[t][i], tk->kind);
     fmt_fig(c, sizeof c, s->hi[t][i], tk->kind);
     const char *u = plan_kind_unit[tk->kind];
-    plan_sb_add(md, "**%s, %s** (%s): draw %04d of the %d, the median draw. In this draw: %s %s; the band over the "
-                "draws: %s to %s %s.", tw, iw, role, v, draws, a, u, b, c, u);
+    plan_sb_add(md,
+                "**%s, %s** (%s): draw %04d of the %d, the median draw. In this draw: %s %s; the band over the "
+                "draws: %s to %s %s.",
+                tw, iw, role, v, draws, a, u, b, c, u);
     if (tk->kind == KIND_GRASP) plan_sb_add(md, " The picture shows the first cylinder near the end of its run.");
-    if (tk->kind == KIND_LATERAL) plan_sb_add(md, " The picture shows the end of the settle, where the force is taken.");
+    if (tk->kind == KIND_LATERAL)
+        plan_sb_add(md, " The picture shows the end of the settle, where the force is taken.");
     if (plan_kind_is_meter(tk->kind))
         plan_sb_add(md, " The picture shows the end of the hold (t = %s s), where the reading is taken.", at);
     if (!sr) plan_sb_add(md, "\n\n![%s %s draw %04d](%s)\n\n", tk->name, p->iv[i].name, v, relp);
@@ -404,31 +443,39 @@ int plan_report(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_T
 
     plan_sb_add(md, "# %s\n\n", p->title);
     plan_bottom_line(p, unit, &s, md);
-    plan_sb_add(md, "The sections below are for the modeller: profile `%s`, plan `%s`, %d intervention%s x %d task%s, each "
-                "judged over ", profile, planfile, NI, NI == 1 ? "" : "s", NT, NT == 1 ? "" : "s");
+    plan_sb_add(md,
+                "The sections below are for the modeller: profile `%s`, plan `%s`, %d intervention%s x %d task%s, each "
+                "judged over ",
+                profile, planfile, NI, NI == 1 ? "" : "s", NT, NT == 1 ? "" : "s");
     draws_note(p, md);
     plan_sb_add(md, " (draw k holds the same parameter values for every intervention of a task). ");
     if (p->registry) {
-        plan_sb_add(md, "The draws are the registry of estimates' (scenes/estimates/): every row that applies to the task's "
-                    "experiment, draw 0 with every row at its nominal value, the other draws a quasi-random design over "
-                    "them (each unit's sweep.cfg and bands.md name the rows). Held at their nominal because the profile "
-                    "states them: ");
+        plan_sb_add(
+            md, "The draws are the registry of estimates' (scenes/estimates/): every row that applies to the task's "
+                "experiment, draw 0 with every row at its nominal value, the other draws a quasi-random design over "
+                "them (each unit's sweep.cfg and bands.md name the rows). Held at their nominal because the profile "
+                "states them: ");
         for (int k = 0; k < p->nfix; k++) plan_sb_add(md, "%s%s", k ? ", " : "", p->fix[k]);
         plan_sb_add(md, "%s.\n\n", p->nfix ? "" : "none");
     } else
-        plan_sb_add(md, "The draws are of the plan's own parameters (seed %.0f), not of the whole registry of "
-                    "estimates: what the plan leaves out is held at its shipped value.\n\n", p->seed);
+        plan_sb_add(md,
+                    "The draws are of the plan's own parameters (seed %.0f), not of the whole registry of "
+                    "estimates: what the plan leaves out is held at its shipped value.\n\n",
+                    p->seed);
     figures_table(p, unit, &s, md);
     comparisons(p, &s, md);
     hangs_on(p, unit, md);
     tasks_section(p, md);
     /* Pictures: per task the baseline (the plan's first intervention) and the best (rank 1, the best
      * median among those), each at its median draw, so that the figure it shows lies in its band. */
-    plan_sb_add(md, "## Pictures\n\nPer task, the baseline (the plan's first intervention) and the best, each drawn at "
+    plan_sb_add(md,
+                "## Pictures\n\nPer task, the baseline (the plan's first intervention) and the best, each drawn at "
                 "its median draw (the draw whose figure is nearest the median), so the picture shows a hand whose "
                 "figure lies inside the table's band: the finger at its optimized posture, the key pinch at the end "
-                "of its settle, a pinch on the meter at the end of its hold, the grasp of the first object near its end. Each picture's scene is beside it "
-                "(stills/*.cfg; its data folder is the draw's, in %s/).\n\n", ulabel);
+                "of its settle, a pinch on the meter at the end of its hold, the grasp of the first object near its "
+                "end. Each picture's scene is beside it "
+                "(stills/*.cfg; its data folder is the draw's, in %s/).\n\n",
+                ulabel);
     for (int t = 0; t < NT && !rc; t++) {
         const int hb = plan_kind_higher_better[p->task[t].kind];
         int best = -1;
@@ -439,20 +486,23 @@ int plan_report(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_T
         rc = picture(o, p, unit, &s, uroot, t, 0, best == 0 ? "baseline, and the best" : "baseline", md, err);
         if (!rc && best > 0) rc = picture(o, p, unit, &s, uroot, t, best, "best", md, err);
     }
-    plan_sb_add(md, "Every intervention x task is one sweep in `%s/TASK/INTERVENTION/` (scene.cfg, sweep.cfg, "
+    plan_sb_add(md,
+                "Every intervention x task is one sweep in `%s/TASK/INTERVENTION/` (scene.cfg, sweep.cfg, "
                 "sweep/sweep.tsv and each draw's run; a grasp has a folder per object). A draw's posture can be "
                 "drawn with `handsim render %s/TASK/INTERVENTION/sweep/runs/NNNN/scene.cfg` (with "
-                "HANDSIM_DATA=%s/TASK/INTERVENTION/sweep/runs/NNNN/data when it has one).\n", ulabel, ulabel, ulabel);
-    if (!rc && p->viewer) rc = plan_view_write(o, p, unit, &s, uroot, md, err);   /* --viewer: view.html */
+                "HANDSIM_DATA=%s/TASK/INTERVENTION/sweep/runs/NNNN/data when it has one).\n",
+                ulabel, ulabel, ulabel);
+    if (!rc && p->viewer) rc = plan_view_write(o, p, unit, &s, uroot, md, err); /* --viewer: view.html */
     if (md->oom) rc = hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory");
     char mdpath[PATH_MAX];
     out_path(o, "PLAN.md", mdpath, sizeof mdpath);
     if (!rc && sweep_util_write(mdpath, md->p, md->n))
         rc = hs_fail(err, HS_EINTERNAL, mdpath, 0, "", "cannot write: %s", strerror(errno));
     if (!rc) rc = plan_report_html(o, md, mdpath, err);
-    out_set_table_text(o, p->title, "The plan's figures per intervention: TASK_median, TASK_p05, TASK_p95 (the 5-95% "
-                                   "band over the draws), TASK_draws (draws that succeeded), TASK_rank (from the clear "
-                                   "paired differences only); mean_rank and overall_rank. PLAN.md reads them; "
-                                   "comparisons.tsv holds every pair's paired probability and its Wilson interval.");
+    out_set_table_text(o, p->title,
+                       "The plan's figures per intervention: TASK_median, TASK_p05, TASK_p95 (the 5-95% "
+                       "band over the draws), TASK_draws (draws that succeeded), TASK_rank (from the clear "
+                       "paired differences only); mean_rank and overall_rank. PLAN.md reads them; "
+                       "comparisons.tsv holds every pair's paired probability and its Wilson interval.");
     return rc;
 }

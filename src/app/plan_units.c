@@ -2,7 +2,7 @@
  * plan.h (quantiles and Spearman's rho from stats.h, ranks), reading a unit's sweep.tsv back into its figures per
  * draw, and the child processes of this binary the plan runs (handsim check of a generated scene,
  * handsim render of a still). Contract: a draw whose run failed has a NaN figure, never a number. */
-#define _XOPEN_SOURCE 700   /* fork, execv, waitpid, dup2 */
+#define _XOPEN_SOURCE 700 /* fork, execv, waitpid, dup2 */
 #include "plan.h"
 #include "plan_internal.h"
 #include "paths.h"
@@ -40,7 +40,7 @@ static int unreachable_start(const char *tsv, int v)
  * may be named like a fixed column, so the header's names may repeat: variant and status are the first
  * of their name, experiment, case, quantity and value the last. */
 int plan_read_unit(const char *tsv, const struct task *t, const struct intervention *iv, int draws, int k,
-                     struct unit *u, struct hs_error *err)
+                   struct unit *u, struct hs_error *err)
 {
     if (!u->raw) {
         u->fig = malloc((size_t)draws * sizeof *u->fig);
@@ -72,10 +72,11 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
     for (int r = 0; r < tb->nrows; r++) {
         int v = atoi(table_cell(tb, r, ivar));
         if (v < 0 || v >= draws) continue;
-        for (int c = 0; c < u->npar; c++) u->par[v * SWEEP_MAX_PARAMS + c] = strtod(table_cell(tb, r, ist + 1 + c), NULL);
+        for (int c = 0; c < u->npar; c++)
+            u->par[v * SWEEP_MAX_PARAMS + c] = strtod(table_cell(tb, r, ist + 1 + c), NULL);
         const char *q = table_cell(tb, r, iq), *cs = table_cell(tb, r, icase);
         double x = strtod(table_cell(tb, r, ival), NULL), *av = u->raw + 2 * PLAN_MAX_OBJECTS * v;
-        if (strcmp(table_cell(tb, r, ist), "ok") != 0) {   /* one row per variant that is not ok */
+        if (strcmp(table_cell(tb, r, ist), "ok") != 0) { /* one row per variant that is not ok */
             /* a cylinder the drawn hand cannot take at its start is a grasp that holds nothing there: an
              * outcome of that hand (docs/plan.md, "Runs that fail"), not a missing figure */
             if (t->kind == KIND_GRASP && unreachable_start(tsv, v)) av[k] = 0, u->nruns_unreachable++;
@@ -89,7 +90,8 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
         } else if (plan_kind_is_meter(t->kind)) {
             static const char *const mq[] = {"pinch_force", "index_stable", "meter_held", "feasible"};
             if (strcmp(cs, lc) != 0) continue;
-            for (int m = 0; m < 4; m++) if (!strcmp(q, mq[m])) av[m] = x;
+            for (int m = 0; m < 4; m++)
+                if (!strcmp(q, mq[m])) av[m] = x;
         } else if (t->kind == KIND_GRASP) {
             if (!strcmp(q, "success")) av[k] = x;
         } else if (!strcmp(cs, iv->name) && !strcmp(q, "objective")) av[0] = x;
@@ -106,7 +108,10 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
  * force nor feasible = 0 (it failed, or its table lacks the rows). */
 static double meter_figure(const double *av, struct unit *u)
 {
-    if (av[PLAN_RAW_FEASIBLE] == 0) { u->n_no_pattern++; return 0; }
+    if (av[PLAN_RAW_FEASIBLE] == 0) {
+        u->n_no_pattern++;
+        return 0;
+    }
     if (!isfinite(av[PLAN_RAW_FORCE]) || !isfinite(av[PLAN_RAW_STABLE])) return NAN;
     if (av[PLAN_RAW_STABLE] == 1) return av[PLAN_RAW_FORCE];
     if (av[PLAN_RAW_HELD] == 1) u->n_unstable++;
@@ -133,7 +138,8 @@ void plan_finish_unit(const struct task *t, int draws, struct unit *u)
         else if (t->kind == KIND_GRASP) {
             double held = 0;
             int ran = 0;
-            for (int k = 0; k < t->nobj; k++) if (isfinite(av[k])) held += av[k], ran++;
+            for (int k = 0; k < t->nobj; k++)
+                if (isfinite(av[k])) held += av[k], ran++;
             y = ran ? 100 * held / ran : NAN;
         }
         u->fig[v] = y;
@@ -148,7 +154,7 @@ static int run_self(const char *const *cargs, const char *log, const char *data_
 {
     char exe[PATH_MAX];
     if (hs_self_exe(exe, sizeof exe)) return -1;
-    char *args[20];   /* execv's type; the strings are not written (memcpy: no const cast) */
+    char *args[20]; /* execv's type; the strings are not written (memcpy: no const cast) */
     int n = 0;
     const char *e = exe;
     memcpy(&args[n++], &e, sizeof e);
@@ -188,7 +194,7 @@ int plan_render_still(const char *scene, const char *case_name, const char *at_s
  * stops, a transfer of a geometric muscle) is the intervention's error in the plan, not a failure of
  * every draw. 0, or HS_EINPUT with err at the intervention's line. */
 int plan_check_unit(const char *scene, const char *log, const char *planfile, const struct task *t,
-                      const struct intervention *iv, int index, struct hs_error *err)
+                    const struct intervention *iv, int index, struct hs_error *err)
 {
     const char *args[] = {"check", scene, NULL};
     int s = run_self(args, log, NULL);
@@ -197,7 +203,7 @@ int plan_check_unit(const char *scene, const char *log, const char *planfile, co
     const char *m = text ? text : "";
     if (strncmp(m, "handsim: ", 9) == 0) m += 9;
     const char *at = strstr(m, "scene.cfg:");
-    if (at) {   /* "DIR/scene.cfg:11: surgeries[0].angle_deg: ..." less the generated file's place */
+    if (at) { /* "DIR/scene.cfg:11: surgeries[0].angle_deg: ..." less the generated file's place */
         const char *c = strchr(at + 10, ':');
         m = c ? c + 1 + (c[1] == ' ') : m;
     }

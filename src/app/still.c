@@ -26,17 +26,20 @@ static void find_pngs(const char *dir, char still[2048], int *nstill, char frame
         snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
         struct stat st;
         if (lstat(p, &st) != 0) continue;
-        if (S_ISDIR(st.st_mode)) { find_pngs(p, still, nstill, frame, nframe); continue; }
+        if (S_ISDIR(st.st_mode)) {
+            find_pngs(p, still, nstill, frame, nframe);
+            continue;
+        }
         size_t L = strlen(e->d_name);
         if (L < 4 || strcmp(e->d_name + L - 4, ".png") != 0) continue;
-        if (strcmp(e->d_name, "still.png") == 0) { if (!(*nstill)++) snprintf(still, 2048, "%s", p); }
-        else if (!(*nframe)++) snprintf(frame, 2048, "%s", p);
+        if (strcmp(e->d_name, "still.png") == 0) {
+            if (!(*nstill)++) snprintf(still, 2048, "%s", p);
+        } else if (!(*nframe)++) snprintf(frame, 2048, "%s", p);
     }
     closedir(d);
 }
 
-int frames_still(const struct scene *sc, const struct still_request *rq, const char *png_path,
-                 struct hs_error *err)
+int frames_still(const struct scene *sc, const struct still_request *rq, const char *png_path, struct hs_error *err)
 {
     if (!rq->only_case && sc->ncases > 1) {
         char list[600] = "";
@@ -57,7 +60,10 @@ int frames_still(const struct scene *sc, const struct still_request *rq, const c
                        strerror(errno));
     snprintf(run, sizeof run, "%s/run", tmp);
     struct out *o = out_begin(run, sc->experiment, err);
-    if (!o) { fs_remove_tree(tmp, NULL, 0); return err->status ? (int)err->status : HS_EINTERNAL; }
+    if (!o) {
+        fs_remove_tree(tmp, NULL, 0);
+        return err->status ? (int)err->status : HS_EINTERNAL;
+    }
     struct run_opts opt;
     memset(&opt, 0, sizeof opt);
     opt.only_case = rq->only_case;
@@ -65,20 +71,26 @@ int frames_still(const struct scene *sc, const struct still_request *rq, const c
     opt.quiet = rq->quiet;
     char msg[256] = "";
     int r = HS_OK;
-    if (frames_hook_create(&opt.frames, o, rq->width, rq->height, rq->view, sc->fps, sc, msg,
-                           sizeof msg) != 0)
+    if (frames_hook_create(&opt.frames, o, rq->width, rq->height, rq->view, sc->fps, sc, msg, sizeof msg) != 0)
         r = hs_fail(err, HS_EINTERNAL, "", 0, "frames", "%s", msg);
     /* --at: the one frame at that time; without it, a static case's still only (no dynamic frames) */
     opt.frames.at_s = rq->at_s;
     if (rq->at_s < 0) opt.frames.fps = 0;
     if (!r) r = experiment_run(sc, &opt, o, err);
     frames_hook_destroy(&opt.frames);
-    if (r) { out_abort(o); fs_remove_tree(tmp, NULL, 0); return r; }
-    if ((r = out_commit(o, err))) { fs_remove_tree(tmp, NULL, 0); return r; }
+    if (r) {
+        out_abort(o);
+        fs_remove_tree(tmp, NULL, 0);
+        return r;
+    }
+    if ((r = out_commit(o, err))) {
+        fs_remove_tree(tmp, NULL, 0);
+        return r;
+    }
     char still[2048] = "", frame[2048] = "";
     int nstill = 0, nframe = 0;
     find_pngs(run, still, &nstill, frame, &nframe);
-    int use_frame = rq->at_s >= 0 && nframe > 0;   /* a dynamic run's frame at --at, before a still */
+    int use_frame = rq->at_s >= 0 && nframe > 0; /* a dynamic run's frame at --at, before a still */
     const char *pick = use_frame ? frame : nstill ? still : NULL;
     int count = use_frame ? nframe : nstill;
     if (!pick && rq->at_s < 0)
@@ -92,7 +104,8 @@ int frames_still(const struct scene *sc, const struct still_request *rq, const c
     else if (count > 1)
         r = hs_fail(err, HS_EINPUT, sc->path, 0, "--case",
                     "the run drew %d pictures (experiment %s makes several cases); pick one with --case "
-                    "(the case names are those of handsim run's table)", count, sc->experiment);
+                    "(the case names are those of handsim run's table)",
+                    count, sc->experiment);
     else if (rename(pick, png_path) != 0)
         r = hs_fail(err, HS_EINTERNAL, "", 0, "-o", "cannot move the picture to %s: %s", png_path, strerror(errno));
     fs_remove_tree(tmp, NULL, 0);

@@ -30,7 +30,7 @@
 #include <string.h>
 
 #define VIEW_MAX_FIGURES 8
-#define PRIM_TEXT 640          /* a polyline of 6 points is about 200 characters */
+#define PRIM_TEXT 640 /* a polyline of 6 points is about 200 characters */
 
 struct figure {
     char label[48], unit[16];
@@ -38,7 +38,7 @@ struct figure {
 
 struct track {
     char name[96], case_name[64];
-    char note[96];                      /* the frames' legend line on how something is drawn (snapshot.h) */
+    char note[96]; /* the frames' legend line on how something is drawn (snapshot.h) */
     FILE *frames, *t, *caption, *values[VIEW_MAX_FIGURES];
     char *frames_buf, *t_buf, *caption_buf, *values_buf[VIEW_MAX_FIGURES];
     size_t frames_len, t_len, caption_len, values_len[VIEW_MAX_FIGURES];
@@ -49,15 +49,15 @@ struct track {
 };
 
 struct view {
-    struct frame_hook inner;            /* the PNG frames' hook, or frame == NULL */
+    struct frame_hook inner; /* the PNG frames' hook, or frame == NULL */
     struct out *out;
     const struct scene *sc;
     struct render_opts opts;
     char view_name[16];
-    int view_given;                     /* 1: --view chose the camera, the experiment's does not replace it */
-    struct picture pic;                 /* what the experiment's pictures show (its hook's picture callback) */
+    int view_given;     /* 1: --view chose the camera, the experiment's does not replace it */
+    struct picture pic; /* what the experiment's pictures show (its hook's picture callback) */
     double fps;
-    double next_view_s, next_inner_s;   /* this run's next frame times */
+    double next_view_s, next_inner_s; /* this run's next frame times */
     int inner_index;
     struct track *first, *last;
     int ntracks;
@@ -104,18 +104,25 @@ static void put_vec(FILE *f, const double v[3])
 static void prim_text(const struct dl_prim *p, char *buf, size_t n)
 {
     FILE *f = fmemopen(buf, n, "w");
-    if (!f) { snprintf(buf, n, "0"); return; }
+    if (!f) {
+        snprintf(buf, n, "0");
+        return;
+    }
     int rgb[3];
     for (int k = 0; k < 3; k++) rgb[k] = (int)lround(255 * fmin(1, fmax(0, p->rgb[k])));
     fprintf(f, "[%d,%d,\"#%02x%02x%02x\"", (int)p->kind, (int)p->layer, rgb[0], rgb[1], rgb[2]);
     switch (p->kind) {
-    case DL_CAPSULE: put_vec(f, p->p0), put_vec(f, p->p1), fputc(',', f), put_cm(f, p->radius_m), fputc(',', f),
-                     put_cm(f, p->radius1_m); break;
+    case DL_CAPSULE:
+        put_vec(f, p->p0), put_vec(f, p->p1), fputc(',', f), put_cm(f, p->radius_m), fputc(',', f),
+            put_cm(f, p->radius1_m);
+        break;
     case DL_SPHERE: put_vec(f, p->p0), fputc(',', f), put_cm(f, p->radius_m); break;
     case DL_BOX: put_vec(f, p->p0), put_vec(f, p->half_extent_m); break;
     case DL_CYLINDER: put_vec(f, p->p0), put_vec(f, p->p1), fputc(',', f), put_cm(f, p->radius_m); break;
-    case DL_ARROW: put_vec(f, p->p0), put_vec(f, p->p1), fputc(',', f), put_cm(f, p->radius_m), fputc(',', f),
-                   put_cm(f, p->head_length_m), fputc(',', f), put_cm(f, p->head_radius_m); break;
+    case DL_ARROW:
+        put_vec(f, p->p0), put_vec(f, p->p1), fputc(',', f), put_cm(f, p->radius_m), fputc(',', f),
+            put_cm(f, p->head_length_m), fputc(',', f), put_cm(f, p->head_radius_m);
+        break;
     case DL_POLYLINE:
         fprintf(f, ",%.3g", p->width_px);
         for (int i = 0; i < p->npoints && i < DL_MAX_POINTS; i++) put_vec(f, p->points[i]);
@@ -128,7 +135,7 @@ static void prim_text(const struct dl_prim *p, char *buf, size_t n)
     default: break;
     }
     fputc(']', f);
-    fclose(f);   /* a primitive longer than buf is cut: PRIM_TEXT holds the longest */
+    fclose(f); /* a primitive longer than buf is cut: PRIM_TEXT holds the longest */
 }
 
 /* The caption's figures: the fields (separated by two spaces) after "t = ... s", each "label value unit"
@@ -146,7 +153,7 @@ static int caption_figures(const char *cap, struct figure fig[VIEW_MAX_FIGURES],
         char field[128];
         snprintf(field, sizeof field, "%.*s", (int)(len < sizeof field ? len : sizeof field - 1), p);
         /* the first word that is a number whole, or a number with a degree or percent sign ("40.1°") */
-        for (char *w = field; *w; ) {
+        for (char *w = field; *w;) {
             char *stop;
             double v = strtod(w, &stop);
             size_t glued = strcspn(stop, " ");
@@ -172,15 +179,18 @@ static int track_open(struct track *t)
     t->t = open_memstream(&t->t_buf, &t->t_len);
     t->caption = open_memstream(&t->caption_buf, &t->caption_len);
     int ok = t->frames && t->t && t->caption;
-    for (int i = 0; i < VIEW_MAX_FIGURES; i++) ok = (t->values[i] = open_memstream(&t->values_buf[i], &t->values_len[i])) && ok;
+    for (int i = 0; i < VIEW_MAX_FIGURES; i++)
+        ok = (t->values[i] = open_memstream(&t->values_buf[i], &t->values_len[i])) && ok;
     return ok ? 0 : -1;
 }
 
 static void track_free(struct track *t)
 {
     FILE *fs[] = {t->frames, t->t, t->caption};
-    for (int i = 0; i < 3; i++) if (fs[i]) fclose(fs[i]);
-    for (int i = 0; i < VIEW_MAX_FIGURES; i++) if (t->values[i]) fclose(t->values[i]);
+    for (int i = 0; i < 3; i++)
+        if (fs[i]) fclose(fs[i]);
+    for (int i = 0; i < VIEW_MAX_FIGURES; i++)
+        if (t->values[i]) fclose(t->values[i]);
     free(t->frames_buf), free(t->t_buf), free(t->caption_buf);
     for (int i = 0; i < VIEW_MAX_FIGURES; i++) free(t->values_buf[i]);
     free(t);
@@ -189,15 +199,20 @@ static void track_free(struct track *t)
 static struct track *track_new(struct view *v, const char *case_name, int still, char *err, size_t n)
 {
     struct track *t = calloc(1, sizeof *t);
-    if (!t || track_open(t)) { if (t) track_free(t); snprintf(err, n, "view: out of memory"); return NULL; }
+    if (!t || track_open(t)) {
+        if (t) track_free(t);
+        snprintf(err, n, "view: out of memory");
+        return NULL;
+    }
     const char *cn = case_name && case_name[0] ? case_name : v->sc->name;
-    int again = 0;   /* this case's dynamic runs before this one */
+    int again = 0; /* this case's dynamic runs before this one */
     for (struct track *o = v->first; o; o = o->next) again += !o->still && strcmp(o->case_name, cn) == 0;
     snprintf(t->case_name, sizeof t->case_name, "%s", cn);
     t->still = still;
     snprintf(t->name, sizeof t->name, "%s%s", cn, still ? " (final posture)" : "");
     if (again && !still) snprintf(t->name, sizeof t->name, "%s (run %d)", cn, again + 1);
-    if (v->last) v->last->next = t; else v->first = t;
+    if (v->last) v->last->next = t;
+    else v->first = t;
     v->last = t;
     v->ntracks++;
     v->nprev = 0;
@@ -219,7 +234,10 @@ static int record(struct view *v, const struct sim *sim, const char *case_name, 
     struct figure fig[VIEW_MAX_FIGURES];
     double val[VIEW_MAX_FIGURES];
     int nf = caption_figures(caption, fig, val);
-    if (t->nframes == 0) { t->nfigures = nf; memcpy(t->fig, fig, sizeof fig); }
+    if (t->nframes == 0) {
+        t->nfigures = nf;
+        memcpy(t->fig, fig, sizeof fig);
+    }
     const char *sep = t->nframes ? "," : "";
     fprintf(t->t, "%s%.6g", sep, sim->s.t_s);
     fputs(sep, t->caption);
@@ -248,11 +266,11 @@ static int view_frame(void *ctx, const struct sim *sim, const char *case_name, i
 {
     struct view *v = ctx;
     const struct frame_hook *in = &v->inner;
-    if (index == 0) {   /* a static case's final posture: a track of one frame, and the PNG hook's still */
+    if (index == 0) { /* a static case's final posture: a track of one frame, and the PNG hook's still */
         if (!track_new(v, case_name, 1, err, n) || record(v, sim, case_name, 0, err, n)) return -1;
         return in->frame ? in->frame(in->ctx, sim, case_name, 0, err, n) : 0;
     }
-    if (index == 1) {   /* a run starts */
+    if (index == 1) { /* a run starts */
         v->next_view_s = v->next_inner_s = 0;
         v->inner_index = 0;
         if (!track_new(v, case_name, 0, err, n)) return -1;
@@ -285,7 +303,10 @@ struct view *view_create(struct frame_hook *h, struct out *o, const struct scene
     char tpl[4200];
     if (view_template_path(tpl, sizeof tpl, err)) return NULL;
     struct view *v = calloc(1, sizeof *v);
-    if (!v) { hs_fail(err, HS_EINTERNAL, "", 0, "--viewer", "out of memory"); return NULL; }
+    if (!v) {
+        hs_fail(err, HS_EINTERNAL, "", 0, "--viewer", "out of memory");
+        return NULL;
+    }
     v->inner = *h;
     v->out = o;
     v->sc = sc;
@@ -298,7 +319,7 @@ struct view *view_create(struct frame_hook *h, struct out *o, const struct scene
     h->ctx = v;
     h->picture = view_picture;
     h->picture_ctx = v;
-    h->fps = 1e12;   /* every step: view_frame keeps both schedules */
+    h->fps = 1e12; /* every step: view_frame keeps both schedules */
     h->at_s = -1;
     return v;
 }
@@ -363,8 +384,10 @@ int view_finish(struct view *v, const char *version, struct hs_error *err)
     if (view_template_path(tpl, sizeof tpl, err)) return err->status;
     int any = 0;
     for (struct track *t = v->first; t; t = t->next) any |= t->nframes > 0;
-    if (!any) return hs_fail(err, HS_EINPUT, v->sc->path, 0, "--viewer", "this run has no frames to show (no "
-                             "dynamic run and no final posture)");
+    if (!any)
+        return hs_fail(err, HS_EINPUT, v->sc->path, 0, "--viewer",
+                       "this run has no frames to show (no "
+                       "dynamic run and no final posture)");
     if (!out_path(v->out, "view.html", path, sizeof path))
         return hs_fail(err, HS_EINTERNAL, "", 0, "--viewer", "cannot make the path of view.html");
     char *json = NULL;
@@ -373,7 +396,10 @@ int view_finish(struct view *v, const char *version, struct hs_error *err)
     if (!f) return hs_fail(err, HS_EINTERNAL, "", 0, "--viewer", "out of memory");
     put_json(v, version, f);
     int bad = ferror(f);
-    if (fclose(f) != 0 || bad) { free(json); return hs_fail(err, HS_EINTERNAL, "", 0, "--viewer", "out of memory"); }
+    if (fclose(f) != 0 || bad) {
+        free(json);
+        return hs_fail(err, HS_EINTERNAL, "", 0, "--viewer", "out of memory");
+    }
     int r = view_page_write(tpl, json, len, path, err);
     free(json);
     return r;

@@ -10,7 +10,7 @@
 
 #include "experiment.h"
 
-#define VIEW_TEMPLATE "viewer/dist/view-template.html"   /* in the data folder (paths.h) */
+#define VIEW_TEMPLATE "viewer/dist/view-template.html" /* in the data folder (paths.h) */
 #define VIEW_NO_RENDERER (-2)
 
 struct view;
@@ -27,7 +27,7 @@ struct view *view_create(struct frame_hook *h, struct out *o, const struct scene
 /* Write OUT/view.html into o's staging folder (published with the run). HS_OK or a status. */
 int view_finish(struct view *v, const char *version, struct hs_error *err);
 
-void view_destroy(struct view *v);   /* accepts NULL; restores nothing (the hook is the caller's) */
+void view_destroy(struct view *v); /* accepts NULL; restores nothing (the hook is the caller's) */
 
 /* The template's path in the data folder into out[n]: HS_OK, or HS_EINPUT naming it and make viewer.
  * (view_plan.c, which the core links: handsim plan --viewer checks it before it runs anything.) */
@@ -35,7 +35,6 @@ int view_template_path(char *out, size_t n, struct hs_error *err);
 
 /* The page: the template at tpl_path with its data marker replaced by json (escaped for a <script>
  * element), written to path (through path.tmp). HS_OK or a status. */
-int view_page_write(const char *tpl_path, const char *json, size_t json_len, const char *path,
-                    struct hs_error *err);
+int view_page_write(const char *tpl_path, const char *json, size_t json_len, const char *path, struct hs_error *err);
 
 #endif

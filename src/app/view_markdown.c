@@ -6,7 +6,7 @@
  * is handsim's own report, and the SVG nodes are raw HTML. */
 #include "view_markdown.h"
 #include "cliopt.h"
-#include "fsutil.h"   /* fs_read_whole_file, fs_put_html_escaped */
+#include "fsutil.h" /* fs_read_whole_file, fs_put_html_escaped */
 #include <cmark-gfm-core-extensions.h>
 #include <cmark-gfm.h>
 #include <ctype.h>
@@ -33,7 +33,10 @@ static char *svg_twin(const char *base, const char *url)
     snprintf(path, sizeof path, "%s/%.*s.svg", base, (int)(L - 4), url);
     char *svg = fs_read_whole_file(path, NULL);
     char *at = svg ? strstr(svg, "<svg") : NULL;
-    if (!at || !strstr(at, "</svg>")) { free(svg); return NULL; }
+    if (!at || !strstr(at, "</svg>")) {
+        free(svg);
+        return NULL;
+    }
     size_t n = strlen(at);
     char *out = malloc(n + 64);
     if (out) snprintf(out, n + 64, "<span class=\"chart\">%s</span>", at);
@@ -109,7 +112,8 @@ static int walk(cmark_node *doc, const char *base, struct heading *hs)
 
 static const char STYLE[] =
     "body{font:15px/1.5 \"DejaVu Sans\",sans-serif;max-width:1100px;margin:0 auto;padding:0 16px 40px;color:#222}"
-    "table{border-collapse:collapse;margin:8px 0;font-size:13px;display:block;overflow-x:auto}th,td{border:1px solid #ccc;padding:2px 6px}"
+    "table{border-collapse:collapse;margin:8px 0;font-size:13px;display:block;overflow-x:auto}th,td{border:1px solid "
+    "#ccc;padding:2px 6px}"
     "th{background:#f0f2f6}td{text-align:right}td:first-child{text-align:left}"
     "img,.chart svg{max-width:100%;height:auto;display:block;margin:8px 0}"
     "nav{background:#f6f7f9;border:1px solid #ddd;padding:4px 16px;margin:12px 0}nav ul{margin:4px 0}"
@@ -122,9 +126,14 @@ static void put_toc(FILE *f, const struct heading *hs, int nh)
     fputs("\n<nav><strong>Contents</strong>\n<ul>\n", f);
     for (int i = 1; i < nh; i++) {
         if (hs[i].level != 2 && hs[i].level != 3) continue;
-        if (hs[i].level == 3 && depth == 0 && open) { fputs("<ul>\n", f); depth = 1; }
-        else if (hs[i].level == 2 && depth == 1) { fputs("</ul></li>\n", f); depth = 0; open = 0; }
-        else if (open && depth == 0) fputs("</li>\n", f);
+        if (hs[i].level == 3 && depth == 0 && open) {
+            fputs("<ul>\n", f);
+            depth = 1;
+        } else if (hs[i].level == 2 && depth == 1) {
+            fputs("</ul></li>\n", f);
+            depth = 0;
+            open = 0;
+        } else if (open && depth == 0) fputs("</li>\n", f);
         fprintf(f, "<li><a href=\"#%s\">", hs[i].id);
         fs_put_html_escaped(f, hs[i].text);
         fputs(depth ? "</a></li>\n" : "</a>", f);
@@ -146,10 +155,16 @@ static const char *next_heading(const char *s)
 static void put_page(FILE *f, const char *body, const struct heading *hs, int nh)
 {
     const char *title = "handsim report";
-    for (int i = 0; i < nh; i++) if (hs[i].level == 1) { title = hs[i].text; break; }
-    fputs(VIEW_HTML_MARK " written from Markdown by handsim (src/app/view_markdown.c) -->\n<html lang=\"en\">\n<head>\n"
+    for (int i = 0; i < nh; i++)
+        if (hs[i].level == 1) {
+            title = hs[i].text;
+            break;
+        }
+    fputs(VIEW_HTML_MARK
+          " written from Markdown by handsim (src/app/view_markdown.c) -->\n<html lang=\"en\">\n<head>\n"
           "<meta charset=\"utf-8\">\n<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
-          "style-src 'unsafe-inline'; img-src 'self' data:\">\n<title>", f);
+          "style-src 'unsafe-inline'; img-src 'self' data:\">\n<title>",
+          f);
     fs_put_html_escaped(f, title);
     fprintf(f, "</title>\n<style>%s</style>\n</head>\n<body>\n", STYLE);
     int toc = 0;
@@ -163,7 +178,11 @@ static void put_page(FILE *f, const char *body, const struct heading *hs, int nh
         if (++h == 1 && toc) {
             const char *e = strstr(b, "</h");
             e = e ? strchr(e, '>') : NULL;
-            if (e) { fwrite(b, 1, (size_t)(e + 1 - b), f); b = e + 1; put_toc(f, hs, nh); }
+            if (e) {
+                fwrite(b, 1, (size_t)(e + 1 - b), f);
+                b = e + 1;
+                put_toc(f, hs, nh);
+            }
         }
     }
     fputs(b, f);
@@ -183,19 +202,30 @@ int view_markdown_page(const char *md, size_t len, const char *base_dir, char **
     }
     cmark_parser_feed(ps, md, len);
     cmark_node *doc = cmark_parser_finish(ps);
-    struct heading *hs = calloc(MAX_HEADINGS, sizeof *hs);   /* the call's own: no static (test_globals) */
+    struct heading *hs = calloc(MAX_HEADINGS, sizeof *hs); /* the call's own: no static (test_globals) */
     int nh = hs ? walk(doc, base_dir, hs) : 0;
     char *body = hs ? cmark_render_html(doc, opts, cmark_parser_get_syntax_extensions(ps)) : NULL;
     cmark_node_free(doc);
     cmark_parser_free(ps);
-    if (!body) { free(hs); return hs_fail(err, HS_EINTERNAL, "", 0, "html", "out of memory"); }
+    if (!body) {
+        free(hs);
+        return hs_fail(err, HS_EINTERNAL, "", 0, "html", "out of memory");
+    }
     FILE *f = open_memstream(html, html_len);
-    if (!f) { free(body); free(hs); return hs_fail(err, HS_EINTERNAL, "", 0, "html", "out of memory"); }
+    if (!f) {
+        free(body);
+        free(hs);
+        return hs_fail(err, HS_EINTERNAL, "", 0, "html", "out of memory");
+    }
     put_page(f, body, hs, nh);
     free(body);
     free(hs);
     int bad = ferror(f);
-    if (fclose(f) != 0 || bad) { free(*html); *html = NULL; return hs_fail(err, HS_EINTERNAL, "", 0, "html", "out of memory"); }
+    if (fclose(f) != 0 || bad) {
+        free(*html);
+        *html = NULL;
+        return hs_fail(err, HS_EINTERNAL, "", 0, "html", "out of memory");
+    }
     return HS_OK;
 }
 
@@ -253,8 +283,11 @@ int view_html_main(int argc, char **argv, struct hs_error *err)
     int v, r = HS_OK;
     while (!r && (v = cli_next(&c, err)) != CLI_DONE) {
         if (v == CLI_ERROR) r = HS_EINPUT;
-        else if (v == 'h') { cli_end(&c); usage_html(stdout); return HS_OK; }
-        else if (v == 'o') out = c.arg;
+        else if (v == 'h') {
+            cli_end(&c);
+            usage_html(stdout);
+            return HS_OK;
+        } else if (v == 'o') out = c.arg;
     }
     char **ops;
     int n = r ? 0 : cli_operands(&c, &ops);
@@ -265,14 +298,17 @@ int view_html_main(int argc, char **argv, struct hs_error *err)
     cli_end(&c);
     if (r) return r;
     size_t L = strlen(md_path);
-    if (!out) snprintf(html_path, sizeof html_path, "%.*s.html", (int)(L > 3 && strcmp(md_path + L - 3, ".md") == 0 ? L - 3 : L), md_path);
+    if (!out)
+        snprintf(html_path, sizeof html_path, "%.*s.html",
+                 (int)(L > 3 && strcmp(md_path + L - 3, ".md") == 0 ? L - 3 : L), md_path);
     size_t len = 0;
     char *md = fs_read_whole_file(md_path, &len);
     if (!md) return hs_fail(err, HS_EINPUT, md_path, 0, "html", "cannot be read: %s", strerror(errno));
     char base[4096];
     snprintf(base, sizeof base, "%s", md_path);
     char *slash = strrchr(base, '/');
-    if (slash) *slash = '\0'; else snprintf(base, sizeof base, ".");
+    if (slash) *slash = '\0';
+    else snprintf(base, sizeof base, ".");
     r = check_html_target(html_path, err);
     if (!r) r = view_markdown_write(md, len, base, html_path, err);
     free(md);

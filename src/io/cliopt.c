@@ -1,5 +1,5 @@
 /* cliopt.c: getopt_long with handsim's messages (cliopt.h). */
-#define _GNU_SOURCE   /* getopt_long's permutation and optind = 0 (a full restart) are GNU's */
+#define _GNU_SOURCE /* getopt_long's permutation and optind = 0 (a full restart) are GNU's */
 #include "cliopt.h"
 #include <math.h>
 #include <stdint.h>
@@ -19,10 +19,10 @@ int cli_begin(struct cli *c, const char *cmd, int argc, char *const *argv, const
     if (!c->av) return hs_fail(err, HS_EINTERNAL, "", 0, cmd, "out of memory");
     /* getopt reads argv[0] only as the program's name and never writes it (the cast through uintptr_t
      * only drops const for argv's type) */
-    c->av[0] = (char *)(uintptr_t)"handsim";
+    c->av[0] = (char *)(uintptr_t) "handsim";
     for (int i = 0; i < argc; i++) c->av[i + 1] = argv[i];
     c->ac = argc + 1;
-    optind = 0;   /* GNU: start again from scratch (a plan runs sweep_main many times in one process) */
+    optind = 0; /* GNU: start again from scratch (a plan runs sweep_main many times in one process) */
     opterr = 0;
     return HS_OK;
 }
@@ -75,8 +75,8 @@ void cli_end(struct cli *c)
     optind = 0;
 }
 
-int cli_double(const char *flag, const char *v, double lo, double hi, const char *what, const char *unit,
-               double *out, struct hs_error *err)
+int cli_double(const char *flag, const char *v, double lo, double hi, const char *what, const char *unit, double *out,
+               struct hs_error *err)
 {
     char *end = NULL;
     double x = v ? strtod(v, &end) : NAN;

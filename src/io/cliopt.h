@@ -15,13 +15,13 @@
 enum { CLI_DONE = -1, CLI_ERROR = -2 };
 
 struct cli {
-    char **av;                    /* a copy: av[0] the command, then the arguments, NULL */
+    char **av; /* a copy: av[0] the command, then the arguments, NULL */
     int ac;
-    const char *cmd;              /* "run", for "(handsim run --help)" */
-    const char *shortopts;        /* ':' is put in front: a missing value is told apart from an unknown option */
+    const char *cmd;       /* "run", for "(handsim run --help)" */
+    const char *shortopts; /* ':' is put in front: a missing value is told apart from an unknown option */
     const struct option *longopts;
-    const char *arg;              /* the current option's value (NULL for a flag) */
-    char flag[72];                /* the current option as a user would write it: "--dt", "-o" */
+    const char *arg; /* the current option's value (NULL for a flag) */
+    char flag[72];   /* the current option as a user would write it: "--dt", "-o" */
     char shorts[96];
 };
 
@@ -43,8 +43,8 @@ void cli_end(struct cli *c);
 
 /* v as a finite number in [lo, hi] into *out; else HS_EINPUT naming flag, saying that what is accepted
  * is `what` (e.g. "a time step") from lo to hi unit (e.g. "s"). */
-int cli_double(const char *flag, const char *v, double lo, double hi, const char *what, const char *unit,
-               double *out, struct hs_error *err);
+int cli_double(const char *flag, const char *v, double lo, double hi, const char *what, const char *unit, double *out,
+               struct hs_error *err);
 
 /* v as a whole number in [lo, hi] into *out; the same messages. */
 int cli_int(const char *flag, const char *v, int lo, int hi, const char *what, int *out, struct hs_error *err);

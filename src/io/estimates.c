@@ -1,7 +1,7 @@
 /* estimates.c: the registry of estimates read and checked (estimates.h; the format is in
  * scenes/estimates/README.md). Each file is a table (table.h: '#' comments, one header, tab-separated
  * rows) with exactly the columns name applies key op nominal distribution a b unit source. */
-#define _XOPEN_SOURCE 700   /* scandir */
+#define _XOPEN_SOURCE 700 /* scandir */
 #include "estimates.h"
 #include "stats.h"
 #include "table.h"
@@ -13,17 +13,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *const est_experiments[] = {"simulate", "isometric", "sensitivity", "finger", "lateral_pinch",
-                                       "palmar_fixed", "palmar_dynamic", "darling_cole", "key_pinch", "tip_pinch",
-                                       NULL};
+const char *const est_experiments[] = {
+    "simulate",     "isometric", "sensitivity", "finger", "lateral_pinch", "palmar_fixed", "palmar_dynamic",
+    "darling_cole", "key_pinch", "tip_pinch",   NULL};
 
-static const char *const columns[] = {"name", "applies", "key", "op", "nominal", "distribution", "a", "b",
-                                      "unit", "source", NULL};
+static const char *const columns[] = {"name", "applies", "key",  "op",     "nominal", "distribution",
+                                      "a",    "b",       "unit", "source", NULL};
 enum { C_NAME, C_APPLIES, C_KEY, C_OP, C_NOMINAL, C_DIST, C_A, C_B, C_UNIT, C_SOURCE, C_COUNT };
 
 struct ctx {
     const struct table *t;
-    int r;                       /* the row being read */
+    int r; /* the row being read */
     struct hs_error *err;
 };
 
@@ -44,7 +44,8 @@ static int is_name(const char *s, size_t max)
 {
     size_t n = strlen(s);
     if (n == 0 || n >= max) return 0;
-    for (; *s; s++) if (!((*s >= 'a' && *s <= 'z') || (*s >= '0' && *s <= '9') || *s == '_')) return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= '0' && *s <= '9') || *s == '_')) return 0;
     return 1;
 }
 
@@ -54,7 +55,8 @@ static int number(const struct ctx *c, int col, double *out)
     const char *s = cell(c, col);
     errno = 0;
     *out = strtod(s, &end);
-    if (!s[0] || *end || !isfinite(*out) || errno == ERANGE) return bad(c, col, "expected a finite number, not '%s'", s);
+    if (!s[0] || *end || !isfinite(*out) || errno == ERANGE)
+        return bad(c, col, "expected a finite number, not '%s'", s);
     return HS_OK;
 }
 
@@ -124,7 +126,8 @@ static int read_choices(const struct ctx *c, struct est_row *row)
         if (!bar) break;
         s = bar + 1;
     }
-    if (row->nchoices < 2) return bad(c, C_A, "a choice needs two or more alternatives separated by |, not '%s'", cell(c, C_A));
+    if (row->nchoices < 2)
+        return bad(c, C_A, "a choice needs two or more alternatives separated by |, not '%s'", cell(c, C_A));
     for (int i = 0; i < row->nchoices; i++)
         for (int j = 0; j < i; j++)
             if (strcmp(row->choice[i], row->choice[j]) == 0) return bad(c, C_A, "'%s' appears twice", row->choice[i]);
@@ -148,17 +151,20 @@ static int read_dist(const struct ctx *c, struct est_row *row)
     int rc;
     if ((rc = number(c, C_NOMINAL, &row->nominal)) || (rc = number(c, C_A, &row->a)) || (rc = number(c, C_B, &row->b)))
         return rc;
-    if (row->op == EST_SCALE && row->nominal != 1) return bad(c, C_NOMINAL, "a scale's nominal is 1, not %s", cell(c, C_NOMINAL));
+    if (row->op == EST_SCALE && row->nominal != 1)
+        return bad(c, C_NOMINAL, "a scale's nominal is 1, not %s", cell(c, C_NOMINAL));
     if ((row->op == EST_ADD || row->op == EST_REST) && row->nominal != 0)
         return bad(c, C_NOMINAL, "an add's nominal is 0, not %s", cell(c, C_NOMINAL));
     if (row->dist == EST_NORMAL) {
         if (!(row->b > 0)) return bad(c, C_B, "a normal's sd is above 0, not %s", cell(c, C_B));
         if (fabs(row->nominal - row->a) > 3 * row->b)
-            return bad(c, C_NOMINAL, "%s lies beyond the mean +- 3 sd, where the normal is truncated", cell(c, C_NOMINAL));
+            return bad(c, C_NOMINAL, "%s lies beyond the mean +- 3 sd, where the normal is truncated",
+                       cell(c, C_NOMINAL));
         return HS_OK;
     }
     if (!(row->a < row->b)) return bad(c, C_B, "the high end %s is not above the low end", cell(c, C_B));
-    if (row->dist == EST_LOGUNIFORM && !(row->a > 0)) return bad(c, C_A, "a loguniform's low end is above 0, not %s", cell(c, C_A));
+    if (row->dist == EST_LOGUNIFORM && !(row->a > 0))
+        return bad(c, C_A, "a loguniform's low end is above 0, not %s", cell(c, C_A));
     if (row->nominal < row->a || row->nominal > row->b)
         return bad(c, C_NOMINAL, "%s lies outside [a, b]: the range must hold the shipped value", cell(c, C_NOMINAL));
     return HS_OK;
@@ -170,7 +176,8 @@ static int read_row(const struct ctx *c, const struct est_registry *reg, struct 
     memset(row, 0, sizeof *row);
     snprintf(row->file, sizeof row->file, "%s", c->t->path);
     row->line = c->t->line[c->r];
-    if (!is_name(cell(c, C_NAME), sizeof row->name)) return bad(c, C_NAME, "'%s': expected [a-z0-9_]+ (up to 63)", cell(c, C_NAME));
+    if (!is_name(cell(c, C_NAME), sizeof row->name))
+        return bad(c, C_NAME, "'%s': expected [a-z0-9_]+ (up to 63)", cell(c, C_NAME));
     snprintf(row->name, sizeof row->name, "%s", cell(c, C_NAME));
     const struct est_row *dup = est_find(reg, row->name);
     if (dup) {
@@ -189,17 +196,20 @@ static int read_row(const struct ctx *c, const struct est_registry *reg, struct 
         for (int k = 0; k < row->nkeys; k++) {
             size_t n = strlen(row->key[k]);
             if (strncmp(row->key[k], "data:", 5) != 0 || n < 9 || strcmp(row->key[k] + n - 9, ":rest_deg") != 0)
-                return bad(c, C_KEY, "op rest moves a passive table's rest angle: every key is data:TABLE:ROW:rest_deg, not '%s'",
+                return bad(c, C_KEY,
+                           "op rest moves a passive table's rest angle: every key is data:TABLE:ROW:rest_deg, not '%s'",
                            row->key[k]);
         }
     if ((rc = read_dist(c, row))) return rc;
-    if (!cell(c, C_UNIT)[0] || strlen(cell(c, C_UNIT)) >= sizeof row->unit) return bad(c, C_UNIT, "expected a unit (1 for a dimensionless scale)");
+    if (!cell(c, C_UNIT)[0] || strlen(cell(c, C_UNIT)) >= sizeof row->unit)
+        return bad(c, C_UNIT, "expected a unit (1 for a dimensionless scale)");
     snprintf(row->unit, sizeof row->unit, "%s", cell(c, C_UNIT));
     const char *src = cell(c, C_SOURCE);
     int blank = 1;
     for (const char *s = src; *s; s++) blank &= *s == ' ';
     if (blank) return bad(c, C_SOURCE, "empty: every row gives its source or reasoning (\"reasoning: ...\")");
-    if (strlen(src) >= sizeof row->source) return bad(c, C_SOURCE, "longer than 599 characters: put the reasoning in # lines");
+    if (strlen(src) >= sizeof row->source)
+        return bad(c, C_SOURCE, "longer than 599 characters: put the reasoning in # lines");
     snprintf(row->source, sizeof row->source, "%s", src);
     return HS_OK;
 }
@@ -209,11 +219,18 @@ int est_load_file(const char *path, struct est_registry *reg, struct hs_error *e
     struct table *t = NULL;
     int rc = table_load(path, &t, err);
     if (rc) return rc;
-    if (t->ncols != C_COUNT) rc = hs_fail(err, HS_EINPUT, path, 0, "", "expected the %d columns name applies key op nominal distribution a b unit source, found %d", C_COUNT, t->ncols);
+    if (t->ncols != C_COUNT)
+        rc = hs_fail(err, HS_EINPUT, path, 0, "",
+                     "expected the %d columns name applies key op nominal distribution a b unit source, found %d",
+                     C_COUNT, t->ncols);
     for (int i = 0; i < t->ncols && !rc; i++)
         if (strcmp(t->cols[i], columns[i]) != 0)
-            rc = hs_fail(err, HS_EINPUT, path, 0, t->cols[i], "column %d is %s here (the header is name applies key op nominal distribution a b unit source)", i + 1, columns[i]);
-    if (!rc && reg->nrows + t->nrows > EST_MAX_ROWS) rc = hs_fail(err, HS_EINPUT, path, 0, "", "more than %d rows in the registry", EST_MAX_ROWS);
+            rc = hs_fail(
+                err, HS_EINPUT, path, 0, t->cols[i],
+                "column %d is %s here (the header is name applies key op nominal distribution a b unit source)", i + 1,
+                columns[i]);
+    if (!rc && reg->nrows + t->nrows > EST_MAX_ROWS)
+        rc = hs_fail(err, HS_EINPUT, path, 0, "", "more than %d rows in the registry", EST_MAX_ROWS);
     if (!rc) {
         struct est_row *nr = realloc(reg->row, (size_t)(reg->nrows + t->nrows + 1) * sizeof *nr);
         if (!nr) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
@@ -274,7 +291,8 @@ int est_applies(const struct est_row *r, const char *experiment)
 
 const struct est_row *est_find(const struct est_registry *reg, const char *name)
 {
-    for (int i = 0; i < reg->nrows; i++) if (strcmp(reg->row[i].name, name) == 0) return &reg->row[i];
+    for (int i = 0; i < reg->nrows; i++)
+        if (strcmp(reg->row[i].name, name) == 0) return &reg->row[i];
     return NULL;
 }
 
@@ -316,17 +334,19 @@ void est_value_text(const struct est_row *r, const struct est_value *v, char *ou
 
 /* The columns of a passive row op rest reads and writes. */
 enum { P_REST, P_MIN, P_MAX, P_LKF, P_LQF, P_LKE, P_LQE, P_UKF, P_UQF, P_UKE, P_UQE, P_VISC, P_NCOLS };
-static const char *const pcol[P_NCOLS] = {
-    "rest_deg", "rom_min_deg", "rom_max_deg", "load_k_flex_Nm", "load_q_flex_per_rad", "load_k_ext_Nm",
-    "load_q_ext_per_rad", "unload_k_flex_Nm", "unload_q_flex_per_rad", "unload_k_ext_Nm", "unload_q_ext_per_rad",
-    "viscous_Nm_s_per_rad"};
+static const char *const pcol[P_NCOLS] = {"rest_deg",           "rom_min_deg",          "rom_max_deg",
+                                          "load_k_flex_Nm",     "load_q_flex_per_rad",  "load_k_ext_Nm",
+                                          "load_q_ext_per_rad", "unload_k_flex_Nm",     "unload_q_flex_per_rad",
+                                          "unload_k_ext_Nm",    "unload_q_ext_per_rad", "viscous_Nm_s_per_rad"};
 
 /* The recipe's inputs of a row (rest r, range lo..hi in rad; q, mean k and loop of each side): the mean branch
  * M(theta) = K_e [e^{q_e (r - theta)} - 1] - K_f [e^{q_f (theta - r)} - 1], its end moments m_ext = M(lo) and
  * m_flex = -M(hi), the steepness c = q x distance from rest, the loop's slope s at rest (the load and unload k
  * differ by 2 s / q on each side) as the fraction h of the softer side's slope, and tau = B / (stiffness at
  * rest). */
-struct recipe { double lo, hi, m_ext, m_flex, c_ext, c_flex, h, tau; };
+struct recipe {
+    double lo, hi, m_ext, m_flex, c_ext, c_flex, h, tau;
+};
 
 static struct recipe recipe_of(const double v[P_NCOLS])
 {
@@ -377,7 +397,8 @@ int est_rest_move(struct table *tb, int r, double rest0, double s, struct hs_err
         v[P_LQF] != v[P_UQF] || v[P_LQE] != v[P_UQE])
         return hs_fail(err, HS_EINPUT, tb->path, tb->line[r], "rest_deg",
                        "row %s: op rest needs the rest %.6g + %.6g deg inside the row's range %.6g..%.6g deg and the "
-                       "load and unload branches at one q per side", table_cell(tb, r, 0), rest0, s, v[P_MIN], v[P_MAX]);
+                       "load and unload branches at one q per side",
+                       table_cell(tb, r, 0), rest0, s, v[P_MIN], v[P_MAX]);
     struct recipe c = recipe_of(v);
     recipe_solve(&c, (rest0 + s) * M_PI / 180, v);
     for (int i = P_LKF; i < P_NCOLS; i++) {

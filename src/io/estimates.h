@@ -14,8 +14,8 @@
 
 #include "error.h"
 
-#define EST_MAX_KEYS 8         /* keys one row drives (joined by " + ") */
-#define EST_MAX_CHOICES 8      /* alternatives of a choice row */
+#define EST_MAX_KEYS 8    /* keys one row drives (joined by " + ") */
+#define EST_MAX_CHOICES 8 /* alternatives of a choice row */
 #define EST_MAX_ROWS 256
 
 /* EST_REST: a passive rest angle moved as the passive recipe moves it (passive.md, scripts/passive-table): every
@@ -27,25 +27,25 @@ enum est_op { EST_SET, EST_SCALE, EST_ADD, EST_REST };
 enum est_dist { EST_UNIFORM, EST_LOGUNIFORM, EST_NORMAL, EST_CHOICE };
 
 struct est_row {
-    char name[64];               /* [a-z0-9_]+, unique over the folder */
-    char applies[256];           /* "*" or experiment names separated by commas */
+    char name[64];     /* [a-z0-9_]+, unique over the folder */
+    char applies[256]; /* "*" or experiment names separated by commas */
     int nkeys;
     char key[EST_MAX_KEYS][256]; /* as sweep files write them */
     enum est_op op;
     enum est_dist dist;
-    double nominal;              /* numeric rows: the shipped value (scale 1, add 0) */
-    double a, b;                 /* uniform, loguniform: low, high; normal: mean, sd (truncated at +-3 sd) */
-    int nchoices;                /* choice rows: the alternatives, choice[0] the nominal */
+    double nominal; /* numeric rows: the shipped value (scale 1, add 0) */
+    double a, b;    /* uniform, loguniform: low, high; normal: mean, sd (truncated at +-3 sd) */
+    int nchoices;   /* choice rows: the alternatives, choice[0] the nominal */
     char choice[EST_MAX_CHOICES][64];
-    char unit[32];               /* of the drawn value; "1" for a dimensionless scale */
+    char unit[32]; /* of the drawn value; "1" for a dimensionless scale */
     char source[600];
-    char file[512];              /* where the row was read */
+    char file[512]; /* where the row was read */
     int line;
 };
 
 struct est_registry {
     int nrows;
-    struct est_row *row;         /* [nrows], in file-name order, then line order */
+    struct est_row *row; /* [nrows], in file-name order, then line order */
 };
 
 /* A drawn value: a number, or the index of a choice row's alternative (its text: row->choice[choice]). */
@@ -65,7 +65,7 @@ extern const char *const est_experiments[];
 int est_load_dir(const char *dir, struct est_registry *reg, struct hs_error *err);
 /* One registry file, its rows appended to reg (a name already in reg is an error). */
 int est_load_file(const char *path, struct est_registry *reg, struct hs_error *err);
-void est_free(struct est_registry *reg);   /* accepts a zeroed registry */
+void est_free(struct est_registry *reg); /* accepts a zeroed registry */
 
 /* Does row r apply to experiment? */
 int est_applies(const struct est_row *r, const char *experiment);

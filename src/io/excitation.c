@@ -28,7 +28,7 @@ static int split(char *line, const char *seps, int collapse, char *cell[MAX_CELL
         if (!*p) break;
         *p++ = 0;
     }
-    for (int i = 0; i < n; i++) {           /* trim spaces around CSV cells */
+    for (int i = 0; i < n; i++) { /* trim spaces around CSV cells */
         while (*cell[i] == ' ') cell[i]++;
         char *e = cell[i] + strlen(cell[i]);
         while (e > cell[i] && e[-1] == ' ') *--e = 0;
@@ -40,7 +40,7 @@ static int split(char *line, const char *seps, int collapse, char *cell[MAX_CELL
 static ssize_t skip_bom(char *line, ssize_t len)
 {
     if (len >= 3 && memcmp(line, "\xEF\xBB\xBF", 3) == 0) {
-        memmove(line, line + 3, (size_t)len - 2);   /* with the NUL */
+        memmove(line, line + 3, (size_t)len - 2); /* with the NUL */
         return len - 3;
     }
     return len;
@@ -77,7 +77,10 @@ static int load_stream(FILE *f, const char *path, double act_max, struct excitat
     while ((got = getline(&line, &cap, f)) > 0) {
         if (first) skip_bom(line, got), first = 0;
         line[strcspn(line, "\r\n")] = 0;
-        if (strcmp(line, "endheader") == 0) { sto = 1; break; }
+        if (strcmp(line, "endheader") == 0) {
+            sto = 1;
+            break;
+        }
     }
     rewind(f);
     const char *seps = sto ? " \t" : ",\t";
@@ -88,7 +91,10 @@ static int load_stream(FILE *f, const char *path, double act_max, struct excitat
     while ((len = getline(&line, &cap, f)) > 0) {
         lineno++;
         if (lineno == 1) len = skip_bom(line, len);
-        if ((size_t)len != strlen(line)) { rc = fail(err, path, lineno, "", "a NUL byte: not a text file", NULL); break; }
+        if ((size_t)len != strlen(line)) {
+            rc = fail(err, path, lineno, "", "a NUL byte: not a text file", NULL);
+            break;
+        }
         if (in_header) {
             line[strcspn(line, "\r\n")] = 0;
             if (strcmp(line, "endheader") == 0) in_header = 0;
@@ -96,17 +102,25 @@ static int load_stream(FILE *f, const char *path, double act_max, struct excitat
         }
         if (line[0] == '#' || line[strspn(line, " \t\r\n")] == 0) continue;
         int n = split(line, seps, sto, cell);
-        if (n > MAX_CELLS) { rc = fail(err, path, lineno, "", "more columns than there are muscles", NULL); break; }
+        if (n > MAX_CELLS) {
+            rc = fail(err, path, lineno, "", "more columns than there are muscles", NULL);
+            break;
+        }
         if (!have_cols) {
             if (n < 2 || (strcmp(cell[0], "time") && strcmp(cell[0], "time_s"))) {
-                rc = fail(err, path, lineno, n ? cell[0] : "", "the first column must be time (s), then one column per "
-                          "muscle (FDP, FDS, ... DI1t)", NULL);
+                rc = fail(err, path, lineno, n ? cell[0] : "",
+                          "the first column must be time (s), then one column per "
+                          "muscle (FDP, FDS, ... DI1t)",
+                          NULL);
                 break;
             }
             for (int c = 1; c < n && !rc; c++) {
                 int m = muscle_of_label(cell[c]);
-                if (m < 0) rc = fail(err, path, lineno, cell[c], "is not a muscle (FDP FDS EI EDC PI1 DI1p FPL FPB EPL "
-                                     "EPB APL APB AdPo AdPt DI1t, or OpenSim 4's /forceset/FDS ...)", NULL);
+                if (m < 0)
+                    rc = fail(err, path, lineno, cell[c],
+                              "is not a muscle (FDP FDS EI EDC PI1 DI1p FPL FPB EPL "
+                              "EPB APL APB AdPo AdPt DI1t, or OpenSim 4's /forceset/FDS ...)",
+                              NULL);
                 for (int k = 1; k < c && !rc; k++)
                     if (out->muscle[k - 1] == m) rc = fail(err, path, lineno, cell[c], "appears twice", NULL);
                 out->muscle[c - 1] = m;
@@ -128,10 +142,16 @@ static int load_stream(FILE *f, const char *path, double act_max, struct excitat
             if (t) out->t_s = t;
             double *a = realloc(out->alpha, rows_cap * out->ncols * sizeof *a);
             if (a) out->alpha = a;
-            if (!t || !a) { rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory"); break; }
+            if (!t || !a) {
+                rc = hs_fail(err, HS_EINTERNAL, path, lineno, "", "out of memory");
+                break;
+            }
         }
         double t;
-        if (!parse_num(cell[0], &t)) { rc = fail(err, path, lineno, "time", "not a finite number: ", cell[0]); break; }
+        if (!parse_num(cell[0], &t)) {
+            rc = fail(err, path, lineno, "time", "not a finite number: ", cell[0]);
+            break;
+        }
         if (out->nrows && !(t > out->t_s[out->nrows - 1])) {
             char what[96];
             snprintf(what, sizeof what, " (%g s after %g s)", t, out->t_s[out->nrows - 1]);
@@ -142,10 +162,15 @@ static int load_stream(FILE *f, const char *path, double act_max, struct excitat
         for (int c = 0; c < out->ncols && !rc; c++) {
             double v;
             const char *name = hs_muscle_abbr[out->muscle[c]];
-            if (!parse_num(cell[c + 1], &v)) { rc = fail(err, path, lineno, name, "not a finite number: ", cell[c + 1]); break; }
+            if (!parse_num(cell[c + 1], &v)) {
+                rc = fail(err, path, lineno, name, "not a finite number: ", cell[c + 1]);
+                break;
+            }
             if (v < 0 || v > act_max) {
-                rc = hs_fail(err, HS_EINPUT, path, lineno, name, "excitation %g outside 0..%g (fraction of full "
-                             "activation, at most the case's bound)", v, act_max);
+                rc = hs_fail(err, HS_EINPUT, path, lineno, name,
+                             "excitation %g outside 0..%g (fraction of full "
+                             "activation, at most the case's bound)",
+                             v, act_max);
                 break;
             }
             out->alpha[(size_t)out->nrows * out->ncols + c] = v;
@@ -175,7 +200,7 @@ int excitation_load_text(const char *text, size_t len, const char *path, double 
     memset(out, 0, sizeof *out);
     /* "r" never writes the buffer (the cast through uintptr_t only drops const for fmemopen's
      * signature); an empty text reads as an empty file */
-    char empty[1] = "";   /* load_stream closes the stream before this returns */
+    char empty[1] = ""; /* load_stream closes the stream before this returns */
     FILE *f = len ? fmemopen((void *)(uintptr_t)text, len, "r") : fmemopen(empty, 0, "r");
     if (!f) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot read the excitation from memory");
     return load_stream(f, path, act_max, out, err);
@@ -192,17 +217,17 @@ void excitation_eval(const struct excitation *e, double t_s, double alpha[MUS_CO
 {
     if (e->nrows == 0) return;
     int n = e->nrows, lo = 0;
-    double w = 0;                     /* weight of row lo + 1 */
+    double w = 0; /* weight of row lo + 1 */
     if (t_s >= e->t_s[n - 1]) lo = n - 1;
     else if (t_s > e->t_s[0]) {
-        int hi = n - 1;               /* invariant: t[lo] <= t < t[hi] */
+        int hi = n - 1; /* invariant: t[lo] <= t < t[hi] */
         while (hi - lo > 1) {
             int mid = lo + (hi - lo) / 2;
-            if (e->t_s[mid] <= t_s) lo = mid; else hi = mid;
+            if (e->t_s[mid] <= t_s) lo = mid;
+            else hi = mid;
         }
         w = (t_s - e->t_s[lo]) / (e->t_s[hi] - e->t_s[lo]);
     }
     const double *a0 = e->alpha + (size_t)lo * e->ncols;
-    for (int c = 0; c < e->ncols; c++)
-        alpha[e->muscle[c]] = w > 0 ? a0[c] + w * (a0[c + e->ncols] - a0[c]) : a0[c];
+    for (int c = 0; c < e->ncols; c++) alpha[e->muscle[c]] = w > 0 ? a0[c] + w * (a0[c + e->ncols] - a0[c]) : a0[c];
 }

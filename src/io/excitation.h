@@ -19,11 +19,11 @@
 #include <stddef.h>
 
 struct excitation {
-    int nrows;                     /* samples, >= 1 */
-    int ncols;                     /* muscles the file drives, >= 1 */
-    int muscle[MUS_COUNT];         /* [ncols] enum hs_muscle of each column */
-    double *t_s;                   /* [nrows] strictly increasing, s */
-    double *alpha;                 /* [nrows * ncols] row-major, 0..act_max */
+    int nrows;             /* samples, >= 1 */
+    int ncols;             /* muscles the file drives, >= 1 */
+    int muscle[MUS_COUNT]; /* [ncols] enum hs_muscle of each column */
+    double *t_s;           /* [nrows] strictly increasing, s */
+    double *alpha;         /* [nrows * ncols] row-major, 0..act_max */
 };
 
 /* Read path (format by content: a line "endheader" means OpenSim storage). act_max bounds every value.
@@ -33,7 +33,7 @@ int excitation_load(const char *path, double act_max, struct excitation *out, st
  * messages (the fuzz harness, tests/fuzz/fuzz_excitation.c). */
 int excitation_load_text(const char *text, size_t len, const char *path, double act_max, struct excitation *out,
                          struct hs_error *err);
-void excitation_free(struct excitation *e);   /* accepts a zeroed or freed one */
+void excitation_free(struct excitation *e); /* accepts a zeroed or freed one */
 
 /* alpha[m] for every muscle m the file drives, at time t_s (interpolated, held outside the rows).
  * Muscles the file does not name are left as they are. Pure. */

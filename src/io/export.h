@@ -31,33 +31,33 @@
 struct export_state {
     double t_s;
     double q_rad[DOF_COUNT], qd_rad_s[DOF_COUNT];
-    double act[MUS_COUNT];               /* activation A */
-    double alpha[MUS_COUNT];             /* the neural input applied from t_s on */
-    double obj_centre_m[3];              /* the free object's centre (palm frame) */
+    double act[MUS_COUNT];   /* activation A */
+    double alpha[MUS_COUNT]; /* the neural input applied from t_s on */
+    double obj_centre_m[3];  /* the free object's centre (palm frame) */
     double obj_yaw_rad;
-    double obj_vel_m_s[2], obj_omega_rad_s;  /* its velocity in the table's plane and its spin */
+    double obj_vel_m_s[2], obj_omega_rad_s; /* its velocity in the table's plane and its spin */
     double pad_depth_m[PAD_COUNT], pad_normal_N[PAD_COUNT];
-    double grip_N;                       /* sim_index_grip_N: the index segments' normal force on the object */
+    double grip_N; /* sim_index_grip_N: the index segments' normal force on the object */
 };
 
 /* What a real handsim run of the exported case gives the exporters (cmd_export.c runs it through the
  * study layer; the exporters only write it). Every field is optional: have_* says which are set. */
 #define EXPORT_SCHEDULE_MAX 4096
 struct export_run {
-    int have_start;                      /* the case's initial state (t = 0) */
+    int have_start; /* the case's initial state (t = 0) */
     struct export_state start;
-    int have_hold;                       /* the state at the start of the hold phase: the first step after
+    int have_hold; /* the state at the start of the hold phase: the first step after
                                             which the free object stays below the rest speed */
     struct export_state hold;
-    int have_range;                      /* the angles the run visits, per DoF (the passive fit's range) */
+    int have_range; /* the angles the run visits, per DoF (the passive fit's range) */
     double q_min_rad[DOF_COUNT], q_max_rad[DOF_COUNT];
-    double act_max[MUS_COUNT];           /* the largest activation each unit reaches in the run */
-    double q_at_act_max_rad[MUS_COUNT][DOF_COUNT];   /* the posture where it does (first time) */
-    int nsched;                          /* the activation schedule: alpha from t on, piecewise linear */
+    double act_max[MUS_COUNT];                     /* the largest activation each unit reaches in the run */
+    double q_at_act_max_rad[MUS_COUNT][DOF_COUNT]; /* the posture where it does (first time) */
+    int nsched;                                    /* the activation schedule: alpha from t on, piecewise linear */
     double sched_t_s[EXPORT_SCHEDULE_MAX];
     double sched_alpha[EXPORT_SCHEDULE_MAX][MUS_COUNT];
     double duration_s;
-    char schedule_file[256];             /* MJCF: the CSV's name beside the XML ("" none) */
+    char schedule_file[256]; /* MJCF: the CSV's name beside the XML ("" none) */
 };
 
 /* The passive law of one DoF as MuJoCo's linear spring-damper, M = -k (q - q_ref) - b qd: k and q_ref
@@ -66,12 +66,12 @@ struct export_run {
  * frictionloss |H| (a dry friction: a stiff damper near rest, bounded by |H| beyond, as g is linear below
  * v_lin and near +-1 above it); its largest |H| over the range is given with it. */
 struct export_passive_fit {
-    double lo_rad, hi_rad;               /* the range fitted */
+    double lo_rad, hi_rad; /* the range fitted */
     double k_Nm_per_rad, ref_rad, b_Nm_s_per_rad;
-    double max_err_Nm, rms_err_Nm;       /* |fit - mean branch| over the range */
-    double max_moment_Nm;                /* largest |mean branch| over the range, for scale */
-    double max_loop_Nm;                  /* largest |(M_l - M_u)/2| over the range */
-    double frictionloss_Nm;              /* the loop term as MuJoCo's dry joint friction: |H| at the anchor
+    double max_err_Nm, rms_err_Nm; /* |fit - mean branch| over the range */
+    double max_moment_Nm;          /* largest |mean branch| over the range, for scale */
+    double max_loop_Nm;            /* largest |(M_l - M_u)/2| over the range */
+    double frictionloss_Nm;        /* the loop term as MuJoCo's dry joint friction: |H| at the anchor
                                             (the hold), else the mean |H| over the range */
 };
 /* The range fitted for DoF d: the angles run visits and the rest angle (run NULL or without a range:

@@ -101,7 +101,10 @@ static int muscle_sites(const struct hand_model *m, int u, int seg[2], double po
     }
     int first = -1, last = -1;
     for (int d = 0; d < DOF_COUNT; d++)
-        if (m->moment_arm_m[u][d] != 0) { if (first < 0) first = d; last = d; }
+        if (m->moment_arm_m[u][d] != 0) {
+            if (first < 0) first = d;
+            last = d;
+        }
     if (first < 0) return 0;
     int s_in = (int)hs_joint_segment(hs_dof_joint((enum hs_dof)last));
     int s_first = (int)hs_joint_segment(hs_dof_joint((enum hs_dof)first));
@@ -123,8 +126,8 @@ static void sites_on(FILE *f, const struct hand_model *m, int body, const char *
         if (!muscle_sites(m, u, seg, pos)) continue;
         for (int k = 0; k < 2; k++)
             if (seg[k] == body)
-                fprintf(f, "%s<site name=\"%s_%s\" pos=\"%s %s %s\" size=\"0.001\"/>\n", indent,
-                        hs_muscle_abbr[u], end_name[k], N(pos[k][0]), N(pos[k][1]), N(pos[k][2]));
+                fprintf(f, "%s<site name=\"%s_%s\" pos=\"%s %s %s\" size=\"0.001\"/>\n", indent, hs_muscle_abbr[u],
+                        end_name[k], N(pos[k][0]), N(pos[k][1]), N(pos[k][2]));
     }
 }
 
@@ -133,7 +136,7 @@ static int capsule_touches(const struct environment *env, int s)
 {
     for (int p = 0; p < PAD_COUNT; p++) {
         if (p == PAD_WEB || env_pad_segment((enum hs_pad)p) != s) continue;
-        if (env && env->lateral_pad && p == PAD_TDP) return 0;   /* the sphere sector touches instead */
+        if (env && env->lateral_pad && p == PAD_TDP) return 0; /* the sphere sector touches instead */
         return !env || env->kind == ENV_NONE || env->pad_enabled[p];
     }
     return 0;
@@ -176,8 +179,10 @@ static void web_capsule(FILE *f, const struct mjcf_ctx *c, const char *ind)
     const struct hand_model *m = c->m;
     const struct environment *env = c->env;
     if (!env || env->kind == ENV_NONE || !env->pad_enabled[PAD_WEB]) return;
-    const struct export_state *ref = !c->run ? NULL : c->run->have_hold ? &c->run->hold
-                                                   : c->run->have_start ? &c->run->start : NULL;
+    const struct export_state *ref = !c->run              ? NULL
+                                     : c->run->have_hold  ? &c->run->hold
+                                     : c->run->have_start ? &c->run->start
+                                                          : NULL;
     double q[DOF_COUNT] = {0}, a[3], b[3], shift[3] = {0, 0, 0};
     if (ref) memcpy(q, ref->q_rad, sizeof q);
     struct hand_pose p;
@@ -200,8 +205,9 @@ static void web_capsule(FILE *f, const struct mjcf_ctx *c, const char *ind)
             for (int i = 0; i < 3; i++) loc[e][j] += sp->R[3 * i + j] * (x[i] + shift[i] - sp->origin_m[i]);
         }
     }
-    fprintf(f, "%s<geom name=\"web\" type=\"capsule\" fromto=\"%s %s %s %s %s %s\" size=\"%s\" contype=\"1\" "
-               "conaffinity=\"0\" rgba=\"0.9 0.7 0.6 0.6\"/>\n",
+    fprintf(f,
+            "%s<geom name=\"web\" type=\"capsule\" fromto=\"%s %s %s %s %s %s\" size=\"%s\" contype=\"1\" "
+            "conaffinity=\"0\" rgba=\"0.9 0.7 0.6 0.6\"/>\n",
             ind, N(loc[0][0]), N(loc[0][1]), N(loc[0][2]), N(loc[1][0]), N(loc[1][1]), N(loc[1][2]), N(WEB_RADIUS_M));
 }
 
@@ -218,37 +224,40 @@ static void segment_body(FILE *f, const struct mjcf_ctx *c, int s, int depth)
     int digit = (int)hs_segment_digit((enum hs_segment)s);
     int proximal = s == SEG_THUMB_MC || s == SEG_INDEX_PP;
     if (proximal) {
-        const double *R = m->base[digit].R0;   /* columns: local x, y, z */
-        fprintf(f, "%s<body name=\"%s\" pos=\"%s %s %s\" xyaxes=\"%s %s %s %s %s %s\">\n",
-                ind, hs_segment_name[s], N(m->base[digit].origin_m[0]), N(m->base[digit].origin_m[1]),
-                N(m->base[digit].origin_m[2]), N(R[0]), N(R[3]), N(R[6]), N(R[1]), N(R[4]), N(R[7]));
+        const double *R = m->base[digit].R0; /* columns: local x, y, z */
+        fprintf(f, "%s<body name=\"%s\" pos=\"%s %s %s\" xyaxes=\"%s %s %s %s %s %s\">\n", ind, hs_segment_name[s],
+                N(m->base[digit].origin_m[0]), N(m->base[digit].origin_m[1]), N(m->base[digit].origin_m[2]), N(R[0]),
+                N(R[3]), N(R[6]), N(R[1]), N(R[4]), N(R[7]));
     } else {
         fprintf(f, "%s<body name=\"%s\" pos=\"%s 0 0\">\n", ind, hs_segment_name[s], N(m->seg[s - 1].length_m));
     }
     /* the solid cylinder of dynamics.c (dMassSetCylinderTotal along x) */
     double I_axial = g->mass_kg * g->radius_m * g->radius_m / 2;
     double I_trans = g->mass_kg * (3 * g->radius_m * g->radius_m + g->length_m * g->length_m) / 12;
-    fprintf(f, "%s  <inertial pos=\"%s 0 0\" mass=\"%s\" diaginertia=\"%s %s %s\"/>\n", ind,
-            N(g->length_m / 2), N(g->mass_kg), N(I_axial), N(I_trans), N(I_trans));
+    fprintf(f, "%s  <inertial pos=\"%s 0 0\" mass=\"%s\" diaginertia=\"%s %s %s\"/>\n", ind, N(g->length_m / 2),
+            N(g->mass_kg), N(I_axial), N(I_trans), N(I_trans));
     for (int d = 0; d < DOF_COUNT; d++) {
         if (hs_joint_segment(hs_dof_joint((enum hs_dof)d)) != (enum hs_segment)s) continue;
         int add = d == DOF_CMC_ADD || d == DOF_MCP_ADD;
         const struct export_passive_fit *pf = &c->fit[d];
-        fprintf(f, "%s  <joint name=\"%s\" type=\"hinge\" pos=\"0 0 0\" axis=\"%s\" limited=\"true\" "
-                   "range=\"%s %s\" solreflimit=\"%s 1\" solimplimit=\"%s\" stiffness=\"%s\" springref=\"%s\" "
-                   "damping=\"%s\" frictionloss=\"%s\" solreffriction=\"%s 1\"/>\n",
+        fprintf(f,
+                "%s  <joint name=\"%s\" type=\"hinge\" pos=\"0 0 0\" axis=\"%s\" limited=\"true\" "
+                "range=\"%s %s\" solreflimit=\"%s 1\" solimplimit=\"%s\" stiffness=\"%s\" springref=\"%s\" "
+                "damping=\"%s\" frictionloss=\"%s\" solreffriction=\"%s 1\"/>\n",
                 ind, hs_dof_name[d], add ? "0 1 0" : "0 0 1", N(m->stop_min_rad[d]), N(m->stop_max_rad[d]), N(2 * dt_s),
                 STIFF_SOLIMP, N(pf->k_Nm_per_rad), N(pf->ref_rad), N(pf->b_Nm_s_per_rad), N(pf->frictionloss_Nm),
                 N(2 * dt_s));
     }
     int touch = capsule_touches(env, s);
-    fprintf(f, "%s  <geom name=\"%s\" type=\"capsule\" fromto=\"0 0 0 %s 0 0\" size=\"%s\" contype=\"%d\" "
-               "conaffinity=\"0\" rgba=\"%s\"/>\n",
+    fprintf(f,
+            "%s  <geom name=\"%s\" type=\"capsule\" fromto=\"0 0 0 %s 0 0\" size=\"%s\" contype=\"%d\" "
+            "conaffinity=\"0\" rgba=\"%s\"/>\n",
             ind, hs_segment_name[s], N(g->length_m), N(g->radius_m - capsule_shrink_m(c, s)), touch,
             touch ? "0.85 0.65 0.55 1" : "0.75 0.6 0.52 1");
     if (s == SEG_THUMB_DP && env && env->lateral_pad && env->kind != ENV_NONE && env->pad_enabled[PAD_TDP])
-        fprintf(f, "%s  <geom name=\"lateral_pad\" type=\"sphere\" pos=\"%s %s %s\" size=\"%s\" "
-                   "contype=\"1\" conaffinity=\"0\" rgba=\"0.9 0.5 0.5 0.6\"/>\n",
+        fprintf(f,
+                "%s  <geom name=\"lateral_pad\" type=\"sphere\" pos=\"%s %s %s\" size=\"%s\" "
+                "contype=\"1\" conaffinity=\"0\" rgba=\"0.9 0.5 0.5 0.6\"/>\n",
                 ind, N(m->shapes.lat_centre_m[0]), N(m->shapes.lat_centre_m[1]), N(m->shapes.lat_centre_m[2]),
                 N(m->shapes.lat_radius_m));
     char inner[40];
@@ -264,12 +273,15 @@ static void object_xml(FILE *f, const struct hand_model *m, const struct environ
     const double *c = env->centre_m;
     const double r = env->radius_m, L = env->length_m;
     if (env->kind == ENV_FIXED_CYLINDER) {
-        fprintf(f, "    <geom name=\"object\" type=\"cylinder\" pos=\"%s %s %s\" size=\"%s %s\" "
-                   "contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n", N(c[0]), N(c[1]), N(c[2]), N(r), N(L / 2));
+        fprintf(f,
+                "    <geom name=\"object\" type=\"cylinder\" pos=\"%s %s %s\" size=\"%s %s\" "
+                "contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n",
+                N(c[0]), N(c[1]), N(c[2]), N(r), N(L / 2));
     } else if (env->kind == ENV_PLANE) {
         const double *p = env->plane_point_m, *n = env->plane_normal;
-        fprintf(f, "    <geom name=\"object\" type=\"plane\" pos=\"%s %s %s\" zaxis=\"%s %s %s\" "
-                   "size=\"0.2 0.2 0.01\" contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n",
+        fprintf(f,
+                "    <geom name=\"object\" type=\"plane\" pos=\"%s %s %s\" zaxis=\"%s %s %s\" "
+                "size=\"0.2 0.2 0.01\" contype=\"0\" conaffinity=\"1\" rgba=\"0.4 0.55 0.8 1\"/>\n",
                 N(p[0]), N(p[1]), N(p[2]), N(n[0]), N(n[1]), N(n[2]));
     } else if (env->kind == ENV_FREE_CYLINDER) {
         double g_down = -m->gravity_m_per_s2[2] > 0 ? -m->gravity_m_per_s2[2] : 0;
@@ -277,16 +289,21 @@ static void object_xml(FILE *f, const struct hand_model *m, const struct environ
         double spin_Nm = 2.0 / 3.0 * slide_N * r;
         /* the solid cylinder along z (dynamics.c: dMassSetCylinderTotal, direction 3) */
         double I_axial = env->mass_kg * r * r / 2, I_trans = env->mass_kg * (3 * r * r + L * L) / 12;
-        fprintf(f, "    <geom name=\"table\" type=\"plane\" pos=\"%s %s %s\" size=\"0.2 0.2 0.01\" "
-                   "contype=\"0\" conaffinity=\"0\" rgba=\"0.8 0.8 0.75 1\"/>\n", N(c[0]), N(c[1]), N(c[2] - L / 2));
+        fprintf(f,
+                "    <geom name=\"table\" type=\"plane\" pos=\"%s %s %s\" size=\"0.2 0.2 0.01\" "
+                "contype=\"0\" conaffinity=\"0\" rgba=\"0.8 0.8 0.75 1\"/>\n",
+                N(c[0]), N(c[1]), N(c[2] - L / 2));
         fprintf(f, "    <body name=\"object\" pos=\"%s %s %s\">\n", N(c[0]), N(c[1]), N(c[2]));
         fprintf(f, "      <inertial pos=\"0 0 0\" mass=\"%s\" diaginertia=\"%s %s %s\"/>\n", N(env->mass_kg),
                 N(I_trans), N(I_trans), N(I_axial));
         fprintf(f, "      <joint name=\"object_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"%s\"/>\n", N(slide_N));
         fprintf(f, "      <joint name=\"object_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"%s\"/>\n", N(slide_N));
-        fprintf(f, "      <joint name=\"object_yaw\" type=\"hinge\" axis=\"0 0 1\" frictionloss=\"%s\"/>\n", N(spin_Nm));
-        fprintf(f, "      <geom name=\"object\" type=\"cylinder\" size=\"%s %s\" contype=\"0\" conaffinity=\"1\" "
-                   "rgba=\"0.4 0.55 0.8 1\"/>\n", N(r), N(L / 2));
+        fprintf(f, "      <joint name=\"object_yaw\" type=\"hinge\" axis=\"0 0 1\" frictionloss=\"%s\"/>\n",
+                N(spin_Nm));
+        fprintf(f,
+                "      <geom name=\"object\" type=\"cylinder\" size=\"%s %s\" contype=\"0\" conaffinity=\"1\" "
+                "rgba=\"0.4 0.55 0.8 1\"/>\n",
+                N(r), N(L / 2));
         fprintf(f, "    </body>\n");
     }
 }
@@ -305,9 +322,11 @@ static void digit_pairs(FILE *f, const struct hand_model *m, const struct enviro
     for (int t = 0; t < 2; t++)
         for (int i = 0; i < 3; i++) {
             const char *g1 = thumb[t] == SEG_THUMB_DP && env->lateral_pad ? "lateral_pad" : hs_segment_name[thumb[t]];
-            fprintf(f, "    <pair name=\"digits_%s_%s\" geom1=\"%s\" geom2=\"%s\" condim=\"3\" friction=\"%s %s 0.005 "
-                       "0.0001 0.0001\"/>\n", hs_segment_name[thumb[t]], hs_segment_name[index[i]], g1,
-                    hs_segment_name[index[i]], N(m->friction.mu_pad), N(m->friction.mu_pad));
+            fprintf(f,
+                    "    <pair name=\"digits_%s_%s\" geom1=\"%s\" geom2=\"%s\" condim=\"3\" friction=\"%s %s 0.005 "
+                    "0.0001 0.0001\"/>\n",
+                    hs_segment_name[thumb[t]], hs_segment_name[index[i]], g1, hs_segment_name[index[i]],
+                    N(m->friction.mu_pad), N(m->friction.mu_pad));
         }
     fprintf(f, "  </contact>\n");
 }
@@ -319,8 +338,9 @@ static void palm_geom(FILE *f, const struct hand_model *m)
 {
     double lo[3], hi[3];
     env_palm_box(m, lo, hi);
-    fprintf(f, "    <geom name=\"palm\" type=\"box\" pos=\"%s %s %s\" size=\"%s %s %s\" contype=\"1\" conaffinity=\"0\" "
-               "rgba=\"0.78 0.62 0.54 0.5\"/>\n",
+    fprintf(f,
+            "    <geom name=\"palm\" type=\"box\" pos=\"%s %s %s\" size=\"%s %s %s\" contype=\"1\" conaffinity=\"0\" "
+            "rgba=\"0.78 0.62 0.54 0.5\"/>\n",
             N((lo[0] + hi[0]) / 2), N((lo[1] + hi[1]) / 2), N((lo[2] + hi[2]) / 2), N((hi[0] - lo[0]) / 2),
             N((hi[1] - lo[1]) / 2), N((hi[2] - lo[2]) / 2));
 }
@@ -335,8 +355,9 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
         export_passive_range(m, run, d, &lo, &hi);
         export_passive_fit(&m->passive[d], lo, hi, run && run->have_hold ? run->hold.q_rad[d] : NAN, &c.fit[d]);
     }
-    fprintf(f, "%s (MuJoCo MJCF) of %s: hand %.4g cm x %.4g cm; SI units, angles in rad;\n"
-               "     docs/export.md says what is and is not the same as in handsim.\n",
+    fprintf(f,
+            "%s (MuJoCo MJCF) of %s: hand %.4g cm x %.4g cm; SI units, angles in rad;\n"
+            "     docs/export.md says what is and is not the same as in handsim.\n",
             EXPORT_SIGNATURE, source, 100 * m->hand_length_m, 100 * m->hand_breadth_m);
     mjcf_comment_passive(f, m, c.fit, run && run->have_range, run && run->have_hold);
     mjcf_comment_run(f, env, run);
@@ -366,8 +387,9 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
         fprintf(f, "  <equality>\n");
         for (int d = 0; d < DOF_COUNT; d++)
             if (m->fused[d])
-                fprintf(f, "    <joint name=\"%s_fused\" joint1=\"%s\" polycoef=\"%s 0 0 0 0\" solref=\"%s 1\" "
-                           "solimp=\"%s\"/>\n",
+                fprintf(f,
+                        "    <joint name=\"%s_fused\" joint1=\"%s\" polycoef=\"%s 0 0 0 0\" solref=\"%s 1\" "
+                        "solimp=\"%s\"/>\n",
                         hs_dof_name[d], hs_dof_name[d], N(m->fused_rad[d]), N(2 * dt_s), STIFF_SOLIMP);
         fprintf(f, "  </equality>\n");
     }
@@ -380,8 +402,9 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
         if (!have[u]) {
             fprintf(f, "    <!-- %s crosses no joint: no tendon -->\n", hs_muscle_abbr[u]);
         } else if (m->geometric[u]) {
-            fprintf(f, "    <spatial name=\"%s\" width=\"0.001\">\n      <site site=\"%s_origin\"/>\n"
-                       "      <site site=\"%s_insertion\"/>\n    </spatial>\n",
+            fprintf(f,
+                    "    <spatial name=\"%s\" width=\"0.001\">\n      <site site=\"%s_origin\"/>\n"
+                    "      <site site=\"%s_insertion\"/>\n    </spatial>\n",
                     hs_muscle_abbr[u], hs_muscle_abbr[u], hs_muscle_abbr[u]);
         } else {
             fprintf(f, "    <fixed name=\"%s\">\n", hs_muscle_abbr[u]);
@@ -395,18 +418,22 @@ int export_mjcf(FILE *f, const struct hand_model *m, const struct environment *e
     for (int u = 0; u < MUS_COUNT; u++) {
         if (!have[u]) continue;
         double g0, g1, g2;
-        export_muscle_gain_at(m, u, export_operating_activation(run, u), export_operating_excess(m, run, u), &g0, &g1, &g2);
+        export_muscle_gain_at(m, u, export_operating_activation(run, u), export_operating_excess(m, run, u), &g0, &g1,
+                              &g2);
         /* ctrl: the neural input, up to the unit's activation cap (model_activation); force bound: the
          * bound that matters is 0 (no pushing), the other is far beyond any force a unit reaches */
-        fprintf(f, "    <general name=\"%s\" tendon=\"%s\" dyntype=\"filter\" dynprm=\"%s\" gaintype=\"affine\" "
-                   "gainprm=\"%s %s %s\" biastype=\"none\" ctrllimited=\"true\" ctrlrange=\"0 %s\" "
-                   "forcelimited=\"true\" forcerange=\"-1e6 0\"/>\n",
+        fprintf(f,
+                "    <general name=\"%s\" tendon=\"%s\" dyntype=\"filter\" dynprm=\"%s\" gaintype=\"affine\" "
+                "gainprm=\"%s %s %s\" biastype=\"none\" ctrllimited=\"true\" ctrlrange=\"0 %s\" "
+                "forcelimited=\"true\" forcerange=\"-1e6 0\"/>\n",
                 hs_muscle_abbr[u], hs_muscle_abbr[u], N(m->muscle[u].activation_tau_s), N(g0), N(g1), N(g2),
                 N(model_activation(m, u, 1.0)));
     }
     fprintf(f, "  </actuator>\n");
     mjcf_keyframes(f, m, env, run);
     fprintf(f, "</mujoco>\n");
-    if (ferror(f)) return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed: %s", strerror(errno));   /* the caller names the file */
+    if (ferror(f))
+        return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed: %s",
+                       strerror(errno)); /* the caller names the file */
     return HS_OK;
 }

@@ -38,20 +38,22 @@ double export_operating_excess(const struct hand_model *m, const struct export_r
 void mjcf_comment_passive(FILE *f, const struct hand_model *m, const struct export_passive_fit fit[DOF_COUNT],
                           int ranged, int anchored)
 {
-    fprintf(f, "     Passive joint moments: handsim's mean branch fitted by joint stiffness and springref (least\n"
-               "     squares on a 0.25 deg grid over %s%s);\n"
-               "     damping = the law's viscous B; the loop term (M_l - M_u)/2 g(omega) as joint frictionloss, %s.\n"
-               "     Errors are |fit - mean branch| over the range; loop = the largest |H| there (docs/export.md).\n"
-               "       DoF        range (deg)      stiffness (N m/rad)  springref (deg)  max error (N m)  rms (N m)  "
-               "max |M| (N m)  loop (N m)  frictionloss (N m)\n",
-            ranged ? "the angles the run visits and the rest angle" : "the rest angle +- 20 deg within the range of motion",
+    fprintf(f,
+            "     Passive joint moments: handsim's mean branch fitted by joint stiffness and springref (least\n"
+            "     squares on a 0.25 deg grid over %s%s);\n"
+            "     damping = the law's viscous B; the loop term (M_l - M_u)/2 g(omega) as joint frictionloss, %s.\n"
+            "     Errors are |fit - mean branch| over the range; loop = the largest |H| there (docs/export.md).\n"
+            "       DoF        range (deg)      stiffness (N m/rad)  springref (deg)  max error (N m)  rms (N m)  "
+            "max |M| (N m)  loop (N m)  frictionloss (N m)\n",
+            ranged ? "the angles the run visits and the rest angle"
+                   : "the rest angle +- 20 deg within the range of motion",
             anchored ? ",\n     the line through the law's value at the hold angle" : "",
             anchored ? "|H| at the hold angle" : "the mean |H| over the range");
     for (int d = 0; d < DOF_COUNT; d++) {
         const struct export_passive_fit *p = &fit[d];
-        fprintf(f, "       %-9s %6.1f to %6.1f   %-20.4g %-16.2f %-16.3g %-10.3g %-14.3g %-11.3g %.3g\n", hs_dof_name[d],
-                p->lo_rad / HS_DEG, p->hi_rad / HS_DEG, p->k_Nm_per_rad, p->ref_rad / HS_DEG, p->max_err_Nm,
-                p->rms_err_Nm, p->max_moment_Nm, p->max_loop_Nm, p->frictionloss_Nm);
+        fprintf(f, "       %-9s %6.1f to %6.1f   %-20.4g %-16.2f %-16.3g %-10.3g %-14.3g %-11.3g %.3g\n",
+                hs_dof_name[d], p->lo_rad / HS_DEG, p->hi_rad / HS_DEG, p->k_Nm_per_rad, p->ref_rad / HS_DEG,
+                p->max_err_Nm, p->rms_err_Nm, p->max_moment_Nm, p->max_loop_Nm, p->frictionloss_Nm);
     }
     (void)m;
 }
@@ -67,20 +69,26 @@ void mjcf_comment_run(FILE *f, const struct environment *env, const struct expor
         fprintf(f, "     Keyframe start: the case's initial state (t = 0, the hand at its static start%s).\n",
                 env && env->kind == ENV_FREE_CYLINDER ? ", the object where it stands" : "");
     if (run->have_hold) {
-        fprintf(f, "     Keyframe hold: handsim's state at t = %.3f s, the start of the hold phase (the object at rest\n"
-                   "     from then on); handsim's grip there %.4g N (index segments' normal force on the object).\n"
-                   "     Pads: each touching capsule is the segment's radius less handsim's pad depth at the hold\n"
-                   "     (mm):", run->hold.t_s, run->hold.grip_N);
+        fprintf(f,
+                "     Keyframe hold: handsim's state at t = %.3f s, the start of the hold phase (the object at rest\n"
+                "     from then on); handsim's grip there %.4g N (index segments' normal force on the object).\n"
+                "     Pads: each touching capsule is the segment's radius less handsim's pad depth at the hold\n"
+                "     (mm):",
+                run->hold.t_s, run->hold.grip_N);
         for (int p = 0; p < PAD_COUNT; p++)
             if (run->hold.pad_normal_N[p] > 0)
-                fprintf(f, " %s %.3f at %.3g N;", hs_pad_name[p], 1000 * run->hold.pad_depth_m[p], run->hold.pad_normal_N[p]);
-        fprintf(f, "\n     so that with MuJoCo's stiff contact the object is met where handsim's pad law balances it.\n");
+                fprintf(f, " %s %.3f at %.3g N;", hs_pad_name[p], 1000 * run->hold.pad_depth_m[p],
+                        run->hold.pad_normal_N[p]);
+        fprintf(f,
+                "\n     so that with MuJoCo's stiff contact the object is met where handsim's pad law balances it.\n");
     }
     if (run->schedule_file[0])
-        fprintf(f, "     Activation schedule: %s beside this file (time_s, then each actuator's ctrl from then on, linear\n"
-                   "     between rows). Apply it before every mj_step: ctrl[u] = the row interpolated at d->time\n"
-                   "     (docs/export.md, \"Replaying a schedule\", has the loop in C and in Python).\n",
-                run->schedule_file);
+        fprintf(
+            f,
+            "     Activation schedule: %s beside this file (time_s, then each actuator's ctrl from then on, linear\n"
+            "     between rows). Apply it before every mj_step: ctrl[u] = the row interpolated at d->time\n"
+            "     (docs/export.md, \"Replaying a schedule\", has the loop in C and in Python).\n",
+            run->schedule_file);
 }
 
 static void key_line(FILE *f, const char *name, const struct export_state *st, const struct environment *env)
@@ -123,8 +131,9 @@ void mjcf_keyframes(FILE *f, const struct hand_model *m, const struct environmen
 
 int export_schedule_csv(FILE *f, const struct export_run *run, const char *source, struct hs_error *err)
 {
-    fprintf(f, "%s of %s: neural input (MuJoCo ctrl) of every actuator from time_s on, linear between rows,\n"
-               "# held after the last; docs/export.md, \"Replaying a schedule\"\ntime_s",
+    fprintf(f,
+            "%s of %s: neural input (MuJoCo ctrl) of every actuator from time_s on, linear between rows,\n"
+            "# held after the last; docs/export.md, \"Replaying a schedule\"\ntime_s",
             EXPORT_CSV_SIGNATURE, source);
     for (int u = 0; u < MUS_COUNT; u++) fprintf(f, ",%s", hs_muscle_abbr[u]);
     fprintf(f, "\n");

@@ -59,19 +59,21 @@ static void xyz_body_fixed(const double R[9], double out[3])
 static void coordinate(FILE *f, const struct hand_model *m, int d, const char *ind)
 {
     double dflt = m->fused[d] ? m->fused_rad[d] : 0;
-    fprintf(f, "%s<Coordinate name=\"%s\">\n%s  <motion_type>rotational</motion_type>\n"
-               "%s  <default_value>%s</default_value>\n%s  <default_speed_value>0</default_speed_value>\n"
-               "%s  <range>%s %s</range>\n%s  <clamped>true</clamped>\n%s  <locked>%s</locked>\n"
-               "%s</Coordinate>\n",
+    fprintf(f,
+            "%s<Coordinate name=\"%s\">\n%s  <motion_type>rotational</motion_type>\n"
+            "%s  <default_value>%s</default_value>\n%s  <default_speed_value>0</default_speed_value>\n"
+            "%s  <range>%s %s</range>\n%s  <clamped>true</clamped>\n%s  <locked>%s</locked>\n"
+            "%s</Coordinate>\n",
             ind, hs_dof_name[d], ind, ind, N(dflt), ind, ind, N(m->stop_min_rad[d]), N(m->stop_max_rad[d]), ind, ind,
             m->fused[d] ? "true" : "false", ind);
 }
 
 static void offset_frame(FILE *f, const char *name, const char *parent, const double t[3], const double o[3])
 {
-    fprintf(f, "          <PhysicalOffsetFrame name=\"%s\">\n            <socket_parent>%s</socket_parent>\n"
-               "            <translation>%s %s %s</translation>\n"
-               "            <orientation>%s %s %s</orientation>\n          </PhysicalOffsetFrame>\n",
+    fprintf(f,
+            "          <PhysicalOffsetFrame name=\"%s\">\n            <socket_parent>%s</socket_parent>\n"
+            "            <translation>%s %s %s</translation>\n"
+            "            <orientation>%s %s %s</orientation>\n          </PhysicalOffsetFrame>\n",
             name, parent, N(t[0]), N(t[1]), N(t[2]), N(o[0]), N(o[1]), N(o[2]));
 }
 
@@ -81,9 +83,11 @@ static void joint(FILE *f, const struct hand_model *m, int j)
     int d = (int)hs_joint_first_dof((enum hs_joint)j);
     int universal = j == JOINT_CMC || j == JOINT_MCP;
     char pname[96], cname[96], ppath[96], cpath[96];
-    if (universal) snprintf(pname, sizeof pname, "palm_%s", hs_joint_name[j]), snprintf(ppath, sizeof ppath, "/bodyset/palm");
-    else snprintf(pname, sizeof pname, "%s_%s", hs_segment_name[s - 1], hs_joint_name[j]),
-         snprintf(ppath, sizeof ppath, "/bodyset/%s", hs_segment_name[s - 1]);
+    if (universal)
+        snprintf(pname, sizeof pname, "palm_%s", hs_joint_name[j]), snprintf(ppath, sizeof ppath, "/bodyset/palm");
+    else
+        snprintf(pname, sizeof pname, "%s_%s", hs_segment_name[s - 1], hs_joint_name[j]),
+            snprintf(ppath, sizeof ppath, "/bodyset/%s", hs_segment_name[s - 1]);
     snprintf(cname, sizeof cname, "%s_%s", hs_segment_name[s], hs_joint_name[j]);
     snprintf(cpath, sizeof cpath, "/bodyset/%s", hs_segment_name[s]);
     double zero[3] = {0, 0, 0}, t[3] = {0, 0, 0}, o[3] = {0, 0, 0}, oc[3] = {0, 0, 0};
@@ -102,8 +106,9 @@ static void joint(FILE *f, const struct hand_model *m, int j)
     } else {
         t[0] = m->seg[s - 1].length_m;
     }
-    fprintf(f, "      <%s name=\"%s\">\n        <socket_parent_frame>%s</socket_parent_frame>\n"
-               "        <socket_child_frame>%s</socket_child_frame>\n        <coordinates>\n",
+    fprintf(f,
+            "      <%s name=\"%s\">\n        <socket_parent_frame>%s</socket_parent_frame>\n"
+            "        <socket_child_frame>%s</socket_child_frame>\n        <coordinates>\n",
             universal ? "UniversalJoint" : "PinJoint", hs_joint_name[j], pname, cname);
     coordinate(f, m, d, "          ");
     if (universal) coordinate(f, m, d + 1, "          ");
@@ -118,20 +123,22 @@ static void body(FILE *f, const struct hand_model *m, int s)
     const struct segment_geom *g = &m->seg[s];
     double Ia = g->mass_kg * g->radius_m * g->radius_m / 2;
     double It = g->mass_kg * (3 * g->radius_m * g->radius_m + g->length_m * g->length_m) / 12;
-    fprintf(f, "      <Body name=\"%s\">\n        <mass>%s</mass>\n        <mass_center>%s 0 0</mass_center>\n"
-               "        <inertia>%s %s %s 0 0 0</inertia>\n",
+    fprintf(f,
+            "      <Body name=\"%s\">\n        <mass>%s</mass>\n        <mass_center>%s 0 0</mass_center>\n"
+            "        <inertia>%s %s %s 0 0 0</inertia>\n",
             hs_segment_name[s], N(g->mass_kg), N(g->length_m / 2), N(Ia), N(It), N(It));
     /* the segment drawn as its cylinder: OpenSim's cylinder lies along y of its frame, so the frame at
      * the middle of the segment is turned by -90 deg about z (y onto x) */
-    fprintf(f, "        <components>\n          <PhysicalOffsetFrame name=\"%s_shaft\">\n"
-               "            <socket_parent>..</socket_parent>\n"
-               "            <translation>%s 0 0</translation>\n"
-               "            <orientation>0 0 -1.5707963267948966</orientation>\n"
-               "            <attached_geometry>\n              <Cylinder name=\"%s_shape\">\n"
-               "                <socket_frame>..</socket_frame>\n"
-               "                <radius>%s</radius>\n                <half_height>%s</half_height>\n"
-               "              </Cylinder>\n            </attached_geometry>\n"
-               "          </PhysicalOffsetFrame>\n        </components>\n      </Body>\n",
+    fprintf(f,
+            "        <components>\n          <PhysicalOffsetFrame name=\"%s_shaft\">\n"
+            "            <socket_parent>..</socket_parent>\n"
+            "            <translation>%s 0 0</translation>\n"
+            "            <orientation>0 0 -1.5707963267948966</orientation>\n"
+            "            <attached_geometry>\n              <Cylinder name=\"%s_shape\">\n"
+            "                <socket_frame>..</socket_frame>\n"
+            "                <radius>%s</radius>\n                <half_height>%s</half_height>\n"
+            "              </Cylinder>\n            </attached_geometry>\n"
+            "          </PhysicalOffsetFrame>\n        </components>\n      </Body>\n",
             hs_segment_name[s], N(g->length_m / 2), hs_segment_name[s], N(g->radius_m), N(g->length_m / 2));
 }
 
@@ -145,8 +152,9 @@ static const char *frame_path(int seg, char *buf, size_t n)
 /* A body's mass block: mass, centre, inertia (Ixx Iyy Izz 0 0 0 about the centre). */
 static void mass_props(FILE *f, double mass, const double c[3], const double I[3])
 {
-    fprintf(f, "        <mass>%s</mass>\n        <mass_center>%s %s %s</mass_center>\n"
-               "        <inertia>%s %s %s 0 0 0</inertia>\n",
+    fprintf(f,
+            "        <mass>%s</mass>\n        <mass_center>%s %s %s</mass_center>\n"
+            "        <inertia>%s %s %s 0 0 0</inertia>\n",
             N(mass), N(c[0]), N(c[1]), N(c[2]), N(I[0]), N(I[1]), N(I[2]));
 }
 
@@ -162,13 +170,15 @@ static void palm_body(FILE *f, const struct hand_model *m)
     I[2] = mass * (h[0] * h[0] + h[1] * h[1]) / 3;
     fprintf(f, "      <Body name=\"palm\">\n");
     mass_props(f, mass, c, I);
-    fprintf(f, "        <components>\n          <PhysicalOffsetFrame name=\"palm_box\">\n"
-               "            <socket_parent>..</socket_parent>\n            <translation>%s %s %s</translation>\n"
-               "            <orientation>0 0 0</orientation>\n            <attached_geometry>\n"
-               "              <Brick name=\"palm_shape\">\n                <socket_frame>..</socket_frame>\n"
-               "                <half_lengths>%s %s %s</half_lengths>\n              </Brick>\n"
-               "            </attached_geometry>\n          </PhysicalOffsetFrame>\n        </components>\n      </Body>\n",
-            N(c[0]), N(c[1]), N(c[2]), N(h[0]), N(h[1]), N(h[2]));
+    fprintf(
+        f,
+        "        <components>\n          <PhysicalOffsetFrame name=\"palm_box\">\n"
+        "            <socket_parent>..</socket_parent>\n            <translation>%s %s %s</translation>\n"
+        "            <orientation>0 0 0</orientation>\n            <attached_geometry>\n"
+        "              <Brick name=\"palm_shape\">\n                <socket_frame>..</socket_frame>\n"
+        "                <half_lengths>%s %s %s</half_lengths>\n              </Brick>\n"
+        "            </attached_geometry>\n          </PhysicalOffsetFrame>\n        </components>\n      </Body>\n",
+        N(c[0]), N(c[1]), N(c[2]), N(h[0]), N(h[1]), N(h[2]));
 }
 
 static int has_object(const struct environment *env)
@@ -181,23 +191,26 @@ static int has_object(const struct environment *env)
 static void object_body(FILE *f, const struct environment *env)
 {
     const double r = env->radius_m, L = env->length_m, mass = env->kind == ENV_FREE_CYLINDER ? env->mass_kg : 1;
-    double c[3] = {0, 0, 0}, I[3] = {mass * (3 * r * r + L * L) / 12, mass * (3 * r * r + L * L) / 12, mass * r * r / 2};
+    double c[3] = {0, 0, 0},
+           I[3] = {mass * (3 * r * r + L * L) / 12, mass * (3 * r * r + L * L) / 12, mass * r * r / 2};
     fprintf(f, "      <Body name=\"object\">\n");
     mass_props(f, mass, c, I);
-    fprintf(f, "        <components>\n          <PhysicalOffsetFrame name=\"object_axis\">\n"
-               "            <socket_parent>..</socket_parent>\n            <translation>0 0 0</translation>\n"
-               "            <orientation>1.5707963267948966 0 0</orientation>\n            <attached_geometry>\n"
-               "              <Cylinder name=\"object_shape\">\n                <socket_frame>..</socket_frame>\n"
-               "                <radius>%s</radius>\n                <half_height>%s</half_height>\n"
-               "              </Cylinder>\n            </attached_geometry>\n          </PhysicalOffsetFrame>\n"
-               "        </components>\n      </Body>\n",
+    fprintf(f,
+            "        <components>\n          <PhysicalOffsetFrame name=\"object_axis\">\n"
+            "            <socket_parent>..</socket_parent>\n            <translation>0 0 0</translation>\n"
+            "            <orientation>1.5707963267948966 0 0</orientation>\n            <attached_geometry>\n"
+            "              <Cylinder name=\"object_shape\">\n                <socket_frame>..</socket_frame>\n"
+            "                <radius>%s</radius>\n                <half_height>%s</half_height>\n"
+            "              </Cylinder>\n            </attached_geometry>\n          </PhysicalOffsetFrame>\n"
+            "        </components>\n      </Body>\n",
             N(r), N(L / 2));
 }
 
 static void translational(FILE *f, const char *name, const char *ind)
 {
-    fprintf(f, "%s<Coordinate name=\"%s\">\n%s  <motion_type>translational</motion_type>\n"
-               "%s  <default_value>0</default_value>\n%s  <range>-0.5 0.5</range>\n%s</Coordinate>\n",
+    fprintf(f,
+            "%s<Coordinate name=\"%s\">\n%s  <motion_type>translational</motion_type>\n"
+            "%s  <default_value>0</default_value>\n%s  <range>-0.5 0.5</range>\n%s</Coordinate>\n",
             ind, name, ind, ind, ind, ind);
 }
 
@@ -213,8 +226,9 @@ static void palm_and_object_joints(FILE *f, const struct environment *env)
     if (!has_object(env)) return;
     const int free_obj = env->kind == ENV_FREE_CYLINDER;
     const char *kind = free_obj ? "PlanarJoint" : "WeldJoint";
-    fprintf(f, "      <%s name=\"object_%s\">\n        <socket_parent_frame>palm_table</socket_parent_frame>\n"
-               "        <socket_child_frame>object_centre</socket_child_frame>\n",
+    fprintf(f,
+            "      <%s name=\"object_%s\">\n        <socket_parent_frame>palm_table</socket_parent_frame>\n"
+            "        <socket_child_frame>object_centre</socket_child_frame>\n",
             kind, free_obj ? "table" : "fixed");
     if (free_obj) {
         /* PlanarJoint: rotation about z, then translation along x and y, of its frames */
@@ -238,15 +252,17 @@ static double fibre_placeholder_m(const struct hand_model *m)
     double sum = 0;
     int n = 0;
     for (int u = 0; u < MUS_COUNT; u++)
-        if (m->muscle[u].fibre_length_m > 0 && m->muscle[u].tendon_slack_m < 0.05) sum += m->muscle[u].fibre_length_m, n++;
+        if (m->muscle[u].fibre_length_m > 0 && m->muscle[u].tendon_slack_m < 0.05)
+            sum += m->muscle[u].fibre_length_m, n++;
     return n ? sum / n : 0;
 }
 
 static void path_point(FILE *f, const char *name, int seg, const double pos[3])
 {
     char fp[96];
-    fprintf(f, "                <PathPoint name=\"%s\">\n                  <socket_parent_frame>%s</socket_parent_frame>\n"
-               "                  <location>%s %s %s</location>\n                </PathPoint>\n",
+    fprintf(f,
+            "                <PathPoint name=\"%s\">\n                  <socket_parent_frame>%s</socket_parent_frame>\n"
+            "                  <location>%s %s %s</location>\n                </PathPoint>\n",
             name, frame_path(seg, fp, sizeof fp), N(pos[0]), N(pos[1]), N(pos[2]));
 }
 
@@ -263,14 +279,15 @@ static void muscle(FILE *f, const struct hand_model *m, int u, double placeholde
         return;
     }
     double lf = p->fibre_length_m > 0 ? p->fibre_length_m : placeholder_m;
-    fprintf(f, "        <Thelen2003Muscle name=\"%s\">\n          <min_control>0</min_control>\n"
-               "          <max_control>%s</max_control>\n          <max_isometric_force>%s</max_isometric_force>\n"
-               "          <optimal_fiber_length>%s</optimal_fiber_length>\n"
-               "          <tendon_slack_length>%s</tendon_slack_length>\n"
-               "          <pennation_angle_at_optimal>0</pennation_angle_at_optimal>\n"
-               "          <activation_time_constant>%s</activation_time_constant>\n"
-               "          <deactivation_time_constant>%s</deactivation_time_constant>\n"
-               "          <GeometryPath name=\"path\">\n            <PathPointSet>\n              <objects>\n",
+    fprintf(f,
+            "        <Thelen2003Muscle name=\"%s\">\n          <min_control>0</min_control>\n"
+            "          <max_control>%s</max_control>\n          <max_isometric_force>%s</max_isometric_force>\n"
+            "          <optimal_fiber_length>%s</optimal_fiber_length>\n"
+            "          <tendon_slack_length>%s</tendon_slack_length>\n"
+            "          <pennation_angle_at_optimal>0</pennation_angle_at_optimal>\n"
+            "          <activation_time_constant>%s</activation_time_constant>\n"
+            "          <deactivation_time_constant>%s</deactivation_time_constant>\n"
+            "          <GeometryPath name=\"path\">\n            <PathPointSet>\n              <objects>\n",
             hs_muscle_abbr[u], N(model_activation(m, u, 1.0)), N(p->F0_N), N(lf), N(p->tendon_slack_m),
             N(p->activation_tau_s), N(p->activation_tau_s));
     for (int k = 0; k < path.n; k++) {
@@ -286,11 +303,12 @@ int export_osim(FILE *f, const struct hand_model *m, const struct environment *e
                 struct hs_error *err)
 {
     const double placeholder = fibre_placeholder_m(m);
-    fprintf(f, "%s (OpenSim 4) of %s: hand %.4g cm x %.4g cm; coordinates as trajectory.mot's columns;\n"
-               "     Y up (the palm welded to the ground turned by -90 deg about X: handsim's Z is OpenSim's Y).\n"
-               "     Muscles: Thelen2003Muscle, F0 and lengths from muscles/ (scaled with the hand), pennation 0;\n"
-               "     path points give handsim's moment arms at the rest posture (docs/export.md).\n"
-               "     No fibre length in the table, placeholder %.4g cm (the mean of FPB's and APB's):",
+    fprintf(f,
+            "%s (OpenSim 4) of %s: hand %.4g cm x %.4g cm; coordinates as trajectory.mot's columns;\n"
+            "     Y up (the palm welded to the ground turned by -90 deg about X: handsim's Z is OpenSim's Y).\n"
+            "     Muscles: Thelen2003Muscle, F0 and lengths from muscles/ (scaled with the hand), pennation 0;\n"
+            "     path points give handsim's moment arms at the rest posture (docs/export.md).\n"
+            "     No fibre length in the table, placeholder %.4g cm (the mean of FPB's and APB's):",
             EXPORT_SIGNATURE, source, 100 * m->hand_length_m, 100 * m->hand_breadth_m, 100 * placeholder);
     for (int u = 0; u < MUS_COUNT; u++)
         if (!(m->muscle[u].fibre_length_m > 0)) fprintf(f, " %s", hs_muscle_abbr[u]);
@@ -312,6 +330,8 @@ int export_osim(FILE *f, const struct hand_model *m, const struct environment *e
     fprintf(f, "      </objects>\n    </JointSet>\n    <ForceSet name=\"forceset\">\n      <objects>\n");
     for (int u = 0; u < MUS_COUNT; u++) muscle(f, m, u, placeholder);
     fprintf(f, "      </objects>\n    </ForceSet>\n  </Model>\n</OpenSimDocument>\n");
-    if (ferror(f)) return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed: %s", strerror(errno));   /* the caller names the file */
+    if (ferror(f))
+        return hs_fail(err, HS_EINTERNAL, "", 0, "", "write failed: %s",
+                       strerror(errno)); /* the caller names the file */
     return HS_OK;
 }

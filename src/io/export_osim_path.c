@@ -28,7 +28,10 @@ static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a
 /* world point x into the frame of segment s (-1: the palm, the world itself) at pose p */
 static void to_local(const struct hand_pose *p, int s, const double x[3], double out[3])
 {
-    if (s < 0) { memcpy(out, x, 3 * sizeof *out); return; }
+    if (s < 0) {
+        memcpy(out, x, 3 * sizeof *out);
+        return;
+    }
     const struct seg_pose *sp = &p->seg[s];
     for (int j = 0; j < 3; j++) {
         out[j] = 0;
@@ -41,7 +44,10 @@ int osim_path_points(const struct hand_model *m, int u, struct osim_path *out)
     out->n = 0;
     int first = -1, last = -1;
     for (int d = 0; d < DOF_COUNT; d++)
-        if (m->moment_arm_m[u][d] != 0) { if (first < 0) first = d; last = d; }
+        if (m->moment_arm_m[u][d] != 0) {
+            if (first < 0) first = d;
+            last = d;
+        }
     if (first < 0) return 0;
     double q[DOF_COUNT];
     for (int d = 0; d < DOF_COUNT; d++) q[d] = m->passive[d].rest_rad;
@@ -72,7 +78,8 @@ int osim_path_points(const struct hand_model *m, int u, struct osim_path *out)
             for (int i = 0; i < 3; i++) X[i] = al * e0[i] + be * e1[i];
         }
         double P[3], C[3];
-        for (int i = 0; i < 3; i++) P[i] = O[i] + X[i] - OSIM_HALF_PIECE_M * t[i], C[i] = O[i] + X[i] + OSIM_HALF_PIECE_M * t[i];
+        for (int i = 0; i < 3; i++)
+            P[i] = O[i] + X[i] - OSIM_HALF_PIECE_M * t[i], C[i] = O[i] + X[i] + OSIM_HALF_PIECE_M * t[i];
         const int parent = proximal ? -1 : s - 1;
         out->seg[out->n] = parent;
         to_local(&p, parent, P, out->pos_m[out->n]);

@@ -14,10 +14,7 @@ static double scale(double a, int k)
     return k >= 0 ? a * pow10_exact[k] : a / pow10_exact[-k];
 }
 
-static int fallback(double v, char buf[FMTG_MAX])
-{
-    return snprintf(buf, FMTG_MAX, "%.7g", v);
-}
+static int fallback(double v, char buf[FMTG_MAX]) { return snprintf(buf, FMTG_MAX, "%.7g", v); }
 
 int fmt_g7(double v, char buf[FMTG_MAX])
 {
@@ -39,16 +36,16 @@ int fmt_g7(double v, char buf[FMTG_MAX])
         else if (s >= 9999999.5) s = scale(a, 6 - ++X);
         else break;
     }
-    if (s < 999999.5 || s >= 9999999.5) return fallback(v, buf);   /* also s = -1: 10^k not exact */
+    if (s < 999999.5 || s >= 9999999.5) return fallback(v, buf); /* also s = -1: 10^k not exact */
     double fl = floor(s);
-    if (fabs(s - fl - 0.5) < 1e-6) return fallback(v, buf);        /* near a tie: printf rounds exactly */
+    if (fabs(s - fl - 0.5) < 1e-6) return fallback(v, buf); /* near a tie: printf rounds exactly */
     long m = (long)(s - fl < 0.5 ? fl : fl + 1);
     char d[7];
     for (int i = 6; i >= 0; i--) d[i] = (char)('0' + m % 10), m /= 10;
-    int last = 6;                                                   /* the last digit kept: no trailing zeros */
+    int last = 6; /* the last digit kept: no trailing zeros */
     while (last > 0 && d[last] == '0') last--;
     if (v < 0) *p++ = '-';
-    if (X < -4 || X >= 7) {                                         /* d.dddddde+XX */
+    if (X < -4 || X >= 7) { /* d.dddddde+XX */
         *p++ = d[0];
         if (last > 0) {
             *p++ = '.';
@@ -58,13 +55,13 @@ int fmt_g7(double v, char buf[FMTG_MAX])
         int e = X < 0 ? -X : X;
         if (e >= 100) *p++ = (char)('0' + e / 100);
         *p++ = (char)('0' + e / 10 % 10), *p++ = (char)('0' + e % 10);
-    } else if (X >= 0) {                                            /* X + 1 integer digits */
+    } else if (X >= 0) { /* X + 1 integer digits */
         for (int i = 0; i <= X; i++) *p++ = d[i];
         if (last > X) {
             *p++ = '.';
             for (int i = X + 1; i <= last; i++) *p++ = d[i];
         }
-    } else {                                                        /* 0.000ddddddd */
+    } else { /* 0.000ddddddd */
         *p++ = '0', *p++ = '.';
         for (int i = 0; i < -X - 1; i++) *p++ = '0';
         for (int i = 0; i <= last; i++) *p++ = d[i];

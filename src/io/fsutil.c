@@ -27,14 +27,20 @@ static int make_one(const char *p, char *failed, size_t n)
     if (mkdir(p, 0777) != 0 && errno != EEXIST) return failed_at(p, failed, n);
     struct stat st;
     if (stat(p, &st) != 0) return failed_at(p, failed, n);
-    if (!S_ISDIR(st.st_mode)) { errno = ENOTDIR; return failed_at(p, failed, n); }
+    if (!S_ISDIR(st.st_mode)) {
+        errno = ENOTDIR;
+        return failed_at(p, failed, n);
+    }
     return 0;
 }
 
 int fs_mkdir_p(const char *path, int parents_only, char *failed, size_t n)
 {
     char p[PATH_MAX];
-    if (snprintf(p, sizeof p, "%s", path) >= (int)sizeof p) { errno = ENAMETOOLONG; return failed_at(path, failed, n); }
+    if (snprintf(p, sizeof p, "%s", path) >= (int)sizeof p) {
+        errno = ENAMETOOLONG;
+        return failed_at(path, failed, n);
+    }
     for (char *c = p + 1; *c; c++) {
         if (*c != '/' || c[-1] == '/') continue;
         *c = '\0';
@@ -70,7 +76,11 @@ int fs_remove_tree(const char *path, char *failed, size_t n)
         }
     }
     closedir(d);
-    if (rmdir(path) != 0 && !rc) { first_errno = errno; failed_at(path, failed, n); rc = -1; }
+    if (rmdir(path) != 0 && !rc) {
+        first_errno = errno;
+        failed_at(path, failed, n);
+        rc = -1;
+    }
     if (rc) errno = first_errno;
     return rc;
 }
@@ -82,10 +92,8 @@ unsigned fs_umask(void)
     unsigned m = 0;
     int found = 0;
     while (f && !found && fgets(line, sizeof line, f))
-        if (strncmp(line, "Umask:", 6) == 0)
-            found = sscanf(line + 6, "%o", &m) == 1;
-    if (f)
-        fclose(f);
+        if (strncmp(line, "Umask:", 6) == 0) found = sscanf(line + 6, "%o", &m) == 1;
+    if (f) fclose(f);
     if (!found) {
         mode_t old = umask(022);
         umask(old);
@@ -110,19 +118,15 @@ int fs_mkdtemp(char *path)
     int fd = open("/dev/urandom", O_RDONLY | O_CLOEXEC);
     if (fd >= 0) {
         uint64_t r;
-        if (read(fd, &r, sizeof r) == (ssize_t)sizeof r)
-            x ^= r;
+        if (read(fd, &r, sizeof r) == (ssize_t)sizeof r) x ^= r;
         close(fd);
     }
     for (int tries = 0; tries < 1000; tries++) {
-        x = x * 6364136223846793005ULL + 1442695040888963407ULL;   /* Knuth's MMIX LCG: a new name per try */
+        x = x * 6364136223846793005ULL + 1442695040888963407ULL; /* Knuth's MMIX LCG: a new name per try */
         uint64_t y = x >> 16;
-        for (int i = 0; i < 6; i++, y /= 62)
-            path[len - 6 + (size_t)i] = set[y % 62];
-        if (mkdir(path, 0777) == 0)
-            return 0;
-        if (errno != EEXIST)
-            return -1;
+        for (int i = 0; i < 6; i++, y /= 62) path[len - 6 + (size_t)i] = set[y % 62];
+        if (mkdir(path, 0777) == 0) return 0;
+        if (errno != EEXIST) return -1;
     }
     errno = EEXIST;
     return -1;
@@ -138,14 +142,21 @@ char *fs_read_whole_file(const char *path, size_t *len)
     while (buf) {
         if (n + 2048 > cap) {
             char *nb = realloc(buf, cap *= 2);
-            if (!nb) { free(buf); buf = NULL; break; }
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
             buf = nb;
         }
         size_t got = fread(buf + n, 1, cap - n - 1, f);
         n += got;
         if (got == 0) break;
     }
-    if (ferror(f)) { free(buf); buf = NULL; }   /* a read error is no file, never a truncated one */
+    if (ferror(f)) {
+        free(buf);
+        buf = NULL;
+    } /* a read error is no file, never a truncated one */
     fclose(f);
     if (!buf) return NULL;
     buf[n] = '\0';

@@ -25,7 +25,7 @@
 #define NSIG_HANDLED 4
 static const int handled_sig[NSIG_HANDLED] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
 
-static struct out *g_active;        /* the active runs (o->next_active); NULL: none */
+static struct out *g_active; /* the active runs (o->next_active); NULL: none */
 static mtx_t g_active_lock;
 static once_flag g_active_once = ONCE_FLAG_INIT;
 static void active_lock_init(void) { mtx_init(&g_active_lock, mtx_plain); }
@@ -41,12 +41,9 @@ void out_signal_cleanup(void)
                                "only when its run is complete; an earlier one stays as it was)\n";
     (void)!write(2, said, sizeof said - 1);
     for (const struct out *o = g_active; o; o = o->next_active) {
-        for (size_t i = 0; i < o->nclean; i++)
-            unlink(o->clean[i]);
-        for (size_t i = o->nclean; i-- > 0;)
-            rmdir(o->clean[i]);
-        if (o->staging)
-            rmdir(o->staging);
+        for (size_t i = 0; i < o->nclean; i++) unlink(o->clean[i]);
+        for (size_t i = o->nclean; i-- > 0;) rmdir(o->clean[i]);
+        if (o->staging) rmdir(o->staging);
     }
 }
 
@@ -54,15 +51,11 @@ void out_signals_block(sigset_t *old)
 {
     sigset_t s;
     sigemptyset(&s);
-    for (int i = 0; i < NSIG_HANDLED; i++)
-        sigaddset(&s, handled_sig[i]);
-    pthread_sigmask(SIG_BLOCK, &s, old);   /* this thread only: a library must not change another's */
+    for (int i = 0; i < NSIG_HANDLED; i++) sigaddset(&s, handled_sig[i]);
+    pthread_sigmask(SIG_BLOCK, &s, old); /* this thread only: a library must not change another's */
 }
 
-void out_signals_restore(const sigset_t *old)
-{
-    pthread_sigmask(SIG_SETMASK, old, NULL);
-}
+void out_signals_restore(const sigset_t *old) { pthread_sigmask(SIG_SETMASK, old, NULL); }
 
 /* Call with signals blocked: o's staging folder exists; o joins the active runs. */
 void out_cleanup_start(struct out *o)
@@ -87,8 +80,7 @@ void out_cleanup_stop(struct out *o)
         }
     mtx_unlock(&g_active_lock);
     o->next_active = NULL;
-    for (size_t i = 0; i < o->nclean; i++)
-        free(o->clean[i]);
+    for (size_t i = 0; i < o->nclean; i++) free(o->clean[i]);
     free(o->clean);
     o->clean = NULL;
     o->nclean = o->cap_clean = 0;
@@ -101,23 +93,19 @@ int out_cleanup_add(struct out *o, const char *path)
     sigset_t old;
     int rc = 0;
     char *copy = strdup(path);
-    if (!copy)
-        return -1;
+    if (!copy) return -1;
     out_signals_block(&old);
     if (o->nclean == o->cap_clean) {
         size_t cap = o->cap_clean ? 2 * o->cap_clean : 32;
         char **p = realloc(o->clean, cap * sizeof *p);
-        if (!p)
-            rc = -1;
+        if (!p) rc = -1;
         else {
             o->clean = p;
             o->cap_clean = cap;
         }
     }
-    if (rc == 0)
-        o->clean[o->nclean++] = copy;
-    else
-        free(copy);
+    if (rc == 0) o->clean[o->nclean++] = copy;
+    else free(copy);
     out_signals_restore(&old);
     return rc;
 }

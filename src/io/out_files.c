@@ -23,11 +23,9 @@ char *out_dup_printf(const char *fmt, ...)
     va_start(ap, fmt);
     int n = vsnprintf(NULL, 0, fmt, ap);
     va_end(ap);
-    if (n < 0)
-        return NULL;
+    if (n < 0) return NULL;
     char *s = malloc((size_t)n + 1);
-    if (!s)
-        return NULL;
+    if (!s) return NULL;
     va_start(ap, fmt);
     vsnprintf(s, (size_t)n + 1, fmt, ap);
     va_end(ap);
@@ -39,8 +37,7 @@ char *out_dup_printf(const char *fmt, ...)
 int out_is_clean_field(const char *s)
 {
     for (const unsigned char *c = (const unsigned char *)s; *c; c++)
-        if (*c < 0x20 || *c == 0x7f)
-            return 0;
+        if (*c < 0x20 || *c == 0x7f) return 0;
     return 1;
 }
 /* FNV-1a, 64 bit (Fowler, Noll, Vo): the stamp's record of the results.tsv it was written with,
@@ -48,8 +45,7 @@ int out_is_clean_field(const char *s)
 uint64_t out_fnv1a64(const char *s, size_t n)
 {
     uint64_t h = 0xcbf29ce484222325ULL;
-    for (size_t i = 0; i < n; i++)
-        h = (h ^ (unsigned char)s[i]) * 0x100000001b3ULL;
+    for (size_t i = 0; i < n; i++) h = (h ^ (unsigned char)s[i]) * 0x100000001b3ULL;
     return h;
 }
 
@@ -57,19 +53,16 @@ uint64_t out_fnv1a64(const char *s, size_t n)
 char *out_read_regular(const char *path, size_t *len)
 {
     int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
-    if (fd < 0)
-        return NULL;
+    if (fd < 0) return NULL;
     struct stat st;
     char *buf = NULL;
     if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size < (1 << 28) &&
         (buf = malloc((size_t)st.st_size + 1)) != NULL) {
         size_t n = 0;
         ssize_t got;
-        while (n < (size_t)st.st_size && (got = read(fd, buf + n, (size_t)st.st_size - n)) > 0)
-            n += (size_t)got;
+        while (n < (size_t)st.st_size && (got = read(fd, buf + n, (size_t)st.st_size - n)) > 0) n += (size_t)got;
         buf[n] = '\0';
-        if (len)
-            *len = n;
+        if (len) *len = n;
     }
     close(fd);
     return buf;
@@ -79,8 +72,7 @@ char *out_read_regular(const char *path, size_t *len)
 int out_find_name(const char *const *list, int n, const char *s)
 {
     for (int i = 0; i < n; i++)
-        if (strcmp(list[i], s) == 0)
-            return i;
+        if (strcmp(list[i], s) == 0) return i;
     return -1;
 }
 /* ---- files in the staging folder --------------------------------------------------------------- */
@@ -95,8 +87,7 @@ int out_stage_file(struct out *o, const char *name, char *path, size_t n, struct
 {
     if ((size_t)snprintf(path, n, "%s/%s", o->staging, name) >= n)
         return hs_fail(err, HS_EINTERNAL, o->staging, 0, "", "path too long for %s", name);
-    if (out_cleanup_add(o, path) != 0)
-        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    if (out_cleanup_add(o, path) != 0) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
     return 0;
 }
 
@@ -104,39 +95,31 @@ int out_stage_file(struct out *o, const char *name, char *path, size_t n, struct
  * no control character. */
 static int is_safe_relative(const char *name)
 {
-    if (!name || !name[0] || name[0] == '/' || !out_is_clean_field(name))
-        return 0;
+    if (!name || !name[0] || name[0] == '/' || !out_is_clean_field(name)) return 0;
     const char *c = name;
     while (*c) {
         const char *end = strchr(c, '/');
         size_t len = end ? (size_t)(end - c) : strlen(c);
-        if (len == 0 || (len == 1 && c[0] == '.') || (len == 2 && c[0] == '.' && c[1] == '.'))
-            return 0;
+        if (len == 0 || (len == 1 && c[0] == '.') || (len == 2 && c[0] == '.' && c[1] == '.')) return 0;
         c += len;
-        if (*c == '/')
-            c++;
-        if (end && !*c)
-            return 0;   /* trailing slash */
+        if (*c == '/') c++;
+        if (end && !*c) return 0; /* trailing slash */
     }
     return 1;
 }
 
 const char *out_path(struct out *o, const char *name, char *buf, size_t n)
 {
-    if (!o || !buf || n == 0 || !is_safe_relative(name))
-        return NULL;
-    if ((size_t)snprintf(buf, n, "%s/%s", o->staging, name) >= n)
-        return NULL;
+    if (!o || !buf || n == 0 || !is_safe_relative(name)) return NULL;
+    if ((size_t)snprintf(buf, n, "%s/%s", o->staging, name) >= n) return NULL;
     /* Subfolders of name: created (registered first, so the handler removes them). */
     size_t base = strlen(o->staging) + 1;
     for (char *c = buf + base; *c; c++) {
-        if (*c != '/')
-            continue;
+        if (*c != '/') continue;
         *c = '\0';
         int bad = out_cleanup_add(o, buf) != 0 || (mkdir(buf, 0777) != 0 && errno != EEXIST);
         *c = '/';
-        if (bad)
-            return NULL;
+        if (bad) return NULL;
     }
     char tmp[4096];
     if ((size_t)snprintf(tmp, sizeof tmp, "%s.tmp", buf) >= sizeof tmp || out_cleanup_add(o, buf) != 0 ||
@@ -147,11 +130,9 @@ const char *out_path(struct out *o, const char *name, char *buf, size_t n)
 
 FILE *out_open_staged(struct out *o, const char *name, char *path, size_t n, struct hs_error *err)
 {
-    if (out_stage_file(o, name, path, n, err))
-        return NULL;
+    if (out_stage_file(o, name, path, n, err)) return NULL;
     FILE *f = fopen(path, "w");
-    if (!f)
-        hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot create: %s", strerror(errno));
+    if (!f) hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot create: %s", strerror(errno));
     return f;
 }
 
@@ -178,22 +159,19 @@ int out_claim_traj(struct out *o, const char *case_name, struct out **link, stru
     if (o->ntraj_cases == o->cap_traj_cases) {
         int cap = o->cap_traj_cases ? 2 * o->cap_traj_cases : 8;
         char **p = realloc(o->traj_cases, (size_t)cap * sizeof *p);
-        if (!p)
-            return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+        if (!p) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
         o->traj_cases = p;
         o->cap_traj_cases = cap;
     }
     if (o->nopen == o->cap_open) {
         int cap = o->cap_open ? 2 * o->cap_open : 8;
         struct out ***p = realloc(o->open_links, (size_t)cap * sizeof *p);
-        if (!p)
-            return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+        if (!p) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
         o->open_links = p;
         o->cap_open = cap;
     }
     char *c = strdup(case_name);
-    if (!c)
-        return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+    if (!c) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     o->traj_cases[o->ntraj_cases++] = c;
     o->open_links[o->nopen++] = link;
     return 0;

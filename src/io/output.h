@@ -28,7 +28,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-struct out;   /* one run's outputs */
+struct out; /* one run's outputs */
 
 /* Start a run that publishes to dir (created if needed, with parents). Refuses (HS_EINPUT) an
  * existing dir that handsim did not publish. Removes staging folders of dead runs on dir. Installs
@@ -60,8 +60,8 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
 int out_result_count(const struct out *o);
 /* Row i (0 <= i < out_result_count) in the order added; any output pointer may be NULL. The strings
  * belong to o and live until out_commit/out_abort. Returns 0, or -1 when i is out of range. */
-int out_result_get(const struct out *o, int i, const char **case_name, const char **quantity,
-                   double *value, const char **unit);
+int out_result_get(const struct out *o, int i, const char **case_name, const char **quantity, double *value,
+                   const char **unit);
 
 /* A title and a free-text note (either may be NULL) for table.md, above and below the table. */
 void out_set_table_text(struct out *o, const char *title, const char *note);
@@ -80,9 +80,11 @@ int out_record(struct out *o, const char *resolved_scene_text, const char *versi
  * coordinate's value (rad) and speed (rad/s) under its state name <state>/value and <state>/speed, where
  * <state> is the coordinate's path in the model (/jointset/<joint>/<coordinate>, given at
  * traj_begin_states; else the column's name). */
-enum traj_kind { TRAJ_ANGLE_RAD,    /* given in rad: .csv in deg (<name>_deg), .mot in deg (<name>), .sto in rad */
-                 TRAJ_SPEED_RAD_S,  /* given in rad/s: .csv in deg/s (<name>_rate_deg_s), .sto in rad/s */
-                 TRAJ_OTHER };      /* written as is to the .csv only (its unit in its name) */
+enum traj_kind {
+    TRAJ_ANGLE_RAD,   /* given in rad: .csv in deg (<name>_deg), .mot in deg (<name>), .sto in rad */
+    TRAJ_SPEED_RAD_S, /* given in rad/s: .csv in deg/s (<name>_rate_deg_s), .sto in rad/s */
+    TRAJ_OTHER
+}; /* written as is to the .csv only (its unit in its name) */
 struct traj;
 /* Which files a trajectory writes (any combination; traj_begin writes all three). */
 enum { TRAJ_CSV = 1, TRAJ_MOT = 2, TRAJ_STO = 4, TRAJ_ALL = 7 };
@@ -96,14 +98,14 @@ struct traj *traj_begin_states(struct out *o, const char *case_name, int ncols, 
                                const enum traj_kind *kinds, const char *const *states, unsigned formats,
                                struct hs_error *err);
 int traj_row(struct traj *t, double time_s, const double *values, struct hs_error *err);
-int traj_end(struct traj *t, struct hs_error *err);   /* finishes its .csv .mot .sto; frees t */
+int traj_end(struct traj *t, struct hs_error *err); /* finishes its .csv .mot .sto; frees t */
 
 /* Progress on stderr: a bar with the simulated time and an ETA when stderr is a terminal and
  * quiet is 0; nothing otherwise. */
 struct progress;
 struct progress *progress_begin(const char *label, double total, int quiet);
 void progress_update(struct progress *p, double done);
-void progress_end(struct progress *p);   /* clears the line; accepts NULL */
+void progress_end(struct progress *p); /* clears the line; accepts NULL */
 /* What total counts when it is not simulated seconds (e.g. "evaluations"), and a note appended to
  * the line (e.g. "best 1.05 deg^2"). Both accept NULL p. */
 void progress_unit(struct progress *p, const char *unit);

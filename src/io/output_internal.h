@@ -17,28 +17,28 @@
 struct result_row {
     char *case_name;
     char *quantity;
-    double value;            /* in unit; finite */
+    double value; /* in unit; finite */
     char *unit;
 };
 
 struct out {
-    char *dir;               /* final folder, without trailing slashes */
-    char *staging;           /* "<dir>.staging-XXXXXX" */
-    char suffix[8];          /* its XXXXXX, also the name of the old folder during publication */
-    int lock_fd;             /* staging/.lock, flock'ed while the run lives; -1: none */
+    char *dir;      /* final folder, without trailing slashes */
+    char *staging;  /* "<dir>.staging-XXXXXX" */
+    char suffix[8]; /* its XXXXXX, also the name of the old folder during publication */
+    int lock_fd;    /* staging/.lock, flock'ed while the run lives; -1: none */
     char *experiment;
-    char *title;             /* table.md heading; NULL: the experiment name */
-    char *note;              /* table.md text below the table; NULL: none */
-    char *body;              /* a runner's own markdown in place of the automatic table; NULL: none */
+    char *title; /* table.md heading; NULL: the experiment name */
+    char *note;  /* table.md text below the table; NULL: none */
+    char *body;  /* a runner's own markdown in place of the automatic table; NULL: none */
     struct result_row *rows;
     int nrows, cap_rows;
-    char **traj_cases;       /* cases that already have a trajectory ("" for the unnamed one) */
+    char **traj_cases; /* cases that already have a trajectory ("" for the unnamed one) */
     int ntraj_cases, cap_traj_cases;
-    struct out ***open_links;   /* each begun, not yet ended trajectory's pointer to this run,
+    struct out ***open_links; /* each begun, not yet ended trajectory's pointer to this run,
                                    set to NULL when the run ends first (traj.c then fails cleanly) */
     int nopen, cap_open;
-    unsigned long long results_sum;   /* FNV-1a 64 of results.tsv as written (the stamp records it) */
-    char **clean;            /* paths inside staging, in creation order, for the signal cleanup */
+    unsigned long long results_sum; /* FNV-1a 64 of results.tsv as written (the stamp records it) */
+    char **clean;                   /* paths inside staging, in creation order, for the signal cleanup */
     size_t nclean, cap_clean;
     struct out *next_active; /* the next active run (out_cleanup.c's registry for the signal handler) */
 };
@@ -88,8 +88,8 @@ int out_find_name(const char *const *list, int n, const char *s);
 
 /* ---- results.c: the files out_commit writes into the staging folder ------------------------- */
 
-int out_write_results(struct out *o, struct hs_error *err);   /* results.tsv */
-int out_write_table(struct out *o, struct hs_error *err);     /* table.md */
-int out_write_stamp(struct out *o, struct hs_error *err);     /* .handsim, last: every entry of staging (owned.h) */
+int out_write_results(struct out *o, struct hs_error *err); /* results.tsv */
+int out_write_table(struct out *o, struct hs_error *err);   /* table.md */
+int out_write_stamp(struct out *o, struct hs_error *err);   /* .handsim, last: every entry of staging (owned.h) */
 
 #endif

@@ -54,8 +54,8 @@ int own_record_tree(FILE *f, const char *root, const char *const *skip);
 
 /* A stamp that grows while handsim works in its folder (a sweep, a plan's Slurm units). */
 struct own_ledger {
-    int fd;                 /* the stamp, opened for appending; -1: none (nothing is recorded) */
-    char root[4096];        /* the folder it describes, as the paths passed below begin */
+    int fd;          /* the stamp, opened for appending; -1: none (nothing is recorded) */
+    char root[4096]; /* the folder it describes, as the paths passed below begin */
 };
 /* Open root/stamp for appending (created with heading when absent). 0, or -1 with errno. */
 int own_ledger_open(struct own_ledger *l, const char *root, const char *stamp, const char *heading);

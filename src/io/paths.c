@@ -17,7 +17,10 @@ static int holds_data(const char *dir)
 int hs_self_exe(char *out, size_t n)
 {
     ssize_t len = n > 1 ? readlink("/proc/self/exe", out, n - 1) : -1;
-    if (len <= 0 || (size_t)len >= n - 1) { if (n) out[0] = '\0'; return -1; }
+    if (len <= 0 || (size_t)len >= n - 1) {
+        if (n) out[0] = '\0';
+        return -1;
+    }
     out[len] = '\0';
     return 0;
 }
@@ -25,7 +28,10 @@ int hs_self_exe(char *out, size_t n)
 void hs_data_dir(char *out, size_t n)
 {
     const char *env = getenv("HANDSIM_DATA");
-    if (env && env[0]) { snprintf(out, n, "%s", env); return; }
+    if (env && env[0]) {
+        snprintf(out, n, "%s", env);
+        return;
+    }
     char exe[PATH_MAX];
     if (hs_self_exe(exe, sizeof exe) == 0) {
         /* the folder of the binary's folder: .../build/handsim -> the repository root, and
@@ -36,10 +42,16 @@ void hs_data_dir(char *out, size_t n)
             if (!slash) break;
             *slash = '\0';
         }
-        if (holds_data(exe)) { snprintf(out, n, "%s", exe); return; }
+        if (holds_data(exe)) {
+            snprintf(out, n, "%s", exe);
+            return;
+        }
         char share[PATH_MAX + 16];
         snprintf(share, sizeof share, "%s/share/handsim", exe);
-        if (holds_data(share)) { snprintf(out, n, "%s", share); return; }
+        if (holds_data(share)) {
+            snprintf(out, n, "%s", share);
+            return;
+        }
     }
     snprintf(out, n, ".");
 }
@@ -52,6 +64,9 @@ int hs_find_data_file(const char *name, char *out, size_t n)
     hs_data_dir(data, sizeof data);
     snprintf(cand, sizeof cand, "%s/%s", data, name);
     if (access(cand, F_OK) != 0) return 0;
-    if ((size_t)snprintf(out, n, "%s", cand) >= n) { snprintf(out, n, "%s", name); return -1; }
+    if ((size_t)snprintf(out, n, "%s", cand) >= n) {
+        snprintf(out, n, "%s", name);
+        return -1;
+    }
     return 0;
 }

@@ -54,10 +54,7 @@
 #include <sys/types.h>
 #include <unistd.h>
 
-static int path_exists(const char *path, struct stat *st)
-{
-    return lstat(path, st) == 0;
-}
+static int path_exists(const char *path, struct stat *st) { return lstat(path, st) == 0; }
 
 /* May an existing folder be replaced: every entry in it is one that handsim published there and
  * has not changed since (owned.h: the stamp lists them with their checksums), or it is empty? 1 yes,
@@ -79,12 +76,11 @@ static int check_target_locked(const char *dir, int locked, struct hs_error *err
 {
     struct stat st;
     if (!path_exists(dir, &st))
-        return errno == ENOENT ? 0
-                               : hs_fail(err, HS_EINPUT, dir, 0, "", "cannot inspect the output folder: %s",
-                                         strerror(errno));
+        return errno == ENOENT
+                   ? 0
+                   : hs_fail(err, HS_EINPUT, dir, 0, "", "cannot inspect the output folder: %s", strerror(errno));
     if (!S_ISDIR(st.st_mode))
-        return hs_fail(err, HS_EINPUT, dir, 0, "",
-                       "output path exists and is not a folder; refusing to replace it");
+        return hs_fail(err, HS_EINPUT, dir, 0, "", "output path exists and is not a folder; refusing to replace it");
     char foreign[1024] = "", why[512] = "";
     int r = is_replaceable(dir, foreign, sizeof foreign, why, sizeof why);
     if (r == 0 && !locked) {
@@ -93,14 +89,12 @@ static int check_target_locked(const char *dir, int locked, struct hs_error *err
          * while holding the lock, when no publication is under way. */
         int fd = lock_parent(dir);
         r = path_exists(dir, &st) ? is_replaceable(dir, foreign, sizeof foreign, why, sizeof why) : 1;
-        if (fd >= 0)
-            close(fd);
+        if (fd >= 0) close(fd);
     }
     if (r < 0 && errno == ENOENT)
-        return 0;   /* gone meanwhile (without the publication lock: another run moved it aside) */
+        return 0; /* gone meanwhile (without the publication lock: another run moved it aside) */
     if (r < 0)
-        return hs_fail(err, HS_EINPUT, dir, 0, "", "cannot read the existing output folder: %s",
-                       strerror(errno));
+        return hs_fail(err, HS_EINPUT, dir, 0, "", "cannot read the existing output folder: %s", strerror(errno));
     if (r == 0)
         return hs_fail(err, HS_EINPUT, dir, 0, "",
                        "the folder holds '%s', which is not handsim's (%s); a run replaces only a folder holding "
@@ -109,10 +103,7 @@ static int check_target_locked(const char *dir, int locked, struct hs_error *err
     return 0;
 }
 
-static int check_target(const char *dir, struct hs_error *err)
-{
-    return check_target_locked(dir, 0, err);
-}
+static int check_target(const char *dir, struct hs_error *err) { return check_target_locked(dir, 0, err); }
 
 /* mkdir -p of every parent of path (not path itself). */
 static int make_parents(const char *path, struct hs_error *err)
@@ -133,19 +124,15 @@ static int remove_tree(const char *path, struct hs_error *err)
 
 static void out_free(struct out *o)
 {
-    if (!o)
-        return;
-    if (o->lock_fd >= 0)
-        close(o->lock_fd);   /* releases the flock */
-    for (int i = 0; i < o->nopen; i++)
-        *o->open_links[i] = NULL;   /* the trajectory outlives its run: an orphan */
+    if (!o) return;
+    if (o->lock_fd >= 0) close(o->lock_fd);                      /* releases the flock */
+    for (int i = 0; i < o->nopen; i++) *o->open_links[i] = NULL; /* the trajectory outlives its run: an orphan */
     for (int i = 0; i < o->nrows; i++) {
         free(o->rows[i].case_name);
         free(o->rows[i].quantity);
         free(o->rows[i].unit);
     }
-    for (int i = 0; i < o->ntraj_cases; i++)
-        free(o->traj_cases[i]);
+    for (int i = 0; i < o->ntraj_cases; i++) free(o->traj_cases[i]);
     free(o->traj_cases);
     free(o->open_links);
     free(o->rows);
@@ -166,8 +153,7 @@ static int split_dir(const char *dir, char **parent, char **base)
     const char *sl = strrchr(dir, '/');
     *parent = sl ? (sl == dir ? strdup("/") : strndup(dir, (size_t)(sl - dir))) : strdup(".");
     *base = strdup(sl ? sl + 1 : dir);
-    if (*parent && *base)
-        return 0;
+    if (*parent && *base) return 0;
     free(*parent);
     free(*base);
     return -1;
@@ -181,31 +167,25 @@ static int split_dir(const char *dir, char **parent, char **base)
 static void reclaim(const char *dir, const char *infix, int need_lock)
 {
     char *parent, *base;
-    if (split_dir(dir, &parent, &base))
-        return;
+    if (split_dir(dir, &parent, &base)) return;
     char *prefix = out_dup_printf("%s%s", base, infix);
     DIR *d = prefix ? opendir(parent) : NULL;
     const struct dirent *e;
     while (d && (e = readdir(d)) != NULL) {
-        if (strncmp(e->d_name, prefix, strlen(prefix)) != 0)
-            continue;
+        if (strncmp(e->d_name, prefix, strlen(prefix)) != 0) continue;
         char *path = out_dup_printf("%s/%s", parent, e->d_name);
         char *lock = path ? out_dup_printf("%s/.lock", path) : NULL;
         if (lock) {
             struct hs_error ignored;
             int fd = need_lock ? open(lock, O_RDWR | O_NOFOLLOW | O_CLOEXEC) : -1;
-            if (!need_lock)
-                remove_tree(path, &ignored);
-            else if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0)
-                remove_tree(path, &ignored);
-            if (fd >= 0)
-                close(fd);
+            if (!need_lock) remove_tree(path, &ignored);
+            else if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0) remove_tree(path, &ignored);
+            if (fd >= 0) close(fd);
         }
         free(lock);
         free(path);
     }
-    if (d)
-        closedir(d);
+    if (d) closedir(d);
     free(prefix);
     free(parent);
     free(base);
@@ -222,8 +202,7 @@ static void take_staging_lock(struct out *o)
     o->lock_fd = -1;
     if (fresh && lock && out_cleanup_add(o, fresh) == 0 && out_cleanup_add(o, lock) == 0) {
         int fd = open(fresh, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0 && rename(fresh, lock) == 0)
-            o->lock_fd = fd;
+        if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0 && rename(fresh, lock) == 0) o->lock_fd = fd;
         else if (fd >= 0) {
             close(fd);
             unlink(fresh);
@@ -240,13 +219,11 @@ static void take_staging_lock(struct out *o)
 static int lock_parent(const char *dir)
 {
     char *parent, *base;
-    if (split_dir(dir, &parent, &base))
-        return -1;
+    if (split_dir(dir, &parent, &base)) return -1;
     int fd = open(parent, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     free(parent);
     free(base);
-    if (fd < 0)
-        return -1;
+    if (fd < 0) return -1;
     int r;
     while ((r = flock(fd, LOCK_EX)) != 0 && errno == EINTR) {}
     if (r != 0) {
@@ -269,16 +246,14 @@ struct out *out_begin(const char *dir, const char *experiment, struct hs_error *
         return NULL;
     }
     struct out *o = calloc(1, sizeof *o);
-    if (o)
-        o->lock_fd = -1;
+    if (o) o->lock_fd = -1;
     if (!o || !(o->dir = strdup(dir)) || !(o->experiment = strdup(experiment))) {
         out_free(o);
         hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
         return NULL;
     }
     size_t len = strlen(o->dir);
-    while (len > 1 && o->dir[len - 1] == '/')
-        o->dir[--len] = '\0';
+    while (len > 1 && o->dir[len - 1] == '/') o->dir[--len] = '\0';
     if (strcmp(o->dir, "/") == 0 || strcmp(o->dir, ".") == 0 || strcmp(o->dir, "..") == 0 ||
         (len >= 3 && strcmp(o->dir + len - 3, "/..") == 0) || (len >= 2 && strcmp(o->dir + len - 2, "/.") == 0)) {
         hs_fail(err, HS_EINPUT, dir, 0, "", "output folder must name a new or handsim-made folder, not '%s'", dir);
@@ -293,10 +268,8 @@ struct out *out_begin(const char *dir, const char *experiment, struct hs_error *
      * between our looking at it and into it. Then the staging folders of dead runs go. */
     int pfd = lock_parent(o->dir);
     int bad = check_target(o->dir, err);
-    if (!bad)
-        reclaim(o->dir, ".staging-", 1);   /* what runs killed outright left behind */
-    if (pfd >= 0)
-        close(pfd);
+    if (!bad) reclaim(o->dir, ".staging-", 1); /* what runs killed outright left behind */
+    if (pfd >= 0) close(pfd);
     if (bad) {
         out_free(o);
         return NULL;
@@ -327,12 +300,11 @@ struct out *out_begin(const char *dir, const char *experiment, struct hs_error *
 
 void out_abort(struct out *o)
 {
-    if (!o)
-        return;
+    if (!o) return;
     sigset_t old;
     out_signals_block(&old);
     struct hs_error ignored;
-    remove_tree(o->staging, &ignored);   /* best effort: nothing to report to after an abort */
+    remove_tree(o->staging, &ignored); /* best effort: nothing to report to after an abort */
     out_cleanup_stop(o);
     out_signals_restore(&old);
     out_free(o);
@@ -340,18 +312,14 @@ void out_abort(struct out *o)
 
 int out_commit(struct out *o, struct hs_error *err)
 {
-    if (!o)
-        return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_commit without a run");
+    if (!o) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_commit without a run");
     int rc = 0;
     if (o->nopen > 0)
         rc = hs_fail(err, HS_EINTERNAL, o->dir, 0, "",
                      "%d trajectory(ies) begun but not ended before the run was committed", o->nopen);
-    if (rc == 0)
-        rc = out_write_results(o, err);
-    if (rc == 0)
-        rc = out_write_table(o, err);
-    if (rc == 0)
-        rc = out_write_stamp(o, err);
+    if (rc == 0) rc = out_write_results(o, err);
+    if (rc == 0) rc = out_write_table(o, err);
+    if (rc == 0) rc = out_write_stamp(o, err);
     if (rc) {
         out_abort(o);
         return rc;
@@ -368,35 +336,31 @@ int out_commit(struct out *o, struct hs_error *err)
     int pfd = lock_parent(o->dir);
     sigset_t old;
     out_signals_block(&old);
-    if (pfd >= 0)
-        reclaim(o->dir, ".old-", 0);   /* a publication killed half-way */
+    if (pfd >= 0) reclaim(o->dir, ".old-", 0); /* a publication killed half-way */
     struct stat st;
     int had_old = 0;
-    rc = check_target_locked(o->dir, pfd >= 0, err);   /* again: the folder may have appeared during the run */
+    rc = check_target_locked(o->dir, pfd >= 0, err); /* again: the folder may have appeared during the run */
     if (rc == 0 && path_exists(o->dir, &st)) {
         if (rename(o->dir, old_dir) != 0)
-            rc = hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "cannot move the previous outputs aside to %s: %s",
-                         old_dir, strerror(errno));
-        else
-            had_old = 1;
+            rc = hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "cannot move the previous outputs aside to %s: %s", old_dir,
+                         strerror(errno));
+        else had_old = 1;
     }
     if (rc == 0 && rename(o->staging, o->dir) != 0) {
-        rc = hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "cannot publish %s as the output folder: %s",
-                     o->staging, strerror(errno));
-        if (had_old)
-            rename(old_dir, o->dir);   /* put the previous outputs back */
+        rc = hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "cannot publish %s as the output folder: %s", o->staging,
+                     strerror(errno));
+        if (had_old) rename(old_dir, o->dir); /* put the previous outputs back */
     }
     if (rc) {
         out_signals_restore(&old);
-        if (pfd >= 0)
-            close(pfd);
+        if (pfd >= 0) close(pfd);
         free(old_dir);
         free(lock_in_dir);
         out_abort(o);
         return rc;
     }
-    out_cleanup_stop(o);   /* published: an interrupt from now on must not touch it */
-    unlink(lock_in_dir);   /* the run's lock went with the folder; the published folder needs none */
+    out_cleanup_stop(o); /* published: an interrupt from now on must not touch it */
+    unlink(lock_in_dir); /* the run's lock went with the folder; the published folder needs none */
     if (had_old) {
         struct hs_error rm_err;
         if (remove_tree(old_dir, &rm_err))
@@ -406,8 +370,7 @@ int out_commit(struct out *o, struct hs_error *err)
                          o->dir, old_dir, rm_err.msg);
     }
     out_signals_restore(&old);
-    if (pfd >= 0)
-        close(pfd);
+    if (pfd >= 0) close(pfd);
     free(old_dir);
     free(lock_in_dir);
     out_free(o);

@@ -14,10 +14,7 @@
 #include <string.h>
 
 /* -0 prints as "-0"; a reported figure of zero should read 0. */
-static double unsigned_zero(double v)
-{
-    return v == 0.0 ? 0.0 : v;
-}
+static double unsigned_zero(double v) { return v == 0.0 ? 0.0 : v; }
 
 /* ---- results ------------------------------------------------------------------------------------- */
 
@@ -25,38 +22,33 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
                struct hs_error *err)
 {
     char where[1024];
-    if (!o)
-        return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_result without a run");
+    if (!o) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_result without a run");
     out_final_path(o, "results.tsv", where, sizeof where);
-    if (!case_name)
-        case_name = "";
-    if (!unit)
-        unit = "";
+    if (!case_name) case_name = "";
+    if (!unit) unit = "";
     if (!quantity || !quantity[0])
         return hs_fail(err, HS_EINPUT, where, 0, "", "case '%s': empty quantity name", case_name);
     if (!out_is_clean_field(case_name) || !out_is_clean_field(quantity) || !out_is_clean_field(unit))
         return hs_fail(err, HS_EINPUT, where, 0, quantity,
                        "case name, quantity and unit must not hold a tab or a line break");
     if (!isfinite(value))
-        return hs_fail(err, HS_ENUMERIC, where, 0, quantity, "case '%s', quantity '%s': non-finite value %g",
-                       case_name, quantity, value);
+        return hs_fail(err, HS_ENUMERIC, where, 0, quantity, "case '%s', quantity '%s': non-finite value %g", case_name,
+                       quantity, value);
     for (int i = 0; i < o->nrows; i++) {
         const struct result_row *r = &o->rows[i];
-        if (strcmp(r->quantity, quantity) != 0)
-            continue;
+        if (strcmp(r->quantity, quantity) != 0) continue;
         if (strcmp(r->case_name, case_name) == 0)
-            return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice",
-                           case_name, quantity);
+            return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice", case_name,
+                           quantity);
         if (strcmp(r->unit, unit) != 0)
             return hs_fail(err, HS_EINPUT, where, 0, quantity,
-                           "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit,
-                           case_name, r->unit, r->case_name);
+                           "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit, case_name,
+                           r->unit, r->case_name);
     }
     if (o->nrows == o->cap_rows) {
         int cap = o->cap_rows ? 2 * o->cap_rows : 64;
         struct result_row *p = realloc(o->rows, (size_t)cap * sizeof *p);
-        if (!p)
-            return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
+        if (!p) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
         o->rows = p;
         o->cap_rows = cap;
     }
@@ -71,25 +63,17 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
     return 0;
 }
 
-int out_result_count(const struct out *o)
-{
-    return o ? o->nrows : 0;
-}
+int out_result_count(const struct out *o) { return o ? o->nrows : 0; }
 
 int out_result_get(const struct out *o, int i, const char **case_name, const char **quantity, double *value,
                    const char **unit)
 {
-    if (!o || i < 0 || i >= o->nrows)
-        return -1;
+    if (!o || i < 0 || i >= o->nrows) return -1;
     const struct result_row *r = &o->rows[i];
-    if (case_name)
-        *case_name = r->case_name;
-    if (quantity)
-        *quantity = r->quantity;
-    if (value)
-        *value = r->value;
-    if (unit)
-        *unit = r->unit;
+    if (case_name) *case_name = r->case_name;
+    if (quantity) *quantity = r->quantity;
+    if (value) *value = r->value;
+    if (unit) *unit = r->unit;
     return 0;
 }
 
@@ -100,8 +84,7 @@ int out_write_results(struct out *o, struct hs_error *err)
     char *text = NULL;
     size_t len = 0;
     FILE *m = open_memstream(&text, &len);
-    if (!m)
-        return hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "out of memory");
+    if (!m) return hs_fail(err, HS_EINTERNAL, o->dir, 0, "", "out of memory");
     fputs("experiment\tcase\tquantity\tvalue\tunit\n", m);
     for (int i = 0; i < o->nrows; i++) {
         const struct result_row *r = &o->rows[i];
@@ -118,7 +101,7 @@ int out_write_results(struct out *o, struct hs_error *err)
         fwrite(text, 1, len, f);
         rc = out_close_staged(f, path, err);
     }
-    o->results_sum = out_fnv1a64(text, len);   /* for the stamp, which out_commit writes last */
+    o->results_sum = out_fnv1a64(text, len); /* for the stamp, which out_commit writes last */
     free(text);
     return rc;
 }
@@ -131,17 +114,19 @@ int out_write_stamp(struct out *o, struct hs_error *err)
 {
     char path[4096];
     FILE *f = out_open_staged(o, STAMP_NAME, path, sizeof path, err);
-    if (!f)
-        return err ? (int)err->status : HS_EINTERNAL;
+    if (!f) return err ? (int)err->status : HS_EINTERNAL;
     static const char *const skip[] = {STAMP_NAME, ".lock", ".lock-new", NULL};
-    fprintf(f, STAMP_MAGIC "\n# handsim replaces this folder on a new run into it only while it holds nothing but the "
-               "entries listed below, unchanged;\n# results.tsv is checked against the three lines that follow\n"
-               "experiment\t%s\nrows\t%d\nresults_fnv1a64\t%016llx\nany\t-\t-\t.lock\n",
+    fprintf(f,
+            STAMP_MAGIC
+            "\n# handsim replaces this folder on a new run into it only while it holds nothing but the "
+            "entries listed below, unchanged;\n# results.tsv is checked against the three lines that follow\n"
+            "experiment\t%s\nrows\t%d\nresults_fnv1a64\t%016llx\nany\t-\t-\t.lock\n",
             o->experiment, o->nrows, o->results_sum);
     if (own_record_tree(f, o->staging, skip) != 0 && !ferror(f)) {
         int e = errno;
         fclose(f);
-        return hs_fail(err, HS_EINTERNAL, o->staging, 0, "", "cannot list the run's files for its stamp: %s", strerror(e));
+        return hs_fail(err, HS_EINTERNAL, o->staging, 0, "", "cannot list the run's files for its stamp: %s",
+                       strerror(e));
     }
     return out_close_staged(f, path, err);
 }
@@ -166,21 +151,19 @@ static int validate_rows(const char *text, size_t len, const char *where, const 
         size_t nv = strlen(val);
         double v = nv && nv <= 63 ? strtod(val, &end) : NAN;
         if (strcmp(table_cell(t, r, 0), exp) != 0)
-            rc = hs_fail(err, HS_EINPUT, where, line, "experiment", "'%s', but the run was '%s'", table_cell(t, r, 0), exp);
-        else if (!q[0])
-            rc = hs_fail(err, HS_EINPUT, where, line, "quantity", "empty");
+            rc = hs_fail(err, HS_EINPUT, where, line, "experiment", "'%s', but the run was '%s'", table_cell(t, r, 0),
+                         exp);
+        else if (!q[0]) rc = hs_fail(err, HS_EINPUT, where, line, "quantity", "empty");
         else if (!(nv && nv <= 63) || *end || !isfinite(v))
             rc = hs_fail(err, HS_EINPUT, where, line, "value", "'%s' is not a finite number", val);
-        else if (r >= rows)
-            rc = hs_fail(err, HS_EINPUT, where, line, "", "more rows than the stamp's %d", rows);
+        else if (r >= rows) rc = hs_fail(err, HS_EINPUT, where, line, "", "more rows than the stamp's %d", rows);
         for (int i = 0; i < r && rc == HS_OK; i++)
             if (strcmp(table_cell(t, i, 1), c) == 0 && strcmp(table_cell(t, i, 2), q) == 0)
                 rc = hs_fail(err, HS_EINPUT, where, line, "", "case '%s', quantity '%s' appears twice", c, q);
     }
     if (rc == HS_OK && t->nrows != rows)
         rc = hs_fail(err, HS_EINPUT, where, 0, "", "%d rows, but the run reported %d", t->nrows, rows);
-    if (rc == HS_OK && rows < 1)
-        rc = hs_fail(err, HS_EINPUT, where, 0, "", "no figures: the run reported nothing");
+    if (rc == HS_OK && rows < 1) rc = hs_fail(err, HS_EINPUT, where, 0, "", "no figures: the run reported nothing");
     table_free(t);
     return rc;
 }
@@ -194,8 +177,7 @@ int out_validate(const char *dir, struct hs_error *err)
     char exp[256] = "";
     unsigned long long sum = 0;
     const char *where = rp ? rp : dir;
-    if (!sp || !rp)
-        rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
+    if (!sp || !rp) rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
     else if (!stamp || strncmp(stamp, STAMP_MAGIC "\n", strlen(STAMP_MAGIC) + 1) != 0)
         rc = hs_fail(err, HS_EINPUT, sp, 0, "", "no handsim stamp: the folder was not published by a handsim run");
     else {
@@ -205,8 +187,7 @@ int out_validate(const char *dir, struct hs_error *err)
             sscanf(h + 17, "%llx", &sum) != 1)
             rc = hs_fail(err, HS_EINPUT, sp, 0, "", "the stamp is damaged (experiment, rows or checksum missing)");
     }
-    if (rc == HS_OK && !text)
-        rc = hs_fail(err, HS_EINPUT, where, 0, "", "missing or unreadable");
+    if (rc == HS_OK && !text) rc = hs_fail(err, HS_EINPUT, where, 0, "", "missing or unreadable");
     if (rc == HS_OK && out_fnv1a64(text, len) != sum)
         rc = hs_fail(err, HS_EINPUT, where, 0, "",
                      "is not the file the run wrote (its checksum differs from the stamp's): truncated or edited");
@@ -225,16 +206,14 @@ int out_validate(const char *dir, struct hs_error *err)
 
 void out_set_table_body(struct out *o, const char *markdown)
 {
-    if (!o)
-        return;
+    if (!o) return;
     free(o->body);
     o->body = markdown ? strdup(markdown) : NULL;
 }
 
 void out_set_table_text(struct out *o, const char *title, const char *note)
 {
-    if (!o)
-        return;
+    if (!o) return;
     free(o->title);
     free(o->note);
     o->title = title ? strdup(title) : NULL;
@@ -245,8 +224,7 @@ void out_set_table_text(struct out *o, const char *title, const char *note)
 static void put_cell_text(FILE *f, const char *s)
 {
     for (; *s; s++) {
-        if (*s == '|')
-            fputc('\\', f);
+        if (*s == '|') fputc('\\', f);
         fputc(*s, f);
     }
 }
@@ -258,29 +236,24 @@ static int print_table(const struct out *o, FILE *f)
     const char **units = malloc((size_t)(n ? n : 1) * sizeof *units);
     int *cell = NULL;
     int nc = 0, nq = 0;
-    if (!cases || !quants || !units)
-        goto fail;
+    if (!cases || !quants || !units) goto fail;
     for (int i = 0; i < n; i++) {
-        if (out_find_name(cases, nc, o->rows[i].case_name) < 0)
-            cases[nc++] = o->rows[i].case_name;
+        if (out_find_name(cases, nc, o->rows[i].case_name) < 0) cases[nc++] = o->rows[i].case_name;
         if (out_find_name(quants, nq, o->rows[i].quantity) < 0) {
             units[nq] = o->rows[i].unit;
             quants[nq++] = o->rows[i].quantity;
         }
     }
-    cell = malloc((size_t)(nc * nq > 0 ? nc * nq : 1) * sizeof *cell);   /* row index per (case, quantity) */
-    if (!cell)
-        goto fail;
-    for (int i = 0; i < nc * nq; i++)
-        cell[i] = -1;
+    cell = malloc((size_t)(nc * nq > 0 ? nc * nq : 1) * sizeof *cell); /* row index per (case, quantity) */
+    if (!cell) goto fail;
+    for (int i = 0; i < nc * nq; i++) cell[i] = -1;
     for (int i = 0; i < n; i++)
         cell[out_find_name(cases, nc, o->rows[i].case_name) * nq + out_find_name(quants, nq, o->rows[i].quantity)] = i;
 
     if (o->body) {
         fprintf(f, "# %s\n\n%s", o->title ? o->title : o->experiment, o->body);
         nq = 0, nc = 0;
-    } else
-        fprintf(f, "# %s\n\n| case |", o->title ? o->title : o->experiment);
+    } else fprintf(f, "# %s\n\n| case |", o->title ? o->title : o->experiment);
     for (int q = 0; q < nq; q++) {
         fputc(' ', f);
         put_cell_text(f, quants[q]);
@@ -293,8 +266,7 @@ static int print_table(const struct out *o, FILE *f)
     }
     if (!o->body) {
         fputs("\n|---|", f);
-        for (int q = 0; q < nq; q++)
-            fputs("---|", f);
+        for (int q = 0; q < nq; q++) fputs("---|", f);
         fputc('\n', f);
     }
     for (int c = 0; c < nc; c++) {
@@ -303,10 +275,8 @@ static int print_table(const struct out *o, FILE *f)
         fputs(" |", f);
         for (int q = 0; q < nq; q++) {
             int r = cell[c * nq + q];
-            if (r >= 0)
-                fprintf(f, " %.4g |", unsigned_zero(o->rows[r].value));
-            else
-                fputs("  |", f);
+            if (r >= 0) fprintf(f, " %.4g |", unsigned_zero(o->rows[r].value));
+            else fputs("  |", f);
         }
         fputc('\n', f);
     }
@@ -329,16 +299,14 @@ fail:
 
 void out_print_table(const struct out *o, FILE *f)
 {
-    if (o && f && print_table(o, f) != 0)
-        fputs("(table not printed: out of memory)\n", f);
+    if (o && f && print_table(o, f) != 0) fputs("(table not printed: out of memory)\n", f);
 }
 
 int out_write_table(struct out *o, struct hs_error *err)
 {
     char path[4096];
     FILE *f = out_open_staged(o, "table.md", path, sizeof path, err);
-    if (!f)
-        return err ? err->status : HS_EINTERNAL;
+    if (!f) return err ? err->status : HS_EINTERNAL;
     if (print_table(o, f) != 0) {
         fclose(f);
         return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
@@ -351,12 +319,10 @@ int out_write_table(struct out *o, struct hs_error *err)
 int out_record(struct out *o, const char *resolved_scene_text, const char *version, const char *gitrev,
                struct hs_error *err)
 {
-    if (!o)
-        return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_record without a run");
+    if (!o) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out_record without a run");
     char path[4096];
     FILE *f = out_open_staged(o, "run.cfg", path, sizeof path, err);
-    if (!f)
-        return err ? err->status : HS_EINTERNAL;
+    if (!f) return err ? err->status : HS_EINTERNAL;
     /* '#' starts a comment in libconfig, so run.cfg stays a loadable scene. */
     fprintf(f, "# handsim %s (git %s)\n", version && version[0] ? version : "unknown",
             gitrev && gitrev[0] ? gitrev : "unknown");
@@ -364,7 +330,6 @@ int out_record(struct out *o, const char *resolved_scene_text, const char *versi
     const char *text = resolved_scene_text ? resolved_scene_text : "";
     size_t len = strlen(text);
     fputs(text, f);
-    if (len && text[len - 1] != '\n')
-        fputc('\n', f);
+    if (len && text[len - 1] != '\n') fputc('\n', f);
     return out_close_staged(f, path, err);
 }

@@ -16,11 +16,11 @@
 #include <string.h>
 #include <sys/stat.h>
 
-static const char *const hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "passive_dof", "passive_rows",
-                                        "firing_period_ms", "strength", "activation_max", "surgeries", "muscle_set",
-                                        NULL};
-static const char *const output_keys[] = {"trajectory", "trajectory_rate_hz", "formats", "frames", "fps", "size",
-                                          "view", NULL};
+static const char *const hand_keys[] = {"hand_length_cm", "hand_breadth_cm",  "passive",  "passive_dof",
+                                        "passive_rows",   "firing_period_ms", "strength", "activation_max",
+                                        "surgeries",      "muscle_set",       NULL};
+static const char *const output_keys[] = {
+    "trajectory", "trajectory_rate_hz", "formats", "frames", "fps", "size", "view", NULL};
 
 const config_setting_t *scene_root_or(const struct scene *s, const void *g)
 {
@@ -112,7 +112,8 @@ static void relocate(config_setting_t *st, const struct scene_text *t)
     st->file = f;
     st->line = (unsigned)l;
     if (config_setting_is_aggregate(st))
-        for (int i = 0, n = config_setting_length(st); i < n; i++) relocate(config_setting_get_elem(st, (unsigned)i), t);
+        for (int i = 0, n = config_setting_length(st); i < n; i++)
+            relocate(config_setting_get_elem(st, (unsigned)i), t);
 }
 
 static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *err);
@@ -132,7 +133,7 @@ void scene_config_prepare(config_t *cfg, int options, const char *include_dir)
 {
     config_init(cfg);
     config_set_options(cfg, options);
-    if (include_dir) config_set_include_dir(cfg, include_dir);   /* libconfig 1.5 strdup()s it: never NULL */
+    if (include_dir) config_set_include_dir(cfg, include_dir); /* libconfig 1.5 strdup()s it: never NULL */
 }
 
 static config_t *new_config(const char *include_dir)
@@ -168,7 +169,8 @@ static int read_expanded(struct scene *s, const char *path, const char *text, si
         int l;
         scene_text_where(t, we.line, &f, &l);
         rc = w == -2 ? hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory")
-                     : hs_fail(err, HS_EINPUT, f, l, we.key, "%s is too large for a whole number (at most 64 bits)", we.literal);
+                     : hs_fail(err, HS_EINPUT, f, l, we.key, "%s is too large for a whole number (at most 64 bits)",
+                               we.literal);
         scene_free(s);
         return rc;
     }
@@ -208,7 +210,11 @@ int scene_load(const char *path, const char *data_dir, struct scene *s, struct h
     FILE *probe = fopen(path, "rb");
     if (!probe) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open the scene file");
     int c, nul = 0;
-    while ((c = fgetc(probe)) != EOF) if (c == 0) { nul = 1; break; }
+    while ((c = fgetc(probe)) != EOF)
+        if (c == 0) {
+            nul = 1;
+            break;
+        }
     fclose(probe);
     if (nul) return hs_fail(err, HS_EINPUT, path, 0, "", "binary data (NUL byte): not a scene file");
     if (strlen(path) >= PATH_MAX)
@@ -247,10 +253,13 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
      * silently mean the default; a step longer than the duration would take no step at all */
     const config_setting_t *dm = config_setting_get_member(root, "duration_s");
     if (dm && !(s->duration_s > 0))
-        FAIL(err, s, root, dm, "duration_s", "%g s: a run needs a duration above 0 (leave the key out for the "
-                                             "experiment's default)", s->duration_s);
+        FAIL(err, s, root, dm, "duration_s",
+             "%g s: a run needs a duration above 0 (leave the key out for the "
+             "experiment's default)",
+             s->duration_s);
     if (dm && s->dt_s > s->duration_s * (1 + 1e-9))
-        FAIL(err, s, root, config_setting_get_member(root, "time_step_ms") ? config_setting_get_member(root, "time_step_ms") : dm,
+        FAIL(err, s, root,
+             config_setting_get_member(root, "time_step_ms") ? config_setting_get_member(root, "time_step_ms") : dm,
              "time_step_ms", "a step of %g ms is longer than the run's duration of %g s: no step would be taken",
              1e3 * s->dt_s, s->duration_s);
     if ((rc = scene_num(s, root, "wall_limit_s", 0, 0, 1e6, 0, &s->wall_limit_s, err))) return rc;
@@ -261,7 +270,7 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
     }
     s->fps = 30;
     s->traj_rate_hz = 200;
-    s->traj_formats = 1 | 2;     /* csv and mot: output.h TRAJ_CSV | TRAJ_MOT */
+    s->traj_formats = 1 | 2; /* csv and mot: output.h TRAJ_CSV | TRAJ_MOT */
     s->frame_w = 640, s->frame_h = 480;
     snprintf(s->view, sizeof s->view, "side");
     const config_setting_t *out = config_setting_get_member(root, "outputs");
@@ -295,18 +304,20 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
         if ((rc = scene_str(s, out, "size", "640x480", NULL, size, sizeof size, err))) return rc;
         int used = -1;
         if (sscanf(size, "%dx%d%n", &s->frame_w, &s->frame_h, &used) != 2 || used < 0 || size[used] != '\0' ||
-            s->frame_w < 16 || s->frame_h < 16 ||
-            s->frame_w > 8192 || s->frame_h > 8192)
-            FAIL(err, s, out, config_setting_get_member(out, "size"), "size", "'%s' is not WIDTHxHEIGHT (16..8192)", size);
+            s->frame_w < 16 || s->frame_h < 16 || s->frame_w > 8192 || s->frame_h > 8192)
+            FAIL(err, s, out, config_setting_get_member(out, "size"), "size", "'%s' is not WIDTHxHEIGHT (16..8192)",
+                 size);
     } else s->want_trajectory = 1;
     const config_setting_t *cases = config_setting_get_member(root, "cases");
     if (cases) {
-        if (!config_setting_is_list(cases)) FAIL(err, s, root, cases, "cases", "expected a list of groups ( { name = \"1\"; ... }, ... )");
+        if (!config_setting_is_list(cases))
+            FAIL(err, s, root, cases, "cases", "expected a list of groups ( { name = \"1\"; ... }, ... )");
         int n = config_setting_length(cases);
         if (n > SCENE_MAX_CASES) FAIL(err, s, root, cases, "cases", "%d cases, at most %d", n, SCENE_MAX_CASES);
         for (int i = 0; i < n; i++) {
             const config_setting_t *e = config_setting_get_elem(cases, (unsigned)i);
-            if (!config_setting_is_group(e)) FAIL(err, s, root, cases, "cases", "case %d is not a group { ... }", i + 1);
+            if (!config_setting_is_group(e))
+                FAIL(err, s, root, cases, "cases", "case %d is not a group { ... }", i + 1);
             char nm[64];
             if ((rc = scene_str(s, e, "name", NULL, NULL, nm, sizeof nm, err))) return rc;
             for (const char *p = nm; *p; p++)
@@ -316,13 +327,13 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
                          "'%s': case names may hold letters, digits, '_', '-' and '.' only", nm);
             /* case names become file and folder names (trajectory_<case>.csv, frames/<case>/): "..",
              * "." or a hidden name would leave or hide in the output folder */
-            if (!nm[0])
-                FAIL(err, s, e, config_setting_get_member(e, "name"), "name", "empty: a case needs a name");
+            if (!nm[0]) FAIL(err, s, e, config_setting_get_member(e, "name"), "name", "empty: a case needs a name");
             if (nm[0] == '.')
                 FAIL(err, s, e, config_setting_get_member(e, "name"), "name",
                      "'%s': a case name may not start with '.' (it names files in the output folder)", nm);
             for (int k = 0; k < s->ncases; k++)
-                if (strcmp(s->case_name[k], nm) == 0) FAIL(err, s, e, config_setting_get_member(e, "name"), "name", "case '%s' appears twice", nm);
+                if (strcmp(s->case_name[k], nm) == 0)
+                    FAIL(err, s, e, config_setting_get_member(e, "name"), "name", "case '%s' appears twice", nm);
             snprintf(s->case_name[s->ncases], sizeof s->case_name[0], "%s", nm);
             s->case_setting[s->ncases++] = e;
         }
@@ -331,4 +342,3 @@ static int scene_parse(struct scene *s, const char *data_dir, struct hs_error *e
     if (og && s->ncases == 0 && (rc = scene_check_object(s, og, &s->object, err))) return rc;
     return HS_OK;
 }
-

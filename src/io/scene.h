@@ -18,35 +18,35 @@
 #define SCENE_MAX_CASES 128
 
 struct scene {
-    char path[4096];             /* the scene file as given */
-    char name[64];               /* its base name without .cfg: the default output folder name */
+    char path[4096]; /* the scene file as given */
+    char name[64];   /* its base name without .cfg: the default output folder name */
     char experiment[64];
     char title[256];
-    struct model_spec hand;      /* scene-level hand */
-    double dt_s;                 /* time_step_ms, default 1 */
-    int second_order;            /* integrator: 0 "backward_euler" (the default), 1 "extrapolated_euler" */
-    double duration_s;           /* default: the experiment's */
-    struct environment object;   /* scene-level object (kind ENV_NONE when absent) */
+    struct model_spec hand;    /* scene-level hand */
+    double dt_s;               /* time_step_ms, default 1 */
+    int second_order;          /* integrator: 0 "backward_euler" (the default), 1 "extrapolated_euler" */
+    double duration_s;         /* default: the experiment's */
+    struct environment object; /* scene-level object (kind ENV_NONE when absent) */
     /* outputs */
     int want_trajectory, want_frames;
-    double traj_rate_hz;         /* trajectory rows per simulated second (default 200) */
-    unsigned traj_formats;       /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO (output.h; default csv and mot) */
-    double fps;                  /* frames per simulated second */
+    double traj_rate_hz;   /* trajectory rows per simulated second (default 200) */
+    unsigned traj_formats; /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO (output.h; default csv and mot) */
+    double fps;            /* frames per simulated second */
     int frame_w, frame_h;
     char view[32];
-    double wall_limit_s;         /* 0: none */
+    double wall_limit_s; /* 0: none */
     int ncases;
     char case_name[SCENE_MAX_CASES][64];
-    const void *case_setting[SCENE_MAX_CASES];  /* opaque libconfig settings of each case */
-    const void *root;            /* opaque: the root setting */
-    void *cfg;                   /* opaque: the config_t, owned */
-    void *text;                  /* opaque: the expanded text and its line map (scene_include.h), owned */
+    const void *case_setting[SCENE_MAX_CASES]; /* opaque libconfig settings of each case */
+    const void *root;                          /* opaque: the root setting */
+    void *cfg;                                 /* opaque: the config_t, owned */
+    void *text;                                /* opaque: the expanded text and its line map (scene_include.h), owned */
 };
 
 /* Load and validate the scene-level part. data_dir is the repository root for the hand tables.
  * Returns HS_OK, or HS_EINPUT with err naming file:line: key. */
 int scene_load(const char *path, const char *data_dir, struct scene *s, struct hs_error *err);
-void scene_free(struct scene *s);        /* accepts a zeroed or failed scene */
+void scene_free(struct scene *s); /* accepts a zeroed or failed scene */
 
 /* The resolved scene (includes expanded) as text, for the run record. Caller frees. */
 char *scene_resolved_text(const struct scene *s);
@@ -58,8 +58,8 @@ int scene_num(const struct scene *s, const void *group, const char *key, double 
               int required, double *out, struct hs_error *err);
 int scene_bool(const struct scene *s, const void *group, const char *key, int dflt, int *out, struct hs_error *err);
 /* a string that must be one of allowed[] (NULL-terminated; NULL allowed = any) */
-int scene_str(const struct scene *s, const void *group, const char *key, const char *dflt,
-              const char *const *allowed, char *out, size_t n, struct hs_error *err);
+int scene_str(const struct scene *s, const void *group, const char *key, const char *dflt, const char *const *allowed,
+              char *out, size_t n, struct hs_error *err);
 /* a list (or array) of strings; each must satisfy check (may be NULL) which returns >= 0 if valid */
 int scene_str_list(const struct scene *s, const void *group, const char *key, int (*check)(const char *),
                    char out[][32], int max, int *count, struct hs_error *err);
@@ -120,18 +120,27 @@ int scene_check_includes_text(const char *text, size_t len, const char *name, co
  * scene_node.c) stays its one user (Makefile, OWN_libconfig). A node is a setting of a tree or of a
  * loaded scene (the const void * settings above are nodes too). The functions mirror libconfig's: same
  * values, same lines, same text written. */
-enum scene_type { SCENE_NONE, SCENE_GROUP, SCENE_INT, SCENE_INT64, SCENE_FLOAT, SCENE_STRING, SCENE_BOOL,
-                  SCENE_ARRAY, SCENE_LIST };
-struct scene_node;   /* opaque: a libconfig setting */
-enum scene_type scene_node_type(const struct scene_node *n);   /* SCENE_NONE for NULL */
-int scene_node_length(const struct scene_node *n);             /* members or elements; 0 for a value */
-struct scene_node *scene_node_elem(const struct scene_node *n, int i);            /* NULL past the end */
-struct scene_node *scene_node_member(const struct scene_node *n, const char *name);   /* NULL: absent */
+enum scene_type {
+    SCENE_NONE,
+    SCENE_GROUP,
+    SCENE_INT,
+    SCENE_INT64,
+    SCENE_FLOAT,
+    SCENE_STRING,
+    SCENE_BOOL,
+    SCENE_ARRAY,
+    SCENE_LIST
+};
+struct scene_node;                                                     /* opaque: a libconfig setting */
+enum scene_type scene_node_type(const struct scene_node *n);           /* SCENE_NONE for NULL */
+int scene_node_length(const struct scene_node *n);                     /* members or elements; 0 for a value */
+struct scene_node *scene_node_elem(const struct scene_node *n, int i); /* NULL past the end */
+struct scene_node *scene_node_member(const struct scene_node *n, const char *name); /* NULL: absent */
 struct scene_node *scene_node_parent(const struct scene_node *n);
-int scene_node_index(const struct scene_node *n);               /* its place in its parent */
-const char *scene_node_name(const struct scene_node *n);        /* NULL for list elements and the root */
-const char *scene_node_file(const struct scene_node *n);        /* NULL when not known */
-int scene_node_line(const struct scene_node *n);                /* 0 for NULL */
+int scene_node_index(const struct scene_node *n);        /* its place in its parent */
+const char *scene_node_name(const struct scene_node *n); /* NULL for list elements and the root */
+const char *scene_node_file(const struct scene_node *n); /* NULL when not known */
+int scene_node_line(const struct scene_node *n);         /* 0 for NULL */
 int scene_node_int(const struct scene_node *n);
 long long scene_node_int64(const struct scene_node *n);
 double scene_node_float(const struct scene_node *n);
@@ -151,15 +160,15 @@ int scene_node_remove(struct scene_node *g, const char *name);
  * "name :", braces on their own lines). include_dir: where libconfig resolves @include (NULL: none). */
 enum scene_tree_style { SCENE_TREE_SWEEP, SCENE_TREE_SCENE };
 struct scene_tree;
-struct scene_tree *scene_tree_new(enum scene_tree_style style, const char *include_dir);   /* NULL: no memory */
+struct scene_tree *scene_tree_new(enum scene_tree_style style, const char *include_dir); /* NULL: no memory */
 /* Read text (NUL-terminated) or, when text is NULL, the file path: 0, or -1 with the error below. */
 int scene_tree_read(struct scene_tree *t, const char *path, const char *text);
 const char *scene_tree_error_text(const struct scene_tree *t);
-const char *scene_tree_error_file(const struct scene_tree *t);   /* NULL: the file read */
+const char *scene_tree_error_file(const struct scene_tree *t); /* NULL: the file read */
 int scene_tree_error_line(const struct scene_tree *t);
-int scene_tree_error_is_io(const struct scene_tree *t);          /* 1: the file could not be read */
+int scene_tree_error_is_io(const struct scene_tree *t); /* 1: the file could not be read */
 struct scene_node *scene_tree_root(const struct scene_tree *t);
 void scene_tree_write(const struct scene_tree *t, FILE *f);
-void scene_tree_free(struct scene_tree *t);                     /* accepts NULL */
+void scene_tree_free(struct scene_tree *t); /* accepts NULL */
 
 #endif

@@ -8,28 +8,29 @@
 #include <stdio.h>
 #include <string.h>
 
-const char *const scene_case_hand_keys[] = {"hand_length_cm", "hand_breadth_cm", "passive", "passive_dof",
-                                            "passive_rows", "firing_period_ms", "strength", "activation_max",
-                                            "surgeries", "muscle_set", NULL};
-static const char *const object_keys[] = {"kind", "diameter_cm", "length_cm", "mass_kg", "x_cm", "y_cm", "z_cm",
-                                          "normal", "pads", "lateral_pad", NULL};
+const char *const scene_case_hand_keys[] = {"hand_length_cm", "hand_breadth_cm",  "passive",  "passive_dof",
+                                            "passive_rows",   "firing_period_ms", "strength", "activation_max",
+                                            "surgeries",      "muscle_set",       NULL};
+static const char *const object_keys[] = {"kind", "diameter_cm", "length_cm", "mass_kg",     "x_cm", "y_cm",
+                                          "z_cm", "normal",      "pads",      "lateral_pad", NULL};
 static const char *const surgery_keys[] = {"kind", "dof", "angle_deg", "muscle", "arms_cm", NULL};
 
 /* ---- hand ---------------------------------------------------------------------------------- */
 
-static int read_surgeries(const struct scene *s, const config_setting_t *g, struct model_spec *h,
-                          struct hs_error *err)
+static int read_surgeries(const struct scene *s, const config_setting_t *g, struct model_spec *h, struct hs_error *err)
 {
     const config_setting_t *L = config_setting_get_member(g, "surgeries");
     if (!L) return HS_OK;
-    if (!config_setting_is_list(L)) FAIL(err, s, g, L, "surgeries", "expected a list of groups ( { kind = \"...\"; }, ... )");
+    if (!config_setting_is_list(L))
+        FAIL(err, s, g, L, "surgeries", "expected a list of groups ( { kind = \"...\"; }, ... )");
     int n = config_setting_length(L);
     if (n > MAX_SURGERIES) FAIL(err, s, g, L, "surgeries", "%d surgeries, at most %d", n, MAX_SURGERIES);
     h->nsurgeries = 0;
     static const char *const kinds[] = {"zancolli_lasso", "intrinsicplasty", "fusion", "transfer", NULL};
     for (int i = 0; i < n; i++) {
         const config_setting_t *e = config_setting_get_elem(L, (unsigned)i);
-        if (!config_setting_is_group(e)) FAIL(err, s, g, L, "surgeries", "entry %d is not a group { kind = ...; }", i + 1);
+        if (!config_setting_is_group(e))
+            FAIL(err, s, g, L, "surgeries", "entry %d is not a group { kind = ...; }", i + 1);
         int rc;
         if ((rc = scene_check_keys(s, e, "a surgery", surgery_keys, err))) return rc;
         char kind[32], name[32];
@@ -47,7 +48,8 @@ static int read_surgeries(const struct scene *s, const config_setting_t *g, stru
             sg->angle_rad = a * HS_DEG;
         } else {
             sg->kind = SURGERY_TRANSFER;
-            if ((rc = scene_str_name(s, e, "muscle", NULL, hs_muscle_abbr, MUS_COUNT, name, sizeof name, err))) return rc;
+            if ((rc = scene_str_name(s, e, "muscle", NULL, hs_muscle_abbr, MUS_COUNT, name, sizeof name, err)))
+                return rc;
             sg->muscle = hs_muscle_from_abbr(name);
             const config_setting_t *arms = config_setting_get_member(e, "arms_cm");
             if (!arms || !config_setting_is_group(arms))
@@ -122,8 +124,9 @@ static int read_passive_rows(const struct scene *s, const config_setting_t *g, s
     /* the file that sets it, as the include search found it (scene_include.h): a path that opens */
     const char *where = scene_file_of(s, m);
     const char *sl = strrchr(where, '/');
-    int n = v[0] == '/' || !sl ? snprintf(h->passive_rows, sizeof h->passive_rows, "%s", v)
-                               : snprintf(h->passive_rows, sizeof h->passive_rows, "%.*s/%s", (int)(sl - where), where, v);
+    int n = v[0] == '/' || !sl
+                ? snprintf(h->passive_rows, sizeof h->passive_rows, "%s", v)
+                : snprintf(h->passive_rows, sizeof h->passive_rows, "%.*s/%s", (int)(sl - where), where, v);
     if (n < 0 || (size_t)n >= sizeof h->passive_rows) FAIL(err, s, g, m, "passive_rows", "path too long");
     FILE *t = fopen(h->passive_rows, "r");
     if (!t) FAIL(err, s, g, m, "passive_rows", "cannot read %s", h->passive_rows);
@@ -142,7 +145,7 @@ int scene_read_hand(const struct scene *s, const config_setting_t *g, struct mod
     if ((rc = scene_num(s, g, "hand_breadth_cm", 100 * h->hand_breadth_m, 5, 15, 0, &v, err))) return rc;
     h->hand_breadth_m = 0.01 * v;
     if ((rc = scene_str_name(s, g, "passive", hs_passive_level_name[h->passive_level], hs_passive_level_name,
-                         PASSIVE_LEVEL_COUNT, lev, sizeof lev, err)))
+                             PASSIVE_LEVEL_COUNT, lev, sizeof lev, err)))
         return rc;
     h->passive_level = (enum hs_passive_level)hs_passive_level_from_name(lev);
     if ((rc = read_passive_dof(s, g, h, err))) return rc;
@@ -154,8 +157,8 @@ int scene_read_hand(const struct scene *s, const config_setting_t *g, struct mod
     if ((rc = scene_num(s, g, "strength", h->strength_scale, 0.01, 10, 0, &h->strength_scale, err))) return rc;
     /* the muscle parameters: Table 2, or a named alternative set (muscles/muscle_sets/) */
     char set[64];
-    if ((rc = scene_str_name(s, g, "muscle_set", hs_muscle_set_name[h->muscle_set], hs_muscle_set_name, MUSCLE_SET_COUNT,
-                         set, sizeof set, err)))
+    if ((rc = scene_str_name(s, g, "muscle_set", hs_muscle_set_name[h->muscle_set], hs_muscle_set_name,
+                             MUSCLE_SET_COUNT, set, sizeof set, err)))
         return rc;
     for (int k = 0; k < MUSCLE_SET_COUNT; k++)
         if (strcmp(set, hs_muscle_set_name[k]) == 0) h->muscle_set = (enum muscle_set)k;
@@ -173,7 +176,8 @@ int scene_read_object(const struct scene *s, const config_setting_t *g, struct e
     char kind[32];
     if ((rc = scene_check_keys(s, g, "object", object_keys, err))) return rc;
     if ((rc = scene_str(s, g, "kind", knames[e->kind], kinds, kind, sizeof kind, err))) return rc;
-    for (int k = 0; k < 4; k++) if (strcmp(kind, knames[k]) == 0) e->kind = (enum env_kind)k;
+    for (int k = 0; k < 4; k++)
+        if (strcmp(kind, knames[k]) == 0) e->kind = (enum env_kind)k;
     double v;
     if ((rc = scene_num(s, g, "diameter_cm", 200 * e->radius_m, 0.1, 30, 0, &v, err))) return rc;
     e->radius_m = 0.005 * v;
@@ -206,11 +210,12 @@ int scene_read_object(const struct scene *s, const config_setting_t *g, struct e
 }
 
 int scene_check_object(const struct scene *s, const config_setting_t *g, const struct environment *e,
-                        struct hs_error *err)
+                       struct hs_error *err)
 {
     if ((e->kind == ENV_FIXED_CYLINDER || e->kind == ENV_FREE_CYLINDER) && (!(e->radius_m > 0) || !(e->length_m > 0)))
         FAIL(err, s, g, NULL, "diameter_cm", "a cylinder needs diameter_cm and length_cm");
-    if (e->kind == ENV_FREE_CYLINDER && !(e->mass_kg > 0)) FAIL(err, s, g, NULL, "mass_kg", "a free cylinder needs a mass");
+    if (e->kind == ENV_FREE_CYLINDER && !(e->mass_kg > 0))
+        FAIL(err, s, g, NULL, "mass_kg", "a free cylinder needs a mass");
     if (e->kind == ENV_PLANE && fabs(e->plane_normal[0]) + fabs(e->plane_normal[1]) + fabs(e->plane_normal[2]) == 0)
         FAIL(err, s, g, NULL, "normal", "a plane needs a normal");
     return HS_OK;
@@ -234,7 +239,8 @@ int scene_case_object(const struct scene *s, int c, struct environment *out, str
 void scene_locate_surgery(const struct scene *s, int c, int k, struct hs_error *err)
 {
     const config_setting_t *L = NULL;
-    if (c >= 0 && c < s->ncases) L = config_setting_get_member((const config_setting_t *)s->case_setting[c], "surgeries");
+    if (c >= 0 && c < s->ncases)
+        L = config_setting_get_member((const config_setting_t *)s->case_setting[c], "surgeries");
     if (!L) {
         const config_setting_t *hg = config_setting_get_member(scene_root_or(s, NULL), "hand");
         L = hg ? config_setting_get_member(hg, "surgeries") : NULL;
@@ -257,11 +263,12 @@ void scene_locate_object(const struct scene *s, int c, const char *key, struct h
 {
     if (!err) return;
     const config_setting_t *groups[2] = {NULL, config_setting_get_member(scene_root_or(s, NULL), "object")};
-    if (c >= 0 && c < s->ncases) groups[0] = config_setting_get_member((const config_setting_t *)s->case_setting[c], "object");
+    if (c >= 0 && c < s->ncases)
+        groups[0] = config_setting_get_member((const config_setting_t *)s->case_setting[c], "object");
     const config_setting_t *g = NULL, *m = NULL;
     for (int i = 0; i < 2 && !m; i++)
         if (groups[i]) {
-            if (!g) g = groups[i];   /* the nearest group, for a key left at its default */
+            if (!g) g = groups[i]; /* the nearest group, for a key left at its default */
             if ((m = config_setting_get_member(groups[i], key))) g = groups[i];
         }
     const config_setting_t *w = m ? m : g;

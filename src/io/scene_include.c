@@ -31,7 +31,7 @@ static int append(struct scene_text *t, const char *s, size_t n)
 
 static int add_seg(struct scene_text *t, int start, int line0, int file)
 {
-    if (t->nseg && t->seg[t->nseg - 1].start == start) t->nseg--;   /* an empty segment: replaced */
+    if (t->nseg && t->seg[t->nseg - 1].start == start) t->nseg--; /* an empty segment: replaced */
     if (t->nseg == t->segcap) {
         int nc = t->segcap ? 2 * t->segcap : 16;
         struct scene_seg *s = realloc(t->seg, (size_t)nc * sizeof *s);
@@ -62,8 +62,10 @@ char *scene_read_file(const char *path, size_t *len)
         n += got;
         if (n == cap - 1) {
             char *b = cap < SCENE_TEXT_MAX ? realloc(text, cap *= 2) : NULL;
-            if (!b) { free(text); text = NULL; }
-            else text = b;
+            if (!b) {
+                free(text);
+                text = NULL;
+            } else text = b;
         }
     }
     fclose(f);
@@ -82,7 +84,7 @@ struct ctx {
     struct scene_text *t;
     char topdir[PATH_MAX];
     const char *data_dir;
-    int line;                    /* lines of expanded text so far */
+    int line; /* lines of expanded text so far */
     struct hs_error *err;
 };
 
@@ -95,7 +97,8 @@ static int resolve(struct ctx *c, const char *from, int at, const char *name, ch
     if (name[0] == '/') snprintf(cand[nc++], sizeof cand[0], "%.*s", PATH_MAX, name);
     else {
         snprintf(cand[nc++], sizeof cand[0], "%.*s/%.*s", PATH_MAX / 2, c->topdir, PATH_MAX / 2, name);
-        if (strcmp(fromdir, c->topdir)) snprintf(cand[nc++], sizeof cand[0], "%.*s/%.*s", PATH_MAX / 2, fromdir, PATH_MAX / 2, name);
+        if (strcmp(fromdir, c->topdir))
+            snprintf(cand[nc++], sizeof cand[0], "%.*s/%.*s", PATH_MAX / 2, fromdir, PATH_MAX / 2, name);
         if (c->data_dir && c->data_dir[0])
             snprintf(cand[nc++], sizeof cand[0], "%.*s/scenes/%.*s", PATH_MAX / 2, c->data_dir, PATH_MAX / 2, name);
     }
@@ -105,7 +108,8 @@ static int resolve(struct ctx *c, const char *from, int at, const char *name, ch
         struct stat st;
         int there = stat(cand[i], &st) == 0;
         if (there && S_ISDIR(st.st_mode))
-            return hs_fail(c->err, HS_EINPUT, from, at, "@include", "'%s' is a folder (%s), not a scene file", name, cand[i]);
+            return hs_fail(c->err, HS_EINPUT, from, at, "@include", "'%s' is a folder (%s), not a scene file", name,
+                           cand[i]);
         if (there && S_ISREG(st.st_mode)) {
             FILE *f = fopen(cand[i], "rb");
             if (f) {
@@ -142,20 +146,30 @@ static int expand(struct ctx *c, const char *path, const char *text, size_t len,
         int is_include = 0;
         if (in_comment) {
             const char *close = NULL;
-            for (const char *k = p; k + 1 < e; k++) if (k[0] == '*' && k[1] == '/') { close = k; break; }
-            if (close) { in_comment = 0; p = close + 2; }
-            else p = e;
+            for (const char *k = p; k + 1 < e; k++)
+                if (k[0] == '*' && k[1] == '/') {
+                    close = k;
+                    break;
+                }
+            if (close) {
+                in_comment = 0;
+                p = close + 2;
+            } else p = e;
         }
         while (p < e && (*p == ' ' || *p == '\t')) p++;
         if (e - p >= 2 && p[0] == '/' && p[1] == '*') {
             int closed = 0;
-            for (const char *k = p + 2; k + 1 < e; k++) if (k[0] == '*' && k[1] == '/') { closed = 1; break; }
+            for (const char *k = p + 2; k + 1 < e; k++)
+                if (k[0] == '*' && k[1] == '/') {
+                    closed = 1;
+                    break;
+                }
             if (!closed) in_comment = 1;
         } else if (e - p > 8 && strncmp(p, "@include", 8) == 0) {
             p += 8;
             while (p < e && (*p == ' ' || *p == '\t')) p++;
             if (p < e && *p == '"') q = memchr(p + 1, '"', (size_t)(e - p - 1));
-            is_include = q != NULL;   /* malformed: left for libconfig's parser to report with its line */
+            is_include = q != NULL; /* malformed: left for libconfig's parser to report with its line */
         }
         if (!is_include) {
             if (append(c->t, this_line, n)) return hs_fail(c->err, HS_EINPUT, path, line, "", "scene text too large");
@@ -181,7 +195,8 @@ static int expand(struct ctx *c, const char *path, const char *text, size_t len,
         free(itext);
         if (rc) return rc;
         /* back in this file, at the next line */
-        if (add_seg(c->t, c->line + 1, line + 1, fi)) return hs_fail(c->err, HS_EINTERNAL, path, 0, "", "out of memory");
+        if (add_seg(c->t, c->line + 1, line + 1, fi))
+            return hs_fail(c->err, HS_EINTERNAL, path, 0, "", "out of memory");
     }
     return HS_OK;
 }
@@ -194,10 +209,12 @@ int scene_expand(const char *path, const char *text, size_t len, const char *dat
     dir_of(path, c.topdir, sizeof c.topdir);
     char *own = NULL;
     if (!text) {
-        if (!(own = scene_read_file(path, &len))) return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open the scene file");
+        if (!(own = scene_read_file(path, &len)))
+            return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open the scene file");
         text = own;
     }
-    int rc = append(out, "", 0) ? hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory") : expand(&c, path, text, len, 0);
+    int rc = append(out, "", 0) ? hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory")
+                                : expand(&c, path, text, len, 0);
     free(own);
     if (rc) scene_text_free(out);
     return rc;
@@ -218,7 +235,8 @@ void scene_text_where(const struct scene_text *t, int line, const char **file, i
     *file_line = line > 0 ? line : 0;
     if (line <= 0 || !t->nseg) return;
     int k = 0;
-    for (int i = 0; i < t->nseg; i++) if (t->seg[i].start <= line) k = i;
+    for (int i = 0; i < t->nseg; i++)
+        if (t->seg[i].start <= line) k = i;
     *file = t->files[t->seg[k].file];
     *file_line = t->seg[k].line0 + (line - t->seg[k].start);
 }
@@ -228,7 +246,8 @@ void scene_text_where(const struct scene_text *t, int line, const char **file, i
 int scene_mixed_array_hint(const char *text, int line, char *key, size_t nkey, char *fix, size_t nfix)
 {
     const char *end = text;
-    for (int l = 1; *end && l <= line; end++) if (*end == '\n') l++;
+    for (int l = 1; *end && l <= line; end++)
+        if (*end == '\n') l++;
     /* libconfig's arrays hold scalars only (no nesting): the last '[' up to that line's end opens it */
     const char *open = NULL;
     for (const char *p = end; p > text && !open; p--)
@@ -251,8 +270,9 @@ int scene_mixed_array_hint(const char *text, int line, char *key, size_t nkey, c
             else if (!(c == p && (*c == '-' || *c == '+'))) whole = 0;
         }
         if (whole && digits) {
-            snprintf(fix, nfix, "an array holds numbers of one kind, and this one mixes decimals with whole numbers: "
-                                "write %.*s.0 for %.*s (every element with a decimal point)",
+            snprintf(fix, nfix,
+                     "an array holds numbers of one kind, and this one mixes decimals with whole numbers: "
+                     "write %.*s.0 for %.*s (every element with a decimal point)",
                      (int)(q - p), p, (int)(q - p), p);
             return 0;
         }

@@ -17,16 +17,16 @@
 #include <stddef.h>
 
 struct scene_text {
-    char *text;                  /* the expanded text, NUL-terminated */
+    char *text; /* the expanded text, NUL-terminated */
     size_t len, cap;
     int nseg, segcap;
     struct scene_seg {
-        int start;               /* first line (1-based) of the expanded text in this segment */
-        int line0;               /* the line of file[file] it is */
+        int start; /* first line (1-based) of the expanded text in this segment */
+        int line0; /* the line of file[file] it is */
         int file;
-    } *seg;
+    } * seg;
     int nfiles;
-    char **files;                /* [nfiles] the files read, top scene first (owned) */
+    char **files; /* [nfiles] the files read, top scene first (owned) */
 };
 
 /* Expand the scene at path (text: its contents when already in memory, NULL to read the file; len its
@@ -34,7 +34,7 @@ struct scene_text {
  * line of the @include that failed, with every place it looked. */
 int scene_expand(const char *path, const char *text, size_t len, const char *data_dir, struct scene_text *out,
                  struct hs_error *err);
-void scene_text_free(struct scene_text *t);   /* accepts a zeroed or freed one */
+void scene_text_free(struct scene_text *t); /* accepts a zeroed or freed one */
 /* A file's whole text, NUL-terminated, its length in *len (malloc'd; NULL when it cannot be read). */
 char *scene_read_file(const char *path, size_t *len);
 

@@ -17,12 +17,12 @@ const char *scene_file_of(const struct scene *s, const config_setting_t *st);
 void scene_key_name(const config_setting_t *g, const char *key, char *out, size_t n);
 
 /* Fail with HS_EINPUT at setting st (else group g) of s: "file:line: group.key: message". */
-#define FAIL(err, s, g, st, key, ...)                                                                  \
-    do {                                                                                               \
-        char kn_[160];                                                                                 \
-        scene_key_name((g), (key), kn_, sizeof kn_);                                                   \
-        const config_setting_t *w_ = (st) ? (st) : (g);                                                \
-        return hs_fail((err), HS_EINPUT, scene_file_of((s), w_), scene_line(w_), kn_, __VA_ARGS__);    \
+#define FAIL(err, s, g, st, key, ...)                                                               \
+    do {                                                                                            \
+        char kn_[160];                                                                              \
+        scene_key_name((g), (key), kn_, sizeof kn_);                                                \
+        const config_setting_t *w_ = (st) ? (st) : (g);                                             \
+        return hs_fail((err), HS_EINPUT, scene_file_of((s), w_), scene_line(w_), kn_, __VA_ARGS__); \
     } while (0)
 
 /* scene_str over one of hand.h's name tables, which have n entries and no NULL terminator. */
@@ -39,7 +39,8 @@ int scene_check_object(const struct scene *s, const config_setting_t *g, const s
 /* How scenes are read and written back (the run record's scene.cfg, a sweep variant's scene):
  * groups as "name :", braces on their own lines. A sweep file is only read, without those two. */
 #define SCENE_READ_OPTIONS (CONFIG_OPTION_AUTOCONVERT | CONFIG_OPTION_SEMICOLON_SEPARATORS)
-#define SCENE_OPTIONS (SCENE_READ_OPTIONS | CONFIG_OPTION_COLON_ASSIGNMENT_FOR_GROUPS | CONFIG_OPTION_OPEN_BRACE_ON_SEPARATE_LINE)
+#define SCENE_OPTIONS \
+    (SCENE_READ_OPTIONS | CONFIG_OPTION_COLON_ASSIGNMENT_FOR_GROUPS | CONFIG_OPTION_OPEN_BRACE_ON_SEPARATE_LINE)
 
 /* config_init with the options, and the include folder when given */
 void scene_config_prepare(config_t *cfg, int options, const char *include_dir);

@@ -13,9 +13,9 @@
 #define HANDSIM_SCENE_INTS_H
 
 struct scene_int_error {
-    int line;                    /* 1-based line of text */
-    char key[128];               /* "group.key" the number was given to ("" before any key) */
-    char literal[64];            /* the number as written (cut at 40 characters) */
+    int line;         /* 1-based line of text */
+    char key[128];    /* "group.key" the number was given to ("" before any key) */
+    char literal[64]; /* the number as written (cut at 40 characters) */
 };
 
 /* text with the L suffix added where needed, into *out (malloc'd, the caller frees); 0, -1 with *e

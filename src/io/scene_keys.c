@@ -18,7 +18,8 @@ int scene_check_keys(const struct scene *s, const void *group, const char *what,
         const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
         const char *name = config_setting_name(m);
         int ok = 0;
-        for (int k = 0; allowed[k]; k++) if (strcmp(allowed[k], name) == 0) ok = 1;
+        for (int k = 0; allowed[k]; k++)
+            if (strcmp(allowed[k], name) == 0) ok = 1;
         if (!ok) {
             char list[1024] = "";
             size_t len = 0;
@@ -40,7 +41,8 @@ int scene_refuse_unused(const struct scene *s, const void *group, const char *co
         const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
         const char *name = config_setting_name(m);
         int ok = 0;
-        for (int k = 0; used && used[k]; k++) if (strcmp(used[k], name) == 0) ok = 1;
+        for (int k = 0; used && used[k]; k++)
+            if (strcmp(used[k], name) == 0) ok = 1;
         if (ok) continue;
         char list[512] = "";
         size_t len = 0;
@@ -79,11 +81,13 @@ int scene_num(const struct scene *s, const void *group, const char *key, double 
     int t = config_setting_type(m);
     double v;
     if (t == CONFIG_TYPE_FLOAT) v = config_setting_get_float(m);
-    else if (t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64) v = (double)config_setting_get_int64(m);   /* 64-bit: see widen_ints */
+    else if (t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64)
+        v = (double)config_setting_get_int64(m); /* 64-bit: see widen_ints */
     else FAIL(err, s, g, m, key, "wrong type (expected a number in [%g, %g])", lo, hi);
     if (!isfinite(v) || v < lo || v > hi) {
-        char vs[32], ls[32], hs[32];   /* a whole number as written (4294967297, not 4.29497e+09) */
-        FAIL(err, s, g, m, key, "%s is out of range (expected %s to %s)", num_text(v, vs), num_text(lo, ls), num_text(hi, hs));
+        char vs[32], ls[32], hs[32]; /* a whole number as written (4294967297, not 4.29497e+09) */
+        FAIL(err, s, g, m, key, "%s is out of range (expected %s to %s)", num_text(v, vs), num_text(lo, ls),
+             num_text(hi, hs));
     }
     *out = v;
     return HS_OK;
@@ -93,14 +97,17 @@ int scene_bool(const struct scene *s, const void *group, const char *key, int df
 {
     const config_setting_t *g = scene_root_or(s, group);
     const config_setting_t *m = config_setting_get_member(g, key);
-    if (!m) { *out = dflt; return HS_OK; }
+    if (!m) {
+        *out = dflt;
+        return HS_OK;
+    }
     if (config_setting_type(m) != CONFIG_TYPE_BOOL) FAIL(err, s, g, m, key, "wrong type (expected true or false)");
     *out = config_setting_get_bool(m);
     return HS_OK;
 }
 
-int scene_str(const struct scene *s, const void *group, const char *key, const char *dflt,
-              const char *const *allowed, char *out, size_t n, struct hs_error *err)
+int scene_str(const struct scene *s, const void *group, const char *key, const char *dflt, const char *const *allowed,
+              char *out, size_t n, struct hs_error *err)
 {
     const config_setting_t *g = scene_root_or(s, group);
     const config_setting_t *m = config_setting_get_member(g, key);
@@ -127,7 +134,7 @@ int scene_str(const struct scene *s, const void *group, const char *key, const c
 
 /* scene_str over one of hand.h's name tables, which have n entries and no NULL terminator. */
 int scene_str_name(const struct scene *s, const config_setting_t *g, const char *key, const char *dflt,
-                      const char *const *names, int n, char *out, size_t len, struct hs_error *err)
+                   const char *const *names, int n, char *out, size_t len, struct hs_error *err)
 {
     const char *list[32 + 1];
     if (n > 32) n = 32;
@@ -136,10 +143,7 @@ int scene_str_name(const struct scene *s, const config_setting_t *g, const char 
     return scene_str(s, g, key, dflt, list, out, len, err);
 }
 
-static int is_seq(const config_setting_t *m)
-{
-    return config_setting_is_list(m) || config_setting_is_array(m);
-}
+static int is_seq(const config_setting_t *m) { return config_setting_is_list(m) || config_setting_is_array(m); }
 
 int scene_str_list(const struct scene *s, const void *group, const char *key, int (*check)(const char *),
                    char out[][32], int max, int *count, struct hs_error *err)

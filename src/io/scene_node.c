@@ -16,14 +16,14 @@
 #define CN(n) ((const config_setting_t *)(n))
 
 static const int type_of_lib[] = {
-    [CONFIG_TYPE_NONE] = SCENE_NONE,     [CONFIG_TYPE_GROUP] = SCENE_GROUP, [CONFIG_TYPE_INT] = SCENE_INT,
-    [CONFIG_TYPE_INT64] = SCENE_INT64,   [CONFIG_TYPE_FLOAT] = SCENE_FLOAT, [CONFIG_TYPE_STRING] = SCENE_STRING,
-    [CONFIG_TYPE_BOOL] = SCENE_BOOL,     [CONFIG_TYPE_ARRAY] = SCENE_ARRAY, [CONFIG_TYPE_LIST] = SCENE_LIST,
+    [CONFIG_TYPE_NONE] = SCENE_NONE,   [CONFIG_TYPE_GROUP] = SCENE_GROUP, [CONFIG_TYPE_INT] = SCENE_INT,
+    [CONFIG_TYPE_INT64] = SCENE_INT64, [CONFIG_TYPE_FLOAT] = SCENE_FLOAT, [CONFIG_TYPE_STRING] = SCENE_STRING,
+    [CONFIG_TYPE_BOOL] = SCENE_BOOL,   [CONFIG_TYPE_ARRAY] = SCENE_ARRAY, [CONFIG_TYPE_LIST] = SCENE_LIST,
 };
 static const int lib_of_type[] = {
-    [SCENE_NONE] = CONFIG_TYPE_NONE,     [SCENE_GROUP] = CONFIG_TYPE_GROUP, [SCENE_INT] = CONFIG_TYPE_INT,
-    [SCENE_INT64] = CONFIG_TYPE_INT64,   [SCENE_FLOAT] = CONFIG_TYPE_FLOAT, [SCENE_STRING] = CONFIG_TYPE_STRING,
-    [SCENE_BOOL] = CONFIG_TYPE_BOOL,     [SCENE_ARRAY] = CONFIG_TYPE_ARRAY, [SCENE_LIST] = CONFIG_TYPE_LIST,
+    [SCENE_NONE] = CONFIG_TYPE_NONE,   [SCENE_GROUP] = CONFIG_TYPE_GROUP, [SCENE_INT] = CONFIG_TYPE_INT,
+    [SCENE_INT64] = CONFIG_TYPE_INT64, [SCENE_FLOAT] = CONFIG_TYPE_FLOAT, [SCENE_STRING] = CONFIG_TYPE_STRING,
+    [SCENE_BOOL] = CONFIG_TYPE_BOOL,   [SCENE_ARRAY] = CONFIG_TYPE_ARRAY, [SCENE_LIST] = CONFIG_TYPE_LIST,
 };
 
 enum scene_type scene_node_type(const struct scene_node *n)
@@ -42,7 +42,10 @@ struct scene_node *scene_node_member(const struct scene_node *n, const char *nam
 {
     return (struct scene_node *)config_setting_get_member(CN(n), name);
 }
-struct scene_node *scene_node_parent(const struct scene_node *n) { return (struct scene_node *)config_setting_parent(CN(n)); }
+struct scene_node *scene_node_parent(const struct scene_node *n)
+{
+    return (struct scene_node *)config_setting_parent(CN(n));
+}
 int scene_node_index(const struct scene_node *n) { return config_setting_index(CN(n)); }
 const char *scene_node_name(const struct scene_node *n) { return config_setting_name(CN(n)); }
 const char *scene_node_file(const struct scene_node *n) { return config_setting_source_file(CN(n)); }
@@ -53,8 +56,14 @@ double scene_node_float(const struct scene_node *n) { return config_setting_get_
 int scene_node_bool(const struct scene_node *n) { return config_setting_get_bool(CN(n)); }
 const char *scene_node_string(const struct scene_node *n) { return config_setting_get_string(CN(n)); }
 int scene_node_set_int(struct scene_node *n, int v) { return config_setting_set_int(N(n), v) == CONFIG_TRUE ? 0 : -1; }
-int scene_node_set_float(struct scene_node *n, double v) { return config_setting_set_float(N(n), v) == CONFIG_TRUE ? 0 : -1; }
-int scene_node_set_bool(struct scene_node *n, int v) { return config_setting_set_bool(N(n), v) == CONFIG_TRUE ? 0 : -1; }
+int scene_node_set_float(struct scene_node *n, double v)
+{
+    return config_setting_set_float(N(n), v) == CONFIG_TRUE ? 0 : -1;
+}
+int scene_node_set_bool(struct scene_node *n, int v)
+{
+    return config_setting_set_bool(N(n), v) == CONFIG_TRUE ? 0 : -1;
+}
 int scene_node_set_string(struct scene_node *n, const char *v)
 {
     return config_setting_set_string(N(n), v) == CONFIG_TRUE ? 0 : -1;
@@ -70,7 +79,7 @@ int scene_node_remove(struct scene_node *g, const char *name)
 
 struct scene_tree {
     config_t cfg;
-    char wide_msg[256];          /* a number beyond 64 bits (scene_ints.h), when wide_line > 0 */
+    char wide_msg[256]; /* a number beyond 64 bits (scene_ints.h), when wide_line > 0 */
     int wide_line;
 };
 
@@ -88,18 +97,22 @@ int scene_tree_read(struct scene_tree *t, const char *path, const char *text)
 {
     size_t len = 0;
     char *owned = text ? NULL : scene_read_file(path, &len);
-    if (owned && memchr(owned, 0, len)) { free(owned); owned = NULL; }   /* binary: config_read_file says so */
+    if (owned && memchr(owned, 0, len)) {
+        free(owned);
+        owned = NULL;
+    } /* binary: config_read_file says so */
     if (!text && !owned) return config_read_file(&t->cfg, path) == CONFIG_TRUE ? 0 : -1;
     char *wide = NULL;
     struct scene_int_error we;
     const char *in = text ? text : owned;
-    if (strncmp(in, "\xEF\xBB\xBF", 3) == 0) in += 3;   /* a UTF-8 byte-order mark: no part of the first line */
+    if (strncmp(in, "\xEF\xBB\xBF", 3) == 0) in += 3; /* a UTF-8 byte-order mark: no part of the first line */
     int w = scene_widen_ints(in, &wide, &we);
     free(owned);
     if (w) {
         t->wide_line = w == -1 ? we.line : 0;
-        snprintf(t->wide_msg, sizeof t->wide_msg, w == -1 ? "%s: %s is too large for a whole number (at most 64 bits)"
-                 : "out of memory", we.key, we.literal);
+        snprintf(t->wide_msg, sizeof t->wide_msg,
+                 w == -1 ? "%s: %s is too large for a whole number (at most 64 bits)" : "out of memory", we.key,
+                 we.literal);
         if (w == -2) t->wide_line = 0, snprintf(t->wide_msg, sizeof t->wide_msg, "out of memory");
         return -1;
     }
@@ -107,11 +120,23 @@ int scene_tree_read(struct scene_tree *t, const char *path, const char *text)
     free(wide);
     return r;
 }
-const char *scene_tree_error_text(const struct scene_tree *t) { return t->wide_msg[0] ? t->wide_msg : config_error_text(&t->cfg); }
-const char *scene_tree_error_file(const struct scene_tree *t) { return t->wide_msg[0] ? NULL : config_error_file(&t->cfg); }
-int scene_tree_error_line(const struct scene_tree *t) { return t->wide_msg[0] ? t->wide_line : config_error_line(&t->cfg); }
+const char *scene_tree_error_text(const struct scene_tree *t)
+{
+    return t->wide_msg[0] ? t->wide_msg : config_error_text(&t->cfg);
+}
+const char *scene_tree_error_file(const struct scene_tree *t)
+{
+    return t->wide_msg[0] ? NULL : config_error_file(&t->cfg);
+}
+int scene_tree_error_line(const struct scene_tree *t)
+{
+    return t->wide_msg[0] ? t->wide_line : config_error_line(&t->cfg);
+}
 int scene_tree_error_is_io(const struct scene_tree *t) { return config_error_type(&t->cfg) == CONFIG_ERR_FILE_IO; }
-struct scene_node *scene_tree_root(const struct scene_tree *t) { return (struct scene_node *)config_root_setting(&t->cfg); }
+struct scene_node *scene_tree_root(const struct scene_tree *t)
+{
+    return (struct scene_node *)config_root_setting(&t->cfg);
+}
 void scene_tree_write(const struct scene_tree *t, FILE *f) { config_write(&t->cfg, f); }
 void scene_tree_free(struct scene_tree *t)
 {

@@ -34,41 +34,36 @@
 #define DEG_PER_RAD (180.0 / 3.14159265358979323846)
 
 struct traj {
-    struct out *o;            /* NULL once the run ended before this trajectory did (orphan) */
-    char *case_name;          /* "" for the unnamed trajectory */
-    char *stem;               /* "trajectory" or "trajectory_<case>" */
+    struct out *o;   /* NULL once the run ended before this trajectory did (orphan) */
+    char *case_name; /* "" for the unnamed trajectory */
+    char *stem;      /* "trajectory" or "trajectory_<case>" */
     int ncols;
-    char **names;             /* as given (without "_deg") */
-    char **sto_labels;        /* the .sto label of an angle or speed column ("<state>/value"), else NULL */
+    char **names;      /* as given (without "_deg") */
+    char **sto_labels; /* the .sto label of an angle or speed column ("<state>/value"), else NULL */
     enum traj_kind *kinds;
-    FILE *csv, *rows[2];      /* the .csv, and the rows of the .mot [0] and .sto [1] */
+    FILE *csv, *rows[2]; /* the .csv, and the rows of the .mot [0] and .sto [1] */
     char csv_path[4096], rows_path[2][4096];
     double last_time_s;
-    unsigned formats;         /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO */
-    int failed;               /* a write failed: traj_end reports it */
-    char *line[3];            /* one row of the .csv, .mot and .sto as it is assembled */
+    unsigned formats; /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO */
+    int failed;       /* a write failed: traj_end reports it */
+    char *line[3];    /* one row of the .csv, .mot and .sto as it is assembled */
     size_t nrows;
 };
 
 static void traj_free(struct traj *t)
 {
-    if (!t)
-        return;
+    if (!t) return;
     if (t->names)
-        for (int i = 0; i < t->ncols; i++)
-            free(t->names[i]);
+        for (int i = 0; i < t->ncols; i++) free(t->names[i]);
     free(t->names);
     if (t->sto_labels)
-        for (int i = 0; i < t->ncols; i++)
-            free(t->sto_labels[i]);
+        for (int i = 0; i < t->ncols; i++) free(t->sto_labels[i]);
     free(t->sto_labels);
     free(t->kinds);
     for (int k = 0; k < 3; k++) free(t->line[k]);
-    if (t->csv)
-        fclose(t->csv);
+    if (t->csv) fclose(t->csv);
     for (int k = 0; k < 2; k++)
-        if (t->rows[k])
-            fclose(t->rows[k]);
+        if (t->rows[k]) fclose(t->rows[k]);
     free(t->case_name);
     free(t->stem);
     free(t);
@@ -78,22 +73,18 @@ static void traj_free(struct traj *t)
  * control character. */
 static int is_clean_label(const char *s)
 {
-    if (!s || !s[0])
-        return 0;
+    if (!s || !s[0]) return 0;
     for (const unsigned char *c = (const unsigned char *)s; *c; c++)
-        if (*c <= 0x20 || *c == 0x7f || *c == ',')
-            return 0;
+        if (*c <= 0x20 || *c == 0x7f || *c == ',') return 0;
     return 1;
 }
 
 /* A case name that goes into a file name: no separator, no white space, not "." or "..". */
 static int is_clean_file_part(const char *s)
 {
-    if (strcmp(s, ".") == 0 || strcmp(s, "..") == 0)
-        return 0;
+    if (strcmp(s, ".") == 0 || strcmp(s, "..") == 0) return 0;
     for (const unsigned char *c = (const unsigned char *)s; *c; c++)
-        if (*c <= 0x20 || *c == 0x7f || *c == '/' || *c == '\\')
-            return 0;
+        if (*c <= 0x20 || *c == 0x7f || *c == '/' || *c == '\\') return 0;
     return 1;
 }
 
@@ -101,14 +92,15 @@ static int is_clean_file_part(const char *s)
 static void csv_label(const struct traj *t, int i, char *buf, size_t n)
 {
     snprintf(buf, n, "%s%s", t->names[i],
-             t->kinds[i] == TRAJ_ANGLE_RAD ? "_deg" : t->kinds[i] == TRAJ_SPEED_RAD_S ? "_rate_deg_s" : "");
+             t->kinds[i] == TRAJ_ANGLE_RAD     ? "_deg"
+             : t->kinds[i] == TRAJ_SPEED_RAD_S ? "_rate_deg_s"
+                                               : "");
 }
 
 static char *dup_str(const char *s)
 {
     char *d = malloc(strlen(s) + 1);
-    if (d)
-        strcpy(d, s);
+    if (d) strcpy(d, s);
     return d;
 }
 
@@ -131,8 +123,7 @@ struct traj *traj_begin_states(struct out *o, const char *case_name, int ncols, 
                                struct hs_error *err)
 {
     if (!(formats & TRAJ_ALL)) formats = TRAJ_ALL;
-    if (!case_name)
-        case_name = "";
+    if (!case_name) case_name = "";
     if (!o) {
         hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_begin without a run");
         return NULL;
@@ -202,8 +193,8 @@ struct traj *traj_begin_states(struct out *o, const char *case_name, int ncols, 
             /* an angle and a speed of one coordinate share its name (their labels differ) */
             int pair = t->kinds[i] != t->kinds[j] && t->kinds[i] != TRAJ_OTHER && t->kinds[j] != TRAJ_OTHER;
             if (strcmp(a, b) == 0 || (!pair && strcmp(t->names[i], t->names[j]) == 0)) {
-                hs_fail(err, HS_EINPUT, where, 0, t->names[i], "column %d and column %d have the same name",
-                        j + 1, i + 1);
+                hs_fail(err, HS_EINPUT, where, 0, t->names[i], "column %d and column %d have the same name", j + 1,
+                        i + 1);
                 traj_free(t);
                 return NULL;
             }
@@ -224,8 +215,7 @@ struct traj *traj_begin_states(struct out *o, const char *case_name, int ncols, 
 
 int traj_row(struct traj *t, double time_s, const double *values, struct hs_error *err)
 {
-    if (!t || !values)
-        return hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_row without a trajectory or values");
+    if (!t || !values) return hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_row without a trajectory or values");
     char file[700];
     snprintf(file, sizeof file, "%s.csv", t->stem);
     if (!isfinite(time_s))
@@ -238,14 +228,14 @@ int traj_row(struct traj *t, double time_s, const double *values, struct hs_erro
         return hs_fail(err, HS_EINTERNAL, file, 0, "time_s", "time goes backwards: %.9g s after %.9g s", time_s,
                        t->last_time_s);
     if (!t->o || (!t->csv && !t->rows[0] && !t->rows[1]))
-        return 0;   /* an orphan (the run ended first): nowhere to write; traj_end reports it */
+        return 0; /* an orphan (the run ended first): nowhere to write; traj_end reports it */
     /* the same numbers into the files asked for: .csv (comma), .mot angles and .sto the rest (tab);
      * each number formatted once (fmt_g7: printf's "%.7g", 7 significant digits, 1e-4 deg at 100 deg)
      * and each row written whole */
     FILE *f[3] = {t->csv, t->rows[0], t->rows[1]};
     char *end[3] = {t->line[0], t->line[1], t->line[2]};
     char tnum[2 * FMTG_MAX];
-    int n = snprintf(tnum, sizeof tnum, "%.9g", time_s);   /* time: 9 digits, a 1 ms row of a 600 s run */
+    int n = snprintf(tnum, sizeof tnum, "%.9g", time_s); /* time: 9 digits, a 1 ms row of a 600 s run */
     for (int k = 0; k < 3; k++) memcpy(end[k], tnum, (size_t)n), end[k] += n;
     for (int i = 0; i < t->ncols; i++) {
         /* the .csv and .mot in degrees (and deg/s), the .sto in SI as given (rad, rad/s) */
@@ -264,7 +254,7 @@ int traj_row(struct traj *t, double time_s, const double *values, struct hs_erro
             memcpy(end[2], si, (size_t)ls), end[2] += ls;
         }
     }
-    const char *failed_path = NULL;   /* the file a write failed on (disk full, I/O error): named in full */
+    const char *failed_path = NULL; /* the file a write failed on (disk full, I/O error): named in full */
     int failed_errno = 0;
     for (int k = 0; k < 3; k++) {
         if (!f[k]) continue;
@@ -279,19 +269,17 @@ int traj_row(struct traj *t, double time_s, const double *values, struct hs_erro
     t->nrows++;
     if (failed_path) t->failed = 1;
     return failed_path ? hs_fail(err, HS_EINTERNAL, failed_path, 0, "", "write failed: %s", strerror(failed_errno))
-           : t->failed ? hs_fail(err, HS_EINTERNAL, t->csv_path, 0, "", "an earlier write failed") : 0;
+           : t->failed ? hs_fail(err, HS_EINTERNAL, t->csv_path, 0, "", "an earlier write failed")
+                       : 0;
 }
 
-static FILE *open_file(struct traj *t, const char *ext, const char *mode, char *path, size_t n,
-                       struct hs_error *err)
+static FILE *open_file(struct traj *t, const char *ext, const char *mode, char *path, size_t n, struct hs_error *err)
 {
     char name[700];
     snprintf(name, sizeof name, "%s.%s", t->stem, ext);
-    if (out_stage_file(t->o, name, path, n, err))
-        return NULL;
+    if (out_stage_file(t->o, name, path, n, err)) return NULL;
     FILE *f = fopen(path, mode);
-    if (!f)
-        hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot create: %s", strerror(errno));
+    if (!f) hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot create: %s", strerror(errno));
     return f;
 }
 
@@ -339,19 +327,16 @@ static int write_opensim(struct traj *t, int is_mot, struct hs_error *err)
         return err ? err->status : HS_EINTERNAL;
     }
     int m = 1;
-    for (int i = 0; i < t->ncols; i++)
-        m += in_file(t, i, is_mot);
+    for (int i = 0; i < t->ncols; i++) m += in_file(t, i, is_mot);
     fprintf(f, "%s\nversion=1\nnRows=%zu\nnColumns=%d\ninDegrees=%s\nendheader\ntime", t->stem, t->nrows, m,
             is_mot ? "yes" : "no");
     for (int i = 0; i < t->ncols; i++)
-        if (in_file(t, i, is_mot))
-            fprintf(f, "\t%s", is_mot ? t->names[i] : t->sto_labels[i]);
+        if (in_file(t, i, is_mot)) fprintf(f, "\t%s", is_mot ? t->names[i] : t->sto_labels[i]);
     fputc('\n', f);
     rewind(in);
     char buf[1 << 16];
     size_t got;
-    while ((got = fread(buf, 1, sizeof buf, in)) > 0)
-        fwrite(buf, 1, got, f);
+    while ((got = fread(buf, 1, sizeof buf, in)) > 0) fwrite(buf, 1, got, f);
     int bad_in = ferror(in);
     fclose(in);
     unlink(t->rows_path[k]);
@@ -361,8 +346,7 @@ static int write_opensim(struct traj *t, int is_mot, struct hs_error *err)
 
 int traj_end(struct traj *t, struct hs_error *err)
 {
-    if (!t)
-        return hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_end without a trajectory");
+    if (!t) return hs_fail(err, HS_EINTERNAL, "", 0, "", "traj_end without a trajectory");
     int rc;
     if (!t->o)
         rc = hs_fail(err, HS_EINTERNAL, t->stem, 0, "",
@@ -372,15 +356,11 @@ int traj_end(struct traj *t, struct hs_error *err)
         t->csv = NULL;
         rc = t->failed ? hs_fail(err, HS_EINTERNAL, t->csv_path, 0, "", "a write failed during the run") : 0;
         if (csv) {
-            if (rc == 0)
-                rc = out_close_staged(csv, t->csv_path, err);
-            else
-                fclose(csv);
+            if (rc == 0) rc = out_close_staged(csv, t->csv_path, err);
+            else fclose(csv);
         }
-        if (rc == 0 && t->rows[0])
-            rc = write_opensim(t, 1, err);
-        if (rc == 0 && t->rows[1])
-            rc = write_opensim(t, 0, err);
+        if (rc == 0 && t->rows[0]) rc = write_opensim(t, 1, err);
+        if (rc == 0 && t->rows[1]) rc = write_opensim(t, 0, err);
         out_release_traj(t->o, &t->o);
     }
     traj_free(t);

@@ -18,10 +18,7 @@
  * pads can reach (their radii are ~1 cm), so it only guards the division. */
 #define DIST_EPS_M 1e-12
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 static void sub3(const double a[3], const double b[3], double out[3])
 {
@@ -35,10 +32,7 @@ static void cross3(const double a[3], const double b[3], double out[3])
     out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static double clamp01(double x)
-{
-    return x < 0.0 ? 0.0 : x > 1.0 ? 1.0 : x;
-}
+static double clamp01(double x) { return x < 0.0 ? 0.0 : x > 1.0 ? 1.0 : x; }
 
 /* A unit vector perpendicular to v (v nonzero): cross with the axis v is least aligned with. */
 static void any_perpendicular(const double v[3], double out[3])
@@ -53,8 +47,8 @@ static void any_perpendicular(const double v[3], double out[3])
     for (int i = 0; i < 3; i++) out[i] /= n;
 }
 
-struct segment_closest contact_closest_segments(const double p0[3], const double p1[3],
-                                                const double q0[3], const double q1[3])
+struct segment_closest contact_closest_segments(const double p0[3], const double p1[3], const double q0[3],
+                                                const double q1[3])
 {
     double d1[3], d2[3], r[3];
     sub3(p1, p0, d1);
@@ -63,25 +57,25 @@ struct segment_closest contact_closest_segments(const double p0[3], const double
     double a = dot3(d1, d1), e = dot3(d2, d2), f = dot3(d2, r);
     double s, t;
     if (a == 0.0 && e == 0.0) {
-        s = t = 0.0;                               /* two points */
+        s = t = 0.0; /* two points */
     } else if (a == 0.0) {
-        s = 0.0;                                   /* p is a point */
+        s = 0.0; /* p is a point */
         t = clamp01(f / e);
     } else {
         double c = dot3(d1, r);
         if (e == 0.0) {
-            t = 0.0;                               /* q is a point */
+            t = 0.0; /* q is a point */
             s = clamp01(-c / a);
         } else {
             double b = dot3(d1, d2);
-            double denom = a * e - b * b;          /* = a e sin^2(angle) >= 0 */
+            double denom = a * e - b * b; /* = a e sin^2(angle) >= 0 */
             if (denom > PARALLEL_SIN2 * a * e) {
                 s = clamp01((b * f - c * e) / denom);
             } else {
                 /* Parallel: every s over the overlap of q's projection is a closest pair.
                  * Take the middle of that overlap on p (or the nearer end when the
                  * projections do not overlap), so the point is centred and continuous. */
-                double sq0 = -c / a, sq1 = (b - c) / a;   /* q0, q1 projected on p's line */
+                double sq0 = -c / a, sq1 = (b - c) / a; /* q0, q1 projected on p's line */
                 double lo = fmin(sq0, sq1), hi = fmax(sq0, sq1);
                 lo = clamp01(lo);
                 hi = clamp01(hi);
@@ -112,8 +106,8 @@ struct segment_closest contact_closest_segments(const double p0[3], const double
 
 /* Two swept spheres whose axes' closest points are p (segment, radius ra) and q (object,
  * radius rb). d_seg, d_obj: axis directions, used only when p = q leaves no direction. */
-static struct contact_geom swept_pair(const struct segment_closest *cs, double ra, double rb,
-                                      const double d_seg[3], const double d_obj[3])
+static struct contact_geom swept_pair(const struct segment_closest *cs, double ra, double rb, const double d_seg[3],
+                                      const double d_obj[3])
 {
     struct contact_geom g;
     double n[3];
@@ -133,7 +127,9 @@ static struct contact_geom swept_pair(const struct segment_closest *cs, double r
             if (dot3(ref, ref) > 0.0) {
                 any_perpendicular(ref, n);
             } else {
-                n[0] = 1.0; n[1] = 0.0; n[2] = 0.0;   /* two coincident points */
+                n[0] = 1.0;
+                n[1] = 0.0;
+                n[2] = 0.0; /* two coincident points */
             }
         }
     }
@@ -148,8 +144,8 @@ static struct contact_geom swept_pair(const struct segment_closest *cs, double r
     return g;
 }
 
-struct contact_geom contact_capsule_cylinder(const double a0[3], const double a1[3], double ra_m,
-                                             const double c0[3], const double c1[3], double rc_m)
+struct contact_geom contact_capsule_cylinder(const double a0[3], const double a1[3], double ra_m, const double c0[3],
+                                             const double c1[3], double rc_m)
 {
     struct segment_closest cs = contact_closest_segments(a0, a1, c0, c1);
     double da[3], dc[3];
@@ -158,14 +154,14 @@ struct contact_geom contact_capsule_cylinder(const double a0[3], const double a1
     return swept_pair(&cs, ra_m, rc_m, da, dc);
 }
 
-struct contact_geom contact_line_cylinder(const double a0[3], const double a1[3],
-                                          const double c0[3], const double c1[3], double rc_m)
+struct contact_geom contact_line_cylinder(const double a0[3], const double a1[3], const double c0[3],
+                                          const double c1[3], double rc_m)
 {
     return contact_capsule_cylinder(a0, a1, 0.0, c0, c1, rc_m);
 }
 
-struct contact_geom contact_sphere_cylinder(const double centre[3], double radius_m,
-                                            const double c0[3], const double c1[3], double rc_m)
+struct contact_geom contact_sphere_cylinder(const double centre[3], double radius_m, const double c0[3],
+                                            const double c1[3], double rc_m)
 {
     struct contact_geom g = contact_capsule_cylinder(centre, centre, radius_m, c0, c1, rc_m);
     g.seg_param = 0.0;
@@ -173,13 +169,13 @@ struct contact_geom contact_sphere_cylinder(const double centre[3], double radiu
 }
 
 /* Contact of the sphere of radius r centred at x with the plane, the segment parameter s. */
-static struct contact_geom point_plane(const double x[3], double r, double s,
-                                       const double plane_point[3], const double plane_n[3])
+static struct contact_geom point_plane(const double x[3], double r, double s, const double plane_point[3],
+                                       const double plane_n[3])
 {
     struct contact_geom g;
     double dx[3];
     sub3(x, plane_point, dx);
-    double h = dot3(dx, plane_n);                  /* height of the centre above the plane */
+    double h = dot3(dx, plane_n); /* height of the centre above the plane */
     g.depth_m = r - h;
     g.touching = g.depth_m > 0.0;
     for (int i = 0; i < 3; i++) {
@@ -205,8 +201,8 @@ struct contact_geom contact_capsule_plane(const double a0[3], const double a1[3]
     return point_plane(x, ra_m, s, plane_point, plane_n);
 }
 
-struct contact_geom contact_sphere_plane(const double centre[3], double radius_m,
-                                         const double plane_point[3], const double plane_n[3])
+struct contact_geom contact_sphere_plane(const double centre[3], double radius_m, const double plane_point[3],
+                                         const double plane_n[3])
 {
     return point_plane(centre, radius_m, 0.0, plane_point, plane_n);
 }
@@ -218,8 +214,7 @@ void contact_restrict_sector(struct contact_geom *g, const double axis[3], doubl
 }
 
 /* Velocity of the material point x of a body with centre com, velocity v, angular velocity w. */
-static void point_velocity(const double x[3], const double com[3], const double v[3],
-                           const double w[3], double out[3])
+static void point_velocity(const double x[3], const double com[3], const double v[3], const double w[3], double out[3])
 {
     double r[3], wr[3];
     sub3(x, com, r);
@@ -227,9 +222,8 @@ static void point_velocity(const double x[3], const double com[3], const double 
     for (int i = 0; i < 3; i++) out[i] = v[i] + wr[i];
 }
 
-struct contact_motion contact_relative_velocity(const double point[3], const double normal[3],
-                                                const double com_seg[3], const double v_seg[3],
-                                                const double w_seg[3], const double com_obj[3],
+struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
+                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
                                                 const double v_obj[3], const double w_obj[3])
 {
     static const double zero[3] = {0.0, 0.0, 0.0};
@@ -244,8 +238,8 @@ struct contact_motion contact_relative_velocity(const double point[3], const dou
     return m;
 }
 
-double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m,
-                                   double z0, double z1, int *axis)
+double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m, double z0,
+                                   double z1, int *axis)
 {
     /* X-Y: the disc against the rectangle */
     double dx = cx < lo[0] ? lo[0] - cx : cx > hi[0] ? cx - hi[0] : 0;
@@ -263,7 +257,7 @@ double contact_box_zcylinder_depth(const double lo[3], const double hi[3], doubl
     /* Z: the intervals */
     double zz = fmin(z1, hi[2]) - fmax(z0, lo[2]);
     double depth = xy;
-    if (xy < 0 && zz < 0) depth = -hypot(xy, zz);   /* apart both ways: the gap is the diagonal */
+    if (xy < 0 && zz < 0) depth = -hypot(xy, zz); /* apart both ways: the gap is the diagonal */
     else if (zz < xy) depth = zz, ax = 2;
     if (axis) *axis = ax;
     return depth;

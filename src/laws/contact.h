@@ -19,35 +19,35 @@
 #define HANDSIM_CONTACT_H
 
 struct contact_geom {
-    int touching;        /* 1 when depth_m > 0 (and, for a sector, inside its cone) */
-    double depth_m;      /* penetration, m, > 0 = overlap */
-    double normal[3];    /* unit, from the object toward the segment */
-    double point[3];     /* application point, m: midpoint between the surfaces */
-    double seg_param;    /* 0..1 along the segment axis (0 for a sphere) */
+    int touching;     /* 1 when depth_m > 0 (and, for a sector, inside its cone) */
+    double depth_m;   /* penetration, m, > 0 = overlap */
+    double normal[3]; /* unit, from the object toward the segment */
+    double point[3];  /* application point, m: midpoint between the surfaces */
+    double seg_param; /* 0..1 along the segment axis (0 for a sphere) */
 };
 
 /* Closest points between segments p0-p1 and q0-q1: p = p0 + s (p1 - p0), q = q0 + t (q1 - q0),
  * s, t in [0, 1]. Parallel (and nearly parallel) segments have a whole interval of closest
  * pairs; we return the middle of their overlap, so the point does not jump to one end. */
 struct segment_closest {
-    double s, t;         /* parameters on each segment, 0..1 */
-    double p[3], q[3];   /* the closest points, m */
-    double dist_m;       /* |p - q| */
+    double s, t;       /* parameters on each segment, 0..1 */
+    double p[3], q[3]; /* the closest points, m */
+    double dist_m;     /* |p - q| */
 };
-struct segment_closest contact_closest_segments(const double p0[3], const double p1[3],
-                                                const double q0[3], const double q1[3]);
+struct segment_closest contact_closest_segments(const double p0[3], const double p1[3], const double q0[3],
+                                                const double q1[3]);
 
 /* Capsule (axis a0-a1, radius ra) against the side of a cylinder (axis c0-c1, radius rc).
  * The closest point on the cylinder axis is clamped to c0-c1, so beyond an end the cylinder
  * behaves like a hemispherical cap (it is treated as a capsule): flat end caps are
  * approximated by the clamped side. Grasped objects are long and touched on their sides. */
-struct contact_geom contact_capsule_cylinder(const double a0[3], const double a1[3], double ra_m,
-                                             const double c0[3], const double c1[3], double rc_m);
+struct contact_geom contact_capsule_cylinder(const double a0[3], const double a1[3], double ra_m, const double c0[3],
+                                             const double c1[3], double rc_m);
 
 /* A line segment (the web space, radius 0) against a cylinder's side: the capsule case
  * with ra = 0. */
-struct contact_geom contact_line_cylinder(const double a0[3], const double a1[3],
-                                          const double c0[3], const double c1[3], double rc_m);
+struct contact_geom contact_line_cylinder(const double a0[3], const double a1[3], const double c0[3],
+                                          const double c1[3], double rc_m);
 
 /* Capsule against the plane through plane_point with unit normal plane_n (pointing out of the
  * solid into free space). The deepest point of the capsule is its axis end nearest the plane;
@@ -58,12 +58,12 @@ struct contact_geom contact_capsule_plane(const double a0[3], const double a1[3]
                                           const double plane_point[3], const double plane_n[3]);
 
 /* Sphere (centre, radius) against a plane (as above). seg_param = 0. */
-struct contact_geom contact_sphere_plane(const double centre[3], double radius_m,
-                                         const double plane_point[3], const double plane_n[3]);
+struct contact_geom contact_sphere_plane(const double centre[3], double radius_m, const double plane_point[3],
+                                         const double plane_n[3]);
 
 /* Sphere against a cylinder's side (as contact_capsule_cylinder). seg_param = 0. */
-struct contact_geom contact_sphere_cylinder(const double centre[3], double radius_m,
-                                            const double c0[3], const double c1[3], double rc_m);
+struct contact_geom contact_sphere_cylinder(const double centre[3], double radius_m, const double c0[3],
+                                            const double c1[3], double rc_m);
 
 /* A spherical-sector pad (the thumb distal phalanx in lateral pinch, docs/model.md): only the
  * part of the sphere whose directions from the centre lie within half_angle of the unit
@@ -85,8 +85,8 @@ void contact_restrict_sector(struct contact_geom *g, const double axis[3], doubl
  *   Z:   min(z1, hi_z) - max(z0, lo_z), the intervals' overlap
  * (apart both ways, the gap is the hypotenuse of the two).
  * For boxes that are not bodies in the dynamics (the palm: env_palm_overlap), so no point or normal. */
-double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m,
-                                   double z0, double z1, int *axis);
+double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m, double z0,
+                                   double z1, int *axis);
 
 /* Relative motion at a contact. The segment's material point at `point` moves with
  * v_seg + w_seg x (point - com_seg); the object's likewise (NULL obj_* = the fixed world).
@@ -97,12 +97,11 @@ double contact_box_zcylinder_depth(const double lo[3], const double hi[3], doubl
  * rate of the depth to first order; terms from the surfaces' curvature (the contact point
  * rolling along them) are neglected, as in every rigid-contact model. */
 struct contact_motion {
-    double rate_m_per_s;      /* dd/dt, > 0 pressing in */
-    double v_t_m_per_s[3];    /* tangential velocity of the segment relative to the object */
+    double rate_m_per_s;   /* dd/dt, > 0 pressing in */
+    double v_t_m_per_s[3]; /* tangential velocity of the segment relative to the object */
 };
-struct contact_motion contact_relative_velocity(const double point[3], const double normal[3],
-                                                const double com_seg[3], const double v_seg[3],
-                                                const double w_seg[3], const double com_obj[3],
+struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
+                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
                                                 const double v_obj[3], const double w_obj[3]);
 
 #endif

@@ -54,22 +54,21 @@ int muscle_params_derive(struct muscle_params *p)
 
 double muscle_activation_step(double A, double alpha, double tau_s, double dt_s)
 {
-    if (!(tau_s > 0.0)) return alpha;   /* no lag: the activation follows its input */
+    if (!(tau_s > 0.0)) return alpha; /* no lag: the activation follows its input */
     if (!(dt_s > 0.0)) return A;
     /* A + (alpha - A)(1 - exp(-dt/tau)); expm1 keeps the increment accurate for dt << tau */
     return A + (alpha - A) * -expm1(-dt_s / tau_s);
 }
 
-struct muscle_eval muscle_step(const struct muscle_params *p, double A, double e_m,
-                               double xm_prev_m, double dt_s)
+struct muscle_eval muscle_step(const struct muscle_params *p, double A, double e_m, double xm_prev_m, double dt_s)
 {
-    struct muscle_eval r = { 0.0, e_m, 0.0, 0.0 };
+    struct muscle_eval r = {0.0, e_m, 0.0, 0.0};
     double c = (dt_s > 0.0) ? p->C_s_per_m / dt_s : 0.0;
-    if (dt_s > 0.0) r.vm_m_per_s = (e_m - xm_prev_m) / dt_s;   /* the slack-unit velocity */
+    if (dt_s > 0.0) r.vm_m_per_s = (e_m - xm_prev_m) / dt_s; /* the slack-unit velocity */
     double q = A * p->Km_N_per_m;
     double Kt = p->Kt_N_per_m;
     double s = 1.0 + c * (e_m - xm_prev_m);
-    if (!(A > 0.0) || !(e_m > 0.0) || !(s > 0.0)) return r;   /* no pushing: slack unit */
+    if (!(A > 0.0) || !(e_m > 0.0) || !(s > 0.0)) return r; /* no pushing: slack unit */
 
     double qc = q * c;
     double B = q + Kt - qc * xm_prev_m;

@@ -84,7 +84,10 @@ double pad_step(double v, double v0, double h0, double v1, double h1)
 double pad_friction(double speed_m_per_s, double v_threshold_m_per_s, double *df_s_per_m, double *psi_m_per_s)
 {
     const double v = speed_m_per_s, vth = v_threshold_m_per_s, x = v / vth;
-    if (x <= 0.5) { *df_s_per_m = 1 / vth, *psi_m_per_s = 0.5 * vth * x * x; return x; }
+    if (x <= 0.5) {
+        *df_s_per_m = 1 / vth, *psi_m_per_s = 0.5 * vth * x * x;
+        return x;
+    }
     double xs = x < 1 ? x : 1;
     *psi_m_per_s = 0.125 * vth + vth * ((xs * xs * xs - 0.5 * xs * xs * xs * xs) - (0.125 - 0.03125)) +
                    (x > 1 ? vth * (x - 1) : 0);
@@ -103,7 +106,10 @@ void pad_friction_tangent(double mu_n_N, double v_threshold_m_per_s, const doubl
     const double speed = speed_m_per_s, vth = v_threshold_m_per_s;
     memset(out->dir, 0, sizeof out->dir);
     out->c_dir_N_s_per_m = out->off_N = 0;
-    if (speed <= 0.5 * vth) { out->c_N_s_per_m = mu_n_N / vth; return; }
+    if (speed <= 0.5 * vth) {
+        out->c_N_s_per_m = mu_n_N / vth;
+        return;
+    }
     for (int i = 0; i < 3; i++) out->dir[i] = v_t[i] / speed;
     out->c_N_s_per_m = mu_n_N * f / speed;
     out->c_dir_N_s_per_m = mu_n_N * (df_s_per_m - f / speed);

@@ -16,14 +16,14 @@
 #include "visco.h"
 
 struct pad_params {
-    double a_l_N, b_l_per_m;     /* loading branch f_l = a_l exp(b_l d) */
-    double a_u_N, b_u_per_m;     /* unloading branch */
-    struct visco_rate rate;      /* r = 0.1, v_unit = 0.01 m/s */
+    double a_l_N, b_l_per_m; /* loading branch f_l = a_l exp(b_l d) */
+    double a_u_N, b_u_per_m; /* unloading branch */
+    struct visco_rate rate;  /* r = 0.1, v_unit = 0.01 m/s */
 };
 
 struct pad_eval {
-    double force_N;              /* F_n >= 0 */
-    double dF_dd_N_per_m;        /* partial derivatives, for the implicit step (0 when F_n = 0) */
+    double force_N;       /* F_n >= 0 */
+    double dF_dd_N_per_m; /* partial derivatives, for the implicit step (0 when F_n = 0) */
     double dF_drate_N_s_per_m;
 };
 
@@ -57,10 +57,10 @@ double pad_friction(double speed_m_per_s, double v_threshold_m_per_s, double *df
  * implicit step: F_t(u) ~ -(c u + c_dir e (e.u) + off e), e = dir = v_t/|v_t|; in the linear core
  * (|v_t| <= v_th/2) the plain damper c = mu_n/v_th, dir the zero vector. mu_n_N = mu F_n. */
 struct pad_friction_lin {
-    double c_N_s_per_m;          /* isotropic damper in the contact plane */
-    double dir[3];               /* slip direction e (unit; zero vector: none) */
-    double c_dir_N_s_per_m;      /* extra damper along e */
-    double off_N;                /* offset along e */
+    double c_N_s_per_m;     /* isotropic damper in the contact plane */
+    double dir[3];          /* slip direction e (unit; zero vector: none) */
+    double c_dir_N_s_per_m; /* extra damper along e */
+    double off_N;           /* offset along e */
 };
 void pad_friction_tangent(double mu_n_N, double v_threshold_m_per_s, const double v_t[3], double speed_m_per_s,
                           double f, double df_s_per_m, struct pad_friction_lin *out);
@@ -75,14 +75,13 @@ int pad_load(const char *path, struct pad_params out[6], struct hs_error *err);
 
 /* Same, and also the depth range d_max of each pad's fit (m) when d_max_m is not NULL: a
  * penetration beyond it is outside the data the fit came from. */
-int pad_load_range(const char *path, struct pad_params out[PAD_COUNT], double d_max_m[PAD_COUNT],
-                   struct hs_error *err);
+int pad_load_range(const char *path, struct pad_params out[PAD_COUNT], double d_max_m[PAD_COUNT], struct hs_error *err);
 
 /* Friction constants (scenes/hand/friction.tsv), SI. */
 struct friction_params {
-    double mu_pad;               /* pad on object, dimensionless */
-    double mu_table;             /* free object on the table, dimensionless */
-    double v_threshold_m_per_s;  /* STEP ramp width of the smoothed Coulomb law */
+    double mu_pad;              /* pad on object, dimensionless */
+    double mu_table;            /* free object on the table, dimensionless */
+    double v_threshold_m_per_s; /* STEP ramp width of the smoothed Coulomb law */
 };
 
 /* Read the one-row friction table (mu_pad, v_th_cm_s, mu_table). Errors as pad_load. */

@@ -3,8 +3,7 @@
 #include "padseries.h"
 #include <math.h>
 
-struct series_branch pad_series_branch(double a_A_N, double b_A_per_m, double a_B_N, double b_B_per_m,
-                                       double depth_m)
+struct series_branch pad_series_branch(double a_A_N, double b_A_per_m, double a_B_N, double b_B_per_m, double depth_m)
 {
     struct series_branch s = {0, 0, 0};
     /* "<=" so that a NaN depth propagates (as pad_split) */
@@ -25,7 +24,7 @@ struct series_branch pad_series_branch(double a_A_N, double b_A_per_m, double a_
     const double lnF = b_c * (depth_m + log(a_A_N) / b_A_per_m + log(a_B_N) / b_B_per_m);
     s.force_N = exp(lnF);
     s.dF_dd_N_per_m = b_c * s.force_N;
-    s.depth_a_m = (lnF - log(a_A_N)) / b_A_per_m;   /* d_A = ln(F/a_A)/b_A */
+    s.depth_a_m = (lnF - log(a_A_N)) / b_A_per_m; /* d_A = ln(F/a_A)/b_A */
     return s;
 }
 

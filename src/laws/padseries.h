@@ -30,8 +30,7 @@
 struct series_branch {
     double force_N, dF_dd_N_per_m, depth_a_m;
 };
-struct series_branch pad_series_branch(double a_A_N, double b_A_per_m, double a_B_N, double b_B_per_m,
-                                       double depth_m);
+struct series_branch pad_series_branch(double a_A_N, double b_A_per_m, double a_B_N, double b_B_per_m, double depth_m);
 
 /* The composite law's depth-dependent parts at total depth d (pad.h's pad_split, with f2 held at zero
  * where the composite branches cross, as a single pad's). Evaluate the force at a rate with

@@ -13,8 +13,8 @@
 #include <math.h>
 
 struct branch_eval {
-    double m;                    /* M_b, N m */
-    double dm;                   /* dM_b/dtheta, N m/rad */
+    double m;  /* M_b, N m */
+    double dm; /* dM_b/dtheta, N m/rad */
 };
 
 /* expm1 keeps the moment exactly 0 at the rest angle and accurate just beside it, where the
@@ -23,8 +23,7 @@ static struct branch_eval branch_of(const struct passive_branch *b, double e_ext
 {
     struct branch_eval r;
     r.m = b->k_ext_Nm * e_ext - b->k_flex_Nm * e_flex;
-    r.dm = -b->k_ext_Nm * b->q_ext_per_rad * (e_ext + 1.0)
-           - b->k_flex_Nm * b->q_flex_per_rad * (e_flex + 1.0);
+    r.dm = -b->k_ext_Nm * b->q_ext_per_rad * (e_ext + 1.0) - b->k_flex_Nm * b->q_flex_per_rad * (e_flex + 1.0);
     return r;
 }
 
@@ -50,8 +49,7 @@ void passive_split(const struct passive_params *p, double theta_rad, double *mea
     *half_Nm = 0.5 * (l.m - u.m);
 }
 
-struct passive_eval passive_moment(const struct passive_params *p, double theta_rad,
-                                   double omega_rad_per_s)
+struct passive_eval passive_moment(const struct passive_params *p, double theta_rad, double omega_rad_per_s)
 {
     struct branch_eval l, u;
     branches(p, theta_rad - p->rest_rad, &l, &u);
@@ -66,18 +64,11 @@ struct passive_eval passive_moment(const struct passive_params *p, double theta_
 }
 
 /* Number of grid intervals over [lo, hi]; the grid is lo + i*step, with hi itself as the last point. */
-static int grid_n(double lo, double hi)
-{
-    return hi > lo ? (int)ceil((hi - lo) / PASSIVE_CHECK_STEP_RAD) : 0;
-}
+static int grid_n(double lo, double hi) { return hi > lo ? (int)ceil((hi - lo) / PASSIVE_CHECK_STEP_RAD) : 0; }
 
-static double grid_at(double lo, double hi, int i, int n)
-{
-    return i >= n ? hi : lo + i * PASSIVE_CHECK_STEP_RAD;
-}
+static double grid_at(double lo, double hi, int i, int n) { return i >= n ? hi : lo + i * PASSIVE_CHECK_STEP_RAD; }
 
-int passive_dissipation_violation(const struct passive_params *p, double min_rad, double max_rad,
-                                  double *theta_rad)
+int passive_dissipation_violation(const struct passive_params *p, double min_rad, double max_rad, double *theta_rad)
 {
     /* The file holds 7 significant digits; the loop vanishes at the rest angle, where rounding
      * of k can tip M_l above M_u by ~1e-7 of the moment. That is no physical energy source. */
@@ -101,8 +92,7 @@ static struct passive_eval mean_at(const struct passive_params *p, double theta_
     return passive_moment(p, theta_rad, 0.0);
 }
 
-static int fail_order(struct passive_violation *v, int dof, int level, enum passive_order_kind kind,
-                      double at)
+static int fail_order(struct passive_violation *v, int dof, int level, enum passive_order_kind kind, double at)
 {
     if (v) {
         v->dof = dof;

@@ -23,18 +23,18 @@
 #include "visco.h"
 
 struct passive_branch {
-    double k_flex_Nm;            /* scale of the exponential that resists flexion (>= 0) */
-    double q_flex_per_rad;       /* its rate (> 0) */
-    double k_ext_Nm;             /* scale of the exponential that resists extension (>= 0) */
-    double q_ext_per_rad;        /* its rate (> 0) */
+    double k_flex_Nm;      /* scale of the exponential that resists flexion (>= 0) */
+    double q_flex_per_rad; /* its rate (> 0) */
+    double k_ext_Nm;       /* scale of the exponential that resists extension (>= 0) */
+    double q_ext_per_rad;  /* its rate (> 0) */
 };
 
 struct passive_params {
-    double rest_rad;             /* theta_r: mean moment is zero here */
-    struct passive_branch load;  /* M_l, while flexing */
-    struct passive_branch unload;/* M_u, while extending */
-    struct visco_rate rate;      /* g(omega): r, v_unit (rad/s), v_lin (rad/s) */
-    double viscous_Nm_s_per_rad; /* B >= 0: linear viscous damping, at every angle */
+    double rest_rad;              /* theta_r: mean moment is zero here */
+    struct passive_branch load;   /* M_l, while flexing */
+    struct passive_branch unload; /* M_u, while extending */
+    struct visco_rate rate;       /* g(omega): r, v_unit (rad/s), v_lin (rad/s) */
+    double viscous_Nm_s_per_rad;  /* B >= 0: linear viscous damping, at every angle */
 };
 
 struct passive_eval {
@@ -43,8 +43,7 @@ struct passive_eval {
     double dM_domega_Nm_s_per_rad;
 };
 
-struct passive_eval passive_moment(const struct passive_params *p, double theta_rad,
-                                   double omega_rad_per_s);
+struct passive_eval passive_moment(const struct passive_params *p, double theta_rad, double omega_rad_per_s);
 
 /* The angle-dependent parts of the law at angle theta: the mean branch and its slope, and the
  * half-width (M_l - M_u)/2 (<= 0) that multiplies g(omega).
@@ -66,8 +65,7 @@ struct passive_range {
  * finite, have k >= 0, q > 0, 0 <= r < 1, v_unit > 0, v_lin > 0, B >= 0, rom_min < rest < rom_max, and
  * dissipate (M_l <= M_u over its range, passive_dissipation_violation); the three levels must be
  * ordered (passive_order_violation). Errors name file, line and column. out[level][dof]. */
-int passive_load(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
-                 struct hs_error *err);
+int passive_load(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT], struct hs_error *err);
 /* Same, from a table already read (its path names the messages). */
 struct table;
 int passive_load_table(const struct table *t, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
@@ -92,8 +90,7 @@ int passive_load_rows(const char *path, struct passive_params out[DOF_COUNT], in
 
 /* Dissipation: 1 and *theta_rad = the first grid angle in [min_rad, max_rad] where the loading
  * branch exceeds the unloading one (M_l > M_u beyond decimal round-off of the file), else 0. */
-int passive_dissipation_violation(const struct passive_params *p, double min_rad, double max_rad,
-                                  double *theta_rad);
+int passive_dissipation_violation(const struct passive_params *p, double min_rad, double max_rad, double *theta_rad);
 
 /* Ordering of the levels ("high resists more than intermediate, which resists more than normal,
  * over the whole range"). For each DoF d, on the grid over range[d] (the normal level's range of
@@ -104,10 +101,10 @@ int passive_dissipation_violation(const struct passive_params *p, double min_rad
  * Returns 0 when ordered, else 1 and *v describing the first violation found. */
 enum passive_order_kind { PASSIVE_ORDER_STIFFNESS, PASSIVE_ORDER_MOMENT };
 struct passive_violation {
-    int dof;                     /* enum hs_dof */
-    int level;                   /* the level that resists more than the next level up */
+    int dof;   /* enum hs_dof */
+    int level; /* the level that resists more than the next level up */
     enum passive_order_kind kind;
-    double at_rad;               /* the angle (STIFFNESS) or the offset delta (MOMENT) */
+    double at_rad; /* the angle (STIFFNESS) or the offset delta (MOMENT) */
 };
 int passive_order_violation(const struct passive_params p[PASSIVE_LEVEL_COUNT][DOF_COUNT],
                             const struct passive_range range[DOF_COUNT], struct passive_violation *v);

@@ -15,9 +15,9 @@
 #define HANDSIM_VISCO_H
 
 struct visco_rate {
-    double r;           /* exponent, dimensionless (0.1 for the pads) */
-    double v_unit;      /* rate unit of the fit, in the caller's SI unit (m/s or rad/s) */
-    double v_lin;       /* below this |rate| g is linear, same unit as v_unit; > 0 */
+    double r;      /* exponent, dimensionless (0.1 for the pads) */
+    double v_unit; /* rate unit of the fit, in the caller's SI unit (m/s or rad/s) */
+    double v_lin;  /* below this |rate| g is linear, same unit as v_unit; > 0 */
 };
 
 /* g(v) as above; *dg_dv (may be NULL) receives its slope, per unit of v. */
@@ -30,7 +30,9 @@ double visco_g_integral(const struct visco_rate *p, double v);
 /* g, its slope and its integral at v in one evaluation (one pow), for an integrator that needs
  * them many times per step; core_slope = visco_core_slope(p), g's slope below v_lin. The values
  * are those of visco_g and visco_g_integral. */
-struct visco_val { double g, dg_dv, integral; };
+struct visco_val {
+    double g, dg_dv, integral;
+};
 double visco_core_slope(const struct visco_rate *p);
 struct visco_val visco_eval(const struct visco_rate *p, double core_slope, double v);
 /* visco_g with core_slope = visco_core_slope(p) given (computed once by a caller that evaluates the

@@ -7,8 +7,7 @@ static void matmul(const double A[9], const double B[9], double C[9])
 {
     double T[9];
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            T[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+        for (int j = 0; j < 3; j++) T[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
     memcpy(C, T, sizeof T);
 }
 
@@ -62,7 +61,7 @@ void kin_forward(const struct hand_model *m, const double q[DOF_COUNT], struct h
             struct seg_pose *cur = &out->seg[s0 + k];
             double L = m->seg[s0 + k - 1].length_m;
             for (int i = 0; i < 3; i++) cur->origin_m[i] = prev->origin_m[i] + L * prev->R[3 * i];
-            const int dof = q0 + 1 + k;   /* MP/IP or PIP/DIP */
+            const int dof = q0 + 1 + k; /* MP/IP or PIP/DIP */
             column(prev->R, 2, out->axis[dof]);
             memcpy(out->centre_m[dof], cur->origin_m, sizeof cur->origin_m);
             double Rk[9];
@@ -70,8 +69,7 @@ void kin_forward(const struct hand_model *m, const double q[DOF_COUNT], struct h
             matmul(prev->R, Rk, cur->R);
         }
         const struct seg_pose *dist = &out->seg[s0 + 2];
-        for (int i = 0; i < 3; i++)
-            out->tip_m[d][i] = dist->origin_m[i] + m->seg[s0 + 2].length_m * dist->R[3 * i];
+        for (int i = 0; i < 3; i++) out->tip_m[d][i] = dist->origin_m[i] + m->seg[s0 + 2].length_m * dist->R[3 * i];
     }
 }
 
@@ -102,8 +100,8 @@ int kin_dof_moves(enum hs_dof d, enum hs_segment s)
     return moves[d][s];
 }
 
-void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x[3],
-                          const double F[3], double Q[DOF_COUNT])
+void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x[3], const double F[3],
+                          double Q[DOF_COUNT])
 {
     for (int d = 0; d < DOF_COUNT; d++) {
         if (!kin_dof_moves((enum hs_dof)d, s)) continue;
@@ -124,8 +122,8 @@ void kin_gravity_moments(const struct hand_model *m, const struct hand_pose *p, 
     }
 }
 
-void kin_point_velocity(const struct hand_pose *p, enum hs_segment s, const double x[3],
-                        const double qd[DOF_COUNT], double v[3])
+void kin_point_velocity(const struct hand_pose *p, enum hs_segment s, const double x[3], const double qd[DOF_COUNT],
+                        double v[3])
 {
     v[0] = v[1] = v[2] = 0;
     for (int d = 0; d < DOF_COUNT; d++) {

@@ -13,15 +13,15 @@
 #include "model.h"
 
 struct seg_pose {
-    double origin_m[3];          /* proximal joint centre, palm frame */
-    double R[9];                 /* row-major; column j = local axis j (x long, y pad, z flexion) */
+    double origin_m[3]; /* proximal joint centre, palm frame */
+    double R[9];        /* row-major; column j = local axis j (x long, y pad, z flexion) */
 };
 
 struct hand_pose {
     struct seg_pose seg[SEG_COUNT];
-    double tip_m[DIGIT_COUNT][3];        /* distal end of each distal phalanx's axis */
-    double axis[DOF_COUNT][3];           /* unit rotation axis of each DoF (positive = +angle) */
-    double centre_m[DOF_COUNT][3];       /* a point on that axis (the joint centre) */
+    double tip_m[DIGIT_COUNT][3];  /* distal end of each distal phalanx's axis */
+    double axis[DOF_COUNT][3];     /* unit rotation axis of each DoF (positive = +angle) */
+    double centre_m[DOF_COUNT][3]; /* a point on that axis (the joint centre) */
 };
 
 void kin_forward(const struct hand_model *m, const double q_rad[DOF_COUNT], struct hand_pose *out);
@@ -36,8 +36,8 @@ int kin_dof_moves(enum hs_dof d, enum hs_segment s);
 
 /* Generalised force of a force F (N) applied at world point x (m) on segment s:
  * Q[d] += axis_d . ((x - c_d) x F) for every DoF that moves s. */
-void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x_m[3],
-                          const double F_N[3], double Q_Nm[DOF_COUNT]);
+void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x_m[3], const double F_N[3],
+                          double Q_Nm[DOF_COUNT]);
 
 /* Generalised gravity moments at pose p (N m): sum over segments of the weight m_s g, applied at
  * the segment's centre of mass, through kin_force_to_moments. Computed here, once per pose, for
@@ -46,7 +46,7 @@ void kin_gravity_moments(const struct hand_model *m, const struct hand_pose *p, 
 
 /* Velocity of a world point x on segment s for joint velocities qd: sum over DoFs that move s of
  * qd_d axis_d x (x - c_d). */
-void kin_point_velocity(const struct hand_pose *p, enum hs_segment s, const double x_m[3],
-                        const double qd[DOF_COUNT], double v_out[3]);
+void kin_point_velocity(const struct hand_pose *p, enum hs_segment s, const double x_m[3], const double qd[DOF_COUNT],
+                        double v_out[3]);
 
 #endif

@@ -47,7 +47,10 @@ static int load_segments(struct hand_model *m, const char *dir, struct hs_error 
     for (int s = 0; s < SEG_COUNT && rc == HS_OK; s++) {
         int r = row_of(t, "segment", hs_segment_name[s], err);
         double lf, df;
-        if (r < 0) { rc = HS_EINPUT; break; }
+        if (r < 0) {
+            rc = HS_EINPUT;
+            break;
+        }
         if ((rc = cell(t, r, "length_frac_HL", &lf, err)) || (rc = cell(t, r, "diameter_frac_HB", &df, err))) break;
         if (lf <= 0 || df <= 0 || lf > 1 || df > 1) {
             rc = hs_fail(err, HS_EINPUT, path, t->line[r], lf <= 0 || lf > 1 ? "length_frac_HL" : "diameter_frac_HB",
@@ -77,18 +80,24 @@ static int load_bases(struct hand_model *m, const char *dir, struct hs_error *er
                  syz = m->hand_breadth_m / HS_REFERENCE_HAND_BREADTH_M;
     for (int d = 0; d < DIGIT_COUNT && rc == HS_OK; d++) {
         int r = row_of(t, "digit", digit_name[d], err);
-        if (r < 0) { rc = HS_EINPUT; break; }
+        if (r < 0) {
+            rc = HS_EINPUT;
+            break;
+        }
         static const char *const cols[9] = {"base_x_cm", "base_y_cm", "base_z_cm", "long_x", "long_y",
-                                            "long_z", "pad_x", "pad_y", "pad_z"};
+                                            "long_z",    "pad_x",     "pad_y",     "pad_z"};
         double v[9];
         for (int k = 0; k < 9 && rc == HS_OK; k++) rc = cell(t, r, cols[k], &v[k], err);
         if (rc) break;
         double *x = v + 3, *y = v + 6, z[3];
         double xn = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-        if (xn < 1e-9) { rc = hs_fail(err, HS_EINPUT, path, t->line[r], "long_x", "long axis is zero"); break; }
+        if (xn < 1e-9) {
+            rc = hs_fail(err, HS_EINPUT, path, t->line[r], "long_x", "long axis is zero");
+            break;
+        }
         normalize(x);
         double dot = x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-        for (int i = 0; i < 3; i++) y[i] -= dot * x[i];   /* Gram-Schmidt: pad orthogonal to long */
+        for (int i = 0; i < 3; i++) y[i] -= dot * x[i]; /* Gram-Schmidt: pad orthogonal to long */
         if (sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]) < 1e-6) {
             rc = hs_fail(err, HS_EINPUT, path, t->line[r], "pad_x", "pad direction is parallel to the long axis");
             break;
@@ -122,7 +131,10 @@ static int load_joints(struct hand_model *m, const char *dir, struct hs_error *e
         int r = row_of(t, "dof", hs_dof_name[d], err);
         double v[4];
         static const char *const cols[4] = {"rom_min_deg", "rom_max_deg", "stop_min_deg", "stop_max_deg"};
-        if (r < 0) { rc = HS_EINPUT; break; }
+        if (r < 0) {
+            rc = HS_EINPUT;
+            break;
+        }
         for (int k = 0; k < 4 && rc == HS_OK; k++) rc = cell(t, r, cols[k], &v[k], err);
         if (rc) break;
         if (!(v[2] < v[0] && v[0] < v[1] && v[1] < v[3]))
@@ -140,8 +152,8 @@ static int load_joints(struct hand_model *m, const char *dir, struct hs_error *e
     return rc;
 }
 
-int model_load_geometry(struct hand_model *m, const char *data_dir, double hand_length_m,
-                        double hand_breadth_m, struct hs_error *err)
+int model_load_geometry(struct hand_model *m, const char *data_dir, double hand_length_m, double hand_breadth_m,
+                        struct hs_error *err)
 {
     memset(m, 0, sizeof *m);
     if (!(hand_length_m > 0.05 && hand_length_m < 0.35))
@@ -150,7 +162,7 @@ int model_load_geometry(struct hand_model *m, const char *data_dir, double hand_
         return hs_fail(err, HS_EINPUT, "", 0, "hand_breadth_cm", "%.3g cm is outside 3..20 cm", 100 * hand_breadth_m);
     m->hand_length_m = hand_length_m;
     m->hand_breadth_m = hand_breadth_m;
-    m->density_kg_per_m3 = 1100.0;    /* 1.1 g/cm^3, docs/model.md */
+    m->density_kg_per_m3 = 1100.0; /* 1.1 g/cm^3, docs/model.md */
     m->gravity_m_per_s2[2] = -HS_G_M_PER_S2;
     int rc;
     if ((rc = load_segments(m, data_dir, err))) return rc;

@@ -49,7 +49,8 @@ static int check_rows(const struct table *t, struct hs_error *err)
         if (hs_muscle_from_abbr(table_cell(t, r, c)) < 0)
             return hs_fail(err, HS_EINPUT, t->path, t->line[r], "abbr", "unknown muscle '%s'", table_cell(t, r, c));
         if (table_find(t, c, table_cell(t, r, c)) != r)
-            return hs_fail(err, HS_EINPUT, t->path, t->line[r], "abbr", "muscle '%s' appears twice", table_cell(t, r, c));
+            return hs_fail(err, HS_EINPUT, t->path, t->line[r], "abbr", "muscle '%s' appears twice",
+                           table_cell(t, r, c));
     }
     return HS_OK;
 }
@@ -86,8 +87,10 @@ static int load_arms(struct hand_model *m, int u, const struct table *mt, int r,
          * the joint axis (the tabulated arms are under 2 cm; a transfer's are limited to
          * 5 cm as well, scene.c); beyond that the table holds a typo, not an anatomy */
         if (fabs(arm_cm) > 5)
-            return hs_fail(err, HS_EINPUT, p2, at->line[ra], cols[k], "%s: moment arm %g cm is not plausible "
-                           "(at most 5 cm from the joint axis)", hs_muscle_abbr[u], arm_cm);
+            return hs_fail(err, HS_EINPUT, p2, at->line[ra], cols[k],
+                           "%s: moment arm %g cm is not plausible "
+                           "(at most 5 cm from the joint axis)",
+                           hs_muscle_abbr[u], arm_cm);
         /* a moment arm is the tendon's distance from the joint centre across the digit
          * (Franko et al., J Biomech 44:1987, 2011): a breadth */
         m->moment_arm_m[u][d0 + k] = 0.01 * arm_cm * across;
@@ -123,8 +126,10 @@ static int load_line(struct hand_model *m, int u, const struct table *gt, int rg
             const char *col = w ? ic[k] : oc[k];
             if ((rc = num(gt, rg, col, &v, err))) return rc;
             if (fabs(v) > 30)
-                return hs_fail(err, HS_EINPUT, p4, gt->line[rg], col, "%s: %g cm from its body is not on a hand "
-                               "(at most 30 cm)", hs_muscle_abbr[u], v);
+                return hs_fail(err, HS_EINPUT, p4, gt->line[rg], col,
+                               "%s: %g cm from its body is not on a hand "
+                               "(at most 30 cm)",
+                               hs_muscle_abbr[u], v);
             /* x of the palm frame or of a segment's frame runs along the digits, y and z across */
             (w ? l->insertion_m : l->origin_m)[k] = 0.01 * v * (k == 0 ? along : across);
         }
@@ -159,7 +164,10 @@ static int load_muscles(struct hand_model *m, const struct model_spec *spec, str
     for (int u = 0; u < MUS_COUNT; u++) {
         struct muscle_params *mp = &m->muscle[u];
         int r = unit_row(mt, u, err);
-        if (r < 0) { rc = HS_EINPUT; goto done; }
+        if (r < 0) {
+            rc = HS_EINPUT;
+            goto done;
+        }
         double b, C;
         if ((rc = num(mt, r, "a_per_s", &mp->a_per_s, err)) || (rc = pos_num(mt, r, "b_per_cm_s", 0, &b, err)) ||
             (rc = pos_num(mt, r, "C_s_per_cm", 1, &C, err)) || (rc = pos_num(mt, r, "F0_N", 0, &mp->F0_N, err)) ||
@@ -179,16 +187,19 @@ static int load_muscles(struct hand_model *m, const struct model_spec *spec, str
         }
         int rt = unit_row(tt, u, err);
         double ls;
-        if (rt < 0) { rc = HS_EINPUT; goto done; }
+        if (rt < 0) {
+            rc = HS_EINPUT;
+            goto done;
+        }
         if ((rc = pos_num(tt, rt, "tendon_slack_cm", 0, &ls, err)) ||
             (rc = pos_num(tt, rt, "tendon_strain", 0, &mp->tendon_strain, err)))
             goto done;
-        mp->tendon_slack_m = 0.01 * ls * along;   /* a length along the forearm and digit */
+        mp->tendon_slack_m = 0.01 * ls * along; /* a length along the forearm and digit */
         {
             double lf = 0;
             int cf = table_col(tt, "fibre_length_cm", NULL);
             if (cf >= 0 && (rc = table_double_or(tt, rt, cf, 0, &lf, err))) goto done;
-            mp->fibre_length_m = 0.01 * lf * along;   /* along, as the tendon */
+            mp->fibre_length_m = 0.01 * lf * along; /* along, as the tendon */
         }
         if (muscle_params_derive(mp) != 0) {
             rc = hs_fail(err, HS_EINPUT, p1, mt->line[r], "abbr", "%s: parameters must be positive and finite",
@@ -202,11 +213,12 @@ static int load_muscles(struct hand_model *m, const struct model_spec *spec, str
         int rg = table_find(gt, cg, hs_muscle_abbr[u]);
         if ((ra < 0) == (rg < 0)) {
             rc = hs_fail(err, HS_EINPUT, ra < 0 ? p2 : p4, 0, "abbr",
-                         "%s must have either constant moment arms (%s) or a line (%s), not %s",
-                         hs_muscle_abbr[u], p2, p4, ra < 0 ? "neither" : "both");
+                         "%s must have either constant moment arms (%s) or a line (%s), not %s", hs_muscle_abbr[u], p2,
+                         p4, ra < 0 ? "neither" : "both");
             goto done;
         }
-        rc = ra >= 0 ? load_arms(m, u, mt, r, at, ra, p2, across, err) : load_line(m, u, gt, rg, p4, along, across, err);
+        rc = ra >= 0 ? load_arms(m, u, mt, r, at, ra, p2, across, err)
+                     : load_line(m, u, gt, rg, p4, along, across, err);
         if (rc) goto done;
     }
     m->nmuscles_loaded = MUS_COUNT;
@@ -226,14 +238,17 @@ static int load_shapes(struct hand_model *m, const char *dir, struct hs_error *e
     struct table *t;
     int rc = table_load(path, &t, err);
     if (rc) return rc;
-    static const char *const keys[11] = {
-        "web_palm_x_cm", "web_palm_y_cm", "web_palm_z_cm", "web_thumb_x_cm", "web_thumb_y_cm", "web_thumb_z_cm",
-        "lateral_centre_x_cm", "lateral_centre_y_cm", "lateral_centre_z_cm", "lateral_radius_cm",
-        "lateral_half_angle_deg"};
+    static const char *const keys[11] = {"web_palm_x_cm",       "web_palm_y_cm",         "web_palm_z_cm",
+                                         "web_thumb_x_cm",      "web_thumb_y_cm",        "web_thumb_z_cm",
+                                         "lateral_centre_x_cm", "lateral_centre_y_cm",   "lateral_centre_z_cm",
+                                         "lateral_radius_cm",   "lateral_half_angle_deg"};
     double v[11];
     int kc = table_col(t, "quantity", err), vc = table_col(t, "value", err);
     for (int k = 0; k < 11 && rc == HS_OK; k++) {
-        if (kc < 0 || vc < 0) { rc = HS_EINPUT; break; }
+        if (kc < 0 || vc < 0) {
+            rc = HS_EINPUT;
+            break;
+        }
         int r = table_find(t, kc, keys[k]);
         if (r < 0) rc = hs_fail(err, HS_EINPUT, path, 0, keys[k], "missing quantity");
         else rc = table_double(t, r, vc, &v[k], err);
@@ -271,10 +286,10 @@ void model_spec_default(struct model_spec *s)
 int surgery_apply(struct hand_model *m, const struct surgery *s, struct hs_error *err)
 {
     switch (s->kind) {
-    case SURGERY_ZANCOLLI_LASSO:   /* the FDS no longer acts at the PIP */
+    case SURGERY_ZANCOLLI_LASSO: /* the FDS no longer acts at the PIP */
         m->moment_arm_m[MUS_FDS][DOF_PIP_FLEX] = 0;
         return HS_OK;
-    case SURGERY_INTRINSICPLASTY:  /* the FDS acts at the IP joints with the extensor mechanism's arms (EI's) */
+    case SURGERY_INTRINSICPLASTY: /* the FDS acts at the IP joints with the extensor mechanism's arms (EI's) */
         m->moment_arm_m[MUS_FDS][DOF_PIP_FLEX] = m->moment_arm_m[MUS_EI][DOF_PIP_FLEX];
         m->moment_arm_m[MUS_FDS][DOF_DIP_FLEX] = m->moment_arm_m[MUS_EI][DOF_DIP_FLEX];
         return HS_OK;
@@ -289,12 +304,14 @@ int surgery_apply(struct hand_model *m, const struct surgery *s, struct hs_error
     case SURGERY_TRANSFER:
         if (s->muscle < 0 || s->muscle >= MUS_COUNT) return hs_fail(err, HS_EINPUT, "", 0, "muscle", "unknown muscle");
         if (m->geometric[s->muscle])
-            return hs_fail(err, HS_EINPUT, "", 0, "muscle", "%s is a geometric muscle: give it new attachment points instead",
+            return hs_fail(err, HS_EINPUT, "", 0, "muscle",
+                           "%s is a geometric muscle: give it new attachment points instead",
                            hs_muscle_abbr[s->muscle]);
         /* a transfer's arms are written for the reference hand, as Table 3's are, and scale with the
          * hand by the same rule: across the digit, by HB/9 */
         for (int d = 0; d < DOF_COUNT; d++)
-            if (s->set[d]) m->moment_arm_m[s->muscle][d] = s->arm_m[d] * (m->hand_breadth_m / HS_REFERENCE_HAND_BREADTH_M);
+            if (s->set[d])
+                m->moment_arm_m[s->muscle][d] = s->arm_m[d] * (m->hand_breadth_m / HS_REFERENCE_HAND_BREADTH_M);
         return HS_OK;
     }
     return hs_fail(err, HS_EINTERNAL, "", 0, "", "unknown surgery");

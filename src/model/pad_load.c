@@ -20,23 +20,19 @@ static int positive(const struct table *t, int row, int col, double *out, struct
     int rc = table_double(t, row, col, out, err);
     if (rc != HS_OK) return rc;
     if (!(*out > 0.0))
-        return hs_fail(err, HS_EINPUT, t->path, t->line[row], t->cols[col],
-                       "%g: must be positive", *out);
+        return hs_fail(err, HS_EINPUT, t->path, t->line[row], t->cols[col], "%g: must be positive", *out);
     return HS_OK;
 }
 
-static double branch_N(double a_N, double b_per_cm, double d_cm)
-{
-    return a_N * exp(b_per_cm * d_cm);
-}
+static double branch_N(double a_N, double b_per_cm, double d_cm) { return a_N * exp(b_per_cm * d_cm); }
 
 enum { C_PAD, C_AL, C_BL, C_AU, C_BU, C_R, C_VLIN, C_DMAX, C_N };
 static const char *const pad_cols[C_N] = {
     "pad", "a_l_N", "b_l_per_cm", "a_u_N", "b_u_per_cm", "r", "v_lin_cm_s", "d_max_cm",
 };
 
-static int read_pads(const struct table *t, struct pad_params out[PAD_COUNT],
-                     double d_max_m[PAD_COUNT], struct hs_error *err)
+static int read_pads(const struct table *t, struct pad_params out[PAD_COUNT], double d_max_m[PAD_COUNT],
+                     struct hs_error *err)
 {
     int col[C_N];
     for (int c = 0; c < C_N; c++)
@@ -50,8 +46,8 @@ static int read_pads(const struct table *t, struct pad_params out[PAD_COUNT],
             return hs_fail(err, HS_EINPUT, t->path, line, "pad",
                            "unknown pad '%s' (expected web, TPP, TDP, IPP, IMP or IDP)", name);
         if (seen_line[k])
-            return hs_fail(err, HS_EINPUT, t->path, line, "pad",
-                           "pad '%s' appears twice (first on line %d)", name, seen_line[k]);
+            return hs_fail(err, HS_EINPUT, t->path, line, "pad", "pad '%s' appears twice (first on line %d)", name,
+                           seen_line[k]);
         seen_line[k] = line;
         double v[C_N];
         for (int c = C_AL; c < C_N; c++) {
@@ -59,8 +55,7 @@ static int read_pads(const struct table *t, struct pad_params out[PAD_COUNT],
             if (rc != HS_OK) return rc;
         }
         if (v[C_R] > 1.0)
-            return hs_fail(err, HS_EINPUT, t->path, line, "r",
-                           "%g: the rate exponent must lie in (0, 1]", v[C_R]);
+            return hs_fail(err, HS_EINPUT, t->path, line, "r", "%g: the rate exponent must lie in (0, 1]", v[C_R]);
         double d_cm[2] = {0.0, v[C_DMAX]};
         for (int i = 0; i < 2; i++) {
             double fl = branch_N(v[C_AL], v[C_BL], d_cm[i]);
@@ -68,25 +63,24 @@ static int read_pads(const struct table *t, struct pad_params out[PAD_COUNT],
             if (fl < fu)
                 return hs_fail(err, HS_EINPUT, t->path, line, i ? "d_max_cm" : "a_l_N",
                                "pad '%s': loading branch %g N below unloading %g N at d = %g cm; "
-                               "the hysteresis loop would create energy", name, fl, fu, d_cm[i]);
+                               "the hysteresis loop would create energy",
+                               name, fl, fu, d_cm[i]);
         }
         out[k].a_l_N = v[C_AL];
         out[k].b_l_per_m = v[C_BL] / M_PER_CM;
         out[k].a_u_N = v[C_AU];
         out[k].b_u_per_m = v[C_BU] / M_PER_CM;
         out[k].rate.r = v[C_R];
-        out[k].rate.v_unit = 1.0 * M_PER_CM;   /* the fits' rate unit, 1 cm/s */
+        out[k].rate.v_unit = 1.0 * M_PER_CM; /* the fits' rate unit, 1 cm/s */
         out[k].rate.v_lin = v[C_VLIN] * M_PER_CM;
         if (d_max_m) d_max_m[k] = v[C_DMAX] * M_PER_CM;
     }
     for (int k = 0; k < PAD_COUNT; k++)
-        if (!seen_line[k])
-            return hs_fail(err, HS_EINPUT, t->path, 0, "pad", "pad '%s' is missing", hs_pad_name[k]);
+        if (!seen_line[k]) return hs_fail(err, HS_EINPUT, t->path, 0, "pad", "pad '%s' is missing", hs_pad_name[k]);
     return HS_OK;
 }
 
-int pad_load_range(const char *path, struct pad_params out[PAD_COUNT], double d_max_m[PAD_COUNT],
-                   struct hs_error *err)
+int pad_load_range(const char *path, struct pad_params out[PAD_COUNT], double d_max_m[PAD_COUNT], struct hs_error *err)
 {
     struct table *t;
     int rc = table_load(path, &t, err);
@@ -123,7 +117,10 @@ int friction_load(const char *path, struct friction_params *out, struct hs_error
     }
     for (int i = 0; i < 3 && rc == HS_OK; i++) {
         int c = table_col(t, names[i], err);
-        if (c < 0) { rc = HS_EINPUT; break; }
+        if (c < 0) {
+            rc = HS_EINPUT;
+            break;
+        }
         /* mu = 0 (a frictionless study) is legal; a zero-width STEP ramp is not smooth. */
         rc = i == 1 ? positive(t, 0, c, &v[i], err) : table_double(t, 0, c, &v[i], err);
         if (rc == HS_OK && v[i] < 0.0)

@@ -18,8 +18,8 @@ static const char *const branch_cols[2][4] = {
 
 enum col { C_LEVEL, C_DOF, C_REST, C_R, C_VUNIT, C_VLIN, C_VISC, C_ROMMIN, C_ROMMAX, C_SOURCE, C_COUNT };
 static const char *const plain_cols[C_COUNT] = {
-    "level", "dof", "rest_deg", "r", "v_unit_rad_s", "v_lin_rad_s", "viscous_Nm_s_per_rad", "rom_min_deg", "rom_max_deg",
-    "source"};
+    "level",       "dof",         "rest_deg", "r", "v_unit_rad_s", "v_lin_rad_s", "viscous_Nm_s_per_rad",
+    "rom_min_deg", "rom_max_deg", "source"};
 
 struct cols {
     int plain[C_COUNT];
@@ -44,14 +44,14 @@ static int find_cols(const struct table *t, struct cols *c, struct hs_error *err
 }
 
 /* A number that must satisfy lo < x (or lo <= x when closed), and x < hi. */
-static int read_bounded(const struct table *t, int row, int col, double lo, int closed, double hi,
-                        double *out, struct hs_error *err)
+static int read_bounded(const struct table *t, int row, int col, double lo, int closed, double hi, double *out,
+                        struct hs_error *err)
 {
     int rc = table_double(t, row, col, out, err);
     if (rc != HS_OK) return rc;
     if ((closed ? *out < lo : *out <= lo) || *out >= hi)
-        return hs_fail(err, HS_EINPUT, t->path, t->line[row], t->cols[col],
-                       "%g is outside its allowed range %s%g, %g)", *out, closed ? "[" : "(", lo, hi);
+        return hs_fail(err, HS_EINPUT, t->path, t->line[row], t->cols[col], "%g is outside its allowed range %s%g, %g)",
+                       *out, closed ? "[" : "(", lo, hi);
     return HS_OK;
 }
 
@@ -79,7 +79,7 @@ static int read_row(const struct table *t, int row, const struct cols *c, struct
     for (int b = 0; b < 2; b++) {
         double v[4];
         for (int i = 0; i < 4; i++) {
-            int is_rate = i % 2;     /* q must be > 0 (a zero rate is no exponential); k may be 0 */
+            int is_rate = i % 2; /* q must be > 0 (a zero rate is no exponential); k may be 0 */
             if ((rc = read_bounded(t, row, c->branch[b][i], 0.0, !is_rate, HUGE_VAL, &v[i], err))) return rc;
         }
         br[b]->k_flex_Nm = v[0];
@@ -95,7 +95,8 @@ static int read_row(const struct table *t, int row, const struct cols *c, struct
     if (passive_dissipation_violation(p, rom->min_rad, rom->max_rad, &bad))
         return hs_fail(err, HS_EINPUT, t->path, line, "",
                        "loading branch above the unloading branch at %.2f deg: the loop would create energy "
-                       "(need M_l <= M_u over the range of motion)", bad / HS_DEG);
+                       "(need M_l <= M_u over the range of motion)",
+                       bad / HS_DEG);
     return HS_OK;
 }
 
@@ -105,7 +106,7 @@ static int load_table(const struct table *t, struct passive_params out[PASSIVE_L
     struct cols c;
     int rc = find_cols(t, &c, err);
     if (rc) return rc;
-    int seen[PASSIVE_LEVEL_COUNT][DOF_COUNT] = {{0}};   /* line of the row that set it, 0 = none */
+    int seen[PASSIVE_LEVEL_COUNT][DOF_COUNT] = {{0}}; /* line of the row that set it, 0 = none */
     for (int row = 0; row < t->nrows; row++) {
         const char *lname = table_cell(t, row, c.plain[C_LEVEL]);
         const char *dname = table_cell(t, row, c.plain[C_DOF]);
@@ -116,24 +117,24 @@ static int load_table(const struct table *t, struct passive_params out[PASSIVE_L
         if (dof < 0)
             return hs_fail(err, HS_EINPUT, t->path, t->line[row], "dof", "unknown degree of freedom '%s'", dname);
         if (seen[lev][dof])
-            return hs_fail(err, HS_EINPUT, t->path, t->line[row], "dof",
-                           "%s %s appears twice (first on line %d)", lname, dname, seen[lev][dof]);
+            return hs_fail(err, HS_EINPUT, t->path, t->line[row], "dof", "%s %s appears twice (first on line %d)",
+                           lname, dname, seen[lev][dof]);
         seen[lev][dof] = t->line[row];
         if ((rc = read_row(t, row, &c, &out[lev][dof], &rom[lev][dof], err))) return rc;
     }
     for (int l = 0; l < PASSIVE_LEVEL_COUNT; l++)
         for (int d = 0; d < DOF_COUNT; d++)
             if (!seen[l][d])
-                return hs_fail(err, HS_EINPUT, t->path, 0, "", "no row for level %s, DoF %s",
-                               hs_passive_level_name[l], hs_dof_name[d]);
+                return hs_fail(err, HS_EINPUT, t->path, 0, "", "no row for level %s, DoF %s", hs_passive_level_name[l],
+                               hs_dof_name[d]);
     struct passive_range range[DOF_COUNT];
     for (int d = 0; d < DOF_COUNT; d++) range[d] = rom[PASSIVE_NORMAL][d];
     struct passive_violation v;
     if (passive_order_violation((const struct passive_params(*)[DOF_COUNT])out, range, &v)) {
         int l = v.level;
         return hs_fail(err, HS_EINPUT, t->path, seen[l][v.dof], "",
-                       "levels not ordered at %s: %s resists more than %s (%s, at %s %.2f deg)",
-                       hs_dof_name[v.dof], hs_passive_level_name[l], hs_passive_level_name[l + 1],
+                       "levels not ordered at %s: %s resists more than %s (%s, at %s %.2f deg)", hs_dof_name[v.dof],
+                       hs_passive_level_name[l], hs_passive_level_name[l + 1],
                        v.kind == PASSIVE_ORDER_STIFFNESS ? "stiffness -dM/dtheta" : "|moment| about own rest",
                        v.kind == PASSIVE_ORDER_STIFFNESS ? "angle" : "offset", v.at_rad / HS_DEG);
     }
@@ -158,15 +159,13 @@ int passive_load_table(const struct table *t, struct passive_params out[PASSIVE_
     return load_table(t, out, rom, err);
 }
 
-int passive_load(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT],
-                 struct hs_error *err)
+int passive_load(const char *path, struct passive_params out[PASSIVE_LEVEL_COUNT][DOF_COUNT], struct hs_error *err)
 {
     struct passive_range rom[PASSIVE_LEVEL_COUNT][DOF_COUNT];
     return passive_load_ranges(path, out, rom, err);
 }
 
-int passive_load_rows(const char *path, struct passive_params out[DOF_COUNT], int have[DOF_COUNT],
-                      struct hs_error *err)
+int passive_load_rows(const char *path, struct passive_params out[DOF_COUNT], int have[DOF_COUNT], struct hs_error *err)
 {
     struct table *t = NULL;
     int rc = table_load(path, &t, err);
@@ -183,8 +182,8 @@ int passive_load_rows(const char *path, struct passive_params out[DOF_COUNT], in
         int dof = hs_dof_from_name(dname);
         struct passive_range rom;
         if (hs_passive_level_from_name(lname) < 0)
-            rc = hs_fail(err, HS_EINPUT, t->path, t->line[row], "level", "unknown level '%s' (normal, intermediate, high)",
-                         lname);
+            rc = hs_fail(err, HS_EINPUT, t->path, t->line[row], "level",
+                         "unknown level '%s' (normal, intermediate, high)", lname);
         else if (dof < 0)
             rc = hs_fail(err, HS_EINPUT, t->path, t->line[row], "dof", "unknown degree of freedom '%s'", dname);
         else if (seen[dof])

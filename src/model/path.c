@@ -3,8 +3,8 @@
 #include <math.h>
 #include <string.h>
 
-static void line_points(const struct hand_model *m, const struct hand_pose *p, enum hs_muscle u,
-                        double org[3], double ins[3])
+static void line_points(const struct hand_model *m, const struct hand_pose *p, enum hs_muscle u, double org[3],
+                        double ins[3])
 {
     const struct muscle_line *l = &m->line[u];
     kin_point(p, l->origin_seg, l->origin_m, org);

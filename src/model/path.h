@@ -16,9 +16,9 @@
 #include "model.h"
 
 struct path_eval {
-    double e_m[MUS_COUNT];                   /* excess length */
-    double r_m[MUS_COUNT][DOF_COUNT];        /* moment arms at this posture */
-    double ends_m[MUS_COUNT][2][3];          /* line of action of a geometric unit: origin and insertion
+    double e_m[MUS_COUNT];            /* excess length */
+    double r_m[MUS_COUNT][DOF_COUNT]; /* moment arms at this posture */
+    double ends_m[MUS_COUNT][2][3];   /* line of action of a geometric unit: origin and insertion
                                                 points (unset for the others: the renderer draws their
                                                 nominal paths itself, render/snapfill.c) */
 };

@@ -30,10 +30,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define EFFORT_FRACTION 0.01             /* the stage-1 effort term costs at most this of qtol */
-#define STAGE2_MAX_RUNS 4                /* distinct stage-1 optima refined for minimum effort */
-#define CERT_REL 0.01                    /* the certificate: doubling the starts moves the optimum < 1 % */
-#define LOCAL_MAXEVAL(n) (40 + 8 * (n))  /* SLSQP iterations per local run (each n + 1 evaluations) */
+#define EFFORT_FRACTION 0.01            /* the stage-1 effort term costs at most this of qtol */
+#define STAGE2_MAX_RUNS 4               /* distinct stage-1 optima refined for minimum effort */
+#define CERT_REL 0.01                   /* the certificate: doubling the starts moves the optimum < 1 % */
+#define LOCAL_MAXEVAL(n) (40 + 8 * (n)) /* SLSQP iterations per local run (each n + 1 evaluations) */
 #define MAX_ENDS (OPT_MAX_EXTRA + 2 + 2 * 256)
 #define MAX_GROUP (OPT_MAX_OPTIMA + STAGE2_MAX_RUNS + 1)
 
@@ -42,11 +42,11 @@ _Static_assert(OPT_MAX_EXTRA + 2 <= 16, "extra starts and corners");
 /* One search's working state: the local runs' evaluation cache and the points it gathers. */
 struct search {
     struct opt_core core;
-    struct opt_point ends[MAX_ENDS];     /* the feasible end points of the stage-1 runs */
+    struct opt_point ends[MAX_ENDS]; /* the feasible end points of the stage-1 runs */
     int nends;
     struct opt_point stage2[STAGE2_MAX_RUNS];
     int nstage2;
-    struct opt_point grp[MAX_GROUP];     /* solutions of the best quality, grouped */
+    struct opt_point grp[MAX_GROUP]; /* solutions of the best quality, grouped */
 };
 
 static double maxnorm(const double *a, const double *b, int n)
@@ -88,7 +88,8 @@ static struct opt_point run_starts(struct search *S, struct opt_local *o1, gsl_q
     for (int s = 0; s < nall && s < MAX_ENDS; s++) {
         double y0[MUS_COUNT];
         if (s < P->nextra) memcpy(y0, P->extra[s], n * sizeof *y0);
-        else if (s < P->nextra + 2) for (int i = 0; i < n; i++) y0[i] = s - P->nextra;
+        else if (s < P->nextra + 2)
+            for (int i = 0; i < n; i++) y0[i] = s - P->nextra;
         else gsl_qrng_get(q, y0);
         struct opt_point e = opt_core_stage1(&S->core, o1, y0);
         out->starts_run++;
@@ -163,9 +164,10 @@ static void alternatives(struct search *S, struct opt_outcome *out)
 int opt_global(const struct opt_problem *P, struct opt_outcome *out, struct hs_error *err)
 {
     memset(out, 0, sizeof *out);
-    if (malformed(P)) return hs_fail(err, HS_EINPUT, "", 0, "problem", "optimization: malformed problem (n = %d)", P->n);
+    if (malformed(P))
+        return hs_fail(err, HS_EINPUT, "", 0, "problem", "optimization: malformed problem (n = %d)", P->n);
     const int n = P->n;
-    struct search *S = calloc(1, sizeof *S);   /* large (every run's end point): the heap, not the stack */
+    struct search *S = calloc(1, sizeof *S); /* large (every run's end point): the heap, not the stack */
     struct opt_local *o1 = NULL;
     gsl_qrng *q = NULL;
     if (S) {
@@ -187,7 +189,8 @@ int opt_global(const struct opt_problem *P, struct opt_outcome *out, struct hs_e
     if (!best.ok) {
         rc = hs_fail(err, HS_ENUMERIC, "", 0, "optimization",
                      "optimization: none of %d starts reached a feasible activation pattern (every constraint "
-                     "met and a converged static posture)", out->starts_run);
+                     "met and a converged static posture)",
+                     out->starts_run);
     } else {
         out->best = best;
         double f = best.figure, h = out->figure_half;

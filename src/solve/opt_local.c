@@ -20,19 +20,24 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PENALTY 1e6                      /* objective the search sees at a point it cannot evaluate */
-#define FD_STEP_Y 1e-4                   /* forward-difference step in scaled activation */
+#define PENALTY 1e6    /* objective the search sees at a point it cannot evaluate */
+#define FD_STEP_Y 1e-4 /* forward-difference step in scaled activation */
 
 /* ---- SLSQP behind a handle ---- */
 
-struct opt_local { nlopt_opt o; };
+struct opt_local {
+    nlopt_opt o;
+};
 
 struct opt_local *opt_local_create(const struct opt_local_spec *s)
 {
     struct opt_local *h = malloc(sizeof *h);
     if (!h) return NULL;
     h->o = nlopt_create(NLOPT_LD_SLSQP, (unsigned)s->n);
-    if (!h->o) { free(h); return NULL; }
+    if (!h->o) {
+        free(h);
+        return NULL;
+    }
     nlopt_set_lower_bounds(h->o, s->lo);
     nlopt_set_upper_bounds(h->o, s->hi);
     if (s->xtol_abs > 0) nlopt_set_xtol_abs1(h->o, s->xtol_abs);
@@ -136,7 +141,10 @@ static double stage1_f(unsigned un, const double *y, double *grad, void *data)
             for (int j = 0; j < c->P->nres && p->ok; j++) g += 2 * c->res[j] * c->Jr[j][i];
             grad[i] = g + 2 * c->w_effort * p->y[i];
         }
-    if (opt_feasible(p) && f < c->run_best_val) { c->run_best_val = f; c->run_best = *p; }
+    if (opt_feasible(p) && f < c->run_best_val) {
+        c->run_best_val = f;
+        c->run_best = *p;
+    }
     return f;
 }
 
@@ -153,13 +161,16 @@ static void cons_f(unsigned m, double *out, unsigned un, const double *y, double
         out[0] = p->ok ? rms - c->limit_sqrt : 1;
         if (grad)
             for (int i = 0; i < n; i++) {
-                double g = 0;   /* d sqrt(E)/dy = J^T res / |res|; 0 at a zero residual */
+                double g = 0; /* d sqrt(E)/dy = J^T res / |res|; 0 at a zero residual */
                 for (int j = 0; j < c->P->nres && p->ok && rms > 0; j++) g += c->res[j] * c->Jr[j][i] / rms;
                 grad[i] = g;
             }
         if (opt_feasible(p) && rms <= c->limit_sqrt) {
             double e = opt_sumsq(p->y, n);
-            if (e < c->run_best_val) { c->run_best_val = e; c->run_best = *p; }
+            if (e < c->run_best_val) {
+                c->run_best_val = e;
+                c->run_best = *p;
+            }
         }
     }
     for (int k = 0; k + off < (int)m; k++) {
@@ -185,9 +196,18 @@ struct opt_local *opt_core_solver(struct opt_core *c, int stage, int maxeval)
     for (int i = 0; i < n; i++) lo[i] = 0, hi[i] = 1;
     for (int k = 0; k < m; k++) tol[k] = 1e-9;
     struct opt_local_spec s = {
-        .n = n, .lo = lo, .hi = hi, .f = stage == 1 ? stage1_f : stage2_f, .f_data = c,
-        .m = m, .cons = cons_f, .cons_data = c, .cons_tol = tol,
-        .ftol_abs = stage == 1 ? 1e-4 * c->P->qtol : 1e-8, .xtol_abs = 1e-6, .maxeval = maxeval,
+        .n = n,
+        .lo = lo,
+        .hi = hi,
+        .f = stage == 1 ? stage1_f : stage2_f,
+        .f_data = c,
+        .m = m,
+        .cons = cons_f,
+        .cons_data = c,
+        .cons_tol = tol,
+        .ftol_abs = stage == 1 ? 1e-4 * c->P->qtol : 1e-8,
+        .xtol_abs = 1e-6,
+        .maxeval = maxeval,
     };
     return opt_local_create(&s);
 }
@@ -221,7 +241,10 @@ static void switch_off_idle(struct opt_core *c, int n, double limit)
             memcpy(yt, c->run_best.y, n * sizeof *yt);
             yt[k] = 0;
             core_eval(c, yt, 0);
-            if (opt_feasible(&c->pt) && c->pt.obj <= limit) { c->run_best = c->pt; improved = 1; }
+            if (opt_feasible(&c->pt) && c->pt.obj <= limit) {
+                c->run_best = c->pt;
+                improved = 1;
+            }
         }
         if (!improved) break;
     }

@@ -15,11 +15,11 @@
 #include <string.h>
 
 #define LSQ_FD_STEP_U 1e-7
-#define LSQ_PENALTY 1e30                 /* S the search sees where the residuals cannot be evaluated */
+#define LSQ_PENALTY 1e30 /* S the search sees where the residuals cannot be evaluated */
 
 struct lsq_core {
     const struct opt_lsq *P;
-    double *res, *res1;              /* [nres] */
+    double *res, *res1; /* [nres] */
     int evaluations;
     double best_ssr;
     double best_u[OPT_LSQ_MAX_N];
@@ -68,7 +68,7 @@ static double lsq_f(unsigned un, const double *u, double *grad, void *data)
         int okp = up[i] == u[i] ? (memcpy(rp, c->res, m * sizeof *rp), 1) : lsq_eval(c, up, rp, &sp);
         int okm = um[i] == u[i] ? (memcpy(rm, c->res, m * sizeof *rm), 1) : lsq_eval(c, um, rm, &sm);
         grad[i] = 0;
-        if (!okp || !okm) continue;   /* a neighbour that cannot be evaluated: no slope known */
+        if (!okp || !okm) continue; /* a neighbour that cannot be evaluated: no slope known */
         for (int j = 0; j < m; j++) grad[i] += 2 * c->res[j] * (rp[j] - rm[j]);
         grad[i] /= up[i] - um[i];
     }
@@ -87,7 +87,7 @@ static void lsq_runs(struct lsq_core *c, struct opt_local *o, gsl_qrng *q, const
         if (s == 0) memcpy(u, u0, n * sizeof *u);
         else gsl_qrng_get(q, u);
         double before = c->best_ssr;
-        c->best_ssr = HUGE_VAL;   /* this run's own best, then merged */
+        c->best_ssr = HUGE_VAL; /* this run's own best, then merged */
         double keep_u[OPT_LSQ_MAX_N];
         memcpy(keep_u, c->best_u, sizeof keep_u);
         opt_local_run(o, u);
@@ -114,8 +114,14 @@ int opt_least_squares(const struct opt_lsq *P, double *x, struct opt_lsq_result 
         lo[i] = 0, hi[i] = 1;
         u0[i] = fmin(fmax((x[i] - P->lo[i]) / (P->hi[i] - P->lo[i]), 0), 1);
     }
-    struct opt_local_spec spec = {.n = n, .lo = lo, .hi = hi, .f = lsq_f, .f_data = &c, .ftol_rel = 1e-12,
-                                  .xtol_abs = 1e-10, .maxeval = P->maxeval ? P->maxeval : 200 + 40 * n};
+    struct opt_local_spec spec = {.n = n,
+                                  .lo = lo,
+                                  .hi = hi,
+                                  .f = lsq_f,
+                                  .f_data = &c,
+                                  .ftol_rel = 1e-12,
+                                  .xtol_abs = 1e-10,
+                                  .maxeval = P->maxeval ? P->maxeval : 200 + 40 * n};
     c.res = malloc(3 * (size_t)P->nres * sizeof *c.res);
     struct opt_local *o = opt_local_create(&spec);
     gsl_qrng *q = P->nstarts > 0 ? gsl_qrng_alloc(gsl_qrng_sobol, (unsigned)n) : NULL;
@@ -135,8 +141,7 @@ int opt_least_squares(const struct opt_lsq *P, double *x, struct opt_lsq_result 
     if (!isfinite(c.best_ssr))
         return hs_fail(err, HS_ENUMERIC, "", 0, "least squares",
                        "least squares: the residuals could not be evaluated from any of %d starts", r->starts_run);
-    for (int s = 0; s < r->starts_run; s++)
-        r->starts_agree += end_ssr[s] <= c.best_ssr * (1 + 1e-6) + 1e-300;
+    for (int s = 0; s < r->starts_run; s++) r->starts_agree += end_ssr[s] <= c.best_ssr * (1 + 1e-6) + 1e-300;
     lsq_x(P, c.best_u, x);
     r->ssr = c.best_ssr;
     return HS_OK;

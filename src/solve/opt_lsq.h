@@ -14,17 +14,17 @@
 #define OPT_LSQ_MAX_N 16
 struct opt_lsq {
     int n, nres;
-    const double *lo, *hi;           /* [n] bounds */
+    const double *lo, *hi; /* [n] bounds */
     int (*residuals)(void *ctx, const double *x, double *res);
     void *ctx;
-    int nstarts;                     /* Sobol starts besides x (0..256) */
-    int maxeval;                     /* objective evaluations per local run; 0: 200 + 40 n */
+    int nstarts; /* Sobol starts besides x (0..256) */
+    int maxeval; /* objective evaluations per local run; 0: 200 + 40 n */
 };
 struct opt_lsq_result {
-    double ssr;                      /* S at the returned x */
-    int evaluations;                 /* calls of residuals, finite-difference probes included */
-    int starts_run;                  /* local runs (1 + nstarts) */
-    int starts_agree;                /* local runs that ended within 1e-6 relative of the best S */
+    double ssr;       /* S at the returned x */
+    int evaluations;  /* calls of residuals, finite-difference probes included */
+    int starts_run;   /* local runs (1 + nstarts) */
+    int starts_agree; /* local runs that ended within 1e-6 relative of the best S */
 };
 /* HS_OK; HS_EINPUT for a malformed problem; HS_ENUMERIC when no start could be evaluated. */
 int opt_least_squares(const struct opt_lsq *P, double *x, struct opt_lsq_result *r, struct hs_error *err);

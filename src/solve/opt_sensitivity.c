@@ -29,8 +29,8 @@ static void rank_list(const double slope[MUS_COUNT], const int *list, int n, int
  * activation a_prev: CONTINUATION_STEPS equal steps of u's activation, each warm-started from the one
  * before (where a step of a whole 1/nsteps is too far for Newton, e.g. a joint near a kink of its
  * moment arm). 1 when every step converged (sr: the last). */
-static int by_continuation(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT], int u,
-                           double a_prev, const double q_prev[DOF_COUNT], struct static_result *sr)
+static int by_continuation(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                           int u, double a_prev, const double q_prev[DOF_COUNT], struct static_result *sr)
 {
     double a[MUS_COUNT], q[DOF_COUNT];
     memcpy(a, act, sizeof a);
@@ -81,7 +81,7 @@ int opt_sensitivity(const struct hand_model *m, const struct environment *env, c
             out->slope_rad[u][d] = (out->q_rad[u][nsteps][d] - out->q_rad[u][0][d]) / 1.0;
     }
     (void)err;
-    if (out->nlost) return HS_OK;   /* ranks among every muscle: none without all of them */
+    if (out->nlost) return HS_OK; /* ranks among every muscle: none without all of them */
     for (int d = 0; d < DOF_COUNT; d++) {
         double s[MUS_COUNT];
         int pos[MUS_COUNT], neg[MUS_COUNT], np = 0, nn = 0;

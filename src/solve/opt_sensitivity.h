@@ -15,16 +15,16 @@
  * others are still swept. HS_EINPUT only for bad arguments. */
 struct sensitivity {
     int nsteps;
-    double q_rad[MUS_COUNT][11][DOF_COUNT];   /* [muscle][step][dof] */
-    double slope_rad[MUS_COUNT][DOF_COUNT];   /* (q at 100% - q at 0%) / 1.0 */
-    int rank_pos[DOF_COUNT][MUS_COUNT];       /* rank (1 = most) among muscles that rotate DoF d
+    double q_rad[MUS_COUNT][11][DOF_COUNT]; /* [muscle][step][dof] */
+    double slope_rad[MUS_COUNT][DOF_COUNT]; /* (q at 100% - q at 0%) / 1.0 */
+    int rank_pos[DOF_COUNT][MUS_COUNT];     /* rank (1 = most) among muscles that rotate DoF d
                                                  in the positive direction; 0 = not in that list */
-    int rank_neg[DOF_COUNT][MUS_COUNT];       /* same, negative direction */
+    int rank_neg[DOF_COUNT][MUS_COUNT];     /* same, negative direction */
     /* a muscle whose static posture did not converge at some step, even by continuation from the
        step before: its sweep is lost (no figure of it holds) and, because every rank is among all the
        muscles, no rank is given (rank_pos, rank_neg all 0) */
     int lost[MUS_COUNT];
-    double lost_act[MUS_COUNT], lost_residual_Nm[MUS_COUNT];   /* where, and the moment left */
+    double lost_act[MUS_COUNT], lost_residual_Nm[MUS_COUNT]; /* where, and the moment left */
     int nlost;
 };
 int opt_sensitivity(const struct hand_model *m, const struct environment *env, const double base_act[MUS_COUNT],

@@ -38,12 +38,12 @@
 #define DEFAULT_NSTARTS 8
 #define DEFAULT_QTOL_POS_DEG2 0.05
 #define DEFAULT_QTOL_FORCE_N2 1e-4
-#define DISTINCT_ACT 0.05                /* max-norm distance (activation) that makes solutions distinct */
-#define PROGRESS_EVERY 10                /* evaluations between progress calls */
-#define CERT_ABS_FORCE_N 1e-3            /* the certificate: force optima closer than this agree */
-#define STOP_MARGIN_RAD (0.1 * HS_DEG)   /* a DoF this close to a hard stop is "on" it */
-#define CONTACT_MIN_N 0.01               /* a force task's pads press with at least this */
-#define CONTINUATION_STEPS 4             /* activation steps of the last-resort static solve */
+#define DISTINCT_ACT 0.05              /* max-norm distance (activation) that makes solutions distinct */
+#define PROGRESS_EVERY 10              /* evaluations between progress calls */
+#define CERT_ABS_FORCE_N 1e-3          /* the certificate: force optima closer than this agree */
+#define STOP_MARGIN_RAD (0.1 * HS_DEG) /* a DoF this close to a hard stop is "on" it */
+#define CONTACT_MIN_N 0.01             /* a force task's pads press with at least this */
+#define CONTINUATION_STEPS 4           /* activation steps of the last-resort static solve */
 
 _Static_assert(OPT_MAX_RES >= DOF_COUNT, "a residual per target DoF");
 _Static_assert(OPT_MAX_STATE >= DOF_COUNT, "a posture per point");
@@ -54,20 +54,20 @@ enum hcons_kind { HC_ABOVE, HC_BELOW, HC_CONTACT };
 struct hcons {
     enum hcons_kind kind;
     int dof;
-    double limit;                /* rad (ABOVE: q >= limit; BELOW: q <= limit) or N */
+    double limit; /* rad (ABOVE: q >= limit; BELOW: q <= limit) or N */
 };
 
 struct hand {
     const struct opt_task *t;
     int n;
     double act_max;
-    double scale[MUS_COUNT];     /* activation of free muscle i = y_i scale[i]: act_max, or the model's
+    double scale[MUS_COUNT];  /* activation of free muscle i = y_i scale[i]: act_max, or the model's
                                     lower cap on that unit (model_activation; 0: a denervated unit) */
-    double q_warm[DOF_COUNT];    /* posture of the last evaluation that was not a probe */
-    double q_base[DOF_COUNT];    /* equilibrium at base_act */
+    double q_warm[DOF_COUNT]; /* posture of the last evaluation that was not a probe */
+    double q_base[DOF_COUNT]; /* equilibrium at base_act */
     int evaluations;
-    double best_obj;             /* best objective over feasible evaluations, for progress */
-    int cancelled;               /* 1: t->cancel was seen set */
+    double best_obj; /* best objective over feasible evaluations, for progress */
+    int cancelled;   /* 1: t->cancel was seen set */
     int ncons;
     struct hcons cons[OPT_MAX_CONS];
 };
@@ -135,9 +135,9 @@ static void constraint_values(const struct hand *h, const double q_rad[DOF_COUNT
 {
     for (int k = 0; k < h->ncons; k++) {
         const struct hcons *s = &h->cons[k];
-        c[k] = s->kind == HC_ABOVE ? s->limit - q_rad[s->dof]
-             : s->kind == HC_BELOW ? q_rad[s->dof] - s->limit
-                                   : s->limit - force_N;
+        c[k] = s->kind == HC_ABOVE   ? s->limit - q_rad[s->dof]
+               : s->kind == HC_BELOW ? q_rad[s->dof] - s->limit
+                                     : s->limit - force_N;
     }
 }
 
@@ -188,7 +188,7 @@ static int hand_eval(void *ctx, const double *y, int probe, double *res, double 
          * iteration limits without another static solve; opt_solve then reports the cancel */
         h->cancelled = 1;
         for (int k = 0; k < OPT_MAX_RES; k++) res[k] = 0;
-        for (int k = 0; k < h->ncons; k++) cons[k] = 1;   /* violated, as for a point that cannot be evaluated */
+        for (int k = 0; k < h->ncons; k++) cons[k] = 1; /* violated, as for a point that cannot be evaluated */
         *figure = 0;
         return 0;
     }
@@ -225,8 +225,7 @@ static int check_task(const struct opt_task *t, struct hs_error *err)
         int u = t->free_muscle[i];
         if (u < 0 || u >= MUS_COUNT)
             return hs_fail(err, HS_EINPUT, "", 0, "free_muscle", "optimization: muscle index %d out of range", u);
-        if (seen[u]++)
-            return hs_fail(err, HS_EINPUT, "", 0, hs_muscle_abbr[u], "optimization: muscle listed twice");
+        if (seen[u]++) return hs_fail(err, HS_EINPUT, "", 0, hs_muscle_abbr[u], "optimization: muscle listed twice");
     }
     if (!(t->act_max > 0 && t->act_max <= 1))
         return hs_fail(err, HS_EINPUT, "", 0, "act_max", "optimization: act_max = %g, need (0, 1]", t->act_max);
@@ -235,8 +234,8 @@ static int check_task(const struct opt_task *t, struct hs_error *err)
             return hs_fail(err, HS_EINPUT, "", 0, hs_muscle_abbr[u], "optimization: base activation %g not in [0, 1]",
                            t->base_act[u]);
     if (t->nstarts < 1 || t->nstarts > 256)
-        return hs_fail(err, HS_EINPUT, "", 0, "nstarts", "optimization: nstarts = %d, need 1..256 (opt_task_default: 8)",
-                       t->nstarts);
+        return hs_fail(err, HS_EINPUT, "", 0, "nstarts",
+                       "optimization: nstarts = %d, need 1..256 (opt_task_default: 8)", t->nstarts);
     if (t->nextra < 0 || t->nextra > OPT_MAX_EXTRA)
         return hs_fail(err, HS_EINPUT, "", 0, "nextra", "optimization: %d extra starts, at most %d", t->nextra,
                        OPT_MAX_EXTRA);
@@ -245,11 +244,13 @@ static int check_task(const struct opt_task *t, struct hs_error *err)
             if (!isfinite(t->extra_start[k][u]))
                 return hs_fail(err, HS_EINPUT, "", 0, hs_muscle_abbr[u], "optimization: extra start %d not finite", k);
     if (!(t->quality_tol > 0) || !isfinite(t->quality_tol))
-        return hs_fail(err, HS_EINPUT, "", 0, "quality_tol", "optimization: quality_tol = %g, need > 0", t->quality_tol);
+        return hs_fail(err, HS_EINPUT, "", 0, "quality_tol", "optimization: quality_tol = %g, need > 0",
+                       t->quality_tol);
     if (t->kind == OPT_FORCE && !t->force_pad_mask)
         return hs_fail(err, HS_EINPUT, "", 0, "force_pad_mask", "optimization: a force task names no pad");
     if (t->force_pad_mask >> PAD_COUNT)
-        return hs_fail(err, HS_EINPUT, "", 0, "force_pad_mask", "optimization: pad mask 0x%x names no pad", t->force_pad_mask);
+        return hs_fail(err, HS_EINPUT, "", 0, "force_pad_mask", "optimization: pad mask 0x%x names no pad",
+                       t->force_pad_mask);
     if (t->range_dof_mask >> DOF_COUNT)
         return hs_fail(err, HS_EINPUT, "", 0, "range_dof_mask", "optimization: DoF mask 0x%x names no DoF",
                        t->range_dof_mask);
@@ -322,7 +323,8 @@ static int answer(struct hand *h, const struct opt_outcome *o, struct opt_result
     if (!ok || !isfinite(r->objective) || worst > OPT_FEAS_TOL)
         return hs_fail(err, HS_ENUMERIC, "", 0, "optimization",
                        "optimization: the chosen activation pattern does not reproduce a feasible converged "
-                       "posture when solved again (constraint margin %.3g)", worst);
+                       "posture when solved again (constraint margin %.3g)",
+                       worst);
     r->evaluations = h->evaluations;
     r->alternatives = o->alternatives;
     r->alternative_spread = o->alternative_spread * h->act_max;
@@ -363,7 +365,7 @@ int opt_solve(const struct opt_task *t, struct opt_result *r, struct hs_error *e
         .nstarts = nstarts,
         .skip = t->seed > 1 ? (int)fmin((t->seed - 1.0) * 2 * nstarts, 1 << 20) : 0,
         .nextra = t->nextra,
-        .extra = (const double (*)[MUS_COUNT])extra,
+        .extra = (const double(*)[MUS_COUNT])extra,
         .stage2 = !t->position_only,
         .no_effort = t->position_only,
         .distinct = DISTINCT_ACT / h.act_max,
@@ -371,10 +373,11 @@ int opt_solve(const struct opt_task *t, struct opt_result *r, struct hs_error *e
     double res[OPT_MAX_RES];
     P.nres = task_residuals(t, h.q_base, 0, res);
     P.cert_abs = t->kind == OPT_FORCE ? CERT_ABS_FORCE_N : P.qtol;
-    struct opt_outcome *o = malloc(sizeof *o);   /* large (the optima): the heap, not the stack */
+    struct opt_outcome *o = malloc(sizeof *o); /* large (the optima): the heap, not the stack */
     if (!o) return hs_fail(err, HS_EINTERNAL, "", 0, "optimization", "optimization: out of memory");
     rc = opt_global(&P, o, err);
-    if (h.cancelled) rc = hs_fail(err, HS_ECANCELLED, "", 0, "optimization", "cancelled after %d evaluations", h.evaluations);
+    if (h.cancelled)
+        rc = hs_fail(err, HS_ECANCELLED, "", 0, "optimization", "cancelled after %d evaluations", h.evaluations);
     else if (rc && t->progress) t->progress(t->progress_ctx, h.evaluations, h.best_obj);
     else if (!rc) rc = answer(&h, o, r, err);
     free(o);

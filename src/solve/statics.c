@@ -8,10 +8,10 @@
 #include <string.h>
 
 #define FD_STEP_RAD 1e-7
-#define TOL_NM 1e-7          /* residual tolerance: 1e-7 N m is ~1e-4 deg on the softest joint */
-#define MAX_STEP_RAD 0.2     /* Newton steps are clipped: the exponentials mislead far from home */
+#define TOL_NM 1e-7      /* residual tolerance: 1e-7 N m is ~1e-4 deg on the softest joint */
+#define MAX_STEP_RAD 0.2 /* Newton steps are clipped: the exponentials mislead far from home */
 #define MAX_ITER 200
-#define EDGE_M 1e-6          /* the static pad law's onset ramp (statics_residual) */
+#define EDGE_M 1e-6 /* the static pad law's onset ramp (statics_residual) */
 /* continuation (statics_solve_continued): the first fraction of the way from the converged
  * activations, and the smallest before it gives up (8 halvings) */
 #define CONT_FIRST_STEP 0.125
@@ -31,7 +31,7 @@ void statics_residual(const struct hand_model *m, const struct environment *env,
     /* a fixed object, or a free one where it starts, at rest */
     struct object_state obj = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     if (env) memcpy(obj.centre_m, env->centre_m, sizeof obj.centre_m);
-    struct hand_sources src;   /* the same evaluation as the dynamic step's, at rest */
+    struct hand_sources src; /* the same evaluation as the dynamic step's, at rest */
     sim_sources_evaluate(m, env, q, NULL, &obj, &src);
     memcpy(R, src.gravity_Nm, DOF_COUNT * sizeof *R);
     for (int u = 0; u < MUS_COUNT; u++) {
@@ -60,14 +60,15 @@ void statics_residual(const struct hand_model *m, const struct environment *env,
             double minus[3] = {-F[0], -F[1], -F[2]};
             kin_force_to_moments(&src.pose, (enum hs_segment)pc->other_seg, pc->geom.point, minus, R);
         } else if (pad_normal) {
-            pad_normal[pc->pad] = Fn;   /* the pads' forces on the object only: a digit contact is not one */
+            pad_normal[pc->pad] = Fn; /* the pads' forces on the object only: a digit contact is not one */
         }
     }
 }
 
 
 /* Which DoFs are free: not fused, and not pressed into a stop by the residual. */
-static int free_set(const struct hand_model *m, const double q[DOF_COUNT], const double R[DOF_COUNT], int idx[DOF_COUNT])
+static int free_set(const struct hand_model *m, const double q[DOF_COUNT], const double R[DOF_COUNT],
+                    int idx[DOF_COUNT])
 {
     int n = 0;
     for (int d = 0; d < DOF_COUNT; d++) {
@@ -111,7 +112,10 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
         n = free_set(m, q, R, idx);
         double rn = norm_free(R, idx, n);
         out->iterations = it;
-        if (rn < TOL_NM) { out->converged = 1; break; }
+        if (rn < TOL_NM) {
+            out->converged = 1;
+            break;
+        }
         /* Jacobian dR/dq on the free DoFs by forward differences */
         double J[DOF_COUNT][DOF_COUNT], b[DOF_COUNT], dx[DOF_COUNT];
         for (int j = 0; j < n; j++) {
@@ -139,7 +143,10 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
             int idn[DOF_COUNT];
             int nn = free_set(m, qn, Rn, idn);
             double r2 = norm_free(Rn, idn, nn);
-            if (isfinite(r2) && r2 < best) { accepted = 1; break; }
+            if (isfinite(r2) && r2 < best) {
+                accepted = 1;
+                break;
+            }
         }
         if (!accepted) break;
         double moved = 0;
@@ -186,7 +193,10 @@ int statics_continue(const struct hand_model *m, const struct environment *env, 
         if (sr.converged) {
             s = t;
             memcpy(q, sr.q_rad, sizeof q);
-            if (s >= 1) { *out = sr; return HS_OK; }
+            if (s >= 1) {
+                *out = sr;
+                return HS_OK;
+            }
             ds = fmin(2 * ds, CONT_FIRST_STEP);
         } else if ((ds *= 0.5) < CONT_MIN_STEP) {
             break;
@@ -215,14 +225,14 @@ static int touches(const struct hand_model *m, const struct environment *env, co
 {
     double R[DOF_COUNT], Fn[PAD_COUNT];
     statics_residual(m, env, act, q, R, Fn);
-    for (int p = 0; p < PAD_COUNT; p++) if (Fn[p] > 0) return 1;
+    for (int p = 0; p < PAD_COUNT; p++)
+        if (Fn[p] > 0) return 1;
     return 0;
 }
 
 int statics_solve_object_continued(const struct hand_model *m, const struct environment *env,
-                                   const double act[MUS_COUNT], const double q_free[DOF_COUNT],
-                                   const double away[3], struct static_result *out, double *short_m,
-                                   struct hs_error *err)
+                                   const double act[MUS_COUNT], const double q_free[DOF_COUNT], const double away[3],
+                                   struct static_result *out, double *short_m, struct hs_error *err)
 {
     /* the clear start: the object moved along `away` by doubling distances until no pad touches
      * it at the hand's posture without it (at most OBJ_CLEAR_MAX_M) */
@@ -233,7 +243,7 @@ int statics_solve_object_continued(const struct hand_model *m, const struct envi
     for (;; d *= 2) {
         for (int i = 0; i < 3; i++) e.centre_m[i] = env->centre_m[i] + d * away[i];
         if (!touches(m, &e, act, q)) break;
-        if (d >= OBJ_CLEAR_MAX_M) return statics_solve(m, env, act, q_free, out, err);   /* no clear start */
+        if (d >= OBJ_CLEAR_MAX_M) return statics_solve(m, env, act, q_free, out, err); /* no clear start */
     }
     /* then toward its place in steps of at most OBJ_STEP_M, each solved from the last balance; a
      * step that does not balance is halved down to OBJ_MIN_STEP_M */
@@ -260,7 +270,10 @@ int statics_solve_object_continued(const struct hand_model *m, const struct envi
         }
     }
     *short_m = s;
-    if (s <= 0) { *out = sr; return HS_OK; }
+    if (s <= 0) {
+        *out = sr;
+        return HS_OK;
+    }
     /* not reached: the solve at the object's place from the last balance */
     return statics_solve(m, env, act, q, out, err);
 }
@@ -268,8 +281,7 @@ int statics_solve_object_continued(const struct hand_model *m, const struct envi
 /* The meter's balance (statics_solve_meter): the face imbalance g(s) = F_thumb - F_index with the
  * meter moved s along its axis (toward the thumb), the hand's balance solved from q. */
 static int meter_imbalance(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
-                           double s_m, double q[DOF_COUNT], struct static_result *sr, double *g_N,
-                           struct hs_error *err)
+                           double s_m, double q[DOF_COUNT], struct static_result *sr, double *g_N, struct hs_error *err)
 {
     struct environment e = *env;
     for (int i = 0; i < 3; i++) e.centre_m[i] = env->centre_m[i] + s_m * env->meter_axis[i];
@@ -280,9 +292,9 @@ static int meter_imbalance(const struct hand_model *m, const struct environment 
     return HS_OK;
 }
 
-#define METER_FIRST_M 5e-4   /* the first move of the bracket search (half a pad's depth at pinch forces) */
-#define METER_MAX_M 0.03     /* farthest: 3 cm, beyond which one digit has given way entirely */
-#define METER_REL_TOL 1e-3   /* faces within 0.1 % of each other */
+#define METER_FIRST_M 5e-4 /* the first move of the bracket search (half a pad's depth at pinch forces) */
+#define METER_MAX_M 0.03   /* farthest: 3 cm, beyond which one digit has given way entirely */
+#define METER_REL_TOL 1e-3 /* faces within 0.1 % of each other */
 
 int statics_solve_meter(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
                         const double q0[DOF_COUNT], struct static_result *out, double *offset_m, struct hs_error *err)
@@ -302,9 +314,15 @@ int statics_solve_meter(const struct hand_model *m, const struct environment *en
     while (fabs(g) > METER_REL_TOL * fmax(sr.meter_thumb_N, 1e-3)) {
         hi = dir * fmin(fabs(lo) + step, METER_MAX_M);
         if ((r = meter_imbalance(m, env, act, hi, q, &sr, &g, err))) return r;
-        if (!sr.converged) { *out = sr, *offset_m = hi; return HS_OK; }
-        if (g * g0 <= 0) break;                            /* bracketed: g(lo) has g0's sign, g(hi) not */
-        if (fabs(hi) >= METER_MAX_M) { *out = sr, *offset_m = hi, out->converged = 0; return HS_OK; }
+        if (!sr.converged) {
+            *out = sr, *offset_m = hi;
+            return HS_OK;
+        }
+        if (g * g0 <= 0) break; /* bracketed: g(lo) has g0's sign, g(hi) not */
+        if (fabs(hi) >= METER_MAX_M) {
+            *out = sr, *offset_m = hi, out->converged = 0;
+            return HS_OK;
+        }
         lo = hi, step *= 2;
     }
     double s = hi;
@@ -312,7 +330,8 @@ int statics_solve_meter(const struct hand_model *m, const struct environment *en
         s = 0.5 * (lo + hi);
         if ((r = meter_imbalance(m, env, act, s, q, &sr, &g, err))) return r;
         if (!sr.converged) break;
-        if (g * g0 > 0) lo = s; else hi = s;
+        if (g * g0 > 0) lo = s;
+        else hi = s;
     }
     *out = sr;
     *offset_m = s;

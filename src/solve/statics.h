@@ -18,14 +18,14 @@
 
 struct static_result {
     double q_rad[DOF_COUNT];
-    double residual_Nm;          /* max |R| over the free DoFs not held by a stop */
+    double residual_Nm; /* max |R| over the free DoFs not held by a stop */
     int iterations;
     int converged;
     double muscle_force_N[MUS_COUNT];
     double pad_normal_N[PAD_COUNT];
-    double grip_N;               /* index pads' total normal force */
-    double meter_thumb_N;        /* ENV_METER: the normal forces on the meter's thumb and index faces (N); */
-    double meter_index_N;        /* they agree at the meter's balance along its slide, which a static solve
+    double grip_N;        /* index pads' total normal force */
+    double meter_thumb_N; /* ENV_METER: the normal forces on the meter's thumb and index faces (N); */
+    double meter_index_N; /* they agree at the meter's balance along its slide, which a static solve
                                     with the meter held where it is does not impose (0 for other objects) */
 };
 
@@ -67,9 +67,8 @@ int statics_continue(const struct hand_model *m, const struct environment *env, 
  * place the last balance was (0: it balanced there); short of it, out is the solve at the place
  * from the last balance (converged or not). Returns as statics_solve. */
 int statics_solve_object_continued(const struct hand_model *m, const struct environment *env,
-                                   const double act[MUS_COUNT], const double q_free[DOF_COUNT],
-                                   const double away[3], struct static_result *out, double *short_m,
-                                   struct hs_error *err);
+                                   const double act[MUS_COUNT], const double q_free[DOF_COUNT], const double away[3],
+                                   struct static_result *out, double *short_m, struct hs_error *err);
 
 /* The meter's balance: a meter (ENV_METER) is free along its axis, so at rest its two faces carry the same
  * force. From the meter at env's centre, the meter is moved along its axis (bracketed by doubling moves up

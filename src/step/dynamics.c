@@ -19,7 +19,7 @@
 struct dyn {
     const struct hand_model *m;
     dWorldID world;
-    dThreadingImplementationID threading;  /* the world's own: ODE's default one is shared by all worlds */
+    dThreadingImplementationID threading; /* the world's own: ODE's default one is shared by all worlds */
     dBodyID body[SEG_COUNT];
     dJointID joint[JOINT_COUNT];
     dJointID amotor[JOINT_COUNT];
@@ -28,8 +28,8 @@ struct dyn {
     dJointID contact_joint[DYN_MAX_CONTACTS];
     /* free object */
     dBodyID object;
-    dJointID table_lin, table_ang;   /* rigid table rows: no z motion, no tilt */
-    dJointID table_fric, table_yaw;  /* table friction rows */
+    dJointID table_lin, table_ang;  /* rigid table rows: no z motion, no tilt */
+    dJointID table_fric, table_yaw; /* table friction rows */
     struct dyn_object obj;
 };
 
@@ -202,7 +202,8 @@ static void create_joints(struct dyn *d, const struct hand_pose *pose)
             dJointSetAMotorMode(d->amotor[j], dAMotorUser);
             dJointSetAMotorNumAxes(d->amotor[j], 2);
             dJointSetAMotorAxis(d->amotor[j], 0, 0, pose->axis[qf][0], pose->axis[qf][1], pose->axis[qf][2]);
-            dJointSetAMotorAxis(d->amotor[j], 1, 1, pose->axis[qf + 1][0], pose->axis[qf + 1][1], pose->axis[qf + 1][2]);
+            dJointSetAMotorAxis(d->amotor[j], 1, 1, pose->axis[qf + 1][0], pose->axis[qf + 1][1],
+                                pose->axis[qf + 1][2]);
         } else {
             int q = (int)hs_joint_first_dof((enum hs_joint)j);
             d->joint[j] = dJointCreateHinge(d->world, 0);
@@ -283,18 +284,22 @@ static void create_free_cylinder(struct dyn *d, const struct dyn_object *object)
     if (tmax > 0) dJointSetAMotorParam(d->table_yaw, dParamCFM, cfm_yaw);
 }
 
-struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *object,
-                       struct hs_error *err)
+struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *object, struct hs_error *err)
 {
     ode_acquire();
     if (!dCheckConfiguration("ODE_double_precision")) {
-        hs_fail(err, HS_EINTERNAL, "", 0, "", "the ODE library is not built in double precision "
+        hs_fail(err, HS_EINTERNAL, "", 0, "",
+                "the ODE library is not built in double precision "
                 "(install Debian's libode-dev, which is)");
         ode_release();
         return NULL;
     }
     struct dyn *d = calloc(1, sizeof *d);
-    if (!d) { hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory"); ode_release(); return NULL; }
+    if (!d) {
+        hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory");
+        ode_release();
+        return NULL;
+    }
     d->m = m;
     d->world = dWorldCreate();
     /* ODE steps a world without its own threading implementation through one process-wide default,
@@ -321,16 +326,13 @@ void dyn_destroy(struct dyn *d)
 {
     if (!d) return;
     dJointGroupDestroy(d->contacts);
-    dWorldDestroy(d->world);   /* destroys bodies and joints */
+    dWorldDestroy(d->world); /* destroys bodies and joints */
     dThreadingFreeImplementation(d->threading);
     free(d);
     ode_release();
 }
 
-void dyn_set_posture(struct dyn *d, const double q[DOF_COUNT], const double qd[DOF_COUNT])
-{
-    place_bodies(d, q, qd);
-}
+void dyn_set_posture(struct dyn *d, const double q[DOF_COUNT], const double qd[DOF_COUNT]) { place_bodies(d, q, qd); }
 
 void dyn_get_coords(const struct dyn *d, double q[DOF_COUNT], double qd[DOF_COUNT])
 {
@@ -440,14 +442,14 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
     }
     for (int f = 0; f < in->nforces && f < DYN_MAX_CONTACTS; f++) {
         const struct dyn_force *F = &in->force[f];
-        dBodyAddForceAtPos(d->body[F->seg], F->force_N[0], F->force_N[1], F->force_N[2], F->point_m[0],
-                           F->point_m[1], F->point_m[2]);
+        dBodyAddForceAtPos(d->body[F->seg], F->force_N[0], F->force_N[1], F->force_N[2], F->point_m[0], F->point_m[1],
+                           F->point_m[2]);
         if (F->other_seg >= 0)
             dBodyAddForceAtPos(d->body[F->other_seg], -F->force_N[0], -F->force_N[1], -F->force_N[2], F->point_m[0],
                                F->point_m[1], F->point_m[2]);
         else if (F->on_object && d->object)
-            dBodyAddForceAtPos(d->object, -F->force_N[0], -F->force_N[1], -F->force_N[2], F->point_m[0],
-                               F->point_m[1], F->point_m[2]);
+            dBodyAddForceAtPos(d->object, -F->force_N[0], -F->force_N[1], -F->force_N[2], F->point_m[0], F->point_m[1],
+                               F->point_m[2]);
     }
     dWorldStep(d->world, dt);
     if (out) {
@@ -458,12 +460,12 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
     dJointGroupEmpty(d->contacts);
 }
 
-void dyn_step_forces(struct dyn *d, const double joint_moment_Nm[DOF_COUNT], int nforces,
-                     const struct dyn_force *force, double dt)
+void dyn_step_forces(struct dyn *d, const double joint_moment_Nm[DOF_COUNT], int nforces, const struct dyn_force *force,
+                     double dt)
 {
     struct dyn_inputs in;
     memset(&in, 0, sizeof in);
-    memcpy(in.Q0_Nm, joint_moment_Nm, sizeof in.Q0_Nm);   /* K = 0: plain torques */
+    memcpy(in.Q0_Nm, joint_moment_Nm, sizeof in.Q0_Nm); /* K = 0: plain torques */
     in.nforces = nforces < DYN_MAX_CONTACTS ? nforces : DYN_MAX_CONTACTS;
     memcpy(in.force, force, (size_t)in.nforces * sizeof *force);
     dyn_step(d, &in, dt, NULL);
@@ -501,15 +503,15 @@ void dyn_project_velocities(struct dyn *d)
     dWorldSetERP(d->world, 0);
     for (int j = 0; j < JOINT_COUNT; j++)
         for (int a = 0; a < 3; a++) set_row(d->amotor[j], a, 0, 0);
-    swap_stop_erp(d, stop_erp);   /* 0 now, the joints' own kept */
+    swap_stop_erp(d, stop_erp); /* 0 now, the joints' own kept */
     dWorldStep(d->world, 1e-8);
     dWorldSetGravity(d->world, g[0], g[1], g[2]);
     dWorldSetERP(d->world, erp);
-    swap_stop_erp(d, stop_erp);   /* the joints' own back */
+    swap_stop_erp(d, stop_erp); /* the joints' own back */
 }
 
-void dyn_step_rows(struct dyn *d, const double Q0_Nm[DOF_COUNT], const double K_Nm_s_per_rad[DOF_COUNT],
-                   int ncontacts, const struct dyn_contact *contact, double dt, double contact_force_N[][3])
+void dyn_step_rows(struct dyn *d, const double Q0_Nm[DOF_COUNT], const double K_Nm_s_per_rad[DOF_COUNT], int ncontacts,
+                   const struct dyn_contact *contact, double dt, double contact_force_N[][3])
 {
     struct dyn_inputs in;
     struct dyn_outputs out;
@@ -519,7 +521,8 @@ void dyn_step_rows(struct dyn *d, const double Q0_Nm[DOF_COUNT], const double K_
     in.ncontacts = ncontacts < DYN_MAX_CONTACTS ? ncontacts : DYN_MAX_CONTACTS;
     memcpy(in.contact, contact, (size_t)in.ncontacts * sizeof *contact);
     dyn_step(d, &in, dt, &out);
-    for (int k = 0; k < in.ncontacts; k++) memcpy(contact_force_N[k], out.contact_force_N[k], sizeof out.contact_force_N[k]);
+    for (int k = 0; k < in.ncontacts; k++)
+        memcpy(contact_force_N[k], out.contact_force_N[k], sizeof out.contact_force_N[k]);
 }
 
 static void get_body(dBodyID b, double *x)
@@ -571,8 +574,8 @@ double dyn_energy(const struct dyn *d)
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++) rot += wb[i] * mass.I[4 * i + j] * wb[j];
         E += 0.5 * mass.mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 0.5 * rot;
-        E -= mass.mass * (d->m->gravity_m_per_s2[0] * p[0] + d->m->gravity_m_per_s2[1] * p[1] +
-                          d->m->gravity_m_per_s2[2] * p[2]);
+        E -= mass.mass *
+             (d->m->gravity_m_per_s2[0] * p[0] + d->m->gravity_m_per_s2[1] * p[1] + d->m->gravity_m_per_s2[2] * p[2]);
     }
     return E;
 }

@@ -48,43 +48,43 @@
 
 enum dyn_object_kind { DYN_OBJECT_NONE, DYN_OBJECT_FIXED, DYN_OBJECT_FREE_CYLINDER, DYN_OBJECT_METER };
 
-struct dyn_object {                  /* the free cylinder or the meter (a fixed object needs no body) */
+struct dyn_object { /* the free cylinder or the meter (a fixed object needs no body) */
     enum dyn_object_kind kind;
-    double radius_m, length_m, mass_kg;  /* the meter: length_m its thickness */
-    double axis[3];                  /* the meter: its slide (a slider joint to the world; no gravity) */
-    double centre_m[3];              /* initial centre of mass; the axis is along Z */
-    struct table_friction table;     /* the table's friction on its base (env_table_friction) */
+    double radius_m, length_m, mass_kg; /* the meter: length_m its thickness */
+    double axis[3];                     /* the meter: its slide (a slider joint to the world; no gravity) */
+    double centre_m[3];                 /* initial centre of mass; the axis is along Z */
+    struct table_friction table;        /* the table's friction on its base (env_table_friction) */
 };
 
-struct dyn_contact {                 /* one pad contact for the coming step */
-    int seg;                         /* enum hs_segment: the body that carries the pad */
-    int on_object;                   /* 1: against the free object; 0: against the world */
-    int other_seg;                   /* >= 0: against that segment (the other digit) instead */
-    double point_m[3];               /* where the force acts */
-    double normal[3];                /* unit, from the object toward the segment */
-    double F0_N;                     /* lambda_n = F0 + k * rate_new (rate = penetration rate) */
-    double k_N_s_per_m;              /* > 0 */
-    double friction_c_N_s_per_m;     /* friction damper coefficient; 0: no friction (ODE's slip is 1/c) */
+struct dyn_contact {             /* one pad contact for the coming step */
+    int seg;                     /* enum hs_segment: the body that carries the pad */
+    int on_object;               /* 1: against the free object; 0: against the world */
+    int other_seg;               /* >= 0: against that segment (the other digit) instead */
+    double point_m[3];           /* where the force acts */
+    double normal[3];            /* unit, from the object toward the segment */
+    double F0_N;                 /* lambda_n = F0 + k * rate_new (rate = penetration rate) */
+    double k_N_s_per_m;          /* > 0 */
+    double friction_c_N_s_per_m; /* friction damper coefficient; 0: no friction (ODE's slip is 1/c) */
 };
 
-struct dyn_force {                   /* a plain force applied at a point for the coming step */
-    int seg;                         /* enum hs_segment */
-    int on_object;                   /* 1: the opposite force acts on the free object */
-    int other_seg;                   /* >= 0: the opposite force acts on that segment instead */
+struct dyn_force { /* a plain force applied at a point for the coming step */
+    int seg;       /* enum hs_segment */
+    int on_object; /* 1: the opposite force acts on the free object */
+    int other_seg; /* >= 0: the opposite force acts on that segment instead */
     double point_m[3];
-    double force_N[3];               /* on the segment */
+    double force_N[3]; /* on the segment */
 };
 
 struct dyn_inputs {
-    double Q0_Nm[DOF_COUNT];         /* linearised generalised moment at the start of the step */
-    double K_Nm_s_per_rad[DOF_COUNT];/* its implicit slope, >= 0 (0: a plain torque) */
-    int ncontacts;                   /* constraint-row contacts (dyn_step_rows) */
+    double Q0_Nm[DOF_COUNT];          /* linearised generalised moment at the start of the step */
+    double K_Nm_s_per_rad[DOF_COUNT]; /* its implicit slope, >= 0 (0: a plain torque) */
+    int ncontacts;                    /* constraint-row contacts (dyn_step_rows) */
     struct dyn_contact contact[DYN_MAX_CONTACTS];
-    int nforces;                     /* plain point forces */
+    int nforces; /* plain point forces */
     struct dyn_force force[DYN_MAX_CONTACTS];
 };
 
-struct dyn_outputs {                 /* what the solver applied during the step */
+struct dyn_outputs {                             /* what the solver applied during the step */
     double contact_force_N[DYN_MAX_CONTACTS][3]; /* force on the segment, world frame */
 };
 
@@ -92,9 +92,8 @@ struct dyn;
 
 /* Build the world for model m (bodies at 0 deg, then joints, so ODE's zero angles are ours).
  * Checks ODE's double-precision configuration. Returns NULL with err filled on failure. */
-struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *object,
-                       struct hs_error *err);
-void dyn_destroy(struct dyn *d);     /* accepts NULL */
+struct dyn *dyn_create(const struct hand_model *m, const struct dyn_object *object, struct hs_error *err);
+void dyn_destroy(struct dyn *d); /* accepts NULL */
 
 /* Kinematic mode: place every segment at the posture q (rad) moving with qd (rad/s). */
 void dyn_set_posture(struct dyn *d, const double q_rad[DOF_COUNT], const double qd_rad_s[DOF_COUNT]);
@@ -111,8 +110,8 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt_s, struct dy
 
 /* The default integrator's step: the solved joint moments as plain torques and the solved pad
  * forces at their points (on the segment; the opposite on the free object when on_object). */
-void dyn_step_forces(struct dyn *d, const double joint_moment_Nm[DOF_COUNT], int nforces,
-                     const struct dyn_force *force, double dt_s);
+void dyn_step_forces(struct dyn *d, const double joint_moment_Nm[DOF_COUNT], int nforces, const struct dyn_force *force,
+                     double dt_s);
 
 /* The bodies' velocities made consistent with the joints at their present positions, as the
  * impulse through the joints that changes the kinetic energy least (one ODE step of 1e-8 s with no
@@ -126,9 +125,8 @@ void dyn_project_velocities(struct dyn *d);
 /* The reference integrator's step: per DoF the moment Q0 - K omega_new as a motor row, per contact
  * the normal force F0 + k (penetration rate) as a contact joint's normal row and friction as its
  * damper rows. contact_force_N: what the solver applied, on the segment, world frame. */
-void dyn_step_rows(struct dyn *d, const double Q0_Nm[DOF_COUNT], const double K_Nm_s_per_rad[DOF_COUNT],
-                   int ncontacts, const struct dyn_contact *contact, double dt_s,
-                   double contact_force_N[][3]);
+void dyn_step_rows(struct dyn *d, const double Q0_Nm[DOF_COUNT], const double K_Nm_s_per_rad[DOF_COUNT], int ncontacts,
+                   const struct dyn_contact *contact, double dt_s, double contact_force_N[][3]);
 
 /* The bodies' full state (position, orientation quaternion, linear and angular velocity of every
  * segment and of the free object, 13 numbers each), so that a run can be saved and resumed. ODE

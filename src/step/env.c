@@ -28,10 +28,7 @@ static void seg_ends(const struct hand_model *m, const struct hand_pose *p, int 
     kin_point(p, s, tip, b);
 }
 
-int env_object_moves(const struct environment *e)
-{
-    return e->kind == ENV_FREE_CYLINDER || e->kind == ENV_METER;
-}
+int env_object_moves(const struct environment *e) { return e->kind == ENV_FREE_CYLINDER || e->kind == ENV_METER; }
 
 void env_meter_face(const struct environment *e, const struct object_state *o, int pad, double point_m[3],
                     double normal[3])
@@ -65,12 +62,12 @@ static void meter_face_restrict(const struct environment *e, const struct object
 static void meter_face_centroid(const double a[3], const double b[3], double r, const double x[3], const double n[3],
                                 double s0, double s1, struct contact_geom *g)
 {
-    double d0 = r, d1 = r;   /* depth of each end: r - height above the face */
+    double d0 = r, d1 = r; /* depth of each end: r - height above the face */
     for (int i = 0; i < 3; i++) d0 -= (a[i] - x[i]) * n[i], d1 -= (b[i] - x[i]) * n[i];
     double u;
-    if (d0 > 0 && d1 > 0) u = (d0 + 2 * d1) / (3 * (d0 + d1));   /* a trapezoid of depth */
-    else if (d1 > 0) u = 1 - (d1 / (d1 - d0)) / 3;   /* a triangle from the zero of d to b: a third in from b */
-    else u = (d0 / (d0 - d1)) / 3;                      /* a triangle from a to the zero of d */
+    if (d0 > 0 && d1 > 0) u = (d0 + 2 * d1) / (3 * (d0 + d1)); /* a trapezoid of depth */
+    else if (d1 > 0) u = 1 - (d1 / (d1 - d0)) / 3; /* a triangle from the zero of d to b: a third in from b */
+    else u = (d0 / (d0 - d1)) / 3;                 /* a triangle from a to the zero of d */
     double c[3];
     for (int i = 0; i < 3; i++) c[i] = a[i] + u * (b[i] - a[i]);
     struct contact_geom at = contact_sphere_plane(c, r, x, n);
@@ -86,18 +83,21 @@ static struct contact_geom against_object(const struct environment *e, const str
          * p(s) = a + s (b - a), a quadratic A s^2 + 2 B s + C <= 0; its deepest end then touches the face */
         double x[3], n[3], w0[3], dw[3], al0 = 0, ald = 0;
         env_meter_face(e, o, pad, x, n);
-        for (int i = 0; i < 3; i++) al0 += (a[i] - o->centre_m[i]) * e->meter_axis[i], ald += (b[i] - a[i]) * e->meter_axis[i];
+        for (int i = 0; i < 3; i++)
+            al0 += (a[i] - o->centre_m[i]) * e->meter_axis[i], ald += (b[i] - a[i]) * e->meter_axis[i];
         for (int i = 0; i < 3; i++)
             w0[i] = a[i] - o->centre_m[i] - al0 * e->meter_axis[i], dw[i] = b[i] - a[i] - ald * e->meter_axis[i];
-        const double A = dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2], B = w0[0] * dw[0] + w0[1] * dw[1] + w0[2] * dw[2];
-        const double C = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2] - e->meter_face_radius_m * e->meter_face_radius_m;
+        const double A = dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2],
+                     B = w0[0] * dw[0] + w0[1] * dw[1] + w0[2] * dw[2];
+        const double C = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2] -
+                         e->meter_face_radius_m * e->meter_face_radius_m;
         double s0 = 0, s1 = 1;
         if (A > 0) {
             const double disc = B * B - A * C;
             if (disc < 0) s0 = 1, s1 = 0;
             else s0 = fmax(0, (-B - sqrt(disc)) / A), s1 = fmin(1, (-B + sqrt(disc)) / A);
         } else if (C > 0) {
-            s0 = 1, s1 = 0;   /* parallel to the axis, outside the disc */
+            s0 = 1, s1 = 0; /* parallel to the axis, outside the disc */
         }
         double a2[3], b2[3];
         for (int i = 0; i < 3; i++) a2[i] = a[i] + s0 * (b[i] - a[i]), b2[i] = a[i] + s1 * (b[i] - a[i]);
@@ -194,8 +194,7 @@ static int digit_contacts(const struct hand_model *m, const struct environment *
 }
 
 int env_contacts(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
-                 const double qd[DOF_COUNT], const struct object_state *obj,
-                 struct pad_contact out[ENV_MAX_CONTACTS])
+                 const double qd[DOF_COUNT], const struct object_state *obj, struct pad_contact out[ENV_MAX_CONTACTS])
 {
     int n = 0;
     for (int pad = 0; pad < PAD_COUNT && e->kind != ENV_NONE; pad++) {
@@ -220,7 +219,7 @@ int env_contacts(const struct hand_model *m, const struct environment *e, const 
         } else if (pad == PAD_TDP && e->lateral_pad) {
             double c[3], axis[3];
             kin_point(p, s, m->shapes.lat_centre_m, c);
-            for (int i = 0; i < 3; i++) axis[i] = p->seg[s].R[3 * i + 1];   /* the pad direction, local +y */
+            for (int i = 0; i < 3; i++) axis[i] = p->seg[s].R[3 * i + 1]; /* the pad direction, local +y */
             /* only the sector touches (docs/model.md: in lateral pinch the distal phalanx's contact surface
              * is the sphere sector): the phalanx's capsule, whose tip reaches beyond the sphere, is not
              * a contact shape here, or the contact would jump from the pad to the nail with the fused

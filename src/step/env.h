@@ -16,15 +16,15 @@
 
 enum env_kind { ENV_NONE, ENV_FIXED_CYLINDER, ENV_FREE_CYLINDER, ENV_PLANE, ENV_METER };
 
-struct environment {             /* start from environment_default() */
+struct environment { /* start from environment_default() */
     enum env_kind kind;
-    double centre_m[3];          /* cylinder: initial centre of mass; axis along Z */
+    double centre_m[3]; /* cylinder: initial centre of mass; axis along Z */
     double radius_m, length_m, mass_kg;
-    double plane_point_m[3];     /* plane: a point on it and its unit normal (out of the solid) */
+    double plane_point_m[3]; /* plane: a point on it and its unit normal (out of the solid) */
     double plane_normal[3];
-    int pad_enabled[PAD_COUNT];  /* which pads may touch the object */
-    int lateral_pad;             /* 1: the thumb distal pad is the lateral-pinch sphere sector */
-    int digit_contact;           /* 1: the thumb's pads touch the index's (env_contacts; any object kind) */
+    int pad_enabled[PAD_COUNT]; /* which pads may touch the object */
+    int lateral_pad;            /* 1: the thumb distal pad is the lateral-pinch sphere sector */
+    int digit_contact;          /* 1: the thumb's pads touch the index's (env_contacts; any object kind) */
     /* ENV_METER, a pinch meter (docs/model.md, "The pinch meter"): a rigid block of this thickness between two
      * parallel faces, its centre at centre_m, sliding along the unit meter_axis (from the index's face
      * toward the thumb's), held in every other direction by the examiner (no rotation), mass_kg along the
@@ -33,7 +33,7 @@ struct environment {             /* start from environment_default() */
      * disc (meter_face_radius_m). */
     double meter_axis[3];
     double meter_thickness_m;
-    double meter_face_radius_m;  /* each face is a disc of this radius about the axis: a pad touches it only
+    double meter_face_radius_m; /* each face is a disc of this radius about the axis: a pad touches it only
                                     where the contact point lies within it (the proximal segments, behind the
                                     face's plane, do not) */
 };
@@ -52,15 +52,15 @@ struct object_state {
 #define ENV_MAX_CONTACTS (PAD_COUNT + ENV_DIGIT_PAIRS)
 
 struct pad_contact {
-    int pad;                     /* enum hs_pad; for a digit contact the thumb's pad */
-    int seg;                     /* the body that carries it */
-    int other_pad, other_seg;    /* a digit contact: the index's pad and segment; -1: the object (or world) */
-    double share_m;              /* a digit contact: the thumb pad's share of the depth (loading branch) */
-    struct contact_geom geom;    /* depth, normal (object -> segment), point */
-    double rate_m_per_s;         /* penetration rate, > 0 pressing in */
-    double v_t_m_per_s[3];       /* tangential velocity of the pad relative to the object */
-    struct pad_split split;      /* the law's depth-dependent parts at this depth (pad.h) */
-    struct pad_eval force;       /* F_n at rate_m_per_s and its partial derivatives */
+    int pad;                  /* enum hs_pad; for a digit contact the thumb's pad */
+    int seg;                  /* the body that carries it */
+    int other_pad, other_seg; /* a digit contact: the index's pad and segment; -1: the object (or world) */
+    double share_m;           /* a digit contact: the thumb pad's share of the depth (loading branch) */
+    struct contact_geom geom; /* depth, normal (object -> segment), point */
+    double rate_m_per_s;      /* penetration rate, > 0 pressing in */
+    double v_t_m_per_s[3];    /* tangential velocity of the pad relative to the object */
+    struct pad_split split;   /* the law's depth-dependent parts at this depth (pad.h) */
+    struct pad_eval force;    /* F_n at rate_m_per_s and its partial derivatives */
 };
 
 /* Pad contacts at pose p with joint rates qd (NULL: at rest). Returns the number touching,
@@ -123,8 +123,8 @@ struct environment environment_default(void);
  * as motor rows (dynamics.c); the joint-space prediction of the pad forces solves it with them
  * (ratestep.c), so that both see the same object motion. */
 struct table_friction {
-    double F_max_N, c_N_s_per_m;           /* sliding, per direction */
-    double T_max_Nm, c_yaw_Nm_s_per_rad;   /* spin about Z */
+    double F_max_N, c_N_s_per_m;         /* sliding, per direction */
+    double T_max_Nm, c_yaw_Nm_s_per_rad; /* spin about Z */
 };
 struct table_friction env_table_friction(const struct hand_model *m, double mu, double v_threshold_m_per_s,
                                          double mass_kg, double radius_m);

@@ -35,12 +35,12 @@ static void point_jacobian(const struct hand_pose *p, const struct seg_dofs *sd,
         J[1][d] = a[2] * r[0] - a[0] * r[2];
         J[2][d] = a[0] * r[1] - a[1] * r[0];
     }
-    if (nobj == 1) {   /* the meter: minus its velocity along its axis */
+    if (nobj == 1) { /* the meter: minus its velocity along its axis */
         for (int i = 0; i < 3; i++) J[i][DOF_COUNT] = -obj_axis[i];
-    } else if (nobj) {   /* minus the object's point velocity */
+    } else if (nobj) { /* minus the object's point velocity */
         double rx = x[0] - obj_c[0], ry = x[1] - obj_c[1];
         J[0][DOF_COUNT] = -1, J[1][DOF_COUNT + 1] = -1;
-        J[0][DOF_COUNT + 2] = ry, J[1][DOF_COUNT + 2] = -rx;   /* -(z x r) = (r_y, -r_x, 0) */
+        J[0][DOF_COUNT + 2] = ry, J[1][DOF_COUNT + 2] = -rx; /* -(z x r) = (r_y, -r_x, 0) */
     }
 }
 
@@ -50,14 +50,14 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
 {
     const struct segment_geom *g = &m->seg[s];
     const int nd = sd->n[s], *idx = sd->dof[s];
-    double com[3], Jv[3][NU], Jw[3][DOF_COUNT], Iw[3][3];   /* Jw: the columns idx[0..nd) */
+    double com[3], Jv[3][NU], Jw[3][DOF_COUNT], Iw[3][3]; /* Jw: the columns idx[0..nd) */
     kin_com(m, p, (enum hs_segment)s, com);
     point_jacobian(p, sd, s, com, NULL, NULL, 0, Jv);
     for (int k = 0; k < nd; k++)
         for (int i = 0; i < 3; i++) Jw[i][k] = p->axis[idx[k]][i];
     /* world inertia R diag(Ia, It, It) R^T, local x = long axis */
     const double *R = p->seg[s].R, Ib[3] = {g->inertia_axial_kg_m2, g->inertia_trans_kg_m2, g->inertia_trans_kg_m2};
-    double RI[3][3];   /* R diag(Ib), each product as the sum below takes it: (R_ik Ib_k) R_jk */
+    double RI[3][3]; /* R diag(Ib), each product as the sum below takes it: (R_ik Ib_k) R_jk */
     for (int i = 0; i < 3; i++)
         for (int k = 0; k < 3; k++) RI[i][k] = R[3 * i + k] * Ib[k];
     for (int i = 0; i < 3; i++)
@@ -66,7 +66,7 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
             for (int k = 0; k < 3; k++) v += RI[i][k] * R[3 * j + k];
             Iw[i][j] = v;
         }
-    double IJ[3][DOF_COUNT];   /* Iw Jw */
+    double IJ[3][DOF_COUNT]; /* Iw Jw */
     for (int i = 0; i < 3; i++)
         for (int k = 0; k < nd; k++) IJ[i][k] = Iw[i][0] * Jw[0][k] + Iw[i][1] * Jw[1][k] + Iw[i][2] * Jw[2][k];
     for (int x = 0; x < nd; x++)
@@ -102,9 +102,10 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
     struct seg_dofs sd;
     seg_dofs_list(&sd);
     for (int s = 0; s < SEG_COUNT; s++) add_segment_mass(m, p, &sd, s, sys->H);
-    if (nobj == 1) {   /* the meter's slide: its mass, its velocity along the axis */
+    if (nobj == 1) { /* the meter's slide: its mass, its velocity along the axis */
         sys->H[DOF_COUNT][DOF_COUNT] = obj_mass_kg;
-        sys->u[DOF_COUNT] = obj->vel_m_s[0] * obj_axis[0] + obj->vel_m_s[1] * obj_axis[1] + obj->vel_m_s[2] * obj_axis[2];
+        sys->u[DOF_COUNT] = obj->vel_m_s[0] * obj_axis[0] + obj->vel_m_s[1] * obj_axis[1] +
+                            obj->vel_m_s[2] * obj_axis[2];
     } else if (nobj) {
         sys->H[DOF_COUNT][DOF_COUNT] = sys->H[DOF_COUNT + 1][DOF_COUNT + 1] = obj_mass_kg;
         sys->H[DOF_COUNT + 2][DOF_COUNT + 2] = 0.5 * obj_mass_kg * obj_radius_m * obj_radius_m;
@@ -112,11 +113,11 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
         sys->u[DOF_COUNT + 2] = obj->omega_rad_s[2];
     }
     memcpy(sys->u, qd, sizeof(double) * DOF_COUNT);
-    memcpy(sys->G, G_Nm, sizeof sys->G);   /* the caller's, from kin_gravity_moments at this pose */
+    memcpy(sys->G, G_Nm, sizeof sys->G); /* the caller's, from kin_gravity_moments at this pose */
     /* each row's non-zeros of H, from hfirst to hlast (the digits' blocks and the object's diagonal): the
      * products below skip the exact zeros outside, which add nothing */
     for (int i = 0; i < n; i++) sys->hfirst[i] = sys->hlast[i] = i;
-    for (int s = 0; s < SEG_COUNT; s++)   /* a segment couples every pair of the DoFs that move it */
+    for (int s = 0; s < SEG_COUNT; s++) /* a segment couples every pair of the DoFs that move it */
         for (int x = 0; x < sd.n[s]; x++) {
             const int a = sd.dof[s][x], lo = sd.dof[s][0], hi = sd.dof[s][sd.n[s] - 1];
             if (lo < sys->hfirst[a]) sys->hfirst[a] = lo;
@@ -149,7 +150,10 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
             for (int a = 0; a < sd.n[c[k].other_seg]; a++) col[sd.dof[c[k].other_seg][a]] = 1;
         for (int j = DOF_COUNT; j < n; j++) col[j] = c[k].other_seg < 0;
         for (int j = 0; j < n; j++) {
-            if (!col[j]) { sys->Jn[k][j] = sys->Jt[k][0][j] = sys->Jt[k][1][j] = 0; continue; }
+            if (!col[j]) {
+                sys->Jn[k][j] = sys->Jt[k][0][j] = sys->Jt[k][1][j] = 0;
+                continue;
+            }
             /* penetration rate = -n . (relative velocity) */
             sys->Jn[k][j] = -(c[k].normal[0] * J[0][j] + c[k].normal[1] * J[1][j] + c[k].normal[2] * J[2][j]);
             sys->Jt[k][0][j] = t1[0] * J[0][j] + t1[1] * J[1][j] + t1[2] * J[2][j];
@@ -158,14 +162,15 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
         /* each contact's rows are non-zero only at its digit's DoFs and the object's: assemble on those */
         sys->nnz[k] = 0;
         for (int j = 0; j < n; j++)
-            if (col[j] && (sys->Jn[k][j] != 0 || sys->Jt[k][0][j] != 0 || sys->Jt[k][1][j] != 0)) sys->nz[k][sys->nnz[k]++] = j;
+            if (col[j] && (sys->Jn[k][j] != 0 || sys->Jt[k][0][j] != 0 || sys->Jt[k][1][j] != 0))
+                sys->nz[k][sys->nnz[k]++] = j;
     }
     /* the envelope of every matrix implicit_solve assembles from this system: H's non-zeros and each
      * contact's columns (the diagonal terms and the locked rows' zeros stay inside it) */
     for (int i = 0; i < n; i++) sys->first[i] = sys->hfirst[i];
     for (int k = 0; k < nc; k++)
         for (int a = 0; a < sys->nnz[k]; a++) {
-            int i = sys->nz[k][a], j0 = sys->nz[k][0];   /* nz ascending: its first is the row's reach */
+            int i = sys->nz[k][a], j0 = sys->nz[k][0]; /* nz ascending: its first is the row's reach */
             if (j0 < sys->first[i]) sys->first[i] = j0;
         }
     return 0;
@@ -178,7 +183,8 @@ static void friction_matrix(const struct implicit_system *sys, int k, const stru
     double d[2] = {0, 0};
     for (int i = 0; i < 3; i++) d[0] += c->friction_dir[i] * sys->t1[k][i], d[1] += c->friction_dir[i] * sys->t2[k][i];
     for (int i = 0; i < 2; i++) {
-        for (int j = 0; j < 2; j++) D[i][j] = (i == j ? c->friction_c_N_s_per_m : 0) + c->friction_c_dir_N_s_per_m * d[i] * d[j];
+        for (int j = 0; j < 2; j++)
+            D[i][j] = (i == j ? c->friction_c_N_s_per_m : 0) + c->friction_c_dir_N_s_per_m * d[i] * d[j];
         off[i] = c->friction_off_N * d[i];
     }
 }
@@ -205,7 +211,8 @@ static void solve_outputs(const struct implicit_system *sys, const double Q0[NU]
         if (!out->active[k]) continue;
         const double *t1 = sys->t1[k], *t2 = sys->t2[k], (*Dk)[2] = D[k], *offk = off[k];
         double ln = c[k].F0_N + c[k].k_N_s_per_m * rate;
-        double ft0 = -(Dk[0][0] * vt[0] + Dk[0][1] * vt[1] + offk[0]), ft1 = -(Dk[1][0] * vt[0] + Dk[1][1] * vt[1] + offk[1]);
+        double ft0 = -(Dk[0][0] * vt[0] + Dk[0][1] * vt[1] + offk[0]),
+               ft1 = -(Dk[1][0] * vt[0] + Dk[1][1] * vt[1] + offk[1]);
         out->normal_N[k] = ln;
         for (int i = 0; i < 3; i++) out->force_N[k][i] = ln * sys->normal[k][i] + ft0 * t1[i] + ft1 * t2[i];
     }
@@ -228,18 +235,18 @@ void implicit_outputs(const struct implicit_system *sys, const double Q0[IMPLICI
     solve_outputs(sys, Q0, K, c, (const double(*)[2][2])D, (const double(*)[2])off, out);
 }
 
-int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
-                            const int locked[DOF_COUNT], const struct implicit_contact *c, double dt, int active_set,
-                            struct implicit_out *out)
+int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[IMPLICIT_NU],
+                            const double K[IMPLICIT_NU], const int locked[DOF_COUNT], const struct implicit_contact *c,
+                            double dt, int active_set, struct implicit_out *out)
 {
     const int n = sys->n, nc = sys->nc;
-    double D[IMPLICIT_MAX_CONTACTS][2][2], off[IMPLICIT_MAX_CONTACTS][2];   /* each contact's friction law, once */
+    double D[IMPLICIT_MAX_CONTACTS][2][2], off[IMPLICIT_MAX_CONTACTS][2]; /* each contact's friction law, once */
     for (int k = 0; k < nc; k++) {
         out->active[k] = 1;
         friction_matrix(sys, k, &c[k], D[k], off[k]);
     }
     for (int pass = 0; pass < 4; pass++) {
-        double (*A)[NU] = out->L, rhs[NU];
+        double(*A)[NU] = out->L, rhs[NU];
         memcpy(A, sys->H, sizeof out->L);
         memcpy(rhs, sys->Hu, sizeof rhs);
         for (int d = 0; d < n; d++) {
@@ -250,7 +257,7 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
             if (!out->active[k]) continue;
             const double kn = dt * c[k].k_N_s_per_m;
             const double *Jn = sys->Jn[k], *Jt0 = sys->Jt[k][0], *Jt1 = sys->Jt[k][1];
-            const double (*Dk)[2] = D[k], *offk = off[k];
+            const double(*Dk)[2] = D[k], *offk = off[k];
             /* A += kn Jn Jn^T + dt Jt^T D Jt on the contact's non-zero columns, as
              * A_ij += a_i Jn_j + b_i Jt0_j + e_i Jt1_j with a = kn Jn, (b, e) = dt D^T (Jt0, Jt1);
              * the lower triangle only (j <= i; nz is ascending): the Cholesky factor reads nothing else */
@@ -259,7 +266,8 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
                 int i = nz[x];
                 double a = kn * Jn[i], b = dt * (Jt0[i] * Dk[0][0] + Jt1[i] * Dk[1][0]);
                 double e = dt * (Jt0[i] * Dk[0][1] + Jt1[i] * Dk[1][1]);
-                rhs[i] -= dt * (Jn[i] * c[k].F0_N + Jt0[i] * offk[0] + Jt1[i] * offk[1]);   /* b = -J_n^T F0 - J_t^T f_off */
+                rhs[i] -= dt *
+                          (Jn[i] * c[k].F0_N + Jt0[i] * offk[0] + Jt1[i] * offk[1]); /* b = -J_n^T F0 - J_t^T f_off */
                 for (int y = 0; y <= x; y++) {
                     int j = nz[y];
                     A[i][j] += a * Jn[j] + b * Jt0[j] + e * Jt1[j];
@@ -278,9 +286,12 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
         int dropped = 0;
         for (int k = 0; k < nc && active_set; k++) {
             if (!out->active[k]) continue;
-            double rate = 0;   /* over the contact's non-zero columns: the others add exact zeros */
+            double rate = 0; /* over the contact's non-zero columns: the others add exact zeros */
             for (int a = 0; a < sys->nnz[k]; a++) rate += sys->Jn[k][sys->nz[k][a]] * out->u_new[sys->nz[k][a]];
-            if (c[k].F0_N + c[k].k_N_s_per_m * rate < 0) { out->active[k] = 0; dropped = 1; }
+            if (c[k].F0_N + c[k].k_N_s_per_m * rate < 0) {
+                out->active[k] = 0;
+                dropped = 1;
+            }
         }
         if (!dropped) break;
     }

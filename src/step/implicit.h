@@ -33,12 +33,12 @@
 
 struct implicit_contact {
     int seg;
-    int other_seg;                   /* -1: against the object (or the world); else the segment of the other
+    int other_seg;                /* -1: against the object (or the world); else the segment of the other
                                         digit, whose point at point_m the velocities are taken relative to
                                         and which takes the opposite force */
-    double point_m[3], normal[3];    /* normal: from the object (or other_seg) toward the segment */
-    double F0_N, k_N_s_per_m;        /* normal force law, linearised */
-    double friction_c_N_s_per_m;     /* friction damper (0: none), isotropic in the tangent plane */
+    double point_m[3], normal[3]; /* normal: from the object (or other_seg) toward the segment */
+    double F0_N, k_N_s_per_m;     /* normal force law, linearised */
+    double friction_c_N_s_per_m;  /* friction damper (0: none), isotropic in the tangent plane */
     /* friction linearised about a slip direction dir (unit, tangent; zero vector: none): the force
      * -(c v_t + c_dir (dir . v_t) dir) - f_off dir, i.e. the tangent of a law that is not isotropic
      * about a sliding velocity */
@@ -47,12 +47,12 @@ struct implicit_contact {
 
 struct implicit_out {
     double u_new[IMPLICIT_NU];
-    double joint_moment_Nm[DOF_COUNT];           /* Q0 - K u_new */
-    double force_N[IMPLICIT_MAX_CONTACTS][3];    /* on the segment; the object (or other_seg) gets the opposite */
-    double normal_N[IMPLICIT_MAX_CONTACTS];      /* lambda_n at u_new (0 when dropped) */
-    double rate_m_per_s[IMPLICIT_MAX_CONTACTS];  /* J_n u_new: penetration rate at the end of the step */
+    double joint_moment_Nm[DOF_COUNT];          /* Q0 - K u_new */
+    double force_N[IMPLICIT_MAX_CONTACTS][3];   /* on the segment; the object (or other_seg) gets the opposite */
+    double normal_N[IMPLICIT_MAX_CONTACTS];     /* lambda_n at u_new (0 when dropped) */
+    double rate_m_per_s[IMPLICIT_MAX_CONTACTS]; /* J_n u_new: penetration rate at the end of the step */
     int active[IMPLICIT_MAX_CONTACTS];
-    double L[IMPLICIT_NU][IMPLICIT_NU];          /* the solve's matrix, then its Cholesky factor (lower
+    double L[IMPLICIT_NU][IMPLICIT_NU]; /* the solve's matrix, then its Cholesky factor (lower
                                                     triangle, inside sys->first) */
 };
 
@@ -65,8 +65,8 @@ struct implicit_system {
     double Jn[IMPLICIT_MAX_CONTACTS][IMPLICIT_NU], Jt[IMPLICIT_MAX_CONTACTS][2][IMPLICIT_NU];
     double normal[IMPLICIT_MAX_CONTACTS][3], t1[IMPLICIT_MAX_CONTACTS][3], t2[IMPLICIT_MAX_CONTACTS][3];
     int nz[IMPLICIT_MAX_CONTACTS][IMPLICIT_NU], nnz[IMPLICIT_MAX_CONTACTS];
-    int hfirst[IMPLICIT_NU], hlast[IMPLICIT_NU];   /* each row's first and last non-zero column of H */
-    int first[IMPLICIT_NU];          /* each row's envelope in the step's matrix: its first column that H or
+    int hfirst[IMPLICIT_NU], hlast[IMPLICIT_NU]; /* each row's first and last non-zero column of H */
+    int first[IMPLICIT_NU];                      /* each row's envelope in the step's matrix: its first column that H or
                                         a contact can make non-zero (the thumb's and the index's rows meet
                                         only through the object's) */
 };
@@ -94,9 +94,9 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[IMPLICIT_N
 /* implicit_solve in two halves: u_new, active and L only (the Newton iteration's solves, whose forces
  * only its last is asked for), and what u_new makes with these coefficients (joint moments, contact
  * rates, normal forces and force vectors, dropped contacts' zero), as implicit_solve fills them. */
-int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
-                            const int locked[DOF_COUNT], const struct implicit_contact *c, double dt, int active_set,
-                            struct implicit_out *out);
+int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[IMPLICIT_NU],
+                            const double K[IMPLICIT_NU], const int locked[DOF_COUNT], const struct implicit_contact *c,
+                            double dt, int active_set, struct implicit_out *out);
 void implicit_outputs(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
                       const struct implicit_contact *c, struct implicit_out *out);
 

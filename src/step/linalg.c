@@ -5,14 +5,21 @@
 
 int linalg_solve(int n, int stride, double *A, double *b, double *x)
 {
-#define AT(i, j) A[(i) * stride + (j)]
+#define AT(i, j) A[(i)*stride + (j)]
     for (int k = 0; k < n; k++) {
         int piv = k;
-        for (int i = k + 1; i < n; i++) if (fabs(AT(i, k)) > fabs(AT(piv, k))) piv = i;
+        for (int i = k + 1; i < n; i++)
+            if (fabs(AT(i, k)) > fabs(AT(piv, k))) piv = i;
         if (!(fabs(AT(piv, k)) > 1e-300)) return -1;
         if (piv != k) {
-            for (int j = 0; j < n; j++) { double t = AT(k, j); AT(k, j) = AT(piv, j); AT(piv, j) = t; }
-            double t = b[k]; b[k] = b[piv]; b[piv] = t;
+            for (int j = 0; j < n; j++) {
+                double t = AT(k, j);
+                AT(k, j) = AT(piv, j);
+                AT(piv, j) = t;
+            }
+            double t = b[k];
+            b[k] = b[piv];
+            b[piv] = t;
         }
         for (int i = k + 1; i < n; i++) {
             double f = AT(i, k) / AT(k, k);
@@ -68,13 +75,13 @@ int linalg_cholesky_envelope(int n, int stride, double *A, const int *first)
 
 void linalg_cholesky_solve_envelope(int n, int stride, const double *L, const double *b, double *x, const int *first)
 {
-    for (int i = 0; i < n; i++) {          /* L y = b */
+    for (int i = 0; i < n; i++) { /* L y = b */
         const double *Li = L + (ptrdiff_t)i * stride;
         double s = b[i];
         for (int k = row_first(first, i); k < i; k++) s -= Li[k] * x[k];
         x[i] = s / Li[i];
     }
-    for (int i = n - 1; i >= 0; i--) {     /* L^T x = y: column i of L, the rows whose envelope holds it */
+    for (int i = n - 1; i >= 0; i--) { /* L^T x = y: column i of L, the rows whose envelope holds it */
         double s = x[i];
         for (int k = i + 1; k < n; k++)
             if (i >= row_first(first, k)) s -= L[(ptrdiff_t)k * stride + i] * x[k];

@@ -42,7 +42,10 @@ static double table_law(const struct table_friction *t, int a, double v, double 
     const double w = table_width(t, a);
     *slope = *potential = 0;
     if (!(w > 0)) return 0;
-    if (fabs(v) <= w) { *slope = c, *potential = 0.5 * c * v * v; return -c * v; }
+    if (fabs(v) <= w) {
+        *slope = c, *potential = 0.5 * c * v * v;
+        return -c * v;
+    }
     *potential = max * fabs(v) - 0.5 * max * w;
     return v > 0 ? -max : max;
 }
@@ -56,17 +59,18 @@ void rate_secant_coefficients(const struct hand_model *m, const struct rate_term
                               const double *rate, const double *slip, const double *Fn, struct linear_coeffs *lc)
 {
     for (int d = 0; d < rt->ndof; d++) {
-        lc->K_Nm_s_per_rad[d] =
-            rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * secant(rt->joint_rate[d], rt->joint_slope[d], v[d]);
+        lc->K_Nm_s_per_rad[d] = rt->joint_K_Nm_s_per_rad[d] +
+                                rt->joint_half_Nm[d] * secant(rt->joint_rate[d], rt->joint_slope[d], v[d]);
         lc->Q0_Nm[d] = rt->joint_Q0_Nm[d];
     }
     const double vth = m->friction.v_threshold_m_per_s;
     for (int k = 0; k < rt->ncontacts; k++) {
-        lc->k_N_s_per_m[k] =
-            rt->pad_k_el_N_s_per_m[k] + rt->pad_f2_N[k] * secant(rt->pad_rate[k], rt->pad_slope[k], rate[k]);
+        lc->k_N_s_per_m[k] = rt->pad_k_el_N_s_per_m[k] +
+                             rt->pad_f2_N[k] * secant(rt->pad_rate[k], rt->pad_slope[k], rate[k]);
         lc->F0_N[k] = rt->pad_F0_N[k];
         double df, psi, f = pad_friction(slip[k], vth, &df, &psi);
-        lc->friction_c_N_s_per_m[k] = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * (slip[k] > 0 ? f / slip[k] : 1 / vth);
+        lc->friction_c_N_s_per_m[k] = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) *
+                                      (slip[k] > 0 ? f / slip[k] : 1 / vth);
     }
 }
 
@@ -76,10 +80,10 @@ struct rate_point {
     double u[IMPLICIT_NU];
     double rate[RATE_MAX_CONTACTS], vt[RATE_MAX_CONTACTS][3], speed[RATE_MAX_CONTACTS];
     struct visco_val gj[DOF_COUNT], gp[RATE_MAX_CONTACTS];
-    double pad_N[RATE_MAX_CONTACTS];          /* the normal law's force at rate (never pulling) */
-    double f[RATE_MAX_CONTACTS], df[RATE_MAX_CONTACTS], psi[RATE_MAX_CONTACTS];   /* friction's shape */
-    double table_F[3], table_slope[3];        /* the table's friction on the object (N, N, N m) and -dF/du */
-    double merit_J_s;                         /* the merit without friction's term (which needs Fn) */
+    double pad_N[RATE_MAX_CONTACTS]; /* the normal law's force at rate (never pulling) */
+    double f[RATE_MAX_CONTACTS], df[RATE_MAX_CONTACTS], psi[RATE_MAX_CONTACTS]; /* friction's shape */
+    double table_F[3], table_slope[3]; /* the table's friction on the object (N, N, N m) and -dF/du */
+    double merit_J_s;                  /* the merit without friction's term (which needs Fn) */
 };
 
 /* The integral of a pad's normal force law from rate 0 to v, the law held at zero where it would
@@ -92,7 +96,8 @@ static double pad_potential(const struct rate_terms *rt, int k, double v, struct
         double lo = v, hi = 0;
         for (int i = 0; i < 60; i++) {
             double mid = 0.5 * (lo + hi);
-            if (F0 + kel * mid + f2 * pad_g(rt, k, mid).g < 0) lo = mid; else hi = mid;
+            if (F0 + kel * mid + f2 * pad_g(rt, k, mid).g < 0) lo = mid;
+            else hi = mid;
         }
         v = hi;
         g = pad_g(rt, k, v);
@@ -131,7 +136,8 @@ static void point_eval(const struct hand_model *m, const struct rate_terms *rt, 
     p->merit_J_s = e;
 }
 
-static double merit(const struct hand_model *m, const struct rate_terms *rt, const struct rate_point *p, const double *Fn)
+static double merit(const struct hand_model *m, const struct rate_terms *rt, const struct rate_point *p,
+                    const double *Fn)
 {
     double e = p->merit_J_s;
     for (int k = 0; k < rt->ncontacts; k++) e += m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * p->psi[k];
@@ -140,16 +146,16 @@ static double merit(const struct hand_model *m, const struct rate_terms *rt, con
 
 /* Newton's coefficients: every rate term by its tangent at the iterate p, the offset of each
  * tangent moved into Q0, F0 and the friction offset; friction's normal force Fn. */
-static void newton_coefficients(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
-                                const struct rate_point *p, const double *Fn, double Q0[IMPLICIT_NU],
-                                double K[IMPLICIT_NU], struct implicit_contact *ic)
+static void newton_coefficients(const struct hand_model *m, const struct rate_terms *rt,
+                                const struct implicit_system *sys, const struct rate_point *p, const double *Fn,
+                                double Q0[IMPLICIT_NU], double K[IMPLICIT_NU], struct implicit_contact *ic)
 {
     for (int d = 0; d < rt->ndof; d++) {
         const struct visco_val *g = &p->gj[d];
         K[d] = rt->joint_K_Nm_s_per_rad[d] + rt->joint_half_Nm[d] * g->dg_dv;
         Q0[d] = rt->joint_Q0_Nm[d] - rt->joint_half_Nm[d] * (g->g - g->dg_dv * p->u[d]);
     }
-    for (int a = 0; a < object_dofs(rt, sys); a++) {   /* the table: F ~ F(u_p) - slope (u - u_p) */
+    for (int a = 0; a < object_dofs(rt, sys); a++) { /* the table: F ~ F(u_p) - slope (u - u_p) */
         K[DOF_COUNT + a] = p->table_slope[a];
         Q0[DOF_COUNT + a] = p->table_F[a] + p->table_slope[a] * p->u[DOF_COUNT + a];
     }
@@ -163,7 +169,8 @@ static void newton_coefficients(const struct hand_model *m, const struct rate_te
         if (p->pad_N[k] <= 0) c->k_N_s_per_m = c->F0_N = 0;
         /* F_t = -mu F_n f(|v|) v/|v| by its tangent at the iterate (pad.h) */
         struct pad_friction_lin fl;
-        pad_friction_tangent(m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0), vth, p->vt[k], p->speed[k], p->f[k], p->df[k], &fl);
+        pad_friction_tangent(m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0), vth, p->vt[k], p->speed[k], p->f[k],
+                             p->df[k], &fl);
         c->friction_c_N_s_per_m = fl.c_N_s_per_m;
         memcpy(c->friction_dir, fl.dir, sizeof c->friction_dir);
         c->friction_c_dir_N_s_per_m = fl.c_dir_N_s_per_m;
@@ -187,7 +194,8 @@ static int step_converged(const struct hand_model *m, const struct rate_terms *r
     }
     for (int d = 0; d < rt->ndof; d++)
         if (fabs(rt->joint_half_Nm[d] * (q->gj[d].g - p->gj[d].g)) +
-                fabs(rt->joint_K_Nm_s_per_rad[d] * (q->u[d] - p->u[d])) > RATE_TOL_NM)
+                fabs(rt->joint_K_Nm_s_per_rad[d] * (q->u[d] - p->u[d])) >
+            RATE_TOL_NM)
             return 0;
     return 1;
 }
@@ -260,7 +268,7 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     struct rate_point pt[2], *p = &pt[0], *q = &pt[1];
     point_eval(m, rt, sys, io->u_new, dt, p);
     double Fn[RATE_MAX_CONTACTS];
-    memcpy(Fn, p->pad_N, sizeof Fn);   /* friction's normal force to start with: the secant step's */
+    memcpy(Fn, p->pad_N, sizeof Fn); /* friction's normal force to start with: the secant step's */
     for (int it = 0; it < RATE_MAX_SOLVES; it++) {
         int same = 1;
         if (it > 0)

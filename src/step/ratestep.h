@@ -22,14 +22,14 @@
 
 struct rate_terms {
     int ndof, ncontacts;
-    double joint_Q0_Nm[DOF_COUNT];               /* muscle and elastic moments */
-    double joint_K_Nm_s_per_rad[DOF_COUNT];      /* elastic and muscle slopes (without the rate term) */
-    double joint_half_Nm[DOF_COUNT];             /* |(M_l - M_u)/2| */
+    double joint_Q0_Nm[DOF_COUNT];          /* muscle and elastic moments */
+    double joint_K_Nm_s_per_rad[DOF_COUNT]; /* elastic and muscle slopes (without the rate term) */
+    double joint_half_Nm[DOF_COUNT];        /* |(M_l - M_u)/2| */
     const struct visco_rate *joint_rate[DOF_COUNT];
-    double joint_slope[DOF_COUNT];               /* visco_core_slope of joint_rate */
-    double pad_F0_N[RATE_MAX_CONTACTS];          /* f1 */
-    double pad_k_el_N_s_per_m[RATE_MAX_CONTACTS];/* dt dF/dd */
-    double pad_f2_N[RATE_MAX_CONTACTS];          /* |(f_l - f_u)/2| */
+    double joint_slope[DOF_COUNT];                /* visco_core_slope of joint_rate */
+    double pad_F0_N[RATE_MAX_CONTACTS];           /* f1 */
+    double pad_k_el_N_s_per_m[RATE_MAX_CONTACTS]; /* dt dF/dd */
+    double pad_f2_N[RATE_MAX_CONTACTS];           /* |(f_l - f_u)/2| */
     const struct visco_rate *pad_rate[RATE_MAX_CONTACTS];
     double pad_slope[RATE_MAX_CONTACTS];
     /* the table's friction on the free object (env.h; NULL: no free object), whose velocities are

@@ -92,7 +92,7 @@ static int stage(struct sim *sim, double dt_s, struct hs_error *err)
     dyn_set_bodies(sim->dyn, x);
     dyn_project_velocities(sim->dyn);
     dyn_get_coords(sim->dyn, q_rad, sim->s.qd_rad_s);
-    dyn_set_bodies(sim->dyn, x);   /* the object back where the projection's 1e-8 s moved it from */
+    dyn_set_bodies(sim->dyn, x); /* the object back where the projection's 1e-8 s moved it from */
     dyn_set_posture(sim->dyn, sim->s.q_rad, sim->s.qd_rad_s);
     return HS_OK;
 }
@@ -108,7 +108,7 @@ int sim_step_second_order(struct sim *sim, double dt_s, struct hs_error *err)
     apply(sim, &y0);
     if ((r = stage(sim, 0.5 * dt_s, err)) || (r = stage(sim, 0.5 * dt_s, err))) return r;
     sim_get_state(sim, &fine);
-    combine(&y1, &fine, -1, &coarse);  /* fine + (fine - coarse) = 2 fine - coarse */
+    combine(&y1, &fine, -1, &coarse); /* fine + (fine - coarse) = 2 fine - coarse */
     y1.s.t_s = t0_s + dt_s;
     apply(sim, &y1);
     return HS_OK;

@@ -33,7 +33,9 @@ void sim_sources_evaluate(const struct hand_model *m, const struct environment *
     for (int d = 0; d < DOF_COUNT; d++)
         passive_split(&m->passive[d], q[d], &out->passive_mean_Nm[d], &out->passive_dmean_Nm_per_rad[d],
                       &out->passive_half_Nm[d]);
-    out->ncontacts = env && (env->kind != ENV_NONE || env->digit_contact) ? env_contacts(m, env, &out->pose, qd, obj, out->contact) : 0;
+    out->ncontacts = env && (env->kind != ENV_NONE || env->digit_contact)
+                         ? env_contacts(m, env, &out->pose, qd, obj, out->contact)
+                         : 0;
 }
 
 void sim_gravity_moments(const struct hand_model *m, const double q[DOF_COUNT], double Q[DOF_COUNT])
@@ -48,8 +50,8 @@ double sim_index_grip_N(const struct hand_state *s)
     return s->pad_normal_N[PAD_IPP] + s->pad_normal_N[PAD_IMP] + s->pad_normal_N[PAD_IDP];
 }
 
-int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env,
-             const double q0[DOF_COUNT], const double alpha0[MUS_COUNT], struct hs_error *err)
+int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env, const double q0[DOF_COUNT],
+             const double alpha0[MUS_COUNT], struct hs_error *err)
 {
     memset(sim, 0, sizeof *sim);
     sim->m = m;
@@ -86,7 +88,7 @@ int sim_init(struct sim *sim, const struct hand_model *m, const struct environme
     path_evaluate(m, &p, q, &pe);
     for (int u = 0; u < MUS_COUNT; u++) {
         s->alpha[u] = alpha0 ? alpha0[u] : 0;
-        s->act[u] = model_activation(m, u, s->alpha[u]);   /* a capped unit never exceeds its cap */
+        s->act[u] = model_activation(m, u, s->alpha[u]); /* a capped unit never exceeds its cap */
         s->xm_m[u] = muscle_xm_static(&m->muscle[u], s->act[u], pe.e_m[u]);
         s->muscle_force_N[u] = muscle_force_static(&m->muscle[u], s->act[u], pe.e_m[u], NULL);
     }
@@ -145,13 +147,13 @@ static void advance_muscles(const struct hand_model *m, const struct path_eval *
  * the rate terms (struct rate_terms), and per pressing contact where it is in the sources and the
  * rates the step starts from. */
 struct linear_forces {
-    double muscle_Nm[DOF_COUNT], muscle_K_Nm_s_per_rad[DOF_COUNT];   /* r F; dt r^2 dF/de */
-    double passive_Nm[DOF_COUNT];            /* M(theta, omega) at the start, for the record */
-    double passive_K_Nm_s_per_rad[DOF_COUNT];/* max(-dt dM_mean/dtheta, 0) + B */
+    double muscle_Nm[DOF_COUNT], muscle_K_Nm_s_per_rad[DOF_COUNT]; /* r F; dt r^2 dF/de */
+    double passive_Nm[DOF_COUNT];                                  /* M(theta, omega) at the start, for the record */
+    double passive_K_Nm_s_per_rad[DOF_COUNT];                      /* max(-dt dM_mean/dtheta, 0) + B */
     struct rate_terms rt;
-    int source[SIM_MAX_CONTACTS];            /* index into hand_sources.contact */
+    int source[SIM_MAX_CONTACTS]; /* index into hand_sources.contact */
     double rate_m_per_s[SIM_MAX_CONTACTS], slip_m_per_s[SIM_MAX_CONTACTS];
-    double Fn_N[SIM_MAX_CONTACTS];           /* the law's normal force now: friction's first normal force */
+    double Fn_N[SIM_MAX_CONTACTS]; /* the law's normal force now: friction's first normal force */
 };
 
 /* Every source linearised about the state at the start of the step.
@@ -219,8 +221,8 @@ static void forces_linearise(const struct hand_model *m, const struct hand_sourc
  * of the step (rate_newton), the solved moments and pad forces then applied to ODE as plain torques
  * and forces. force[k], active[k]: what was applied at contact k. Returns -1 when singular. */
 static int advance_joint_space(struct sim *sim, const struct hand_sources *src, const struct linear_forces *lf,
-                               const double q[DOF_COUNT], const double qd[DOF_COUNT], double dt,
-                               double force[][3], int active[])
+                               const double q[DOF_COUNT], const double qd[DOF_COUNT], double dt, double force[][3],
+                               int active[])
 {
     const struct hand_model *m = sim->m;
     const int nc = lf->rt.ncontacts, free_obj = env_object_moves(&sim->env);
@@ -242,8 +244,8 @@ static int advance_joint_space(struct sim *sim, const struct hand_sources *src, 
     struct implicit_system sys;
     struct implicit_out io;
     implicit_prepare(m, &src->pose, qd, src->gravity_Nm, free_obj ? &sim->s.obj : NULL,
-                     sim->env.kind == ENV_METER ? sim->env.meter_axis : NULL, sim->env.mass_kg,
-                     sim->env.radius_m, nc, ic, &sys);
+                     sim->env.kind == ENV_METER ? sim->env.meter_axis : NULL, sim->env.mass_kg, sim->env.radius_m, nc,
+                     ic, &sys);
     if (rate_newton(m, &lf->rt, &sys, locked, ic, dt, &sec, &io) != 0) return -1;
     struct dyn_force applied[SIM_MAX_CONTACTS];
     int nf = 0;
@@ -320,9 +322,10 @@ static void record_pads(const struct hand_sources *src, const struct linear_forc
         const double *F = force[k], *n = pc->geom.normal;
         int digit = pc->other_seg >= 0;
         record_one(s, pc->pad, F, n, pc->geom.point, digit ? pc->share_m : pc->geom.depth_m);
-        if (meter && !digit) {   /* the normal force on the meter's face is that on the pad, reversed */
+        if (meter && !digit) { /* the normal force on the meter's face is that on the pad, reversed */
             double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
-            if (pc->pad <= PAD_TDP) s->meter_thumb_N += Fn; else s->meter_index_N += Fn;
+            if (pc->pad <= PAD_TDP) s->meter_thumb_N += Fn;
+            else s->meter_index_N += Fn;
             s->meter_pad_N[pc->pad] += Fn;
         }
         kin_force_to_moments(&src->pose, (enum hs_segment)pc->seg, pc->geom.point, F, s->moment_contact_Nm);
@@ -344,13 +347,15 @@ static int check_depths(const struct hand_model *m, const struct hand_sources *s
         /* a digit contact: each pad against its own share of the depth (the index's is the rest) */
         for (int side = 0; side < (pc->other_seg >= 0 ? 2 : 1); side++) {
             const int pad = side ? pc->other_pad : pc->pad;
-            const double depth = pc->other_seg < 0 ? pc->geom.depth_m : side ? pc->geom.depth_m - pc->share_m : pc->share_m;
+            const double depth = pc->other_seg < 0 ? pc->geom.depth_m
+                                 : side            ? pc->geom.depth_m - pc->share_m
+                                                   : pc->share_m;
             if (m->pad_depth_max_m[pad] > 0 && depth > PAD_DEPTH_LIMIT * m->pad_depth_max_m[pad])
                 return hs_fail(err, HS_ENUMERIC, "", 0, hs_pad_name[pad],
                                "at t = %.4f s the %s pad is %.2f cm deep into the %s, far beyond the %.2f cm its "
                                "force law was fitted to (scenes/hand/pads.tsv d_max_cm; the force there is "
-                               "kilonewtons): the %s starts inside the hand, or is pushed through it", t_s,
-                               hs_pad_name[pad], 100 * depth, pc->other_seg < 0 ? "object" : "other digit",
+                               "kilonewtons): the %s starts inside the hand, or is pushed through it",
+                               t_s, hs_pad_name[pad], 100 * depth, pc->other_seg < 0 ? "object" : "other digit",
                                100 * m->pad_depth_max_m[pad], pc->other_seg < 0 ? "object" : "other digit");
         }
     }
@@ -365,13 +370,14 @@ static int check_state(const struct hand_state *s, struct hs_error *err)
         if (bad(s->pad_normal_N[pad], MAX_FORCE_N))
             return hs_fail(err, HS_ENUMERIC, "", 0, hs_pad_name[pad],
                            "at t = %.4f s the pad force is %g N: the simulation went numerically wrong "
-                           "(try a smaller time step)", s->t_s, s->pad_normal_N[pad]);
+                           "(try a smaller time step)",
+                           s->t_s, s->pad_normal_N[pad]);
     for (int d = 0; d < DOF_COUNT; d++)
         if (bad(s->q_rad[d], 10) || bad(s->qd_rad_s[d], MAX_RATE_RAD_S))
             return hs_fail(err, HS_ENUMERIC, "", 0, hs_dof_name[d],
                            "at t = %.4f s the %s is %g: the simulation went numerically wrong "
-                           "(try a smaller time step)", s->t_s,
-                           bad(s->q_rad[d], 10) ? "angle (rad)" : "angular velocity (rad/s)",
+                           "(try a smaller time step)",
+                           s->t_s, bad(s->q_rad[d], 10) ? "angle (rad)" : "angular velocity (rad/s)",
                            bad(s->q_rad[d], 10) ? s->q_rad[d] : s->qd_rad_s[d]);
     for (int i = 0; i < 3; i++)
         if (bad(s->obj.centre_m[i], 10) || bad(s->obj.vel_m_s[i], 1e3))
@@ -394,9 +400,8 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
     double dF_de[MUS_COUNT];
     advance_muscles(m, &src.paths, dt, s, dF_de);
     struct linear_forces lf;
-    forces_linearise(m, &src, qd, s->muscle_force_N, dF_de, dt,
-                     sim->env.kind == ENV_FREE_CYLINDER ? &sim->table : NULL, sim->joint_core_slope,
-                     sim->pad_core_slope, &lf);
+    forces_linearise(m, &src, qd, s->muscle_force_N, dF_de, dt, sim->env.kind == ENV_FREE_CYLINDER ? &sim->table : NULL,
+                     sim->joint_core_slope, sim->pad_core_slope, &lf);
     memcpy(s->moment_muscle_Nm, lf.muscle_Nm, sizeof s->moment_muscle_Nm);
     memcpy(s->moment_passive_Nm, lf.passive_Nm, sizeof s->moment_passive_Nm);
     int r = check_depths(m, &src, s->t_s, err);

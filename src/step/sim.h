@@ -36,21 +36,21 @@ struct hand_state {
     /* state */
     double t_s;
     double q_rad[DOF_COUNT], qd_rad_s[DOF_COUNT];
-    double act[MUS_COUNT];               /* activation A */
-    double xm_m[MUS_COUNT];              /* muscle stretch beyond slack, the muscle's own state */
+    double act[MUS_COUNT];  /* activation A */
+    double xm_m[MUS_COUNT]; /* muscle stretch beyond slack, the muscle's own state */
     struct object_state obj;
     double object_yaw_rad;
     /* inputs */
-    double alpha[MUS_COUNT];             /* neural input, 0..1 (set by the protocol) */
+    double alpha[MUS_COUNT]; /* neural input, 0..1 (set by the protocol) */
     /* derived outputs of the last step */
     double muscle_force_N[MUS_COUNT];
-    double moment_muscle_Nm[DOF_COUNT];  /* per source, at the start of the last step */
+    double moment_muscle_Nm[DOF_COUNT]; /* per source, at the start of the last step */
     double moment_passive_Nm[DOF_COUNT];
     double moment_contact_Nm[DOF_COUNT]; /* from the contact forces the solver applied */
     double moment_gravity_Nm[DOF_COUNT];
-    double pad_normal_N[PAD_COUNT];      /* normal and tangential force on each pad, last step */
+    double pad_normal_N[PAD_COUNT]; /* normal and tangential force on each pad, last step */
     double pad_friction_N[PAD_COUNT];
-    double pad_force_N[PAD_COUNT][3];    /* the force vector on the segment, world frame */
+    double pad_force_N[PAD_COUNT][3]; /* the force vector on the segment, world frame */
     double pad_point_m[PAD_COUNT][3];
     double pad_depth_m[PAD_COUNT];
     double digit_force_N[3];             /* the index's force on the thumb (the index takes its opposite) */
@@ -59,18 +59,18 @@ struct hand_state {
 };
 
 enum sim_integrator {
-    SIM_JOINT_SPACE,     /* the stiff forces solved implicitly in joint space (implicit.h): the default */
-    SIM_ODE_ROWS,        /* the same forces as ODE constraint rows (dynamics.h): a reference, slower */
-    SIM_SECOND_ORDER     /* SIM_JOINT_SPACE's step composed into a second-order one (scheme2.c) */
+    SIM_JOINT_SPACE, /* the stiff forces solved implicitly in joint space (implicit.h): the default */
+    SIM_ODE_ROWS,    /* the same forces as ODE constraint rows (dynamics.h): a reference, slower */
+    SIM_SECOND_ORDER /* SIM_JOINT_SPACE's step composed into a second-order one (scheme2.c) */
 };
 
-struct dyn;              /* the ODE world (dynamics.h), owned by the run */
+struct dyn; /* the ODE world (dynamics.h), owned by the run */
 
 struct sim {
     enum sim_integrator integrator;
     const struct hand_model *m;
     struct environment env;
-    struct table_friction table;   /* the free object's table friction (sim_init; constant) */
+    struct table_friction table; /* the free object's table friction (sim_init; constant) */
     /* g's slope in its linear core (visco_core_slope) per DoF and per pad, made by sim_init from the
      * model, which does not change during a run: one pow each per run, not per step */
     double joint_core_slope[DOF_COUNT], pad_core_slope[PAD_COUNT];
@@ -80,8 +80,8 @@ struct sim {
 
 /* Start a run at posture q0 (rad, at rest) with all activations at alpha0 (NULL: 0) already in
  * steady state (A = alpha, muscles at their static length). */
-int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env,
-             const double q0_rad[DOF_COUNT], const double alpha0[MUS_COUNT], struct hs_error *err);
+int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env, const double q0_rad[DOF_COUNT],
+             const double alpha0[MUS_COUNT], struct hs_error *err);
 void sim_free(struct sim *sim);
 
 /* Advance by dt. Returns HS_OK or HS_ENUMERIC with err naming time, body or DoF, quantity. */

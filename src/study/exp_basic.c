@@ -19,7 +19,10 @@ static void schedule_eval(const struct schedule *S, double t, double alpha[MUS_C
         else if (t >= T[n - 1]) alpha[u] = A[n - 1];
         else
             for (int k = 1; k < n; k++)
-                if (t < T[k]) { alpha[u] = A[k - 1] + (A[k] - A[k - 1]) * (t - T[k - 1]) / (T[k] - T[k - 1]); break; }
+                if (t < T[k]) {
+                    alpha[u] = A[k - 1] + (A[k] - A[k - 1]) * (t - T[k - 1]) / (T[k] - T[k - 1]);
+                    break;
+                }
     }
 }
 
@@ -39,8 +42,8 @@ static int read_schedule(const struct scene *sc, const void *group, struct sched
         if ((r = scene_str(sc, e, "muscle", NULL, NULL, mname, sizeof mname, err))) return r;
         int u = hs_muscle_from_abbr(mname), nt, na;
         if (u < 0)
-            return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "muscle", "'%s' is not a muscle (FDP, FDS, ... DI1t)",
-                           mname);
+            return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "muscle",
+                           "'%s' is not a muscle (FDP, FDS, ... DI1t)", mname);
         if ((r = scene_num_list(sc, e, "t_s", S->t_s[u], MAX_KNOTS, &nt, err))) return r;
         if ((r = scene_num_list(sc, e, "value", S->a[u], MAX_KNOTS, &na, err))) return r;
         if (nt < 1 || nt != na)
@@ -48,7 +51,8 @@ static int read_schedule(const struct scene *sc, const void *group, struct sched
                            "%s: t_s and value need the same number (>= 1) of entries (%d and %d)", mname, nt, na);
         for (int k = 0; k < nt; k++) {
             if (S->a[u][k] < 0 || S->a[u][k] > 1)
-                return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "value", "%s: activation %g outside 0..1", mname, S->a[u][k]);
+                return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "value", "%s: activation %g outside 0..1",
+                               mname, S->a[u][k]);
             if (k && !(S->t_s[u][k] > S->t_s[u][k - 1]))
                 return hs_fail(err, HS_EINPUT, sc->path, scene_line(e), "t_s", "%s: times must increase", mname);
         }
@@ -102,7 +106,7 @@ static int read_initial(const struct scene *sc, const void *group, double q[DOF_
 {
     const void *g = scene_group(sc, group, "initial_deg");
     if (!g) return HS_OK;
-    const char *keys[DOF_COUNT + 1];   /* hs_dof_name has no NULL terminator; scene_check_keys needs one */
+    const char *keys[DOF_COUNT + 1]; /* hs_dof_name has no NULL terminator; scene_check_keys needs one */
     for (int d = 0; d < DOF_COUNT; d++) keys[d] = hs_dof_name[d];
     keys[DOF_COUNT] = NULL;
     int r = scene_check_keys(sc, g, "initial_deg", keys, err);
@@ -166,7 +170,8 @@ void exp_simulate_free(struct exp_simulate_spec *spec)
 int exp_simulate_run(const struct exp_simulate_spec *spec, const struct run_ctx *rc, struct hs_error *err)
 {
     int r = HS_OK;
-    out_set_table_text(rc->out, rc->com->title, "Final posture (deg), grip force of the index finger (N) and the object's position (cm).");
+    out_set_table_text(rc->out, rc->com->title,
+                       "Final posture (deg), grip force of the index finger (N) and the object's position (cm).");
     for (int c = 0; c < spec->ncases && !r; c++) {
         const struct exp_simulate_case *k = &spec->c[c];
         const char *cn = k->name;
@@ -202,12 +207,16 @@ int exp_isometric_run(const struct exp_isometric_spec *spec, const struct run_ct
     int r = HS_OK;
     out_set_table_text(rc->out, rc->com->title,
                        "Every joint fixed at 0 deg, each muscle alone at full activation. The model is calibrated "
-                       "so that these equal the paper's F_iso (docs/model.md, \"Muscle-tendon units\"); the comparison that matters is "
+                       "so that these equal the paper's F_iso (docs/model.md, \"Muscle-tendon units\"); the comparison "
+                       "that matters is "
                        "with the in-vivo measurements of Ketchum and Thompson (N, mean +- sd): FDP 60.6 +- 25.9, "
                        "FDS 67.8 +- 23.2, extensor mechanism (EI + EDC) 58.7 +- 28.1, PI1 27.2 +- 11.5, "
                        "DI1 53.4 +- 24.7.");
-    struct hand_model m = *spec->m;   /* every joint locked: the isometric case's own copy */
-    for (int d = 0; d < DOF_COUNT; d++) { m.fused[d] = 1; m.fused_rad[d] = 0; }
+    struct hand_model m = *spec->m; /* every joint locked: the isometric case's own copy */
+    for (int d = 0; d < DOF_COUNT; d++) {
+        m.fused[d] = 1;
+        m.fused_rad[d] = 0;
+    }
     const struct environment none = environment_default();
     double force[MUS_COUNT], q0[DOF_COUNT] = {0};
     for (int u = 0; u < MUS_COUNT && !r; u++) {
@@ -218,14 +227,15 @@ int exp_isometric_run(const struct exp_isometric_spec *spec, const struct run_ct
         force[u] = sr.muscle_force_N[u];
         if (run_wants(rc, hs_muscle_abbr[u])) r = report(rc, hs_muscle_abbr[u], "force", force[u], "N", err);
     }
-    if (!r && run_wants(rc, "extensor"))
-        r = report(rc, "extensor", "force", force[MUS_EI] + force[MUS_EDC], "N", err);
+    if (!r && run_wants(rc, "extensor")) r = report(rc, "extensor", "force", force[MUS_EI] + force[MUS_EDC], "N", err);
     return r;
 }
 
 /* ---- darling_cole -------------------------------------------------------------------------- */
 
-struct dc_track { double mcp_min, mcp_max, pip_min, pip_max, t_mcp_min_s; };
+struct dc_track {
+    double mcp_min, mcp_max, pip_min, pip_max, t_mcp_min_s;
+};
 
 static int dc_stop(void *ctx, const struct sim *sim)
 {
@@ -255,11 +265,12 @@ int exp_darling_cole_read(const struct exp_inputs *in, struct exp_darling_cole_s
 
 int exp_darling_cole_run(const struct exp_darling_cole_spec *spec, const struct run_ctx *rc, struct hs_error *err)
 {
-    out_set_table_text(rc->out, rc->com->title,
-                       "From rest with every muscle off, FDS alone steps to full activation at t = 0. Extremes of "
-                       "MCP and PIP flexion in the first 100 ms (deg), the starting posture and the time of the MCP minimum (s): a "
-                       "transient extension of the MCP while the "
-                       "PIP flexes is the interaction-torque effect (Darling and Cole) that a static model cannot show.");
+    out_set_table_text(
+        rc->out, rc->com->title,
+        "From rest with every muscle off, FDS alone steps to full activation at t = 0. Extremes of "
+        "MCP and PIP flexion in the first 100 ms (deg), the starting posture and the time of the MCP minimum (s): a "
+        "transient extension of the MCP while the "
+        "PIP flexes is the interaction-torque effect (Darling and Cole) that a static model cannot show.");
     const struct hand_model *m = spec->m;
     const struct environment none = environment_default();
     /* start at the rest posture the passive moments and gravity hold with every muscle off */

@@ -20,7 +20,7 @@ struct lp_case {
 static int settle_case(const struct run_ctx *rc, const struct hand_model *base, const struct environment *env,
                        const struct lp_case *k, double settle_s, double *force_N, struct hs_error *err)
 {
-    struct hand_model m = *base;   /* this case's own copy (a fusion changes it); the simulation reads it */
+    struct hand_model m = *base; /* this case's own copy (a fusion changes it); the simulation reads it */
     if (k->fused) {
         struct surgery s = {.kind = SURGERY_FUSION, .dof = DOF_IP_FLEX, .angle_rad = k->fusion_rad};
         int r = surgery_apply(&m, &s, err);
@@ -64,12 +64,12 @@ void lateral_opt_task(struct opt_task *t, const struct hand_model *m, const stru
     t->nfree = nfree;
     memcpy(t->free_muscle, free_muscle, nfree * sizeof *free_muscle);
     t->act_max = 1;
-    t->target_force_N = 200;   /* out of reach: the force is maximised */
+    t->target_force_N = 200; /* out of reach: the force is maximised */
     t->force_pad_mask = 1u << PAD_TDP;
     t->range_dof_mask = 1u << DOF_IP_FLEX;
     t->nstarts = nstarts;
     t->seed = seed;
-    t->quality_tol = 1;        /* N^2 of (200 - F)^2: about 0.003 N of force */
+    t->quality_tol = 1; /* N^2 of (200 - F)^2: about 0.003 N of force */
     t->nextra = LP_NAMED;
     lateral_named_patterns(t->extra_start);
 }
@@ -175,14 +175,17 @@ int exp_lateral_pinch_run(const struct exp_lateral_pinch_spec *spec, const struc
          * holds the pad where it lands. When the two disagree so much that the alternative
          * settles to more force, say so instead of letting "optimized" read as "best". */
         if (!r && isfinite(alt_force) && alt_force > opt_force * (1 + 0.01)) {
-            fprintf(stderr, "handsim: warning: case optimized: its dynamic settle (%.2f N) is below the "
-                            "alternative's (%.2f N): the optimizer's static model (%.2f N at its optimum) and the "
-                            "dynamic settle disagree here\n", opt_force, alt_force, res.force_N);
+            fprintf(stderr,
+                    "handsim: warning: case optimized: its dynamic settle (%.2f N) is below the "
+                    "alternative's (%.2f N): the optimizer's static model (%.2f N at its optimum) and the "
+                    "dynamic settle disagree here\n",
+                    opt_force, alt_force, res.force_N);
             size_t len = strlen(note);
             snprintf(note + len, sizeof note - len,
                      " WARNING: the optimized pattern settles to %.2f N, less than the alternative's %.2f N; the "
                      "optimizer maximises the static, friction-free force (static_force), which the dynamic "
-                     "settle does not reach here.", opt_force, alt_force);
+                     "settle does not reach here.",
+                     opt_force, alt_force);
             out_set_table_text(rc->out, title, note);
         }
         if (!r) r = report_certificate(rc, title, note, k.name, &res, "N", err);

@@ -18,7 +18,8 @@ static void sensitivity_table(const struct run_ctx *rc, const struct sensitivity
     size_t n = 0;
     FILE *f = open_memstream(&buf, &n);
     if (!f) return;
-    fprintf(f, "| DoF | positive direction (flexion, adduction): muscle (deg per unit activation) | negative direction |\n|---|---|---|\n");
+    fprintf(f, "| DoF | positive direction (flexion, adduction): muscle (deg per unit activation) | negative direction "
+               "|\n|---|---|---|\n");
     for (int d = 0; d < DOF_COUNT; d++) {
         fprintf(f, "| %s |", hs_dof_name[d]);
         for (int dir = 0; dir < 2; dir++) {
@@ -44,8 +45,9 @@ static void sensitivity_table(const struct run_ctx *rc, const struct sensitivity
         fputc('\n', f);
     }
     if (S->nlost)
-        fprintf(f, "\n%d muscle%s lost (the static posture did not converge at some step, even by continuation): no "
-                   "figure of %s, and no ranks, which are among every muscle.\n",
+        fprintf(f,
+                "\n%d muscle%s lost (the static posture did not converge at some step, even by continuation): no "
+                "figure of %s, and no ranks, which are among every muscle.\n",
                 S->nlost, S->nlost == 1 ? "" : "s", S->nlost == 1 ? "it" : "them");
     fclose(f);
     out_set_table_body(rc->out, buf);
@@ -70,10 +72,12 @@ static int sensitivity_report(const struct run_ctx *rc, const struct sensitivity
     for (int u = 0; u < MUS_COUNT && !r; u++) {
         const char *cn = hs_muscle_abbr[u];
         if (!run_wants(rc, cn)) continue;
-        if (S->lost[u]) {   /* lost.h: its line on stderr, no figure */
+        if (S->lost[u]) { /* lost.h: its line on stderr, no figure */
             struct hs_error lost;
-            hs_fail(&lost, HS_ENUMERIC, "", 0, cn, "sensitivity: the static posture did not converge at %.0f %% activation "
-                    "(residual %.3g N m), even by continuation from the step before", 100 * S->lost_act[u], S->lost_residual_Nm[u]);
+            hs_fail(&lost, HS_ENUMERIC, "", 0, cn,
+                    "sensitivity: the static posture did not converge at %.0f %% activation "
+                    "(residual %.3g N m), even by continuation from the step before",
+                    100 * S->lost_act[u], S->lost_residual_Nm[u]);
             r = case_lost(rc, cn, HS_ENUMERIC, &lost);
             continue;
         }
@@ -109,7 +113,7 @@ int exp_sensitivity_run(const struct exp_sensitivity_spec *spec, const struct ru
                        "direction.");
     const struct environment none = environment_default();
     double base[MUS_COUNT] = {0};
-    struct sensitivity *S = malloc(sizeof *S);   /* 12 kB: the heap, not the stack */
+    struct sensitivity *S = malloc(sizeof *S); /* 12 kB: the heap, not the stack */
     if (!S) return hs_fail(err, HS_EINTERNAL, "", 0, "", "sensitivity: out of memory");
     int r = opt_sensitivity(spec->m, &none, base, spec->steps, S, err);
     if (!r) {
@@ -131,28 +135,30 @@ int report_certificate(const struct run_ctx *rc, const char *title, const char *
     char *missing = rc->unconverged;
     size_t len = strlen(missing);
     snprintf(missing + len, rc->unconverged_size - len, "%s%s", len ? ", " : "", case_name);
-    fprintf(stderr, "handsim: warning: case %s: the optimization is not converged: doubling the starts moved "
-                    "the optimum from %.4g to %.4g (more than 1 %%); raise starts\n",
+    fprintf(stderr,
+            "handsim: warning: case %s: the optimization is not converged: doubling the starts moved "
+            "the optimum from %.4g to %.4g (more than 1 %%); raise starts\n",
             case_name, res->figure_half, res->figure);
     char *full = NULL;
     size_t n = 0;
     FILE *f = open_memstream(&full, &n);
     if (!f) return r;
-    fprintf(f, "%s\n\nNOT CONVERGED (doubling the optimizer's starts moved the optimum by more than 1 %%; "
-               "raise starts): %s.", note, missing);
+    fprintf(f,
+            "%s\n\nNOT CONVERGED (doubling the optimizer's starts moved the optimum by more than 1 %%; "
+            "raise starts): %s.",
+            note, missing);
     fclose(f);
     out_set_table_text(rc->out, title, full);
     free(full);
     return r;
 }
 
-struct opt_progress { struct progress *p; };
+struct opt_progress {
+    struct progress *p;
+};
 
 /* An activation as a percentage, with the optimizer's round-off below 1e-6 % shown as 0. */
-static double pct(double a)
-{
-    return fabs(a) < 1e-8 ? 0 : 100 * a;
-}
+static double pct(double a) { return fabs(a) < 1e-8 ? 0 : 100 * a; }
 
 static void on_progress(void *ctx, int evals, double best)
 {
@@ -170,7 +176,9 @@ static void on_progress(void *ctx, int evals, double best)
  * each a static solve; the range of EI at which the objective stays within quality_tol of the
  * reported one is the range over which the split can vary at the same objective. */
 #define PARALLEL_STEPS 40
-struct parallel_split { double total, ei_min, ei_max; };
+struct parallel_split {
+    double total, ei_min, ei_max;
+};
 
 static int parallel_split(const struct opt_task *t, const struct opt_result *res, struct parallel_split *ps)
 {
@@ -178,7 +186,8 @@ static int parallel_split(const struct opt_task *t, const struct opt_result *res
     for (int i = 0; i < t->nfree; i++) has |= (t->free_muscle[i] == MUS_EI) | (t->free_muscle[i] == MUS_EDC) << 1;
     if (has != 3) return 0;
     const double T = res->act[MUS_EI] + res->act[MUS_EDC];
-    const double cap_ei = model_activation(t->m, MUS_EI, t->act_max), cap_edc = model_activation(t->m, MUS_EDC, t->act_max);
+    const double cap_ei = model_activation(t->m, MUS_EI, t->act_max),
+                 cap_edc = model_activation(t->m, MUS_EDC, t->act_max);
     const double lo = fmax(0, T - cap_edc), hi = fmin(T, cap_ei);
     ps->total = T, ps->ei_min = res->act[MUS_EI], ps->ei_max = res->act[MUS_EI];
     for (int k = 0; k <= PARALLEL_STEPS; k++) {
@@ -193,16 +202,14 @@ static int parallel_split(const struct opt_task *t, const struct opt_result *res
     return 1;
 }
 
-static int muscle_or_all(const char *name)
-{
-    return strcmp(name, "all") == 0 ? 0 : hs_muscle_from_abbr(name);
-}
+static int muscle_or_all(const char *name) { return strcmp(name, "all") == 0 ? 0 : hs_muscle_from_abbr(name); }
 
 static const char finger_note[] =
     "Position optimization (Eq. 3) of the listed muscles toward the target posture, the thumb abducted out of "
     "the way by APL. Activations in % (the least sum of squared activations among solutions of the best "
     "quality), the posture reached (deg), the objective (deg^2), and how many other solutions of about the "
-    "same quality the starts found (alternatives). total_pct: the sum of the activations reported (pct_sum: a sum of percentages); "
+    "same quality the starts found (alternatives). total_pct: the sum of the activations reported (pct_sum: a sum of "
+    "percentages); "
     "total_pct_stage1: the same at the best-quality optimum before the minimum-effort stage. converged: "
     "doubling the optimizer's starts changed the optimum by less than 1 % (or less than quality_tol_deg2); "
     "optima: the distinct local optima the starts reached; optima_spread: the range of their objectives. "
@@ -224,15 +231,18 @@ static int read_finger_case(const struct exp_inputs *in, int c, struct opt_task 
     t->m = in->case_hand[c];
     char mus[MUS_COUNT][32];
     if ((r = scene_str_list(sc, cg, "muscles", muscle_or_all, mus, MUS_COUNT, &t->nfree, err))) return r;
-    if (t->nfree == 1 && strcmp(mus[0], "all") == 0) {   /* all 15 at once (docs/model.md: beyond the paper) */
+    if (t->nfree == 1 && strcmp(mus[0], "all") == 0) { /* all 15 at once (docs/model.md: beyond the paper) */
         t->nfree = MUS_COUNT;
         for (int u = 0; u < MUS_COUNT; u++) snprintf(mus[u], sizeof mus[u], "%s", hs_muscle_abbr[u]);
     }
-    if (t->nfree == 0) return hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "muscles", "case %s lists no muscles", cn);
+    if (t->nfree == 0)
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "muscles", "case %s lists no muscles", cn);
     for (int i = 0; i < t->nfree; i++) t->free_muscle[i] = hs_muscle_from_abbr(mus[i]);
     if ((r = scene_num(sc, cg, "act_max", 1.0, 0.01, 1, 0, &t->act_max, err))) return r;
     const void *tg = scene_group(sc, cg, "target_deg");
-    if (!tg) return hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "target_deg", "case %s needs target_deg = { MCP = ...; PIP = ...; DIP = ...; }", cn);
+    if (!tg)
+        return hs_fail(err, HS_EINPUT, sc->path, scene_line(cg), "target_deg",
+                       "case %s needs target_deg = { MCP = ...; PIP = ...; DIP = ...; }", cn);
     static const char *const tkeys[] = {"MCP", "PIP", "DIP", "MCP_add", NULL};
     static const int tdofs[] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX, DOF_MCP_ADD};
     if ((r = scene_check_keys(sc, tg, "target_deg", tkeys, err))) return r;
@@ -256,7 +266,7 @@ static unsigned idle_thumb_dofs(const struct opt_task *t)
 {
     for (int i = 0; i < t->nfree; i++) {
         const int u = t->free_muscle[i];
-        if (t->m->geometric[u]) return 0;   /* a line-of-action unit: its arms are the posture's */
+        if (t->m->geometric[u]) return 0; /* a line-of-action unit: its arms are the posture's */
         for (int d = DOF_CMC_FLEX; d <= DOF_IP_FLEX; d++)
             if (t->m->moment_arm_m[u][d] != 0) return 0;
     }
@@ -303,7 +313,7 @@ int exp_finger_read(const struct exp_inputs *in, struct exp_finger_spec *spec, s
 int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc, struct hs_error *err)
 {
     const char *title = rc->com->title;
-    char note[sizeof finger_note + 2048];   /* the note, and the cases lost (lost.h) */
+    char note[sizeof finger_note + 2048]; /* the note, and the cases lost (lost.h) */
     snprintf(note, sizeof note, "%s", finger_note);
     out_set_table_text(rc->out, title, note);
     int r = HS_OK, have_prev = 0, prev_nfree = 0, prev_free[MUS_COUNT] = {0};
@@ -331,7 +341,7 @@ int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc,
         struct opt_result res;
         r = opt_solve(&t, &res, err);
         progress_end(op.p);
-        if (r) {   /* no feasible pattern: the case is lost (lost.h), the next one goes on */
+        if (r) { /* no feasible pattern: the case is lost (lost.h), the next one goes on */
             r = case_lost_noted(rc, cn, r, note, sizeof note, err);
             continue;
         }
@@ -342,7 +352,8 @@ int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc,
         for (int i = 0; i < t.nfree && !r; i++)
             r = report(rc, cn, hs_muscle_abbr[t.free_muscle[i]], pct(res.act[t.free_muscle[i]]), "pct", err);
         static const int shown[4] = {DOF_MCP_FLEX, DOF_PIP_FLEX, DOF_DIP_FLEX, DOF_MCP_ADD};
-        for (int k = 0; k < 4 && !r; k++) r = report(rc, cn, hs_dof_short[shown[k]], res.q_rad[shown[k]] / HS_DEG, "deg", err);
+        for (int k = 0; k < 4 && !r; k++)
+            r = report(rc, cn, hs_dof_short[shown[k]], res.q_rad[shown[k]] / HS_DEG, "deg", err);
         if (!r) r = report(rc, cn, "objective", res.objective, "deg^2", err);
         if (!r) r = report(rc, cn, "alternatives", res.alternatives, "count", err);
         if (!r) r = report(rc, cn, "total_pct", 100 * res.total_act, "pct_sum", err);

@@ -7,8 +7,8 @@
 #include "optimize.h"
 
 struct exp_sensitivity_spec {
-    const struct hand_model *m;        /* the scene's hand */
-    int steps;                         /* activation increments from 0 to 100 % (1..10, default 10) */
+    const struct hand_model *m; /* the scene's hand */
+    int steps;                  /* activation increments from 0 to 100 % (1..10, default 10) */
 };
 
 int exp_sensitivity_read(const struct exp_inputs *in, struct exp_sensitivity_spec *spec, struct hs_error *err);
@@ -23,7 +23,7 @@ struct exp_finger_case {
     struct opt_task task;
 };
 
-#define FINGER_CONFIRM_S 3.0           /* s: the dynamic run that confirms each optimum settles there */
+#define FINGER_CONFIRM_S 3.0 /* s: the dynamic run that confirms each optimum settles there */
 
 struct exp_finger_spec {
     int ncases;

@@ -22,12 +22,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define THUMB_OPEN_ACT 0.79   /* scenes/palmar_dynamic.cfg, thumb_epb_act: the opening criterion */
+#define THUMB_OPEN_ACT 0.79 /* scenes/palmar_dynamic.cfg, thumb_epb_act: the opening criterion */
 
-static double required_force_N(double mass_kg, double mu)
-{
-    return 1.4 * mass_kg * HS_G_M_PER_S2 / (4 * mu);
-}
+static double required_force_N(double mass_kg, double mu) { return 1.4 * mass_kg * HS_G_M_PER_S2 / (4 * mu); }
 
 /* How a case's static solves went: converged unless one of them did not reach the tolerance even by
  * continuation, and the largest residual left (N m), with where it was. Also the case's last
@@ -99,7 +96,8 @@ static int case_solve(const struct hand_model *m, const struct environment *env,
 
 static int sane(const struct static_result *sr)
 {
-    for (int p = 0; p < PAD_COUNT; p++) if (!(sr->pad_normal_N[p] <= PAD_DATA_MAX_N)) return 0;
+    for (int p = 0; p < PAD_COUNT; p++)
+        if (!(sr->pad_normal_N[p] <= PAD_DATA_MAX_N)) return 0;
     return 1;
 }
 
@@ -114,7 +112,8 @@ static void blocked(const struct hand_model *m, const struct static_result *sr, 
             len += (size_t)snprintf(out + len, n - len, "%s%s", len ? ", " : "", hs_dof_name[d]);
     if (len && len < n) len += (size_t)snprintf(out + len, n - len, " at its stop, ");
     int pmax = 0;
-    for (int p = 1; p < PAD_COUNT; p++) if (sr->pad_normal_N[p] > sr->pad_normal_N[pmax]) pmax = p;
+    for (int p = 1; p < PAD_COUNT; p++)
+        if (sr->pad_normal_N[p] > sr->pad_normal_N[pmax]) pmax = p;
     if (len < n) snprintf(out + len, n - len, "%s presses %.3g N", hs_pad_name[pmax], sr->pad_normal_N[pmax]);
 }
 
@@ -144,13 +143,16 @@ static int against_object(const struct hand_model *m, const struct environment *
         char why[160];
         blocked(m, sr, why, sizeof why);
         char how[96];
-        if (short_m > 0) snprintf(how, sizeof how, "the hand's balance stops %.2f cm short of that place", 100 * short_m);
-        else snprintf(how, sizeof how, "no balance with it there keeps every pad within its data (%.0f N)", PAD_DATA_MAX_N);
+        if (short_m > 0)
+            snprintf(how, sizeof how, "the hand's balance stops %.2f cm short of that place", 100 * short_m);
+        else
+            snprintf(how, sizeof how, "no balance with it there keeps every pad within its data (%.0f N)",
+                     PAD_DATA_MAX_N);
         hs_fail(err, HS_EINPUT, "", 0, "object",
                 "case %s: the object cannot be reached: the %.1f cm cylinder at (%.2f, %.2f) cm overlaps the opened "
                 "hand, and brought in from any side %s (%s; residual %.3g N m); start it clear of the opened "
-                "finger, thumb and web space", k->name, 200 * ob->radius_m, 100 * ob->centre_m[0],
-                100 * ob->centre_m[1], how, why, sr->residual_Nm);
+                "finger, thumb and web space",
+                k->name, 200 * ob->radius_m, 100 * ob->centre_m[0], 100 * ob->centre_m[1], how, why, sr->residual_Nm);
         if (k->sc) scene_locate_object(k->sc, k->index, "x_cm", err);
         return HS_EINPUT;
     }
@@ -215,8 +217,8 @@ static double thumb_clearance_m(const struct hand_model *m, const double q[DOF_C
 
 /* Place the cylinder so that it just touches the web line and the thumb proximal phalanx: two
  * equations in (x, y), Newton from the initial guess (x0, y0). */
-static int place_object(const struct hand_model *m, const double q[DOF_COUNT], struct environment *env,
-                        double x0, double y0, struct hs_error *err)
+static int place_object(const struct hand_model *m, const double q[DOF_COUNT], struct environment *env, double x0,
+                        double y0, struct hs_error *err)
 {
     struct hand_pose p;
     kin_forward(m, q, &p);
@@ -236,7 +238,10 @@ static int place_object(const struct hand_model *m, const double q[DOF_COUNT], s
         if (fabs(det) < 1e-12) break;
         double dx = (-g[0] * J[1][1] + g[1] * J[0][1]) / det, dy = (-J[0][0] * g[1] + J[1][0] * g[0]) / det;
         double step = hypot(dx, dy);
-        if (step > 0.01) { dx *= 0.01 / step; dy *= 0.01 / step; }
+        if (step > 0.01) {
+            dx *= 0.01 / step;
+            dy *= 0.01 / step;
+        }
         x += dx, y += dy;
     }
     return hs_fail(err, HS_ENUMERIC, "", 0, "object",
@@ -246,7 +251,11 @@ static int place_object(const struct hand_model *m, const double q[DOF_COUNT], s
 
 /* passive_N: the index's normal force on the placed cylinder with FDS and FDP off (the relaxed finger
  * resting on it): how much of the hold the passive moments already give */
-struct recruit { double fds, fdp, force_N, passive_N; int feasible; double q_rad[DOF_COUNT]; };
+struct recruit {
+    double fds, fdp, force_N, passive_N;
+    int feasible;
+    double q_rad[DOF_COUNT];
+};
 
 static double grip_at(const struct hand_model *m, const struct environment *env, const double base[MUS_COUNT],
                       double fds, double fdp, double q[DOF_COUNT], const struct solve_log *seed, struct solve_log *lg,
@@ -291,10 +300,12 @@ static int recruit(const struct hand_model *m, const struct environment *env, co
         double f = use_fdp ? grip_at(m, env, base, bound, mid, q, seed, lg, err, &rc)
                            : grip_at(m, env, base, mid, 0, q, seed, lg, err, &rc);
         if (rc) return rc;
-        if (f >= N) hi = mid; else lo = mid;
+        if (f >= N) hi = mid;
+        else lo = mid;
         if (hi - lo < 1e-4) break;
     }
-    if (use_fdp) fdp = hi; else fds = hi;
+    if (use_fdp) fdp = hi;
+    else fds = hi;
     memcpy(q, q_open, sizeof q);
     out->force_N = grip_at(m, env, base, fds, fdp, q, seed, lg, err, &rc);
     out->fds = fds, out->fdp = fdp, out->feasible = out->force_N >= N * (1 - 1e-3);
@@ -312,8 +323,8 @@ static int read_setup(const struct scene *sc, struct palmar_setup *ps, struct hs
         const void *g = scene_group(sc, NULL, gone[i][0]);
         if (g)
             return hs_fail(err, HS_EINPUT, sc->path, scene_line(g), gone[i][0],
-                           "no longer read: the cylinder's own object.%s is (write object = { %s = ...; })",
-                           gone[i][1], gone[i][1]);
+                           "no longer read: the cylinder's own object.%s is (write object = { %s = ...; })", gone[i][1],
+                           gone[i][1]);
     }
     /* the thumb openers: by default the opening criterion's levels (scenes/palmar_dynamic.cfg says how
      * they were found: the lowest equal EPB and APB levels that start every Table 6 cylinder at least
@@ -371,7 +382,10 @@ static int fixed_case(const struct hand_model *m, const struct palmar_setup *ps,
  * hence its contacts, are the same; then the nearest in diameter, mass and bound). */
 #define MAX_DONE 64
 #define NOTE_SIZE 4096
-struct done_case { double diameter_m, mass_kg, bound; struct solve_log lg; };
+struct done_case {
+    double diameter_m, mass_kg, bound;
+    struct solve_log lg;
+};
 /* One run's working memory (on the heap: the solves' logs are large): the table's note and the cases
  * solved so far, which later cases continue from. */
 struct palmar_work {
@@ -387,7 +401,7 @@ static const struct solve_log *nearest_converged(const struct done_case *done, i
     for (int i = 0; i < ndone; i++) {
         if (!done[i].lg.converged || !done[i].lg.have_warm) continue;
         double d = 100 * fabs(done[i].diameter_m - diameter_m) / 0.5 + fabs(done[i].mass_kg - mass_kg) / 0.3 +
-                   fabs(done[i].bound - bound) / 0.3;   /* per 5 mm, 0.3 kg, 30% */
+                   fabs(done[i].bound - bound) / 0.3; /* per 5 mm, 0.3 kg, 30% */
         if (d < best_d) best_d = d, best = &done[i].lg;
     }
     return best;
@@ -426,7 +440,8 @@ static int fixed_case_continued(struct done_case *done, int *ndone, const struct
 static void note_unconverged(const struct run_ctx *rc, const char *experiment, const char *cn,
                              const struct solve_log *lg, char *note, size_t n)
 {
-    fprintf(stderr, "handsim: note: %s case %s: a static solve did not converge (residual %.3g N m at %s), even by "
+    fprintf(stderr,
+            "handsim: note: %s case %s: a static solve did not converge (residual %.3g N m at %s), even by "
             "continuation from the nearest converged case; its figures are reported with converged = 0\n",
             experiment, cn, lg->residual_Nm, lg->where);
     size_t len = strlen(note);
@@ -438,7 +453,8 @@ static void note_unconverged(const struct run_ctx *rc, const char *experiment, c
 
 int exp_palmar_fixed_read(const struct exp_inputs *in, struct exp_palmar_fixed_spec *spec, struct hs_error *err)
 {
-    static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm", NULL};   /* the last two: refused by read_setup with their fix */
+    static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm",
+                                        NULL}; /* the last two: refused by read_setup with their fix */
     const struct scene *sc = in->sc;
     int r = check_root_keys(in, extra, err);
     if (r || (r = read_setup(sc, &spec->ps, err))) return r;
@@ -467,7 +483,8 @@ int exp_palmar_fixed_run(const struct exp_palmar_fixed_spec *spec, const struct 
              "FDS at its bound is not enough, until the index finger's normal force reaches N = 1.4 m g / (4 mu) "
              "(Eq. 6). FDS, FDP in %%; force = the index's total normal force (N); feasible = reached within the "
              "bound; passive_force = the index's normal force with FDS and FDP off, the relaxed finger resting on the "
-             "placed cylinder (N: the part of the hold the passive moments give); converged = every static solve of the case balanced to 1e-6 N m (by continuation from the "
+             "placed cylinder (N: the part of the hold the passive moments give); converged = every static solve of "
+             "the case balanced to 1e-6 N m (by continuation from the "
              "nearest converged case where a plain solve stalled); residual = the largest moment left (N m). A case "
              "with converged = 0 is reported, not to be trusted.");
     out_set_table_text(rc->out, title, note);
@@ -481,9 +498,9 @@ int exp_palmar_fixed_run(const struct exp_palmar_fixed_spec *spec, const struct 
         const double bound = k->act_max;
         struct recruit rec;
         struct solve_log lg;
-        const int rf = case_failed("palmar_fixed", cn, fixed_case_continued(done, &ndone, m, ps, &env, bound, &lg, &rec, &env, err),
-                                   err);
-        if (rf) {   /* a case the model cannot solve is lost (lost.h); the others go on */
+        const int rf = case_failed("palmar_fixed", cn,
+                                   fixed_case_continued(done, &ndone, m, ps, &env, bound, &lg, &rec, &env, err), err);
+        if (rf) { /* a case the model cannot solve is lost (lost.h); the others go on */
             r = case_lost_noted(rc, cn, rf, note, NOTE_SIZE, err);
             continue;
         }
@@ -498,7 +515,11 @@ int exp_palmar_fixed_run(const struct exp_palmar_fixed_spec *spec, const struct 
         if (!r) r = report(rc, cn, "passive_force", rec.passive_N, "N", err);
         if (!r) r = report(rc, cn, "converged", lg.converged, "bool", err);
         if (!r) r = report(rc, cn, "residual", lg.residual_Nm, "N m", err);
-        if (!r) r = run_still(rc, m, &env, rec.q_rad, (const double[MUS_COUNT]){[MUS_FDS] = rec.fds, [MUS_FDP] = rec.fdp, [MUS_EPB] = ps->tp.epb, [MUS_APB] = ps->tp.apb}, cn, err);
+        if (!r)
+            r = run_still(rc, m, &env, rec.q_rad,
+                          (const double[MUS_COUNT]){
+                              [MUS_FDS] = rec.fds, [MUS_FDP] = rec.fdp, [MUS_EPB] = ps->tp.epb, [MUS_APB] = ps->tp.apb},
+                          cn, err);
     }
     free(w);
     return r;
@@ -510,7 +531,7 @@ struct grasp_sched {
     double fds, fdp, ei;
     struct thumb_pose tp;
     double rest_speed_m_s;
-    double settle_s;             /* the last time the object moved faster than the rest speed */
+    double settle_s; /* the last time the object moved faster than the rest speed */
 };
 
 static void grasp_schedule(void *ctx, double t, double alpha[MUS_COUNT])
@@ -531,8 +552,8 @@ static int grasp_watch(void *ctx, const struct sim *sim)
 
 int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynamic_spec *spec, struct hs_error *err)
 {
-    static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act", "object_length_cm", "object_z_cm",
-                                        "rest_speed_cm_s", NULL};
+    static const char *const extra[] = {"thumb_epb_act", "thumb_apb_act",   "object_length_cm",
+                                        "object_z_cm",   "rest_speed_cm_s", NULL};
     const struct scene *sc = in->sc;
     int r = check_root_keys(in, extra, err);
     if (r || (r = read_setup(sc, &spec->ps, err))) return r;
@@ -565,12 +586,13 @@ static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct r
     const double bound = k->act_max, ei = k->ei_act;
     struct recruit rec;
     struct solve_log lg;
-    if ((r = case_failed("palmar_dynamic", cn, fixed_case_continued(w->done, ndone, m, ps, &env, bound, &lg, &rec, NULL, err),
-                         err)))
+    if ((r = case_failed("palmar_dynamic", cn,
+                         fixed_case_continued(w->done, ndone, m, ps, &env, bound, &lg, &rec, NULL, err), err)))
         return r;
     double q_open[DOF_COUNT], q_free[DOF_COUNT];
     /* the opened hand without the object, for the opening criterion's clearance */
-    if ((r = case_failed("palmar_dynamic", cn, open_posture(m, &ps->tp, ei, NULL, NULL, q_free, &lg, err), err))) return r;
+    if ((r = case_failed("palmar_dynamic", cn, open_posture(m, &ps->tp, ei, NULL, NULL, q_free, &lg, err), err)))
+        return r;
     const double clearance_m = thumb_clearance_m(m, q_free, &env);
     if ((r = case_failed("palmar_dynamic", cn, open_posture(m, &ps->tp, ei, &env, k, q_open, &lg, err), err))) return r;
     if (!lg.converged) {
@@ -584,7 +606,10 @@ static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct r
     struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0};
     r = run_dynamic(rc, &sim, cn, spec->duration_s, grasp_schedule, &g, grasp_watch, 1, err);
     double settle = g.settle_s;
-    if (r) { sim_free(&sim); return r; }
+    if (r) {
+        sim_free(&sim);
+        return r;
+    }
     const struct hand_state *s = &sim.s;
     double v = hypot(s->obj.vel_m_s[0], s->obj.vel_m_s[1]);
     int index_more_than_tip = s->pad_normal_N[PAD_IPP] > 0 || s->pad_normal_N[PAD_IMP] > 0;
@@ -611,8 +636,7 @@ static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct r
     return r;
 }
 
-int exp_palmar_dynamic_run(const struct exp_palmar_dynamic_spec *spec, const struct run_ctx *rc,
-                           struct hs_error *err)
+int exp_palmar_dynamic_run(const struct exp_palmar_dynamic_spec *spec, const struct run_ctx *rc, struct hs_error *err)
 {
     const char *title = rc->com->title;
     struct palmar_work *w = malloc(sizeof *w);
@@ -623,7 +647,8 @@ int exp_palmar_dynamic_run(const struct exp_palmar_dynamic_spec *spec, const str
              "The cylinder stands on the table (friction 0.5) at its initial position; thumb extended and abducted, "
              "finger opened by EI (where the opened hand would overlap the cylinder it rests against it: the same "
              "static balance with the cylinder as an obstacle); at t = 0 FDS and FDP step to the palmar_fixed "
-             "activations for that cylinder. FDS, FDP = those activations (pct); success = at the end the object is at rest and held by the index finger "
+             "activations for that cylinder. FDS, FDP = those activations (pct); success = at the end the object is at "
+             "rest and held by the index finger "
              "(more than its distal pad) and by the thumb or the web space; X, Y = final centre (cm); grip = the "
              "index's total normal force (N); residual_moment = net moment of the contact forces about the object's "
              "axis (N cm); settle_time = when the object comes to rest (s); converged = the static solves the case "

@@ -15,13 +15,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PN_STILL_M_S 5e-4   /* the meter holds still: slower than 0.5 mm/s along its slide at the end */
-#define PN_FACES_REL 0.02   /* its two faces agree within 2 % of the reading */
+#define PN_STILL_M_S 5e-4 /* the meter holds still: slower than 0.5 mm/s along its slide at the end */
+#define PN_FACES_REL 0.02 /* its two faces agree within 2 % of the reading */
 
-int exp_pinch_cases(const struct exp_pinch_spec *spec)
-{
-    return 2 * spec->nangles + 2;
-}
+int exp_pinch_cases(const struct exp_pinch_spec *spec) { return 2 * spec->nangles + 2; }
 
 /* ---- reading ------------------------------------------------------------------------------- */
 
@@ -64,8 +61,8 @@ static int read_placement(const struct scene *sc, const void *g, struct exp_pinc
 /* meter = { thickness_cm; mass_g; face_radius_cm; index_pad; posture_deg = {..}; preload_mm; centre_cm; axis; } */
 static int read_meter(const struct exp_inputs *in, struct exp_pinch_spec *sp, struct hs_error *err)
 {
-    static const char *const keys[] = {"thickness_cm", "mass_g", "face_radius_cm", "index_pad", "posture_deg",
-                                       "preload_mm", "centre_cm", "axis", "index_start", NULL};
+    static const char *const keys[] = {"thickness_cm", "mass_g",    "face_radius_cm", "index_pad",   "posture_deg",
+                                       "preload_mm",   "centre_cm", "axis",           "index_start", NULL};
     const struct scene *sc = in->sc;
     char path[600];
     snprintf(path, sizeof path, "%s/scenes/hand/meter.tsv", in->sc->hand.data_dir);
@@ -126,8 +123,8 @@ static int read_free(const struct scene *sc, struct exp_pinch_spec *sp, struct h
 
 static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, int tip, struct hs_error *err)
 {
-    static const char *const extra[] = {"meter", "index_hold", "fusion_angles_deg", "settle_s", "optimize_muscles",
-                                        "starts", "eval_s", NULL};
+    static const char *const extra[] = {
+        "meter", "index_hold", "fusion_angles_deg", "settle_s", "optimize_muscles", "starts", "eval_s", NULL};
     const struct scene *sc = in->sc;
     const char *who = tip ? "tip_pinch" : "key_pinch";
     int r = check_root_keys(in, extra, err);
@@ -135,7 +132,8 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     if (scene_group(sc, NULL, "cases"))
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "cases")), "cases",
                        "%s makes its own cases (fused_AdP_<deg>, fused_FPL_<deg>, alternative, optimized): remove "
-                       "the list", who);
+                       "the list",
+                       who);
     if ((r = check_object_keys(in, object_keys_none, who, "its object is the meter (the meter group)", err))) return r;
     memset(sp, 0, sizeof *sp);
     sp->m = in->hand;
@@ -147,10 +145,9 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     static const double key_deg[DOF_COUNT] = {-20, 20, 50, 20, 60, 0, 50, 20};
     for (int d = 0; d < DOF_COUNT; d++) sp->posture_rad[d] = (tip ? tip_deg : key_deg)[d] * HS_DEG;
     sp->index_pad = tip ? PAD_IDP : PAD_IMP;
-    sp->index_rest = 1;   /* the default: the index where its own hold holds it (docs/experiments.md) */
+    sp->index_rest = 1; /* the default: the index where its own hold holds it (docs/experiments.md) */
     if ((r = read_hold(sc, sp, err)) || (r = read_meter(in, sp, err)) || (r = read_free(sc, sp, err))) return r;
-    if ((r = scene_num_list(sc, NULL, "fusion_angles_deg", sp->fusion_deg, PN_MAX_ANGLES, &sp->nangles, err)))
-        return r;
+    if ((r = scene_num_list(sc, NULL, "fusion_angles_deg", sp->fusion_deg, PN_MAX_ANGLES, &sp->nangles, err))) return r;
     if (!sp->nangles) sp->fusion_deg[0] = 0, sp->fusion_deg[1] = 20, sp->nangles = 2;
     for (int a = 0; a < sp->nangles; a++) {
         if (!(sp->fusion_deg[a] >= in->hand->stop_min_rad[DOF_IP_FLEX] / HS_DEG &&
@@ -193,7 +190,8 @@ static struct contact_geom digit_gap(const struct hand_model *m, const double q[
     struct hand_pose p;
     kin_forward(m, q, &p);
     double a0[3], a1[3], b0[3], b1[3];
-    const double o[3] = {0, 0, 0}, ta[3] = {m->seg[SEG_THUMB_DP].length_m, 0, 0}, tb[3] = {m->seg[index_seg].length_m, 0, 0};
+    const double o[3] = {0, 0, 0}, ta[3] = {m->seg[SEG_THUMB_DP].length_m, 0, 0},
+                 tb[3] = {m->seg[index_seg].length_m, 0, 0};
     kin_point(&p, SEG_THUMB_DP, o, a0), kin_point(&p, SEG_THUMB_DP, ta, a1);
     kin_point(&p, index_seg, o, b0), kin_point(&p, index_seg, tb, b1);
     return contact_capsule_cylinder(a0, a1, m->seg[SEG_THUMB_DP].radius_m, b0, b1, m->seg[index_seg].radius_m);
@@ -217,7 +215,8 @@ int pinch_place(const struct exp_pinch_spec *sp, const struct hand_model *m, str
                 double q[DOF_COUNT])
 {
     memcpy(q, sp->posture_rad, DOF_COUNT * sizeof *q);
-    for (int d = 0; d < DOF_COUNT; d++) if (m->fused[d]) q[d] = m->fused_rad[d];
+    for (int d = 0; d < DOF_COUNT; d++)
+        if (m->fused[d]) q[d] = m->fused_rad[d];
     if (sp->index_rest && !sp->placed && index_rest(sp, m, q)) return -1;
     const double want_m = sp->meter.thickness_m - 2 * sp->preload_m;
     struct contact_geom g = {0};
@@ -234,7 +233,10 @@ int pinch_place(const struct exp_pinch_spec *sp, const struct hand_model *m, str
                  c += dir * 0.05 * HS_DEG) {
                 q[DOF_CMC_FLEX] = c;
                 g = digit_gap(m, q, seg);
-                if (-g.depth_m >= want_m) { found = 1; break; }
+                if (-g.depth_m >= want_m) {
+                    found = 1;
+                    break;
+                }
             }
             if (!found) q[DOF_CMC_FLEX] = c0;
         }
@@ -303,7 +305,7 @@ static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, co
 static int hold_case(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct pn_case *k,
                      struct hs_error *err)
 {
-    struct hand_model *mp = malloc(sizeof *mp);   /* the case's hand (the IP fused): too large for the stack */
+    struct hand_model *mp = malloc(sizeof *mp); /* the case's hand (the IP fused): too large for the stack */
     if (!mp) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the case's hand");
     *mp = *sp->m;
     int r = k->fused ? hold_fuse(mp, k->fusion_rad, err) : HS_OK;
@@ -324,7 +326,8 @@ static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, co
     const struct hand_model *m = mp;
     struct environment env;
     double q[DOF_COUNT], off = 0;
-    if (pinch_place(sp, m, &env, q)) return hs_fail(err, HS_EINTERNAL, "", 0, "meter", "the meter was placed when read");
+    if (pinch_place(sp, m, &env, q))
+        return hs_fail(err, HS_EINTERNAL, "", 0, "meter", "the meter was placed when read");
     struct static_result sr;
     int r = statics_solve_meter(m, &env, k->act, q, &sr, &off, err);
     if (r) return r;
@@ -352,23 +355,25 @@ static void named_patterns(const struct exp_pinch_spec *sp, double named[LP_NAME
 static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, struct hs_error *err)
 {
     char note[2048];
-    snprintf(note, sizeof note,
-             "%s on the pinch meter (%.1f cm thick, %g g, free along its slide, held across it) between the thumb's "
-             "distal pad and the index's %s, the index free and held by its own muscles. pinch_force = the meter's "
-             "reading, the mean of thumb_side_N and index_side_N (the normal forces on its two faces, N) at the end "
-             "of a %.1f s hold; meter_held = both faces pressed, within 2 %%, the meter slower than 0.5 mm/s "
-             "(meter_speed); on_pads = the thumb's distal pad and the index's %s each press more than half of their face "
-             "(thumb_pad_share, index_pad_share, pct; meter_slide = how far the meter slid from its place, mm, + toward "
-             "the thumb); index_stable = held on the pads with every index joint within its range; hold_time = when the hold "
-             "ended (before its end: the meter was squeezed out, both faces 0); digit_contact = force between the "
-             "digits themselves (N); static_start = the hold started from the static balance of hand and meter (1) "
-             "or from the placing posture (0); the posture (deg). Named cases add the index hold to the thumb's "
-             "pattern; optimized: the listed thumb and index muscles' pattern that maximises the reading of a dynamic "
-             "hold with the meter held on the pads and the index within its range (eval_force, N; feasible = 0: no pattern "
-             "held it).",
-             sp->tip ? "Tip pinch" : "Key pinch", 100 * sp->meter.thickness_m, 1e3 * sp->meter.mass_kg,
-             sp->tip ? "distal pad" : (sp->index_pad == PAD_IMP ? "middle phalanx (radial side)" : "phalanx"),
-             sp->settle_s, hs_pad_name[sp->index_pad]);
+    snprintf(
+        note, sizeof note,
+        "%s on the pinch meter (%.1f cm thick, %g g, free along its slide, held across it) between the thumb's "
+        "distal pad and the index's %s, the index free and held by its own muscles. pinch_force = the meter's "
+        "reading, the mean of thumb_side_N and index_side_N (the normal forces on its two faces, N) at the end "
+        "of a %.1f s hold; meter_held = both faces pressed, within 2 %%, the meter slower than 0.5 mm/s "
+        "(meter_speed); on_pads = the thumb's distal pad and the index's %s each press more than half of their face "
+        "(thumb_pad_share, index_pad_share, pct; meter_slide = how far the meter slid from its place, mm, + toward "
+        "the thumb); index_stable = held on the pads with every index joint within its range; hold_time = when the "
+        "hold "
+        "ended (before its end: the meter was squeezed out, both faces 0); digit_contact = force between the "
+        "digits themselves (N); static_start = the hold started from the static balance of hand and meter (1) "
+        "or from the placing posture (0); the posture (deg). Named cases add the index hold to the thumb's "
+        "pattern; optimized: the listed thumb and index muscles' pattern that maximises the reading of a dynamic "
+        "hold with the meter held on the pads and the index within its range (eval_force, N; feasible = 0: no pattern "
+        "held it).",
+        sp->tip ? "Tip pinch" : "Key pinch", 100 * sp->meter.thickness_m, 1e3 * sp->meter.mass_kg,
+        sp->tip ? "distal pad" : (sp->index_pad == PAD_IMP ? "middle phalanx (radial side)" : "phalanx"), sp->settle_s,
+        hs_pad_name[sp->index_pad]);
     out_set_table_text(rc->out, rc->com->title, note);
     double named[LP_NAMED][MUS_COUNT];
     named_patterns(sp, named);
@@ -394,15 +399,16 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         double q[DOF_COUNT];
         struct pinch_opt_result res;
         if (pinch_place(sp, sp->m, &env, q)) return hs_fail(err, HS_EINTERNAL, "", 0, "meter", "not placed");
-        if ((r = pinch_optimize(sp, &env, q, (const double(*)[MUS_COUNT])named, LP_NAMED, rc->com->dt_s, rc->opt->cancel,
-                                &res, err)))
+        if ((r = pinch_optimize(sp, &env, q, (const double(*)[MUS_COUNT])named, LP_NAMED, rc->com->dt_s,
+                                rc->opt->cancel, &res, err)))
             return r;
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "optimized");
         memcpy(k.act, res.act, sizeof k.act);
         r = report(rc, k.name, "feasible", res.feasible, "bool", err);
         if (!r && !res.feasible) {
-            fprintf(stderr, "handsim: note: case optimized: none of the optimizer's patterns (%d holds) held the meter\n",
+            fprintf(stderr,
+                    "handsim: note: case optimized: none of the optimizer's patterns (%d holds) held the meter\n",
                     res.evaluations);
             return report(rc, k.name, "evaluations", res.evaluations, "count", err);
         }

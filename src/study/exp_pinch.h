@@ -11,28 +11,32 @@
 #define PN_MAX_FREE 12
 
 struct exp_pinch_spec {
-    const struct hand_model *m;        /* the scene's hand */
-    int tip;                           /* 0: key pinch (thumb on the radial side of an index phalanx), 1: tip */
-    struct meter_params meter;         /* meter.thickness_cm, mass_g, face_radius_cm (default scenes/hand/meter.tsv) */
-    int index_pad;                     /* meter.index_pad: the index pad (enum hs_pad) the meter's index face rests on */
-    double posture_rad[DOF_COUNT];     /* meter.posture_deg: where the meter is placed (rad) */
-    double preload_m;                  /* meter.preload_mm: each pad's depth into the meter at placement (m) */
-    int index_rest;                    /* meter.index_start = "rest" (1): the index placed where its hold holds it
+    const struct hand_model *m;    /* the scene's hand */
+    int tip;                       /* 0: key pinch (thumb on the radial side of an index phalanx), 1: tip */
+    struct meter_params meter;     /* meter.thickness_cm, mass_g, face_radius_cm (default scenes/hand/meter.tsv) */
+    int index_pad;                 /* meter.index_pad: the index pad (enum hs_pad) the meter's index face rests on */
+    double posture_rad[DOF_COUNT]; /* meter.posture_deg: where the meter is placed (rad) */
+    double preload_m;              /* meter.preload_mm: each pad's depth into the meter at placement (m) */
+    int index_rest;                /* meter.index_start = "rest" (1): the index placed where its hold holds it
                                           (its static rest under index_hold, no contact), else "posture" (0): at
                                           posture_deg's index angles */
-    int placed;                        /* 1: meter.centre_cm and meter.axis given (else found from the posture) */
-    double centre_m[3], axis[3];       /* meter.centre_cm (palm frame, m), meter.axis (unit, index -> thumb) */
-    double hold_act[MUS_COUNT];        /* index_hold: the index's holding muscles in the named cases, 0..1 */
-    int nangles;                       /* fusion_angles_deg (default 0, 20) */
+    int placed;                    /* 1: meter.centre_cm and meter.axis given (else found from the posture) */
+    double centre_m[3], axis[3];   /* meter.centre_cm (palm frame, m), meter.axis (unit, index -> thumb) */
+    double hold_act[MUS_COUNT];    /* index_hold: the index's holding muscles in the named cases, 0..1 */
+    int nangles;                   /* fusion_angles_deg (default 0, 20) */
     double fusion_deg[PN_MAX_ANGLES], fusion_rad[PN_MAX_ANGLES];
-    double settle_s;                   /* settle_s: each case's dynamic hold (0.1..60 s, default 1.5) */
-    int nstarts;                       /* starts (1..64, default 2) */
-    double eval_s;                     /* eval_s: the optimizer's hold per evaluation (0.1..5 s, default settle_s) */
-    int nfree;                         /* optimize_muscles (thumb and index) */
+    double settle_s; /* settle_s: each case's dynamic hold (0.1..60 s, default 1.5) */
+    int nstarts;     /* starts (1..64, default 2) */
+    double eval_s;   /* eval_s: the optimizer's hold per evaluation (0.1..5 s, default settle_s) */
+    int nfree;       /* optimize_muscles (thumb and index) */
     int free_muscle[PN_MAX_FREE];
 };
-struct exp_key_pinch_spec { struct exp_pinch_spec p; };
-struct exp_tip_pinch_spec { struct exp_pinch_spec p; };
+struct exp_key_pinch_spec {
+    struct exp_pinch_spec p;
+};
+struct exp_tip_pinch_spec {
+    struct exp_pinch_spec p;
+};
 
 int exp_key_pinch_read(const struct exp_inputs *in, struct exp_key_pinch_spec *spec, struct hs_error *err);
 int exp_key_pinch_run(const struct exp_key_pinch_spec *spec, const struct run_ctx *rc, struct hs_error *err);
@@ -59,14 +63,14 @@ double pinch_slide_m_s(const struct sim *sim);
  * ended early when the meter is lost. HS_OK, or the step's error (a pad pushed through a face). */
 struct pinch_hold {
     double thumb_N, index_N, slide_m_s, q_rad[DOF_COUNT];
-    double thumb_share, index_share;   /* pinch_pad_share of the thumb's distal pad and of the index pad */
+    double thumb_share, index_share; /* pinch_pad_share of the thumb's distal pad and of the index pad */
     int lost;
 };
 /* The share of a face's normal force that pad carries (0..1; 0 when the face is not pressed): a pinch is the one
  * asked for when the thumb's distal pad and the spec's index pad each carry most of their face's force, not the
  * web or another phalanx the meter has slid onto. */
 double pinch_pad_share(const struct hand_state *s, int pad);
-#define PN_ON_PADS 0.5      /* "most": each named pad carries more than half of its face's force */
+#define PN_ON_PADS 0.5 /* "most": each named pad carries more than half of its face's force */
 int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, int index_pad,
                      const double q[DOF_COUNT], const double act[MUS_COUNT], double duration_s, double dt_s,
                      struct pinch_hold *out, struct hs_error *err);
@@ -79,11 +83,11 @@ int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, 
  * the thumb's IP within its range. Starts: the named patterns with the index hold, and Sobol points. */
 struct pinch_opt_result {
     double act[MUS_COUNT];
-    double reading_N;                  /* the evaluation hold's reading at act (N) */
-    int converged, optima;             /* the certificate (optimize.h) */
+    double reading_N;      /* the evaluation hold's reading at act (N) */
+    int converged, optima; /* the certificate (optimize.h) */
     double optima_spread_N;
     int evaluations;
-    int feasible;                      /* 0: no start held the meter (act, reading: unset) */
+    int feasible; /* 0: no start held the meter (act, reading: unset) */
 };
 int pinch_optimize(const struct exp_pinch_spec *spec, const struct environment *env, const double q0[DOF_COUNT],
                    const double named[][MUS_COUNT], int nnamed, double dt_s, const atomic_int *cancel,

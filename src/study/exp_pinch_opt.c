@@ -9,11 +9,11 @@
 #include <math.h>
 #include <string.h>
 
-#define PO_TARGET_N 200      /* out of reach: the reading is maximised */
-#define PO_FACES_REL 0.02    /* the faces' balance within 2 % */
-#define PO_MIN_N 0.1         /* both faces pressed: at least 0.1 N each */
-#define PO_STILL_M_S 5e-3    /* the block nearly still at the end of the evaluation hold: 5 mm/s */
-#define PO_LOST_M 0.03       /* pinch_meter_lost: 3 cm from its place along its slide, neither face pressed */
+#define PO_TARGET_N 200   /* out of reach: the reading is maximised */
+#define PO_FACES_REL 0.02 /* the faces' balance within 2 % */
+#define PO_MIN_N 0.1      /* both faces pressed: at least 0.1 N each */
+#define PO_STILL_M_S 5e-3 /* the block nearly still at the end of the evaluation hold: 5 mm/s */
+#define PO_LOST_M 0.03    /* pinch_meter_lost: 3 cm from its place along its slide, neither face pressed */
 
 double pinch_slide_m_s(const struct sim *sim)
 {
@@ -79,7 +79,7 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
     struct pinch_hold h;
     struct hs_error e = {0};
     if (pinch_hold_quiet(m, c->env, c->sp->index_pad, c->q0, act, c->sp->eval_s, c->dt_s, &h, &e))
-        return 0;   /* a pad through a face */
+        return 0; /* a pad through a face */
     const double th = h.thumb_N, ix = h.index_N, F = meter_reading_N(th, ix);
     res[0] = PO_TARGET_N - F;
     int k = 0;
@@ -87,8 +87,8 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
     cons[k++] = (ix - th) - PO_FACES_REL * F;
     cons[k++] = PO_MIN_N - th;
     cons[k++] = PO_MIN_N - ix;
-    cons[k++] = 1e3 * (fabs(h.slide_m_s) - PO_STILL_M_S);   /* in mm/s */
-    cons[k++] = PN_ON_PADS - h.thumb_share;                 /* the pinch asked for: the named pads press */
+    cons[k++] = 1e3 * (fabs(h.slide_m_s) - PO_STILL_M_S); /* in mm/s */
+    cons[k++] = PN_ON_PADS - h.thumb_share;               /* the pinch asked for: the named pads press */
     cons[k++] = PN_ON_PADS - h.index_share;
     /* the joints in degrees, so that one degree outside weighs as a newton does */
     for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX; d++) {
@@ -115,18 +115,27 @@ int pinch_optimize(const struct exp_pinch_spec *sp, const struct environment *en
     for (int k = 0; k < nnamed && nx < OPT_MAX_EXTRA; k++, nx++)
         for (int i = 0; i < sp->nfree; i++) extra[nx][i] = fmin(1, fmax(0, named[k][sp->free_muscle[i]]));
     struct opt_problem P = {
-        .n = sp->nfree, .nres = 1, .ncons = PO_NCONS, .eval = po_eval, .ctx = &c,
-        .qtol = 1,                   /* N^2 of (200 - F)^2: about 0.003 N of reading */
-        .cert_abs = 0.05,            /* N: readings closer than this agree */
-        .nstarts = sp->nstarts, .skip = 0, .nextra = nx, .extra = (const double(*)[MUS_COUNT])extra,
-        .stage2 = 0, .no_effort = 1, .distinct = 0.05,
+        .n = sp->nfree,
+        .nres = 1,
+        .ncons = PO_NCONS,
+        .eval = po_eval,
+        .ctx = &c,
+        .qtol = 1,        /* N^2 of (200 - F)^2: about 0.003 N of reading */
+        .cert_abs = 0.05, /* N: readings closer than this agree */
+        .nstarts = sp->nstarts,
+        .skip = 0,
+        .nextra = nx,
+        .extra = (const double(*)[MUS_COUNT])extra,
+        .stage2 = 0,
+        .no_effort = 1,
+        .distinct = 0.05,
     };
     struct opt_outcome o;
     memset(out, 0, sizeof *out);
     int r = opt_global(&P, &o, err);
     if (cancel && atomic_load(cancel))
         return hs_fail(err, HS_ECANCELLED, "", 0, "", "the pinch optimization was cancelled");
-    if (r == HS_ENUMERIC && o.evaluations > 0) {   /* evaluated, none held: the case's finding, not an error */
+    if (r == HS_ENUMERIC && o.evaluations > 0) { /* evaluated, none held: the case's finding, not an error */
         memset(err, 0, sizeof *err);
         out->evaluations = o.evaluations;
         return HS_OK;

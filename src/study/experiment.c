@@ -23,19 +23,19 @@ struct entry {
     int (*read)(const struct exp_inputs *in, void *spec, struct hs_error *err);
     int (*run)(const void *spec, const struct run_ctx *rc, struct hs_error *err);
     void (*free)(void *spec);
-    int (*cases)(const void *spec);   /* the number of cases the run makes */
-    const char *const *(*object_keys)(enum env_kind kind);   /* the object keys it reads (check_object_keys) */
-    const char *object_why;                                  /* what it does instead of reading the others */
+    int (*cases)(const void *spec);                        /* the number of cases the run makes */
+    const char *const *(*object_keys)(enum env_kind kind); /* the object keys it reads (check_object_keys) */
+    const char *object_why;                                /* what it does instead of reading the others */
 };
 
-#define ADAPT(X)                                                                                       \
-    static int X##_read(const struct exp_inputs *in, void *spec, struct hs_error *err)                 \
-    {                                                                                                  \
-        return exp_##X##_read(in, spec, err);                                                          \
-    }                                                                                                  \
-    static int X##_run(const void *spec, const struct run_ctx *rc, struct hs_error *err)               \
-    {                                                                                                  \
-        return exp_##X##_run(spec, rc, err);                                                           \
+#define ADAPT(X)                                                                         \
+    static int X##_read(const struct exp_inputs *in, void *spec, struct hs_error *err)   \
+    {                                                                                    \
+        return exp_##X##_read(in, spec, err);                                            \
+    }                                                                                    \
+    static int X##_run(const void *spec, const struct run_ctx *rc, struct hs_error *err) \
+    {                                                                                    \
+        return exp_##X##_run(spec, rc, err);                                             \
     }
 ADAPT(simulate)
 ADAPT(isometric)
@@ -48,16 +48,21 @@ ADAPT(darling_cole)
 ADAPT(key_pinch)
 ADAPT(tip_pinch)
 
-static void simulate_free(void *spec)
-{
-    exp_simulate_free(spec);
-}
+static void simulate_free(void *spec) { exp_simulate_free(spec); }
 
 /* How many cases each run makes from its spec (what `handsim check` reports): the scene's cases where
  * the experiment runs them, else the ones it makes itself. */
 static int simulate_cases(const void *s) { return ((const struct exp_simulate_spec *)s)->ncases; }
-static int isometric_cases(const void *s) { (void)s; return MUS_COUNT + 1; }   /* each muscle, and "extensor" */
-static int sensitivity_cases(const void *s) { (void)s; return MUS_COUNT; }
+static int isometric_cases(const void *s)
+{
+    (void)s;
+    return MUS_COUNT + 1;
+} /* each muscle, and "extensor" */
+static int sensitivity_cases(const void *s)
+{
+    (void)s;
+    return MUS_COUNT;
+}
 static int finger_cases(const void *s) { return ((const struct exp_finger_spec *)s)->ncases; }
 static int lateral_pinch_cases(const void *s)
 {
@@ -66,12 +71,19 @@ static int lateral_pinch_cases(const void *s)
 }
 static int palmar_fixed_cases(const void *s) { return ((const struct exp_palmar_fixed_spec *)s)->ncases; }
 static int palmar_dynamic_cases(const void *s) { return ((const struct exp_palmar_dynamic_spec *)s)->ncases; }
-static int darling_cole_cases(const void *s) { (void)s; return 1; }   /* FDS_step */
+static int darling_cole_cases(const void *s)
+{
+    (void)s;
+    return 1;
+} /* FDS_step */
 /* fused_AdP_<deg> and fused_FPL_<deg> at each fusion angle, the alternative, the optimized */
 static int key_pinch_cases(const void *s) { return exp_pinch_cases(&((const struct exp_key_pinch_spec *)s)->p); }
 static int tip_pinch_cases(const void *s) { return exp_pinch_cases(&((const struct exp_tip_pinch_spec *)s)->p); }
 
-#define ENTRY(X, what, fr, ok, why) {#X, what, sizeof(struct exp_##X##_spec), X##_read, X##_run, fr, X##_cases, ok, why}
+#define ENTRY(X, what, fr, ok, why)                                                        \
+    {                                                                                      \
+#X, what, sizeof(struct exp_##X##_spec), X##_read, X##_run, fr, X##_cases, ok, why \
+    }
 
 /* The object keys each experiment reads. The palmar experiments build their cylinder from its size,
  * mass, length, height and pads (palmar_fixed places it itself); lateral_pinch's plane is the whole
@@ -85,8 +97,8 @@ static const char *const *object_keys_palmar_fixed(enum env_kind kind)
 
 static const char *const *object_keys_palmar_dynamic(enum env_kind kind)
 {
-    static const char *const k[] = {"kind", "diameter_cm", "mass_kg", "length_cm", "x_cm", "y_cm", "z_cm", "pads",
-                                    NULL};
+    static const char *const k[] = {"kind", "diameter_cm", "mass_kg", "length_cm", "x_cm",
+                                    "y_cm", "z_cm",        "pads",    NULL};
     (void)kind;
     return k;
 }
@@ -102,8 +114,7 @@ static const struct entry registry[] = {
           "its object's kind does not have it"),
     ENTRY(isometric, "maximum isometric force of each muscle with every joint at 0 deg", NULL, object_keys_none,
           NO_OBJECT),
-    ENTRY(sensitivity, "each muscle alone 0..100%: which muscle moves which joint", NULL, object_keys_none,
-          NO_OBJECT),
+    ENTRY(sensitivity, "each muscle alone 0..100%: which muscle moves which joint", NULL, object_keys_none, NO_OBJECT),
     ENTRY(finger, "tip pinch and reciprocal postures by position optimization", NULL, object_keys_none, NO_OBJECT),
     ENTRY(lateral_pinch, "thumb against a flat surface: fused IP, alternative, optimized", NULL, object_keys_plane,
           "its object is a plane: a point on it and its normal"),
@@ -113,25 +124,27 @@ static const struct entry registry[] = {
     ENTRY(palmar_dynamic, "grasp and hold a movable cylinder", NULL, object_keys_palmar_dynamic,
           "its object is a cylinder on the table, and its thumb's distal pad is the phalanx"),
     ENTRY(darling_cole, "interaction torques in a fast FDS flexion", NULL, object_keys_none, NO_OBJECT),
-    ENTRY(key_pinch, "pinch meter between the thumb's pad and the index's side: fused IP, alternative, optimized",
-          NULL, object_keys_none, "its object is the pinch meter (the meter group)"),
+    ENTRY(key_pinch, "pinch meter between the thumb's pad and the index's side: fused IP, alternative, optimized", NULL,
+          object_keys_none, "its object is the pinch meter (the meter group)"),
     ENTRY(tip_pinch, "pinch meter between the thumb's and the index's distal pads: fused IP, alternative, optimized",
           NULL, object_keys_none, "its object is the pinch meter (the meter group)"),
 };
 #define NREG (sizeof registry / sizeof registry[0])
 
-const char *const experiment_names[] = {"simulate", "isometric", "sensitivity", "finger", "lateral_pinch",
-                                        "palmar_fixed", "palmar_dynamic", "darling_cole", "key_pinch",
-                                        "tip_pinch", NULL};
+const char *const experiment_names[] = {
+    "simulate",     "isometric", "sensitivity", "finger", "lateral_pinch", "palmar_fixed", "palmar_dynamic",
+    "darling_cole", "key_pinch", "tip_pinch",   NULL};
 
 const char *experiment_describe(const char *name)
 {
-    for (size_t i = 0; i < NREG; i++) if (strcmp(registry[i].name, name) == 0) return registry[i].what;
+    for (size_t i = 0; i < NREG; i++)
+        if (strcmp(registry[i].name, name) == 0) return registry[i].what;
     return NULL;
 }
 
-const char *const experiment_root_keys[] = {"experiment", "title", "hand", "time_step_ms", "integrator", "duration_s",
-                                            "wall_limit_s", "object", "outputs", "cases", NULL};
+const char *const experiment_root_keys[] = {"experiment", "title",        "hand",   "time_step_ms", "integrator",
+                                            "duration_s", "wall_limit_s", "object", "outputs",      "cases",
+                                            NULL};
 
 static int merged_check(const struct exp_inputs *in, const void *group, const char *what, const char *const *a,
                         const char *const *b, const char *const *c, struct hs_error *err)
@@ -173,8 +186,8 @@ int check_object_keys(const struct exp_inputs *in, const char *const *(*used)(en
     all[n] = NULL;
     int r = scene_refuse_unused(sc, scene_group(sc, NULL, "object"), n ? all : NULL, who, why, err);
     for (int c = 0; c < sc->ncases && !r; c++)
-        r = scene_refuse_unused(sc, scene_group(sc, sc->case_setting[c], "object"), used(in->case_object[c].kind),
-                                who, why, err);
+        r = scene_refuse_unused(sc, scene_group(sc, sc->case_setting[c], "object"), used(in->case_object[c].kind), who,
+                                why, err);
     return r;
 }
 
@@ -187,10 +200,10 @@ const char *const *object_keys_none(enum env_kind kind)
 const char *const *object_keys_any(enum env_kind kind)
 {
     static const char *const none[] = {"kind", NULL};
-    static const char *const fixed[] = {"kind", "diameter_cm", "length_cm", "x_cm", "y_cm", "z_cm", "pads",
-                                        "lateral_pad", NULL};
-    static const char *const free_[] = {"kind", "diameter_cm", "length_cm", "mass_kg", "x_cm", "y_cm", "z_cm",
-                                        "pads", "lateral_pad", NULL};
+    static const char *const fixed[] = {"kind", "diameter_cm", "length_cm",   "x_cm", "y_cm",
+                                        "z_cm", "pads",        "lateral_pad", NULL};
+    static const char *const free_[] = {"kind", "diameter_cm", "length_cm", "mass_kg",     "x_cm",
+                                        "y_cm", "z_cm",        "pads",      "lateral_pad", NULL};
     static const char *const plane[] = {"kind", "x_cm", "y_cm", "z_cm", "normal", "pads", "lateral_pad", NULL};
     switch (kind) {
     case ENV_FIXED_CYLINDER: return fixed;
@@ -208,7 +221,8 @@ double scene_duration_or(const struct exp_inputs *in, double dflt_s)
 
 int experiment_has_case(const struct scene *sc, const char *name)
 {
-    for (int c = 0; c < sc->ncases; c++) if (strcmp(sc->case_name[c], name) == 0) return 1;
+    for (int c = 0; c < sc->ncases; c++)
+        if (strcmp(sc->case_name[c], name) == 0) return 1;
     return 0;
 }
 
@@ -297,19 +311,37 @@ static void traj_columns(char names[NTRAJ][48], enum traj_kind kinds[NTRAJ], cha
         snprintf(states[k], 48, "/jointset/%s/%s", hs_joint_name[hs_dof_joint((enum hs_dof)d)], hs_dof_name[d]);
     }
     for (int d = 0; d < DOF_COUNT; d++, k++) {
-        snprintf(names[k], 48, "%s", hs_dof_name[d]);   /* .csv: <DoF>_rate_deg_s */
+        snprintf(names[k], 48, "%s", hs_dof_name[d]); /* .csv: <DoF>_rate_deg_s */
         kinds[k] = TRAJ_SPEED_RAD_S;
         snprintf(states[k], 48, "%s", states[d]);
     }
-    for (int u = 0; u < MUS_COUNT; u++, k++) { snprintf(names[k], 48, "act_%s", hs_muscle_abbr[u]); kinds[k] = TRAJ_OTHER; }
-    for (int u = 0; u < MUS_COUNT; u++, k++) { snprintf(names[k], 48, "force_%s_N", hs_muscle_abbr[u]); kinds[k] = TRAJ_OTHER; }
+    for (int u = 0; u < MUS_COUNT; u++, k++) {
+        snprintf(names[k], 48, "act_%s", hs_muscle_abbr[u]);
+        kinds[k] = TRAJ_OTHER;
+    }
+    for (int u = 0; u < MUS_COUNT; u++, k++) {
+        snprintf(names[k], 48, "force_%s_N", hs_muscle_abbr[u]);
+        kinds[k] = TRAJ_OTHER;
+    }
     static const char *const src[4] = {"muscle", "passive", "contact", "gravity"};
     for (int s = 0; s < 4; s++)
-        for (int d = 0; d < DOF_COUNT; d++, k++) { snprintf(names[k], 48, "moment_%s_%s_Nm", src[s], hs_dof_name[d]); kinds[k] = TRAJ_OTHER; }
-    for (int p = 0; p < PAD_COUNT; p++, k++) { snprintf(names[k], 48, "pad_%s_normal_N", hs_pad_name[p]); kinds[k] = TRAJ_OTHER; }
-    for (int p = 0; p < PAD_COUNT; p++, k++) { snprintf(names[k], 48, "pad_%s_friction_N", hs_pad_name[p]); kinds[k] = TRAJ_OTHER; }
+        for (int d = 0; d < DOF_COUNT; d++, k++) {
+            snprintf(names[k], 48, "moment_%s_%s_Nm", src[s], hs_dof_name[d]);
+            kinds[k] = TRAJ_OTHER;
+        }
+    for (int p = 0; p < PAD_COUNT; p++, k++) {
+        snprintf(names[k], 48, "pad_%s_normal_N", hs_pad_name[p]);
+        kinds[k] = TRAJ_OTHER;
+    }
+    for (int p = 0; p < PAD_COUNT; p++, k++) {
+        snprintf(names[k], 48, "pad_%s_friction_N", hs_pad_name[p]);
+        kinds[k] = TRAJ_OTHER;
+    }
     static const char *const ob[4] = {"object_x_cm", "object_y_cm", "object_z_cm", "object_yaw_deg"};
-    for (int i = 0; i < 4; i++, k++) { snprintf(names[k], 48, "%s", ob[i]); kinds[k] = TRAJ_OTHER; }
+    for (int i = 0; i < 4; i++, k++) {
+        snprintf(names[k], 48, "%s", ob[i]);
+        kinds[k] = TRAJ_OTHER;
+    }
 }
 
 static void traj_values(const struct hand_state *s, double v[NTRAJ])
@@ -323,27 +355,32 @@ static void traj_values(const struct hand_state *s, double v[NTRAJ])
     for (int u = 0; u < MUS_COUNT; u++) v[k++] = s->act[u];
     for (int u = 0; u < MUS_COUNT; u++) v[k++] = s->muscle_force_N[u];
     const double *src[4] = {s->moment_muscle_Nm, s->moment_passive_Nm, s->moment_contact_Nm, s->moment_gravity_Nm};
-    for (int i = 0; i < 4; i++) for (int d = 0; d < DOF_COUNT; d++) v[k++] = src[i][d];
+    for (int i = 0; i < 4; i++)
+        for (int d = 0; d < DOF_COUNT; d++) v[k++] = src[i][d];
     for (int p = 0; p < PAD_COUNT; p++) v[k++] = s->pad_normal_N[p];
     for (int p = 0; p < PAD_COUNT; p++) v[k++] = s->pad_friction_N[p];
     for (int i = 0; i < 3; i++) v[k++] = 100 * s->obj.centre_m[i];
     v[k++] = s->object_yaw_rad / HS_DEG;
 }
 
-int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s,
-                alpha_fn schedule, void *sched_ctx, int (*stop)(void *ctx, const struct sim *sim),
-                int record, struct hs_error *err)
+int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s, alpha_fn schedule,
+                void *sched_ctx, int (*stop)(void *ctx, const struct sim *sim), int record, struct hs_error *err)
 {
     struct traj *tr = NULL;
     const struct exp_common *com = rc->com;
     /* every reader checked its durations against the step (check_duration) */
     if (!(duration_s > 0) || com->dt_s > duration_s * (1 + 1e-9))
-        return hs_fail(err, HS_EINTERNAL, "", 0, "duration_s", "a run of %g s with a step of %g s was not refused "
-                       "when the scene was read", duration_s, com->dt_s);
+        return hs_fail(err, HS_EINTERNAL, "", 0, "duration_s",
+                       "a run of %g s with a step of %g s was not refused "
+                       "when the scene was read",
+                       duration_s, com->dt_s);
     int r = HS_OK;
     if (record && com->want_trajectory) {
         /* the columns' names, only until traj_begin_states has copied them (on the heap: 9 kB) */
-        struct { char names[NTRAJ][48], states[NTRAJ][48]; enum traj_kind kinds[NTRAJ]; } *col = malloc(sizeof *col);
+        struct {
+            char names[NTRAJ][48], states[NTRAJ][48];
+            enum traj_kind kinds[NTRAJ];
+        } *col = malloc(sizeof *col);
         if (!col) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory");
         const char *np[NTRAJ], *sp[NTRAJ];
         traj_columns(col->names, col->kinds, col->states);
@@ -409,8 +446,7 @@ int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name
 }
 
 int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct environment *env,
-              const double q_rad[DOF_COUNT], const double act[MUS_COUNT], const char *case_name,
-              struct hs_error *err)
+              const double q_rad[DOF_COUNT], const double act[MUS_COUNT], const char *case_name, struct hs_error *err)
 {
     const struct frame_hook *fh = &rc->opt->frames;
     if (!fh->frame) return HS_OK;
@@ -462,10 +498,10 @@ int exp_inputs_read(const struct scene *sc, const struct run_opts *opt, struct e
     in->hand = &in->models[0];
     for (int c = 0; c < sc->ncases && !r; c++) {
         struct model_spec spec;
-        if ((r = scene_case_hand(sc, c, &spec, err)) || (r = scene_case_object(sc, c, &in->case_object[c], err)))
-            break;
+        if ((r = scene_case_hand(sc, c, &spec, err)) || (r = scene_case_object(sc, c, &in->case_object[c], err))) break;
         int own = 0;
-        for (int k = 0; scene_case_hand_keys[k]; k++) own |= scene_group(sc, sc->case_setting[c], scene_case_hand_keys[k]) != NULL;
+        for (int k = 0; scene_case_hand_keys[k]; k++)
+            own |= scene_group(sc, sc->case_setting[c], scene_case_hand_keys[k]) != NULL;
         in->case_hand[c] = own ? &in->models[c + 1] : in->hand;
         if (own) r = load_scene_model(sc, c, &spec, &in->models[c + 1], err);
     }
@@ -503,7 +539,8 @@ static int experiment_read(const struct scene *sc, const struct run_opts *opt, s
     if (!rd->e) {
         char list[512] = "";
         size_t n = 0;
-        for (size_t i = 0; i < NREG; i++) n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", i ? ", " : "", registry[i].name);
+        for (size_t i = 0; i < NREG; i++)
+            n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", i ? ", " : "", registry[i].name);
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "experiment")), "experiment",
                        "'%s' is not an experiment (expected one of: %s)", sc->experiment, list);
     }
@@ -548,7 +585,11 @@ static int hand_picture(const struct run_opts *opt, const struct reading *rd)
     return HS_OK;
 }
 
-struct guarded_run { struct reading *rd; const struct run_ctx *rc; struct hs_error *err; };
+struct guarded_run {
+    struct reading *rd;
+    const struct run_ctx *rc;
+    struct hs_error *err;
+};
 static int run_guarded(void *ctx)
 {
     struct guarded_run *g = ctx;
@@ -565,7 +606,10 @@ static void list_names(char *buf, size_t n, int count, const char *(*name)(const
         int dup = 0;
         for (int j = 0; j < k && !dup; j++) dup = strcmp(name(ctx, j), nm) == 0;
         if (dup) continue;
-        if (len + strlen(nm) + 6 >= n) { snprintf(buf + len, n - len, " ..."); return; }
+        if (len + strlen(nm) + 6 >= n) {
+            snprintf(buf + len, n - len, " ...");
+            return;
+        }
         len += (size_t)snprintf(buf + len, n - len, "%s %s", len > 1 ? "," : "", nm);
     }
 }
@@ -629,9 +673,10 @@ int exp_check_outside_palm(const struct scene *sc, int c, const struct hand_mode
     hs_fail(err, HS_EINPUT, sc->path, 0, key[axis],
             "%s%s: the %.1f cm cylinder at (%.2f, %.2f, %.2f) cm starts %.2f cm deep inside the palm (the box "
             "X %.2f..%.2f, Y %.2f..%.2f, Z %.2f..%.2f cm; up to %.1f mm counts as touching); the shortest way out "
-            "is along %c", c >= 0 ? "case " : "the scene's object", c >= 0 ? sc->case_name[c] : "", 200 * env->radius_m, 100 * env->centre_m[0], 100 * env->centre_m[1],
-            100 * env->centre_m[2], 100 * depth_m, 100 * lo[0], 100 * hi[0], 100 * lo[1], 100 * hi[1], 100 * lo[2],
-            100 * hi[2], 1000 * ENV_PALM_TOUCH_M, "XYZ"[axis]);
+            "is along %c",
+            c >= 0 ? "case " : "the scene's object", c >= 0 ? sc->case_name[c] : "", 200 * env->radius_m,
+            100 * env->centre_m[0], 100 * env->centre_m[1], 100 * env->centre_m[2], 100 * depth_m, 100 * lo[0],
+            100 * hi[0], 100 * lo[1], 100 * hi[1], 100 * lo[2], 100 * hi[2], 1000 * ENV_PALM_TOUCH_M, "XYZ"[axis]);
     scene_locate_object(sc, c, key[axis], err);
     return HS_EINPUT;
 }

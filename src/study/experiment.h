@@ -23,7 +23,7 @@ struct frame_hook {
     int (*frame)(void *ctx, const struct sim *sim, const char *case_name, int index, char *err, size_t n);
     void *ctx;
     double fps;
-    double at_s;                 /* s; >= 0: one frame only, at the first step with t >= at_s (fps unused);
+    double at_s; /* s; >= 0: one frame only, at the first step with t >= at_s (fps unused);
                                     < 0: frames at fps */
     /* NULL, or called once by experiment_run, after the scene is read and before the first frame, with
      * what the experiment's pictures show (picture.h: view, headline figures, each case's target), so
@@ -34,12 +34,12 @@ struct frame_hook {
 };
 
 struct run_opts {
-    const char *only_case;       /* --case NAME, or NULL */
-    double dt_s;                 /* s; --dt, or 0: the scene's time_step_ms */
+    const char *only_case; /* --case NAME, or NULL */
+    double dt_s;           /* s; --dt, or 0: the scene's time_step_ms */
     int quiet;
-    double wall_limit_s;         /* s; --wall-limit, or 0: the scene's wall_limit_s */
-    struct frame_hook frames;    /* frame == NULL: no frames */
-    const atomic_int *cancel;    /* NULL, or set (by another thread or a signal handler) to stop the run:
+    double wall_limit_s;      /* s; --wall-limit, or 0: the scene's wall_limit_s */
+    struct frame_hook frames; /* frame == NULL: no frames */
+    const atomic_int *cancel; /* NULL, or set (by another thread or a signal handler) to stop the run:
                                     run_dynamic's steps and the optimizer's evaluations poll it and end
                                     with HS_ECANCELLED */
 };
@@ -47,14 +47,14 @@ struct run_opts {
 /* What every experiment's run needs besides its own spec, resolved from the scene and the run
  * options once, before any experiment reads its keys. */
 struct exp_common {
-    char scene_name[64];         /* the scene file's base name: progress labels */
-    char title[256];             /* table.md's title */
-    double dt_s;                 /* s: the time step (--dt, else time_step_ms) */
-    int second_order;            /* 1: the scene's integrator is SIM_SECOND_ORDER's (run_dynamic) */
-    double wall_limit_s;         /* s: wall-clock limit of the dynamic runs (--wall-limit, else the scene's); 0: none */
-    int want_trajectory;         /* 1: dynamic runs record trajectory files */
-    double traj_rate_hz;         /* trajectory rows per simulated second */
-    unsigned traj_formats;       /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO (output.h) */
+    char scene_name[64];   /* the scene file's base name: progress labels */
+    char title[256];       /* table.md's title */
+    double dt_s;           /* s: the time step (--dt, else time_step_ms) */
+    int second_order;      /* 1: the scene's integrator is SIM_SECOND_ORDER's (run_dynamic) */
+    double wall_limit_s;   /* s: wall-clock limit of the dynamic runs (--wall-limit, else the scene's); 0: none */
+    int want_trajectory;   /* 1: dynamic runs record trajectory files */
+    double traj_rate_hz;   /* trajectory rows per simulated second */
+    unsigned traj_formats; /* TRAJ_CSV | TRAJ_MOT | TRAJ_STO (output.h) */
 };
 
 /* What an experiment's spec is read from: the scene, the run's common settings, and the hand
@@ -63,10 +63,10 @@ struct exp_common {
 struct exp_inputs {
     const struct scene *sc;
     struct exp_common com;
-    const struct hand_model *hand;                        /* the scene's hand */
-    const struct hand_model *case_hand[SCENE_MAX_CASES];  /* case c's hand */
-    struct environment case_object[SCENE_MAX_CASES];      /* case c's object: the scene's, the case's merged over */
-    struct hand_model *models;                            /* owned storage of the above */
+    const struct hand_model *hand;                       /* the scene's hand */
+    const struct hand_model *case_hand[SCENE_MAX_CASES]; /* case c's hand */
+    struct environment case_object[SCENE_MAX_CASES];     /* case c's object: the scene's, the case's merged over */
+    struct hand_model *models;                           /* owned storage of the above */
 };
 
 /* The inputs of sc's experiment under the run options opt: the common settings, then the scene's
@@ -79,11 +79,11 @@ struct run_ctx {
     const struct exp_common *com;
     const struct run_opts *opt;
     struct out *out;
-    double wall_start_s;         /* s: CLOCK_MONOTONIC when the run began */
-    char *unconverged;           /* [unconverged_size]: this run's cases whose optimization is not converged,
+    double wall_start_s; /* s: CLOCK_MONOTONIC when the run began */
+    char *unconverged;   /* [unconverged_size]: this run's cases whose optimization is not converged,
                                     comma-separated (report_certificate); the run's own, like out */
     size_t unconverged_size;
-    struct hs_error *lost;       /* the last case lost (lost.h), status 0 while none: a run whose every case
+    struct hs_error *lost; /* the last case lost (lost.h), status 0 while none: a run whose every case
                                     was lost reports nothing, and ends with this error */
 };
 
@@ -116,8 +116,8 @@ int check_case_keys(const struct exp_inputs *in, int c, const char *const *extra
  * it does instead (said in the message). */
 int check_object_keys(const struct exp_inputs *in, const char *const *(*used)(enum env_kind kind), const char *who,
                       const char *why, struct hs_error *err);
-const char *const *object_keys_none(enum env_kind kind);   /* no object */
-const char *const *object_keys_any(enum env_kind kind);    /* every key that kind has (simulate) */
+const char *const *object_keys_none(enum env_kind kind); /* no object */
+const char *const *object_keys_any(enum env_kind kind);  /* every key that kind has (simulate) */
 /* The scene's duration_s, or dflt_s when the scene gives none (s). */
 double scene_duration_or(const struct exp_inputs *in, double dflt_s);
 
@@ -165,16 +165,14 @@ typedef void (*alpha_fn)(void *ctx, double t_s, double alpha[MUS_COUNT]);
  * record != 0) under case_name (NULL for an experiment that has a single run: trajectory.csv), calling the frame hook, showing progress, honouring the wall
  * clock limit (HS_ENUMERIC "wall-clock limit reached at t = ..."). stop (may be NULL) ends the run
  * early when it returns 1. */
-int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s,
-                alpha_fn schedule, void *sched_ctx, int (*stop)(void *ctx, const struct sim *sim),
-                int record, struct hs_error *err);
+int run_dynamic(const struct run_ctx *rc, struct sim *sim, const char *case_name, double duration_s, alpha_fn schedule,
+                void *sched_ctx, int (*stop)(void *ctx, const struct sim *sim), int record, struct hs_error *err);
 
 /* A still of a static case's final posture: a struct sim at q_rad with activations act (steady),
  * the pad forces of that posture against env, handed to the frame hook once with index 0. Does
  * nothing (HS_OK) when there is no frame hook. */
 int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct environment *env,
-              const double q_rad[DOF_COUNT], const double act[MUS_COUNT], const char *case_name,
-              struct hs_error *err);
+              const double q_rad[DOF_COUNT], const double act[MUS_COUNT], const char *case_name, struct hs_error *err);
 
 /* Report helpers: out_result with the runner's case and unit. */
 int report(const struct run_ctx *rc, const char *case_name, const char *quantity, double value, const char *unit,

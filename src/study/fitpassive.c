@@ -33,10 +33,10 @@
 #include <string.h>
 
 #define FP_SOBOL_STARTS 4
-#define FP_MIN_SPAN_DEG 5.0          /* a narrower range of angles cannot show a curve */
+#define FP_MIN_SPAN_DEG 5.0 /* a narrower range of angles cannot show a curve */
 
-const char *const fp_par_name[FP_NPAR] = {"rest_deg", "K_ext_Nm", "q_ext_per_rad", "K_flex_Nm", "q_flex_per_rad",
-                                          "loop_h", "r", "viscous_Nm_s_per_rad"};
+const char *const fp_par_name[FP_NPAR] = {"rest_deg", "K_ext_Nm", "q_ext_per_rad",       "K_flex_Nm", "q_flex_per_rad",
+                                          "loop_h",   "r",        "viscous_Nm_s_per_rad"};
 
 /* ---- reading ------------------------------------------------------------------------------ */
 
@@ -54,7 +54,7 @@ static char *trim(char *s)
 static int split(char *line, char *field[8])
 {
     int n = 0;
-    for (char *p = line;; ) {
+    for (char *p = line;;) {
         char *c = strchr(p, ',');
         if (c) *c = '\0';
         if (n < 8) field[n] = trim(p);
@@ -82,14 +82,15 @@ static int end_recording(struct fp_data *d, int first, struct hs_error *err)
     if (n < FP_MIN_PER_RECORDING)
         return hs_fail(err, HS_EINPUT, d->path, s[0].line, "recording",
                        "a recording of %d sample%s; at least %d are needed to take the joint speed (a blank line "
-                       "starts a new recording)", n, n == 1 ? "" : "s", FP_MIN_PER_RECORDING);
+                       "starts a new recording)",
+                       n, n == 1 ? "" : "s", FP_MIN_PER_RECORDING);
     /* The slope at t_i of the parabola through three neighbouring samples: the central difference
      * inside (exactly (theta_{i+1} - theta_{i-1}) / (2 dt) at even spacing), and second-order one-sided
      * at the two ends. A plain one-sided difference would read a speed of A w^2 dt / 2 at a turning
      * point where the recording starts (0.07 rad/s for a 2 s loop at 50 Hz), which g turns into most
      * of the loop's width there. */
     for (int i = 0; i < n; i++) {
-        int k = i == 0 ? 1 : i == n - 1 ? n - 2 : i;   /* the middle of the three */
+        int k = i == 0 ? 1 : i == n - 1 ? n - 2 : i; /* the middle of the three */
         double x0 = s[k - 1].t_s, x1 = s[k].t_s, x2 = s[k + 1].t_s, x = s[i].t_s;
         s[i].omega_rad_s = s[k - 1].theta_rad * (2 * x - x1 - x2) / ((x0 - x1) * (x0 - x2)) +
                            s[k].theta_rad * (2 * x - x0 - x2) / ((x1 - x0) * (x1 - x2)) +
@@ -109,7 +110,7 @@ static int read_lines(FILE *f, struct fp_data *d, struct hs_error *err)
         if (len == sizeof buf - 1 && buf[len - 1] != '\n')
             return hs_fail(err, HS_EINPUT, d->path, line, "", "line longer than %d characters", (int)sizeof buf - 2);
         char *t = trim(buf);
-        if (line == 1 && strncmp(t, "\xEF\xBB\xBF", 3) == 0) t += 3;   /* a UTF-8 byte-order mark (Excel's "CSV UTF-8") */
+        if (line == 1 && strncmp(t, "\xEF\xBB\xBF", 3) == 0) t += 3; /* a UTF-8 byte-order mark (Excel's "CSV UTF-8") */
         if (t[0] == '#') continue;
         if (t[0] == '\0') {
             if ((rc = end_recording(d, first, err))) return rc;
@@ -120,7 +121,7 @@ static int read_lines(FILE *f, struct fp_data *d, struct hs_error *err)
         int nf = split(t, field);
         double v[3];
         int numeric = nf >= 1 && parse_number(field[0], &v[0]);
-        if (!numeric && header_ok && nf == 3) {   /* the column names */
+        if (!numeric && header_ok && nf == 3) { /* the column names */
             header_ok = 0;
             continue;
         }
@@ -135,27 +136,29 @@ static int read_lines(FILE *f, struct fp_data *d, struct hs_error *err)
             if (!isfinite(v[c]))
                 return hs_fail(err, HS_EINPUT, d->path, line, col_name[c],
                                "'%s' is not a measured value (a gap in the recording must be cut out, not "
-                               "filled with NaN)", field[c]);
+                               "filled with NaN)",
+                               field[c]);
         }
         if (d->n > first && !(v[0] > d->s[d->n - 1].t_s))
             return hs_fail(err, HS_EINPUT, d->path, line, "time_s",
                            "time %g s does not increase (the previous sample, line %d, is at %g s); a new "
-                           "recording must start after a blank line", v[0], d->s[d->n - 1].line, d->s[d->n - 1].t_s);
+                           "recording must start after a blank line",
+                           v[0], d->s[d->n - 1].line, d->s[d->n - 1].t_s);
         if (d->n == cap) {
             cap = cap ? 2 * cap : 256;
             struct fp_sample *ns = realloc(d->s, (size_t)cap * sizeof *ns);
             if (!ns) return hs_fail(err, HS_EINTERNAL, d->path, line, "", "out of memory");
             d->s = ns;
         }
-        d->s[d->n++] = (struct fp_sample){.t_s = v[0], .theta_rad = v[1] * HS_DEG, .moment_Nm = v[2], .line = line,
-                                         .rec = d->nrec};
+        d->s[d->n++] = (struct fp_sample){
+            .t_s = v[0], .theta_rad = v[1] * HS_DEG, .moment_Nm = v[2], .line = line, .rec = d->nrec};
     }
     if (ferror(f)) return hs_fail(err, HS_EINPUT, d->path, line, "", "read error");
     if ((rc = end_recording(d, first, err))) return rc;
     if (d->n < FP_MIN_SAMPLES)
         return hs_fail(err, HS_EINPUT, d->path, line, "samples",
-                       "%d sample%s; the fit of %d parameters needs at least %d", d->n, d->n == 1 ? "" : "s",
-                       FP_NPAR, FP_MIN_SAMPLES);
+                       "%d sample%s; the fit of %d parameters needs at least %d", d->n, d->n == 1 ? "" : "s", FP_NPAR,
+                       FP_MIN_SAMPLES);
     double lo = HUGE_VAL, hi = -HUGE_VAL;
     int flexing = 0, extending = 0;
     for (int i = 0; i < d->n; i++) {
@@ -171,7 +174,8 @@ static int read_lines(FILE *f, struct fp_data *d, struct hs_error *err)
     if (flexing < FP_MIN_PER_RECORDING || extending < FP_MIN_PER_RECORDING)
         return hs_fail(err, HS_EINPUT, d->path, d->s[0].line, "angle_deg",
                        "the joint only %s: a loop needs both directions of motion (%d flexing, %d extending "
-                       "samples)", flexing > extending ? "flexes" : "extends", flexing, extending);
+                       "samples)",
+                       flexing > extending ? "flexes" : "extends", flexing, extending);
     return HS_OK;
 }
 
@@ -200,7 +204,7 @@ void fp_params(const double x[FP_NPAR], struct passive_params *p)
 {
     memset(p, 0, sizeof *p);
     double Ke = x[FP_K_EXT], qe = x[FP_Q_EXT], Kf = x[FP_K_FLEX], qf = x[FP_Q_FLEX];
-    double s = x[FP_H] * fmin(Kf * qf, Ke * qe);   /* the loop's slope at rest (passive.md) */
+    double s = x[FP_H] * fmin(Kf * qf, Ke * qe); /* the loop's slope at rest (passive.md) */
     p->rest_rad = x[FP_REST];
     p->load = (struct passive_branch){fmax(Kf + s / qf, 0), qf, fmax(Ke - s / qe, 0), qe};
     p->unload = (struct passive_branch){fmax(Kf - s / qf, 0), qf, fmax(Ke + s / qe, 0), qe};
@@ -235,7 +239,7 @@ double fp_par_value(int i, double x_i) { return i == FP_REST ? x_i / HS_DEG : x_
  * h, r and B as in x. Then K_ext = m_ext / (e^{c_ext} - 1), q_ext = c_ext / (rest - a), and so on. */
 struct fit_ctx {
     const struct fp_data *d;
-    double a_rad, b_rad;             /* smallest and largest measured angle */
+    double a_rad, b_rad; /* smallest and largest measured angle */
 };
 
 static void y_to_x(const struct fit_ctx *c, const double y[FP_NPAR], double x[FP_NPAR])
@@ -280,7 +284,7 @@ static void search_box(const struct fit_ctx *c, double lo[FP_NPAR], double hi[FP
     if (!(mmax > 0)) mmax = 1e-6;
     for (int i = 0; i < d->n; i++) {
         const double th = d->s[i].theta_rad, m = d->s[i].moment_Nm;
-        if (fabs(m) <= 0.1 * mmax) rest_sum += th, rest_n++;   /* near-zero moment: near the rest angle */
+        if (fabs(m) <= 0.1 * mmax) rest_sum += th, rest_n++; /* near-zero moment: near the rest angle */
         if (th <= a + 0.05 * span) end_sum[0] += m, end_n[0]++;
         if (th >= b - 0.05 * span) end_sum[1] += m, end_n[1]++;
     }
@@ -292,8 +296,8 @@ static void search_box(const struct fit_ctx *c, double lo[FP_NPAR], double hi[FP
     lo[FP_K_EXT] = lo[FP_K_FLEX] = 0, hi[FP_K_EXT] = hi[FP_K_FLEX] = 4 * mmax;
     /* steepness: 0.05 is a straight line over the range, 12 a moment that grows e^12 = 1.6e5 times */
     lo[FP_Q_EXT] = lo[FP_Q_FLEX] = 0.05, hi[FP_Q_EXT] = hi[FP_Q_FLEX] = 12;
-    lo[FP_H] = 0, hi[FP_H] = 1;                /* k >= 0 and M_l <= M_u (fitpassive.h) */
-    lo[FP_R] = 0, hi[FP_R] = 0.95;             /* r < 1: a dissipative moment that saturates with speed */
+    lo[FP_H] = 0, hi[FP_H] = 1;    /* k >= 0 and M_l <= M_u (fitpassive.h) */
+    lo[FP_R] = 0, hi[FP_R] = 0.95; /* r < 1: a dissipative moment that saturates with speed */
     /* At the rest angle both branches vanish and the measured moment is the damper's alone, so a B whose
      * moment at the fastest sample is twice the largest measured moment cannot be in the data. */
     lo[FP_B] = 0, hi[FP_B] = wmax > 0 ? 2 * mmax / wmax : 1;
@@ -343,7 +347,7 @@ static int curvature(const struct fit_ctx *c, struct fp_fit *f, double ssr, stru
             norm += J[(size_t)j * FP_NPAR + p] * J[(size_t)j * FP_NPAR + p];
         }
         if (!ok) break;
-        if (norm == 0) f->status[i] = FP_UNDETERMINED;   /* the data do not depend on it at all */
+        if (norm == 0) f->status[i] = FP_UNDETERMINED; /* the data do not depend on it at all */
         else idx[p++] = i;
     }
     free(rp);
@@ -362,7 +366,7 @@ static int curvature(const struct fit_ctx *c, struct fp_fit *f, double ssr, stru
             A[a][b] = A[b][a] = s;
         }
     free(J);
-    for (int a = 0; a < p; a++) {   /* column a of A^-1 */
+    for (int a = 0; a < p; a++) { /* column a of A^-1 */
         double M[FP_NPAR][FP_NPAR], e[FP_NPAR] = {0}, col[FP_NPAR];
         memcpy(M, A, sizeof M);
         e[a] = 1;
@@ -380,14 +384,19 @@ int fp_fit(const struct fp_data *d, struct fp_fit *f, struct hs_error *err)
 {
     memset(f, 0, sizeof *f);
     struct fit_ctx c = {d, HUGE_VAL, -HUGE_VAL};
-    for (int i = 0; i < d->n; i++) c.a_rad = fmin(c.a_rad, d->s[i].theta_rad), c.b_rad = fmax(c.b_rad, d->s[i].theta_rad);
+    for (int i = 0; i < d->n; i++)
+        c.a_rad = fmin(c.a_rad, d->s[i].theta_rad), c.b_rad = fmax(c.b_rad, d->s[i].theta_rad);
     search_box(&c, f->ylo, f->yhi, f->y);
-    struct opt_lsq P = {.n = FP_NPAR, .nres = d->n, .lo = f->ylo, .hi = f->yhi, .residuals = residuals_y,
-                        .ctx = &c, .nstarts = FP_SOBOL_STARTS};
+    struct opt_lsq P = {.n = FP_NPAR,
+                        .nres = d->n,
+                        .lo = f->ylo,
+                        .hi = f->yhi,
+                        .residuals = residuals_y,
+                        .ctx = &c,
+                        .nstarts = FP_SOBOL_STARTS};
     struct opt_lsq_result r;
     struct hs_error e2 = {0};
-    if (opt_least_squares(&P, f->y, &r, &e2))
-        return hs_fail(err, e2.status, d->path, 0, "", "fit: %s", e2.msg);
+    if (opt_least_squares(&P, f->y, &r, &e2)) return hs_fail(err, e2.status, d->path, 0, "", "fit: %s", e2.msg);
     y_to_x(&c, f->y, f->x);
     fp_params(f->x, &f->p);
     f->n = d->n;
@@ -395,7 +404,8 @@ int fp_fit(const struct fp_data *d, struct fp_fit *f, struct hs_error *err)
     f->starts = r.starts_run;
     f->starts_agree = r.starts_agree;
     f->rms_Nm = sqrt(r.ssr / d->n);
-    for (int i = 0; i < d->n; i++) f->max_abs_Nm = fmax(f->max_abs_Nm, fabs(fp_predict(f, &d->s[i]) - d->s[i].moment_Nm));
+    for (int i = 0; i < d->n; i++)
+        f->max_abs_Nm = fmax(f->max_abs_Nm, fabs(fp_predict(f, &d->s[i]) - d->s[i].moment_Nm));
     return curvature(&c, f, r.ssr, err);
 }
 
@@ -466,7 +476,8 @@ int fp_write_row(FILE *out, const struct fp_fit *f, const char *level, const cha
     int ok = qr.min_rad < q.rest_rad && q.rest_rad < qr.max_rad && q.rate.r >= 0 && q.rate.r < 1 &&
              q.viscous_Nm_s_per_rad >= 0;
     for (int k = 0; k < 2; k++)
-        ok = ok && qb[k]->k_flex_Nm >= 0 && qb[k]->k_ext_Nm >= 0 && qb[k]->q_flex_per_rad > 0 && qb[k]->q_ext_per_rad > 0;
+        ok = ok && qb[k]->k_flex_Nm >= 0 && qb[k]->k_ext_Nm >= 0 && qb[k]->q_flex_per_rad > 0 &&
+             qb[k]->q_ext_per_rad > 0;
     double bad = 0;
     if (!ok || passive_dissipation_violation(&q, qr.min_rad, qr.max_rad, &bad))
         return hs_fail(err, HS_ENUMERIC, "", 0, "row",
@@ -479,9 +490,10 @@ int fp_write_row(FILE *out, const struct fp_fit *f, const char *level, const cha
     passive_split(p, rom->max_rad, &mf, &dm, &half);
     const double *x = f->x, k0 = x[FP_K_FLEX] * x[FP_Q_FLEX] + x[FP_K_EXT] * x[FP_Q_EXT];
     fprintf(out, "# the same row as a line of passive_recipe.tsv (scripts/passive-table regenerates it from this):\n");
-    fprintf(out, "#   %s\t%s\t%s\t%s\t%s\t%.7g\t%.7g\t%.7g\t%.7g\t%.7g\t%s\t%s\t%s\t%.7g\t%s\n", level, dof, c[0], c[13],
-            c[14], me, -mf, x[FP_Q_EXT] * (p->rest_rad - rom->min_rad), x[FP_Q_FLEX] * (rom->max_rad - p->rest_rad),
-            x[FP_H], c[9], c[10], c[11], k0 > 0 ? x[FP_B] / k0 : 0, source);
+    fprintf(out, "#   %s\t%s\t%s\t%s\t%s\t%.7g\t%.7g\t%.7g\t%.7g\t%.7g\t%s\t%s\t%s\t%.7g\t%s\n", level, dof, c[0],
+            c[13], c[14], me, -mf, x[FP_Q_EXT] * (p->rest_rad - rom->min_rad),
+            x[FP_Q_FLEX] * (rom->max_rad - p->rest_rad), x[FP_H], c[9], c[10], c[11], k0 > 0 ? x[FP_B] / k0 : 0,
+            source);
     fprintf(out, "level\tdof\trest_deg\tload_k_flex_Nm\tload_q_flex_per_rad\tload_k_ext_Nm\tload_q_ext_per_rad\t"
                  "unload_k_flex_Nm\tunload_q_flex_per_rad\tunload_k_ext_Nm\tunload_q_ext_per_rad\tr\tv_unit_rad_s\t"
                  "v_lin_rad_s\tviscous_Nm_s_per_rad\trom_min_deg\trom_max_deg\tsource\n");

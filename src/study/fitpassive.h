@@ -25,20 +25,20 @@
 
 #define FP_V_UNIT_RAD_S 1.0
 #define FP_V_LIN_RAD_S 0.05
-#define FP_MIN_SAMPLES 40            /* 5 per fitted parameter */
-#define FP_MIN_PER_RECORDING 3       /* a central difference needs neighbours */
+#define FP_MIN_SAMPLES 40      /* 5 per fitted parameter */
+#define FP_MIN_PER_RECORDING 3 /* a central difference needs neighbours */
 
 struct fp_sample {
     double t_s, theta_rad, moment_Nm;
-    double omega_rad_s;              /* joint speed from the angles (above) */
-    int line;                        /* line in the data file */
-    int rec;                         /* recording, 0-based */
+    double omega_rad_s; /* joint speed from the angles (above) */
+    int line;           /* line in the data file */
+    int rec;            /* recording, 0-based */
 };
 
 struct fp_data {
     char path[512];
     int n, nrec;
-    struct fp_sample *s;             /* [n], recordings one after the other */
+    struct fp_sample *s; /* [n], recordings one after the other */
 };
 
 /* Read a data file. Bad input (a row without 3 numbers, a non-finite value, time not increasing
@@ -49,7 +49,7 @@ int fp_data_read(const char *path, struct fp_data *d, struct hs_error *err);
 void fp_data_free(struct fp_data *d);
 
 enum fp_par { FP_REST, FP_K_EXT, FP_Q_EXT, FP_K_FLEX, FP_Q_FLEX, FP_H, FP_R, FP_B, FP_NPAR };
-extern const char *const fp_par_name[FP_NPAR];   /* "rest_deg", ... with the unit of fp_par_value */
+extern const char *const fp_par_name[FP_NPAR]; /* "rest_deg", ... with the unit of fp_par_value */
 
 /* The law's parameters from the fitted vector (rest in rad; SI). */
 void fp_params(const double x[FP_NPAR], struct passive_params *p);
@@ -60,15 +60,15 @@ double fp_par_value(int i, double x_i);
 
 enum fp_status { FP_FREE, FP_AT_BOUND, FP_UNDETERMINED };
 struct fp_fit {
-    double x[FP_NPAR];               /* the least-squares estimate (rest in rad) */
-    double y[FP_NPAR];               /* the same in the search variables (fitpassive.c) */
+    double x[FP_NPAR];                 /* the least-squares estimate (rest in rad) */
+    double y[FP_NPAR];                 /* the same in the search variables (fitpassive.c) */
     double ylo[FP_NPAR], yhi[FP_NPAR]; /* the box they were searched in */
-    double se[FP_NPAR];              /* standard error from the curvature (0 unless FP_FREE) */
+    double se[FP_NPAR];                /* standard error from the curvature (0 unless FP_FREE) */
     enum fp_status status[FP_NPAR];
     struct passive_params p;
-    double rms_Nm;                   /* root mean square residual */
-    double max_abs_Nm;               /* largest |residual| */
-    int n, dof;                      /* samples, and samples - free parameters */
+    double rms_Nm;     /* root mean square residual */
+    double max_abs_Nm; /* largest |residual| */
+    int n, dof;        /* samples, and samples - free parameters */
     int evaluations, starts, starts_agree;
 };
 

@@ -20,19 +20,18 @@
 
 const struct picture_desc picture_default = {"side", 0, {{0}}};
 
-static void finger_targets(const void *spec, struct picture *out)
-{
-    exp_finger_targets(spec, out);
-}
+static void finger_targets(const void *spec, struct picture *out) { exp_finger_targets(spec, out); }
 
 static const struct {
     const char *experiment;
     struct picture_desc desc;
-    void (*targets)(const void *spec, struct picture *out);   /* NULL: its cases have no target */
+    void (*targets)(const void *spec, struct picture *out); /* NULL: its cases have no target */
 } ROWS[] = {
     {"lateral_pinch", {"palmar", 1, {{PIC_PAD_NORMAL_N, PAD_TDP, "pinch force"}}}, NULL},
     {"palmar_fixed",
-     {"side", 3, {{PIC_INDEX_GRIP_N, 0, "grip"}, {PIC_ACTIVATION_PCT, MUS_FDS, "FDS"}, {PIC_ACTIVATION_PCT, MUS_FDP, "FDP"}}},
+     {"side",
+      3,
+      {{PIC_INDEX_GRIP_N, 0, "grip"}, {PIC_ACTIVATION_PCT, MUS_FDS, "FDS"}, {PIC_ACTIVATION_PCT, MUS_FDP, "FDP"}}},
      NULL},
     {"palmar_dynamic", {"side", 2, {{PIC_INDEX_GRIP_N, 0, "grip"}, {PIC_OBJECT_MOVED_MM, 0, "cylinder moved"}}}, NULL},
     {"finger", {"side", 2, {{PIC_INDEX_ANGLES, 0, NULL}, {PIC_TARGET_ANGLES, 0, "target"}}}, finger_targets},
@@ -66,7 +65,4 @@ void picture_fill(const char *experiment, const void *spec, struct picture *out)
     if (i >= 0 && ROWS[i].targets && spec) ROWS[i].targets(spec, out);
 }
 
-const char *picture_row(int i)
-{
-    return i >= 0 && (size_t)i < NROWS ? ROWS[i].experiment : NULL;
-}
+const char *picture_row(int i) { return i >= 0 && (size_t)i < NROWS ? ROWS[i].experiment : NULL; }

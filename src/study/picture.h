@@ -31,8 +31,8 @@ enum picture_quantity {
 
 struct picture_figure {
     enum picture_quantity what;
-    int which;                   /* the pad or the muscle, where the quantity has one */
-    const char *label;           /* the words before the value, e.g. "pinch force" */
+    int which;         /* the pad or the muscle, where the quantity has one */
+    const char *label; /* the words before the value, e.g. "pinch force" */
 };
 
 #define PICTURE_MAX_FIGURES 4

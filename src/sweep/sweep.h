@@ -30,13 +30,13 @@
 #include "owned.h"
 #include <stddef.h>
 
-#define SWEEP_MAX_PARAMS 64      /* a registry sweep draws every row that applies: up to 64 */
-#define SWEEP_MAX_TARGETS 8      /* keys one parameter drives (its key plus its "with" list) */
-#define SWEEP_MAX_VALUES 1024    /* entries of a values list, or steps of a range */
+#define SWEEP_MAX_PARAMS 64   /* a registry sweep draws every row that applies: up to 64 */
+#define SWEEP_MAX_TARGETS 8   /* keys one parameter drives (its key plus its "with" list) */
+#define SWEEP_MAX_VALUES 1024 /* entries of a values list, or steps of a range */
 #define SWEEP_MAX_VARIANTS 100000
 #define SWEEP_MAX_COLLECT 32
 
-enum sweep_op { SWEEP_SET, SWEEP_SCALE, SWEEP_ADD, SWEEP_REST };   /* SWEEP_REST: a registry's op rest (estimates.h) */
+enum sweep_op { SWEEP_SET, SWEEP_SCALE, SWEEP_ADD, SWEEP_REST }; /* SWEEP_REST: a registry's op rest (estimates.h) */
 enum sweep_vtype { SWEEP_NUM, SWEEP_INT, SWEEP_STR, SWEEP_BOOL };
 enum sweep_source { SWEEP_VALUES, SWEEP_RANGE, SWEEP_NORMAL, SWEEP_UNIFORM, SWEEP_REGISTRY };
 /* The design of a registry sweep (mode = "registry", scenes/estimates/README.md): variant 0 is the nominal
@@ -53,66 +53,66 @@ enum sweep_design { SWEEP_NO_DESIGN, SWEEP_RANK, SWEEP_SOBOL, SWEEP_OAT };
 
 struct sweep_value {
     enum sweep_vtype type;
-    double num;                  /* SWEEP_NUM, SWEEP_INT, SWEEP_BOOL (0/1) */
-    char str[64];                /* SWEEP_STR */
-    int nominal;                 /* 1: the shipped value, applied to nothing (a registry sweep's nominal) */
-    int choice;                  /* a registry choice row: the alternative's index (rank correlations) */
+    double num;   /* SWEEP_NUM, SWEEP_INT, SWEEP_BOOL (0/1) */
+    char str[64]; /* SWEEP_STR */
+    int nominal;  /* 1: the shipped value, applied to nothing (a registry sweep's nominal) */
+    int choice;   /* a registry choice row: the alternative's index (rank correlations) */
 };
 
 struct sweep_target {
-    char key[256];               /* as written */
-    int is_data;                 /* 1: data:TABLE:ROW:COLUMN */
-    char table[256], row[64], col[64];   /* data targets: table path relative to the data folder */
+    char key[256];                     /* as written */
+    int is_data;                       /* 1: data:TABLE:ROW:COLUMN */
+    char table[256], row[64], col[64]; /* data targets: table path relative to the data folder */
     enum sweep_op op;
-    double gain;                 /* value x gain is applied; 1 by default */
-    int line;                    /* sweep file line (a registry sweep: the registry file's line) */
-    const char *file;            /* NULL: the sweep file; a registry sweep: the registry file of the row */
+    double gain;      /* value x gain is applied; 1 by default */
+    int line;         /* sweep file line (a registry sweep: the registry file's line) */
+    const char *file; /* NULL: the sweep file; a registry sweep: the registry file of the row */
 };
 /* The file a target's errors name. */
 #define SWEEP_TFILE(sw, t) ((t)->file ? (t)->file : (sw)->path)
 
 struct sweep_param {
-    char name[128];              /* column name in sweep.tsv: "name", else the key */
+    char name[128]; /* column name in sweep.tsv: "name", else the key */
     int line;
     enum sweep_source source;
     int ntargets;
     struct sweep_target target[SWEEP_MAX_TARGETS];
-    int nvalues;                 /* SWEEP_VALUES, and SWEEP_RANGE after expansion into its steps */
+    int nvalues; /* SWEEP_VALUES, and SWEEP_RANGE after expansion into its steps */
     struct sweep_value *values;
-    double lo, hi;               /* range, uniform; optional truncation of normal (-inf, inf: none) */
-    double mean, sd;             /* normal */
-    struct est_row *est;         /* SWEEP_REGISTRY: the registry row drawn (owned) */
+    double lo, hi;       /* range, uniform; optional truncation of normal (-inf, inf: none) */
+    double mean, sd;     /* normal */
+    struct est_row *est; /* SWEEP_REGISTRY: the registry row drawn (owned) */
 };
 
 struct sweep {
-    char path[1024];             /* the sweep file as given */
-    char name[128];              /* its base name without .cfg */
-    char base[2064];             /* base scene path, resolved relative to the sweep file */
-    int random;                  /* mode: 0 grid, 1 random (also a registry sweep: draws, no grid) */
-    enum sweep_design design;    /* mode = "registry": its design; SWEEP_NO_DESIGN otherwise */
-    char experiment[64];         /* registry sweeps: the base scene's experiment, which rows apply to */
-    char registry[1024];         /* registry sweeps: the folder of estimates read */
-    char sequence[24];           /* registry sweeps: "sobol", "latin hypercube" or "none" */
+    char path[1024];          /* the sweep file as given */
+    char name[128];           /* its base name without .cfg */
+    char base[2064];          /* base scene path, resolved relative to the sweep file */
+    int random;               /* mode: 0 grid, 1 random (also a registry sweep: draws, no grid) */
+    enum sweep_design design; /* mode = "registry": its design; SWEEP_NO_DESIGN otherwise */
+    char experiment[64];      /* registry sweeps: the base scene's experiment, which rows apply to */
+    char registry[1024];      /* registry sweeps: the folder of estimates read */
+    char sequence[24];        /* registry sweeps: "sobol", "latin hypercube" or "none" */
     int draws;
     unsigned long long seed;
     int nparams;
     struct sweep_param param[SWEEP_MAX_PARAMS];
-    int trajectories;            /* 1: variants write their trajectories too (sweep key trajectories) */
-    char only_case[64];          /* sweep key case: every variant runs that case alone (run --case); "" all */
-    int viewer;                  /* 1: variants write view.html (handsim run --viewer), and DIR/view.html lists
+    int trajectories;                    /* 1: variants write their trajectories too (sweep key trajectories) */
+    char only_case[64];                  /* sweep key case: every variant runs that case alone (run --case); "" all */
+    int viewer;                          /* 1: variants write view.html (handsim run --viewer), and DIR/view.html lists
                                     them (sweep key viewer; sweep_view.c) */
-    int ncollect;                /* 0: every quantity */
-    char collect[SWEEP_MAX_COLLECT][64];   /* fnmatch patterns of quantity names */
-    int collect_line;            /* sweep file line of collect */
-    unsigned long long data_hash;   /* sweep_data_hash of the data folder, set by the caller (sweep_main) before
+    int ncollect;                        /* 0: every quantity */
+    char collect[SWEEP_MAX_COLLECT][64]; /* fnmatch patterns of quantity names */
+    int collect_line;                    /* sweep file line of collect */
+    unsigned long long data_hash;        /* sweep_data_hash of the data folder, set by the caller (sweep_main) before
                                        variants are written: part of a variant's identity; 0: none */
-    int chunk;                   /* variants per Slurm array task */
+    int chunk;                           /* variants per Slurm array task */
     char slurm_time[32], slurm_partition[64];
     int slurm_cpus;
-    const struct own_ledger *own;   /* the sweep folder's stamp (owned.h), where everything the sweep writes there
+    const struct own_ledger *own; /* the sweep folder's stamp (owned.h), where everything the sweep writes there
                                        is recorded; NULL: nothing is (a dry run) */
     int nvariants;
-    struct sweep_value *value;   /* [nvariants * nparams]: variant v's value of parameter p */
+    struct sweep_value *value; /* [nvariants * nparams]: variant v's value of parameter p */
 };
 
 /* Read and expand a sweep file; every path of every target is checked against the base scene (and
@@ -126,7 +126,7 @@ int sweep_load_with(const char *path, const char *data_dir, int draws, enum swee
  * messages and places it: the base scene and includes are looked up beside path. */
 int sweep_load_text(const char *text, size_t len, const char *path, const char *data_dir, struct sweep *sw,
                     struct hs_error *err);
-void sweep_free(struct sweep *sw);   /* accepts a zeroed or failed sweep */
+void sweep_free(struct sweep *sw); /* accepts a zeroed or failed sweep */
 
 const struct sweep_value *sweep_value_of(const struct sweep *sw, int variant, int param);
 /* The value as text: numbers "%.10g", strings as they are, bools true/false. */

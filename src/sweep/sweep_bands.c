@@ -32,14 +32,15 @@
 struct band {
     double nominal, p05, p50, p95, mean, p05h, p95h, noise;
     int n, failed;
-    char why[400];               /* why the failed draws gave no figure: the commonest reason, its count */
-    int top[3];                  /* parameter indices, -1 none */
-    double topv[3], topt[3];     /* rho, or S_i with ST_i */
+    char why[400];           /* why the failed draws gave no figure: the commonest reason, its count */
+    int top[3];              /* parameter indices, -1 none */
+    double topv[3], topt[3]; /* rho, or S_i with ST_i */
 };
 
 static double value_of(const struct sweep_figure *f, int v)
 {
-    for (int k = 0; k < f->n; k++) if (f->var[k] == v) return f->val[k];
+    for (int k = 0; k < f->n; k++)
+        if (f->var[k] == v) return f->val[k];
     return NAN;
 }
 
@@ -62,9 +63,16 @@ static void top3(const double *score, const double *second, int d, int absolute,
 static int rank_indices(const struct sweep *sw, const struct sweep_figure *f, struct band *b)
 {
     int N = sw->draws, d = sw->nparams, n = 0;
-    double *y = malloc((size_t)N * sizeof *y), *x = malloc((size_t)N * sizeof *x), *rho = malloc((size_t)d * sizeof *rho);
+    double *y = malloc((size_t)N * sizeof *y), *x = malloc((size_t)N * sizeof *x),
+           *rho = malloc((size_t)d * sizeof *rho);
     int *var = malloc((size_t)N * sizeof *var);
-    if (!y || !x || !rho || !var) { free(y); free(x); free(rho); free(var); return -1; }
+    if (!y || !x || !rho || !var) {
+        free(y);
+        free(x);
+        free(rho);
+        free(var);
+        return -1;
+    }
     for (int k = 0; k < f->n; k++)
         if (f->var[k] >= 1 && f->var[k] <= N) y[n] = f->val[k], var[n++] = f->var[k];
     for (int p = 0; p < d; p++) {
@@ -73,7 +81,10 @@ static int rank_indices(const struct sweep *sw, const struct sweep_figure *f, st
     }
     b->noise = n > 3 ? 1.96 / sqrt(n - 1.0) : NAN;
     top3(rho, NULL, d, 1, b);
-    free(y); free(x); free(rho); free(var);
+    free(y);
+    free(x);
+    free(rho);
+    free(var);
     return 0;
 }
 
@@ -81,8 +92,16 @@ static int sobol_indices(const struct sweep *sw, const struct sweep_figure *f, s
 {
     int N = sw->draws, d = sw->nparams, n = 0;
     double *fA = malloc((size_t)N * sizeof *fA), *fB = malloc((size_t)N * sizeof *fB);
-    double *fAB = malloc((size_t)N * (size_t)d * sizeof *fAB), *S = malloc((size_t)d * sizeof *S), *ST = malloc((size_t)d * sizeof *ST);
-    if (!fA || !fB || !fAB || !S || !ST) { free(fA); free(fB); free(fAB); free(S); free(ST); return -1; }
+    double *fAB = malloc((size_t)N * (size_t)d * sizeof *fAB), *S = malloc((size_t)d * sizeof *S),
+           *ST = malloc((size_t)d * sizeof *ST);
+    if (!fA || !fB || !fAB || !S || !ST) {
+        free(fA);
+        free(fB);
+        free(fAB);
+        free(S);
+        free(ST);
+        return -1;
+    }
     /* the points j whose every run of the design reported the figure */
     for (int j = 0; j < N; j++) {
         double a = value_of(f, 1 + j), bb = value_of(f, 1 + N + j);
@@ -101,19 +120,24 @@ static int sobol_indices(const struct sweep *sw, const struct sweep_figure *f, s
     }
     b->noise = NAN;
     top3(S, ST, d, 0, b);
-    free(fA); free(fB); free(fAB); free(S); free(ST);
+    free(fA);
+    free(fB);
+    free(fAB);
+    free(S);
+    free(ST);
     return 0;
 }
 
 /* Why the draws that gave figure f no value failed: "K x REASON" for the commonest reason (the run's error, or
  * the reason its case was lost: sweep_figures.why), "; and K' other" for the rest; a draw with no known reason
  * did not report the figure (e.g. a rank only given to the muscles that move its DoF). */
-static void why_failed(const struct sweep *sw, const struct sweep_figures *fs, const struct sweep_figure *f, struct band *b)
+static void why_failed(const struct sweep *sw, const struct sweep_figures *fs, const struct sweep_figure *f,
+                       struct band *b)
 {
     b->why[0] = '\0';
     if (b->failed <= 0) return;
     const int N = sw->draws;
-    char (*r)[300] = calloc((size_t)N, sizeof *r);
+    char(*r)[300] = calloc((size_t)N, sizeof *r);
     if (!r) return;
     int nr = 0;
     for (int v = 1; v <= N; v++) {
@@ -142,7 +166,11 @@ static int band_of(const struct sweep *sw, const struct sweep_figure *f, struct 
 {
     int N = sw->draws, half = N / 2, n = 0, nh = 0;
     double *all = malloc((size_t)(N + 1) * sizeof *all), *h = malloc((size_t)(N + 1) * sizeof *h);
-    if (!all || !h) { free(all); free(h); return -1; }
+    if (!all || !h) {
+        free(all);
+        free(h);
+        return -1;
+    }
     for (int k = 0; k < f->n; k++) {
         int v = f->var[k];
         if (v >= 1 && v <= N) all[n++] = f->val[k];
@@ -188,9 +216,11 @@ static void md_failed(FILE *f, const struct sweep *sw, const struct band *b)
 static void md_row(FILE *f, const struct sweep *sw, const struct sweep_figure *fg, const struct band *b)
 {
     fprintf(f, "| %s | %s | %s |", fg->cas, fg->qty, fg->unit);
-    if (isfinite(b->nominal)) fprintf(f, " %.4g |", b->nominal); else fprintf(f, " (failed) |");
+    if (isfinite(b->nominal)) fprintf(f, " %.4g |", b->nominal);
+    else fprintf(f, " (failed) |");
     if (b->n == 0) fprintf(f, " | | |"), md_failed(f, sw, b);
-    else if (strcmp(fg->unit, "bool") == 0) fprintf(f, " true in %.0f %% of draws | | |", 100 * b->mean), md_failed(f, sw, b);
+    else if (strcmp(fg->unit, "bool") == 0)
+        fprintf(f, " true in %.0f %% of draws | | |", 100 * b->mean), md_failed(f, sw, b);
     else {
         double w = b->p95 - b->p05, mv = fmax(fabs(b->p05h - b->p05), fabs(b->p95h - b->p95));
         fprintf(f, " %.4g | [%.4g, %.4g] |", b->p50, b->p05, b->p95);
@@ -201,7 +231,8 @@ static void md_row(FILE *f, const struct sweep *sw, const struct sweep_figure *f
     for (int t = 0; t < 3; t++) {
         char s[200];
         top_text(sw, b, t, s, sizeof s);
-        if (s[0] && sw->design != SWEEP_SOBOL && fabs(b->topv[t]) < b->noise) fprintf(f, "%s%s (noise)", t ? ", " : " ", s);
+        if (s[0] && sw->design != SWEEP_SOBOL && fabs(b->topv[t]) < b->noise)
+            fprintf(f, "%s%s (noise)", t ? ", " : " ", s);
         else fprintf(f, "%s%s", t ? (s[0] ? ", " : "") : " ", s);
     }
     fprintf(f, " |\n");
@@ -212,8 +243,14 @@ static void md_row(FILE *f, const struct sweep *sw, const struct sweep_figure *f
 static void md_failures(FILE *f, const struct sweep *sw, const struct sweep_figures *fs)
 {
     int N = sw->draws, d = sw->nparams, nfail = 0;
-    double *fail = calloc((size_t)N, sizeof *fail), *x = malloc((size_t)N * sizeof *x), *rho = malloc((size_t)d * sizeof *rho);
-    if (!fail || !x || !rho) { free(fail); free(x); free(rho); return; }
+    double *fail = calloc((size_t)N, sizeof *fail), *x = malloc((size_t)N * sizeof *x),
+           *rho = malloc((size_t)d * sizeof *rho);
+    if (!fail || !x || !rho) {
+        free(fail);
+        free(x);
+        free(rho);
+        return;
+    }
     for (int j = 0; j < N; j++) fail[j] = 1;
     for (int i = 0; i < fs->n; i++)
         for (int k = 0; k < fs->f[i].n; k++)
@@ -226,9 +263,14 @@ static void md_failures(FILE *f, const struct sweep *sw, const struct sweep_figu
         }
         struct band b;
         top3(rho, NULL, d, 1, &b);
-        fprintf(f, "%d of the %d draws failed (no figure at all; `summary.md` lists them with their error). Failure goes with", nfail, N);
-        for (int t = 0; t < 3 && b.top[t] >= 0; t++) fprintf(f, "%s %s (rho %+.2f)", t ? "," : "", sw->param[b.top[t]].name, b.topv[t]);
-        fprintf(f, " (noise: |rho| below %.2f). The bands below are over the draws that succeeded.\n\n", 1.96 / sqrt(N - 1.0));
+        fprintf(
+            f,
+            "%d of the %d draws failed (no figure at all; `summary.md` lists them with their error). Failure goes with",
+            nfail, N);
+        for (int t = 0; t < 3 && b.top[t] >= 0; t++)
+            fprintf(f, "%s %s (rho %+.2f)", t ? "," : "", sw->param[b.top[t]].name, b.topv[t]);
+        fprintf(f, " (noise: |rho| below %.2f). The bands below are over the draws that succeeded.\n\n",
+                1.96 / sqrt(N - 1.0));
     }
     free(fail), free(x), free(rho);
 }
@@ -242,16 +284,20 @@ static void md_head(FILE *f, const struct sweep *sw, const struct sweep_figures 
     if (sw->design == SWEEP_SOBOL) fprintf(f, ", Saltelli's A/B/AB_i design: %d runs in all", sw->nvariants - 1);
     fprintf(f, "); nominal = every row at its shipped value.");
     if (sw->design == SWEEP_RANK)
-        fprintf(f, " What a figure hangs on is by rank correlation: first-order Sobol indices need N (d + 2) = %d runs "
-                   "here, %d times this study (`UNCERTAINTY_DESIGN=sobol make uncertainty`, or `--slurm`).",
+        fprintf(f,
+                " What a figure hangs on is by rank correlation: first-order Sobol indices need N (d + 2) = %d runs "
+                "here, %d times this study (`UNCERTAINTY_DESIGN=sobol make uncertainty`, or `--slurm`).",
                 sw->draws * (sw->nparams + 2), sw->nparams + 2);
     fprintf(f, " Rows drawn:");
     for (int p = 0; p < sw->nparams; p++) fprintf(f, "%s %s", p ? "," : "", sw->param[p].name);
     fprintf(f, ".\n\n");
     md_failures(f, sw, fs);
-    fprintf(f, "| case | quantity | unit | nominal | median | 5-95 %% band | half the draws move its ends by | failed | hangs on (%s) |\n"
-               "|---|---|---|---|---|---|---|---|---|\n",
-            sw->design == SWEEP_SOBOL ? "first-order Sobol index S, total ST" : "Spearman's rho; (noise): below 1.96/sqrt(n-1)");
+    fprintf(f,
+            "| case | quantity | unit | nominal | median | 5-95 %% band | half the draws move its ends by | failed | "
+            "hangs on (%s) |\n"
+            "|---|---|---|---|---|---|---|---|---|\n",
+            sw->design == SWEEP_SOBOL ? "first-order Sobol index S, total ST"
+                                      : "Spearman's rho; (noise): below 1.96/sqrt(n-1)");
 }
 
 /* bands.md shows every figure of an experiment up to MD_ALL of them; beyond (sensitivity reports about 1400, all
@@ -265,8 +311,15 @@ static int write_bands(const struct sweep *sw, const char *dir, const struct swe
     char *tsv = NULL, *md = NULL;
     size_t tl = 0, ml = 0;
     FILE *t = open_memstream(&tsv, &tl), *m = open_memstream(&md, &ml);
-    if (!t || !m) { if (t) fclose(t); if (m) fclose(m); free(tsv); free(md); return hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory"); }
-    fprintf(t, "experiment\tcase\tquantity\tunit\tnominal\tp05\tp50\tp95\tdraws\tfailed\tmean\tp05_half\tp95_half\tmethod\ttop1\ttop2\ttop3\tnoise\tfailed_why\n");
+    if (!t || !m) {
+        if (t) fclose(t);
+        if (m) fclose(m);
+        free(tsv);
+        free(md);
+        return hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
+    }
+    fprintf(t, "experiment\tcase\tquantity\tunit\tnominal\tp05\tp50\tp95\tdraws\tfailed\tmean\tp05_half\tp95_"
+               "half\tmethod\ttop1\ttop2\ttop3\tnoise\tfailed_why\n");
     md_head(m, sw, fs);
     int rc = HS_OK;
     struct band *all = calloc((size_t)fs->n + 1, sizeof *all);
@@ -274,7 +327,10 @@ static int write_bands(const struct sweep *sw, const char *dir, const struct swe
     for (int i = 0; i < fs->n && !rc; i++) {
         const struct sweep_figure *fg = &fs->f[i];
         struct band b;
-        if (band_of(sw, fg, &b)) { rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory"); break; }
+        if (band_of(sw, fg, &b)) {
+            rc = hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
+            break;
+        }
         why_failed(sw, fs, fg, &b);
         all[i] = b;
         fprintf(t, "%s\t%s\t%s\t%s", fg->exp, fg->cas, fg->qty, fg->unit);
@@ -291,7 +347,7 @@ static int write_bands(const struct sweep *sw, const char *dir, const struct swe
         fprintf(t, "\t%s\n", b.why);
         if (fs->n <= MD_ALL) md_row(m, sw, fg, &b);
     }
-    if (!rc && fs->n > MD_ALL) {   /* the widest bands, widest first */
+    if (!rc && fs->n > MD_ALL) { /* the widest bands, widest first */
         unsigned char *shown = calloc((size_t)fs->n, 1);
         for (int k = 0; k < MD_SHOWN && shown; k++) {
             int best = -1;
@@ -302,8 +358,10 @@ static int write_bands(const struct sweep *sw, const char *dir, const struct swe
             md_row(m, sw, &fs->f[best], &all[best]);
         }
         free(shown);
-        fprintf(m, "\n%s reports %d figures: shown are the %d with the widest 5-95 %% bands; "
-                   "`uncertainty/bands.tsv` holds every one.\n", sw->experiment, fs->n, MD_SHOWN);
+        fprintf(m,
+                "\n%s reports %d figures: shown are the %d with the widest 5-95 %% bands; "
+                "`uncertainty/bands.tsv` holds every one.\n",
+                sw->experiment, fs->n, MD_SHOWN);
     }
     free(all);
     fputc('\n', m);

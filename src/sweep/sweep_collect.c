@@ -28,7 +28,8 @@
 #include <unistd.h>
 
 
-static struct sweep_figure *figure_get(struct sweep_figures *fs, const char *e, const char *c, const char *q, const char *u)
+static struct sweep_figure *figure_get(struct sweep_figures *fs, const char *e, const char *c, const char *q,
+                                       const char *u)
 {
     /* rows of every results.tsv come in the same order: try the one after the last match first */
     for (int k = 0; k < fs->n; k++) {
@@ -74,7 +75,10 @@ static int figure_add(struct sweep_figure *f, double v, int variant)
 
 static void figures_free(struct sweep_figures *fs)
 {
-    for (int i = 0; i < fs->n; i++) { free(fs->f[i].val); free(fs->f[i].var); }
+    for (int i = 0; i < fs->n; i++) {
+        free(fs->f[i].val);
+        free(fs->f[i].var);
+    }
     free(fs->f);
     for (int v = 0; v < fs->nvariants && fs->why; v++) free(fs->why[v]);
     free(fs->why);
@@ -91,11 +95,12 @@ static void reason_key(const char *in, size_t len, char *out, size_t n)
     for (size_t i = 0; i < len && o + 1 < n; i++) {
         const char c = in[i];
         const char p = i ? in[i - 1] : ' ';
-        const int in_word = (p >= 'a' && p <= 'z') || (p >= 'A' && p <= 'Z') || p == '_';   /* DI1t, d3_x: a name */
+        const int in_word = (p >= 'a' && p <= 'z') || (p >= 'A' && p <= 'Z') || p == '_'; /* DI1t, d3_x: a name */
         if (!in_word && ((c >= '0' && c <= '9') ||
                          ((c == '.' || c == '-' || c == '+') && i + 1 < len && in[i + 1] >= '0' && in[i + 1] <= '9'))) {
             while (i + 1 < len && ((in[i + 1] >= '0' && in[i + 1] <= '9') || in[i + 1] == '.' ||
-                                   ((in[i + 1] == 'e') && i + 2 < len && (in[i + 2] == '-' || (in[i + 2] >= '0' && in[i + 2] <= '9')))))
+                                   ((in[i + 1] == 'e') && i + 2 < len &&
+                                    (in[i + 2] == '-' || (in[i + 2] >= '0' && in[i + 2] <= '9')))))
                 i += in[i + 1] == 'e' ? 2 : 1;
             if (!(o > 0 && out[o - 1] == '#')) out[o++] = '#';
         } else out[o++] = c == '\t' || c == '\n' || c == '\r' ? ' ' : c;
@@ -156,7 +161,8 @@ void sweep_why_of(const struct sweep_figures *fs, int v, const char *cas, char *
 static int wanted(const struct sweep *sw, const char *quantity)
 {
     if (sw->ncollect == 0) return 1;
-    for (int i = 0; i < sw->ncollect; i++) if (fnmatch(sw->collect[i], quantity, 0) == 0) return 1;
+    for (int i = 0; i < sw->ncollect; i++)
+        if (fnmatch(sw->collect[i], quantity, 0) == 0) return 1;
     return 0;
 }
 
@@ -166,8 +172,10 @@ static void md(char *out, size_t n, const char *in)
 {
     size_t o = 0;
     for (; *in && o + 3 < n; in++) {
-        if (*in == '|') { out[o++] = '\\'; out[o++] = '|'; }
-        else out[o++] = (*in == '\n' || *in == '\t' || *in == '\r') ? ' ' : *in;
+        if (*in == '|') {
+            out[o++] = '\\';
+            out[o++] = '|';
+        } else out[o++] = (*in == '\n' || *in == '\t' || *in == '\r') ? ' ' : *in;
     }
     out[o] = '\0';
 }
@@ -204,7 +212,10 @@ static const char *status_of(const struct sweep *sw, const char *dir, int v, cha
     const char *line = e, *pick = NULL;
     for (const char *s = e; *s; s = strchr(s, '\n') ? strchr(s, '\n') + 1 : s + strlen(s)) {
         if (!pick && s[0] && s[0] != '\n') pick = s;
-        if (strncmp(s, "handsim: ", 9) == 0) { pick = s; break; }
+        if (strncmp(s, "handsim: ", 9) == 0) {
+            pick = s;
+            break;
+        }
     }
     line = pick ? pick : "(no message)";
     size_t L = strcspn(line, "\n");
@@ -236,10 +247,13 @@ static void param_desc(const struct sweep_param *p, char *out, size_t n)
     case SWEEP_REGISTRY: {
         const struct est_row *r = p->est;
         if (r->dist == EST_CHOICE) {
-            for (int i = 0; i < r->nchoices && o < n; i++) o += (size_t)snprintf(out + o, n - o, "%s%s", i ? " | " : "", r->choice[i]);
-        } else if (r->dist == EST_NORMAL) snprintf(out, n, "normal, mean %g, sd %g (+-3 sd), nominal %g %s", r->a, r->b, r->nominal, r->unit);
-        else snprintf(out, n, "%s in [%g, %g], nominal %g %s", r->dist == EST_UNIFORM ? "uniform" : "log-uniform", r->a, r->b,
-                      r->nominal, r->unit);
+            for (int i = 0; i < r->nchoices && o < n; i++)
+                o += (size_t)snprintf(out + o, n - o, "%s%s", i ? " | " : "", r->choice[i]);
+        } else if (r->dist == EST_NORMAL)
+            snprintf(out, n, "normal, mean %g, sd %g (+-3 sd), nominal %g %s", r->a, r->b, r->nominal, r->unit);
+        else
+            snprintf(out, n, "%s in [%g, %g], nominal %g %s", r->dist == EST_UNIFORM ? "uniform" : "log-uniform", r->a,
+                     r->b, r->nominal, r->unit);
         break;
     }
     }
@@ -250,10 +264,10 @@ static void param_desc(const struct sweep_param *p, char *out, size_t n)
 enum { MAX_Q_SEEN = 512 };
 
 struct gathered {
-    char *status;                /* per variant: 'o' ok, 'f' failed, 'i' invalid, 's' stale, 'm' missing */
-    char (*errline)[300];        /* a failed or invalid variant's first error line */
-    struct sweep_figures fs;           /* the wanted figures of the ok variants */
-    char (*q_seen)[64];          /* the quantities the ok variants report, for the collect check */
+    char *status;            /* per variant: 'o' ok, 'f' failed, 'i' invalid, 's' stale, 'm' missing */
+    char (*errline)[300];    /* a failed or invalid variant's first error line */
+    struct sweep_figures fs; /* the wanted figures of the ok variants */
+    char (*q_seen)[64];      /* the quantities the ok variants report, for the collect check */
     int nq_seen, nok, nfail, nmiss, ninvalid;
 };
 
@@ -302,8 +316,12 @@ static int gather_ok(const struct sweep *sw, const char *dir, int v, FILE *out, 
                 table_cell(t, r, cu));
         char *end;
         double x = strtod(table_cell(t, r, cv), &end);
-        struct sweep_figure *f = figure_get(&g->fs, table_cell(t, r, ce), table_cell(t, r, cc), q, table_cell(t, r, cu));
-        if (!f || (!*end && isfinite(x) && figure_add(f, x, v))) { table_free(t); return -1; }
+        struct sweep_figure *f = figure_get(&g->fs, table_cell(t, r, ce), table_cell(t, r, cc), q,
+                                            table_cell(t, r, cu));
+        if (!f || (!*end && isfinite(x) && figure_add(f, x, v))) {
+            table_free(t);
+            return -1;
+        }
     }
     table_free(t);
     return 0;
@@ -318,14 +336,16 @@ static int gather(const struct sweep *sw, const char *dir, FILE *out, struct gat
     g->q_seen = calloc(MAX_Q_SEEN, sizeof *g->q_seen);
     g->fs.why = calloc((size_t)sw->nvariants, sizeof *g->fs.why);
     g->fs.nvariants = g->fs.why ? sw->nvariants : 0;
-    if (!g->status || !g->errline || !g->q_seen || !g->fs.why) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    if (!g->status || !g->errline || !g->q_seen || !g->fs.why)
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
     for (int v = 0; v < sw->nvariants; v++) {
         const char *st = status_of(sw, dir, v, g->errline[v], sizeof g->errline[v]);
         if (strcmp(st, "ok") == 0) {
             int r = gather_ok(sw, dir, v, out, g);
             if (r < 0) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
             if (r > 0) st = "failed";
-            else if (why_from_log(dir, v, "log.txt", &g->fs.why[v])) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+            else if (why_from_log(dir, v, "log.txt", &g->fs.why[v]))
+                return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
         }
         /* a failed run's lost cases first (they say why more closely), then its error for every case */
         if ((st[0] == 'f' || st[0] == 'i') && (why_from_log(dir, v, "error.txt", &g->fs.why[v]) ||
@@ -366,7 +386,7 @@ static int check_collect(const struct sweep *sw, const struct gathered *g, struc
 /* ---- statistics ------------------------------------------------------------------------------ */
 
 struct figure_stats {
-    double mean, sd;             /* sd: sample (n - 1), NAN for one value */
+    double mean, sd; /* sd: sample (n - 1), NAN for one value */
     double min, q05, q25, median, q75, q95, max;
 };
 
@@ -405,10 +425,14 @@ static void summary_head(FILE *f, const struct sweep *sw, const struct gathered 
 {
     fprintf(f, "# Sweep %s\n\n", sw->name);
     fprintf(f, "Sweep file `%s`, base scene `%s`; %s mode", sw->path, sw->base,
-            sw->design ? "registry" : sw->random ? "random" : "grid");
+            sw->design   ? "registry"
+            : sw->random ? "random"
+                         : "grid");
     if (sw->design)
         fprintf(f, " (%s design, %d draws, %s points; variant 0 the base scene; bands in `bands.md`)",
-                sw->design == SWEEP_SOBOL ? "Sobol-index" : sw->design == SWEEP_OAT ? "one-at-a-time" : "rank",
+                sw->design == SWEEP_SOBOL ? "Sobol-index"
+                : sw->design == SWEEP_OAT ? "one-at-a-time"
+                                          : "rank",
                 sw->design == SWEEP_OAT ? sw->nparams : sw->draws, sw->sequence);
     else if (sw->random) fprintf(f, " (seed %llu)", sw->seed);
     fprintf(f, ", %d variants: %d ok, %d failed", sw->nvariants, g->nok, g->nfail - g->ninvalid);
@@ -426,7 +450,11 @@ static void summary_head(FILE *f, const struct sweep *sw, const struct gathered 
             const struct sweep_target *tg = &sw->param[p].target[t];
             char k[300];
             md(k, sizeof k, tg->key);
-            fprintf(f, "%s`%s` (%s", t ? ", " : "", k, tg->op == SWEEP_SCALE ? "scale" : tg->op == SWEEP_ADD ? "add" : tg->op == SWEEP_REST ? "rest" : "set");
+            fprintf(f, "%s`%s` (%s", t ? ", " : "", k,
+                    tg->op == SWEEP_SCALE  ? "scale"
+                    : tg->op == SWEEP_ADD  ? "add"
+                    : tg->op == SWEEP_REST ? "rest"
+                                           : "set");
             if (tg->gain != 1) fprintf(f, ", gain %g", tg->gain);
             fprintf(f, ")");
         }
@@ -445,13 +473,18 @@ static int summary_figures(FILE *f, const struct gathered *g)
     fprintf(f, "\n## Figures over the %d variants that ran\n\n", g->nok);
     int multi_exp = 0;
     for (int i = 1; i < fs->n; i++) multi_exp |= strcmp(fs->f[i].exp, fs->f[0].exp) != 0;
-    fprintf(f, "| %scase | quantity | unit | n | mean | sd | min | 5%% | 25%% | median | 75%% | 95%% | max |\n|%s---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    fprintf(f,
+            "| %scase | quantity | unit | n | mean | sd | min | 5%% | 25%% | median | 75%% | 95%% | max "
+            "|\n|%s---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
             multi_exp ? "experiment | " : "", multi_exp ? "---|" : "");
     for (int i = 0; i < fs->n; i++) {
         const struct sweep_figure *fg = &fs->f[i];
         if (multi_exp) fprintf(f, "| %s ", fg->exp);
         fprintf(f, "| %s | %s | %s | %d |", fg->cas, fg->qty, fg->unit, fg->n);
-        if (fg->n == 0) { fprintf(f, " | | | | | | | | |\n"); continue; }
+        if (fg->n == 0) {
+            fprintf(f, " | | | | | | | | |\n");
+            continue;
+        }
         struct figure_stats st;
         if (figure_stats(fg, &st)) return -1;
         if (fg->n > 1) fprintf(f, " %.6g | %.4g |", st.mean, st.sd);
@@ -473,7 +506,12 @@ static void summary_correlations(FILE *f, const struct sweep *sw, const struct g
     if (!nnum || !g->fs.n || g->nok <= 2) return;
     fprintf(f, "\n## Correlation with the varied values\n\nPearson's r between each figure and each numeric "
                "parameter over the variants that ran (empty where either does not vary).\n\n| case | quantity |");
-    for (int p = 0; p < sw->nparams; p++) if (numeric[p]) { char nm[160]; md(nm, sizeof nm, sw->param[p].name); fprintf(f, " %s |", nm); }
+    for (int p = 0; p < sw->nparams; p++)
+        if (numeric[p]) {
+            char nm[160];
+            md(nm, sizeof nm, sw->param[p].name);
+            fprintf(f, " %s |", nm);
+        }
     fprintf(f, "\n|---|---|");
     for (int p = 0; p < nnum; p++) fprintf(f, "---|");
     fprintf(f, "\n");
@@ -514,7 +552,8 @@ static void summary_failures(FILE *f, const struct sweep *sw, const struct gathe
         int shown = 0;
         for (int v = 0; v < sw->nvariants; v++)
             if (g->status[v] == 'm' || g->status[v] == 's') {
-                if (shown++ < 200) fprintf(f, "%s%04d%s", shown > 1 ? ", " : "", v, g->status[v] == 's' ? " (stale)" : "");
+                if (shown++ < 200)
+                    fprintf(f, "%s%04d%s", shown > 1 ? ", " : "", v, g->status[v] == 's' ? " (stale)" : "");
             }
         fprintf(f, "%s\n", shown > 200 ? ", ..." : "");
     }
@@ -551,8 +590,8 @@ int sweep_collect(const struct sweep *sw, const char *dir, int *nfailed, int *nm
         if (oom) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
         else if (own_write(sw->own, path, text, len)) rc = hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write");
     }
-    if (!rc && sw->design) rc = sweep_bands_write(sw, dir, &g.fs, err);   /* a registry sweep's bands */
-    if (!rc && sw->viewer) rc = sweep_view_write(sw, dir, err);   /* the variants' views, to choose from */
+    if (!rc && sw->design) rc = sweep_bands_write(sw, dir, &g.fs, err); /* a registry sweep's bands */
+    if (!rc && sw->viewer) rc = sweep_view_write(sw, dir, err);         /* the variants' views, to choose from */
     free(text);
     free(tsv);
     if (nfailed) *nfailed = g.nfail;

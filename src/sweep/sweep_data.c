@@ -3,7 +3,7 @@
  * table.c (table_set, table_write), and the checksum of the data a run reads (sweep_data_hash).
  * Contract: the original tables are never written, and every line of a copy that no target names is
  * the original's byte for byte. */
-#define _XOPEN_SOURCE 700   /* symlink, scandir */
+#define _XOPEN_SOURCE 700 /* symlink, scandir */
 #include "sweep_internal.h"
 #include "estimates.h"
 #include "sweep.h"
@@ -36,15 +36,20 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
     if (eq) {
         keycol = -1;
         for (int i = 0; i < tb->ncols; i++)
-            if (strlen(tb->cols[i]) == (size_t)(eq - t->row) && memcmp(tb->cols[i], t->row, (size_t)(eq - t->row)) == 0) keycol = i;
+            if (strlen(tb->cols[i]) == (size_t)(eq - t->row) && memcmp(tb->cols[i], t->row, (size_t)(eq - t->row)) == 0)
+                keycol = i;
         rowval = eq + 1;
         if (keycol < 0)
-            return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key, "%s has no column '%.*s' to choose the row by", t->table,
+            return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key,
+                           "%s has no column '%.*s' to choose the row by", t->table,
                            (int)(eq - t->row) < 63 ? (int)(eq - t->row) : 63, t->row);
     }
     if (strcmp(t->col, "*") != 0) {
-        for (int i = 1; i < tb->ncols; i++) if (strcmp(tb->cols[i], t->col) == 0) col = i;
-        if (col < 0) return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key, "%s has no column '%s' (besides its first)", t->table, t->col);
+        for (int i = 1; i < tb->ncols; i++)
+            if (strcmp(tb->cols[i], t->col) == 0) col = i;
+        if (col < 0)
+            return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key,
+                           "%s has no column '%s' (besides its first)", t->table, t->col);
     }
     for (int r = 0; r < tb->nrows && rc == HS_OK; r++) {
         if (strcmp(t->row, "*") != 0 && strcmp(table_cell(tb, r, keycol), rowval) != 0) continue;
@@ -59,7 +64,7 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
                 base = strtod(cell, &end);
                 isnum = !*end && isfinite(base);
             }
-            if (col < 0 && !isnum) continue;   /* '*': the numeric cells only (not notes) */
+            if (col < 0 && !isnum) continue; /* '*': the numeric cells only (not notes) */
             if (v->type == SWEEP_STR) snprintf(repl, sizeof repl, "%s", v->str);
             else if (v->type == SWEEP_BOOL) snprintf(repl, sizeof repl, "%s", v->num != 0 ? "true" : "false");
             else if (t->op != SWEEP_SET && !isnum) {
@@ -80,9 +85,11 @@ static int data_edit(const struct sweep *sw, const struct sweep_target *t, const
         }
     }
     if (rc == HS_OK && !rowseen)
-        rc = hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key, "%s has no row '%s' (rows are named by their first column, or COLUMN=VALUE)", t->table, t->row);
+        rc = hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key,
+                     "%s has no row '%s' (rows are named by their first column, or COLUMN=VALUE)", t->table, t->row);
     else if (rc == HS_OK && !matched)
-        rc = hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key, "%s: no numeric cell matches row '%s', column '%s'", t->table, t->row, t->col);
+        rc = hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key,
+                     "%s: no numeric cell matches row '%s', column '%s'", t->table, t->row, t->col);
     return rc;
 }
 
@@ -118,13 +125,15 @@ int sweep_data_links(const char *copy_root, const char *orig_root) { return real
 
 /* The variant's copy of table rel inside copy_root: every folder on the way made real (links to
  * the original entries beside it), the file itself rewritten. */
-int sweep_data_apply(const struct sweep *sw, const char *copy_root, const char *orig_root,
-                      const struct sweep_target *t, const struct sweep_value *v, struct hs_error *err)
+int sweep_data_apply(const struct sweep *sw, const char *copy_root, const char *orig_root, const struct sweep_target *t,
+                     const struct sweep_value *v, struct hs_error *err)
 {
     char copy[PATH_MAX], orig[PATH_MAX];
     snprintf(copy, sizeof copy, "%s", copy_root);
     snprintf(orig, sizeof orig, "%s", orig_root);
-    if (real_dir(copy, orig, 1)) return hs_fail(err, HS_EINTERNAL, copy, 0, t->key, "cannot make the variant's data folder: %s", strerror(errno));
+    if (real_dir(copy, orig, 1))
+        return hs_fail(err, HS_EINTERNAL, copy, 0, t->key, "cannot make the variant's data folder: %s",
+                       strerror(errno));
     char rel[256];
     snprintf(rel, sizeof rel, "%s", t->table);
     for (char *s = rel, *sl; (sl = strchr(s, '/')); s = sl + 1) {
@@ -132,13 +141,16 @@ int sweep_data_apply(const struct sweep *sw, const char *copy_root, const char *
         size_t lc = strlen(copy), lo = strlen(orig);
         snprintf(copy + lc, sizeof copy - lc, "/%s", s);
         snprintf(orig + lo, sizeof orig - lo, "/%s", s);
-        if (real_dir(copy, orig, 0)) return hs_fail(err, HS_EINTERNAL, copy, 0, t->key, "cannot make the variant's data folder: %s", strerror(errno));
+        if (real_dir(copy, orig, 0))
+            return hs_fail(err, HS_EINTERNAL, copy, 0, t->key, "cannot make the variant's data folder: %s",
+                           strerror(errno));
     }
     char file[PATH_MAX + 256];
     snprintf(file, sizeof file, "%s/%s", copy_root, t->table);
     struct table *tb = NULL;
     struct hs_error terr = {0};
-    if (table_load(file, &tb, &terr)) return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key, "cannot read %s/%s", orig_root, t->table);
+    if (table_load(file, &tb, &terr))
+        return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key, "cannot read %s/%s", orig_root, t->table);
     int rc = data_edit(sw, t, v, tb, err);
     char *edited = NULL;
     size_t len = 0;

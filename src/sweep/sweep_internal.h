@@ -21,8 +21,8 @@ int sweep_variant_scene(const struct sweep *sw, int v, struct scene_tree **cfg, 
 /* Dry run of every data target of variant v on the tables of data_dir (nothing written). */
 int sweep_check_data(const struct sweep *sw, int v, const char *data_dir, struct hs_error *err);
 /* Target t's value v written into the variant's copy (under copy_root) of its table from orig_root. */
-int sweep_data_apply(const struct sweep *sw, const char *copy_root, const char *orig_root,
-                     const struct sweep_target *t, const struct sweep_value *v, struct hs_error *err);
+int sweep_data_apply(const struct sweep *sw, const char *copy_root, const char *orig_root, const struct sweep_target *t,
+                     const struct sweep_value *v, struct hs_error *err);
 
 /* mode = "registry": the registry's rows that apply to the base scene's experiment become the parameters and
  * the design's variants their values (sweep_registry.c). root: the sweep file's tree; dir: its folder. */
@@ -40,7 +40,7 @@ struct sweep_figure {
     char exp[64], cas[64], qty[64], unit[32];
     int n, cap;
     double *val;
-    int *var;                    /* the variant of each value */
+    int *var; /* the variant of each value */
 };
 struct sweep_figures {
     int n, cap, hint;

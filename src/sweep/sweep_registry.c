@@ -26,13 +26,19 @@ static void to_value(const struct est_row *r, const struct est_value *e, int nom
     memset(out, 0, sizeof *out);
     out->nominal = nominal;
     out->type = SWEEP_NUM;
-    if (!e->is_choice) { out->num = e->num; return; }
+    if (!e->is_choice) {
+        out->num = e->num;
+        return;
+    }
     out->choice = e->choice;
     const char *txt = r->choice[e->choice];
     char *end;
     double x = strtod(txt, &end);
     if (txt[0] && !*end && isfinite(x)) out->num = x;
-    else { out->type = SWEEP_STR; snprintf(out->str, sizeof out->str, "%s", txt); }
+    else {
+        out->type = SWEEP_STR;
+        snprintf(out->str, sizeof out->str, "%s", txt);
+    }
 }
 
 /* A target from one of the row's keys (the syntax the reader checked). Errors about it name the row. */
@@ -43,7 +49,10 @@ static void make_target(const struct est_row *r, const char *key, struct sweep_t
     t->gain = 1;
     t->line = r->line;
     t->file = r->file;
-    t->op = r->op == EST_SCALE ? SWEEP_SCALE : r->op == EST_ADD ? SWEEP_ADD : r->op == EST_REST ? SWEEP_REST : SWEEP_SET;
+    t->op = r->op == EST_SCALE  ? SWEEP_SCALE
+            : r->op == EST_ADD  ? SWEEP_ADD
+            : r->op == EST_REST ? SWEEP_REST
+                                : SWEEP_SET;
     if (strncmp(key, "data:", 5) != 0) return;
     t->is_data = 1;
     char tmp[256];
@@ -57,8 +66,8 @@ static void make_target(const struct est_row *r, const char *key, struct sweep_t
 }
 
 /* The names of a list member (rows, fix) into names[], each a registry row; n returned, or -1 (err set). */
-static int name_list(const struct sweep *sw, const struct scene_node *root, const char *key, const struct est_registry *reg,
-                     char (*names)[64], int max, struct hs_error *err)
+static int name_list(const struct sweep *sw, const struct scene_node *root, const char *key,
+                     const struct est_registry *reg, char (*names)[64], int max, struct hs_error *err)
 {
     const struct scene_node *l = scene_node_member(root, key);
     if (!l) return 0;
@@ -70,7 +79,8 @@ static int name_list(const struct sweep *sw, const struct scene_node *root, cons
     for (int i = 0; i < n; i++) {
         const struct scene_node *e = scene_node_elem(l, i);
         if (scene_node_type(e) != SCENE_STRING || !est_find(reg, scene_node_string(e))) {
-            hs_fail(err, HS_EINPUT, sw->path, LINE(l), key, "entry %d is not a row of the registry %s", i + 1, sw->registry);
+            hs_fail(err, HS_EINPUT, sw->path, LINE(l), key, "entry %d is not a row of the registry %s", i + 1,
+                    sw->registry);
             return -1;
         }
         snprintf(names[i], 64, "%s", scene_node_string(e));
@@ -80,7 +90,8 @@ static int name_list(const struct sweep *sw, const struct scene_node *root, cons
 
 static int listed(char (*names)[64], int n, const char *name)
 {
-    for (int i = 0; i < n; i++) if (strcmp(names[i], name) == 0) return 1;
+    for (int i = 0; i < n; i++)
+        if (strcmp(names[i], name) == 0) return 1;
     return 0;
 }
 
@@ -88,7 +99,7 @@ static int listed(char (*names)[64], int n, const char *name)
 static int base_experiment(struct sweep *sw, struct hs_error *err)
 {
     struct scene_tree *cfg = NULL;
-    int rc = sweep_variant_scene(sw, 0, &cfg, err);   /* no parameters yet: the base scene as it reads */
+    int rc = sweep_variant_scene(sw, 0, &cfg, err); /* no parameters yet: the base scene as it reads */
     if (rc) return rc;
     const struct scene_node *e = scene_node_member(scene_tree_root(cfg), "experiment");
     if (e && scene_node_type(e) == SCENE_STRING && strlen(scene_node_string(e)) < sizeof sw->experiment)
@@ -140,11 +151,12 @@ static int make_design(struct sweep *sw, struct hs_error *err)
     int d = sw->nparams, N = sw->draws;
     double nv = sw->design == SWEEP_OAT ? d + 1.0 : sw->design == SWEEP_SOBOL ? (double)N * (d + 2) + 1 : N + 1.0;
     if (nv > SWEEP_MAX_VARIANTS)
-        return hs_fail(err, HS_EINPUT, sw->path, 0, "draws", "the design has %.0f variants, at most %d", nv, SWEEP_MAX_VARIANTS);
+        return hs_fail(err, HS_EINPUT, sw->path, 0, "draws", "the design has %.0f variants, at most %d", nv,
+                       SWEEP_MAX_VARIANTS);
     sw->nvariants = (int)nv;
     sw->value = calloc((size_t)sw->nvariants * (size_t)d, sizeof *sw->value);
     if (!sw->value) return hs_fail(err, HS_EINTERNAL, sw->path, 0, "", "out of memory");
-    for (int v = 0; v < sw->nvariants; v++)   /* every value nominal, then the design's */
+    for (int v = 0; v < sw->nvariants; v++) /* every value nominal, then the design's */
         for (int p = 0; p < d; p++) {
             struct est_value e = est_nominal(sw->param[p].est);
             to_value(sw->param[p].est, &e, 1, &sw->value[(size_t)v * d + p]);
@@ -163,7 +175,11 @@ static int make_design(struct sweep *sw, struct hs_error *err)
     int dim = sw->design == SWEEP_SOBOL ? 2 * d : d;
     struct stats_qrng *q = stats_qrng_new(dim, N);
     double *u = malloc((size_t)dim * sizeof *u);
-    if (!q || !u) { stats_qrng_free(q); free(u); return hs_fail(err, HS_EINTERNAL, sw->path, 0, "", "out of memory"); }
+    if (!q || !u) {
+        stats_qrng_free(q);
+        free(u);
+        return hs_fail(err, HS_EINTERNAL, sw->path, 0, "", "out of memory");
+    }
     snprintf(sw->sequence, sizeof sw->sequence, "%s", stats_qrng_name(q));
     for (int j = 0; j < N; j++) {
         stats_qrng_next(q, u);
@@ -174,7 +190,7 @@ static int make_design(struct sweep *sw, struct hs_error *err)
             if (sw->design != SWEEP_SOBOL) continue;
             struct est_value b = est_value_at(r, u[d + p]);
             to_value(r, &b, 0, &sw->value[(size_t)(1 + N + j) * d + p]);
-            for (int i = 0; i < d; i++)   /* AB_i: A's point with coordinate i from B */
+            for (int i = 0; i < d; i++) /* AB_i: A's point with coordinate i from B */
                 to_value(r, i == p ? &b : &a, 0, &sw->value[(size_t)(1 + 2 * N + i * N + j) * d + p]);
         }
     }
@@ -188,7 +204,8 @@ int sweep_registry_expand(struct sweep *sw, const struct scene_node *root, const
 {
     const struct scene_node *rg = scene_node_member(root, "registry");
     if (rg) {
-        if (scene_node_type(rg) != SCENE_STRING) return hs_fail(err, HS_EINPUT, sw->path, LINE(rg), "registry", "expected a folder \"...\"");
+        if (scene_node_type(rg) != SCENE_STRING)
+            return hs_fail(err, HS_EINPUT, sw->path, LINE(rg), "registry", "expected a folder \"...\"");
         const char *s = scene_node_string(rg);
         if (s[0] == '/') snprintf(sw->registry, sizeof sw->registry, "%s", s);
         else snprintf(sw->registry, sizeof sw->registry, "%.500s/%.500s", dir, s);

@@ -13,7 +13,7 @@
  * variant starts and the sweep exits 128 + signal (130, 143, 129, 131): rerunning the same command
  * resumes. The library installs no signal handler: the command line's (main.c) hands the signal to
  * sweep_signal while the variants run. */
-#define _XOPEN_SOURCE 700   /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "output.h"
 #include "fsutil.h"
 #include "paths.h"
@@ -35,8 +35,8 @@
 #include <time.h>
 #include <unistd.h>
 
-static volatile sig_atomic_t g_signal;   /* the signal that asked us to stop, or 0 */
-static volatile sig_atomic_t g_pool;     /* 1 while run_pool runs the variants */
+static volatile sig_atomic_t g_signal; /* the signal that asked us to stop, or 0 */
+static volatile sig_atomic_t g_pool;   /* 1 while run_pool runs the variants */
 
 int sweep_signal(int sig)
 {
@@ -56,17 +56,19 @@ static double now_s(void)
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: handsim sweep SWEEP [-o DIR] [--jobs N] [--quiet]     run every variant here, then collect\n"
-            "       handsim sweep SWEEP [-o DIR] --slurm [--chunk C]      write DIR/sweep.sbatch and DIR/collect.sh\n"
-            "       handsim sweep SWEEP [-o DIR] --task T --chunk C       run variants T*C .. T*C+C-1 (a Slurm array task)\n"
-            "       handsim sweep SWEEP [-o DIR] --collect                aggregate into DIR/sweep.tsv and DIR/summary.md\n"
-            "A registry sweep (mode = \"registry\") also takes --draws N and --design rank|sobol|oat (over the file's)\n"
-            "and writes DIR/bands.tsv and DIR/bands.md (scenes/estimates/README.md).\n"
-            "DIR defaults to out/sweeps/<sweep name>; variant NNNN lives in DIR/runs/NNNN/. Finished variants are\n"
-            "skipped when rerun. Sweep files: scenes/sweeps/README.md.\n"
-            "exit status: 0 every variant done, 1 some failed or not run (see DIR/summary.md), 2 bad input,\n"
-            "4 internal, 128+signal interrupted (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP; rerun to resume)\n");
+    fprintf(
+        f,
+        "usage: handsim sweep SWEEP [-o DIR] [--jobs N] [--quiet]     run every variant here, then collect\n"
+        "       handsim sweep SWEEP [-o DIR] --slurm [--chunk C]      write DIR/sweep.sbatch and DIR/collect.sh\n"
+        "       handsim sweep SWEEP [-o DIR] --task T --chunk C       run variants T*C .. T*C+C-1 (a Slurm array "
+        "task)\n"
+        "       handsim sweep SWEEP [-o DIR] --collect                aggregate into DIR/sweep.tsv and DIR/summary.md\n"
+        "A registry sweep (mode = \"registry\") also takes --draws N and --design rank|sobol|oat (over the file's)\n"
+        "and writes DIR/bands.tsv and DIR/bands.md (scenes/estimates/README.md).\n"
+        "DIR defaults to out/sweeps/<sweep name>; variant NNNN lives in DIR/runs/NNNN/. Finished variants are\n"
+        "skipped when rerun. Sweep files: scenes/sweeps/README.md.\n"
+        "exit status: 0 every variant done, 1 some failed or not run (see DIR/summary.md), 2 bad input,\n"
+        "4 internal, 128+signal interrupted (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP; rerun to resume)\n");
 }
 
 /* ---- progress ------------------------------------------------------------------------------- */
@@ -109,14 +111,14 @@ static void bar_end(struct bar *b)
 
 struct ctx {
     const struct sweep *sw;
-    int draws;                   /* --draws and --design as given (0, none: the file's), for the Slurm scripts */
+    int draws; /* --draws and --design as given (0, none: the file's), for the Slurm scripts */
     enum sweep_design design;
     char exe[PATH_MAX];
-    char dir[PATH_MAX];          /* the sweep's output folder */
-    char data[PATH_MAX];         /* the original data folder */
+    char dir[PATH_MAX];  /* the sweep's output folder */
+    char data[PATH_MAX]; /* the original data folder */
     int quiet;
-    int lock_fd;                 /* the sweep folder, flock'ed while this sweep works there; -1: none */
-    struct own_ledger own;       /* its stamp (owned.h) */
+    int lock_fd;           /* the sweep folder, flock'ed while this sweep works there; -1: none */
+    struct own_ledger own; /* its stamp (owned.h) */
 };
 
 static void run_dir(const struct ctx *c, int v, char *out, size_t n, const char *file)
@@ -145,7 +147,10 @@ static pid_t launch(const struct ctx *c, int v, const char *cmd)
     if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() != parent) _exit(128 + SIGTERM);
     int fd = open(errf, O_WRONLY | O_CREAT | O_TRUNC, 0666), nul = open("/dev/null", O_RDWR);
     if (fd >= 0) dup2(fd, 2);
-    if (nul >= 0) { dup2(nul, 0); dup2(nul, 1); }
+    if (nul >= 0) {
+        dup2(nul, 0);
+        dup2(nul, 1);
+    }
     if (sweep_variant_has_data(c->sw)) setenv("HANDSIM_DATA", data, 1);
     else setenv("HANDSIM_DATA", c->data, 1);
     char exe[PATH_MAX + 8], a_run[] = "run", a_check[] = "check", a_o[] = "-o", a_q[] = "-q", a_r[] = "--results-only";
@@ -155,8 +160,8 @@ static pid_t launch(const struct ctx *c, int v, const char *cmd)
     if (strcmp(cmd, "check") == 0 || !c->sw->trajectories) {
         char core[PATH_MAX + 8];
         const char *sl = strrchr(c->exe, '/'), *base = sl ? sl + 1 : c->exe;
-        if (strcmp(base, "handsim-core") != 0 &&
-            snprintf(core, sizeof core, "%s-core", c->exe) < (int)sizeof core && access(core, X_OK) == 0)
+        if (strcmp(base, "handsim-core") != 0 && snprintf(core, sizeof core, "%s-core", c->exe) < (int)sizeof core &&
+            access(core, X_OK) == 0)
             snprintf(exe, sizeof exe, "%s", core);
     }
     if (strcmp(cmd, "run") == 0) {
@@ -206,18 +211,19 @@ static int finish(const struct ctx *c, int v, int status)
         else if (code == 0) {
             char why[1400];
             hs_error_format(&verr, why, sizeof why);
-            fprintf(f, "handsim sweep: `handsim run` of variant %04d exited 0 but its results are not whole: %s\n", v, why);
-        }
-        else fprintf(f, "handsim sweep: `handsim run` of variant %04d exited with status %d\n", v, code);
+            fprintf(f, "handsim sweep: `handsim run` of variant %04d exited 0 but its results are not whole: %s\n", v,
+                    why);
+        } else fprintf(f, "handsim sweep: `handsim run` of variant %04d exited with status %d\n", v, code);
         fclose(f);
     }
     run_dir(c, v, final, sizeof final, "error.txt");
     own_rename(c->sw->own, errf, final);
-    {   /* failures are reported even with --quiet */
+    { /* failures are reported even with --quiet */
         char *e = fs_read_whole_file(final, NULL);
         const char *line = e ? e : "";
         size_t L = strcspn(line, "\n");
-        fprintf(stderr, "%shandsim: variant %04d failed: %.*s\n", !c->quiet && isatty(2) ? "\r\033[K" : "", v, (int)L, line);
+        fprintf(stderr, "%shandsim: variant %04d failed: %.*s\n", !c->quiet && isatty(2) ? "\r\033[K" : "", v, (int)L,
+                line);
         free(e);
     }
     return 1;
@@ -229,7 +235,11 @@ static int run_pool(const struct ctx *c, const int *list, int n, int jobs, int *
     struct bar b = {!c->quiet && isatty(2), c->sw->name, n, 0, 0, now_s(), 0};
     pid_t *pid = calloc((size_t)jobs, sizeof *pid);
     int *var = calloc((size_t)jobs, sizeof *var);
-    if (!pid || !var) { free(pid); free(var); return HS_EINTERNAL; }
+    if (!pid || !var) {
+        free(pid);
+        free(var);
+        return HS_EINTERNAL;
+    }
     int next = 0, running = 0, forwarded = 0;
     bar_draw(&b, 1);
     while (next < n || running > 0) {
@@ -250,7 +260,8 @@ static int run_pool(const struct ctx *c, const int *list, int n, int jobs, int *
          * staging folder and exits */
         if (g_signal && !forwarded) {
             forwarded = 1;
-            for (int s = 0; s < jobs; s++) if (pid[s]) kill(pid[s], g_signal);
+            for (int s = 0; s < jobs; s++)
+                if (pid[s]) kill(pid[s], g_signal);
         }
         int status;
         pid_t done = waitpid(-1, &status, 0);
@@ -339,42 +350,53 @@ static int claim_sweep_dir(struct ctx *c, const char *dir, int shared, int colle
     char failed[PATH_MAX];
     if (lstat(dir, &st) != 0) {
         if (errno != ENOENT) return hs_fail(err, HS_EINPUT, dir, 0, "-o", "%s", strerror(errno));
-        if (fs_mkdir_p(dir, 1, failed, sizeof failed)) return hs_fail(err, HS_EINPUT, failed, 0, "-o", "cannot create the folder: %s", strerror(errno));
-        if (mkdir(dir, 0777) != 0 && errno != EEXIST) return hs_fail(err, HS_EINPUT, dir, 0, "-o", "cannot create the folder: %s", strerror(errno));
+        if (fs_mkdir_p(dir, 1, failed, sizeof failed))
+            return hs_fail(err, HS_EINPUT, failed, 0, "-o", "cannot create the folder: %s", strerror(errno));
+        if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+            return hs_fail(err, HS_EINPUT, dir, 0, "-o", "cannot create the folder: %s", strerror(errno));
     } else if (!S_ISDIR(st.st_mode)) return hs_fail(err, HS_EINPUT, dir, 0, "-o", "exists and is not a folder");
     int fd = open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0) return hs_fail(err, HS_EINPUT, dir, 0, "-o", "cannot open the folder: %s", strerror(errno));
     if (flock(fd, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0 && errno == EWOULDBLOCK) {
         close(fd);
         long pid = 0;
-        for (int i = 0; i < 100 && !pid; i++) {   /* the holder writes its id once it has checked the folder */
+        for (int i = 0; i < 100 && !pid; i++) { /* the holder writes its id once it has checked the folder */
             pid = lock_holder(dir);
             if (!pid) nanosleep(&(struct timespec){0, 50000000}, NULL);
         }
-        if (pid) return hs_fail(err, HS_EINPUT, dir, 0, "-o", "in use by PID %ld (another handsim sweep is writing there); "
-                                                             "wait for it to end, or choose another folder", pid);
-        return hs_fail(err, HS_EINPUT, dir, 0, "-o", "in use by another handsim sweep; wait for it to end, or choose another folder");
+        if (pid)
+            return hs_fail(err, HS_EINPUT, dir, 0, "-o",
+                           "in use by PID %ld (another handsim sweep is writing there); "
+                           "wait for it to end, or choose another folder",
+                           pid);
+        return hs_fail(err, HS_EINPUT, dir, 0, "-o",
+                       "in use by another handsim sweep; wait for it to end, or choose another folder");
     }
-    c->lock_fd = fd;   /* (a file system without flock: on unlocked, as before) */
+    c->lock_fd = fd; /* (a file system without flock: on unlocked, as before) */
     char foreign[1024] = "", why[512] = "";
     /* --collect reads the variants' run folders and replaces nothing in them (it counts a damaged one as invalid) */
-    int r = own_check_flags(dir, OWN_SWEEP_STAMP, collect_only ? OWN_SHALLOW : 0, foreign, sizeof foreign, why, sizeof why);
+    int r = own_check_flags(dir, OWN_SWEEP_STAMP, collect_only ? OWN_SHALLOW : 0, foreign, sizeof foreign, why,
+                            sizeof why);
     /* Slurm tasks of one sweep write side by side, each recording an entry before it makes it
      * (own_note, own_rename): an entry that appeared after this process read the stamp is recorded by
      * the time it reads the stamp again. A foreign entry stays foreign, so looking again for up to a
      * second only delays its refusal. */
     for (int k = 0; shared && r > 0 && k < 20; k++) {
         nanosleep(&(struct timespec){0, 50000000}, NULL);
-        r = own_check_flags(dir, OWN_SWEEP_STAMP, collect_only ? OWN_SHALLOW : 0, foreign, sizeof foreign, why, sizeof why);
+        r = own_check_flags(dir, OWN_SWEEP_STAMP, collect_only ? OWN_SHALLOW : 0, foreign, sizeof foreign, why,
+                            sizeof why);
     }
     if (r < 0) return hs_fail(err, HS_EINPUT, dir, 0, "-o", "cannot read the folder: %s", strerror(errno));
     if (r > 0)
-        return hs_fail(err, HS_EINPUT, dir, 0, "-o", "the folder holds '%s', which is not this sweep's (%s); a sweep writes only "
-                                                    "into a new or empty folder, or one holding nothing but what handsim sweep "
-                                                    "wrote there: choose another folder, or move that entry away", foreign, why);
-    static const char heading[] = "# handsim sweep folder: every entry a sweep writes here is recorded below (file SIZE "
-                                  "FNV1A64 PATH, dir, link, any, run);\n# handsim sweep writes only into a folder holding "
-                                  "nothing else, unchanged\n";
+        return hs_fail(err, HS_EINPUT, dir, 0, "-o",
+                       "the folder holds '%s', which is not this sweep's (%s); a sweep writes only "
+                       "into a new or empty folder, or one holding nothing but what handsim sweep "
+                       "wrote there: choose another folder, or move that entry away",
+                       foreign, why);
+    static const char heading[] =
+        "# handsim sweep folder: every entry a sweep writes here is recorded below (file SIZE "
+        "FNV1A64 PATH, dir, link, any, run);\n# handsim sweep writes only into a folder holding "
+        "nothing else, unchanged\n";
     char runs[PATH_MAX + 8];
     if (!realpath(dir, c->dir) || own_ledger_open(&c->own, c->dir, OWN_SWEEP_STAMP, heading))
         return hs_fail(err, HS_EINPUT, dir, 0, "-o", "cannot write the folder's stamp: %s", strerror(errno));
@@ -401,10 +423,7 @@ static int report(const struct hs_error *err)
 
 static int sweep_main_in(int argc, char **argv, const char *on_interrupt, struct ctx *cp);
 
-int sweep_main(int argc, char **argv)
-{
-    return sweep_run_command(argc, argv, NULL);
-}
+int sweep_main(int argc, char **argv) { return sweep_run_command(argc, argv, NULL); }
 
 int sweep_run_command(int argc, char **argv, const char *on_interrupt)
 {
@@ -430,11 +449,16 @@ struct sweep_args {
 static int parse_args(int argc, char **argv, struct sweep_args *a, struct hs_error *err)
 {
     enum { O_CHUNK = 256, O_TASK, O_SLURM, O_COLLECT, O_DRAWS, O_DESIGN };
-    static const struct option lo[] = {{"help", no_argument, 0, 'h'}, {"out", required_argument, 0, 'o'},
-                                       {"jobs", required_argument, 0, 'j'}, {"chunk", required_argument, 0, O_CHUNK},
-                                       {"task", required_argument, 0, O_TASK}, {"quiet", no_argument, 0, 'q'},
-                                       {"slurm", no_argument, 0, O_SLURM}, {"collect", no_argument, 0, O_COLLECT},
-                                       {"draws", required_argument, 0, O_DRAWS}, {"design", required_argument, 0, O_DESIGN},
+    static const struct option lo[] = {{"help", no_argument, 0, 'h'},
+                                       {"out", required_argument, 0, 'o'},
+                                       {"jobs", required_argument, 0, 'j'},
+                                       {"chunk", required_argument, 0, O_CHUNK},
+                                       {"task", required_argument, 0, O_TASK},
+                                       {"quiet", no_argument, 0, 'q'},
+                                       {"slurm", no_argument, 0, O_SLURM},
+                                       {"collect", no_argument, 0, O_COLLECT},
+                                       {"draws", required_argument, 0, O_DRAWS},
+                                       {"design", required_argument, 0, O_DESIGN},
                                        {0, 0, 0, 0}};
     struct cli cl;
     a->task = -1;
@@ -443,10 +467,15 @@ static int parse_args(int argc, char **argv, struct sweep_args *a, struct hs_err
     while (!r && (ov = cli_next(&cl, err)) != CLI_DONE) {
         switch (ov) {
         case CLI_ERROR: r = HS_EINPUT; break;
-        case 'h': cli_end(&cl); usage(stdout); return 1;
+        case 'h':
+            cli_end(&cl);
+            usage(stdout);
+            return 1;
         case 'o': a->outdir = cl.arg; break;
         case 'j': r = cli_int(cl.flag, cl.arg, 1, 4096, "a number of processes", &a->jobs, err); break;
-        case O_CHUNK: r = cli_int(cl.flag, cl.arg, 1, SWEEP_MAX_VARIANTS, "a number of variants per job", &a->chunk, err); break;
+        case O_CHUNK:
+            r = cli_int(cl.flag, cl.arg, 1, SWEEP_MAX_VARIANTS, "a number of variants per job", &a->chunk, err);
+            break;
         case O_TASK: r = cli_int(cl.flag, cl.arg, 0, SWEEP_MAX_VARIANTS, "a job's index", &a->task, err); break;
         case 'q': a->quiet = 1; break;
         case O_SLURM: a->slurm = 1; break;
@@ -487,11 +516,14 @@ static int pending(const struct ctx *c, struct sweep *sw, int from, int to, int 
         int changed = 0;
         if (sweep_write_variant(sw, v, vd, c->data, &changed, err)) return err->status;
         snprintf(p, sizeof p, "%s/out", vd);
-        if (changed) fs_remove_tree(p, NULL, 0);          /* a result of other values: never reused */
+        if (changed) fs_remove_tree(p, NULL, 0); /* a result of other values: never reused */
         /* done only if its results are the ones its run published, whole; anything else (a
          * truncated, edited or emptied results.tsv) is removed and run again */
         struct hs_error verr = {0};
-        if (out_validate(p, &verr) == 0) { (*nskip)++; continue; }
+        if (out_validate(p, &verr) == 0) {
+            (*nskip)++;
+            continue;
+        }
         fs_remove_tree(p, NULL, 0);
         snprintf(p, sizeof p, "%s/error.txt", vd);
         remove(p);
@@ -510,8 +542,9 @@ static int run_local(struct ctx *c, struct sweep *sw, const struct sweep_args *a
     if (a->task >= 0) {
         from = a->task * chunk;
         if (from >= sw->nvariants) {
-            hs_fail(&err, HS_EINPUT, "", 0, "--task", "task %d of chunk %d starts past the last variant (%d variants: tasks 0 to %d)",
-                    a->task, chunk, sw->nvariants, (sw->nvariants + chunk - 1) / chunk - 1);
+            hs_fail(&err, HS_EINPUT, "", 0, "--task",
+                    "task %d of chunk %d starts past the last variant (%d variants: tasks 0 to %d)", a->task, chunk,
+                    sw->nvariants, (sw->nvariants + chunk - 1) / chunk - 1);
             return report(&err);
         }
         to = from + chunk < sw->nvariants ? from + chunk : sw->nvariants;
@@ -522,7 +555,10 @@ static int run_local(struct ctx *c, struct sweep *sw, const struct sweep_args *a
     }
     int *list = malloc((size_t)(to - from) * sizeof *list), nrun = 0, nskip = 0;
     if (!list) return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"});
-    if (pending(c, sw, from, to, list, &nrun, &nskip, &err)) { free(list); return report(&err); }
+    if (pending(c, sw, from, to, list, &nrun, &nskip, &err)) {
+        free(list);
+        return report(&err);
+    }
     /* From here a stopping signal is the sweep's (sweep_signal): the check's child writes into the
      * folder too, so a signal during it must not clean the folder up under it; it is taken, the
      * check finishes, and the pool then starts nothing. */
@@ -541,8 +577,10 @@ static int run_local(struct ctx *c, struct sweep *sw, const struct sweep_args *a
     free(list);
     if (rc) return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"});
     if (g_signal) {
-        fprintf(stderr, "\nhandsim: %s\n", on_interrupt ? on_interrupt : "sweep interrupted; run the same command again to "
-                                                "resume (finished variants are kept)");
+        fprintf(stderr, "\nhandsim: %s\n",
+                on_interrupt ? on_interrupt
+                             : "sweep interrupted; run the same command again to "
+                               "resume (finished variants are kept)");
         return 128 + g_signal;
     }
     if (!a->quiet)
@@ -559,21 +597,28 @@ static int prepare(struct ctx *c, struct sweep *sw, const struct sweep_args *a, 
     hs_data_dir(c->data, sizeof c->data);
     char abs[PATH_MAX];
     if (realpath(c->data, abs)) snprintf(c->data, sizeof c->data, "%s", abs);
-    if (hs_self_exe(c->exe, sizeof c->exe)) return hs_fail(err, HS_EINTERNAL, "/proc/self/exe", 0, "", "cannot find the handsim binary");
+    if (hs_self_exe(c->exe, sizeof c->exe))
+        return hs_fail(err, HS_EINTERNAL, "/proc/self/exe", 0, "", "cannot find the handsim binary");
     if (sweep_load_with(a->file, c->data, a->draws, a->design, sw, err)) return err->status;
     int r = HS_OK;
     if ((a->draws || a->design) && !sw->design)
-        r = hs_fail(err, HS_EINPUT, a->file, 0, a->draws ? "--draws" : "--design", "is for a registry sweep (mode = \"registry\")");
+        r = hs_fail(err, HS_EINPUT, a->file, 0, a->draws ? "--draws" : "--design",
+                    "is for a registry sweep (mode = \"registry\")");
     c->draws = a->draws, c->design = a->design;
     sw->data_hash = sweep_data_hash(c->data);
     char dir[PATH_MAX], cwd[PATH_MAX];
     if (a->outdir) snprintf(dir, sizeof dir, "%s", a->outdir);
     else snprintf(dir, sizeof dir, "out/sweeps/%s", sw->name);
-    if (!r && a->slurm && (!sweep_slurm_path_ok(dir) || (dir[0] != '/' && (!getcwd(cwd, sizeof cwd) || !sweep_slurm_path_ok(cwd)))))
-        r = hs_fail(err, HS_EINPUT, "", 0, "-o", "a Slurm script cannot name this folder in its #SBATCH lines (letters, "
-                                               "digits, spaces and /._+,=@:~- only)");
+    if (!r && a->slurm &&
+        (!sweep_slurm_path_ok(dir) || (dir[0] != '/' && (!getcwd(cwd, sizeof cwd) || !sweep_slurm_path_ok(cwd)))))
+        r = hs_fail(err, HS_EINPUT, "", 0, "-o",
+                    "a Slurm script cannot name this folder in its #SBATCH lines (letters, "
+                    "digits, spaces and /._+,=@:~- only)");
     if (!r) r = claim_sweep_dir(c, dir, a->task >= 0, a->collect_only, err);
-    if (r) { sweep_free(sw); return r; }
+    if (r) {
+        sweep_free(sw);
+        return r;
+    }
     sw->own = &c->own;
     return HS_OK;
 }
@@ -584,9 +629,12 @@ static int sweep_main_in(int argc, char **argv, const char *on_interrupt, struct
     memset(&a, 0, sizeof a);
     struct hs_error err = {0};
     int r = parse_args(argc, argv, &a, &err);
-    if (r == 1) return 0;   /* --help */
+    if (r == 1) return 0; /* --help */
     if (r) return report(&err);
-    if (!a.file) { usage(stderr); return 2; }
+    if (!a.file) {
+        usage(stderr);
+        return 2;
+    }
     static struct sweep sw;
     if (prepare(c, &sw, &a, &err)) return report(&err);
     const int chunk = a.chunk ? a.chunk : sw.chunk;
@@ -594,7 +642,8 @@ static int sweep_main_in(int argc, char **argv, const char *on_interrupt, struct
     if (a.slurm) {
         char sweep_abs[PATH_MAX];
         if (!realpath(a.file, sweep_abs)) snprintf(sweep_abs, sizeof sweep_abs, "%s", a.file);
-        if (sweep_slurm_write(&sw, c->dir, c->exe, c->data, c->draws, c->design, sweep_abs, chunk, &err)) rc = report(&err);
+        if (sweep_slurm_write(&sw, c->dir, c->exe, c->data, c->draws, c->design, sweep_abs, chunk, &err))
+            rc = report(&err);
         sweep_free(&sw);
         return rc;
     }
@@ -603,7 +652,10 @@ static int sweep_main_in(int argc, char **argv, const char *on_interrupt, struct
         sweep_free(&sw);
         return rc;
     }
-    if (sweep_collect(&sw, c->dir, &nfailed, &nmissing, &err)) { sweep_free(&sw); return report(&err); }
+    if (sweep_collect(&sw, c->dir, &nfailed, &nmissing, &err)) {
+        sweep_free(&sw);
+        return report(&err);
+    }
     if (!a.quiet || nfailed || nmissing)
         fprintf(stderr, "handsim: wrote %s/sweep.tsv and %s/summary.md (%d variants: %d failed, %d not run)\n", c->dir,
                 c->dir, sw.nvariants, nfailed, nmissing);

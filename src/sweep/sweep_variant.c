@@ -4,7 +4,7 @@
  * file is rewritten only when it differs, so an unchanged variant keeps its results. A sweep never
  * interprets scene keys: whether a value is valid is for `handsim check` and `handsim run` to say,
  * on the written scene. */
-#define _XOPEN_SOURCE 700   /* realpath, open_memstream */
+#define _XOPEN_SOURCE 700 /* realpath, open_memstream */
 #include "sweep_internal.h"
 #include "fsutil.h"
 #include "paths.h"
@@ -32,7 +32,10 @@ int sweep_util_write(const char *path, const char *text, size_t len)
     if (!f) return -1;
     int ok = fwrite(text, 1, len, f) == len;
     ok = (fclose(f) == 0) && ok;
-    if (!ok || rename(tmp, path) != 0) { remove(tmp); return -1; }
+    if (!ok || rename(tmp, path) != 0) {
+        remove(tmp);
+        return -1;
+    }
     return 0;
 }
 
@@ -70,7 +73,7 @@ void sweep_draw(const struct sweep_param *p, struct stats_rng *s, struct sweep_v
         if (p->nvalues > 0) {
             int i = (int)(stats_rng_uniform(s) * p->nvalues);
             *out = p->values[i < p->nvalues ? i : p->nvalues - 1];
-        } else out->num = p->lo + (p->hi - p->lo) * stats_rng_uniform(s);   /* a range without steps */
+        } else out->num = p->lo + (p->hi - p->lo) * stats_rng_uniform(s); /* a range without steps */
         break;
     case SWEEP_UNIFORM: out->num = p->lo + (p->hi - p->lo) * stats_rng_uniform(s); break;
     case SWEEP_NORMAL: {
@@ -85,7 +88,7 @@ void sweep_draw(const struct sweep_param *p, struct stats_rng *s, struct sweep_v
         out->num = x;
         break;
     }
-    case SWEEP_REGISTRY: break;   /* drawn by the design (sweep_registry.c) */
+    case SWEEP_REGISTRY: break; /* drawn by the design (sweep_registry.c) */
     }
 }
 
@@ -101,8 +104,7 @@ double sweep_target_number(const struct sweep_target *t, double value, double ba
 static int is_scalar(const struct scene_node *m)
 {
     int t = scene_node_type(m);
-    return t == SCENE_INT || t == SCENE_INT64 || t == SCENE_FLOAT || t == SCENE_BOOL ||
-           t == SCENE_STRING;
+    return t == SCENE_INT || t == SCENE_INT64 || t == SCENE_FLOAT || t == SCENE_BOOL || t == SCENE_STRING;
 }
 
 struct apply_ctx {
@@ -139,7 +141,9 @@ static int apply_member(const struct apply_ctx *a, struct scene_node *g, const c
         int integral = x == floor(x) && fabs(x) < 2e9;
         if (old == SCENE_INT || old == SCENE_INT64) type = integral ? SCENE_INT : SCENE_FLOAT;
         else if (old == SCENE_FLOAT) type = SCENE_FLOAT;
-        else type = v->type == SWEEP_INT && a->t->op == SWEEP_SET && a->t->gain == 1 && integral ? SCENE_INT : SCENE_FLOAT;
+        else
+            type = v->type == SWEEP_INT && a->t->op == SWEEP_SET && a->t->gain == 1 && integral ? SCENE_INT
+                                                                                                : SCENE_FLOAT;
     } else type = v->type == SWEEP_STR ? SCENE_STRING : SCENE_BOOL;
     if (m && scene_node_type(m) != type) {
         scene_node_remove(g, name);
@@ -162,7 +166,8 @@ static int apply_elem(const struct apply_ctx *a, struct scene_node *g, int i, co
     if (!e || sweep_get_num(e, &base)) return apply_fail(a, tok, "only numbers can be set inside an array");
     if (a->v->type != SWEEP_NUM && a->v->type != SWEEP_INT) return apply_fail(a, tok, "expected a number");
     double x = sweep_target_number(a->t, a->v->num, base);
-    if (scene_node_type(e) == SCENE_FLOAT) return scene_node_set_float(e, x) == 0 ? HS_OK : apply_fail(a, tok, "cannot be set");
+    if (scene_node_type(e) == SCENE_FLOAT)
+        return scene_node_set_float(e, x) == 0 ? HS_OK : apply_fail(a, tok, "cannot be set");
     if (x != floor(x)) return apply_fail(a, tok, "the array holds whole numbers");
     return scene_node_set_int(e, (int)x) == 0 ? HS_OK : apply_fail(a, tok, "cannot be set");
 }
@@ -180,7 +185,8 @@ static int apply_path(const struct apply_ctx *a, struct scene_node *g, char **to
         if (k[0] == '[') {
             char *end;
             long idx = strtol(k + 1, &end, 10);
-            if (end == k + 1 || strcmp(end, "]") != 0 || idx < 0) return apply_fail(a, k, "expected [N], N = 0, 1, ...");
+            if (end == k + 1 || strcmp(end, "]") != 0 || idx < 0)
+                return apply_fail(a, k, "expected [N], N = 0, 1, ...");
             if (idx >= len) {
                 char msg[64];
                 snprintf(msg, sizeof msg, "the list has %d element%s (first [0])", len, len == 1 ? "" : "s");
@@ -200,7 +206,8 @@ static int apply_path(const struct apply_ctx *a, struct scene_node *g, char **to
     if (last) return apply_member(a, g, k);
     struct scene_node *m = scene_node_member(g, k);
     if (!m) return apply_fail(a, k, "no such group in the base scene");
-    if (!(scene_node_type(m) == SCENE_GROUP) && !(scene_node_type(m) == SCENE_LIST) && !(scene_node_type(m) == SCENE_ARRAY))
+    if (!(scene_node_type(m) == SCENE_GROUP) && !(scene_node_type(m) == SCENE_LIST) &&
+        !(scene_node_type(m) == SCENE_ARRAY))
         return apply_fail(a, k, "is a value, not a group or list");
     return apply_path(a, m, tok, i + 1, n);
 }
@@ -227,7 +234,8 @@ static int split_path(const char *key, char *buf, size_t n, char **tok, int max)
             if (!*s) return -1;
         } else if (*s && *s != '[') return -1;
     }
-    for (int i = 0; i < nt; i++) if (!tok[i][0]) return -1;
+    for (int i = 0; i < nt; i++)
+        if (!tok[i][0]) return -1;
     return nt;
 }
 
@@ -236,7 +244,9 @@ static int apply_scene_target(const struct sweep *sw, struct scene_tree *cfg, co
 {
     char buf[512], *tok[32];
     int n = split_path(t->key, buf, sizeof buf, tok, 32);
-    if (n < 1) return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key, "expected a path group.member, [N] or * for list elements");
+    if (n < 1)
+        return hs_fail(err, HS_EINPUT, SWEEP_TFILE(sw, t), t->line, t->key,
+                       "expected a path group.member, [N] or * for list elements");
     struct apply_ctx a = {sw, t, v, err};
     return apply_path(&a, scene_tree_root(cfg), tok, 0, n);
 }
@@ -311,7 +321,10 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
     char *text = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&text, &len);
-    if (!f) { scene_tree_free(cfg); return hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory"); }
+    if (!f) {
+        scene_tree_free(cfg);
+        return hs_fail(err, HS_EINTERNAL, dir, 0, "", "out of memory");
+    }
     /* no path here (see sweep.h): the base scene by its file name only */
     const char *bn = strrchr(sw->base, '/');
     fprintf(f, "# handsim sweep %s, variant %d of %d: the base scene %s with", sw->name, v, sw->nvariants,
@@ -350,10 +363,13 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
     struct stat st;
     if (!*changed && stat(path, &st) == 0) return HS_OK;
     char orig[PATH_MAX];
-    if (!realpath(data_dir, orig)) return hs_fail(err, HS_EINPUT, data_dir, 0, "", "the data folder: %s", strerror(errno));
+    if (!realpath(data_dir, orig))
+        return hs_fail(err, HS_EINPUT, data_dir, 0, "", "the data folder: %s", strerror(errno));
     /* "any" until it is whole (a kill half-way leaves the sweep's own partial folder), then its records */
-    if (own_note(sw->own, "any", path)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot record it in the sweep's stamp: %s", strerror(errno));
-    if (fs_remove_tree(path, NULL, 0)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove the old data folder");
+    if (own_note(sw->own, "any", path))
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot record it in the sweep's stamp: %s", strerror(errno));
+    if (fs_remove_tree(path, NULL, 0))
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot remove the old data folder");
     int applied = 0;
     for (int p = 0; p < sw->nparams; p++)
         for (int t = 0; t < sw->param[p].ntargets && !sweep_value_of(sw, v, p)->nominal; t++)
@@ -365,6 +381,7 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
     /* every data value at its nominal (a registry sweep's variant 0): the originals, through links */
     if (!applied && sweep_data_links(path, orig))
         return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot make the variant's data folder: %s", strerror(errno));
-    if (own_note_tree(sw->own, path)) return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot record it in the sweep's stamp: %s", strerror(errno));
+    if (own_note_tree(sw->own, path))
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot record it in the sweep's stamp: %s", strerror(errno));
     return HS_OK;
 }

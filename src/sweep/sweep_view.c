@@ -35,7 +35,8 @@ void sweep_view_page_end(FILE *f, const char *note)
     fputs("</span></header>\n<iframe id=\"run\" title=\"the variant's run in 3D\"></iframe>\n<script>\n"
           "const s = document.getElementById('variant'), frame = document.getElementById('run');\n"
           "function show() { if (s.value) frame.src = s.value; }\n"
-          "s.addEventListener('change', show);\nshow();\n</script>\n</body>\n</html>\n", f);
+          "s.addEventListener('change', show);\nshow();\n</script>\n</body>\n</html>\n",
+          f);
 }
 
 /* the page's text into f: the variants that have a view, in order */
@@ -47,7 +48,7 @@ static int put_page(FILE *f, const struct sweep *sw, const char *dir)
         char rel[64], path[PATH_MAX + 80];
         snprintf(rel, sizeof rel, "runs/%04d/out/view.html", v % 1000000);
         snprintf(path, sizeof path, "%.*s/%s", PATH_MAX - 1, dir, rel);
-        if (access(path, R_OK) != 0) continue;   /* failed or not run: no view */
+        if (access(path, R_OK) != 0) continue; /* failed or not run: no view */
         fprintf(f, "<option value=\"%s\">%04d", rel, v);
         for (int p = 0; p < sw->nparams; p++) {
             char val[80];
@@ -77,7 +78,10 @@ int sweep_view_write(const struct sweep *sw, const char *dir, struct hs_error *e
     if (!f) return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
     put_page(f, sw, dir);
     int bad = ferror(f);
-    if (fclose(f) != 0 || bad) { free(text); return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory"); }
+    if (fclose(f) != 0 || bad) {
+        free(text);
+        return hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory");
+    }
     int rc = own_write(sw->own, path, text, len) ? hs_fail(err, HS_EINTERNAL, path, 0, "", "cannot write") : HS_OK;
     free(text);
     return rc;

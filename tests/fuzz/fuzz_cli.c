@@ -23,7 +23,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static int ready;
     if (!ready) {
         setenv("HANDSIM_DATA", FUZZ_DATA_DIR, 1);
-        if (!freopen("/dev/null", "w", stdout)) abort();   /* pose prints tables */
+        if (!freopen("/dev/null", "w", stdout)) abort(); /* pose prints tables */
         ready = 1;
     }
     if (size < 1 || size > 4096) return 0;

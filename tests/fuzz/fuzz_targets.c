@@ -18,12 +18,11 @@
 #include <unistd.h>
 
 const char *const fuzz_table_path[FUZZ_NTABLES] = {
-    "scenes/hand/segments.tsv", "scenes/hand/bases.tsv",    "scenes/hand/joints.tsv",
-    "muscles/muscles.tsv",      "muscles/moment_arms.tsv",  "muscles/tendons.tsv",
-    "muscles/geometric.tsv",    "scenes/hand/passive.tsv",  "scenes/hand/pads.tsv",
-    "scenes/hand/friction.tsv", "scenes/hand/contact.tsv"};
+    "scenes/hand/segments.tsv", "scenes/hand/bases.tsv",    "scenes/hand/joints.tsv", "muscles/muscles.tsv",
+    "muscles/moment_arms.tsv",  "muscles/tendons.tsv",      "muscles/geometric.tsv",  "scenes/hand/passive.tsv",
+    "scenes/hand/pads.tsv",     "scenes/hand/friction.tsv", "scenes/hand/contact.tsv"};
 
-static char tmp_dir[256];                 /* "" until fuzz_init */
+static char tmp_dir[256]; /* "" until fuzz_init */
 static char data_root[512];
 
 static char *slurp(const char *path, size_t *len)
@@ -36,7 +35,11 @@ static char *slurp(const char *path, size_t *len)
         if (n == cap) {
             cap = cap ? 2 * cap : 4096;
             char *b = realloc(buf, cap);
-            if (!b) { free(buf); fclose(f); return NULL; }
+            if (!b) {
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
             buf = b;
         }
         size_t got = fread(buf + n, 1, cap - n, f);
@@ -56,10 +59,7 @@ static int spit(const char *path, const void *data, size_t len)
     return fclose(f) == 0 && ok ? 0 : -1;
 }
 
-static void path_in(char *out, size_t n, const char *dir, const char *rel)
-{
-    snprintf(out, n, "%s/%s", dir, rel);
-}
+static void path_in(char *out, size_t n, const char *dir, const char *rel) { snprintf(out, n, "%s/%s", dir, rel); }
 
 int fuzz_init(const char *data_dir)
 {
@@ -67,21 +67,31 @@ int fuzz_init(const char *data_dir)
     snprintf(data_root, sizeof data_root, "%s", data_dir);
     const char *t = getenv("TMPDIR");
     snprintf(tmp_dir, sizeof tmp_dir, "%s/handsim-fuzz-XXXXXX", t && t[0] ? t : "/tmp");
-    if (!mkdtemp(tmp_dir)) { perror("fuzz_init: mkdtemp"); tmp_dir[0] = '\0'; return -1; }
+    if (!mkdtemp(tmp_dir)) {
+        perror("fuzz_init: mkdtemp");
+        tmp_dir[0] = '\0';
+        return -1;
+    }
     char p[1024];
     static const char *const sub[] = {"hand", "scenes", "scenes/hand", "muscles", "scenes/sweeps"};
     for (int i = 0; i < 5; i++) {
         path_in(p, sizeof p, tmp_dir, sub[i]);
-        if (mkdir(p, 0700)) { perror(p); return -1; }
+        if (mkdir(p, 0700)) {
+            perror(p);
+            return -1;
+        }
     }
     char src[1024];
     size_t len;
     path_in(src, sizeof src, data_dir, "scenes/hand/default.cfg");
     char *d = slurp(src, &len);
-    if (!d) { fprintf(stderr, "fuzz_init: cannot read %s\n", src); return -1; }
+    if (!d) {
+        fprintf(stderr, "fuzz_init: cannot read %s\n", src);
+        return -1;
+    }
     path_in(p, sizeof p, tmp_dir, "hand/default.cfg");
     int rc = spit(p, d, len);
-    path_in(p, sizeof p, tmp_dir, "scenes/hand/default.cfg");   /* for the scenes' own include */
+    path_in(p, sizeof p, tmp_dir, "scenes/hand/default.cfg"); /* for the scenes' own include */
     if (!rc) rc = spit(p, d, len);
     free(d);
     if (rc) return -1;
@@ -95,14 +105,21 @@ int fuzz_init(const char *data_dir)
         snprintf(a, sizeof a, "%s/%s", src, e->d_name);
         snprintf(b, sizeof b, "%s/scenes/%s", tmp_dir, e->d_name);
         char *body = slurp(a, &len);
-        if (!body || spit(b, body, len)) { free(body); closedir(sd); return -1; }
+        if (!body || spit(b, body, len)) {
+            free(body);
+            closedir(sd);
+            return -1;
+        }
         free(body);
     }
     if (sd) closedir(sd);
-    for (int k = 0; k < FUZZ_NTABLES; k++) {   /* the data folder a sweep's base scene names */
+    for (int k = 0; k < FUZZ_NTABLES; k++) { /* the data folder a sweep's base scene names */
         path_in(src, sizeof src, data_dir, fuzz_table_path[k]);
         char *body = slurp(src, &len);
-        if (!body) { fprintf(stderr, "fuzz_init: cannot read %s\n", src); return -1; }
+        if (!body) {
+            fprintf(stderr, "fuzz_init: cannot read %s\n", src);
+            return -1;
+        }
         path_in(p, sizeof p, tmp_dir, fuzz_table_path[k]);
         rc = spit(p, body, len);
         free(body);
@@ -117,16 +134,13 @@ void fuzz_fini(void)
 {
     plan_template_free();
     if (!tmp_dir[0]) return;
-    fs_remove_tree(tmp_dir, NULL, 0);   /* never follows links */
+    fs_remove_tree(tmp_dir, NULL, 0); /* never follows links */
     tmp_dir[0] = '\0';
 }
 
 /* x to a quarter of an octave (sign kept, 0 kept): hands that differ by less build the same kind
  * of model (the loader's range checks already bound every value). */
-static double bucket(double x)
-{
-    return x == 0 || !isfinite(x) ? x : copysign(exp2(round(4 * log2(fabs(x))) / 4), x);
-}
+static double bucket(double x) { return x == 0 || !isfinite(x) ? x : copysign(exp2(round(4 * log2(fabs(x))) / 4), x); }
 
 /* Has this process already built a model from a hand like spec? model_load costs milliseconds
  * (most of them the passive data's checks, the same for every hand), which bound the harness to a
@@ -139,19 +153,35 @@ static int hand_seen(const struct model_spec *spec)
     enum { NSLOT = 1 << 16 };
     static uint64_t slot[NSLOT];
     uint64_t h = 0xcbf29ce484222325ULL;
-#define MIX(x) do { uint64_t b_ = 0; memcpy(&b_, &(x), sizeof b_ < sizeof (x) ? sizeof b_ : sizeof (x)); \
-                    h = (h ^ b_) * 0x100000001b3ULL; } while (0)
-#define MIXD(x) do { double d_ = bucket(x); MIX(d_); } while (0)
+#define MIX(x)                                                            \
+    do {                                                                  \
+        uint64_t b_ = 0;                                                  \
+        memcpy(&b_, &(x), sizeof b_ < sizeof(x) ? sizeof b_ : sizeof(x)); \
+        h = (h ^ b_) * 0x100000001b3ULL;                                  \
+    } while (0)
+#define MIXD(x)                \
+    do {                       \
+        double d_ = bucket(x); \
+        MIX(d_);               \
+    } while (0)
     uint64_t level = (uint64_t)spec->passive_level, ns = (uint64_t)spec->nsurgeries;
-    MIXD(spec->hand_length_m); MIXD(spec->hand_breadth_m); MIX(level); MIXD(spec->firing_period_s);
-    MIXD(spec->strength_scale); MIX(ns);
+    MIXD(spec->hand_length_m);
+    MIXD(spec->hand_breadth_m);
+    MIX(level);
+    MIXD(spec->firing_period_s);
+    MIXD(spec->strength_scale);
+    MIX(ns);
     for (int i = 0; i < spec->nsurgeries && i < MAX_SURGERIES; i++) {
         const struct surgery *sg = &spec->surgery[i];
         uint64_t k = (uint64_t)sg->kind, d = (uint64_t)sg->dof, mu = (uint64_t)sg->muscle;
-        MIX(k); MIX(d); MIXD(sg->angle_rad); MIX(mu);
+        MIX(k);
+        MIX(d);
+        MIXD(sg->angle_rad);
+        MIX(mu);
         for (int j = 0; j < DOF_COUNT; j++) {
             uint64_t set = (uint64_t)sg->set[j];
-            MIX(set); MIXD(sg->arm_m[j]);
+            MIX(set);
+            MIXD(sg->arm_m[j]);
         }
     }
 #undef MIX
@@ -159,9 +189,12 @@ static int hand_seen(const struct model_spec *spec)
     if (h == 0) h = 1;
     for (uint64_t i = h % NSLOT, n = 0; n < NSLOT; i = (i + 1) % NSLOT, n++) {
         if (slot[i] == h) return 1;
-        if (slot[i] == 0) { slot[i] = h; return 0; }
+        if (slot[i] == 0) {
+            slot[i] = h;
+            return 0;
+        }
     }
-    return 0;   /* full: build it */
+    return 0; /* full: build it */
 }
 
 int fuzz_scene_one(const uint8_t *data, size_t size)
@@ -187,7 +220,7 @@ int fuzz_scene_one(const uint8_t *data, size_t size)
             if (!r && first && !hand_seen(&spec)) {
                 r = model_load(&m, &spec, &err);
                 first = 0;
-                if (!r) (void)env_palm_overlap(&m, &env, NULL);   /* the palm check of the palmar runner */
+                if (!r) (void)env_palm_overlap(&m, &env, NULL); /* the palm check of the palmar runner */
             }
             if (r && !rc) rc = r;
         }
@@ -254,7 +287,7 @@ int fuzz_sweep_one(const uint8_t *data, size_t size)
     memcpy(text, data, size);
     text[size] = '\0';
     char path[1024];
-    path_in(path, sizeof path, tmp_dir, "scenes/sweeps/fuzz.cfg");   /* named, never written */
+    path_in(path, sizeof path, tmp_dir, "scenes/sweeps/fuzz.cfg"); /* named, never written */
     static struct sweep sw;
     struct hs_error err = {0};
     int rc = sweep_load_text(text, size, path, tmp_dir, &sw, &err);
@@ -283,7 +316,7 @@ int fuzz_excitation_one(const uint8_t *data, size_t size)
         for (size_t k = 0; k < sizeof t / sizeof t[0]; k++) {
             excitation_eval(&e, t[k], a);
             for (int u = 0; u < MUS_COUNT; u++)
-                if (!(a[u] >= 0 && a[u] <= act_max)) abort();   /* the reader's own bound, interpolated */
+                if (!(a[u] >= 0 && a[u] <= act_max)) abort(); /* the reader's own bound, interpolated */
         }
     }
     excitation_free(&e);
@@ -294,7 +327,7 @@ int fuzz_excitation_one(const uint8_t *data, size_t size)
  * input, and reading them (four scene files, parsed) for every input would bound the harness to a
  * few hundred inputs a second. Each plan input gets them as shallow copies, taken back before plan_free. */
 static struct plan plan_template;
-static int plan_template_state;   /* 0 not read, 1 read, -1 failed */
+static int plan_template_state; /* 0 not read, 1 read, -1 failed */
 
 static int plan_template_get(void)
 {
@@ -344,7 +377,7 @@ int fuzz_plan_one(const uint8_t *data, size_t size)
         }
     }
     memset(&p.hand, 0, sizeof p.hand), memset(&p.hand_surgeries, 0, sizeof p.hand_surgeries);
-    memset(p.protocol, 0, sizeof p.protocol);   /* the template's: not freed here */
+    memset(p.protocol, 0, sizeof p.protocol); /* the template's: not freed here */
     plan_free(&p);
     unlink(path);
     return rc;
