@@ -146,7 +146,7 @@ static void test_palmar_grasp_sweep_has_no_failed_variant(void **state)
     free(e);
 }
 
-/* make plan-example: exit 0, and every run of its paired registry draws (65, 13 in the meter tasks) either succeeds or ends as an
+/* make plan-example: exit 0, and every run of its 65 paired registry draws either succeeds or ends as an
  * outcome of the grasp it ran. No draw is refused as input: the passive rest rows keep the levels ordered over
  * their whole drawn box (scenes/estimates/model.tsv; tests/test_estimates.c), where before 28 runs were refused
  * ("levels not ordered at IP_flex") and the plan exited 1. A cylinder that starts where the drawn hand, opened,
@@ -178,27 +178,7 @@ static void test_plan_example_every_run_succeeds_or_is_a_grasp_outcome(void **st
     assert_null(strstr(plan, "runs failed"));
     if (nunreach > 0) assert_non_null(strstr(plan, "counted as not held"));
     else assert_null(strstr(plan, "counted as not held"));
-    /* it ranks the interventions on both readings of the pinch meter, in its bottom line and its tables */
-    assert_non_null(strstr(plan, "- **Key pinch on the pinch meter**"));
-    assert_non_null(strstr(plan, "- **Tip pinch on the pinch meter**"));
     free(plan);
-    static const char *const ivs[] = {"none",  "IP_fusion_0",     "IP_fusion_20",     "IP_fusion_40",
-                                      "lasso", "intrinsicplasty", "alternative_pinch"};
-    char *res = slurp(out, "results.tsv"), *cmp = slurp(out, "comparisons.tsv");
-    for (size_t i = 0; i < sizeof ivs / sizeof ivs[0]; i++)
-        for (int t = 0; t < 2; t++) {
-            char pat[160];
-            snprintf(pat, sizeof pat, "plan\t%s\t%s_pinch_meter_rank\t", ivs[i], t ? "tip" : "key");
-            if (!strstr(res, pat))
-                fail_msg("results.tsv has no rank of %s on the %s pinch meter", ivs[i], t ? "tip" : "key");
-        }
-    int pairs[2] = {0, 0};
-    for (char *line = strtok(cmp, "\n"); line; line = strtok(NULL, "\n"))
-        for (int t = 0; t < 2; t++) pairs[t] += strncmp(line, t ? "tip_pinch_meter\t" : "key_pinch_meter\t", 16) == 0;
-    assert_int_equal(pairs[0], 21); /* every pair of the 7 interventions, per reading */
-    assert_int_equal(pairs[1], 21);
-    free(res);
-    free(cmp);
 }
 
 /* make reproduce (scripts/reproduce, what make demo runs too, without frames): exit 0, and no static
