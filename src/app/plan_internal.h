@@ -148,6 +148,10 @@ void plan_lateral_case(const struct intervention *iv, char *out, size_t n);
 
 /* ---- the units: their sweep.tsv, their figures, the processes (plan_units.c) ---------------- */
 
+/* exe run with args (NULL-terminated, without the program) in its own process, stdout discarded, stderr into
+ * log, HANDSIM_DATA set to data_dir unless NULL: the exit status, or -1 when it did not exit normally. */
+int plan_run_child(const char *exe, const char *const *cargs, const char *log, const char *data_dir);
+
 struct unit {
     double *fig;             /* [draws] the figure per draw (NaN: the draw failed) */
     double *raw;             /* [draws * 2 * PLAN_MAX_OBJECTS] force and ip_stable; or success per object; or the

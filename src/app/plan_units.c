@@ -147,17 +147,14 @@ void plan_finish_unit(const struct task *t, int draws, struct unit *u)
     }
 }
 
-/* This binary run with args (NULL-terminated, without the program) in its own process, its stdout
- * discarded and its stderr into log, with HANDSIM_DATA set to data_dir when that is not NULL: the exit
- * status, or -1 when it did not exit normally. */
-static int run_self(const char *const *cargs, const char *log, const char *data_dir)
+/* exe run with args (NULL-terminated, without the program) in its own process, its stdout discarded and
+ * its stderr into log, with HANDSIM_DATA set to data_dir when that is not NULL: the exit status, or -1 when
+ * it did not exit normally. */
+int plan_run_child(const char *exe, const char *const *cargs, const char *log, const char *data_dir)
 {
-    char exe[PATH_MAX];
-    if (hs_self_exe(exe, sizeof exe)) return -1;
     char *args[20]; /* execv's type; the strings are not written (memcpy: no const cast) */
     int n = 0;
-    const char *e = exe;
-    memcpy(&args[n++], &e, sizeof e);
+    memcpy(&args[n++], &exe, sizeof exe);
     for (int i = 0; cargs[i] && n < 19; i++) memcpy(&args[n++], &cargs[i], sizeof cargs[i]);
     args[n] = NULL;
     fflush(stdout);
@@ -175,6 +172,14 @@ static int run_self(const char *const *cargs, const char *log, const char *data_
     int st;
     while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* This binary run so (plan_run_child). */
+static int run_self(const char *const *cargs, const char *log, const char *data_dir)
+{
+    char exe[PATH_MAX];
+    if (hs_self_exe(exe, sizeof exe)) return -1;
+    return plan_run_child(exe, cargs, log, data_dir);
 }
 
 /* One picture by `handsim render` in its own process (a run's output folder is this process's; the

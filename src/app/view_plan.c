@@ -23,7 +23,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 int view_template_path(char *out, size_t n, struct hs_error *err)
@@ -58,32 +57,6 @@ int plan_view_check(char *exe, size_t n, struct hs_error *err)
                            "beside it to write the views: run handsim plan");
     }
     return HS_OK;
-}
-
-/* exe with args (NULL-terminated, without the program) in its own process, stdout discarded and stderr
- * into log, HANDSIM_DATA set to data_dir unless NULL: its exit status, or -1 when it did not exit. */
-static int run_child(const char *exe, const char *const *cargs, const char *log, const char *data_dir)
-{
-    char *args[16]; /* execv's type; the strings are not written (memcpy: no const cast) */
-    int k = 0;
-    memcpy(&args[k++], &exe, sizeof exe);
-    for (int i = 0; cargs[i] && k < 15; i++) memcpy(&args[k++], &cargs[i], sizeof cargs[i]);
-    args[k] = NULL;
-    fflush(stdout);
-    fflush(stderr);
-    pid_t pid = fork();
-    if (pid < 0) return -1;
-    if (pid == 0) {
-        int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644), nul = open("/dev/null", O_WRONLY);
-        if (fd >= 0) dup2(fd, 2);
-        if (nul >= 0) dup2(nul, 1);
-        if (data_dir && setenv("HANDSIM_DATA", data_dir, 1) != 0) _exit(127);
-        execv(exe, args);
-        _exit(127);
-    }
-    int st;
-    while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 /* The unit's median draw: nearest its median among the draws with a figure, the lowest on a tie (the
@@ -136,7 +109,7 @@ static void run_variant(struct out *o, const char *exe, const char *uroot, const
     const char *args[12] = {"run", scene, "--viewer", "-o", dest, "--quiet"};
     int na = 6;
     if (cn[0]) args[na++] = "--case", args[na++] = cn;
-    int st = run_child(exe, args, log, access(data, F_OK) == 0 ? data : NULL);
+    int st = plan_run_child(exe, args, log, access(data, F_OK) == 0 ? data : NULL);
     char page[PATH_MAX + 16];
     snprintf(page, sizeof page, "%s/view.html", dest);
     w->shown = st == 0 && access(page, R_OK) == 0;
