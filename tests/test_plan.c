@@ -371,6 +371,38 @@ struct bad_case {
     const char *expect;  /* in stderr, with FILE standing for the file's path */
 };
 
+/* A grasp of one object: its unit has no objectK folders (they are made from two objects up), and PLAN.md's
+ * still is drawn from the unit's own runs (it looked for object1/ and the plan exited 4). */
+static void test_grasp_of_one_object(void **state)
+{
+    (void)state;
+    static const char plan_text[] =
+        "draws = 1;\n"
+        "interventions = ( { name = \"none\"; } );\n"
+        "tasks = ( { kind = \"palmar_grasp\";\n"
+        "  objects = ( { diameter_cm = 4.0; mass_kg = 0.3; x_cm = 9.5; ei_act = 0.08; } ); } );\n";
+    char prof[600], plan[600], out[600], errp[600], path[900];
+    snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
+    snprintf(plan, sizeof plan, "%s/one_object.cfg", tmp);
+    snprintf(out, sizeof out, "%s/one_object_out", tmp);
+    snprintf(errp, sizeof errp, "%s/one_object.err", tmp);
+    write_text_or_fail(prof, profile_text);
+    write_text_or_fail(plan, plan_text);
+    const char *args[] = {"plan", prof, plan, "-o", out, "--quiet", NULL};
+    int rc = handsim_run(args, errp, 300);
+    char *e = read_all(errp, NULL);
+    if (rc > 1) fail_msg("handsim plan exited %d: %s", rc, e ? e : "");
+    free(e);
+    snprintf(path, sizeof path, "%s/units/palmar_grasp/none/sweep/sweep.tsv", out);
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0); /* the unit's own folder, no object1/ */
+    char *md = read_all((snprintf(path, sizeof path, "%s/PLAN.md", out), path), NULL);
+    assert_non_null(md);
+    assert_non_null(strstr(md, "stills/palmar_grasp_none_draw"));
+    assert_null(strstr(md, "cannot copy the draw's scene"));
+    free(md);
+}
+
 /* Each bad plan or profile, and the line of stderr that must name it (file:line: key). */
 static const struct bad_case cases[] = {
     {"a misspelt intervention key", NULL,
@@ -501,11 +533,9 @@ static void test_bad_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_small_plan_ranks_by_physics),
-        cmocka_unit_test(test_units_run_the_shipped_protocol),
-        cmocka_unit_test(test_slurm_scripts_by_hand),
-        cmocka_unit_test(test_registry_draws_paired),
-        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_small_plan_ranks_by_physics), cmocka_unit_test(test_units_run_the_shipped_protocol),
+        cmocka_unit_test(test_slurm_scripts_by_hand),       cmocka_unit_test(test_registry_draws_paired),
+        cmocka_unit_test(test_grasp_of_one_object),         cmocka_unit_test(test_bad_input),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -372,7 +372,7 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
         return HS_OK;
     }
     snprintf(run, sizeof run, "%s/%s/%s%s/sweep/runs/%04d", uroot, tk->name, p->iv[i].name,
-             tk->kind == KIND_GRASP ? "/object1" : "", v);
+             tk->kind == KIND_GRASP && tk->nobj > 1 ? "/object1" : "", v);
     snprintf(src, sizeof src, "%s/scene.cfg", run);
     snprintf(data, sizeof data, "%s/data", run);
     snprintf(rel, sizeof rel, "stills/%s_%s_draw%04d", tk->name, p->iv[i].name, v);
