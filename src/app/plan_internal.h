@@ -168,6 +168,10 @@ struct unit {
      * moving), no pattern the optimizer tried held it */
     int n_unstable, n_not_held, n_no_pattern;
 };
+
+/* The unit's median draw among its draws (the task's own count): the draw nearest the median with a figure,
+ * the lowest on a tie; -1 when no draw ran. */
+int plan_median_draw(const struct unit *u, int draws, double med);
 /* a meter unit's raw figures per draw */
 enum { PLAN_RAW_FORCE, PLAN_RAW_STABLE, PLAN_RAW_HELD, PLAN_RAW_FEASIBLE };
 

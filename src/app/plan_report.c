@@ -320,15 +320,6 @@ static void tasks_section(const struct plan *p, struct sbuf *md)
     plan_sb_add(md, "\n");
 }
 
-/* the draw whose figure is nearest the unit's median (the lowest such draw); -1 when none ran */
-static int median_draw(const struct unit *u, int draws, double med)
-{
-    int best = -1;
-    for (int v = 0; v < draws; v++)
-        if (isfinite(u->fig[v]) && (best < 0 || fabs(u->fig[v] - med) < fabs(u->fig[best] - med))) best = v;
-    return best;
-}
-
 /* the settle (hold) time of a pinch protocol (its figure is the force at its end), as the shipped scene's text
  * gives it; the experiments' default 1.5 s when it does not */
 static double pinch_settle_s(const struct plan *p, enum plan_kind kind)
@@ -362,7 +353,7 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
                    struct hs_error *err)
 {
     const struct task *tk = &p->task[t];
-    const int draws = tk->ndraws, v = median_draw(&unit[t][i], draws, s->med[t][i]);
+    const int draws = tk->ndraws, v = plan_median_draw(&unit[t][i], draws, s->med[t][i]);
     char tw[256], iw[512], rel[256], png[PATH_MAX], cfg[PATH_MAX], run[PATH_MAX + 128], src[PATH_MAX + 160],
         data[PATH_MAX + 160], logp[PATH_MAX + 8], cn[64], at[32] = "", a[32], b[32], c[32];
     plan_task_words(p, tk, tw, sizeof tw);

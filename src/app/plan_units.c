@@ -147,6 +147,16 @@ void plan_finish_unit(const struct task *t, int draws, struct unit *u)
     }
 }
 
+/* The unit's median draw: nearest its median among its draws with a figure, the lowest on a tie (the draw
+ * PLAN.md's pictures and --viewer's runs show); -1 when no draw ran. */
+int plan_median_draw(const struct unit *u, int draws, double med)
+{
+    int best = -1;
+    for (int v = 0; v < draws; v++)
+        if (isfinite(u->fig[v]) && (best < 0 || fabs(u->fig[v] - med) < fabs(u->fig[best] - med))) best = v;
+    return best;
+}
+
 /* exe run with args (NULL-terminated, without the program) in its own process, its stdout discarded and
  * its stderr into log, with HANDSIM_DATA set to data_dir when that is not NULL: the exit status, or -1 when
  * it did not exit normally. */

@@ -59,16 +59,6 @@ int plan_view_check(char *exe, size_t n, struct hs_error *err)
     return HS_OK;
 }
 
-/* The unit's median draw: nearest its median among the draws with a figure, the lowest on a tie (the
- * draw of PLAN.md's pictures, plan_report.c); -1 when no draw ran. */
-static int median_draw(const struct unit *u, int draws, double med)
-{
-    int best = -1;
-    for (int v = 0; v < draws; v++)
-        if (isfinite(u->fig[v]) && (best < 0 || fabs(u->fig[v] - med) < fabs(u->fig[best] - med))) best = v;
-    return best;
-}
-
 /* One variant: the unit's folder (rel under the units' root) and the run of its median draw. */
 struct variant {
     int t, i, k, draw; /* task, intervention, object (grasp; else 0), draw (-1: none ran) */
@@ -225,7 +215,7 @@ int plan_view_write(struct out *o, const struct plan *p, struct unit unit[PLAN_M
         for (int i = 0; i < p->nint; i++) {
             const struct task *tk = &p->task[t];
             const int nk = tk->kind == KIND_GRASP ? tk->nobj : 1;
-            const int v = median_draw(&unit[t][i], p->ndraws, s->med[t][i]);
+            const int v = plan_median_draw(&unit[t][i], tk->ndraws, s->med[t][i]);
             for (int k = 0; k < nk; k++) {
                 struct variant *x = &w[nw++];
                 x->t = t, x->i = i, x->k = k, x->draw = v;
