@@ -26,6 +26,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static char tmp[512];
 
@@ -159,6 +160,101 @@ static void test_constructed_meter_case_ranks_as_known(void **state)
     for (int i = 0; i < NIV; i++) free(unit[0][i].fig), free(unit[0][i].par), free(unit[0][i].raw);
 }
 
+/* A run that stops numerically is a lost draw of its unit, counted with its why, not a failed run: unit "a" holds
+ * 5 N stable in every draw but three: draw 3 stopped with exit 3 (a pad beyond its data, error.txt as the sweep
+ * writes it), draw 7 ran but lost its one case to the same stop at another time and depth (log.txt's lost line, no
+ * rows), draw 9 failed otherwise (exit 1). "b" holds 4 N in every draw. So a has 2 lost runs under one reason (numbers
+ * written #) and 1 failed, its comparison with b rests on the 9 draws both computed (a better in all 9: Wilson's lower
+ * end 9 / (9 + z^2) = 0.70, decisive), and the technical part lists the lost draws with their reason. */
+static void test_lost_draws_are_counted_not_failed(void **state)
+{
+    (void)state;
+    static struct plan p;
+    static struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS];
+    static struct plan_summary s;
+    memset(&p, 0, sizeof p);
+    memset(unit, 0, sizeof unit);
+    p.nint = 2, p.ntask = 1, p.ndraws = ND;
+    p.task[0].kind = KIND_KEY_METER, p.task[0].ndraws = ND, p.task[0].draws = ND;
+    snprintf(p.task[0].name, sizeof p.task[0].name, "key_pinch_meter");
+    char dir[700], path[800], text[8192];
+    for (int i = 0; i < 2; i++) {
+        struct intervention *iv = &p.iv[i];
+        snprintf(iv->name, sizeof iv->name, "%s", i ? "b" : "a");
+        iv->ip_fused = 1, iv->ip_angle_deg = 20, snprintf(iv->pattern, sizeof iv->pattern, "AdP");
+        snprintf(dir, sizeof dir, "%s/%s", tmp, iv->name);
+        assert_int_equal(mkdir(dir, 0777), 0);
+        size_t n = (size_t)snprintf(text, sizeof text,
+                                    "variant\tstatus\thand.hand_length_cm\texperiment\tcase\tquantity\tvalue\tunit\n");
+        for (int v = 0; v < ND; v++) {
+            snprintf(path, sizeof path, "%s/runs", dir);
+            mkdir(path, 0777);
+            snprintf(path, sizeof path, "%s/runs/%04d", dir, v);
+            assert_int_equal(mkdir(path, 0777), 0);
+            if (i == 0 && (v == 3 || v == 9)) {
+                n += (size_t)snprintf(text + n, sizeof text - n, "%04d\tfailed\t18\t\t\t\t\t\n", v);
+                snprintf(path, sizeof path, "%s/runs/%04d/error.txt", dir, v);
+                write_text_or_fail(path, v == 3 ? "handsim: IDP: at t = 0.0790 s the IDP pad is 0.81 cm deep into "
+                                                  "the object, far beyond its data\nhandsim sweep: `handsim run` of "
+                                                  "variant 0003 exited with status 3\n"
+                                                : "handsim: cannot write out/results.tsv\nhandsim sweep: `handsim "
+                                                  "run` of variant 0009 exited with status 1\n");
+                continue;
+            }
+            if (i == 0 && v == 7) {
+                snprintf(path, sizeof path, "%s/runs/%04d/log.txt", dir, v);
+                write_text_or_fail(path, "handsim: case fused_AdP_20 lost: IDP: at t = 1.2 s the IDP pad is 1.5 cm "
+                                         "deep into the object, far beyond its data\n");
+                continue;
+            }
+            n += (size_t)snprintf(text + n, sizeof text - n,
+                                  "%04d\tok\t18\tkey_pinch\tfused_AdP_20\tpinch_force\t%g\tN\n"
+                                  "%04d\tok\t18\tkey_pinch\tfused_AdP_20\tindex_stable\t1\tbool\n"
+                                  "%04d\tok\t18\tkey_pinch\tfused_AdP_20\tmeter_held\t1\tbool\n",
+                                  v, i ? 4.0 : 5.0, v, v);
+        }
+        snprintf(path, sizeof path, "%s/sweep.tsv", dir);
+        write_text_or_fail(path, text);
+        struct hs_error err = {0};
+        assert_int_equal(plan_read_unit(path, &p.task[0], iv, ND, 0, &unit[0][i], &err), HS_OK);
+        plan_finish_unit(&p.task[0], ND, &unit[0][i]);
+    }
+    const struct unit *a = &unit[0][0];
+    assert_int_equal(a->nruns_lost, 2);
+    assert_int_equal(a->nruns_failed, 1);
+    assert_int_equal(a->nfailed, 3);
+    assert_int_equal(a->nlost_why, 1);
+    assert_int_equal(a->lost[0].n, 2);
+    assert_string_equal(a->lost[0].why,
+                        "IDP: at t = # s the IDP pad is # cm deep into the object, far beyond its data");
+    assert_int_equal(unit[0][1].nruns_lost + unit[0][1].nruns_failed, 0);
+    for (int v = 0; v < ND; v++)
+        if (v == 3 || v == 7 || v == 9) assert_true(isnan(a->fig[v]));
+        else assert_float_equal(a->fig[v], 5.0, 0);
+    plan_summarize(&p, unit, &s);
+    const struct plan_pair *ab = &s.pair[0][0][1];
+    assert_int_equal(ab->n, ND - 3);
+    assert_int_equal(ab->a_better, ND - 3);
+    assert_float_equal(ab->lo, 9 / (9 + 1.959963984540054 * 1.959963984540054), 1e-9);
+    assert_int_equal(ab->verdict, 1);
+    struct sbuf md = {0};
+    plan_lost_section(&p, unit, &md);
+    assert_false(md.oom);
+    assert_non_null(md.p);
+    assert_non_null(
+        strstr(md.p, "| key_pinch_meter | a | 2 of 12 runs | 2 x IDP: at t = # s the IDP pad is # cm deep"));
+    assert_null(strstr(md.p, "| key_pinch_meter | b |"));
+    free(md.p);
+    memset(&md, 0, sizeof md);
+    plan_bottom_line(&p, unit, &s, &md);
+    assert_non_null(md.p);
+    assert_non_null(strstr(md.p, "In 2 of the task's 24 runs the model stopped numerically"));
+    assert_non_null(strstr(md.p, "1 of the task's 24 runs failed"));
+    assert_non_null(strstr(md.p, "in all 9 draws both computed, of 12"));
+    free(md.p);
+    for (int i = 0; i < 2; i++) free(unit[0][i].fig), free(unit[0][i].par), free(unit[0][i].raw);
+}
+
 /* The generated unit of a meter task from the shipped protocol (the repository's scenes). */
 static void test_meter_unit_text(void **state)
 {
@@ -279,6 +375,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_constructed_meter_case_ranks_as_known),
+        cmocka_unit_test(test_lost_draws_are_counted_not_failed),
         cmocka_unit_test(test_meter_unit_text),
         cmocka_unit_test(test_small_meter_plan_reads_its_runs),
     };

@@ -152,6 +152,14 @@ void plan_lateral_case(const struct intervention *iv, char *out, size_t n);
  * log, HANDSIM_DATA set to data_dir unless NULL: the exit status, or -1 when it did not exit normally. */
 int plan_run_child(const char *exe, const char *const *cargs, const char *log, const char *data_dir);
 
+/* A unit's lost draws by why: the reason a run stopped numerically, its numbers written # so that like reasons count
+ * together (the first PLAN_MAX_WHY reasons; the rest are counted in nlost_other). */
+#define PLAN_MAX_WHY 4
+struct plan_lost {
+    int n;
+    char why[200];
+};
+
 struct unit {
     double *fig;             /* [draws] the figure per draw (NaN: the draw failed) */
     double *raw;             /* [draws * 2 * PLAN_MAX_OBJECTS] force and ip_stable; or success per object; or the
@@ -167,6 +175,11 @@ struct unit {
      * meter held but an index joint outside its range, the meter not held (squeezed out, or the faces unequal or
      * moving), no pattern the optimizer tried held it */
     int n_unstable, n_not_held, n_no_pattern;
+    /* runs lost to a numerical stop (the run exited 3: a pad beyond its data, a state that ran away, a static solve
+     * that did not converge), or whose one case was lost so (its "case NAME lost" line): that draw of the unit has
+     * no figure and is left out of the comparisons it would enter (docs/plan.md, "Runs that fail") */
+    int nruns_lost, nlost_other, nlost_why;
+    struct plan_lost lost[PLAN_MAX_WHY];
 };
 
 /* The unit's median draw among its draws (the task's own count): the draw nearest the median with a figure,
@@ -201,6 +214,10 @@ struct plan_summary {
     int overall[PLAN_MAX_INTERVENTIONS];
     int counted; /* tasks in the mean rank (some figure exists) */
 };
+/* The technical part's "Lost draws": per task and intervention, the runs lost to a numerical stop and why (nothing
+ * when none was). */
+void plan_lost_section(const struct plan *p, const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS],
+                       struct sbuf *md);
 
 /* Medians, bands, paired comparisons, decisive ranks, the mean and overall ranks of the units' figures
  * (plan_report.c; tests/test_plan_meter.c runs it on constructed units). */

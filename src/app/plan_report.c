@@ -193,6 +193,8 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
             plan_sb_add(md, " %s [%s, %s] #%d", a, b, c, s->rank[t][i]);
             if (unit[t][i].nruns_failed)
                 plan_sb_add(md, " (%d of %d runs failed)", unit[t][i].nruns_failed, unit[t][i].nruns);
+            if (unit[t][i].nruns_lost)
+                plan_sb_add(md, " (%d of %d runs lost: a numerical stop)", unit[t][i].nruns_lost, unit[t][i].nruns);
             if (unit[t][i].nruns_unreachable)
                 plan_sb_add(md, " (%d of %d runs: start out of the hand's reach, not held)",
                             unit[t][i].nruns_unreachable, unit[t][i].nruns);
@@ -220,8 +222,8 @@ static void comparisons(const struct plan *p, const struct plan_summary *s, stru
                 "interval, which says how precisely that many draws pin the share down. A difference is called clear "
                 "(decisive) when the interval excludes 1/2: the draws are then unlikely (below 5%%) to have come from "
                 "two interventions that each win half of the plausible hands. Otherwise: no clear difference. With "
-                "%.0f draws, a clear difference needs one intervention to win about %.0f%% of them. comparisons.tsv "
-                "holds every pair.\n\n",
+                "%.0f draws, a clear difference needs one intervention to win about %.0f%% of them. Pairs: the draws "
+                "both interventions computed, which the comparison rests on. comparisons.tsv holds every pair.\n\n",
                 (double)p->ndraws, 100 * (0.5 + 0.98 / sqrt(p->ndraws > 0 ? p->ndraws : 1)));
     for (int t = 0; t < p->ntask; t++) {
         const int nd = p->task[t].ndraws;
@@ -230,13 +232,13 @@ static void comparisons(const struct plan *p, const struct plan_summary *s, stru
             plan_sb_add(md, " (%d draws: %s)", nd,
                         nd < 6 ? "too few for any difference to be clear"
                                : "a clear difference needs about two thirds of them or more");
-        plan_sb_add(md, "\n\n| A | B | A better | equal | B better | P(A beats B) [95%% Wilson] | verdict |\n"
-                        "|---|---|---|---|---|---|---|\n");
+        plan_sb_add(md, "\n\n| A | B | pairs | A better | equal | B better | P(A beats B) [95%% Wilson] | verdict |\n"
+                        "|---|---|---|---|---|---|---|---|\n");
         for (int i = 0; i < NI; i++)
             for (int j = i + 1; j < NI; j++) {
                 const struct plan_pair *pr = &s->pair[t][i][j];
-                plan_sb_add(md, "| %s | %s | %d | %d | %d | ", p->iv[i].name, p->iv[j].name, pr->a_better, pr->equal,
-                            pr->b_better);
+                plan_sb_add(md, "| %s | %s | %d | %d | %d | %d | ", p->iv[i].name, p->iv[j].name, pr->n, pr->a_better,
+                            pr->equal, pr->b_better);
                 if (pr->n) plan_sb_add(md, "%.2f [%.2f, %.2f] | ", pr->p, pr->lo, pr->hi);
                 else plan_sb_add(md, "- | ");
                 if (pr->verdict) plan_sb_add(md, "%s better |\n", pr->verdict > 0 ? p->iv[i].name : p->iv[j].name);
@@ -455,6 +457,7 @@ int plan_report(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_T
                     p->seed);
     figures_table(p, unit, &s, md);
     comparisons(p, &s, md);
+    plan_lost_section(p, unit, md);
     hangs_on(p, unit, md);
     tasks_section(p, md);
     /* Pictures: per task the baseline (the plan's first intervention) and the best (rank 1, the best

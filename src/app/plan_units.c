@@ -2,12 +2,14 @@
  * plan.h (quantiles and Spearman's rho from stats.h, ranks), reading a unit's sweep.tsv back into its figures per
  * draw, and the child processes of this binary the plan runs (handsim check of a generated scene,
  * handsim render of a still). Contract: a draw whose run failed has a NaN figure, never a number. */
-#define _XOPEN_SOURCE 700 /* fork, execv, waitpid, dup2 */
+#define _GNU_SOURCE /* memmem; fork, execv, waitpid, dup2 */
 #include "plan.h"
 #include "plan_internal.h"
 #include "paths.h"
 #include "stats.h"
 #include "table.h"
+#include "lost_line.h"
+#include "fsutil.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -20,19 +22,80 @@
 
 /* ---- reading a unit's sweep.tsv ------------------------------------------------------------ */
 
-/* Did variant v of the sweep whose table is tsv stop because its object started where the opened hand could
- * not make room for it (exp_palmar.c's "the object cannot be reached")? Its runs/NNNN/error.txt says so. */
-static int unreachable_start(const char *tsv, int v)
+/* The text of variant v's runs/NNNN/file beside the sweep table tsv (NULL: it has none). */
+static char *run_file(const char *tsv, int v, const char *file)
 {
     char path[PATH_MAX];
     const char *slash = strrchr(tsv, '/');
     int n = slash ? (int)(slash - tsv) : 0;
-    snprintf(path, sizeof path, "%.*s%sruns/%04d/error.txt", n, tsv, n ? "/" : "", v);
-    size_t len;
-    char *text = fs_read_whole_file(path, &len);
+    snprintf(path, sizeof path, "%.*s%sruns/%04d/%s", n, tsv, n ? "/" : "", v, file);
+    return fs_read_whole_file(path, NULL);
+}
+
+/* Did variant v stop because its object started where the opened hand could not make room for it (exp_palmar.c's
+ * "the object cannot be reached")? Its runs/NNNN/error.txt says so. */
+static int unreachable_start(const char *tsv, int v)
+{
+    char *text = run_file(tsv, v, "error.txt");
     int yes = text && strstr(text, "the object cannot be reached") != NULL;
     free(text);
     return yes;
+}
+
+/* A reason as the lost draws count it: one line of a run's stderr less its "handsim: " and a scene's place
+ * ("DIR/scene.cfg:61: "), every number written # (the same stop at another time or depth counts with it). */
+static void reason_key(const char *line, size_t len, char *out, size_t n)
+{
+    if (len >= 9 && strncmp(line, "handsim: ", 9) == 0) line += 9, len -= 9;
+    const char *cfg = memmem(line, len, ".cfg:", 5);
+    if (cfg) { /* past "FILE.cfg:LINE: " */
+        const char *c = memchr(cfg + 5, ':', len - (size_t)(cfg + 5 - line));
+        if (c && c + 2 <= line + len) len -= (size_t)(c + 2 - line), line = c + 2;
+    }
+    size_t o = 0;
+    for (size_t i = 0; i < len && o + 1 < n; i++) {
+        const int digit = line[i] >= '0' && line[i] <= '9';
+        if (digit || ((line[i] == '.' || line[i] == '-') && i + 1 < len && line[i + 1] >= '0' && line[i + 1] <= '9' &&
+                      (line[i] == '-' || (i > 0 && line[i - 1] >= '0' && line[i - 1] <= '9')))) {
+            if (!(o > 0 && out[o - 1] == '#')) out[o++] = '#';
+        } else out[o++] = line[i] == '\t' ? ' ' : line[i];
+    }
+    out[o] = '\0';
+}
+
+/* Was variant v's run lost to a numerical stop? A failed run (ok = 0) that exited with status 3 (the sweep's last
+ * line of its error.txt) is, with its first line as the reason (or its case's lost line); so is a run that went on
+ * and lost the unit's one case cs (log.txt's "handsim: case CS lost: REASON", lost_line.h). 1 with why, else 0. */
+static int lost_run(const char *tsv, int v, int ok, const char *cs, char *why, size_t n)
+{
+    char *text = run_file(tsv, v, ok ? "log.txt" : "error.txt"), head[128];
+    snprintf(head, sizeof head, LOST_HEAD "%s" LOST_MID, cs);
+    const char *at = text ? strstr(text, head) : NULL;
+    int lost = 1;
+    if (at) at += strlen(head);
+    else if (!ok && text && strstr(text, "exited with status 3\n")) at = text;
+    else lost = 0;
+    if (lost) reason_key(at, strcspn(at, "\n"), why, n);
+    free(text);
+    return lost;
+}
+
+/* One lost draw of u counted with its why (like reasons together). */
+static void count_lost(struct unit *u, const char *why)
+{
+    u->nruns_lost++;
+    for (int i = 0; i < u->nlost_why; i++)
+        if (!strcmp(u->lost[i].why, why)) {
+            u->lost[i].n++;
+            return;
+        }
+    if (u->nlost_why == PLAN_MAX_WHY) {
+        u->nlost_other++;
+        return;
+    }
+    struct plan_lost *l = &u->lost[u->nlost_why++];
+    l->n = 1;
+    snprintf(l->why, sizeof l->why, "%s", why);
 }
 
 /* One sweep's table into u: the draws' parameter values and raw figures (object k of a grasp). The table:
@@ -64,8 +127,11 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
         table_free(tb);
         return hs_fail(err, HS_EINTERNAL, tsv, 1, "", "not a sweep table (its header lacks a column)");
     }
-    char lc[64];
+    char lc[64], why[200];
     plan_lateral_case(iv, lc, sizeof lc);
+    /* the one case the unit's runs compute (the case of their lost lines) */
+    const char *ucase = plan_kind_has_pattern(t->kind) ? lc : t->kind == KIND_GRASP ? "object" : iv->name;
+    char notok[PLAN_MAX_DRAWS + 1] = {0};
     u->nruns += draws;
     u->npar = iexp - ist - 1;
     for (int c = 0; c < u->npar; c++) snprintf(u->parname[c], sizeof u->parname[c], "%s", tb->cols[ist + 1 + c]);
@@ -79,7 +145,9 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
         if (strcmp(table_cell(tb, r, ist), "ok") != 0) { /* one row per variant that is not ok */
             /* a cylinder the drawn hand cannot take at its start is a grasp that holds nothing there: an
              * outcome of that hand (docs/plan.md, "Runs that fail"), not a missing figure */
+            notok[v] = 1;
             if (t->kind == KIND_GRASP && unreachable_start(tsv, v)) av[k] = 0, u->nruns_unreachable++;
+            else if (lost_run(tsv, v, 0, ucase, why, sizeof why)) count_lost(u, why);
             else u->nruns_failed++;
             continue;
         }
@@ -97,6 +165,14 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
         } else if (!strcmp(cs, iv->name) && !strcmp(q, "objective")) av[0] = x;
     }
     table_free(tb);
+    /* a run that went on but lost the unit's case: no figure, and its log says why */
+    for (int v = 0; v < draws && v <= PLAN_MAX_DRAWS; v++) {
+        const double *av = u->raw + 2 * PLAN_MAX_OBJECTS * v;
+        const int none = t->kind == KIND_GRASP         ? isnan(av[k])
+                         : plan_kind_is_meter(t->kind) ? isnan(av[PLAN_RAW_FORCE]) && isnan(av[PLAN_RAW_FEASIBLE])
+                                                       : isnan(av[0]);
+        if (!notok[v] && none && lost_run(tsv, v, 1, ucase, why, sizeof why)) count_lost(u, why);
+    }
     return HS_OK;
 }
 

@@ -146,11 +146,13 @@ void plan_value_words(const struct task *t, double v, char *out, size_t n)
     else snprintf(out, n, "%s%s° RMS from the target", about, num);
 }
 
-/* "in every draw", "in 50 of 64 draws" (wins of the better one, n the draws both ran) */
-static void draws_words(int wins, int n, char *out, size_t len)
+/* "in every draw", "in 50 of 64 draws" (wins of the better one, n the draws both ran of the task's nd): the pairs the
+ * comparison rests on, named when a draw is missing from them */
+static void draws_words(int wins, int n, int nd, char *out, size_t len)
 {
-    if (wins == n) snprintf(out, len, "in every draw");
-    else snprintf(out, len, "in %d of %d draws", wins, n);
+    if (wins == n && n == nd) snprintf(out, len, "in every draw");
+    else if (wins == n) snprintf(out, len, "in all %d draws both computed, of %d", n, nd);
+    else snprintf(out, len, "in %d of %d draws%s", wins, n, n < nd ? " both computed" : "");
 }
 
 /* the intervention that clearly beats x with the best place in order (-1: none beats it directly) */
@@ -161,7 +163,55 @@ static int clear_winner(const struct plan_summary *s, int t, int NI, const int *
     return -1;
 }
 
-/* What a task's runs did not give: the meter's zero readings by why, the unreachable starts, the failed runs. */
+/* The task's runs lost to a numerical stop, in plain words (their reasons are in the technical part: plan_lost_section). */
+static void lost_counts(const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS], int t, int NI, int runs,
+                        struct sbuf *md)
+{
+    int lost = 0;
+    for (int i = 0; i < NI; i++) lost += unit[t][i].nruns_lost;
+    if (lost)
+        plan_sb_add(md,
+                    " In %d of the task's %d runs the model stopped numerically: each is a lost version of the hand "
+                    "for its intervention, left out of the comparisons it would enter (why: \"Lost draws\" below).",
+                    lost, runs);
+}
+
+void plan_lost_section(const struct plan *p, const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS],
+                       struct sbuf *md)
+{
+    int any = 0;
+    for (int t = 0; t < p->ntask; t++)
+        for (int i = 0; i < p->nint; i++) any |= unit[t][i].nruns_lost > 0;
+    if (!any) return;
+    plan_sb_add(md, "## Lost draws\n\nA run that stops numerically (exit 3: a pad beyond the depth its law was fitted "
+                    "to, a state that runs away, a static solve that does not converge), or that loses the unit's "
+                    "one case so, gives that draw of that intervention no figure. It is counted here with the "
+                    "reason the run gave (numbers written #, so that like stops count together), and every "
+                    "comparison it would enter rests on the draws both interventions computed (comparisons.tsv's "
+                    "draws; the pairs column below).\n\n| task | intervention | lost | reasons |\n|---|---|---|---|\n");
+    for (int t = 0; t < p->ntask; t++)
+        for (int i = 0; i < p->nint; i++) {
+            const struct unit *u = &unit[t][i];
+            if (!u->nruns_lost) continue;
+            plan_sb_add(md, "| %s | %s | %d of %d runs | ", p->task[t].name, p->iv[i].name, u->nruns_lost, u->nruns);
+            for (int w = 0; w < u->nlost_why; w++) {
+                char cell[256];
+                size_t o = 0;
+                for (const char *c = u->lost[w].why; *c && o + 3 < sizeof cell; c++) {
+                    if (*c == '|') cell[o++] = '\\';
+                    cell[o++] = *c;
+                }
+                cell[o] = '\0';
+                plan_sb_add(md, "%s%d x %s", w ? "; " : "", u->lost[w].n, cell);
+            }
+            if (u->nlost_other) plan_sb_add(md, "; %d for other reasons", u->nlost_other);
+            plan_sb_add(md, " |\n");
+        }
+    plan_sb_add(md, "\n");
+}
+
+/* What a task's runs did not give: the meter's zero readings by why, the unreachable starts, the lost and the failed
+ * runs. */
 static void task_counts(const struct task *tk, const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVENTIONS], int t,
                         int NI, struct sbuf *md)
 {
@@ -194,6 +244,7 @@ static void task_counts(const struct task *tk, const struct unit unit[PLAN_MAX_T
                     " In %d of the task's %d runs the cylinder started where that drawn hand, opened, could not make "
                     "room for it: counted as not held.",
                     unreach, runs);
+    lost_counts(unit, t, NI, runs, md);
     if (failed)
         plan_sb_add(md,
                     " %d of the task's %d runs failed; a draw whose run failed is left out of the comparisons "
@@ -282,7 +333,7 @@ static void task_line(const struct plan *p, const struct unit unit[PLAN_MAX_TASK
         if (pr) {
             char bw[512];
             plan_iv_words(p, tk, by, bw, sizeof bw);
-            draws_words(pr->a_better, pr->n, d, sizeof d);
+            draws_words(pr->a_better, pr->n, tk->ndraws, d, sizeof d);
             plan_sb_add(md, " (%sworse than %s %s", end - a > 1 ? "each " : "", bw, d);
             if (pr->equal) plan_sb_add(md, ", equal in %d", pr->equal);
             plan_sb_add(md, ").");
