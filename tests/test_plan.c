@@ -6,7 +6,8 @@
  *    moment, so the second thumb only rests on the surface under gravity and its passive moments: its
  *    force must be far below the first's in every draw, so the intact FPL wins 5 of 5 paired draws
  *    (Wilson lower bound 5 / (5 + z^2) = 0.57 > 1/2: decisive) and the plan must rank it first. A
- *    third intervention is the first under another name: the same figure in every draw, probability
+ *    third intervention is the first under another name: its unit repeats the first's (its runs are not
+ *    repeated; its folder says so), so the same figure in every draw, probability
  *    1/2 exactly, and "no clear difference". Its table's median is recomputed here from the sweep's
  *    own rows; PLAN.md opens with its bottom line, in words without the plan's identifiers, and its
  *    picture is of the draw nearest the median, whose figure lies within the table's band;
@@ -161,22 +162,31 @@ static void test_small_plan_ranks_by_physics(void **state)
     snprintf(path, sizeof path, "%s/.handsim", out);
     assert_int_equal(access(path, F_OK), 0); /* published as a run's folder */
 
-    /* every draw: the intact FPL presses, the unit without arms barely does (its thumb rests); the
-     * same intervention under another name gives the same figure */
+    /* every draw: the intact FPL presses, the unit without arms barely does (its thumb rests) */
     enum { N = 5 };
-    double a[N], b[N], c[N];
+    double a[N], b[N];
     char ud[800];
     snprintf(ud, sizeof ud, "%s/units/key/FPL_intact", out);
     assert_int_equal(unit_figures(ud, a, N), N);
     snprintf(ud, sizeof ud, "%s/units/key/FPL_no_arms", out);
     assert_int_equal(unit_figures(ud, b, N), N);
-    snprintf(ud, sizeof ud, "%s/units/key/FPL_intact_again", out);
-    assert_int_equal(unit_figures(ud, c, N), N);
     for (int v = 0; v < N; v++) {
         assert_true(a[v] > 1.0);
         assert_true(b[v] < 0.5 * a[v]);
-        assert_float_equal(c[v], a[v], 1e-9);
     }
+    /* the same intervention under another name is generated the same (scene and sweep, less the name): its runs are
+     * not repeated; its folder says whose they are, and holds no sweep of its own */
+    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/same_as.txt", out);
+    char *same = read_all(path, NULL);
+    assert_non_null(same);
+    assert_non_null(strstr(same, "units/key/FPL_intact/"));
+    free(same);
+    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/scene.cfg", out);
+    assert_int_equal(access(path, F_OK), 0);
+    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/sweep", out);
+    assert_int_equal(access(path, F_OK), -1);
+    snprintf(path, sizeof path, "%s/units/key/FPL_no_arms/same_as.txt", out);
+    assert_int_equal(access(path, F_OK), -1); /* another hand: its own runs */
     /* the table: the median of the five draws is the third, sorted here; p05 at position 0.2 */
     double s[N];
     memcpy(s, a, sizeof s);
@@ -234,9 +244,11 @@ static void test_small_plan_ranks_by_physics(void **state)
     if (!strstr(bottom, "no clear difference") || !strstr(bottom, "in every draw"))
         fail_msg("the bottom line lacks the comparisons:\n%s", bottom);
     /* the technical comparison table follows it, with both verdicts */
-    assert_true(strstr(md, "| FPL_intact | FPL_no_arms | 5 | 0 | 0 | 1.00 [0.57, 1.00] | FPL_intact better |") > next);
+    assert_true(strstr(md, "| FPL_intact | FPL_no_arms | 5 | 5 | 0 | 0 | 1.00 [0.57, 1.00] | FPL_intact better |") >
+                next);
     assert_non_null(
-        strstr(md, "| FPL_intact | FPL_intact_again | 0 | 5 | 0 | 0.50 [0.17, 0.83] | no clear difference |"));
+        strstr(md, "| FPL_intact | FPL_intact_again | 5 | 0 | 5 | 0 | 0.50 [0.17, 0.83] | no clear difference |"));
+    assert_non_null(strstr(md, "(the runs of FPL_intact)"));
     assert_non_null(strstr(md, "| FPL_intact |"));
 
     /* the picture: the draw nearest the median, its figure inside the band; the caption names it */
@@ -278,9 +290,13 @@ static void test_slurm_scripts_by_hand(void **state)
     assert_non_null(sub);
     assert_non_null(strstr(sub, "key/FPL_intact/sweep/sweep.sbatch"));
     assert_non_null(strstr(sub, "plan-collect.sh"));
+    /* FPL_intact_again repeats FPL_intact's unit: no job of its own */
+    assert_null(strstr(sub, "FPL_intact_again"));
     free(sub);
-    const char *const units[] = {"key/FPL_intact", "key/FPL_no_arms", "key/FPL_intact_again"};
-    for (int u = 0; u < 3; u++) {
+    snprintf(path, sizeof path, "%s.units/key/FPL_intact_again/sweep", out);
+    assert_int_equal(access(path, F_OK), -1);
+    const char *const units[] = {"key/FPL_intact", "key/FPL_no_arms"};
+    for (int u = 0; u < 2; u++) {
         snprintf(cmd, sizeof cmd,
                  "SLURM_ARRAY_TASK_ID=0 bash '%s.units/%s/sweep/sweep.sbatch' >/dev/null 2>&1 && "
                  "bash '%s.units/%s/sweep/collect.sh' >/dev/null 2>&1",
@@ -460,7 +476,18 @@ static const struct bad_case cases[] = {
      "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
      "tasks = ( { kind = \"key_pinch_meter\";\n"
      "            objects = ( ); } );\n",
-     "plan.cfg:4: tasks[0].objects: unknown key in tasks (expected one of: kind, name, draws, starts)"},
+     "plan.cfg:4: tasks[0].objects: unknown key in tasks (expected one of: kind, name, draws, starts, optimize)"},
+    {"a meter task's optimize not a truth value", NULL,
+     "interventions = ( { name = \"a\"; } );\n"
+     "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+     "tasks = ( { kind = \"key_pinch_meter\";\n"
+     "            optimize = \"no\"; } );\n",
+     "plan.cfg:4: tasks[0].optimize:"},
+    {"optimize in a lateral pinch task (its search is the static model's, cheap: no such key)", NULL,
+     "interventions = ( { name = \"a\"; } );\n"
+     "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+     "tasks = ( { kind = \"lateral_pinch\"; optimize = false; } );\n",
+     "plan.cfg:3: tasks[0].optimize: unknown key"},
     {"a meter task's starts out of range", NULL,
      "interventions = ( { name = \"a\"; } );\n"
      "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"

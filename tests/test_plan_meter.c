@@ -99,7 +99,7 @@ static void test_constructed_meter_case_ranks_as_known(void **state)
         if (i == NO_PATTERN) snprintf(iv->pattern, sizeof iv->pattern, "optimized");
         else iv->ip_fused = 1, iv->ip_angle_deg = 20, snprintf(iv->pattern, sizeof iv->pattern, "AdP");
         char path[700], cs[64];
-        plan_lateral_case(iv, cs, sizeof cs);
+        plan_lateral_case(&p.task[0], iv, cs, sizeof cs);
         assert_string_equal(cs, i == NO_PATTERN ? "optimized" : "fused_AdP_20");
         snprintf(path, sizeof path, "%s/%s.tsv", tmp, names[i]);
         write_unit(path, i, cs);
@@ -290,6 +290,18 @@ static void test_meter_unit_text(void **state)
             assert_null(strstr(sw.p, "collect"));
             free(sc.p), free(sw.p);
         }
+    /* optimize = false: the intervention whose pattern is the optimized one runs the alternative, and is told so; the
+     * fused one keeps its pattern */
+    p.task[0].no_search = 1;
+    for (int i = 0; i < 2; i++) {
+        struct sbuf sw = {0};
+        plan_sweep_text(&p, &p.task[0], &p.iv[i], &sw);
+        assert_non_null(strstr(sw.p, i == 0 ? "case = \"fused_AdP_20\";" : "case = \"alternative\";"));
+        free(sw.p);
+        char w[512];
+        plan_iv_words(&p, &p.task[0], i, w, sizeof w);
+        assert_non_null(strstr(w, i == 0 ? "pinch by the adductor" : "the alternative pattern"));
+    }
     plan_free(&p);
 }
 

@@ -361,7 +361,38 @@ static int run_unit(struct plan_run *r, int t, int i, int k, const char *rel, co
     return rc;
 }
 
-/* Every unit, task by task (a grasp: one per object), checked before it runs. */
+/* A unit whose scene and sweep are those of intervention src's unit (plan_unit_copy_of): its runs are src's, read from
+ * there, and its folder says so (same_as.txt beside its scene.cfg and sweep.cfg). */
+static int read_copy(struct plan_run *r, int t, int i, int src, int k, const char *dir)
+{
+    const struct plan *p = &r->p;
+    const struct task *tk = &p->task[t];
+    char path[PATH_MAX + 700], from[600];
+    if (tk->kind == KIND_GRASP && tk->nobj > 1)
+        snprintf(from, sizeof from, "%s/%s/object%d", tk->name, p->iv[src].name, k + 1);
+    else snprintf(from, sizeof from, "%s/%s", tk->name, p->iv[src].name);
+    if (r->mode != MODE_COLLECT) {
+        struct sbuf note = {0};
+        plan_sb_add(&note,
+                    "This unit's scene.cfg and sweep.cfg are those of %s/%s/ but for the intervention's name: the same "
+                    "hand, case and draws, as %s and %s differ only where task %s does not look. handsim plan ran "
+                    "them once; this unit's figures are that unit's runs (docs/plan.md, \"Units that repeat "
+                    "another\").\n",
+                    r->ulabel, from, p->iv[i].name, p->iv[src].name, tk->name);
+        snprintf(path, sizeof path, "%s/same_as.txt", dir);
+        const int w = note.oom || own_write(&r->ledger, path, note.p, note.n);
+        free(note.p);
+        if (w) return hs_fail(&r->err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
+    }
+    if (r->mode == MODE_SLURM) return HS_OK;
+    snprintf(path, sizeof path, "%s/%s/sweep/sweep.tsv", r->uroot, from);
+    int rc = plan_read_unit(path, tk, &p->iv[src], tk->ndraws, k, &r->unit[t][i], &r->err);
+    if (!rc) r->any_failed |= r->unit[t][i].nruns_failed > 0;
+    return rc;
+}
+
+/* Every unit, task by task (a grasp: one per object), checked before it runs; a unit that repeats another's scene
+ * and sweep reads that one's runs. */
 static int run_units(struct plan_run *r, int *stopped)
 {
     const struct plan *p = &r->p;
@@ -376,13 +407,16 @@ static int run_units(struct plan_run *r, int *stopped)
     for (int t = 0; t < p->ntask && !rc; t++)
         for (int i = 0; i < p->nint && !rc; i++) {
             const int nk = p->task[t].kind == KIND_GRASP ? p->task[t].nobj : 1;
+            /* a grasp's objects differ in the task only: the interventions' hands decide for all of them */
+            const int src = plan_unit_copy_of(p, &p->task[t], i, 0);
+            r->unit[t][i].copy_of = src != i ? src + 1 : 0;
             for (int k = 0; k < nk && !rc; k++) {
                 char rel[256], dir[PATH_MAX + 300];
                 if (nk > 1) snprintf(rel, sizeof rel, "%s/%s/object%d", p->task[t].name, p->iv[i].name, k + 1);
                 else snprintf(rel, sizeof rel, "%s/%s", p->task[t].name, p->iv[i].name);
                 snprintf(dir, sizeof dir, "%s/%s", r->uroot, rel);
                 rc = prepare_unit(r, t, i, k, rel, dir);
-                if (!rc) rc = run_unit(r, t, i, k, rel, dir, stopped);
+                if (!rc) rc = src != i ? read_copy(r, t, i, src, k, dir) : run_unit(r, t, i, k, rel, dir, stopped);
             }
             plan_finish_unit(&p->task[t], p->task[t].ndraws, &r->unit[t][i]);
         }

@@ -90,6 +90,8 @@ struct task {
     int ndraws;   /* the draws each of its units holds: draws, or draws + 1 with the registry */
     int nobj;
     struct grasp_object obj[PLAN_MAX_OBJECTS];
+    int no_search; /* a meter task's optimize = false (1; default 0): the alternative pattern where an intervention's
+                      pattern is the optimized one (plan_task_pattern) */
 };
 
 struct plan {
@@ -144,7 +146,10 @@ void plan_scene_text(const struct plan *p, const struct task *t, const struct in
 void plan_sweep_text(const struct plan *p, const struct task *t, const struct intervention *iv, struct sbuf *b);
 /* the lateral pinch (or meter pinch) case that is the intervention's pinch: fused_AdP_<deg>, fused_FPL_<deg>,
  * alternative, optimized */
-void plan_lateral_case(const struct intervention *iv, char *out, size_t n);
+void plan_lateral_case(const struct task *t, const struct intervention *iv, char *out, size_t n);
+/* The key-pinch pattern intervention iv runs in task t: its own, or the alternative in a meter task with optimize =
+ * false where its own is the optimized one. */
+const char *plan_task_pattern(const struct task *t, const struct intervention *iv);
 
 /* ---- the units: their sweep.tsv, their figures, the processes (plan_units.c) ---------------- */
 
@@ -180,7 +185,16 @@ struct unit {
      * no figure and is left out of the comparisons it would enter (docs/plan.md, "Runs that fail") */
     int nruns_lost, nlost_other, nlost_why;
     struct plan_lost lost[PLAN_MAX_WHY];
+    int copy_of; /* 1 + the intervention whose unit of this task has the same generated scene and sweep (the same
+                    hand, case and draws: interventions that differ only where the task does not look), whose runs
+                    are read; 0: this unit's own runs (plan_unit_copy_of) */
 };
+
+/* The first intervention before iv_i whose unit of task t (object k) would be generated the same as iv_i's, less the
+ * names: its index, or i itself. The runs of such a unit are not repeated. */
+int plan_unit_copy_of(const struct plan *p, const struct task *t, int i, int k);
+/* The intervention whose runs unit u of intervention i reads (i, or the one it repeats). */
+int plan_unit_runs_of(const struct unit *u, int i);
 
 /* The unit's median draw among its draws (the task's own count): the draw nearest the median with a figure,
  * the lowest on a tie; -1 when no draw ran. */

@@ -251,22 +251,24 @@ static int read_grasp_task(const struct scene *sc, const struct scene_node *g, s
 }
 
 /* One task: its kind, the keys its kind accepts, its name (unique in the plan), its draws and the kind's own
- * keys. The meter tasks accept starts (the optimized pattern's, as the scene's) and draws only. */
+ * keys. The meter tasks accept starts (the optimized pattern's, as the scene's), optimize and draws only. */
 static int read_task(const struct scene *sc, const struct scene_node *g, struct plan *p, struct task *t,
                      struct hs_error *err)
 {
     static const char *const finger_keys[] = {"kind",    "name",    "draws",  "target_deg",
                                               "muscles", "act_max", "starts", NULL};
     static const char *const lateral_keys[] = {"kind", "name", "draws", "starts", NULL};
+    static const char *const meter_keys[] = {"kind", "name", "draws", "starts", "optimize", NULL};
     static const char *const grasp_keys[] = {"kind", "name", "draws", "act_max", "objects", NULL};
     char kind[32];
     int r;
     if ((r = scene_str(sc, g, "kind", NULL, plan_kind_names, kind, sizeof kind, err))) return r;
     for (int k = 0; plan_kind_names[k]; k++)
         if (strcmp(kind, plan_kind_names[k]) == 0) t->kind = (enum plan_kind)k;
-    const char *const *keys = plan_kind_has_pattern(t->kind) ? lateral_keys
-                              : t->kind == KIND_GRASP        ? grasp_keys
-                                                             : finger_keys;
+    const char *const *keys = plan_kind_is_meter(t->kind) ? meter_keys
+                              : t->kind == KIND_LATERAL   ? lateral_keys
+                              : t->kind == KIND_GRASP     ? grasp_keys
+                                                          : finger_keys;
     if ((r = scene_check_keys(sc, g, "tasks", keys, err))) return r;
     if ((r = scene_str(sc, g, "name", kind, NULL, t->name, sizeof t->name, err))) return r;
     if (!valid_name(t->name))
@@ -282,6 +284,9 @@ static int read_task(const struct scene *sc, const struct scene_node *g, struct 
                        "%g is not a whole number", t->draws);
     if ((r = scene_num(sc, g, "act_max", 1.0, 0.01, 1, 0, &t->act_max, err))) return r;
     if ((r = scene_num(sc, g, "starts", plan_kind_has_pattern(t->kind) ? 2 : 4, 1, 64, 0, &t->starts, err))) return r;
+    int optimize = 1;
+    if (plan_kind_is_meter(t->kind) && (r = scene_bool(sc, g, "optimize", 1, &optimize, err))) return r;
+    t->no_search = !optimize;
     if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL) return read_finger_task(sc, g, t, err);
     if (t->kind == KIND_GRASP) return read_grasp_task(sc, g, t, err);
     return HS_OK;

@@ -193,6 +193,7 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
             plan_sb_add(md, " %s [%s, %s] #%d", a, b, c, s->rank[t][i]);
             if (unit[t][i].nruns_failed)
                 plan_sb_add(md, " (%d of %d runs failed)", unit[t][i].nruns_failed, unit[t][i].nruns);
+            if (unit[t][i].copy_of) plan_sb_add(md, " (the runs of %s)", p->iv[unit[t][i].copy_of - 1].name);
             if (unit[t][i].nruns_lost)
                 plan_sb_add(md, " (%d of %d runs lost: a numerical stop)", unit[t][i].nruns_lost, unit[t][i].nruns);
             if (unit[t][i].nruns_unreachable)
@@ -304,9 +305,14 @@ static void tasks_section(const struct plan *p, struct sbuf *md)
                 "range); otherwise 0 N, as a reading taken while the index gives way is no usable pinch. The "
                 "stimulation is the intervention's key-pinch pattern, as in lateral_pinch, with the scene's index "
                 "hold added; the optimized pattern searches the thumb's and the index's muscles and scores 0 N when "
-                "none of its patterns held the meter.\n",
+                "none of its patterns held the meter.%s\n",
                 plan_kind_experiment(tk->kind),
-                tk->kind == KIND_KEY_METER ? "middle phalanx (radial side)" : "distal pad");
+                tk->kind == KIND_KEY_METER ? "middle phalanx (radial side)" : "distal pad",
+                tk->no_search ? " Here (optimize = false) an intervention whose pattern is the optimized one runs the "
+                                "alternative pattern with the index hold instead, as the search holds the meter a few "
+                                "hundred times for each hand: its reading is that pattern's, not the free thumb's best "
+                                "(the search starts from it, among other patterns)."
+                              : "");
         else if (tk->kind == KIND_GRASP)
             plan_sb_add(md,
                         "the palmar_dynamic grasp of %d cylinder%s (sizes and starting positions of the plan), each "
@@ -364,8 +370,9 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
         plan_sb_add(md, "%s, %s (%s): not drawn, no draw ran.\n\n", tw, iw, role);
         return HS_OK;
     }
-    snprintf(run, sizeof run, "%s/%s/%s%s/sweep/runs/%04d", uroot, tk->name, p->iv[i].name,
-             tk->kind == KIND_GRASP && tk->nobj > 1 ? "/object1" : "", v);
+    snprintf(run, sizeof run, "%s/%s/%s%s/sweep/runs/%04d", uroot, tk->name,
+             p->iv[plan_unit_runs_of(&unit[t][i], i)].name, tk->kind == KIND_GRASP && tk->nobj > 1 ? "/object1" : "",
+             v);
     snprintf(src, sizeof src, "%s/scene.cfg", run);
     snprintf(data, sizeof data, "%s/data", run);
     snprintf(rel, sizeof rel, "stills/%s_%s_draw%04d", tk->name, p->iv[i].name, v);
@@ -381,7 +388,8 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
     }
     free(text);
     const int pat = plan_kind_has_pattern(tk->kind);
-    if (pat) plan_lateral_case(&p->iv[i], cn, sizeof cn), snprintf(at, sizeof at, "%.17g", pinch_settle_s(p, tk->kind));
+    if (pat)
+        plan_lateral_case(tk, &p->iv[i], cn, sizeof cn), snprintf(at, sizeof at, "%.17g", pinch_settle_s(p, tk->kind));
     if (plan_kind_is_meter(tk->kind)) snprintf(at, sizeof at, "%g", meter_at_s(run, cn, pinch_settle_s(p, tk->kind)));
     if (tk->kind == KIND_GRASP) snprintf(at, sizeof at, "1.9");
     snprintf(logp, sizeof logp, "%s.log", png);

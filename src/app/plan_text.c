@@ -158,12 +158,43 @@ void plan_scene_text(const struct plan *p, const struct task *t, const struct in
     }
 }
 
-/* the lateral pinch case that is the intervention's pinch */
-void plan_lateral_case(const struct intervention *iv, char *out, size_t n)
+int plan_unit_copy_of(const struct plan *p, const struct task *t, int i, int k)
 {
-    if (strcmp(iv->pattern, "AdP") == 0 || strcmp(iv->pattern, "FPL") == 0)
-        snprintf(out, n, "fused_%s_%g", iv->pattern, iv->ip_angle_deg);
-    else snprintf(out, n, "%s", iv->pattern);
+    struct sbuf a = {0}, sa = {0};
+    plan_scene_text(p, t, &p->iv[i], k, &a);
+    plan_sweep_text(p, t, &p->iv[i], &sa);
+    int found = i;
+    for (int j = 0; j < i && found == i && !a.oom && !sa.oom; j++) {
+        /* intervention j under i's name: the name is in the scene's title, its comment and a posture's case */
+        struct intervention named = p->iv[j]; /* its surgeries' text shared, only read */
+        snprintf(named.name, sizeof named.name, "%s", p->iv[i].name);
+        struct sbuf b = {0}, sb = {0};
+        plan_scene_text(p, t, &named, k, &b);
+        plan_sweep_text(p, t, &named, &sb);
+        if (!b.oom && !sb.oom && b.n == a.n && sb.n == sa.n && !memcmp(a.p, b.p, a.n) && !memcmp(sa.p, sb.p, sa.n))
+            found = j;
+        free(b.p), free(sb.p);
+    }
+    free(a.p), free(sa.p);
+    return found;
+}
+
+int plan_unit_runs_of(const struct unit *u, int i) { return u->copy_of ? u->copy_of - 1 : i; }
+
+/* the lateral pinch case that is the intervention's pinch */
+const char *plan_task_pattern(const struct task *t, const struct intervention *iv)
+{
+    /* the meter's search costs about a minute of CPU per hand where a named pattern's hold costs a tenth of a second
+     * (docs/plan.md, "Pinch on the meter"): a plan may run the alternative in its place, and says so */
+    if (plan_kind_is_meter(t->kind) && t->no_search && strcmp(iv->pattern, "optimized") == 0) return "alternative";
+    return iv->pattern;
+}
+
+void plan_lateral_case(const struct task *t, const struct intervention *iv, char *out, size_t n)
+{
+    const char *pat = plan_task_pattern(t, iv);
+    if (strcmp(pat, "AdP") == 0 || strcmp(pat, "FPL") == 0) snprintf(out, n, "fused_%s_%g", pat, iv->ip_angle_deg);
+    else snprintf(out, n, "%s", pat);
 }
 
 /* The sweep file: its own keys on line 1, the plan's parameter list on the plan's lines; or, when the
@@ -174,7 +205,7 @@ void plan_sweep_text(const struct plan *p, const struct task *t, const struct in
      * (plan_lateral_case): the scene's other cases (the fused patterns at the other angle, the alternative, the
      * optimization) are not read, and the optimization is most of a run's time */
     char lc[64] = "";
-    if (plan_kind_has_pattern(t->kind)) plan_lateral_case(iv, lc, sizeof lc);
+    if (plan_kind_has_pattern(t->kind)) plan_lateral_case(t, iv, lc, sizeof lc);
     /* a meter unit collects every quantity: which of them its case reports depends on the hold (an optimized case
      * that no pattern held reports feasible = 0 and no force), and a collect pattern that matches nothing in any
      * draw would be the sweep's error */

@@ -128,7 +128,7 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
         return hs_fail(err, HS_EINTERNAL, tsv, 1, "", "not a sweep table (its header lacks a column)");
     }
     char lc[64], why[200];
-    plan_lateral_case(iv, lc, sizeof lc);
+    plan_lateral_case(t, iv, lc, sizeof lc);
     /* the one case the unit's runs compute (the case of their lost lines) */
     const char *ucase = plan_kind_has_pattern(t->kind) ? lc : t->kind == KIND_GRASP ? "object" : iv->name;
     char notok[PLAN_MAX_DRAWS + 1] = {0};

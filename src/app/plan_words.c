@@ -72,7 +72,8 @@ void plan_iv_words(const struct plan *p, const struct task *t, int i, char *out,
                                           "alternative", "the alternative pattern: AdP, APB and FPL at 30%",
                                           "optimized",   "the free thumb's best pattern"};
         for (int q = 0; q < 8; q += 2)
-            if (strcmp(iv->pattern, pat[q]) == 0) k += (size_t)snprintf(out + k, n - k, " (%s)", pat[q + 1]);
+            if (strcmp(plan_task_pattern(t, iv), pat[q]) == 0)
+                k += (size_t)snprintf(out + k, n - k, " (%s)", pat[q + 1]);
     } else if (k < n && !dflt) /* the same hand as another in this task: say what sets it apart */
         k += (size_t)snprintf(out + k, n - k, ", with the %s key-pinch pattern", iv->pattern);
     if (k < n && iv->nmuscles && (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL)) {
@@ -89,7 +90,9 @@ void plan_iv_words(const struct plan *p, const struct task *t, int i, char *out,
         if (j == i) continue;
         char other[320];
         surgery_words(&p->iv[j], other, sizeof other);
-        if (strcmp(other, surg) == 0 && strcmp(p->iv[j].pattern, iv->pattern) == 0 &&
+        if (strcmp(other, surg) == 0 &&
+            (plan_kind_has_pattern(t->kind) ? !strcmp(plan_task_pattern(t, &p->iv[j]), plan_task_pattern(t, iv))
+                                            : !strcmp(p->iv[j].pattern, iv->pattern)) &&
             p->iv[j].nmuscles == iv->nmuscles &&
             (iv->nmuscles == 0 || memcmp(p->iv[j].muscles, iv->muscles, sizeof iv->muscles) == 0)) {
             snprintf(out + k, n - k, " (the plan's intervention %d of %d)", i + 1, p->nint);

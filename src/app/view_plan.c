@@ -63,6 +63,7 @@ int plan_view_check(char *exe, size_t n, struct hs_error *err)
 struct variant {
     int t, i, k, draw; /* task, intervention, object (grasp; else 0), draw (-1: none ran) */
     char rel[256];     /* TASK/INTERVENTION[/objectK] */
+    char runs[256];    /* the unit whose runs it shows: rel, or the unit it repeats (plan_unit_runs_of) */
     int shown;         /* 1: views/rel/view.html was written */
     char why[400];     /* else why not */
 };
@@ -83,7 +84,7 @@ static void run_variant(struct out *o, const char *exe, const char *uroot, const
 {
     char unit[PATH_MAX], run[PATH_MAX], scene[PATH_MAX + 16], data[PATH_MAX + 16], cfg[PATH_MAX + 16], cn[64];
     char dest[PATH_MAX], log[PATH_MAX + 8], rel[300];
-    snprintf(unit, sizeof unit, "%.3800s/%.250s", uroot, w->rel);
+    snprintf(unit, sizeof unit, "%.3800s/%.250s", uroot, w->runs);
     snprintf(run, sizeof run, "%.4000s/sweep/runs/%04d", unit, w->draw);
     snprintf(scene, sizeof scene, "%s/scene.cfg", run);
     snprintf(data, sizeof data, "%s/data", run);
@@ -219,8 +220,11 @@ int plan_view_write(struct out *o, const struct plan *p, struct unit unit[PLAN_M
             for (int k = 0; k < nk; k++) {
                 struct variant *x = &w[nw++];
                 x->t = t, x->i = i, x->k = k, x->draw = v;
+                const char *src = p->iv[plan_unit_runs_of(&unit[t][i], i)].name;
                 if (nk > 1) snprintf(x->rel, sizeof x->rel, "%s/%s/object%d", tk->name, p->iv[i].name, k + 1);
                 else snprintf(x->rel, sizeof x->rel, "%s/%s", tk->name, p->iv[i].name);
+                if (nk > 1) snprintf(x->runs, sizeof x->runs, "%s/%s/object%d", tk->name, src, k + 1);
+                else snprintf(x->runs, sizeof x->runs, "%s/%s", tk->name, src);
                 if (v >= 0) run_variant(o, exe, uroot, data_dir, x);
             }
         }
