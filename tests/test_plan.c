@@ -143,6 +143,24 @@ static void test_units_run_the_shipped_protocol(void **state)
     free(text);
 }
 
+/* The same intervention under another name is generated the same (scene and sweep, less the name): its runs are not
+ * repeated; its folder says whose they are, and holds no sweep of its own. */
+static void check_copy_unit(const char *out)
+{
+    char path[800];
+    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/same_as.txt", out);
+    char *same = read_all(path, NULL);
+    assert_non_null(same);
+    assert_non_null(strstr(same, "units/key/FPL_intact/"));
+    free(same);
+    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/scene.cfg", out);
+    assert_int_equal(access(path, F_OK), 0);
+    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/sweep", out);
+    assert_int_equal(access(path, F_OK), -1);
+    snprintf(path, sizeof path, "%s/units/key/FPL_no_arms/same_as.txt", out);
+    assert_int_equal(access(path, F_OK), -1); /* another hand: its own runs */
+}
+
 static void test_small_plan_ranks_by_physics(void **state)
 {
     (void)state;
@@ -174,19 +192,7 @@ static void test_small_plan_ranks_by_physics(void **state)
         assert_true(a[v] > 1.0);
         assert_true(b[v] < 0.5 * a[v]);
     }
-    /* the same intervention under another name is generated the same (scene and sweep, less the name): its runs are
-     * not repeated; its folder says whose they are, and holds no sweep of its own */
-    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/same_as.txt", out);
-    char *same = read_all(path, NULL);
-    assert_non_null(same);
-    assert_non_null(strstr(same, "units/key/FPL_intact/"));
-    free(same);
-    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/scene.cfg", out);
-    assert_int_equal(access(path, F_OK), 0);
-    snprintf(path, sizeof path, "%s/units/key/FPL_intact_again/sweep", out);
-    assert_int_equal(access(path, F_OK), -1);
-    snprintf(path, sizeof path, "%s/units/key/FPL_no_arms/same_as.txt", out);
-    assert_int_equal(access(path, F_OK), -1); /* another hand: its own runs */
+    check_copy_unit(out);
     /* the table: the median of the five draws is the third, sorted here; p05 at position 0.2 */
     double s[N];
     memcpy(s, a, sizeof s);

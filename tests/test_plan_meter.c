@@ -337,13 +337,17 @@ static void test_small_meter_plan_reads_its_runs(void **state)
     char *e = read_all(errp, NULL);
     if (rc != 0) fail_msg("handsim plan exited %d: %s", rc, e ? e : "");
     free(e);
-    /* each draw's figure, from the runs themselves: the median of a, recomputed */
+    /* each draw's figure, from the runs themselves: the median of a, recomputed; b is a under another name, whose
+     * unit repeats a's and reads its runs (same_as.txt) */
     static const char *const ivs[3] = {"a", "b", "c"};
+    snprintf(path, sizeof path, "%s/units/key_pinch_meter/b/same_as.txt", out);
+    assert_int_equal(access(path, F_OK), 0);
     double med[3];
     for (int i = 0; i < 3; i++) {
         double f[3];
         for (int v = 0; v < 3; v++) {
-            snprintf(path, sizeof path, "%s/units/key_pinch_meter/%s/sweep/runs/%04d/out/results.tsv", out, ivs[i], v);
+            snprintf(path, sizeof path, "%s/units/key_pinch_meter/%s/sweep/runs/%04d/out/results.tsv", out,
+                     ivs[i == 1 ? 0 : i], v);
             char *t = read_all(path, NULL);
             assert_non_null(t);
             const char *cs = i < 2 ? "fused_AdP_20" : "alternative";

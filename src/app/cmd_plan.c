@@ -316,49 +316,58 @@ static int prepare_unit(struct plan_run *r, int t, int i, int k, const char *rel
     return rc;
 }
 
-/* One unit's sweep: run here (local), scheduled (--slurm: its lines of submit.sh) or found (--collect); then its
- * table read into r->unit[t][i]. HS_OK, the error, or (*stopped) the sweep's own exit status, said already. */
-static int run_unit(struct plan_run *r, int t, int i, int k, const char *rel, const char *dir, int *stopped)
+/* One unit's sweep, set going: queued for the pool (local; its folder recorded in the plan's stamp first), scheduled
+ * (--slurm: the sweep writes its scripts, and submit.sh gets its lines) or nothing to do (--collect). HS_OK, the
+ * error, or (*stopped) the sweep's own exit status, said already. */
+static int queue_unit(struct plan_run *r, int t, const char *rel, const char *dir, struct plan_job *job, int *njob,
+                      int *stopped)
 {
-    const struct plan *p = &r->p;
-    const int draws = p->task[t].ndraws;
-    char sdir[PATH_MAX + 416], path[PATH_MAX + 460];
-    snprintf(sdir, sizeof sdir, "%s/sweep", dir);
-    snprintf(path, sizeof path, "%s/sweep.cfg", dir);
-    if (r->mode != MODE_COLLECT) {
-        const char *cargs[8] = {path, "-o", sdir, "--quiet", NULL, NULL};
-        int na = 4;
-        if (r->mode == MODE_SLURM) cargs[na++] = "--slurm";
-        else if (r->jobs) cargs[na++] = "--jobs", cargs[na++] = r->jobs;
-        char *args[8]; /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
-        memcpy(args, cargs, sizeof args);
-        if (!r->quiet && r->mode == MODE_LOCAL) fprintf(stderr, "handsim plan: %s: %d draws\n", rel, draws);
-        /* a stopped plan keeps nothing: its folder is published whole or not at all */
-        int s = own_note(&r->ledger, "sweep", sdir)
-                    ? HS_EINTERNAL
-                    : sweep_run_command(na, args,
-                                        "plan interrupted: nothing is kept (the plan's folder is published "
-                                        "only when every unit is done, and its staging folder has been "
-                                        "removed); run the same command again to start over");
-        if (s != 0 && s != 1) {
-            *stopped = s;
-            return s;
-        } /* 1: some run failed; plan_read_unit tells an outcome from a failure */
-    }
-    if (r->mode == MODE_SLURM) {
-        plan_sb_add(&r->submit,
-                    "jid=$(sbatch --parsable '%s/sweep/sweep.sbatch')\n"
-                    "deps=\"$deps:$(sbatch --parsable --dependency=afterany:$jid '%s/sweep/collect.sh')\"\n",
-                    rel, rel);
+    struct plan_job j = {.draws = r->p.task[t].ndraws};
+    snprintf(j.sweep_dir, sizeof j.sweep_dir, "%s/sweep", dir);
+    snprintf(j.sweep_cfg, sizeof j.sweep_cfg, "%s/sweep.cfg", dir);
+    snprintf(j.rel, sizeof j.rel, "%s", rel);
+    if (r->mode == MODE_COLLECT) return HS_OK;
+    /* a stopped plan keeps nothing: its folder is published whole or not at all */
+    if (own_note(&r->ledger, "sweep", j.sweep_dir))
+        return hs_fail(&r->err, HS_EINTERNAL, j.sweep_dir, 0, "", "cannot record it: %s", strerror(errno));
+    if (r->mode == MODE_LOCAL) {
+        job[(*njob)++] = j;
         return HS_OK;
     }
-    snprintf(path, sizeof path, "%s/sweep.tsv", sdir);
+    const char *cargs[8] = {j.sweep_cfg, "-o", j.sweep_dir, "--quiet", "--slurm", NULL};
+    char *args[8]; /* sweep_main's type; it does not write the strings (memcpy: no const cast) */
+    memcpy(args, cargs, sizeof args);
+    int s = sweep_run_command(5, args, "plan interrupted: nothing is kept; run the same command again to start over");
+    if (s != 0) {
+        *stopped = s;
+        return s;
+    }
+    plan_sb_add(&r->submit,
+                "jid=$(sbatch --parsable '%s/sweep/sweep.sbatch')\n"
+                "deps=\"$deps:$(sbatch --parsable --dependency=afterany:$jid '%s/sweep/collect.sh')\"\n",
+                rel, rel);
+    return HS_OK;
+}
+
+/* A unit's sweep table read into r->unit[t][i] (local and --collect: after its sweep ended). */
+static int read_unit(struct plan_run *r, int t, int i, int k, const char *rel, const char *dir)
+{
+    const struct plan *p = &r->p;
+    char path[PATH_MAX + 460];
+    snprintf(path, sizeof path, "%s/sweep/sweep.tsv", dir);
     if (r->mode == MODE_COLLECT && access(path, F_OK) != 0)
         return hs_fail(&r->err, HS_EINPUT, path, 0, "--collect",
                        "%s has not been collected yet (its sweep's collect.sh)", rel);
-    int rc = plan_read_unit(path, &p->task[t], &p->iv[i], draws, k, &r->unit[t][i], &r->err);
+    int rc = plan_read_unit(path, &p->task[t], &p->iv[i], p->task[t].ndraws, k, &r->unit[t][i], &r->err);
     if (!rc) r->any_failed |= r->unit[t][i].nruns_failed > 0;
     return rc;
+}
+
+/* The processes the units' sweeps take: --jobs, or the online cores. */
+static int pool_procs(const struct plan_run *r)
+{
+    long n = r->jobs ? atol(r->jobs) : sysconf(_SC_NPROCESSORS_ONLN);
+    return n > 0 && n <= 4096 ? (int)n : 1;
 }
 
 /* A unit whose scene and sweep are those of intervention src's unit (plan_unit_copy_of): its runs are src's, read from
@@ -391,8 +400,18 @@ static int read_copy(struct plan_run *r, int t, int i, int src, int k, const cha
     return rc;
 }
 
-/* Every unit, task by task (a grasp: one per object), checked before it runs; a unit that repeats another's scene
- * and sweep reads that one's runs. */
+/* The folder of unit (t, i, object k) under the units' root (rel) and its path (dir). */
+static void unit_dir(const struct plan_run *r, int t, int i, int k, char *rel, size_t nrel, char *dir, size_t ndir)
+{
+    const struct task *tk = &r->p.task[t];
+    if (tk->kind == KIND_GRASP && tk->nobj > 1) snprintf(rel, nrel, "%s/%s/object%d", tk->name, r->p.iv[i].name, k + 1);
+    else snprintf(rel, nrel, "%s/%s", tk->name, r->p.iv[i].name);
+    snprintf(dir, ndir, "%s/%s", r->uroot, rel);
+}
+
+/* Every unit, task by task (a grasp: one per object): each written and checked before any runs, the sweeps run
+ * (side by side, plan_pool_run) or scheduled, then their tables read; a unit that repeats another's scene and sweep
+ * reads that one's runs. */
 static int run_units(struct plan_run *r, int *stopped)
 {
     const struct plan *p = &r->p;
@@ -403,20 +422,32 @@ static int run_units(struct plan_run *r, int *stopped)
         "# SLURM_ARRAY_TASK_ID=0.. and its sweep/collect.sh by hand, then bash plan-collect.sh.\nset -eu\n"
         "cd \"$(dirname \"$0\")\"\ndeps=\"\"\n",
         r->plan_abs);
-    int rc = HS_OK;
+    struct plan_job *job = calloc((size_t)PLAN_MAX_TASKS * PLAN_MAX_INTERVENTIONS * PLAN_MAX_OBJECTS, sizeof *job);
+    if (!job) return hs_fail(&r->err, HS_EINTERNAL, "", 0, "", "out of memory");
+    int rc = HS_OK, njob = 0;
+    char rel[256], dir[PATH_MAX + 300];
     for (int t = 0; t < p->ntask && !rc; t++)
         for (int i = 0; i < p->nint && !rc; i++) {
-            const int nk = p->task[t].kind == KIND_GRASP ? p->task[t].nobj : 1;
             /* a grasp's objects differ in the task only: the interventions' hands decide for all of them */
             const int src = plan_unit_copy_of(p, &p->task[t], i, 0);
             r->unit[t][i].copy_of = src != i ? src + 1 : 0;
+            const int nk = p->task[t].kind == KIND_GRASP ? p->task[t].nobj : 1;
             for (int k = 0; k < nk && !rc; k++) {
-                char rel[256], dir[PATH_MAX + 300];
-                if (nk > 1) snprintf(rel, sizeof rel, "%s/%s/object%d", p->task[t].name, p->iv[i].name, k + 1);
-                else snprintf(rel, sizeof rel, "%s/%s", p->task[t].name, p->iv[i].name);
-                snprintf(dir, sizeof dir, "%s/%s", r->uroot, rel);
+                unit_dir(r, t, i, k, rel, sizeof rel, dir, sizeof dir);
                 rc = prepare_unit(r, t, i, k, rel, dir);
-                if (!rc) rc = src != i ? read_copy(r, t, i, src, k, dir) : run_unit(r, t, i, k, rel, dir, stopped);
+                if (!rc && src == i) rc = queue_unit(r, t, rel, dir, job, &njob, stopped);
+            }
+        }
+    if (!rc && njob) rc = plan_pool_run(job, njob, pool_procs(r), r->quiet, stopped);
+    free(job);
+    for (int t = 0; t < p->ntask && !rc; t++)
+        for (int i = 0; i < p->nint && !rc; i++) {
+            const int src = plan_unit_runs_of(&r->unit[t][i], i);
+            const int nk = p->task[t].kind == KIND_GRASP ? p->task[t].nobj : 1;
+            for (int k = 0; k < nk && !rc; k++) {
+                unit_dir(r, t, i, k, rel, sizeof rel, dir, sizeof dir);
+                if (src != i) rc = read_copy(r, t, i, src, k, dir);
+                else if (r->mode != MODE_SLURM) rc = read_unit(r, t, i, k, rel, dir);
             }
             plan_finish_unit(&p->task[t], p->task[t].ndraws, &r->unit[t][i]);
         }

@@ -11,6 +11,7 @@
 #include "plan.h"
 #include "scene.h"
 #include "sweep.h"
+#include <limits.h>
 #include <stddef.h>
 
 #define PLAN_MAX_INTERVENTIONS 16
@@ -189,6 +190,18 @@ struct unit {
                     hand, case and draws: interventions that differ only where the task does not look), whose runs
                     are read; 0: this unit's own runs (plan_unit_copy_of) */
 };
+
+/* ---- the units' sweeps side by side (plan_pool.c) ------------------------------------------- */
+
+/* One unit's sweep to run: its sweep file, its folder, its name in the progress lines, its draws. */
+struct plan_job {
+    char sweep_cfg[PATH_MAX + 460], sweep_dir[PATH_MAX + 420], rel[256];
+    int draws;
+};
+/* The jobs' sweeps, procs at a time, each on procs processes (as handsim sweep --jobs): HS_OK when every sweep
+ * ended 0 or 1 (a run failed: the unit's table tells an outcome from a failure); else the status that stopped them
+ * into *stopped (a sweep's own error status, said already, or 128 + a stopping signal passed on to them all). */
+int plan_pool_run(const struct plan_job *job, int njob, int procs, int quiet, int *stopped);
 
 /* The first intervention before iv_i whose unit of task t (object k) would be generated the same as iv_i's, less the
  * names: its index, or i itself. The runs of such a unit are not repeated. */
