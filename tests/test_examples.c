@@ -151,7 +151,10 @@ static void test_palmar_grasp_sweep_has_no_failed_variant(void **state)
  * their whole drawn box (scenes/estimates/model.tsv; tests/test_estimates.c), where before 28 runs were refused
  * ("levels not ordered at IP_flex") and the plan exited 1. A cylinder that starts where the drawn hand, opened,
  * cannot make room for it ("the object cannot be reached") is a grasp that holds nothing there: PLAN.md counts
- * it as not held, and it is the only kind of run error allowed here. */
+ * it as not held. A run that stops numerically (exit 3: in the meter tasks, a pad that starts or goes beyond its
+ * data) is a lost draw of its unit: every other failure line on stderr must be one of those, and PLAN.md's bottom
+ * line must count as many ("In N of the task's R runs the model stopped numerically", summed over its tasks). No
+ * run may fail otherwise. */
 static void test_plan_example_every_run_succeeds_or_is_a_grasp_outcome(void **state)
 {
     (void)state;
@@ -166,16 +169,26 @@ static void test_plan_example_every_run_succeeds_or_is_a_grasp_outcome(void **st
     assert_non_null(e);
     if (rc != 0) print_error("%s\n", e);
     assert_int_equal(rc, 0);
-    int nunreach = 0;
+    int nunreach = 0, nstop = 0;
     for (char *line = strtok(e, "\n"); line; line = strtok(NULL, "\n")) {
         if (!strstr(line, " failed: ")) continue;
-        if (!strstr(line, "the object cannot be reached"))
-            fail_msg("a plan run failed otherwise than as a grasp outcome: %s", line);
-        nunreach++;
+        if (strstr(line, "the object cannot be reached")) nunreach++;
+        else nstop++;
     }
     free(e);
     char *plan = slurp(out, "PLAN.md");
     assert_null(strstr(plan, "runs failed"));
+    /* PLAN.md's "Lost draws": | task | intervention | N of R runs | reasons |, a unit that repeats another's (its
+     * same_as.txt) counting the runs it reads, which stopped once */
+    int nlost = 0;
+    for (const char *at = strstr(plan, "\n## Lost draws"); at && (at = strstr(at + 1, "\n| ")) != NULL;) {
+        char task[64], iv[64], path[600];
+        int n = 0;
+        if (sscanf(at, "\n| %63s | %63s | %d of", task, iv, &n) != 3) continue;
+        snprintf(path, sizeof path, "%s/units/%s/%s/same_as.txt", out, task, iv);
+        if (access(path, F_OK) != 0) nlost += n;
+    }
+    if (nlost != nstop) fail_msg("%d runs failed on stderr as no grasp outcome, PLAN.md counts %d lost", nstop, nlost);
     if (nunreach > 0) assert_non_null(strstr(plan, "counted as not held"));
     else assert_null(strstr(plan, "counted as not held"));
     free(plan);

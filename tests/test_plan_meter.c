@@ -248,7 +248,7 @@ static void test_lost_draws_are_counted_not_failed(void **state)
     memset(&md, 0, sizeof md);
     plan_bottom_line(&p, unit, &s, &md);
     assert_non_null(md.p);
-    assert_non_null(strstr(md.p, "In 2 of the task's 24 runs the model stopped numerically"));
+    assert_non_null(strstr(md.p, "In 2 of the task's 24 draws over its interventions the model stopped numerically"));
     assert_non_null(strstr(md.p, "1 of the task's 24 runs failed"));
     assert_non_null(strstr(md.p, "in all 9 draws both computed, of 12"));
     free(md.p);

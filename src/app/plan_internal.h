@@ -163,7 +163,7 @@ int plan_run_child(const char *exe, const char *const *cargs, const char *log, c
 #define PLAN_MAX_WHY 4
 struct plan_lost {
     int n;
-    char why[200];
+    char why[320];
 };
 
 struct unit {

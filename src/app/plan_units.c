@@ -127,7 +127,7 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
         table_free(tb);
         return hs_fail(err, HS_EINTERNAL, tsv, 1, "", "not a sweep table (its header lacks a column)");
     }
-    char lc[64], why[200];
+    char lc[64], why[320];
     plan_lateral_case(t, iv, lc, sizeof lc);
     /* the one case the unit's runs compute (the case of their lost lines) */
     const char *ucase = plan_kind_has_pattern(t->kind) ? lc : t->kind == KIND_GRASP ? "object" : iv->name;

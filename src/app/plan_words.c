@@ -174,8 +174,9 @@ static void lost_counts(const struct unit unit[PLAN_MAX_TASKS][PLAN_MAX_INTERVEN
     for (int i = 0; i < NI; i++) lost += unit[t][i].nruns_lost;
     if (lost)
         plan_sb_add(md,
-                    " In %d of the task's %d runs the model stopped numerically: each is a lost version of the hand "
-                    "for its intervention, left out of the comparisons it would enter (why: \"Lost draws\" below).",
+                    " In %d of the task's %d draws over its interventions the model stopped numerically: each is a "
+                    "lost version of the hand for its intervention, left out of the comparisons it would enter (why: "
+                    "\"Lost draws\" below).",
                     lost, runs);
 }
 
