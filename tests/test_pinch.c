@@ -136,7 +136,14 @@ static void test_face_contact_at_the_pressed_centroid(void **state)
         for (int i = 0; i < 3; i++) err2 += (pc[0].geom.point[i] - want[i]) * (pc[0].geom.point[i] - want[i]);
         if (!(sqrt(err2) < 1e-9))
             fail_msg("theta %g deg: the point is %.4f mm from the centroid", th / HS_DEG, 1e3 * sqrt(err2));
-        assert_true(fabs(pc[0].geom.depth_m - fmax(d0, d1)) < 1e-12); /* the depth stays the deepest end's */
+        /* the depth stays the deepest overlap with the block: the deepest end's, or past the rim on the descending
+         * side the face's edge circle, whose distance from the axis x(t) is least at t = R cos|th| + h sin|th|,
+         * h cos|th| - R sin|th| (the block is solid: meter.h meter_solid_contact) */
+        const double edge = r - (h * cos(fabs(th)) - R * sin(fabs(th)));
+        const double want_depth = fmax(fmax(d0, d1), edge);
+        if (!(fabs(pc[0].geom.depth_m - want_depth) < 1e-9))
+            fail_msg("theta %g deg: depth %.6f mm, by hand %.6f mm", th / HS_DEG, 1e3 * pc[0].geom.depth_m,
+                     1e3 * want_depth);
     }
 }
 

@@ -1,5 +1,6 @@
 /* env.c: pad contacts against the object (see env.h). */
 #include "env.h"
+#include "meter.h"
 #include "padseries.h"
 #include <math.h>
 #include <string.h>
@@ -104,7 +105,19 @@ static struct contact_geom against_object(const struct environment *e, const str
         struct contact_geom g = contact_capsule_plane(a2, b2, r, x, n);
         if (!(s1 >= s0)) g.touching = 0;
         else if (g.touching) meter_face_centroid(a2, b2, r, x, n, s0, s1, &g);
-        return g;
+        /* the block's surface nearest the capsule: its own face (then the face's contact above), the rim, an
+         * edge or the other face. Without it a pad slid off the disc went into the block through its side and
+         * came back under the face centimetres deep. A pad on its face and over the edge or into the side at
+         * once is pressed as deep as its deepest overlap with the block, at the face's centroid along the face's
+         * normal (one contact per pad: where a pinch presses, not jumping to the edge it is tilted toward) */
+        int feature;
+        const struct contact_geom solid = meter_solid_contact(e, o, a, b, r, &feature);
+        const int own = pad <= PAD_TDP ? METER_THUMB_FACE : METER_INDEX_FACE;
+        if (g.touching && g.depth_m > 0) {
+            if ((feature == METER_RIM || feature == METER_EDGE) && solid.depth_m > g.depth_m) g.depth_m = solid.depth_m;
+            return g;
+        }
+        return feature == own ? g : solid;
     }
     if (e->kind == ENV_PLANE) return contact_capsule_plane(a, b, r, e->plane_point_m, e->plane_normal);
     double c0[3] = {o->centre_m[0], o->centre_m[1], o->centre_m[2] - 0.5 * e->length_m};

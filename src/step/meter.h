@@ -19,6 +19,17 @@ int meter_load(const char *path, struct meter_params *out, struct hs_error *err)
 int meter_environment(const struct meter_params *mp, const double centre_m[3], const double axis[3],
                       struct environment *out);
 
+/* The capsule a-b of radius r_m against the solid block (a cylinder of radius face_radius and the meter's
+ * thickness about its axis, at the object's centre o): the point of the capsule's axis nearest the block
+ * (or deepest in it), its depth r_m - d (d the block's signed distance there), the block's outward normal
+ * there and the point midway between the surfaces; *feature: which surface is nearest there. A pad whose part
+ * over the disc presses its face keeps the face's own contact (env.c: pressed at that part's centroid, as deep
+ * as this one where it is deeper); this one is what a pad meets beside the block or over an edge, which the
+ * faces alone let a pad pass through. */
+enum meter_feature { METER_INDEX_FACE = -1, METER_RIM = 0, METER_THUMB_FACE = 1, METER_EDGE = 2 };
+struct contact_geom meter_solid_contact(const struct environment *e, const struct object_state *o, const double a[3],
+                                        const double b[3], double r_m, int *feature);
+
 /* The reading: the normal force through the block, the mean of the forces on its two faces (N). At rest
  * the two agree (the block is free along its slide); their difference is what the hold has not settled. */
 double meter_reading_N(double thumb_side_N, double index_side_N);

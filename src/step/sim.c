@@ -301,12 +301,20 @@ static void record_one(struct hand_state *s, int pad, const double F[3], const d
     if (depth_m > s->pad_depth_m[pad]) s->pad_depth_m[pad] = depth_m;
 }
 
+/* A contact on the meter's face of the pad's side: its normal that face's, +axis for the thumb's pads (env.h),
+ * not the block's rim or an edge (meter.h meter_solid_contact). */
+static int on_meter_face(const double n[3], const double axis[3], int pad)
+{
+    const double side = pad <= PAD_TDP ? 1 : -1;
+    return side * (n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2]) > 1 - 1e-9;
+}
+
 /* What was applied at the pads (normal and tangential parts, the vector, where, how deep) and the
  * contact moments it makes, for the record. A pad touching the object and the other digit at once
  * gets the sum of both (its deepest depth, the last point); a digit contact is recorded on both its
  * pads, the index's with the opposite force and its share of the depth, and in digit_force_N. */
 static void record_pads(const struct hand_sources *src, const struct linear_forces *lf, const double (*force)[3],
-                        const int *active, int meter, struct hand_state *s)
+                        const int *active, const double *meter_axis, struct hand_state *s)
 {
     s->meter_thumb_N = s->meter_index_N = 0;
     memset(s->meter_pad_N, 0, sizeof s->meter_pad_N);
@@ -322,7 +330,9 @@ static void record_pads(const struct hand_sources *src, const struct linear_forc
         const double *F = force[k], *n = pc->geom.normal;
         int digit = pc->other_seg >= 0;
         record_one(s, pc->pad, F, n, pc->geom.point, digit ? pc->share_m : pc->geom.depth_m);
-        if (meter && !digit) { /* the normal force on the meter's face is that on the pad, reversed */
+        if (meter_axis && !digit && on_meter_face(n, meter_axis, pc->pad)) {
+            /* on a face (its normal the face's: +axis for the thumb's pads): the face's normal force, that on
+             * the pad reversed; the block's rim and edges are no part of the reading */
             double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
             if (pc->pad <= PAD_TDP) s->meter_thumb_N += Fn;
             else s->meter_index_N += Fn;
@@ -416,7 +426,8 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
     }
     s->t_s += dt;
     memcpy(s->moment_gravity_Nm, src.gravity_Nm, sizeof s->moment_gravity_Nm);
-    record_pads(&src, &lf, (const double(*)[3])force, active, sim->env.kind == ENV_METER, s);
+    record_pads(&src, &lf, (const double(*)[3])force, active, sim->env.kind == ENV_METER ? sim->env.meter_axis : NULL,
+                s);
     dyn_get_coords(sim->dyn, s->q_rad, s->qd_rad_s);
     if (env_object_moves(&sim->env))
         dyn_object_state(sim->dyn, s->obj.centre_m, &s->object_yaw_rad, s->obj.vel_m_s, s->obj.omega_rad_s);
