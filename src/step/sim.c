@@ -301,12 +301,13 @@ static void record_one(struct hand_state *s, int pad, const double F[3], const d
     if (depth_m > s->pad_depth_m[pad]) s->pad_depth_m[pad] = depth_m;
 }
 
-/* A contact on the meter's face of the pad's side: its normal that face's, +axis for the thumb's pads (env.h),
- * not the block's rim or an edge (meter.h meter_solid_contact). */
-static int on_meter_face(const double n[3], const double axis[3], int pad)
+/* How much of a contact's normal acts along the face of the pad's side of the meter: n . (side axis), side +1 for
+ * the thumb's pads (env.h); 1 on that face, between 0 and 1 on its edge, 0 on the block's rim (meter.h
+ * meter_solid_contact), which is no part of the reading; 0 too for the other face's side. */
+static double meter_face_share(const double n[3], const double axis[3], int pad)
 {
-    const double side = pad <= PAD_TDP ? 1 : -1;
-    return side * (n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2]) > 1 - 1e-9;
+    const double side = pad <= PAD_TDP ? 1 : -1, c = side * (n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2]);
+    return c > 1e-9 ? c : 0;
 }
 
 /* What was applied at the pads (normal and tangential parts, the vector, where, how deep) and the
@@ -330,10 +331,11 @@ static void record_pads(const struct hand_sources *src, const struct linear_forc
         const double *F = force[k], *n = pc->geom.normal;
         int digit = pc->other_seg >= 0;
         record_one(s, pc->pad, F, n, pc->geom.point, digit ? pc->share_m : pc->geom.depth_m);
-        if (meter_axis && !digit && on_meter_face(n, meter_axis, pc->pad)) {
-            /* on a face (its normal the face's: +axis for the thumb's pads): the face's normal force, that on
-             * the pad reversed; the block's rim and edges are no part of the reading */
-            double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
+        if (meter_axis && !digit) {
+            /* the force through the meter: on its face the face's normal force, that on the pad reversed; on the
+             * face's edge the part of it along the face's normal (a pad pressing a face at its rim presses the
+             * face); on the block's rim none */
+            const double Fn = (F[0] * n[0] + F[1] * n[1] + F[2] * n[2]) * meter_face_share(n, meter_axis, pc->pad);
             if (pc->pad <= PAD_TDP) s->meter_thumb_N += Fn;
             else s->meter_index_N += Fn;
             s->meter_pad_N[pc->pad] += Fn;
