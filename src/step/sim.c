@@ -301,13 +301,20 @@ static void record_one(struct hand_state *s, int pad, const double F[3], const d
     if (depth_m > s->pad_depth_m[pad]) s->pad_depth_m[pad] = depth_m;
 }
 
-/* How much of a contact's normal acts along the face of the pad's side of the meter: n . (side axis), side +1 for
- * the thumb's pads (env.h); 1 on that face, between 0 and 1 on its edge, 0 on the block's rim (meter.h
- * meter_solid_contact), which is no part of the reading; 0 too for the other face's side. */
-static double meter_face_share(const double n[3], const double axis[3], int pad)
+/* The force a contact puts through the meter (F on the pad, -F on the block): its part along the axis, on the
+ * half of the block the contact point lies in, the thumb's (+axis) or the index's, whichever digit presses
+ * there. On a face that is the face's normal force (friction lies in the face); on a face's edge the normal's
+ * and the friction's parts along the axis together, so that the block, free along its axis only and carried
+ * by the examiner, is at rest exactly when its two halves carry the same force; the block's rim by friction
+ * only. A pad's share (meter_pad_N, which pads press: on_pads) counts its own side's half only. */
+static void meter_faces(struct hand_state *s, int pad, const double F[3], const double x[3], const double *centre,
+                        const double axis[3])
 {
-    const double side = pad <= PAD_TDP ? 1 : -1, c = side * (n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2]);
-    return c > 1e-9 ? c : 0;
+    const double z = (x[0] - centre[0]) * axis[0] + (x[1] - centre[1]) * axis[1] + (x[2] - centre[2]) * axis[2];
+    const double side = z >= 0 ? 1 : -1, f = side * (F[0] * axis[0] + F[1] * axis[1] + F[2] * axis[2]);
+    if (side > 0) s->meter_thumb_N += f;
+    else s->meter_index_N += f;
+    if ((pad <= PAD_TDP) == (side > 0)) s->meter_pad_N[pad] += f;
 }
 
 /* What was applied at the pads (normal and tangential parts, the vector, where, how deep) and the
@@ -315,7 +322,7 @@ static double meter_face_share(const double n[3], const double axis[3], int pad)
  * gets the sum of both (its deepest depth, the last point); a digit contact is recorded on both its
  * pads, the index's with the opposite force and its share of the depth, and in digit_force_N. */
 static void record_pads(const struct hand_sources *src, const struct linear_forces *lf, const double (*force)[3],
-                        const int *active, const double *meter_axis, struct hand_state *s)
+                        const int *active, const double *meter_axis, const double *meter_centre, struct hand_state *s)
 {
     s->meter_thumb_N = s->meter_index_N = 0;
     memset(s->meter_pad_N, 0, sizeof s->meter_pad_N);
@@ -331,15 +338,7 @@ static void record_pads(const struct hand_sources *src, const struct linear_forc
         const double *F = force[k], *n = pc->geom.normal;
         int digit = pc->other_seg >= 0;
         record_one(s, pc->pad, F, n, pc->geom.point, digit ? pc->share_m : pc->geom.depth_m);
-        if (meter_axis && !digit) {
-            /* the force through the meter: on its face the face's normal force, that on the pad reversed; on the
-             * face's edge the part of it along the face's normal (a pad pressing a face at its rim presses the
-             * face); on the block's rim none */
-            const double Fn = (F[0] * n[0] + F[1] * n[1] + F[2] * n[2]) * meter_face_share(n, meter_axis, pc->pad);
-            if (pc->pad <= PAD_TDP) s->meter_thumb_N += Fn;
-            else s->meter_index_N += Fn;
-            s->meter_pad_N[pc->pad] += Fn;
-        }
+        if (meter_axis && !digit) meter_faces(s, pc->pad, F, pc->geom.point, meter_centre, meter_axis);
         kin_force_to_moments(&src->pose, (enum hs_segment)pc->seg, pc->geom.point, F, s->moment_contact_Nm);
         if (!digit) continue;
         const double minus[3] = {-F[0], -F[1], -F[2]}, nm[3] = {-n[0], -n[1], -n[2]};
@@ -429,7 +428,7 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
     s->t_s += dt;
     memcpy(s->moment_gravity_Nm, src.gravity_Nm, sizeof s->moment_gravity_Nm);
     record_pads(&src, &lf, (const double(*)[3])force, active, sim->env.kind == ENV_METER ? sim->env.meter_axis : NULL,
-                s);
+                s->obj.centre_m, s);
     dyn_get_coords(sim->dyn, s->q_rad, s->qd_rad_s);
     if (env_object_moves(&sim->env))
         dyn_object_state(sim->dyn, s->obj.centre_m, &s->object_yaw_rad, s->obj.vel_m_s, s->obj.omega_rad_s);

@@ -113,9 +113,12 @@ static int read_free(const struct scene *sc, struct exp_pinch_spec *sp, struct h
     int r = scene_str_list(sc, NULL, "optimize_muscles", hs_muscle_from_abbr, om, PN_MAX_FREE, &sp->nfree, err);
     if (r) return r;
     if (!sp->nfree) {
-        static const char *const dflt[] = {"FPL", "FPB", "APB", "AdPo", "AdPt", "DI1p", "DI1t", "FDS", "FDP"};
-        for (int i = 0; i < 9; i++) snprintf(om[i], 32, "%s", dflt[i]);
-        sp->nfree = 9;
+        /* the thumb's five and the index's holders: the first dorsal interosseous, the flexors and the
+         * extensors (EI or EDC balances FDP at the PIP and DIP; without one no hold was found) */
+        static const char *const dflt[] = {"FPL", "FPB", "APB", "AdPo", "AdPt", "DI1p",
+                                           "DI1t", "FDS", "FDP", "EI",   "EDC"};
+        for (int i = 0; i < 11; i++) snprintf(om[i], 32, "%s", dflt[i]);
+        sp->nfree = 11;
     }
     for (int i = 0; i < sp->nfree; i++) sp->free_muscle[i] = hs_muscle_from_abbr(om[i]);
     return HS_OK;
