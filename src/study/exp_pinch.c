@@ -115,7 +115,7 @@ static int read_free(const struct scene *sc, struct exp_pinch_spec *sp, struct h
     if (!sp->nfree) {
         /* the thumb's five and the index's holders: the first dorsal interosseous, the flexors and the
          * extensors (EI or EDC balances FDP at the PIP and DIP; without one no hold was found) */
-        static const char *const dflt[] = {"FPL", "FPB", "APB", "AdPo", "AdPt", "DI1p",
+        static const char *const dflt[] = {"FPL",  "FPB", "APB", "AdPo", "AdPt", "DI1p",
                                            "DI1t", "FDS", "FDP", "EI",   "EDC"};
         for (int i = 0; i < 11; i++) snprintf(om[i], 32, "%s", dflt[i]);
         sp->nfree = 11;
@@ -402,7 +402,9 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         double q[DOF_COUNT];
         struct pinch_opt_result res;
         if (pinch_place(sp, sp->m, &env, q)) return hs_fail(err, HS_EINTERNAL, "", 0, "meter", "not placed");
-        if ((r = pinch_optimize(sp, &env, q, (const double(*)[MUS_COUNT])named, LP_NAMED, rc->com->dt_s,
+        double thumb[LP_NAMED][MUS_COUNT];
+        lateral_named_patterns(thumb);
+        if ((r = pinch_optimize(sp, &env, q, (const double(*)[MUS_COUNT])thumb, LP_NAMED, rc->com->dt_s,
                                 rc->opt->cancel, &res, err)))
             return r;
         memset(&k, 0, sizeof k);

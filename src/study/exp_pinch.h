@@ -64,6 +64,8 @@ double pinch_slide_m_s(const struct sim *sim);
 struct pinch_hold {
     double thumb_N, index_N, slide_m_s, q_rad[DOF_COUNT];
     double thumb_share, index_share; /* pinch_pad_share of the thumb's distal pad and of the index pad */
+    double reading_mean_N;           /* the reading's mean over the whole hold (0 after a loss) */
+    double pressed_mean_N;           /* the mean of the lesser face's force over the whole hold */
     int lost;
 };
 /* The share of a face's normal force that pad carries (0..1; 0 when the face is not pressed): a pinch is the one
@@ -80,7 +82,10 @@ int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, 
  * static, friction-free model cannot hold a jointed digit on a flat face), subject to the meter held: both faces
  * pressed (0.1 N), within 2 % of each other, the block slower than 5 mm/s, each face pressed mostly by the named
  * pad (pinch_pad_share above PN_ON_PADS); every index joint within its range;
- * the thumb's IP within its range. Starts: the named patterns with the index hold, and Sobol points. */
+ * the thumb's IP within its range, and both faces pressed on average over the hold (0.1 N). A lost hold scores
+ * its mean reading over the hold (a slope toward holds that last). Starts: the named thumb patterns (named:
+ * the thumb's alone) with the index hold at several levels (exp_pinch_opt.c pinch_starts),
+ * and Sobol points. */
 struct pinch_opt_result {
     double act[MUS_COUNT];
     double reading_N;      /* the evaluation hold's reading at act (N) */

@@ -43,8 +43,15 @@ int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, 
     if (r) return r;
     memset(out, 0, sizeof *out);
     const long n = lround(duration_s / dt_s);
-    for (long i = 0; i < n && !r && !out->lost; i++)
-        if (!(r = sim_step(&sim, dt_s, err))) out->lost = pinch_meter_lost(&sim);
+    for (long i = 0; i < n && !r && !out->lost; i++) {
+        if ((r = sim_step(&sim, dt_s, err))) break;
+        out->lost = pinch_meter_lost(&sim);
+        /* the means over the whole hold, 0 after a loss: continuous in the pattern where the end's figures are not
+         * (a loss moves continuously with the pattern; what it cuts off is the force it had come down to) */
+        const double th = sim.s.meter_thumb_N, ix = sim.s.meter_index_N;
+        out->reading_mean_N += meter_reading_N(th, ix) / (double)n;
+        out->pressed_mean_N += fmax(0, fmin(th, ix)) / (double)n;
+    }
     out->thumb_N = sim.s.meter_thumb_N, out->index_N = sim.s.meter_index_N;
     out->slide_m_s = pinch_slide_m_s(&sim);
     out->thumb_share = pinch_pad_share(&sim.s, PAD_TDP);
@@ -52,6 +59,30 @@ int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, 
     memcpy(out->q_rad, sim.s.q_rad, sizeof out->q_rad);
     sim_free(&sim);
     return r;
+}
+
+/* The starts tried first: the named thumb patterns with the index's hold (index_hold) at several levels, as the
+ * hold that keeps the index on the meter is what is sought: the alternative (the pattern that holds tip pinch)
+ * with the hold at 1, 0.5 and 0 of index_hold, AdP and FPL with the whole hold. Five, not every pattern at
+ * every level: each start is a local search of some 10^2 dynamic holds. named: the thumb's patterns alone,
+ * lateral pinch's order (AdP, FPL, alternative). */
+static int pinch_starts(const struct exp_pinch_spec *sp, const double named[][MUS_COUNT], int nnamed,
+                        double extra[OPT_MAX_EXTRA][MUS_COUNT])
+{
+    static const struct {
+        int pattern;
+        double level;
+    } start[] = {{2, 1}, {0, 1}, {1, 1}, {2, 0.5}, {2, 0}};
+    int nx = 0;
+    for (size_t j = 0; j < sizeof start / sizeof start[0] && nx < OPT_MAX_EXTRA; j++) {
+        if (start[j].pattern >= nnamed) continue;
+        for (int i = 0; i < sp->nfree; i++) {
+            const int u = sp->free_muscle[i];
+            extra[nx][i] = fmin(1, fmax(0, named[start[j].pattern][u] + start[j].level * sp->hold_act[u]));
+        }
+        nx++;
+    }
+    return nx;
 }
 
 struct po_ctx {
@@ -81,8 +112,11 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
     if (pinch_hold_quiet(m, c->env, c->sp->index_pad, c->q0, act, c->sp->eval_s, c->dt_s, &h, &e))
         return 0; /* a pad through a face */
     const double th = h.thumb_N, ix = h.index_N, F = meter_reading_N(th, ix);
-    res[0] = PO_TARGET_N - F;
+    /* a lost hold scores its mean reading over the hold, not the end's 0 of every lost hold: the local search
+     * then has a slope toward holds that last and press longer */
+    res[0] = PO_TARGET_N - (h.lost ? h.reading_mean_N : F);
     int k = 0;
+    cons[k++] = PO_MIN_N - h.pressed_mean_N; /* both faces pressed over the hold, on average: continuous */
     cons[k++] = (th - ix) - PO_FACES_REL * F;
     cons[k++] = (ix - th) - PO_FACES_REL * F;
     cons[k++] = PO_MIN_N - th;
@@ -102,7 +136,7 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
     return 1;
 }
 
-#define PO_NCONS (7 + 2 * 4 + 2)
+#define PO_NCONS (8 + 2 * 4 + 2)
 
 int pinch_optimize(const struct exp_pinch_spec *sp, const struct environment *env, const double q0[DOF_COUNT],
                    const double named[][MUS_COUNT], int nnamed, double dt_s, const atomic_int *cancel,
@@ -111,9 +145,7 @@ int pinch_optimize(const struct exp_pinch_spec *sp, const struct environment *en
     struct po_ctx c = {.sp = sp, .env = env, .dt_s = dt_s, .cancel = cancel};
     memcpy(c.q0, q0, sizeof c.q0);
     double extra[OPT_MAX_EXTRA][MUS_COUNT];
-    int nx = 0;
-    for (int k = 0; k < nnamed && nx < OPT_MAX_EXTRA; k++, nx++)
-        for (int i = 0; i < sp->nfree; i++) extra[nx][i] = fmin(1, fmax(0, named[k][sp->free_muscle[i]]));
+    const int nx = pinch_starts(sp, named, nnamed, extra);
     struct opt_problem P = {
         .n = sp->nfree,
         .nres = 1,
