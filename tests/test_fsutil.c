@@ -1,5 +1,5 @@
 /* test_fsutil.c: the file helpers of src/io/fsutil.h that the sweeps, handsim plan and the reports share:
- * a whole file read (fs_read_whole_file: every byte past the first buffer, an empty file, and NULL for a
+ * a whole file read (fs_read_whole_file: every byte past the first buffer, a cap refused by one byte, an empty file, and NULL for a
  * missing file and for a folder, whose read fails) and text written into an HTML page
  * (fs_put_html_escaped: the four characters HTML gives a meaning, and nothing else, changed). */
 #include <stdarg.h>
@@ -9,6 +9,7 @@
 #include <cmocka.h>
 
 #include "fsutil.h"
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,6 +52,15 @@ static void test_whole_file_read(void **state)
     assert_memory_equal(got, want, N);
     assert_int_equal(got[N], '\0');
     free(got);
+    /* the capped read (a scene and its includes): the file at its cap is read whole, one byte over it
+     * is refused with EFBIG, never returned cut at the cap */
+    got = fs_read_file_upto(path, N, &len);
+    assert_non_null(got);
+    assert_int_equal(len, N);
+    free(got);
+    errno = 0;
+    assert_null(fs_read_file_upto(path, N - 1, &len));
+    assert_int_equal(errno, EFBIG);
     free(want);
 }
 

@@ -133,13 +133,21 @@ int fs_mkdtemp(char *path)
 }
 
 /* The whole file, NUL-terminated (NULL when unreadable, and when a read fails). */
-char *fs_read_whole_file(const char *path, size_t *len)
+char *fs_read_whole_file(const char *path, size_t *len) { return fs_read_file_upto(path, SIZE_MAX, len); }
+
+char *fs_read_file_upto(const char *path, size_t max_bytes, size_t *len)
 {
     FILE *f = fopen(path, "rb");
     if (!f) return NULL;
     size_t cap = 4096, n = 0;
     char *buf = malloc(cap);
     while (buf) {
+        if (n > max_bytes) {
+            free(buf);
+            buf = NULL;
+            errno = EFBIG;
+            break;
+        }
         if (n + 2048 > cap) {
             char *nb = realloc(buf, cap *= 2);
             if (!nb) {

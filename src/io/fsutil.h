@@ -30,6 +30,10 @@ unsigned fs_umask(void);
  * opened or a read fails (never a truncated text). Caller frees. */
 char *fs_read_whole_file(const char *path, size_t *len);
 
+/* The same, refusing a file of more than max_bytes (NULL, errno EFBIG): a scene and its includes are
+ * held whole in memory, so a path that names a huge file by mistake fails instead of filling it. */
+char *fs_read_file_upto(const char *path, size_t max_bytes, size_t *len);
+
 /* s into f as HTML text: < > & and " escaped (the sweep's view.html, the reports' HTML pages). */
 void fs_put_html_escaped(FILE *f, const char *s);
 

@@ -1,5 +1,6 @@
 /* scene_include.c: @include expansion with a search path and a line map (scene_include.h). */
 #include "scene_include.h"
+#include "fsutil.h"
 #include <errno.h>
 #include <limits.h>
 #include <ctype.h>
@@ -52,26 +53,7 @@ static int add_file(struct scene_text *t, const char *path)
     return t->nfiles++;
 }
 
-char *scene_read_file(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 1 << 16, n = 0, got;
-    char *text = malloc(cap);
-    while (text && (got = fread(text + n, 1, cap - 1 - n, f)) > 0) {
-        n += got;
-        if (n == cap - 1) {
-            char *b = cap < SCENE_TEXT_MAX ? realloc(text, cap *= 2) : NULL;
-            if (!b) {
-                free(text);
-                text = NULL;
-            } else text = b;
-        }
-    }
-    fclose(f);
-    if (text) text[n] = '\0', *len = n;
-    return text;
-}
+char *scene_read_file(const char *path, size_t *len) { return fs_read_file_upto(path, SCENE_TEXT_MAX, len); }
 
 static void dir_of(const char *path, char *out, size_t n)
 {
@@ -186,7 +168,9 @@ static int expand(struct ctx *c, const char *path, const char *text, size_t len,
                            "includes nested more than %d deep (an include loop?)", INCLUDE_DEPTH_MAX);
         size_t ilen = 0;
         char *itext = scene_read_file(found, &ilen);
-        if (!itext) return hs_fail(c->err, HS_EINPUT, path, line, "@include", "cannot read '%s' (%s)", name, found);
+        if (!itext)
+            return hs_fail(c->err, HS_EINPUT, path, line, "@include", "cannot read '%s' (%s: %s)", name, found,
+                           strerror(errno));
         if (memchr(itext, 0, ilen)) {
             free(itext);
             return hs_fail(c->err, HS_EINPUT, found, 0, "", "binary data (NUL byte): not a scene file");
@@ -210,7 +194,7 @@ int scene_expand(const char *path, const char *text, size_t len, const char *dat
     char *own = NULL;
     if (!text) {
         if (!(own = scene_read_file(path, &len)))
-            return hs_fail(err, HS_EINPUT, path, 0, "", "cannot open the scene file");
+            return hs_fail(err, HS_EINPUT, path, 0, "", "cannot read the scene file (%s)", strerror(errno));
         text = own;
     }
     int rc = append(out, "", 0) ? hs_fail(err, HS_EINTERNAL, path, 0, "", "out of memory")
