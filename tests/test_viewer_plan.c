@@ -8,6 +8,7 @@
  *   - each is the unit's median draw: the draw of PLAN.md's still of it, and (with three draws the median
  *     is a draw's own figure) its run reports the key pinch's median force, the figure of results.tsv;
  *   - PLAN.md and PLAN.html link view.html;
+ *   - a task with fewer draws than the plan is viewed at its own median draw, one it ran;
  *   - without the built template --viewer exits 2 before anything runs, naming it and make viewer, and
  *     leaves no folder. */
 #include <math.h>
@@ -156,6 +157,63 @@ static void test_plan_view(void **state)
     free(html);
 }
 
+/* A task with fewer draws than its plan (the meter tasks have their own): the view is still its unit's
+ * median draw, one the unit ran (draws = 2 is three runs, draw 0 at the nominal values and two drawn, so the
+ * median is one run's own figure; the plan's draws = 3 is four). view_plan.c once took the plan's draw count for every task and read past
+ * such a unit's figures, pointing the view at a draw that was never run. */
+static const char PLAN_FEW[] =
+    "title = \"a task of three runs in a plan of four\";\n"
+    "draws = 3;\n"
+    "interventions = (\n"
+    "  { name = \"fused_0\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 0.0; } ); },\n"
+    "  { name = \"fused_40\"; surgeries = ( { kind = \"fusion\"; dof = \"IP_flex\"; angle_deg = 40.0; } ); }\n"
+    ");\n"
+    "tasks = ( { kind = \"lateral_pinch\"; name = \"key\"; starts = 1; draws = 2; } );\n";
+
+static void test_plan_view_task_draws(void **state)
+{
+    (void)state;
+    char data[400], prof[400], plan[400], out[400], errf[400], path[900];
+    snprintf(data, sizeof data, "%s/data", tmp);
+    make_data(data, 1);
+    snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
+    snprintf(plan, sizeof plan, "%s/plan.cfg", tmp);
+    snprintf(out, sizeof out, "%s/few", tmp);
+    snprintf(errf, sizeof errf, "%s/few.err", tmp);
+    write_text_or_fail(prof, PROFILE);
+    write_text_or_fail(plan, PLAN_FEW);
+    setenv("HANDSIM_DATA", data, 1);
+    const char *args[] = {"plan", prof, plan, "-o", out, "--viewer", "--quiet", "--jobs", "2", NULL};
+    int rc = handsim_run(args, errf, 600);
+    unsetenv("HANDSIM_DATA");
+    if (rc != 0) {
+        char *m = read_all(errf, NULL);
+        fail_msg("handsim plan --viewer: exit %d: %s", rc, m ? m : "");
+    }
+    snprintf(path, sizeof path, "%s/view.html", out);
+    char *page = read_all(path, NULL);
+    assert_non_null(page);
+    static const char *const iv[] = {"fused_0", "fused_40"};
+    for (int i = 0; i < 2; i++) {
+        char opt[300];
+        snprintf(opt, sizeof opt, "<option value=\"views/key/%s/view.html\">", iv[i]);
+        const char *o = strstr(page, opt);
+        if (!o) fail_msg("view.html has no option for key %s:\n%s", iv[i], page);
+        const char *d = strstr(o, ": draw ");
+        int draw = -1;
+        if (!d || sscanf(d + 7, "%d", &draw) != 1) fail_msg("key %s: the option names no draw:\n%s", iv[i], o);
+        snprintf(path, sizeof path, "%s/stills/key_%s_draw%04d.png", out, iv[i], draw);
+        if (access(path, R_OK) != 0) fail_msg("key %s: view of draw %d, which has no still (%s)", iv[i], draw, path);
+        snprintf(path, sizeof path, "%s/results.tsv", out);
+        const double median = result_of(path, iv[i], "key_median");
+        snprintf(path, sizeof path, "%s/views/key/%s/results.tsv", out, iv[i]);
+        const double force = result_of(path, NULL, "force") * result_of(path, NULL, "ip_stable");
+        if (!(fabs(force - median) <= 1e-5 * fabs(median) + 1e-9))
+            fail_msg("key %s: the view's run reports %g N, the plan's median %g N", iv[i], force, median);
+    }
+    free(page);
+}
+
 static void test_plan_view_needs_the_template(void **state)
 {
     (void)state;
@@ -186,6 +244,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_plan_view_needs_the_template, setup, teardown),
         cmocka_unit_test_setup_teardown(test_plan_view, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_plan_view_task_draws, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
