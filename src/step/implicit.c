@@ -44,15 +44,30 @@ static void point_jacobian(const struct hand_pose *p, const struct seg_dofs *sd,
     }
 }
 
+/* The velocity Jacobian of a world point x on segment s on the DoFs that move it only: column k is
+ * DoF sd->dof[s][k]'s axis x (x - its centre), as point_jacobian's column of that DoF. */
+static void point_jacobian_dofs(const struct hand_pose *p, const struct seg_dofs *sd, int s, const double x[3],
+                                double J[3][DOF_COUNT])
+{
+    for (int k = 0; k < sd->n[s]; k++) {
+        const int d = sd->dof[s][k];
+        const double *a = p->axis[d], *c = p->centre_m[d];
+        double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+        J[0][k] = a[1] * r[2] - a[2] * r[1];
+        J[1][k] = a[2] * r[0] - a[0] * r[2];
+        J[2][k] = a[0] * r[1] - a[1] * r[0];
+    }
+}
+
 /* H += m Jv^T Jv + Jw^T I Jw for one segment, on the DoFs that move it (at most the digit's four) */
 static void add_segment_mass(const struct hand_model *m, const struct hand_pose *p, const struct seg_dofs *sd, int s,
                              double H[NU][NU])
 {
     const struct segment_geom *g = &m->seg[s];
     const int nd = sd->n[s], *idx = sd->dof[s];
-    double com[3], Jv[3][NU], Jw[3][DOF_COUNT], Iw[3][3]; /* Jw: the columns idx[0..nd) */
+    double com[3], Jv[3][DOF_COUNT], Jw[3][DOF_COUNT], Iw[3][3]; /* Jv, Jw: the columns idx[0..nd) */
     kin_com(m, p, (enum hs_segment)s, com);
-    point_jacobian(p, sd, s, com, NULL, NULL, 0, Jv);
+    point_jacobian_dofs(p, sd, s, com, Jv);
     for (int k = 0; k < nd; k++)
         for (int i = 0; i < 3; i++) Jw[i][k] = p->axis[idx[k]][i];
     /* world inertia R diag(Ia, It, It) R^T, local x = long axis */
@@ -71,10 +86,9 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
         for (int k = 0; k < nd; k++) IJ[i][k] = Iw[i][0] * Jw[0][k] + Iw[i][1] * Jw[1][k] + Iw[i][2] * Jw[2][k];
     for (int x = 0; x < nd; x++)
         for (int y = 0; y < nd; y++) {
-            int a = idx[x], b = idx[y];
-            double v = g->mass_kg * (Jv[0][a] * Jv[0][b] + Jv[1][a] * Jv[1][b] + Jv[2][a] * Jv[2][b]);
+            double v = g->mass_kg * (Jv[0][x] * Jv[0][y] + Jv[1][x] * Jv[1][y] + Jv[2][x] * Jv[2][y]);
             v += Jw[0][x] * IJ[0][y] + Jw[1][x] * IJ[1][y] + Jw[2][x] * IJ[2][y];
-            H[a][b] += v;
+            H[idx[x]][idx[y]] += v;
         }
 }
 

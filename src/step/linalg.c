@@ -53,22 +53,26 @@ static int row_first(const int *first, int i) { return first ? first[i] : 0; }
 
 int linalg_cholesky_envelope(int n, int stride, double *A, const int *first)
 {
-    /* A = L L^T, L stored in the lower triangle; L(i, j) = 0 left of row i's envelope, so every
-     * sum starts at the later of the two rows' first columns */
-    for (int j = 0; j < n; j++) {
-        double *Aj = A + (ptrdiff_t)j * stride, d = Aj[j];
-        const int fj = row_first(first, j);
-        for (int k = fj; k < j; k++) d -= Aj[k] * Aj[k];
-        if (!(d > 0)) return -1;
-        d = sqrt(d);
-        Aj[j] = d;
-        for (int i = j + 1; i < n; i++) {
-            const int fi = row_first(first, i);
-            if (j < fi) continue;
-            double *Ai = A + (ptrdiff_t)i * stride, s = Ai[j];
+    /* A = L L^T, L stored in the lower triangle, a row at a time (the up-looking order: row i from
+     * the rows above it, L(i, j) = (A(i, j) - sum_k L(i, k) L(j, k)) / L(j, j), then L(i, i)).
+     * L(i, j) = 0 left of row i's envelope, so row i runs from its first column and every sum starts
+     * at the later of the two rows' first columns. Each entry is the same sum, in the same order, as
+     * in the column-at-a-time order; only the order of the entries differs, and row i reads only
+     * entries that are final by then. */
+    for (int i = 0; i < n; i++) {
+        double *Ai = A + (ptrdiff_t)i * stride;
+        const int fi = row_first(first, i);
+        for (int j = fi; j < i; j++) {
+            const double *Aj = A + (ptrdiff_t)j * stride;
+            const int fj = row_first(first, j);
+            double s = Ai[j];
             for (int k = fi > fj ? fi : fj; k < j; k++) s -= Ai[k] * Aj[k];
-            Ai[j] = s / d;
+            Ai[j] = s / Aj[j];
         }
+        double d = Ai[i];
+        for (int k = fi; k < i; k++) d -= Ai[k] * Ai[k];
+        if (!(d > 0)) return -1;
+        Ai[i] = sqrt(d);
     }
     return 0;
 }
