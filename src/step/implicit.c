@@ -74,16 +74,15 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
     const double *R = p->seg[s].R, Ib[3] = {g->inertia_axial_kg_m2, g->inertia_trans_kg_m2, g->inertia_trans_kg_m2};
     double RI[3][3]; /* R diag(Ib), each product as the sum below takes it: (R_ik Ib_k) R_jk */
     for (int i = 0; i < 3; i++)
-        for (int k = 0; k < 3; k++) RI[i][k] = R[3 * i + k] * Ib[k];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            double v = 0;
-            for (int k = 0; k < 3; k++) v += RI[i][k] * R[3 * j + k];
-            Iw[i][j] = v;
-        }
+        RI[i][0] = R[3 * i] * Ib[0], RI[i][1] = R[3 * i + 1] * Ib[1], RI[i][2] = R[3 * i + 2] * Ib[2];
+    for (int i = 0; i < 3; i++) /* the sum over k from 0, written out (0 + the first term, as the loop did) */
+        for (int j = 0; j < 3; j++)
+            Iw[i][j] = 0.0 + RI[i][0] * R[3 * j] + RI[i][1] * R[3 * j + 1] + RI[i][2] * R[3 * j + 2];
     double IJ[3][DOF_COUNT]; /* Iw Jw */
-    for (int i = 0; i < 3; i++)
-        for (int k = 0; k < nd; k++) IJ[i][k] = Iw[i][0] * Jw[0][k] + Iw[i][1] * Jw[1][k] + Iw[i][2] * Jw[2][k];
+    for (int k = 0; k < nd; k++) {
+        const double w0 = Jw[0][k], w1 = Jw[1][k], w2 = Jw[2][k];
+        for (int i = 0; i < 3; i++) IJ[i][k] = Iw[i][0] * w0 + Iw[i][1] * w1 + Iw[i][2] * w2;
+    }
     for (int x = 0; x < nd; x++)
         for (int y = 0; y < nd; y++) {
             double v = g->mass_kg * (Jv[0][x] * Jv[0][y] + Jv[1][x] * Jv[1][y] + Jv[2][x] * Jv[2][y]);
@@ -194,13 +193,14 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
 static void friction_matrix(const struct implicit_system *sys, int k, const struct implicit_contact *c, double D[2][2],
                             double off[2])
 {
-    double d[2] = {0, 0};
-    for (int i = 0; i < 3; i++) d[0] += c->friction_dir[i] * sys->t1[k][i], d[1] += c->friction_dir[i] * sys->t2[k][i];
-    for (int i = 0; i < 2; i++) {
-        for (int j = 0; j < 2; j++)
-            D[i][j] = (i == j ? c->friction_c_N_s_per_m : 0) + c->friction_c_dir_N_s_per_m * d[i] * d[j];
-        off[i] = c->friction_off_N * d[i];
-    }
+    /* d = the slip direction in the basis, each sum from 0 as a loop over i would take it */
+    const double *dir = c->friction_dir, *t1 = sys->t1[k], *t2 = sys->t2[k];
+    const double d0 = 0.0 + dir[0] * t1[0] + dir[1] * t1[1] + dir[2] * t1[2];
+    const double d1 = 0.0 + dir[0] * t2[0] + dir[1] * t2[1] + dir[2] * t2[2];
+    const double cc = c->friction_c_N_s_per_m, cd = c->friction_c_dir_N_s_per_m;
+    D[0][0] = cc + cd * d0 * d0, D[0][1] = 0.0 + cd * d0 * d1;
+    D[1][0] = 0.0 + cd * d1 * d0, D[1][1] = cc + cd * d1 * d1;
+    off[0] = c->friction_off_N * d0, off[1] = c->friction_off_N * d1;
 }
 
 /* What the solve's u_new makes: the joint moments Q0 - K u_new, each contact's rate, normal force and
