@@ -228,7 +228,11 @@ static void solve_outputs(const struct implicit_system *sys, const double Q0[NU]
         double ft0 = -(Dk[0][0] * vt[0] + Dk[0][1] * vt[1] + offk[0]),
                ft1 = -(Dk[1][0] * vt[0] + Dk[1][1] * vt[1] + offk[1]);
         out->normal_N[k] = ln;
-        for (int i = 0; i < 3; i++) out->force_N[k][i] = ln * sys->normal[k][i] + ft0 * t1[i] + ft1 * t2[i];
+        const double *nk = sys->normal[k];
+        double *F = out->force_N[k];
+        F[0] = ln * nk[0] + ft0 * t1[0] + ft1 * t2[0];
+        F[1] = ln * nk[1] + ft0 * t1[1] + ft1 * t2[1];
+        F[2] = ln * nk[2] + ft0 * t1[2] + ft1 * t2[2];
     }
 }
 
@@ -340,6 +344,9 @@ void implicit_contact_rates(const struct implicit_system *sys, const double u[IM
             vt[1] += sys->Jt[k][1][j] * u[j];
         }
         rate_m_per_s[k] = r;
-        for (int i = 0; i < 3; i++) v_t_m_per_s[k][i] = vt[0] * sys->t1[k][i] + vt[1] * sys->t2[k][i];
+        const double *t1 = sys->t1[k], *t2 = sys->t2[k];
+        v_t_m_per_s[k][0] = vt[0] * t1[0] + vt[1] * t2[0];
+        v_t_m_per_s[k][1] = vt[0] * t1[1] + vt[1] * t2[1];
+        v_t_m_per_s[k][2] = vt[0] * t1[2] + vt[1] * t2[2];
     }
 }
