@@ -156,27 +156,28 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
         }
         tangents(c[k].normal, t1, t2);
         memcpy(sys->normal[k], c[k].normal, sizeof sys->normal[k]);
-        /* the columns J can fill: the DoFs that move either segment, the object's */
-        int col[NU] = {0};
-        for (int a = 0; a < sd.n[c[k].seg]; a++) col[sd.dof[c[k].seg][a]] = 1;
-        if (c[k].other_seg >= 0)
-            for (int a = 0; a < sd.n[c[k].other_seg]; a++) col[sd.dof[c[k].other_seg][a]] = 1;
-        for (int j = DOF_COUNT; j < n; j++) col[j] = c[k].other_seg < 0;
-        for (int j = 0; j < n; j++) {
-            if (!col[j]) {
-                sys->Jn[k][j] = sys->Jt[k][0][j] = sys->Jt[k][1][j] = 0;
-                continue;
-            }
+        /* the columns J can fill, ascending: the DoFs that move either segment (merged), the object's */
+        int col[NU], ncol = 0;
+        const int *da = sd.dof[c[k].seg], na = sd.n[c[k].seg];
+        const int *db = c[k].other_seg >= 0 ? sd.dof[c[k].other_seg] : NULL, nb = db ? sd.n[c[k].other_seg] : 0;
+        for (int x = 0, y = 0; x < na || y < nb;) {
+            if (y == nb || (x < na && da[x] < db[y])) col[ncol++] = da[x++];
+            else if (x == na || db[y] < da[x]) col[ncol++] = db[y++];
+            else col[ncol++] = da[x++], y++;
+        }
+        if (c[k].other_seg < 0)
+            for (int j = DOF_COUNT; j < n; j++) col[ncol++] = j;
+        /* each contact's rows are non-zero only there: kept (and assembled) on the columns nz that are
+         * not exact zeros; Jn and Jt hold nothing else */
+        sys->nnz[k] = 0;
+        for (int a = 0; a < ncol; a++) {
+            const int j = col[a];
             /* penetration rate = -n . (relative velocity) */
             sys->Jn[k][j] = -(c[k].normal[0] * J[0][j] + c[k].normal[1] * J[1][j] + c[k].normal[2] * J[2][j]);
             sys->Jt[k][0][j] = t1[0] * J[0][j] + t1[1] * J[1][j] + t1[2] * J[2][j];
             sys->Jt[k][1][j] = t2[0] * J[0][j] + t2[1] * J[1][j] + t2[2] * J[2][j];
+            if (sys->Jn[k][j] != 0 || sys->Jt[k][0][j] != 0 || sys->Jt[k][1][j] != 0) sys->nz[k][sys->nnz[k]++] = j;
         }
-        /* each contact's rows are non-zero only at its digit's DoFs and the object's: assemble on those */
-        sys->nnz[k] = 0;
-        for (int j = 0; j < n; j++)
-            if (col[j] && (sys->Jn[k][j] != 0 || sys->Jt[k][0][j] != 0 || sys->Jt[k][1][j] != 0))
-                sys->nz[k][sys->nnz[k]++] = j;
     }
     /* the envelope of every matrix implicit_solve assembles from this system: H's non-zeros and each
      * contact's columns (the diagonal terms and the locked rows' zeros stay inside it) */
@@ -267,10 +268,9 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
         double(*A)[NU] = out->L, rhs[NU];
         memcpy(A, sys->H, sizeof out->L);
         memcpy(rhs, sys->Hu, sizeof rhs);
-        for (int d = 0; d < n; d++) {
-            A[d][d] += dt * K[d];
-            rhs[d] += dt * (Q0[d] + (d < DOF_COUNT ? sys->G[d] : 0));
-        }
+        for (int d = 0; d < n; d++) A[d][d] += dt * K[d];
+        for (int d = 0; d < DOF_COUNT; d++) rhs[d] += dt * (Q0[d] + sys->G[d]);
+        for (int d = DOF_COUNT; d < n; d++) rhs[d] += dt * (Q0[d] + 0.0); /* the object's: no gravity moment */
         for (int k = 0; k < nc; k++) {
             if (!out->active[k]) continue;
             const double kn = dt * c[k].k_N_s_per_m;

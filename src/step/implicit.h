@@ -62,7 +62,7 @@ struct implicit_out {
 struct implicit_system {
     int n, nc;
     double H[IMPLICIT_NU][IMPLICIT_NU], u[IMPLICIT_NU], Hu[IMPLICIT_NU], G[DOF_COUNT];
-    double Jn[IMPLICIT_MAX_CONTACTS][IMPLICIT_NU], Jt[IMPLICIT_MAX_CONTACTS][2][IMPLICIT_NU];
+    double Jn[IMPLICIT_MAX_CONTACTS][IMPLICIT_NU], Jt[IMPLICIT_MAX_CONTACTS][2][IMPLICIT_NU]; /* at nz only */
     double normal[IMPLICIT_MAX_CONTACTS][3], t1[IMPLICIT_MAX_CONTACTS][3], t2[IMPLICIT_MAX_CONTACTS][3];
     int nz[IMPLICIT_MAX_CONTACTS][IMPLICIT_NU], nnz[IMPLICIT_MAX_CONTACTS];
     int hfirst[IMPLICIT_NU], hlast[IMPLICIT_NU]; /* each row's first and last non-zero column of H */
