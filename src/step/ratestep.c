@@ -82,8 +82,10 @@ struct rate_point {
     struct visco_val gj[DOF_COUNT], gp[RATE_MAX_CONTACTS];
     double pad_N[RATE_MAX_CONTACTS]; /* the normal law's force at rate (never pulling) */
     double f[RATE_MAX_CONTACTS], df[RATE_MAX_CONTACTS], psi[RATE_MAX_CONTACTS]; /* friction's shape */
-    double table_F[3], table_slope[3]; /* the table's friction on the object (N, N, N m) and -dF/du */
-    double merit_J_s;                  /* the merit without friction's term (which needs Fn) */
+    double table_F[3], table_slope[3], table_P[3]; /* the table's friction on the object (N, N, N m), -dF/du
+                                                     and its dissipation potential (W) */
+    int has_merit;    /* merit_J_s made (point_merit): only the line search reads it, the last iterate never */
+    double merit_J_s; /* the merit without friction's term (which needs Fn) */
 };
 
 /* The integral of a pad's normal force law from rate 0 to v, the law held at zero where it would
@@ -105,23 +107,14 @@ static double pad_potential(const struct rate_terms *rt, int k, double v, struct
     return F0 * v + 0.5 * kel * v * v + f2 * g.integral;
 }
 
-/* The rate terms at u, and the potential whose minimiser is the backward-Euler velocity with them
- * at the end of the step (J/s), less friction's part mu Fn psi(|v_t|). */
+/* The rate terms at u (the potential is made on demand: point_merit). */
 static void point_eval(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
-                       const double u[IMPLICIT_NU], double dt, struct rate_point *p)
+                       const double u[IMPLICIT_NU], struct rate_point *p)
 {
     memcpy(p->u, u, sizeof p->u);
-    double e = implicit_inertia_potential(sys, u, dt);
-    for (int d = 0; d < rt->ndof; d++) {
-        p->gj[d] = visco_eval(rt->joint_rate[d], rt->joint_slope[d], u[d]);
-        e += -rt->joint_Q0_Nm[d] * u[d] + 0.5 * rt->joint_K_Nm_s_per_rad[d] * u[d] * u[d] +
-             rt->joint_half_Nm[d] * p->gj[d].integral;
-    }
-    for (int a = 0; a < object_dofs(rt, sys); a++) {
-        double P;
-        p->table_F[a] = table_law(rt->table, a, u[DOF_COUNT + a], &p->table_slope[a], &P);
-        e += P;
-    }
+    for (int d = 0; d < rt->ndof; d++) p->gj[d] = visco_eval(rt->joint_rate[d], rt->joint_slope[d], u[d]);
+    for (int a = 0; a < object_dofs(rt, sys); a++)
+        p->table_F[a] = table_law(rt->table, a, u[DOF_COUNT + a], &p->table_slope[a], &p->table_P[a]);
     implicit_contact_rates(sys, u, p->rate, p->vt);
     const double vth = m->friction.v_threshold_m_per_s;
     for (int k = 0; k < rt->ncontacts; k++) {
@@ -131,15 +124,31 @@ static void point_eval(const struct hand_model *m, const struct rate_terms *rt, 
         p->gp[k] = pad_g(rt, k, p->rate[k]);
         double F = rt->pad_F0_N[k] + rt->pad_k_el_N_s_per_m[k] * p->rate[k] + rt->pad_f2_N[k] * p->gp[k].g;
         p->pad_N[k] = F > 0 ? F : 0;
-        e += pad_potential(rt, k, p->rate[k], p->gp[k]);
     }
-    p->merit_J_s = e;
+    p->has_merit = 0;
 }
 
-static double merit(const struct hand_model *m, const struct rate_terms *rt, const struct rate_point *p,
-                    const double *Fn)
+/* The potential whose minimiser is the backward-Euler velocity with the rate terms at the end of the
+ * step (J/s), at the point p evaluated, less friction's part mu Fn psi(|v_t|). */
+static double point_merit(const struct rate_terms *rt, const struct implicit_system *sys, double dt,
+                          struct rate_point *p)
 {
-    double e = p->merit_J_s;
+    if (p->has_merit) return p->merit_J_s;
+    const double *u = p->u;
+    double e = implicit_inertia_potential(sys, u, dt);
+    for (int d = 0; d < rt->ndof; d++)
+        e += -rt->joint_Q0_Nm[d] * u[d] + 0.5 * rt->joint_K_Nm_s_per_rad[d] * u[d] * u[d] +
+             rt->joint_half_Nm[d] * p->gj[d].integral;
+    for (int a = 0; a < object_dofs(rt, sys); a++) e += p->table_P[a];
+    for (int k = 0; k < rt->ncontacts; k++) e += pad_potential(rt, k, p->rate[k], p->gp[k]);
+    p->has_merit = 1;
+    return p->merit_J_s = e;
+}
+
+static double merit(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                    double dt, struct rate_point *p, const double *Fn)
+{
+    double e = point_merit(rt, sys, dt, p);
     for (int k = 0; k < rt->ncontacts; k++) e += m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0) * p->psi[k];
     return e;
 }
@@ -266,7 +275,7 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     }
     if (implicit_solve_velocity(sys, Q0, K, locked, ic, dt, 1, io) != 0) return -1;
     struct rate_point pt[2], *p = &pt[0], *q = &pt[1];
-    point_eval(m, rt, sys, io->u_new, dt, p);
+    point_eval(m, rt, sys, io->u_new, p);
     double Fn[RATE_MAX_CONTACTS];
     memcpy(Fn, p->pad_N, sizeof Fn); /* friction's normal force to start with: the secant step's */
     for (int it = 0; it < RATE_MAX_SOLVES; it++) {
@@ -278,16 +287,16 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
             }
         newton_coefficients(m, rt, sys, p, Fn, Q0, K, ic);
         if (implicit_solve_velocity(sys, Q0, K, locked, ic, dt, 0, io) != 0) return -1;
-        point_eval(m, rt, sys, io->u_new, dt, q);
+        point_eval(m, rt, sys, io->u_new, q);
         if (it > 0 && same && step_converged(m, rt, sys, p, q, Fn)) break;
         double alpha = kink_step(rt, sys, p, q);
-        const double phi0 = merit(m, rt, p, Fn);
+        const double phi0 = merit(m, rt, sys, dt, p, Fn);
         for (int ls = 0;; ls++) {
             if (alpha < 1) {
                 for (int i = 0; i < sys->n; i++) ut[i] = p->u[i] + alpha * (io->u_new[i] - p->u[i]);
-                point_eval(m, rt, sys, ut, dt, q);
+                point_eval(m, rt, sys, ut, q);
             }
-            if (merit(m, rt, q, Fn) <= phi0 || ls == RATE_MAX_HALVINGS) break;
+            if (merit(m, rt, sys, dt, q, Fn) <= phi0 || ls == RATE_MAX_HALVINGS) break;
             alpha *= 0.5;
         }
         struct rate_point *t = p;
