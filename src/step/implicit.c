@@ -173,10 +173,11 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
         for (int a = 0; a < ncol; a++) {
             const int j = col[a];
             /* penetration rate = -n . (relative velocity) */
-            sys->Jn[k][j] = -(c[k].normal[0] * J[0][j] + c[k].normal[1] * J[1][j] + c[k].normal[2] * J[2][j]);
-            sys->Jt[k][0][j] = t1[0] * J[0][j] + t1[1] * J[1][j] + t1[2] * J[2][j];
-            sys->Jt[k][1][j] = t2[0] * J[0][j] + t2[1] * J[1][j] + t2[2] * J[2][j];
-            if (sys->Jn[k][j] != 0 || sys->Jt[k][0][j] != 0 || sys->Jt[k][1][j] != 0) sys->nz[k][sys->nnz[k]++] = j;
+            const double *nk = c[k].normal, J0 = J[0][j], J1 = J[1][j], J2 = J[2][j];
+            const double jn = -(nk[0] * J0 + nk[1] * J1 + nk[2] * J2);
+            const double jt0 = t1[0] * J0 + t1[1] * J1 + t1[2] * J2, jt1 = t2[0] * J0 + t2[1] * J1 + t2[2] * J2;
+            sys->Jn[k][j] = jn, sys->Jt[k][0][j] = jt0, sys->Jt[k][1][j] = jt1;
+            if (jn != 0 || jt0 != 0 || jt1 != 0) sys->nz[k][sys->nnz[k]++] = j;
         }
     }
     /* the envelope of every matrix implicit_solve assembles from this system: H's non-zeros and each
