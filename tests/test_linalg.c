@@ -1,5 +1,6 @@
 /* test_linalg.c: the dense solves against a system solved by hand, against each other on random
- * symmetric positive definite systems, the envelope Cholesky against the dense one, and their refusals (singular, not positive definite). */
+ * symmetric positive definite systems, the envelope Cholesky against the dense one, its row order against the
+ * column order bit for bit, and their refusals (singular, not positive definite). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -108,12 +109,55 @@ static void test_refusals(void **state)
     assert_int_equal(linalg_solve_spd(2, 2, &I[0][0], c, x), -1);
 }
 
+/* The factor is made a row at a time (up-looking); the column-at-a-time order it replaced makes every
+ * entry of L from the same sum in the same order, so the two factors must agree bit for bit (the
+ * implicit step's figures and the references rest on that): the column order written out here, on the
+ * step's envelope, against linalg_cholesky_envelope. */
+static void column_order_cholesky(int n, double A[11][11], const int *first)
+{
+    for (int j = 0; j < n; j++) {
+        double d = A[j][j];
+        for (int k = first[j]; k < j; k++) d -= A[j][k] * A[j][k];
+        d = sqrt(d);
+        A[j][j] = d;
+        for (int i = j + 1; i < n; i++) {
+            if (j < first[i]) continue;
+            double s = A[i][j];
+            for (int k = first[i] > first[j] ? first[i] : first[j]; k < j; k++) s -= A[i][k] * A[j][k];
+            A[i][j] = s / d;
+        }
+    }
+}
+
+static void test_row_order_is_column_order(void **state)
+{
+    (void)state;
+    enum { N = 11 };
+    const int first[N] = {0, 0, 0, 0, 4, 4, 4, 4, 0, 0, 0};
+    double A[N][N] = {{0}}, B[N][N];
+    for (int i = 0; i < N; i++) {
+        for (int j = first[i]; j < i; j++) A[i][j] = A[j][i] = 0.2 * sin(0.7 + 1.3 * i + 2.9 * j);
+        A[i][i] = 2.5 + 0.1 * i;
+    }
+    memcpy(B, A, sizeof B);
+    assert_int_equal(linalg_cholesky_envelope(N, N, &A[0][0], first), 0);
+    column_order_cholesky(N, B, first);
+    int summed = 0; /* entries made from a sum of two terms or more: where an order could show */
+    for (int i = 0; i < N; i++)
+        for (int j = first[i]; j <= i; j++) {
+            assert_memory_equal(&A[i][j], &B[i][j], sizeof A[i][j]);
+            summed += j - first[i] >= 2 && A[i][j] != 0;
+        }
+    assert_true(summed > 20);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hand_system),
         cmocka_unit_test(test_random_spd_agree),
         cmocka_unit_test(test_envelope_matches_dense),
+        cmocka_unit_test(test_row_order_is_column_order),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests_name("linalg", tests, NULL, NULL);
