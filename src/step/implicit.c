@@ -44,37 +44,50 @@ static void point_jacobian(const struct hand_pose *p, const struct seg_dofs *sd,
     }
 }
 
+/* The velocity Jacobian of a world point x on segment s on the DoFs that move it only: column k is
+ * DoF sd->dof[s][k]'s axis x (x - its centre), as point_jacobian's column of that DoF. */
+static void point_jacobian_dofs(const struct hand_pose *p, const struct seg_dofs *sd, int s, const double x[3],
+                                double J[3][DOF_COUNT])
+{
+    for (int k = 0; k < sd->n[s]; k++) {
+        const int d = sd->dof[s][k];
+        const double *a = p->axis[d], *c = p->centre_m[d];
+        double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+        J[0][k] = a[1] * r[2] - a[2] * r[1];
+        J[1][k] = a[2] * r[0] - a[0] * r[2];
+        J[2][k] = a[0] * r[1] - a[1] * r[0];
+    }
+}
+
 /* H += m Jv^T Jv + Jw^T I Jw for one segment, on the DoFs that move it (at most the digit's four) */
 static void add_segment_mass(const struct hand_model *m, const struct hand_pose *p, const struct seg_dofs *sd, int s,
                              double H[NU][NU])
 {
     const struct segment_geom *g = &m->seg[s];
     const int nd = sd->n[s], *idx = sd->dof[s];
-    double com[3], Jv[3][NU], Jw[3][DOF_COUNT], Iw[3][3]; /* Jw: the columns idx[0..nd) */
+    double com[3], Jv[3][DOF_COUNT], Jw[3][DOF_COUNT], Iw[3][3]; /* Jv, Jw: the columns idx[0..nd) */
     kin_com(m, p, (enum hs_segment)s, com);
-    point_jacobian(p, sd, s, com, NULL, NULL, 0, Jv);
+    point_jacobian_dofs(p, sd, s, com, Jv);
     for (int k = 0; k < nd; k++)
         for (int i = 0; i < 3; i++) Jw[i][k] = p->axis[idx[k]][i];
     /* world inertia R diag(Ia, It, It) R^T, local x = long axis */
     const double *R = p->seg[s].R, Ib[3] = {g->inertia_axial_kg_m2, g->inertia_trans_kg_m2, g->inertia_trans_kg_m2};
     double RI[3][3]; /* R diag(Ib), each product as the sum below takes it: (R_ik Ib_k) R_jk */
     for (int i = 0; i < 3; i++)
-        for (int k = 0; k < 3; k++) RI[i][k] = R[3 * i + k] * Ib[k];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            double v = 0;
-            for (int k = 0; k < 3; k++) v += RI[i][k] * R[3 * j + k];
-            Iw[i][j] = v;
-        }
+        RI[i][0] = R[3 * i] * Ib[0], RI[i][1] = R[3 * i + 1] * Ib[1], RI[i][2] = R[3 * i + 2] * Ib[2];
+    for (int i = 0; i < 3; i++) /* the sum over k from 0, written out (0 + the first term, as the loop did) */
+        for (int j = 0; j < 3; j++)
+            Iw[i][j] = 0.0 + RI[i][0] * R[3 * j] + RI[i][1] * R[3 * j + 1] + RI[i][2] * R[3 * j + 2];
     double IJ[3][DOF_COUNT]; /* Iw Jw */
-    for (int i = 0; i < 3; i++)
-        for (int k = 0; k < nd; k++) IJ[i][k] = Iw[i][0] * Jw[0][k] + Iw[i][1] * Jw[1][k] + Iw[i][2] * Jw[2][k];
+    for (int k = 0; k < nd; k++) {
+        const double w0 = Jw[0][k], w1 = Jw[1][k], w2 = Jw[2][k];
+        for (int i = 0; i < 3; i++) IJ[i][k] = Iw[i][0] * w0 + Iw[i][1] * w1 + Iw[i][2] * w2;
+    }
     for (int x = 0; x < nd; x++)
         for (int y = 0; y < nd; y++) {
-            int a = idx[x], b = idx[y];
-            double v = g->mass_kg * (Jv[0][a] * Jv[0][b] + Jv[1][a] * Jv[1][b] + Jv[2][a] * Jv[2][b]);
+            double v = g->mass_kg * (Jv[0][x] * Jv[0][y] + Jv[1][x] * Jv[1][y] + Jv[2][x] * Jv[2][y]);
             v += Jw[0][x] * IJ[0][y] + Jw[1][x] * IJ[1][y] + Jw[2][x] * IJ[2][y];
-            H[a][b] += v;
+            H[idx[x]][idx[y]] += v;
         }
 }
 
@@ -143,27 +156,29 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
         }
         tangents(c[k].normal, t1, t2);
         memcpy(sys->normal[k], c[k].normal, sizeof sys->normal[k]);
-        /* the columns J can fill: the DoFs that move either segment, the object's */
-        int col[NU] = {0};
-        for (int a = 0; a < sd.n[c[k].seg]; a++) col[sd.dof[c[k].seg][a]] = 1;
-        if (c[k].other_seg >= 0)
-            for (int a = 0; a < sd.n[c[k].other_seg]; a++) col[sd.dof[c[k].other_seg][a]] = 1;
-        for (int j = DOF_COUNT; j < n; j++) col[j] = c[k].other_seg < 0;
-        for (int j = 0; j < n; j++) {
-            if (!col[j]) {
-                sys->Jn[k][j] = sys->Jt[k][0][j] = sys->Jt[k][1][j] = 0;
-                continue;
-            }
-            /* penetration rate = -n . (relative velocity) */
-            sys->Jn[k][j] = -(c[k].normal[0] * J[0][j] + c[k].normal[1] * J[1][j] + c[k].normal[2] * J[2][j]);
-            sys->Jt[k][0][j] = t1[0] * J[0][j] + t1[1] * J[1][j] + t1[2] * J[2][j];
-            sys->Jt[k][1][j] = t2[0] * J[0][j] + t2[1] * J[1][j] + t2[2] * J[2][j];
+        /* the columns J can fill, ascending: the DoFs that move either segment (merged), the object's */
+        int col[NU], ncol = 0;
+        const int *da = sd.dof[c[k].seg], na = sd.n[c[k].seg];
+        const int *db = c[k].other_seg >= 0 ? sd.dof[c[k].other_seg] : NULL, nb = db ? sd.n[c[k].other_seg] : 0;
+        for (int x = 0, y = 0; x < na || y < nb;) {
+            if (y == nb || (x < na && da[x] < db[y])) col[ncol++] = da[x++];
+            else if (x == na || db[y] < da[x]) col[ncol++] = db[y++];
+            else col[ncol++] = da[x++], y++;
         }
-        /* each contact's rows are non-zero only at its digit's DoFs and the object's: assemble on those */
+        if (c[k].other_seg < 0)
+            for (int j = DOF_COUNT; j < n; j++) col[ncol++] = j;
+        /* each contact's rows are non-zero only there: kept (and assembled) on the columns nz that are
+         * not exact zeros; Jn and Jt hold nothing else */
         sys->nnz[k] = 0;
-        for (int j = 0; j < n; j++)
-            if (col[j] && (sys->Jn[k][j] != 0 || sys->Jt[k][0][j] != 0 || sys->Jt[k][1][j] != 0))
-                sys->nz[k][sys->nnz[k]++] = j;
+        for (int a = 0; a < ncol; a++) {
+            const int j = col[a];
+            /* penetration rate = -n . (relative velocity) */
+            const double *nk = c[k].normal, J0 = J[0][j], J1 = J[1][j], J2 = J[2][j];
+            const double jn = -(nk[0] * J0 + nk[1] * J1 + nk[2] * J2);
+            const double jt0 = t1[0] * J0 + t1[1] * J1 + t1[2] * J2, jt1 = t2[0] * J0 + t2[1] * J1 + t2[2] * J2;
+            sys->Jn[k][j] = jn, sys->Jt[k][0][j] = jt0, sys->Jt[k][1][j] = jt1;
+            if (jn != 0 || jt0 != 0 || jt1 != 0) sys->nz[k][sys->nnz[k]++] = j;
+        }
     }
     /* the envelope of every matrix implicit_solve assembles from this system: H's non-zeros and each
      * contact's columns (the diagonal terms and the locked rows' zeros stay inside it) */
@@ -180,13 +195,14 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
 static void friction_matrix(const struct implicit_system *sys, int k, const struct implicit_contact *c, double D[2][2],
                             double off[2])
 {
-    double d[2] = {0, 0};
-    for (int i = 0; i < 3; i++) d[0] += c->friction_dir[i] * sys->t1[k][i], d[1] += c->friction_dir[i] * sys->t2[k][i];
-    for (int i = 0; i < 2; i++) {
-        for (int j = 0; j < 2; j++)
-            D[i][j] = (i == j ? c->friction_c_N_s_per_m : 0) + c->friction_c_dir_N_s_per_m * d[i] * d[j];
-        off[i] = c->friction_off_N * d[i];
-    }
+    /* d = the slip direction in the basis, each sum from 0 as a loop over i would take it */
+    const double *dir = c->friction_dir, *t1 = sys->t1[k], *t2 = sys->t2[k];
+    const double d0 = 0.0 + dir[0] * t1[0] + dir[1] * t1[1] + dir[2] * t1[2];
+    const double d1 = 0.0 + dir[0] * t2[0] + dir[1] * t2[1] + dir[2] * t2[2];
+    const double cc = c->friction_c_N_s_per_m, cd = c->friction_c_dir_N_s_per_m;
+    D[0][0] = cc + cd * d0 * d0, D[0][1] = 0.0 + cd * d0 * d1;
+    D[1][0] = 0.0 + cd * d1 * d0, D[1][1] = cc + cd * d1 * d1;
+    off[0] = c->friction_off_N * d0, off[1] = c->friction_off_N * d1;
 }
 
 /* What the solve's u_new makes: the joint moments Q0 - K u_new, each contact's rate, normal force and
@@ -214,7 +230,11 @@ static void solve_outputs(const struct implicit_system *sys, const double Q0[NU]
         double ft0 = -(Dk[0][0] * vt[0] + Dk[0][1] * vt[1] + offk[0]),
                ft1 = -(Dk[1][0] * vt[0] + Dk[1][1] * vt[1] + offk[1]);
         out->normal_N[k] = ln;
-        for (int i = 0; i < 3; i++) out->force_N[k][i] = ln * sys->normal[k][i] + ft0 * t1[i] + ft1 * t2[i];
+        const double *nk = sys->normal[k];
+        double *F = out->force_N[k];
+        F[0] = ln * nk[0] + ft0 * t1[0] + ft1 * t2[0];
+        F[1] = ln * nk[1] + ft0 * t1[1] + ft1 * t2[1];
+        F[2] = ln * nk[2] + ft0 * t1[2] + ft1 * t2[2];
     }
 }
 
@@ -249,10 +269,9 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
         double(*A)[NU] = out->L, rhs[NU];
         memcpy(A, sys->H, sizeof out->L);
         memcpy(rhs, sys->Hu, sizeof rhs);
-        for (int d = 0; d < n; d++) {
-            A[d][d] += dt * K[d];
-            rhs[d] += dt * (Q0[d] + (d < DOF_COUNT ? sys->G[d] : 0));
-        }
+        for (int d = 0; d < n; d++) A[d][d] += dt * K[d];
+        for (int d = 0; d < DOF_COUNT; d++) rhs[d] += dt * (Q0[d] + sys->G[d]);
+        for (int d = DOF_COUNT; d < n; d++) rhs[d] += dt * (Q0[d] + 0.0); /* the object's: no gravity moment */
         for (int k = 0; k < nc; k++) {
             if (!out->active[k]) continue;
             const double kn = dt * c[k].k_N_s_per_m;
@@ -326,6 +345,9 @@ void implicit_contact_rates(const struct implicit_system *sys, const double u[IM
             vt[1] += sys->Jt[k][1][j] * u[j];
         }
         rate_m_per_s[k] = r;
-        for (int i = 0; i < 3; i++) v_t_m_per_s[k][i] = vt[0] * sys->t1[k][i] + vt[1] * sys->t2[k][i];
+        const double *t1 = sys->t1[k], *t2 = sys->t2[k];
+        v_t_m_per_s[k][0] = vt[0] * t1[0] + vt[1] * t2[0];
+        v_t_m_per_s[k][1] = vt[0] * t1[1] + vt[1] * t2[1];
+        v_t_m_per_s[k][2] = vt[0] * t1[2] + vt[1] * t2[2];
     }
 }
