@@ -12,6 +12,8 @@
  *              and unbalanced; and, so that the check is not empty, the hand-calculated configuration held
  *              dynamically for 1.5 s from its static balance: the meter at rest (below 0.5 mm/s) on the two
  *              distal pads, its faces within 2 %;
+ *   slope      a lost hold's score (its mean reading over the hold) tells three lost holds apart, where the end's
+ *              figures (0 and 0) did not;
  *   keys       every meter key is read and checked: a bad value, an unknown key, an object group and a case list
  *              are refused with the scene's file:line and key. Runs ./build/handsim ($HANDSIM). */
 #include <setjmp.h>
@@ -227,6 +229,44 @@ static void test_faces_agree_in_every_case(void **state)
     sim_free(&sim);
 }
 
+/* A lost hold gives the optimizer a slope (exp_pinch_opt.c): three thumb patterns that all lose the meter (tip
+ * posture, AdP at 60, 80 and 100 %, DI1 at 10 %) end with the same 0 on both faces, which scored all three the
+ * same; their mean readings over the hold (the lost hold's score) differ, and each is the mean of the reading
+ * over the steps the test takes itself (0 after the loss). */
+static void test_lost_hold_has_a_slope(void **state)
+{
+    (void)state;
+    struct exp_pinch_spec sp;
+    memset(&sp, 0, sizeof sp);
+    sp.m = &M, sp.tip = 1, sp.index_pad = PAD_IDP, sp.preload_m = 5e-4;
+    for (int d = 0; d < DOF_COUNT; d++) sp.posture_rad[d] = TIP_DEG[d] * HS_DEG;
+    struct hs_error err = {0};
+    assert_int_equal(meter_load("scenes/hand/meter.tsv", &sp.meter, &err), HS_OK);
+    struct environment env;
+    double q[DOF_COUNT], score[3];
+    assert_int_equal(pinch_place(&sp, &M, &env, q), 0);
+    for (int k = 0; k < 3; k++) {
+        double act[MUS_COUNT] = {0};
+        act[MUS_ADPO] = act[MUS_ADPT] = 0.6 + 0.2 * k, act[MUS_DI1P] = act[MUS_DI1T] = 0.1;
+        struct pinch_hold h;
+        assert_int_equal(pinch_hold_quiet(&M, &env, PAD_IDP, q, act, 1.5, 1e-3, &h, &err), HS_OK);
+        assert_true(h.lost && h.thumb_N == 0 && h.index_N == 0);
+        struct sim sim;
+        assert_int_equal(sim_init(&sim, &M, &env, q, act, &err), HS_OK);
+        double sum = 0;
+        for (int i = 0; i < 1500 && !pinch_meter_lost(&sim); i++) {
+            assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
+            sum += meter_reading_N(sim.s.meter_thumb_N, sim.s.meter_index_N);
+        }
+        sim_free(&sim);
+        score[k] = h.reading_mean_N;
+        print_message("AdP %.0f %%: lost at %.3f s, mean reading over the hold %.4f N\n", 100 * act[MUS_ADPO],
+                      sim.s.t_s, score[k]);
+        assert_true(fabs(score[k] - sum / 1500) < 1e-12 && score[k] > 1e-3);
+    }
+    assert_true(fabs(score[1] - score[0]) > 1e-4 && fabs(score[2] - score[1]) > 1e-4);
+}
+
 /* A scene with the given body after the experiment line: `handsim check` exits 2 and names line and key. */
 static void refused(const char *body, int line, const char *key)
 {
@@ -267,9 +307,8 @@ static void test_meter_keys_refused(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_static_reading_by_hand),
-        cmocka_unit_test(test_face_contact_at_the_pressed_centroid),
-        cmocka_unit_test(test_faces_agree_in_every_case),
+        cmocka_unit_test(test_static_reading_by_hand),    cmocka_unit_test(test_face_contact_at_the_pressed_centroid),
+        cmocka_unit_test(test_faces_agree_in_every_case), cmocka_unit_test(test_lost_hold_has_a_slope),
         cmocka_unit_test(test_meter_keys_refused),
     };
     return cmocka_run_group_tests_name("pinch", tests, setup_model, NULL);
