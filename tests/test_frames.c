@@ -544,10 +544,11 @@ static void test_picture_reaches_frame(void **state)
 }
 
 /* The pinch meter between the digits is drawn (render/snapfill.c add_meter): in a frame of tip_pinch (side
- * view, while its pads press the faces) and of key_pinch (palmar view, early in its hold: both lose the
- * meter within 0.3 s) the snapshot holds the meter as the model has it, its faces thickness apart along
- * its slide about the block's current centre, of the faces' radius, and the picture has pixels drawn by
- * it (the object), as many as a visible face makes at this size: none before it was drawn. */
+ * view, while its pads press the faces) and of key_pinch (palmar view, 20 ms into its hold: both lose the
+ * meter in their named cases, key pinch within 0.1 s) the snapshot holds the meter as the model has it, its
+ * faces thickness apart along its slide about the block's current centre, of the faces' radius, and the
+ * picture has pixels drawn by it (the object), as many as a visible face makes at this size: none before it
+ * was drawn. */
 struct meter_probe {
     struct pick_probe pp; /* first: probe_frame's context */
     int kind;
@@ -583,7 +584,7 @@ static void test_meter_drawn(void **state)
         const char *scene, *case_name, *view;
         double at_s;
     } runs[] = {{"scenes/tip_pinch.cfg", "fused_AdP_0", "side", 0.02},
-                {"scenes/key_pinch.cfg", "fused_AdP_20", "palmar", 0.1}};
+                {"scenes/key_pinch.cfg", "fused_AdP_20", "palmar", 0.02}};
     for (int r = 0; r < 2; r++) {
         static struct scene sc;
         struct hs_error err = {0};
