@@ -301,12 +301,28 @@ static void record_one(struct hand_state *s, int pad, const double F[3], const d
     if (depth_m > s->pad_depth_m[pad]) s->pad_depth_m[pad] = depth_m;
 }
 
+/* The force a contact puts through the meter (F on the pad, -F on the block): its part along the axis, on the
+ * half of the block the contact point lies in, the thumb's (+axis) or the index's, whichever digit presses
+ * there. On a face that is the face's normal force (friction lies in the face); on a face's edge the normal's
+ * and the friction's parts along the axis together, so that the block, free along its axis only and carried
+ * by the examiner, is at rest exactly when its two halves carry the same force; the block's rim by friction
+ * only. A pad's share (meter_pad_N, which pads press: on_pads) counts its own side's half only. */
+static void meter_faces(struct hand_state *s, int pad, const double F[3], const double x[3], const double *centre,
+                        const double axis[3])
+{
+    const double z = (x[0] - centre[0]) * axis[0] + (x[1] - centre[1]) * axis[1] + (x[2] - centre[2]) * axis[2];
+    const double side = z >= 0 ? 1 : -1, f = side * (F[0] * axis[0] + F[1] * axis[1] + F[2] * axis[2]);
+    if (side > 0) s->meter_thumb_N += f;
+    else s->meter_index_N += f;
+    if ((pad <= PAD_TDP) == (side > 0)) s->meter_pad_N[pad] += f;
+}
+
 /* What was applied at the pads (normal and tangential parts, the vector, where, how deep) and the
  * contact moments it makes, for the record. A pad touching the object and the other digit at once
  * gets the sum of both (its deepest depth, the last point); a digit contact is recorded on both its
  * pads, the index's with the opposite force and its share of the depth, and in digit_force_N. */
 static void record_pads(const struct hand_sources *src, const struct linear_forces *lf, const double (*force)[3],
-                        const int *active, int meter, struct hand_state *s)
+                        const int *active, const double *meter_axis, const double *meter_centre, struct hand_state *s)
 {
     s->meter_thumb_N = s->meter_index_N = 0;
     memset(s->meter_pad_N, 0, sizeof s->meter_pad_N);
@@ -322,12 +338,7 @@ static void record_pads(const struct hand_sources *src, const struct linear_forc
         const double *F = force[k], *n = pc->geom.normal;
         int digit = pc->other_seg >= 0;
         record_one(s, pc->pad, F, n, pc->geom.point, digit ? pc->share_m : pc->geom.depth_m);
-        if (meter && !digit) { /* the normal force on the meter's face is that on the pad, reversed */
-            double Fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2];
-            if (pc->pad <= PAD_TDP) s->meter_thumb_N += Fn;
-            else s->meter_index_N += Fn;
-            s->meter_pad_N[pc->pad] += Fn;
-        }
+        if (meter_axis && !digit) meter_faces(s, pc->pad, F, pc->geom.point, meter_centre, meter_axis);
         kin_force_to_moments(&src->pose, (enum hs_segment)pc->seg, pc->geom.point, F, s->moment_contact_Nm);
         if (!digit) continue;
         const double minus[3] = {-F[0], -F[1], -F[2]}, nm[3] = {-n[0], -n[1], -n[2]};
@@ -416,7 +427,8 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
     }
     s->t_s += dt;
     memcpy(s->moment_gravity_Nm, src.gravity_Nm, sizeof s->moment_gravity_Nm);
-    record_pads(&src, &lf, (const double(*)[3])force, active, sim->env.kind == ENV_METER, s);
+    record_pads(&src, &lf, (const double(*)[3])force, active, sim->env.kind == ENV_METER ? sim->env.meter_axis : NULL,
+                s->obj.centre_m, s);
     dyn_get_coords(sim->dyn, s->q_rad, s->qd_rad_s);
     if (env_object_moves(&sim->env))
         dyn_object_state(sim->dyn, s->obj.centre_m, &s->object_yaw_rad, s->obj.vel_m_s, s->obj.omega_rad_s);
