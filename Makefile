@@ -267,14 +267,17 @@ asan: deps
 BENCH_BIN    := $(BUILD)/bench_step $(BUILD)/bench_optimize $(BUILD)/bench_render $(BUILD)/bench_rss
 BENCH_CFLAGS := $(filter-out -Werror,$(CFLAGS))
 PROF_BUILD   := build-prof
+# without -Werror, as build-O0: gcc's flow-dependent warnings differ without inlining (sweep.c's calloc size
+# under -fno-inline), and -Werror is for the real build
+PROF_WARN    := $(filter-out -Werror,$(WARN))
 bench: deps
 	@$(MAKE) --no-print-directory handsim $(BENCH_BIN)
-	@$(MAKE) --no-print-directory BUILD=$(PROF_BUILD) OPT="-O2 -g -fno-inline" $(PROF_BUILD)/bench_step
+	@$(MAKE) --no-print-directory BUILD=$(PROF_BUILD) OPT="-O2 -g -fno-inline" WARN="$(PROF_WARN)" $(PROF_BUILD)/bench_step
 	@BUILD=$(BUILD) PROF_BUILD=$(PROF_BUILD) bash scripts/bench
 # the step's figures alone (bench_step's speeds and bench/stages' counts, about 2 minutes), not written to results.tsv
 bench-step: deps
 	@$(MAKE) --no-print-directory handsim $(BUILD)/bench_step
-	@$(MAKE) --no-print-directory BUILD=$(PROF_BUILD) OPT="-O2 -g -fno-inline" $(PROF_BUILD)/bench_step
+	@$(MAKE) --no-print-directory BUILD=$(PROF_BUILD) OPT="-O2 -g -fno-inline" WARN="$(PROF_WARN)" $(PROF_BUILD)/bench_step
 	@BUILD=$(BUILD) PROF_BUILD=$(PROF_BUILD) BENCH_ONLY=step bash scripts/bench
 
 $(BUILD)/bench_%: bench/bench_%.c $(BUILD)/libhandsim.a
