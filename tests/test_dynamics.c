@@ -246,13 +246,41 @@ static void test_stops_hold(void **state)
     dyn_destroy(d);
 }
 
+/* kin_dof_moves and its range (kin_dof_first, kin_dof_end) against what moving a DoF does: DoF d moves
+ * segment s exactly when turning d alone by 0.1 rad, at a bent posture, changes s's frame. */
+static void test_dof_moves_segments(void **state)
+{
+    (void)state;
+    const double q0[DOF_COUNT] = {0.3, -0.2, 0.4, 0.5, 0.6, 0.1, 0.7, 0.4};
+    struct hand_pose p0;
+    kin_forward(&M, q0, &p0);
+    int moving = 0;
+    for (int d = 0; d < DOF_COUNT; d++) {
+        double q[DOF_COUNT];
+        memcpy(q, q0, sizeof q);
+        q[d] += 0.1;
+        struct hand_pose p;
+        kin_forward(&M, q, &p);
+        for (int s = 0; s < SEG_COUNT; s++) {
+            double change = 0;
+            for (int i = 0; i < 9; i++) change = fmax(change, fabs(p.seg[s].R[i] - p0.seg[s].R[i]));
+            for (int i = 0; i < 3; i++) change = fmax(change, fabs(p.seg[s].origin_m[i] - p0.seg[s].origin_m[i]));
+            const int moves = change > 1e-6;
+            assert_int_equal(kin_dof_moves((enum hs_dof)d, (enum hs_segment)s), moves);
+            assert_int_equal(d >= kin_dof_first((enum hs_segment)s) && d < kin_dof_end((enum hs_segment)s), moves);
+            moving += moves;
+        }
+    }
+    assert_int_equal(moving, 2 * (2 * 3 + 2 + 1)); /* per digit: 2 DoFs x 3 segments, 2, 1 */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_masses_inertias), cmocka_unit_test(test_fingertips),
         cmocka_unit_test(test_set_then_read),   cmocka_unit_test(test_sign_convention),
         cmocka_unit_test(test_pendulum_period), cmocka_unit_test(test_energy_drift),
-        cmocka_unit_test(test_stops_hold),
+        cmocka_unit_test(test_stops_hold),      cmocka_unit_test(test_dof_moves_segments),
     };
     return cmocka_run_group_tests_name("dynamics", tests, setup, NULL);
 }

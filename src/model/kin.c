@@ -90,21 +90,10 @@ void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segm
     kin_point(p, (int)s, local, out);
 }
 
-int kin_dof_moves(enum hs_dof d, enum hs_segment s)
-{
-    /* [dof][segment]: a DoF moves its own segment and the digit's segments distal to it */
-    static const unsigned char moves[DOF_COUNT][SEG_COUNT] = {
-        {1, 1, 1, 0, 0, 0}, {1, 1, 1, 0, 0, 0}, {0, 1, 1, 0, 0, 0}, {0, 0, 1, 0, 0, 0},
-        {0, 0, 0, 1, 1, 1}, {0, 0, 0, 1, 1, 1}, {0, 0, 0, 0, 1, 1}, {0, 0, 0, 0, 0, 1},
-    };
-    return moves[d][s];
-}
-
 void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x[3], const double F[3],
                           double Q[DOF_COUNT])
 {
-    for (int d = 0; d < DOF_COUNT; d++) {
-        if (!kin_dof_moves((enum hs_dof)d, s)) continue;
+    for (int d = kin_dof_first(s); d < kin_dof_end(s); d++) {
         double r[3] = {x[0] - p->centre_m[d][0], x[1] - p->centre_m[d][1], x[2] - p->centre_m[d][2]}, t[3];
         cross(r, F, t);
         Q[d] += t[0] * p->axis[d][0] + t[1] * p->axis[d][1] + t[2] * p->axis[d][2];
@@ -126,8 +115,7 @@ void kin_point_velocity(const struct hand_pose *p, enum hs_segment s, const doub
                         double v[3])
 {
     v[0] = v[1] = v[2] = 0;
-    for (int d = 0; d < DOF_COUNT; d++) {
-        if (!kin_dof_moves((enum hs_dof)d, s)) continue;
+    for (int d = kin_dof_first(s); d < kin_dof_end(s); d++) {
         double r[3] = {x[0] - p->centre_m[d][0], x[1] - p->centre_m[d][1], x[2] - p->centre_m[d][2]}, w[3];
         cross(p->axis[d], r, w);
         for (int i = 0; i < 3; i++) v[i] += qd[d] * w[i];

@@ -31,8 +31,19 @@ void kin_point(const struct hand_pose *p, int seg, const double local_m[3], doub
 /* Centre of mass of a segment (the middle of its axis). */
 void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segment s, double out_m[3]);
 
+/* The DoFs that move segment s are kin_dof_first(s) <= d < kin_dof_end(s): its digit's (DOFS_PER_DIGIT
+ * each, three segments each), the proximal segment's two (flexion, adduction), then one per segment
+ * distal to it. A range, not a table, so that the loops over a segment's DoFs run over those only: they
+ * are in every Jacobian, velocity and moment of the step (inline here, as they are called ~100 times a
+ * step from four files). */
+static inline int kin_dof_first(enum hs_segment s) { return (int)s / 3 * DOFS_PER_DIGIT; }
+static inline int kin_dof_end(enum hs_segment s) { return (int)s / 3 * DOFS_PER_DIGIT + (int)s % 3 + 2; }
+
 /* Does DoF d move segment s? (same digit, and d's joint is proximal to or at s) */
-int kin_dof_moves(enum hs_dof d, enum hs_segment s);
+static inline int kin_dof_moves(enum hs_dof d, enum hs_segment s)
+{
+    return (int)d >= kin_dof_first(s) && (int)d < kin_dof_end(s);
+}
 
 /* Generalised force of a force F (N) applied at world point x (m) on segment s:
  * Q[d] += axis_d . ((x - c_d) x F) for every DoF that moves s. */

@@ -127,9 +127,8 @@ static void place_bodies(struct dyn *d, const double q[DOF_COUNT], const double 
         dMatrix3 R;
         kin_com(d->m, &p, (enum hs_segment)s, com);
         kin_point_velocity(&p, (enum hs_segment)s, com, qd, v);
-        for (int k = 0; k < DOF_COUNT; k++)
-            if (kin_dof_moves((enum hs_dof)k, (enum hs_segment)s))
-                for (int i = 0; i < 3; i++) w[i] += qd[k] * p.axis[k][i];
+        for (int k = kin_dof_first((enum hs_segment)s); k < kin_dof_end((enum hs_segment)s); k++)
+            for (int i = 0; i < 3; i++) w[i] += qd[k] * p.axis[k][i];
         to_ode_R(p.seg[s].R, R);
         dBodySetPosition(d->body[s], com[0], com[1], com[2]);
         dBodySetRotation(d->body[s], R);

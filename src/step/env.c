@@ -135,9 +135,8 @@ static void segment_motion(const struct hand_model *m, const struct hand_pose *p
     kin_com(m, p, (enum hs_segment)s, com);
     kin_point_velocity(p, (enum hs_segment)s, com, qd, v);
     w[0] = w[1] = w[2] = 0;
-    for (int d = 0; d < DOF_COUNT; d++)
-        if (kin_dof_moves((enum hs_dof)d, (enum hs_segment)s))
-            for (int i = 0; i < 3; i++) w[i] += qd[d] * p->axis[d][i];
+    for (int d = kin_dof_first((enum hs_segment)s); d < kin_dof_end((enum hs_segment)s); d++)
+        for (int i = 0; i < 3; i++) w[i] += qd[d] * p->axis[d][i];
 }
 
 /* The thumb pad's contact surface: the lateral sector (with lateral_pad, for TDP) or its capsule,
