@@ -73,23 +73,6 @@ void kin_forward(const struct hand_model *m, const double q[DOF_COUNT], struct h
     }
 }
 
-void kin_point(const struct hand_pose *p, int seg, const double local[3], double world[3])
-{
-    if (seg < 0) {
-        memcpy(world, local, 3 * sizeof *world);
-        return;
-    }
-    const struct seg_pose *s = &p->seg[seg];
-    for (int i = 0; i < 3; i++)
-        world[i] = s->origin_m[i] + s->R[3 * i] * local[0] + s->R[3 * i + 1] * local[1] + s->R[3 * i + 2] * local[2];
-}
-
-void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segment s, double out[3])
-{
-    double local[3] = {0.5 * m->seg[s].length_m, 0, 0};
-    kin_point(p, (int)s, local, out);
-}
-
 void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const double x[3], const double F[3],
                           double Q[DOF_COUNT])
 {

@@ -26,10 +26,26 @@ struct hand_pose {
 
 void kin_forward(const struct hand_model *m, const double q_rad[DOF_COUNT], struct hand_pose *out);
 
-/* Point given in segment-local coordinates -> palm frame. seg = -1 means the palm frame itself. */
-void kin_point(const struct hand_pose *p, int seg, const double local_m[3], double world_m[3]);
+/* Point given in segment-local coordinates -> palm frame: x = o + R local. seg = -1 means the palm frame
+ * itself. Inline (as kin_com), being called some 35 times a step from the paths, contacts and gravity. */
+static inline void kin_point(const struct hand_pose *p, int seg, const double local_m[3], double world_m[3])
+{
+    if (seg < 0) {
+        for (int i = 0; i < 3; i++) world_m[i] = local_m[i];
+        return;
+    }
+    const struct seg_pose *s = &p->seg[seg];
+    for (int i = 0; i < 3; i++)
+        world_m[i] = s->origin_m[i] + s->R[3 * i] * local_m[0] + s->R[3 * i + 1] * local_m[1] +
+                     s->R[3 * i + 2] * local_m[2];
+}
+
 /* Centre of mass of a segment (the middle of its axis). */
-void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segment s, double out_m[3]);
+static inline void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segment s, double out_m[3])
+{
+    const double local[3] = {0.5 * m->seg[s].length_m, 0, 0};
+    kin_point(p, (int)s, local, out_m);
+}
 
 /* The DoFs that move segment s are kin_dof_first(s) <= d < kin_dof_end(s): its digit's (DOFS_PER_DIGIT
  * each, three segments each), the proximal segment's two (flexion, adduction), then one per segment
