@@ -23,6 +23,10 @@ struct dyn {
     dBodyID body[SEG_COUNT];
     dJointID joint[JOINT_COUNT];
     dJointID amotor[JOINT_COUNT];
+    /* 1 where this dyn set the amotor row's FMax to 0 (no row) and has not set it since: the default
+     * (joint-space) step hands every moment as a torque, and would otherwise set each FMax to the 0 it
+     * already is at every step (calloc: 0, unknown, at the start) */
+    unsigned char motor_off[JOINT_COUNT][3];
     dJointGroupID contacts;
     dJointFeedback feedback[DYN_MAX_CONTACTS];
     dJointID contact_joint[DYN_MAX_CONTACTS];
@@ -380,18 +384,23 @@ void dyn_object_state(const struct dyn *d, double c[3], double *yaw, double v[3]
     if (yaw) *yaw = atan2(R[4], R[0]);
 }
 
-static void set_row(dJointID am, int axis, double Q0, double K)
+/* Amotor row `axis` of joint j: a damper of coefficient K toward the moment Q0 (cfm = 1/K, vel = Q0/K, no
+ * force bound), or no row (FMax 0) when K is below K_MIN */
+static void set_row(struct dyn *d, int j, int axis, double Q0, double K)
 {
     static const int vel[3] = {dParamVel, dParamVel2, dParamVel3};
     static const int fmax[3] = {dParamFMax, dParamFMax2, dParamFMax3};
     static const int cfm[3] = {dParamCFM, dParamCFM2, dParamCFM3};
+    dJointID am = d->amotor[j];
     if (K < K_MIN_NM_S_PER_RAD) {
-        dJointSetAMotorParam(am, fmax[axis], 0);
+        if (!d->motor_off[j][axis]) dJointSetAMotorParam(am, fmax[axis], 0);
+        d->motor_off[j][axis] = 1;
         return;
     }
     dJointSetAMotorParam(am, cfm[axis], 1.0 / K);
     dJointSetAMotorParam(am, vel[axis], Q0 / K);
     dJointSetAMotorParam(am, fmax[axis], dInfinity);
+    d->motor_off[j][axis] = 0;
 }
 
 void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_outputs *out)
@@ -403,14 +412,14 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
             for (int a = 0; a < 2; a++) {
                 int k = qf + a;
                 double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
-                set_row(d->amotor[j], a, in->Q0_Nm[k], K);
+                set_row(d, j, a, in->Q0_Nm[k], K);
                 if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
             }
             dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
         } else {
             int k = (int)hs_joint_first_dof((enum hs_joint)j);
             double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
-            set_row(d->amotor[j], 0, in->Q0_Nm[k], K);
+            set_row(d, j, 0, in->Q0_Nm[k], K);
             if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
             dJointAddHingeTorque(d->joint[j], explicit_Q[k]);
         }
@@ -501,7 +510,7 @@ void dyn_project_velocities(struct dyn *d)
     dWorldSetGravity(d->world, 0, 0, 0);
     dWorldSetERP(d->world, 0);
     for (int j = 0; j < JOINT_COUNT; j++)
-        for (int a = 0; a < 3; a++) set_row(d->amotor[j], a, 0, 0);
+        for (int a = 0; a < 3; a++) set_row(d, j, a, 0, 0);
     swap_stop_erp(d, stop_erp); /* 0 now, the joints' own kept */
     dWorldStep(d->world, 1e-8);
     dWorldSetGravity(d->world, g[0], g[1], g[2]);
