@@ -32,10 +32,12 @@ static void column(const double R[9], int j, double out[3])
     out[2] = R[6 + j];
 }
 
-static void cross(const double a[3], const double b[3], double c[3])
+/* c = a x b; c must not be a or b (no caller's is) */
+static inline void cross(const double a[3], const double b[3], double c[3])
 {
-    double t[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-    memcpy(c, t, sizeof t);
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
 void kin_forward(const struct hand_model *m, const double q[DOF_COUNT], struct hand_pose *out)
