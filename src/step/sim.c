@@ -50,6 +50,32 @@ double sim_index_grip_N(const struct hand_state *s)
     return s->pad_normal_N[PAD_IPP] + s->pad_normal_N[PAD_IMP] + s->pad_normal_N[PAD_IDP];
 }
 
+/* first[u] <= d < end[u]: the DoFs muscle u can have a moment arm about. A constant arm's from its first to its
+ * last non-zero one; a line's (path.c: r_d = -t . (dx_ins/dq_d - dx_org/dq_d)) those that move its origin's or
+ * its insertion's segment, every other r_d being exactly 0. An empty range (no arm) is 0, 0. */
+static void muscle_dof_ranges(const struct hand_model *m, signed char first[MUS_COUNT], signed char end[MUS_COUNT])
+{
+    for (int u = 0; u < MUS_COUNT; u++) {
+        int lo = DOF_COUNT, hi = 0;
+        if (m->geometric[u]) {
+            const int seg[2] = {m->line[u].origin_seg, m->line[u].insertion_seg};
+            for (int k = 0; k < 2; k++) {
+                if (seg[k] < 0) continue;
+                lo = kin_dof_first((enum hs_segment)seg[k]) < lo ? kin_dof_first((enum hs_segment)seg[k]) : lo;
+                hi = kin_dof_end((enum hs_segment)seg[k]) > hi ? kin_dof_end((enum hs_segment)seg[k]) : hi;
+            }
+        } else {
+            for (int d = 0; d < DOF_COUNT; d++)
+                if (m->moment_arm_m[u][d] != 0) {
+                    lo = d < lo ? d : lo;
+                    hi = d + 1;
+                }
+        }
+        first[u] = (signed char)(lo < hi ? lo : 0);
+        end[u] = (signed char)(lo < hi ? hi : 0);
+    }
+}
+
 int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env, const double q0[DOF_COUNT],
              const double alpha0[MUS_COUNT], struct hs_error *err)
 {
@@ -72,6 +98,7 @@ int sim_init(struct sim *sim, const struct hand_model *m, const struct environme
         memcpy(obj.centre_m, env->centre_m, sizeof obj.centre_m);
         memcpy(obj.axis, env->meter_axis, sizeof obj.axis);
     }
+    muscle_dof_ranges(m, sim->muscle_dof_first, sim->muscle_dof_end);
     for (int d = 0; d < DOF_COUNT; d++) sim->joint_core_slope[d] = visco_core_slope(&m->passive[d].rate);
     for (int p = 0; p < PAD_COUNT; p++) sim->pad_core_slope[p] = visco_core_slope(&m->pad[p].rate);
     sim->dyn = dyn_create(m, &obj, err);
@@ -170,13 +197,14 @@ struct linear_forces {
 static void forces_linearise(const struct hand_model *m, const struct hand_sources *src, const double qd[DOF_COUNT],
                              const double muscle_force_N[MUS_COUNT], const double dF_de_N_per_m[MUS_COUNT], double dt,
                              const struct table_friction *table, const double joint_core_slope[DOF_COUNT],
-                             const double pad_core_slope[PAD_COUNT], struct linear_forces *lf)
+                             const double pad_core_slope[PAD_COUNT], const signed char muscle_dof_first[MUS_COUNT],
+                             const signed char muscle_dof_end[MUS_COUNT], struct linear_forces *lf)
 {
     struct rate_terms *rt = &lf->rt;
     memset(lf->muscle_Nm, 0, sizeof lf->muscle_Nm);
     memset(lf->muscle_K_Nm_s_per_rad, 0, sizeof lf->muscle_K_Nm_s_per_rad);
     for (int u = 0; u < MUS_COUNT; u++)
-        for (int d = 0; d < DOF_COUNT; d++) {
+        for (int d = muscle_dof_first[u]; d < muscle_dof_end[u]; d++) {
             double r = src->paths.r_m[u][d];
             if (r == 0) continue;
             lf->muscle_Nm[d] += r * muscle_force_N[u];
@@ -401,7 +429,7 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
     advance_muscles(m, &src.paths, dt, s, dF_de);
     struct linear_forces lf;
     forces_linearise(m, &src, qd, s->muscle_force_N, dF_de, dt, sim->env.kind == ENV_FREE_CYLINDER ? &sim->table : NULL,
-                     sim->joint_core_slope, sim->pad_core_slope, &lf);
+                     sim->joint_core_slope, sim->pad_core_slope, sim->muscle_dof_first, sim->muscle_dof_end, &lf);
     memcpy(s->moment_muscle_Nm, lf.muscle_Nm, sizeof s->moment_muscle_Nm);
     memcpy(s->moment_passive_Nm, lf.passive_Nm, sizeof s->moment_passive_Nm);
     int r = check_depths(m, &src, s->t_s, err);

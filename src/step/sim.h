@@ -74,6 +74,10 @@ struct sim {
     /* g's slope in its linear core (visco_core_slope) per DoF and per pad, made by sim_init from the
      * model, which does not change during a run: one pow each per run, not per step */
     double joint_core_slope[DOF_COUNT], pad_core_slope[PAD_COUNT];
+    /* the DoFs muscle u can have a moment arm about, muscle_dof_first[u] <= d < muscle_dof_end[u] (sim_init:
+     * a constant arm's non-zero ones, a line's the DoFs that move its two ends): the step's sums over the
+     * arms run over those only */
+    signed char muscle_dof_first[MUS_COUNT], muscle_dof_end[MUS_COUNT];
     struct dyn *dyn;
     struct hand_state s;
 };
