@@ -14,6 +14,8 @@
 #ifndef HANDSIM_VISCO_H
 #define HANDSIM_VISCO_H
 
+#include <math.h>
+
 struct visco_rate {
     double r;      /* exponent, dimensionless (0.1 for the pads) */
     double v_unit; /* rate unit of the fit, in the caller's SI unit (m/s or rad/s) */
@@ -34,9 +36,37 @@ struct visco_val {
     double g, dg_dv, integral;
 };
 double visco_core_slope(const struct visco_rate *p);
-struct visco_val visco_eval(const struct visco_rate *p, double core_slope, double v);
+/* Inline, with visco_g_core: the step's Newton iterations evaluate it ~45 times a step (every joint and
+ * pad at every iterate), most of them in the linear core, where a call costs as much as the law. */
+static inline struct visco_val visco_eval(const struct visco_rate *p, double core_slope, double v)
+{
+    struct visco_val o;
+    double a = fabs(v);
+    if (a < p->v_lin) {
+        o.g = core_slope * v, o.dg_dv = core_slope, o.integral = 0.5 * core_slope * a * a;
+        return o;
+    }
+    /* the core's 1/2 slope v_lin^2, then v_unit/(1+r) (|v/v_unit|^(1+r) - |v_lin/v_unit|^(1+r));
+     * slope v_lin = (v_lin/v_unit)^r */
+    double x = a / p->v_unit, g = pow(x, p->r), g_lin = core_slope * p->v_lin;
+    o.g = v > 0 ? g : -g;
+    o.dg_dv = p->r * g / a;
+    o.integral = 0.5 * g_lin * p->v_lin + p->v_unit / (1 + p->r) * (x * g - p->v_lin / p->v_unit * g_lin);
+    return o;
+}
+
 /* visco_g with core_slope = visco_core_slope(p) given (computed once by a caller that evaluates the
  * same law every step): the same g and slope, without the core's pow. */
-double visco_g_core(const struct visco_rate *p, double core_slope, double v, double *dg_dv);
+static inline double visco_g_core(const struct visco_rate *p, double core_slope, double v, double *dg_dv)
+{
+    double a = fabs(v);
+    if (a < p->v_lin) {
+        if (dg_dv) *dg_dv = core_slope;
+        return core_slope * v;
+    }
+    double g = pow(a / p->v_unit, p->r);
+    if (dg_dv) *dg_dv = p->r * g / a;
+    return v > 0 ? g : -g;
+}
 
 #endif
