@@ -274,13 +274,64 @@ static void test_dof_moves_segments(void **state)
     assert_int_equal(moving, 2 * (2 * 3 + 2 + 1)); /* per digit: 2 DoFs x 3 segments, 2, 1 */
 }
 
+/* 3x3 row-major C = A B, the plain sum of three products per entry */
+static void plain_product(const double A[9], const double B[9], double C[9])
+{
+    double T[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) T[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+    memcpy(C, T, sizeof T);
+}
+
+/* kin_forward's segment rotations are bit for bit the plain products B Rz(q_flex) Ry(q_add) Rz(q_2) Rz(q_3)
+ * (kin.h), sign of zero included: kin.c skips the rotations' zero entries and must lose nothing by it. Postures
+ * with zero angles, where the entries of B's zeros stay zeros, are where a skipped term could show. */
+static void test_rotations_bit_exact(void **state)
+{
+    (void)state;
+    const double postures[4][DOF_COUNT] = {
+        {0, 0, 0, 0, 0, 0, 0, 0},
+        {0.3, -0.2, 0.4, 0.5, 0.6, 0.1, 0.7, 0.4},
+        {0, 0.25, 0, -0.3, -0.1, 0, 0, 1.2},
+        {-0.0, -0.0, 1e-300, -1e-300, HS_PI / 2, -HS_PI / 2, HS_PI, 0},
+    };
+    /* the model's bases, then bases with exact zeros (+-0) in them, where a term left out could show */
+    static struct hand_model m;
+    for (int k = 0; k < 12; k++) {
+        const double *q = postures[k % 4];
+        m = M;
+        for (int d = 0; k >= 4 && d < DIGIT_COUNT; d++) {
+            const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, J[9] = {-0.0, 1, -0.0, -1, -0.0, 0, -0.0, 0, 1};
+            memcpy(m.base[d].R0, k < 8 ? I : J, sizeof I);
+        }
+        struct hand_pose p;
+        kin_forward(&m, q, &p);
+        for (int d = 0; d < DIGIT_COUNT; d++) {
+            const int s0 = d == DIGIT_THUMB ? SEG_THUMB_MC : SEG_INDEX_PP, q0 = d * DOFS_PER_DIGIT;
+            double R[9];
+            const double cf = cos(q[q0]), sf = sin(q[q0]), ca = cos(q[q0 + 1]), sa = sin(q[q0 + 1]);
+            const double Rz[9] = {cf, -sf, 0, sf, cf, 0, 0, 0, 1}, Ry[9] = {ca, 0, sa, 0, 1, 0, -sa, 0, ca};
+            plain_product(m.base[d].R0, Rz, R);
+            plain_product(R, Ry, R);
+            assert_memory_equal(p.seg[s0].R, R, sizeof R);
+            for (int j = 1; j < 3; j++) {
+                const double c = cos(q[q0 + 1 + j]), s = sin(q[q0 + 1 + j]);
+                const double Rk[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
+                plain_product(R, Rk, R);
+                assert_memory_equal(p.seg[s0 + j].R, R, sizeof R);
+            }
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_masses_inertias), cmocka_unit_test(test_fingertips),
-        cmocka_unit_test(test_set_then_read),   cmocka_unit_test(test_sign_convention),
-        cmocka_unit_test(test_pendulum_period), cmocka_unit_test(test_energy_drift),
-        cmocka_unit_test(test_stops_hold),      cmocka_unit_test(test_dof_moves_segments),
+        cmocka_unit_test(test_masses_inertias),     cmocka_unit_test(test_fingertips),
+        cmocka_unit_test(test_set_then_read),       cmocka_unit_test(test_sign_convention),
+        cmocka_unit_test(test_pendulum_period),     cmocka_unit_test(test_energy_drift),
+        cmocka_unit_test(test_stops_hold),          cmocka_unit_test(test_dof_moves_segments),
+        cmocka_unit_test(test_rotations_bit_exact),
     };
     return cmocka_run_group_tests_name("dynamics", tests, setup, NULL);
 }

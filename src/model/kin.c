@@ -3,26 +3,33 @@
 #include <math.h>
 #include <string.h>
 
-static void matmul(const double A[9], const double B[9], double C[9])
+/* C = A Rz(q) and C = A Ry(q) for c = cos q, s = sin q, over the rotations' non-zero entries only: row i of A
+ * times Rz's columns (c, s, 0), (-s, c, 0), (0, 0, 1) and Ry's (c, 0, -s), (0, 1, 0), (s, 0, c). They are
+ * bit for bit the full product a0 b0 + a1 b1 + a2 b2 with its terms at an exact zero left out: an addend
+ * +-0 changes a sum only when the sum is zero as well, where exact() returns the full sum, sign of zero
+ * and all. C may be A. */
+static inline double exact(double fast, double full) { return fast != 0 ? fast : full; }
+
+static void mul_rz(const double A[9], double c, double s, double C[9])
 {
-    double T[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) T[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
-    memcpy(C, T, sizeof T);
+    for (int i = 0; i < 3; i++) {
+        const double a0 = A[3 * i], a1 = A[3 * i + 1], a2 = A[3 * i + 2];
+        const double x = a0 * c + a1 * s, y = a0 * -s + a1 * c;
+        C[3 * i] = exact(x, x + a2 * 0.0);
+        C[3 * i + 1] = exact(y, y + a2 * 0.0);
+        C[3 * i + 2] = exact(a2, (a0 * 0.0 + a1 * 0.0) + a2);
+    }
 }
 
-static void rot_z(double q, double R[9])
+static void mul_ry(const double A[9], double c, double s, double C[9])
 {
-    double c = cos(q), s = sin(q);
-    double T[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
-    memcpy(R, T, sizeof T);
-}
-
-static void rot_y(double q, double R[9])
-{
-    double c = cos(q), s = sin(q);
-    double T[9] = {c, 0, s, 0, 1, 0, -s, 0, c};
-    memcpy(R, T, sizeof T);
+    for (int i = 0; i < 3; i++) {
+        const double a0 = A[3 * i], a1 = A[3 * i + 1], a2 = A[3 * i + 2];
+        const double x = a0 * c + a2 * -s, z = a0 * s + a2 * c;
+        C[3 * i] = exact(x, (a0 * c + a1 * 0.0) + a2 * -s);
+        C[3 * i + 1] = exact(a1, (a0 * 0.0 + a1) + a2 * 0.0);
+        C[3 * i + 2] = exact(z, (a0 * s + a1 * 0.0) + a2 * c);
+    }
 }
 
 static void column(const double R[9], int j, double out[3])
@@ -46,14 +53,12 @@ void kin_forward(const struct hand_model *m, const double q[DOF_COUNT], struct h
         const int s0 = d == DIGIT_THUMB ? SEG_THUMB_MC : SEG_INDEX_PP;
         const int q0 = d == DIGIT_THUMB ? DOF_CMC_FLEX : DOF_MCP_FLEX;
         const struct digit_base *b = &m->base[d];
-        double Rf[9], Ra[9], R[9];
-        rot_z(q[q0], Rf);
-        rot_y(q[q0 + 1], Ra);
+        double R[9];
         /* the flexion axis is fixed in the palm; the adduction axis is the segment's y after flexion */
         column(b->R0, 2, out->axis[q0]);
-        matmul(b->R0, Rf, R);
+        mul_rz(b->R0, cos(q[q0]), sin(q[q0]), R);
         column(R, 1, out->axis[q0 + 1]);
-        matmul(R, Ra, R);
+        mul_ry(R, cos(q[q0 + 1]), sin(q[q0 + 1]), R);
         memcpy(out->centre_m[q0], b->origin_m, sizeof b->origin_m);
         memcpy(out->centre_m[q0 + 1], b->origin_m, sizeof b->origin_m);
         memcpy(out->seg[s0].R, R, sizeof R);
@@ -66,9 +71,7 @@ void kin_forward(const struct hand_model *m, const double q[DOF_COUNT], struct h
             const int dof = q0 + 1 + k; /* MP/IP or PIP/DIP */
             column(prev->R, 2, out->axis[dof]);
             memcpy(out->centre_m[dof], cur->origin_m, sizeof cur->origin_m);
-            double Rk[9];
-            rot_z(q[dof], Rk);
-            matmul(prev->R, Rk, cur->R);
+            mul_rz(prev->R, cos(q[dof]), sin(q[dof]), cur->R);
         }
         const struct seg_pose *dist = &out->seg[s0 + 2];
         for (int i = 0; i < 3; i++) out->tip_m[d][i] = dist->origin_m[i] + m->seg[s0 + 2].length_m * dist->R[3 * i];
