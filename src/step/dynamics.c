@@ -403,30 +403,29 @@ static void set_row(struct dyn *d, int j, int axis, double Q0, double K)
     d->motor_off[j][axis] = 0;
 }
 
-void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_outputs *out)
+/* The joint moments: DoF k's as an amotor row of slope K[k] toward Q0[k] where K[k] >= K_MIN (not fused), else
+ * as a plain torque Q0[k]; K = NULL: every one a plain torque */
+static void apply_moments(struct dyn *d, const double Q0[DOF_COUNT], const double *K_Nm_s_per_rad)
 {
     double explicit_Q[DOF_COUNT] = {0};
     for (int j = 0; j < JOINT_COUNT; j++) {
-        if (j == JOINT_CMC || j == JOINT_MCP) {
-            int qf = (int)hs_joint_first_dof((enum hs_joint)j);
-            for (int a = 0; a < 2; a++) {
-                int k = qf + a;
-                double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
-                set_row(d, j, a, in->Q0_Nm[k], K);
-                if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
-            }
-            dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
-        } else {
-            int k = (int)hs_joint_first_dof((enum hs_joint)j);
-            double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
-            set_row(d, j, 0, in->Q0_Nm[k], K);
-            if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
-            dJointAddHingeTorque(d->joint[j], explicit_Q[k]);
+        const int qf = (int)hs_joint_first_dof((enum hs_joint)j), n = (j == JOINT_CMC || j == JOINT_MCP) ? 2 : 1;
+        for (int a = 0; a < n; a++) {
+            const int k = qf + a;
+            const double K = d->m->fused[k] || !K_Nm_s_per_rad ? 0 : K_Nm_s_per_rad[k];
+            set_row(d, j, a, Q0[k], K);
+            if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = Q0[k];
         }
+        if (n == 2) dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
+        else dJointAddHingeTorque(d->joint[j], explicit_Q[qf]);
     }
-    int nc = in->ncontacts < DYN_MAX_CONTACTS ? in->ncontacts : DYN_MAX_CONTACTS;
+}
+
+/* ODE contact joints for the constraint-row contacts (dyn_step_rows) */
+static void add_contact_rows(struct dyn *d, int nc, const struct dyn_contact *contact, double dt)
+{
     for (int c = 0; c < nc; c++) {
-        const struct dyn_contact *ct = &in->contact[c];
+        const struct dyn_contact *ct = &contact[c];
         dContact con;
         memset(&con, 0, sizeof con);
         con.surface.mode = dContactSoftERP | dContactSoftCFM | dContactSlip1 | dContactSlip2;
@@ -448,8 +447,13 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
         dJointSetFeedback(cj, &d->feedback[c]);
         d->contact_joint[c] = cj;
     }
-    for (int f = 0; f < in->nforces && f < DYN_MAX_CONTACTS; f++) {
-        const struct dyn_force *F = &in->force[f];
+}
+
+/* plain point forces: on the segment, the opposite on the other digit's segment or the free object */
+static void add_forces(struct dyn *d, int nforces, const struct dyn_force *force)
+{
+    for (int f = 0; f < nforces && f < DYN_MAX_CONTACTS; f++) {
+        const struct dyn_force *F = &force[f];
         dBodyAddForceAtPos(d->body[F->seg], F->force_N[0], F->force_N[1], F->force_N[2], F->point_m[0], F->point_m[1],
                            F->point_m[2]);
         if (F->other_seg >= 0)
@@ -459,6 +463,14 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
             dBodyAddForceAtPos(d->object, -F->force_N[0], -F->force_N[1], -F->force_N[2], F->point_m[0], F->point_m[1],
                                F->point_m[2]);
     }
+}
+
+void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_outputs *out)
+{
+    apply_moments(d, in->Q0_Nm, in->K_Nm_s_per_rad);
+    int nc = in->ncontacts < DYN_MAX_CONTACTS ? in->ncontacts : DYN_MAX_CONTACTS;
+    add_contact_rows(d, nc, in->contact, dt);
+    add_forces(d, in->nforces, in->force);
     dWorldStep(d->world, dt);
     if (out) {
         memset(out, 0, sizeof *out);
@@ -468,15 +480,15 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
     dJointGroupEmpty(d->contacts);
 }
 
+/* dyn_step with every moment a plain torque and no contact rows, without filling a struct dyn_inputs
+ * (2 kB) at every step of the default integrator: the same calls into ODE in the same order */
 void dyn_step_forces(struct dyn *d, const double joint_moment_Nm[DOF_COUNT], int nforces, const struct dyn_force *force,
                      double dt)
 {
-    struct dyn_inputs in;
-    memset(&in, 0, sizeof in);
-    memcpy(in.Q0_Nm, joint_moment_Nm, sizeof in.Q0_Nm); /* K = 0: plain torques */
-    in.nforces = nforces < DYN_MAX_CONTACTS ? nforces : DYN_MAX_CONTACTS;
-    memcpy(in.force, force, (size_t)in.nforces * sizeof *force);
-    dyn_step(d, &in, dt, NULL);
+    apply_moments(d, joint_moment_Nm, NULL);
+    add_forces(d, nforces, force);
+    dWorldStep(d->world, dt);
+    dJointGroupEmpty(d->contacts);
 }
 
 /* Swap each joint's stop ERP with erp[j] (universal joints: both axes), so that a second call with
