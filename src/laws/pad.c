@@ -17,7 +17,6 @@
  * (src/step/ratestep.c evaluates it and its tangent here, at the end of the step). */
 #include "pad.h"
 #include <math.h>
-#include <string.h>
 
 struct pad_split pad_split(const struct pad_params *p, double depth_m)
 {
@@ -81,37 +80,13 @@ double pad_step(double v, double v0, double h0, double v1, double h1)
  * object creeps. f's slope steps from 1/v_th to 1.5/v_th at x = 1/2.
  * psi = v_th integral_0^x f: v_th x^2/2 below 1/2; above, v_th/8 plus v_th times the integral of
  * 3x^2 - 2x^3 from 1/2 to min(x, 1), i.e. (xs^3 - xs^4/2) - (1/8 - 1/32); beyond 1, + v_th (x - 1). */
-double pad_friction(double speed_m_per_s, double v_threshold_m_per_s, double *df_s_per_m, double *psi_m_per_s)
+double pad_friction_above_core(double speed_m_per_s, double v_threshold_m_per_s, double *df_s_per_m,
+                               double *psi_m_per_s)
 {
     const double v = speed_m_per_s, vth = v_threshold_m_per_s, x = v / vth;
-    if (x <= 0.5) {
-        *df_s_per_m = 1 / vth, *psi_m_per_s = 0.5 * vth * x * x;
-        return x;
-    }
     double xs = x < 1 ? x : 1;
     *psi_m_per_s = 0.125 * vth + vth * ((xs * xs * xs - 0.5 * xs * xs * xs * xs) - (0.125 - 0.03125)) +
                    (x > 1 ? vth * (x - 1) : 0);
     *df_s_per_m = x < 1 ? 6 * x * (1 - x) / vth : 0;
     return pad_step(v, 0, 0, vth, 1);
-}
-
-/* F_t(u) = -mu_n f(|u|) u/|u| about u = v_t, e = v_t/|v_t|: its tangent is
- * mu_n (f/|v| (I - e e^T) + f' e e^T), written c I + c_dir e e^T with c = mu_n f/|v| and
- * c_dir = mu_n (f' - f/|v|), and the offset off = mu_n (f - f' |v|) along e, so that
- * F_t(u) ~ -(c u + c_dir e (e.u) + off e), which at u = v_t is -mu_n f e. In the linear core
- * (|v| <= v_th/2, f = |v|/v_th) the law is the damper c = mu_n / v_th itself, with no direction. */
-void pad_friction_tangent(double mu_n_N, double v_threshold_m_per_s, const double v_t[3], double speed_m_per_s,
-                          double f, double df_s_per_m, struct pad_friction_lin *out)
-{
-    const double speed = speed_m_per_s, vth = v_threshold_m_per_s;
-    memset(out->dir, 0, sizeof out->dir);
-    out->c_dir_N_s_per_m = out->off_N = 0;
-    if (speed <= 0.5 * vth) {
-        out->c_N_s_per_m = mu_n_N / vth;
-        return;
-    }
-    for (int i = 0; i < 3; i++) out->dir[i] = v_t[i] / speed;
-    out->c_N_s_per_m = mu_n_N * f / speed;
-    out->c_dir_N_s_per_m = mu_n_N * (df_s_per_m - f / speed);
-    out->off_N = mu_n_N * (f - df_s_per_m * speed);
 }

@@ -51,7 +51,20 @@ double pad_step(double v, double v0, double h0, double v1, double h1);
  * relative to the object: the line |v_t|/v_th up to v_th/2, the STEP cubic x^2 (3 - 2x) (x = |v_t|/v_th)
  * from there to v_th, 1 beyond (pad.c says why). *df_s_per_m: df/d|v_t|; *psi_m_per_s: the integral of f
  * from 0 to |v_t| (the dissipation potential per unit mu F_n). This is the law the step runs. */
-double pad_friction(double speed_m_per_s, double v_threshold_m_per_s, double *df_s_per_m, double *psi_m_per_s);
+double pad_friction_above_core(double speed_m_per_s, double v_threshold_m_per_s, double *df_s_per_m,
+                               double *psi_m_per_s); /* pad_friction for |v_t| > v_th/2 (pad.c) */
+/* Inline (as pad_friction_tangent), its linear core here: the Newton iterations evaluate friction at
+ * every pressing pad and iterate, ~14 times a step, most of them below v_th/2. */
+static inline double pad_friction(double speed_m_per_s, double v_threshold_m_per_s, double *df_s_per_m,
+                                  double *psi_m_per_s)
+{
+    const double vth = v_threshold_m_per_s, x = speed_m_per_s / vth;
+    if (x <= 0.5) {
+        *df_s_per_m = 1 / vth, *psi_m_per_s = 0.5 * vth * x * x;
+        return x;
+    }
+    return pad_friction_above_core(speed_m_per_s, v_threshold_m_per_s, df_s_per_m, psi_m_per_s);
+}
 
 /* The friction force linearised about a slip v_t (its speed and shape f, f' from pad_friction), for the
  * implicit step: F_t(u) ~ -(c u + c_dir e (e.u) + off e), e = dir = v_t/|v_t|; in the linear core
@@ -62,8 +75,26 @@ struct pad_friction_lin {
     double c_dir_N_s_per_m; /* extra damper along e */
     double off_N;           /* offset along e */
 };
-void pad_friction_tangent(double mu_n_N, double v_threshold_m_per_s, const double v_t[3], double speed_m_per_s,
-                          double f, double df_s_per_m, struct pad_friction_lin *out);
+/* F_t(u) = -mu_n f(|u|) u/|u| about u = v_t, e = v_t/|v_t|: its tangent is
+ * mu_n (f/|v| (I - e e^T) + f' e e^T), written c I + c_dir e e^T with c = mu_n f/|v| and
+ * c_dir = mu_n (f' - f/|v|), and the offset off = mu_n (f - f' |v|) along e, so that
+ * F_t(u) ~ -(c u + c_dir e (e.u) + off e), which at u = v_t is -mu_n f e. In the linear core
+ * (|v| <= v_th/2, f = |v|/v_th) the law is the damper c = mu_n / v_th itself, with no direction. */
+static inline void pad_friction_tangent(double mu_n_N, double v_threshold_m_per_s, const double v_t[3],
+                                        double speed_m_per_s, double f, double df_s_per_m, struct pad_friction_lin *out)
+{
+    const double speed = speed_m_per_s, vth = v_threshold_m_per_s;
+    out->dir[0] = out->dir[1] = out->dir[2] = 0;
+    out->c_dir_N_s_per_m = out->off_N = 0;
+    if (speed <= 0.5 * vth) {
+        out->c_N_s_per_m = mu_n_N / vth;
+        return;
+    }
+    for (int i = 0; i < 3; i++) out->dir[i] = v_t[i] / speed;
+    out->c_N_s_per_m = mu_n_N * f / speed;
+    out->c_dir_N_s_per_m = mu_n_N * (df_s_per_m - f / speed);
+    out->off_N = mu_n_N * (f - df_s_per_m * speed);
+}
 
 /* ---- Loaders (src/model/pad_load.c): data files -> SI parameters, converted here and only here. ---- */
 
