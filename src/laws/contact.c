@@ -22,7 +22,9 @@ static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + 
 
 static void sub3(const double a[3], const double b[3], double out[3])
 {
-    for (int i = 0; i < 3; i++) out[i] = a[i] - b[i];
+    out[0] = a[0] - b[0];
+    out[1] = a[1] - b[1];
+    out[2] = a[2] - b[2];
 }
 
 static void cross3(const double a[3], const double b[3], double out[3])
