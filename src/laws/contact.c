@@ -221,7 +221,7 @@ static void point_velocity(const double x[3], const double com[3], const double 
     double r[3], wr[3];
     sub3(x, com, r);
     cross3(w, r, wr);
-    for (int i = 0; i < 3; i++) out[i] = v[i] + wr[i];
+    out[0] = v[0] + wr[0], out[1] = v[1] + wr[1], out[2] = v[2] + wr[2];
 }
 
 struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
@@ -236,7 +236,9 @@ struct contact_motion contact_relative_velocity(const double point[3], const dou
     double vn = dot3(vrel, normal);
     struct contact_motion m;
     m.rate_m_per_s = -vn;
-    for (int i = 0; i < 3; i++) m.v_t_m_per_s[i] = vrel[i] - vn * normal[i];
+    m.v_t_m_per_s[0] = vrel[0] - vn * normal[0];
+    m.v_t_m_per_s[1] = vrel[1] - vn * normal[1];
+    m.v_t_m_per_s[2] = vrel[2] - vn * normal[2];
     return m;
 }
 

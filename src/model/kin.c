@@ -102,10 +102,11 @@ void kin_gravity_moments(const struct hand_model *m, const struct hand_pose *p, 
 void kin_point_velocity(const struct hand_pose *p, enum hs_segment s, const double x[3], const double qd[DOF_COUNT],
                         double v[3])
 {
-    v[0] = v[1] = v[2] = 0;
+    double v0 = 0, v1 = 0, v2 = 0; /* the sums in registers: v may be any caller's array */
     for (int d = kin_dof_first(s); d < kin_dof_end(s); d++) {
         double r[3] = {x[0] - p->centre_m[d][0], x[1] - p->centre_m[d][1], x[2] - p->centre_m[d][2]}, w[3];
         cross(p->axis[d], r, w);
-        for (int i = 0; i < 3; i++) v[i] += qd[d] * w[i];
+        v0 += qd[d] * w[0], v1 += qd[d] * w[1], v2 += qd[d] * w[2];
     }
+    v[0] = v0, v[1] = v1, v[2] = v2;
 }

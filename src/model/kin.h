@@ -30,14 +30,15 @@ void kin_forward(const struct hand_model *m, const double q_rad[DOF_COUNT], stru
  * itself. Inline (as kin_com), being called some 35 times a step from the paths, contacts and gravity. */
 static inline void kin_point(const struct hand_pose *p, int seg, const double local_m[3], double world_m[3])
 {
+    const double x = local_m[0], y = local_m[1], z = local_m[2]; /* world_m is never local_m */
     if (seg < 0) {
-        for (int i = 0; i < 3; i++) world_m[i] = local_m[i];
+        world_m[0] = x, world_m[1] = y, world_m[2] = z;
         return;
     }
-    const struct seg_pose *s = &p->seg[seg];
-    for (int i = 0; i < 3; i++)
-        world_m[i] = s->origin_m[i] + s->R[3 * i] * local_m[0] + s->R[3 * i + 1] * local_m[1] +
-                     s->R[3 * i + 2] * local_m[2];
+    const double *o = p->seg[seg].origin_m, *R = p->seg[seg].R;
+    world_m[0] = o[0] + R[0] * x + R[1] * y + R[2] * z;
+    world_m[1] = o[1] + R[3] * x + R[4] * y + R[5] * z;
+    world_m[2] = o[2] + R[6] * x + R[7] * y + R[8] * z;
 }
 
 /* Centre of mass of a segment (the middle of its axis). */

@@ -134,9 +134,10 @@ static void segment_motion(const struct hand_model *m, const struct hand_pose *p
 {
     kin_com(m, p, (enum hs_segment)s, com);
     kin_point_velocity(p, (enum hs_segment)s, com, qd, v);
-    w[0] = w[1] = w[2] = 0;
+    double w0 = 0, w1 = 0, w2 = 0;
     for (int d = kin_dof_first((enum hs_segment)s); d < kin_dof_end((enum hs_segment)s); d++)
-        for (int i = 0; i < 3; i++) w[i] += qd[d] * p->axis[d][i];
+        w0 += qd[d] * p->axis[d][0], w1 += qd[d] * p->axis[d][1], w2 += qd[d] * p->axis[d][2];
+    w[0] = w0, w[1] = w1, w[2] = w2;
 }
 
 /* The thumb pad's contact surface: the lateral sector (with lateral_pad, for TDP) or its capsule,
