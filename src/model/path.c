@@ -18,16 +18,21 @@ double path_line_length(const struct hand_model *m, const struct hand_pose *p, e
     return sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
 }
 
-/* dp/dtheta_d for a point p on body seg (palm: -1 never moves) */
-static void point_jacobian(const struct hand_pose *p, int seg, const double x[3], int d, double out[3])
+/* dx/dtheta_d = axis_d x (x - c_d) for a point x on a segment DoF d moves */
+static void point_jacobian(const struct hand_pose *p, const double x[3], int d, double out[3])
 {
-    out[0] = out[1] = out[2] = 0;
-    if (seg < 0 || !kin_dof_moves((enum hs_dof)d, (enum hs_segment)seg)) return;
     const double *a = p->axis[d], *c = p->centre_m[d];
     double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
     out[0] = a[1] * r[2] - a[2] * r[1];
     out[1] = a[2] * r[0] - a[0] * r[2];
     out[2] = a[0] * r[1] - a[1] * r[0];
+}
+
+/* the DoFs that move segment seg, *lo <= d < *hi (the palm, seg = -1: none) */
+static void moving_dofs(int seg, int *lo, int *hi)
+{
+    *lo = seg < 0 ? 0 : kin_dof_first((enum hs_segment)seg);
+    *hi = seg < 0 ? 0 : kin_dof_end((enum hs_segment)seg);
 }
 
 void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const double q[DOF_COUNT],
@@ -37,10 +42,8 @@ void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const 
         const struct muscle_params *mp = &m->muscle[u];
         if (!m->geometric[u]) {
             double e = mp->e0_m;
-            for (int d = 0; d < DOF_COUNT; d++) {
-                out->r_m[u][d] = m->moment_arm_m[u][d];
-                e -= m->moment_arm_m[u][d] * q[d];
-            }
+            memcpy(out->r_m[u], m->moment_arm_m[u], sizeof out->r_m[u]);
+            for (int d = 0; d < DOF_COUNT; d++) e -= m->moment_arm_m[u][d] * q[d];
             out->e_m[u] = e;
             continue;
         }
@@ -52,10 +55,13 @@ void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const 
         double L = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         out->e_m[u] = mp->e0_m + L - m->line_length0_m[u];
         for (int i = 0; i < 3; i++) v[i] /= L;
+        int i0, i1, o0, o1;
+        moving_dofs(m->line[u].insertion_seg, &i0, &i1);
+        moving_dofs(m->line[u].origin_seg, &o0, &o1);
         for (int d = 0; d < DOF_COUNT; d++) {
-            double ji[3], jo[3];
-            point_jacobian(p, m->line[u].insertion_seg, b, d, ji);
-            point_jacobian(p, m->line[u].origin_seg, a, d, jo);
+            double ji[3] = {0, 0, 0}, jo[3] = {0, 0, 0}; /* a point on a segment d does not move: 0 */
+            if (d >= i0 && d < i1) point_jacobian(p, b, d, ji);
+            if (d >= o0 && d < o1) point_jacobian(p, a, d, jo);
             out->r_m[u][d] = -(v[0] * (ji[0] - jo[0]) + v[1] * (ji[1] - jo[1]) + v[2] * (ji[2] - jo[2]));
         }
     }
