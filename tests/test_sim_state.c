@@ -190,6 +190,13 @@ static void test_pad_split(void **state)
         assert_true(a.force_N == b.force_N && a.dF_dd_N_per_m == b.dF_dd_N_per_m &&
                     a.dF_drate_N_s_per_m == b.dF_drate_N_s_per_m);
     }
+    /* with the core slope given, as the step evaluates it: the same, in g's linear core and beyond it */
+    const double v_lin = pp->rate.v_lin, at[] = {0, 0.5 * v_lin, -0.3 * v_lin, v_lin, 2 * v_lin, -0.05};
+    for (unsigned i = 0; i < sizeof at / sizeof *at; i++) {
+        struct pad_eval b = pad_force_split(pp, &sp, at[i]);
+        struct pad_eval c = pad_force_split_core(pp, &sp, at[i], visco_core_slope(&pp->rate));
+        assert_memory_equal(&c, &b, sizeof c);
+    }
     assert_true(pad_force(pp, d, 0).force_N == sp.f1_N);                                     /* g(0) = 0 */
     assert_float_equal(pad_force(pp, d, pp->rate.v_unit).force_N, sp.f1_N + sp.f2_N, 1e-12); /* g(v_unit) = 1 */
     struct pad_split none = pad_split(pp, -0.001);

@@ -38,11 +38,10 @@ struct pad_split pad_split(const struct pad_params *p, double depth_m)
     return sp;
 }
 
-struct pad_eval pad_force_split(const struct pad_params *p, const struct pad_split *sp, double rate_m_per_s)
+/* F = f1 + f2 g(rate) and its slopes from g and dg/drate */
+static struct pad_eval force_of_g(const struct pad_split *sp, double g, double dg_drate)
 {
     struct pad_eval e = {0.0, 0.0, 0.0};
-    double dg_drate;
-    double g = visco_g(&p->rate, rate_m_per_s, &dg_drate);
     double force = sp->f1_N + sp->f2_N * g;
     /* Fast withdrawal (g < -f1/f2) would make the printed law pull: a pad cannot stick to the
      * object, so the force is clipped at zero, with zero slopes there. Without penetration f1 =
@@ -52,6 +51,21 @@ struct pad_eval pad_force_split(const struct pad_params *p, const struct pad_spl
     e.dF_dd_N_per_m = sp->df1_dd_N_per_m + sp->df2_dd_N_per_m * g;
     e.dF_drate_N_s_per_m = sp->f2_N * dg_drate;
     return e;
+}
+
+struct pad_eval pad_force_split(const struct pad_params *p, const struct pad_split *sp, double rate_m_per_s)
+{
+    double dg_drate;
+    double g = visco_g(&p->rate, rate_m_per_s, &dg_drate);
+    return force_of_g(sp, g, dg_drate);
+}
+
+struct pad_eval pad_force_split_core(const struct pad_params *p, const struct pad_split *sp, double rate_m_per_s,
+                                     double core_slope)
+{
+    double dg_drate;
+    double g = visco_g_core(&p->rate, core_slope, rate_m_per_s, &dg_drate);
+    return force_of_g(sp, g, dg_drate);
 }
 
 struct pad_eval pad_force(const struct pad_params *p, double depth_m, double rate_m_per_s)

@@ -43,6 +43,10 @@ struct pad_split pad_split(const struct pad_params *p, double depth_m);
 /* The law at a rate from its split parts: pad_force(p, d, rate) == pad_force_split(p, &pad_split(p, d),
  * rate) bit for bit (the same operations in the same order). */
 struct pad_eval pad_force_split(const struct pad_params *p, const struct pad_split *sp, double rate_m_per_s);
+/* pad_force_split with the rate law's core slope given, core_slope = visco_core_slope(&p->rate) (made once
+ * per run by the step): the same values, without visco_g's pow for the slope in its linear core. */
+struct pad_eval pad_force_split_core(const struct pad_params *p, const struct pad_split *sp, double rate_m_per_s,
+                                     double core_slope);
 
 /* The smooth step h0 + (h1 - h0) x^2 (3 - 2x), x = (v - v0)/(v1 - v0) clamped to [0, 1]. */
 double pad_step(double v, double v0, double h0, double v1, double h1);

@@ -162,7 +162,7 @@ static struct contact_geom thumb_against(const struct hand_model *m, const struc
 
 /* The digit contacts (thumb TPP, TDP against index IPP, IMP, IDP), appended at out[n...]. */
 static int digit_contacts(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
-                          const double qd[DOF_COUNT], struct pad_contact *out, int n)
+                          const double qd[DOF_COUNT], const double *slope, struct pad_contact *out, int n)
 {
     static const int thumb[2] = {PAD_TPP, PAD_TDP}, index[3] = {PAD_IPP, PAD_IMP, PAD_IDP};
     for (int i = 0; i < 3; i++) {
@@ -187,7 +187,8 @@ static int digit_contacts(const struct hand_model *m, const struct environment *
             }
             /* both pads soft: the series law, with the thumb's pad's rate law (every pad's is the same) */
             c->split = pad_series_split(&m->pad[c->pad], &m->pad[c->other_pad], g.depth_m, &c->share_m);
-            c->force = pad_force_split(&m->pad[c->pad], &c->split, c->rate_m_per_s);
+            c->force = slope ? pad_force_split_core(&m->pad[c->pad], &c->split, c->rate_m_per_s, slope[c->pad])
+                             : pad_force_split(&m->pad[c->pad], &c->split, c->rate_m_per_s);
         }
     }
     return n;
@@ -195,6 +196,13 @@ static int digit_contacts(const struct hand_model *m, const struct environment *
 
 int env_contacts(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
                  const double qd[DOF_COUNT], const struct object_state *obj, struct pad_contact out[ENV_MAX_CONTACTS])
+{
+    return env_contacts_slopes(m, e, p, qd, obj, NULL, out);
+}
+
+int env_contacts_slopes(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
+                        const double qd[DOF_COUNT], const struct object_state *obj, const double *slope,
+                        struct pad_contact out[ENV_MAX_CONTACTS])
 {
     int n = 0;
     for (int pad = 0; pad < PAD_COUNT && e->kind != ENV_NONE; pad++) {
@@ -251,9 +259,10 @@ int env_contacts(const struct hand_model *m, const struct environment *e, const 
         }
         /* the law's exponentials once per contact: the step reuses the split at other rates */
         c->split = pad_split(&m->pad[pad], g.depth_m);
-        c->force = pad_force_split(&m->pad[pad], &c->split, c->rate_m_per_s);
+        c->force = slope ? pad_force_split_core(&m->pad[pad], &c->split, c->rate_m_per_s, slope[pad])
+                         : pad_force_split(&m->pad[pad], &c->split, c->rate_m_per_s);
     }
-    return e->digit_contact ? digit_contacts(m, e, p, qd, out, n) : n;
+    return e->digit_contact ? digit_contacts(m, e, p, qd, slope, out, n) : n;
 }
 
 void env_palm_box(const struct hand_model *m, double lo_m[3], double hi_m[3])

@@ -73,6 +73,11 @@ struct pad_contact {
 int env_contacts(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
                  const double qd_rad_s[DOF_COUNT], const struct object_state *obj,
                  struct pad_contact out[ENV_MAX_CONTACTS]);
+/* env_contacts with each pad's rate-law core slope given (visco_core_slope, made once per run by the
+ * step; NULL: made here): the same contacts */
+int env_contacts_slopes(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
+                        const double qd_rad_s[DOF_COUNT], const struct object_state *obj, const double *pad_core_slope,
+                        struct pad_contact out[ENV_MAX_CONTACTS]);
 
 /* The segment (enum hs_segment) that carries a pad: its body in the dynamics, and for the
  * phalanx pads the capsule of its axis and radius. */

@@ -24,8 +24,11 @@ _Static_assert(SIM_BODY_STATE_COUNT == DYN_BODY_STATE_COUNT, "a saved run holds 
  * in the kilonewtons: no grasp, but an object inside the hand. */
 #define PAD_DEPTH_LIMIT 1.5
 
-void sim_sources_evaluate(const struct hand_model *m, const struct environment *env, const double q[DOF_COUNT],
-                          const double qd[DOF_COUNT], const struct object_state *obj, struct hand_sources *out)
+/* sim_sources_evaluate with the pads' rate-law core slopes given (the step's, made by sim_init; NULL: made
+ * by the pad law) */
+static void sources_evaluate(const struct hand_model *m, const struct environment *env, const double q[DOF_COUNT],
+                             const double qd[DOF_COUNT], const struct object_state *obj,
+                             const double pad_core_slope[PAD_COUNT], struct hand_sources *out)
 {
     kin_forward(m, q, &out->pose);
     path_evaluate(m, &out->pose, q, &out->paths);
@@ -34,8 +37,14 @@ void sim_sources_evaluate(const struct hand_model *m, const struct environment *
         passive_split(&m->passive[d], q[d], &out->passive_mean_Nm[d], &out->passive_dmean_Nm_per_rad[d],
                       &out->passive_half_Nm[d]);
     out->ncontacts = env && (env->kind != ENV_NONE || env->digit_contact)
-                         ? env_contacts(m, env, &out->pose, qd, obj, out->contact)
+                         ? env_contacts_slopes(m, env, &out->pose, qd, obj, pad_core_slope, out->contact)
                          : 0;
+}
+
+void sim_sources_evaluate(const struct hand_model *m, const struct environment *env, const double q[DOF_COUNT],
+                          const double qd[DOF_COUNT], const struct object_state *obj, struct hand_sources *out)
+{
+    sources_evaluate(m, env, q, qd, obj, NULL, out);
 }
 
 void sim_gravity_moments(const struct hand_model *m, const double q[DOF_COUNT], double Q[DOF_COUNT])
@@ -424,7 +433,7 @@ int sim_step_first_order(struct sim *sim, double dt, struct hs_error *err)
     memcpy(q, s->q_rad, sizeof q);
     memcpy(qd, s->qd_rad_s, sizeof qd);
     struct hand_sources src;
-    sim_sources_evaluate(m, &sim->env, q, qd, &s->obj, &src);
+    sources_evaluate(m, &sim->env, q, qd, &s->obj, sim->pad_core_slope, &src);
     double dF_de[MUS_COUNT];
     advance_muscles(m, &src.paths, dt, s, dF_de);
     struct linear_forces lf;
