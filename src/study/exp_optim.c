@@ -365,8 +365,12 @@ int exp_finger_run(const struct exp_finger_spec *spec, const struct run_ctx *rc,
             if (!r) r = report(rc, cn, "EI_max", pct(ps.ei_max), "pct", err);
         }
         if (!r) r = report_certificate(rc, title, note, cn, &res, "deg^2", err);
-        /* the answer is confirmed by a dynamic run settling to the same posture */
-        if (!r) {
+        /* the answer is confirmed by a dynamic run settling to the same posture. What the confirmation
+         * shows is its trajectory, its frames and the note below: it gives no figure. A quiet run that
+         * records neither (a sweep's variant, `--results-only -q`) skips it: in make uncertainty it was
+         * 13 x 3 s of dynamics per draw, half of the finger experiment's CPU, for nothing read. */
+        const int confirm_seen = !rc->opt->quiet || rc->com->want_trajectory || rc->opt->frames.frame;
+        if (!r && confirm_seen) {
             struct sim sim;
             double zero[DOF_COUNT] = {0};
             if ((r = sim_init(&sim, t.m, &none, zero, NULL, err))) break;
