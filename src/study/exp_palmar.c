@@ -531,7 +531,8 @@ struct grasp_sched {
     double fds, fdp, ei;
     struct thumb_pose tp;
     double rest_speed_m_s;
-    double settle_s; /* the last time the object moved faster than the rest speed */
+    double settle_s;  /* the last time the object moved faster than the rest speed */
+    const char *name; /* the case */
 };
 
 static void grasp_schedule(void *ctx, double t, double alpha[MUS_COUNT])
@@ -574,6 +575,39 @@ int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynam
     return check_duration(in, NULL, spec->duration_s, err);
 }
 
+/* The grasp at the scene's step; where the simulation says the step is the cause (sim.c's check_state: a rate or
+ * a pad force runs away, "try a smaller time step"), again at half the step, twice at most: a fast-closing DIP is
+ * a stiff transient that 1 ms misses and 0.5 ms follows. A pad beyond its fitted depth (its law's limit) is not
+ * retried. On HS_OK *sim holds the grasp's end (the caller frees it); the note names a case at a finer step. */
+static int grasp_refined(const struct run_ctx *rc, const struct hand_model *m, const struct environment *env,
+                         const double q[DOF_COUNT], const double a0[MUS_COUNT], double duration_s, struct sim *sim,
+                         struct grasp_sched *g, char *note, struct hs_error *err)
+{
+    struct exp_common com = *rc->com;
+    struct run_ctx fine = *rc;
+    fine.com = &com;
+    const struct grasp_sched g0 = *g;
+    for (int halvings = 0;; halvings++) {
+        int r = sim_init(sim, m, env, q, a0, err);
+        if (r) return r;
+        *g = g0;
+        char traj[80]; /* a finer attempt's trajectory beside the one that ran away (one per name and run) */
+        snprintf(traj, sizeof traj, "%s%s", g->name, halvings ? (halvings > 1 ? "_quarter_step" : "_half_step") : "");
+        r = run_dynamic(&fine, sim, traj, duration_s, grasp_schedule, g, grasp_watch, 1, err);
+        if (!(r == HS_ENUMERIC && strstr(err->msg, "try a smaller time step") && halvings < 2)) {
+            size_t len = strlen(note);
+            if (!r && halvings && len + 1 < NOTE_SIZE)
+                snprintf(note + len, NOTE_SIZE - len, " Case %s at a %g ms step (at %g ms it ran away).", g->name,
+                         1e3 * com.dt_s, 2e3 * com.dt_s);
+            if (r) sim_free(sim);
+            return r;
+        }
+        sim_free(sim);
+        com.dt_s /= 2;
+        memset(err, 0, sizeof *err);
+    }
+}
+
 /* One case of palmar_dynamic: its palmar_fixed activations, the opened hand, the grasp; its figures. */
 static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct run_ctx *rc, const struct palmar_case *k,
                       struct palmar_work *w, int *ndone, struct hs_error *err)
@@ -602,14 +636,11 @@ static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct r
     double a0[MUS_COUNT] = {0};
     a0[MUS_EPB] = ps->tp.epb, a0[MUS_APB] = ps->tp.apb, a0[MUS_EI] = ei;
     struct sim sim;
-    if ((r = sim_init(&sim, m, &env, q_open, a0, err))) return r;
-    struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0};
-    r = run_dynamic(rc, &sim, cn, spec->duration_s, grasp_schedule, &g, grasp_watch, 1, err);
+    struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0, cn};
+    r = grasp_refined(rc, m, &env, q_open, a0, spec->duration_s, &sim, &g, w->note, err);
+    if (strstr(w->note, " ms step (at ")) out_set_table_text(rc->out, rc->com->title, w->note);
     double settle = g.settle_s;
-    if (r) {
-        sim_free(&sim);
-        return r;
-    }
+    if (r) return r;
     const struct hand_state *s = &sim.s;
     double v = hypot(s->obj.vel_m_s[0], s->obj.vel_m_s[1]);
     int index_more_than_tip = s->pad_normal_N[PAD_IPP] > 0 || s->pad_normal_N[PAD_IMP] > 0;
