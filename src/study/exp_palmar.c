@@ -575,10 +575,9 @@ int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynam
     return check_duration(in, NULL, spec->duration_s, err);
 }
 
-/* The grasp at the scene's step; where the simulation says the step is the cause (sim.c's check_state: a rate or
- * a pad force runs away, "try a smaller time step"), again at half the step, twice at most: a fast-closing DIP is
- * a stiff transient that 1 ms misses and 0.5 ms follows. A pad beyond its fitted depth (its law's limit) is not
- * retried. On HS_OK *sim holds the grasp's end (the caller frees it); the note names a case at a finer step. */
+/* The grasp at the scene's step; where it went numerically wrong after its start (sim.c: a rate or pad force ran
+ * away, a pad pushed past its fitted depth within a step: at 1 ms the step was the cause in the registry draws'
+ * losses, docs/uncertainty.md), again at half the step, twice at most. On HS_OK *sim is the end (caller frees). */
 static int grasp_refined(const struct run_ctx *rc, const struct hand_model *m, const struct environment *env,
                          const double q[DOF_COUNT], const double a0[MUS_COUNT], double duration_s, struct sim *sim,
                          struct grasp_sched *g, char *note, struct hs_error *err)
@@ -594,10 +593,11 @@ static int grasp_refined(const struct run_ctx *rc, const struct hand_model *m, c
         char traj[80]; /* a finer attempt's trajectory beside the one that ran away (one per name and run) */
         snprintf(traj, sizeof traj, "%s%s", g->name, halvings ? (halvings > 1 ? "_quarter_step" : "_half_step") : "");
         r = run_dynamic(&fine, sim, traj, duration_s, grasp_schedule, g, grasp_watch, 1, err);
-        if (!(r == HS_ENUMERIC && strstr(err->msg, "try a smaller time step") && halvings < 2)) {
+        const int step_cause = strstr(err->msg, "smaller time step") || strstr(err->msg, " deep into the ");
+        if (!(r == HS_ENUMERIC && sim->s.t_s > 0 && step_cause && halvings < 2)) {
             size_t len = strlen(note);
             if (!r && halvings && len + 1 < NOTE_SIZE)
-                snprintf(note + len, NOTE_SIZE - len, " Case %s at a %g ms step (at %g ms it ran away).", g->name,
+                snprintf(note + len, NOTE_SIZE - len, " Case %s at a %g ms step (at %g ms it went wrong).", g->name,
                          1e3 * com.dt_s, 2e3 * com.dt_s);
             if (r) sim_free(sim);
             return r;
