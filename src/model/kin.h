@@ -26,13 +26,41 @@ struct hand_pose {
 
 void kin_forward(const struct hand_model *m, const double q_rad[DOF_COUNT], struct hand_pose *out);
 
-/* Point given in segment-local coordinates -> palm frame. seg = -1 means the palm frame itself. */
-void kin_point(const struct hand_pose *p, int seg, const double local_m[3], double world_m[3]);
+/* Point given in segment-local coordinates -> palm frame: x = o + R local. seg = -1 means the palm frame
+ * itself. Inline (as kin_com), being called some 35 times a step from the paths, contacts and gravity. */
+static inline void kin_point(const struct hand_pose *p, int seg, const double local_m[3], double world_m[3])
+{
+    const double x = local_m[0], y = local_m[1], z = local_m[2]; /* world_m is never local_m */
+    if (seg < 0) {
+        world_m[0] = x, world_m[1] = y, world_m[2] = z;
+        return;
+    }
+    const double *o = p->seg[seg].origin_m, *R = p->seg[seg].R;
+    world_m[0] = o[0] + R[0] * x + R[1] * y + R[2] * z;
+    world_m[1] = o[1] + R[3] * x + R[4] * y + R[5] * z;
+    world_m[2] = o[2] + R[6] * x + R[7] * y + R[8] * z;
+}
+
 /* Centre of mass of a segment (the middle of its axis). */
-void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segment s, double out_m[3]);
+static inline void kin_com(const struct hand_model *m, const struct hand_pose *p, enum hs_segment s, double out_m[3])
+{
+    const double local[3] = {0.5 * m->seg[s].length_m, 0, 0};
+    kin_point(p, (int)s, local, out_m);
+}
+
+/* The DoFs that move segment s are kin_dof_first(s) <= d < kin_dof_end(s): its digit's (DOFS_PER_DIGIT
+ * each, three segments each), the proximal segment's two (flexion, adduction), then one per segment
+ * distal to it. A range, not a table, so that the loops over a segment's DoFs run over those only: they
+ * are in every Jacobian, velocity and moment of the step (inline here, as they are called ~100 times a
+ * step from four files). */
+static inline int kin_dof_first(enum hs_segment s) { return (int)s / 3 * DOFS_PER_DIGIT; }
+static inline int kin_dof_end(enum hs_segment s) { return (int)s / 3 * DOFS_PER_DIGIT + (int)s % 3 + 2; }
 
 /* Does DoF d move segment s? (same digit, and d's joint is proximal to or at s) */
-int kin_dof_moves(enum hs_dof d, enum hs_segment s);
+static inline int kin_dof_moves(enum hs_dof d, enum hs_segment s)
+{
+    return (int)d >= kin_dof_first(s) && (int)d < kin_dof_end(s);
+}
 
 /* Generalised force of a force F (N) applied at world point x (m) on segment s:
  * Q[d] += axis_d . ((x - c_d) x F) for every DoF that moves s. */

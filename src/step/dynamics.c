@@ -23,6 +23,10 @@ struct dyn {
     dBodyID body[SEG_COUNT];
     dJointID joint[JOINT_COUNT];
     dJointID amotor[JOINT_COUNT];
+    /* 1 where this dyn set the amotor row's FMax to 0 (no row) and has not set it since: the default
+     * (joint-space) step hands every moment as a torque, and would otherwise set each FMax to the 0 it
+     * already is at every step (calloc: 0, unknown, at the start) */
+    unsigned char motor_off[JOINT_COUNT][3];
     dJointGroupID contacts;
     dJointFeedback feedback[DYN_MAX_CONTACTS];
     dJointID contact_joint[DYN_MAX_CONTACTS];
@@ -127,9 +131,8 @@ static void place_bodies(struct dyn *d, const double q[DOF_COUNT], const double 
         dMatrix3 R;
         kin_com(d->m, &p, (enum hs_segment)s, com);
         kin_point_velocity(&p, (enum hs_segment)s, com, qd, v);
-        for (int k = 0; k < DOF_COUNT; k++)
-            if (kin_dof_moves((enum hs_dof)k, (enum hs_segment)s))
-                for (int i = 0; i < 3; i++) w[i] += qd[k] * p.axis[k][i];
+        for (int k = kin_dof_first((enum hs_segment)s); k < kin_dof_end((enum hs_segment)s); k++)
+            for (int i = 0; i < 3; i++) w[i] += qd[k] * p.axis[k][i];
         to_ode_R(p.seg[s].R, R);
         dBodySetPosition(d->body[s], com[0], com[1], com[2]);
         dBodySetRotation(d->body[s], R);
@@ -381,44 +384,48 @@ void dyn_object_state(const struct dyn *d, double c[3], double *yaw, double v[3]
     if (yaw) *yaw = atan2(R[4], R[0]);
 }
 
-static void set_row(dJointID am, int axis, double Q0, double K)
+/* Amotor row `axis` of joint j: a damper of coefficient K toward the moment Q0 (cfm = 1/K, vel = Q0/K, no
+ * force bound), or no row (FMax 0) when K is below K_MIN */
+static void set_row(struct dyn *d, int j, int axis, double Q0, double K)
 {
     static const int vel[3] = {dParamVel, dParamVel2, dParamVel3};
     static const int fmax[3] = {dParamFMax, dParamFMax2, dParamFMax3};
     static const int cfm[3] = {dParamCFM, dParamCFM2, dParamCFM3};
+    dJointID am = d->amotor[j];
     if (K < K_MIN_NM_S_PER_RAD) {
-        dJointSetAMotorParam(am, fmax[axis], 0);
+        if (!d->motor_off[j][axis]) dJointSetAMotorParam(am, fmax[axis], 0);
+        d->motor_off[j][axis] = 1;
         return;
     }
     dJointSetAMotorParam(am, cfm[axis], 1.0 / K);
     dJointSetAMotorParam(am, vel[axis], Q0 / K);
     dJointSetAMotorParam(am, fmax[axis], dInfinity);
+    d->motor_off[j][axis] = 0;
 }
 
-void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_outputs *out)
+/* The joint moments: DoF k's as an amotor row of slope K[k] toward Q0[k] where K[k] >= K_MIN (not fused), else
+ * as a plain torque Q0[k]; K = NULL: every one a plain torque */
+static void apply_moments(struct dyn *d, const double Q0[DOF_COUNT], const double *K_Nm_s_per_rad)
 {
     double explicit_Q[DOF_COUNT] = {0};
     for (int j = 0; j < JOINT_COUNT; j++) {
-        if (j == JOINT_CMC || j == JOINT_MCP) {
-            int qf = (int)hs_joint_first_dof((enum hs_joint)j);
-            for (int a = 0; a < 2; a++) {
-                int k = qf + a;
-                double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
-                set_row(d->amotor[j], a, in->Q0_Nm[k], K);
-                if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
-            }
-            dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
-        } else {
-            int k = (int)hs_joint_first_dof((enum hs_joint)j);
-            double K = d->m->fused[k] ? 0 : in->K_Nm_s_per_rad[k];
-            set_row(d->amotor[j], 0, in->Q0_Nm[k], K);
-            if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = in->Q0_Nm[k];
-            dJointAddHingeTorque(d->joint[j], explicit_Q[k]);
+        const int qf = (int)hs_joint_first_dof((enum hs_joint)j), n = (j == JOINT_CMC || j == JOINT_MCP) ? 2 : 1;
+        for (int a = 0; a < n; a++) {
+            const int k = qf + a;
+            const double K = d->m->fused[k] || !K_Nm_s_per_rad ? 0 : K_Nm_s_per_rad[k];
+            set_row(d, j, a, Q0[k], K);
+            if (K < K_MIN_NM_S_PER_RAD) explicit_Q[k] = Q0[k];
         }
+        if (n == 2) dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
+        else dJointAddHingeTorque(d->joint[j], explicit_Q[qf]);
     }
-    int nc = in->ncontacts < DYN_MAX_CONTACTS ? in->ncontacts : DYN_MAX_CONTACTS;
+}
+
+/* ODE contact joints for the constraint-row contacts (dyn_step_rows) */
+static void add_contact_rows(struct dyn *d, int nc, const struct dyn_contact *contact, double dt)
+{
     for (int c = 0; c < nc; c++) {
-        const struct dyn_contact *ct = &in->contact[c];
+        const struct dyn_contact *ct = &contact[c];
         dContact con;
         memset(&con, 0, sizeof con);
         con.surface.mode = dContactSoftERP | dContactSoftCFM | dContactSlip1 | dContactSlip2;
@@ -440,8 +447,13 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
         dJointSetFeedback(cj, &d->feedback[c]);
         d->contact_joint[c] = cj;
     }
-    for (int f = 0; f < in->nforces && f < DYN_MAX_CONTACTS; f++) {
-        const struct dyn_force *F = &in->force[f];
+}
+
+/* plain point forces: on the segment, the opposite on the other digit's segment or the free object */
+static void add_forces(struct dyn *d, int nforces, const struct dyn_force *force)
+{
+    for (int f = 0; f < nforces && f < DYN_MAX_CONTACTS; f++) {
+        const struct dyn_force *F = &force[f];
         dBodyAddForceAtPos(d->body[F->seg], F->force_N[0], F->force_N[1], F->force_N[2], F->point_m[0], F->point_m[1],
                            F->point_m[2]);
         if (F->other_seg >= 0)
@@ -451,6 +463,14 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
             dBodyAddForceAtPos(d->object, -F->force_N[0], -F->force_N[1], -F->force_N[2], F->point_m[0], F->point_m[1],
                                F->point_m[2]);
     }
+}
+
+void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_outputs *out)
+{
+    apply_moments(d, in->Q0_Nm, in->K_Nm_s_per_rad);
+    int nc = in->ncontacts < DYN_MAX_CONTACTS ? in->ncontacts : DYN_MAX_CONTACTS;
+    add_contact_rows(d, nc, in->contact, dt);
+    add_forces(d, in->nforces, in->force);
     dWorldStep(d->world, dt);
     if (out) {
         memset(out, 0, sizeof *out);
@@ -460,15 +480,15 @@ void dyn_step(struct dyn *d, const struct dyn_inputs *in, double dt, struct dyn_
     dJointGroupEmpty(d->contacts);
 }
 
+/* dyn_step with every moment a plain torque and no contact rows, without filling a struct dyn_inputs
+ * (2 kB) at every step of the default integrator: the same calls into ODE in the same order */
 void dyn_step_forces(struct dyn *d, const double joint_moment_Nm[DOF_COUNT], int nforces, const struct dyn_force *force,
                      double dt)
 {
-    struct dyn_inputs in;
-    memset(&in, 0, sizeof in);
-    memcpy(in.Q0_Nm, joint_moment_Nm, sizeof in.Q0_Nm); /* K = 0: plain torques */
-    in.nforces = nforces < DYN_MAX_CONTACTS ? nforces : DYN_MAX_CONTACTS;
-    memcpy(in.force, force, (size_t)in.nforces * sizeof *force);
-    dyn_step(d, &in, dt, NULL);
+    apply_moments(d, joint_moment_Nm, NULL);
+    add_forces(d, nforces, force);
+    dWorldStep(d->world, dt);
+    dJointGroupEmpty(d->contacts);
 }
 
 /* Swap each joint's stop ERP with erp[j] (universal joints: both axes), so that a second call with
@@ -502,7 +522,7 @@ void dyn_project_velocities(struct dyn *d)
     dWorldSetGravity(d->world, 0, 0, 0);
     dWorldSetERP(d->world, 0);
     for (int j = 0; j < JOINT_COUNT; j++)
-        for (int a = 0; a < 3; a++) set_row(d->amotor[j], a, 0, 0);
+        for (int a = 0; a < 3; a++) set_row(d, j, a, 0, 0);
     swap_stop_erp(d, stop_erp); /* 0 now, the joints' own kept */
     dWorldStep(d->world, 1e-8);
     dWorldSetGravity(d->world, g[0], g[1], g[2]);
