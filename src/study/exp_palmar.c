@@ -14,6 +14,7 @@
  * and abducted, the finger opened by EI; at t = 0 FDS and FDP step to the activations palmar_fixed
  * finds for that cylinder (EI relaxes), and the grasp runs dynamically. Their specs: exp_palmar.h. */
 #include "exp_palmar.h"
+#include "exp_palmar_solve.h"
 #include "kin.h"
 #include "lost.h"
 #include "statics.h"
@@ -25,69 +26,6 @@
 #define THUMB_OPEN_ACT 0.79 /* scenes/palmar_dynamic.cfg, thumb_epb_act: the opening criterion */
 
 static double required_force_N(double mass_kg, double mu) { return 1.4 * mass_kg * HS_G_M_PER_S2 / (4 * mu); }
-
-/* How a case's static solves went: converged unless one of them did not reach the tolerance even by
- * continuation, and the largest residual left (N m), with where it was. Also the case's last
- * converged solve, the start of a continuation (statics_solve_continued). */
-struct solve_log {
-    int converged;
-    double residual_Nm;
-    char where[96];
-    int have_warm;
-    double warm_act[MUS_COUNT], warm_q[DOF_COUNT];
-};
-
-#define STATIC_REPORT_MAX_NM 1e-2
-
-static void log_begin(struct solve_log *lg)
-{
-    memset(lg, 0, sizeof *lg);
-    lg->converged = 1;
-}
-
-/* A case's solve joins its log: a converged one is the next continuation's start; one that is
- * not leaves its residual and where. */
-static void log_solve(struct solve_log *lg, const double act[MUS_COUNT], const struct static_result *sr,
-                      const char *what)
-{
-    if (sr->converged) {
-        lg->have_warm = 1;
-        memcpy(lg->warm_act, act, sizeof lg->warm_act);
-        memcpy(lg->warm_q, sr->q_rad, sizeof lg->warm_q);
-    } else {
-        lg->converged = 0;
-        if (sr->residual_Nm >= lg->residual_Nm) snprintf(lg->where, sizeof lg->where, "%s", what);
-    }
-    lg->residual_Nm = fmax(lg->residual_Nm, sr->residual_Nm);
-}
-
-/* One static solve of a case: plain; if it does not converge, by continuation from the nearest
- * converged case's answer (seed: its activations and posture, NULL: none) and then from this
- * case's last converged solve. A solve that still fails is logged, and its posture kept. */
-static int case_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
-                      const double q0[DOF_COUNT], const struct solve_log *seed, struct solve_log *lg,
-                      struct static_result *sr, const char *what, struct hs_error *err)
-{
-    int r = statics_solve(m, env, act, q0, sr, err);
-    const struct solve_log *from[2] = {seed, lg};
-    for (int i = 0; i < 2 && !r && !sr->converged; i++) {
-        if (!from[i] || !from[i]->have_warm) continue;
-        struct static_result c;
-        if ((r = statics_solve_continued(m, env, act, q0, from[i]->warm_act, from[i]->warm_q, &c, err))) break;
-        if (c.converged || c.residual_Nm < sr->residual_Nm) *sr = c;
-    }
-    if (r) return r;
-    /* A residual this large is no near-balance left by a pad's step: the solve found no balance at
-     * all (0.01 N m is 1.4% of FDS's full isometric moment at the MCP, 60.9 N x 1.19 cm, and would move
-     * a soft joint by degrees). Such a case is a numerical failure, not a figure to report. */
-    if (!sr->converged && !(sr->residual_Nm < STATIC_REPORT_MAX_NM))
-        return hs_fail(err, HS_ENUMERIC, "", 0, "statics",
-                       "static solve did not converge at %s (residual %.3g N m, above the %.3g N m a case may keep "
-                       "and still be reported), even by continuation from the nearest converged case",
-                       what, sr->residual_Nm, STATIC_REPORT_MAX_NM);
-    log_solve(lg, act, sr, what);
-    return HS_OK;
-}
 
 /* A start is sane when no pad presses beyond its data: scenes/hand/pads.tsv fits each pad's law up to
  * d_max, the depth at which its loading branch reaches 100 N (about the largest pinch of adult men); a
@@ -156,7 +94,7 @@ static int against_object(const struct hand_model *m, const struct environment *
         if (k->sc) scene_locate_object(k->sc, k->index, "x_cm", err);
         return HS_EINPUT;
     }
-    log_solve(lg, act, sr, "the opened hand against the object");
+    palmar_log_solve(lg, act, sr, "the opened hand against the object");
     return HS_OK;
 }
 
@@ -169,7 +107,7 @@ static int open_posture(const struct hand_model *m, const struct thumb_pose *tp,
     act[MUS_EPB] = tp->epb, act[MUS_APB] = tp->apb, act[MUS_EI] = ei;
     const struct environment none = environment_default();
     struct static_result sr;
-    int r = case_solve(m, &none, act, q0, NULL, lg, &sr, "the opened hand", err);
+    int r = palmar_case_solve(m, &none, act, q0, NULL, lg, &sr, "the opened hand", err);
     if (!r && obstacle) {
         /* where the opened hand would overlap the object standing at its start, it rests against
          * it instead: the same static balance with the object as an obstacle */
@@ -267,7 +205,7 @@ static double grip_at(const struct hand_model *m, const struct environment *env,
     struct static_result sr;
     char what[96];
     snprintf(what, sizeof what, "FDS %.1f%% FDP %.1f%%", 100 * fds, 100 * fdp);
-    *rc = case_solve(m, env, act, q, seed, lg, &sr, what, err);
+    *rc = palmar_case_solve(m, env, act, q, seed, lg, &sr, what, err);
     memcpy(q, sr.q_rad, sizeof sr.q_rad);
     return sr.grip_N;
 }
@@ -428,7 +366,7 @@ static int fixed_case_continued(struct done_case *done, int *ndone, const struct
                                 struct solve_log *lg, struct recruit *rec, struct environment *env_out,
                                 struct hs_error *err)
 {
-    log_begin(lg);
+    palmar_log_begin(lg);
     const double dia = 2 * env->radius_m, mass = env->mass_kg;
     const struct solve_log *seed = nearest_converged(done, *ndone, dia, mass, bound);
     int r = fixed_case(m, ps, env, bound, seed, lg, rec, env_out, err);
