@@ -25,7 +25,7 @@ void palmar_log_solve(struct solve_log *lg, const double act[MUS_COUNT], const s
                       const char *what);
 /* One static solve of a case at act from q0 (the case's start, its recruited muscles FDS and FDP relaxed):
  * plain; by continuation from the nearest converged case (seed, NULL: none), from the case's own last
- * converged solve; a residual above STATIC_REPORT_MAX_NM is
+ * converged solve, and by loading FDS and FDP from 0 at q0; a residual above STATIC_REPORT_MAX_NM is
  * HS_ENUMERIC naming what. The solve joins lg. */
 int palmar_case_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
                       const double q0[DOF_COUNT], const struct solve_log *seed, struct solve_log *lg,
