@@ -48,7 +48,7 @@ static char *draw_133(const char *cas)
     snprintf(path, sizeof path, "%s/runs/0133/out/results.tsv", out);
     char *res = read_all(path, NULL);
     if (!res) {
-        snprintf(path, sizeof path, "%s/runs/0133/log.txt", out);
+        snprintf(path, sizeof path, "%s/runs/0133/error.txt", out); /* a variant that failed says why there */
         char *log = read_all(path, NULL);
         fprintf(stderr, "%s, draw 133, gave no results: %s\n", cas, log ? log : "(no log)");
         free(log);
