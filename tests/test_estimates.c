@@ -346,18 +346,22 @@ static void test_a_mark_without_a_row_is_found(void **state)
 
 /* ---- every row reaches the model ---------------------------------------------------------------- */
 
-/* The experiments, cheapest first, and the shipped scene of each. */
-static const char *const order[][2] = {
-    {"isometric", "isometric"},
-    {"darling_cole", "darling_cole"},
-    {"simulate", "flex_demo"},
-    {"sensitivity", "sensitivity"},
-    {"palmar_fixed", "palmar_fixed"},
-    {"lateral_pinch", "lateral_pinch"},
-    {"palmar_dynamic", "palmar_dynamic"},
-    {"finger", "finger"},
-    {"key_pinch", "key_pinch"},
-    {"tip_pinch", "tip_pinch"},
+/* The experiments, cheapest first, the shipped scene of each, and the one case to run ("": all). The pinch
+ * experiments' optimized case searches for about a minute per run, its named cases take a fraction of a second:
+ * a row goes to the whole experiment only when no named case moved a figure. */
+static const char *const order[][3] = {
+    {"isometric", "isometric", ""},
+    {"darling_cole", "darling_cole", ""},
+    {"simulate", "flex_demo", ""},
+    {"sensitivity", "sensitivity", ""},
+    {"palmar_fixed", "palmar_fixed", ""},
+    {"lateral_pinch", "lateral_pinch", ""},
+    {"palmar_dynamic", "palmar_dynamic", ""},
+    {"finger", "finger", ""},
+    {"key_pinch", "key_pinch", "alternative"},
+    {"tip_pinch", "tip_pinch", "alternative"},
+    {"key_pinch", "key_pinch", ""},
+    {"tip_pinch", "tip_pinch", ""},
 };
 
 /* Rows of effects.tsv that moved some figure: moved[row] = 1. */
@@ -407,15 +411,17 @@ static void test_every_row_reaches_the_model(void **state)
                 o += (size_t)snprintf(rows + o, sizeof rows - o, "%s\"%s\"", o ? ", " : "", reg.row[i].name);
         if (!o) continue;
         char sweep[800], out[800], errp[800], eff[900];
-        snprintf(sweep, sizeof sweep, "%s/oat_%s.cfg", tmp, order[e][0]);
-        snprintf(out, sizeof out, "%s/oat_%s", tmp, order[e][0]);
-        snprintf(errp, sizeof errp, "%s/oat_%s.err", tmp, order[e][0]);
+        snprintf(sweep, sizeof sweep, "%s/oat_%zu_%s.cfg", tmp, e, order[e][0]);
+        snprintf(out, sizeof out, "%s/oat_%zu_%s", tmp, e, order[e][0]);
+        snprintf(errp, sizeof errp, "%s/oat_%zu_%s.err", tmp, e, order[e][0]);
+        char only[96] = "";
+        if (order[e][2][0]) snprintf(only, sizeof only, "case = \"%s\";\n", order[e][2]);
         snprintf(cmd, sizeof cmd,
-                 "base = \"%s/scenes/%s.cfg\";\nmode = \"registry\";\ndesign = \"oat\";\nrows = [%s];\n", data,
-                 order[e][1], rows);
+                 "base = \"%s/scenes/%s.cfg\";\nmode = \"registry\";\ndesign = \"oat\";\n%srows = [%s];\n", data,
+                 order[e][1], only, rows);
         write_text_or_fail(sweep, cmd);
-        const char *args[] = {"sweep", sweep, "-o", out, "--quiet", NULL};
-        int rc = handsim_run(args, errp, 300);
+        const char *args[] = {"sweep", sweep, "-o", out, "--quiet", "--jobs", "2", NULL};
+        int rc = handsim_run(args, errp, 900);
         if (rc != 0 && rc != 1) { /* 1: some variant failed; its row then simply moved nothing here */
             char *m = read_all(errp, NULL);
             fail_msg("the oat sweep of %s exited %d: %s", order[e][0], rc, m ? m : "");
