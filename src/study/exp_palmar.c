@@ -14,6 +14,7 @@
  * and abducted, the finger opened by EI; at t = 0 FDS and FDP step to the activations palmar_fixed
  * finds for that cylinder (EI relaxes), and the grasp runs dynamically. Their specs: exp_palmar.h. */
 #include "exp_palmar.h"
+#include "exp_palmar_solve.h"
 #include "kin.h"
 #include "lost.h"
 #include "statics.h"
@@ -25,69 +26,6 @@
 #define THUMB_OPEN_ACT 0.79 /* scenes/palmar_dynamic.cfg, thumb_epb_act: the opening criterion */
 
 static double required_force_N(double mass_kg, double mu) { return 1.4 * mass_kg * HS_G_M_PER_S2 / (4 * mu); }
-
-/* How a case's static solves went: converged unless one of them did not reach the tolerance even by
- * continuation, and the largest residual left (N m), with where it was. Also the case's last
- * converged solve, the start of a continuation (statics_solve_continued). */
-struct solve_log {
-    int converged;
-    double residual_Nm;
-    char where[96];
-    int have_warm;
-    double warm_act[MUS_COUNT], warm_q[DOF_COUNT];
-};
-
-#define STATIC_REPORT_MAX_NM 1e-2
-
-static void log_begin(struct solve_log *lg)
-{
-    memset(lg, 0, sizeof *lg);
-    lg->converged = 1;
-}
-
-/* A case's solve joins its log: a converged one is the next continuation's start; one that is
- * not leaves its residual and where. */
-static void log_solve(struct solve_log *lg, const double act[MUS_COUNT], const struct static_result *sr,
-                      const char *what)
-{
-    if (sr->converged) {
-        lg->have_warm = 1;
-        memcpy(lg->warm_act, act, sizeof lg->warm_act);
-        memcpy(lg->warm_q, sr->q_rad, sizeof lg->warm_q);
-    } else {
-        lg->converged = 0;
-        if (sr->residual_Nm >= lg->residual_Nm) snprintf(lg->where, sizeof lg->where, "%s", what);
-    }
-    lg->residual_Nm = fmax(lg->residual_Nm, sr->residual_Nm);
-}
-
-/* One static solve of a case: plain; if it does not converge, by continuation from the nearest
- * converged case's answer (seed: its activations and posture, NULL: none) and then from this
- * case's last converged solve. A solve that still fails is logged, and its posture kept. */
-static int case_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
-                      const double q0[DOF_COUNT], const struct solve_log *seed, struct solve_log *lg,
-                      struct static_result *sr, const char *what, struct hs_error *err)
-{
-    int r = statics_solve(m, env, act, q0, sr, err);
-    const struct solve_log *from[2] = {seed, lg};
-    for (int i = 0; i < 2 && !r && !sr->converged; i++) {
-        if (!from[i] || !from[i]->have_warm) continue;
-        struct static_result c;
-        if ((r = statics_solve_continued(m, env, act, q0, from[i]->warm_act, from[i]->warm_q, &c, err))) break;
-        if (c.converged || c.residual_Nm < sr->residual_Nm) *sr = c;
-    }
-    if (r) return r;
-    /* A residual this large is no near-balance left by a pad's step: the solve found no balance at
-     * all (0.01 N m is 1.4% of FDS's full isometric moment at the MCP, 60.9 N x 1.19 cm, and would move
-     * a soft joint by degrees). Such a case is a numerical failure, not a figure to report. */
-    if (!sr->converged && !(sr->residual_Nm < STATIC_REPORT_MAX_NM))
-        return hs_fail(err, HS_ENUMERIC, "", 0, "statics",
-                       "static solve did not converge at %s (residual %.3g N m, above the %.3g N m a case may keep "
-                       "and still be reported), even by continuation from the nearest converged case",
-                       what, sr->residual_Nm, STATIC_REPORT_MAX_NM);
-    log_solve(lg, act, sr, what);
-    return HS_OK;
-}
 
 /* A start is sane when no pad presses beyond its data: scenes/hand/pads.tsv fits each pad's law up to
  * d_max, the depth at which its loading branch reaches 100 N (about the largest pinch of adult men); a
@@ -156,7 +94,7 @@ static int against_object(const struct hand_model *m, const struct environment *
         if (k->sc) scene_locate_object(k->sc, k->index, "x_cm", err);
         return HS_EINPUT;
     }
-    log_solve(lg, act, sr, "the opened hand against the object");
+    palmar_log_solve(lg, act, sr, "the opened hand against the object");
     return HS_OK;
 }
 
@@ -169,7 +107,7 @@ static int open_posture(const struct hand_model *m, const struct thumb_pose *tp,
     act[MUS_EPB] = tp->epb, act[MUS_APB] = tp->apb, act[MUS_EI] = ei;
     const struct environment none = environment_default();
     struct static_result sr;
-    int r = case_solve(m, &none, act, q0, NULL, lg, &sr, "the opened hand", err);
+    int r = palmar_case_solve(m, &none, act, q0, NULL, lg, &sr, "the opened hand", err);
     if (!r && obstacle) {
         /* where the opened hand would overlap the object standing at its start, it rests against
          * it instead: the same static balance with the object as an obstacle */
@@ -267,7 +205,7 @@ static double grip_at(const struct hand_model *m, const struct environment *env,
     struct static_result sr;
     char what[96];
     snprintf(what, sizeof what, "FDS %.1f%% FDP %.1f%%", 100 * fds, 100 * fdp);
-    *rc = case_solve(m, env, act, q, seed, lg, &sr, what, err);
+    *rc = palmar_case_solve(m, env, act, q, seed, lg, &sr, what, err);
     memcpy(q, sr.q_rad, sizeof sr.q_rad);
     return sr.grip_N;
 }
@@ -428,7 +366,7 @@ static int fixed_case_continued(struct done_case *done, int *ndone, const struct
                                 struct solve_log *lg, struct recruit *rec, struct environment *env_out,
                                 struct hs_error *err)
 {
-    log_begin(lg);
+    palmar_log_begin(lg);
     const double dia = 2 * env->radius_m, mass = env->mass_kg;
     const struct solve_log *seed = nearest_converged(done, *ndone, dia, mass, bound);
     int r = fixed_case(m, ps, env, bound, seed, lg, rec, env_out, err);
@@ -531,7 +469,8 @@ struct grasp_sched {
     double fds, fdp, ei;
     struct thumb_pose tp;
     double rest_speed_m_s;
-    double settle_s; /* the last time the object moved faster than the rest speed */
+    double settle_s;  /* the last time the object moved faster than the rest speed */
+    const char *name; /* the case */
 };
 
 static void grasp_schedule(void *ctx, double t, double alpha[MUS_COUNT])
@@ -574,6 +513,39 @@ int exp_palmar_dynamic_read(const struct exp_inputs *in, struct exp_palmar_dynam
     return check_duration(in, NULL, spec->duration_s, err);
 }
 
+/* The grasp at the scene's step; where it went numerically wrong after its start (sim.c: a rate or pad force ran
+ * away, a pad pushed past its fitted depth within a step: at 1 ms the step was the cause in the registry draws'
+ * losses, docs/uncertainty.md), again at half the step, twice at most. On HS_OK *sim is the end (caller frees). */
+static int grasp_refined(const struct run_ctx *rc, const struct hand_model *m, const struct environment *env,
+                         const double q[DOF_COUNT], const double a0[MUS_COUNT], double duration_s, struct sim *sim,
+                         struct grasp_sched *g, char *note, struct hs_error *err)
+{
+    struct exp_common com = *rc->com;
+    struct run_ctx fine = *rc;
+    fine.com = &com;
+    const struct grasp_sched g0 = *g;
+    for (int halvings = 0;; halvings++) {
+        int r = sim_init(sim, m, env, q, a0, err);
+        if (r) return r;
+        *g = g0;
+        char traj[80]; /* a finer attempt's trajectory beside the one that ran away (one per name and run) */
+        snprintf(traj, sizeof traj, "%s%s", g->name, halvings ? (halvings > 1 ? "_quarter_step" : "_half_step") : "");
+        r = run_dynamic(&fine, sim, traj, duration_s, grasp_schedule, g, grasp_watch, 1, err);
+        const int step_cause = strstr(err->msg, "smaller time step") || strstr(err->msg, " deep into the ");
+        if (!(r == HS_ENUMERIC && sim->s.t_s > 0 && step_cause && halvings < 2)) {
+            size_t len = strlen(note);
+            if (!r && halvings && len + 1 < NOTE_SIZE)
+                snprintf(note + len, NOTE_SIZE - len, " Case %s at a %g ms step (at %g ms it went wrong).", g->name,
+                         1e3 * com.dt_s, 2e3 * com.dt_s);
+            if (r) sim_free(sim);
+            return r;
+        }
+        sim_free(sim);
+        com.dt_s /= 2;
+        memset(err, 0, sizeof *err);
+    }
+}
+
 /* One case of palmar_dynamic: its palmar_fixed activations, the opened hand, the grasp; its figures. */
 static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct run_ctx *rc, const struct palmar_case *k,
                       struct palmar_work *w, int *ndone, struct hs_error *err)
@@ -602,14 +574,11 @@ static int grasp_case(const struct exp_palmar_dynamic_spec *spec, const struct r
     double a0[MUS_COUNT] = {0};
     a0[MUS_EPB] = ps->tp.epb, a0[MUS_APB] = ps->tp.apb, a0[MUS_EI] = ei;
     struct sim sim;
-    if ((r = sim_init(&sim, m, &env, q_open, a0, err))) return r;
-    struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0};
-    r = run_dynamic(rc, &sim, cn, spec->duration_s, grasp_schedule, &g, grasp_watch, 1, err);
+    struct grasp_sched g = {rec.fds, rec.fdp, ei, ps->tp, spec->rest_speed_m_s, 0, cn};
+    r = grasp_refined(rc, m, &env, q_open, a0, spec->duration_s, &sim, &g, w->note, err);
+    if (strstr(w->note, " ms step (at ")) out_set_table_text(rc->out, rc->com->title, w->note);
     double settle = g.settle_s;
-    if (r) {
-        sim_free(&sim);
-        return r;
-    }
+    if (r) return r;
     const struct hand_state *s = &sim.s;
     double v = hypot(s->obj.vel_m_s[0], s->obj.vel_m_s[1]);
     int index_more_than_tip = s->pad_normal_N[PAD_IPP] > 0 || s->pad_normal_N[PAD_IMP] > 0;
