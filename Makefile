@@ -372,7 +372,7 @@ uncertainty: deps
 	@$(MAKE) --no-print-directory handsim
 	@bash scripts/uncertainty $(UNCERTAINTY_OUT)
 
-# The example plan (scenes/plans/, docs/plan.md): seven interventions x four tasks (65 paired draws of the
+# The example plan (scenes/plans/, docs/plan.md): seven interventions x six tasks (65 paired draws of the
 # registry of estimates) into out/plan-example/PLAN.md (docs/plan.md, "The
 # example", has the measurement). Every run of it is accepted, so any non-zero exit of handsim plan
 # (1: some runs failed, counted in PLAN.md) is this target's failure too.
