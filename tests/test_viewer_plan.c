@@ -80,18 +80,19 @@ static void make_data(const char *data, int with_template)
                        "<html><script type=\"application/json\" id=\"handsim-data\">@HANDSIM_DATA@</script></html>\n");
 }
 
-static void test_plan_view(void **state)
+/* handsim plan --viewer of plan_text with the test's profile and a data folder with the template, into
+ * tmp/NAME (out); fails the test on a non-zero exit */
+static void run_plan_view(const char *plan_text, const char *name, char *out, size_t n)
 {
-    (void)state;
-    char data[400], prof[400], plan[400], out[400], errf[400], path[900];
-    snprintf(data, sizeof data, "%s/data", tmp);
+    char data[400], prof[400], plan[400], errf[400];
+    snprintf(data, sizeof data, "%s/data_%s", tmp, name);
     make_data(data, 1);
     snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
-    snprintf(plan, sizeof plan, "%s/plan.cfg", tmp);
-    snprintf(out, sizeof out, "%s/out", tmp);
-    snprintf(errf, sizeof errf, "%s/plan.err", tmp);
+    snprintf(plan, sizeof plan, "%s/%s.cfg", tmp, name);
+    snprintf(out, n, "%s/%s", tmp, name);
+    snprintf(errf, sizeof errf, "%s/%s.err", tmp, name);
     write_text_or_fail(prof, PROFILE);
-    write_text_or_fail(plan, PLAN);
+    write_text_or_fail(plan, plan_text);
     setenv("HANDSIM_DATA", data, 1);
     const char *args[] = {"plan", prof, plan, "-o", out, "--viewer", "--quiet", "--jobs", "2", NULL};
     int rc = handsim_run(args, errf, 1200);
@@ -100,6 +101,13 @@ static void test_plan_view(void **state)
         char *m = read_all(errf, NULL);
         fail_msg("handsim plan --viewer: exit %d: %s", rc, m ? m : "");
     }
+}
+
+static void test_plan_view(void **state)
+{
+    (void)state;
+    char out[400], path[900];
+    run_plan_view(PLAN, "out", out, sizeof out);
     snprintf(path, sizeof path, "%s/view.html", out);
     char *page = read_all(path, NULL);
     assert_non_null(page);
@@ -173,23 +181,8 @@ static const char PLAN_FEW[] =
 static void test_plan_view_task_draws(void **state)
 {
     (void)state;
-    char data[400], prof[400], plan[400], out[400], errf[400], path[900];
-    snprintf(data, sizeof data, "%s/data", tmp);
-    make_data(data, 1);
-    snprintf(prof, sizeof prof, "%s/profile.cfg", tmp);
-    snprintf(plan, sizeof plan, "%s/plan.cfg", tmp);
-    snprintf(out, sizeof out, "%s/few", tmp);
-    snprintf(errf, sizeof errf, "%s/few.err", tmp);
-    write_text_or_fail(prof, PROFILE);
-    write_text_or_fail(plan, PLAN_FEW);
-    setenv("HANDSIM_DATA", data, 1);
-    const char *args[] = {"plan", prof, plan, "-o", out, "--viewer", "--quiet", "--jobs", "2", NULL};
-    int rc = handsim_run(args, errf, 600);
-    unsetenv("HANDSIM_DATA");
-    if (rc != 0) {
-        char *m = read_all(errf, NULL);
-        fail_msg("handsim plan --viewer: exit %d: %s", rc, m ? m : "");
-    }
+    char out[400], path[900];
+    run_plan_view(PLAN_FEW, "few", out, sizeof out);
     snprintf(path, sizeof path, "%s/view.html", out);
     char *page = read_all(path, NULL);
     assert_non_null(page);
