@@ -469,11 +469,13 @@ int plan_report(struct out *o, const struct plan *p, struct unit unit[PLAN_MAX_T
     hangs_on(p, unit, md);
     tasks_section(p, md);
     /* Pictures: per task the baseline (the plan's first intervention) and the best (rank 1, the best
-     * median among those), each at its median draw, so that the figure it shows lies in its band. */
+     * median among those), each at its median draw, so that the figure it shows lies in its band: from 3 draws
+     * up the median draw lies between the interpolated 5 % and 95 % quantiles; of 2, both lie outside them. */
     plan_sb_add(md,
                 "## Pictures\n\nPer task, the baseline (the plan's first intervention) and the best, each drawn at "
                 "its median draw (the draw whose figure is nearest the median), so the picture shows a hand whose "
-                "figure lies inside the table's band: the finger at its optimized posture, the key pinch at the end "
+                "figure lies inside the table's band (from three draws up: of two, each lies just outside the band "
+                "interpolated between them): the finger at its optimized posture, the key pinch at the end "
                 "of its settle, a pinch on the meter at the end of its hold, the grasp of the first object near its "
                 "end. Each picture's scene is beside it "
                 "(stills/*.cfg; its data folder is the draw's, in %s/).\n\n",
