@@ -349,8 +349,9 @@ static int queue_unit(struct plan_run *r, int t, const char *rel, const char *di
     return HS_OK;
 }
 
-/* A unit's sweep table read into r->unit[t][i] (local and --collect: after its sweep ended). */
-static int read_unit(struct plan_run *r, int t, int i, int k, const char *rel, const char *dir)
+/* Unit (t, i)'s figures: the sweep table of intervention src's unit (src == i: its own; else the unit it repeats),
+ * whose folder is rel, dir (local and --collect: after its sweep ended). */
+static int read_unit(struct plan_run *r, int t, int i, int src, int k, const char *rel, const char *dir)
 {
     const struct plan *p = &r->p;
     char path[PATH_MAX + 460];
@@ -358,7 +359,7 @@ static int read_unit(struct plan_run *r, int t, int i, int k, const char *rel, c
     if (r->mode == MODE_COLLECT && access(path, F_OK) != 0)
         return hs_fail(&r->err, HS_EINPUT, path, 0, "--collect",
                        "%s has not been collected yet (its sweep's collect.sh)", rel);
-    int rc = plan_read_unit(path, &p->task[t], &p->iv[i], p->task[t].ndraws, k, &r->unit[t][i], &r->err);
+    int rc = plan_read_unit(path, &p->task[t], &p->iv[src], p->task[t].ndraws, k, &r->unit[t][i], &r->err);
     if (!rc) r->any_failed |= r->unit[t][i].nruns_failed > 0;
     return rc;
 }
@@ -370,16 +371,23 @@ static int pool_procs(const struct plan_run *r)
     return n > 0 && n <= 4096 ? (int)n : 1;
 }
 
+/* The folder of unit (t, i, object k) under the units' root (rel) and its path (dir). */
+static void unit_dir(const struct plan_run *r, int t, int i, int k, char *rel, size_t nrel, char *dir, size_t ndir)
+{
+    const struct task *tk = &r->p.task[t];
+    if (tk->kind == KIND_GRASP && tk->nobj > 1) snprintf(rel, nrel, "%s/%s/object%d", tk->name, r->p.iv[i].name, k + 1);
+    else snprintf(rel, nrel, "%s/%s", tk->name, r->p.iv[i].name);
+    snprintf(dir, ndir, "%s/%s", r->uroot, rel);
+}
+
 /* A unit whose scene and sweep are those of intervention src's unit (plan_unit_copy_of): its runs are src's, read from
  * there, and its folder says so (same_as.txt beside its scene.cfg and sweep.cfg). */
 static int read_copy(struct plan_run *r, int t, int i, int src, int k, const char *dir)
 {
     const struct plan *p = &r->p;
     const struct task *tk = &p->task[t];
-    char path[PATH_MAX + 700], from[600];
-    if (tk->kind == KIND_GRASP && tk->nobj > 1)
-        snprintf(from, sizeof from, "%s/%s/object%d", tk->name, p->iv[src].name, k + 1);
-    else snprintf(from, sizeof from, "%s/%s", tk->name, p->iv[src].name);
+    char path[PATH_MAX + 700], from[256], from_dir[PATH_MAX + 300];
+    unit_dir(r, t, src, k, from, sizeof from, from_dir, sizeof from_dir);
     if (r->mode != MODE_COLLECT) {
         struct sbuf note = {0};
         plan_sb_add(&note,
@@ -393,20 +401,7 @@ static int read_copy(struct plan_run *r, int t, int i, int src, int k, const cha
         free(note.p);
         if (w) return hs_fail(&r->err, HS_EINTERNAL, path, 0, "", "cannot write: %s", strerror(errno));
     }
-    if (r->mode == MODE_SLURM) return HS_OK;
-    snprintf(path, sizeof path, "%s/%s/sweep/sweep.tsv", r->uroot, from);
-    int rc = plan_read_unit(path, tk, &p->iv[src], tk->ndraws, k, &r->unit[t][i], &r->err);
-    if (!rc) r->any_failed |= r->unit[t][i].nruns_failed > 0;
-    return rc;
-}
-
-/* The folder of unit (t, i, object k) under the units' root (rel) and its path (dir). */
-static void unit_dir(const struct plan_run *r, int t, int i, int k, char *rel, size_t nrel, char *dir, size_t ndir)
-{
-    const struct task *tk = &r->p.task[t];
-    if (tk->kind == KIND_GRASP && tk->nobj > 1) snprintf(rel, nrel, "%s/%s/object%d", tk->name, r->p.iv[i].name, k + 1);
-    else snprintf(rel, nrel, "%s/%s", tk->name, r->p.iv[i].name);
-    snprintf(dir, ndir, "%s/%s", r->uroot, rel);
+    return r->mode == MODE_SLURM ? HS_OK : read_unit(r, t, i, src, k, from, from_dir);
 }
 
 /* Every unit, task by task (a grasp: one per object): each written and checked before any runs, the sweeps run
@@ -447,7 +442,7 @@ static int run_units(struct plan_run *r, int *stopped)
             for (int k = 0; k < nk && !rc; k++) {
                 unit_dir(r, t, i, k, rel, sizeof rel, dir, sizeof dir);
                 if (src != i) rc = read_copy(r, t, i, src, k, dir);
-                else if (r->mode != MODE_SLURM) rc = read_unit(r, t, i, k, rel, dir);
+                else if (r->mode != MODE_SLURM) rc = read_unit(r, t, i, i, k, rel, dir);
             }
             plan_finish_unit(&p->task[t], p->task[t].ndraws, &r->unit[t][i]);
         }

@@ -100,7 +100,6 @@ int plan_pool_run(const struct plan_job *job, int njob, int procs, int quiet, in
                 const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
                 /* 1: some run failed (plan_read_unit tells an outcome from a failure); anything else stops all */
                 if (code != 0 && code != 1 && !rc) {
-                    pid[s] = 0;
                     stop_all(pid, procs, SIGTERM);
                     *stopped = rc = code;
                 }
