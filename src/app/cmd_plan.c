@@ -374,9 +374,7 @@ static int pool_procs(const struct plan_run *r)
 /* The folder of unit (t, i, object k) under the units' root (rel) and its path (dir). */
 static void unit_dir(const struct plan_run *r, int t, int i, int k, char *rel, size_t nrel, char *dir, size_t ndir)
 {
-    const struct task *tk = &r->p.task[t];
-    if (tk->kind == KIND_GRASP && tk->nobj > 1) snprintf(rel, nrel, "%s/%s/object%d", tk->name, r->p.iv[i].name, k + 1);
-    else snprintf(rel, nrel, "%s/%s", tk->name, r->p.iv[i].name);
+    plan_unit_rel(&r->p, t, i, k, rel, nrel);
     snprintf(dir, ndir, "%s/%s", r->uroot, rel);
 }
 

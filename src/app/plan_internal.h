@@ -212,6 +212,9 @@ int plan_unit_runs_of(const struct unit *u, int i);
 /* The unit's median draw among its draws (the task's own count): the draw nearest the median with a figure,
  * the lowest on a tie; -1 when no draw ran. */
 int plan_median_draw(const struct unit *u, int draws, double med);
+/* The folder of unit (task t, intervention i, object k) below the units' root: TASK/INTERVENTION, and
+ * /objectK+1 for a grasp of two objects or more (cmd_plan.c makes them so). */
+void plan_unit_rel(const struct plan *p, int t, int i, int k, char *rel, size_t n);
 /* a meter unit's raw figures per draw */
 enum { PLAN_RAW_FORCE, PLAN_RAW_STABLE, PLAN_RAW_HELD, PLAN_RAW_FEASIBLE };
 

@@ -370,9 +370,9 @@ static int picture(struct out *o, const struct plan *p, struct unit unit[PLAN_MA
         plan_sb_add(md, "%s, %s (%s): not drawn, no draw ran.\n\n", tw, iw, role);
         return HS_OK;
     }
-    snprintf(run, sizeof run, "%s/%s/%s%s/sweep/runs/%04d", uroot, tk->name,
-             p->iv[plan_unit_runs_of(&unit[t][i], i)].name, tk->kind == KIND_GRASP && tk->nobj > 1 ? "/object1" : "",
-             v);
+    char runs_rel[256];
+    plan_unit_rel(p, t, plan_unit_runs_of(&unit[t][i], i), 0, runs_rel, sizeof runs_rel);
+    snprintf(run, sizeof run, "%s/%s/sweep/runs/%04d", uroot, runs_rel, v);
     snprintf(src, sizeof src, "%s/scene.cfg", run);
     snprintf(data, sizeof data, "%s/data", run);
     snprintf(rel, sizeof rel, "stills/%s_%s_draw%04d", tk->name, p->iv[i].name, v);

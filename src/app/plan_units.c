@@ -305,3 +305,10 @@ int plan_check_unit(const char *scene, const char *log, const char *planfile, co
     free(text);
     return r;
 }
+
+void plan_unit_rel(const struct plan *p, int t, int i, int k, char *rel, size_t n)
+{
+    const struct task *tk = &p->task[t];
+    if (tk->kind == KIND_GRASP && tk->nobj > 1) snprintf(rel, n, "%s/%s/object%d", tk->name, p->iv[i].name, k + 1);
+    else snprintf(rel, n, "%s/%s", tk->name, p->iv[i].name);
+}

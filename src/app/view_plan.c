@@ -220,11 +220,8 @@ int plan_view_write(struct out *o, const struct plan *p, struct unit unit[PLAN_M
             for (int k = 0; k < nk; k++) {
                 struct variant *x = &w[nw++];
                 x->t = t, x->i = i, x->k = k, x->draw = v;
-                const char *src = p->iv[plan_unit_runs_of(&unit[t][i], i)].name;
-                if (nk > 1) snprintf(x->rel, sizeof x->rel, "%s/%s/object%d", tk->name, p->iv[i].name, k + 1);
-                else snprintf(x->rel, sizeof x->rel, "%s/%s", tk->name, p->iv[i].name);
-                if (nk > 1) snprintf(x->runs, sizeof x->runs, "%s/%s/object%d", tk->name, src, k + 1);
-                else snprintf(x->runs, sizeof x->runs, "%s/%s", tk->name, src);
+                plan_unit_rel(p, t, i, k, x->rel, sizeof x->rel);
+                plan_unit_rel(p, t, plan_unit_runs_of(&unit[t][i], i), k, x->runs, sizeof x->runs);
                 if (v >= 0) run_variant(o, exe, uroot, data_dir, x);
             }
         }
