@@ -173,6 +173,15 @@ static struct contact_geom thumb_against(const struct hand_model *m, const struc
     return contact_capsule_cylinder(t0, t1, m->seg[s].radius_m, a, b, r);
 }
 
+/* Pad pad's law at a rate from its split: with the rate law's core slope when the step has it made once per run
+ * (slope[PAD_COUNT], sim.c), else computed here (the same value). */
+static struct pad_eval contact_force(const struct hand_model *m, int pad, const struct pad_split *sp,
+                                     double rate_m_per_s, const double *slope)
+{
+    return slope ? pad_force_split_core(&m->pad[pad], sp, rate_m_per_s, slope[pad])
+                 : pad_force_split(&m->pad[pad], sp, rate_m_per_s);
+}
+
 /* The digit contacts (thumb TPP, TDP against index IPP, IMP, IDP), appended at out[n...]. */
 static int digit_contacts(const struct hand_model *m, const struct environment *e, const struct hand_pose *p,
                           const double qd[DOF_COUNT], const double *slope, struct pad_contact *out, int n)
@@ -200,8 +209,7 @@ static int digit_contacts(const struct hand_model *m, const struct environment *
             }
             /* both pads soft: the series law, with the thumb's pad's rate law (every pad's is the same) */
             c->split = pad_series_split(&m->pad[c->pad], &m->pad[c->other_pad], g.depth_m, &c->share_m);
-            c->force = slope ? pad_force_split_core(&m->pad[c->pad], &c->split, c->rate_m_per_s, slope[c->pad])
-                             : pad_force_split(&m->pad[c->pad], &c->split, c->rate_m_per_s);
+            c->force = contact_force(m, c->pad, &c->split, c->rate_m_per_s, slope);
         }
     }
     return n;
@@ -272,8 +280,7 @@ int env_contacts_slopes(const struct hand_model *m, const struct environment *e,
         }
         /* the law's exponentials once per contact: the step reuses the split at other rates */
         c->split = pad_split(&m->pad[pad], g.depth_m);
-        c->force = slope ? pad_force_split_core(&m->pad[pad], &c->split, c->rate_m_per_s, slope[pad])
-                         : pad_force_split(&m->pad[pad], &c->split, c->rate_m_per_s);
+        c->force = contact_force(m, pad, &c->split, c->rate_m_per_s, slope);
     }
     return e->digit_contact ? digit_contacts(m, e, p, qd, slope, out, n) : n;
 }
