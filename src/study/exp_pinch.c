@@ -9,6 +9,7 @@
 #include "exp_pinch.h"
 #include "contact.h"
 #include "kin.h"
+#include "lost.h"
 #include "statics.h"
 #include <math.h>
 #include <stdio.h>
@@ -127,7 +128,8 @@ static int read_free(const struct scene *sc, struct exp_pinch_spec *sp, struct h
 static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, int tip, struct hs_error *err)
 {
     static const char *const extra[] = {
-        "meter", "index_hold", "fusion_angles_deg", "settle_s", "optimize_muscles", "starts", "eval_s", NULL};
+        "meter",  "index_hold", "fusion_angles_deg", "settle_s",       "optimize_muscles",
+        "starts", "eval_s",     "optimize_start",    "continue_evals", NULL};
     const struct scene *sc = in->sc;
     const char *who = tip ? "tip_pinch" : "key_pinch";
     int r = check_root_keys(in, extra, err);
@@ -149,7 +151,9 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     for (int d = 0; d < DOF_COUNT; d++) sp->posture_rad[d] = (tip ? tip_deg : key_deg)[d] * HS_DEG;
     sp->index_pad = tip ? PAD_IDP : PAD_IMP;
     sp->index_rest = 1; /* the default: the index where its own hold holds it (docs/experiments.md) */
-    if ((r = read_hold(sc, sp, err)) || (r = read_meter(in, sp, err)) || (r = read_free(sc, sp, err))) return r;
+    if ((r = read_hold(sc, sp, err)) || (r = read_meter(in, sp, err)) || (r = read_free(sc, sp, err)) ||
+        (r = pinch_opt_read(sc, sp, err)))
+        return r;
     if ((r = scene_num_list(sc, NULL, "fusion_angles_deg", sp->fusion_deg, PN_MAX_ANGLES, &sp->nangles, err))) return r;
     if (!sp->nangles) sp->fusion_deg[0] = 0, sp->fusion_deg[1] = 20, sp->nangles = 2;
     for (int a = 0; a < sp->nangles; a++) {
@@ -407,6 +411,15 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         if ((r = pinch_optimize(sp, &env, q, (const double(*)[MUS_COUNT])thumb, LP_NAMED, rc->com->dt_s,
                                 rc->opt->cancel, &res, err)))
             return r;
+        /* a continued search that found nothing has not shown that no pattern holds the meter: the case is lost,
+         * so that a sweep counts the draw as failed (with this reason), not as a draw where nothing holds */
+        if (res.continued && !res.feasible)
+            return case_lost(rc, "optimized",
+                             hs_fail(err, HS_ENUMERIC, "", 0, "optimize_start",
+                                     "the continued search (%d holds from it) found no pattern that holds the "
+                                     "meter; the full search (without optimize_start) may find one",
+                                     res.evaluations),
+                             err);
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "optimized");
         memcpy(k.act, res.act, sizeof k.act);
@@ -423,6 +436,10 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
             r = report(rc, k.name, hs_muscle_abbr[sp->free_muscle[i]], fabs(a) < 1e-8 ? 0 : 100 * a, "pct", err);
         }
         if (!r) r = report(rc, k.name, "eval_force", res.reading_N, "N", err);
+        if (!r && res.continued) { /* a sweep's draw (optimize_start): no certificate, the holds it took */
+            r = report(rc, k.name, "evaluations", res.evaluations, "count", err);
+            return r ? r : report(rc, k.name, "continued", 1, "bool", err);
+        }
         if (!r) r = report(rc, k.name, "converged", res.converged, "bool", err);
         if (!r) r = report(rc, k.name, "optima", res.optima, "count", err);
         if (!r) r = report(rc, k.name, "optima_spread", res.optima_spread_N, "N", err);

@@ -30,6 +30,9 @@ struct exp_pinch_spec {
     double eval_s;   /* eval_s: the optimizer's hold per evaluation (0.1..5 s, default settle_s) */
     int nfree;       /* optimize_muscles (thumb and index) */
     int free_muscle[PN_MAX_FREE];
+    int continued;               /* optimize_start given: the optimized case continues from it (pinch_optimize) */
+    double start_act[MUS_COUNT]; /* optimize_start: the free muscles' start, 0..1 (a sweep's nominal optimum) */
+    int continue_evals; /* continue_evals: the continued search's bound in SLSQP evaluations (0: 40 + 8 nfree) */
 };
 struct exp_key_pinch_spec {
     struct exp_pinch_spec p;
@@ -92,8 +95,12 @@ struct pinch_opt_result {
     int converged, optima; /* the certificate (optimize.h) */
     double optima_spread_N;
     int evaluations;
-    int feasible; /* 0: no start held the meter (act, reading: unset) */
+    int feasible;  /* 0: no start held the meter (act, reading: unset) */
+    int continued; /* 1: the continued search (converged, optima, optima_spread_N: not computed) */
 };
+/* optimize_start = { FPL = 11.06; ... } (pct of the listed free muscles; a muscle left out starts at 0) and
+ * continue_evals: the continued search (exp_pinch_opt.c, pinch_continue). Read after optimize_muscles. */
+int pinch_opt_read(const struct scene *sc, struct exp_pinch_spec *sp, struct hs_error *err);
 int pinch_optimize(const struct exp_pinch_spec *spec, const struct environment *env, const double q0[DOF_COUNT],
                    const double named[][MUS_COUNT], int nnamed, double dt_s, const atomic_int *cancel,
                    struct pinch_opt_result *out, struct hs_error *err);

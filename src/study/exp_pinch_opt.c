@@ -5,6 +5,7 @@
  * balance with both faces pressed for any pattern tried (docs/experiments.md). The hold is the cases' own model.
  * Objective: (200 - F)^2 with F the reading, out of reach, so F is maximised. */
 #include "exp_pinch.h"
+#include "opt_local.h"
 #include "optimize.h"
 #include <math.h>
 #include <string.h>
@@ -138,6 +139,57 @@ static int po_eval(void *ctx, const double *y, int probe, double *res, double *c
 
 #define PO_NCONS (8 + 2 * 4 + 2)
 
+int pinch_opt_read(const struct scene *sc, struct exp_pinch_spec *sp, struct hs_error *err)
+{
+    double n;
+    int r = scene_num(sc, NULL, "continue_evals", 0, 0, 1000, 0, &n, err); /* 0: 40 + 8 nfree */
+    if (r) return r;
+    sp->continue_evals = (int)n;
+    const void *g = scene_group(sc, NULL, "optimize_start");
+    if (!g) return HS_OK;
+    const char *keys[PN_MAX_FREE + 1];
+    for (int i = 0; i < sp->nfree; i++) keys[i] = hs_muscle_abbr[sp->free_muscle[i]];
+    keys[sp->nfree] = NULL;
+    if ((r = scene_check_keys(sc, g, "optimize_start (the optimize_muscles only)", keys, err))) return r;
+    for (int i = 0; i < sp->nfree && !r; i++) {
+        const int u = sp->free_muscle[i];
+        r = scene_num(sc, g, hs_muscle_abbr[u], 0, 0, 100, 0, &n, err);
+        sp->start_act[u] = 0.01 * n;
+    }
+    sp->continued = 1;
+    return r;
+}
+
+/* The continued search, for a sweep's draws (docs/uncertainty.md, "Speed"): one SLSQP run of the same problem
+ * from optimize_start (the nominal hand's optimum, which the sweep passes on: from_nominal), bounded to
+ * continue_evals evaluations of the objective (each with its forward-difference gradient: nfree + 1 holds; the
+ * default, 40 + 8 nfree, is one of the full search's local runs). It finds at most the optimum of the basin it
+ * starts in on the drawn hand; the full search's certificate and distinct optima are not computed. Measured
+ * against the full search on 12 draws of each pinch experiment, it is not a substitute for it (the docs). */
+static int pinch_continue(const struct po_ctx *c, const struct opt_problem *P, struct pinch_opt_result *out,
+                          struct hs_error *err)
+{
+    struct opt_core core;
+    memset(&core, 0, sizeof core);
+    core.P = P;
+    const int evals = c->sp->continue_evals ? c->sp->continue_evals : 40 + 8 * c->sp->nfree;
+    struct opt_local *o = opt_core_solver(&core, 1, evals);
+    if (!o) return hs_fail(err, HS_EINTERNAL, "", 0, "nlopt", "optimization: cannot create the optimizer");
+    double y0[MUS_COUNT];
+    for (int i = 0; i < c->sp->nfree; i++) y0[i] = c->sp->start_act[c->sp->free_muscle[i]];
+    const struct opt_point end = opt_core_stage1(&core, o, y0);
+    opt_local_free(o);
+    if (c->cancel && atomic_load(c->cancel))
+        return hs_fail(err, HS_ECANCELLED, "", 0, "", "the pinch optimization was cancelled");
+    out->continued = 1;
+    out->evaluations = core.evaluations;
+    if (!end.ok) return HS_OK; /* no evaluation of the run held the meter: the caller loses the case */
+    out->feasible = 1;
+    po_act(c, end.y, out->act);
+    out->reading_N = end.figure;
+    return HS_OK;
+}
+
 int pinch_optimize(const struct exp_pinch_spec *sp, const struct environment *env, const double q0[DOF_COUNT],
                    const double named[][MUS_COUNT], int nnamed, double dt_s, const atomic_int *cancel,
                    struct pinch_opt_result *out, struct hs_error *err)
@@ -162,8 +214,9 @@ int pinch_optimize(const struct exp_pinch_spec *sp, const struct environment *en
         .no_effort = 1,
         .distinct = 0.05,
     };
-    struct opt_outcome o;
     memset(out, 0, sizeof *out);
+    if (sp->continued) return pinch_continue(&c, &P, out, err);
+    struct opt_outcome o;
     int r = opt_global(&P, &o, err);
     if (cancel && atomic_load(cancel))
         return hs_fail(err, HS_ECANCELLED, "", 0, "", "the pinch optimization was cancelled");

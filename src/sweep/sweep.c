@@ -517,14 +517,14 @@ static int expand_variants(struct sweep *sw, const struct scene_node *params, co
 static int read_sweep(struct sweep *sw, const struct scene_node *root, const char *path, const char *dir,
                       const char *data_dir, int draws_over, enum sweep_design design_over, struct hs_error *err)
 {
-    static const char *const keys[] = {"base",    "title",  "mode",         "draws",    "seed", "parameters",
-                                       "collect", "slurm",  "trajectories", "registry", "rows", "fix",
-                                       "design",  "viewer", "case",         NULL};
+    static const char *const keys[] = {"base",    "title",  "mode",         "draws",        "seed", "parameters",
+                                       "collect", "slurm",  "trajectories", "registry",     "rows", "fix",
+                                       "design",  "viewer", "case",         "from_nominal", NULL};
     int rc;
     if ((rc = check_keys(sw, root, "a sweep file", keys, err))) return rc;
     if ((rc = read_base(sw, root, path, dir, err))) return rc;
     if ((rc = read_mode(sw, root, draws_over, design_over, err))) return rc;
-    if ((rc = read_run_keys(sw, root, err))) return rc;
+    if ((rc = read_run_keys(sw, root, err)) || (rc = sweep_nominal_read(sw, root, err))) return rc;
     if ((rc = read_collect(sw, root, err))) return rc;
     if ((rc = read_slurm(sw, root, err))) return rc;
     if (sw->design) { /* the registry's rows are the parameters (sweep_registry.c) */

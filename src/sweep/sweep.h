@@ -109,6 +109,11 @@ struct sweep {
     int chunk;                           /* variants per Slurm array task */
     char slurm_time[32], slurm_partition[64];
     int slurm_cpus;
+    char nominal_case[64], nominal_key[64]; /* from_nominal (sweep_nominal.c): the nominal's case, the draws' key */
+    int nnominal;                           /* from_nominal.quantities: their number (0: no from_nominal) */
+    char nominal_qty[SWEEP_MAX_COLLECT][64];
+    double nominal_val[SWEEP_MAX_COLLECT]; /* once variant 0 is done: its value of each quantity (NAN: not reported) */
+    int inherited; /* 1: some nominal_val is set: every draw's scene gets the group `key = { Q = value; ... };` */
     const struct own_ledger *own; /* the sweep folder's stamp (owned.h), where everything the sweep writes there
                                        is recorded; NULL: nothing is (a dry run) */
     int nvariants;

@@ -532,6 +532,38 @@ static int pending(const struct ctx *c, struct sweep *sw, int from, int to, int 
     return HS_OK;
 }
 
+/* from_nominal (sweep_nominal.c): variant 0 first, alone, then its figures into the draws' scenes (sw->inherit). A
+ * Slurm task without variant 0 waits for task 0 to finish it: every task must write the same draws. HS_OK (the
+ * nominal's failure counted in *nfailed), an error, or HS_ECANCELLED when a signal stopped it. */
+static int nominal_first(struct ctx *c, struct sweep *sw, int from, int *nfailed, struct hs_error *err)
+{
+    char outd[PATH_MAX + 16], errf[PATH_MAX + 16], res[PATH_MAX + 32];
+    run_dir(c, 0, outd, sizeof outd, "out");
+    run_dir(c, 0, errf, sizeof errf, "error.txt");
+    g_pool = 1;
+    if (from == 0) {
+        int list[1], nrun = 0, nskip = 0, rc = pending(c, sw, 0, 1, list, &nrun, &nskip, err);
+        if (!rc && nrun) rc = run_pool(c, list, 1, 1, nfailed);
+        if (rc) {
+            g_pool = 0;
+            return rc == HS_EINTERNAL ? hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory") : rc;
+        }
+    } else {
+        struct hs_error verr = {0};
+        if (!c->quiet) fprintf(stderr, "handsim: %s: waiting for the nominal (variant 0000, task 0)\n", sw->name);
+        while (!g_signal && out_validate(outd, &verr) != 0 && access(errf, F_OK) != 0)
+            nanosleep(&(struct timespec){2, 0}, NULL);
+    }
+    g_pool = 0;
+    if (g_signal) return HS_ECANCELLED;
+    snprintf(res, sizeof res, "%s/results.tsv", outd);
+    sweep_nominal_take(sw, res);
+    if (!sw->inherited)
+        fprintf(stderr, "handsim: %s: the nominal gives no %s figures of case %s: each draw runs its own search\n",
+                sw->name, sw->nominal_key, sw->nominal_case);
+    return HS_OK;
+}
+
 /* Run this machine's share of the variants (all, or --task's chunk): the exit status to return, or -1
  * to go on to the collect. */
 static int run_local(struct ctx *c, struct sweep *sw, const struct sweep_args *a, int chunk, const char *on_interrupt,
@@ -552,6 +584,16 @@ static int run_local(struct ctx *c, struct sweep *sw, const struct sweep_args *a
     if (jobs == 0) {
         long n = sysconf(_SC_NPROCESSORS_ONLN);
         jobs = n > 0 ? (int)n : 1;
+    }
+    int nominal_failed = 0;
+    if (sw->nnominal) {
+        int r = nominal_first(c, sw, from, &nominal_failed, &err);
+        if (r == HS_ECANCELLED) {
+            fprintf(stderr, "\nhandsim: %s\n",
+                    on_interrupt ? on_interrupt : "sweep interrupted; run it again to resume");
+            return 128 + g_signal;
+        }
+        if (r) return report(&err);
     }
     int *list = malloc((size_t)(to - from) * sizeof *list), nrun = 0, nskip = 0;
     if (!list) return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"});
@@ -575,6 +617,7 @@ static int run_local(struct ctx *c, struct sweep *sw, const struct sweep_args *a
     int rc = nrun ? run_pool(c, list, nrun, jobs, nfailed) : 0;
     g_pool = 0;
     free(list);
+    *nfailed += nominal_failed;
     if (rc) return report(&(struct hs_error){HS_EINTERNAL, "", 0, "", "out of memory"});
     if (g_signal) {
         fprintf(stderr, "\nhandsim: %s\n",

@@ -317,7 +317,11 @@ int sweep_write_variant(const struct sweep *sw, int v, const char *dir, const ch
         return hs_fail(err, HS_EINTERNAL, dir, 0, "", "cannot create the folder: %s", strerror(errno));
     struct scene_tree *cfg = NULL;
     int rc = sweep_variant_scene(sw, v, &cfg, err);
-    if (rc) return rc;
+    if (!rc) rc = sweep_nominal_apply(sw, v, cfg, err); /* from_nominal: the draws' start, once the nominal is done */
+    if (rc) {
+        scene_tree_free(cfg);
+        return rc;
+    }
     char *text = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&text, &len);

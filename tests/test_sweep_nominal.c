@@ -1,0 +1,163 @@
+/* test_sweep_nominal.c: a registry sweep's draws continued from its nominal (src/sweep/sweep_nominal.c, sweep key
+ * from_nominal; docs/uncertainty.md "Speed"), through the whole program ($HANDSIM, default ./build/handsim):
+ *   continued  a sweep of tip pinch with from_nominal, whose base scene has its own optimize_start (so that the
+ *              nominal is a continued search of a second, not the full one of a minute): every draw's scene holds
+ *              one optimize_start, the nominal's reported pattern value for value in place of the base scene's,
+ *              and reports continued = 1 with at most continue_evals x 12 holds (a gradient of 11 muscles), or
+ *              loses the case saying the continued search found nothing (never feasible = 0, "none holds");
+ *   resumed    the same sweep run again runs nothing (every variant's results.tsv keeps its mtime);
+ *   refused    from_nominal outside a registry sweep, an unknown key in it and a quantity that is no name are the
+ *              sweep file's errors at their lines (exit 2). */
+#define _XOPEN_SOURCE 700 /* mkdtemp */
+
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include "sweep_fixture.h"
+
+static const char *const MUSCLES[] = {"FPL",  "FPB", "APB", "AdPo", "AdPt", "DI1p",
+                                      "DI1t", "FDS", "FDP", "EI",   "EDC",  NULL};
+
+/* The value of case cas's quantity qty in a results.tsv text (NAN when absent). */
+static double value_of(const char *t, const char *cas, const char *qty)
+{
+    char key[160];
+    snprintf(key, sizeof key, "\t%s\t%s\t", cas, qty);
+    const char *r = strstr(t, key);
+    return r ? strtod(r + strlen(key), NULL) : NAN;
+}
+
+static char *read_variant(const struct fx *f, int v, const char *file)
+{
+    char path[300];
+    snprintf(path, sizeof path, "%s/runs/%04d/%s", f->out, v, file);
+    char *t = fs_read_whole_file(path, NULL);
+    if (!t) fail_msg("cannot read %s", path);
+    return t;
+}
+
+/* A tip pinch scene (the shipped one's meter and hold, one fused case) whose own optimized case is continued too:
+ * from the shipped scene's optimum as tests/reference/tip_pinch.tsv prints it, so that the nominal takes a second,
+ * not the full search's minute. The draws must start from what the nominal found, not from this. */
+static void write_pinch(const struct fx *f)
+{
+    char scene[300], text[4096];
+    snprintf(scene, sizeof scene, "%s/tip.cfg", f->root);
+    snprintf(text, sizeof text,
+             "experiment = \"tip_pinch\";\ntitle = \"tip pinch, continued\";\n@include \"hand/default.cfg\"\n"
+             "meter = { index_start = \"posture\"; posture_deg = { CMC_flex = 25.0; CMC_add = 8.0; MP_flex = -10.0;\n"
+             "  IP_flex = -10.0; MCP_flex = 40.0; MCP_add = 0.0; PIP_flex = 30.0; DIP_flex = 10.0; }; };\n"
+             "index_hold = { FDP = 1.0; EI = 1.0; DI1p = 1.0; DI1t = 1.0; };\nfusion_angles_deg = [0.0];\n"
+             "continue_evals = 8;\n"
+             "optimize_start = { FPL = 44.9023; FPB = 0.0; APB = 100.0; AdPo = 99.8706; AdPt = 99.9748;\n"
+             "  DI1p = 99.8645; DI1t = 99.9067; FDS = 22.6708; FDP = 77.8632; EI = 0.370233; EDC = 6.24404; };\n");
+    write_file(scene, text);
+    snprintf(text, sizeof text,
+             "base = \"tip.cfg\";\nmode = \"registry\";\ndraws = 3;\nrows = [\"hand_size\", \"specific_tension\"];\n"
+             "from_nominal = { case = \"optimized\"; key = \"optimize_start\";\n"
+             "  quantities = [\"FPL\", \"FPB\", \"APB\", \"AdPo\", \"AdPt\", \"DI1p\", \"DI1t\", \"FDS\", \"FDP\", "
+             "\"EI\", \"EDC\"]; };\n");
+    write_file(f->sweep, text);
+}
+
+static void test_draws_continue_from_the_nominal(void **state)
+{
+    const struct fx *f = *state;
+    write_pinch(f);
+    char err[300];
+    snprintf(err, sizeof err, "%s/err", f->root);
+    int rc = sh(err, "$H sweep '%s' -o '%s' --jobs 2 --quiet", f->sweep, f->out);
+    if (rc != 0) {
+        char *e = fs_read_whole_file(err, NULL);
+        fail_msg("sweep exit %d: %s", rc, e ? e : "");
+    }
+    char *nom = read_variant(f, 0, "out/results.tsv"), *nscene = read_variant(f, 0, "scene.cfg");
+    assert_true(value_of(nom, "optimized", "feasible") == 1); /* the premise: the nominal found a pattern */
+    assert_non_null(strstr(nscene, "FPL = 44.9023"));         /* its own start, not replaced */
+    for (int v = 1; v <= 3; v++) {
+        char *sc = read_variant(f, v, "scene.cfg"), *res = read_variant(f, v, "out/results.tsv");
+        const char *g = strstr(sc, "optimize_start");
+        assert_non_null(g);
+        assert_null(strstr(g + 1, "optimize_start")); /* the base scene's replaced, not a second group */
+        for (int i = 0; MUSCLES[i]; i++) {            /* the nominal's pattern, value for value */
+            char k[32];
+            snprintf(k, sizeof k, " %s = ", MUSCLES[i]);
+            const char *at = strstr(g, k);
+            assert_non_null(at);
+            const double want = value_of(nom, "optimized", MUSCLES[i]), got = strtod(at + strlen(k), NULL);
+            if (!(fabs(got - want) <= 1e-9 * fmax(1, fabs(want)))) fail_msg("%s: %g, the nominal's %g", k, got, want);
+        }
+        /* continued, or lost with the continued search's reason (never "no pattern holds the meter") */
+        char *log = read_variant(f, v, "log.txt");
+        const double holds = value_of(res, "optimized", "evaluations");
+        print_message("draw %d: %g holds, reading %g N (nominal %g N)\n", v, holds,
+                      value_of(res, "optimized", "pinch_force"), value_of(nom, "optimized", "pinch_force"));
+        if (isnan(holds)) assert_non_null(strstr(log, "case optimized lost: optimize_start: the continued search ("));
+        else assert_true(value_of(res, "optimized", "continued") == 1 && holds >= 1 && holds <= 8 * 12);
+        assert_true(isnan(value_of(res, "optimized", "feasible")) || value_of(res, "optimized", "feasible") == 1);
+        free(log);
+        free(sc);
+        free(res);
+    }
+    /* resumed: nothing runs again (the draws' scenes, nominal values included, are unchanged) */
+    char path[300];
+    struct stat st0, st1;
+    snprintf(path, sizeof path, "%s/runs/0002/out/results.tsv", f->out);
+    assert_int_equal(stat(path, &st0), 0);
+    assert_int_equal(sh(err, "$H sweep '%s' -o '%s' --jobs 2 --quiet", f->sweep, f->out), 0);
+    assert_int_equal(stat(path, &st1), 0);
+    assert_true(st0.st_mtim.tv_sec == st1.st_mtim.tv_sec && st0.st_mtim.tv_nsec == st1.st_mtim.tv_nsec);
+    free(nom);
+    free(nscene);
+}
+
+static void refused(const struct fx *f, const char *text, const char *want)
+{
+    write_file(f->sweep, text);
+    char err[300];
+    snprintf(err, sizeof err, "%s/err", f->root);
+    int rc = sh(err, "$H sweep '%s' -o '%s' --quiet", f->sweep, f->out);
+    char *e = fs_read_whole_file(err, NULL);
+    if (rc != 2 || !e || !strstr(e, want)) fail_msg("exit %d, '%s': want exit 2 and '%s'", rc, e ? e : "", want);
+    free(e);
+}
+
+static void test_bad_from_nominal_refused(void **state)
+{
+    const struct fx *f = *state;
+    char text[1024];
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/isometric.cfg\";\nmode = \"grid\";\n"
+             "parameters = ( { key = \"hand.strength\"; values = [1.0]; } );\n"
+             "from_nominal = { case = \"a\"; key = \"b\"; quantities = [\"c\"]; };\n",
+             g_repo);
+    refused(f, text, "s.cfg:4: from_nominal: is for a registry sweep");
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/isometric.cfg\";\nmode = \"registry\";\n"
+             "from_nominal = { case = \"a\";\n key = \"b\";\n quantities = [\"c\"];\n colour = 1; };\n",
+             g_repo);
+    refused(f, text, "s.cfg:6: colour: unknown key in from_nominal");
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/isometric.cfg\";\nmode = \"registry\";\n"
+             "from_nominal = { case = \"a\";\n key = \"b\";\n quantities = [\"c d\"]; };\n",
+             g_repo);
+    refused(f, text, "s.cfg:5: from_nominal.quantities");
+}
+
+static int setup_repo(void **state)
+{
+    if (!getcwd(g_repo, sizeof g_repo)) return -1;
+    return setup(state);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(test_draws_continue_from_the_nominal, setup_repo, teardown),
+        cmocka_unit_test_setup_teardown(test_bad_from_nominal_refused, setup_repo, teardown),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
