@@ -6,6 +6,8 @@
  *              and reports continued = 1 with at most continue_evals x 12 holds (a gradient of 11 muscles), or
  *              loses the case saying the continued search found nothing (never feasible = 0, "none holds");
  *   resumed    the same sweep run again runs nothing (every variant's results.tsv keeps its mtime);
+ *   draws_set  settings given to the draws' scenes only: optimize = false in every draw, not in the nominal; the
+ *              draws' optimized case is lost with that reason, which bands.tsv's failed_why gives;
  *   refused    from_nominal outside a registry sweep, an unknown key in it and a quantity that is no name are the
  *              sweep file's errors at their lines (exit 2). */
 #define _XOPEN_SOURCE 700 /* mkdtemp */
@@ -114,6 +116,46 @@ static void test_draws_continue_from_the_nominal(void **state)
     free(nscene);
 }
 
+/* draws_set: the draws' scenes get optimize = false (their optimized case is not run, and says so), the nominal's
+ * does not; bands.tsv then gives the optimized case's figures with every draw failed and that reason. */
+static void test_draws_set_reaches_the_draws_only(void **state)
+{
+    const struct fx *f = *state;
+    write_pinch(f);
+    char text[1024];
+    snprintf(text, sizeof text,
+             "base = \"tip.cfg\";\nmode = \"registry\";\ndraws = 2;\nrows = [\"hand_size\"];\n"
+             "draws_set = { optimize = false; };\n");
+    write_file(f->sweep, text);
+    char err[300];
+    snprintf(err, sizeof err, "%s/err", f->root);
+    const int rc = sh(err, "$H sweep '%s' -o '%s' --jobs 2 --quiet", f->sweep, f->out);
+    if (rc != 0) fail_msg("sweep exit %d: %s", rc, fs_read_whole_file(err, NULL));
+    char *nom = read_variant(f, 0, "out/results.tsv"), *nscene = read_variant(f, 0, "scene.cfg");
+    assert_true(value_of(nom, "optimized", "feasible") == 1); /* the nominal ran its search */
+    assert_null(strstr(nscene, "optimize = false"));
+    for (int v = 1; v <= 2; v++) {
+        char *sc = read_variant(f, v, "scene.cfg"), *res = read_variant(f, v, "out/results.tsv");
+        char *log = read_variant(f, v, "log.txt");
+        assert_non_null(strstr(sc, "optimize = false"));
+        assert_true(isnan(value_of(res, "optimized", "pinch_force")));
+        assert_false(isnan(value_of(res, "alternative", "pinch_force"))); /* the named cases ran */
+        assert_non_null(strstr(log, "case optimized lost: optimize: false"));
+        free(sc), free(res), free(log);
+    }
+    char path[300];
+    snprintf(path, sizeof path, "%s/bands.tsv", f->out);
+    char *bands = fs_read_whole_file(path, NULL);
+    assert_non_null(bands);
+    const char *row = strstr(bands, "\toptimized\tpinch_force\t");
+    assert_non_null(row);
+    const size_t L = strcspn(row, "\n");
+    print_message("%.*s\n", (int)L, row);
+    assert_non_null(strstr(row, "optimize: false")); /* failed_why */
+    assert_true((size_t)(strstr(row, "optimize: false") - row) < L);
+    free(bands), free(nom), free(nscene);
+}
+
 static void refused(const struct fx *f, const char *text, const char *want)
 {
     write_file(f->sweep, text);
@@ -145,6 +187,11 @@ static void test_bad_from_nominal_refused(void **state)
              "from_nominal = { case = \"a\";\n key = \"b\";\n quantities = [\"c d\"]; };\n",
              g_repo);
     refused(f, text, "s.cfg:5: from_nominal.quantities");
+    snprintf(text, sizeof text,
+             "base = \"%s/scenes/isometric.cfg\";\nmode = \"registry\";\n"
+             "draws_set = {\n optimize = [1.0]; };\n",
+             g_repo);
+    refused(f, text, "s.cfg:4: optimize: draws_set: expected a number");
 }
 
 static int setup_repo(void **state)
@@ -157,6 +204,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_draws_continue_from_the_nominal, setup_repo, teardown),
+        cmocka_unit_test_setup_teardown(test_draws_set_reaches_the_draws_only, setup_repo, teardown),
         cmocka_unit_test_setup_teardown(test_bad_from_nominal_refused, setup_repo, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -128,8 +128,8 @@ static int read_free(const struct scene *sc, struct exp_pinch_spec *sp, struct h
 static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, int tip, struct hs_error *err)
 {
     static const char *const extra[] = {
-        "meter",  "index_hold", "fusion_angles_deg", "settle_s",       "optimize_muscles",
-        "starts", "eval_s",     "optimize_start",    "continue_evals", NULL};
+        "meter",          "index_hold",     "fusion_angles_deg", "settle_s", "optimize_muscles", "starts", "eval_s",
+        "optimize_start", "continue_evals", "optimize",          NULL};
     const struct scene *sc = in->sc;
     const char *who = tip ? "tip_pinch" : "key_pinch";
     int r = check_root_keys(in, extra, err);
@@ -401,6 +401,11 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         memcpy(k.act, named[2], sizeof k.act);
         r = hold_case(rc, sp, &k, err);
     }
+    if (!r && run_wants(rc, "optimized") && sp->no_search) /* said as a lost case, so that a sweep says why */
+        return case_lost(rc, "optimized",
+                         hs_fail(err, HS_ENUMERIC, "", 0, "optimize",
+                                 "false: the optimized case's search (about a minute of CPU) is not run"),
+                         err);
     if (!r && run_wants(rc, "optimized")) {
         struct environment env;
         double q[DOF_COUNT];

@@ -33,6 +33,7 @@ struct exp_pinch_spec {
     int continued;               /* optimize_start given: the optimized case continues from it (pinch_optimize) */
     double start_act[MUS_COUNT]; /* optimize_start: the free muscles' start, 0..1 (a sweep's nominal optimum) */
     int continue_evals; /* continue_evals: the continued search's bound in SLSQP evaluations (0: 40 + 8 nfree) */
+    int no_search;      /* optimize = false: the optimized case is not run (a sweep's draws: draws_set) */
 };
 struct exp_key_pinch_spec {
     struct exp_pinch_spec p;
@@ -99,7 +100,8 @@ struct pinch_opt_result {
     int continued; /* 1: the continued search (converged, optima, optima_spread_N: not computed) */
 };
 /* optimize_start = { FPL = 11.06; ... } (pct of the listed free muscles; a muscle left out starts at 0) and
- * continue_evals: the continued search (exp_pinch_opt.c, pinch_continue). Read after optimize_muscles. */
+ * continue_evals: the continued search (exp_pinch_opt.c, pinch_continue); optimize (default true). Read after
+ * optimize_muscles. */
 int pinch_opt_read(const struct scene *sc, struct exp_pinch_spec *sp, struct hs_error *err);
 int pinch_optimize(const struct exp_pinch_spec *spec, const struct environment *env, const double q0[DOF_COUNT],
                    const double named[][MUS_COUNT], int nnamed, double dt_s, const atomic_int *cancel,

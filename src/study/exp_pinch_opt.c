@@ -145,6 +145,9 @@ int pinch_opt_read(const struct scene *sc, struct exp_pinch_spec *sp, struct hs_
     int r = scene_num(sc, NULL, "continue_evals", 0, 0, 1000, 0, &n, err); /* 0: 40 + 8 nfree */
     if (r) return r;
     sp->continue_evals = (int)n;
+    int search;
+    if ((r = scene_bool(sc, NULL, "optimize", 1, &search, err))) return r;
+    sp->no_search = !search;
     const void *g = scene_group(sc, NULL, "optimize_start");
     if (!g) return HS_OK;
     const char *keys[PN_MAX_FREE + 1];

@@ -517,9 +517,9 @@ static int expand_variants(struct sweep *sw, const struct scene_node *params, co
 static int read_sweep(struct sweep *sw, const struct scene_node *root, const char *path, const char *dir,
                       const char *data_dir, int draws_over, enum sweep_design design_over, struct hs_error *err)
 {
-    static const char *const keys[] = {"base",    "title",  "mode",         "draws",        "seed", "parameters",
-                                       "collect", "slurm",  "trajectories", "registry",     "rows", "fix",
-                                       "design",  "viewer", "case",         "from_nominal", NULL};
+    static const char *const keys[] = {"base",    "title",  "mode",         "draws",        "seed",      "parameters",
+                                       "collect", "slurm",  "trajectories", "registry",     "rows",      "fix",
+                                       "design",  "viewer", "case",         "from_nominal", "draws_set", NULL};
     int rc;
     if ((rc = check_keys(sw, root, "a sweep file", keys, err))) return rc;
     if ((rc = read_base(sw, root, path, dir, err))) return rc;

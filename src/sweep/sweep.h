@@ -113,7 +113,10 @@ struct sweep {
     int nnominal;                           /* from_nominal.quantities: their number (0: no from_nominal) */
     char nominal_qty[SWEEP_MAX_COLLECT][64];
     double nominal_val[SWEEP_MAX_COLLECT]; /* once variant 0 is done: its value of each quantity (NAN: not reported) */
-    int inherited; /* 1: some nominal_val is set: every draw's scene gets the group `key = { Q = value; ... };` */
+    int inherited;  /* 1: some nominal_val is set: every draw's scene gets the group `key = { Q = value; ... };` */
+    int ndraws_set; /* draws_set = { optimize = false; }: root settings of every draw's scene, not the nominal's */
+    char draws_set_name[8][64];
+    struct sweep_value draws_set_val[8];
     const struct own_ledger *own; /* the sweep folder's stamp (owned.h), where everything the sweep writes there
                                        is recorded; NULL: nothing is (a dry run) */
     int nvariants;

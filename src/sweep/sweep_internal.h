@@ -51,13 +51,14 @@ struct sweep_figures {
     int nvariants;
     char **why;
 };
-/* from_nominal = { case; key; quantities; } of a registry sweep into sw (sweep_nominal.c): HS_OK or the line's error. */
+/* from_nominal = { case; key; quantities; } and draws_set = { KEY = value; } of a registry sweep into sw
+ * (sweep_nominal.c): HS_OK or the line's error. */
 int sweep_nominal_read(struct sweep *sw, const struct scene_node *root, struct hs_error *err);
 /* sw->nominal_val from the nominal's results.tsv (results_path): its case's figures of those names; inherited = 0 when
  * it reports none of them or has no results (it failed). */
 void sweep_nominal_take(struct sweep *sw, const char *results_path);
-/* Variant v's scene tree given the group `key = { Q = value; ... }` of the nominal's values (replacing the base
- * scene's own): v > 0 and sw->inherited only. HS_OK, or HS_EINTERNAL (no memory). */
+/* Variant v's scene tree (v > 0 only) given draws_set's settings and, once the nominal is done, the group
+ * `key = { Q = value; ... }` of its values (each replacing the base scene's own). HS_OK, or HS_EINTERNAL. */
 int sweep_nominal_apply(const struct sweep *sw, int v, struct scene_tree *cfg, struct hs_error *err);
 /* A path or name with a control character (sweep_slurm.c): it cannot go into a generated script or scene. */
 int sweep_has_control(const char *s);

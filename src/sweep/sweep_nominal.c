@@ -44,10 +44,38 @@ static int read_string(const struct sweep *sw, const struct scene_node *g, const
     return HS_OK;
 }
 
+/* draws_set = { optimize = false; ... }: up to 8 plain settings (a number, true/false or a string) for the root of
+ * every draw's scene, the nominal's left as it is (the pinch sweeps: the optimized case's search, a minute of
+ * CPU, runs in the nominal only). */
+static int read_draws_set(struct sweep *sw, const struct scene_node *root, struct hs_error *err)
+{
+    const struct scene_node *g = scene_node_member(root, "draws_set");
+    if (!g) return HS_OK;
+    if (scene_node_type(g) != SCENE_GROUP || scene_node_length(g) > 8)
+        return bad(err, sw, g, "draws_set", "expected a group of at most 8 settings { optimize = false; }");
+    if (!sw->design) return bad(err, sw, g, "draws_set", "is for a registry sweep (mode = \"registry\")");
+    for (int i = 0; i < scene_node_length(g); i++) {
+        const struct scene_node *m = scene_node_elem(g, i);
+        struct sweep_value *v = &sw->draws_set_val[i];
+        const int t = scene_node_type(m);
+        if (!plain_name(scene_node_name(m), sizeof sw->draws_set_name[i]))
+            return bad(err, sw, m, scene_node_name(m), "draws_set: a scene key's name (letters, digits, _)");
+        snprintf(sw->draws_set_name[i], sizeof sw->draws_set_name[i], "%s", scene_node_name(m));
+        if (t == SCENE_BOOL) v->type = SWEEP_BOOL, v->num = scene_node_bool(m);
+        else if (t == SCENE_STRING && strlen(scene_node_string(m)) < sizeof v->str)
+            v->type = SWEEP_STR, snprintf(v->str, sizeof v->str, "%s", scene_node_string(m));
+        else if (sweep_get_num(m, &v->num) == 0) v->type = t == SCENE_FLOAT ? SWEEP_NUM : SWEEP_INT;
+        else return bad(err, sw, m, scene_node_name(m), "draws_set: expected a number, true/false or a short string");
+    }
+    sw->ndraws_set = scene_node_length(g);
+    return HS_OK;
+}
+
 int sweep_nominal_read(struct sweep *sw, const struct scene_node *root, struct hs_error *err)
 {
+    int r = read_draws_set(sw, root, err);
     const struct scene_node *g = scene_node_member(root, "from_nominal");
-    if (!g) return HS_OK;
+    if (r || !g) return r;
     if (scene_node_type(g) != SCENE_GROUP)
         return bad(err, sw, g, "from_nominal",
                    "expected a group { case = \"optimized\"; key = \"optimize_start\"; quantities = [\"FPL\"]; }");
@@ -58,7 +86,7 @@ int sweep_nominal_read(struct sweep *sw, const struct scene_node *root, struct h
             return bad(err, sw, scene_node_elem(g, i), name,
                        "unknown key in from_nominal (expected one of: case, key, quantities)");
     }
-    int r = read_string(sw, g, "case", sw->nominal_case, sizeof sw->nominal_case, err);
+    r = read_string(sw, g, "case", sw->nominal_case, sizeof sw->nominal_case, err);
     if (!r) r = read_string(sw, g, "key", sw->nominal_key, sizeof sw->nominal_key, err);
     if (r) return r;
     const struct scene_node *q = scene_node_member(g, "quantities");
@@ -102,10 +130,33 @@ void sweep_nominal_take(struct sweep *sw, const char *results_path)
     free(text); /* no text: the nominal failed, and the draws run as their scenes say */
 }
 
+static int apply_draws_set(const struct sweep *sw, struct scene_node *root)
+{
+    for (int i = 0; i < sw->ndraws_set; i++) {
+        const struct sweep_value *v = &sw->draws_set_val[i];
+        scene_node_remove(root, sw->draws_set_name[i]);
+        const enum scene_type t = v->type == SWEEP_BOOL  ? SCENE_BOOL
+                                  : v->type == SWEEP_STR ? SCENE_STRING
+                                  : v->type == SWEEP_INT ? SCENE_INT
+                                                         : SCENE_FLOAT;
+        struct scene_node *n = scene_node_add(root, sw->draws_set_name[i], t);
+        if (!n) return -1;
+        const int r = t == SCENE_BOOL     ? scene_node_set_bool(n, (int)v->num)
+                      : t == SCENE_STRING ? scene_node_set_string(n, v->str)
+                      : t == SCENE_INT    ? scene_node_set_int(n, (int)v->num)
+                                          : scene_node_set_float(n, v->num);
+        if (r) return -1;
+    }
+    return 0;
+}
+
 int sweep_nominal_apply(const struct sweep *sw, int v, struct scene_tree *cfg, struct hs_error *err)
 {
-    if (v == 0 || !sw->inherited) return HS_OK;
+    if (v == 0) return HS_OK;
     struct scene_node *root = scene_tree_root(cfg);
+    if (apply_draws_set(sw, root))
+        return hs_fail(err, HS_EINTERNAL, "", 0, "draws_set", "out of memory for the draw's scene");
+    if (!sw->inherited) return HS_OK;
     scene_node_remove(root, sw->nominal_key); /* the base scene's own start, if it has one */
     struct scene_node *g = scene_node_add(root, sw->nominal_key, SCENE_GROUP);
     for (int i = 0; i < sw->nnominal && g; i++) {
