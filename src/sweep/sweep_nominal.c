@@ -128,6 +128,9 @@ void sweep_nominal_take(struct sweep *sw, const char *results_path)
         sw->inherited |= !isnan(sw->nominal_val[i]);
     }
     free(text); /* no text: the nominal failed, and the draws run as their scenes say */
+    if (sw->nnominal && !sw->inherited)
+        fprintf(stderr, "handsim: %s: the nominal gives no %s figures of case %s: each draw runs its own search\n",
+                sw->name, sw->nominal_key, sw->nominal_case);
 }
 
 static int apply_draws_set(const struct sweep *sw, struct scene_node *root)

@@ -532,35 +532,24 @@ static int pending(const struct ctx *c, struct sweep *sw, int from, int to, int 
     return HS_OK;
 }
 
-/* from_nominal (sweep_nominal.c): variant 0 first, alone, then its figures into the draws' scenes (sw->inherit). A
- * Slurm task without variant 0 waits for task 0 to finish it: every task must write the same draws. HS_OK (the
- * nominal's failure counted in *nfailed), an error, or HS_ECANCELLED when a signal stopped it. */
+/* from_nominal (sweep_nominal.c): variant 0 first, alone, then its figures into the draws' scenes. A Slurm task
+ * without variant 0 waits for task 0 to finish it: every task must write the same draws. HS_OK (the nominal's
+ * failure counted in *nfailed), an error, or HS_ECANCELLED when a signal stopped it. */
 static int nominal_first(struct ctx *c, struct sweep *sw, int from, int *nfailed, struct hs_error *err)
 {
     char outd[PATH_MAX + 16], errf[PATH_MAX + 16], res[PATH_MAX + 32];
     run_dir(c, 0, outd, sizeof outd, "out");
     run_dir(c, 0, errf, sizeof errf, "error.txt");
+    int list[1], nrun = 0, nskip = 0, rc = from == 0 ? pending(c, sw, 0, 1, list, &nrun, &nskip, err) : HS_OK;
+    struct hs_error verr = {0};
     g_pool = 1;
-    if (from == 0) {
-        int list[1], nrun = 0, nskip = 0, rc = pending(c, sw, 0, 1, list, &nrun, &nskip, err);
-        if (!rc && nrun) rc = run_pool(c, list, 1, 1, nfailed);
-        if (rc) {
-            g_pool = 0;
-            return rc == HS_EINTERNAL ? hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory") : rc;
-        }
-    } else {
-        struct hs_error verr = {0};
-        if (!c->quiet) fprintf(stderr, "handsim: %s: waiting for the nominal (variant 0000, task 0)\n", sw->name);
-        while (!g_signal && out_validate(outd, &verr) != 0 && access(errf, F_OK) != 0)
-            nanosleep(&(struct timespec){2, 0}, NULL);
-    }
+    if (!rc && nrun && run_pool(c, list, 1, 1, nfailed)) rc = hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory");
+    while (!rc && from > 0 && !g_signal && out_validate(outd, &verr) != 0 && access(errf, F_OK) != 0)
+        nanosleep(&(struct timespec){2, 0}, NULL); /* task 0 runs the nominal */
     g_pool = 0;
-    if (g_signal) return HS_ECANCELLED;
+    if (rc || g_signal) return rc ? rc : HS_ECANCELLED;
     snprintf(res, sizeof res, "%s/results.tsv", outd);
     sweep_nominal_take(sw, res);
-    if (!sw->inherited)
-        fprintf(stderr, "handsim: %s: the nominal gives no %s figures of case %s: each draw runs its own search\n",
-                sw->name, sw->nominal_key, sw->nominal_case);
     return HS_OK;
 }
 
