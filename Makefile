@@ -363,8 +363,8 @@ test-slurm: deps
 	@bash tests/slurm-cluster $(BUILD)/handsim scenes/sweeps/palmar_grasp_object.cfg
 
 # The 5-95% band of every figure of every shipped experiment over the registry of estimates
-# (scenes/estimates/, docs/uncertainty.md; scripts/uncertainty, 256 draws each; hours on two cores, most of it the
-# key and tip pinch's optimized searches, docs/uncertainty.md "Speed"):
+# (scenes/estimates/, docs/uncertainty.md; scripts/uncertainty, 256 draws each; the key and tip pinch's optimized
+# case searched in the nominal only, so it has no band, docs/uncertainty.md "Speed"; 460 s CPU on two cores):
 # UNCERTAINTY_OUT/uncertainty/bands.tsv and UNCERTAINTY_OUT/UNCERTAINTY.md (default out/), which the next
 # `make reproduce` includes in out/REPORT.md. UNCERTAINTY_DRAWS=N and UNCERTAINTY_DESIGN=sobol change the study.
 UNCERTAINTY_OUT ?= out
