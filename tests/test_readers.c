@@ -389,6 +389,40 @@ static void test_validate_rows_behind_a_matching_stamp(void **state)
     free(stamp);
 }
 
+/* Of two keys that both repeat, the check names the repeat that comes first in the file (line 4, case 'b'), as a
+ * row-by-row scan does, though the repeats are found by sorting the keys (where 'a' sorts first). */
+static void test_validate_names_the_first_repeat_in_file_order(void **state)
+{
+    (void)state;
+    char pub[400], sp[420], rp[420];
+    snprintf(pub, sizeof pub, "%s/published4", dir);
+    snprintf(sp, sizeof sp, "%s/.handsim", pub);
+    snprintf(rp, sizeof rp, "%s/results.tsv", pub);
+    struct hs_error err = {0};
+    struct out *o = out_begin(pub, "lateral_pinch", &err);
+    assert_non_null(o);
+    static const char *const cases[] = {"a", "b", "c", "d"};
+    for (int i = 0; i < 4; i++) assert_int_equal(out_result(o, cases[i], "force", i, "N", &err), 0);
+    assert_int_equal(out_commit(o, &err), 0);
+    assert_int_equal(out_validate(pub, &err), 0);
+    char *stamp = read_all(sp, NULL);
+    assert_non_null(stamp);
+    char *at = strstr(stamp, "\nresults_fnv1a64\t");
+    assert_non_null(at);
+    static const char text[] = "experiment\tcase\tquantity\tvalue\tunit\n"
+                               "lateral_pinch\tb\tforce\t1\tN\nlateral_pinch\ta\tforce\t2\tN\n"
+                               "lateral_pinch\tb\tforce\t3\tN\nlateral_pinch\ta\tforce\t4\tN\n";
+    char sum[17];
+    snprintf(sum, sizeof sum, "%016llx", (unsigned long long)out_fnv1a64(text, strlen(text)));
+    memcpy(at + 17, sum, 16);
+    write_text_or_fail(rp, text);
+    write_text_or_fail(sp, stamp);
+    assert_int_equal(out_validate(pub, &err), HS_EINPUT);
+    if (err.line != 4 || !strstr(err.msg, "case 'b', quantity 'force' appears twice"))
+        fail_msg("%s:%d: %s: %s", err.file, err.line, err.key, err.msg);
+    free(stamp);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -400,6 +434,7 @@ int main(void)
         cmocka_unit_test(test_full_disk_names_the_file),
         cmocka_unit_test(test_table_repeated_and_wide_columns),
         cmocka_unit_test(test_validate_rows_behind_a_matching_stamp),
+        cmocka_unit_test(test_validate_names_the_first_repeat_in_file_order),
     };
     return cmocka_run_group_tests_name("readers", tests, setup, teardown);
 }

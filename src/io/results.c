@@ -131,6 +131,40 @@ int out_write_stamp(struct out *o, struct hs_error *err)
     return out_close_staged(f, path, err);
 }
 
+/* A row's (case, quantity) key, for finding a key that appears twice by sorting: n log n, where comparing
+ * every row with every earlier one cost a sweep's parent seconds per experiment (sensitivity's 1377 rows,
+ * read twice for each of 257 runs). */
+struct row_key {
+    const char *case_name, *quantity;
+    int row;
+};
+
+static int row_key_cmp(const void *pa, const void *pb)
+{
+    const struct row_key *a = pa, *b = pb;
+    int c = strcmp(a->case_name, b->case_name);
+    if (c == 0) c = strcmp(a->quantity, b->quantity);
+    return c != 0 ? c : (a->row > b->row) - (a->row < b->row);
+}
+
+/* The first row (in file order) whose (case, quantity) an earlier row has already: the row the check in
+ * file order stops at. -1 if none; -2 out of memory. */
+static int first_repeated_row(const struct table *t)
+{
+    if (t->nrows < 2) return -1;
+    struct row_key *k = malloc((size_t)t->nrows * sizeof *k);
+    if (!k) return -2;
+    for (int r = 0; r < t->nrows; r++) k[r] = (struct row_key){table_cell(t, r, 1), table_cell(t, r, 2), r};
+    qsort(k, (size_t)t->nrows, sizeof *k, row_key_cmp);
+    int first = -1;
+    for (int i = 1; i < t->nrows; i++)
+        if (strcmp(k[i].case_name, k[i - 1].case_name) == 0 && strcmp(k[i].quantity, k[i - 1].quantity) == 0 &&
+            (first < 0 || k[i].row < first))
+            first = k[i].row;
+    free(k);
+    return first;
+}
+
 /* The rows of a results.tsv whose bytes the stamp vouches for (text[0, len), its header checked): each row's
  * experiment the run's, a quantity, a finite value, no (case, quantity) twice and as many rows as the stamp
  * says. Read by table.c, so a row with the wrong number of cells is refused at its line as every table is. */
@@ -144,6 +178,8 @@ static int validate_rows(const char *text, size_t len, const char *where, const 
     }
     struct table *t = NULL;
     int rc = table_load_text(text, len, where, &t, err);
+    const int repeated = rc == HS_OK ? first_repeated_row(t) : -1;
+    if (repeated == -2) rc = hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     for (int r = 0; rc == HS_OK && r < t->nrows; r++) {
         const int line = t->line[r];
         const char *c = table_cell(t, r, 1), *q = table_cell(t, r, 2), *val = table_cell(t, r, 3);
@@ -157,9 +193,8 @@ static int validate_rows(const char *text, size_t len, const char *where, const 
         else if (!(nv && nv <= 63) || *end || !isfinite(v))
             rc = hs_fail(err, HS_EINPUT, where, line, "value", "'%s' is not a finite number", val);
         else if (r >= rows) rc = hs_fail(err, HS_EINPUT, where, line, "", "more rows than the stamp's %d", rows);
-        for (int i = 0; i < r && rc == HS_OK; i++)
-            if (strcmp(table_cell(t, i, 1), c) == 0 && strcmp(table_cell(t, i, 2), q) == 0)
-                rc = hs_fail(err, HS_EINPUT, where, line, "", "case '%s', quantity '%s' appears twice", c, q);
+        if (rc == HS_OK && r == repeated)
+            rc = hs_fail(err, HS_EINPUT, where, line, "", "case '%s', quantity '%s' appears twice", c, q);
     }
     if (rc == HS_OK && t->nrows != rows)
         rc = hs_fail(err, HS_EINPUT, where, 0, "", "%d rows, but the run reported %d", t->nrows, rows);
