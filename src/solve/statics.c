@@ -25,8 +25,10 @@
 #define OBJ_MIN_STEP_M 1e-6
 #define OBJ_NEAR_NM 1e-4
 
-void statics_residual(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
-                      const double q[DOF_COUNT], double R[DOF_COUNT], double pad_normal[PAD_COUNT])
+/* The residual of statics_residual, and (e_m not NULL) the muscle-tendon lengths it was computed with. */
+static void residual_at(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                        const double q[DOF_COUNT], double R[DOF_COUNT], double pad_normal[PAD_COUNT],
+                        double e_m[MUS_COUNT])
 {
     /* a fixed object, or a free one where it starts, at rest */
     struct object_state obj = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
@@ -63,6 +65,13 @@ void statics_residual(const struct hand_model *m, const struct environment *env,
             pad_normal[pc->pad] = Fn; /* the pads' forces on the object only: a digit contact is not one */
         }
     }
+    if (e_m) memcpy(e_m, src.paths.e_m, MUS_COUNT * sizeof *e_m);
+}
+
+void statics_residual(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                      const double q[DOF_COUNT], double R[DOF_COUNT], double pad_normal[PAD_COUNT])
+{
+    residual_at(m, env, act, q, R, pad_normal, NULL);
 }
 
 
@@ -95,16 +104,20 @@ static void clamp(const struct hand_model *m, double q[DOF_COUNT])
     }
 }
 
+/* Newton on the free DoFs. Each posture's residual is evaluated once: the residual at the step the line
+ * search accepts is the next iteration's, and the last one is the answer's (with its pad forces and muscle
+ * lengths), where evaluating it again at the top of each iteration and once more at the end gave the same
+ * numbers for (k + 1) of the k (n + 2) + 2 evaluations of a k-iteration solve. */
 int statics_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
                   const double q0[DOF_COUNT], struct static_result *out, struct hs_error *err)
 {
-    double q[DOF_COUNT], R[DOF_COUNT];
+    double q[DOF_COUNT], R[DOF_COUNT], pad[PAD_COUNT], e_m[MUS_COUNT];
     memcpy(q, q0, sizeof q);
     clamp(m, q);
     memset(out, 0, sizeof *out);
     int idx[DOF_COUNT], n = 0;
+    residual_at(m, env, act, q, R, pad, e_m);
     for (int it = 0; it < MAX_ITER; it++) {
-        statics_residual(m, env, act, q, R, NULL);
         for (int d = 0; d < DOF_COUNT; d++)
             if (!isfinite(R[d]))
                 return hs_fail(err, HS_ENUMERIC, "", 0, hs_dof_name[d],
@@ -122,7 +135,7 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
             double qp[DOF_COUNT], Rp[DOF_COUNT];
             memcpy(qp, q, sizeof qp);
             qp[idx[j]] += FD_STEP_RAD;
-            statics_residual(m, env, act, qp, Rp, NULL);
+            residual_at(m, env, act, qp, Rp, NULL, NULL);
             for (int i = 0; i < n; i++) J[i][j] = (Rp[idx[i]] - R[idx[i]]) / FD_STEP_RAD;
         }
         for (int i = 0; i < n; i++) b[i] = -R[idx[i]];
@@ -132,14 +145,13 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
         double scale = big > MAX_STEP_RAD ? MAX_STEP_RAD / big : 1;
         /* backtracking: accept the first step that lowers the residual norm */
         double lam = scale, best = rn;
-        double qn[DOF_COUNT];
+        double qn[DOF_COUNT], Rn[DOF_COUNT], padn[PAD_COUNT], e_mn[MUS_COUNT];
         int accepted = 0;
         for (int ls = 0; ls < 30; ls++, lam *= 0.5) {
             memcpy(qn, q, sizeof qn);
             for (int i = 0; i < n; i++) qn[idx[i]] += lam * dx[i];
             clamp(m, qn);
-            double Rn[DOF_COUNT];
-            statics_residual(m, env, act, qn, Rn, NULL);
+            residual_at(m, env, act, qn, Rn, padn, e_mn);
             int idn[DOF_COUNT];
             int nn = free_set(m, qn, Rn, idn);
             double r2 = norm_free(Rn, idn, nn);
@@ -152,20 +164,19 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
         double moved = 0;
         for (int d = 0; d < DOF_COUNT; d++) moved = fmax(moved, fabs(qn[d] - q[d]));
         memcpy(q, qn, sizeof q);
+        memcpy(R, Rn, sizeof R);
+        memcpy(pad, padn, sizeof pad);
+        memcpy(e_m, e_mn, sizeof e_m);
         if (moved < 1e-13) break;
     }
-    statics_residual(m, env, act, q, R, out->pad_normal_N);
+    memcpy(out->pad_normal_N, pad, sizeof pad);
     n = free_set(m, q, R, idx);
     out->residual_Nm = norm_free(R, idx, n);
     out->converged = out->residual_Nm < 10 * TOL_NM;
     memcpy(out->q_rad, q, sizeof q);
-    struct hand_pose p;
-    struct path_eval pe;
-    kin_forward(m, q, &p);
-    path_evaluate(m, &p, q, &pe);
     for (int u = 0; u < MUS_COUNT; u++) {
         double a = model_activation(m, u, act[u]);
-        out->muscle_force_N[u] = a > 0 ? muscle_force_static(&m->muscle[u], a, pe.e_m[u], NULL) : 0;
+        out->muscle_force_N[u] = a > 0 ? muscle_force_static(&m->muscle[u], a, e_m[u], NULL) : 0;
     }
     out->grip_N = out->pad_normal_N[PAD_IPP] + out->pad_normal_N[PAD_IMP] + out->pad_normal_N[PAD_IDP];
     if (env && env->kind == ENV_METER) {
