@@ -10,7 +10,10 @@
  *    one is below it and named nowhere; since the static pad law's onset ramp every case converges.
  *    Runs ./build/handsim ($HANDSIM) for it;
  *  - a contact between the digits acts on both in a static solve: +F on the thumb, -F on the index at the
- *    same point, each digit's balance checked against the force's moment computed by hand. */
+ *    same point, each digit's balance checked against the force's moment computed by hand;
+ *  - the Jacobian's grouping of a DoF of each digit into one evaluation: each digit's residual rows are blind to
+ *    the other digit's DoFs bit for bit wherever statics_digits_coupled says they are apart (and not for DI1t),
+ *    and a solve with the grouping gives the very balance of one that takes every column on its own. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -176,6 +179,88 @@ static void test_digit_reaction_balances_both_digits(void **state)
     assert_true(fabs(R0[DOF_PIP_FLEX] + Mindex) < 1e-5);
 }
 
+/* The residual's rows of one digit at q and with DoF d of the other digit moved by h: the same bits? */
+static int other_digit_rows_unchanged(const struct environment *e, const double act[MUS_COUNT],
+                                      const double q[DOF_COUNT], int d, double h, int *pressed)
+{
+    double R[DOF_COUNT], Rp[DOF_COUNT], qp[DOF_COUNT], pads[PAD_COUNT];
+    memcpy(qp, q, sizeof qp);
+    qp[d] += h;
+    statics_residual(&M, e, act, q, R, pads);
+    statics_residual(&M, e, act, qp, Rp, NULL);
+    for (int p = 0; p < PAD_COUNT; p++) *pressed |= pads[p] > 0;
+    const int first = d < DOFS_PER_DIGIT ? DOFS_PER_DIGIT : 0; /* the other digit's DoFs */
+    return memcmp(R + first, Rp + first, DOFS_PER_DIGIT * sizeof *R) == 0;
+}
+
+/* What the solve's Jacobian grouping (statics.c, fd_jacobian) rests on: where statics_digits_coupled says the
+ * digits are apart, moving any DoF of one digit leaves every residual row of the other the same bit for bit,
+ * for each unit alone and all of them together, free, against a fixed cylinder and on the lateral pinch's plane
+ * (where pads press); where it says they are coupled (DI1t, a line from the thumb's metacarpal to the index),
+ * some row of the other digit does move. */
+static void test_digit_rows_apart_bit_for_bit(void **state)
+{
+    (void)state;
+    struct environment envs[3] = {environment_default(), cylinder_in_the_way(ENV_FIXED_CYLINDER)};
+    envs[2].kind = ENV_PLANE;
+    envs[2].plane_point_m[0] = 0.12, envs[2].plane_point_m[1] = 0.02, envs[2].plane_point_m[2] = 0.0303;
+    envs[2].plane_normal[2] = 1, envs[2].pad_enabled[PAD_TDP] = 1, envs[2].lateral_pad = 1;
+    static const double deg[3][DOF_COUNT] = {{0}, {-10, 0, 40, 20, 60, 0, 30, 0}, {20, 10, 30, 45, 70, 5, 90, 40}};
+    int apart = 0, pressed = 0;
+    for (int u = 0; u <= MUS_COUNT; u++) { /* u = MUS_COUNT: every unit at once */
+        double act[MUS_COUNT] = {0};
+        for (int v = 0; v < MUS_COUNT; v++) act[v] = (v == u || (u == MUS_COUNT && v != MUS_DI1T)) ? 0.6 : 0;
+        const int coupled = statics_digits_coupled(&M, &envs[0], act);
+        if (u == MUS_DI1T) assert_true(coupled);
+        else assert_false(coupled);
+        apart += !coupled;
+        int all_same = 1;
+        for (int e = 0; e < 3; e++)
+            for (int k = 0; k < 3; k++) {
+                double q[DOF_COUNT];
+                for (int d = 0; d < DOF_COUNT; d++) q[d] = deg[k][d] * HS_DEG;
+                for (int d = 0; d < DOF_COUNT; d++)
+                    for (int s = 0; s < 2; s++)
+                        all_same &= other_digit_rows_unchanged(&envs[e], act, q, d, s ? 1e-7 : 0.05, &pressed);
+            }
+        if (coupled) assert_false(all_same); /* the grouping would be wrong here: the solve does not use it */
+        else if (!all_same)
+            fail_msg("unit %s alone: a digit's rows move with the other digit's DoFs", hs_muscle_abbr[u]);
+    }
+    assert_int_equal(apart, MUS_COUNT); /* all but DI1T, and all of them but DI1T together */
+    assert_true(pressed);               /* the pads' path was taken, not only the free hand's */
+    struct environment touching = envs[0];
+    touching.digit_contact = 1;
+    double none[MUS_COUNT] = {0};
+    assert_true(statics_digits_coupled(&M, &touching, none));
+}
+
+/* The grouped Jacobian against the full one, end to end: the same balances bit for bit. A contact between the
+ * digits that never happens (the digits apart) changes no residual but makes the solve take every column on
+ * its own (statics_digits_coupled), so the two solves differ only in how the Jacobian is made. */
+static void test_grouped_jacobian_solves_as_the_full_one(void **state)
+{
+    (void)state;
+    struct environment envs[2] = {environment_default(), cylinder_in_the_way(ENV_FIXED_CYLINDER)};
+    double act[MUS_COUNT] = {0}, q0[DOF_COUNT] = {0};
+    act[MUS_FDS] = 0.3, act[MUS_EI] = 0.1, act[MUS_APL] = 0.3, act[MUS_FPB] = 0.2;
+    for (int e = 0; e < 2; e++) {
+        struct environment full = envs[e];
+        full.digit_contact = 1;
+        assert_false(statics_digits_coupled(&M, &envs[e], act));
+        struct static_result a, b;
+        struct hs_error err = {0};
+        assert_int_equal(statics_solve(&M, &envs[e], act, q0, &a, &err), HS_OK);
+        assert_int_equal(statics_solve(&M, &full, act, q0, &b, &err), HS_OK);
+        assert_true(a.converged && a.iterations > 1); /* Newton steps taken, each with a Jacobian */
+        assert_memory_equal(a.q_rad, b.q_rad, sizeof a.q_rad);
+        assert_memory_equal(a.pad_normal_N, b.pad_normal_N, sizeof a.pad_normal_N);
+        assert_memory_equal(a.muscle_force_N, b.muscle_force_N, sizeof a.muscle_force_N);
+        assert_true(a.residual_Nm == b.residual_Nm && a.iterations == b.iterations);
+        if (e == 1) assert_true(a.grip_N > 0.5); /* the index presses the cylinder */
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -183,6 +268,8 @@ int main(void)
         cmocka_unit_test(test_continued_keeps_a_converged_plain_solve),
         cmocka_unit_test(test_unconverged_case_is_reported),
         cmocka_unit_test(test_digit_reaction_balances_both_digits),
+        cmocka_unit_test(test_digit_rows_apart_bit_for_bit),
+        cmocka_unit_test(test_grouped_jacobian_solves_as_the_full_one),
     };
     return cmocka_run_group_tests_name("statics", tests, setup_model, NULL);
 }

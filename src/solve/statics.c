@@ -104,6 +104,65 @@ static void clamp(const struct hand_model *m, double q[DOF_COUNT])
     }
 }
 
+/* The digit whose residual rows a DoF's or a segment's motion can reach: the thumb's DoFs come first. */
+static int dof_digit(int d) { return d / DOFS_PER_DIGIT; }
+
+int statics_digits_coupled(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT])
+{
+    if (env && env->digit_contact) return 1;
+    for (int u = 0; u < MUS_COUNT; u++) {
+        if (!(model_activation(m, u, act[u]) > 0)) continue; /* an idle unit adds nothing (statics_residual) */
+        unsigned digits = 0;
+        if (m->geometric[u]) {
+            /* a line's length and arms move with its two segments (the palm, -1, does not move) */
+            const int seg[2] = {m->line[u].origin_seg, m->line[u].insertion_seg};
+            for (int k = 0; k < 2; k++)
+                if (seg[k] >= 0) digits |= 1u << dof_digit(kin_dof_first((enum hs_segment)seg[k]));
+        } else {
+            for (int d = 0; d < DOF_COUNT; d++)
+                if (m->moment_arm_m[u][d] != 0) digits |= 1u << dof_digit(d);
+        }
+        if (digits == 3u) return 1;
+    }
+    return 0;
+}
+
+/* The Jacobian dR/dq on the free DoFs idx[0..n) by forward differences into J (n x n, stride DOF_COUNT).
+ * Where the digits are not coupled (statics_digits_coupled) the thumb's rows do not see the index's DoFs nor
+ * the other way round, bit for bit: every source of a thumb row (its segments' gravity and pads, its own
+ * passive moment, the muscles that cross it, whose lengths are its DoFs') is computed from the thumb's DoFs
+ * alone, and a unit that does not cross it adds r F = 0 x F. A forward difference across the digits is then
+ * (R - R) / h = +0 exactly, so one residual evaluation moves a DoF of each digit at once and gives both
+ * columns: max(n_thumb, n_index) evaluations where there were n, the same J (Curtis, Powell and Reid's
+ * column grouping, for the structure's two blocks). */
+static void fd_jacobian(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                        const double q[DOF_COUNT], const double R[DOF_COUNT], const int idx[DOF_COUNT], int n,
+                        int coupled, double J[DOF_COUNT][DOF_COUNT])
+{
+    int col[DIGIT_COUNT][DOF_COUNT], ncol[DIGIT_COUNT] = {0, 0}, groups = 0;
+    for (int j = 0; j < n; j++) {
+        const int g = coupled ? 0 : dof_digit(idx[j]);
+        col[g][ncol[g]++] = j;
+    }
+    for (int g = 0; g < DIGIT_COUNT; g++) groups = ncol[g] > groups ? ncol[g] : groups;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) J[i][j] = 0;
+    for (int k = 0; k < groups; k++) {
+        double qp[DOF_COUNT], Rp[DOF_COUNT];
+        memcpy(qp, q, sizeof qp);
+        for (int g = 0; g < DIGIT_COUNT; g++)
+            if (k < ncol[g]) qp[idx[col[g][k]]] += FD_STEP_RAD;
+        residual_at(m, env, act, qp, Rp, NULL, NULL);
+        for (int g = 0; g < DIGIT_COUNT; g++) {
+            if (k >= ncol[g]) continue;
+            const int j = col[g][k];
+            /* coupled: every row of column j; else the rows of column j's digit */
+            for (int i = 0; i < n; i++)
+                if (coupled || dof_digit(idx[i]) == g) J[i][j] = (Rp[idx[i]] - R[idx[i]]) / FD_STEP_RAD;
+        }
+    }
+}
+
 /* Newton on the free DoFs. Each posture's residual is evaluated once: the residual at the step the line
  * search accepts is the next iteration's, and the last one is the answer's (with its pad forces and muscle
  * lengths), where evaluating it again at the top of each iteration and once more at the end gave the same
@@ -116,6 +175,7 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
     clamp(m, q);
     memset(out, 0, sizeof *out);
     int idx[DOF_COUNT], n = 0;
+    const int coupled = statics_digits_coupled(m, env, act);
     residual_at(m, env, act, q, R, pad, e_m);
     for (int it = 0; it < MAX_ITER; it++) {
         for (int d = 0; d < DOF_COUNT; d++)
@@ -129,15 +189,8 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
             out->converged = 1;
             break;
         }
-        /* Jacobian dR/dq on the free DoFs by forward differences */
         double J[DOF_COUNT][DOF_COUNT], b[DOF_COUNT], dx[DOF_COUNT];
-        for (int j = 0; j < n; j++) {
-            double qp[DOF_COUNT], Rp[DOF_COUNT];
-            memcpy(qp, q, sizeof qp);
-            qp[idx[j]] += FD_STEP_RAD;
-            residual_at(m, env, act, qp, Rp, NULL, NULL);
-            for (int i = 0; i < n; i++) J[i][j] = (Rp[idx[i]] - R[idx[i]]) / FD_STEP_RAD;
-        }
+        fd_jacobian(m, env, act, q, R, idx, n, coupled, J);
         for (int i = 0; i < n; i++) b[i] = -R[idx[i]];
         if (linalg_solve(n, DOF_COUNT, &J[0][0], b, dx) != 0) break;
         double big = 0;

@@ -35,6 +35,12 @@ struct static_result {
 void statics_residual(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
                       const double q_rad[DOF_COUNT], double R_Nm[DOF_COUNT], double pad_normal_N[PAD_COUNT]);
 
+/* 1 when a thumb DoF's motion can change an index DoF's residual or the other way round: a contact between
+ * the digits, or an active unit that crosses both (a line from one digit to the other, DI1t; or constant arms
+ * on both). Otherwise each digit's rows of the residual depend on its own DoFs alone, bit for bit, and the
+ * solve's finite-difference Jacobian moves a DoF of each digit in one evaluation (statics.c, fd_jacobian). */
+int statics_digits_coupled(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT]);
+
 /* Solve from the initial guess q0. Returns HS_OK (check ->converged) or HS_ENUMERIC when the
  * residual is not finite. */
 int statics_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
