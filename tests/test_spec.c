@@ -228,6 +228,35 @@ static void test_simulate_spec(void **state)
     unload();
 }
 
+/* Cases whose hand keys give equal specs share one load: the hand a case gets is, byte for byte, the model
+ * its own spec loads (scene_case_hand, model_load), whether it was loaded for it or copied from the scene's or
+ * an earlier case's; a case whose spec differs (another passive level, strength) gets its own. */
+static void test_equal_case_hands_are_the_loaded_ones(void **state)
+{
+    (void)state;
+    load("experiment = \"simulate\";\nduration_s = 0.1;\ncases = (\n  { name = \"a\"; passive = \"normal\"; },\n"
+         "  { name = \"b\"; passive = \"high\"; },\n  { name = \"c\"; passive = \"high\"; },\n"
+         "  { name = \"d\"; strength = 0.8; passive = \"high\"; }\n);\n",
+         NULL);
+    struct hand_model *own = calloc(1, sizeof *own);
+    assert_non_null(own);
+    for (int c = 0; c < 4; c++) {
+        struct model_spec spec;
+        struct hs_error err = {0};
+        memset(&spec, 0, sizeof spec);
+        memset(own, 0, sizeof *own);
+        assert_int_equal(scene_case_hand(&sc, c, &spec, &err), 0);
+        assert_int_equal(model_load(own, &spec, &err), 0);
+        assert_ptr_not_equal(in.case_hand[c], in.hand); /* each case sets a hand key */
+        assert_memory_equal(in.case_hand[c], own, sizeof *own);
+    }
+    /* not one model copied for all: the levels and the strength differ */
+    assert_true(memcmp(in.case_hand[0]->passive, in.case_hand[1]->passive, sizeof in.case_hand[0]->passive) != 0);
+    assert_true(in.case_hand[3]->muscle[MUS_FDS].F0_N < in.case_hand[2]->muscle[MUS_FDS].F0_N);
+    free(own);
+    unload();
+}
+
 static void test_common_settings(void **state)
 {
     (void)state;
@@ -337,9 +366,13 @@ static void test_optimizer_specs(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_simulate_refusals), cmocka_unit_test(test_other_experiments_refusals),
-        cmocka_unit_test(test_simulate_spec),     cmocka_unit_test(test_common_settings),
-        cmocka_unit_test(test_palmar_specs),      cmocka_unit_test(test_optimizer_specs),
+        cmocka_unit_test(test_simulate_refusals),
+        cmocka_unit_test(test_other_experiments_refusals),
+        cmocka_unit_test(test_simulate_spec),
+        cmocka_unit_test(test_common_settings),
+        cmocka_unit_test(test_equal_case_hands_are_the_loaded_ones),
+        cmocka_unit_test(test_palmar_specs),
+        cmocka_unit_test(test_optimizer_specs),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

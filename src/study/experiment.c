@@ -477,6 +477,16 @@ int run_still(const struct run_ctx *rc, const struct hand_model *m, const struct
     return r;
 }
 
+/* The model of a spec loaded already (model k < n: specs[k]), or NULL: a model is a function of its spec and
+ * the data files, equal bytes equal specs (finger's 13 cases: 7 hands, each load 5 % of a run). */
+static const struct hand_model *loaded_as(const struct exp_inputs *in, const struct model_spec *specs, int n,
+                                          const struct model_spec *spec)
+{
+    for (int k = 0; k < n; k++)
+        if (memcmp(&specs[k], spec, sizeof *spec) == 0) return &in->models[k];
+    return NULL;
+}
+
 /* A case that sets none of the hand's keys shares the scene's model: the same model spec loads
  * the same model. */
 int exp_inputs_read(const struct scene *sc, const struct run_opts *opt, struct exp_inputs *in, struct hs_error *err)
@@ -493,18 +503,25 @@ int exp_inputs_read(const struct scene *sc, const struct run_opts *opt, struct e
     com->traj_rate_hz = sc->traj_rate_hz;
     com->traj_formats = sc->traj_formats;
     in->models = calloc((size_t)sc->ncases + 1, sizeof *in->models);
-    if (!in->models) return hs_fail(err, HS_EINTERNAL, "", 0, "models", "out of memory");
-    int r = load_scene_model(sc, -1, &sc->hand, &in->models[0], err);
-    in->hand = &in->models[0];
+    struct model_spec *specs = calloc((size_t)sc->ncases + 1, sizeof *specs);
+    int r = HS_OK;
+    if (!in->models || !specs) r = hs_fail(err, HS_EINTERNAL, "", 0, "models", "out of memory");
+    else r = load_scene_model(sc, -1, &sc->hand, &in->models[0], err);
+    in->hand = in->models;
+    if (!r) specs[0] = sc->hand; /* models 0..c are loaded: a failed load ends the loop */
     for (int c = 0; c < sc->ncases && !r; c++) {
-        struct model_spec spec;
-        if ((r = scene_case_hand(sc, c, &spec, err)) || (r = scene_case_object(sc, c, &in->case_object[c], err))) break;
+        struct model_spec *spec = &specs[c + 1];
+        if ((r = scene_case_hand(sc, c, spec, err)) || (r = scene_case_object(sc, c, &in->case_object[c], err))) break;
         int own = 0;
         for (int k = 0; scene_case_hand_keys[k]; k++)
             own |= scene_group(sc, sc->case_setting[c], scene_case_hand_keys[k]) != NULL;
         in->case_hand[c] = own ? &in->models[c + 1] : in->hand;
-        if (own) r = load_scene_model(sc, c, &spec, &in->models[c + 1], err);
+        if (!own) continue;
+        const struct hand_model *same = loaded_as(in, specs, c + 1, spec);
+        if (same) in->models[c + 1] = *same;
+        else r = load_scene_model(sc, c, spec, &in->models[c + 1], err);
     }
+    free(specs);
     return r;
 }
 
