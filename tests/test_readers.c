@@ -423,6 +423,50 @@ static void test_validate_names_the_first_repeat_in_file_order(void **state)
     free(stamp);
 }
 
+/* out_result's refusals, found through its sorted keys (results.c) as a scan of every earlier row would: 300
+ * rows of 30 quantities in 10 cases reported in a scrambled order are taken, each again is "reported twice", a
+ * quantity in another unit names the quantity's first case, and a repeat in another unit of that very case is
+ * still a repeat; the rows come back in the order they were reported. */
+static void test_result_refusals_in_log_n(void **state)
+{
+    (void)state;
+    char pub[400];
+    snprintf(pub, sizeof pub, "%s/published_rows", dir);
+    struct hs_error err = {0};
+    struct out *o = out_begin(pub, "sensitivity", &err);
+    assert_non_null(o);
+    char c[32], q[32];
+    for (int i = 0; i < 300; i++) {
+        const int k = (i * 7919) % 300; /* every k once, scrambled */
+        snprintf(c, sizeof c, "case%d", k % 10);
+        snprintf(q, sizeof q, "q%02d", (k / 10 * 13) % 30);
+        if (out_result(o, c, q, k, k / 10 % 2 ? "deg" : "N", &err) != 0) fail_msg("row %d: %s", i, err.msg);
+    }
+    assert_int_equal(out_result_count(o), 300);
+    for (int i = 0; i < 300; i += 37) {
+        const int k = (i * 7919) % 300;
+        snprintf(c, sizeof c, "case%d", k % 10);
+        snprintf(q, sizeof q, "q%02d", (k / 10 * 13) % 30);
+        assert_int_equal(out_result(o, c, q, 1, k / 10 % 2 ? "deg" : "N", &err), HS_EINPUT);
+        assert_non_null(strstr(err.msg, "reported twice"));
+        const char *rc, *rq;
+        double v;
+        assert_int_equal(out_result_get(o, i, &rc, &rq, &v, NULL), 0);
+        assert_true(v == k);
+        assert_string_equal(rc, c);
+        assert_string_equal(rq, q);
+    }
+    /* q00's first row: k = 0, case0, in N; a new case in deg names case0, a repeat of case0 in deg is a repeat */
+    assert_int_equal(out_result(o, "new", "q00", 1, "deg", &err), HS_EINPUT);
+    assert_non_null(strstr(err.msg, "quantity 'q00' in unit 'deg' for case 'new' but 'N' for case 'case0'"));
+    assert_int_equal(out_result(o, "case0", "q00", 1, "deg", &err), HS_EINPUT);
+    assert_non_null(strstr(err.msg, "case 'case0', quantity 'q00' reported twice"));
+    assert_int_equal(out_result(o, "new", "q00", 1, "N", &err), 0);
+    assert_int_equal(out_result(o, "new", "q99", 1, "deg", &err), 0);
+    assert_int_equal(out_result_count(o), 302);
+    out_abort(o);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -435,6 +479,7 @@ int main(void)
         cmocka_unit_test(test_table_repeated_and_wide_columns),
         cmocka_unit_test(test_validate_rows_behind_a_matching_stamp),
         cmocka_unit_test(test_validate_names_the_first_repeat_in_file_order),
+        cmocka_unit_test(test_result_refusals_in_log_n),
     };
     return cmocka_run_group_tests_name("readers", tests, setup, teardown);
 }

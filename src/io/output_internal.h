@@ -32,6 +32,9 @@ struct out {
     char *body;  /* a runner's own markdown in place of the automatic table; NULL: none */
     struct result_row *rows;
     int nrows, cap_rows;
+    int *key_rows;      /* the rows' indices sorted by (quantity, case): a repeat found in log n (results.c) */
+    int *quantity_rows; /* the first row of each quantity, sorted by quantity: its unit, its case */
+    int nquantities;
     char **traj_cases; /* cases that already have a trajectory ("" for the unnamed one) */
     int ntraj_cases, cap_traj_cases;
     struct out ***open_links; /* each begun, not yet ended trajectory's pointer to this run,

@@ -136,6 +136,8 @@ static void out_free(struct out *o)
     free(o->traj_cases);
     free(o->open_links);
     free(o->rows);
+    free(o->key_rows);
+    free(o->quantity_rows);
     free(o->dir);
     free(o->staging);
     free(o->experiment);

@@ -18,6 +18,53 @@ static double unsigned_zero(double v) { return v == 0.0 ? 0.0 : v; }
 
 /* ---- results ------------------------------------------------------------------------------------- */
 
+/* Row r's (quantity, case) against (q, c), as strcmp orders. */
+static int key_cmp(const struct result_row *r, const char *q, const char *c)
+{
+    int k = strcmp(r->quantity, q);
+    return k ? k : strcmp(r->case_name, c);
+}
+
+/* The first place in o->key_rows whose key is not below (q, c); with c NULL, in o->quantity_rows the first
+ * whose quantity is not below q (bsearch gives a match, not the place a new key goes). */
+static int lower_bound(const struct out *o, const char *q, const char *c)
+{
+    const int *ix = c ? o->key_rows : o->quantity_rows;
+    int lo = 0, hi = c ? o->nrows : o->nquantities;
+    while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        const struct result_row *r = &o->rows[ix[mid]];
+        if ((c ? key_cmp(r, q, c) : strcmp(r->quantity, q)) < 0) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+static void insert_at(int *ix, int n, int at, int v)
+{
+    memmove(ix + at + 1, ix + at, (size_t)(n - at) * sizeof *ix);
+    ix[at] = v;
+}
+
+/* Room for one row more: rows and both indices grown together. */
+static int grow_rows(struct out *o)
+{
+    if (o->nrows < o->cap_rows) return 0;
+    int cap = o->cap_rows ? 2 * o->cap_rows : 64;
+    struct result_row *p = realloc(o->rows, (size_t)cap * sizeof *p);
+    if (p) o->rows = p;
+    int *k = p ? realloc(o->key_rows, (size_t)cap * sizeof *k) : NULL;
+    if (k) o->key_rows = k;
+    int *q = k ? realloc(o->quantity_rows, (size_t)cap * sizeof *q) : NULL;
+    if (q) o->quantity_rows = q;
+    if (!q) return -1;
+    o->cap_rows = cap;
+    return 0;
+}
+
+/* A quantity has one unit in every case, and a (case, quantity) is reported once. The rows of a quantity all
+ * share the unit of its first row (a row that differs is refused), so that row decides the unit's complaint
+ * (naming its case) and the sorted keys the repeat's: the answers of a scan of every earlier row, in log n. */
 int out_result(struct out *o, const char *case_name, const char *quantity, double value, const char *unit,
                struct hs_error *err)
 {
@@ -34,24 +81,20 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
     if (!isfinite(value))
         return hs_fail(err, HS_ENUMERIC, where, 0, quantity, "case '%s', quantity '%s': non-finite value %g", case_name,
                        quantity, value);
-    for (int i = 0; i < o->nrows; i++) {
-        const struct result_row *r = &o->rows[i];
-        if (strcmp(r->quantity, quantity) != 0) continue;
-        if (strcmp(r->case_name, case_name) == 0)
-            return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice", case_name,
-                           quantity);
-        if (strcmp(r->unit, unit) != 0)
-            return hs_fail(err, HS_EINPUT, where, 0, quantity,
-                           "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit, case_name,
-                           r->unit, r->case_name);
-    }
-    if (o->nrows == o->cap_rows) {
-        int cap = o->cap_rows ? 2 * o->cap_rows : 64;
-        struct result_row *p = realloc(o->rows, (size_t)cap * sizeof *p);
-        if (!p) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
-        o->rows = p;
-        o->cap_rows = cap;
-    }
+    const int qat = lower_bound(o, quantity, NULL), kat = lower_bound(o, quantity, case_name);
+    const struct result_row *first = qat < o->nquantities &&
+                                             strcmp(o->rows[o->quantity_rows[qat]].quantity, quantity) == 0
+                                         ? &o->rows[o->quantity_rows[qat]]
+                                         : NULL;
+    const int twice = kat < o->nrows && key_cmp(&o->rows[o->key_rows[kat]], quantity, case_name) == 0;
+    if (first && strcmp(first->unit, unit) != 0 && strcmp(first->case_name, case_name) != 0)
+        return hs_fail(err, HS_EINPUT, where, 0, quantity,
+                       "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit, case_name,
+                       first->unit, first->case_name);
+    if (twice)
+        return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice", case_name,
+                       quantity);
+    if (grow_rows(o)) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     struct result_row r = {strdup(case_name), strdup(quantity), unsigned_zero(value), strdup(unit)};
     if (!r.case_name || !r.quantity || !r.unit) {
         free(r.case_name);
@@ -59,6 +102,8 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
         free(r.unit);
         return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     }
+    insert_at(o->key_rows, o->nrows, kat, o->nrows);
+    if (!first) insert_at(o->quantity_rows, o->nquantities++, qat, o->nrows);
     o->rows[o->nrows++] = r;
     return 0;
 }
