@@ -18,6 +18,53 @@ static double unsigned_zero(double v) { return v == 0.0 ? 0.0 : v; }
 
 /* ---- results ------------------------------------------------------------------------------------- */
 
+/* Row r's (quantity, case) against (q, c), as strcmp orders. */
+static int key_cmp(const struct result_row *r, const char *q, const char *c)
+{
+    int k = strcmp(r->quantity, q);
+    return k ? k : strcmp(r->case_name, c);
+}
+
+/* The first place in o->key_rows whose key is not below (q, c); with c NULL, in o->quantity_rows the first
+ * whose quantity is not below q (bsearch gives a match, not the place a new key goes). */
+static int lower_bound(const struct out *o, const char *q, const char *c)
+{
+    const int *ix = c ? o->key_rows : o->quantity_rows;
+    int lo = 0, hi = c ? o->nrows : o->nquantities;
+    while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        const struct result_row *r = &o->rows[ix[mid]];
+        if ((c ? key_cmp(r, q, c) : strcmp(r->quantity, q)) < 0) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+static void insert_at(int *ix, int n, int at, int v)
+{
+    memmove(ix + at + 1, ix + at, (size_t)(n - at) * sizeof *ix);
+    ix[at] = v;
+}
+
+/* Room for one row more: rows and both indices grown together. */
+static int grow_rows(struct out *o)
+{
+    if (o->nrows < o->cap_rows) return 0;
+    int cap = o->cap_rows ? 2 * o->cap_rows : 64;
+    struct result_row *p = realloc(o->rows, (size_t)cap * sizeof *p);
+    if (p) o->rows = p;
+    int *k = p ? realloc(o->key_rows, (size_t)cap * sizeof *k) : NULL;
+    if (k) o->key_rows = k;
+    int *q = k ? realloc(o->quantity_rows, (size_t)cap * sizeof *q) : NULL;
+    if (q) o->quantity_rows = q;
+    if (!q) return -1;
+    o->cap_rows = cap;
+    return 0;
+}
+
+/* A quantity has one unit in every case, and a (case, quantity) is reported once. The rows of a quantity all
+ * share the unit of its first row (a row that differs is refused), so that row decides the unit's complaint
+ * (naming its case) and the sorted keys the repeat's: the answers of a scan of every earlier row, in log n. */
 int out_result(struct out *o, const char *case_name, const char *quantity, double value, const char *unit,
                struct hs_error *err)
 {
@@ -34,24 +81,20 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
     if (!isfinite(value))
         return hs_fail(err, HS_ENUMERIC, where, 0, quantity, "case '%s', quantity '%s': non-finite value %g", case_name,
                        quantity, value);
-    for (int i = 0; i < o->nrows; i++) {
-        const struct result_row *r = &o->rows[i];
-        if (strcmp(r->quantity, quantity) != 0) continue;
-        if (strcmp(r->case_name, case_name) == 0)
-            return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice", case_name,
-                           quantity);
-        if (strcmp(r->unit, unit) != 0)
-            return hs_fail(err, HS_EINPUT, where, 0, quantity,
-                           "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit, case_name,
-                           r->unit, r->case_name);
-    }
-    if (o->nrows == o->cap_rows) {
-        int cap = o->cap_rows ? 2 * o->cap_rows : 64;
-        struct result_row *p = realloc(o->rows, (size_t)cap * sizeof *p);
-        if (!p) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
-        o->rows = p;
-        o->cap_rows = cap;
-    }
+    const int qat = lower_bound(o, quantity, NULL), kat = lower_bound(o, quantity, case_name);
+    const struct result_row *first = qat < o->nquantities &&
+                                             strcmp(o->rows[o->quantity_rows[qat]].quantity, quantity) == 0
+                                         ? &o->rows[o->quantity_rows[qat]]
+                                         : NULL;
+    const int twice = kat < o->nrows && key_cmp(&o->rows[o->key_rows[kat]], quantity, case_name) == 0;
+    if (first && strcmp(first->unit, unit) != 0 && strcmp(first->case_name, case_name) != 0)
+        return hs_fail(err, HS_EINPUT, where, 0, quantity,
+                       "quantity '%s' in unit '%s' for case '%s' but '%s' for case '%s'", quantity, unit, case_name,
+                       first->unit, first->case_name);
+    if (twice)
+        return hs_fail(err, HS_EINPUT, where, 0, quantity, "case '%s', quantity '%s' reported twice", case_name,
+                       quantity);
+    if (grow_rows(o)) return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     struct result_row r = {strdup(case_name), strdup(quantity), unsigned_zero(value), strdup(unit)};
     if (!r.case_name || !r.quantity || !r.unit) {
         free(r.case_name);
@@ -59,6 +102,8 @@ int out_result(struct out *o, const char *case_name, const char *quantity, doubl
         free(r.unit);
         return hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     }
+    insert_at(o->key_rows, o->nrows, kat, o->nrows);
+    if (!first) insert_at(o->quantity_rows, o->nquantities++, qat, o->nrows);
     o->rows[o->nrows++] = r;
     return 0;
 }
@@ -131,6 +176,40 @@ int out_write_stamp(struct out *o, struct hs_error *err)
     return out_close_staged(f, path, err);
 }
 
+/* A row's (case, quantity) key, for finding a key that appears twice by sorting: n log n, where comparing
+ * every row with every earlier one cost a sweep's parent seconds per experiment (sensitivity's 1377 rows,
+ * read twice for each of 257 runs). */
+struct row_key {
+    const char *case_name, *quantity;
+    int row;
+};
+
+static int row_key_cmp(const void *pa, const void *pb)
+{
+    const struct row_key *a = pa, *b = pb;
+    int c = strcmp(a->case_name, b->case_name);
+    if (c == 0) c = strcmp(a->quantity, b->quantity);
+    return c != 0 ? c : (a->row > b->row) - (a->row < b->row);
+}
+
+/* The first row (in file order) whose (case, quantity) an earlier row has already: the row the check in
+ * file order stops at. -1 if none; -2 out of memory. */
+static int first_repeated_row(const struct table *t)
+{
+    if (t->nrows < 2) return -1;
+    struct row_key *k = malloc((size_t)t->nrows * sizeof *k);
+    if (!k) return -2;
+    for (int r = 0; r < t->nrows; r++) k[r] = (struct row_key){table_cell(t, r, 1), table_cell(t, r, 2), r};
+    qsort(k, (size_t)t->nrows, sizeof *k, row_key_cmp);
+    int first = -1;
+    for (int i = 1; i < t->nrows; i++)
+        if (strcmp(k[i].case_name, k[i - 1].case_name) == 0 && strcmp(k[i].quantity, k[i - 1].quantity) == 0 &&
+            (first < 0 || k[i].row < first))
+            first = k[i].row;
+    free(k);
+    return first;
+}
+
 /* The rows of a results.tsv whose bytes the stamp vouches for (text[0, len), its header checked): each row's
  * experiment the run's, a quantity, a finite value, no (case, quantity) twice and as many rows as the stamp
  * says. Read by table.c, so a row with the wrong number of cells is refused at its line as every table is. */
@@ -144,6 +223,8 @@ static int validate_rows(const char *text, size_t len, const char *where, const 
     }
     struct table *t = NULL;
     int rc = table_load_text(text, len, where, &t, err);
+    const int repeated = rc == HS_OK ? first_repeated_row(t) : -1;
+    if (repeated == -2) rc = hs_fail(err, HS_EINTERNAL, where, 0, "", "out of memory");
     for (int r = 0; rc == HS_OK && r < t->nrows; r++) {
         const int line = t->line[r];
         const char *c = table_cell(t, r, 1), *q = table_cell(t, r, 2), *val = table_cell(t, r, 3);
@@ -157,9 +238,8 @@ static int validate_rows(const char *text, size_t len, const char *where, const 
         else if (!(nv && nv <= 63) || *end || !isfinite(v))
             rc = hs_fail(err, HS_EINPUT, where, line, "value", "'%s' is not a finite number", val);
         else if (r >= rows) rc = hs_fail(err, HS_EINPUT, where, line, "", "more rows than the stamp's %d", rows);
-        for (int i = 0; i < r && rc == HS_OK; i++)
-            if (strcmp(table_cell(t, i, 1), c) == 0 && strcmp(table_cell(t, i, 2), q) == 0)
-                rc = hs_fail(err, HS_EINPUT, where, line, "", "case '%s', quantity '%s' appears twice", c, q);
+        if (rc == HS_OK && r == repeated)
+            rc = hs_fail(err, HS_EINPUT, where, line, "", "case '%s', quantity '%s' appears twice", c, q);
     }
     if (rc == HS_OK && t->nrows != rows)
         rc = hs_fail(err, HS_EINPUT, where, 0, "", "%d rows, but the run reported %d", t->nrows, rows);

@@ -25,8 +25,10 @@
 #define OBJ_MIN_STEP_M 1e-6
 #define OBJ_NEAR_NM 1e-4
 
-void statics_residual(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
-                      const double q[DOF_COUNT], double R[DOF_COUNT], double pad_normal[PAD_COUNT])
+/* The residual of statics_residual, and (e_m not NULL) the muscle-tendon lengths it was computed with. */
+static void residual_at(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                        const double q[DOF_COUNT], double R[DOF_COUNT], double pad_normal[PAD_COUNT],
+                        double e_m[MUS_COUNT])
 {
     /* a fixed object, or a free one where it starts, at rest */
     struct object_state obj = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
@@ -63,6 +65,13 @@ void statics_residual(const struct hand_model *m, const struct environment *env,
             pad_normal[pc->pad] = Fn; /* the pads' forces on the object only: a digit contact is not one */
         }
     }
+    if (e_m) memcpy(e_m, src.paths.e_m, MUS_COUNT * sizeof *e_m);
+}
+
+void statics_residual(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                      const double q[DOF_COUNT], double R[DOF_COUNT], double pad_normal[PAD_COUNT])
+{
+    residual_at(m, env, act, q, R, pad_normal, NULL);
 }
 
 
@@ -95,16 +104,80 @@ static void clamp(const struct hand_model *m, double q[DOF_COUNT])
     }
 }
 
+/* The digit whose residual rows a DoF's or a segment's motion can reach: the thumb's DoFs come first. */
+static int dof_digit(int d) { return d / DOFS_PER_DIGIT; }
+
+int statics_digits_coupled(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT])
+{
+    if (env && env->digit_contact) return 1;
+    for (int u = 0; u < MUS_COUNT; u++) {
+        if (!(model_activation(m, u, act[u]) > 0)) continue; /* an idle unit adds nothing (statics_residual) */
+        unsigned digits = 0;
+        if (m->geometric[u]) {
+            /* a line's length and arms move with its two segments (the palm, -1, does not move) */
+            const int seg[2] = {m->line[u].origin_seg, m->line[u].insertion_seg};
+            for (int k = 0; k < 2; k++)
+                if (seg[k] >= 0) digits |= 1u << dof_digit(kin_dof_first((enum hs_segment)seg[k]));
+        } else {
+            for (int d = 0; d < DOF_COUNT; d++)
+                if (m->moment_arm_m[u][d] != 0) digits |= 1u << dof_digit(d);
+        }
+        if (digits == 3u) return 1;
+    }
+    return 0;
+}
+
+/* The Jacobian dR/dq on the free DoFs idx[0..n) by forward differences into J (n x n, stride DOF_COUNT).
+ * Where the digits are not coupled (statics_digits_coupled) the thumb's rows do not see the index's DoFs nor
+ * the other way round, bit for bit: every source of a thumb row (its segments' gravity and pads, its own
+ * passive moment, the muscles that cross it, whose lengths are its DoFs') is computed from the thumb's DoFs
+ * alone, and a unit that does not cross it adds r F = 0 x F. A forward difference across the digits is then
+ * (R - R) / h = +0 exactly, so one residual evaluation moves a DoF of each digit at once and gives both
+ * columns: max(n_thumb, n_index) evaluations where there were n, the same J (Curtis, Powell and Reid's
+ * column grouping, for the structure's two blocks). */
+static void fd_jacobian(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
+                        const double q[DOF_COUNT], const double R[DOF_COUNT], const int idx[DOF_COUNT], int n,
+                        int coupled, double J[DOF_COUNT][DOF_COUNT])
+{
+    int col[DIGIT_COUNT][DOF_COUNT], ncol[DIGIT_COUNT] = {0, 0}, groups = 0;
+    for (int j = 0; j < n; j++) {
+        const int g = coupled ? 0 : dof_digit(idx[j]);
+        col[g][ncol[g]++] = j;
+    }
+    for (int g = 0; g < DIGIT_COUNT; g++) groups = ncol[g] > groups ? ncol[g] : groups;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) J[i][j] = 0;
+    for (int k = 0; k < groups; k++) {
+        double qp[DOF_COUNT], Rp[DOF_COUNT];
+        memcpy(qp, q, sizeof qp);
+        for (int g = 0; g < DIGIT_COUNT; g++)
+            if (k < ncol[g]) qp[idx[col[g][k]]] += FD_STEP_RAD;
+        residual_at(m, env, act, qp, Rp, NULL, NULL);
+        for (int g = 0; g < DIGIT_COUNT; g++) {
+            if (k >= ncol[g]) continue;
+            const int j = col[g][k];
+            /* coupled: every row of column j; else the rows of column j's digit */
+            for (int i = 0; i < n; i++)
+                if (coupled || dof_digit(idx[i]) == g) J[i][j] = (Rp[idx[i]] - R[idx[i]]) / FD_STEP_RAD;
+        }
+    }
+}
+
+/* Newton on the free DoFs. Each posture's residual is evaluated once: the residual at the step the line
+ * search accepts is the next iteration's, and the last one is the answer's (with its pad forces and muscle
+ * lengths), where evaluating it again at the top of each iteration and once more at the end gave the same
+ * numbers for (k + 1) of the k (n + 2) + 2 evaluations of a k-iteration solve. */
 int statics_solve(const struct hand_model *m, const struct environment *env, const double act[MUS_COUNT],
                   const double q0[DOF_COUNT], struct static_result *out, struct hs_error *err)
 {
-    double q[DOF_COUNT], R[DOF_COUNT];
+    double q[DOF_COUNT], R[DOF_COUNT], pad[PAD_COUNT], e_m[MUS_COUNT];
     memcpy(q, q0, sizeof q);
     clamp(m, q);
     memset(out, 0, sizeof *out);
     int idx[DOF_COUNT], n = 0;
+    const int coupled = statics_digits_coupled(m, env, act);
+    residual_at(m, env, act, q, R, pad, e_m);
     for (int it = 0; it < MAX_ITER; it++) {
-        statics_residual(m, env, act, q, R, NULL);
         for (int d = 0; d < DOF_COUNT; d++)
             if (!isfinite(R[d]))
                 return hs_fail(err, HS_ENUMERIC, "", 0, hs_dof_name[d],
@@ -116,15 +189,8 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
             out->converged = 1;
             break;
         }
-        /* Jacobian dR/dq on the free DoFs by forward differences */
         double J[DOF_COUNT][DOF_COUNT], b[DOF_COUNT], dx[DOF_COUNT];
-        for (int j = 0; j < n; j++) {
-            double qp[DOF_COUNT], Rp[DOF_COUNT];
-            memcpy(qp, q, sizeof qp);
-            qp[idx[j]] += FD_STEP_RAD;
-            statics_residual(m, env, act, qp, Rp, NULL);
-            for (int i = 0; i < n; i++) J[i][j] = (Rp[idx[i]] - R[idx[i]]) / FD_STEP_RAD;
-        }
+        fd_jacobian(m, env, act, q, R, idx, n, coupled, J);
         for (int i = 0; i < n; i++) b[i] = -R[idx[i]];
         if (linalg_solve(n, DOF_COUNT, &J[0][0], b, dx) != 0) break;
         double big = 0;
@@ -132,14 +198,13 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
         double scale = big > MAX_STEP_RAD ? MAX_STEP_RAD / big : 1;
         /* backtracking: accept the first step that lowers the residual norm */
         double lam = scale, best = rn;
-        double qn[DOF_COUNT];
+        double qn[DOF_COUNT], Rn[DOF_COUNT], padn[PAD_COUNT], e_mn[MUS_COUNT];
         int accepted = 0;
         for (int ls = 0; ls < 30; ls++, lam *= 0.5) {
             memcpy(qn, q, sizeof qn);
             for (int i = 0; i < n; i++) qn[idx[i]] += lam * dx[i];
             clamp(m, qn);
-            double Rn[DOF_COUNT];
-            statics_residual(m, env, act, qn, Rn, NULL);
+            residual_at(m, env, act, qn, Rn, padn, e_mn);
             int idn[DOF_COUNT];
             int nn = free_set(m, qn, Rn, idn);
             double r2 = norm_free(Rn, idn, nn);
@@ -152,20 +217,19 @@ int statics_solve(const struct hand_model *m, const struct environment *env, con
         double moved = 0;
         for (int d = 0; d < DOF_COUNT; d++) moved = fmax(moved, fabs(qn[d] - q[d]));
         memcpy(q, qn, sizeof q);
+        memcpy(R, Rn, sizeof R);
+        memcpy(pad, padn, sizeof pad);
+        memcpy(e_m, e_mn, sizeof e_m);
         if (moved < 1e-13) break;
     }
-    statics_residual(m, env, act, q, R, out->pad_normal_N);
+    memcpy(out->pad_normal_N, pad, sizeof pad);
     n = free_set(m, q, R, idx);
     out->residual_Nm = norm_free(R, idx, n);
     out->converged = out->residual_Nm < 10 * TOL_NM;
     memcpy(out->q_rad, q, sizeof q);
-    struct hand_pose p;
-    struct path_eval pe;
-    kin_forward(m, q, &p);
-    path_evaluate(m, &p, q, &pe);
     for (int u = 0; u < MUS_COUNT; u++) {
         double a = model_activation(m, u, act[u]);
-        out->muscle_force_N[u] = a > 0 ? muscle_force_static(&m->muscle[u], a, pe.e_m[u], NULL) : 0;
+        out->muscle_force_N[u] = a > 0 ? muscle_force_static(&m->muscle[u], a, e_m[u], NULL) : 0;
     }
     out->grip_N = out->pad_normal_N[PAD_IPP] + out->pad_normal_N[PAD_IMP] + out->pad_normal_N[PAD_IDP];
     if (env && env->kind == ENV_METER) {
