@@ -6,8 +6,9 @@
 
 #define NU IMPLICIT_NU
 
-/* The DoFs that move each segment (kin_dof_moves), listed once per implicit_prepare: the Jacobians
- * below visit only those columns (the others are zero). */
+/* The DoFs that move each segment, listed once per implicit_prepare: the Jacobians below visit only
+ * those columns (the others are zero). They are the range kin_dof_first..kin_dof_end (kin.h), ascending,
+ * so the list is filled from it rather than by asking kin_dof_moves of every pair. */
 struct seg_dofs {
     int n[SEG_COUNT], dof[SEG_COUNT][DOF_COUNT];
 };
@@ -15,9 +16,9 @@ struct seg_dofs {
 static void seg_dofs_list(struct seg_dofs *sd)
 {
     for (int s = 0; s < SEG_COUNT; s++) {
-        sd->n[s] = 0;
-        for (int d = 0; d < DOF_COUNT; d++)
-            if (kin_dof_moves((enum hs_dof)d, (enum hs_segment)s)) sd->dof[s][sd->n[s]++] = d;
+        const int first = kin_dof_first((enum hs_segment)s), end = kin_dof_end((enum hs_segment)s);
+        sd->n[s] = end - first;
+        for (int d = first; d < end; d++) sd->dof[s][d - first] = d;
     }
 }
 
