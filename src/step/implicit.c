@@ -251,9 +251,7 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[IMPLICIT_N
 void implicit_outputs(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
                       const struct implicit_contact *c, struct implicit_out *out)
 {
-    double D[IMPLICIT_MAX_CONTACTS][2][2], off[IMPLICIT_MAX_CONTACTS][2];
-    for (int k = 0; k < sys->nc; k++) friction_matrix(sys, k, &c[k], D[k], off[k]);
-    solve_outputs(sys, Q0, K, c, (const double(*)[2][2])D, (const double(*)[2])off, out);
+    solve_outputs(sys, Q0, K, c, (const double(*)[2][2])out->friction_D, (const double(*)[2])out->friction_off_N, out);
 }
 
 int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[IMPLICIT_NU],
@@ -261,7 +259,7 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
                             double dt, int active_set, struct implicit_out *out)
 {
     const int n = sys->n, nc = sys->nc;
-    double D[IMPLICIT_MAX_CONTACTS][2][2], off[IMPLICIT_MAX_CONTACTS][2]; /* each contact's friction law, once */
+    double(*D)[2][2] = out->friction_D, (*off)[2] = out->friction_off_N; /* each contact's friction law, once */
     for (int k = 0; k < nc; k++) {
         out->active[k] = 1;
         friction_matrix(sys, k, &c[k], D[k], off[k]);

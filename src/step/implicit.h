@@ -54,6 +54,9 @@ struct implicit_out {
     int active[IMPLICIT_MAX_CONTACTS];
     double L[IMPLICIT_NU][IMPLICIT_NU]; /* the solve's matrix, then its Cholesky factor (lower
                                                     triangle, inside sys->first) */
+    /* each contact's friction law in its tangent basis as the solve made it (D, offset), for
+     * implicit_outputs: made once per solve, not again for its forces */
+    double friction_D[IMPLICIT_MAX_CONTACTS][2][2], friction_off_N[IMPLICIT_MAX_CONTACTS][2];
 };
 
 /* The parts of the step's linear system that depend only on the state at the start of the step
@@ -91,9 +94,11 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[IMPLICIT_N
                    const int locked[DOF_COUNT], const struct implicit_contact *c, double dt, int active_set,
                    struct implicit_out *out);
 
-/* implicit_solve in two halves: u_new, active and L only (the Newton iteration's solves, whose forces
- * only its last is asked for), and what u_new makes with these coefficients (joint moments, contact
- * rates, normal forces and force vectors, dropped contacts' zero), as implicit_solve fills them. */
+/* implicit_solve in two halves: u_new, active, L and the friction laws only (the Newton iteration's
+ * solves, whose forces only its last is asked for), and what u_new makes with these coefficients (joint
+ * moments, contact rates, normal forces and force vectors, dropped contacts' zero), as implicit_solve
+ * fills them. implicit_outputs takes the coefficients of the solve that filled out (its friction laws
+ * are read from out). */
 int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[IMPLICIT_NU],
                             const double K[IMPLICIT_NU], const int locked[DOF_COUNT], const struct implicit_contact *c,
                             double dt, int active_set, struct implicit_out *out);
