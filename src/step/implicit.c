@@ -66,11 +66,10 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
 {
     const struct segment_geom *g = &m->seg[s];
     const int nd = sd->n[s], *idx = sd->dof[s];
-    double com[3], Jv[3][DOF_COUNT], Jw[3][DOF_COUNT], Iw[3][3]; /* Jv, Jw: the columns idx[0..nd) */
+    double com[3], Jv[3][DOF_COUNT], Iw[3][3]; /* Jv: the columns idx[0..nd) */
+    const double(*Jw)[3] = &p->axis[idx[0]];   /* Jw's column k, DoF idx[k]'s axis (idx is a range) */
     kin_com(m, p, (enum hs_segment)s, com);
     point_jacobian_dofs(p, sd, s, com, Jv);
-    for (int k = 0; k < nd; k++)
-        for (int i = 0; i < 3; i++) Jw[i][k] = p->axis[idx[k]][i];
     /* world inertia R diag(Ia, It, It) R^T, local x = long axis */
     const double *R = p->seg[s].R, Ib[3] = {g->inertia_axial_kg_m2, g->inertia_trans_kg_m2, g->inertia_trans_kg_m2};
     double RI[3][3]; /* R diag(Ib), each product as the sum below takes it: (R_ik Ib_k) R_jk */
@@ -81,13 +80,13 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
             Iw[i][j] = 0.0 + RI[i][0] * R[3 * j] + RI[i][1] * R[3 * j + 1] + RI[i][2] * R[3 * j + 2];
     double IJ[3][DOF_COUNT]; /* Iw Jw */
     for (int k = 0; k < nd; k++) {
-        const double w0 = Jw[0][k], w1 = Jw[1][k], w2 = Jw[2][k];
+        const double w0 = Jw[k][0], w1 = Jw[k][1], w2 = Jw[k][2];
         for (int i = 0; i < 3; i++) IJ[i][k] = Iw[i][0] * w0 + Iw[i][1] * w1 + Iw[i][2] * w2;
     }
     for (int x = 0; x < nd; x++)
         for (int y = 0; y < nd; y++) {
             double v = g->mass_kg * (Jv[0][x] * Jv[0][y] + Jv[1][x] * Jv[1][y] + Jv[2][x] * Jv[2][y]);
-            v += Jw[0][x] * IJ[0][y] + Jw[1][x] * IJ[1][y] + Jw[2][x] * IJ[2][y];
+            v += Jw[x][0] * IJ[0][y] + Jw[x][1] * IJ[1][y] + Jw[x][2] * IJ[2][y];
             H[idx[x]][idx[y]] += v;
         }
 }
