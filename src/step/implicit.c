@@ -23,11 +23,11 @@ static void seg_dofs_list(struct seg_dofs *sd)
 }
 
 /* Velocity Jacobian (3 x NU, row-major) of a world point x on segment s, relative to the object
- * when rel_obj (its point at x moves with v + w_z z x (x - c)). */
+ * when nobj (its point at x moves with v + w_z z x (x - c)): written on the DoFs that move s and on the
+ * object's nobj columns only (the caller reads nothing else, or clears J first). */
 static void point_jacobian(const struct hand_pose *p, const struct seg_dofs *sd, int s, const double x[3],
                            const double *obj_c, const double *obj_axis, int nobj, double J[3][NU])
 {
-    memset(J, 0, sizeof(double) * 3 * NU);
     for (int k = 0; k < sd->n[s]; k++) {
         const int d = sd->dof[s][k];
         const double *a = p->axis[d], *c = p->centre_m[d];
@@ -40,8 +40,9 @@ static void point_jacobian(const struct hand_pose *p, const struct seg_dofs *sd,
         for (int i = 0; i < 3; i++) J[i][DOF_COUNT] = -obj_axis[i];
     } else if (nobj) { /* minus the object's point velocity */
         double rx = x[0] - obj_c[0], ry = x[1] - obj_c[1];
-        J[0][DOF_COUNT] = -1, J[1][DOF_COUNT + 1] = -1;
-        J[0][DOF_COUNT + 2] = ry, J[1][DOF_COUNT + 2] = -rx; /* -(z x r) = (r_y, -r_x, 0) */
+        J[0][DOF_COUNT] = -1, J[1][DOF_COUNT] = 0, J[2][DOF_COUNT] = 0;
+        J[0][DOF_COUNT + 1] = 0, J[1][DOF_COUNT + 1] = -1, J[2][DOF_COUNT + 1] = 0;
+        J[0][DOF_COUNT + 2] = ry, J[1][DOF_COUNT + 2] = -rx, J[2][DOF_COUNT + 2] = 0; /* -(z x r) = (r_y, -r_x, 0) */
     }
 }
 
@@ -147,6 +148,7 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
             /* between the digits: the segment's point velocity relative to the other segment's at the same
              * place, J = J_seg(x) - J_other(x); the object's velocities do not enter */
             double Jo[3][NU];
+            memset(J, 0, sizeof J), memset(Jo, 0, sizeof Jo); /* each is read on the other's columns too */
             point_jacobian(p, &sd, c[k].seg, c[k].point_m, NULL, NULL, 0, J);
             point_jacobian(p, &sd, c[k].other_seg, c[k].point_m, NULL, NULL, 0, Jo);
             for (int i = 0; i < 3; i++)
