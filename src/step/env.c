@@ -315,5 +315,8 @@ struct table_friction env_table_friction(const struct hand_model *m, double mu, 
         tf.c_N_s_per_m = tf.F_max_N / v_threshold_m_per_s;
         tf.c_yaw_Nm_s_per_rad = tf.T_max_Nm * radius_m / v_threshold_m_per_s;
     }
+    const double c = tf.c_N_s_per_m, cy = tf.c_yaw_Nm_s_per_rad;
+    tf.width_m_per_s = c > 0 && tf.F_max_N > 0 ? tf.F_max_N / c : 0;
+    tf.width_yaw_rad_per_s = cy > 0 && tf.T_max_Nm > 0 ? tf.T_max_Nm / cy : 0;
     return tf;
 }

@@ -130,6 +130,9 @@ struct environment environment_default(void);
 struct table_friction {
     double F_max_N, c_N_s_per_m;         /* sliding, per direction */
     double T_max_Nm, c_yaw_Nm_s_per_rad; /* spin about Z */
+    /* where each law reaches its bound, F_max / c and T_max / c_yaw (0: no law, a bound or a slope
+     * being 0): made once here, read at every Newton iterate (ratestep.c) */
+    double width_m_per_s, width_yaw_rad_per_s;
 };
 struct table_friction env_table_friction(const struct hand_model *m, double mu, double v_threshold_m_per_s,
                                          double mass_kg, double radius_m);

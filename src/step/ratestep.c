@@ -27,11 +27,11 @@ static struct visco_val pad_g(const struct rate_terms *rt, int k, double v)
 }
 
 /* The speed at which the table's friction on the free object's velocity a (0, 1: vx, vy; 2: yaw
- * rate) reaches its bound: the kink of F = -clamp(c v, +-F_max) (env.h); 0 when there is no law. */
+ * rate) reaches its bound: the kink of F = -clamp(c v, +-F_max) (env.h, made there); 0 when there is
+ * no law. */
 static double table_width(const struct table_friction *t, int a)
 {
-    const double max = a < 2 ? t->F_max_N : t->T_max_Nm, c = a < 2 ? t->c_N_s_per_m : t->c_yaw_Nm_s_per_rad;
-    return c > 0 && max > 0 ? max / c : 0;
+    return a < 2 ? t->width_m_per_s : t->width_yaw_rad_per_s;
 }
 
 /* That law at v: F; *slope = -dF/dv, *potential its dissipation potential (the integral of -F from
