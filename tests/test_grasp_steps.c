@@ -101,7 +101,8 @@ static void test_integrators_agree_on_a_free_object(void **state)
 
 /* 0.9 kg, R = 3 cm, mu 0.5, v_th 1 cm/s, g = 9.80665: F_max = 0.5 x 0.9 x 9.80665 = 4.4130 N,
  * c = 441.30 N s/m; T_max = 2/3 x 4.4130 x 0.03 = 0.088259 N m, c_yaw = T_max x 0.03 / 0.01 =
- * 0.26478 N m s/rad. */
+ * 0.26478 N m s/rad. The laws reach their bounds at F_max / c = v_th = 0.01 m/s and T_max / c_yaw =
+ * v_th / R = 0.3333 rad/s; with no ramp (v_th = 0) there is no width (a pure bound, no linear part). */
 static void test_table_friction_by_hand(void **state)
 {
     (void)state;
@@ -113,8 +114,12 @@ static void test_table_friction_by_hand(void **state)
     assert_float_equal(t.c_N_s_per_m, 441.299, 1e-3);
     assert_float_equal(t.T_max_Nm, 0.0882599, 1e-7);
     assert_float_equal(t.c_yaw_Nm_s_per_rad, 0.264780, 1e-6);
+    assert_float_equal(t.width_m_per_s, 0.01, 1e-12);
+    assert_float_equal(t.width_yaw_rad_per_s, 0.01 / 0.03, 1e-12);
     t = env_table_friction(&m, 0.5, 0, 0.9, 0.03); /* no ramp: no damper slope (a pure bound) */
     assert_float_equal(t.c_N_s_per_m, 0, 0);
+    assert_float_equal(t.width_m_per_s, 0, 0);
+    assert_float_equal(t.width_yaw_rad_per_s, 0, 0);
 }
 
 int main(void)
