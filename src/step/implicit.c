@@ -6,8 +6,9 @@
 
 #define NU IMPLICIT_NU
 
-/* The DoFs that move each segment (kin_dof_moves), listed once per implicit_prepare: the Jacobians
- * below visit only those columns (the others are zero). */
+/* The DoFs that move each segment, listed once per implicit_prepare: the Jacobians below visit only
+ * those columns (the others are zero). They are the range kin_dof_first..kin_dof_end (kin.h), ascending,
+ * so the list is filled from it rather than by asking kin_dof_moves of every pair. */
 struct seg_dofs {
     int n[SEG_COUNT], dof[SEG_COUNT][DOF_COUNT];
 };
@@ -15,18 +16,18 @@ struct seg_dofs {
 static void seg_dofs_list(struct seg_dofs *sd)
 {
     for (int s = 0; s < SEG_COUNT; s++) {
-        sd->n[s] = 0;
-        for (int d = 0; d < DOF_COUNT; d++)
-            if (kin_dof_moves((enum hs_dof)d, (enum hs_segment)s)) sd->dof[s][sd->n[s]++] = d;
+        const int first = kin_dof_first((enum hs_segment)s), end = kin_dof_end((enum hs_segment)s);
+        sd->n[s] = end - first;
+        for (int d = first; d < end; d++) sd->dof[s][d - first] = d;
     }
 }
 
 /* Velocity Jacobian (3 x NU, row-major) of a world point x on segment s, relative to the object
- * when rel_obj (its point at x moves with v + w_z z x (x - c)). */
+ * when nobj (its point at x moves with v + w_z z x (x - c)): written on the DoFs that move s and on the
+ * object's nobj columns only (the caller reads nothing else, or clears J first). */
 static void point_jacobian(const struct hand_pose *p, const struct seg_dofs *sd, int s, const double x[3],
                            const double *obj_c, const double *obj_axis, int nobj, double J[3][NU])
 {
-    memset(J, 0, sizeof(double) * 3 * NU);
     for (int k = 0; k < sd->n[s]; k++) {
         const int d = sd->dof[s][k];
         const double *a = p->axis[d], *c = p->centre_m[d];
@@ -39,8 +40,9 @@ static void point_jacobian(const struct hand_pose *p, const struct seg_dofs *sd,
         for (int i = 0; i < 3; i++) J[i][DOF_COUNT] = -obj_axis[i];
     } else if (nobj) { /* minus the object's point velocity */
         double rx = x[0] - obj_c[0], ry = x[1] - obj_c[1];
-        J[0][DOF_COUNT] = -1, J[1][DOF_COUNT + 1] = -1;
-        J[0][DOF_COUNT + 2] = ry, J[1][DOF_COUNT + 2] = -rx; /* -(z x r) = (r_y, -r_x, 0) */
+        J[0][DOF_COUNT] = -1, J[1][DOF_COUNT] = 0, J[2][DOF_COUNT] = 0;
+        J[0][DOF_COUNT + 1] = 0, J[1][DOF_COUNT + 1] = -1, J[2][DOF_COUNT + 1] = 0;
+        J[0][DOF_COUNT + 2] = ry, J[1][DOF_COUNT + 2] = -rx, J[2][DOF_COUNT + 2] = 0; /* -(z x r) = (r_y, -r_x, 0) */
     }
 }
 
@@ -65,11 +67,10 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
 {
     const struct segment_geom *g = &m->seg[s];
     const int nd = sd->n[s], *idx = sd->dof[s];
-    double com[3], Jv[3][DOF_COUNT], Jw[3][DOF_COUNT], Iw[3][3]; /* Jv, Jw: the columns idx[0..nd) */
+    double com[3], Jv[3][DOF_COUNT], Iw[3][3]; /* Jv: the columns idx[0..nd) */
+    const double(*Jw)[3] = &p->axis[idx[0]];   /* Jw's column k, DoF idx[k]'s axis (idx is a range) */
     kin_com(m, p, (enum hs_segment)s, com);
     point_jacobian_dofs(p, sd, s, com, Jv);
-    for (int k = 0; k < nd; k++)
-        for (int i = 0; i < 3; i++) Jw[i][k] = p->axis[idx[k]][i];
     /* world inertia R diag(Ia, It, It) R^T, local x = long axis */
     const double *R = p->seg[s].R, Ib[3] = {g->inertia_axial_kg_m2, g->inertia_trans_kg_m2, g->inertia_trans_kg_m2};
     double RI[3][3]; /* R diag(Ib), each product as the sum below takes it: (R_ik Ib_k) R_jk */
@@ -80,13 +81,13 @@ static void add_segment_mass(const struct hand_model *m, const struct hand_pose 
             Iw[i][j] = 0.0 + RI[i][0] * R[3 * j] + RI[i][1] * R[3 * j + 1] + RI[i][2] * R[3 * j + 2];
     double IJ[3][DOF_COUNT]; /* Iw Jw */
     for (int k = 0; k < nd; k++) {
-        const double w0 = Jw[0][k], w1 = Jw[1][k], w2 = Jw[2][k];
+        const double w0 = Jw[k][0], w1 = Jw[k][1], w2 = Jw[k][2];
         for (int i = 0; i < 3; i++) IJ[i][k] = Iw[i][0] * w0 + Iw[i][1] * w1 + Iw[i][2] * w2;
     }
     for (int x = 0; x < nd; x++)
         for (int y = 0; y < nd; y++) {
             double v = g->mass_kg * (Jv[0][x] * Jv[0][y] + Jv[1][x] * Jv[1][y] + Jv[2][x] * Jv[2][y]);
-            v += Jw[0][x] * IJ[0][y] + Jw[1][x] * IJ[1][y] + Jw[2][x] * IJ[2][y];
+            v += Jw[x][0] * IJ[0][y] + Jw[x][1] * IJ[1][y] + Jw[x][2] * IJ[2][y];
             H[idx[x]][idx[y]] += v;
         }
 }
@@ -147,6 +148,7 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
             /* between the digits: the segment's point velocity relative to the other segment's at the same
              * place, J = J_seg(x) - J_other(x); the object's velocities do not enter */
             double Jo[3][NU];
+            memset(J, 0, sizeof J), memset(Jo, 0, sizeof Jo); /* each is read on the other's columns too */
             point_jacobian(p, &sd, c[k].seg, c[k].point_m, NULL, NULL, 0, J);
             point_jacobian(p, &sd, c[k].other_seg, c[k].point_m, NULL, NULL, 0, Jo);
             for (int i = 0; i < 3; i++)
@@ -250,9 +252,7 @@ int implicit_solve(const struct implicit_system *sys, const double Q0[IMPLICIT_N
 void implicit_outputs(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
                       const struct implicit_contact *c, struct implicit_out *out)
 {
-    double D[IMPLICIT_MAX_CONTACTS][2][2], off[IMPLICIT_MAX_CONTACTS][2];
-    for (int k = 0; k < sys->nc; k++) friction_matrix(sys, k, &c[k], D[k], off[k]);
-    solve_outputs(sys, Q0, K, c, (const double(*)[2][2])D, (const double(*)[2])off, out);
+    solve_outputs(sys, Q0, K, c, (const double(*)[2][2])out->friction_D, (const double(*)[2])out->friction_off_N, out);
 }
 
 int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[IMPLICIT_NU],
@@ -260,7 +260,7 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
                             double dt, int active_set, struct implicit_out *out)
 {
     const int n = sys->n, nc = sys->nc;
-    double D[IMPLICIT_MAX_CONTACTS][2][2], off[IMPLICIT_MAX_CONTACTS][2]; /* each contact's friction law, once */
+    double(*D)[2][2] = out->friction_D, (*off)[2] = out->friction_off_N; /* each contact's friction law, once */
     for (int k = 0; k < nc; k++) {
         out->active[k] = 1;
         friction_matrix(sys, k, &c[k], D[k], off[k]);
