@@ -360,6 +360,9 @@ static int run_long_then_signal(const char *out, int sig)
         char scene[400];
         snprintf(scene, sizeof scene, "%s/long.cfg", tmpdir);
         if (!freopen("/dev/null", "w", stderr)) _exit(126);
+        /* a caller that does not ignore the signal: a test started in the background of a non-interactive
+         * shell (or under nohup) inherits SIGINT and SIGQUIT (SIGHUP) ignored, which handsim keeps ignored */
+        for (int k = 0; k < 4; k++) signal((int[]){SIGINT, SIGTERM, SIGHUP, SIGQUIT}[k], SIG_DFL);
         execl(bin(), bin(), "run", scene, "-o", out, "-q", (char *)NULL);
         _exit(127);
     }
