@@ -482,7 +482,14 @@ static const struct bad_case cases[] = {
      "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
      "tasks = ( { kind = \"key_pinch_meter\";\n"
      "            objects = ( ); } );\n",
-     "plan.cfg:4: tasks[0].objects: unknown key in tasks (expected one of: kind, name, draws, starts, optimize)"},
+     "plan.cfg:4: tasks[0].objects: unknown key in tasks (expected one of: kind, name, draws, starts, optimize, "
+     "effort)"},
+    {"a meter task's effort not one of its two", NULL,
+     "interventions = ( { name = \"a\"; } );\n"
+     "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"
+     "tasks = ( { kind = \"tip_pinch_meter\";\n"
+     "            effort = \"maximal\"; } );\n",
+     "plan.cfg:4: tasks[0].effort:"},
     {"a meter task's optimize not a truth value", NULL,
      "interventions = ( { name = \"a\"; } );\n"
      "parameters = ( { key = \"hand.hand_length_cm\"; range = [18.0, 20.0]; } );\n"

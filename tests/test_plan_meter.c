@@ -302,6 +302,24 @@ static void test_meter_unit_text(void **state)
         plan_iv_words(&p, &p.task[0], i, w, sizeof w);
         assert_non_null(strstr(w, i == 0 ? "pinch by the adductor" : "the alternative pattern"));
     }
+    /* effort = "strongest_held": the scene asks the experiment for it, and the registry's rows that would place the
+     * index (key_pinch_index_start, tip_pinch_index_pip) are not drawn, as the effort places the meter where the
+     * index stands under the pattern's own hold; the profile's fixed rows stay fixed; without it they are drawn */
+    assert_int_equal(plan_registry_fix(".", &p, &err), HS_OK);
+    snprintf(p.fix[p.nfix++], sizeof p.fix[0], "hand_size");
+    for (int e = 0; e < 2; e++)
+        for (int t = 0; t < 2; t++) {
+            p.task[t].effort_search = e;
+            struct sbuf sc = {0}, sw = {0};
+            plan_scene_text(&p, &p.task[t], &p.iv[0], 0, &sc);
+            plan_sweep_text(&p, &p.task[t], &p.iv[0], &sw);
+            assert_false(sc.oom || sw.oom);
+            assert_true(!strstr(sc.p, "effort = \"strongest_held\";") == !e);
+            assert_non_null(strstr(sw.p, "fix = [\"hand_size\""));
+            assert_true(!strstr(sw.p, "\"key_pinch_index_start\"") == !e);
+            assert_true(!strstr(sw.p, "\"tip_pinch_index_pip\"") == !e);
+            free(sc.p), free(sw.p);
+        }
     plan_free(&p);
 }
 

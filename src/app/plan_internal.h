@@ -93,6 +93,8 @@ struct task {
     struct grasp_object obj[PLAN_MAX_OBJECTS];
     int no_search; /* a meter task's optimize = false (1; default 0): the alternative pattern where an intervention's
                       pattern is the optimized one (plan_task_pattern) */
+    int effort_search; /* a meter task's effort = "strongest_held" (1; default "full", 0): each named pattern read at
+                          its strongest held command (the experiment's effort key; docs/plan.md) */
 };
 
 struct plan {
@@ -103,6 +105,10 @@ struct plan {
     int registry; /* 1: the plan names no parameters, its units draw the registry of estimates */
     int nfix;     /* the registry's rows the profile fixes (it states their keys), not drawn */
     char fix[64][64];
+    int nfix_place; /* the registry's rows that place the index for the meter (meter.index_start, the index's angles
+                       of meter.posture_deg): not drawn in a meter task with effort = "strongest_held", which places
+                       the meter where the index stands under the pattern's own hold */
+    char fix_place[16][64];
     int nint, ntask;
     struct intervention iv[PLAN_MAX_INTERVENTIONS];
     struct task task[PLAN_MAX_TASKS];

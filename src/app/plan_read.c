@@ -258,7 +258,7 @@ static int read_task(const struct scene *sc, const struct scene_node *g, struct 
     static const char *const finger_keys[] = {"kind",    "name",    "draws",  "target_deg",
                                               "muscles", "act_max", "starts", NULL};
     static const char *const lateral_keys[] = {"kind", "name", "draws", "starts", NULL};
-    static const char *const meter_keys[] = {"kind", "name", "draws", "starts", "optimize", NULL};
+    static const char *const meter_keys[] = {"kind", "name", "draws", "starts", "optimize", "effort", NULL};
     static const char *const grasp_keys[] = {"kind", "name", "draws", "act_max", "objects", NULL};
     char kind[32];
     int r;
@@ -287,6 +287,11 @@ static int read_task(const struct scene *sc, const struct scene_node *g, struct 
     int optimize = 1;
     if (plan_kind_is_meter(t->kind) && (r = scene_bool(sc, g, "optimize", 1, &optimize, err))) return r;
     t->no_search = !optimize;
+    static const char *const efforts[] = {"full", "strongest_held", NULL};
+    char effort[32] = "full";
+    if (plan_kind_is_meter(t->kind) && (r = scene_str(sc, g, "effort", "full", efforts, effort, sizeof effort, err)))
+        return r;
+    t->effort_search = strcmp(effort, "strongest_held") == 0;
     if (t->kind == KIND_TIP_PINCH || t->kind == KIND_RECIPROCAL) return read_finger_task(sc, g, t, err);
     if (t->kind == KIND_GRASP) return read_grasp_task(sc, g, t, err);
     return HS_OK;

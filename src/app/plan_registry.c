@@ -58,6 +58,18 @@ static int add_shipped_hand_key(const char *data_dir, struct plan *p, const char
     return rc;
 }
 
+/* A row that places the index for the meter: meter.index_start, or an index angle of meter.posture_deg. */
+static int places_index(const struct est_row *r)
+{
+    static const char *const keys[] = {"meter.index_start",          "meter.posture_deg.MCP_flex",
+                                       "meter.posture_deg.MCP_add",  "meter.posture_deg.PIP_flex",
+                                       "meter.posture_deg.DIP_flex", NULL};
+    for (int k = 0; k < r->nkeys; k++)
+        for (int j = 0; keys[j]; j++)
+            if (strcmp(r->key[k], keys[j]) == 0) return 1;
+    return 0;
+}
+
 int plan_registry_fix(const char *data_dir, struct plan *p, struct hs_error *err)
 {
     p->nfix = 0;
@@ -69,6 +81,10 @@ int plan_registry_fix(const char *data_dir, struct plan *p, struct hs_error *err
     struct est_registry reg;
     int rc = est_load_dir(dir, &reg, err);
     if (rc) return rc;
+    p->nfix_place = 0;
+    for (int i = 0; i < reg.nrows && p->nfix_place < (int)(sizeof p->fix_place / sizeof p->fix_place[0]); i++)
+        if (places_index(&reg.row[i]))
+            snprintf(p->fix_place[p->nfix_place++], sizeof p->fix_place[0], "%s", reg.row[i].name);
     for (int i = 0; i < reg.nrows; i++) {
         const struct est_row *r = &reg.row[i];
         int fixed = 0;

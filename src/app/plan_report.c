@@ -305,14 +305,23 @@ static void tasks_section(const struct plan *p, struct sbuf *md)
                 "range); otherwise 0 N, as a reading taken while the index gives way is no usable pinch. The "
                 "stimulation is the intervention's key-pinch pattern, as in lateral_pinch, with the scene's index "
                 "hold added; the optimized pattern searches the thumb's and the index's muscles and scores 0 N when "
-                "none of its patterns held the meter.%s\n",
+                "none of its patterns held the meter.%s%s\n",
                 plan_kind_experiment(tk->kind),
                 tk->kind == KIND_KEY_METER ? "middle phalanx (radial side)" : "distal pad",
                 tk->no_search ? " Here (optimize = false) an intervention whose pattern is the optimized one runs the "
                                 "alternative pattern with the index hold instead, as the search holds the meter a few "
                                 "hundred times for each hand: its reading is that pattern's, not the free thumb's best "
                                 "(the search starts from it, among other patterns)."
-                              : "");
+                              : "",
+                tk->effort_search
+                    ? " Effort (effort = strongest_held): a clinic records the strongest pinch the patient holds, and "
+                      "an FNS patient's effort is the stimulator's command, which scales the whole pattern (the "
+                      "thumb's muscles and the index hold alike, each up to the profile's cap); so a named pattern is "
+                      "read at the strongest command (100, 80, 60, 40, 20% down to the first held, then one step "
+                      "halfway above it) whose hold keeps the index stable, the meter seated where the index stands "
+                      "under that command's hold (the registry's rows that would place the index otherwise are not "
+                      "drawn). Each run's effort (pct) and effort_holds say which command was read."
+                    : "");
         else if (tk->kind == KIND_GRASP)
             plan_sb_add(md,
                         "the palmar_dynamic grasp of %d cylinder%s (sizes and starting positions of the plan), each "

@@ -143,7 +143,8 @@ void plan_scene_text(const struct plan *p, const struct task *t, const struct in
         /* the one fusion angle the intervention's fused case needs; the meter's experiments take no seed */
         plan_sb_add(b, "fusion_angles_deg = [");
         plan_emit_number(b, iv->ip_fused ? iv->ip_angle_deg : 0.0);
-        plan_sb_add(b, "];\nstarts = %d;\n%s", (int)t->starts, t->kind == KIND_LATERAL ? "seed = 1;\n" : "");
+        plan_sb_add(b, "];\nstarts = %d;\n%s%s", (int)t->starts, t->kind == KIND_LATERAL ? "seed = 1;\n" : "",
+                    t->effort_search ? "effort = \"strongest_held\";\n" : "");
     } else {
         const struct grasp_object *o = &t->obj[k];
         plan_sb_add(b, "cases = (\n  { name = \"object\"; ");
@@ -219,6 +220,10 @@ void plan_sweep_text(const struct plan *p, const struct task *t, const struct in
         plan_sb_add(b, "base = \"scene.cfg\"; mode = \"registry\"; draws = %d;%s%s%s\nfix = [", draws,
                     cl ? " collect = " : "", cl ? cl : "", cl ? ";" : "");
         for (int k = 0; k < p->nfix; k++) plan_sb_add(b, "%s\"%s\"", k ? ", " : "", p->fix[k]);
+        /* effort = "strongest_held" places the meter where the index stands under the pattern's own hold: the rows
+         * that would place it otherwise do not reach the model there, and are not drawn */
+        for (int k = 0; t->effort_search && k < p->nfix_place; k++)
+            plan_sb_add(b, "%s\"%s\"", k || p->nfix ? ", " : "", p->fix_place[k]);
         plan_sb_add(b, "];\n");
         if (lc[0]) plan_sb_add(b, "case = \"%s\";\n", lc);
         return;

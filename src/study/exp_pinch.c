@@ -127,7 +127,7 @@ static int read_free(const struct scene *sc, struct exp_pinch_spec *sp, struct h
 static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, int tip, struct hs_error *err)
 {
     static const char *const extra[] = {
-        "meter", "index_hold", "fusion_angles_deg", "settle_s", "optimize_muscles", "starts", "eval_s", NULL};
+        "meter", "index_hold", "fusion_angles_deg", "settle_s", "optimize_muscles", "starts", "eval_s", "effort", NULL};
     const struct scene *sc = in->sc;
     const char *who = tip ? "tip_pinch" : "key_pinch";
     int r = check_root_keys(in, extra, err);
@@ -164,6 +164,10 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     if ((r = scene_num(sc, NULL, "starts", 2, 1, 64, 0, &starts, err))) return r;
     if ((r = scene_num(sc, NULL, "eval_s", fmin(5, sp->settle_s), 0.1, 5, 0, &sp->eval_s, err))) return r;
     sp->nstarts = (int)starts;
+    static const char *const efforts[] = {"full", "strongest_held", NULL};
+    char effort[32];
+    if ((r = scene_str(sc, NULL, "effort", "full", efforts, effort, sizeof effort, err))) return r;
+    sp->effort_search = !strcmp(effort, "strongest_held");
     struct environment e;
     double q[DOF_COUNT];
     if (pinch_place(sp, in->hand, &e, q))
@@ -258,31 +262,37 @@ struct pn_case {
     double fusion_rad;
 };
 
-static int report_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct hand_model *m,
-                       const struct sim *sim, const char *cn, int static_start, struct hs_error *err)
+void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct sim *sim,
+                 struct pinch_verdict *v)
 {
     const struct hand_state *s = &sim->s;
     const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = meter_reading_N(th, ix);
+    v->placed = 1;
+    v->reading_N = reading;
+    v->held = fabs(pinch_slide_m_s(sim)) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 && ix > 0;
+    v->on_pads = pinch_pad_share(s, PAD_TDP) > PN_ON_PADS && pinch_pad_share(s, sp->index_pad) > PN_ON_PADS;
+    v->stable = v->held && v->on_pads;
+    for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX; d++)
+        v->stable &= s->q_rad[d] >= m->rom_min_rad[d] && s->q_rad[d] <= m->rom_max_rad[d];
+}
+
+static int report_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct sim *sim,
+                       const struct pinch_verdict *v, const char *cn, int static_start, struct hs_error *err)
+{
+    const struct hand_state *s = &sim->s;
+    const double th = s->meter_thumb_N, ix = s->meter_index_N;
     const double slide = pinch_slide_m_s(sim);
     double moved_m = 0;
     for (int i = 0; i < 3; i++) moved_m += (s->obj.centre_m[i] - sim->env.centre_m[i]) * sim->env.meter_axis[i];
     const double tshare = pinch_pad_share(s, PAD_TDP), ishare = pinch_pad_share(s, sp->index_pad);
-    /* held: both faces pressed, within 2 % of each other, the block at rest; on_pads: the thumb's distal pad and
-     * the index pad press most of each face (the pinch asked for, not the web or another phalanx the meter slid
-     * onto); stable: held on the pads with every index joint within its physiological range */
-    const int held = fabs(slide) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 && ix > 0;
-    const int on_pads = tshare > PN_ON_PADS && ishare > PN_ON_PADS;
-    int stable = held && on_pads;
-    for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX; d++)
-        stable &= s->q_rad[d] >= m->rom_min_rad[d] && s->q_rad[d] <= m->rom_max_rad[d];
     const double dF = s->digit_force_N[0] * s->digit_force_N[0] + s->digit_force_N[1] * s->digit_force_N[1] +
                       s->digit_force_N[2] * s->digit_force_N[2];
-    int r = report(rc, cn, "pinch_force", reading, "N", err);
+    int r = report(rc, cn, "pinch_force", v->reading_N, "N", err);
     if (!r) r = report(rc, cn, "thumb_side_N", th, "N", err);
     if (!r) r = report(rc, cn, "index_side_N", ix, "N", err);
-    if (!r) r = report(rc, cn, "index_stable", stable, "bool", err);
-    if (!r) r = report(rc, cn, "meter_held", held, "bool", err);
-    if (!r) r = report(rc, cn, "on_pads", on_pads, "bool", err);
+    if (!r) r = report(rc, cn, "index_stable", v->stable, "bool", err);
+    if (!r) r = report(rc, cn, "meter_held", v->held, "bool", err);
+    if (!r) r = report(rc, cn, "on_pads", v->on_pads, "bool", err);
     if (!r) r = report(rc, cn, "thumb_pad_share", 100 * tshare, "pct", err);
     if (!r) r = report(rc, cn, "index_pad_share", 100 * ishare, "pct", err);
     if (!r) r = report(rc, cn, "meter_slide", 1e3 * moved_m, "mm", err);
@@ -300,50 +310,84 @@ static int stop_lost(void *ctx, const struct sim *sim)
     return pinch_meter_lost(sim);
 }
 
-static int hold_fuse(struct hand_model *m, double angle_rad, struct hs_error *err);
-static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct hand_model *m,
-                   const struct pn_case *k, struct hs_error *err);
-
-/* One hold: the static balance of the hand and the meter as the start where it exists, then settle_s of dynamics. */
-static int hold_case(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct pn_case *k,
-                     struct hs_error *err)
-{
-    struct hand_model *mp = malloc(sizeof *mp); /* the case's hand (the IP fused): too large for the stack */
-    if (!mp) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the case's hand");
-    *mp = *sp->m;
-    int r = k->fused ? hold_fuse(mp, k->fusion_rad, err) : HS_OK;
-    if (!r) r = hold_on(rc, sp, mp, k, err);
-    free(mp);
-    return r;
-}
-
 static int hold_fuse(struct hand_model *m, double angle_rad, struct hs_error *err)
 {
     struct surgery s = {.kind = SURGERY_FUSION, .dof = DOF_IP_FLEX, .angle_rad = angle_rad};
     return surgery_apply(m, &s, err);
 }
 
-static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct hand_model *mp,
-                   const struct pn_case *k, struct hs_error *err)
+static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct hand_model *m,
+                   const char *name, const double act[MUS_COUNT], int report, struct pinch_verdict *v,
+                   struct hs_error *err)
 {
-    const struct hand_model *m = mp;
     struct environment env;
     double q[DOF_COUNT], off = 0;
+    struct pinch_verdict mine;
+    if (!v) v = &mine;
+    memset(v, 0, sizeof *v);
     if (pinch_place(sp, m, &env, q))
-        return hs_fail(err, HS_EINTERNAL, "", 0, "meter", "the meter was placed when read");
+        return report ? hs_fail(err, HS_EINTERNAL, "", 0, "meter", "the meter was placed when read") : HS_OK;
+    v->placed = 1;
     struct static_result sr;
-    int r = statics_solve_meter(m, &env, k->act, q, &sr, &off, err);
+    int r = statics_solve_meter(m, &env, act, q, &sr, &off, err);
     if (r) return r;
     const int static_start = sr.converged;
     if (static_start) {
         memcpy(q, sr.q_rad, sizeof q);
         for (int i = 0; i < 3; i++) env.centre_m[i] += off * env.meter_axis[i];
     }
+    /* a quiet hold (a search's evaluation): no trajectory, no frame, no progress */
+    struct exp_common com = *rc->com;
+    struct run_opts opt = *rc->opt;
+    struct run_ctx quiet = *rc;
+    com.want_trajectory = 0, opt.frames.frame = NULL, opt.quiet = 1;
+    quiet.com = &com, quiet.opt = &opt;
     struct sim sim;
-    if ((r = sim_init(&sim, m, &env, q, k->act, err))) return r;
-    r = run_dynamic(rc, &sim, k->name, sp->settle_s, NULL, NULL, stop_lost, 1, err);
-    if (!r) r = report_hold(rc, sp, m, &sim, k->name, static_start, err);
+    if ((r = sim_init(&sim, m, &env, q, act, err))) return r;
+    r = run_dynamic(report ? rc : &quiet, &sim, name, sp->settle_s, NULL, NULL, stop_lost, report, err);
+    if (!r) pinch_judge(sp, m, &sim, v);
+    /* a quiet hold the model stops numerically gives no reading (v->computed = 0), and the search goes on: at t = 0
+     * the meter was seated into a pad (no gauge can be placed there); later, a pad pushed through a face. The
+     * wall-clock limit is the run's, and ends it. */
+    if (!report && r == HS_ENUMERIC && strcmp(err->key, "wall_limit_s") != 0) {
+        v->placed = sim.s.t_s > 0;
+        v->stopped = 1;
+        memset(err, 0, sizeof *err);
+        r = HS_OK;
+    }
+    if (!r && report) r = report_hold(rc, sp, &sim, v, name, static_start, err);
     sim_free(&sim);
+    return r;
+}
+
+int pinch_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const char *name, const double act[MUS_COUNT],
+               int fused, double fusion_rad, int report, struct pinch_verdict *v, struct hs_error *err)
+{
+    struct hand_model *mp = malloc(sizeof *mp); /* the case's hand (the IP fused): too large for the stack */
+    if (!mp) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the case's hand");
+    *mp = *sp->m;
+    int r = fused ? hold_fuse(mp, fusion_rad, err) : HS_OK;
+    if (!r) r = hold_on(rc, sp, mp, name, act, report, v, err);
+    free(mp);
+    return r;
+}
+
+/* A named case: its hold at its command, or (effort = "strongest_held") at its strongest held command. */
+static int hold_case(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct pn_case *k,
+                     struct hs_error *err)
+{
+    if (!sp->effort_search) return pinch_hold(rc, sp, k->name, k->act, k->fused, k->fusion_rad, 1, NULL, err);
+    double c = 1, act[MUS_COUNT];
+    int holds = 0, stops = 0;
+    int r = pinch_strongest_held(rc, sp, k->act, k->fused, k->fusion_rad, &c, &holds, &stops, err);
+    struct exp_pinch_spec *at = r ? NULL : malloc(sizeof *at);
+    if (!r && !at) r = hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the case's spec");
+    if (!r) pinch_scaled(sp, k->act, c, act, at);
+    if (!r) r = pinch_hold(rc, at, k->name, act, k->fused, k->fusion_rad, 1, NULL, err);
+    if (!r) r = report(rc, k->name, "effort", 100 * c, "pct", err);
+    if (!r) r = report(rc, k->name, "effort_holds", holds, "count", err);
+    if (!r) r = report(rc, k->name, "effort_stops", stops, "count", err);
+    free(at);
     return r;
 }
 
@@ -357,7 +401,7 @@ static void named_patterns(const struct exp_pinch_spec *sp, double named[LP_NAME
 
 static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, struct hs_error *err)
 {
-    char note[2048];
+    char note[3072];
     snprintf(
         note, sizeof note,
         "%s on the pinch meter (%.1f cm thick, %g g, free along its slide, held across it) between the thumb's "
@@ -373,10 +417,16 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         "or from the placing posture (0); the posture (deg). Named cases add the index hold to the thumb's "
         "pattern; optimized: the listed thumb and index muscles' pattern that maximises the reading of a dynamic "
         "hold with the meter held on the pads and the index within its range (eval_force, N; feasible = 0: no pattern "
-        "held it).",
+        "held it).%s",
         sp->tip ? "Tip pinch" : "Key pinch", 100 * sp->meter.thickness_m, 1e3 * sp->meter.mass_kg,
         sp->tip ? "distal pad" : (sp->index_pad == PAD_IMP ? "middle phalanx (radial side)" : "phalanx"), sp->settle_s,
-        hs_pad_name[sp->index_pad]);
+        hs_pad_name[sp->index_pad],
+        sp->effort_search ? " effort = strongest_held: each named case is read at the strongest command (effort, pct "
+                            "of its whole pattern as the hand's caps allow; 100, 80, 60, 40, 20 down to the first "
+                            "held, then one halfway above) whose hold keeps the index stable, the meter placed where "
+                            "the index stands under that command's hold (effort_holds: the holds tried, effort_stops: "
+                            "those the model could not compute or place; index_stable = 0: none held)."
+                          : "");
     out_set_table_text(rc->out, rc->com->title, note);
     double named[LP_NAMED][MUS_COUNT];
     named_patterns(sp, named);
@@ -417,7 +467,7 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
                     res.evaluations);
             return report(rc, k.name, "evaluations", res.evaluations, "count", err);
         }
-        if (!r) r = hold_case(rc, sp, &k, err);
+        if (!r) r = pinch_hold(rc, sp, k.name, k.act, 0, 0, 1, NULL, err); /* the search's own pattern, as found */
         for (int i = 0; i < sp->nfree && !r; i++) {
             const double a = res.act[sp->free_muscle[i]];
             r = report(rc, k.name, hs_muscle_abbr[sp->free_muscle[i]], fabs(a) < 1e-8 ? 0 : 100 * a, "pct", err);

@@ -30,6 +30,8 @@ struct exp_pinch_spec {
     double eval_s;   /* eval_s: the optimizer's hold per evaluation (0.1..5 s, default settle_s) */
     int nfree;       /* optimize_muscles (thumb and index) */
     int free_muscle[PN_MAX_FREE];
+    int effort_search; /* effort = "strongest_held" (1): each named case read at its strongest held command
+                          (exp_pinch_scale.c); "full" (0, the default): at its command as named */
 };
 struct exp_key_pinch_spec {
     struct exp_pinch_spec p;
@@ -97,5 +99,46 @@ struct pinch_opt_result {
 int pinch_optimize(const struct exp_pinch_spec *spec, const struct environment *env, const double q0[DOF_COUNT],
                    const double named[][MUS_COUNT], int nnamed, double dt_s, const atomic_int *cancel,
                    struct pinch_opt_result *out, struct hs_error *err);
+
+/* The verdict on a hold's end (report_hold's): held = both faces pressed, within 2 % of each other, the block
+ * slower than 0.5 mm/s; on_pads = the thumb's distal pad and the spec's index pad each press most of their face;
+ * stable = held on the pads with every index joint within its range. placed = 0: the meter could not be placed
+ * for that hold (pinch_hold; nothing else set); stopped = 1: a quiet hold the model stopped numerically (no
+ * reading; placed = 0 when at its first step, the meter seated into a pad). */
+struct pinch_verdict {
+    double reading_N;
+    int placed, held, on_pads, stable, stopped;
+};
+void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct sim *sim,
+                 struct pinch_verdict *v);
+
+/* One named case's hold (exp_pinch.c): act commanded on the case's hand (the IP fused at fusion_rad when fused),
+ * the meter placed by sp, the static balance of hand and meter as its start where it exists, settle_s of
+ * dynamics. report: reported under name through rc (trajectory and frames as the run asks), else quiet (nothing
+ * written, no frame). Its verdict into v (may be NULL). A meter that cannot be placed is HS_EINTERNAL when
+ * reported (it was placed when read), v->placed = 0 when quiet; a quiet hold's numerical stop is v->stopped
+ * (HS_OK), a reported one the run's error as for every case. */
+int pinch_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const char *name, const double act[MUS_COUNT],
+               int fused, double fusion_rad, int report, struct pinch_verdict *v, struct hs_error *err);
+
+/* effort = "strongest_held" (exp_pinch_scale.c): a clinic's pinch reading is the strongest effort the patient
+ * holds. An FNS patient's effort is the command that scales the stimulator's whole pattern, so a named case is
+ * read at the command c in (0, 1] of its pattern (each muscle at c x the activation it reaches under the hand's
+ * caps, the thumb's and the index hold's alike) whose hold the index holds (index_stable), the strongest tried, the
+ * meter placed at each command where the index stands under that command's index hold (its rest under the
+ * scaled hold, the thumb opened to the meter's thickness; placed by centre_cm and axis when the scene gives
+ * them). The commands tried: PN_EFFORT_GRID levels 1, 0.8, ..., 0.2 down to the first held, then one halfway above
+ * it; a command
+ * whose meter cannot be placed or whose hold the model stops numerically gives no reading. *scale_out: the command
+ * read (when none held: the highest that computed, reported not stable; 1 when none computed); *holds_out: the
+ * holds tried, *stops_out: those that gave no reading. */
+#define PN_EFFORT_GRID 5
+int pinch_strongest_held(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const double act[MUS_COUNT],
+                         int fused, double fusion_rad, double *scale_out, int *holds_out, int *stops_out,
+                         struct hs_error *err);
+/* The command c's pattern and placing spec: act_out[u] = c x model_activation(act[u]); out = sp with the index
+ * placed at its rest under the scaled hold (index_start = rest). */
+void pinch_scaled(const struct exp_pinch_spec *sp, const double act[MUS_COUNT], double c, double act_out[MUS_COUNT],
+                  struct exp_pinch_spec *out);
 
 #endif
