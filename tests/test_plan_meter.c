@@ -72,6 +72,9 @@ static void write_unit(const char *path, int which, const char *cs)
             "%04d\tok\t%g\tkey_pinch\t%s\tpinch_force\t%g\tN\n%04d\tok\t%g\tkey_pinch\t%s\tindex_stable\t%g\tbool\n"
             "%04d\tok\t%g\tkey_pinch\t%s\tmeter_held\t%g\tbool\n",
             v, len, cs, force, v, len, cs, stable, v, len, cs, held);
+        if (which == CLOSE) /* held in every draw; in the last two by another part of the digits than the pads */
+            n += (size_t)snprintf(text + n, sizeof text - n, "%04d\tok\t%g\tkey_pinch\t%s\ton_pads\t%d\tbool\n", v, len,
+                                  cs, v < 10);
         if (which == GIVES_WAY) /* another case of the scene, which the unit does not read */
             n += (size_t)snprintf(text + n, sizeof text - n,
                                   "%04d\tok\t%g\tkey_pinch\talternative\tpinch_force\t50\tN\n"
@@ -121,11 +124,14 @@ static void test_constructed_meter_case_ranks_as_known(void **state)
     assert_int_equal(unit[0][STEADY].nruns_failed, 1);
     assert_int_equal(unit[0][NO_PATTERN].nfailed, 0);
     /* each zero counted by why */
-    assert_int_equal(unit[0][CLOSE].n_unstable, 4);
+    assert_int_equal(unit[0][CLOSE].n_unstable, 2); /* held on the pads, an index joint out of its range */
+    assert_int_equal(unit[0][CLOSE].n_off_pads, 2);
     assert_int_equal(unit[0][GIVES_WAY].n_unstable, ND);
     assert_int_equal(unit[0][SQUEEZED].n_not_held, ND);
     assert_int_equal(unit[0][NO_PATTERN].n_no_pattern, ND);
-    assert_int_equal(unit[0][STEADY].n_unstable + unit[0][STEADY].n_not_held + unit[0][STEADY].n_no_pattern, 0);
+    assert_int_equal(unit[0][STEADY].n_unstable + unit[0][STEADY].n_not_held + unit[0][STEADY].n_no_pattern +
+                         unit[0][STEADY].n_off_pads,
+                     0);
 
     plan_summarize(&p, unit, &s);
     const struct plan_pair *sc = &s.pair[0][STEADY][CLOSE];

@@ -185,8 +185,9 @@ struct unit {
     int nfailed;
     /* a meter task's draws that score 0 N, by why (plan_finish_unit; docs/plan.md, "Pinch on the meter"): the
      * meter held but an index joint outside its range, the meter not held (squeezed out, or the faces unequal or
-     * moving), no pattern the optimizer tried held it */
-    int n_unstable, n_not_held, n_no_pattern;
+     * moving), no pattern the optimizer tried held it; and the meter held but pressed by another part of the digits
+     * than the thumb's distal pad and the task's index pad (on_pads = 0: not the pinch asked for) */
+    int n_unstable, n_not_held, n_no_pattern, n_off_pads;
     /* runs lost to a numerical stop (the run exited 3: a pad beyond its data, a state that ran away, a static solve
      * that did not converge), or whose one case was lost so (its "case NAME lost" line): that draw of the unit has
      * no figure and is left out of the comparisons it would enter (docs/plan.md, "Runs that fail") */
@@ -222,7 +223,7 @@ int plan_median_draw(const struct unit *u, int draws, double med);
  * /objectK+1 for a grasp of two objects or more (cmd_plan.c makes them so). */
 void plan_unit_rel(const struct plan *p, int t, int i, int k, char *rel, size_t n);
 /* a meter unit's raw figures per draw */
-enum { PLAN_RAW_FORCE, PLAN_RAW_STABLE, PLAN_RAW_HELD, PLAN_RAW_FEASIBLE };
+enum { PLAN_RAW_FORCE, PLAN_RAW_STABLE, PLAN_RAW_HELD, PLAN_RAW_FEASIBLE, PLAN_RAW_ON_PADS };
 
 /* One sweep's table tsv into u: the draws' parameter values and raw figures (object k of a grasp). */
 int plan_read_unit(const char *tsv, const struct task *t, const struct intervention *iv, int draws, int k,

@@ -127,11 +127,12 @@ static int write_tables(struct out *o, const struct plan *p, struct unit unit[PL
 /* a meter cell's draws that scored 0 N, by why (plan_units.c, meter_figure) */
 static void meter_zeros(const struct unit *u, struct sbuf *md)
 {
-    const int n[3] = {u->n_unstable, u->n_not_held, u->n_no_pattern};
-    static const char *const why[3] = {"index gave way", "meter not held", "no pattern held the meter"};
-    if (!n[0] && !n[1] && !n[2]) return;
+    const int n[4] = {u->n_unstable, u->n_off_pads, u->n_not_held, u->n_no_pattern};
+    static const char *const why[4] = {"index gave way", "pressed off the pads", "meter not held",
+                                       "no pattern held the meter"};
+    if (!n[0] && !n[1] && !n[2] && !n[3]) return;
     plan_sb_add(md, " (0 N in");
-    for (int k = 0, first = 1; k < 3; k++)
+    for (int k = 0, first = 1; k < 4; k++)
         if (n[k]) plan_sb_add(md, "%s %d: %s", first ? "" : ";", n[k], why[k]), first = 0;
     plan_sb_add(md, ")");
 }
@@ -171,8 +172,10 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
         if (plan_kind_is_meter(p->task[t].kind)) {
             plan_sb_add(
                 md, " A pinch on the meter counts only with the index stable: a draw whose index gave way (a joint "
-                    "outside its range), whose meter was not held (squeezed out, faces unequal or still moving) or "
-                    "whose optimization found no pattern that held the meter scores 0 N, and the cell says how many.");
+                    "outside its range), whose meter was pressed off the pads (held by another part of the digits than "
+                    "the thumb's distal pad and the task's index pad: not the pinch asked for), whose meter was not "
+                    "held (squeezed out, faces unequal or still moving) or whose optimization found no pattern that "
+                    "held the meter scores 0 N, and the cell says how many.");
             break;
         }
     plan_sb_add(md, "\n\n");

@@ -156,9 +156,9 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
             if (!strcmp(q, "force")) av[0] = x;
             if (!strcmp(q, "ip_stable")) av[1] = x;
         } else if (plan_kind_is_meter(t->kind)) {
-            static const char *const mq[] = {"pinch_force", "index_stable", "meter_held", "feasible"};
+            static const char *const mq[] = {"pinch_force", "index_stable", "meter_held", "feasible", "on_pads"};
             if (strcmp(cs, lc) != 0) continue;
-            for (int m = 0; m < 4; m++)
+            for (int m = 0; m < 5; m++)
                 if (!strcmp(q, mq[m])) av[m] = x;
         } else if (t->kind == KIND_GRASP) {
             if (!strcmp(q, "success")) av[k] = x;
@@ -180,7 +180,7 @@ int plan_read_unit(const char *tsv, const struct task *t, const struct intervent
  * (index_stable: the meter held, its faces within 2 % and at rest, every index joint within its range), else 0 N:
  * a reading taken while the index gives way, or with the meter squeezed out or still moving, is no usable pinch,
  * and an optimized case none of whose patterns held the meter (feasible = 0, no force reported) has none either.
- * Each zero is counted by why (u->n_unstable, n_not_held, n_no_pattern). NaN when the run reported neither a
+ * Each zero is counted by why (u->n_unstable, n_off_pads, n_not_held, n_no_pattern). NaN when the run reported neither a
  * force nor feasible = 0 (it failed, or its table lacks the rows). */
 static double meter_figure(const double *av, struct unit *u)
 {
@@ -190,7 +190,8 @@ static double meter_figure(const double *av, struct unit *u)
     }
     if (!isfinite(av[PLAN_RAW_FORCE]) || !isfinite(av[PLAN_RAW_STABLE])) return NAN;
     if (av[PLAN_RAW_STABLE] == 1) return av[PLAN_RAW_FORCE];
-    if (av[PLAN_RAW_HELD] == 1) u->n_unstable++;
+    if (av[PLAN_RAW_HELD] == 1 && av[PLAN_RAW_ON_PADS] == 0) u->n_off_pads++;
+    else if (av[PLAN_RAW_HELD] == 1) u->n_unstable++;
     else u->n_not_held++;
     return 0;
 }

@@ -230,16 +230,18 @@ static void task_counts(const struct task *tk, const struct unit unit[PLAN_MAX_T
         plan_sb_add(md,
                     " The model gave no usable pinch on the meter under any intervention, in any version of the hand, "
                     "so it cannot rank them on this reading.");
-    int unstable = 0, not_held = 0, no_pattern = 0;
+    int unstable = 0, off_pads = 0, not_held = 0, no_pattern = 0;
     for (int i = 0; i < NI; i++)
-        unstable += unit[t][i].n_unstable, not_held += unit[t][i].n_not_held, no_pattern += unit[t][i].n_no_pattern;
-    if (unstable + not_held + no_pattern) {
-        const int nz[3] = {unstable, not_held, no_pattern};
-        static const char *const why[3] = {"the index gave way in", "the meter was not held in",
-                                           "no stimulation pattern tried held it in"};
+        unstable += unit[t][i].n_unstable, off_pads += unit[t][i].n_off_pads, not_held += unit[t][i].n_not_held,
+            no_pattern += unit[t][i].n_no_pattern;
+    if (unstable + off_pads + not_held + no_pattern) {
+        const int nz[4] = {unstable, off_pads, not_held, no_pattern};
+        static const char *const why[4] = {"the index gave way in",
+                                           "the meter was pressed by another part of the digits than the two pads in",
+                                           "the meter was not held in", "no stimulation pattern tried held it in"};
         plan_sb_add(md, " Of the task's %d runs, %d count as no usable pinch (0 N):", runs,
-                    unstable + not_held + no_pattern);
-        for (int z = 0, sep = 0; z < 3; z++)
+                    unstable + off_pads + not_held + no_pattern);
+        for (int z = 0, sep = 0; z < 4; z++)
             if (nz[z]) { plan_sb_add(md, "%s %s %d", sep++ ? "," : "", why[z], nz[z]); }
         plan_sb_add(md, ".");
     }
