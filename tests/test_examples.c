@@ -154,7 +154,7 @@ static void test_palmar_grasp_sweep_has_no_failed_variant(void **state)
  * it as not held. A run that stops numerically (exit 3: in the meter tasks, a pad that starts or goes beyond its
  * data) is a lost draw of its unit: every other failure line on stderr must be one of those, and PLAN.md's bottom
  * line must count as many ("In N of the task's R runs the model stopped numerically", summed over its tasks). No
- * run may fail otherwise. */
+ * run may fail otherwise. And the two meter tasks rank: each has a pair whose difference is clear. */
 static void test_plan_example_every_run_succeeds_or_is_a_grasp_outcome(void **state)
 {
     (void)state;
@@ -192,6 +192,20 @@ static void test_plan_example_every_run_succeeds_or_is_a_grasp_outcome(void **st
     if (nunreach > 0) assert_non_null(strstr(plan, "counted as not held"));
     else assert_null(strstr(plan, "counted as not held"));
     free(plan);
+    /* the pinch tasks on the meter rank the interventions (issue 33): in each, some pair differs clearly, which with
+     * every reading 0 N (the full command's holds on this hand) none did */
+    char *cmp = slurp(out, "comparisons.tsv");
+    static const char *const meter[2] = {"key_pinch_meter", "tip_pinch_meter"};
+    for (int t = 0; t < 2; t++) {
+        int clear = 0;
+        for (const char *at = cmp; (at = strstr(at, meter[t])) != NULL; at++) {
+            const char *eol = strchr(at, '\n');
+            const char *v = strstr(at, "\ta_better\n"), *w = strstr(at, "\tb_better\n");
+            clear += (at == cmp || at[-1] == '\n') && ((v && (!eol || v < eol)) || (w && (!eol || w < eol)));
+        }
+        if (!clear) fail_msg("%s: no pair of interventions differs clearly (comparisons.tsv)", meter[t]);
+    }
+    free(cmp);
 }
 
 /* make reproduce (scripts/reproduce, what make demo runs too, without frames): exit 0, and no static

@@ -70,15 +70,17 @@ static void test_caps_then_scale(void **state)
     assert_int_equal(sp.index_rest, 0); /* the spec given is left as it was */
 }
 
-/* one quiet hold at command c: is the index stable? */
-static int stable_at(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const double act[MUS_COUNT], double c)
+/* one quiet hold at command c: is the index stable? its reading into *N (may be NULL) */
+static int stable_at(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const double act[MUS_COUNT], double c,
+                     double *N)
 {
     struct exp_pinch_spec at;
     double a[MUS_COUNT];
     pinch_scaled(sp, act, c, a, &at);
     struct pinch_verdict v;
     struct hs_error err = {0};
-    assert_int_equal(pinch_hold(rc, &at, "check", a, 0, 0, 0, &v, &err), HS_OK);
+    assert_int_equal(pinch_hold(rc, &at, "check", a, 0, 0, 0, &v, NULL, &err), HS_OK);
+    if (N) *N = v.reading_N;
     return v.placed && !v.stopped && v.stable;
 }
 
@@ -94,16 +96,22 @@ static void test_search_reads_the_strongest_held_command(void **state)
     double named[LP_NAMED][MUS_COUNT], act[MUS_COUNT];
     lateral_named_patterns(named);
     for (int u = 0; u < MUS_COUNT; u++) act[u] = named[2][u] + sp.hold_act[u]; /* the alternative with the hold */
-    double c = -1;
-    int holds = 0, stops = 0;
+    static struct pinch_found f;
     struct hs_error err = {0};
-    assert_int_equal(pinch_strongest_held(&rc, &sp, act, 0, 0, &c, &holds, &stops, &err), HS_OK);
+    assert_int_equal(pinch_strongest_held(&rc, &sp, act, 0, 0, &f, &err), HS_OK);
+    const double c = f.scale;
+    const int holds = f.holds;
+    assert_int_equal(f.stops, 0);
+    assert_true(f.have_end && f.verdict.stable); /* the hold kept is the one read */
     const double step = 1.0 / PN_EFFORT_GRID;
     assert_true(c > step / 4 && c < 1 - step / 4);
-    assert_true(stable_at(&rc, &sp, act, c));
-    for (int j = PN_EFFORT_GRID; j * step > c + 1e-9; j--) assert_false(stable_at(&rc, &sp, act, j * step));
+    double N = -1;
+    assert_true(stable_at(&rc, &sp, act, c, &N));
+    assert_true(N > 0.1);
+    assert_float_equal(f.verdict.reading_N, N, 0); /* the search's hold is the one a hold of its own gives */
+    for (int j = PN_EFFORT_GRID; j * step > c + 1e-9; j--) assert_false(stable_at(&rc, &sp, act, j * step, NULL));
     const double level = round(c / step) * step;
-    if (fabs(c - level) < 1e-9) assert_false(stable_at(&rc, &sp, act, c + step / 2)); /* the halfway step above */
+    if (fabs(c - level) < 1e-9) assert_false(stable_at(&rc, &sp, act, c + step / 2, NULL)); /* the halfway step */
     /* the holds tried: the levels from the top down to c's, and the halfway step */
     assert_int_equal(holds, PN_EFFORT_GRID - (int)floor(c / step + 1e-9) + 1 + (fabs(c - level) < 1e-9 ? 1 : 0));
 }

@@ -262,28 +262,35 @@ struct pn_case {
     double fusion_rad;
 };
 
-void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct sim *sim,
-                 struct pinch_verdict *v)
+/* the meter's speed along its slide (m/s, + toward the thumb) at state s */
+static double slide_m_s(const struct hand_state *s, const struct environment *env)
 {
-    const struct hand_state *s = &sim->s;
+    const double *v = s->obj.vel_m_s, *a = env->meter_axis;
+    return v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
+}
+
+void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct hand_state *s,
+                 const struct environment *env, struct pinch_verdict *v)
+{
     const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = meter_reading_N(th, ix);
     v->placed = 1;
     v->reading_N = reading;
-    v->held = fabs(pinch_slide_m_s(sim)) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 && ix > 0;
+    v->held = fabs(slide_m_s(s, env)) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 && ix > 0;
     v->on_pads = pinch_pad_share(s, PAD_TDP) > PN_ON_PADS && pinch_pad_share(s, sp->index_pad) > PN_ON_PADS;
     v->stable = v->held && v->on_pads;
     for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX; d++)
         v->stable &= s->q_rad[d] >= m->rom_min_rad[d] && s->q_rad[d] <= m->rom_max_rad[d];
 }
 
-static int report_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct sim *sim,
-                       const struct pinch_verdict *v, const char *cn, int static_start, struct hs_error *err)
+int pinch_report_end(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const char *cn,
+                     const struct pinch_end *e, const struct pinch_verdict *v, struct hs_error *err)
 {
-    const struct hand_state *s = &sim->s;
+    const struct hand_state *s = &e->s;
     const double th = s->meter_thumb_N, ix = s->meter_index_N;
-    const double slide = pinch_slide_m_s(sim);
+    const double slide = slide_m_s(s, &e->env);
+    const int static_start = e->static_start;
     double moved_m = 0;
-    for (int i = 0; i < 3; i++) moved_m += (s->obj.centre_m[i] - sim->env.centre_m[i]) * sim->env.meter_axis[i];
+    for (int i = 0; i < 3; i++) moved_m += (s->obj.centre_m[i] - e->env.centre_m[i]) * e->env.meter_axis[i];
     const double tshare = pinch_pad_share(s, PAD_TDP), ishare = pinch_pad_share(s, sp->index_pad);
     const double dF = s->digit_force_N[0] * s->digit_force_N[0] + s->digit_force_N[1] * s->digit_force_N[1] +
                       s->digit_force_N[2] * s->digit_force_N[2];
@@ -318,7 +325,7 @@ static int hold_fuse(struct hand_model *m, double angle_rad, struct hs_error *er
 
 static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct hand_model *m,
                    const char *name, const double act[MUS_COUNT], int report, struct pinch_verdict *v,
-                   struct hs_error *err)
+                   struct pinch_end *end, struct hs_error *err)
 {
     struct environment env;
     double q[DOF_COUNT], off = 0;
@@ -345,7 +352,7 @@ static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, co
     struct sim sim;
     if ((r = sim_init(&sim, m, &env, q, act, err))) return r;
     r = run_dynamic(report ? rc : &quiet, &sim, name, sp->settle_s, NULL, NULL, stop_lost, report, err);
-    if (!r) pinch_judge(sp, m, &sim, v);
+    if (!r) pinch_judge(sp, m, &sim.s, &sim.env, v);
     /* a quiet hold the model stops numerically gives no reading (v->computed = 0), and the search goes on: at t = 0
      * the meter was seated into a pad (no gauge can be placed there); later, a pad pushed through a face. The
      * wall-clock limit is the run's, and ends it. */
@@ -355,39 +362,52 @@ static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, co
         memset(err, 0, sizeof *err);
         r = HS_OK;
     }
-    if (!r && report) r = report_hold(rc, sp, &sim, v, name, static_start, err);
+    if (!r && (report || end) && !v->stopped) {
+        struct pinch_end *e = end ? end : malloc(sizeof *e);
+        if (!e) r = hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the hold's end");
+        else {
+            e->s = sim.s, e->env = sim.env, e->static_start = static_start;
+            if (report) r = pinch_report_end(rc, sp, name, e, v, err);
+            if (!end) free(e);
+        }
+    }
     sim_free(&sim);
     return r;
 }
 
 int pinch_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const char *name, const double act[MUS_COUNT],
-               int fused, double fusion_rad, int report, struct pinch_verdict *v, struct hs_error *err)
+               int fused, double fusion_rad, int report, struct pinch_verdict *v, struct pinch_end *end,
+               struct hs_error *err)
 {
     struct hand_model *mp = malloc(sizeof *mp); /* the case's hand (the IP fused): too large for the stack */
     if (!mp) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the case's hand");
     *mp = *sp->m;
     int r = fused ? hold_fuse(mp, fusion_rad, err) : HS_OK;
-    if (!r) r = hold_on(rc, sp, mp, name, act, report, v, err);
+    if (!r) r = hold_on(rc, sp, mp, name, act, report, v, end, err);
     free(mp);
     return r;
 }
 
-/* A named case: its hold at its command, or (effort = "strongest_held") at its strongest held command. */
+/* A named case: its hold at its command, or (effort = "strongest_held") at its strongest held command: the search's
+ * own hold of that command, whose end is reported as it is when the run records no trajectory and draws no frame
+ * (the same steps a reported hold takes), else that hold again, recorded. */
 static int hold_case(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const struct pn_case *k,
                      struct hs_error *err)
 {
-    if (!sp->effort_search) return pinch_hold(rc, sp, k->name, k->act, k->fused, k->fusion_rad, 1, NULL, err);
-    double c = 1, act[MUS_COUNT];
-    int holds = 0, stops = 0;
-    int r = pinch_strongest_held(rc, sp, k->act, k->fused, k->fusion_rad, &c, &holds, &stops, err);
-    struct exp_pinch_spec *at = r ? NULL : malloc(sizeof *at);
-    if (!r && !at) r = hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the case's spec");
-    if (!r) pinch_scaled(sp, k->act, c, act, at);
-    if (!r) r = pinch_hold(rc, at, k->name, act, k->fused, k->fusion_rad, 1, NULL, err);
-    if (!r) r = report(rc, k->name, "effort", 100 * c, "pct", err);
-    if (!r) r = report(rc, k->name, "effort_holds", holds, "count", err);
-    if (!r) r = report(rc, k->name, "effort_stops", stops, "count", err);
-    free(at);
+    if (!sp->effort_search) return pinch_hold(rc, sp, k->name, k->act, k->fused, k->fusion_rad, 1, NULL, NULL, err);
+    struct pinch_found *f = malloc(sizeof *f);
+    struct exp_pinch_spec *at = malloc(sizeof *at);
+    int r = f && at ? HS_OK : hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the case's search");
+    if (!r) r = pinch_strongest_held(rc, sp, k->act, k->fused, k->fusion_rad, f, err);
+    double act[MUS_COUNT];
+    if (!r) pinch_scaled(sp, k->act, f->scale, act, at);
+    if (!r && f->have_end && !rc->com->want_trajectory && !rc->opt->frames.frame)
+        r = pinch_report_end(rc, at, k->name, &f->end, &f->verdict, err);
+    else if (!r) r = pinch_hold(rc, at, k->name, act, k->fused, k->fusion_rad, 1, NULL, NULL, err);
+    if (!r) r = report(rc, k->name, "effort", 100 * f->scale, "pct", err);
+    if (!r) r = report(rc, k->name, "effort_holds", f->holds, "count", err);
+    if (!r) r = report(rc, k->name, "effort_stops", f->stops, "count", err);
+    free(at), free(f);
     return r;
 }
 
@@ -467,7 +487,7 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
                     res.evaluations);
             return report(rc, k.name, "evaluations", res.evaluations, "count", err);
         }
-        if (!r) r = pinch_hold(rc, sp, k.name, k.act, 0, 0, 1, NULL, err); /* the search's own pattern, as found */
+        if (!r) r = pinch_hold(rc, sp, k.name, k.act, 0, 0, 1, NULL, NULL, err); /* the search's pattern, as found */
         for (int i = 0; i < sp->nfree && !r; i++) {
             const double a = res.act[sp->free_muscle[i]];
             r = report(rc, k.name, hs_muscle_abbr[sp->free_muscle[i]], fabs(a) < 1e-8 ? 0 : 100 * a, "pct", err);

@@ -109,17 +109,29 @@ struct pinch_verdict {
     double reading_N;
     int placed, held, on_pads, stable, stopped;
 };
-void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct sim *sim,
-                 struct pinch_verdict *v);
+void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct hand_state *s,
+                 const struct environment *env, struct pinch_verdict *v);
+/* What a hold's report reads: its end state, its environment (the meter's place), whether it started from the
+ * static balance. */
+struct pinch_end {
+    struct hand_state s;
+    struct environment env;
+    int static_start;
+};
+/* The case's figures of a hold's end (pinch_force, the faces, index_stable, ..., the posture) under name. */
+int pinch_report_end(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const char *name,
+                     const struct pinch_end *e, const struct pinch_verdict *v, struct hs_error *err);
 
 /* One named case's hold (exp_pinch.c): act commanded on the case's hand (the IP fused at fusion_rad when fused),
  * the meter placed by sp, the static balance of hand and meter as its start where it exists, settle_s of
  * dynamics. report: reported under name through rc (trajectory and frames as the run asks), else quiet (nothing
- * written, no frame). Its verdict into v (may be NULL). A meter that cannot be placed is HS_EINTERNAL when
+ * written, no frame). Its verdict into v (may be NULL), its end into end (may be NULL; set when the hold
+ * computed: v->placed and not v->stopped). A meter that cannot be placed is HS_EINTERNAL when
  * reported (it was placed when read), v->placed = 0 when quiet; a quiet hold's numerical stop is v->stopped
  * (HS_OK), a reported one the run's error as for every case. */
 int pinch_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const char *name, const double act[MUS_COUNT],
-               int fused, double fusion_rad, int report, struct pinch_verdict *v, struct hs_error *err);
+               int fused, double fusion_rad, int report, struct pinch_verdict *v, struct pinch_end *end,
+               struct hs_error *err);
 
 /* effort = "strongest_held" (exp_pinch_scale.c): a clinic's pinch reading is the strongest effort the patient
  * holds. An FNS patient's effort is the command that scales the stimulator's whole pattern, so a named case is
@@ -128,14 +140,18 @@ int pinch_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const 
  * meter placed at each command where the index stands under that command's index hold (its rest under the
  * scaled hold, the thumb opened to the meter's thickness; placed by centre_cm and axis when the scene gives
  * them). The commands tried: PN_EFFORT_GRID levels 1, 0.8, ..., 0.2 down to the first held, then one halfway above
- * it; a command
- * whose meter cannot be placed or whose hold the model stops numerically gives no reading. *scale_out: the command
- * read (when none held: the highest that computed, reported not stable; 1 when none computed); *holds_out: the
- * holds tried, *stops_out: those that gave no reading. */
+ * it; a command whose meter cannot be placed or whose hold the model stops numerically gives no reading. */
 #define PN_EFFORT_GRID 5
+struct pinch_found {
+    double scale; /* the command read; when none held, the strongest that computed (1 when none computed) */
+    int holds;    /* the holds tried */
+    int stops;    /* those that gave no reading */
+    int have_end; /* 1: end and verdict are that command's hold (0: no command computed) */
+    struct pinch_verdict verdict;
+    struct pinch_end end;
+};
 int pinch_strongest_held(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const double act[MUS_COUNT],
-                         int fused, double fusion_rad, double *scale_out, int *holds_out, int *stops_out,
-                         struct hs_error *err);
+                         int fused, double fusion_rad, struct pinch_found *out, struct hs_error *err);
 /* The command c's pattern and placing spec: act_out[u] = c x model_activation(act[u]); out = sp with the index
  * placed at its rest under the scaled hold (index_start = rest). */
 void pinch_scaled(const struct exp_pinch_spec *sp, const double act[MUS_COUNT], double c, double act_out[MUS_COUNT],

@@ -28,48 +28,50 @@ void pinch_scaled(const struct exp_pinch_spec *sp, const double act[MUS_COUNT], 
     out->index_rest = 1;
 }
 
-/* One command's hold, quiet: its verdict, counted in *holds. */
+/* One command's hold, quiet: its verdict and end, counted in out->holds (and out->stops when it gave no reading). */
 static int try_command(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const double act[MUS_COUNT],
-                       int fused, double fusion_rad, double c, struct exp_pinch_spec *at, int *holds,
-                       struct pinch_verdict *v, struct hs_error *err)
+                       int fused, double fusion_rad, double c, struct exp_pinch_spec *at, struct pinch_found *out,
+                       struct pinch_verdict *v, struct pinch_end *end, struct hs_error *err)
 {
     double a[MUS_COUNT];
     pinch_scaled(sp, act, c, a, at);
-    ++*holds;
-    return pinch_hold(rc, at, "effort", a, fused, fusion_rad, 0, v, err);
+    out->holds++;
+    int r = pinch_hold(rc, at, "effort", a, fused, fusion_rad, 0, v, end, err);
+    if (!r && (!v->placed || v->stopped)) out->stops++;
+    return r;
+}
+
+/* keep command c's hold as the one read */
+static void keep(struct pinch_found *out, double c, const struct pinch_verdict *v, const struct pinch_end *end)
+{
+    out->scale = c, out->have_end = 1, out->verdict = *v, out->end = *end;
 }
 
 int pinch_strongest_held(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const double act[MUS_COUNT],
-                         int fused, double fusion_rad, double *scale_out, int *holds_out, int *stops_out,
-                         struct hs_error *err)
+                         int fused, double fusion_rad, struct pinch_found *out, struct hs_error *err)
 {
     struct exp_pinch_spec *at = malloc(sizeof *at);
-    if (!at) return hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the effort's spec");
+    struct pinch_end *end = malloc(sizeof *end);
+    int r = at && end ? HS_OK : hs_fail(err, HS_EINTERNAL, "", 0, "", "out of memory for the effort's search");
     const double step = 1.0 / PN_EFFORT_GRID;
-    double best_c = 0, best_N = -1, top_c = 0; /* the best stable hold; the highest command that computed */
     struct pinch_verdict v;
-    int r = HS_OK;
-    *holds_out = *stops_out = 0;
-    /* the grid from the full command down (1, 1 - step, ..., step), to the first the index holds */
-    for (int j = PN_EFFORT_GRID; j >= 1 && !r; j--) {
+    int held = 0;
+    out->scale = 1, out->holds = out->stops = out->have_end = 0;
+    /* the grid from the full command down (1, 1 - step, ..., step), to the first the index holds; until one holds,
+     * the strongest command that computed is kept (reported, not stable, when none holds) */
+    for (int j = PN_EFFORT_GRID; j >= 1 && !r && !held; j--) {
         const double c = j * step;
-        r = try_command(rc, sp, act, fused, fusion_rad, c, at, holds_out, &v, err);
-        if (r) break;
-        if (!v.placed || v.stopped) ++*stops_out;
-        else if (top_c == 0) top_c = c;
-        if (v.placed && !v.stopped && v.stable) {
-            best_c = c, best_N = v.reading_N;
-            break; /* the strongest command of the grid that the index holds */
-        }
+        r = try_command(rc, sp, act, fused, fusion_rad, c, at, out, &v, end, err);
+        const int computed = !r && v.placed && !v.stopped;
+        held = computed && v.stable;
+        if (computed && (held || !out->have_end)) keep(out, c, &v, end);
     }
-    /* halfway toward the next level above the best, where the reading is higher if the index still holds */
-    if (!r && best_N >= 0 && best_c < 1 - 1e-9) {
-        const double c = best_c + step / 2;
-        r = try_command(rc, sp, act, fused, fusion_rad, c, at, holds_out, &v, err);
-        if (!r && (!v.placed || v.stopped)) ++*stops_out;
-        if (!r && v.placed && !v.stopped && v.stable) best_c = c, best_N = v.reading_N;
+    /* halfway toward the next level above it, where the reading is higher if the index still holds */
+    if (!r && held && out->scale < 1 - 1e-9) {
+        const double c = out->scale + step / 2;
+        r = try_command(rc, sp, act, fused, fusion_rad, c, at, out, &v, end, err);
+        if (!r && v.placed && !v.stopped && v.stable) keep(out, c, &v, end);
     }
-    free(at);
-    *scale_out = best_N >= 0 ? best_c : top_c > 0 ? top_c : 1;
+    free(at), free(end);
     return r;
 }
