@@ -113,7 +113,7 @@ static void test_search_reads_the_strongest_held_command(void **state)
     const double level = round(c / step) * step;
     if (fabs(c - level) < 1e-9) assert_false(stable_at(&rc, &sp, act, c + step / 2, NULL)); /* the halfway step */
     /* the holds tried: the levels from the top down to c's, and the halfway step */
-    assert_int_equal(holds, PN_EFFORT_GRID - (int)floor(c / step + 1e-9) + 1 + (fabs(c - level) < 1e-9 ? 1 : 0));
+    assert_int_equal(holds, PN_EFFORT_GRID - (int)floor(c / step + 1e-9) + 2); /* c < 1: the halfway step too */
 }
 
 static void test_bad_effort_refused(void **state)

@@ -320,7 +320,7 @@ static void tasks_section(const struct plan *p, struct sbuf *md)
                     ? " Effort (effort = strongest_held): a clinic records the strongest pinch the patient holds, and "
                       "an FNS patient's effort is the stimulator's command, which scales the whole pattern (the "
                       "thumb's muscles and the index hold alike, each up to the profile's cap); so a named pattern is "
-                      "read at the strongest command (100, 80, 60, 40, 20% down to the first held, then one step "
+                      "read at the strongest command (100, 75, 50, 25% down to the first held, then one step "
                       "halfway above it) whose hold keeps the index stable, the meter seated where the index stands "
                       "under that command's hold (the registry's rows that would place the index otherwise are not "
                       "drawn). Each run's effort (pct) and effort_holds say which command was read."

@@ -442,7 +442,7 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         sp->tip ? "distal pad" : (sp->index_pad == PAD_IMP ? "middle phalanx (radial side)" : "phalanx"), sp->settle_s,
         hs_pad_name[sp->index_pad],
         sp->effort_search ? " effort = strongest_held: each named case is read at the strongest command (effort, pct "
-                            "of its whole pattern as the hand's caps allow; 100, 80, 60, 40, 20 down to the first "
+                            "of its whole pattern as the hand's caps allow; 100, 75, 50, 25 down to the first "
                             "held, then one halfway above) whose hold keeps the index stable, the meter placed where "
                             "the index stands under that command's hold (effort_holds: the holds tried, effort_stops: "
                             "those the model could not compute or place; index_stable = 0: none held)."

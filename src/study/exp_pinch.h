@@ -139,9 +139,9 @@ int pinch_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp, const 
  * caps, the thumb's and the index hold's alike) whose hold the index holds (index_stable), the strongest tried, the
  * meter placed at each command where the index stands under that command's index hold (its rest under the
  * scaled hold, the thumb opened to the meter's thickness; placed by centre_cm and axis when the scene gives
- * them). The commands tried: PN_EFFORT_GRID levels 1, 0.8, ..., 0.2 down to the first held, then one halfway above
+ * them). The commands tried: PN_EFFORT_GRID levels 1, 0.75, 0.5, 0.25 down to the first held, then one halfway above
  * it; a command whose meter cannot be placed or whose hold the model stops numerically gives no reading. */
-#define PN_EFFORT_GRID 5
+#define PN_EFFORT_GRID 4
 struct pinch_found {
     double scale; /* the command read; when none held, the strongest that computed (1 when none computed) */
     int holds;    /* the holds tried */
