@@ -93,6 +93,8 @@ struct task {
     struct grasp_object obj[PLAN_MAX_OBJECTS];
     int no_search; /* a meter task's optimize = false (1; default 0): the alternative pattern where an intervention's
                       pattern is the optimized one (plan_task_pattern) */
+    int effort_search; /* a meter task's effort = "strongest_held" (1; default "full", 0): each named pattern read at
+                          its strongest held command (the experiment's effort key; docs/plan.md) */
 };
 
 struct plan {
@@ -103,6 +105,10 @@ struct plan {
     int registry; /* 1: the plan names no parameters, its units draw the registry of estimates */
     int nfix;     /* the registry's rows the profile fixes (it states their keys), not drawn */
     char fix[64][64];
+    int nfix_place; /* the registry's rows that place the index for the meter (meter.index_start, the index's angles
+                       of meter.posture_deg): not drawn in a meter task with effort = "strongest_held", which places
+                       the meter where the index stands under the pattern's own hold */
+    char fix_place[16][64];
     int nint, ntask;
     struct intervention iv[PLAN_MAX_INTERVENTIONS];
     struct task task[PLAN_MAX_TASKS];
@@ -179,8 +185,9 @@ struct unit {
     int nfailed;
     /* a meter task's draws that score 0 N, by why (plan_finish_unit; docs/plan.md, "Pinch on the meter"): the
      * meter held but an index joint outside its range, the meter not held (squeezed out, or the faces unequal or
-     * moving), no pattern the optimizer tried held it */
-    int n_unstable, n_not_held, n_no_pattern;
+     * moving), no pattern the optimizer tried held it; and the meter held but pressed by another part of the digits
+     * than the thumb's distal pad and the task's index pad (on_pads = 0: not the pinch asked for) */
+    int n_unstable, n_not_held, n_no_pattern, n_off_pads;
     /* runs lost to a numerical stop (the run exited 3: a pad beyond its data, a state that ran away, a static solve
      * that did not converge), or whose one case was lost so (its "case NAME lost" line): that draw of the unit has
      * no figure and is left out of the comparisons it would enter (docs/plan.md, "Runs that fail") */
@@ -216,7 +223,7 @@ int plan_median_draw(const struct unit *u, int draws, double med);
  * /objectK+1 for a grasp of two objects or more (cmd_plan.c makes them so). */
 void plan_unit_rel(const struct plan *p, int t, int i, int k, char *rel, size_t n);
 /* a meter unit's raw figures per draw */
-enum { PLAN_RAW_FORCE, PLAN_RAW_STABLE, PLAN_RAW_HELD, PLAN_RAW_FEASIBLE };
+enum { PLAN_RAW_FORCE, PLAN_RAW_STABLE, PLAN_RAW_HELD, PLAN_RAW_FEASIBLE, PLAN_RAW_ON_PADS };
 
 /* One sweep's table tsv into u: the draws' parameter values and raw figures (object k of a grasp). */
 int plan_read_unit(const char *tsv, const struct task *t, const struct intervention *iv, int draws, int k,

@@ -127,11 +127,12 @@ static int write_tables(struct out *o, const struct plan *p, struct unit unit[PL
 /* a meter cell's draws that scored 0 N, by why (plan_units.c, meter_figure) */
 static void meter_zeros(const struct unit *u, struct sbuf *md)
 {
-    const int n[3] = {u->n_unstable, u->n_not_held, u->n_no_pattern};
-    static const char *const why[3] = {"index gave way", "meter not held", "no pattern held the meter"};
-    if (!n[0] && !n[1] && !n[2]) return;
+    const int n[4] = {u->n_unstable, u->n_off_pads, u->n_not_held, u->n_no_pattern};
+    static const char *const why[4] = {"index gave way", "pressed off the pads", "meter not held",
+                                       "no pattern held the meter"};
+    if (!n[0] && !n[1] && !n[2] && !n[3]) return;
     plan_sb_add(md, " (0 N in");
-    for (int k = 0, first = 1; k < 3; k++)
+    for (int k = 0, first = 1; k < 4; k++)
         if (n[k]) plan_sb_add(md, "%s %d: %s", first ? "" : ";", n[k], why[k]), first = 0;
     plan_sb_add(md, ")");
 }
@@ -171,8 +172,10 @@ static void figures_table(const struct plan *p, struct unit unit[PLAN_MAX_TASKS]
         if (plan_kind_is_meter(p->task[t].kind)) {
             plan_sb_add(
                 md, " A pinch on the meter counts only with the index stable: a draw whose index gave way (a joint "
-                    "outside its range), whose meter was not held (squeezed out, faces unequal or still moving) or "
-                    "whose optimization found no pattern that held the meter scores 0 N, and the cell says how many.");
+                    "outside its range), whose meter was pressed off the pads (held by another part of the digits than "
+                    "the thumb's distal pad and the task's index pad: not the pinch asked for), whose meter was not "
+                    "held (squeezed out, faces unequal or still moving) or whose optimization found no pattern that "
+                    "held the meter scores 0 N, and the cell says how many.");
             break;
         }
     plan_sb_add(md, "\n\n");
@@ -305,14 +308,23 @@ static void tasks_section(const struct plan *p, struct sbuf *md)
                 "range); otherwise 0 N, as a reading taken while the index gives way is no usable pinch. The "
                 "stimulation is the intervention's key-pinch pattern, as in lateral_pinch, with the scene's index "
                 "hold added; the optimized pattern searches the thumb's and the index's muscles and scores 0 N when "
-                "none of its patterns held the meter.%s\n",
+                "none of its patterns held the meter.%s%s\n",
                 plan_kind_experiment(tk->kind),
                 tk->kind == KIND_KEY_METER ? "middle phalanx (radial side)" : "distal pad",
                 tk->no_search ? " Here (optimize = false) an intervention whose pattern is the optimized one runs the "
                                 "alternative pattern with the index hold instead, as the search holds the meter a few "
                                 "hundred times for each hand: its reading is that pattern's, not the free thumb's best "
                                 "(the search starts from it, among other patterns)."
-                              : "");
+                              : "",
+                tk->effort_search
+                    ? " Effort (effort = strongest_held): a clinic records the strongest pinch the patient holds, and "
+                      "an FNS patient's effort is the stimulator's command, which scales the whole pattern (the "
+                      "thumb's muscles and the index hold alike, each up to the profile's cap); so a named pattern is "
+                      "read at the strongest command (100, 75, 50, 25% down to the first held, then one step "
+                      "halfway above it) whose hold keeps the index stable, the meter seated where the index stands "
+                      "under that command's hold (the registry's rows that would place the index otherwise are not "
+                      "drawn). Each run's effort (pct) and effort_holds say which command was read."
+                    : "");
         else if (tk->kind == KIND_GRASP)
             plan_sb_add(md,
                         "the palmar_dynamic grasp of %d cylinder%s (sizes and starting positions of the plan), each "
