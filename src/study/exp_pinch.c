@@ -393,19 +393,19 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
             if (!run_wants(rc, k.name)) continue;
             memcpy(k.act, named[which], sizeof k.act);
             k.fused = 1, k.fusion_rad = sp->fusion_rad[a];
-            r = hold_case(rc, sp, &k, err);
+            r = case_lost_noted(rc, k.name, hold_case(rc, sp, &k, err), note, sizeof note, err);
         }
     if (!r && run_wants(rc, "alternative")) {
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "alternative");
         memcpy(k.act, named[2], sizeof k.act);
-        r = hold_case(rc, sp, &k, err);
+        r = case_lost_noted(rc, k.name, hold_case(rc, sp, &k, err), note, sizeof note, err);
     }
     if (!r && run_wants(rc, "optimized") && sp->no_search) /* said as a lost case, so that a sweep says why */
-        return case_lost(rc, "optimized",
-                         hs_fail(err, HS_ENUMERIC, "", 0, "optimize",
-                                 "false: the optimized case's search (about a minute of CPU) is not run"),
-                         err);
+        return case_lost_noted(rc, "optimized",
+                               hs_fail(err, HS_ENUMERIC, "", 0, "optimize",
+                                       "false: the optimized case's search (about a minute of CPU) is not run"),
+                               note, sizeof note, err);
     if (!r && run_wants(rc, "optimized")) {
         struct environment env;
         double q[DOF_COUNT];
@@ -419,23 +419,26 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         /* a continued search that found nothing has not shown that no pattern holds the meter: the case is lost,
          * so that a sweep counts the draw as failed (with this reason), not as a draw where nothing holds */
         if (res.continued && !res.feasible)
-            return case_lost(rc, "optimized",
-                             hs_fail(err, HS_ENUMERIC, "", 0, "optimize_start",
-                                     "the continued search (%d holds from it) found no pattern that holds the "
-                                     "meter; the full search (without optimize_start) may find one",
-                                     res.evaluations),
-                             err);
+            return case_lost_noted(rc, "optimized",
+                                   hs_fail(err, HS_ENUMERIC, "", 0, "optimize_start",
+                                           "the continued search (%d holds from it) found no pattern that holds the "
+                                           "meter; the full search (without optimize_start) may find one",
+                                           res.evaluations),
+                                   note, sizeof note, err);
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "optimized");
         memcpy(k.act, res.act, sizeof k.act);
-        r = report(rc, k.name, "feasible", res.feasible, "bool", err);
-        if (!r && !res.feasible) {
+        if (!res.feasible) {
             fprintf(stderr,
                     "handsim: note: case optimized: none of the optimizer's patterns (%d holds) held the meter\n",
                     res.evaluations);
-            return report(rc, k.name, "evaluations", res.evaluations, "count", err);
+            r = report(rc, k.name, "feasible", 0, "bool", err);
+            return r ? r : report(rc, k.name, "evaluations", res.evaluations, "count", err);
         }
-        if (!r) r = hold_case(rc, sp, &k, err);
+        /* its hold first: a hold the numerics stop loses the case whole (no feasible = 1 without its reading) */
+        const int rh = hold_case(rc, sp, &k, err);
+        if (rh == HS_ENUMERIC) return case_lost_noted(rc, k.name, rh, note, sizeof note, err);
+        r = rh ? rh : report(rc, k.name, "feasible", 1, "bool", err);
         for (int i = 0; i < sp->nfree && !r; i++) {
             const double a = res.act[sp->free_muscle[i]];
             r = report(rc, k.name, hs_muscle_abbr[sp->free_muscle[i]], fabs(a) < 1e-8 ? 0 : 100 * a, "pct", err);
