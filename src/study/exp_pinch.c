@@ -172,7 +172,7 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     double q[DOF_COUNT];
     if (pinch_place(sp, in->hand, &e, q))
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "meter")), "meter.posture_deg",
-                       "no thumb CMC flexion within its stops opens a %.2f cm gap between the thumb's distal pad "
+                       "no thumb CMC flexion within its stops brings to %.2f cm the gap between the thumb's distal pad "
                        "and the index's %s at this posture%s: give another posture_deg, or centre_cm and axis",
                        100 * (sp->meter.thickness_m - 2 * sp->preload_m), hs_pad_name[sp->index_pad],
                        sp->index_rest ? " (the index at its rest under index_hold; or index_start = \"posture\")" : "");
@@ -218,6 +218,37 @@ static int index_rest(const struct exp_pinch_spec *sp, const struct hand_model *
     return ok ? 0 : -1;
 }
 
+/* The thumb's CMC flexion moved from the posture's to where the capsules of its distal phalanx and of the index
+ * pad's segment are want_m apart: the CMC flexion nearest the posture's, within the stops, where the gap crosses
+ * want_m, taken on its wide side (gap >= want_m, within one 0.05 deg step). The gap at the posture may be narrower
+ * (the thumb opens) or wider (it closes). Before, only a narrower gap was brought to want_m: a wider one was kept,
+ * and the meter, centred in it, touched neither pad (the shipped key pinch's gap was 11.4 mm for a 9 mm want; an
+ * index curled at its rest under a full hold stood 3-4.6 cm off), so the thumb struck the free block and drove
+ * it along its slide into the index's phalanges at about 1 m/s. q[CMC_flex] and *g at the place found; -1 when the
+ * gap crosses want_m nowhere within the stops. */
+static int thumb_to_gap(const struct hand_model *m, double q[DOF_COUNT], int seg, double want_m, struct contact_geom *g)
+{
+    const double c0 = q[DOF_CMC_FLEX], step = 0.05 * HS_DEG;
+    const int wide0 = -digit_gap(m, q, seg).depth_m >= want_m;
+    double best = NAN;
+    for (int dir = -1; dir <= 1; dir += 2) {
+        double prev = c0;
+        for (double c = c0; c >= m->stop_min_rad[DOF_CMC_FLEX] && c <= m->stop_max_rad[DOF_CMC_FLEX]; c += dir * step) {
+            q[DOF_CMC_FLEX] = c;
+            const int wide = -digit_gap(m, q, seg).depth_m >= want_m;
+            if (wide != wide0) {
+                const double at = wide0 ? prev : c;
+                if (isnan(best) || fabs(at - c0) < fabs(best - c0)) best = at;
+                break;
+            }
+            prev = c;
+        }
+    }
+    q[DOF_CMC_FLEX] = isnan(best) ? c0 : best;
+    *g = digit_gap(m, q, seg);
+    return isnan(best) ? -1 : 0;
+}
+
 int pinch_place(const struct exp_pinch_spec *sp, const struct hand_model *m, struct environment *env,
                 double q[DOF_COUNT])
 {
@@ -230,24 +261,8 @@ int pinch_place(const struct exp_pinch_spec *sp, const struct hand_model *m, str
     if (sp->placed) {
         if (meter_environment(&sp->meter, sp->centre_m, sp->axis, env)) return -1;
     } else {
-        /* the thumb opened (its CMC flexion moved in whichever direction widens the gap) until the capsules of its
-         * distal phalanx and of the index pad's segment are want_m apart */
         const int seg = env_pad_segment((enum hs_pad)sp->index_pad);
-        const double c0 = q[DOF_CMC_FLEX];
-        int found = 0;
-        for (int dir = -1; dir <= 1 && !found; dir += 2) {
-            for (double c = c0; c >= m->stop_min_rad[DOF_CMC_FLEX] && c <= m->stop_max_rad[DOF_CMC_FLEX];
-                 c += dir * 0.05 * HS_DEG) {
-                q[DOF_CMC_FLEX] = c;
-                g = digit_gap(m, q, seg);
-                if (-g.depth_m >= want_m) {
-                    found = 1;
-                    break;
-                }
-            }
-            if (!found) q[DOF_CMC_FLEX] = c0;
-        }
-        if (!found || meter_environment(&sp->meter, g.point, g.normal, env)) return -1;
+        if (thumb_to_gap(m, q, seg, want_m, &g) || meter_environment(&sp->meter, g.point, g.normal, env)) return -1;
     }
     env->digit_contact = 1;
     return 0;

@@ -50,7 +50,7 @@ int exp_tip_pinch_run(const struct exp_tip_pinch_spec *spec, const struct run_ct
 int exp_pinch_cases(const struct exp_pinch_spec *spec);
 
 /* The meter's environment for the spec (placed, or found from the posture, the index's angles first replaced by
- * its rest under index_hold when index_rest: the thumb's CMC flexion moved
+ * its rest under index_hold when index_rest: the thumb's CMC flexion moved (opened or closed, exp_pinch.c thumb_to_gap)
  * until the thumb's distal capsule and the index pad's capsule are thickness - 2 preload apart, the meter
  * centred between them along their common normal), with contact between the digits; q_rad: the placing
  * posture. -1 when no CMC flexion within the stops opens that gap, or the index's rest does not converge. */
