@@ -113,6 +113,11 @@ static struct contact_geom against_object(const struct environment *e, const str
         int feature;
         const struct contact_geom solid = meter_solid_contact(e, o, a, b, r, &feature);
         const int own = pad <= PAD_TDP ? METER_THUMB_FACE : METER_INDEX_FACE;
+        /* the own face presses a capsule that came to the block through that face: not one clear of the block, nor
+         * one whose axis lies past the block's mid-plane (height below its own face > h = thickness / 2), which came
+         * round the rim or the other face as the block slid by the digit along its slide, and whose own face's plane
+         * lay centimetres beyond it (a 3 cm "depth" for a block 1 cm thick); the block's surface nearest it then */
+        if (solid.depth_m <= 0 || g.depth_m - r > 0.5 * e->meter_thickness_m) return solid;
         if (g.touching && g.depth_m > 0) {
             if ((feature == METER_RIM || feature == METER_EDGE) && solid.depth_m > g.depth_m) g.depth_m = solid.depth_m;
             return g;
