@@ -281,7 +281,10 @@ static int report_hold(const struct run_ctx *rc, const struct exp_pinch_spec *sp
                        const struct sim *sim, const char *cn, int static_start, struct hs_error *err)
 {
     const struct hand_state *s = &sim->s;
-    const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = meter_reading_N(th, ix);
+    /* a face's figure is the axial force on its half of the block, which friction on the block's rim can make
+     * negative (a digit dragging the block as it is squeezed out: a lost meter sliding at 0.1-1 m/s); a gauge reads
+     * the compression between its halves and never a tension, so the reading is 0 there */
+    const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = fmax(0, meter_reading_N(th, ix));
     const double slide = pinch_slide_m_s(sim);
     double moved_m = 0;
     for (int i = 0; i < 3; i++) moved_m += (s->obj.centre_m[i] - sim->env.centre_m[i]) * sim->env.meter_axis[i];
