@@ -172,7 +172,7 @@ static int pinch_read(const struct exp_inputs *in, struct exp_pinch_spec *sp, in
     double q[DOF_COUNT];
     if (pinch_place(sp, in->hand, &e, q))
         return hs_fail(err, HS_EINPUT, sc->path, scene_line(scene_group(sc, NULL, "meter")), "meter.posture_deg",
-                       "no thumb CMC flexion within its stops brings to %.2f cm the gap between the thumb's distal pad "
+                       "no thumb CMC flexion within its stops opens a %.2f cm gap between the thumb's distal pad "
                        "and the index's %s at this posture%s: give another posture_deg, or centre_cm and axis",
                        100 * (sp->meter.thickness_m - 2 * sp->preload_m), hs_pad_name[sp->index_pad],
                        sp->index_rest ? " (the index at its rest under index_hold; or index_start = \"posture\")" : "");
@@ -225,17 +225,19 @@ static int index_rest(const struct exp_pinch_spec *sp, const struct hand_model *
  * and the meter, centred in it, touched neither pad (the shipped key pinch's gap was 11.4 mm for a 9 mm want; an
  * index curled at its rest under a full hold stood 3-4.6 cm off), so the thumb struck the free block and drove
  * it along its slide into the index's phalanges at about 1 m/s. q[CMC_flex] and *g at the place found; -1 when the
- * gap crosses want_m nowhere within the stops. */
+ * gap is narrower than want_m at the posture and opens to it nowhere within the stops. */
 static int thumb_to_gap(const struct hand_model *m, double q[DOF_COUNT], int seg, double want_m, struct contact_geom *g)
 {
     const double c0 = q[DOF_CMC_FLEX], step = 0.05 * HS_DEG;
     const int wide0 = -digit_gap(m, q, seg).depth_m >= want_m;
-    double best = NAN;
+    double best = NAN, closest = c0, closest_m = INFINITY;
     for (int dir = -1; dir <= 1; dir += 2) {
         double prev = c0;
         for (double c = c0; c >= m->stop_min_rad[DOF_CMC_FLEX] && c <= m->stop_max_rad[DOF_CMC_FLEX]; c += dir * step) {
             q[DOF_CMC_FLEX] = c;
-            const int wide = -digit_gap(m, q, seg).depth_m >= want_m;
+            const double gap_m = -digit_gap(m, q, seg).depth_m;
+            const int wide = gap_m >= want_m;
+            if (gap_m < closest_m) closest_m = gap_m, closest = c;
             if (wide != wide0) {
                 const double at = wide0 ? prev : c;
                 if (isnan(best) || fabs(at - c0) < fabs(best - c0)) best = at;
@@ -244,6 +246,9 @@ static int thumb_to_gap(const struct hand_model *m, double q[DOF_COUNT], int seg
             prev = c;
         }
     }
+    /* a gap wider everywhere: the thumb as near as its CMC flexion takes it, the meter centred in what is left (the
+     * pads that far clear of their faces: the hold closes it; before, the posture's own wider gap was kept) */
+    if (isnan(best) && wide0) best = closest;
     q[DOF_CMC_FLEX] = isnan(best) ? c0 : best;
     *g = digit_gap(m, q, seg);
     return isnan(best) ? -1 : 0;
