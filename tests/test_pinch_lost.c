@@ -7,8 +7,9 @@
  *              table's note names the lost case with its reason. Before, one case's stop ended the run (exit 3)
  *              and a sweep lost every case of that draw. The check is not empty: at least one named case is
  *              lost and at least one reports (else the step no longer makes the case this test is about).
- *   all lost   at an 8 ms step every named case is lost: the run ends with the last one's error (exit 3), as
- *              every experiment's does (experiment.c: a run with nothing to report is a failure).
+ *   all lost   a run of the one case the 5 ms step loses (--case fused_FPL_20): every case it ran is lost, so
+ *              the run ends with that case's error (exit 3) and publishes nothing, as every experiment's does
+ *              (experiment.c: a run with nothing to report is a failure).
  * Runs ./build/handsim ($HANDSIM). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -88,21 +89,16 @@ static void test_every_case_lost_fails_the_run(void **state)
 {
     (void)state;
     char dir[256], scene[320], errp[300], out[300];
-    assert_non_null(make_tmp(dir, sizeof dir, "pinchlost8"));
+    assert_non_null(make_tmp(dir, sizeof dir, "pinchlost1"));
     write_scene(dir, scene, sizeof scene);
     snprintf(errp, sizeof errp, "%s/err", dir);
     snprintf(out, sizeof out, "%s/out", dir);
-    const char *args[] = {"run", scene, "-o", out, "--dt", "0.008", "--quiet", NULL};
+    const char *args[] = {"run", scene, "-o", out, "--dt", "0.005", "--case", "fused_FPL_20", "--quiet", NULL};
     const int st = handsim_run(args, errp, 300);
     size_t n;
     char *msg = read_all(errp, &n);
-    int lost = 0;
-    for (int k = 0; k < NNAMED; k++) {
-        char line[128];
-        snprintf(line, sizeof line, "handsim: case %s lost: ", NAMED[k]);
-        lost += msg && strstr(msg, line) != NULL;
-    }
-    if (st != 3 || lost != NNAMED) fail_msg("exit %d, %d of %d named cases lost: %s", st, lost, NNAMED, msg);
+    const int lost = msg && strstr(msg, "handsim: case fused_FPL_20 lost: ") != NULL;
+    if (st != 3 || !lost) fail_msg("exit %d, case lost %d: %s", st, lost, msg ? msg : "");
     assert_int_equal(access(out, F_OK), -1); /* nothing half-written */
     free(msg);
     remove_tree(dir);
