@@ -222,6 +222,42 @@ static int index_rest(const struct exp_pinch_spec *sp, const struct hand_model *
     return ok ? 0 : -1;
 }
 
+/* The thumb's CMC flexion moved from the posture's to where the capsules of its distal phalanx and of the index
+ * pad's segment are want_m apart: the CMC flexion nearest the posture's, within the stops, where the gap crosses
+ * want_m, taken on its wide side (gap >= want_m, within one 0.05 deg step). The gap at the posture may be narrower
+ * (the thumb opens) or wider (it closes). Before, only a narrower gap was brought to want_m: a wider one was kept,
+ * and the meter, centred in it, touched neither pad (the shipped key pinch's gap was 11.4 mm for a 9 mm want; an
+ * index curled at its rest under a full hold stood 3-4.6 cm off), so the thumb struck the free block and drove
+ * it along its slide into the index's phalanges at about 1 m/s. q[CMC_flex] and *g at the place found; -1 when the
+ * gap is narrower than want_m at the posture and opens to it nowhere within the stops. */
+static int thumb_to_gap(const struct hand_model *m, double q[DOF_COUNT], int seg, double want_m, struct contact_geom *g)
+{
+    const double c0 = q[DOF_CMC_FLEX], step = 0.05 * HS_DEG;
+    const int wide0 = -digit_gap(m, q, seg).depth_m >= want_m;
+    double best = NAN, closest = c0, closest_m = INFINITY;
+    for (int dir = -1; dir <= 1; dir += 2) {
+        double prev = c0;
+        for (double c = c0; c >= m->stop_min_rad[DOF_CMC_FLEX] && c <= m->stop_max_rad[DOF_CMC_FLEX]; c += dir * step) {
+            q[DOF_CMC_FLEX] = c;
+            const double gap_m = -digit_gap(m, q, seg).depth_m;
+            const int wide = gap_m >= want_m;
+            if (gap_m < closest_m) closest_m = gap_m, closest = c;
+            if (wide != wide0) {
+                const double at = wide0 ? prev : c;
+                if (isnan(best) || fabs(at - c0) < fabs(best - c0)) best = at;
+                break;
+            }
+            prev = c;
+        }
+    }
+    /* a gap wider everywhere: the thumb as near as its CMC flexion takes it, the meter centred in what is left (the
+     * pads that far clear of their faces: the hold closes it; before, the posture's own wider gap was kept) */
+    if (isnan(best) && wide0) best = closest;
+    q[DOF_CMC_FLEX] = isnan(best) ? c0 : best;
+    *g = digit_gap(m, q, seg);
+    return isnan(best) ? -1 : 0;
+}
+
 int pinch_place(const struct exp_pinch_spec *sp, const struct hand_model *m, struct environment *env,
                 double q[DOF_COUNT])
 {
@@ -234,24 +270,8 @@ int pinch_place(const struct exp_pinch_spec *sp, const struct hand_model *m, str
     if (sp->placed) {
         if (meter_environment(&sp->meter, sp->centre_m, sp->axis, env)) return -1;
     } else {
-        /* the thumb opened (its CMC flexion moved in whichever direction widens the gap) until the capsules of its
-         * distal phalanx and of the index pad's segment are want_m apart */
         const int seg = env_pad_segment((enum hs_pad)sp->index_pad);
-        const double c0 = q[DOF_CMC_FLEX];
-        int found = 0;
-        for (int dir = -1; dir <= 1 && !found; dir += 2) {
-            for (double c = c0; c >= m->stop_min_rad[DOF_CMC_FLEX] && c <= m->stop_max_rad[DOF_CMC_FLEX];
-                 c += dir * 0.05 * HS_DEG) {
-                q[DOF_CMC_FLEX] = c;
-                g = digit_gap(m, q, seg);
-                if (-g.depth_m >= want_m) {
-                    found = 1;
-                    break;
-                }
-            }
-            if (!found) q[DOF_CMC_FLEX] = c0;
-        }
-        if (!found || meter_environment(&sp->meter, g.point, g.normal, env)) return -1;
+        if (thumb_to_gap(m, q, seg, want_m, &g) || meter_environment(&sp->meter, g.point, g.normal, env)) return -1;
     }
     env->digit_contact = 1;
     return 0;
@@ -276,7 +296,10 @@ static double slide_m_s(const struct hand_state *s, const struct environment *en
 void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct hand_state *s,
                  const struct environment *env, struct pinch_verdict *v)
 {
-    const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = meter_reading_N(th, ix);
+    /* a face's figure is the axial force on its half of the block, which friction on the block's rim can make
+     * negative (a digit dragging the block as it is squeezed out: a lost meter sliding at 0.1-1 m/s); a gauge reads
+     * the compression between its halves and never a tension, so the reading is 0 there */
+    const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = fmax(0, meter_reading_N(th, ix));
     v->placed = 1;
     v->reading_N = reading;
     v->held = fabs(slide_m_s(s, env)) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 && ix > 0;
@@ -463,19 +486,19 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
             if (!run_wants(rc, k.name)) continue;
             memcpy(k.act, named[which], sizeof k.act);
             k.fused = 1, k.fusion_rad = sp->fusion_rad[a];
-            r = hold_case(rc, sp, &k, err);
+            r = case_lost_noted(rc, k.name, hold_case(rc, sp, &k, err), note, sizeof note, err);
         }
     if (!r && run_wants(rc, "alternative")) {
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "alternative");
         memcpy(k.act, named[2], sizeof k.act);
-        r = hold_case(rc, sp, &k, err);
+        r = case_lost_noted(rc, k.name, hold_case(rc, sp, &k, err), note, sizeof note, err);
     }
     if (!r && run_wants(rc, "optimized") && sp->no_search) /* said as a lost case, so that a sweep says why */
-        return case_lost(rc, "optimized",
-                         hs_fail(err, HS_ENUMERIC, "", 0, "optimize",
-                                 "false: the optimized case's search (about a minute of CPU) is not run"),
-                         err);
+        return case_lost_noted(rc, "optimized",
+                               hs_fail(err, HS_ENUMERIC, "", 0, "optimize",
+                                       "false: the optimized case's search (about a minute of CPU) is not run"),
+                               note, sizeof note, err);
     if (!r && run_wants(rc, "optimized")) {
         struct environment env;
         double q[DOF_COUNT];
@@ -489,23 +512,26 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         /* a continued search that found nothing has not shown that no pattern holds the meter: the case is lost,
          * so that a sweep counts the draw as failed (with this reason), not as a draw where nothing holds */
         if (res.continued && !res.feasible)
-            return case_lost(rc, "optimized",
-                             hs_fail(err, HS_ENUMERIC, "", 0, "optimize_start",
-                                     "the continued search (%d holds from it) found no pattern that holds the "
-                                     "meter; the full search (without optimize_start) may find one",
-                                     res.evaluations),
-                             err);
+            return case_lost_noted(rc, "optimized",
+                                   hs_fail(err, HS_ENUMERIC, "", 0, "optimize_start",
+                                           "the continued search (%d holds from it) found no pattern that holds the "
+                                           "meter; the full search (without optimize_start) may find one",
+                                           res.evaluations),
+                                   note, sizeof note, err);
         memset(&k, 0, sizeof k);
         snprintf(k.name, sizeof k.name, "optimized");
         memcpy(k.act, res.act, sizeof k.act);
-        r = report(rc, k.name, "feasible", res.feasible, "bool", err);
-        if (!r && !res.feasible) {
+        if (!res.feasible) {
             fprintf(stderr,
                     "handsim: note: case optimized: none of the optimizer's patterns (%d holds) held the meter\n",
                     res.evaluations);
-            return report(rc, k.name, "evaluations", res.evaluations, "count", err);
+            r = report(rc, k.name, "feasible", 0, "bool", err);
+            return r ? r : report(rc, k.name, "evaluations", res.evaluations, "count", err);
         }
-        if (!r) r = pinch_hold(rc, sp, k.name, k.act, 0, 0, 1, NULL, NULL, err); /* the search's pattern, as found */
+        /* its hold first: a hold the numerics stop loses the case whole (no feasible = 1 without its reading) */
+        const int rh = pinch_hold(rc, sp, k.name, k.act, 0, 0, 1, NULL, NULL, err);
+        if (rh == HS_ENUMERIC) return case_lost_noted(rc, k.name, rh, note, sizeof note, err);
+        r = rh ? rh : report(rc, k.name, "feasible", 1, "bool", err);
         for (int i = 0; i < sp->nfree && !r; i++) {
             const double a = res.act[sp->free_muscle[i]];
             r = report(rc, k.name, hs_muscle_abbr[sp->free_muscle[i]], fabs(a) < 1e-8 ? 0 : 100 * a, "pct", err);
