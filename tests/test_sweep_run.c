@@ -253,6 +253,7 @@ static void test_sighup_forwarded_to_variants(void **state)
     assert_true(pid >= 0);
     if (pid == 0) {
         if (!freopen("/dev/null", "w", stderr)) _exit(126);
+        signal(SIGHUP, SIG_DFL); /* a session that hangs up: under nohup the test inherits SIGHUP ignored, kept so */
         execl(bin(), bin(), "sweep", f->sweep, "-o", f->out, "--jobs", "2", "-q", (char *)NULL);
         _exit(127);
     }
