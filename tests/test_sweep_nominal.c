@@ -93,14 +93,16 @@ static void test_draws_continue_from_the_nominal(void **state)
             if (!(fabs(got - want) <= 1e-9 * fmax(1, fabs(want)))) fail_msg("%s: %g, the nominal's %g", k, got, want);
         }
         /* continued, or lost with the continued search's reason (never "no pattern holds the meter") */
-        char *log = read_variant(f, v, "log.txt");
         const double holds = value_of(res, "optimized", "evaluations");
         print_message("draw %d: %g holds, reading %g N (nominal %g N)\n", v, holds,
                       value_of(res, "optimized", "pinch_force"), value_of(nom, "optimized", "pinch_force"));
-        if (isnan(holds)) assert_non_null(strstr(log, "case optimized lost: optimize_start: the continued search ("));
-        else assert_true(value_of(res, "optimized", "continued") == 1 && holds >= 1 && holds <= 8 * 12);
+        if (isnan(
+                holds)) { /* lost: the sweep keeps a run's stderr as log.txt, written only when the run said something */
+            char *log = read_variant(f, v, "log.txt");
+            assert_non_null(strstr(log, "case optimized lost: optimize_start: the continued search ("));
+            free(log);
+        } else assert_true(value_of(res, "optimized", "continued") == 1 && holds >= 1 && holds <= 8 * 12);
         assert_true(isnan(value_of(res, "optimized", "feasible")) || value_of(res, "optimized", "feasible") == 1);
-        free(log);
         free(sc);
         free(res);
     }
