@@ -225,7 +225,7 @@ static void test_faces_agree_in_every_case(void **state)
     assert_int_equal(sim_init(&sim, &F, &env, sr.q_rad, act, &err), HS_OK);
     for (int k = 0; k < 1500; k++) assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
     const double th = sim.s.meter_thumb_N, ix = sim.s.meter_index_N, mean = meter_reading_N(th, ix);
-    const double v = pinch_slide_m_s(&sim);
+    const double v = pinch_slide_m_s(&sim.s, &sim.env);
     print_message("held 1.5 s: faces %.4f / %.4f N, slide %.3f mm/s, shares %.2f %.2f\n", th, ix, 1e3 * v,
                   pinch_pad_share(&sim.s, PAD_TDP), pinch_pad_share(&sim.s, PAD_IDP));
     assert_true(mean > 0.5);

@@ -286,13 +286,6 @@ struct pn_case {
     double fusion_rad;
 };
 
-/* the meter's speed along its slide (m/s, + toward the thumb) at state s */
-static double slide_m_s(const struct hand_state *s, const struct environment *env)
-{
-    const double *v = s->obj.vel_m_s, *a = env->meter_axis;
-    return v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
-}
-
 void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, const struct hand_state *s,
                  const struct environment *env, struct pinch_verdict *v)
 {
@@ -302,7 +295,8 @@ void pinch_judge(const struct exp_pinch_spec *sp, const struct hand_model *m, co
     const double th = s->meter_thumb_N, ix = s->meter_index_N, reading = fmax(0, meter_reading_N(th, ix));
     v->placed = 1;
     v->reading_N = reading;
-    v->held = fabs(slide_m_s(s, env)) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 && ix > 0;
+    v->held = fabs(pinch_slide_m_s(s, env)) < PN_STILL_M_S && fabs(th - ix) <= PN_FACES_REL * reading && th > 0 &&
+              ix > 0;
     v->on_pads = pinch_pad_share(s, PAD_TDP) > PN_ON_PADS && pinch_pad_share(s, sp->index_pad) > PN_ON_PADS;
     v->stable = v->held && v->on_pads;
     for (int d = DOF_MCP_FLEX; d <= DOF_DIP_FLEX; d++)
@@ -314,7 +308,7 @@ int pinch_report_end(const struct run_ctx *rc, const struct exp_pinch_spec *sp, 
 {
     const struct hand_state *s = &e->s;
     const double th = s->meter_thumb_N, ix = s->meter_index_N;
-    const double slide = slide_m_s(s, &e->env);
+    const double slide = pinch_slide_m_s(s, &e->env);
     const int static_start = e->static_start;
     double moved_m = 0;
     for (int i = 0; i < 3; i++) moved_m += (s->obj.centre_m[i] - e->env.centre_m[i]) * e->env.meter_axis[i];
@@ -380,7 +374,7 @@ static int hold_on(const struct run_ctx *rc, const struct exp_pinch_spec *sp, co
     if ((r = sim_init(&sim, m, &env, q, act, err))) return r;
     r = run_dynamic(report ? rc : &quiet, &sim, name, sp->settle_s, NULL, NULL, stop_lost, report, err);
     if (!r) pinch_judge(sp, m, &sim.s, &sim.env, v);
-    /* a quiet hold the model stops numerically gives no reading (v->computed = 0), and the search goes on: at t = 0
+    /* a quiet hold the model stops numerically gives no reading (v->stopped = 1), and the search goes on: at t = 0
      * the meter was seated into a pad (no gauge can be placed there); later, a pad pushed through a face. The
      * wall-clock limit is the run's, and ends it. */
     if (!report && r == HS_ENUMERIC && strcmp(err->key, "wall_limit_s") != 0) {

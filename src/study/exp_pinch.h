@@ -63,7 +63,7 @@ int pinch_place(const struct exp_pinch_spec *spec, const struct hand_model *m, s
  * between the digits; nothing along its slide will stop it). A hold ends there. */
 int pinch_meter_lost(const struct sim *sim);
 /* The meter's speed along its slide (m/s, + toward the thumb). */
-double pinch_slide_m_s(const struct sim *sim);
+double pinch_slide_m_s(const struct hand_state *s, const struct environment *env);
 
 /* A hold without outputs (the optimizer's evaluation): from q at rest, act steady, duration_s at step dt_s,
  * ended early when the meter is lost. HS_OK, or the step's error (a pad pushed through a face). */

@@ -16,9 +16,9 @@
 #define PO_STILL_M_S 5e-3 /* the block nearly still at the end of the evaluation hold: 5 mm/s */
 #define PO_LOST_M 0.03    /* pinch_meter_lost: 3 cm from its place along its slide, neither face pressed */
 
-double pinch_slide_m_s(const struct sim *sim)
+double pinch_slide_m_s(const struct hand_state *s, const struct environment *env)
 {
-    const double *v = sim->s.obj.vel_m_s, *a = sim->env.meter_axis;
+    const double *v = s->obj.vel_m_s, *a = env->meter_axis;
     return v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
 }
 
@@ -54,7 +54,7 @@ int pinch_hold_quiet(const struct hand_model *m, const struct environment *env, 
         out->pressed_mean_N += fmax(0, fmin(th, ix)) / (double)n;
     }
     out->thumb_N = sim.s.meter_thumb_N, out->index_N = sim.s.meter_index_N;
-    out->slide_m_s = pinch_slide_m_s(&sim);
+    out->slide_m_s = pinch_slide_m_s(&sim.s, &sim.env);
     out->thumb_share = pinch_pad_share(&sim.s, PAD_TDP);
     out->index_share = pinch_pad_share(&sim.s, index_pad);
     memcpy(out->q_rad, sim.s.q_rad, sizeof out->q_rad);
