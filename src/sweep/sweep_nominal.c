@@ -12,7 +12,7 @@
  * nominal does not report the case's figures (the case lost, or no pattern found), nothing is appended and each
  * draw runs as its scene says (the experiment's full search), which the sweep says on stderr. */
 #include "sweep_internal.h"
-#include "fsutil.h"
+#include "table.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -103,18 +103,15 @@ int sweep_nominal_read(struct sweep *sw, const struct scene_node *root, struct h
     return HS_OK;
 }
 
-/* The value of quantity qty of case cas in results.tsv's text (experiment case quantity value unit), or NAN. */
-static double find_value(const char *text, const char *cas, const char *qty)
+/* The value of quantity qty of case cas in a results.tsv read by table_load (the first such row), or NAN. */
+static double find_value(const struct table *t, int cc, int cq, int cv, const char *cas, const char *qty)
 {
-    const size_t nc = strlen(cas), nq = strlen(qty);
-    for (const char *l = text; l && *l; l = strchr(l, '\n'), l = l ? l + 1 : NULL) {
-        const char *c = strchr(l, '\t');
-        if (!c || strncmp(c + 1, cas, nc) || c[1 + nc] != '\t') continue;
-        c += 1 + nc + 1;
-        if (strncmp(c, qty, nq) || c[nq] != '\t') continue;
+    for (int r = 0; r < t->nrows; r++) {
+        if (strcmp(table_cell(t, r, cc), cas) || strcmp(table_cell(t, r, cq), qty)) continue;
         char *end;
-        const double x = strtod(c + nq + 1, &end);
-        return end != c + nq + 1 && (*end == '\t' || *end == '\n' || !*end) && isfinite(x) ? x : NAN;
+        const char *cell = table_cell(t, r, cv);
+        const double x = strtod(cell, &end);
+        return end != cell && !*end && isfinite(x) ? x : NAN;
     }
     return NAN;
 }
@@ -122,12 +119,19 @@ static double find_value(const char *text, const char *cas, const char *qty)
 void sweep_nominal_take(struct sweep *sw, const char *results_path)
 {
     sw->inherited = 0;
-    char *text = sw->nnominal ? fs_read_whole_file(results_path, NULL) : NULL;
+    struct table *t = NULL;
+    struct hs_error terr = {0};
+    int cc = -1, cq = -1, cv = -1;
+    if (sw->nnominal && (table_load(results_path, &t, &terr) || (cc = table_col(t, "case", &terr)) < 0 ||
+                         (cq = table_col(t, "quantity", &terr)) < 0 || (cv = table_col(t, "value", &terr)) < 0)) {
+        table_free(t);
+        t = NULL;
+    }
     for (int i = 0; i < sw->nnominal; i++) {
-        sw->nominal_val[i] = text ? find_value(text, sw->nominal_case, sw->nominal_qty[i]) : NAN;
+        sw->nominal_val[i] = t ? find_value(t, cc, cq, cv, sw->nominal_case, sw->nominal_qty[i]) : NAN;
         sw->inherited |= !isnan(sw->nominal_val[i]);
     }
-    free(text); /* no text: the nominal failed, and the draws run as their scenes say */
+    table_free(t); /* no table: the nominal failed, and the draws run as their scenes say */
     if (sw->nnominal && !sw->inherited)
         fprintf(stderr, "handsim: %s: the nominal gives no %s figures of case %s: each draw runs its own search\n",
                 sw->name, sw->nominal_key, sw->nominal_case);
