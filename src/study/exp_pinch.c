@@ -310,8 +310,7 @@ int pinch_report_end(const struct run_ctx *rc, const struct exp_pinch_spec *sp, 
     const double th = s->meter_thumb_N, ix = s->meter_index_N;
     const double slide = pinch_slide_m_s(s, &e->env);
     const int static_start = e->static_start;
-    double moved_m = 0;
-    for (int i = 0; i < 3; i++) moved_m += (s->obj.centre_m[i] - e->env.centre_m[i]) * e->env.meter_axis[i];
+    const double moved_m = pinch_meter_moved_m(s, &e->env);
     const double tshare = pinch_pad_share(s, PAD_TDP), ishare = pinch_pad_share(s, sp->index_pad);
     const double dF = s->digit_force_N[0] * s->digit_force_N[0] + s->digit_force_N[1] * s->digit_force_N[1] +
                       s->digit_force_N[2] * s->digit_force_N[2];

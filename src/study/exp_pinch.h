@@ -62,6 +62,8 @@ int pinch_place(const struct exp_pinch_spec *spec, const struct hand_model *m, s
 /* The meter is lost: neither face pressed and the block 3 cm from its place along its slide (squeezed out from
  * between the digits; nothing along its slide will stop it). A hold ends there. */
 int pinch_meter_lost(const struct sim *sim);
+/* How far the meter has slid from its place along its slide (m, + toward the thumb). */
+double pinch_meter_moved_m(const struct hand_state *s, const struct environment *env);
 /* The meter's speed along its slide (m/s, + toward the thumb). */
 double pinch_slide_m_s(const struct hand_state *s, const struct environment *env);
 

@@ -22,11 +22,17 @@ double pinch_slide_m_s(const struct hand_state *s, const struct environment *env
     return v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
 }
 
-int pinch_meter_lost(const struct sim *sim)
+double pinch_meter_moved_m(const struct hand_state *s, const struct environment *env)
 {
     double moved = 0;
-    for (int i = 0; i < 3; i++) moved += (sim->s.obj.centre_m[i] - sim->env.centre_m[i]) * sim->env.meter_axis[i];
-    return sim->s.meter_thumb_N <= 0 && sim->s.meter_index_N <= 0 && fabs(moved) > PO_LOST_M;
+    for (int i = 0; i < 3; i++) moved += (s->obj.centre_m[i] - env->centre_m[i]) * env->meter_axis[i];
+    return moved;
+}
+
+int pinch_meter_lost(const struct sim *sim)
+{
+    return sim->s.meter_thumb_N <= 0 && sim->s.meter_index_N <= 0 &&
+           fabs(pinch_meter_moved_m(&sim->s, &sim->env)) > PO_LOST_M;
 }
 
 double pinch_pad_share(const struct hand_state *s, int pad)
