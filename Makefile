@@ -366,7 +366,8 @@ test-slurm: deps
 # (scenes/estimates/, docs/uncertainty.md; scripts/uncertainty, 256 draws each; the key and tip pinch's optimized
 # case searched in the nominal only, so it has no band, docs/uncertainty.md "Speed"; 460 s CPU on two cores):
 # UNCERTAINTY_OUT/uncertainty/bands.tsv and UNCERTAINTY_OUT/UNCERTAINTY.md (default out/), which the next
-# `make reproduce` includes in out/REPORT.md. UNCERTAINTY_DRAWS=N and UNCERTAINTY_DESIGN=sobol change the study.
+# `make reproduce` includes in out/REPORT.md. UNCERTAINTY_DRAWS=N and UNCERTAINTY_DESIGN=sobol change the study;
+# UNCERTAINTY_FULL=1 searches the pinch's optimized case in every draw too (its band: hours on 2 cores).
 UNCERTAINTY_OUT ?= out
 .PHONY: uncertainty
 uncertainty: deps

@@ -8,6 +8,9 @@
  *   resumed    the same sweep run again runs nothing (every variant's results.tsv keeps its mtime);
  *   draws_set  settings given to the draws' scenes only: optimize = false in every draw, not in the nominal; the
  *              draws' optimized case is lost with that reason, which bands.tsv's failed_why gives;
+ *   full       scripts/uncertainty with UNCERTAINTY_FULL=1 runs each pinch sweep from a copy without draws_set
+ *              (the same scene, every other line kept), the other sweeps from their shipped files, and refuses,
+ *              beginning nothing, where a file of the copy's name is not its own;
  *   refused    from_nominal outside a registry sweep, an unknown key in it and a quantity that is no name are the
  *              sweep file's errors at their lines (exit 2). */
 #define _XOPEN_SOURCE 700 /* mkdtemp */
@@ -158,6 +161,89 @@ static void test_draws_set_reaches_the_draws_only(void **state)
     free(bands), free(nom), free(nscene);
 }
 
+/* The sweep file a study's Slurm task of experiment name runs (from its sweep.sbatch; a fresh string). */
+static char *task_sweep(const struct fx *f, const char *name)
+{
+    char path[300];
+    snprintf(path, sizeof path, "%s/uncertainty/%s/sweep.sbatch", f->out, name);
+    char *t = fs_read_whole_file(path, NULL);
+    if (!t) fail_msg("cannot read %s", path);
+    const char *a = strstr(t, " sweep '");
+    assert_non_null(a);
+    a += strlen(" sweep '");
+    char *r = strndup(a, strcspn(a, "'"));
+    free(t);
+    return r;
+}
+
+/* scripts/uncertainty --slurm into OUT with the environment ENV: cd REPO, ENV, OUT */
+#define STUDY_SLURM "cd '%s' && HANDSIM_BIN=\"$H\" %s bash scripts/uncertainty --slurm '%s'"
+
+/* UNCERTAINTY_FULL=1: the key pinch's tasks run a copy of its sweep file without draws_set, whose base is the same
+ * scene and which keeps every other line (so that a cluster run bands the optimized case too); finger, which has no
+ * draws_set, runs its shipped file; without the variable the key pinch does too; and a file of the copy's name that
+ * the script did not write is kept and refused (exit 2) before any sweep is begun. */
+static void test_full_study_leaves_out_draws_set(void **state)
+{
+    const struct fx *f = *state;
+    char err[300], path[PATH_MAX + 64], want[PATH_MAX], got[PATH_MAX];
+    snprintf(err, sizeof err, "%s/err", f->root);
+    int rc = sh(err, STUDY_SLURM, g_repo, "UNCERTAINTY_FULL=1", f->out);
+    if (rc != 0) fail_msg("exit %d: %s", rc, fs_read_whole_file(err, NULL));
+    char *k = task_sweep(f, "key_pinch"), *fi = task_sweep(f, "finger");
+    snprintf(path, sizeof path, "%s/uncertainty/sweeps/key_pinch.cfg", f->out);
+    assert_int_equal(access(path, F_OK), 0);
+    assert_non_null(realpath(path, want));
+    assert_non_null(realpath(k, got));
+    assert_string_equal(got, want);
+    snprintf(path, sizeof path, "%s/scenes/sweeps/uncertainty/finger.cfg", g_repo);
+    assert_non_null(realpath(path, want));
+    assert_non_null(realpath(fi, got));
+    assert_string_equal(got, want);
+    char *copy = fs_read_whole_file(k, NULL);
+    snprintf(path, sizeof path, "%s/scenes/sweeps/uncertainty/key_pinch.cfg", g_repo);
+    char *shipped = fs_read_whole_file(path, NULL);
+    assert_non_null(copy), assert_non_null(shipped);
+    assert_non_null(strstr(shipped, "\ndraws_set = { optimize = false; };\n")); /* the premise */
+    assert_null(strstr(copy, "draws_set ="));
+    int lines_shipped = 0, lines_copy = 0;
+    for (char *l = strtok(shipped, "\n"); l; l = strtok(NULL, "\n"), lines_shipped++) {
+        if (strncmp(l, "draws_set", 9) == 0) continue;
+        if (strncmp(l, "base = \"", 8) == 0) { /* the same scene, reached from the copy's folder */
+            const char *b = strstr(copy, "\nbase = \"");
+            assert_non_null(b);
+            b += strlen("\nbase = \"");
+            char scene[PATH_MAX], *bs = strndup(b, strcspn(b, "\""));
+            snprintf(path, sizeof path, "%s/scenes/key_pinch.cfg", g_repo);
+            assert_non_null(realpath(path, want));
+            assert_non_null(realpath(bs, scene));
+            assert_string_equal(scene, want);
+            free(bs);
+        } else if (!strstr(copy, l)) fail_msg("the copy lacks the shipped line '%s'", l);
+    }
+    for (const char *c = copy; (c = strchr(c, '\n')); c++) lines_copy++;
+    assert_int_equal(lines_copy, lines_shipped); /* one line out (draws_set), one in (who wrote it) */
+    free(k), free(fi), free(copy), free(shipped);
+    rm_rf(f->out);
+    assert_int_equal(sh(NULL, STUDY_SLURM, g_repo, "", f->out), 0);
+    k = task_sweep(f, "key_pinch");
+    assert_non_null(strstr(k, "scenes/sweeps/uncertainty/key_pinch.cfg"));
+    free(k);
+    rm_rf(f->out);
+    snprintf(path, sizeof path, "%s/uncertainty/sweeps", f->out);
+    assert_int_equal(sh(NULL, "mkdir -p '%s'", path), 0);
+    snprintf(path, sizeof path, "%s/uncertainty/sweeps/tip_pinch.cfg", f->out);
+    write_file(path, "a user's own file\n");
+    assert_int_equal(sh(err, STUDY_SLURM, g_repo, "UNCERTAINTY_FULL=1", f->out), 2);
+    char *e = fs_read_whole_file(err, NULL), *kept = fs_read_whole_file(path, NULL);
+    assert_non_null(e), assert_non_null(kept);
+    assert_non_null(strstr(e, "tip_pinch.cfg exists and was not written by this script: not replaced"));
+    assert_string_equal(kept, "a user's own file\n");
+    snprintf(path, sizeof path, "%s/uncertainty/key_pinch", f->out);
+    assert_int_equal(access(path, F_OK), -1); /* no sweep begun */
+    free(e), free(kept);
+}
+
 static void refused(const struct fx *f, const char *text, const char *want)
 {
     write_file(f->sweep, text);
@@ -207,6 +293,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_draws_continue_from_the_nominal, setup_repo, teardown),
         cmocka_unit_test_setup_teardown(test_draws_set_reaches_the_draws_only, setup_repo, teardown),
+        cmocka_unit_test_setup_teardown(test_full_study_leaves_out_draws_set, setup_repo, teardown),
         cmocka_unit_test_setup_teardown(test_bad_from_nominal_refused, setup_repo, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
