@@ -110,12 +110,10 @@ int passive_order_violation(const struct passive_params p[PASSIVE_LEVEL_COUNT][D
         double lo = range[d].min_rad, hi = range[d].max_rad;
         int n = grid_n(lo, hi);
         for (int i = 0; i <= n; i++) {
-            double th = grid_at(lo, hi, i, n);
-            for (int l = 0; l + 1 < PASSIVE_LEVEL_COUNT; l++) {
-                double k_lo = -mean_at(&p[l][d], th).dM_dtheta_Nm_per_rad;
-                double k_hi = -mean_at(&p[l + 1][d], th).dM_dtheta_Nm_per_rad;
-                if (k_lo > k_hi) return fail_order(v, d, l, PASSIVE_ORDER_STIFFNESS, th);
-            }
+            double th = grid_at(lo, hi, i, n), k[PASSIVE_LEVEL_COUNT]; /* each level's stiffness once */
+            for (int l = 0; l < PASSIVE_LEVEL_COUNT; l++) k[l] = -mean_at(&p[l][d], th).dM_dtheta_Nm_per_rad;
+            for (int l = 0; l + 1 < PASSIVE_LEVEL_COUNT; l++)
+                if (k[l] > k[l + 1]) return fail_order(v, d, l, PASSIVE_ORDER_STIFFNESS, th);
         }
         /* Offsets delta that keep theta_r + delta inside the range for every level. */
         double dlo = -INFINITY, dhi = INFINITY;
@@ -125,14 +123,13 @@ int passive_order_violation(const struct passive_params p[PASSIVE_LEVEL_COUNT][D
         }
         n = grid_n(dlo, dhi);
         for (int i = 0; i <= n; i++) {
-            double off = grid_at(dlo, dhi, i, n);
-            for (int l = 0; l + 1 < PASSIVE_LEVEL_COUNT; l++) {
-                double m_lo = fabs(mean_at(&p[l][d], p[l][d].rest_rad + off).moment_Nm);
-                double m_hi = fabs(mean_at(&p[l + 1][d], p[l + 1][d].rest_rad + off).moment_Nm);
-                /* 1e-12 N m: theta_r + delta - theta_r is not exactly delta in floating point,
-                 * which matters only where both moments are ~0, next to the rest angle. */
-                if (m_lo > m_hi + 1e-12) return fail_order(v, d, l, PASSIVE_ORDER_MOMENT, off);
-            }
+            double off = grid_at(dlo, dhi, i, n), m[PASSIVE_LEVEL_COUNT];
+            for (int l = 0; l < PASSIVE_LEVEL_COUNT; l++)
+                m[l] = fabs(mean_at(&p[l][d], p[l][d].rest_rad + off).moment_Nm);
+            /* 1e-12 N m: theta_r + delta - theta_r is not exactly delta in floating point,
+             * which matters only where both moments are ~0, next to the rest angle. */
+            for (int l = 0; l + 1 < PASSIVE_LEVEL_COUNT; l++)
+                if (m[l] > m[l + 1] + 1e-12) return fail_order(v, d, l, PASSIVE_ORDER_MOMENT, off);
         }
     }
     return 0;
