@@ -8,6 +8,14 @@
  * of a pad's force is 500 times below the 0.5% step-to-step change a held grasp is allowed
  * (tests/test_hold.c); 1e-7 N m is 1e-5 of the smallest passive moments that matter (~0.01 N m). */
 #define RATE_MAX_SOLVES 300
+/* A step that has not converged within RATE_MAX_SOLVES is cycling (docs/model.md, "Steps that ended
+ * at the cap"): from there friction's normal force is held between Newton iterations and relaxed
+ * between them (hold_update), for at most RATE_HOLD_SOLVES more solves, and a kink stop closer than
+ * RATE_HOLD_MIN_FRAC of the Newton step is not taken (an iterate on a kink otherwise stays there,
+ * each stop moving it by round-off). 1/16: the smallest relaxation of the normal force's update. */
+#define RATE_HOLD_SOLVES 300
+#define RATE_HOLD_MIN_FRAC 1e-3
+#define RATE_HOLD_MIN_BETA (1.0 / 16)
 #define RATE_MAX_HALVINGS 12
 #define RATE_TOL 1e-5
 #define RATE_TOL_FLOOR_N 0.01
@@ -210,33 +218,118 @@ static int step_converged(const struct hand_model *m, const struct rate_terms *r
 }
 
 /* The first kink of a rate term (|v| = v_lin, where g's slope jumps tenfold) that the segment
- * from a to b crosses, as the fraction of the way, if below frac. */
-static double kink_fraction(double a, double b, double v_lin, double frac)
+ * from a to b crosses, as the fraction of the way, if below frac and not below min_frac. */
+static double kink_fraction(double a, double b, double v_lin, double frac, double min_frac)
 {
     const double kink[2] = {v_lin, -v_lin};
     for (int i = 0; i < 2; i++) {
         if ((a - kink[i]) * (b - kink[i]) >= 0) continue;
         double f = (kink[i] - a) / (b - a);
-        if (f < frac) frac = f;
+        if (f < frac && f >= min_frac) frac = f;
     }
     return frac;
 }
 
 /* How far along the Newton step from p to q to go: to just past the first kink of a joint's or a
  * pad's rate term that it crosses (1: none), so that the next linearisation is that of the branch
- * the iterate entered. Linearised on one side of a kink, Newton overshoots across it and back. */
+ * the iterate entered. Linearised on one side of a kink, Newton overshoots across it and back.
+ * Kinks nearer than min_frac of the way are passed over (0: none). */
 static double kink_step(const struct rate_terms *rt, const struct implicit_system *sys, const struct rate_point *p,
-                        const struct rate_point *q)
+                        const struct rate_point *q, double min_frac)
 {
     double frac = 1;
     for (int a = 0; a < object_dofs(rt, sys); a++) {
         const double w = table_width(rt->table, a);
-        if (w > 0) frac = kink_fraction(p->u[DOF_COUNT + a], q->u[DOF_COUNT + a], w, frac);
+        if (w > 0) frac = kink_fraction(p->u[DOF_COUNT + a], q->u[DOF_COUNT + a], w, frac, min_frac);
     }
     for (int d = 0; d < rt->ndof; d++)
-        if (rt->joint_half_Nm[d] > 0) frac = kink_fraction(p->u[d], q->u[d], rt->joint_rate[d]->v_lin, frac);
-    for (int k = 0; k < rt->ncontacts; k++) frac = kink_fraction(p->rate[k], q->rate[k], rt->pad_rate[k]->v_lin, frac);
+        if (rt->joint_half_Nm[d] > 0) frac = kink_fraction(p->u[d], q->u[d], rt->joint_rate[d]->v_lin, frac, min_frac);
+    for (int k = 0; k < rt->ncontacts; k++)
+        frac = kink_fraction(p->rate[k], q->rate[k], rt->pad_rate[k]->v_lin, frac, min_frac);
     return frac < 1 ? frac * (1 + 1e-6) : 1;
+}
+
+/* The step's equations at u, each law at u itself (friction's normal force the normal law's there):
+ * per free velocity i the balance
+ *   r_i = [H (u - u0)]_i / dt - G_i - Q_i(u) + sum_k Jn_ki N_k(u) - sum_k (Jt_k^T f_t,k(u))_i
+ * with Q_d = Q0_d - K_d u_d - half_d g_d(u_d) (the object's: the table's law), N_k = max(F0 + k_el s +
+ * f2 g(s), 0) at s = Jn_k u and f_t,k = -mu N_k f(|v_t|) v_t / |v_t| (the signs of implicit.h's system),
+ * relative to the sum of its terms' magnitudes. Made from the laws, not from newton_coefficients. */
+double rate_residual(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                     const int locked[DOF_COUNT], double dt, const double u[IMPLICIT_NU])
+{
+    struct rate_point p;
+    point_eval(m, rt, sys, u, &p);
+    double r[IMPLICIT_NU] = {0}, scale[IMPLICIT_NU] = {0};
+    for (int i = 0; i < sys->n; i++)
+        for (int j = 0; j < sys->n; j++) {
+            const double hij = j <= i ? sys->H[i][j] : sys->H[j][i]; /* H is kept in its lower triangle */
+            r[i] += hij * (u[j] - sys->u[j]) / dt;
+        }
+    for (int i = 0; i < sys->n; i++) {
+        scale[i] = fabs(r[i]);
+        double Q = i < DOF_COUNT ? rt->joint_Q0_Nm[i] - rt->joint_K_Nm_s_per_rad[i] * u[i] -
+                                       rt->joint_half_Nm[i] * p.gj[i].g + sys->G[i]
+                                 : (rt->table ? p.table_F[i - DOF_COUNT] : 0);
+        r[i] -= Q;
+        scale[i] += fabs(Q);
+    }
+    for (int k = 0; k < rt->ncontacts; k++) {
+        const double fmag = m->friction.mu_pad * p.pad_N[k] * (p.speed[k] > 0 ? p.f[k] / p.speed[k] : 0);
+        double ft[2] = {0, 0};
+        for (int c = 0; c < 3; c++) {
+            ft[0] -= fmag * p.vt[k][c] * sys->t1[k][c];
+            ft[1] -= fmag * p.vt[k][c] * sys->t2[k][c];
+        }
+        for (int a = 0; a < sys->nnz[k]; a++) {
+            const int j = sys->nz[k][a];
+            const double fn = sys->Jn[k][j] * p.pad_N[k], fj = sys->Jt[k][0][j] * ft[0] + sys->Jt[k][1][j] * ft[1];
+            r[j] += fn - fj;
+            scale[j] += fabs(fn) + fabs(fj);
+        }
+    }
+    double worst = 0;
+    for (int i = 0; i < sys->n; i++) {
+        if (i < DOF_COUNT && locked[i]) continue; /* held at zero: the stop's force closes its balance */
+        const double e = scale[i] > 0 ? fabs(r[i]) / scale[i] : 0;
+        if (e > worst) worst = e;
+    }
+    return worst;
+}
+
+/* Friction's normal force in the hold (after RATE_MAX_SOLVES): once a Newton iteration with Fn
+ * held has converged, Fn moves toward the normal law's force N at the iterate p by
+ *   Fn += beta (N - Fn),   beta = 1 / (1 - s)  when s < 0, else 1,   s = <dN, dF> / <dF, dF>,
+ * s the secant slope of the map Fn -> N between two such updates (dF, dN: their changes). Where the
+ * plain update (beta = 1, the iteration's) cycles, that map overshoots, s < -1 (about -6 in the
+ * case that motivated it), and 1 / (1 - s) is the relaxation that cancels its slope; at least
+ * RATE_HOLD_MIN_BETA, and halved (for good) whenever max |N - Fn| did not fall from the last update.
+ * Returns whether N was within RATE_TOL of Fn before the update (the iteration's "same"). */
+struct hold {
+    double beta_scale, last_res, F[RATE_MAX_CONTACTS], N[RATE_MAX_CONTACTS];
+};
+
+static int hold_update(const struct rate_terms *rt, const struct rate_point *p, double *Fn, struct hold *h)
+{
+    double res = 0, dFF = 0, dNF = 0;
+    int same = 1;
+    for (int k = 0; k < rt->ncontacts; k++) {
+        const double r = fabs(p->pad_N[k] - Fn[k]) / (RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N));
+        if (r > 1) same = 0;
+        if (r > res) res = r;
+        const double dF = Fn[k] - h->F[k], dN = p->pad_N[k] - h->N[k];
+        dFF += dF * dF, dNF += dN * dF;
+    }
+    if (res >= h->last_res) h->beta_scale *= 0.5;
+    h->last_res = res;
+    memcpy(h->F, Fn, sizeof h->F);
+    memcpy(h->N, p->pad_N, sizeof h->N);
+    const double slope = dFF > 0 ? dNF / dFF : 0;
+    double beta = slope < 0 ? 1 / (1 - slope) : 1;
+    if (beta < RATE_HOLD_MIN_BETA) beta = RATE_HOLD_MIN_BETA;
+    beta *= h->beta_scale;
+    for (int k = 0; k < rt->ncontacts; k++) Fn[k] += beta * (p->pad_N[k] - Fn[k]);
+    return same;
 }
 
 /* Newton's method on the step's equations (newton_coefficients), from the secant step (each rate
@@ -251,11 +344,16 @@ static double kink_step(const struct rate_terms *rt, const struct implicit_syste
  * up to ten times stiffer or weaker than the law there, and in a held grasp that lag sustained a
  * three-step cycle of the pad forces (+-5%, at 1 ms and at 0.2 ms). Iterated secants converge like
  * v^0.9 (slowly); Newton alone
- * oscillates across v = 0 and across the kinks at v_lin. An iteration that has not converged
- * within its limits keeps its last solve, which is still a stable linearly implicit step. */
+ * oscillates across v = 0 and across the kinks at v_lin. A step not converged within
+ * RATE_MAX_SOLVES is cycling: friction's normal force, reset at every iterate, overshoots its fixed
+ * point (each reset changes the merit, so the line search no longer forces a descent), or an
+ * iterate sits on a kink. From there the hold: Fn is held while Newton converges on the one merit,
+ * then relaxed toward the normal law's force (hold_update), and near kinks are passed over; it ends
+ * on the same test. One that has not converged in the hold either keeps its last solve (a stable
+ * linearly implicit step) and is counted in st. */
 int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
                 const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
-                struct implicit_out *io)
+                struct implicit_out *io, struct rate_stats *st)
 {
     for (int k = 0; k < rt->ncontacts; k++) {
         ic[k].F0_N = sec->F0_N[k];
@@ -278,9 +376,14 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     point_eval(m, rt, sys, io->u_new, p);
     double Fn[RATE_MAX_CONTACTS];
     memcpy(Fn, p->pad_N, sizeof Fn); /* friction's normal force to start with: the secant step's */
-    for (int it = 0; it < RATE_MAX_SOLVES; it++) {
-        int same = 1;
-        if (it > 0)
+    struct hold h = {.beta_scale = 1, .last_res = INFINITY};
+    int update = 1, converged = 0; /* update: Fn is set at this iterate (in the hold: only after convergence) */
+    for (int it = 0; it < RATE_MAX_SOLVES + RATE_HOLD_SOLVES; it++) {
+        const int hold = it >= RATE_MAX_SOLVES;
+        int same = update;
+        if (hold && it == RATE_MAX_SOLVES && st) st->residual_at_cap = rate_residual(m, rt, sys, locked, dt, io->u_new);
+        if (hold && update) same = hold_update(rt, p, Fn, &h);
+        else if (!hold && it > 0)
             for (int k = 0; k < rt->ncontacts; k++) {
                 if (fabs(p->pad_N[k] - Fn[k]) > RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N)) same = 0;
                 Fn[k] = p->pad_N[k];
@@ -288,8 +391,13 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
         newton_coefficients(m, rt, sys, p, Fn, Q0, K, ic);
         if (implicit_solve_velocity(sys, Q0, K, locked, ic, dt, 0, io) != 0) return -1;
         point_eval(m, rt, sys, io->u_new, q);
-        if (it > 0 && same && step_converged(m, rt, sys, p, q, Fn)) break;
-        double alpha = kink_step(rt, sys, p, q);
+        const int step_small = (it > 0 && (same || hold)) && step_converged(m, rt, sys, p, q, Fn);
+        if (step_small && same) {
+            converged = 1;
+            break;
+        }
+        update = !hold || step_small || it + 1 < RATE_MAX_SOLVES;
+        double alpha = kink_step(rt, sys, p, q, hold ? RATE_HOLD_MIN_FRAC : 0);
         const double phi0 = merit(m, rt, sys, dt, p, Fn);
         for (int ls = 0;; ls++) {
             if (alpha < 1) {
@@ -304,5 +412,10 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     }
     /* the forces of the last solve (the converged one, or the last of the limit), with its coefficients */
     implicit_outputs(sys, Q0, K, ic, io);
+    if (st && !converged) st->unconverged_steps++;
+    if (st && converged && h.last_res < INFINITY) {
+        st->held_steps++;
+        st->residual_held = rate_residual(m, rt, sys, locked, dt, io->u_new);
+    }
     return 0;
 }

@@ -51,11 +51,27 @@ struct linear_coeffs {
 void rate_secant_coefficients(const struct hand_model *m, const struct rate_terms *rt, const double v[DOF_COUNT],
                               const double *rate, const double *slip, const double *Fn, struct linear_coeffs *lc);
 
+/* What rate_newton's steps needed beyond its ordinary iteration (counts over a run; the residuals
+ * of the last step that needed the hold, as rate_residual gives them). held: steps that had not
+ * converged within the ordinary limit of solves and converged in the hold that follows it;
+ * unconverged: steps that ended at the hold's limit too and kept their last solve. */
+struct rate_stats {
+    long held_steps, unconverged_steps;
+    double residual_at_cap; /* of the solve the ordinary iteration ended with (what it would apply) */
+    double residual_held;   /* of the solve the hold converged to */
+};
+
 /* The step's velocities with every rate term at the end of the step, for the system sys prepared
  * with the contacts ic (seg, point and normal set; the laws' fields are written here): io gets
- * the last solve, whose forces are what the step applies. Returns -1 when a solve is singular. */
+ * the last solve, whose forces are what the step applies. st (NULL: not kept) counts the steps
+ * that needed the hold or did not converge. Returns -1 when a solve is singular. */
 int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
                 const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
-                struct implicit_out *io);
+                struct implicit_out *io, struct rate_stats *st);
+
+/* The largest relative imbalance of the step's equations at velocities u over the velocities not
+ * locked, each law evaluated at u (ratestep.c gives the balance): 0 where u solves the step. */
+double rate_residual(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                     const int locked[DOF_COUNT], double dt, const double u[IMPLICIT_NU]);
 
 #endif

@@ -283,7 +283,7 @@ static int advance_joint_space(struct sim *sim, const struct hand_sources *src, 
     implicit_prepare(m, &src->pose, qd, src->gravity_Nm, free_obj ? &sim->s.obj : NULL,
                      sim->env.kind == ENV_METER ? sim->env.meter_axis : NULL, sim->env.mass_kg, sim->env.radius_m, nc,
                      ic, &sys);
-    if (rate_newton(m, &lf->rt, &sys, locked, ic, dt, &sec, &io) != 0) return -1;
+    if (rate_newton(m, &lf->rt, &sys, locked, ic, dt, &sec, &io, &sim->rate_stats) != 0) return -1;
     struct dyn_force applied[SIM_MAX_CONTACTS];
     int nf = 0;
     for (int k = 0; k < nc; k++) {

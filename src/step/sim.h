@@ -29,6 +29,7 @@
 #include "kin.h"
 #include "model.h"
 #include "path.h"
+#include "ratestep.h"
 
 /* In dependency order: the state the next step starts from, the inputs the protocol sets between
  * steps, and the outputs the last step derived from them (never read by the step itself). */
@@ -80,6 +81,7 @@ struct sim {
     signed char muscle_dof_first[MUS_COUNT], muscle_dof_end[MUS_COUNT];
     struct dyn *dyn;
     struct hand_state s;
+    struct rate_stats rate_stats; /* the run's steps that needed rate_newton's hold (not state) */
 };
 
 /* Start a run at posture q0 (rad, at rest) with all activations at alpha0 (NULL: 0) already in
