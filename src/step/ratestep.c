@@ -332,6 +332,68 @@ static int hold_update(const struct rate_terms *rt, const struct rate_point *p, 
     return same;
 }
 
+/* What one Newton iteration reads and writes besides its iterates: the step's system and laws, the
+ * solve (io) and the coefficients it was made with (Q0, K, ic). */
+struct newton_ctx {
+    const struct hand_model *m;
+    const struct rate_terms *rt;
+    const struct implicit_system *sys;
+    const int *locked;
+    struct implicit_contact *ic;
+    double dt;
+    struct implicit_out *io;
+    double *Q0, *K;
+};
+
+/* The full Newton step from p with friction's normal forces Fn: the laws by their tangents at p,
+ * the system solved (c->io), q the rate terms at its velocities. Returns -1 when singular. */
+static int newton_solve(const struct newton_ctx *c, const struct rate_point *p, const double *Fn, struct rate_point *q)
+{
+    newton_coefficients(c->m, c->rt, c->sys, p, Fn, c->Q0, c->K, c->ic);
+    if (implicit_solve_velocity(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, 0, c->io) != 0) return -1;
+    point_eval(c->m, c->rt, c->sys, c->io->u_new, q);
+    return 0;
+}
+
+/* Along that step from p, q the full step's point: stopped past the first kink it crosses (kinks
+ * nearer than min_frac passed over), then halved until the merit at Fn is no higher than at p (at
+ * most RATE_MAX_HALVINGS times); q becomes the point moved to. */
+static void newton_move(const struct newton_ctx *c, struct rate_point *p, const double *Fn, double min_frac,
+                        struct rate_point *q)
+{
+    double alpha = kink_step(c->rt, c->sys, p, q, min_frac), ut[IMPLICIT_NU];
+    const double phi0 = merit(c->m, c->rt, c->sys, c->dt, p, Fn);
+    for (int ls = 0;; ls++) {
+        if (alpha < 1) {
+            for (int i = 0; i < c->sys->n; i++) ut[i] = p->u[i] + alpha * (c->io->u_new[i] - p->u[i]);
+            point_eval(c->m, c->rt, c->sys, ut, q);
+        }
+        if (merit(c->m, c->rt, c->sys, c->dt, q, Fn) <= phi0 || ls == RATE_MAX_HALVINGS) break;
+        alpha *= 0.5;
+    }
+}
+
+/* The hold, from the iterate p (q: the other point's storage) of a step not converged within
+ * RATE_MAX_SOLVES: Fn held while Newton converges on its merit, then updated (hold_update), until a
+ * full Newton step passes step_converged with Fn unchanged by the update within RATE_TOL. Returns
+ * 1 converged (c->io its solve), 0 not within RATE_HOLD_SOLVES (c->io the last), -1 singular. */
+static int rate_hold(const struct newton_ctx *c, struct rate_point *p, struct rate_point *q, double *Fn)
+{
+    struct hold h = {.beta_scale = 1, .last_res = INFINITY};
+    int update = 1;
+    for (int it = 0; it < RATE_HOLD_SOLVES; it++) {
+        const int same = update ? hold_update(c->rt, p, Fn, &h) : 0;
+        if (newton_solve(c, p, Fn, q) != 0) return -1;
+        const int small = step_converged(c->m, c->rt, c->sys, p, q, Fn);
+        if (small && same) return 1;
+        update = small;
+        newton_move(c, p, Fn, RATE_HOLD_MIN_FRAC, q);
+        struct rate_point *t = p;
+        p = q, q = t;
+    }
+    return 0;
+}
+
 /* Newton's method on the step's equations (newton_coefficients), from the secant step (each rate
  * term as a damper of its secant at the current rates, the earlier scheme's step). Each Newton
  * step stops past the first kink it crosses (kink_step) and is shortened by halving until it
@@ -363,7 +425,7 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
         ic[k].friction_c_dir_N_s_per_m = ic[k].friction_off_N = 0;
     }
     /* the secant start: the DoFs' secants, and the table's (|F(v)| / |v|) at the object's velocities now */
-    double Q0[IMPLICIT_NU] = {0}, K[IMPLICIT_NU] = {0}, ut[IMPLICIT_NU];
+    double Q0[IMPLICIT_NU] = {0}, K[IMPLICIT_NU] = {0};
     memcpy(Q0, sec->Q0_Nm, sizeof sec->Q0_Nm);
     memcpy(K, sec->K_Nm_s_per_rad, sizeof sec->K_Nm_s_per_rad);
     for (int a = 0; a < object_dofs(rt, sys); a++) {
@@ -376,46 +438,32 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     point_eval(m, rt, sys, io->u_new, p);
     double Fn[RATE_MAX_CONTACTS];
     memcpy(Fn, p->pad_N, sizeof Fn); /* friction's normal force to start with: the secant step's */
-    struct hold h = {.beta_scale = 1, .last_res = INFINITY};
-    int update = 1, converged = 0; /* update: Fn is set at this iterate (in the hold: only after convergence) */
-    for (int it = 0; it < RATE_MAX_SOLVES + RATE_HOLD_SOLVES; it++) {
-        const int hold = it >= RATE_MAX_SOLVES;
-        int same = update;
-        if (hold && it == RATE_MAX_SOLVES && st) st->residual_at_cap = rate_residual(m, rt, sys, locked, dt, io->u_new);
-        if (hold && update) same = hold_update(rt, p, Fn, &h);
-        else if (!hold && it > 0)
+    struct newton_ctx c = {m, rt, sys, locked, ic, dt, io, Q0, K};
+    int converged = 0;
+    for (int it = 0; it < RATE_MAX_SOLVES; it++) {
+        int same = 1;
+        if (it > 0)
             for (int k = 0; k < rt->ncontacts; k++) {
                 if (fabs(p->pad_N[k] - Fn[k]) > RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N)) same = 0;
                 Fn[k] = p->pad_N[k];
             }
-        newton_coefficients(m, rt, sys, p, Fn, Q0, K, ic);
-        if (implicit_solve_velocity(sys, Q0, K, locked, ic, dt, 0, io) != 0) return -1;
-        point_eval(m, rt, sys, io->u_new, q);
-        const int step_small = (it > 0 && (same || hold)) && step_converged(m, rt, sys, p, q, Fn);
-        if (step_small && same) {
+        if (newton_solve(&c, p, Fn, q) != 0) return -1;
+        if (it > 0 && same && step_converged(m, rt, sys, p, q, Fn)) {
             converged = 1;
             break;
         }
-        update = !hold || step_small || it + 1 < RATE_MAX_SOLVES;
-        double alpha = kink_step(rt, sys, p, q, hold ? RATE_HOLD_MIN_FRAC : 0);
-        const double phi0 = merit(m, rt, sys, dt, p, Fn);
-        for (int ls = 0;; ls++) {
-            if (alpha < 1) {
-                for (int i = 0; i < sys->n; i++) ut[i] = p->u[i] + alpha * (io->u_new[i] - p->u[i]);
-                point_eval(m, rt, sys, ut, q);
-            }
-            if (merit(m, rt, sys, dt, q, Fn) <= phi0 || ls == RATE_MAX_HALVINGS) break;
-            alpha *= 0.5;
-        }
+        newton_move(&c, p, Fn, 0, q);
         struct rate_point *t = p;
         p = q, q = t;
     }
+    if (!converged) {
+        if (st) st->residual_at_cap = rate_residual(m, rt, sys, locked, dt, io->u_new);
+        const int held = rate_hold(&c, p, q, Fn);
+        if (held < 0) return -1;
+        if (st && held) st->held_steps++, st->residual_held = rate_residual(m, rt, sys, locked, dt, io->u_new);
+        if (st && !held) st->unconverged_steps++;
+    }
     /* the forces of the last solve (the converged one, or the last of the limit), with its coefficients */
     implicit_outputs(sys, Q0, K, ic, io);
-    if (st && !converged) st->unconverged_steps++;
-    if (st && converged && h.last_res < INFINITY) {
-        st->held_steps++;
-        st->residual_held = rate_residual(m, rt, sys, locked, dt, io->u_new);
-    }
     return 0;
 }
