@@ -175,8 +175,11 @@ int pinch_opt_read(const struct scene *sc, struct exp_pinch_spec *sp, struct hs_
  * default, 40 + 8 nfree, is one of the full search's local runs). It finds at most the optimum of the basin it
  * starts in on the drawn hand; the full search's certificate and distinct optima are not computed. Measured
  * against the full search on 12 draws of each pinch experiment, it is not a substitute for it (the docs). */
-static int pinch_continue(const struct po_ctx *c, const struct opt_problem *P, struct pinch_opt_result *out,
-                          struct hs_error *err)
+/* One bounded SLSQP run of the optimized case's problem from y0 (continue_evals evaluations, each with its
+ * forward-difference gradient: nfree + 1 holds; the default, 40 + 8 nfree, is one of the full search's local runs):
+ * its best feasible point, or ok = 0; *holds: the holds it took. HS_OK or an error (out of memory). */
+static int local_run(const struct po_ctx *c, const struct opt_problem *P, const double *y0, struct opt_point *end,
+                     int *holds, struct hs_error *err)
 {
     struct opt_core core;
     memset(&core, 0, sizeof core);
@@ -184,18 +187,52 @@ static int pinch_continue(const struct po_ctx *c, const struct opt_problem *P, s
     const int evals = c->sp->continue_evals ? c->sp->continue_evals : 40 + 8 * c->sp->nfree;
     struct opt_local *o = opt_core_solver(&core, 1, evals);
     if (!o) return hs_fail(err, HS_EINTERNAL, "", 0, "nlopt", "optimization: cannot create the optimizer");
-    double y0[MUS_COUNT];
-    for (int i = 0; i < c->sp->nfree; i++) y0[i] = c->sp->start_act[c->sp->free_muscle[i]];
-    const struct opt_point end = opt_core_stage1(&core, o, y0);
+    *end = opt_core_stage1(&core, o, y0);
     opt_local_free(o);
+    *holds = core.evaluations;
     if (c->cancel && atomic_load(c->cancel))
         return hs_fail(err, HS_ECANCELLED, "", 0, "", "the pinch optimization was cancelled");
+    return HS_OK;
+}
+
+/* The continued search, for a sweep's draws (docs/uncertainty.md, "Speed"): one local run from optimize_start (the
+ * nominal hand's optimum, which the sweep passes on: from_nominal). It finds at most the optimum of the basin it
+ * starts in on the drawn hand; the full search's certificate and distinct optima are not computed. Measured
+ * against the full search on 12 draws of each pinch experiment, it is not a substitute for it (the docs). */
+static int pinch_continue(const struct po_ctx *c, const struct opt_problem *P, struct pinch_opt_result *out,
+                          struct hs_error *err)
+{
+    double y0[MUS_COUNT];
+    for (int i = 0; i < c->sp->nfree; i++) y0[i] = c->sp->start_act[c->sp->free_muscle[i]];
+    struct opt_point end;
+    int r = local_run(c, P, y0, &end, &out->evaluations, err);
     out->continued = 1;
-    out->evaluations = core.evaluations;
-    if (!end.ok) return HS_OK; /* no evaluation of the run held the meter: the caller loses the case */
+    if (r || !end.ok) return r; /* !ok: no evaluation of the run held the meter: the caller loses the case */
     out->feasible = 1;
     po_act(c, end.y, out->act);
     out->reading_N = end.figure;
+    return HS_OK;
+}
+
+#define PO_POLISH_RUNS 3     /* at most this many local runs continued from the full search's best */
+#define PO_POLISH_GAIN 0.001 /* ... while each reads at least 0.1 % more */
+
+/* The full search's best, polished: its best local run can end at its evaluation budget short of the top of its
+ * basin (measured on key pinch: a local run continued from the search's printed optimum read 4.453 N against its
+ * 4.401 N, test_pinch_opt). So local runs continue from the best while each holds the meter and reads at least
+ * PO_POLISH_GAIN more; *y and *figure: the best, updated. */
+static int pinch_polish(const struct po_ctx *c, const struct opt_problem *P, double y[MUS_COUNT], double *figure,
+                        int *holds, struct hs_error *err)
+{
+    for (int k = 0; k < PO_POLISH_RUNS; k++) {
+        struct opt_point end;
+        int n = 0, r = local_run(c, P, y, &end, &n, err);
+        *holds += n;
+        if (r) return r;
+        if (!end.ok || !(end.figure > *figure * (1 + PO_POLISH_GAIN))) break;
+        memcpy(y, end.y, (size_t)c->sp->nfree * sizeof *y);
+        *figure = end.figure;
+    }
     return HS_OK;
 }
 
@@ -235,12 +272,15 @@ int pinch_optimize(const struct exp_pinch_spec *sp, const struct environment *en
         return HS_OK;
     }
     if (r) return r;
+    double y[MUS_COUNT], figure = o.best.figure;
+    memcpy(y, o.best.y, sizeof y);
+    out->evaluations = o.evaluations;
+    if ((r = pinch_polish(&c, &P, y, &figure, &out->evaluations, err))) return r;
     out->feasible = 1;
-    po_act(&c, o.best.y, out->act);
-    out->reading_N = o.best.figure;
+    po_act(&c, y, out->act);
+    out->reading_N = figure;
     out->converged = o.converged;
     out->optima = o.optima;
-    out->evaluations = o.evaluations;
     double lo = INFINITY, hi = -INFINITY;
     for (int i = 0; i < o.optima; i++) lo = fmin(lo, o.rep[i].figure), hi = fmax(hi, o.rep[i].figure);
     out->optima_spread_N = o.optima > 0 ? hi - lo : 0;
