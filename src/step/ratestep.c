@@ -9,12 +9,11 @@
  * (tests/test_hold.c); 1e-7 N m is 1e-5 of the smallest passive moments that matter (~0.01 N m). */
 #define RATE_MAX_SOLVES 300
 /* A step that has not converged within RATE_MAX_SOLVES is cycling (docs/model.md, "Steps that ended
- * at the cap"): from there friction's normal force is held between Newton iterations and relaxed
- * between them (hold_update), for at most RATE_HOLD_SOLVES more solves, and a kink stop closer than
- * RATE_HOLD_MIN_FRAC of the Newton step is not taken (an iterate on a kink otherwise stays there,
- * each stop moving it by round-off). 1/16: the smallest relaxation of the normal force's update. */
-#define RATE_HOLD_SOLVES 300
-#define RATE_HOLD_MIN_FRAC 1e-3
+ * at the cap"): from there friction's normal force is held while Newton converges and relaxed between
+ * those convergences (hold_update), and the Newton steps take no kink stops (an iterate on a kink
+ * stalls there, each stop moving it by round-off; the line search alone guards the held merit), for
+ * at most RATE_HOLD_SOLVES more solves. 1/16: the smallest relaxation of the normal force's update. */
+#define RATE_HOLD_SOLVES 600
 #define RATE_HOLD_MIN_BETA (1.0 / 16)
 #define RATE_MAX_HALVINGS 12
 #define RATE_TOL 1e-5
@@ -218,34 +217,32 @@ static int step_converged(const struct hand_model *m, const struct rate_terms *r
 }
 
 /* The first kink of a rate term (|v| = v_lin, where g's slope jumps tenfold) that the segment
- * from a to b crosses, as the fraction of the way, if below frac and not below min_frac. */
-static double kink_fraction(double a, double b, double v_lin, double frac, double min_frac)
+ * from a to b crosses, as the fraction of the way, if below frac. */
+static double kink_fraction(double a, double b, double v_lin, double frac)
 {
     const double kink[2] = {v_lin, -v_lin};
     for (int i = 0; i < 2; i++) {
         if ((a - kink[i]) * (b - kink[i]) >= 0) continue;
         double f = (kink[i] - a) / (b - a);
-        if (f < frac && f >= min_frac) frac = f;
+        if (f < frac) frac = f;
     }
     return frac;
 }
 
 /* How far along the Newton step from p to q to go: to just past the first kink of a joint's or a
  * pad's rate term that it crosses (1: none), so that the next linearisation is that of the branch
- * the iterate entered. Linearised on one side of a kink, Newton overshoots across it and back.
- * Kinks nearer than min_frac of the way are passed over (0: none). */
+ * the iterate entered. Linearised on one side of a kink, Newton overshoots across it and back. */
 static double kink_step(const struct rate_terms *rt, const struct implicit_system *sys, const struct rate_point *p,
-                        const struct rate_point *q, double min_frac)
+                        const struct rate_point *q)
 {
     double frac = 1;
     for (int a = 0; a < object_dofs(rt, sys); a++) {
         const double w = table_width(rt->table, a);
-        if (w > 0) frac = kink_fraction(p->u[DOF_COUNT + a], q->u[DOF_COUNT + a], w, frac, min_frac);
+        if (w > 0) frac = kink_fraction(p->u[DOF_COUNT + a], q->u[DOF_COUNT + a], w, frac);
     }
     for (int d = 0; d < rt->ndof; d++)
-        if (rt->joint_half_Nm[d] > 0) frac = kink_fraction(p->u[d], q->u[d], rt->joint_rate[d]->v_lin, frac, min_frac);
-    for (int k = 0; k < rt->ncontacts; k++)
-        frac = kink_fraction(p->rate[k], q->rate[k], rt->pad_rate[k]->v_lin, frac, min_frac);
+        if (rt->joint_half_Nm[d] > 0) frac = kink_fraction(p->u[d], q->u[d], rt->joint_rate[d]->v_lin, frac);
+    for (int k = 0; k < rt->ncontacts; k++) frac = kink_fraction(p->rate[k], q->rate[k], rt->pad_rate[k]->v_lin, frac);
     return frac < 1 ? frac * (1 + 1e-6) : 1;
 }
 
@@ -355,13 +352,13 @@ static int newton_solve(const struct newton_ctx *c, const struct rate_point *p, 
     return 0;
 }
 
-/* Along that step from p, q the full step's point: stopped past the first kink it crosses (kinks
- * nearer than min_frac passed over), then halved until the merit at Fn is no higher than at p (at
- * most RATE_MAX_HALVINGS times); q becomes the point moved to. */
-static void newton_move(const struct newton_ctx *c, struct rate_point *p, const double *Fn, double min_frac,
+/* Along that step from p, q the full step's point: stopped past the first kink it crosses (when
+ * kinks, else the full step), then halved until the merit at Fn is no higher than at p (at most
+ * RATE_MAX_HALVINGS times); q becomes the point moved to. */
+static void newton_move(const struct newton_ctx *c, struct rate_point *p, const double *Fn, int kinks,
                         struct rate_point *q)
 {
-    double alpha = kink_step(c->rt, c->sys, p, q, min_frac), ut[IMPLICIT_NU];
+    double alpha = kinks ? kink_step(c->rt, c->sys, p, q) : 1, ut[IMPLICIT_NU];
     const double phi0 = merit(c->m, c->rt, c->sys, c->dt, p, Fn);
     for (int ls = 0;; ls++) {
         if (alpha < 1) {
@@ -387,7 +384,7 @@ static int rate_hold(const struct newton_ctx *c, struct rate_point *p, struct ra
         const int small = step_converged(c->m, c->rt, c->sys, p, q, Fn);
         if (small && same) return 1;
         update = small;
-        newton_move(c, p, Fn, RATE_HOLD_MIN_FRAC, q);
+        newton_move(c, p, Fn, 0, q);
         struct rate_point *t = p;
         p = q, q = t;
     }
@@ -410,8 +407,8 @@ static int rate_hold(const struct newton_ctx *c, struct rate_point *p, struct ra
  * RATE_MAX_SOLVES is cycling: friction's normal force, reset at every iterate, overshoots its fixed
  * point (each reset changes the merit, so the line search no longer forces a descent), or an
  * iterate sits on a kink. From there the hold: Fn is held while Newton converges on the one merit,
- * then relaxed toward the normal law's force (hold_update), and near kinks are passed over; it ends
- * on the same test. One that has not converged in the hold either keeps its last solve (a stable
+ * then relaxed toward the normal law's force (hold_update), without kink stops; it ends on the same
+ * test. One that has not converged in the hold either keeps its last solve (a stable
  * linearly implicit step) and is counted in st. */
 int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
                 const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
@@ -452,7 +449,7 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
             converged = 1;
             break;
         }
-        newton_move(&c, p, Fn, 0, q);
+        newton_move(&c, p, Fn, 1, q);
         struct rate_point *t = p;
         p = q, q = t;
     }
