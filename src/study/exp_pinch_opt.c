@@ -169,12 +169,6 @@ int pinch_opt_read(const struct scene *sc, struct exp_pinch_spec *sp, struct hs_
     return r;
 }
 
-/* The continued search, for a sweep's draws (docs/uncertainty.md, "Speed"): one SLSQP run of the same problem
- * from optimize_start (the nominal hand's optimum, which the sweep passes on: from_nominal), bounded to
- * continue_evals evaluations of the objective (each with its forward-difference gradient: nfree + 1 holds; the
- * default, 40 + 8 nfree, is one of the full search's local runs). It finds at most the optimum of the basin it
- * starts in on the drawn hand; the full search's certificate and distinct optima are not computed. Measured
- * against the full search on 12 draws of each pinch experiment, it is not a substitute for it (the docs). */
 /* One bounded SLSQP run of the optimized case's problem from y0 (continue_evals evaluations, each with its
  * forward-difference gradient: nfree + 1 holds; the default, 40 + 8 nfree, is one of the full search's local runs):
  * its best feasible point, or ok = 0; *holds: the holds it took. HS_OK or an error (out of memory). */
