@@ -2,6 +2,12 @@
  * calls it: its solves find the velocities only, and the forces are made once from the last.
  *   outputs      implicit_solve_velocity + implicit_outputs are implicit_solve, bit for bit, with a locked
  *                DoF, the free object's rows, a pad the active set drops and anisotropic friction;
+ *   chord        the chord step (implicit_solve_chord, the Newton iteration's step on an earlier solve's
+ *                factor): on the factor of the same coefficients, from any u_p, it is the solve itself
+ *                (u_p + M^-1 (b - M u_p) = M^-1 b), so its residual, built from the Jacobians and the
+ *                contacts' forces rather than from the assembled matrix, is the assembly's to round-off;
+ *                on the factor of other coefficients its steps converge to the same solve, the first of
+ *                them away from it;
  *   halves       linalg_cholesky_envelope + linalg_cholesky_solve_envelope are linalg_solve_spd_envelope,
  *                bit for bit. */
 #include <setjmp.h>
@@ -81,6 +87,64 @@ static void test_solve_halves_are_the_solve(void **state)
     assert_memory_equal(&whole, &halves, sizeof whole);
 }
 
+static double max_diff(const double *a, const double *b, int n)
+{
+    double m = 0;
+    for (int i = 0; i < n; i++) m = fmax(m, fabs(a[i] - b[i]));
+    return m;
+}
+
+static void test_chord_with_its_own_factor_is_the_solve(void **state)
+{
+    (void)state;
+    struct implicit_system sys;
+    struct implicit_contact ic[2];
+    prepare(&sys, ic);
+    double Q0[IMPLICIT_NU], K[IMPLICIT_NU];
+    coefficients(1, Q0, K, ic);
+    struct implicit_out solved, chord;
+    memset(&solved, 0, sizeof solved);
+    assert_int_equal(implicit_solve(&sys, Q0, K, LOCKED, ic, 1e-3, 0, &solved), 0);
+    const double zero[IMPLICIT_NU] = {0}, scale_u = fmax(1e-3, max_diff(solved.u_new, zero, sys.n));
+    const double u_p[IMPLICIT_NU] = {0.1, -0.3, 0.2, 0.7, 0.5, -0.1, 0.05, 0.4, 0.02, -0.01, 0.2};
+    chord = solved; /* its factor */
+    implicit_solve_chord(&sys, Q0, K, LOCKED, ic, 1e-3, u_p, &chord);
+    implicit_outputs(&sys, Q0, K, ic, &chord);
+    if (!(max_diff(chord.u_new, solved.u_new, sys.n) <= 1e-10 * scale_u))
+        fail_msg("chord and solve differ by %.3g (rad/s)", max_diff(chord.u_new, solved.u_new, sys.n));
+    assert_true(chord.u_new[3] == 0 && solved.u_new[3] == 0); /* the locked DoF, though u_p moves it */
+    assert_true(max_diff(chord.joint_moment_Nm, solved.joint_moment_Nm, DOF_COUNT) <= 1e-10);
+    for (int k = 0; k < 2; k++) {
+        assert_true(fabs(solved.normal_N[k]) > 0.1);
+        assert_true(max_diff(chord.force_N[k], solved.force_N[k], 3) <= 1e-9 * fabs(solved.normal_N[k]));
+    }
+}
+
+static void test_chord_converges_on_another_factor(void **state)
+{
+    (void)state;
+    struct implicit_system sys;
+    struct implicit_contact ic[2], icb[2];
+    prepare(&sys, ic);
+    double Q0[IMPLICIT_NU], K[IMPLICIT_NU], Q0b[IMPLICIT_NU], Kb[IMPLICIT_NU];
+    struct implicit_out target, it;
+    coefficients(1, Q0, K, ic);
+    assert_int_equal(implicit_solve(&sys, Q0, K, LOCKED, ic, 1e-3, 0, &target), 0);
+    memcpy(icb, ic, sizeof icb);
+    coefficients(1.5, Q0b, Kb, icb);
+    assert_int_equal(implicit_solve(&sys, Q0b, Kb, LOCKED, icb, 1e-3, 0, &it), 0); /* the factor kept */
+    double u[IMPLICIT_NU] = {0}, first_diff = -1;
+    for (int n = 0; n < 200; n++) {
+        implicit_solve_chord(&sys, Q0, K, LOCKED, ic, 1e-3, u, &it);
+        memcpy(u, it.u_new, sizeof u);
+        if (n == 0) first_diff = max_diff(u, target.u_new, sys.n);
+    }
+    const double zero[IMPLICIT_NU] = {0}, scale_u = fmax(1e-3, max_diff(target.u_new, zero, sys.n));
+    assert_true(first_diff > 1e-6 * scale_u); /* the other factor's first step is not the solve */
+    if (!(max_diff(u, target.u_new, sys.n) <= 1e-10 * scale_u))
+        fail_msg("chord steps end %.3g from the solve (first step %.3g)", max_diff(u, target.u_new, sys.n), first_diff);
+}
+
 static void test_cholesky_halves_are_the_solve(void **state)
 {
     (void)state;
@@ -106,6 +170,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_solve_halves_are_the_solve),
+        cmocka_unit_test(test_chord_with_its_own_factor_is_the_solve),
+        cmocka_unit_test(test_chord_converges_on_another_factor),
         cmocka_unit_test(test_cholesky_halves_are_the_solve),
     };
     return cmocka_run_group_tests(tests, setup_model, NULL);

@@ -317,6 +317,44 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
     return 0;
 }
 
+void implicit_solve_chord(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
+                          const int locked[DOF_COUNT], const struct implicit_contact *c, double dt,
+                          const double u_p[IMPLICIT_NU], struct implicit_out *out)
+{
+    const int n = sys->n, nc = sys->nc;
+    double(*D)[2][2] = out->friction_D, (*off)[2] = out->friction_off_N, u[NU], r[NU], du[NU];
+    for (int i = 0; i < n; i++) u[i] = i < DOF_COUNT && locked[i] ? 0 : u_p[i];
+    /* r = b - A u = H (u0 - u) + dt (Q0 + G - K u) + dt sum_k (-J_n,k lambda_k + J_t,k^T f_t,k), the
+     * contacts' linearised forces at u: lambda = F0 + k J_n u along the normal, f_t = -(D J_t u + f_off) */
+    for (int i = 0; i < n; i++) {
+        double Hu = 0;
+        for (int j = sys->hfirst[i]; j <= sys->hlast[i]; j++) Hu += sys->H[i][j] * u[j];
+        r[i] = sys->Hu[i] - Hu + dt * (Q0[i] + (i < DOF_COUNT ? sys->G[i] : 0) - K[i] * u[i]);
+    }
+    for (int k = 0; k < nc; k++) {
+        out->active[k] = 1;
+        friction_matrix(sys, k, &c[k], D[k], off[k]);
+        const int nnz = sys->nnz[k], *nz = sys->nz[k];
+        const double *Jn = sys->Jn[k], *Jt0 = sys->Jt[k][0], *Jt1 = sys->Jt[k][1];
+        double rate = 0, vt0 = 0, vt1 = 0;
+        for (int a = 0; a < nnz; a++) {
+            const int j = nz[a];
+            rate += Jn[j] * u[j], vt0 += Jt0[j] * u[j], vt1 += Jt1[j] * u[j];
+        }
+        const double ln = c[k].F0_N + c[k].k_N_s_per_m * rate;
+        const double ft0 = -(D[k][0][0] * vt0 + D[k][0][1] * vt1 + off[k][0]);
+        const double ft1 = -(D[k][1][0] * vt0 + D[k][1][1] * vt1 + off[k][1]);
+        for (int a = 0; a < nnz; a++) {
+            const int i = nz[a];
+            r[i] += dt * (-Jn[i] * ln + Jt0[i] * ft0 + Jt1[i] * ft1);
+        }
+    }
+    for (int d = 0; d < DOF_COUNT; d++)
+        if (locked[d]) r[d] = 0; /* the locked rows are identity rows of the factored matrix, their velocity 0 */
+    linalg_cholesky_solve_envelope(n, NU, &out->L[0][0], r, du, sys->first);
+    for (int i = 0; i < n; i++) out->u_new[i] = u[i] + du[i];
+}
+
 double implicit_inertia_potential(const struct implicit_system *sys, const double u[IMPLICIT_NU], double dt)
 {
     double e = 0, du[NU];

@@ -19,6 +19,9 @@
 #define RATE_TOL 1e-5
 #define RATE_TOL_FLOOR_N 0.01
 #define RATE_TOL_NM 1e-7
+/* The chord step's bound on how far the laws' tangents may have moved from the factored matrix's
+ * (chord_close): its error is then at most 0.11 of its own length, itself within the test. */
+#define CHORD_THETA 0.1
 
 /* Secant coefficient of g at rate v (per unit of v): g(v)/v, or the core's slope (core_slope,
  * visco_core_slope) at and below v_lin, where g(v_lin)/v_lin is that slope. */
@@ -344,12 +347,74 @@ struct newton_ctx {
 
 /* The full Newton step from p with friction's normal forces Fn: the laws by their tangents at p,
  * the system solved (c->io), q the rate terms at its velocities. Returns -1 when singular. */
-static int newton_solve(const struct newton_ctx *c, const struct rate_point *p, const double *Fn, struct rate_point *q)
+static int newton_solve(const struct newton_ctx *c, const struct rate_point *p, const double *Fn, struct rate_point *q,
+                        int coefficients_at_p)
 {
-    newton_coefficients(c->m, c->rt, c->sys, p, Fn, c->Q0, c->K, c->ic);
+    if (!coefficients_at_p) newton_coefficients(c->m, c->rt, c->sys, p, Fn, c->Q0, c->K, c->ic);
     if (implicit_solve_velocity(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, 0, c->io) != 0) return -1;
     point_eval(c->m, c->rt, c->sys, c->io->u_new, q);
     return 0;
+}
+
+/* The laws' tangent coefficients that enter the step's matrix (implicit.h: dt K, dt k J_n^T J_n,
+ * dt J_t^T D J_t, D = c I + c_dir dir dir^T), as a solve was made with them. */
+struct chord_coeffs {
+    double K[IMPLICIT_NU], k[RATE_MAX_CONTACTS], c[RATE_MAX_CONTACTS], c_dir[RATE_MAX_CONTACTS];
+    double dir[RATE_MAX_CONTACTS][3];
+};
+
+static void chord_keep(const struct newton_ctx *c, struct chord_coeffs *cc)
+{
+    memcpy(cc->K, c->K, sizeof(double) * (size_t)c->sys->n);
+    for (int k = 0; k < c->sys->nc; k++) {
+        const struct implicit_contact *ic = &c->ic[k];
+        cc->k[k] = ic->k_N_s_per_m, cc->c[k] = ic->friction_c_N_s_per_m, cc->c_dir[k] = ic->friction_c_dir_N_s_per_m;
+        memcpy(cc->dir[k], ic->friction_dir, sizeof cc->dir[k]);
+    }
+}
+
+/* Whether the matrix of the coefficients now (c) is within CHORD_THETA of the one factored (old, A0):
+ * each law's term changed by at most CHORD_THETA of itself, so that A1 - A0 lies between
+ * -CHORD_THETA A0 and CHORD_THETA A0 (every term is semi-definite and H adds to A0 only) and the chord
+ * step's error is at most CHORD_THETA / (1 - CHORD_THETA) of its length. For friction: both of D's
+ * eigenvalues (c; c + c_dir along dir) and the turn of dir, each against D0's smaller eigenvalue. */
+static int chord_close(const struct newton_ctx *c, const struct chord_coeffs *old)
+{
+    for (int i = 0; i < c->sys->n; i++)
+        if (fabs(c->K[i] - old->K[i]) > CHORD_THETA * old->K[i]) return 0;
+    for (int k = 0; k < c->sys->nc; k++) {
+        const struct implicit_contact *ic = &c->ic[k];
+        if (fabs(ic->k_N_s_per_m - old->k[k]) > CHORD_THETA * old->k[k]) return 0;
+        const double a0 = old->c[k], b0 = a0 + old->c_dir[k], a1 = ic->friction_c_N_s_per_m,
+                     b1 = a1 + ic->friction_c_dir_N_s_per_m, lmin = a0 < b0 ? a0 : b0;
+        if (fabs(a1 - a0) > CHORD_THETA * lmin || fabs(b1 - b0) > CHORD_THETA * lmin) return 0;
+        /* dir dir^T turned: |d1 d1^T - d0 d0^T| <= 2 |d1 - d0| for unit (or zero) vectors */
+        const double *d0 = old->dir[k], *d1 = ic->friction_dir;
+        const double x = d1[0] - d0[0], y = d1[1] - d0[1], z = d1[2] - d0[2];
+        const double turn = 2 * sqrt(x * x + y * y + z * z) *
+                            (fabs(old->c_dir[k]) + fabs(ic->friction_c_dir_N_s_per_m));
+        if (turn > CHORD_THETA * lmin) return 0;
+    }
+    return 1;
+}
+
+/* The chord step from p (modified Newton): the laws by their tangents at p (c->Q0, c->K, c->ic), the
+ * step on the last solve's factor (implicit_solve_chord), q its point. Taken only where the matrix it
+ * stands for is close to p's own (chord_close): a factor made on the other side of a kink, or where
+ * g = |v|^0.1 has bent, is up to ten times stiffer than p's tangent, and its step would be that much
+ * shorter than Newton's, passing the test without having converged. Returns 1 when the step passes
+ * step_converged (c->io holds it, as a solve would), 0 when not (the coefficients are p's), -1 when
+ * the factor is not close (the coefficients are p's too). */
+static int chord_converged(const struct newton_ctx *c, const struct rate_point *p, const double *Fn,
+                           struct rate_point *q)
+{
+    struct chord_coeffs old;
+    chord_keep(c, &old);
+    newton_coefficients(c->m, c->rt, c->sys, p, Fn, c->Q0, c->K, c->ic);
+    if (!chord_close(c, &old)) return -1;
+    implicit_solve_chord(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, p->u, c->io);
+    point_eval(c->m, c->rt, c->sys, c->io->u_new, q);
+    return step_converged(c->m, c->rt, c->sys, p, q, Fn) ? 1 : 0;
 }
 
 /* Along that step from p, q the full step's point: stopped past the first kink it crosses (when
@@ -380,7 +445,7 @@ static int rate_hold(const struct newton_ctx *c, struct rate_point *p, struct ra
     int update = 1;
     for (int it = 0; it < RATE_HOLD_SOLVES; it++) {
         const int same = update ? hold_update(c->rt, p, Fn, &h) : 0;
-        if (newton_solve(c, p, Fn, q) != 0) return -1;
+        if (newton_solve(c, p, Fn, q, 0) != 0) return -1;
         const int small = step_converged(c->m, c->rt, c->sys, p, q, Fn);
         if (small && same) return 1;
         update = small;
@@ -444,7 +509,16 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
                 if (fabs(p->pad_N[k] - Fn[k]) > RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N)) same = 0;
                 Fn[k] = p->pad_N[k];
             }
-        if (newton_solve(&c, p, Fn, q) != 0) return -1;
+        int coefficients_at_p = 0;
+        if (it > 0 && same) {
+            const int r = chord_converged(&c, p, Fn, q);
+            if (r > 0) {
+                converged = 1;
+                break;
+            }
+            coefficients_at_p = 1; /* either way chord_converged made them at p */
+        }
+        if (newton_solve(&c, p, Fn, q, coefficients_at_p) != 0) return -1;
         if (it > 0 && same && step_converged(m, rt, sys, p, q, Fn)) {
             converged = 1;
             break;
