@@ -198,23 +198,24 @@ static void newton_coefficients(const struct hand_model *m, const struct rate_te
 }
 
 /* Newton has converged when its full step from p to q changes no pad's normal force, nor its
- * friction (at the normal forces Fn), by more than RATE_TOL of itself (+ RATE_TOL_FLOOR_N), and no
- * joint's rate-term and elastic moment by more than RATE_TOL_NM. */
+ * friction (at the normal forces Fn), by more than tol of itself (+ RATE_TOL_FLOOR_N), and no
+ * joint's rate-term and elastic moment by more than RATE_TOL_NM (scaled as tol is from RATE_TOL). */
 static int step_converged(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
-                          const struct rate_point *p, const struct rate_point *q, const double *Fn)
+                          const struct rate_point *p, const struct rate_point *q, const double *Fn, double tol)
 {
+    const double tol_nm = RATE_TOL_NM * (tol / RATE_TOL);
     for (int a = 0; a < object_dofs(rt, sys); a++)
-        if (fabs(q->table_F[a] - p->table_F[a]) > RATE_TOL * fabs(p->table_F[a]) + RATE_TOL_NM) return 0;
+        if (fabs(q->table_F[a] - p->table_F[a]) > tol * fabs(p->table_F[a]) + tol_nm) return 0;
     for (int k = 0; k < rt->ncontacts; k++) {
         double f0 = p->pad_N[k];
-        if (fabs(q->pad_N[k] - f0) > RATE_TOL * (f0 + RATE_TOL_FLOOR_N)) return 0;
+        if (fabs(q->pad_N[k] - f0) > tol * (f0 + RATE_TOL_FLOOR_N)) return 0;
         double mu_n = m->friction.mu_pad * (Fn[k] > 0 ? Fn[k] : 0);
-        if (mu_n * fabs(q->f[k] - p->f[k]) > RATE_TOL * (mu_n * p->f[k] + RATE_TOL_FLOOR_N)) return 0;
+        if (mu_n * fabs(q->f[k] - p->f[k]) > tol * (mu_n * p->f[k] + RATE_TOL_FLOOR_N)) return 0;
     }
     for (int d = 0; d < rt->ndof; d++)
         if (fabs(rt->joint_half_Nm[d] * (q->gj[d].g - p->gj[d].g)) +
                 fabs(rt->joint_K_Nm_s_per_rad[d] * (q->u[d] - p->u[d])) >
-            RATE_TOL_NM)
+            tol_nm)
             return 0;
     return 1;
 }
@@ -304,17 +305,17 @@ double rate_residual(const struct hand_model *m, const struct rate_terms *rt, co
  * plain update (beta = 1, the iteration's) cycles, that map overshoots, s < -1 (about -6 in the
  * case that motivated it), and 1 / (1 - s) is the relaxation that cancels its slope; at least
  * RATE_HOLD_MIN_BETA, and halved (for good) whenever max |N - Fn| did not fall from the last update.
- * Returns whether N was within RATE_TOL of Fn before the update (the iteration's "same"). */
+ * Returns whether N was within tol of Fn before the update (the iteration's "same"). */
 struct hold {
     double beta_scale, last_res, F[RATE_MAX_CONTACTS], N[RATE_MAX_CONTACTS];
 };
 
-static int hold_update(const struct rate_terms *rt, const struct rate_point *p, double *Fn, struct hold *h)
+static int hold_update(const struct rate_terms *rt, const struct rate_point *p, double *Fn, double tol, struct hold *h)
 {
     double res = 0, dFF = 0, dNF = 0;
     int same = 1;
     for (int k = 0; k < rt->ncontacts; k++) {
-        const double r = fabs(p->pad_N[k] - Fn[k]) / (RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N));
+        const double r = fabs(p->pad_N[k] - Fn[k]) / (tol * (Fn[k] + RATE_TOL_FLOOR_N));
         if (r > 1) same = 0;
         if (r > res) res = r;
         const double dF = Fn[k] - h->F[k], dN = p->pad_N[k] - h->N[k];
@@ -340,7 +341,7 @@ struct newton_ctx {
     const struct implicit_system *sys;
     const int *locked;
     struct implicit_contact *ic;
-    double dt;
+    double dt, tol; /* tol: the convergence test's (RATE_TOL; rate_stats.check_tol for the check) */
     struct implicit_out *io;
     double *Q0, *K;
 };
@@ -414,7 +415,7 @@ static int chord_converged(const struct newton_ctx *c, const struct rate_point *
     if (!chord_close(c, &old)) return -1;
     implicit_solve_chord(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, p->u, c->io);
     point_eval(c->m, c->rt, c->sys, c->io->u_new, q);
-    return step_converged(c->m, c->rt, c->sys, p, q, Fn) ? 1 : 0;
+    return step_converged(c->m, c->rt, c->sys, p, q, Fn, c->tol) ? 1 : 0;
 }
 
 /* Along that step from p, q the full step's point: stopped past the first kink it crosses (when
@@ -437,16 +438,16 @@ static void newton_move(const struct newton_ctx *c, struct rate_point *p, const 
 
 /* The hold, from the iterate p (q: the other point's storage) of a step not converged within
  * RATE_MAX_SOLVES: Fn held while Newton converges on its merit, then updated (hold_update), until a
- * full Newton step passes step_converged with Fn unchanged by the update within RATE_TOL. Returns
+ * full Newton step passes step_converged with Fn unchanged by the update within c->tol. Returns
  * 1 converged (c->io its solve), 0 not within RATE_HOLD_SOLVES (c->io the last), -1 singular. */
 static int rate_hold(const struct newton_ctx *c, struct rate_point *p, struct rate_point *q, double *Fn)
 {
     struct hold h = {.beta_scale = 1, .last_res = INFINITY};
     int update = 1;
     for (int it = 0; it < RATE_HOLD_SOLVES; it++) {
-        const int same = update ? hold_update(c->rt, p, Fn, &h) : 0;
+        const int same = update ? hold_update(c->rt, p, Fn, c->tol, &h) : 0;
         if (newton_solve(c, p, Fn, q, 0) != 0) return -1;
-        const int small = step_converged(c->m, c->rt, c->sys, p, q, Fn);
+        const int small = step_converged(c->m, c->rt, c->sys, p, q, Fn, c->tol);
         if (small && same) return 1;
         update = small;
         newton_move(c, p, Fn, 0, q);
@@ -475,10 +476,15 @@ static int rate_hold(const struct newton_ctx *c, struct rate_point *p, struct ra
  * then relaxed toward the normal law's force (hold_update), without kink stops; it ends on the same
  * test. One that has not converged in the hold either keeps its last solve (a stable
  * linearly implicit step) and is counted in st. */
+static void rate_check(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                       const int locked[DOF_COUNT], const struct implicit_contact *ic, double dt,
+                       const struct linear_coeffs *sec, const struct implicit_out *io, struct rate_stats *st);
+
 int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
                 const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
                 struct implicit_out *io, struct rate_stats *st)
 {
+    const double tol = st && st->iteration_tol > 0 ? st->iteration_tol : RATE_TOL;
     for (int k = 0; k < rt->ncontacts; k++) {
         ic[k].F0_N = sec->F0_N[k];
         ic[k].k_N_s_per_m = sec->k_N_s_per_m[k];
@@ -500,13 +506,13 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     point_eval(m, rt, sys, io->u_new, p);
     double Fn[RATE_MAX_CONTACTS];
     memcpy(Fn, p->pad_N, sizeof Fn); /* friction's normal force to start with: the secant step's */
-    struct newton_ctx c = {m, rt, sys, locked, ic, dt, io, Q0, K};
+    struct newton_ctx c = {m, rt, sys, locked, ic, dt, tol, io, Q0, K};
     int converged = 0;
     for (int it = 0; it < RATE_MAX_SOLVES; it++) {
         int same = 1;
         if (it > 0)
             for (int k = 0; k < rt->ncontacts; k++) {
-                if (fabs(p->pad_N[k] - Fn[k]) > RATE_TOL * (Fn[k] + RATE_TOL_FLOOR_N)) same = 0;
+                if (fabs(p->pad_N[k] - Fn[k]) > tol * (Fn[k] + RATE_TOL_FLOOR_N)) same = 0;
                 Fn[k] = p->pad_N[k];
             }
         int coefficients_at_p = 0;
@@ -519,7 +525,7 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
             coefficients_at_p = 1; /* either way chord_converged made them at p */
         }
         if (newton_solve(&c, p, Fn, q, coefficients_at_p) != 0) return -1;
-        if (it > 0 && same && step_converged(m, rt, sys, p, q, Fn)) {
+        if (it > 0 && same && step_converged(m, rt, sys, p, q, Fn, tol)) {
             converged = 1;
             break;
         }
@@ -536,5 +542,29 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     }
     /* the forces of the last solve (the converged one, or the last of the limit), with its coefficients */
     implicit_outputs(sys, Q0, K, ic, io);
+    if (st && st->check_tol > 0) rate_check(m, rt, sys, locked, ic, dt, sec, io, st);
     return 0;
+}
+
+/* The check (rate_stats.check_tol > 0): the same step iterated again, on copies, to that tolerance,
+ * and how far the step's result io lies from it: each pad's normal force relative to the tight one's
+ * (+ RATE_TOL_FLOOR_N), each velocity in rad/s (m/s for the object's). */
+static void rate_check(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                       const int locked[DOF_COUNT], const struct implicit_contact *ic, double dt,
+                       const struct linear_coeffs *sec, const struct implicit_out *io, struct rate_stats *st)
+{
+    struct implicit_contact ic_t[RATE_MAX_CONTACTS];
+    struct implicit_out io_t;
+    struct rate_stats st_t = {.iteration_tol = st->check_tol};
+    memcpy(ic_t, ic, sizeof ic[0] * (size_t)sys->nc);
+    if (rate_newton(m, rt, sys, locked, ic_t, dt, sec, &io_t, &st_t) != 0) return;
+    st->checked_steps++;
+    for (int k = 0; k < sys->nc; k++) {
+        const double e = fabs(io->normal_N[k] - io_t.normal_N[k]) / (fabs(io_t.normal_N[k]) + RATE_TOL_FLOOR_N);
+        if (e > st->check_force_rel) st->check_force_rel = e;
+    }
+    for (int i = 0; i < sys->n; i++) {
+        const double e = fabs(io->u_new[i] - io_t.u_new[i]);
+        if (e > st->check_u) st->check_u = e;
+    }
 }

@@ -59,6 +59,14 @@ struct rate_stats {
     long held_steps, unconverged_steps;
     double residual_at_cap; /* of the solve the ordinary iteration ended with (what it would apply) */
     double residual_held;   /* of the solve the hold converged to */
+    /* The check, for tests (0: off, every run's default): with check_tol > 0 every step is iterated a
+     * second time to that tolerance of the convergence test (the ordinary one's is 1e-5), and the
+     * largest difference of the step's result from it is kept: a pad's normal force relative to the
+     * tight one (+ 0.01 N), a velocity (rad/s; the object's m/s). The step applies the ordinary result. */
+    double check_tol;
+    double iteration_tol; /* the convergence test's tolerance (0: the ordinary 1e-5); the check's own */
+    long checked_steps;
+    double check_force_rel, check_u;
 };
 
 /* The step's velocities with every rate term at the end of the step, for the system sys prepared
