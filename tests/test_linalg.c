@@ -1,12 +1,14 @@
 /* test_linalg.c: the dense solves against a system solved by hand, against each other on random
  * symmetric positive definite systems, the envelope Cholesky against the dense one, its row order against the
- * column order bit for bit, and their refusals (singular, not positive definite). */
+ * column order bit for bit, the envelope solve against GSL's dense Cholesky on random systems of the
+ * implicit step's own structure, and their refusals (singular, not positive definite). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
 #include "linalg.h"
+#include <gsl/gsl_linalg.h>
 #include <math.h>
 #include <string.h>
 
@@ -100,6 +102,83 @@ static void test_envelope_matches_dense(void **state)
     }
 }
 
+static double uniform(unsigned long long *s)
+{
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*s >> 11) / 9007199254740992.0 - 0.5;
+}
+
+/* The implicit step's matrix: H (the thumb's DoFs 0-3 and the index's 4-7 coupled within each digit
+ * only, the object's 8-10 on the diagonal) + dt K on the diagonal + per contact J^T C J, J 3 x 11 on
+ * one digit's columns and the object's, C = diag(k) + D (3 x 3, symmetric positive semi-definite);
+ * a locked DoF's row and column cleared to an identity row. Solved by linalg_solve_spd_envelope on
+ * the envelope the step uses and by GSL's dense Cholesky (gsl_linalg_cholesky_decomp1, _solve): the two
+ * differ by round-off only, bounded by the perturbation bound |dx| / |x| <= c n eps / rcond (rcond:
+ * GSL's estimate of the reciprocal 1-norm condition number), c = 20 for the two factorisations'
+ * different orders of summation. */
+static void test_step_structure_against_gsl(void **state)
+{
+    (void)state;
+    enum { N = 11 };
+    const int first[N] = {0, 0, 0, 0, 4, 4, 4, 4, 0, 0, 0};
+    unsigned long long s = 4242;
+    double worst = 0;
+    for (int trial = 0; trial < 200; trial++) {
+        double A[N][N] = {{0}}, L[N][N], b[N], x[N], bb[N];
+        for (int d = 0; d < 2; d++) /* each digit's block of H: B B^T + 0.01 I */
+            for (int i = 4 * d; i < 4 * d + 4; i++)
+                for (int j = 4 * d; j <= i; j++) {
+                    double v = 0;
+                    for (int k = 0; k < 4; k++) v += (0.3 * i + uniform(&s)) * (0.2 * j + uniform(&s));
+                    A[i][j] = A[j][i] = 1e-4 * (v + (i == j ? 0.01 + fabs(v) + 1 : 0));
+                }
+        for (int i = 8; i < N; i++) A[i][i] = 0.9 + 0.1 * uniform(&s);
+        for (int i = 0; i < N; i++) A[i][i] += 1e-3 * (0.5 + uniform(&s)); /* dt K */
+        for (int c = 0; c < 4; c++) {                                      /* contacts */
+            const int digit = c % 2;
+            double J[3][N] = {{0}}, C[3][3], R[3][3];
+            for (int r = 0; r < 3; r++) {
+                for (int j = 4 * digit; j < 4 * digit + 4; j++) J[r][j] = 0.05 * uniform(&s);
+                for (int j = 8; j < N; j++) J[r][j] = uniform(&s);
+                for (int q = 0; q < 3; q++) R[r][q] = uniform(&s);
+            }
+            for (int r = 0; r < 3; r++) /* C = 1e-3 (R R^T + diag(k)): rank-three, semi-definite or more */
+                for (int q = 0; q < 3; q++)
+                    C[r][q] = 1e-3 * (R[r][0] * R[q][0] + R[r][1] * R[q][1] + R[r][2] * R[q][2] +
+                                      (r == q ? 50 * (0.5 + uniform(&s)) : 0));
+            for (int i = 0; i < N; i++)
+                for (int j = 0; j < N; j++)
+                    for (int r = 0; r < 3; r++)
+                        for (int q = 0; q < 3; q++) A[i][j] += J[r][i] * C[r][q] * J[q][j];
+        }
+        const int locked = trial % 3 == 0 ? trial % 8 : -1;
+        for (int i = 0; i < N; i++) b[i] = uniform(&s);
+        if (locked >= 0) {
+            for (int j = 0; j < N; j++) A[locked][j] = A[j][locked] = 0;
+            A[locked][locked] = 1, b[locked] = 0;
+        }
+        for (int i = 4; i < 8; i++) /* the structure the envelope claims: no thumb-index coupling */
+            for (int j = 0; j < 4; j++) assert_true(A[i][j] == 0);
+        memcpy(L, A, sizeof A), memcpy(bb, b, sizeof b);
+        assert_int_equal(linalg_solve_spd_envelope(N, N, &L[0][0], bb, x, first), 0);
+        double G[N][N], gx[N], rcond;
+        memcpy(G, A, sizeof A);
+        gsl_matrix_view gm = gsl_matrix_view_array(&G[0][0], N, N);
+        gsl_vector_view gb = gsl_vector_view_array(b, N), gv = gsl_vector_view_array(gx, N);
+        gsl_vector *work = gsl_vector_alloc(3 * N);
+        assert_int_equal(gsl_linalg_cholesky_decomp1(&gm.matrix), 0);
+        assert_int_equal(gsl_linalg_cholesky_rcond(&gm.matrix, &rcond, work), 0);
+        assert_int_equal(gsl_linalg_cholesky_solve(&gm.matrix, &gb.vector, &gv.vector), 0);
+        gsl_vector_free(work);
+        double dx = 0, xm = 0;
+        for (int i = 0; i < N; i++) dx = fmax(dx, fabs(x[i] - gx[i])), xm = fmax(xm, fabs(gx[i]));
+        const double bound = 20 * N * 2.220446049250313e-16 / rcond;
+        if (!(dx <= bound * xm)) fail_msg("trial %d: |dx| / |x| = %.3g, bound %.3g", trial, dx / xm, bound);
+        if (dx / xm / bound > worst) worst = dx / xm / bound;
+    }
+    print_message("envelope against GSL: worst difference %.3g of the bound\n", worst);
+}
+
 static void test_refusals(void **state)
 {
     (void)state;
@@ -158,6 +237,7 @@ int main(void)
         cmocka_unit_test(test_random_spd_agree),
         cmocka_unit_test(test_envelope_matches_dense),
         cmocka_unit_test(test_row_order_is_column_order),
+        cmocka_unit_test(test_step_structure_against_gsl),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests_name("linalg", tests, NULL, NULL);

@@ -85,10 +85,15 @@ void linalg_cholesky_solve_envelope(int n, int stride, const double *L, const do
         for (int k = row_first(first, i); k < i; k++) s -= Li[k] * x[k];
         x[i] = s / Li[i];
     }
-    for (int i = n - 1; i >= 0; i--) { /* L^T x = y: column i of L, the rows whose envelope holds it */
-        double s = x[i];
-        for (int k = i + 1; k < n; k++)
-            if (i >= row_first(first, k)) s -= L[(ptrdiff_t)k * stride + i] * x[k];
-        x[i] = s / L[(ptrdiff_t)i * stride + i];
+    /* L^T x = y by rows of L, last first: x_i = y_i / L(i, i) is final once the rows below it have
+     * been subtracted, and then row i's envelope (columns first[i]..i-1, the only non-zeros of column
+     * i of L^T) is subtracted from the entries above, x_k -= L(i, k) x_i. The same products as a
+     * column of L read downwards, each x_k's in the order of the rows from the last up (not the
+     * first down), and no test of every row below for its envelope. */
+    for (int i = n - 1; i >= 0; i--) {
+        const double *Li = L + (ptrdiff_t)i * stride;
+        const double xi = x[i] / Li[i];
+        x[i] = xi;
+        for (int k = row_first(first, i); k < i; k++) x[k] -= Li[k] * xi;
     }
 }
