@@ -61,17 +61,29 @@ static void test_random_spd_agree(void **state)
 
 /* The implicit step's shape: rows 0-3 (thumb) and 4-7 (index) meet only through rows 8-10 (the
  * object). Zeroing the thumb-index block of a random SPD matrix keeps it SPD when it is made
- * diagonally dominant; the envelope solve (index rows start at column 4) must give the dense
- * answer, and its residual must vanish. A wrong envelope (index rows claimed to start at column 6,
- * cutting real entries) must not: the test can fail. */
+ * diagonally dominant; the envelope solve (index rows start at column 4: the block arrow, which
+ * linalg.c factors by its blocks) must give the dense answer, and its residual must vanish. The same
+ * matrix with one thumb-index entry (row 6, column 2: a contact between the digits) is solved on the
+ * general envelope (index rows from column 2) and must give the dense answer too; a wrong envelope
+ * that cuts that entry must not, on either path (index rows from column 4: the block arrow's; from
+ * column 3: the general envelope's), so the test can fail. */
+static int solve_and_check(const double A0[11][11], const double *b0, const int *first, double *x)
+{
+    enum { N = 11 };
+    double A[N][N], b[N];
+    memcpy(A, A0, sizeof A), memcpy(b, b0, sizeof b);
+    return linalg_solve_spd_envelope(N, N, &A[0][0], b, x, first);
+}
+
 static void test_envelope_matches_dense(void **state)
 {
     (void)state;
     enum { N = 11 };
     unsigned long long s = 777;
-    const int first[N] = {0, 0, 0, 0, 4, 4, 4, 4, 0, 0, 0}, wrong[N] = {0, 0, 0, 0, 6, 6, 6, 6, 0, 0, 0};
+    const int arrow[N] = {0, 0, 0, 0, 4, 4, 4, 4, 0, 0, 0}, coupled[N] = {0, 0, 0, 0, 2, 2, 2, 2, 0, 0, 0};
+    const int cut[N] = {0, 0, 0, 0, 3, 3, 3, 3, 0, 0, 0};
     for (int trial = 0; trial < 50; trial++) {
-        double A0[N][N], A1[N][N], A2[N][N], A3[N][N], b0[N], b1[N], b2[N], b3[N], x1[N], x2[N], x3[N];
+        double A0[N][N], Aw[N][N], A1[N][N], b0[N], b1[N], x1[N], x2[N], xw[N], xa[N], xc[N], xg[N];
         for (int i = 0; i < N; i++)
             for (int j = 0; j <= i; j++) {
                 s = s * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -82,23 +94,30 @@ static void test_envelope_matches_dense(void **state)
         for (int i = 0; i < N; i++) {
             double r = 0;
             for (int j = 0; j < N; j++) r += fabs(A0[i][j]);
-            A0[i][i] = r + 1; /* diagonally dominant with a positive diagonal: SPD */
+            A0[i][i] = r + 1.3; /* diagonally dominant with a positive diagonal, also with the coupling below */
             b0[i] = 0.1 * (i + 1) - 0.3;
         }
-        memcpy(A1, A0, sizeof A0), memcpy(A2, A0, sizeof A0), memcpy(A3, A0, sizeof A0);
-        memcpy(b1, b0, sizeof b0), memcpy(b2, b0, sizeof b0), memcpy(b3, b0, sizeof b0);
+        memcpy(Aw, A0, sizeof A0);
+        Aw[6][2] = Aw[2][6] = 0.3;
+        memcpy(A1, A0, sizeof A0), memcpy(b1, b0, sizeof b0);
         assert_int_equal(linalg_solve_spd(N, N, &A1[0][0], b1, x1), 0);
-        assert_int_equal(linalg_solve_spd_envelope(N, N, &A2[0][0], b2, x2, first), 0);
-        assert_int_equal(linalg_solve_spd_envelope(N, N, &A3[0][0], b3, x3, wrong), 0);
-        double worst_wrong = 0;
+        assert_int_equal(solve_and_check(A0, b0, arrow, x2), 0);
+        memcpy(A1, Aw, sizeof Aw), memcpy(b1, b0, sizeof b0);
+        assert_int_equal(linalg_solve_spd(N, N, &A1[0][0], b1, xw), 0);
+        assert_int_equal(solve_and_check(Aw, b0, coupled, xg), 0);
+        assert_int_equal(solve_and_check(Aw, b0, arrow, xa), 0);
+        assert_int_equal(solve_and_check(Aw, b0, cut, xc), 0);
+        double worst_arrow = 0, worst_cut = 0;
         for (int i = 0; i < N; i++) {
             double r = -b0[i];
             for (int j = 0; j < N; j++) r += A0[i][j] * x2[j];
             assert_true(fabs(r) < 1e-12);
             assert_true(fabs(x1[i] - x2[i]) < 1e-12);
-            worst_wrong = fmax(worst_wrong, fabs(x3[i] - x1[i]));
+            assert_true(fabs(xw[i] - xg[i]) < 1e-12);
+            worst_arrow = fmax(worst_arrow, fabs(xa[i] - xw[i]));
+            worst_cut = fmax(worst_cut, fabs(xc[i] - xw[i]));
         }
-        assert_true(worst_wrong > 1e-6);
+        assert_true(worst_arrow > 1e-6 && worst_cut > 1e-6);
     }
 }
 
@@ -111,8 +130,10 @@ static double uniform(unsigned long long *s)
 /* The implicit step's matrix: H (the thumb's DoFs 0-3 and the index's 4-7 coupled within each digit
  * only, the object's 8-10 on the diagonal) + dt K on the diagonal + per contact J^T C J, J 3 x 11 on
  * one digit's columns and the object's, C = diag(k) + D (3 x 3, symmetric positive semi-definite);
- * a locked DoF's row and column cleared to an identity row. Solved by linalg_solve_spd_envelope on
- * the envelope the step uses and by GSL's dense Cholesky (gsl_linalg_cholesky_decomp1, _solve): the two
+ * a locked DoF's row and column cleared to an identity row; in every fourth system one contact is
+ * between the digits (J on both digits' columns, none of the object's), so that the index's rows reach
+ * the thumb's columns and the general envelope is used instead of the block arrow. Solved by
+ * linalg_solve_spd_envelope on the envelope the step uses and by GSL's dense Cholesky (gsl_linalg_cholesky_decomp1, _solve): the two
  * differ by round-off only, bounded by the perturbation bound |dx| / |x| <= c n eps / rcond (rcond:
  * GSL's estimate of the reciprocal 1-norm condition number), c = 20 for the two factorisations'
  * different orders of summation. */
@@ -120,11 +141,13 @@ static void test_step_structure_against_gsl(void **state)
 {
     (void)state;
     enum { N = 11 };
-    const int first[N] = {0, 0, 0, 0, 4, 4, 4, 4, 0, 0, 0};
     unsigned long long s = 4242;
     double worst = 0;
     for (int trial = 0; trial < 200; trial++) {
         double A[N][N] = {{0}}, L[N][N], b[N], x[N], bb[N];
+        const int between = trial % 4 == 1;
+        int first[N] = {0, 0, 0, 0, 4, 4, 4, 4, 0, 0, 0};
+        if (between) first[4] = first[5] = first[6] = first[7] = 0;
         for (int d = 0; d < 2; d++) /* each digit's block of H: B B^T + 0.01 I */
             for (int i = 4 * d; i < 4 * d + 4; i++)
                 for (int j = 4 * d; j <= i; j++) {
@@ -137,9 +160,10 @@ static void test_step_structure_against_gsl(void **state)
         for (int c = 0; c < 4; c++) {                                      /* contacts */
             const int digit = c % 2;
             double J[3][N] = {{0}}, C[3][3], R[3][3];
+            const int both = between && c == 3;
             for (int r = 0; r < 3; r++) {
-                for (int j = 4 * digit; j < 4 * digit + 4; j++) J[r][j] = 0.05 * uniform(&s);
-                for (int j = 8; j < N; j++) J[r][j] = uniform(&s);
+                for (int j = both ? 0 : 4 * digit; j < 4 * digit + 4; j++) J[r][j] = 0.05 * uniform(&s);
+                for (int j = 8; j < N && !both; j++) J[r][j] = uniform(&s);
                 for (int q = 0; q < 3; q++) R[r][q] = uniform(&s);
             }
             for (int r = 0; r < 3; r++) /* C = 1e-3 (R R^T + diag(k)): rank-three, semi-definite or more */
@@ -158,7 +182,8 @@ static void test_step_structure_against_gsl(void **state)
             A[locked][locked] = 1, b[locked] = 0;
         }
         for (int i = 4; i < 8; i++) /* the structure the envelope claims: no thumb-index coupling */
-            for (int j = 0; j < 4; j++) assert_true(A[i][j] == 0);
+            for (int j = 0; j < first[i]; j++) assert_true(A[i][j] == 0);
+        if (between) assert_true(A[6][locked == 1 ? 2 : 1] != 0); /* the coupling the general envelope holds */
         memcpy(L, A, sizeof A), memcpy(bb, b, sizeof b);
         assert_int_equal(linalg_solve_spd_envelope(N, N, &L[0][0], bb, x, first), 0);
         double G[N][N], gx[N], rcond;

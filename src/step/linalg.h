@@ -12,7 +12,10 @@ int linalg_solve_spd(int n, int stride, double *A, double *b, double *x);
 
 /* Same, for an A whose row i of the lower triangle is zero left of column first[i] (its envelope;
  * NULL: the whole row). The factor fills in only inside the envelope, so the work left of it is
- * skipped: the implicit step's thumb and index couple only through the object. */
+ * skipped: the implicit step's thumb and index couple only through the object. That shape (n from 8
+ * to 11, rows 4..7 starting at column 4 or later: the block arrow of two 4 x 4 blocks and the rows
+ * after them) is factored and solved by its blocks, written out (linalg.c); the products and their
+ * order are the envelope loops', less exact zeros. */
 int linalg_solve_spd_envelope(int n, int stride, double *A, double *b, double *x, const int *first);
 /* Its two halves: A's Cholesky factor L in place (lower triangle, inside the envelope; -1 when A is not
  * positive definite), and x from L and b, so that one factor can serve several right-hand sides. */
