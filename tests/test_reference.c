@@ -9,7 +9,8 @@
  *    value and the new one, and muscles/muscles.tsv as a file that figure depends on and that changed
  *    since the reference was made.
  * And the figures the docs quote from the references (scripts/reference docs): a right one passes, a
- * wrong one fails naming the doc's line and the reference's value.
+ * wrong one fails naming the doc's line and the reference's value. And the case tolerances
+ * (tests/reference/case_tolerances.tsv) that replace a unit's for the optimized pinch cases.
  * The binary is $HANDSIM's handsim-core beside it (tests/run-all sets HANDSIM), else build/handsim-core. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -166,11 +167,74 @@ static void test_quoted_figures_are_checked(void **state)
     assert_non_null(strstr(out, "does not have"));
 }
 
+/* compare.awk on a reference of two rows and a table made now, with the shipped tolerances.tsv and
+ * case_tolerances.tsv: its exit status, its output into out[n]. */
+static int compare_rows(const char *ref_rows, const char *now_rows, char *out, size_t n)
+{
+    char ref[512], now[512], text[2048], cmd[2048], outpath[512];
+    const char *head = "experiment\tcase\tquantity\tvalue\tunit\n";
+    snprintf(ref, sizeof ref, "%s/ref.tsv", tmpdir);
+    snprintf(now, sizeof now, "%s/now.tsv", tmpdir);
+    snprintf(outpath, sizeof outpath, "%s/compare.txt", tmpdir);
+    snprintf(text, sizeof text, "%s%s", head, ref_rows);
+    write_text_or_fail(ref, text);
+    snprintf(text, sizeof text, "%s%s", head, now_rows);
+    write_text_or_fail(now, text);
+    snprintf(cmd, sizeof cmd,
+             "awk -F'\t' -v name=key_pinch -v deps= -v cases=tests/reference/case_tolerances.tsv "
+             "-f tests/reference/compare.awk tests/reference/tolerances.tsv '%s' '%s' >'%s' 2>&1",
+             ref, now, outpath);
+    int st = system(cmd);
+    FILE *f = fopen(outpath, "r");
+    size_t k = f ? fread(out, 1, n - 1, f) : 0;
+    out[k] = '\0';
+    if (f) fclose(f);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* The key pinch's optimized case is pinned by case_tolerances.tsv: its force within 20 % (4.46 -> 5.3 N,
+ * 15.8 % of the larger, passes; -> 5.6 N, 20.4 %, fails and names the file), its muscle split not at all
+ * (AdPt 0.007 -> 41.8 % passes) but still as a number (nan fails), its certificate exactly (converged
+ * 1 -> 0 fails). A named case keeps its unit's 1e-5 (the same force 4.46096 -> 4.4611 N, 3e-5, fails). */
+static void test_case_tolerances(void **state)
+{
+    (void)state;
+    char out[4096];
+    const char *force = "key_pinch\toptimized\tpinch_force\t4.46096\tN\n";
+    const char *split = "key_pinch\toptimized\tAdPt\t0.007\tpct\n";
+    char ref[256];
+    snprintf(ref, sizeof ref, "%s%s", force, split);
+    if (compare_rows(ref, ref, out, sizeof out) != 0) fail_msg("the reference against itself:\n%s", out);
+    if (compare_rows(ref, "key_pinch\toptimized\tpinch_force\t5.3\tN\nkey_pinch\toptimized\tAdPt\t41.8\tpct\n", out,
+                     sizeof out) != 0)
+        fail_msg("a force within 20 %% and an unpinned split refused:\n%s", out);
+    assert_int_equal(compare_rows(ref,
+                                  "key_pinch\toptimized\tpinch_force\t5.6\tN\nkey_pinch\toptimized\tAdPt\t0.007\tpct\n",
+                                  out, sizeof out),
+                     1);
+    if (!strstr(out, "case optimized, pinch_force: 4.46096 N in the reference, 5.6 N now") ||
+        !strstr(out, "tolerance 0.2 relative or 0 N, case_tolerances.tsv"))
+        fail_msg("a force 20.4 %% off is not reported with its case tolerance:\n%s", out);
+    assert_int_equal(
+        compare_rows(ref, "key_pinch\toptimized\tpinch_force\t4.46096\tN\nkey_pinch\toptimized\tAdPt\tnan\tpct\n", out,
+                     sizeof out),
+        1);
+    assert_non_null(strstr(out, "AdPt: column 'value' reads 'nan'"));
+    assert_int_equal(compare_rows("key_pinch\toptimized\tconverged\t1\tbool\n",
+                                  "key_pinch\toptimized\tconverged\t0\tbool\n", out, sizeof out),
+                     1);
+    assert_int_equal(compare_rows("key_pinch\tfused_AdP_0\tpinch_force\t4.46096\tN\n",
+                                  "key_pinch\tfused_AdP_0\tpinch_force\t4.4611\tN\n", out, sizeof out),
+                     1);
+    assert_non_null(strstr(out, "tolerance 1e-05 relative or 1e-06 N)"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_one_percent_of_one_muscle_fails_the_reference, setup, teardown),
         cmocka_unit_test_setup_teardown(test_quoted_figures_are_checked, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_case_tolerances, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -458,7 +458,9 @@ static int pinch_run(const struct exp_pinch_spec *sp, const struct run_ctx *rc, 
         "pattern; optimized: the listed thumb and index muscles' pattern that maximises the reading of a dynamic "
         "hold with the meter held on the pads and the index within its range (eval_force, N; feasible = 0: no pattern "
         "held it): one local optimum of several (optima, optima_spread), which one decided by round-off, so the "
-        "reading is known to a few percent and its muscle split is not determined (docs/experiments.md).%s",
+        "reading is known to about a tenth (round-off alone spread it over 7 %% on the key pinch, 12 %% on the tip "
+        "pinch) "
+        "and its muscle split is not determined (docs/experiments.md).%s",
         sp->tip ? "Tip pinch" : "Key pinch", 100 * sp->meter.thickness_m, 1e3 * sp->meter.mass_kg,
         sp->tip ? "distal pad" : (sp->index_pad == PAD_IMP ? "middle phalanx (radial side)" : "phalanx"), sp->settle_s,
         hs_pad_name[sp->index_pad],
