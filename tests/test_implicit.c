@@ -108,7 +108,11 @@ static void test_chord_with_its_own_factor_is_the_solve(void **state)
     const double zero[IMPLICIT_NU] = {0}, scale_u = fmax(1e-3, max_diff(solved.u_new, zero, sys.n));
     const double u_p[IMPLICIT_NU] = {0.1, -0.3, 0.2, 0.7, 0.5, -0.1, 0.05, 0.4, 0.02, -0.01, 0.2};
     chord = solved; /* its factor */
-    implicit_solve_chord(&sys, Q0, K, LOCKED, ic, 1e-3, u_p, &chord);
+    double rate[2], vt[2][3], u_l[IMPLICIT_NU];
+    memcpy(u_l, u_p, sizeof u_l);
+    u_l[3] = 0; /* the rates at u_p as the iteration has them: its iterates hold the locked DoF at zero */
+    implicit_contact_rates(&sys, u_l, rate, vt);
+    implicit_solve_chord(&sys, Q0, K, LOCKED, ic, 1e-3, u_p, rate, (const double(*)[3])vt, &chord);
     implicit_outputs(&sys, Q0, K, ic, &chord);
     if (!(max_diff(chord.u_new, solved.u_new, sys.n) <= 1e-10 * scale_u))
         fail_msg("chord and solve differ by %.3g (rad/s)", max_diff(chord.u_new, solved.u_new, sys.n));
@@ -135,7 +139,9 @@ static void test_chord_converges_on_another_factor(void **state)
     assert_int_equal(implicit_solve(&sys, Q0b, Kb, LOCKED, icb, 1e-3, 0, &it), 0); /* the factor kept */
     double u[IMPLICIT_NU] = {0}, first_diff = -1;
     for (int n = 0; n < 200; n++) {
-        implicit_solve_chord(&sys, Q0, K, LOCKED, ic, 1e-3, u, &it);
+        double rate[2], vt[2][3];
+        implicit_contact_rates(&sys, u, rate, vt);
+        implicit_solve_chord(&sys, Q0, K, LOCKED, ic, 1e-3, u, rate, (const double(*)[3])vt, &it);
         memcpy(u, it.u_new, sizeof u);
         if (n == 0) first_diff = max_diff(u, target.u_new, sys.n);
     }

@@ -319,11 +319,14 @@ int implicit_solve_velocity(const struct implicit_system *sys, const double Q0[I
 
 void implicit_solve_chord(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
                           const int locked[DOF_COUNT], const struct implicit_contact *c, double dt,
-                          const double u_p[IMPLICIT_NU], struct implicit_out *out)
+                          const double u_p[IMPLICIT_NU], const double *rate_m_per_s, const double (*v_t_m_per_s)[3],
+                          struct implicit_out *out)
 {
     const int n = sys->n, nc = sys->nc;
     double(*D)[2][2] = out->friction_D, (*off)[2] = out->friction_off_N, u[NU], r[NU], du[NU];
-    for (int i = 0; i < n; i++) u[i] = i < DOF_COUNT && locked[i] ? 0 : u_p[i];
+    memcpy(u, u_p, sizeof(double) * (size_t)n);
+    for (int d = 0; d < DOF_COUNT; d++)
+        if (locked[d]) u[d] = 0;
     /* r = b - A u = H (u0 - u) + dt (Q0 + G - K u) + dt sum_k (-J_n,k lambda_k + J_t,k^T f_t,k), the
      * contacts' linearised forces at u: lambda = F0 + k J_n u along the normal, f_t = -(D J_t u + f_off) */
     for (int i = 0; i < n; i++) {
@@ -336,11 +339,9 @@ void implicit_solve_chord(const struct implicit_system *sys, const double Q0[IMP
         friction_matrix(sys, k, &c[k], D[k], off[k]);
         const int nnz = sys->nnz[k], *nz = sys->nz[k];
         const double *Jn = sys->Jn[k], *Jt0 = sys->Jt[k][0], *Jt1 = sys->Jt[k][1];
-        double rate = 0, vt0 = 0, vt1 = 0;
-        for (int a = 0; a < nnz; a++) {
-            const int j = nz[a];
-            rate += Jn[j] * u[j], vt0 += Jt0[j] * u[j], vt1 += Jt1[j] * u[j];
-        }
+        /* J_n u_p and J_t u_p, the latter from the world tangential velocity in the contact's basis */
+        const double *v = v_t_m_per_s[k], *t1 = sys->t1[k], *t2 = sys->t2[k], rate = rate_m_per_s[k];
+        const double vt0 = v[0] * t1[0] + v[1] * t1[1] + v[2] * t1[2], vt1 = v[0] * t2[0] + v[1] * t2[1] + v[2] * t2[2];
         const double ln = c[k].F0_N + c[k].k_N_s_per_m * rate;
         const double ft0 = -(D[k][0][0] * vt0 + D[k][0][1] * vt1 + off[k][0]);
         const double ft1 = -(D[k][1][0] * vt0 + D[k][1][1] * vt1 + off[k][1]);

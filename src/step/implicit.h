@@ -109,11 +109,15 @@ void implicit_outputs(const struct implicit_system *sys, const double Q0[IMPLICI
  * these coefficients (linearised at the iterate u_p; every contact active) has the residual
  * r = b - A u_p, and u_new = u_p + M^-1 r with M the matrix of the last implicit_solve_velocity on the
  * same sys and locked DoFs, whose factor out->L still holds: no matrix is assembled or factored. At the
- * iteration's fixed point r = 0 and u_new = u_p. Fills u_new, active and the friction laws, as
- * implicit_solve_velocity does (implicit_outputs then makes the forces at u_new with these coefficients). */
+ * iteration's fixed point r = 0 and u_new = u_p. rate_m_per_s and v_t_m_per_s: each contact's
+ * penetration rate and world tangential velocity at u_p with its locked DoFs at zero, as the iteration
+ * holds them (implicit_contact_rates, which the caller has made there already). Fills u_new, active and
+ * the friction laws, as implicit_solve_velocity does (implicit_outputs then makes the forces at u_new
+ * with these coefficients). */
 void implicit_solve_chord(const struct implicit_system *sys, const double Q0[IMPLICIT_NU], const double K[IMPLICIT_NU],
                           const int locked[DOF_COUNT], const struct implicit_contact *c, double dt,
-                          const double u_p[IMPLICIT_NU], struct implicit_out *out);
+                          const double u_p[IMPLICIT_NU], const double *rate_m_per_s, const double (*v_t_m_per_s)[3],
+                          struct implicit_out *out);
 
 /* The step's inertial and gravity part of the potential whose minimiser is the backward-Euler
  * velocity, per unit time: (u - u0)^T H (u - u0) / (2 dt) - G . u (J/s). The caller adds its laws'

@@ -413,7 +413,7 @@ static int chord_converged(const struct newton_ctx *c, const struct rate_point *
     chord_keep(c, &old);
     newton_coefficients(c->m, c->rt, c->sys, p, Fn, c->Q0, c->K, c->ic);
     if (!chord_close(c, &old)) return -1;
-    implicit_solve_chord(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, p->u, c->io);
+    implicit_solve_chord(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, p->u, p->rate, (const double(*)[3])p->vt, c->io);
     point_eval(c->m, c->rt, c->sys, c->io->u_new, q);
     return step_converged(c->m, c->rt, c->sys, p, q, Fn, c->tol) ? 1 : 0;
 }
