@@ -61,35 +61,44 @@ static void point_jacobian_dofs(const struct hand_pose *p, const struct seg_dofs
     }
 }
 
-/* H += m Jv^T Jv + Jw^T I Jw for one segment, on the DoFs that move it (at most the digit's four) */
+/* The DoF axes' dot products a_x . a_y within each digit (x, y of one digit, y <= x): the angular part of H
+ * below takes them for every segment the two DoFs move. */
+static void axis_gram(const struct hand_pose *p, double gram[DOF_COUNT][DOF_COUNT])
+{
+    for (int x = 0; x < DOF_COUNT; x++)
+        for (int y = x / DOFS_PER_DIGIT * DOFS_PER_DIGIT; y <= x; y++) {
+            const double *a = p->axis[x], *b = p->axis[y];
+            gram[x][y] = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        }
+}
+
+/* H += m Jv^T Jv + Jw^T I Jw for one segment, on the DoFs that move it (at most the digit's four), the lower
+ * triangle only (implicit_prepare mirrors it). Jw's column x is DoF x's axis a_x, and the segment is a solid
+ * of revolution about its long axis e (R's first column: local x): its world inertia about the centre of mass
+ * is I = It 1 + (Ia - It) e e^T, so that Jw_x^T I Jw_y = It (a_x . a_y) + (Ia - It)(e . a_x)(e . a_y), without
+ * forming R diag(Ia, It, It) R^T. */
 static void add_segment_mass(const struct hand_model *m, const struct hand_pose *p, const struct seg_dofs *sd, int s,
-                             double H[NU][NU])
+                             const double gram[DOF_COUNT][DOF_COUNT], double H[NU][NU])
 {
     const struct segment_geom *g = &m->seg[s];
-    const int nd = sd->n[s], *idx = sd->dof[s];
-    double com[3], Jv[3][DOF_COUNT], Iw[3][3]; /* Jv: the columns idx[0..nd) */
-    const double(*Jw)[3] = &p->axis[idx[0]];   /* Jw's column k, DoF idx[k]'s axis (idx is a range) */
+    const int nd = sd->n[s], f = sd->dof[s][0]; /* the DoFs f..f + nd (a range, seg_dofs_list) */
+    double com[3], Jv[3][DOF_COUNT];            /* Jv: the columns of DoFs f..f + nd */
     kin_com(m, p, (enum hs_segment)s, com);
     point_jacobian_dofs(p, sd, s, com, Jv);
-    /* world inertia R diag(Ia, It, It) R^T, local x = long axis */
-    const double *R = p->seg[s].R, Ib[3] = {g->inertia_axial_kg_m2, g->inertia_trans_kg_m2, g->inertia_trans_kg_m2};
-    double RI[3][3]; /* R diag(Ib), each product as the sum below takes it: (R_ik Ib_k) R_jk */
-    for (int i = 0; i < 3; i++)
-        RI[i][0] = R[3 * i] * Ib[0], RI[i][1] = R[3 * i + 1] * Ib[1], RI[i][2] = R[3 * i + 2] * Ib[2];
-    for (int i = 0; i < 3; i++) /* the sum over k from 0, written out (0 + the first term, as the loop did) */
-        for (int j = 0; j < 3; j++)
-            Iw[i][j] = 0.0 + RI[i][0] * R[3 * j] + RI[i][1] * R[3 * j + 1] + RI[i][2] * R[3 * j + 2];
-    double IJ[3][DOF_COUNT]; /* Iw Jw */
+    const double *R = p->seg[s].R, mass = g->mass_kg, It = g->inertia_trans_kg_m2;
+    const double dI = g->inertia_axial_kg_m2 - It;
+    double ea[DOF_COUNT], dea[DOF_COUNT]; /* e . a_x and (Ia - It) e . a_x */
     for (int k = 0; k < nd; k++) {
-        const double w0 = Jw[k][0], w1 = Jw[k][1], w2 = Jw[k][2];
-        for (int i = 0; i < 3; i++) IJ[i][k] = Iw[i][0] * w0 + Iw[i][1] * w1 + Iw[i][2] * w2;
+        const double *a = p->axis[f + k];
+        ea[k] = R[0] * a[0] + R[3] * a[1] + R[6] * a[2];
+        dea[k] = dI * ea[k];
     }
-    for (int x = 0; x < nd; x++)
-        for (int y = 0; y < nd; y++) {
-            double v = g->mass_kg * (Jv[0][x] * Jv[0][y] + Jv[1][x] * Jv[1][y] + Jv[2][x] * Jv[2][y]);
-            v += Jw[x][0] * IJ[0][y] + Jw[x][1] * IJ[1][y] + Jw[x][2] * IJ[2][y];
-            H[idx[x]][idx[y]] += v;
-        }
+    for (int x = 0; x < nd; x++) {
+        double *Hx = &H[f + x][f];
+        const double *gx = &gram[f + x][f], vx0 = Jv[0][x], vx1 = Jv[1][x], vx2 = Jv[2][x], dx = dea[x];
+        for (int y = 0; y <= x; y++)
+            Hx[y] += mass * (vx0 * Jv[0][y] + vx1 * Jv[1][y] + vx2 * Jv[2][y]) + It * gx[y] + dx * ea[y];
+    }
 }
 
 static void tangents(const double n[3], double t1[3], double t2[3])
@@ -115,7 +124,11 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
     memset(sys->u, 0, sizeof sys->u);
     struct seg_dofs sd;
     seg_dofs_list(&sd);
-    for (int s = 0; s < SEG_COUNT; s++) add_segment_mass(m, p, &sd, s, sys->H);
+    double gram[DOF_COUNT][DOF_COUNT];
+    axis_gram(p, gram);
+    for (int s = 0; s < SEG_COUNT; s++) add_segment_mass(m, p, &sd, s, (const double(*)[DOF_COUNT])gram, sys->H);
+    for (int x = 0; x < DOF_COUNT; x++) /* H symmetric: the upper triangle of each digit's block from the lower */
+        for (int y = x / DOFS_PER_DIGIT * DOFS_PER_DIGIT; y < x; y++) sys->H[y][x] = sys->H[x][y];
     if (nobj == 1) { /* the meter's slide: its mass, its velocity along the axis */
         sys->H[DOF_COUNT][DOF_COUNT] = obj_mass_kg;
         sys->u[DOF_COUNT] = obj->vel_m_s[0] * obj_axis[0] + obj->vel_m_s[1] * obj_axis[1] +
