@@ -1,6 +1,7 @@
 /* test_dynamics.c: the hand as an ODE multibody: masses and inertias, fingertip
  * positions by hand calculation, set-then-read of every DoF, the sign convention at every DoF,
- * a pendulum period, energy conservation of an undamped swing, and the joint stops. */
+ * a pendulum period, energy conservation of an undamped swing, the joint stops, and the joint
+ * coordinates read back on random postures and after steps. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -324,6 +325,62 @@ static void test_rotations_bit_exact(void **state)
     }
 }
 
+/* The joint angles read back from ODE (dyn_get_coords: a universal joint's two from one call, dynamics.c) on
+ * random postures over the stops' whole range: the posture that was set, to round-off. Then, after steps under
+ * random torques (the joints' rows now hold their axes only to within their error reduction), the angles from
+ * the bodies' frames: R0^T R = Rz(q_flex) Ry(q_add) for a universal joint, R_prev^T R = Rz(q) for a hinge, which
+ * ODE's angles (relative quaternions, cross frames) match to the joints' error, below 3e-5 rad here. */
+static void frame_angles(const struct dyn *d, double q[DOF_COUNT])
+{
+    for (int g = 0; g < DIGIT_COUNT; g++) {
+        const int s0 = g == DIGIT_THUMB ? SEG_THUMB_MC : SEG_INDEX_PP, q0 = g * DOFS_PER_DIGIT;
+        double o[3], R[3][9], A[9];
+        for (int k = 0; k < 3; k++) dyn_segment_pose(d, (enum hs_segment)(s0 + k), o, R[k]);
+        for (int k = 0; k < 3; k++) {
+            const double *P = k ? R[k - 1] : M.base[g].R0, *C = R[k];
+            for (int i = 0; i < 3; i++) /* A = P^T C */
+                for (int j = 0; j < 3; j++) A[3 * i + j] = P[i] * C[j] + P[3 + i] * C[3 + j] + P[6 + i] * C[6 + j];
+            if (k == 0) {
+                q[q0] = atan2(-A[1], A[4]);     /* Rz Ry's (0, 1) = -sin q_flex, (1, 1) = cos q_flex */
+                q[q0 + 1] = atan2(-A[6], A[8]); /* (2, 0) = -sin q_add, (2, 2) = cos q_add */
+            } else {
+                q[q0 + 1 + k] = atan2(A[3], A[0]);
+            }
+        }
+    }
+}
+
+static void test_coords_random_postures(void **state)
+{
+    (void)state;
+    struct hs_error err = {0};
+    struct dyn *d = dyn_create(&M, NULL, &err);
+    assert_non_null(d);
+    uint64_t x = 30;
+    for (int trial = 0; trial < 40; trial++) {
+        double q[DOF_COUNT], qd[DOF_COUNT], r[DOF_COUNT], rd[DOF_COUNT], f[DOF_COUNT], Q[DOF_COUNT];
+        for (int k = 0; k < DOF_COUNT; k++) {
+            x = x * 6364136223846793005ull + 1442695040888963407ull;
+            const double u = (double)(x >> 11) / 9007199254740992.0;
+            q[k] = M.stop_min_rad[k] + u * (M.stop_max_rad[k] - M.stop_min_rad[k]);
+            qd[k] = 2 * u - 1, Q[k] = 2e-3 * (0.5 - u);
+        }
+        dyn_set_posture(d, q, qd);
+        dyn_get_coords(d, r, rd);
+        for (int k = 0; k < DOF_COUNT; k++)
+            if (!(fabs(r[k] - q[k]) <= 1e-12 && fabs(rd[k] - qd[k]) <= 1e-12))
+                fail_msg("trial %d DoF %d: set %.15g rad, %.15g rad/s; read %.15g, %.15g", trial, k, q[k], qd[k], r[k],
+                         rd[k]);
+        for (int n = 0; n < 50; n++) dyn_step_forces(d, Q, 0, NULL, 1e-3);
+        dyn_get_coords(d, r, NULL);
+        frame_angles(d, f);
+        for (int k = 0; k < DOF_COUNT; k++)
+            if (!(fabs(r[k] - f[k]) <= 1e-4)) /* three times that */
+                fail_msg("trial %d DoF %d after steps: read %.12g rad, from the frames %.12g", trial, k, r[k], f[k]);
+    }
+    dyn_destroy(d);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -331,7 +388,7 @@ int main(void)
         cmocka_unit_test(test_set_then_read),       cmocka_unit_test(test_sign_convention),
         cmocka_unit_test(test_pendulum_period),     cmocka_unit_test(test_energy_drift),
         cmocka_unit_test(test_stops_hold),          cmocka_unit_test(test_dof_moves_segments),
-        cmocka_unit_test(test_rotations_bit_exact),
+        cmocka_unit_test(test_rotations_bit_exact), cmocka_unit_test(test_coords_random_postures),
     };
     return cmocka_run_group_tests_name("dynamics", tests, setup, NULL);
 }

@@ -343,8 +343,11 @@ void dyn_get_coords(const struct dyn *d, double q[DOF_COUNT], double qd[DOF_COUN
         dJointID jt = d->joint[j];
         if (j == JOINT_CMC || j == JOINT_MCP) {
             int qf = (int)hs_joint_first_dof((enum hs_joint)j);
-            q[qf] = dJointGetUniversalAngle2(jt);
-            q[qf + 1] = dJointGetUniversalAngle1(jt);
+            /* both angles in one call: ODE builds the cross frame once and turns it by 180 degrees about
+             * the bisector of the two axes for the second angle, which is the frame the single getter
+             * builds for it (that turn swaps the axes and keeps the frame right-handed), so the two differ
+             * by round-off only, at about half the cost */
+            dJointGetUniversalAngles(jt, &q[qf + 1], &q[qf]);
             if (qd) {
                 qd[qf] = dJointGetUniversalAngle2Rate(jt);
                 qd[qf + 1] = dJointGetUniversalAngle1Rate(jt);
