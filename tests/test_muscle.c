@@ -426,12 +426,56 @@ static void test_geometric_arms_over_range(void **state)
     assert_true(fabs(line_arm(&m, MUS_ADPT, DOF_MP_FLEX, 80, &fd)) < 0.001);
 }
 
+/* Every line muscle's arm about every DoF on random postures over the stops' range: -dL/dtheta by central
+ * differences of path_line_length, and exactly 0 about the DoFs that move neither end (path_evaluate visits only
+ * those that move one; the output is filled with NaN first, so an entry it left unwritten shows). */
+static void test_geometric_arms_every_dof(void **state)
+{
+    (void)state;
+    static struct hand_model m;
+    hand_at(&m, 0.19, 0.09);
+    uint64_t x = 9;
+    for (int trial = 0; trial < 30; trial++) {
+        double q[DOF_COUNT];
+        for (int d = 0; d < DOF_COUNT; d++) {
+            x = x * 6364136223846793005ull + 1442695040888963407ull;
+            q[d] = m.stop_min_rad[d] + (double)(x >> 11) / 9007199254740992.0 * (m.stop_max_rad[d] - m.stop_min_rad[d]);
+        }
+        struct hand_pose p;
+        static struct path_eval pe;
+        for (int u = 0; u < MUS_COUNT; u++)
+            for (int d = 0; d < DOF_COUNT; d++) pe.r_m[u][d] = NAN;
+        kin_forward(&m, q, &p);
+        path_evaluate(&m, &p, q, &pe);
+        for (int u = 0; u < MUS_COUNT; u++) {
+            if (!m.geometric[u]) continue;
+            for (int d = 0; d < DOF_COUNT; d++) {
+                double qp[DOF_COUNT], qm[DOF_COUNT];
+                struct hand_pose pp, pm;
+                memcpy(qp, q, sizeof qp), memcpy(qm, q, sizeof qm);
+                qp[d] += 1e-6, qm[d] -= 1e-6;
+                kin_forward(&m, qp, &pp), kin_forward(&m, qm, &pm);
+                const double fd = -(path_line_length(&m, &pp, (enum hs_muscle)u) -
+                                    path_line_length(&m, &pm, (enum hs_muscle)u)) /
+                                  2e-6;
+                if (!(fabs(pe.r_m[u][d] - fd) <= 1e-8))
+                    fail_msg("trial %d %s about %s: arm %.12g m, -dL/dq %.12g", trial, hs_muscle_abbr[u],
+                             hs_dof_name[d], pe.r_m[u][d], fd);
+                const int os = m.line[u].origin_seg, is = m.line[u].insertion_seg;
+                if (!(os >= 0 && kin_dof_moves((enum hs_dof)d, (enum hs_segment)os)) &&
+                    !(is >= 0 && kin_dof_moves((enum hs_dof)d, (enum hs_segment)is)))
+                    assert_true(pe.r_m[u][d] == 0);
+            }
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_data_files_derive),         cmocka_unit_test(test_geometric_attachment_signs),
         cmocka_unit_test(test_thenar_set_derivation),     cmocka_unit_test(test_hand_size_rule),
-        cmocka_unit_test(test_geometric_arms_over_range),
+        cmocka_unit_test(test_geometric_arms_over_range), cmocka_unit_test(test_geometric_arms_every_dof),
     };
     return cmocka_run_group_tests_name("muscle", tests, NULL, NULL);
 }

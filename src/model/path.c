@@ -58,7 +58,10 @@ void path_evaluate(const struct hand_model *m, const struct hand_pose *p, const 
         int i0, i1, o0, o1;
         moving_dofs(m->line[u].insertion_seg, &i0, &i1);
         moving_dofs(m->line[u].origin_seg, &o0, &o1);
-        for (int d = 0; d < DOF_COUNT; d++) {
+        /* r_d is 0 for a DoF that moves neither end: only those that move one are visited */
+        memset(out->r_m[u], 0, sizeof out->r_m[u]);
+        const int lo = i0 < i1 && (o0 >= o1 || i0 < o0) ? i0 : o0, hi = i1 > o1 ? i1 : o1;
+        for (int d = lo; d < hi; d++) {
             double ji[3] = {0, 0, 0}, jo[3] = {0, 0, 0}; /* a point on a segment d does not move: 0 */
             if (d >= i0 && d < i1) point_jacobian(p, b, d, ji);
             if (d >= o0 && d < o1) point_jacobian(p, a, d, jo);
