@@ -5,7 +5,8 @@
  *                 as the full matrix product, on random postures;
  *   kinetic       u^T H u / 2 against ODE's own kinetic energy of the bodies placed at (q, qd) (dynamics.h:
  *                 its masses are ODE's dMassSetCylinderTotal, not the model's formulas);
- *   jacobians     each contact row against the finite-difference velocity of its point, relative to the object. */
+ *   jacobians     each contact row against the finite-difference velocity of its point, relative to the object;
+ *   env rates     the held grasp's contacts' rates from env_contacts against the same and against the rows. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -192,12 +193,81 @@ static void test_contact_jacobians(void **state)
     }
 }
 
+/* The held grasp's pad contacts (bench_step's, after 100 steps): the penetration rate and tangential velocity
+ * env_contacts gives each (from kin_point_velocity at the contact point, env.c) are the velocity of the segment's
+ * material point there, by central differences of kin_forward along the joint rates, less the object's point's
+ * (v + w x r), and what the implicit system's rows give at the same velocities. */
+static void test_env_contact_rates(void **state)
+{
+    (void)state;
+    struct sim sim;
+    held_grasp_start(&sim, SIM_JOINT_SPACE);
+    struct hs_error err = {0};
+    for (int i = 0; i < 100; i++) assert_int_equal(sim_step(&sim, 1e-3, &err), HS_OK);
+    const double *q = sim.s.q_rad, *qd = sim.s.qd_rad_s;
+    const struct object_state *obj = &sim.s.obj;
+    static struct hand_sources src;
+    sim_sources_evaluate(&M, &sim.env, q, qd, obj, &src);
+    assert_true(src.ncontacts >= 3);
+    struct implicit_contact c[ENV_MAX_CONTACTS];
+    memset(c, 0, sizeof c);
+    for (int k = 0; k < src.ncontacts; k++) {
+        c[k].seg = src.contact[k].seg, c[k].other_seg = src.contact[k].other_seg;
+        memcpy(c[k].point_m, src.contact[k].geom.point, sizeof c[k].point_m);
+        memcpy(c[k].normal, src.contact[k].geom.normal, sizeof c[k].normal);
+    }
+    struct implicit_system sys;
+    assert_int_equal(implicit_prepare(&M, &src.pose, qd, src.gravity_Nm, obj, NULL, sim.env.mass_kg, sim.env.radius_m,
+                                      src.ncontacts, c, &sys),
+                     0);
+    double rate[ENV_MAX_CONTACTS], vt[ENV_MAX_CONTACTS][3];
+    implicit_contact_rates(&sys, sys.u, rate, vt);
+    for (int k = 0; k < src.ncontacts; k++) {
+        const struct pad_contact *pc = &src.contact[k];
+        assert_true(pc->other_seg < 0);
+        const double *R = src.pose.seg[pc->seg].R, *o = src.pose.seg[pc->seg].origin_m, *x = pc->geom.point;
+        double local[3], qp[DOF_COUNT], qm[DOF_COUNT], xp[3], xm[3], v[3];
+        for (int i = 0; i < 3; i++) /* R^T (x - o) */
+            local[i] = R[i] * (x[0] - o[0]) + R[3 + i] * (x[1] - o[1]) + R[6 + i] * (x[2] - o[2]);
+        for (int d = 0; d < DOF_COUNT; d++) qp[d] = q[d] + FD_STEP_RAD * qd[d], qm[d] = q[d] - FD_STEP_RAD * qd[d];
+        struct hand_pose pp, pm;
+        kin_forward(&M, qp, &pp), kin_forward(&M, qm, &pm);
+        kin_point(&pp, pc->seg, local, xp), kin_point(&pm, pc->seg, local, xm);
+        /* the object's material point: env_contacts takes its whole rigid motion, the implicit rows its three
+         * velocities on the table (vx, vy, yaw rate: ODE holds the rest at zero to within its rows' error) */
+        const double *c0 = obj->centre_m, *vc = obj->vel_m_s, *w = obj->omega_rad_s;
+        const double r[3] = {x[0] - c0[0], x[1] - c0[1], x[2] - c0[2]};
+        const double vo[3] = {vc[0] + w[1] * r[2] - w[2] * r[1], vc[1] + w[2] * r[0] - w[0] * r[2],
+                              vc[2] + w[0] * r[1] - w[1] * r[0]};
+        const double vplane[3] = {vc[0] - w[2] * r[1], vc[1] + w[2] * r[0], 0};
+        double vrow[3];
+        for (int i = 0; i < 3; i++) {
+            const double vs = (xp[i] - xm[i]) / (2 * FD_STEP_RAD);
+            v[i] = vs - vo[i], vrow[i] = vs - vplane[i];
+        }
+        const double *n = pc->geom.normal, vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
+        const double vnrow = vrow[0] * n[0] + vrow[1] * n[1] + vrow[2] * n[2];
+        /* speeds of mm/s in a held grasp: 1e-10 m/s is far above the differences' error and below any law's scale */
+        if (!(fabs(pc->rate_m_per_s + vn) <= 1e-10 && fabs(rate[k] + vnrow) <= 1e-10))
+            fail_msg("pad %d: rate %.12g (env; -n . v %.12g), %.12g (implicit rows; %.12g) m/s", pc->pad,
+                     pc->rate_m_per_s, -vn, rate[k], -vnrow);
+        for (int i = 0; i < 3; i++) {
+            const double ref = v[i] - vn * n[i], refrow = vrow[i] - vnrow * n[i];
+            if (!(fabs(pc->v_t_m_per_s[i] - ref) <= 1e-10 && fabs(vt[k][i] - refrow) <= 1e-10))
+                fail_msg("pad %d v_t[%d]: %.12g (env; differences %.12g), %.12g (implicit rows; %.12g)", pc->pad, i,
+                         pc->v_t_m_per_s[i], ref, vt[k][i], refrow);
+        }
+    }
+    sim_free(&sim);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mass_matrix),
         cmocka_unit_test(test_kinetic_energy_is_odes),
         cmocka_unit_test(test_contact_jacobians),
+        cmocka_unit_test(test_env_contact_rates),
     };
     return cmocka_run_group_tests(tests, setup_model, NULL);
 }

@@ -224,15 +224,18 @@ static void point_velocity(const double x[3], const double com[3], const double 
     out[0] = v[0] + wr[0], out[1] = v[1] + wr[1], out[2] = v[2] + wr[2];
 }
 
-struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
-                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
-                                                const double v_obj[3], const double w_obj[3])
+struct contact_motion contact_point_relative_velocity(const double point[3], const double normal[3],
+                                                      const double v_seg_point[3], const double com_obj[3],
+                                                      const double v_obj[3], const double w_obj[3])
 {
-    static const double zero[3] = {0.0, 0.0, 0.0};
-    double vs[3], vo[3], vrel[3];
-    point_velocity(point, com_seg, v_seg, w_seg, vs);
-    point_velocity(point, com_obj ? com_obj : zero, v_obj ? v_obj : zero, w_obj ? w_obj : zero, vo);
-    sub3(vs, vo, vrel);
+    double vrel[3];
+    if (v_obj) {
+        double vo[3];
+        point_velocity(point, com_obj, v_obj, w_obj, vo);
+        sub3(v_seg_point, vo, vrel);
+    } else { /* the fixed world */
+        vrel[0] = v_seg_point[0], vrel[1] = v_seg_point[1], vrel[2] = v_seg_point[2];
+    }
     double vn = dot3(vrel, normal);
     struct contact_motion m;
     m.rate_m_per_s = -vn;
@@ -240,6 +243,17 @@ struct contact_motion contact_relative_velocity(const double point[3], const dou
     m.v_t_m_per_s[1] = vrel[1] - vn * normal[1];
     m.v_t_m_per_s[2] = vrel[2] - vn * normal[2];
     return m;
+}
+
+struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
+                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
+                                                const double v_obj[3], const double w_obj[3])
+{
+    static const double zero[3] = {0.0, 0.0, 0.0};
+    double vs[3];
+    point_velocity(point, com_seg, v_seg, w_seg, vs);
+    return contact_point_relative_velocity(point, normal, vs, com_obj ? com_obj : zero, v_obj ? v_obj : zero,
+                                           w_obj ? w_obj : zero);
 }
 
 double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m, double z0,

@@ -103,5 +103,10 @@ struct contact_motion {
 struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
                                                 const double v_seg[3], const double w_seg[3], const double com_obj[3],
                                                 const double v_obj[3], const double w_obj[3]);
+/* The same from the segment's material point's velocity at `point` itself (v_seg_point), as the joint rates give
+ * it (kin_point_velocity), without the segment's centre and angular velocity. */
+struct contact_motion contact_point_relative_velocity(const double point[3], const double normal[3],
+                                                      const double v_seg_point[3], const double com_obj[3],
+                                                      const double v_obj[3], const double w_obj[3]);
 
 #endif

@@ -146,18 +146,6 @@ static struct contact_geom sphere_against_object(const struct environment *e, co
     return contact_sphere_cylinder(c, r, c0, c1, e->radius_m);
 }
 
-/* Rigid-body motion of segment s at the pose: its centre of mass, velocity and angular velocity. */
-static void segment_motion(const struct hand_model *m, const struct hand_pose *p, int s, const double qd[DOF_COUNT],
-                           double com[3], double v[3], double w[3])
-{
-    kin_com(m, p, (enum hs_segment)s, com);
-    kin_point_velocity(p, (enum hs_segment)s, com, qd, v);
-    double w0 = 0, w1 = 0, w2 = 0;
-    for (int d = kin_dof_first((enum hs_segment)s); d < kin_dof_end((enum hs_segment)s); d++)
-        w0 += qd[d] * p->axis[d][0], w1 += qd[d] * p->axis[d][1], w2 += qd[d] * p->axis[d][2];
-    w[0] = w0, w[1] = w1, w[2] = w2;
-}
-
 /* The thumb pad's contact surface: the lateral sector (with lateral_pad, for TDP) or its capsule,
  * against the capsule a-b of radius r (the index segment, as a capsule: contact_capsule_cylinder clamps). */
 static struct contact_geom thumb_against(const struct hand_model *m, const struct environment *e,
@@ -204,11 +192,12 @@ static int digit_contacts(const struct hand_model *m, const struct environment *
             c->pad = thumb[t], c->seg = env_pad_segment((enum hs_pad)thumb[t]);
             c->other_pad = index[i], c->other_seg = si;
             c->geom = g;
-            if (qd) {
-                double ct[3], vt[3], wt[3], ci[3], vi[3], wi[3];
-                segment_motion(m, p, c->seg, qd, ct, vt, wt);
-                segment_motion(m, p, si, qd, ci, vi, wi);
-                struct contact_motion mo = contact_relative_velocity(g.point, g.normal, ct, vt, wt, ci, vi, wi);
+            if (qd) { /* the thumb's material point at the contact relative to the index's there */
+                double vt[3], vi[3], rel[3];
+                kin_point_velocity(p, (enum hs_segment)c->seg, g.point, qd, vt);
+                kin_point_velocity(p, (enum hs_segment)si, g.point, qd, vi);
+                for (int k = 0; k < 3; k++) rel[k] = vt[k] - vi[k];
+                struct contact_motion mo = contact_point_relative_velocity(g.point, g.normal, rel, NULL, NULL, NULL);
                 c->rate_m_per_s = mo.rate_m_per_s;
                 memcpy(c->v_t_m_per_s, mo.v_t_m_per_s, sizeof mo.v_t_m_per_s);
             }
@@ -273,12 +262,13 @@ int env_contacts_slopes(const struct hand_model *m, const struct environment *e,
         c->other_pad = c->other_seg = -1;
         c->geom = g;
         if (qd) {
-            /* rigid-body velocity of the segment at the contact point, from the joint rates */
-            double com[3], v[3], w[3];
-            segment_motion(m, p, s, qd, com, v, w);
+            /* the velocity of the segment's material point at the contact, from the joint rates (kin.h:
+             * sum qd_d a_d x (x - c_d)), relative to the object's */
+            double v[3];
+            kin_point_velocity(p, (enum hs_segment)s, g.point, qd, v);
             int moving = env_object_moves(e);
-            struct contact_motion mo = contact_relative_velocity(
-                g.point, g.normal, com, v, w, moving ? obj->centre_m : NULL, moving ? obj->vel_m_s : NULL,
+            struct contact_motion mo = contact_point_relative_velocity(
+                g.point, g.normal, v, moving ? obj->centre_m : NULL, moving ? obj->vel_m_s : NULL,
                 moving ? obj->omega_rad_s : NULL);
             c->rate_m_per_s = mo.rate_m_per_s;
             memcpy(c->v_t_m_per_s, mo.v_t_m_per_s, sizeof mo.v_t_m_per_s);
