@@ -144,12 +144,12 @@ int implicit_prepare(const struct hand_model *m, const struct hand_pose *p, cons
     /* each row's non-zeros of H, from hfirst to hlast (the digits' blocks and the object's diagonal): the
      * products below skip the exact zeros outside, which add nothing */
     for (int i = 0; i < n; i++) sys->hfirst[i] = sys->hlast[i] = i;
-    for (int s = 0; s < SEG_COUNT; s++) /* a segment couples every pair of the DoFs that move it */
-        for (int x = 0; x < sd.n[s]; x++) {
-            const int a = sd.dof[s][x], lo = sd.dof[s][0], hi = sd.dof[s][sd.n[s] - 1];
-            if (lo < sys->hfirst[a]) sys->hfirst[a] = lo;
-            if (hi > sys->hlast[a]) sys->hlast[a] = hi;
-        }
+    /* a segment couples every pair of the DoFs that move it, and the distal segment is moved by all of its
+     * digit's (kin.h's ranges, which every other segment's lies in): each DoF couples with its digit's */
+    static const enum hs_segment distal[DIGIT_COUNT] = {SEG_THUMB_DP, SEG_INDEX_DP};
+    for (int g = 0; g < DIGIT_COUNT; g++)
+        for (int a = kin_dof_first(distal[g]); a < kin_dof_end(distal[g]); a++)
+            sys->hfirst[a] = kin_dof_first(distal[g]), sys->hlast[a] = kin_dof_end(distal[g]) - 1;
     for (int i = 0; i < n; i++) {
         sys->Hu[i] = 0;
         for (int j = sys->hfirst[i]; j <= sys->hlast[i]; j++) sys->Hu[i] += sys->H[i][j] * sys->u[j];
