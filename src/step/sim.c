@@ -212,13 +212,13 @@ static void forces_linearise(const struct hand_model *m, const struct hand_sourc
     struct rate_terms *rt = &lf->rt;
     memset(lf->muscle_Nm, 0, sizeof lf->muscle_Nm);
     memset(lf->muscle_K_Nm_s_per_rad, 0, sizeof lf->muscle_K_Nm_s_per_rad);
-    for (int u = 0; u < MUS_COUNT; u++)
+    for (int u = 0; u < MUS_COUNT; u++) { /* over the DoFs u can have an arm about; an arm of 0 adds 0 */
+        const double F = muscle_force_N[u], kF = dt * dF_de_N_per_m[u], *r = src->paths.r_m[u];
         for (int d = muscle_dof_first[u]; d < muscle_dof_end[u]; d++) {
-            double r = src->paths.r_m[u][d];
-            if (r == 0) continue;
-            lf->muscle_Nm[d] += r * muscle_force_N[u];
-            lf->muscle_K_Nm_s_per_rad[d] += dt * r * r * dF_de_N_per_m[u];
+            lf->muscle_Nm[d] += r[d] * F;
+            lf->muscle_K_Nm_s_per_rad[d] += r[d] * (r[d] * kF);
         }
+    }
     rt->ndof = DOF_COUNT;
     rt->table = table;
     for (int d = 0; d < DOF_COUNT; d++) {
