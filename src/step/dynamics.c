@@ -27,6 +27,10 @@ struct dyn {
      * (joint-space) step hands every moment as a torque, and would otherwise set each FMax to the 0 it
      * already is at every step (calloc: 0, unknown, at the start) */
     unsigned char motor_off[JOINT_COUNT][3];
+    /* 1 when the last apply_moments had no slopes (K NULL: every row set off, each moment a torque) and no
+     * row has been set since (dyn_project_velocities sets them all off too): the next such call only adds the
+     * torques */
+    int rows_off;
     dJointGroupID contacts;
     dJointFeedback feedback[DYN_MAX_CONTACTS];
     dJointID contact_joint[DYN_MAX_CONTACTS];
@@ -410,6 +414,14 @@ static void set_row(struct dyn *d, int j, int axis, double Q0, double K)
  * as a plain torque Q0[k]; K = NULL: every one a plain torque */
 static void apply_moments(struct dyn *d, const double Q0[DOF_COUNT], const double *K_Nm_s_per_rad)
 {
+    if (!K_Nm_s_per_rad && d->rows_off) { /* every moment a torque, and every row already off (set_row) */
+        for (int j = 0; j < JOINT_COUNT; j++) {
+            const int qf = (int)hs_joint_first_dof((enum hs_joint)j);
+            if (j == JOINT_CMC || j == JOINT_MCP) dJointAddUniversalTorques(d->joint[j], Q0[qf + 1], Q0[qf]);
+            else dJointAddHingeTorque(d->joint[j], Q0[qf]);
+        }
+        return;
+    }
     double explicit_Q[DOF_COUNT] = {0};
     for (int j = 0; j < JOINT_COUNT; j++) {
         const int qf = (int)hs_joint_first_dof((enum hs_joint)j), n = (j == JOINT_CMC || j == JOINT_MCP) ? 2 : 1;
@@ -422,6 +434,7 @@ static void apply_moments(struct dyn *d, const double Q0[DOF_COUNT], const doubl
         if (n == 2) dJointAddUniversalTorques(d->joint[j], explicit_Q[qf + 1], explicit_Q[qf]);
         else dJointAddHingeTorque(d->joint[j], explicit_Q[qf]);
     }
+    d->rows_off = !K_Nm_s_per_rad;
 }
 
 /* ODE contact joints for the constraint-row contacts (dyn_step_rows) */
