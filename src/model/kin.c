@@ -4,31 +4,26 @@
 #include <string.h>
 
 /* C = A Rz(q) and C = A Ry(q) for c = cos q, s = sin q, over the rotations' non-zero entries only: row i of A
- * times Rz's columns (c, s, 0), (-s, c, 0), (0, 0, 1) and Ry's (c, 0, -s), (0, 1, 0), (s, 0, c). They are
- * bit for bit the full product a0 b0 + a1 b1 + a2 b2 with its terms at an exact zero left out: an addend
- * +-0 changes a sum only when the sum is zero as well, where exact() returns the full sum, sign of zero
- * and all. C may be A. */
-static inline double exact(double fast, double full) { return fast != 0 ? fast : full; }
-
+ * times Rz's columns (c, s, 0), (-s, c, 0), (0, 0, 1) and Ry's (c, 0, -s), (0, 1, 0), (s, 0, c). Each entry is the
+ * full product a0 b0 + a1 b1 + a2 b2 with its terms at an exact zero left out, which adds nothing to a sum (it can
+ * change only the sign of a sum that is zero). C may be A. */
 static void mul_rz(const double A[9], double c, double s, double C[9])
 {
     for (int i = 0; i < 3; i++) {
-        const double a0 = A[3 * i], a1 = A[3 * i + 1], a2 = A[3 * i + 2];
-        const double x = a0 * c + a1 * s, y = a0 * -s + a1 * c;
-        C[3 * i] = exact(x, x + a2 * 0.0);
-        C[3 * i + 1] = exact(y, y + a2 * 0.0);
-        C[3 * i + 2] = exact(a2, (a0 * 0.0 + a1 * 0.0) + a2);
+        const double a0 = A[3 * i], a1 = A[3 * i + 1];
+        C[3 * i] = a0 * c + a1 * s;
+        C[3 * i + 1] = a0 * -s + a1 * c;
+        C[3 * i + 2] = A[3 * i + 2];
     }
 }
 
 static void mul_ry(const double A[9], double c, double s, double C[9])
 {
     for (int i = 0; i < 3; i++) {
-        const double a0 = A[3 * i], a1 = A[3 * i + 1], a2 = A[3 * i + 2];
-        const double x = a0 * c + a2 * -s, z = a0 * s + a2 * c;
-        C[3 * i] = exact(x, (a0 * c + a1 * 0.0) + a2 * -s);
-        C[3 * i + 1] = exact(a1, (a0 * 0.0 + a1) + a2 * 0.0);
-        C[3 * i + 2] = exact(z, (a0 * s + a1 * 0.0) + a2 * c);
+        const double a0 = A[3 * i], a2 = A[3 * i + 2];
+        C[3 * i] = a0 * c + a2 * -s;
+        C[3 * i + 1] = A[3 * i + 1];
+        C[3 * i + 2] = a0 * s + a2 * c;
     }
 }
 
