@@ -22,11 +22,12 @@ int env_pad_segment(enum hs_pad pad)
     return seg[pad];
 }
 
+/* The segment's axis from its origin a to its distal end b = a + L R e_x (kin_point of (0, 0, 0) and (L, 0, 0)
+ * without the products by zero) */
 static void seg_ends(const struct hand_model *m, const struct hand_pose *p, int s, double a[3], double b[3])
 {
-    double tip[3] = {m->seg[s].length_m, 0, 0}, base[3] = {0, 0, 0};
-    kin_point(p, s, base, a);
-    kin_point(p, s, tip, b);
+    const double L = m->seg[s].length_m, *o = p->seg[s].origin_m, *R = p->seg[s].R;
+    for (int i = 0; i < 3; i++) a[i] = o[i], b[i] = o[i] + R[3 * i] * L;
 }
 
 int env_object_moves(const struct environment *e) { return e->kind == ENV_FREE_CYLINDER || e->kind == ENV_METER; }
