@@ -363,10 +363,29 @@ static void test_rate_is_depth_derivative(void **state)
     assert_near(m.rate_m_per_s, (dep[1] - dep[0]) / (2 * h), 1e-8);
 }
 
+/* Axes that meet leave p = q and no direction between them: the normal is then perpendicular to both axes (their
+ * cross product, here the capsule along x over the cylinder's z axis: -y), or, for a capsule lying on the cylinder's
+ * axis, any unit vector perpendicular to it; the depth is the two radii. */
+static void test_axes_meeting(void **state)
+{
+    (void)state;
+    const double a0[3] = {-2 * CM, 0, 0}, a1[3] = {2 * CM, 0, 0}, c0[3] = {0, 0, -3 * CM}, c1[3] = {0, 0, 3 * CM};
+    struct contact_geom g = contact_capsule_cylinder(a0, a1, 0.5 * CM, c0, c1, 1 * CM);
+    assert_true(g.touching);
+    assert_near(g.depth_m, 1.5 * CM, 1e-15);
+    assert_vec(g.normal, 0, -1, 0, 1e-15);
+    const double b0[3] = {0, 0, -1 * CM}, b1[3] = {0, 0, 1 * CM};
+    g = contact_capsule_cylinder(b0, b1, 0.5 * CM, c0, c1, 1 * CM);
+    assert_near(g.depth_m, 1.5 * CM, 1e-15);
+    assert_near(g.normal[0] * g.normal[0] + g.normal[1] * g.normal[1] + g.normal[2] * g.normal[2], 1, 1e-15);
+    assert_near(g.normal[2], 0, 1e-15);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_segments_crossing_perpendicular),
+        cmocka_unit_test(test_axes_meeting),
         cmocka_unit_test(test_segments_endpoint_cases),
         cmocka_unit_test(test_segments_parallel),
         cmocka_unit_test(test_segments_minimal),

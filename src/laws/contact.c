@@ -106,10 +106,10 @@ struct segment_closest contact_closest_segments(const double p0[3], const double
     return out;
 }
 
-/* Two swept spheres whose axes' closest points are p (segment, radius ra) and q (object,
- * radius rb). d_seg, d_obj: axis directions, used only when p = q leaves no direction. */
-static struct contact_geom swept_pair(const struct segment_closest *cs, double ra, double rb, const double d_seg[3],
-                                      const double d_obj[3])
+/* Two swept spheres whose axes' closest points are p (segment a0-a1, radius ra) and q (object c0-c1, radius rb).
+ * The axes' directions a1 - a0, c1 - c0 are used only when p = q leaves no direction (made there only). */
+static struct contact_geom swept_pair(const struct segment_closest *cs, double ra, double rb, const double a0[3],
+                                      const double a1[3], const double c0[3], const double c1[3])
 {
     struct contact_geom g;
     double n[3];
@@ -119,7 +119,9 @@ static struct contact_geom swept_pair(const struct segment_closest *cs, double r
     } else {
         /* Axes intersect (a penetration of ra + rb, far outside the pads' data): any normal
          * perpendicular to both axes is as good as another; the sign is arbitrary. */
-        double c[3];
+        double c[3], d_seg[3], d_obj[3];
+        sub3(a1, a0, d_seg);
+        sub3(c1, c0, d_obj);
         cross3(d_seg, d_obj, c);
         double cn = sqrt(dot3(c, c));
         if (cn > DIST_EPS_M) {
@@ -150,10 +152,7 @@ struct contact_geom contact_capsule_cylinder(const double a0[3], const double a1
                                              const double c1[3], double rc_m)
 {
     struct segment_closest cs = contact_closest_segments(a0, a1, c0, c1);
-    double da[3], dc[3];
-    sub3(a1, a0, da);
-    sub3(c1, c0, dc);
-    return swept_pair(&cs, ra_m, rc_m, da, dc);
+    return swept_pair(&cs, ra_m, rc_m, a0, a1, c0, c1);
 }
 
 struct contact_geom contact_line_cylinder(const double a0[3], const double a1[3], const double c0[3],
