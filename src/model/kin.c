@@ -83,32 +83,14 @@ void kin_force_to_moments(const struct hand_pose *p, enum hs_segment s, const do
     }
 }
 
-/* Q_d = a_d . sum_s (com_s - c_d) x m_s g over the segments s that DoF d moves, which are the digit's segments from
- * d's own to the distal one: with W = sum m_s com_s and M = sum m_s over those, Q_d = a_d . ((W - M c_d) x g), the
- * sums taken from the distal segment inward (each DoF's from the one distal to it), one cross product per DoF. */
 void kin_gravity_moments(const struct hand_model *m, const struct hand_pose *p, double Q[DOF_COUNT])
 {
-    const double *g = m->gravity_m_per_s2;
-    for (int dig = 0; dig < DIGIT_COUNT; dig++) {
-        const int s0 = dig == DIGIT_THUMB ? SEG_THUMB_MC : SEG_INDEX_PP, f = dig * DOFS_PER_DIGIT;
-        double W[3] = {0, 0, 0}, mass = 0;
-        for (int k = 2; k >= 0; k--) {
-            const int s = s0 + k;
-            double com[3];
-            kin_com(m, p, (enum hs_segment)s, com);
-            const double ms = m->seg[s].mass_kg;
-            W[0] += ms * com[0], W[1] += ms * com[1], W[2] += ms * com[2];
-            mass += ms;
-            /* the DoFs of s's proximal joint (a hinge's one, the proximal segment's universal joint's two): they
-             * move s and the segments distal to it, whose sums W and mass now hold */
-            for (int d = k ? f + 1 + k : f; d <= (k ? f + 1 + k : f + 1); d++) {
-                const double *c = p->centre_m[d], *a = p->axis[d];
-                const double r[3] = {W[0] - mass * c[0], W[1] - mass * c[1], W[2] - mass * c[2]};
-                double t[3];
-                cross(r, g, t);
-                Q[d] = t[0] * a[0] + t[1] * a[1] + t[2] * a[2];
-            }
-        }
+    memset(Q, 0, DOF_COUNT * sizeof *Q);
+    for (int s = 0; s < SEG_COUNT; s++) {
+        double com[3], F[3];
+        kin_com(m, p, (enum hs_segment)s, com);
+        for (int i = 0; i < 3; i++) F[i] = m->seg[s].mass_kg * m->gravity_m_per_s2[i];
+        kin_force_to_moments(p, (enum hs_segment)s, com, F, Q);
     }
 }
 
