@@ -1,6 +1,7 @@
 /* bench_step.c: simulated seconds per wall-clock second of the hand grasping a free cylinder at the
- * default step (palmar_dynamic case 4: 6 cm, 0.9 kg), of bare ODE stepping the same bodies and
- * joints with no custom forces, and of MuJoCo stepping the exported model of the same grasp (handsim
+ * default step (palmar_dynamic case 4: 6 cm, 0.9 kg), of bare ODE stepping the hand's bodies and
+ * joints with no custom forces (part "bare": the six segments alone, the issue's floor; "bare_object":
+ * with the cylinder and its table joints too, the grasp's bodies), and of MuJoCo stepping the exported model of the same grasp (handsim
  * export --mjcf: the same object, dt = 1 ms, MuJoCo's default semi-implicit Euler; the neural inputs
  * held as the actuators' controls, the activations starting where handsim's do), measured in the same
  * run. Each figure is the median of 5 runs of 2 simulated seconds. Prints "figure value unit" lines
@@ -96,11 +97,14 @@ static double run_hand(const struct hand_model *m, const struct environment *env
     return speed;
 }
 
-/* bare ODE stepping the same bodies and joints from q0 with no custom forces */
-static double run_bare(const struct hand_model *m, const double q0[DOF_COUNT], int nsteps, double dt)
+/* bare ODE stepping the hand's bodies and joints from q0 with no custom forces; with env, the object
+ * and its table joints as well (the grasp's bodies) */
+static double run_bare(const struct hand_model *m, const struct environment *env, const double q0[DOF_COUNT],
+                       int nsteps, double dt)
 {
     struct hs_error err = {0};
-    struct dyn *d = dyn_create(m, NULL, &err);
+    const struct dyn_object none = {0}, obj = env ? sim_dyn_object(m, env) : none;
+    struct dyn *d = dyn_create(m, &obj, &err);
     if (!d) {
         fprintf(stderr, "bench_step: %s\n", err.msg);
         return -1;
@@ -145,12 +149,15 @@ static double run_mujoco(const mjModel *mm, const double q0[DOF_COUNT], const do
 int main(int argc, char **argv)
 {
     const char *data = argc > 1 ? argv[1] : ".";
-    /* argv[2]: "hand", "hand2" (the grasp with the second-order step, src/step/scheme2.c), "bare" or "mujoco"
+    /* argv[2]: "hand", "hand2" (the grasp with the second-order step, src/step/scheme2.c), "bare",
+     * "bare_object" or "mujoco"
      * runs only that part (for instruction counts under callgrind); argv[3]: the runs (default 5: one is
      * enough for counts, every run being the same) */
     const char *only = argc > 2 ? argv[2] : "";
     int do_hand = !only[0] || strcmp(only, "hand") == 0 || strcmp(only, "hand2") == 0;
     int do_bare = !only[0] || strcmp(only, "bare") == 0, do_mujoco = !only[0] || strcmp(only, "mujoco") == 0;
+    const int bare_object = strcmp(only, "bare_object") == 0;
+    if (bare_object) do_bare = 1;
     const enum sim_integrator integrator = strcmp(only, "hand2") == 0 ? SIM_SECOND_ORDER : SIM_JOINT_SPACE;
     const int reps = argc > 3 && atoi(argv[3]) > 0 && atoi(argv[3]) <= 5 ? atoi(argv[3]) : 5;
     static struct hand_model m;
@@ -188,7 +195,7 @@ int main(int argc, char **argv)
         hand[k] = bare[k] = mujoco[k] = 0;
         if (do_hand && (hand[k] = run_hand(&m, &env, integrator, q0, a0, nsteps, dt, &contacts, &state_hash)) < 0)
             return 1;
-        if (do_bare && (bare[k] = run_bare(&m, q0, nsteps, dt)) < 0) return 1;
+        if (do_bare && (bare[k] = run_bare(&m, bare_object ? &env : NULL, q0, nsteps, dt)) < 0) return 1;
         if (do_mujoco) mujoco[k] = run_mujoco(mm, q0, a0, nsteps, dt, &mj_contacts, &mj_warnings);
     }
     if (mm) mj_deleteModel(mm);

@@ -85,12 +85,8 @@ static void muscle_dof_ranges(const struct hand_model *m, signed char first[MUS_
     }
 }
 
-int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env, const double q0[DOF_COUNT],
-             const double alpha0[MUS_COUNT], struct hs_error *err)
+struct dyn_object sim_dyn_object(const struct hand_model *m, const struct environment *env)
 {
-    memset(sim, 0, sizeof *sim);
-    sim->m = m;
-    sim->env = *env;
     struct dyn_object obj = {0};
     if (env->kind == ENV_FREE_CYLINDER) {
         obj.kind = DYN_OBJECT_FREE_CYLINDER;
@@ -98,8 +94,8 @@ int sim_init(struct sim *sim, const struct hand_model *m, const struct environme
         obj.length_m = env->length_m;
         obj.mass_kg = env->mass_kg;
         memcpy(obj.centre_m, env->centre_m, sizeof obj.centre_m);
-        obj.table = sim->table = env_table_friction(m, m->friction.mu_table, m->friction.v_threshold_m_per_s,
-                                                    obj.mass_kg, obj.radius_m);
+        obj.table = env_table_friction(m, m->friction.mu_table, m->friction.v_threshold_m_per_s, obj.mass_kg,
+                                       obj.radius_m);
     } else if (env->kind == ENV_METER) {
         obj.kind = DYN_OBJECT_METER;
         obj.mass_kg = env->mass_kg;
@@ -107,6 +103,17 @@ int sim_init(struct sim *sim, const struct hand_model *m, const struct environme
         memcpy(obj.centre_m, env->centre_m, sizeof obj.centre_m);
         memcpy(obj.axis, env->meter_axis, sizeof obj.axis);
     }
+    return obj;
+}
+
+int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env, const double q0[DOF_COUNT],
+             const double alpha0[MUS_COUNT], struct hs_error *err)
+{
+    memset(sim, 0, sizeof *sim);
+    sim->m = m;
+    sim->env = *env;
+    const struct dyn_object obj = sim_dyn_object(m, env);
+    sim->table = obj.table;
     muscle_dof_ranges(m, sim->muscle_dof_first, sim->muscle_dof_end);
     for (int d = 0; d < DOF_COUNT; d++) sim->joint_core_slope[d] = visco_core_slope(&m->passive[d].rate);
     for (int p = 0; p < PAD_COUNT; p++) sim->pad_core_slope[p] = visco_core_slope(&m->pad[p].rate);

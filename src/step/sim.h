@@ -84,6 +84,10 @@ struct sim {
     struct rate_stats rate_stats; /* the run's steps that needed rate_newton's hold (not state) */
 };
 
+/* The ODE object the run's environment asks for (the free cylinder with its table's friction, the
+ * meter, or none), as sim_init builds it. */
+struct dyn_object sim_dyn_object(const struct hand_model *m, const struct environment *env);
+
 /* Start a run at posture q0 (rad, at rest) with all activations at alpha0 (NULL: 0) already in
  * steady state (A = alpha, muscles at their static length). */
 int sim_init(struct sim *sim, const struct hand_model *m, const struct environment *env, const double q0_rad[DOF_COUNT],
