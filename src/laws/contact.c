@@ -106,10 +106,10 @@ struct segment_closest contact_closest_segments(const double p0[3], const double
     return out;
 }
 
-/* Two swept spheres whose axes' closest points are p (segment, radius ra) and q (object,
- * radius rb). d_seg, d_obj: axis directions, used only when p = q leaves no direction. */
-static struct contact_geom swept_pair(const struct segment_closest *cs, double ra, double rb, const double d_seg[3],
-                                      const double d_obj[3])
+/* Two swept spheres whose axes' closest points are p (segment a0-a1, radius ra) and q (object c0-c1, radius rb).
+ * The axes' directions a1 - a0, c1 - c0 are used only when p = q leaves no direction (made there only). */
+static struct contact_geom swept_pair(const struct segment_closest *cs, double ra, double rb, const double a0[3],
+                                      const double a1[3], const double c0[3], const double c1[3])
 {
     struct contact_geom g;
     double n[3];
@@ -119,7 +119,9 @@ static struct contact_geom swept_pair(const struct segment_closest *cs, double r
     } else {
         /* Axes intersect (a penetration of ra + rb, far outside the pads' data): any normal
          * perpendicular to both axes is as good as another; the sign is arbitrary. */
-        double c[3];
+        double c[3], d_seg[3], d_obj[3];
+        sub3(a1, a0, d_seg);
+        sub3(c1, c0, d_obj);
         cross3(d_seg, d_obj, c);
         double cn = sqrt(dot3(c, c));
         if (cn > DIST_EPS_M) {
@@ -150,10 +152,7 @@ struct contact_geom contact_capsule_cylinder(const double a0[3], const double a1
                                              const double c1[3], double rc_m)
 {
     struct segment_closest cs = contact_closest_segments(a0, a1, c0, c1);
-    double da[3], dc[3];
-    sub3(a1, a0, da);
-    sub3(c1, c0, dc);
-    return swept_pair(&cs, ra_m, rc_m, da, dc);
+    return swept_pair(&cs, ra_m, rc_m, a0, a1, c0, c1);
 }
 
 struct contact_geom contact_line_cylinder(const double a0[3], const double a1[3], const double c0[3],
@@ -224,15 +223,18 @@ static void point_velocity(const double x[3], const double com[3], const double 
     out[0] = v[0] + wr[0], out[1] = v[1] + wr[1], out[2] = v[2] + wr[2];
 }
 
-struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
-                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
-                                                const double v_obj[3], const double w_obj[3])
+struct contact_motion contact_point_relative_velocity(const double point[3], const double normal[3],
+                                                      const double v_seg_point[3], const double com_obj[3],
+                                                      const double v_obj[3], const double w_obj[3])
 {
-    static const double zero[3] = {0.0, 0.0, 0.0};
-    double vs[3], vo[3], vrel[3];
-    point_velocity(point, com_seg, v_seg, w_seg, vs);
-    point_velocity(point, com_obj ? com_obj : zero, v_obj ? v_obj : zero, w_obj ? w_obj : zero, vo);
-    sub3(vs, vo, vrel);
+    double vrel[3];
+    if (v_obj) {
+        double vo[3];
+        point_velocity(point, com_obj, v_obj, w_obj, vo);
+        sub3(v_seg_point, vo, vrel);
+    } else { /* the fixed world */
+        vrel[0] = v_seg_point[0], vrel[1] = v_seg_point[1], vrel[2] = v_seg_point[2];
+    }
     double vn = dot3(vrel, normal);
     struct contact_motion m;
     m.rate_m_per_s = -vn;
@@ -240,6 +242,17 @@ struct contact_motion contact_relative_velocity(const double point[3], const dou
     m.v_t_m_per_s[1] = vrel[1] - vn * normal[1];
     m.v_t_m_per_s[2] = vrel[2] - vn * normal[2];
     return m;
+}
+
+struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
+                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
+                                                const double v_obj[3], const double w_obj[3])
+{
+    static const double zero[3] = {0.0, 0.0, 0.0};
+    double vs[3];
+    point_velocity(point, com_seg, v_seg, w_seg, vs);
+    return contact_point_relative_velocity(point, normal, vs, com_obj ? com_obj : zero, v_obj ? v_obj : zero,
+                                           w_obj ? w_obj : zero);
 }
 
 double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m, double z0,
