@@ -68,7 +68,7 @@ static mjModel *load_mujoco(const struct hand_model *m, const struct environment
  * *hash: a change meant to be only faster must leave them as they were. */
 static double run_hand(const struct hand_model *m, const struct environment *env, enum sim_integrator integrator,
                        const double q0[DOF_COUNT], const double a0[MUS_COUNT], int nsteps, double dt, double *contacts,
-                       uint64_t *hash, long *carried)
+                       uint64_t *hash)
 {
     struct sim s;
     struct hs_error err = {0};
@@ -87,7 +87,6 @@ static double run_hand(const struct hand_model *m, const struct environment *env
         for (int p = 0; p < PAD_COUNT; p++) *contacts += s.s.pad_normal_N[p] > 0;
     }
     double speed = nsteps * dt / (now() - t0);
-    *carried += s.rate_stats.carried_starts;
     const struct hand_state *e = &s.s;
     *hash = fnv1a(*hash, e->q_rad, sizeof e->q_rad);
     *hash = fnv1a(*hash, e->qd_rad_s, sizeof e->qd_rad_s);
@@ -177,7 +176,6 @@ int main(int argc, char **argv)
     env.radius_m = 0.03, env.length_m = 0.12, env.mass_kg = 0.9;
     env.centre_m[0] = 0.105, env.centre_m[1] = 0.048, env.centre_m[2] = 0.02;
     double hand[5], bare[5], mujoco[5], contacts = 0, mj_contacts = 0;
-    long carried = 0; /* steps rate_newton started from the last step's factor (src/step/ratecarry.h) */
     uint64_t state_hash = 1469598103934665603ull;
     int mj_warnings = 0;
     mjModel *mm = do_mujoco ? load_mujoco(&m, &env, dt, &err) : NULL;
@@ -195,8 +193,7 @@ int main(int argc, char **argv)
         }
         memcpy(q0, sr.q_rad, sizeof q0);
         hand[k] = bare[k] = mujoco[k] = 0;
-        if (do_hand &&
-            (hand[k] = run_hand(&m, &env, integrator, q0, a0, nsteps, dt, &contacts, &state_hash, &carried)) < 0)
+        if (do_hand && (hand[k] = run_hand(&m, &env, integrator, q0, a0, nsteps, dt, &contacts, &state_hash)) < 0)
             return 1;
         if (do_bare && (bare[k] = run_bare(&m, bare_object ? &env : NULL, q0, nsteps, dt)) < 0) return 1;
         if (do_mujoco) mujoco[k] = run_mujoco(mm, q0, a0, nsteps, dt, &mj_contacts, &mj_warnings);
@@ -209,7 +206,6 @@ int main(int argc, char **argv)
     printf("bare_ode_sim_s_per_wall_s\t%.1f\tsim s/s\n", bare[reps / 2]);
     printf("step_cost_ratio_vs_bare_ode\t%.2f\tx\n", bare[reps / 2] / hand[reps / 2]);
     printf("grasp_mean_pads_in_contact\t%.2f\tpads\n", contacts / (reps * (double)nsteps));
-    if (do_hand) printf("grasp_carried_starts_per_step\t%.3f\tsteps\n", carried / (reps * (double)nsteps));
     printf("steps_per_part\t%d\tsteps\n", reps * nsteps); /* each part's steps, for per-step instruction counts */
     if (do_hand) printf("grasp_end_state_hash\t%016llx\thash\n", (unsigned long long)state_hash);
     if (do_mujoco) {

@@ -31,9 +31,9 @@ static void test_bench_grasp_within_tolerance_of_tight(void **state)
     for (int i = 0; i < 2000; i++) assert_int_equal(sim_step(&s, 1e-3, &err), HS_OK);
     const struct rate_stats *st = &s.rate_stats;
     print_message("grasp: %ld steps checked; pad force within %.3g (relative; mean %.3g), velocities within %.3g "
-                  "(mean %.3g); %ld steps started from the last step's factor\n",
+                  "(mean %.3g)\n",
                   st->checked_steps, st->check_force_rel, st->check_force_rel_sum / st->checked_steps, st->check_u,
-                  st->check_u_sum / st->checked_steps, st->carried_starts);
+                  st->check_u_sum / st->checked_steps);
     assert_int_equal(s.rate_stats.checked_steps, 2000);
     assert_true(s.rate_stats.check_force_rel <= BOUND_FORCE_REL);
     assert_true(s.rate_stats.check_force_rel > 0); /* the check compares two different iterations */
@@ -41,7 +41,7 @@ static void test_bench_grasp_within_tolerance_of_tight(void **state)
 }
 
 struct check_record {
-    long checked, carried;
+    long checked;
     double force_rel, u, force_sum, u_sum;
 };
 
@@ -56,7 +56,7 @@ static int every_step(void *ctx, const struct sim *sim, const char *case_name, i
     memcpy(&st, &cst, sizeof st); /* the hook's sim is const to the hook, not an object defined const */
     st->check_tol = TIGHT_TOL;
     r->checked = st->checked_steps, r->force_rel = st->check_force_rel, r->u = st->check_u;
-    r->force_sum = st->check_force_rel_sum, r->u_sum = st->check_u_sum, r->carried = st->carried_starts;
+    r->force_sum = st->check_force_rel_sum, r->u_sum = st->check_u_sum;
     return 0;
 }
 
@@ -71,8 +71,8 @@ static void test_palmar_dynamic_within_tolerance_of_tight(void **state)
         struct check_record r = {0};
         run_case_every_step("scenes/palmar_dynamic.cfg", name, 1e-3, every_step, &r);
         print_message("palmar_dynamic case %s: %ld steps checked; pad force within %.3g (mean %.3g), velocities "
-                      "within %.3g (mean %.3g); %ld carried starts\n",
-                      name, r.checked, r.force_rel, r.force_sum / r.checked, r.u, r.u_sum / r.checked, r.carried);
+                      "within %.3g (mean %.3g)\n",
+                      name, r.checked, r.force_rel, r.force_sum / r.checked, r.u, r.u_sum / r.checked);
         sum_force += r.force_sum, sum_u += r.u_sum, steps += r.checked;
         assert_true(r.checked >= 1990);
         if (r.force_rel > worst) worst = r.force_rel;

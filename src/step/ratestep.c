@@ -1,7 +1,6 @@
 /* ratestep.c: the rate terms at the end of the step (see ratestep.h for the laws). */
 #include "ratestep.h"
 #include "pad.h"
-#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -23,13 +22,6 @@
 /* The chord step's bound on how far the laws' tangents may have moved from the factored matrix's
  * (chord_close): its error is then at most 0.11 of its own length, itself within the test. */
 #define CHORD_THETA 0.1
-/* Chord steps on a factor carried from the last step that a step takes as its iterates (after the
- * carried start) before a Newton step: each contracts by CHORD_THETA at least (chord_converged) */
-#define CARRY_MAX_CHORDS 4
-/* The contraction a chord on the carried factor must show, its length against the last one's on it:
- * accepted, its error is at most CARRY_CONTRACTION / (1 - CARRY_CONTRACTION) = 0.43 of its own length,
- * itself within the convergence test (docs/model.md, "The carried factor") */
-#define CARRY_CONTRACTION 0.3
 
 /* Secant coefficient of g at rate v (per unit of v): g(v)/v, or the core's slope (core_slope,
  * visco_core_slope) at and below v_lin, where g(v_lin)/v_lin is that slope. */
@@ -352,28 +344,7 @@ struct newton_ctx {
     double dt, tol; /* tol: the convergence test's (RATE_TOL; rate_stats.check_tol for the check) */
     struct implicit_out *io;
     double *Q0, *K;
-    struct rate_factor_coeffs *fac; /* the coefficients of the last full solve, whose factor io->L holds */
 };
-
-/* sum_i H_ii (b_i - a_i)^2: a step's squared length in H's diagonal metric (kinetic energy's scale) */
-static double diag_step2(const struct implicit_system *sys, const double a[IMPLICIT_NU], const double b[IMPLICIT_NU])
-{
-    double s = 0;
-    for (int i = 0; i < sys->n; i++) s += sys->H[i][i] * (b[i] - a[i]) * (b[i] - a[i]);
-    return s;
-}
-
-/* The coefficients c->K, c->ic as the solve just made was made with them (ratecarry.h). */
-static void chord_keep(const struct newton_ctx *c, struct rate_factor_coeffs *cc)
-{
-    memcpy(cc->K, c->K, sizeof(double) * (size_t)c->sys->n);
-    for (int k = 0; k < c->sys->nc; k++) {
-        const struct implicit_contact *ic = &c->ic[k];
-        cc->k[k] = ic->k_N_s_per_m, cc->c[k] = ic->friction_c_N_s_per_m, cc->c_dir[k] = ic->friction_c_dir_N_s_per_m;
-        memcpy(cc->dir[k], ic->friction_dir, sizeof cc->dir[k]);
-    }
-    cc->carried_step2 = 0;
-}
 
 /* The full Newton step from p with friction's normal forces Fn: the laws by their tangents at p,
  * the system solved (c->io), q the rate terms at its velocities. Returns -1 when singular. */
@@ -382,9 +353,25 @@ static int newton_solve(const struct newton_ctx *c, const struct rate_point *p, 
 {
     if (!coefficients_at_p) newton_coefficients(c->m, c->rt, c->sys, p, Fn, c->Q0, c->K, c->ic);
     if (implicit_solve_velocity(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, 0, c->io) != 0) return -1;
-    chord_keep(c, c->fac);
     point_eval(c->m, c->rt, c->sys, c->io->u_new, q);
     return 0;
+}
+
+/* The laws' tangent coefficients that enter the step's matrix (implicit.h: dt K, dt k J_n^T J_n,
+ * dt J_t^T D J_t, D = c I + c_dir dir dir^T), as a solve was made with them. */
+struct chord_coeffs {
+    double K[IMPLICIT_NU], k[RATE_MAX_CONTACTS], c[RATE_MAX_CONTACTS], c_dir[RATE_MAX_CONTACTS];
+    double dir[RATE_MAX_CONTACTS][3];
+};
+
+static void chord_keep(const struct newton_ctx *c, struct chord_coeffs *cc)
+{
+    memcpy(cc->K, c->K, sizeof(double) * (size_t)c->sys->n);
+    for (int k = 0; k < c->sys->nc; k++) {
+        const struct implicit_contact *ic = &c->ic[k];
+        cc->k[k] = ic->k_N_s_per_m, cc->c[k] = ic->friction_c_N_s_per_m, cc->c_dir[k] = ic->friction_c_dir_N_s_per_m;
+        memcpy(cc->dir[k], ic->friction_dir, sizeof cc->dir[k]);
+    }
 }
 
 /* Whether the matrix of the coefficients now (c) is within CHORD_THETA of the one factored (old, A0):
@@ -392,7 +379,7 @@ static int newton_solve(const struct newton_ctx *c, const struct rate_point *p, 
  * -CHORD_THETA A0 and CHORD_THETA A0 (every term is semi-definite and H adds to A0 only) and the chord
  * step's error is at most CHORD_THETA / (1 - CHORD_THETA) of its length. For friction: both of D's
  * eigenvalues (c; c + c_dir along dir) and the turn of dir, each against D0's smaller eigenvalue. */
-static int chord_close(const struct newton_ctx *c, const struct rate_factor_coeffs *old)
+static int chord_close(const struct newton_ctx *c, const struct chord_coeffs *old)
 {
     for (int i = 0; i < c->sys->n; i++)
         if (fabs(c->K[i] - old->K[i]) > CHORD_THETA * old->K[i]) return 0;
@@ -420,21 +407,15 @@ static int chord_close(const struct newton_ctx *c, const struct rate_factor_coef
  * step_converged (c->io holds it, as a solve would), 0 when not (the coefficients are p's), -1 when
  * the factor is not close (the coefficients are p's too). */
 static int chord_converged(const struct newton_ctx *c, const struct rate_point *p, const double *Fn,
-                           struct rate_point *q, int test)
+                           struct rate_point *q)
 {
+    struct chord_coeffs old;
+    chord_keep(c, &old);
     newton_coefficients(c->m, c->rt, c->sys, p, Fn, c->Q0, c->K, c->ic);
-    if (!chord_close(c, c->fac)) return -1;
+    if (!chord_close(c, &old)) return -1;
     implicit_solve_chord(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, p->u, p->rate, (const double(*)[3])p->vt, c->io);
     point_eval(c->m, c->rt, c->sys, c->io->u_new, q);
-    /* on the last step's factor, whose H and Jacobians chord_close does not bound: its contraction
-     * measured as well, this chord's length against the carried one's (their ratio estimates
-     * ||I - M^-1 A|| along the iteration's direction), within CHORD_THETA as chord_close's bound */
-    if (c->fac->carried_step2 > 0) {
-        const double s2 = diag_step2(c->sys, p->u, q->u);
-        if (s2 > CARRY_CONTRACTION * CARRY_CONTRACTION * c->fac->carried_step2) return -1;
-        c->fac->carried_step2 = s2 > 0 ? s2 : DBL_MIN; /* the next chord's contraction is against this one */
-    }
-    return test && step_converged(c->m, c->rt, c->sys, p, q, Fn, c->tol) ? 1 : 0;
+    return step_converged(c->m, c->rt, c->sys, p, q, Fn, c->tol) ? 1 : 0;
 }
 
 /* Along that step from p, q the full step's point: stopped past the first kink it crosses (when
@@ -499,78 +480,35 @@ static void rate_check(const struct hand_model *m, const struct rate_terms *rt, 
                        const int locked[DOF_COUNT], const struct implicit_contact *ic, double dt,
                        const struct linear_coeffs *sec, const struct implicit_out *io, struct rate_stats *st);
 
-/* The secant start: each rate term as a damper of its secant at the step's starting rates (sec; the
- * table's |F(v)| / |v| at the object's velocities now), solved with the active set; p its point. */
-static int secant_start(const struct newton_ctx *c, const struct linear_coeffs *sec, struct rate_point *p)
+int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
+                const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
+                struct implicit_out *io, struct rate_stats *st)
 {
-    const struct rate_terms *rt = c->rt;
-    const struct implicit_system *sys = c->sys;
+    const double tol = st && st->iteration_tol > 0 ? st->iteration_tol : RATE_TOL;
     for (int k = 0; k < rt->ncontacts; k++) {
-        struct implicit_contact *ic = &c->ic[k];
-        ic->F0_N = sec->F0_N[k];
-        ic->k_N_s_per_m = sec->k_N_s_per_m[k];
-        ic->friction_c_N_s_per_m = sec->friction_c_N_s_per_m[k];
-        memset(ic->friction_dir, 0, sizeof ic->friction_dir);
-        ic->friction_c_dir_N_s_per_m = ic->friction_off_N = 0;
+        ic[k].F0_N = sec->F0_N[k];
+        ic[k].k_N_s_per_m = sec->k_N_s_per_m[k];
+        ic[k].friction_c_N_s_per_m = sec->friction_c_N_s_per_m[k];
+        memset(ic[k].friction_dir, 0, sizeof ic[k].friction_dir);
+        ic[k].friction_c_dir_N_s_per_m = ic[k].friction_off_N = 0;
     }
-    memset(c->Q0, 0, sizeof(double) * IMPLICIT_NU); /* the object's Q0: none in the secant (a carried start's */
-    memcpy(c->Q0, sec->Q0_Nm, sizeof sec->Q0_Nm);   /* try may have left its table terms there) */
-    memcpy(c->K, sec->K_Nm_s_per_rad, sizeof sec->K_Nm_s_per_rad);
+    /* the secant start: the DoFs' secants, and the table's (|F(v)| / |v|) at the object's velocities now */
+    double Q0[IMPLICIT_NU] = {0}, K[IMPLICIT_NU] = {0};
+    memcpy(Q0, sec->Q0_Nm, sizeof sec->Q0_Nm);
+    memcpy(K, sec->K_Nm_s_per_rad, sizeof sec->K_Nm_s_per_rad);
     for (int a = 0; a < object_dofs(rt, sys); a++) {
         const double v = sys->u[DOF_COUNT + a];
         double slope, P, F = table_law(rt->table, a, v, &slope, &P);
-        c->K[DOF_COUNT + a] = fabs(v) > table_width(rt->table, a) ? fabs(F) / fabs(v) : slope;
+        K[DOF_COUNT + a] = fabs(v) > table_width(rt->table, a) ? fabs(F) / fabs(v) : slope;
     }
-    if (implicit_solve_velocity(sys, c->Q0, c->K, c->locked, c->ic, c->dt, 1, c->io) != 0) return -1;
-    point_eval(c->m, rt, sys, c->io->u_new, p);
-    return 0;
-}
-
-/* The carried start (ratecarry.h): where the previous step's last factor fits this step's system
- * (rate_carry_fits) and the laws' tangents at the starting velocities u0 (the locked DoFs' at zero,
- * as the iteration holds them; p0 their point) are within chord_close of its coefficients, the chord
- * step from u0 on it, p its point; 0 (nothing made) where not. */
-static int carried_start(const struct newton_ctx *c, const struct rate_carry *cr, struct rate_point *p0,
-                         struct rate_point *p)
-{
-    if (!rate_carry_fits(cr, c->sys, c->locked, c->ic, c->dt)) return 0;
-    double u0[IMPLICIT_NU];
-    memcpy(u0, c->sys->u, sizeof u0);
-    for (int d = 0; d < DOF_COUNT; d++)
-        if (c->locked[d]) u0[d] = 0;
-    point_eval(c->m, c->rt, c->sys, u0, p0);
-    newton_coefficients(c->m, c->rt, c->sys, p0, p0->pad_N, c->Q0, c->K, c->ic);
-    if (!chord_close(c, &cr->coeffs)) return 0;
-    memcpy(c->io->L, cr->L, sizeof c->io->L);
-    implicit_solve_chord(c->sys, c->Q0, c->K, c->locked, c->ic, c->dt, p0->u, p0->rate, (const double(*)[3])p0->vt,
-                         c->io);
-    point_eval(c->m, c->rt, c->sys, c->io->u_new, p);
-    *c->fac = cr->coeffs; /* the factor io->L now holds is the carried one */
-    c->fac->carried_step2 = diag_step2(c->sys, p0->u, p->u);
-    return c->fac->carried_step2 > 0;
-}
-
-
-int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
-                const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
-                struct implicit_out *io, struct rate_stats *st, struct rate_carry *carry)
-{
-    const double tol = st && st->iteration_tol > 0 ? st->iteration_tol : RATE_TOL;
-    double Q0[IMPLICIT_NU] = {0}, K[IMPLICIT_NU] = {0};
+    if (implicit_solve_velocity(sys, Q0, K, locked, ic, dt, 1, io) != 0) return -1;
     struct rate_point pt[2], *p = &pt[0], *q = &pt[1];
-    struct rate_factor_coeffs fac;
-    struct newton_ctx c = {m, rt, sys, locked, ic, dt, tol, io, Q0, K, &fac};
-    const int carried = carry && carried_start(&c, carry, q, p);
-    if (carry) carry->valid = 0; /* kept again at the end, from this step's last solve */
-    if (st && carried) st->carried_starts++;
-    if (!carried && secant_start(&c, sec, p) != 0) return -1;
-    /* friction's normal force to start with: the secant step's; after a carried start, that of u0 (q),
-     * with which its chord was made, and the iteration goes on as after its first step: the carried
-     * chord is that step, on a factor of another matrix (chord_converged then measures its contraction) */
+    point_eval(m, rt, sys, io->u_new, p);
     double Fn[RATE_MAX_CONTACTS];
-    memcpy(Fn, carried ? q->pad_N : p->pad_N, sizeof Fn);
-    int converged = 0, carried_chords = 0;
-    for (int it = carried; it < RATE_MAX_SOLVES; it++) {
+    memcpy(Fn, p->pad_N, sizeof Fn); /* friction's normal force to start with: the secant step's */
+    struct newton_ctx c = {m, rt, sys, locked, ic, dt, tol, io, Q0, K};
+    int converged = 0;
+    for (int it = 0; it < RATE_MAX_SOLVES; it++) {
         int same = 1;
         if (it > 0)
             for (int k = 0; k < rt->ncontacts; k++) {
@@ -578,20 +516,11 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
                 Fn[k] = p->pad_N[k];
             }
         int coefficients_at_p = 0;
-        /* on the carried factor, chords also while friction's normal force still moves, each the next
-         * iterate where it contracts (at most CARRY_MAX_CHORDS of them) */
-        const int on_carried = fac.carried_step2 > 0 && carried_chords < CARRY_MAX_CHORDS;
-        if (it > 0 && (same || on_carried)) {
-            const int r = chord_converged(&c, p, Fn, q, same);
+        if (it > 0 && same) {
+            const int r = chord_converged(&c, p, Fn, q);
             if (r > 0) {
                 converged = 1;
                 break;
-            }
-            if (r == 0 && on_carried) {
-                carried_chords++;
-                struct rate_point *t = p;
-                p = q, q = t;
-                continue;
             }
             coefficients_at_p = 1; /* either way chord_converged made them at p */
         }
@@ -613,10 +542,6 @@ int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const s
     }
     /* the forces of the last solve (the converged one, or the last of the limit), with its coefficients */
     implicit_outputs(sys, Q0, K, ic, io);
-    /* the factor the next step may start from: this step's last, or the carried one again where the
-     * step converged on it (then its H, Jacobians and coefficients are still those it was made with) */
-    if (carry && fac.carried_step2 > 0) carry->valid = 1;
-    else if (carry) rate_carry_keep(carry, sys, locked, ic, dt, &fac, (const double(*)[IMPLICIT_NU])io->L);
     if (st && st->check_tol > 0) rate_check(m, rt, sys, locked, ic, dt, sec, io, st);
     return 0;
 }
@@ -632,7 +557,7 @@ static void rate_check(const struct hand_model *m, const struct rate_terms *rt, 
     struct implicit_out io_t;
     struct rate_stats st_t = {.iteration_tol = st->check_tol};
     memcpy(ic_t, ic, sizeof ic[0] * (size_t)sys->nc);
-    if (rate_newton(m, rt, sys, locked, ic_t, dt, sec, &io_t, &st_t, NULL) != 0) return;
+    if (rate_newton(m, rt, sys, locked, ic_t, dt, sec, &io_t, &st_t) != 0) return;
     st->checked_steps++;
     double force = 0, u = 0;
     for (int k = 0; k < sys->nc; k++) {

@@ -15,7 +15,6 @@
 
 #include "implicit.h"
 #include "model.h"
-#include "ratecarry.h"
 #include "visco.h"
 
 /* env_contacts gives at most one contact per pad against the object, and the digit pairs */
@@ -69,18 +68,15 @@ struct rate_stats {
     long checked_steps;
     double check_force_rel, check_u;
     double check_force_rel_sum, check_u_sum; /* each checked step's largest, summed (their mean: / checked_steps) */
-    long carried_starts; /* steps started from the carried factor (ratecarry.h), not the secant step */
 };
 
 /* The step's velocities with every rate term at the end of the step, for the system sys prepared
  * with the contacts ic (seg, point and normal set; the laws' fields are written here): io gets
  * the last solve, whose forces are what the step applies. st (NULL: not kept) counts the steps
- * that needed the hold or did not converge. carry (NULL: none): the previous step's last factor,
- * which starts the iteration where it fits (ratecarry.h; else the secant step), replaced by this
- * step's (invalid after a singular solve). Returns -1 when a solve is singular. */
+ * that needed the hold or did not converge. Returns -1 when a solve is singular. */
 int rate_newton(const struct hand_model *m, const struct rate_terms *rt, const struct implicit_system *sys,
                 const int locked[DOF_COUNT], struct implicit_contact *ic, double dt, const struct linear_coeffs *sec,
-                struct implicit_out *io, struct rate_stats *st, struct rate_carry *carry);
+                struct implicit_out *io, struct rate_stats *st);
 
 /* The largest relative imbalance of the step's equations at velocities u over the velocities not
  * locked, each law evaluated at u (ratestep.c gives the balance): 0 where u solves the step. */

@@ -147,14 +147,12 @@ void sim_free(struct sim *sim)
 void sim_get_state(struct sim *sim, struct sim_saved *out)
 {
     out->s = sim->s;
-    out->carry = sim->carry;
     dyn_save_bodies(sim->dyn, out->bodies);
 }
 
 void sim_set_state(struct sim *sim, const struct sim_saved *in)
 {
     sim->s = in->s;
-    sim->carry = in->carry;
     dyn_set_bodies(sim->dyn, in->bodies);
 }
 
@@ -292,9 +290,7 @@ static int advance_joint_space(struct sim *sim, const struct hand_sources *src, 
     implicit_prepare(m, &src->pose, qd, src->gravity_Nm, free_obj ? &sim->s.obj : NULL,
                      sim->env.kind == ENV_METER ? sim->env.meter_axis : NULL, sim->env.mass_kg, sim->env.radius_m, nc,
                      ic, &sys);
-    /* the second-order scheme's stages (dt and h/2, from extrapolated states) take the secant start */
-    struct rate_carry *carry = sim->integrator == SIM_JOINT_SPACE ? &sim->carry : NULL;
-    if (rate_newton(m, &lf->rt, &sys, locked, ic, dt, &sec, &io, &sim->rate_stats, carry) != 0) return -1;
+    if (rate_newton(m, &lf->rt, &sys, locked, ic, dt, &sec, &io, &sim->rate_stats) != 0) return -1;
     struct dyn_force applied[SIM_MAX_CONTACTS];
     int nf = 0;
     for (int k = 0; k < nc; k++) {

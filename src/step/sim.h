@@ -82,9 +82,6 @@ struct sim {
     struct dyn *dyn;
     struct hand_state s;
     struct rate_stats rate_stats; /* the run's steps that needed rate_newton's hold (not state) */
-    /* the last step's factor, which starts the next step's iteration (ratecarry.h): state, saved with
-     * the rest (sim_saved); SIM_JOINT_SPACE's only, the other integrators leave it invalid */
-    struct rate_carry carry;
 };
 
 /* The ODE object the run's environment asks for (the free cylinder with its table's friction, the
@@ -116,7 +113,6 @@ struct sim_saved {
     struct hand_state s;
     double bodies[SIM_BODY_STATE_COUNT]; /* per segment, then the free object: position (m),
                                             quaternion, linear (m/s) and angular (rad/s) velocity */
-    struct rate_carry carry;             /* the factor the next step starts from (sim.carry) */
 };
 void sim_get_state(struct sim *sim, struct sim_saved *out);
 void sim_set_state(struct sim *sim, const struct sim_saved *in);
