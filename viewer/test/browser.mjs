@@ -121,9 +121,16 @@ try {
     const top = Math.max(...count.values());
     return { drawn: 1 - top / (px.length / 4), colours: count.size, w: c.width, h: c.height };
   });
-  const s0 = await stats();
-  // a cleared canvas (or one WebGL never drew) has one colour; the hand, the object and the table many
-  check(s0.drawn > 0.05 && s0.colours > 20, 'the canvas is drawn (not blank)',
+  // a cleared canvas (or one WebGL never drew) has one colour; the hand, the object and the table many.
+  // Waited for (up to 10 s) rather than read once: under load the first frame can come after `ready`
+  // (it did once in make test, 0 % drawn; alone the same page passed three times in three)
+  const drawn = (s) => s.drawn > 0.05 && s.colours > 20;
+  let s0 = await stats();
+  for (let t = 0; t < 100 && !drawn(s0); t++) {
+    await page.waitForTimeout(100);
+    s0 = await stats();
+  }
+  check(drawn(s0), 'the canvas is drawn (not blank)',
     `${(100 * s0.drawn).toFixed(1)} % of ${s0.w}x${s0.h} pixels differ from the commonest colour, ${s0.colours} colours`);
 
   // 2. the slider moves the frame
