@@ -143,18 +143,25 @@ __attribute__((unused)) static int same_outputs(const char *a, const char *b, co
     return ntraj;
 }
 
+/* Run cmd through the shell, cmd itself writing what is to be read into out_path, and then that file
+ * into out[n] (empty when it is missing); the exit status, or -1 when killed by a signal. */
+static inline int shell_capture(const char *cmd, const char *out_path, char *out, size_t n)
+{
+    int st = system(cmd);
+    FILE *f = fopen(out_path, "r");
+    size_t k = f ? fread(out, 1, n - 1, f) : 0;
+    out[k] = '\0';
+    if (f) fclose(f);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
 /* Run `handsim ARGS` through the shell (ARGS may quote, redirect, glob), stderr into err_path and then
  * into err[n]; the exit status, or -1 when killed by a signal. */
 static inline int handsim_shell(const char *args, const char *err_path, char *err, size_t n)
 {
     char cmd[4096];
     snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", handsim_bin(), args, err_path);
-    int st = system(cmd);
-    FILE *f = fopen(err_path, "r");
-    size_t k = f ? fread(err, 1, n - 1, f) : 0;
-    err[k] = '\0';
-    if (f) fclose(f);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return shell_capture(cmd, err_path, err, n);
 }
 
 /* A fresh private folder under $TMPDIR (or /tmp), into buf. */

@@ -20,7 +20,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include "handsim_run.h"
 #include "table.h"
@@ -53,12 +52,7 @@ static int check_reference(const char *name, char *out, size_t n)
     snprintf(outpath, sizeof outpath, "%s/check.txt", tmpdir);
     snprintf(cmd, sizeof cmd, "HANDSIM_DATA='%s/data' BIN='%s' bash scripts/reference check %s >'%s' 2>&1", tmpdir, bin,
              name, outpath);
-    int st = system(cmd);
-    FILE *f = fopen(outpath, "r");
-    size_t k = f ? fread(out, 1, n - 1, f) : 0;
-    out[k] = '\0';
-    if (f) fclose(f);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return shell_capture(cmd, outpath, out, n);
 }
 
 /* The value cell of (case, quantity) in tests/reference/NAME.tsv, as text (a static buffer). */
@@ -132,12 +126,7 @@ static int check_doc(const char *doc, char *out, size_t n)
     char cmd[2048], outpath[512];
     snprintf(outpath, sizeof outpath, "%s/docs.txt", tmpdir);
     snprintf(cmd, sizeof cmd, "bash scripts/reference docs '%s' >'%s' 2>&1", doc, outpath);
-    int st = system(cmd);
-    FILE *f = fopen(outpath, "r");
-    size_t k = f ? fread(out, 1, n - 1, f) : 0;
-    out[k] = '\0';
-    if (f) fclose(f);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return shell_capture(cmd, outpath, out, n);
 }
 
 /* A figure a doc quotes with a ref marker must be the reference's value to the digits quoted: the
@@ -184,12 +173,7 @@ static int compare_rows(const char *ref_rows, const char *now_rows, char *out, s
              "awk -F'\t' -v name=key_pinch -v deps= -v cases=tests/reference/case_tolerances.tsv "
              "-f tests/reference/compare.awk tests/reference/tolerances.tsv '%s' '%s' >'%s' 2>&1",
              ref, now, outpath);
-    int st = system(cmd);
-    FILE *f = fopen(outpath, "r");
-    size_t k = f ? fread(out, 1, n - 1, f) : 0;
-    out[k] = '\0';
-    if (f) fclose(f);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return shell_capture(cmd, outpath, out, n);
 }
 
 /* The key pinch's optimized case is pinned by case_tolerances.tsv: its force within 20 % (4.46 -> 5.3 N,
