@@ -155,9 +155,9 @@ int main(int argc, char **argv)
      * enough for counts, every run being the same) */
     const char *only = argc > 2 ? argv[2] : "";
     int do_hand = !only[0] || strcmp(only, "hand") == 0 || strcmp(only, "hand2") == 0;
-    int do_bare = !only[0] || strcmp(only, "bare") == 0, do_mujoco = !only[0] || strcmp(only, "mujoco") == 0;
     const int bare_object = strcmp(only, "bare_object") == 0;
-    if (bare_object) do_bare = 1;
+    const int do_bare = !only[0] || strcmp(only, "bare") == 0 || bare_object;
+    const int do_mujoco = !only[0] || strcmp(only, "mujoco") == 0;
     const enum sim_integrator integrator = strcmp(only, "hand2") == 0 ? SIM_SECOND_ORDER : SIM_JOINT_SPACE;
     const int reps = argc > 3 && atoi(argv[3]) > 0 && atoi(argv[3]) <= 5 ? atoi(argv[3]) : 5;
     static struct hand_model m;
