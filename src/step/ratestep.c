@@ -264,7 +264,8 @@ double rate_residual(const struct hand_model *m, const struct rate_terms *rt, co
     double r[IMPLICIT_NU] = {0}, scale[IMPLICIT_NU] = {0};
     for (int i = 0; i < sys->n; i++)
         for (int j = 0; j < sys->n; j++) {
-            const double hij = j <= i ? sys->H[i][j] : sys->H[j][i]; /* H is kept in its lower triangle */
+            const double hij = j <= i ? sys->H[i][j]
+                                      : sys->H[j][i]; /* H symmetric: its lower triangle, as the factor reads it */
             r[i] += hij * (u[j] - sys->u[j]) / dt;
         }
     for (int i = 0; i < sys->n; i++) {
