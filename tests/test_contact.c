@@ -303,6 +303,17 @@ static void test_sector_restriction(void **state)
     assert_false(g.touching);
 }
 
+/* contact_point_relative_velocity for a segment in rigid motion: its point at pt moves with
+ * v + w x (pt - com) (the fixed world when vo is NULL). */
+static struct contact_motion rigid_motion(const double pt[3], const double n[3], const double com[3], const double v[3],
+                                          const double w[3], const double co[3], const double vo[3], const double wo[3])
+{
+    const double r[3] = {pt[0] - com[0], pt[1] - com[1], pt[2] - com[2]};
+    const double vp[3] = {v[0] + w[1] * r[2] - w[2] * r[1], v[1] + w[2] * r[0] - w[0] * r[2],
+                          v[2] + w[0] * r[1] - w[1] * r[0]};
+    return contact_point_relative_velocity(pt, n, vp, co, vo, wo);
+}
+
 static void test_relative_velocity_by_hand(void **state)
 {
     (void)state;
@@ -311,19 +322,19 @@ static void test_relative_velocity_by_hand(void **state)
      * Normal +Y, object fixed: v_rel . n = 0.06 (moving away) -> rate -0.06; v_t = (0.02, 0, 0). */
     double pt[3] = {0.03, 0.04, 0}, n[3] = {0, 1, 0};
     double cs[3] = {0, 0, 0}, vs[3] = {0.1, 0, 0}, ws[3] = {0, 0, 2};
-    struct contact_motion m = contact_relative_velocity(pt, n, cs, vs, ws, NULL, NULL, NULL);
+    struct contact_motion m = rigid_motion(pt, n, cs, vs, ws, NULL, NULL, NULL);
     assert_near(m.rate_m_per_s, -0.06, 1e-15);
     assert_vec(m.v_t_m_per_s, 0.02, 0, 0, 1e-15);
     /* Moving object: centre (0, -0.02, 0), v = (0, 0.01, 0.03), w = (1, 0, 0):
      *   r = (0.03, 0.06, 0), w x r = (0, 0, 0.06), v_obj = (0, 0.01, 0.09);
      *   v_rel = (0.02, 0.05, -0.09): rate -0.05, v_t = (0.02, 0, -0.09). */
     double co[3] = {0, -0.02, 0}, vo[3] = {0, 0.01, 0.03}, wo[3] = {1, 0, 0};
-    m = contact_relative_velocity(pt, n, cs, vs, ws, co, vo, wo);
+    m = rigid_motion(pt, n, cs, vs, ws, co, vo, wo);
     assert_near(m.rate_m_per_s, -0.05, 1e-15);
     assert_vec(m.v_t_m_per_s, 0.02, 0, -0.09, 1e-15);
     /* pressing: a segment moving against the normal has a positive rate */
     double down[3] = {0, -0.2, 0}, none[3] = {0, 0, 0};
-    m = contact_relative_velocity(pt, n, cs, down, none, NULL, NULL, NULL);
+    m = rigid_motion(pt, n, cs, down, none, NULL, NULL, NULL);
     assert_near(m.rate_m_per_s, 0.2, 1e-15);
 }
 
@@ -348,7 +359,7 @@ static void test_rate_is_depth_derivative(void **state)
     double wn = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
     double u[3] = {w[0] / wn, w[1] / wn, w[2] / wn};
     struct contact_geom g = contact_capsule_cylinder(a0, a1, 0.9 * CM, c0, c1, 2 * CM);
-    struct contact_motion m = contact_relative_velocity(g.point, g.normal, com, v, w, NULL, NULL, NULL);
+    struct contact_motion m = rigid_motion(g.point, g.normal, com, v, w, NULL, NULL, NULL);
     double h = 1e-6, dep[2];
     for (int k = 0; k < 2; k++) {
         double dt = k ? h : -h, b0[3], b1[3];

@@ -244,17 +244,6 @@ struct contact_motion contact_point_relative_velocity(const double point[3], con
     return m;
 }
 
-struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
-                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
-                                                const double v_obj[3], const double w_obj[3])
-{
-    static const double zero[3] = {0.0, 0.0, 0.0};
-    double vs[3];
-    point_velocity(point, com_seg, v_seg, w_seg, vs);
-    return contact_point_relative_velocity(point, normal, vs, com_obj ? com_obj : zero, v_obj ? v_obj : zero,
-                                           w_obj ? w_obj : zero);
-}
-
 double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m, double z0,
                                    double z1, int *axis)
 {

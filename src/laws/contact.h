@@ -88,8 +88,9 @@ void contact_restrict_sector(struct contact_geom *g, const double axis[3], doubl
 double contact_box_zcylinder_depth(const double lo[3], const double hi[3], double cx, double cy, double rc_m, double z0,
                                    double z1, int *axis);
 
-/* Relative motion at a contact. The segment's material point at `point` moves with
- * v_seg + w_seg x (point - com_seg); the object's likewise (NULL obj_* = the fixed world).
+/* Relative motion at a contact. The segment's material point at `point` moves with v_seg_point (as the
+ * joint rates give it, kin_point_velocity); the object's with v_obj + w_obj x (point - com_obj) (NULL
+ * v_obj = the fixed world).
  *   rate_m_per_s = -(v_rel . normal)   (dd/dt, positive pressing in: the segment moves toward
  *                                       the object, against the normal that points at it)
  *   v_t_m_per_s  = v_rel - (v_rel . normal) normal   (of the segment relative to the object)
@@ -100,11 +101,6 @@ struct contact_motion {
     double rate_m_per_s;   /* dd/dt, > 0 pressing in */
     double v_t_m_per_s[3]; /* tangential velocity of the segment relative to the object */
 };
-struct contact_motion contact_relative_velocity(const double point[3], const double normal[3], const double com_seg[3],
-                                                const double v_seg[3], const double w_seg[3], const double com_obj[3],
-                                                const double v_obj[3], const double w_obj[3]);
-/* The same from the segment's material point's velocity at `point` itself (v_seg_point), as the joint rates give
- * it (kin_point_velocity), without the segment's centre and angular velocity. */
 struct contact_motion contact_point_relative_velocity(const double point[3], const double normal[3],
                                                       const double v_seg_point[3], const double com_obj[3],
                                                       const double v_obj[3], const double w_obj[3]);
